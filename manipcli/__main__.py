@@ -1,0 +1,5 @@
+"""``python -m manipcli``."""
+
+from .cli import main
+
+main()

@@ -1,0 +1,158 @@
+"""The ``manip`` command line: a thin layer that turns library results and errors into output."""
+
+from __future__ import annotations
+
+import io
+import os
+import sys
+import tempfile
+from enum import Enum
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from . import __version__
+from .errors import AnalysisError, InputError, ManipError
+
+app = typer.Typer(
+    add_completion=False,
+    no_args_is_help=True,
+    pretty_exceptions_enable=False,
+    help="Mobility and manipulability of cooperating robots and closed chains with passive joints.",
+)
+
+
+class Format(str, Enum):
+    table = "table"
+    json = "json"
+    jsonl = "jsonl"
+
+
+def _version(value: bool) -> None:
+    if value:
+        typer.echo(f"manip {__version__}")
+        raise typer.Exit(0)
+
+
+@app.callback()
+def _root(
+    version: Annotated[
+        bool, typer.Option("--version", callback=_version, is_eager=True, help="Print the version.")
+    ] = False,
+) -> None:
+    """Mobility and manipulability of cooperating robots and closed chains with passive joints."""
+
+
+def report(exc: ManipError, file: str) -> None:
+    """Print an error to standard error as ``file:line:col: message`` lines."""
+    if isinstance(exc, InputError):
+        for problem in exc.problems:
+            typer.echo(problem.format(), err=True)
+    else:
+        typer.echo(f"{file}: error: {exc}", err=True)
+
+
+def warn(file: str, message: str) -> None:
+    typer.echo(f"{file}: warning: {message}", err=True)
+
+
+def write_output(text: str, output: Path | None) -> None:
+    """Write to standard output, or atomically to ``output`` (a temporary file, then a rename)."""
+    if output is None:
+        sys.stdout.write(text)
+        sys.stdout.flush()
+        return
+    target = output.resolve()
+    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", dir=target.parent)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            fh.write(text)
+        os.replace(tmp, target)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def _console(output: Path | None):
+    from rich.console import Console
+
+    if output is None:
+        return Console(), None
+    buffer = io.StringIO()
+    return Console(file=buffer, width=120, color_system=None, force_terminal=False), buffer
+
+
+@app.command()
+def analyze(
+    files: Annotated[list[str], typer.Argument(metavar="FILE...", help="Mechanism files; - reads standard input.")],
+    format: Annotated[Format, typer.Option("--format", "-f", help="Output format.")] = Format.table,
+    tol: Annotated[
+        float,
+        typer.Option(help="Relative tolerance of the rank decisions (× max(1, σ_max) of the constraint)."),
+    ] = 1e-9,
+    directions: Annotated[
+        bool, typer.Option("--directions", help="Include principal directions in task and joint space.")
+    ] = False,
+    output: Annotated[
+        Path | None, typer.Option("--output", "-o", help="Write the result to this file (atomically).")
+    ] = None,
+) -> None:
+    """Mobility dimensions and manipulability eigenvalues of each mechanism file."""
+    from .api import analyze as run
+    from .result import dumps
+
+    if not tol > 0 or tol >= 1:
+        raise typer.BadParameter("must be a number between 0 and 1", param_hint="--tol")
+    results = []
+    failed = False
+    for file in files:
+        try:
+            result = run(file, tol=tol)
+        except ManipError as exc:
+            report(exc, "<stdin>" if file == "-" else file)
+            failed = True
+            continue
+        for message in result.warnings:
+            warn(result.file, message)
+        results.append(result)
+    if failed:
+        raise typer.Exit(1)
+
+    if format is Format.table:
+        from .render import render_tables
+
+        console, buffer = _console(output)
+        for result in results:
+            render_tables(result, console)
+        if buffer is not None:
+            write_output(buffer.getvalue(), output)
+        return
+    if format is Format.jsonl:
+        text = "".join(dumps(r.to_dict(directions), indent=None) + "\n" for r in results)
+    elif len(results) == 1:
+        text = dumps(results[0].to_dict(directions)) + "\n"
+    else:
+        text = dumps([r.to_dict(directions) for r in results]) + "\n"
+    write_output(text, output)
+
+
+def main() -> None:
+    """Entry point of ``manip``: no traceback reaches the user unless ``MANIP_DEBUG`` is set."""
+    try:
+        app()
+    except (AnalysisError, InputError) as exc:  # pragma: no cover - commands report their own
+        report(exc, "manip")
+        sys.exit(1)
+    except KeyboardInterrupt:
+        sys.exit(130)
+    except Exception as exc:
+        if os.environ.get("MANIP_DEBUG"):
+            raise
+        typer.echo(
+            f"manip: internal error: {type(exc).__name__}: {exc} "
+            "(this is a bug; set MANIP_DEBUG=1 to see where)",
+            err=True,
+        )
+        sys.exit(1)

@@ -1,0 +1,156 @@
+"""The result of an analysis: numpy arrays for scripts, and the JSON dictionary of ``manip analyze``."""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from .analysis import INDEX_NAMES, Analysis, Index
+from .assembly import Assembly
+from .kinematics import Kinematics
+from .model import Mechanism
+
+FORMAT = "manipcli.analysis/1"
+
+# Where each index lives: (task space, joint space) of its principal directions.
+SPACES = {
+    "kinematic": ("twist", "velocity"),
+    "kinematic_active": ("twist", "velocity"),
+    "kinematic_passive": ("twist", "velocity"),
+    "active_force": ("wrench", "torque"),
+    "passive_force": ("wrench", "torque"),
+    "force_worst_optimized": ("wrench", "torque"),
+}
+
+
+@dataclass(frozen=True)
+class Result:
+    """One analysed mechanism. ``to_dict()`` is exactly the JSON of ``manip analyze``."""
+
+    mechanism: Mechanism
+    file: str
+    kinematics: Kinematics
+    assembly: Assembly
+    analysis: Analysis
+
+    @property
+    def name(self) -> str:
+        return self.mechanism.name
+
+    @property
+    def mobility(self) -> dict[str, int]:
+        return self.analysis.mobility
+
+    @property
+    def statics(self) -> dict[str, int]:
+        return self.analysis.statics
+
+    @property
+    def indices(self) -> dict[str, Index]:
+        return self.analysis.indices
+
+    @property
+    def warnings(self) -> list[str]:
+        return self.analysis.warnings
+
+    def __getitem__(self, name: str) -> Index:
+        return self.analysis.indices[name]
+
+    def to_dict(self, directions: bool = False) -> dict[str, Any]:
+        """The analysis as JSON-ready data (non-finite numbers become ``null``)."""
+        asm = self.assembly
+        an = self.analysis
+        out: dict[str, Any] = {
+            "format": FORMAT,
+            "name": self.mechanism.name,
+            "file": self.file,
+            "planar": self.mechanism.planar,
+            "sizes": {
+                "q_a": int(asm.actuated.sum()),
+                "q_p": int((~asm.actuated).sum()),
+                "d": asm.d,
+                "t": asm.t,
+                "contacts": len(self.kinematics.contacts),
+            },
+            "mobility": dict(an.mobility),
+            "statics": dict(an.statics),
+        }
+        for name in INDEX_NAMES:
+            out[name] = index_dict(an.indices[name], asm, name, directions)
+        out["rank"] = {
+            "tol": an.tol,
+            "scale": an.scale,
+            "threshold": an.tol * an.scale,
+            "margin": finite_or_none(an.margin),
+            "decisions": [
+                {
+                    "matrix": d.label,
+                    "rank": d.rank,
+                    "smallest_kept": d.smallest_kept,
+                    "largest_dropped": d.largest_dropped,
+                    "margin": finite_or_none(d.margin),
+                }
+                for d in an.decisions
+            ],
+        }
+        out["warnings"] = list(an.warnings)
+        return sanitize(out)
+
+    def to_json(self, directions: bool = False, indent: int | None = 2) -> str:
+        """Strict RFC 8259 JSON of :meth:`to_dict`."""
+        return dumps(self.to_dict(directions), indent=indent)
+
+
+def index_dict(ix: Index, asm: Assembly, name: str, directions: bool) -> dict[str, Any]:
+    out: dict[str, Any] = {
+        "eigenvalues": [float(v) for v in ix.eigenvalues],
+        "zero": ix.zero,
+        "infinite": ix.infinite,
+        "semi_axes": [float(v) for v in ix.semi_axes],
+    }
+    if directions:
+        task_space, joint_space = SPACES[name]
+        out["task_labels"] = asm.twist_labels if task_space == "twist" else asm.wrench_labels
+        out["joint_labels"] = asm.actuated_names
+        out["directions"] = [
+            {"eigenvalue": float(lam), "task": clean(ix.task[k]), "joint": clean(ix.joint[k])}
+            for k, lam in enumerate(ix.eigenvalues)
+        ]
+        out["infinite_directions"] = [{"task": clean(v)} for v in ix.infinite_task]
+    return out
+
+
+def clean(v: np.ndarray, rel: float = 1e-12) -> list[float]:
+    """A vector as a list, with components below ``rel`` times its largest set to 0."""
+    if v.size == 0:
+        return []
+    big = float(np.abs(v).max())
+    return [0.0 if abs(x) <= rel * big else float(x) for x in v]
+
+
+def finite_or_none(x: float | None) -> float | None:
+    return None if x is None or not math.isfinite(x) else float(x)
+
+
+def sanitize(obj: Any) -> Any:
+    """Replace non-finite floats by ``None`` and numpy scalars by Python ones, recursively."""
+    if isinstance(obj, dict):
+        return {k: sanitize(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [sanitize(v) for v in obj]
+    if isinstance(obj, (np.floating, float)):
+        return finite_or_none(float(obj))
+    if isinstance(obj, np.integer):
+        return int(obj)
+    if isinstance(obj, np.bool_):
+        return bool(obj)
+    return obj
+
+
+def dumps(data: Any, indent: int | None = 2) -> str:
+    """Strict JSON (``allow_nan=False``), keys in insertion order."""
+    return json.dumps(sanitize(data), indent=indent, allow_nan=False, ensure_ascii=False)
