@@ -1,17 +1,28 @@
-# Targets a developer or CI uses. PYTHON may point at a virtual environment's interpreter.
-PYTHON ?= python3
+# `make test` works on a fresh machine: it makes the virtual environment $(VENV) if it is missing,
+# installs the project with its test dependencies there, and runs the test suite.
+VENV ?= .venv
+PYTHON := $(VENV)/bin/python
+STAMP := $(VENV)/.manipcli-installed
 
-.PHONY: install test lint golden check-golden
+.PHONY: install test lint golden
 
-install:
-	$(PYTHON) -m pip install -e '.[test]'
+$(PYTHON):
+	python3 -m venv $(VENV)
 
-test:
+$(STAMP): pyproject.toml | $(PYTHON)
+	$(PYTHON) -m pip install --quiet -e '.[test]'
+	touch $(STAMP)
+
+install: $(STAMP)
+
+test: $(STAMP)
 	$(PYTHON) -m pytest
 
-lint:
+lint: $(STAMP)
+	$(PYTHON) -m pip install --quiet ruff
 	$(PYTHON) -m ruff check manipcli tests
 
-# Regenerate the stored results of specs/ (read the diff before committing it).
-golden:
+# Regenerate the stored results of specs/ (read the diff, and explain every changed number in the
+# commit that stores it).
+golden: $(STAMP)
 	$(PYTHON) -m manipcli.golden regenerate specs golden

@@ -59,3 +59,21 @@ def test_duality_with_identity_weights(case):
     assert_allclose(active, passive, rtol=1e-10)
     assert_allclose(worst, passive, rtol=1e-10)
     assert_allclose(np.sort(worst), np.sort(1.0 / kin), rtol=1e-10)
+
+
+@pytest.mark.parametrize("case", "abc")
+def test_infinite_passive_direction_is_a_force_along_the_first_link(case):
+    """Section 5: the infinite passive eigenvalue is "a force aligned with the first link".
+
+    Limb A (j1 at the ground, j2 at the object) is a two-force member: a force along j1-j2
+    applied at j2 loads neither joint. Its wrench about p is [f, (j2 - p) x f].
+    """
+    j1 = np.array([0.0, 0.0])
+    j2 = np.array([0.909110, 0.605026])
+    p = np.array([1.556485, 0.697793])
+    f = (j2 - j1) / np.linalg.norm(j2 - j1)
+    r = j2 - p
+    w = np.array([f[0], f[1], r[0] * f[1] - r[1] * f[0]])
+    (v,) = manipcli.analyze(SPECS / f"fivebar_{case}.yaml")["passive_force"].infinite_task
+    sine = np.linalg.norm(np.cross(v, w)) / (np.linalg.norm(v) * np.linalg.norm(w))
+    assert sine < 1e-5  # the geometry is given to 6 digits

@@ -1,0 +1,53 @@
+"""Stored results of specs/: every example has one, and today's analysis agrees with it."""
+
+from __future__ import annotations
+
+import copy
+import json
+
+import pytest
+
+import manipcli
+from conftest import GOLDEN, SPECS
+from manipcli.golden import DEFAULT_ATOL, DEFAULT_RTOL, compare, is_result
+
+SPEC_FILES = sorted(SPECS.glob("*.yaml"))
+
+
+def test_every_spec_has_a_golden_file_and_back():
+    specs = {p.stem for p in SPEC_FILES}
+    golden = {p.stem for p in GOLDEN.glob("*.json")}
+    assert specs == golden
+
+
+@pytest.mark.parametrize("spec", SPEC_FILES, ids=lambda p: p.stem)
+def test_analysis_agrees_with_stored_result(spec):
+    stored = json.loads((GOLDEN / f"{spec.stem}.json").read_text())
+    assert is_result(stored)
+    now = manipcli.analyze(spec).to_dict()
+    diffs = compare(stored, now, rtol=DEFAULT_RTOL, atol=DEFAULT_ATOL)
+    assert not diffs, "\n".join(d.format() for d in diffs)
+
+
+def test_compare_finds_a_perturbed_number_a_missing_key_and_a_changed_count():
+    stored = manipcli.analyze(SPECS / "fivebar_a.yaml").to_dict()
+    now = copy.deepcopy(stored)
+    assert compare(stored, now) == []
+    now["kinematic"]["eigenvalues"][0] *= 1 + 10 * DEFAULT_RTOL
+    now["mobility"]["dof"] = 3
+    del now["statics"]["structural"]
+    now["passive_force"]["eigenvalues"].append(1.0)
+    keys = {d.key for d in compare(stored, now)}
+    assert keys == {
+        "kinematic.eigenvalues[0]",
+        "mobility.dof",
+        "statics.structural",
+        "passive_force.eigenvalues (length)",
+    }
+
+
+def test_compare_accepts_a_change_within_tolerance():
+    stored = manipcli.analyze(SPECS / "fivebar_b.yaml").to_dict()
+    now = copy.deepcopy(stored)
+    now["kinematic"]["eigenvalues"][1] *= 1 + 0.1 * DEFAULT_RTOL
+    assert compare(stored, now) == []
