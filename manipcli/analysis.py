@@ -163,8 +163,8 @@ def solve_pencil(
         if infinite == 0:
             lam, X = scipy.linalg.eigh(A, D)  # ascending; X^T D X = I
             lam = np.maximum(lam, 0.0)
-            top = max(float(lam.max()), 1e-300)
-            if zero and lam[zero - 1] > 1e-6 * top:
+            top = float(lam[zero:].max()) if zero < m else 0.0
+            if 0 < zero < m and lam[zero - 1] > 1e-6 * top:
                 warnings.append(
                     f"{label}: an eigenvalue expected to vanish is {lam[zero - 1]:.3g} "
                     f"(largest {top:.3g}); a rank decision is close to the tolerance"
@@ -177,8 +177,8 @@ def solve_pencil(
         else:
             mu, X = scipy.linalg.eigh(D, A)  # ascending; X^T A X = I; mu = 1/lambda
             mu = np.maximum(mu, 0.0)
-            top = max(float(mu.max()), 1e-300)
-            if mu[infinite - 1] > 1e-6 * top:
+            top = float(mu[infinite:].max()) if infinite < m else 0.0
+            if infinite < m and mu[infinite - 1] > 1e-6 * top:
                 warnings.append(
                     f"{label}: an eigenvalue expected to be infinite is {1 / mu[infinite - 1]:.3g}; "
                     "a rank decision is close to the tolerance"

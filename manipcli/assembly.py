@@ -44,8 +44,9 @@ class Assembly:
     joint_names: list[str]
     twist_labels: list[str]  # object twist components, length d
     wrench_labels: list[str]  # object wrench components, length d
-    tilde_labels: list[str]  # rows of J~ / columns of G~: contact and component
-    row_labels: list[str]  # rows of H, J, G^T: contact and selected component
+    velocity_labels: list[str]  # rows of J~ (contact frame velocities), e.g. cA.vx, cA.wz
+    contact_force_labels: list[str]  # columns of G~ and H (contact forces), e.g. cA.fx, cA.mz
+    row_labels: list[str]  # rows of H, J, G^T (selected components), e.g. cA.fn, cB.mz
 
     @property
     def J_a(self) -> np.ndarray:
@@ -110,8 +111,8 @@ def assemble(kin: Kinematics, planar: bool) -> Assembly:
     force_labels, moment_labels = [], []
     for c in kin.contacts:
         FS, MS, fl, ml = selector_rows(c.type, planar, c.z, c.x)
-        force_blocks.append(FS[:, :s] if FS.shape[1] >= s else FS)
-        moment_blocks.append(MS[:, 2:] if planar and MS.shape[1] == 3 else MS)
+        force_blocks.append(FS)
+        moment_blocks.append(MS)
         force_labels += [f"{c.name}.{lb}" for lb in fl]
         moment_labels += [f"{c.name}.{lb}" for lb in ml]
     H = np.zeros((len(force_labels) + len(moment_labels), n * (s + ca)))
@@ -129,8 +130,11 @@ def assemble(kin: Kinematics, planar: bool) -> Assembly:
     ang = ["z"] if planar else ["x", "y", "z"]
     twist = [f"v{a}" for a in lin] + [f"w{a}" for a in ang]
     wrench = [f"f{a}" for a in lin] + [f"m{a}" for a in ang]
-    tilde = [f"{c.name}.v{a}" for c in kin.contacts for a in lin] + [
+    velocity = [f"{c.name}.v{a}" for c in kin.contacts for a in lin] + [
         f"{c.name}.w{a}" for c in kin.contacts for a in ang
+    ]
+    contact_force = [f"{c.name}.f{a}" for c in kin.contacts for a in lin] + [
+        f"{c.name}.m{a}" for c in kin.contacts for a in ang
     ]
     return Assembly(
         planar=planar,
@@ -143,6 +147,7 @@ def assemble(kin: Kinematics, planar: bool) -> Assembly:
         joint_names=[jf.name for jf in kin.joints],
         twist_labels=twist,
         wrench_labels=wrench,
-        tilde_labels=tilde,
+        velocity_labels=velocity,
+        contact_force_labels=contact_force,
         row_labels=force_labels + moment_labels,
     )
