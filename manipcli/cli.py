@@ -138,6 +138,119 @@ def analyze(
     write_output(text, output)
 
 
+@app.command()
+def validate(
+    files: Annotated[list[str], typer.Argument(metavar="FILE...", help="Mechanism files; - reads standard input.")],
+) -> None:
+    """Check mechanism files; print nothing but the problems; exit 0 when all are valid."""
+    from .api import load
+
+    failed = False
+    for file in files:
+        try:
+            load(file)
+        except ManipError as exc:
+            report(exc, "<stdin>" if file == "-" else file)
+            failed = True
+    if failed:
+        raise typer.Exit(1)
+
+
+class MatrixFormat(str, Enum):
+    table = "table"
+    json = "json"
+
+
+@app.command()
+def matrices(
+    file: Annotated[str, typer.Argument(metavar="FILE", help="Mechanism file; - reads standard input.")],
+    format: Annotated[MatrixFormat, typer.Option("--format", "-f", help="Output format.")] = MatrixFormat.table,
+    output: Annotated[
+        Path | None, typer.Option("--output", "-o", help="Write to this file (atomically).")
+    ] = None,
+) -> None:
+    """The assembled J~, G~, H, J_a, J_p and G, with row and column labels."""
+    from .api import load
+    from .api import matrices as assemble
+    from .result import dumps, matrices_dict
+
+    try:
+        loaded = load(file)
+        asm = assemble(loaded)
+    except ManipError as exc:
+        report(exc, "<stdin>" if file == "-" else file)
+        raise typer.Exit(1) from None
+    data = matrices_dict(asm, loaded.mechanism.name, loaded.file)
+    if format is MatrixFormat.json:
+        write_output(dumps(data) + "\n", output)
+        return
+    from .render import render_matrices
+
+    console, buffer = _console(output)
+    render_matrices(data, console)
+    if buffer is not None:
+        write_output(buffer.getvalue(), output)
+
+
+@app.command()
+def schema(
+    output: Annotated[
+        Path | None, typer.Option("--output", "-o", help="Write to this file (atomically).")
+    ] = None,
+) -> None:
+    """The JSON Schema of the mechanism file, for editors' YAML language servers."""
+    from .schema import json_schema
+    from .result import dumps
+
+    write_output(dumps(json_schema()) + "\n", output)
+
+
+@app.command()
+def check(
+    file: Annotated[str, typer.Argument(metavar="FILE", help="Mechanism file; - reads standard input.")],
+    golden: Annotated[Path, typer.Option("--golden", "-g", help="Stored result (JSON of manip analyze).")],
+    rtol: Annotated[float, typer.Option(help="Relative tolerance of numbers.")] = 1e-7,
+    atol: Annotated[float, typer.Option(help="Absolute tolerance of numbers.")] = 1e-10,
+    tol: Annotated[
+        float | None, typer.Option(help="Rank tolerance (default: the one stored in the result).")
+    ] = None,
+) -> None:
+    """Re-run the analysis and compare it with a stored result, key by key; exit 1 on a difference."""
+    import json
+
+    from .api import analyze as run
+    from .golden import compare, is_result
+
+    if rtol < 0 or atol < 0:
+        raise typer.BadParameter("tolerances must not be negative", param_hint="--rtol/--atol")
+    try:
+        stored = json.loads(golden.read_text(encoding="utf-8"))
+    except OSError as exc:
+        typer.echo(f"{golden}: error: cannot read the stored result: {exc.strerror or exc}", err=True)
+        raise typer.Exit(1) from None
+    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+        typer.echo(f"{golden}: error: not a JSON file ({exc})", err=True)
+        raise typer.Exit(1) from None
+    if not is_result(stored):
+        typer.echo(f"{golden}: error: not a stored result of manip analyze (no 'format' tag)", err=True)
+        raise typer.Exit(1)
+    stored_tol = stored.get("rank", {}).get("tol") if isinstance(stored.get("rank"), dict) else None
+    use_tol = tol if tol is not None else stored_tol if isinstance(stored_tol, float) else 1e-9
+    try:
+        result = run(file, tol=use_tol)
+    except ManipError as exc:
+        report(exc, "<stdin>" if file == "-" else file)
+        raise typer.Exit(1) from None
+    with_directions = any(isinstance(v, dict) and "directions" in v for v in stored.values())
+    diffs = compare(stored, result.to_dict(with_directions), rtol=rtol, atol=atol)
+    if diffs:
+        for d in diffs:
+            typer.echo(d.format())
+        typer.echo(f"{result.file}: {len(diffs)} difference(s) from {golden}", err=True)
+        raise typer.Exit(1)
+    typer.echo(f"{result.file}: matches {golden} (rtol {rtol:g}, atol {atol:g})")
+
+
 def main() -> None:
     """Entry point of ``manip``: no traceback reaches the user unless ``MANIP_DEBUG`` is set."""
     try:

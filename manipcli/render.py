@@ -89,3 +89,39 @@ def render_tables(result: Result, console: Console) -> None:
         style="dim",
     )
     console.print(Group(dimension_table(result), eigenvalue_table(result), summary))
+
+
+def matrix_table(title: str, block: dict) -> Table:
+    """One labelled matrix as a table (rows and columns named as in ``manip matrices``)."""
+    table = Table(title=title, title_justify="left")
+    table.add_column("")
+    for col in block["cols"]:
+        table.add_column(col, justify="right")
+    for label, row in zip(block["rows"], block["data"], strict=True):
+        table.add_row(label, *(_cell(x) for x in row))
+    return table
+
+
+def _cell(x: float) -> str:
+    return "0" if x == 0 else f"{x:.4g}"
+
+
+MATRIX_TITLES = {
+    "J_tilde": "J~ (contact frame velocities per joint)",
+    "G_tilde": "G~ (object wrench per contact force)",
+    "H": "H (selected constraint components)",
+    "J_a": "J_a = H J~, actuated columns",
+    "J_p": "J_p = H J~, passive columns",
+    "G": "G (object wrench per constraint force), G^T = H G~^T",
+}
+
+
+def render_matrices(data: dict, console: Console) -> None:
+    """Print every assembled matrix of ``manip matrices``."""
+    console.print(Text(f"{data['name']}: assembled matrices", style="bold"))
+    for key, title in MATRIX_TITLES.items():
+        block = data[key]
+        if not block["rows"] or not block["cols"]:
+            console.print(Text(f"{title}: empty ({len(block['rows'])}x{len(block['cols'])})", style="dim"))
+            continue
+        console.print(matrix_table(title, block))

@@ -154,3 +154,30 @@ def sanitize(obj: Any) -> Any:
 def dumps(data: Any, indent: int | None = 2) -> str:
     """Strict JSON (``allow_nan=False``), keys in insertion order."""
     return json.dumps(sanitize(data), indent=indent, allow_nan=False, ensure_ascii=False)
+
+
+MATRICES_FORMAT = "manipcli.matrices/1"
+
+
+def labelled(M: np.ndarray, rows: list[str], cols: list[str]) -> dict[str, Any]:
+    """A matrix with its row and column labels, as JSON-ready data."""
+    return {"rows": list(rows), "cols": list(cols), "data": [[float(x) for x in r] for r in M]}
+
+
+def matrices_dict(asm: Assembly, name: str, file: str) -> dict[str, Any]:
+    """The assembled matrices of ``manip matrices --format json``, each with its labels."""
+    act, pas = asm.actuated_names, asm.passive_names
+    return sanitize(
+        {
+            "format": MATRICES_FORMAT,
+            "name": name,
+            "file": file,
+            "planar": asm.planar,
+            "J_tilde": labelled(asm.J_tilde, asm.velocity_labels, asm.joint_names),
+            "G_tilde": labelled(asm.G_tilde, asm.wrench_labels, asm.contact_force_labels),
+            "H": labelled(asm.H, asm.row_labels, asm.contact_force_labels),
+            "J_a": labelled(asm.J_a, asm.row_labels, act),
+            "J_p": labelled(asm.J_p, asm.row_labels, pas),
+            "G": labelled(asm.G, asm.wrench_labels, asm.row_labels),
+        }
+    )
