@@ -1,0 +1,294 @@
+"""The command line, command by command, through typer's runner and one real pipeline."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+from typer.testing import CliRunner
+
+import manipcli
+from conftest import GOLDEN, ROOT, SPECS
+from manipcli.cli import app
+from manipcli.golden import compare
+
+FIVEBAR_A = str(SPECS / "fivebar_a.yaml")
+INTERFACE_KEYS = {
+    "format",
+    "name",
+    "file",
+    "planar",
+    "sizes",
+    "mobility",
+    "statics",
+    "kinematic",
+    "active_force",
+    "passive_force",
+    "kinematic_active",
+    "kinematic_passive",
+    "force_worst_optimized",
+    "rank",
+}
+MOBILITY_KEYS = {
+    "dof",
+    "redundancy",
+    "indeterminacy",
+    "coordinated",
+    "passive_free",
+    "object_free",
+    "passive_object_indeterminate",
+    "actuated_passive_coordinated",
+    "all_coordinated",
+    "actuated_object_coordinated",
+}
+
+
+@pytest.fixture
+def runner() -> CliRunner:
+    return CliRunner()
+
+
+def _strict_json(text: str):
+    def refuse(token: str):
+        raise ValueError(f"non-standard JSON token {token}")
+
+    return json.loads(text, parse_constant=refuse)
+
+
+def test_python_api_on_the_five_bar():
+    loaded = manipcli.load(SPECS / "fivebar_a.yaml")
+    assert loaded.mechanism.name == "fivebar-a"
+    result = manipcli.analyze(loaded)
+    assert result.mobility["dof"] == 2
+    assert isinstance(result["kinematic"].eigenvalues, np.ndarray)
+    assert_allclose(result["kinematic"].eigenvalues, [13.4, 0.6], atol=1e-4)
+    asm = manipcli.matrices(loaded)
+    assert asm.J_a.shape == (6, 2) and asm.J_p.shape == (6, 3) and asm.G.shape == (3, 6)
+    # A rigid motion of the object's velocity is consistent with the constraint: J N_q = G^T N_u.
+    N = result.analysis.bases["N"]
+    C = np.hstack([asm.J_a, asm.J_p, -asm.G.T])
+    assert_allclose(C @ N, 0.0, atol=1e-12)
+    # to_dict() is exactly what the command prints.
+    assert result.to_dict() == _strict_json(CliRunner().invoke(app, ["analyze", FIVEBAR_A, "-f", "json"]).stdout)
+
+
+def test_analyze_table_shows_both_tables(runner):
+    out = runner.invoke(app, ["analyze", FIVEBAR_A])
+    assert out.exit_code == 0, out.output
+    assert "subspace dimensions" in out.stdout and "manipulability eigenvalues" in out.stdout
+    assert "13.3999" in out.stdout and "∞" in out.stdout
+
+
+def test_analyze_json_has_the_interface_keys(runner):
+    out = runner.invoke(app, ["analyze", FIVEBAR_A, "--format", "json"])
+    assert out.exit_code == 0, out.output
+    data = _strict_json(out.stdout)
+    assert INTERFACE_KEYS <= set(data)
+    assert set(data["mobility"]) == MOBILITY_KEYS
+    assert set(data["statics"]) == {"internal_forces", "equilibrium_internal", "structural", "hyperstatic"}
+    assert data["format"] == "manipcli.analysis/1"
+    assert data["sizes"] == {"q_a": 2, "q_p": 3, "d": 3, "t": 6, "contacts": 2}
+    for key in ("kinematic", "active_force", "passive_force"):
+        assert set(data[key]) >= {"eigenvalues", "zero", "infinite"}
+    assert data["passive_force"]["infinite"] == 1
+    assert "tol" in data["rank"] and "margin" in data["rank"]
+
+
+def test_analyze_directions_are_unit_effort_semi_axes(runner):
+    out = runner.invoke(app, ["analyze", FIVEBAR_A, "-f", "json", "--directions"])
+    data = _strict_json(out.stdout)
+    kin = data["kinematic"]
+    assert kin["task_labels"] == ["vx", "vy", "wz"] and kin["joint_labels"] == ["j1", "j5"]
+    for entry in kin["directions"]:
+        assert np.linalg.norm(entry["joint"]) == pytest.approx(1.0)
+        assert np.dot(entry["task"], entry["task"]) == pytest.approx(entry["eigenvalue"])
+    assert len(data["passive_force"]["infinite_directions"]) == 1
+
+
+def test_jsonl_writes_one_line_per_file(runner):
+    files = [str(SPECS / f"fivebar_{c}.yaml") for c in "abc"]
+    out = runner.invoke(app, ["analyze", *files, "--format", "jsonl"])
+    assert out.exit_code == 0, out.output
+    lines = out.stdout.splitlines()
+    assert [(_strict_json(x)["name"]) for x in lines] == ["fivebar-a", "fivebar-b", "fivebar-c"]
+
+
+def test_json_of_several_files_is_one_array(runner):
+    files = [str(SPECS / f"fivebar_{c}.yaml") for c in "ab"]
+    data = _strict_json(runner.invoke(app, ["analyze", *files, "-f", "json"]).stdout)
+    assert [d["name"] for d in data] == ["fivebar-a", "fivebar-b"]
+
+
+def test_standard_input(runner):
+    text = (SPECS / "fivebar_b.yaml").read_text()
+    out = runner.invoke(app, ["analyze", "-", "-f", "json"], input=text)
+    assert out.exit_code == 0, out.output
+    data = _strict_json(out.stdout)
+    assert data["file"] == "<stdin>" and data["name"] == "fivebar-b"
+
+
+def test_output_file_is_written_whole(runner, tmp_path):
+    target = tmp_path / "out.json"
+    out = runner.invoke(app, ["analyze", FIVEBAR_A, "-f", "json", "-o", str(target)])
+    assert out.exit_code == 0, out.output
+    assert out.stdout == ""
+    assert _strict_json(target.read_text())["name"] == "fivebar-a"
+    assert [p.name for p in tmp_path.iterdir()] == ["out.json"]  # no temporary left behind
+
+
+def test_tol_is_validated_and_used(runner):
+    assert runner.invoke(app, ["analyze", FIVEBAR_A, "--tol", "0"]).exit_code == 2
+    data = _strict_json(runner.invoke(app, ["analyze", FIVEBAR_A, "-f", "json", "--tol", "1e-6"]).stdout)
+    assert data["rank"]["tol"] == 1e-6
+
+
+def test_wrong_usage_exits_2(runner):
+    assert runner.invoke(app, ["analyze"]).exit_code == 2
+    assert runner.invoke(app, ["analyze", FIVEBAR_A, "--format", "xml"]).exit_code == 2
+    assert runner.invoke(app, ["no-such-command"]).exit_code == 2
+
+
+def test_version(runner):
+    out = runner.invoke(app, ["--version"])
+    assert out.exit_code == 0 and manipcli.__version__ in out.stdout
+
+
+def test_validate_is_silent_on_success_and_lists_every_bad_file(runner, tmp_path):
+    out = runner.invoke(app, ["validate", FIVEBAR_A, str(SPECS / "fivebar_b.yaml")])
+    assert out.exit_code == 0 and out.output == ""
+    bad1 = tmp_path / "bad1.yaml"
+    bad1.write_text((SPECS / "fivebar_a.yaml").read_text().replace("a: 1.092033", "a: wide"))
+    bad2 = tmp_path / "bad2.yaml"
+    bad2.write_text((SPECS / "fivebar_a.yaml").read_text().replace("limb: A", "limb: Z"))
+    out = runner.invoke(app, ["validate", str(bad1), FIVEBAR_A, str(bad2)])
+    assert out.exit_code == 1
+    assert out.stdout == ""
+    assert f"{bad1}:" in out.stderr and f"{bad2}:" in out.stderr
+    assert "limbs[0].joints[0].a" in out.stderr and "contacts[0].limb" in out.stderr
+
+
+def test_matrices_json_is_labelled_and_consistent(runner):
+    out = runner.invoke(app, ["matrices", FIVEBAR_A, "--format", "json"])
+    assert out.exit_code == 0, out.output
+    data = _strict_json(out.stdout)
+    assert data["J_a"]["cols"] == ["j1", "j5"] and data["J_p"]["cols"] == ["j2", "j4", "j3"]
+    assert data["H"]["rows"] == ["cA.fx", "cA.fy", "cB.fx", "cB.fy", "cA.mz", "cB.mz"]
+    assert data["G"]["rows"] == ["fx", "fy", "mz"]
+    H = np.array(data["H"]["data"])
+    Jt = np.array(data["J_tilde"]["data"])
+    Gt = np.array(data["G_tilde"]["data"])
+    J = np.hstack([data["J_a"]["data"], data["J_p"]["data"]])
+    order = [data["J_tilde"]["cols"].index(n) for n in data["J_a"]["cols"] + data["J_p"]["cols"]]
+    assert_allclose(H @ Jt[:, order], J)
+    assert_allclose((H @ Gt.T).T, np.array(data["G"]["data"]))
+    # By hand: joint j1 at the origin moves contact cA (at j2) with velocity z x (c - o).
+    j2 = np.array([0.909110, 0.605026])
+    assert_allclose(np.array(data["J_a"]["data"])[:2, 0], [-j2[1], j2[0]], atol=1e-5)
+
+
+def test_matrices_table(runner):
+    out = runner.invoke(app, ["matrices", FIVEBAR_A])
+    assert out.exit_code == 0 and "cA.vx" in out.stdout and "j5" in out.stdout
+
+
+def test_schema_describes_every_field(runner):
+    out = runner.invoke(app, ["schema"])
+    assert out.exit_code == 0
+    schema = _strict_json(out.stdout)
+    assert schema["$schema"].startswith("https://json-schema.org/")
+    missing = []
+
+    def walk(node, where):
+        if isinstance(node, dict):
+            for name, prop in node.get("properties", {}).items():
+                if "description" not in prop:
+                    missing.append(f"{where}.{name}")
+            for key, value in node.items():
+                walk(value, f"{where}.{key}")
+        elif isinstance(node, list):
+            for i, value in enumerate(node):
+                walk(value, f"{where}[{i}]")
+
+    walk(schema, "$")
+    assert not missing
+    assert set(schema["properties"]) >= {"name", "planar", "angle_unit", "object", "limbs", "contacts", "weights"}
+
+
+@pytest.mark.parametrize("golden", sorted(GOLDEN.glob("*.json")), ids=lambda p: p.stem)
+def test_check_passes_on_every_golden_file(runner, golden):
+    spec = SPECS / f"{golden.stem}.yaml"
+    out = runner.invoke(app, ["check", str(spec), "--golden", str(golden)])
+    assert out.exit_code == 0, out.output
+
+
+def test_check_fails_on_a_perturbed_number_and_reports_it(runner, tmp_path):
+    stored = json.loads((GOLDEN / "fivebar_a.json").read_text())
+    stored["kinematic"]["eigenvalues"][1] *= 1.001
+    bad = tmp_path / "perturbed.json"
+    bad.write_text(json.dumps(stored))
+    out = runner.invoke(app, ["check", FIVEBAR_A, "--golden", str(bad)])
+    assert out.exit_code == 1
+    assert "kinematic.eigenvalues[1]: " in out.stdout and "→" in out.stdout
+    # ... and passes when the tolerance admits the change.
+    assert runner.invoke(app, ["check", FIVEBAR_A, "--golden", str(bad), "--rtol", "0.01"]).exit_code == 0
+
+
+def test_check_fails_on_missing_and_extra_keys(runner, tmp_path):
+    stored = json.loads((GOLDEN / "fivebar_a.json").read_text())
+    del stored["statics"]["structural"]
+    stored["extra"] = 1
+    bad = tmp_path / "keys.json"
+    bad.write_text(json.dumps(stored))
+    out = runner.invoke(app, ["check", FIVEBAR_A, "--golden", str(bad)])
+    assert out.exit_code == 1
+    assert "statics.structural: (missing) →" in out.stdout and "extra: 1 → (missing)" in out.stdout
+
+
+@pytest.mark.parametrize(
+    "content, message",
+    [
+        ('{"name": "x"}', "not a stored result"),
+        ("[1, 2]", "not a stored result"),
+        ("not json", "not a JSON file"),
+    ],
+)
+def test_check_refuses_files_that_are_not_results(runner, tmp_path, content, message):
+    bad = tmp_path / "other.json"
+    bad.write_text(content)
+    out = runner.invoke(app, ["check", FIVEBAR_A, "--golden", str(bad)])
+    assert out.exit_code == 1 and message in out.stderr and "Traceback" not in out.output
+
+
+def test_check_refuses_a_missing_golden_file(runner, tmp_path):
+    out = runner.invoke(app, ["check", FIVEBAR_A, "--golden", str(tmp_path / "nope.json")])
+    assert out.exit_code == 1 and "cannot read" in out.stderr
+
+
+def test_compare_reports_with_a_readable_key():
+    a = {"x": {"y": [1.0, 2.0]}}
+    b = {"x": {"y": [1.0, 2.5]}}
+    (d,) = compare(a, b)
+    assert d.format() == "x.y[1]: 2.0 → 2.5"
+
+
+def test_real_pipeline_through_standard_input():
+    with open(SPECS / "fivebar_a.yaml", "rb") as fh:
+        producer = subprocess.run(
+            [sys.executable, "-m", "manipcli", "analyze", "-", "--format", "json"],
+            stdin=fh,
+            capture_output=True,
+            cwd=ROOT,
+            check=False,
+        )
+    assert producer.returncode == 0, producer.stderr.decode()
+    consumer = subprocess.run(
+        [sys.executable, "-c", "import json, sys; d = json.load(sys.stdin); print(d['mobility']['dof'])"],
+        input=producer.stdout,
+        capture_output=True,
+        check=False,
+    )
+    assert consumer.returncode == 0 and consumer.stdout.strip() == b"2"
