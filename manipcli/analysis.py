@@ -255,6 +255,18 @@ def analyze_assembly(
     coord = dof - red - indet
     x21 = ku - red - pf
     x23 = kau - red - of
+    # The images of K_u (object locked) and K_p (passive joints locked) among the coordinated
+    # motions N / (K_a + ker J_a) may intersect; the paper's block form (5) assumes they do not.
+    # In actuated-joint space they are A = S_a K_u and B = S_a K_p, both containing ker J_a.
+    # dim(A n B) counts the sines of the principal angles between them that vanish; the
+    # sines are dimensionless (orthonormal bases), so the threshold is tol itself.
+    A = orth(M_u[:q_a], ku - pf)
+    B = orth(M_au[:q_a], kau - of)
+    overlap = 0
+    if A.shape[1] and B.shape[1]:
+        _, _, dec_ov = decide(B - A @ (A.T @ B), tol, "S_a K_p against S_a K_u (sines)")
+        overlap = B.shape[1] - dec_ov.rank - red
+        decisions.append(dec_ov)
     mobility = {
         "dof": dof,
         "redundancy": red,
@@ -264,8 +276,9 @@ def analyze_assembly(
         "object_free": of,
         "passive_object_indeterminate": indet - pf - of,
         "actuated_passive_coordinated": x21,
-        "all_coordinated": coord - x21 - x23,
+        "all_coordinated": coord - x21 - x23 + overlap,
         "actuated_object_coordinated": x23,
+        "coordinated_overlap": overlap,
     }
     hyp = hyper_basis.shape[1]
     dim_T, dim_Th, dim_Ts = T.shape[1], T_h.shape[1], T_s.shape[1]

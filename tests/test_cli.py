@@ -44,6 +44,7 @@ MOBILITY_KEYS = {
     "actuated_passive_coordinated",
     "all_coordinated",
     "actuated_object_coordinated",
+    "coordinated_overlap",
 }
 
 
