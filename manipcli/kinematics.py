@@ -90,7 +90,10 @@ def base_transform(mech: Mechanism, limb_index: int) -> np.ndarray:
     """Pose ``T_world_base`` of a limb, shape (4, 4)."""
     base = mech.limbs[limb_index].base
     if base.matrix is not None:
-        return np.array(base.matrix, dtype=float)
+        T = np.array(base.matrix, dtype=float)
+        U, _, Vt = np.linalg.svd(T[:3, :3])  # the nearest rotation to a block given to few digits
+        T[:3, :3] = U @ Vt
+        return T
     T = np.eye(4)
     if base.rpy is not None:
         T[:3, :3] = rpy_matrix(*(mech.angle_scale * np.asarray(base.rpy, dtype=float)))
@@ -118,6 +121,20 @@ def limb_frames(mech: Mechanism, limb_index: int) -> tuple[list[np.ndarray], lis
     return links, joint_frames
 
 
+def _tilt_cause(mech: Mechanism, limb_index: int, k: int) -> tuple[str | int, ...]:
+    """The key that most likely tilted joint k's axis: the twist alpha that places its frame
+    (joint k-1's in standard DH, joint k's own in modified DH), else the limb's base."""
+    limb = mech.limbs[limb_index]
+    candidates = range(k - 1, -1, -1) if limb.convention == "standard" else range(k, -1, -1)
+    for m in candidates:
+        alpha = mech.angle_scale * limb.joints[m].alpha
+        if abs(np.sin(alpha)) > 1e-12:
+            return ("limbs", limb_index, "joints", m, "alpha")
+    base = limb.base
+    key = "matrix" if base.matrix is not None else "rpy" if base.rpy is not None else None
+    return ("limbs", limb_index, "base", key) if key else ("limbs", limb_index, "base")
+
+
 def _unit(v) -> np.ndarray:
     a = as3(v)
     return a / np.linalg.norm(a)
@@ -135,27 +152,21 @@ def forward_kinematics(mech: Mechanism, *, planar_tol: float = 1e-9) -> tuple[Ki
     for i, limb in enumerate(mech.limbs):
         links, jframes = limb_frames(mech, i)
         all_links.append(links)
+        reported = False
         for k, (joint, F) in enumerate(zip(limb.joints, jframes, strict=True)):
             axis = F[:3, 2].copy()
             jf = JointFrame(joint.name, i, k, joint.type == "revolute", joint.actuated, F[:3, 3].copy(), axis)
             joints.append(jf)
-            if mech.planar:
-                along_z = abs(abs(axis[2]) - 1.0) <= planar_tol
-                in_plane = abs(axis[2]) <= planar_tol
-                if jf.revolute and not along_z:
+            if mech.planar and not reported:
+                ok = abs(abs(axis[2]) - 1.0) <= planar_tol if jf.revolute else abs(axis[2]) <= planar_tol
+                if not ok:
+                    reported = True  # the first tilted axis of a limb; later ones follow from it
+                    want = "be along z" if jf.revolute else "lie in the xy plane"
                     problems.append(
                         Problem(
-                            ("limbs", i, "joints", k),
-                            f"joint {joint.name!r}: a revolute axis in a planar file must be along z, "
+                            _tilt_cause(mech, i, k),
+                            f"joint {joint.name!r}: a {joint.type} axis in a planar file must {want}, "
                             f"but it is {np.round(axis, 6).tolist()} (check alpha and the base rotation)",
-                        )
-                    )
-                if not jf.revolute and not in_plane:
-                    problems.append(
-                        Problem(
-                            ("limbs", i, "joints", k),
-                            f"joint {joint.name!r}: a prismatic axis in a planar file must lie in the "
-                            f"xy plane, but it is {np.round(axis, 6).tolist()}",
                         )
                     )
 
