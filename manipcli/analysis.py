@@ -230,7 +230,7 @@ def analyze_assembly(
         raise AnalysisError(f"the tolerance must be positive, got {tol}")
     weights = weights or {}
     J_a, J_p, G = asm.J_a, asm.J_p, asm.G
-    t, q_a, q_p, d = asm.t, J_a.shape[1], J_p.shape[1], asm.d
+    q_a, q_p, d = J_a.shape[1], J_p.shape[1], asm.d
     nx = q_a + q_p + d
     C = np.hstack([J_a, J_p, -G.T])
     scale = max(1.0, float(np.linalg.norm(C, 2))) if C.size else 1.0
@@ -281,7 +281,7 @@ def analyze_assembly(
         "coordinated_overlap": overlap,
     }
     hyp = hyper_basis.shape[1]
-    dim_T, dim_Th, dim_Ts = T.shape[1], T_h.shape[1], T_s.shape[1]
+    dim_Th, dim_Ts = T_h.shape[1], T_s.shape[1]
     statics = {
         "internal_forces": ker_G.shape[1],
         "equilibrium_internal": dim_Th,

@@ -6,7 +6,7 @@ import io
 import os
 import sys
 import tempfile
-from enum import Enum
+from enum import StrEnum
 from pathlib import Path
 from typing import Annotated
 
@@ -23,7 +23,7 @@ app = typer.Typer(
 )
 
 
-class Format(str, Enum):
+class Format(StrEnum):
     table = "table"
     json = "json"
     jsonl = "jsonl"
@@ -156,7 +156,7 @@ def validate(
         raise typer.Exit(1)
 
 
-class MatrixFormat(str, Enum):
+class MatrixFormat(StrEnum):
     table = "table"
     json = "json"
 
@@ -199,8 +199,8 @@ def schema(
     ] = None,
 ) -> None:
     """The JSON Schema of the mechanism file, for editors' YAML language servers."""
-    from .schema import json_schema
     from .result import dumps
+    from .schema import json_schema
 
     write_output(dumps(json_schema()) + "\n", output)
 

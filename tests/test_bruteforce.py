@@ -16,7 +16,6 @@ The mobility and statics dimensions are recomputed from null spaces as well.
 
 from __future__ import annotations
 
-import mechanisms as M
 import numpy as np
 import pytest
 import scipy.linalg
@@ -24,6 +23,8 @@ import scipy.optimize
 from numpy.testing import assert_allclose
 
 import manipcli
+
+import mechanisms as M
 
 RCOND = 1e-9  # relative cut of the null spaces (the mechanisms below are far from singular)
 

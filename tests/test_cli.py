@@ -12,9 +12,10 @@ from numpy.testing import assert_allclose
 from typer.testing import CliRunner
 
 import manipcli
-from conftest import GOLDEN, ROOT, SPECS
 from manipcli.cli import app
 from manipcli.golden import compare
+
+from conftest import GOLDEN, ROOT, SPECS
 
 FIVEBAR_A = str(SPECS / "fivebar_a.yaml")
 INTERFACE_KEYS = {
@@ -88,7 +89,7 @@ def test_analyze_json_has_the_interface_keys(runner):
     out = runner.invoke(app, ["analyze", FIVEBAR_A, "--format", "json"])
     assert out.exit_code == 0, out.output
     data = _strict_json(out.stdout)
-    assert INTERFACE_KEYS <= set(data)
+    assert set(data) >= INTERFACE_KEYS
     assert set(data["mobility"]) == MOBILITY_KEYS
     assert set(data["statics"]) == {"internal_forces", "equilibrium_internal", "structural", "hyperstatic"}
     assert data["format"] == "manipcli.analysis/1"

@@ -11,13 +11,14 @@ from __future__ import annotations
 
 import math
 
-import mechanisms as M
 import numpy as np
 import pytest
 import scipy.linalg
 from numpy.testing import assert_allclose
 
 import manipcli
+
+import mechanisms as M
 
 # --- planar 2R arm with a hard finger at the tip ---------------------------------------------
 

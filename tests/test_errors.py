@@ -16,11 +16,12 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
-from conftest import ROOT, SPECS
 from typer.testing import CliRunner
 
 import manipcli.source
 from manipcli.cli import app
+
+from conftest import ROOT, SPECS
 
 FIVEBAR = (SPECS / "fivebar_a.yaml").read_text(encoding="utf-8")
 SPATIAL = FIVEBAR.replace("planar: true", "planar: false")

@@ -7,6 +7,7 @@ import pytest
 from numpy.testing import assert_allclose
 
 import manipcli
+
 from conftest import SPECS
 
 # Paper, section 5: kinematic eigenvalues, to the printed digits.

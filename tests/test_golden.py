@@ -8,8 +8,9 @@ import json
 import pytest
 
 import manipcli
-from conftest import GOLDEN, SPECS
 from manipcli.golden import DEFAULT_ATOL, DEFAULT_RTOL, compare, is_result
+
+from conftest import GOLDEN, SPECS
 
 SPEC_FILES = sorted(SPECS.glob("*.yaml"))
 

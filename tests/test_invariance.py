@@ -16,12 +16,13 @@ from __future__ import annotations
 
 import math
 
-import mechanisms as M
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
 import manipcli
+
+import mechanisms as M
 
 RTOL = 1e-9
 

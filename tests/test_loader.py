@@ -9,7 +9,6 @@ import math
 import numpy as np
 import pytest
 import yaml
-from conftest import SPECS
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from numpy.testing import assert_allclose
@@ -18,6 +17,8 @@ import manipcli
 from manipcli.errors import InputError, ManipError
 from manipcli.load import load_data, load_text
 from manipcli.source import decode, parse
+
+from conftest import SPECS
 
 FIVEBAR = (SPECS / "fivebar_a.yaml").read_text(encoding="utf-8")
 
