@@ -208,6 +208,9 @@ def solve_pencil(
 # --- the analysis -----------------------------------------------------------------------------
 
 
+KINEMATIC_INDICES = ("kinematic", "kinematic_active", "kinematic_passive")
+
+
 def analyze_assembly(
     asm: Assembly,
     weights: dict[str, WeightSpec | None] | None = None,
@@ -217,20 +220,73 @@ def analyze_assembly(
 ) -> Analysis:
     """Mobility and statics dimensions and the six manipulability indices of an assembly.
 
+    Ranks are decided with lengths in units of ``asm.length_scale`` (a change of the file's
+    length unit changes no decision); the results are returned in the file's units.
+
     Parameters
     ----------
     asm : the assembled constraint.
-    weights : ``Wu, Wq, Ww, Wtau`` specs (default identity).
+    weights : ``Wu, Wq, Ww, Wtau`` specs (default identity), in the file's units.
     tol : relative tolerance of every rank decision: singular values at or below
-        ``tol * max(1, sigma_max(C))`` count as zero, ``C = [J_a  J_p  -G^T]``.
+        ``tol * max(1, sigma_max(C))`` count as zero, ``C = [J_a  J_p  -G^T]`` made
+        dimensionless by the characteristic length.
     warn_margin : a rank decision whose singular values clear the threshold by less than this
         factor produces a warning.
     """
     if not tol > 0:
         raise AnalysisError(f"the tolerance must be positive, got {tol}")
     weights = weights or {}
-    J_a, J_p, G = asm.J_a, asm.J_p, asm.G
-    q_a, q_p, d = J_a.shape[1], J_p.shape[1], asm.d
+    d, q_a = asm.d, int(asm.actuated.sum())
+    W_u = weight_matrix(weights.get("Wu"), d, "Wu")
+    W_q = weight_matrix(weights.get("Wq"), q_a, "Wq")
+    W_w = weight_matrix(weights.get("Ww"), d, "Ww")
+    W_tau = weight_matrix(weights.get("Wtau"), q_a, "Wtau")
+
+    # Dimensionless variables (lengths in units of ell), chosen so that power is unchanged:
+    # u = Du u_nd, q = Dq q_nd, w = Du^-1 w_nd, tau = Dq^-1 tau_nd, t = R t_nd.
+    ell = asm.length_scale
+    s = 2 if asm.planar else 3
+    Du = np.where(np.arange(d) < s, ell, 1.0)
+    Dq = np.where(asm.prismatic, ell, 1.0)
+    R = np.where(np.arange(asm.t) < asm.n_force_rows, 1.0 / ell, 1.0)
+    Dqa, Dqp = Dq[asm.actuated], Dq[~asm.actuated]
+    J_a = R[:, None] * asm.J_a * Dqa
+    J_p = R[:, None] * asm.J_p * Dqp
+    G = Du[:, None] * asm.G * R
+    scale, decisions, mobility, statics, indices, bases, warnings = _analyze(
+        J_a,
+        J_p,
+        G,
+        Du[:, None] * W_u * Du,
+        Dqa[:, None] * W_q * Dqa,
+        W_w / np.outer(Du, Du),
+        W_tau / np.outer(Dqa, Dqa),
+        tol=tol,
+        warn_margin=warn_margin,
+    )
+
+    for name, ix in indices.items():
+        task_scale = Du if name in KINEMATIC_INDICES else 1.0 / Du
+        joint_scale = Dqa if name in KINEMATIC_INDICES else 1.0 / Dqa
+        indices[name] = Index(
+            ix.eigenvalues,
+            ix.zero,
+            ix.infinite,
+            ix.task * task_scale,
+            ix.joint * joint_scale,
+            ix.infinite_task * task_scale,
+        )
+    Dx = np.concatenate([Dqa, Dqp, Du])
+    back = {"N": Dx, "K_a": Dx, "K_u": Dx, "ker_J_a": Dqa, "ker_J_p": Dqp, "ker_G_T": Du}
+    for key, basis in bases.items():
+        D = back.get(key, R)  # the statics subspaces live in t: t = R t_nd
+        bases[key] = orth(D[:, None] * basis, basis.shape[1]) if basis.size else basis
+    return Analysis(asm, tol, scale, decisions, mobility, statics, indices, bases, warnings)
+
+
+def _analyze(J_a, J_p, G, W_u, W_q, W_w, W_tau, *, tol: float, warn_margin: float):
+    """The analysis on given matrices and weight matrices (see :func:`analyze_assembly`)."""
+    q_a, q_p, d = J_a.shape[1], J_p.shape[1], G.shape[0]
     nx = q_a + q_p + d
     C = np.hstack([J_a, J_p, -G.T])
     scale = max(1.0, float(np.linalg.norm(C, 2))) if C.size else 1.0
@@ -308,10 +364,6 @@ def analyze_assembly(
         )
 
     # --- kinematic indices on quotients of N ------------------------------------------------
-    W_u = weight_matrix(weights.get("Wu"), d, "Wu")
-    W_q = weight_matrix(weights.get("Wq"), q_a, "Wq")
-    W_w = weight_matrix(weights.get("Ww"), d, "Ww")
-    W_tau = weight_matrix(weights.get("Wtau"), q_a, "Wtau")
     L_u, L_q, L_w, L_tau = _chol(W_u, "Wu"), _chol(W_q, "Wq"), _chol(W_w, "Ww"), _chol(W_tau, "Wtau")
 
     S_a = np.eye(nx)[:q_a]
@@ -366,4 +418,4 @@ def analyze_assembly(
         "ker_G": ker_G,
         "hyperstatic": hyper_basis,
     }
-    return Analysis(asm, tol, scale, decisions, mobility, statics, indices, bases, warnings)
+    return scale, decisions, mobility, statics, indices, bases, warnings

@@ -41,6 +41,9 @@ class Assembly:
     J: np.ndarray
     G: np.ndarray
     actuated: np.ndarray  # boolean mask over the q joints
+    prismatic: np.ndarray  # boolean mask over the q joints
+    n_force_rows: int  # the first rows of H, J, G^T select forces (linear velocities)
+    length_scale: float  # characteristic length: farthest joint or contact from p (1 if none)
     joint_names: list[str]
     twist_labels: list[str]  # object twist components, length d
     wrench_labels: list[str]  # object wrench components, length d
@@ -71,6 +74,19 @@ class Assembly:
     @property
     def t(self) -> int:
         return self.H.shape[0]
+
+
+def characteristic_length(kin: Kinematics, planar: bool) -> float:
+    """The largest distance from the reference point to a joint origin or contact point.
+
+    Rank decisions are made with lengths measured in this unit, so that they do not depend on
+    the unit of the file; 1 when every point coincides with the reference point.
+    """
+    p = kin.object_point
+    points = [jf.origin for jf in kin.joints] + [c.point for c in kin.contacts]
+    k = 2 if planar else 3
+    dist = max((float(np.linalg.norm((x - p)[:k])) for x in points), default=0.0)
+    return dist if dist > 0 and np.isfinite(dist) else 1.0
 
 
 def assemble(kin: Kinematics, planar: bool) -> Assembly:
@@ -144,6 +160,9 @@ def assemble(kin: Kinematics, planar: bool) -> Assembly:
         J=J,
         G=G,
         actuated=np.array([jf.actuated for jf in kin.joints], dtype=bool),
+        prismatic=np.array([not jf.revolute for jf in kin.joints], dtype=bool),
+        n_force_rows=len(force_labels),
+        length_scale=characteristic_length(kin, planar),
         joint_names=[jf.name for jf in kin.joints],
         twist_labels=twist,
         wrench_labels=wrench,

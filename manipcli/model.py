@@ -207,9 +207,10 @@ def as3(v) -> np.ndarray:
 
 
 def _weight_problems(
-    spec: WeightSpec | None, path: Path, size: int, *, tol: float = 1e-12
+    spec: WeightSpec | None, path: Path, size: int, *, tol: float = 1e-12, diag_tol: float = 1e-15
 ) -> list[Problem]:
-    """Problems of one weight: its size, symmetry and positive definiteness (``tol`` relative)."""
+    """Problems of one weight: its size, symmetry and positive definiteness (``tol`` relative
+    for a full matrix; ``diag_tol`` for the ratio of a diagonal's entries, which is exact)."""
     if spec is None:
         return []
     if isinstance(spec, (int, float)):
@@ -248,12 +249,12 @@ def _weight_problems(
     bad = [i for i, v in enumerate(spec) if v <= 0]  # type: ignore[operator]
     if bad:
         return [Problem((*path, bad[0]), f"every diagonal weight must be positive, got {spec[bad[0]]!r}")]
-    if spec and min(spec) <= tol * max(spec):  # type: ignore[type-var]
+    if spec and min(spec) < diag_tol * max(spec):  # type: ignore[type-var]
         return [
             Problem(
                 path,
                 f"the diagonal weight is numerically singular: its entries run from {min(spec):g} to "  # type: ignore[type-var]
-                f"{max(spec):g}, a ratio below {tol:g}",  # type: ignore[type-var]
+                f"{max(spec):g}, a ratio below {diag_tol:g}",  # type: ignore[type-var]
             )
         ]
     return []

@@ -83,6 +83,7 @@ class Result:
             out[name] = index_dict(an.indices[name], asm, name, directions)
         out["rank"] = {
             "tol": an.tol,
+            "length_scale": asm.length_scale,
             "scale": an.scale,
             "threshold": an.tol * an.scale,
             "margin": finite_or_none(an.margin),
