@@ -16,12 +16,11 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-import scipy.linalg
 
 from .assembly import Assembly
 from .errors import AnalysisError
 from .model import WeightSpec
-from .subspaces import RankDecision, complement, decide, embed, orth
+from .subspaces import Decided, RankDecision, complement, decide, embed, orth, sym_pencil
 
 DEFAULT_TOL = 1e-9
 WARN_MARGIN = 100.0
@@ -61,21 +60,21 @@ class Index:
 
 @dataclass
 class Analysis:
-    """The full result of analysing one configuration."""
+    """The full result of analysing one configuration.
 
-    assembly: Assembly
+    ``decisions`` and ``bases`` are filled when details are asked for (a single analysis);
+    a sweep keeps only ``margin``, the smallest margin of the rank decisions.
+    """
+
     tol: float
     scale: float
-    decisions: list[RankDecision]
     mobility: dict[str, int]
     statics: dict[str, int]
     indices: dict[str, Index]
-    bases: dict[str, np.ndarray]
+    margin: float
     warnings: list[str] = field(default_factory=list)
-
-    @property
-    def margin(self) -> float:
-        return min((d.margin for d in self.decisions), default=float("inf"))
+    decisions: list[RankDecision] = field(default_factory=list)
+    bases: dict[str, np.ndarray] = field(default_factory=dict)
 
 
 # --- weights ----------------------------------------------------------------------------------
@@ -107,108 +106,134 @@ def _chol(W: np.ndarray, name: str) -> np.ndarray:
 # --- quadratic forms and pencils --------------------------------------------------------------
 
 
+def _T(X: np.ndarray) -> np.ndarray:
+    return np.swapaxes(X, -1, -2)
+
+
 @dataclass(frozen=True)
 class Form:
-    """The quadratic form ``|M x|^2``; ``L^{-T} M x`` is the physical vector that realises it."""
+    """Stacked quadratic forms ``|M x|^2``; ``L^{-T} M x`` is the physical vector realising it."""
 
-    M: np.ndarray  # shape (k, ambient)
-    L: np.ndarray  # Cholesky factor of the weight, W = L L^T, shape (k, k)
+    M: np.ndarray  # shape (b, k, ambient)
+    L_inv_T: np.ndarray  # inverse of L^T, W = L L^T, shape (k, k)
 
     def minimised_over(self, K: np.ndarray, rank: int) -> Form:
         """``min_{k in span K} |M (x + k)|^2``, where ``M K`` is known to have rank ``rank``."""
         U = orth(self.M @ K, rank)
-        return Form(self.M - U @ (U.T @ self.M), self.L)
+        return Form(self.M - U @ (_T(U) @ self.M), self.L_inv_T)
 
     def vectors(self, X: np.ndarray) -> np.ndarray:
-        """Physical vectors for the ambient columns of ``X``, one per row, shape (cols, k)."""
-        if self.L.size == 0:
-            return np.zeros((X.shape[1], 0))
-        return scipy.linalg.solve_triangular(self.L.T, self.M @ X, lower=False).T
+        """Physical vectors for the ambient columns of ``X`` (b, ambient, c), shape (b, c, k)."""
+        return _T(self.L_inv_T @ (self.M @ X))
 
 
-def _sign_fix(task: np.ndarray, joint: np.ndarray) -> float:
-    """+1 or -1 so that the largest component of the task vector (or, if it is 0, of the joint
-    vector) is positive."""
-    ref = task if task.size and np.abs(task).max() > 1e-12 * max(1.0, np.abs(joint).max(initial=0)) else joint
-    if ref.size == 0:
-        return 1.0
-    k = int(np.argmax(np.abs(np.round(ref, 12))))
-    return -1.0 if ref[k] < 0 else 1.0
+def _sign_fix(task: np.ndarray, joint: np.ndarray) -> np.ndarray:
+    """Signs (b, c) making the largest component of each task vector (b, c, k) positive, or of
+    the joint vector where the task vector is zero."""
+    def pick(v: np.ndarray) -> np.ndarray:
+        if v.shape[-1] == 0:
+            return np.zeros(v.shape[:-1])
+        k = np.argmax(np.abs(np.round(v, 12)), axis=-1)
+        return np.take_along_axis(v, k[..., None], axis=-1)[..., 0]
+
+    t = pick(task)
+    j = pick(joint)
+    ref = np.where(np.abs(t) > 0, t, j)
+    return np.where(ref < 0, -1.0, 1.0)
 
 
 def solve_pencil(
-    V: np.ndarray, num: Form, den: Form, zero: int, infinite: int, warnings: list[str], label: str
-) -> Index:
-    """Eigenvalues of ``num(x) = lambda den(x)`` for ``x`` in ``span V`` (orthonormal columns).
+    V: np.ndarray,
+    num: Form,
+    den: Form,
+    zero: int,
+    infinite: int,
+    warnings: list[list[str]],
+    label: str,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Eigenvalues of ``num(x) = lambda den(x)`` on ``span V`` (b, ambient, m), for a stack.
 
     ``zero`` and ``infinite`` are the dimensions of the kernels of ``num`` and ``den`` on the
     space, known from the rank decisions; they are imposed, not re-decided. A singular
     denominator is handled by swapping the pencil (``den x = mu num x``, ``lambda = 1/mu``).
+    Returns the finite eigenvalues (b, m - infinite), descending; their task and joint directions
+    (b, m - infinite, d), (b, m - infinite, q_a); and the infinite task directions.
     """
-    m = V.shape[1]
-    d_task = num.M.shape[0]
-    d_joint = den.M.shape[0]
+    b, _, m = V.shape
+    d_task, d_joint = num.M.shape[1], den.M.shape[1]
     if m == 0:
-        empty = np.zeros(0)
-        return Index(empty, 0, 0, np.zeros((0, d_task)), np.zeros((0, d_joint)), np.zeros((0, d_task)))
-    An = num.M @ V
-    Ad = den.M @ V
-    A = An.T @ An
-    D = Ad.T @ Ad
-    A = 0.5 * (A + A.T)
-    D = 0.5 * (D + D.T)
+        return (np.zeros((b, 0)), np.zeros((b, 0, d_task)), np.zeros((b, 0, d_joint)), np.zeros((b, 0, d_task)))
     if zero and infinite:
         raise AnalysisError(f"{label}: both forms are singular on the quotient space")
-    try:
-        if infinite == 0:
-            lam, X = scipy.linalg.eigh(A, D)  # ascending; X^T D X = I
-            lam = np.maximum(lam, 0.0)
-            top = float(lam[zero:].max()) if zero < m else 0.0
-            if 0 < zero < m and lam[zero - 1] > 1e-6 * top:
-                warnings.append(
-                    f"{label}: an eigenvalue expected to vanish is {lam[zero - 1]:.3g} "
-                    f"(largest {top:.3g}); a rank decision is close to the tolerance"
+    An = num.M @ V
+    Ad = den.M @ V
+    A = _T(An) @ An
+    D = _T(Ad) @ Ad
+    A = 0.5 * (A + _T(A))
+    D = 0.5 * (D + _T(D))
+    if infinite == 0:
+        lam, X = sym_pencil(A, D)  # ascending; X^T D X = I
+        lam = np.maximum(lam, 0.0)
+        if 0 < zero < m:
+            top = lam[:, zero:].max(axis=1)
+            for i in np.nonzero(lam[:, zero - 1] > 1e-6 * top)[0]:
+                warnings[i].append(
+                    f"{label}: an eigenvalue expected to vanish is {lam[i, zero - 1]:.3g} "
+                    f"(largest {top[i]:.3g}); a rank decision is close to the tolerance"
                 )
-            lam[:zero] = 0.0
-            order = np.arange(m)[::-1]
-            finite_X = X[:, order]
-            lam = lam[order]
-            inf_X = np.zeros((m, 0))
-        else:
-            mu, X = scipy.linalg.eigh(D, A)  # ascending; X^T A X = I; mu = 1/lambda
-            mu = np.maximum(mu, 0.0)
-            top = float(mu[infinite:].max()) if infinite < m else 0.0
-            if infinite < m and mu[infinite - 1] > 1e-6 * top:
-                warnings.append(
-                    f"{label}: an eigenvalue expected to be infinite is {1 / mu[infinite - 1]:.3g}; "
+        lam[:, :zero] = 0.0
+        lam = lam[:, ::-1]
+        finite_X = X[:, :, ::-1]
+        inf_X = X[:, :, :0]
+    else:
+        mu, X = sym_pencil(D, A)  # ascending; X^T A X = I; mu = 1/lambda
+        mu = np.maximum(mu, 0.0)
+        if infinite < m:
+            top = mu[:, infinite:].max(axis=1)
+            for i in np.nonzero(mu[:, infinite - 1] > 1e-6 * top)[0]:
+                warnings[i].append(
+                    f"{label}: an eigenvalue expected to be infinite is {1 / mu[i, infinite - 1]:.3g}; "
                     "a rank decision is close to the tolerance"
                 )
-            inf_X = X[:, :infinite]
-            fin_mu = mu[infinite:]
-            finite_X = X[:, infinite:] / np.sqrt(fin_mu)  # rescale to unit effort
+        inf_X = X[:, :, :infinite]
+        fin_mu = mu[:, infinite:]
+        with np.errstate(divide="ignore"):
             lam = 1.0 / fin_mu
-            order = np.argsort(-lam, kind="stable")
-            lam, finite_X = lam[order], finite_X[:, order]
-    except (np.linalg.LinAlgError, scipy.linalg.LinAlgError) as exc:
-        raise AnalysisError(f"{label}: the eigenproblem failed ({exc})") from None
+        finite_X = X[:, :, infinite:] / np.sqrt(fin_mu)[:, None, :]  # rescaled to unit effort
+        order = np.argsort(-lam, axis=1, kind="stable")
+        lam = np.take_along_axis(lam, order, axis=1)
+        finite_X = np.take_along_axis(finite_X, order[:, None, :], axis=2)
 
     task = num.vectors(V @ finite_X)
     joint = den.vectors(V @ finite_X)
     task[lam == 0.0] = 0.0  # the imposed zeros: no performance, by the rank decisions
-    for k in range(task.shape[0]):
-        sgn = _sign_fix(task[k], joint[k])
-        task[k] *= sgn
-        joint[k] *= sgn
+    sgn = _sign_fix(task, joint)
+    task *= sgn[..., None]
+    joint *= sgn[..., None]
     inf_task = num.vectors(V @ inf_X)
-    for k in range(inf_task.shape[0]):
-        inf_task[k] *= _sign_fix(inf_task[k], np.zeros(0))
-    return Index(lam, zero, infinite, task, joint, inf_task)
+    inf_task *= _sign_fix(inf_task, np.zeros(inf_task.shape[:2] + (0,)))[..., None]
+    return lam, task, joint, inf_task
 
 
 # --- the analysis -----------------------------------------------------------------------------
 
-
 KINEMATIC_INDICES = ("kinematic", "kinematic_active", "kinematic_passive")
+DECISIONS = ("C", "J_a", "J_p", "G^T", "[J_p -G^T]", "J", "[J_a -G^T]")
+
+
+@dataclass(frozen=True)
+class Layout:
+    """What the analysis needs to know about the rows and columns of ``J`` and ``G``."""
+
+    planar: bool
+    actuated: np.ndarray  # boolean mask over the joints
+    prismatic: np.ndarray  # boolean mask over the joints
+    n_force_rows: int
+    length_scale: float
+
+    @classmethod
+    def of(cls, asm: Assembly) -> Layout:
+        return cls(asm.planar, asm.actuated, asm.prismatic, asm.n_force_rows, asm.length_scale)
 
 
 def analyze_assembly(
@@ -233,10 +258,38 @@ def analyze_assembly(
     warn_margin : a rank decision whose singular values clear the threshold by less than this
         factor produces a warning.
     """
+    (result,) = analyze_stack(
+        asm.J_a[None], asm.J_p[None], asm.G[None], Layout.of(asm), weights,
+        tol=tol, warn_margin=warn_margin, details=True,
+    )
+    return result
+
+
+def analyze_stack(
+    J_a: np.ndarray,
+    J_p: np.ndarray,
+    G: np.ndarray,
+    layout: Layout,
+    weights: dict[str, WeightSpec | None] | None = None,
+    *,
+    tol: float = DEFAULT_TOL,
+    warn_margin: float = WARN_MARGIN,
+    details: bool = False,
+    directions: bool = True,
+) -> list[Analysis]:
+    """:func:`analyze_assembly` for a stack of configurations of one mechanism.
+
+    ``J_a`` (b, t, q_a), ``J_p`` (b, t, q_p) and ``G`` (b, d, t) in the file's units. Points
+    are grouped by their rank decisions, and each group is analysed by stacked linear algebra,
+    so that every point gets exactly the computation a single analysis would give it.
+    ``details`` adds the rank decisions and the bases; ``directions=False`` leaves the
+    principal directions empty (faster for sweeps).
+    """
     if not tol > 0:
         raise AnalysisError(f"the tolerance must be positive, got {tol}")
     weights = weights or {}
-    d, q_a = asm.d, int(asm.actuated.sum())
+    b, t, q_a = J_a.shape
+    d = G.shape[1]
     W_u = weight_matrix(weights.get("Wu"), d, "Wu")
     W_q = weight_matrix(weights.get("Wq"), q_a, "Wq")
     W_w = weight_matrix(weights.get("Ww"), d, "Ww")
@@ -244,86 +297,130 @@ def analyze_assembly(
 
     # Dimensionless variables (lengths in units of ell), chosen so that power is unchanged:
     # u = Du u_nd, q = Dq q_nd, w = Du^-1 w_nd, tau = Dq^-1 tau_nd, t = R t_nd.
-    ell = asm.length_scale
-    s = 2 if asm.planar else 3
+    ell = layout.length_scale
+    s = 2 if layout.planar else 3
     Du = np.where(np.arange(d) < s, ell, 1.0)
-    Dq = np.where(asm.prismatic, ell, 1.0)
-    R = np.where(np.arange(asm.t) < asm.n_force_rows, 1.0 / ell, 1.0)
-    Dqa, Dqp = Dq[asm.actuated], Dq[~asm.actuated]
-    J_a = R[:, None] * asm.J_a * Dqa
-    J_p = R[:, None] * asm.J_p * Dqp
-    G = Du[:, None] * asm.G * R
-    scale, decisions, mobility, statics, indices, bases, warnings = _analyze(
-        J_a,
-        J_p,
-        G,
-        Du[:, None] * W_u * Du,
-        Dqa[:, None] * W_q * Dqa,
-        W_w / np.outer(Du, Du),
-        W_tau / np.outer(Dqa, Dqa),
+    Dq = np.where(layout.prismatic, ell, 1.0)
+    R = np.where(np.arange(t) < layout.n_force_rows, 1.0 / ell, 1.0)
+    Dqa, Dqp = Dq[layout.actuated], Dq[~layout.actuated]
+    nd = _analyze(
+        R[:, None] * J_a * Dqa,
+        R[:, None] * J_p * Dqp,
+        Du[:, None] * G * R,
+        {
+            "Wu": Du[:, None] * W_u * Du,
+            "Wq": Dqa[:, None] * W_q * Dqa,
+            "Ww": W_w / np.outer(Du, Du),
+            "Wtau": W_tau / np.outer(Dqa, Dqa),
+        },
         tol=tol,
         warn_margin=warn_margin,
+        details=details,
+        directions=directions,
     )
-
-    for name, ix in indices.items():
-        task_scale = Du if name in KINEMATIC_INDICES else 1.0 / Du
-        joint_scale = Dqa if name in KINEMATIC_INDICES else 1.0 / Dqa
-        indices[name] = Index(
-            ix.eigenvalues,
-            ix.zero,
-            ix.infinite,
-            ix.task * task_scale,
-            ix.joint * joint_scale,
-            ix.infinite_task * task_scale,
-        )
     Dx = np.concatenate([Dqa, Dqp, Du])
     back = {"N": Dx, "K_a": Dx, "K_u": Dx, "ker_J_a": Dqa, "ker_J_p": Dqp, "ker_G_T": Du}
-    for key, basis in bases.items():
-        D = back.get(key, R)  # the statics subspaces live in t: t = R t_nd
-        bases[key] = orth(D[:, None] * basis, basis.shape[1]) if basis.size else basis
-    return Analysis(asm, tol, scale, decisions, mobility, statics, indices, bases, warnings)
+    for an in nd:
+        for name, ix in an.indices.items():
+            kin = name in KINEMATIC_INDICES
+            ts, js = (Du, Dqa) if kin else (1.0 / Du, 1.0 / Dqa)
+            an.indices[name] = Index(
+                ix.eigenvalues, ix.zero, ix.infinite, ix.task * ts, ix.joint * js, ix.infinite_task * ts
+            )
+        for key, basis in an.bases.items():
+            D = back.get(key, R)  # the statics subspaces live in t: t = R t_nd
+            an.bases[key] = orth((D[:, None] * basis)[None], basis.shape[1])[0] if basis.size else basis
+    return nd
 
 
-def _analyze(J_a, J_p, G, W_u, W_q, W_w, W_tau, *, tol: float, warn_margin: float):
-    """The analysis on given matrices and weight matrices (see :func:`analyze_assembly`)."""
-    q_a, q_p, d = J_a.shape[1], J_p.shape[1], G.shape[0]
+def _analyze(
+    J_a: np.ndarray,
+    J_p: np.ndarray,
+    G: np.ndarray,
+    W: dict[str, np.ndarray],
+    *,
+    tol: float,
+    warn_margin: float,
+    details: bool,
+    directions: bool,
+) -> list[Analysis]:
+    """The analysis of dimensionless stacked matrices with weight matrices ``W``."""
+    b, t, q_a = J_a.shape
+    q_p, d = J_p.shape[2], G.shape[1]
     nx = q_a + q_p + d
-    C = np.hstack([J_a, J_p, -G.T])
-    scale = max(1.0, float(np.linalg.norm(C, 2))) if C.size else 1.0
+    GT = _T(G)
+    C = np.concatenate([J_a, J_p, -GT], axis=2)
+    scale = np.maximum(1.0, np.linalg.norm(C, ord=2, axis=(1, 2))) if C.size else np.ones(b)
     thr = tol * scale
+    decided = [
+        decide(C, thr, "[J_a J_p -G^T]"),
+        decide(J_a, thr, "J_a"),
+        decide(J_p, thr, "J_p"),
+        decide(GT, thr, "G^T"),
+        decide(np.concatenate([J_p, -GT], axis=2), thr, "[J_p -G^T]"),
+        decide(np.concatenate([J_a, J_p], axis=2), thr, "J = [J_a J_p]"),
+        decide(np.concatenate([J_a, -GT], axis=2), thr, "[J_a -G^T]"),
+    ]
+    ranks = np.stack([dc.rank for dc in decided], axis=1)  # (b, 7)
+    margins = np.min(np.stack([dc.margins() for dc in decided], axis=1), axis=1)
 
-    N, hyper_basis, dec_C = decide(C, thr, "[J_a J_p -G^T]")
-    ker_Ja, _, dec_Ja = decide(J_a, thr, "J_a")
-    ker_Jp, T, dec_Jp = decide(J_p, thr, "J_p")
-    ker_GT, ker_G, dec_GT = decide(G.T, thr, "G^T")
-    M_i, T_h, dec_i = decide(np.hstack([J_p, -G.T]), thr, "[J_p -G^T]")
-    M_u, T_s, dec_u = decide(np.hstack([J_a, J_p]), thr, "J = [J_a J_p]")
-    M_au, _, dec_au = decide(np.hstack([J_a, -G.T]), thr, "[J_a -G^T]")
-    decisions = [dec_C, dec_Ja, dec_Jp, dec_GT, dec_i, dec_u, dec_au]
+    L = {k: _chol(W[k], k) for k in ("Wu", "Wq", "Ww", "Wtau")}
+    L_inv_T = {k: np.linalg.inv(v.T) if v.size else v for k, v in L.items()}
+    out: list[Analysis | None] = [None] * b
+    keys, inverse = np.unique(ranks, axis=0, return_inverse=True)
+    for g, key in enumerate(keys):
+        idx = np.nonzero(inverse.ravel() == g)[0]
+        results = _analyze_group(
+            idx, key, decided, J_a[idx], G[idx], L, L_inv_T, nx, q_a, q_p, d, t,
+            tol=tol, warn_margin=warn_margin, margins=margins[idx], scale=scale[idx],
+            details=details, directions=directions,
+        )
+        for i, res in zip(idx, results, strict=True):
+            out[i] = res
+    return out  # type: ignore[return-value]
 
-    dof = N.shape[1]
-    red = ker_Ja.shape[1]
-    pf = ker_Jp.shape[1]
-    of = ker_GT.shape[1]
-    indet = M_i.shape[1]
-    ku = M_u.shape[1]  # dim ker [J_a J_p]
-    kau = M_au.shape[1]
+
+def _analyze_group(
+    idx, key, decided: list[Decided], J_a, G, L, L_inv_T, nx, q_a, q_p, d, t,
+    *, tol, warn_margin, margins, scale, details, directions,
+) -> list[Analysis]:
+    """Every point of ``idx`` shares the ranks ``key``: one stacked computation serves them all."""
+    k = len(idx)
+    dec_C, dec_Ja, dec_Jp, dec_GT, dec_i, dec_u, dec_au = decided
+    rC, rJa, rJp, rGT, ri, ru, rau = (int(r) for r in key)
+    N = dec_C.ker(idx, rC)
+    hyper_basis = dec_C.coker(idx, rC)
+    ker_Ja = dec_Ja.ker(idx, rJa)
+    ker_Jp, T = dec_Jp.ker(idx, rJp), dec_Jp.coker(idx, rJp)
+    ker_GT, ker_G = dec_GT.ker(idx, rGT), dec_GT.coker(idx, rGT)
+    M_i, T_h = dec_i.ker(idx, ri), dec_i.coker(idx, ri)
+    M_u, T_s = dec_u.ker(idx, ru), dec_u.coker(idx, ru)
+    M_au = dec_au.ker(idx, rau)
+
+    dof, red, pf, of = N.shape[2], ker_Ja.shape[2], ker_Jp.shape[2], ker_GT.shape[2]
+    indet, ku, kau = M_i.shape[2], M_u.shape[2], M_au.shape[2]
     coord = dof - red - indet
     x21 = ku - red - pf
     x23 = kau - red - of
     # The images of K_u (object locked) and K_p (passive joints locked) among the coordinated
     # motions N / (K_a + ker J_a) may intersect; the paper's block form (5) assumes they do not.
-    # In actuated-joint space they are A = S_a K_u and B = S_a K_p, both containing ker J_a.
-    # dim(A n B) counts the sines of the principal angles between them that vanish; the
-    # sines are dimensionless (orthonormal bases), so the threshold is tol itself.
-    A = orth(M_u[:q_a], ku - pf)
-    B = orth(M_au[:q_a], kau - of)
-    overlap = 0
-    if A.shape[1] and B.shape[1]:
-        _, _, dec_ov = decide(B - A @ (A.T @ B), tol, "S_a K_p against S_a K_u (sines)")
-        overlap = B.shape[1] - dec_ov.rank - red
-        decisions.append(dec_ov)
-    mobility = {
+    # In actuated-joint space they are A = S_a K_u and B = S_a K_p, both containing ker J_a;
+    # dim(A n B) counts the vanishing sines of the principal angles between them (orthonormal
+    # bases, so the threshold is tol itself).
+    A = orth(M_u[:, :q_a], ku - pf)
+    B = orth(M_au[:, :q_a], kau - of)
+    overlap = np.zeros(k, dtype=int)
+    dec_ov = None
+    if A.shape[2] and B.shape[2]:
+        dec_ov = decide(B - A @ (_T(A) @ B), np.full(k, tol), "S_a K_p against S_a K_u (sines)")
+        overlap = B.shape[2] - dec_ov.rank - red
+        margins = np.fmin(margins, dec_ov.margins())
+    hyp = hyper_basis.shape[2]
+    dim_Th, dim_Ts = T_h.shape[2], T_s.shape[2]
+    statics = {"internal_forces": ker_G.shape[2], "equilibrium_internal": dim_Th, "structural": dim_Ts, "hyperstatic": hyp}
+
+    warnings: list[list[str]] = [[] for _ in range(k)]
+    base_mobility = {
         "dof": dof,
         "redundancy": red,
         "indeterminacy": indet,
@@ -332,90 +429,101 @@ def _analyze(J_a, J_p, G, W_u, W_q, W_w, W_tau, *, tol: float, warn_margin: floa
         "object_free": of,
         "passive_object_indeterminate": indet - pf - of,
         "actuated_passive_coordinated": x21,
-        "all_coordinated": coord - x21 - x23 + overlap,
-        "actuated_object_coordinated": x23,
-        "coordinated_overlap": overlap,
     }
-    hyp = hyper_basis.shape[1]
-    dim_Th, dim_Ts = T_h.shape[1], T_s.shape[1]
-    statics = {
-        "internal_forces": ker_G.shape[1],
-        "equilibrium_internal": dim_Th,
-        "structural": dim_Ts,
-        "hyperstatic": hyp,
-    }
-
-    warnings: list[str] = []
-    if min(mobility.values()) < 0 or min(statics.values()) < 0:
-        warnings.append(
-            "the rank decisions disagree with each other (a negative dimension): the configuration "
-            "is within the tolerance of a singularity; try another --tol"
-        )
-    for dec in decisions:
-        if dec.margin < warn_margin:
-            warnings.append(
-                f"rank of {dec.label} decided as {dec.rank} with margin {dec.margin:.3g} "
-                f"(threshold {dec.threshold:.3g}): the result may change with --tol"
+    if min(base_mobility.values()) < 0 or min(x23, int(overlap.min(initial=0))) < 0:
+        for w in warnings:
+            w.append(
+                "the rank decisions disagree with each other (a negative dimension): the "
+                "configuration is within the tolerance of a singularity; try another --tol"
+            )
+    all_decided = [*decided, dec_ov] if dec_ov is not None else decided
+    for dc in all_decided:
+        dm = dc.margins()
+        dm = dm if len(dm) == k else dm[idx]
+        for j in np.nonzero(dm < warn_margin)[0]:
+            gi = j if len(dc.rank) == k else idx[j]
+            warnings[j].append(
+                f"rank of {dc.label} decided as {int(dc.rank[gi])} with margin {dm[j]:.3g} "
+                f"(threshold {float(dc.threshold[gi]):.3g}): the result may change with --tol"
             )
     if hyp:
-        warnings.append(
-            f"the system is hyperstatic: {hyp} contact force combination(s) load neither the object "
-            "nor any joint; they are excluded from the force indices"
-        )
+        for w in warnings:
+            w.append(
+                f"the system is hyperstatic: {hyp} contact force combination(s) load neither the "
+                "object nor any joint; they are excluded from the force indices"
+            )
 
     # --- kinematic indices on quotients of N ------------------------------------------------
-    L_u, L_q, L_w, L_tau = _chol(W_u, "Wu"), _chol(W_q, "Wq"), _chol(W_w, "Ww"), _chol(W_tau, "Wtau")
-
-    S_a = np.eye(nx)[:q_a]
-    S_u = np.eye(nx)[q_a + q_p :]
+    eye = np.eye(nx)
+    S_a = np.broadcast_to(eye[:q_a], (k, q_a, nx))
+    S_u = np.broadcast_to(eye[q_a + q_p :], (k, d, nx))
     K_a = embed(M_i, nx, q_a)  # actuators locked
     K_u = embed(M_u, nx, 0)  # object locked
-    speed = Form(L_u.T @ S_u, L_u)
-    effort = Form(L_q.T @ S_a, L_q)
+    speed = Form(L["Wu"].T @ S_u, L_inv_T["Wu"])
+    effort = Form(L["Wq"].T @ S_a, L_inv_T["Wq"])
     speed_min = speed.minimised_over(K_a, indet - pf)  # worst case over the indeterminacy
     effort_min = effort.minimised_over(K_u, ku - pf)  # optimal over the redundancy
-    V_kin = complement(N, np.hstack([K_a, K_u]), indet + ku - pf)
+    V_kin = complement(N, np.concatenate([K_a, K_u], axis=2), indet + ku - pf)
     V_ak = complement(N, K_a, indet)
     V_pk = complement(N, K_u, ku)
 
     # --- force indices on quotients of T = ker J_p^T ----------------------------------------
-    wrench = Form(L_w.T @ G, L_w)
-    torque = Form(L_tau.T @ (-J_a.T), L_tau)
+    wrench = Form(L["Ww"].T @ G, L_inv_T["Ww"])
+    torque = Form(L["Wtau"].T @ (-_T(J_a)), L_inv_T["Wtau"])
     wrench_min = wrench.minimised_over(T_s, dim_Ts - hyp)
     torque_min = torque.minimised_over(T_h, dim_Th - hyp)
     V_act = complement(T, T_s, dim_Ts)
     V_pas = complement(T, T_h, dim_Th)
-    V_17 = complement(T, np.hstack([T_h, T_s]), dim_Th + dim_Ts - hyp)
+    V_17 = complement(T, np.concatenate([T_h, T_s], axis=2), dim_Th + dim_Ts - hyp)
 
-    indices = {
-        "kinematic": solve_pencil(V_kin, speed_min, effort_min, 0, 0, warnings, "kinematic"),
-        "active_force": solve_pencil(
-            V_act, wrench_min, torque, dim_Th - hyp, 0, warnings, "active_force"
-        ),
-        "passive_force": solve_pencil(
-            V_pas, wrench, torque_min, 0, dim_Ts - hyp, warnings, "passive_force"
-        ),
-        "kinematic_active": solve_pencil(
-            V_ak, speed_min, effort, ku - pf, 0, warnings, "kinematic_active"
-        ),
-        "kinematic_passive": solve_pencil(
-            V_pk, speed, effort_min, 0, indet - pf, warnings, "kinematic_passive"
-        ),
-        "force_worst_optimized": solve_pencil(
-            V_17, wrench_min, torque_min, 0, 0, warnings, "force_worst_optimized"
-        ),
+    pencils = {
+        "kinematic": (V_kin, speed_min, effort_min, 0, 0),
+        "active_force": (V_act, wrench_min, torque, dim_Th - hyp, 0),
+        "passive_force": (V_pas, wrench, torque_min, 0, dim_Ts - hyp),
+        "kinematic_active": (V_ak, speed_min, effort, ku - pf, 0),
+        "kinematic_passive": (V_pk, speed, effort_min, 0, indet - pf),
+        "force_worst_optimized": (V_17, wrench_min, torque_min, 0, 0),
     }
-    bases = {
-        "N": N,
-        "K_a": K_a,
-        "K_u": K_u,
-        "ker_J_a": ker_Ja,
-        "ker_J_p": ker_Jp,
-        "ker_G_T": ker_GT,
-        "T": T,
-        "T_h": T_h,
-        "T_s": T_s,
-        "ker_G": ker_G,
-        "hyperstatic": hyper_basis,
+    solved = {
+        name: solve_pencil(V, num, den, zero, inf, warnings, name)
+        for name, (V, num, den, zero, inf) in pencils.items()
     }
-    return scale, decisions, mobility, statics, indices, bases, warnings
+    results = []
+    for j in range(k):
+        indices = {}
+        for name, (lam, task, joint, inf_task) in solved.items():
+            zero, inf = pencils[name][3], pencils[name][4]
+            if directions:
+                indices[name] = Index(lam[j], zero, inf, task[j], joint[j], inf_task[j])
+            else:
+                indices[name] = Index(lam[j], zero, inf, _EMPTY, _EMPTY, _EMPTY)
+        ov = int(overlap[j])
+        mobility = {
+            **base_mobility,
+            "all_coordinated": coord - x21 - x23 + ov,
+            "actuated_object_coordinated": x23,
+            "coordinated_overlap": ov,
+        }
+        an = Analysis(float(tol), float(scale[j]), mobility, dict(statics), indices, float(margins[j]), warnings[j])
+        if details:
+            an.decisions = [dc.decision(idx[j]) for dc in decided]
+            if dec_ov is not None:
+                an.decisions.append(dec_ov.decision(j))
+            an.bases = {
+                "N": N[j],
+                "K_a": K_a[j],
+                "K_u": K_u[j],
+                "ker_J_a": ker_Ja[j],
+                "ker_J_p": ker_Jp[j],
+                "ker_G_T": ker_GT[j],
+                "T": T[j],
+                "T_h": T_h[j],
+                "T_s": T_s[j],
+                "ker_G": ker_G[j],
+                "hyperstatic": hyper_basis[j],
+            }
+        results.append(an)
+    return results
+
+
+_EMPTY = np.zeros((0, 0))

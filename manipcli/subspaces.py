@@ -1,9 +1,10 @@
-"""Numerical subspaces: null spaces with recorded rank decisions, sums and complements.
+"""Numerical subspaces on stacks of matrices: rank decisions, bases, sums and complements.
 
-Every rank decision is made once, by singular values against ``tol * scale`` where ``scale`` is
-the mechanism's (``max(1, sigma_max)`` of the whole constraint matrix); derived subspaces are then
-built from orthonormal bases with dimensions that follow from those decisions, never from a second
-threshold.
+Every function takes arrays with a leading batch axis (shape ``(b, ...)``) so that many
+configurations are handled by one call of numpy's stacked SVD and eigenvalue routines; one
+configuration is a batch of one. A rank is decided once, by singular values against a
+threshold; derived subspaces are then built from orthonormal bases with dimensions that follow
+from those decisions, never from a second threshold.
 """
 
 from __future__ import annotations
@@ -26,67 +27,136 @@ class RankDecision:
     @property
     def margin(self) -> float:
         """How many times the singular values clear the threshold on the closer side (>= 1)."""
-        ratios = []
-        if self.smallest_kept is not None:
-            ratios.append(self.smallest_kept / self.threshold)
-        if self.largest_dropped is not None and self.largest_dropped > 0:
-            ratios.append(self.threshold / self.largest_dropped)
-        return min(ratios) if ratios else float("inf")
+        return decision_margin(self.threshold, self.smallest_kept, self.largest_dropped)
 
 
-def decide(
-    M: np.ndarray, threshold: float, label: str
-) -> tuple[np.ndarray, np.ndarray, RankDecision]:
-    """Decide the rank of ``M`` (shape (rows, cols)) once and return both null spaces.
+def decision_margin(threshold: float, kept: float | None, dropped: float | None) -> float:
+    ratios = []
+    if kept is not None:
+        ratios.append(kept / threshold)
+    if dropped is not None and dropped > 0:
+        ratios.append(threshold / dropped)
+    return min(ratios) if ratios else float("inf")
 
-    Returns ``ker M`` (shape (cols, cols - rank)) and ``ker M^T`` (shape (rows, rows - rank)),
-    each with orthonormal columns, and the :class:`RankDecision`.
-    """
-    rows, cols = M.shape
+
+@dataclass
+class Decided:
+    """A stack of matrices ``M`` (shape ``(b, rows, cols)``) with their SVDs and ranks."""
+
+    label: str
+    U: np.ndarray  # (b, rows, rows)
+    s: np.ndarray  # (b, min(rows, cols))
+    Vt: np.ndarray  # (b, cols, cols)
+    rank: np.ndarray  # (b,) int
+    threshold: np.ndarray  # (b,)
+    rows: int
+    cols: int
+
+    def ker(self, idx: np.ndarray, r: int) -> np.ndarray:
+        """Orthonormal ``ker M`` of the points ``idx`` whose rank is ``r``, shape (k, cols, cols - r)."""
+        return np.swapaxes(self.Vt[idx, r:, :], 1, 2)
+
+    def coker(self, idx: np.ndarray, r: int) -> np.ndarray:
+        """Orthonormal ``ker M^T``, shape (k, rows, rows - r)."""
+        return self.U[idx, :, r:]
+
+    def decision(self, i: int) -> RankDecision:
+        """The decision of point ``i`` as a :class:`RankDecision`."""
+        r = int(self.rank[i])
+        n = len(self.s[i])
+        kept = float(self.s[i, r - 1]) if r > 0 else None
+        if r < n:
+            dropped: float | None = float(self.s[i, r])
+        elif r < max(self.rows, self.cols):
+            dropped = 0.0
+        else:
+            dropped = None
+        return RankDecision(self.label, r, float(self.threshold[i]), kept, dropped)
+
+    def margins(self) -> np.ndarray:
+        """:meth:`RankDecision.margin` of every point, shape (b,)."""
+        b = len(self.rank)
+        out = np.full(b, np.inf)
+        n = self.s.shape[1]
+        if n == 0:
+            return out
+        r = self.rank
+        rows = np.arange(b)
+        kept = np.where(r > 0, self.s[rows, np.maximum(r - 1, 0)], np.nan)
+        dropped = np.where(r < n, self.s[rows, np.minimum(r, n - 1)], 0.0)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            out = np.fmin(out, np.where(r > 0, kept / self.threshold, np.inf))
+            out = np.fmin(out, np.where(dropped > 0, self.threshold / dropped, np.inf))
+        return out
+
+
+def decide(M: np.ndarray, threshold: np.ndarray, label: str) -> Decided:
+    """Decide the rank of every matrix of a stack: singular values above ``threshold`` count."""
+    b, rows, cols = M.shape
     if rows == 0 or cols == 0:
-        dropped = 0.0 if max(rows, cols) > 0 else None
-        return np.eye(cols), np.eye(rows), RankDecision(label, 0, threshold, None, dropped)
-    U, sv, Vt = np.linalg.svd(M, full_matrices=True)
-    rank = int(np.sum(sv > threshold))
-    kept = float(sv[rank - 1]) if rank > 0 else None
-    if rank < len(sv):
-        dropped: float | None = float(sv[rank])
-    elif rank < max(rows, cols):
-        dropped = 0.0
-    else:
-        dropped = None
-    return Vt[rank:].T.copy(), U[:, rank:].copy(), RankDecision(label, rank, threshold, kept, dropped)
+        return Decided(
+            label,
+            np.broadcast_to(np.eye(rows), (b, rows, rows)),
+            np.zeros((b, 0)),
+            np.broadcast_to(np.eye(cols), (b, cols, cols)),
+            np.zeros(b, dtype=int),
+            np.asarray(threshold, dtype=float),
+            rows,
+            cols,
+        )
+    U, s, Vt = np.linalg.svd(M, full_matrices=True)
+    rank = np.sum(s > np.asarray(threshold)[:, None], axis=1)
+    return Decided(label, U, s, Vt, rank, np.asarray(threshold, dtype=float), rows, cols)
 
 
 def orth(B: np.ndarray, rank: int) -> np.ndarray:
-    """Orthonormal basis of the column space of ``B`` whose dimension is known to be ``rank``.
+    """Orthonormal bases of the column spaces of a stack ``B`` (b, n, k), each of known ``rank``.
 
     ``B`` may have dependent columns (a basis image such as ``N_u K_a``); the dimension comes
     from earlier rank decisions, so no threshold is applied here.
     """
-    if rank <= 0 or B.size == 0:
-        return np.zeros((B.shape[0], 0))
+    b, n, k = B.shape
+    if rank <= 0 or k == 0:
+        return np.zeros((b, n, 0))
     U, _, _ = np.linalg.svd(B, full_matrices=False)
-    return U[:, :rank].copy()
+    return U[:, :, :rank]
 
 
 def complement(V: np.ndarray, B: np.ndarray, rank_B: int) -> np.ndarray:
-    """Orthonormal basis of the orthogonal complement of ``span B`` inside ``span V``.
+    """Orthonormal bases of the orthogonal complement of ``span B`` inside ``span V``.
 
-    ``V`` has orthonormal columns and ``span B`` (of dimension ``rank_B``) lies inside it.
+    ``V`` (b, n, k) has orthonormal columns and ``span B`` (of dimension ``rank_B``) lies in it.
     """
-    k = V.shape[1] - rank_B
-    if k <= 0:
-        return np.zeros((V.shape[0], 0))
+    b, n, k = V.shape
+    m = k - rank_B
+    if m <= 0:
+        return np.zeros((b, n, 0))
     if rank_B == 0:
         return V
     Q = orth(B, rank_B)
-    W = V - Q @ (Q.T @ V)
-    return orth(W, k)
+    W = V - Q @ (np.swapaxes(Q, 1, 2) @ V)
+    return orth(W, m)
 
 
 def embed(basis: np.ndarray, size: int, start: int) -> np.ndarray:
-    """Place the rows of ``basis`` at ``start`` in vectors of length ``size`` (zeros elsewhere)."""
-    out = np.zeros((size, basis.shape[1]))
-    out[start : start + basis.shape[0]] = basis
+    """Place the rows of a stack of bases at ``start`` in vectors of length ``size``."""
+    b, n, k = basis.shape
+    out = np.zeros((b, size, k))
+    out[:, start : start + n] = basis
     return out
+
+
+def sym_pencil(A: np.ndarray, D: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Generalized eigenpairs of stacks of symmetric ``A x = lam D x`` with ``D`` definite.
+
+    ``D`` is whitened through its own eigen-decomposition (``W = V E^{-1/2}``), so that the
+    call never fails on a batch; returns ``lam`` ascending (b, m) and ``X`` (b, m, m) with
+    ``X^T D X = I``.
+    """
+    e, Vd = np.linalg.eigh(D)
+    floor = np.finfo(float).tiny + np.finfo(float).eps * np.abs(e).max(axis=1, keepdims=True)
+    W = Vd / np.sqrt(np.maximum(e, floor))[:, None, :]
+    C = np.swapaxes(W, 1, 2) @ A @ W
+    C = 0.5 * (C + np.swapaxes(C, 1, 2))
+    lam, Y = np.linalg.eigh(C)
+    return lam, W @ Y
