@@ -321,7 +321,7 @@ def analyze_stack(
     Dx = np.concatenate([Dqa, Dqp, Du])
     back = {"N": Dx, "K_a": Dx, "K_u": Dx, "ker_J_a": Dqa, "ker_J_p": Dqp, "ker_G_T": Du}
     for an in nd:
-        for name, ix in an.indices.items():
+        for name, ix in an.indices.items() if directions else ():
             kin = name in KINEMATIC_INDICES
             ts, js = (Du, Dqa) if kin else (1.0 / Du, 1.0 / Dqa)
             an.indices[name] = Index(

@@ -1,0 +1,217 @@
+"""Closing the chains: the joints and object pose that satisfy every bilateral contact.
+
+From the file's configuration the relative pose of each bilateral contact (``complete``,
+``revolute``, ``prismatic``, ``spherical``) is kept fixed. For new values of some joints, a damped
+Gauss-Newton (Levenberg-Marquardt) iteration on stacks of configurations solves the other joints
+and the object pose. The residual of contact ``i`` is its selector rows (Tables 1-2) applied to
+the relative displacement ``[c_link - c_object; log(R_link R_object^T)]``, so the Jacobian of
+the residual is exactly ``[J  -G^T]`` of the analysis, restricted to the unknowns.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .chains import Chains, assemble_arrays, selector_stack
+from .errors import AnalysisError
+
+BILATERAL = ("complete", "revolute", "prismatic", "spherical")
+STATUS_OK, STATUS_UNREACHABLE, STATUS_NO_CONVERGENCE = "ok", "unreachable", "no_convergence"
+
+
+def log_rotation(R: np.ndarray) -> np.ndarray:
+    """Rotation vectors of rotation matrices (b, 3, 3) -> (b, 3), accurate near the identity."""
+    skew = 0.5 * np.stack([R[:, 2, 1] - R[:, 1, 2], R[:, 0, 2] - R[:, 2, 0], R[:, 1, 0] - R[:, 0, 1]], axis=1)
+    sin = np.linalg.norm(skew, axis=1)
+    cos = 0.5 * (np.trace(R, axis1=1, axis2=2) - 1.0)
+    angle = np.arctan2(sin, cos)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        factor = np.where(sin > 1e-12, angle / sin, 1.0 + sin**2 / 6.0)
+    return skew * factor[:, None]
+
+
+def exp_rotation(w: np.ndarray) -> np.ndarray:
+    """Rotation matrices of rotation vectors (b, 3) -> (b, 3, 3) (Rodrigues)."""
+    angle = np.linalg.norm(w, axis=1)
+    K = np.zeros((w.shape[0], 3, 3))
+    K[:, 0, 1], K[:, 0, 2], K[:, 1, 0] = -w[:, 2], w[:, 1], w[:, 2]
+    K[:, 1, 2], K[:, 2, 0], K[:, 2, 1] = -w[:, 0], -w[:, 1], w[:, 0]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        a = np.where(angle > 1e-12, np.sin(angle) / angle, 1.0 - angle**2 / 6.0)
+        b = np.where(angle > 1e-12, (1.0 - np.cos(angle)) / angle**2, 0.5 - angle**2 / 24.0)
+    return np.eye(3) + a[:, None, None] * K + b[:, None, None] * (K @ K)
+
+
+@dataclass
+class State:
+    """Configurations of a stack: joint variables (b, q), reference points (b, 3), object
+    orientations (b, 3, 3) relative to the file's."""
+
+    Q: np.ndarray
+    P: np.ndarray
+    R: np.ndarray
+
+    def take(self, idx: np.ndarray) -> State:
+        return State(self.Q[idx].copy(), self.P[idx].copy(), self.R[idx].copy())
+
+
+@dataclass
+class Solved:
+    state: State
+    residual: np.ndarray  # (b,) largest dimensionless residual component
+    status: np.ndarray  # (b,) object: STATUS_*
+    iterations: np.ndarray  # (b,)
+
+
+class Closure:
+    """The closure constraints of a mechanism, with the joints in ``free`` as unknowns.
+
+    Parameters
+    ----------
+    chains : the mechanism's structure.
+    free : boolean mask over the joints solved for (the others are held at their given values).
+    length_scale : lengths are divided by it in the residual and the step (as in the analysis).
+    tol : convergence: largest dimensionless residual component.
+    ok_tol : a point counts as closed (status ``ok``) below this residual.
+    max_iter : iteration limit.
+    """
+
+    def __init__(
+        self,
+        chains: Chains,
+        free: np.ndarray,
+        *,
+        length_scale: float = 1.0,
+        tol: float = 1e-13,
+        ok_tol: float = 1e-10,
+        max_iter: int = 60,
+    ):
+        others = sorted({c.type for c in chains.contacts} - set(BILATERAL))
+        if others:
+            names = [c.name for c in chains.contacts if c.type not in BILATERAL]
+            raise AnalysisError(
+                "closure needs bilateral contacts (complete, revolute, prismatic, spherical); "
+                f"contacts {', '.join(map(repr, names))} are of type {', '.join(others)}, whose relative "
+                "pose changes as the mechanism moves"
+            )
+        self.chains = chains
+        self.free = np.asarray(free, dtype=bool)
+        self.ell = float(length_scale)
+        self.tol, self.ok_tol, self.max_iter = tol, ok_tol, max_iter
+        Q0 = chains.q0[None]
+        links, _, _ = chains.frames(Q0)
+        # Each contact's frame on the object, in the object frame (origin p0, orientation I).
+        self.c_obj = []  # contact point minus p0, object frame
+        self.R_obj = []  # orientation of the link at the file's configuration
+        for c in chains.contacts:
+            T = links[c.limb][0, c.link]
+            self.c_obj.append(T[:3, :3] @ c.point + T[:3, 3] - chains.p0)
+            self.R_obj.append(T[:3, :3].copy())
+        self.planar = chains.planar
+        s = 2 if self.planar else 3
+        self.s = s
+        # Scaling of rows and unknowns (dimensionless, as in the analysis).
+        self.col_scale = np.concatenate(
+            [np.where(chains.prismatic[self.free], self.ell, 1.0), np.where(np.arange(s + (1 if self.planar else 3)) < s, self.ell, 1.0)]
+        )
+
+    def initial(self, Q: np.ndarray) -> State:
+        """The file's object pose for each row of ``Q``."""
+        b = Q.shape[0]
+        return State(Q.copy(), np.broadcast_to(self.chains.p0, (b, 3)).copy(), np.broadcast_to(np.eye(3), (b, 3, 3)).copy())
+
+    def _evaluate(self, st: State, jacobian: bool):
+        ch = self.chains
+        links, O, Zj = ch.frames(st.Q)
+        C, Z, X = ch.contact_frames(links)
+        b = st.Q.shape[0]
+        fr, mr, Zo = [], [], np.zeros_like(Z)
+        for i, c in enumerate(ch.contacts):
+            T = links[c.limb][:, c.link]
+            c_o = st.P + st.R @ self.c_obj[i]
+            R_l = T[:, :3, :3]
+            R_o = st.R @ self.R_obj[i]
+            e_p = C[:, i] - c_o
+            e_r = log_rotation(R_l @ np.swapaxes(R_o, 1, 2))
+            zo = R_o @ c.z if c.z is not None else np.zeros((b, 3))
+            Zo[:, i] = zo
+            FS, MS = selector_stack(c.type, self.planar, zo, X[:, i])
+            if self.planar:
+                fr.append(FS @ e_p[:, :2, None])
+                mr.append(MS @ e_r[:, 2:, None])
+            else:
+                fr.append(FS @ e_p[:, :, None])
+                mr.append(MS @ e_r[:, :, None])
+        r = np.concatenate(fr + mr, axis=1)[:, :, 0] if ch.contacts else np.zeros((b, 0))
+        n_force = sum(f.shape[1] for f in fr)
+        row_scale = np.where(np.arange(r.shape[1]) < n_force, 1.0 / self.ell, 1.0)
+        r = r * row_scale
+        if not jacobian:
+            return r, None
+        J, G = assemble_arrays(ch, O, Zj, C, Zo, X, st.P)
+        A = np.concatenate([J[:, :, self.free], -np.swapaxes(G, 1, 2)], axis=2)
+        A = row_scale[None, :, None] * A * self.col_scale[None, None, :]
+        return r, A
+
+    def _step(self, st: State, dx: np.ndarray) -> State:
+        dx = dx * self.col_scale
+        nf = int(self.free.sum())
+        Q = st.Q.copy()
+        Q[:, self.free] += dx[:, :nf]
+        if self.planar:
+            P = st.P + np.concatenate([dx[:, nf : nf + 2], np.zeros((len(Q), 1))], axis=1)
+            w = np.zeros((len(Q), 3))
+            w[:, 2] = dx[:, nf + 2]
+        else:
+            P = st.P + dx[:, nf : nf + 3]
+            w = dx[:, nf + 3 : nf + 6]
+        return State(Q, P, exp_rotation(w) @ st.R)
+
+    def solve(self, st: State) -> Solved:
+        """Close every configuration of the stack, starting from ``st`` (changed in place)."""
+        b = st.Q.shape[0]
+        r, A = self._evaluate(st, True)
+        res = np.abs(r).max(axis=1, initial=0.0)
+        mu = np.full(b, 1e-12)
+        active = res > self.tol
+        iters = np.zeros(b, dtype=int)
+        stalled = np.zeros(b, dtype=bool)
+        for _ in range(self.max_iter):
+            idx = np.nonzero(active)[0]
+            if len(idx) == 0:
+                break
+            Ai, ri = A[idx], r[idx]
+            AAt = Ai @ np.swapaxes(Ai, 1, 2)
+            m = AAt.shape[1]
+            lhs = AAt + (mu[idx, None, None] * (1.0 + np.trace(AAt, axis1=1, axis2=2)[:, None, None])) * np.eye(m)
+            try:
+                y = np.linalg.solve(lhs, ri[:, :, None])
+            except np.linalg.LinAlgError:
+                y = np.linalg.lstsq(lhs[0], ri[0], rcond=None)[0][None, :, None] if len(idx) == 1 else np.stack(
+                    [np.linalg.lstsq(L_, r_, rcond=None)[0] for L_, r_ in zip(lhs, ri, strict=True)]
+                )[:, :, None]
+            dx = -(np.swapaxes(Ai, 1, 2) @ y)[:, :, 0]
+            trial = self._step(st.take(idx), dx)
+            r_new, A_new = self._evaluate(trial, True)
+            res_new = np.abs(r_new).max(axis=1, initial=0.0)
+            better = res_new < res[idx]
+            acc = idx[better]
+            st.Q[acc], st.P[acc], st.R[acc] = trial.Q[better], trial.P[better], trial.R[better]
+            r[acc], A[acc], res[acc] = r_new[better], A_new[better], res_new[better]
+            iters[idx] += 1
+            mu[acc] = np.maximum(mu[acc] * 0.1, 1e-15)
+            rej = idx[~better]
+            mu[rej] *= 10.0
+            stalled[rej] = mu[rej] > 1e6
+            active = (res > self.tol) & ~stalled
+        status = np.where(res <= self.ok_tol, STATUS_OK, STATUS_NO_CONVERGENCE).astype(object)
+        # A least-squares minimum that is not a solution: the configuration is out of reach.
+        bad = np.nonzero(res > self.ok_tol)[0]
+        if len(bad):
+            g = np.linalg.norm((np.swapaxes(A[bad], 1, 2) @ r[bad][:, :, None])[:, :, 0], axis=1)
+            scale = np.linalg.norm(A[bad], axis=(1, 2)) * np.linalg.norm(r[bad], axis=1)
+            out = (g <= 1e-6 * np.maximum(scale, 1e-300)) | stalled[bad]
+            status[bad[out]] = STATUS_UNREACHABLE
+        return Solved(st, res, status, iters)
