@@ -1,0 +1,219 @@
+"""Sweeps: closure against the five-bar's inverse kinematics, batched against per-point analysis."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+
+import numpy as np
+import pytest
+from conftest import SPECS
+from numpy.testing import assert_allclose
+from typer.testing import CliRunner
+
+import manipcli
+from manipcli.analysis import INDEX_NAMES, analyze_assembly
+from manipcli.chains import Chains
+from manipcli.cli import app
+from manipcli.closure import Closure
+from manipcli.errors import AnalysisError
+from manipcli.sweep import Sweep, Vary
+
+FIVEBAR = SPECS / "fivebar_a.yaml"
+# The five-bar's geometry (math.md): ground pivots, link lengths, the object j2-j3 and p.
+J1, J5 = np.array([0.0, 0.0]), np.array([2.0, 0.0])
+L1, L5, L4 = 1.092033, 1.362410, 1.215022
+# The file's configuration by hand (planar standard DH: absolute angles add up along a limb).
+J2_0 = J1 + L1 * np.array([np.cos(0.587204), np.sin(0.587204)])
+J3_0 = J5 + L5 * np.array([np.cos(2.399493), np.sin(2.399493)]) + L4 * np.array(
+    [np.cos(2.399493 - 2.506863), np.sin(2.399493 - 2.506863)]
+)
+P_0 = np.array([1.556485, 0.697793])
+
+
+def five_bar_ik(q1: float, q5: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Closed form: j2, j4 from the actuated angles; j3 on the two circles, on the file's branch."""
+    j2 = J1 + L1 * np.array([np.cos(q1), np.sin(q1)])
+    j4 = J5 + L5 * np.array([np.cos(q5), np.sin(q5)])
+    r2 = np.linalg.norm(J3_0 - J2_0)  # the object's length
+    dvec = j4 - j2
+    dist = np.linalg.norm(dvec)
+    a = (r2**2 - L4**2 + dist**2) / (2 * dist)
+    h = np.sqrt(r2**2 - a**2)
+    mid = j2 + a * dvec / dist
+    perp = np.array([-dvec[1], dvec[0]]) / dist
+    # the file's branch: j3 on the same side of j2->j4 as in the file
+    d0 = (J5 + L5 * np.array([np.cos(2.399493), np.sin(2.399493)])) - J2_0
+    side = np.sign(d0[0] * (J3_0 - J2_0)[1] - d0[1] * (J3_0 - J2_0)[0])
+    side_h = np.sign(dvec[0] * perp[1] - dvec[1] * perp[0])
+    j3 = mid + side * side_h * h * perp
+    return j2, j3, j4
+
+
+def angle(v: np.ndarray) -> float:
+    return float(np.arctan2(v[1], v[0]))
+
+
+@pytest.fixture(scope="module")
+def loaded():
+    return manipcli.load(FIVEBAR)
+
+
+def reachable(q1: float, q5: float) -> bool:
+    """The two circles about j2 and j4 meet: the chain closes."""
+    j2 = J1 + L1 * np.array([np.cos(q1), np.sin(q1)])
+    j4 = J5 + L5 * np.array([np.cos(q5), np.sin(q5)])
+    dist = np.linalg.norm(j4 - j2)
+    r2 = np.linalg.norm(J3_0 - J2_0)
+    return abs(r2 - L4) < dist < r2 + L4
+
+
+def test_closure_matches_the_inverse_kinematics(loaded):
+    ch = Chains.of(loaded)
+    closure = Closure(ch, ~ch.actuated, length_scale=1.7)
+    rng = np.random.default_rng(0)
+    Q = np.repeat(ch.q0[None], 20, axis=0)
+    Q[:, 0] += rng.uniform(-0.1, 0.1, 20)  # j1
+    Q[:, 2] += rng.uniform(-0.1, 0.1, 20)  # j5
+    assert all(reachable(Q[k, 0], Q[k, 2]) for k in range(20))
+    sol = closure.solve(closure.initial(Q))
+    assert set(sol.status) == {"ok"}
+    assert sol.residual.max() < 1e-12
+    for k in range(20):
+        q1, q5 = Q[k, 0], Q[k, 2]
+        j2, j3, j4 = five_bar_ik(q1, q5)
+        q = sol.state.Q[k]
+        # standard DH: the object (welded to limb A's last frame) turns by the change of q1 + q2,
+        # and the link j4-j3 lies at the absolute angle q5 + q4
+        turn = angle(j3 - j2) - angle(J3_0 - J2_0)
+        assert np.exp(1j * turn) == pytest.approx(np.exp(1j * (q1 + q[1] - (0.587204 - 0.444875))), abs=1e-9)
+        assert np.exp(1j * angle(j3 - j4)) == pytest.approx(np.exp(1j * (q5 + q[3])), abs=1e-9)
+        # the reference point moves rigidly with the link j2-j3
+        phi = angle(j3 - j2) - angle(J3_0 - J2_0)
+        rot = np.array([[np.cos(phi), -np.sin(phi)], [np.sin(phi), np.cos(phi)]])
+        assert_allclose(sol.state.P[k, :2], j2 + rot @ (P_0 - J2_0), atol=1e-9)
+
+
+def test_unreachable_points_are_marked_and_the_sweep_goes_on(loaded):
+    # j5 from the file's 2.4 rad down to -0.6: j4 swings away from j2 until the chain opens.
+    sw = Sweep(loaded, [Vary("j1", 0.587204, 0.587204, 1), Vary("j5", 2.399493, -0.6, 31)])
+    pts = list(sw.points())
+    status = [p.status for p in pts]
+    assert status[0] == "ok" and status[-1] == "unreachable"
+    for p in pts:
+        feasible = reachable(p.joints[0], p.joints[2])
+        if p.status == "ok":
+            assert p.residual < 1e-10 and p.analysis is not None
+            assert feasible
+            j2, j3, j4 = five_bar_ik(p.joints[0], p.joints[2])
+            assert np.exp(1j * angle(j3 - j4)) == pytest.approx(np.exp(1j * (p.joints[2] + p.joints[3])), abs=1e-8)
+        else:
+            assert p.analysis is None and not feasible
+
+
+def test_sweep_at_the_file_configuration_gives_the_numbers_of_analyze(loaded):
+    sw = Sweep(loaded, [Vary("j1", 0.587204, 0.587204, 1), Vary("j5", 2.399493, 2.399493, 1)])
+    (pt,) = list(sw.points())
+    ref = manipcli.analyze(loaded)
+    assert pt.status == "ok"
+    assert pt.analysis.mobility == ref.mobility and pt.analysis.statics == ref.statics
+    for name in INDEX_NAMES:
+        assert_allclose(pt.analysis.indices[name].eigenvalues, ref[name].eigenvalues, rtol=1e-12, atol=0)
+        assert pt.analysis.indices[name].infinite == ref[name].infinite
+
+
+def test_batched_analysis_equals_the_per_point_path(loaded):
+    """Stacked analysis of many closed points against analyze_assembly one point at a time."""
+    sw = Sweep(loaded, [Vary("j1", 0.2, 1.2, 9), Vary("j5", 2.0, 2.8, 7)])
+    state, _, status = sw.close()
+    ok = np.nonzero(status == "ok")[0]
+    assert len(ok) > 40
+    batched = sw.analyze_points(state.Q[ok], state.P[ok])
+    ch = sw.chains
+    for k, i in enumerate(ok):
+        J, G = ch.assemble(state.Q[i : i + 1], state.P[i : i + 1])
+        asm = sw.asm
+        single_asm = type(asm)(**{**asm.__dict__, "J": J[0], "G": G[0]})
+        single = analyze_assembly(single_asm, sw.weights)
+        assert batched[k].mobility == single.mobility
+        for name in INDEX_NAMES:
+            assert_allclose(batched[k].indices[name].eigenvalues, single.indices[name].eigenvalues, rtol=1e-9)
+
+
+def test_stacked_assembly_equals_the_file_assembly_on_random_mechanisms():
+    import mechanisms as M
+
+    for mech in M.random_spatial_set(12, seed=5) + M.random_planar_set(12, seed=6) + [M.stewart()]:
+        L = manipcli.load(mech)
+        asm = manipcli.matrices(L)
+        ch = Chains.of(L)
+        J, G = ch.assemble(ch.q0[None], ch.p0[None])
+        assert_allclose(J[0], asm.J, atol=1e-12)
+        assert_allclose(G[0], asm.G, atol=1e-12)
+
+
+def test_stewart_sweep_closes_the_legs():
+    import mechanisms as M
+
+    L = manipcli.load(M.stewart())
+    ch = Chains.of(L)
+    legs = [n for n, p in zip(ch.joint_names, ch.prismatic, strict=True) if p]
+    q0 = dict(zip(ch.joint_names, ch.q0, strict=True))
+    sw = Sweep(L, [Vary(legs[0], q0[legs[0]] - 0.05, q0[legs[0]] + 0.05, 5), Vary(legs[3], q0[legs[3]], q0[legs[3]] + 0.05, 3)])
+    pts = list(sw.points())
+    assert all(p.status == "ok" and p.residual < 1e-10 for p in pts)
+    # the leg lengths are what was asked: |a_i - b_i| = d_i for every leg at every point
+    for p in pts:
+        assert p.joints[ch.joint_names.index(legs[0])] == pytest.approx(sw.vary[0].values[p.index // 3])
+
+
+def test_too_many_or_unknown_joints_are_refused(loaded):
+    with pytest.raises(AnalysisError, match="degree"):
+        Sweep(loaded, [Vary("j1", 0, 1, 2), Vary("j5", 0, 1, 2), Vary("j2", 0, 1, 2)])
+    with pytest.raises(AnalysisError, match="no joint"):
+        Sweep(loaded, [Vary("jx", 0, 1, 2)])
+    with pytest.raises(AnalysisError, match="twice"):
+        Sweep(loaded, [Vary("j1", 0, 1, 2), Vary("j1", 0, 1, 2)])
+
+
+def test_vary_parsing():
+    assert Vary.parse("j1=0.1:0.5:3") == Vary("j1", 0.1, 0.5, 3)
+    for bad in ["j1", "j1=1:2", "j1=a:2:3", "j1=1:2:0", "j1=1:2:x"]:
+        with pytest.raises(ValueError):
+            Vary.parse(bad)
+
+
+def test_sweep_command_csv_json_jsonl(tmp_path):
+    runner = CliRunner()
+    args = ["sweep", str(FIVEBAR), "--vary", "j1=0.4:0.8:3", "--vary", "j5=2.3:2.5:2"]
+    out = runner.invoke(app, [*args, "--format", "csv"])
+    assert out.exit_code == 0, out.output
+    rows = list(csv.DictReader(io.StringIO(out.stdout)))
+    assert len(rows) == 6 and rows[0]["status"] == "ok"
+    assert float(rows[0]["kinematic.isotropy"]) == pytest.approx(
+        float(rows[0]["kinematic.min"]) / float(rows[0]["kinematic.max"])
+    )
+    lines = runner.invoke(app, [*args, "-f", "jsonl"]).stdout.splitlines()
+    assert len(lines) == 6 and json.loads(lines[5])["point"] == 5
+    data = json.loads(runner.invoke(app, [*args, "-f", "json"]).stdout)
+    assert data["format"] == "manipcli.sweep/1" and len(data["points"]) == 6
+    target = tmp_path / "s.csv"
+    assert runner.invoke(app, [*args, "-o", str(target)]).exit_code == 0
+    assert target.read_text().startswith("point,j1,")
+
+
+def test_sweep_command_errors():
+    runner = CliRunner()
+    out = runner.invoke(app, ["sweep", str(FIVEBAR), "--vary", "j1=0:1"])
+    assert out.exit_code == 2
+    out = runner.invoke(app, ["sweep", str(FIVEBAR), "--vary", "j9=0:1:3"])
+    assert out.exit_code == 1 and "no joint" in out.stderr and "Traceback" not in out.output
+
+
+def test_sweep_refuses_unilateral_contacts(tmp_path):
+    import mechanisms as M
+
+    L = manipcli.load(M.two_finger_point_grasp())
+    with pytest.raises(AnalysisError, match="bilateral"):
+        Sweep(L, [Vary(L.mechanism.limbs[0].joints[0].name, 0, 0.1, 2)])
