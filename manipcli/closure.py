@@ -169,16 +169,17 @@ class Closure:
             w = dx[:, nf + 3 : nf + 6]
         return State(Q, P, exp_rotation(w) @ st.R)
 
-    def solve(self, st: State) -> Solved:
+    def solve(self, st: State, max_iter: int | None = None) -> Solved:
         """Close every configuration of the stack, starting from ``st`` (changed in place)."""
         b = st.Q.shape[0]
+        limit = self.max_iter if max_iter is None else max_iter
         r, A = self._evaluate(st, True)
         res = np.abs(r).max(axis=1, initial=0.0)
         mu = np.full(b, 1e-12)
         active = res > self.tol
         iters = np.zeros(b, dtype=int)
         stalled = np.zeros(b, dtype=bool)
-        for _ in range(self.max_iter):
+        for _ in range(limit):
             idx = np.nonzero(active)[0]
             if len(idx) == 0:
                 break
@@ -203,8 +204,14 @@ class Closure:
             iters[idx] += 1
             mu[acc] = np.maximum(mu[acc] * 0.1, 1e-15)
             rej = idx[~better]
-            mu[rej] *= 10.0
-            stalled[rej] = mu[rej] > 1e6
+            mu[rej] *= 100.0
+            stalled[rej] = mu[rej] > 1e4
+            # A stationary point of |r|^2 that is not a solution: no step can close the chain.
+            far = idx[res[idx] > self.ok_tol]
+            if len(far):
+                g = np.linalg.norm(np.einsum("bij,bi->bj", A[far], r[far]), axis=1)
+                size = np.linalg.norm(A[far], axis=(1, 2)) * np.linalg.norm(r[far], axis=1)
+                stalled[far] |= g <= 1e-7 * size
             active = (res > self.tol) & ~stalled
         status = np.where(res <= self.ok_tol, STATUS_OK, STATUS_NO_CONVERGENCE).astype(object)
         # A least-squares minimum that is not a solution: the configuration is out of reach.
@@ -212,6 +219,7 @@ class Closure:
         if len(bad):
             g = np.linalg.norm((np.swapaxes(A[bad], 1, 2) @ r[bad][:, :, None])[:, :, 0], axis=1)
             scale = np.linalg.norm(A[bad], axis=(1, 2)) * np.linalg.norm(r[bad], axis=1)
-            out = (g <= 1e-6 * np.maximum(scale, 1e-300)) | stalled[bad]
+            # stationary, stalled, or still far from closing after the iterations: out of reach
+            out = (g <= 1e-6 * np.maximum(scale, 1e-300)) | stalled[bad] | (res[bad] > 1e-6)
             status[bad[out]] = STATUS_UNREACHABLE
         return Solved(st, res, status, iters)

@@ -82,6 +82,10 @@ class Sweep:
     independently, or when a contact is not bilateral.
     """
 
+    #: Gauss-Newton iterations for a point started from a closed neighbour (it needs 3 or 4
+    #: from a neighbour on the grid; more means it is out of reach or on another branch).
+    layer_iterations = 20
+
     def __init__(self, loaded: Loaded, vary: list[Vary], *, tol: float = DEFAULT_TOL, chunk: int = 2048):
         self.loaded = loaded
         self.mech = loaded.mechanism
@@ -173,12 +177,40 @@ class Sweep:
             src = np.fromiter(cand.values(), dtype=int)
             init = State(Q[src].copy(), P[src].copy(), R[src].copy())
             init.Q[:, self.idx] = values[pts]
-            sol = self.closure.solve(init)
+            sol = self.closure.solve(init, max_iter=self.layer_iterations)
+            again = np.nonzero((sol.status != STATUS_OK) & (sol.residual < 1e-6))[0]
+            if len(again):  # slow convergence near a singularity: a second, longer attempt
+                retry = self.closure.solve(sol.state.take(again))
+                sol.state.Q[again], sol.state.P[again], sol.state.R[again] = retry.state.Q, retry.state.P, retry.state.R
+                sol.residual[again], sol.status[again] = retry.residual, retry.status
             Q[pts], P[pts], R[pts] = sol.state.Q, sol.state.P, sol.state.R
             residual[pts], status[pts], done[pts] = sol.residual, sol.status, True
             if progress:
                 progress(len(pts))
             frontier = list(pts)
+
+        # Repair: a point that failed from one neighbour may close from another closed one
+        # (near the workspace boundary the first start can be poor).
+        tried: set[tuple[int, int]] = set()
+        for _ in range(4):
+            cand = {}
+            for f in np.nonzero(status != STATUS_OK)[0]:
+                for nb in self._neighbours(int(f)):
+                    if status[nb] == STATUS_OK and (int(f), nb) not in tried:
+                        cand[int(f)] = nb
+                        tried.add((int(f), nb))
+                        break
+            if not cand:
+                break
+            pts = np.fromiter(cand.keys(), dtype=int)
+            src = np.fromiter(cand.values(), dtype=int)
+            init = State(Q[src].copy(), P[src].copy(), R[src].copy())
+            init.Q[:, self.idx] = values[pts]
+            sol = self.closure.solve(init)
+            fixed = sol.status == STATUS_OK
+            good = pts[fixed]
+            Q[good], P[good], R[good] = sol.state.Q[fixed], sol.state.P[fixed], sol.state.R[fixed]
+            residual[good], status[good] = sol.residual[fixed], STATUS_OK
         return State(Q, P, R), residual, status
 
     def _neighbours(self, flat: int) -> Iterator[int]:

@@ -217,3 +217,14 @@ def test_sweep_refuses_unilateral_contacts(tmp_path):
     L = manipcli.load(M.two_finger_point_grasp())
     with pytest.raises(AnalysisError, match="bilateral"):
         Sweep(L, [Vary(L.mechanism.limbs[0].joints[0].name, 0, 0.1, 2)])
+
+
+def test_grid_status_matches_the_closed_form_workspace(loaded):
+    """Every grid point is closed exactly when the two circles about j2 and j4 meet."""
+    sw = Sweep(loaded, [Vary("j1", 0.0, 1.5, 30), Vary("j5", 1.5, 3.0, 30)])
+    _, residual, status = sw.close()
+    values = sw.grid_values(np.arange(sw.size))
+    feasible = np.array([reachable(a, b) for a, b in values])
+    assert feasible.sum() < sw.size  # the grid crosses the workspace boundary
+    assert np.array_equal(status == "ok", feasible)
+    assert residual[status == "ok"].max() < 1e-10
