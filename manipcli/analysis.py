@@ -150,6 +150,7 @@ def solve_pencil(
     infinite: int,
     warnings: list[list[str]],
     label: str,
+    directions: bool = True,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Eigenvalues of ``num(x) = lambda den(x)`` on ``span V`` (b, ambient, m), for a stack.
 
@@ -204,6 +205,8 @@ def solve_pencil(
         lam = np.take_along_axis(lam, order, axis=1)
         finite_X = np.take_along_axis(finite_X, order[:, None, :], axis=2)
 
+    if not directions:
+        return lam, _EMPTY, _EMPTY, _EMPTY
     task = num.vectors(V @ finite_X)
     joint = den.vectors(V @ finite_X)
     task[lam == 0.0] = 0.0  # the imposed zeros: no performance, by the rank decisions
@@ -485,7 +488,7 @@ def _analyze_group(
         "force_worst_optimized": (V_17, wrench_min, torque_min, 0, 0),
     }
     solved = {
-        name: solve_pencil(V, num, den, zero, inf, warnings, name)
+        name: solve_pencil(V, num, den, zero, inf, warnings, name, directions)
         for name, (V, num, den, zero, inf) in pencils.items()
     }
     results = []

@@ -105,23 +105,17 @@ class Chains:
         for limb in self.limbs:
             n = len(limb.joints)
             out = np.empty((b, n + 1, 4, 4))
-            T = np.broadcast_to(limb.base, (b, 4, 4))
-            out[:, 0] = T
-            for k in range(n):
-                theta, d, a, alpha = limb.const[k]
-                v = Q[:, limb.joints[k]]
-                th = v if limb.revolute[k] else np.full(b, theta)
-                dd = np.full(b, d) if limb.revolute[k] else v
-                A = _dh_modified(th, dd, a, alpha) if limb.modified else _dh_standard(th, dd, a, alpha)
-                if limb.modified:
-                    T = T @ A
-                    F = T
-                else:
-                    F = T
-                    T = T @ A
-                origins[:, limb.joints[k]] = F[:, :3, 3]
-                axes[:, limb.joints[k]] = F[:, :3, 2]
-                out[:, k + 1] = T
+            out[:, 0] = limb.base
+            if n:
+                v = Q[:, limb.joints]  # (b, n)
+                theta = np.where(limb.revolute, v, limb.const[:, 0])
+                d = np.where(limb.revolute, limb.const[:, 1], v)
+                A = (_dh_modified if limb.modified else _dh_standard)(theta, d, limb.const[:, 2], limb.const[:, 3])
+                for k in range(n):
+                    out[:, k + 1] = out[:, k] @ A[:, k]
+                F = out[:, 1:] if limb.modified else out[:, :-1]  # the frame whose z is joint k's axis
+                origins[:, limb.joints] = F[:, :, :3, 3]
+                axes[:, limb.joints] = F[:, :, :3, 2]
             links.append(out)
         return links, origins, axes
 
@@ -153,26 +147,26 @@ class Chains:
 
 
 def _dh_standard(theta, d, a, alpha):
-    b = theta.shape[0]
+    """Stacked ``Rz(theta) Tz(d) Tx(a) Rx(alpha)``: arrays (b, n) and constants (n,) -> (b, n, 4, 4)."""
     ct, st = np.cos(theta), np.sin(theta)
     ca, sa = np.cos(alpha), np.sin(alpha)
-    A = np.zeros((b, 4, 4))
-    A[:, 0, 0], A[:, 0, 1], A[:, 0, 2], A[:, 0, 3] = ct, -st * ca, st * sa, a * ct
-    A[:, 1, 0], A[:, 1, 1], A[:, 1, 2], A[:, 1, 3] = st, ct * ca, -ct * sa, a * st
-    A[:, 2, 1], A[:, 2, 2], A[:, 2, 3] = sa, ca, d
-    A[:, 3, 3] = 1.0
+    A = np.zeros(theta.shape + (4, 4))
+    A[..., 0, 0], A[..., 0, 1], A[..., 0, 2], A[..., 0, 3] = ct, -st * ca, st * sa, a * ct
+    A[..., 1, 0], A[..., 1, 1], A[..., 1, 2], A[..., 1, 3] = st, ct * ca, -ct * sa, a * st
+    A[..., 2, 1], A[..., 2, 2], A[..., 2, 3] = sa, ca, d
+    A[..., 3, 3] = 1.0
     return A
 
 
 def _dh_modified(theta, d, a, alpha):
-    b = theta.shape[0]
+    """Stacked ``Rx(alpha) Tx(a) Rz(theta) Tz(d)``: arrays (b, n) and constants (n,) -> (b, n, 4, 4)."""
     ct, st = np.cos(theta), np.sin(theta)
     ca, sa = np.cos(alpha), np.sin(alpha)
-    A = np.zeros((b, 4, 4))
-    A[:, 0, 0], A[:, 0, 1], A[:, 0, 3] = ct, -st, a
-    A[:, 1, 0], A[:, 1, 1], A[:, 1, 2], A[:, 1, 3] = st * ca, ct * ca, -sa, -sa * d
-    A[:, 2, 0], A[:, 2, 1], A[:, 2, 2], A[:, 2, 3] = st * sa, ct * sa, ca, ca * d
-    A[:, 3, 3] = 1.0
+    A = np.zeros(theta.shape + (4, 4))
+    A[..., 0, 0], A[..., 0, 1], A[..., 0, 3] = ct, -st, a
+    A[..., 1, 0], A[..., 1, 1], A[..., 1, 2], A[..., 1, 3] = st * ca, ct * ca, -sa, -sa * d
+    A[..., 2, 0], A[..., 2, 1], A[..., 2, 2], A[..., 2, 3] = st * sa, ct * sa, ca, ca * d
+    A[..., 3, 3] = 1.0
     return A
 
 

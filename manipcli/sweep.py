@@ -214,16 +214,14 @@ class Sweep:
         return State(Q, P, R), residual, status
 
     def _neighbours(self, flat: int) -> Iterator[int]:
-        if not self.shape:
-            return
-        sub = list(np.unravel_index(flat, self.shape))
-        for a, size in enumerate(self.shape):
-            for step in (-1, 1):
-                k = sub[a] + step
-                if 0 <= k < size:
-                    s2 = list(sub)
-                    s2[a] = k
-                    yield int(np.ravel_multi_index(s2, self.shape))
+        stride = 1
+        for size in reversed(self.shape):  # C order: the last axis varies fastest
+            k = (flat // stride) % size
+            if k > 0:
+                yield flat - stride
+            if k < size - 1:
+                yield flat + stride
+            stride *= size
 
     # --- analysis -----------------------------------------------------------------------------
 
@@ -235,122 +233,166 @@ class Sweep:
             J[:, :, act], J[:, :, ~act], G, self.layout, self.weights, tol=self.tol, directions=False
         )
 
-    def _submit(self, executor, Q: np.ndarray, P: np.ndarray):
-        J, G = self.chains.assemble(Q, P)
-        act = self.chains.actuated
-        return executor.submit(
-            analyze_stack, J[:, :, act], J[:, :, ~act], G, self.layout, self.weights, tol=self.tol, directions=False
-        )
+    def _chunks(self, progress):
+        """Close the grid, then yield per chunk: the infos of its points and the closed ones."""
+        state, residual, status = self.close(progress)
+        unit = np.where(self.chains.prismatic, 1.0, self.mech.angle_scale)
+        for start in range(0, self.size, self.chunk):
+            sl = np.arange(start, min(start + self.chunk, self.size))
+            ok = sl[status[sl] == STATUS_OK]
+            infos = [
+                (int(i), state.Q[i] / unit, str(status[i]), float(residual[i]), state.P[i]) for i in sl
+            ]
+            yield infos, state.Q[ok], state.P[ok]
 
     def points(
-        self,
-        progress: Callable[[int], None] | None = None,
-        analyze: Callable | None = None,
-        executor: Any = None,
+        self, progress: Callable[[int], None] | None = None, analyze: Callable | None = None
     ) -> Iterator[Point]:
         """Every grid point in grid order, analysed chunk by chunk.
 
-        ``analyze`` replaces the batched analysis of a chunk (``(Q, P) -> list[Analysis]``);
-        with an ``executor`` (a process pool) chunks are analysed in parallel, a few ahead of
-        the one being written.
+        ``analyze`` replaces the batched analysis of a chunk (``(Q, P) -> list[Analysis]``).
         """
-        state, residual, status = self.close(progress)
         run = analyze or self.analyze_points
-        unit = np.where(self.chains.prismatic, 1.0, self.mech.angle_scale)
-        chunks = [np.arange(a, min(a + self.chunk, self.size)) for a in range(0, self.size, self.chunk)]
-        oks = [sl[status[sl] == STATUS_OK] for sl in chunks]
-        pending: dict[int, Any] = {}
-        window = 2 * getattr(executor, "_max_workers", 1)
-        for c, sl in enumerate(chunks):
-            ok = oks[c]
-            if executor is not None:
-                for ahead in range(c, min(c + window, len(chunks))):
-                    if ahead not in pending and len(oks[ahead]):
-                        pending[ahead] = self._submit(executor, state.Q[oks[ahead]], state.P[oks[ahead]])
-                analysed = pending.pop(c).result() if c in pending else []
+        for infos, Q, P in self._chunks(progress):
+            analysed = iter(run(Q, P) if len(Q) else [])
+            for i, q, st, res, obj in infos:
+                yield Point(i, q, st, res, obj, next(analysed) if st == STATUS_OK else None)
+
+    def lines(self, kind: str, progress: Callable[[int], None] | None = None, executor: Any = None) -> Iterator[str]:
+        """Every grid point as a text line (``csv`` or ``json``), in grid order.
+
+        With an ``executor`` (a process pool), chunks are analysed and formatted in parallel,
+        a few ahead of the one being written.
+        """
+        fmt = row_format(self)
+        if executor is None:
+            for infos, Q, P in self._chunks(progress):
+                analysed = iter(self.analyze_points(Q, P) if len(Q) else [])
+                pts = [Point(i, q, st, res, obj, next(analysed) if st == STATUS_OK else None) for i, q, st, res, obj in infos]
+                yield from format_points(kind, fmt, pts)
+            return
+        act = self.chains.actuated
+        pending = []
+        window = 2 * max(1, getattr(executor, "_max_workers", 1))
+        for infos, Q, P in self._chunks(progress):
+            if len(Q):
+                J, G = self.chains.assemble(Q, P)
             else:
-                analysed = run(state.Q[ok], state.P[ok]) if len(ok) else []
-            results = dict(zip(ok.tolist(), analysed, strict=True))
-            for i in sl:
-                yield Point(
-                    int(i), state.Q[i] / unit, str(status[i]), float(residual[i]), state.P[i], results.get(int(i))
+                J, G = np.zeros((0, self.asm.t, len(act))), np.zeros((0, self.asm.d, self.asm.t))
+            pending.append(
+                executor.submit(
+                    analyse_and_format, kind, fmt, self.layout, self.weights, self.tol, J[:, :, act], J[:, :, ~act], G, infos
                 )
+            )
+            if len(pending) >= window:
+                yield from pending.pop(0).result()
+        for fut in pending:
+            yield from fut.result()
 
 
 # --- rows ---------------------------------------------------------------------------------------
 
 
-def summary(eigenvalues: np.ndarray) -> dict[str, float | None]:
+def summary(eigenvalues: np.ndarray | list[float]) -> dict[str, float | None]:
     """Scalar summaries over the finite non-zero eigenvalues: min, max, isotropy (min/max) and
     volume (product of the semi-axes sqrt(lambda), proportional to the ellipsoid's volume)."""
-    nz = eigenvalues[eigenvalues > 0]
-    if len(nz) == 0:
+    values = eigenvalues.tolist() if isinstance(eigenvalues, np.ndarray) else eigenvalues
+    nz = [v for v in values if v > 0]
+    if not nz:
         return {"min": None, "max": None, "isotropy": None, "volume": None}
-    lo, hi = float(nz.min()), float(nz.max())
-    return {"min": lo, "max": hi, "isotropy": lo / hi, "volume": float(np.prod(np.sqrt(nz)))}
+    lo, hi = min(nz), max(nz)
+    return {"min": lo, "max": hi, "isotropy": lo / hi, "volume": math.sqrt(math.prod(nz))}
 
 
-def columns(sweep: Sweep) -> list[str]:
+@dataclass(frozen=True)
+class RowFormat:
+    """What formatting a row needs to know (small, so that worker processes receive it cheaply)."""
+
+    joint_names: list[str]
+    planar: bool
+    mobility_keys: list[str]
+    statics_keys: list[str]
+
+
+def row_format(sweep: Sweep) -> RowFormat:
+    return RowFormat(
+        list(sweep.chains.joint_names), sweep.mech.planar, list(sweep.base.mobility), list(sweep.base.statics)
+    )
+
+
+def columns(fmt: RowFormat) -> list[str]:
     """CSV header of a sweep."""
-    cols = ["point", *sweep.chains.joint_names, "status", "residual", "object.x", "object.y"]
-    if not sweep.mech.planar:
+    cols = ["point", *fmt.joint_names, "status", "residual", "object.x", "object.y"]
+    if not fmt.planar:
         cols.append("object.z")
     cols.append("margin")
-    cols += [f"mobility.{k}" for k in sweep.base.mobility]
-    cols += [f"statics.{k}" for k in sweep.base.statics]
+    cols += [f"mobility.{k}" for k in fmt.mobility_keys]
+    cols += [f"statics.{k}" for k in fmt.statics_keys]
     for name in INDEX_NAMES:
         cols += [f"{name}.{k}" for k in ("min", "max", "isotropy", "volume", "zero", "infinite", "eigenvalues")]
     return cols
 
 
-def point_dict(sweep: Sweep, pt: Point) -> dict[str, Any]:
+def point_dict(fmt: RowFormat, pt: Point) -> dict[str, Any]:
     """One point as JSON-ready data."""
-    k = 2 if sweep.mech.planar else 3
+    k = 2 if fmt.planar else 3
     out: dict[str, Any] = {
         "point": pt.index,
-        "joints": {n: float(v) for n, v in zip(sweep.chains.joint_names, pt.joints, strict=True)},
+        "joints": dict(zip(fmt.joint_names, pt.joints.tolist(), strict=True)),
         "status": pt.status,
         "residual": pt.residual if math.isfinite(pt.residual) else None,
-        "object": [float(x) for x in pt.object_point[:k]],
+        "object": pt.object_point[:k].tolist(),
     }
     an = pt.analysis
     if an is not None:
         out["margin"] = an.margin if math.isfinite(an.margin) else None
         out["mobility"] = dict(an.mobility)
         out["statics"] = dict(an.statics)
-        out["indices"] = {
-            name: {
-                **summary(an.indices[name].eigenvalues),
-                "zero": an.indices[name].zero,
-                "infinite": an.indices[name].infinite,
-                "eigenvalues": [float(v) for v in an.indices[name].eigenvalues],
-            }
-            for name in INDEX_NAMES
-        }
+        out["indices"] = {}
+        for name in INDEX_NAMES:
+            ix = an.indices[name]
+            values = ix.eigenvalues.tolist()
+            out["indices"][name] = {**summary(values), "zero": ix.zero, "infinite": ix.infinite, "eigenvalues": values}
         if an.warnings:
             out["warnings"] = list(an.warnings)
     return out
 
 
-def csv_row(sweep: Sweep, pt: Point) -> list[str]:
+def csv_row(fmt: RowFormat, pt: Point) -> list[str]:
     """One point as CSV cells (empty where the point has no analysis)."""
-    k = 2 if sweep.mech.planar else 3
-    cells = [str(pt.index), *(repr(float(v)) for v in pt.joints), pt.status]
+    k = 2 if fmt.planar else 3
+    cells = [str(pt.index), *map(repr, pt.joints.tolist()), pt.status]
     cells.append(repr(pt.residual) if math.isfinite(pt.residual) else "")
-    cells += [repr(float(x)) for x in pt.object_point[:k]]
+    cells += list(map(repr, pt.object_point[:k].tolist()))
     an = pt.analysis
-    n_dims = len(sweep.base.mobility) + len(sweep.base.statics)
     if an is None:
-        return cells + [""] * (1 + n_dims + 7 * len(INDEX_NAMES))
+        return cells + [""] * (1 + len(fmt.mobility_keys) + len(fmt.statics_keys) + 7 * len(INDEX_NAMES))
     cells.append(repr(an.margin) if math.isfinite(an.margin) else "")
-    cells += [str(an.mobility[key]) for key in sweep.base.mobility]
-    cells += [str(an.statics[key]) for key in sweep.base.statics]
+    cells += [str(an.mobility[key]) for key in fmt.mobility_keys]
+    cells += [str(an.statics[key]) for key in fmt.statics_keys]
     for name in INDEX_NAMES:
         ix = an.indices[name]
-        sm = summary(ix.eigenvalues)
+        values = ix.eigenvalues.tolist()
+        sm = summary(values)
         cells += ["" if sm[key] is None else repr(sm[key]) for key in ("min", "max", "isotropy", "volume")]
-        cells += [str(ix.zero), str(ix.infinite), ";".join(repr(float(v)) for v in ix.eigenvalues)]
+        cells += [str(ix.zero), str(ix.infinite), ";".join(map(repr, values))]
     return cells
+
+
+def format_points(kind: str, fmt: RowFormat, points: list[Point]) -> list[str]:
+    """Points as text lines (no newline): ``csv`` rows or compact JSON objects."""
+    from .result import dumps
+
+    if kind == "csv":  # no cell holds a comma, a quote or a newline
+        return [",".join(csv_row(fmt, p)) for p in points]
+    return [dumps(point_dict(fmt, p), indent=None) for p in points]
+
+
+def analyse_and_format(kind, fmt, layout, weights, tol, J_a, J_p, G, infos) -> list[str]:
+    """A chunk's rows, for a worker process: analyse the closed points, then format all."""
+    analysed = iter(analyze_stack(J_a, J_p, G, layout, weights, tol=tol, directions=False) if len(J_a) else [])
+    points = [Point(i, q, st, res, obj, next(analysed) if st == STATUS_OK else None) for i, q, st, res, obj in infos]
+    return format_points(kind, fmt, points)
 
 
 def header_dict(sweep: Sweep) -> dict[str, Any]:
