@@ -59,19 +59,24 @@ def per_point_rate(sweep: Sweep, count: int) -> float:
     return count / (time.perf_counter() - t0)
 
 
-def cold_start(runs: int) -> tuple[float, float]:
-    """Median wall times of a cold `manip analyze` and of the bare imports, interleaved."""
+STACK = "import numpy, yaml, typer, rich.console, rich.table; from pydantic import BaseModel"
+
+
+def cold_start(runs: int) -> tuple[float, float, float]:
+    """Median wall times of a cold `manip analyze`, of the bare imports, and of importing the
+    rest of the stack that the command needs (typer, rich, pydantic's BaseModel), interleaved."""
     manip = [sys.executable, "-m", "manipcli", "analyze", str(ROOT / "specs" / "fivebar_a.yaml")]
     bare = [sys.executable, "-c", "import numpy, pydantic, yaml"]
+    stack = [sys.executable, "-c", STACK]
     env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
     subprocess.run(manip, capture_output=True, check=True, env=env)  # write the bytecode caches
-    a, b = [], []
+    times: list[list[float]] = [[], [], []]
     for _ in range(runs):
-        for cmd, out in ((manip, a), (bare, b)):
+        for cmd, out in zip((manip, bare, stack), times, strict=True):
             t0 = time.perf_counter()
             subprocess.run(cmd, capture_output=True, check=True, env=env)
             out.append(time.perf_counter() - t0)
-    return statistics.median(a), statistics.median(b)
+    return statistics.median(times[0]), statistics.median(times[1]), statistics.median(times[2])
 
 
 def hand(fingers: int) -> dict:
@@ -158,7 +163,7 @@ def main() -> int:
     rate_st, wall_st = batched_rate(Sweep(st, vary))
     loop_st = per_point_rate(Sweep(st, vary), min(n_pp // 2, n_st * n_st))
 
-    cold, bare = cold_start(cold_runs)
+    cold, bare, stack = cold_start(cold_runs)
     scaling = hand_scaling([2, 4, 6, 8, 10], 256)
     mem_mb, mem_wall, mem_points = peak_memory(mem_axis)
 
@@ -192,9 +197,14 @@ def main() -> int:
         "|---|---|",
         f"| `manip analyze specs/fivebar_a.yaml` | {cold:.3f} |",
         f"| `python -c 'import numpy, pydantic, yaml'` | {bare:.3f} |",
-        f"| ratio | {cold / bare:.2f}× |",
+        f"| `python -c '{STACK}'` | {stack:.3f} |",
+        f"| ratio, manip analyze to the bare imports | {cold / bare:.2f}× |",
+        f"| ratio, the stack's imports alone to the bare imports | {stack / bare:.2f}× |",
         "",
-        f"Median of {cold_runs} runs each, interleaved, bytecode caches written.",
+        f"Median of {cold_runs} runs each, interleaved, bytecode caches written. `import pydantic`",
+        "alone is lazy; building models needs `BaseModel`, which imports pydantic-core and the",
+        "plugin loader. The third row is the floor set by the libraries the command needs before",
+        "any of manipcli runs; the rest is manipcli's own import, validation, analysis and table.",
         "",
         "## Growth with the number of fingers (spatial hand, soft-finger contacts)",
         "",
