@@ -4,13 +4,13 @@ VENV ?= .venv
 PYTHON := $(VENV)/bin/python
 STAMP := $(VENV)/.manipcli-installed
 
-.PHONY: install test lint golden
+.PHONY: install test lint golden bench docs
 
 $(PYTHON):
 	python3 -m venv $(VENV)
 
 $(STAMP): pyproject.toml | $(PYTHON)
-	$(PYTHON) -m pip install --quiet -e '.[test]'
+	$(PYTHON) -m pip install --quiet -e '.[test,plot]'
 	touch $(STAMP)
 
 install: $(STAMP)
@@ -26,3 +26,11 @@ lint: $(STAMP)
 # commit that stores it).
 golden: $(STAMP)
 	$(PYTHON) -m manipcli.golden regenerate specs golden
+
+# Regenerate the pictures in docs/ with the tool itself (the README shows docs/fivebar_cases.png).
+docs: $(STAMP)
+	$(VENV)/bin/manip plot specs/fivebar_a.yaml specs/fivebar_b.yaml specs/fivebar_c.yaml -o docs/fivebar_cases.png
+
+# Benchmarks: sweep throughput, cold start, growth with fingers, memory; writes docs/performance.md.
+bench: $(STAMP)
+	$(PYTHON) bench/run.py

@@ -1,0 +1,963 @@
+"""Pictures: a mechanism with its manipulability ellipses, and heat maps of a sweep.
+
+matplotlib is an optional dependency (``pip install 'manipcli[plot]'``); it is imported inside the
+functions that draw, never at module import. Figures are built with the object-oriented
+:class:`matplotlib.figure.Figure` API, without pyplot, so nothing here selects or needs a GUI
+backend: saving a figure renders it with Agg (PNG), or matplotlib's SVG and PDF backends.
+
+What is drawn (see ``docs/plots.md``): for an index with principal task vectors ``task_k``
+(``|task_k|_W = sqrt(lambda_k)``), the ellipsoid ``{sum_k c_k task_k : |c| <= 1}`` has the shape
+matrix ``E = sum_k task_k task_k^T`` (shape (d, d)); the picture shows its projection onto the
+translational (or rotational) components, the ellipse or ellipsoid with shape matrix
+``S = P E P^T``, centred at the reference point and multiplied by a length scale.
+
+References
+----------
+A. Bicchi, D. Prattichizzo, "Manipulability of Cooperating Robots with Passive Joints",
+ICRA 1998, section 5 and Fig. 3.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import os
+import uuid
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from .analysis import INDEX_NAMES, Index
+from .errors import ManipError
+
+if TYPE_CHECKING:  # pragma: no cover - typing only
+    from matplotlib.figure import Figure
+
+    from .result import Result
+
+MISSING_MATPLOTLIB = "matplotlib is not installed: pip install 'manipcli[plot]'"
+FORMATS = ("png", "svg", "pdf")
+DEFAULT_ELLIPSES = ("kinematic", "active_force", "passive_force")
+PARTS = ("translation", "rotation")
+STATUSES = ("ok", "unreachable", "no_convergence")
+SWEEP_STATS = ("min", "max", "isotropy", "volume", "zero", "infinite")
+
+PANEL_SIZE = (4.5, 4.8)  # inches per panel of `plot_mechanisms`
+SWEEP_SIZE = (6.0, 4.8)  # inches of `plot_sweep`
+DEFAULT_DPI = 150
+AUTO_FRACTION = 0.4  # auto scale: the largest semi-axis is at most this fraction of the mechanism's size
+
+# Colour and line style of each index; passive force wide and light, so that an active force
+# ellipse drawn dashed on top of it (they often coincide) stays visible.
+STYLE: dict[str, dict[str, Any]] = {
+    "kinematic": {"color": "#1f62b4", "linestyle": "-", "linewidth": 1.8, "zorder": 6},
+    "active_force": {"color": "#c8102e", "linestyle": (0, (5, 2.5)), "linewidth": 1.6, "zorder": 7},
+    "passive_force": {"color": "#35a047", "linestyle": "-", "linewidth": 3.2, "alpha": 0.55, "zorder": 5},
+    "kinematic_active": {"color": "#7b4fa8", "linestyle": "-.", "linewidth": 1.6, "zorder": 6},
+    "kinematic_passive": {"color": "#8c5a3c", "linestyle": (0, (1, 1.5)), "linewidth": 1.8, "zorder": 6},
+    "force_worst_optimized": {"color": "#e07b00", "linestyle": (0, (6, 2, 1, 2)), "linewidth": 1.6, "zorder": 7},
+}
+STATUS_COLORS = {"unreachable": "#c4c4c4", "no_convergence": "#5a5a5a"}
+WORKSPACE_STATUS_COLORS = {"unreachable": "#7f7f7f", "no_convergence": "#000000"}
+
+
+class PlotError(ManipError):
+    """A picture cannot be drawn as asked (missing matplotlib, a wrong option or sweep file)."""
+
+
+def require_matplotlib():
+    """The matplotlib module, or :class:`PlotError` with the install hint when it is missing."""
+    try:
+        import matplotlib
+        import matplotlib.figure  # noqa: F401
+    except ImportError:
+        raise PlotError(MISSING_MATPLOTLIB) from None
+    return matplotlib
+
+
+# --- geometry of the drawn ellipses (numpy only) ----------------------------------------------
+
+
+def projection(d: int, part: str = "translation") -> np.ndarray:
+    """The selector ``P`` of the drawn components of a twist or wrench, shape (2, 3) or (3, 6).
+
+    Planar (``d = 3``, ``[vx, vy, wz]``): the translational part ``[vx, vy]``. Spatial (``d = 6``,
+    ``[v; w]``): ``v`` for ``part="translation"``, ``w`` for ``part="rotation"``.
+    """
+    if part not in PARTS:
+        raise PlotError(f"unknown part {part!r}: choose one of {', '.join(PARTS)}")
+    if d == 3:
+        if part == "rotation":
+            raise PlotError(
+                "the rotational part of a planar twist or wrench is a single number (wz or mz); "
+                "only the translational part is drawn"
+            )
+        return np.eye(3)[:2]
+    if d == 6:
+        return np.eye(6)[:3] if part == "translation" else np.eye(6)[3:]
+    raise PlotError(f"cannot draw a task space of dimension {d}")
+
+
+@dataclass(frozen=True)
+class EllipseGeometry:
+    """The drawn projection of one index's ellipsoid, before scaling, centred at the origin.
+
+    ``shape`` is ``S = P E P^T`` with ``E = task^T task``; ``semi_axes`` and ``axes`` (columns)
+    are its principal semi-axis lengths ``sqrt(eig S)``, descending, and directions;
+    ``conjugate`` holds the projected principal vectors ``P task_k`` (rows), conjugate semi-diameters
+    of the drawn ellipse; ``infinite`` the unit directions of the projected infinite task vectors
+    (rows; those that project to zero are left out).
+    """
+
+    shape: np.ndarray  # (k, k)
+    semi_axes: np.ndarray  # (k,)
+    axes: np.ndarray  # (k, k)
+    conjugate: np.ndarray  # (m, k)
+    infinite: np.ndarray  # (n_inf, k)
+
+
+def ellipse_geometry(ix: Index, P: np.ndarray, *, tol: float = 1e-9) -> EllipseGeometry:
+    """The projection ``S = P E P^T`` of an index's ellipsoid (see :class:`EllipseGeometry`).
+
+    Parameters
+    ----------
+    ix : the index, with ``task`` shape (m, d) and ``infinite_task`` shape (n, d).
+    P : the selector of :func:`projection`, shape (k, d).
+    tol : a projected vector shorter than ``tol`` times the vector it comes from is round-off and
+        counts as zero (a twist with no translation keeps no ellipse), and so does a semi-axis of
+        ``S`` shorter than ``tol`` times the longest task vector.
+    """
+    task = np.array(ix.task, dtype=float)
+    conj = task @ P.T
+    lost = np.linalg.norm(conj, axis=1) <= tol * np.linalg.norm(task, axis=1)
+    conj[lost] = 0.0
+    S = conj.T @ conj
+    S = 0.5 * (S + S.T)
+    mu, V = np.linalg.eigh(S)
+    mu, V = mu[::-1], V[:, ::-1]
+    ref = float(np.max(np.sum(task * task, axis=1), initial=0.0))
+    mu = np.where(mu > tol * tol * ref, mu, 0.0)
+    inf = ix.infinite_task @ P.T
+    keep = np.linalg.norm(inf, axis=1) > tol * np.linalg.norm(ix.infinite_task, axis=1)
+    inf = inf[keep] / np.linalg.norm(inf[keep], axis=1)[:, None]
+    return EllipseGeometry(S, np.sqrt(mu), V, conj, inf.reshape(-1, P.shape[0]))
+
+
+def nice_scale(x: float) -> float:
+    """The largest of 1, 2, 2.5, 5 times a power of ten that is at most ``x`` (``x > 0``)."""
+    e = math.floor(math.log10(x))
+    for m in (5.0, 2.5, 2.0, 1.0):
+        if m * 10.0**e <= x * (1 + 1e-12):
+            return m * 10.0**e
+    return 10.0 ** (e - 1) * 5.0  # pragma: no cover - unreachable
+
+
+def _format_value(v: float) -> str:
+    return f"{v:.3g}"
+
+
+# --- the scene of one mechanism ---------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class _Scene:
+    result: Result
+    dim: int  # 2 (planar) or 3
+    chains: list[np.ndarray]  # per limb, link frame origins (n+1, dim)
+    joints: list[tuple[str, np.ndarray, bool, bool, np.ndarray]]  # name, origin, revolute, actuated, axis
+    bases: list[np.ndarray]
+    contacts: list[tuple[str, str, np.ndarray, np.ndarray | None]]  # name, type, point, normal/axis
+    p: np.ndarray
+
+    def points(self) -> np.ndarray:
+        pts = list(self.chains) + [self.p[None]]
+        pts += [c[2][None] for c in self.contacts]
+        return np.vstack(pts)
+
+    def extent(self) -> float:
+        pts = self.points()
+        size = float((pts.max(axis=0) - pts.min(axis=0)).max())
+        return size if size > 0 else 1.0
+
+
+def _scene(result: Result) -> _Scene:
+    kin = result.kinematics
+    dim = 2 if result.mechanism.planar else 3
+    chains = [np.array([T[:dim, 3] for T in frames]) for frames in kin.link_frames]
+    joints = []
+    for j in kin.joints:
+        where = j.origin[:dim]
+        if not j.revolute:  # a slider is drawn midway along the link it moves, not at its frame origin
+            ahead = chains[j.limb][j.index + 1]
+            where = 0.5 * (where + ahead) if np.linalg.norm(ahead - where) > 0 else where
+        joints.append((j.name, where, j.revolute, j.actuated, j.axis[:dim]))
+    bases = [frames[0][:dim, 3] for frames in kin.link_frames]
+    contacts = [(c.name, c.type, c.point[:dim], None if c.z is None else c.z[:dim]) for c in kin.contacts]
+    return _Scene(result, dim, chains, joints, bases, contacts, kin.object_point[:dim])
+
+
+def _as_result(source: Any, tol: float | None) -> Result:
+    from .api import analyze
+    from .result import Result
+
+    if isinstance(source, Result):
+        return source
+    return analyze(source) if tol is None else analyze(source, tol=tol)
+
+
+def _resolve_scales(
+    scale: float | Mapping[str, float] | None,
+    names: Sequence[str],
+    geoms: list[dict[str, EllipseGeometry]],
+    extent: float,
+) -> dict[str, float]:
+    """One length scale per index name, shared by all panels: the given one, else a nice number
+    that makes the largest drawn semi-axis at most ``AUTO_FRACTION`` of the mechanisms' size."""
+    given: dict[str, float] = {}
+    if isinstance(scale, Mapping):
+        given = {str(k): float(v) for k, v in scale.items()}
+        unknown = sorted(set(given) - set(INDEX_NAMES))
+        if unknown:
+            raise PlotError(f"unknown index {unknown[0]!r} in the scales: choose among {', '.join(INDEX_NAMES)}")
+    elif scale is not None:
+        given = {n: float(scale) for n in names}
+    for n, s in given.items():
+        if not (math.isfinite(s) and s > 0):
+            raise PlotError(f"the scale of {n} must be a positive number, got {s}")
+    out: dict[str, float] = {}
+    for n in names:
+        if n in given:
+            out[n] = given[n]
+            continue
+        biggest = max((float(g[n].semi_axes.max(initial=0.0)) for g in geoms if n in g), default=0.0)
+        out[n] = nice_scale(AUTO_FRACTION * extent / biggest) if biggest > 0 else 1.0
+    return out
+
+
+def _eigen_line(ix: Index) -> str:
+    vals = ["∞"] * ix.infinite + [_format_value(float(v)) for v in ix.eigenvalues]
+    return ", ".join(vals) if vals else "none"
+
+
+def _free_corner(sc: _Scene, g, scales, lo: np.ndarray, hi: np.ndarray, w: float, h: float) -> tuple[int, int]:
+    """The corner of the axes (0 or 1 in x and y) where a box of ``w`` x ``h`` (axes fractions)
+    covers the fewest points of the picture (sampled along links and ellipses), preferring the
+    lower left."""
+    pts = [np.linspace(a, b, 12) for chain in sc.chains for a, b in zip(chain[:-1], chain[1:], strict=True)]
+    pts.append(sc.p[None])
+    t = np.linspace(0.0, 2.0 * np.pi, 48)
+    for nm, eg in g.items():
+        A = scales[nm] * eg.axes * eg.semi_axes
+        pts.append(sc.p + np.outer(np.cos(t), A[:, 0]) + np.outer(np.sin(t), A[:, 1]))
+    uv = (np.vstack(pts) - lo) / (hi - lo)
+    best, corner = None, (0, 0)
+    for fy in (0, 1):
+        for fx in (0, 1):
+            inside_x = uv[:, 0] >= 1 - w if fx else uv[:, 0] <= w
+            inside_y = uv[:, 1] >= 1 - h if fy else uv[:, 1] <= h
+            count = int((inside_x & inside_y).sum())
+            if best is None or count < best:
+                best, corner = count, (fx, fy)
+    return corner
+
+
+def _line_in_box(p: np.ndarray, u: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The two ends of the line ``p + r u`` where it leaves the box ``[lo, hi]`` (``p`` inside it)."""
+    back, ahead = -math.inf, math.inf
+    for i in range(len(p)):
+        if abs(u[i]) > 1e-12:
+            r1, r2 = sorted(((lo[i] - p[i]) / u[i], (hi[i] - p[i]) / u[i]))
+            back, ahead = max(back, r1), min(ahead, r2)
+    back = min(back, 0.0) if math.isfinite(back) else 0.0
+    ahead = max(ahead, 0.0) if math.isfinite(ahead) else 0.0
+    return p + back * u, p + ahead * u
+
+
+def plot_mechanisms(
+    sources: Iterable[Any],
+    *,
+    ellipses: Sequence[str] = DEFAULT_ELLIPSES,
+    scale: float | Mapping[str, float] | None = None,
+    part: str = "translation",
+    labels: bool = True,
+    semi_axes: bool = True,
+    info: bool = True,
+    size: tuple[float, float] | None = None,
+    tol: float | None = None,
+) -> Figure:
+    """The mechanisms side by side with their manipulability ellipses, on shared scales.
+
+    Parameters
+    ----------
+    sources : results of :func:`manipcli.analyze`, or what it accepts (paths, dicts).
+    ellipses : index names to draw (of ``INDEX_NAMES``); empty draws the mechanisms only.
+    scale : length units per unit of twist or wrench: one number for every index, or a mapping
+        from index name to number; an index without one gets an automatic nice scale shared by
+        all panels.
+    part : ``"translation"`` or ``"rotation"``: the components of the twist/wrench drawn
+        (planar mechanisms: translation only).
+    labels : write the joint names and the reference point ``p``.
+    semi_axes : also draw the projected principal vectors ``P task_k`` as diameters.
+    info : write each drawn index's eigenvalues in a corner of its panel.
+    size : figure size in inches, default ``PANEL_SIZE`` per panel.
+    tol : rank tolerance of the analysis of sources that are not results yet.
+
+    Returns
+    -------
+    matplotlib.figure.Figure: one axes per mechanism. A planar ellipse is a
+    :class:`matplotlib.patches.Ellipse` with the gid ``ellipse:<index>``, a spatial ellipsoid
+    three curves in its principal planes, ``ellipse:<index>:<k>`` (and a translucent surface);
+    diameters have ``semi-axis:<index>:<k>``, infinite directions ``infinite:<index>:<k>``.
+    """
+    mpl = require_matplotlib()
+    from matplotlib.figure import Figure
+    from matplotlib.lines import Line2D
+
+    results = [_as_result(s, tol) for s in sources]
+    if not results:
+        raise PlotError("no mechanism to draw")
+    names = list(dict.fromkeys(ellipses))
+    for n in names:
+        if n not in INDEX_NAMES:
+            raise PlotError(f"unknown index {n!r}: choose among {', '.join(INDEX_NAMES)}")
+    scenes = [_scene(r) for r in results]
+    geoms: list[dict[str, EllipseGeometry]] = []
+    for r in results:
+        try:
+            P = projection(r.assembly.d, part)
+        except PlotError as exc:
+            raise PlotError(f"{r.file}: {exc}") from None
+        geoms.append({n: ellipse_geometry(r[n], P) for n in names})
+    extent = max(sc.extent() for sc in scenes)
+    scales = _resolve_scales(scale, names, geoms, extent)
+
+    # Shared limits, per dimension: every mechanism and every scaled ellipse's bounding box.
+    limits: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+    for sc, g in zip(scenes, geoms, strict=True):
+        pts = [sc.points()]
+        for n, eg in g.items():
+            half = scales[n] * np.sqrt(np.maximum(np.diag(eg.shape), 0.0))
+            if half.size == sc.dim:
+                pts += [(sc.p + half)[None], (sc.p - half)[None]]
+        pts_all = np.vstack(pts)
+        lo, hi = pts_all.min(axis=0), pts_all.max(axis=0)
+        if sc.dim == 2:  # the ground symbols hang below the bases
+            lo = np.minimum(lo, np.min(sc.bases, axis=0) - [0.0, 0.07 * sc.extent()])
+        if sc.dim in limits:
+            lo, hi = np.minimum(lo, limits[sc.dim][0]), np.maximum(hi, limits[sc.dim][1])
+        limits[sc.dim] = (lo, hi)
+    for dim, (lo, hi) in limits.items():
+        centre, half = 0.5 * (lo + hi), 0.5 * float((hi - lo).max())
+        half = 1.1 * half if half > 0 else 1.0
+        limits[dim] = (centre - half, centre + half)
+
+    unit = {"translation": "", "rotation": " (rotational part)"}[part]
+    handles = [
+        Line2D([], [], **{k: v for k, v in STYLE[nm].items() if k != "zorder"}, label=f"{nm}{unit} ×{scales[nm]:g}")
+        for nm in names
+    ]
+    kinds = {(rev, act) for sc in scenes for _, _, rev, act, _ in sc.joints}
+    handles += [
+        Line2D([], [], marker="o" if rev else "s", ls="none", mfc="black" if act else "white", mec="black", ms=7,
+               label=f"{'actuated' if act else 'passive'} {'joint' if rev else 'slider'}")
+        for rev, act in ((True, True), (True, False), (False, True), (False, False))
+        if (rev, act) in kinds
+    ]
+    handles += [
+        Line2D([], [], marker="D", ls="none", mfc="#f2a900", mec="black", ms=5, label="contact"),
+        Line2D([], [], marker="+", ls="none", color="black", ms=9, label="reference point p"),
+    ]
+    if any(eg.infinite.size for g in geoms for eg in g.values()):
+        handles.append(Line2D([], [], color="black", ls=(0, (1, 2)), lw=1, label="infinite direction"))
+
+    # A fixed layout (margins in inches), not constrained layout: equal-aspect panels, a title
+    # above each and the legend in its own band at the bottom, as many columns as fit.
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    n = len(scenes)
+    W, H = size if size is not None else (PANEL_SIZE[0] * n, PANEL_SIZE[1])
+    with mpl.rc_context({"svg.hashsalt": "manipcli", "font.size": 9}):
+        fig = Figure(figsize=(W, H))
+        renderer = FigureCanvasAgg(fig).get_renderer()  # to measure text; saving picks its own backend
+        legend = None
+        for ncol in range(len(handles), 0, -1):
+            if legend is not None:
+                legend.remove()
+            legend = fig.legend(handles=handles, loc="lower center", bbox_to_anchor=(0.5, 0.04 / H), ncol=ncol,
+                                fontsize=8, frameon=False, columnspacing=1.2)
+            if legend.get_window_extent(renderer).width <= 0.98 * fig.bbox.width:
+                break
+        assert legend is not None
+        band = legend.get_window_extent(renderer).height / fig.dpi  # inches
+        fig.subplots_adjust(
+            left=min(0.6 / W, 0.3), right=1 - min(0.2 / W, 0.1), top=1 - min(0.4 / H, 0.2),
+            bottom=min((band + 0.55) / H, 0.6), wspace=0.25,
+        )
+        for i, (sc, g) in enumerate(zip(scenes, geoms, strict=True)):
+            lo, hi = limits[sc.dim]
+            if sc.dim == 2:
+                ax = fig.add_subplot(1, n, i + 1)
+                _draw_planar(ax, sc, g, scales, lo, hi, labels, semi_axes)
+            else:
+                import mpl_toolkits.mplot3d  # noqa: F401  (registers the 3d projection)
+
+                ax = fig.add_subplot(1, n, i + 1, projection="3d")
+                _draw_spatial(ax, sc, g, scales, lo, hi, labels, semi_axes)
+            ax.set_title(sc.result.name, fontsize=11, fontweight="bold")
+            lines = [
+                f"{nm}: λ = {_eigen_line(sc.result[nm])}"
+                + ("" if g[nm].semi_axes.any() or g[nm].infinite.size or not sc.result[nm].eigenvalues.size
+                   else f" (no {part}al part: not drawn)")
+                for nm in names
+            ]
+            if info and lines:
+                write = ax.text if sc.dim == 2 else ax.text2D
+                y0, va = (0.02, "bottom") if sc.dim == 2 else (0.99, "top")
+                text = write(
+                    0.02, y0, "\n".join(lines), transform=ax.transAxes, fontsize=7, va=va, ha="left",
+                    zorder=20, bbox={"facecolor": "white", "alpha": 0.8, "edgecolor": "none"}, gid="eigenvalues",
+                )
+                if sc.dim == 2:
+                    ax.apply_aspect()
+                    box = text.get_window_extent(renderer).transformed(ax.transAxes.inverted())
+                    fx, fy = _free_corner(sc, g, scales, lo, hi, box.width + 0.02, box.height + 0.02)
+                    text.set_position((0.02 + 0.96 * fx, 0.02 + 0.96 * fy))
+                    text.set_horizontalalignment("right" if fx else "left")
+                    text.set_verticalalignment("top" if fy else "bottom")
+    return fig
+
+
+def _draw_planar(ax, sc: _Scene, g, scales, lo, hi, labels: bool, semi_axes: bool) -> None:
+    from matplotlib.patches import Ellipse, Polygon
+
+    ext = sc.extent()
+    _draw_object(ax, sc)
+    for base in sc.bases:  # ground symbol: a hatched triangle under the base
+        w = 0.045 * ext
+        tri = Polygon(
+            [base, base + [-w, -1.4 * w], base + [w, -1.4 * w]], closed=True, facecolor="#d9d9d9",
+            edgecolor="black", linewidth=1, hatch="////", zorder=2,
+        )
+        ax.add_patch(tri)
+    for chain in sc.chains:
+        ax.plot(chain[:, 0], chain[:, 1], color="black", lw=2.4, solid_capstyle="round", zorder=3)
+    for name, o, revolute, actuated, _axis in sc.joints:
+        ax.plot(
+            [o[0]], [o[1]], marker="o" if revolute else "s", ms=8, ls="none", mec="black", mew=1.4,
+            mfc="black" if actuated else "white", zorder=9, gid=f"joint:{name}",
+        )
+        if labels:
+            ax.annotate(name, o, xytext=(5, 5), textcoords="offset points", fontsize=8, zorder=10)
+    for name, kind, c, z in sc.contacts:
+        ax.plot([c[0]], [c[1]], marker="D", ms=4.5, ls="none", mfc="#f2a900", mec="black", mew=0.8, zorder=10,
+                gid=f"contact:{name}")
+        if z is not None and kind not in ("revolute",) and np.linalg.norm(z) > 1e-9:
+            u = 0.12 * ext * z / np.linalg.norm(z)
+            ax.annotate("", c + u, c, arrowprops={"arrowstyle": "->", "color": "#f2a900", "lw": 1.2}, zorder=10)
+    ax.plot([sc.p[0]], [sc.p[1]], marker="+", ms=11, mew=1.6, color="black", ls="none", zorder=11, gid="reference")
+    if labels:
+        ax.annotate("p", sc.p, xytext=(5, -11), textcoords="offset points", fontsize=8, zorder=11)
+
+    for nm, eg in g.items():
+        s = scales[nm]
+        style = STYLE[nm]
+        if eg.semi_axes.size and eg.semi_axes[0] > 0:
+            angle = math.degrees(math.atan2(eg.axes[1, 0], eg.axes[0, 0]))
+            ax.add_patch(
+                Ellipse(
+                    tuple(sc.p), 2 * s * eg.semi_axes[0], 2 * s * eg.semi_axes[1], angle=angle, fill=False,
+                    gid=f"ellipse:{nm}", **style,
+                )
+            )
+        if semi_axes:
+            for k, v in enumerate(eg.conjugate):
+                if np.linalg.norm(v) > 0:
+                    a, b = sc.p - s * v, sc.p + s * v
+                    ax.plot([a[0], b[0]], [a[1], b[1]], color=style["color"], lw=0.8, alpha=0.8,
+                            zorder=style["zorder"], gid=f"semi-axis:{nm}:{k}")
+        for k, u in enumerate(eg.infinite):
+            a, b = _line_in_box(sc.p, u, lo, hi)
+            ax.plot([a[0], b[0]], [a[1], b[1]], color=style["color"], lw=1.3, ls=(0, (1, 2)),
+                    zorder=style["zorder"], gid=f"infinite:{nm}:{k}")
+    ax.set_xlim(lo[0], hi[0])
+    ax.set_ylim(lo[1], hi[1])
+    ax.set_autoscale_on(False)
+    ax.set_aspect("equal", adjustable="box")
+    ax.set_xlabel("x")
+    ax.set_ylabel("y")
+    ax.grid(True, color="#eeeeee", lw=0.6, zorder=0)
+    ax.set_axisbelow(True)
+
+
+def _object_polygon(sc: _Scene) -> np.ndarray:
+    """The object as the polygon of its contact points and reference point, ordered around their
+    centroid in their best-fitting plane (in 2D: the convex hull); shape (k, dim)."""
+    pts = np.vstack([sc.p[None]] + [c[2][None] for c in sc.contacts])
+    pts = np.unique(np.round(pts, 12), axis=0)
+    if len(pts) < 3:
+        return pts
+    centre = pts.mean(axis=0)
+    _, sv, Vt = np.linalg.svd(pts - centre)
+    if sv[1] <= 1e-2 * sv[0]:  # (nearly) collinear: a bar between the extremes
+        t = (pts - centre) @ Vt[0]
+        return pts[[int(np.argmin(t)), int(np.argmax(t))]]
+    if sc.dim == 2:
+        from scipy.spatial import ConvexHull
+
+        return pts[ConvexHull(pts).vertices]
+    xy = (pts - centre) @ Vt[:2].T
+    return pts[np.argsort(np.arctan2(xy[:, 1], xy[:, 0]))]
+
+
+def _draw_object(ax, sc: _Scene) -> None:
+    poly = _object_polygon(sc)
+    if len(poly) == 2:
+        cols = [poly[:, i] for i in range(sc.dim)]
+        ax.plot(*cols, color="#9bb7d4", lw=9, solid_capstyle="round", alpha=0.9, zorder=1, gid="object")
+    elif len(poly) >= 3:
+        if sc.dim == 2:
+            from matplotlib.patches import Polygon
+
+            ax.add_patch(Polygon(poly, closed=True, facecolor="#9bb7d4", edgecolor="#6d8fb3", alpha=0.8,
+                                 zorder=1, gid="object"))
+        else:
+            from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+            ax.add_collection3d(Poly3DCollection([poly], facecolor="#9bb7d4", edgecolor="#6d8fb3", alpha=0.5))
+
+
+def _ellipsoid_points(p: np.ndarray, s: float, eg: EllipseGeometry, n: int = 49) -> list[np.ndarray]:
+    """Three closed curves on the scaled ellipsoid, one in each plane of two principal axes."""
+    t = np.linspace(0.0, 2.0 * np.pi, n)
+    A = eg.axes * eg.semi_axes  # columns: principal semi-axes
+    curves = []
+    for i, j in ((0, 1), (1, 2), (0, 2)):
+        if eg.semi_axes[i] <= 0:
+            continue
+        curves.append(p + s * (np.outer(np.cos(t), A[:, i]) + np.outer(np.sin(t), A[:, j])))
+    return curves
+
+
+def _draw_spatial(ax, sc: _Scene, g, scales, lo, hi, labels: bool, semi_axes: bool) -> None:
+    _draw_object(ax, sc)
+    for base in sc.bases:
+        ax.plot([base[0]], [base[1]], [base[2]], marker="^", ms=9, color="#9a9a9a", mec="black", ls="none")
+    for chain in sc.chains:
+        ax.plot(chain[:, 0], chain[:, 1], chain[:, 2], color="black", lw=2.0)
+    seen: set[tuple[float, ...]] = set()
+    for name, o, revolute, actuated, _axis in sc.joints:
+        ax.plot([o[0]], [o[1]], [o[2]], marker="o" if revolute else "s", ms=6, ls="none", mec="black",
+                mew=1.2, mfc="black" if actuated else "white", gid=f"joint:{name}")
+        key = tuple(np.round(o, 6))
+        if labels and key not in seen:  # coincident joints (a spherical joint of three revolutes): one label
+            ax.text(o[0], o[1], o[2], f" {name}", fontsize=6)
+            seen.add(key)
+    for name, _kind, c, _z in sc.contacts:
+        ax.plot([c[0]], [c[1]], [c[2]], marker="D", ms=4, ls="none", mfc="#f2a900", mec="black", mew=0.7,
+                gid=f"contact:{name}")
+    ax.plot([sc.p[0]], [sc.p[1]], [sc.p[2]], marker="+", ms=10, mew=1.5, color="black", ls="none", gid="reference")
+    for nm, eg in g.items():
+        s = scales[nm]
+        style = {k: v for k, v in STYLE[nm].items() if k != "zorder"}
+        for k, curve in enumerate(_ellipsoid_points(sc.p, s, eg)):
+            ax.plot(curve[:, 0], curve[:, 1], curve[:, 2], gid=f"ellipse:{nm}:{k}", **style)
+        if eg.semi_axes.size and eg.semi_axes[0] > 0:
+            u, v = np.mgrid[0 : 2 * np.pi : 25j, 0 : np.pi : 13j]
+            sphere = np.stack([np.cos(u) * np.sin(v), np.sin(u) * np.sin(v), np.cos(v)], axis=-1)
+            X = sc.p + s * sphere @ (eg.axes * eg.semi_axes).T
+            ax.plot_surface(X[..., 0], X[..., 1], X[..., 2], color=style["color"], alpha=0.12, linewidth=0,
+                            shade=False)
+        if semi_axes:
+            for k, vec in enumerate(eg.conjugate):
+                if np.linalg.norm(vec) > 0:
+                    a, b = sc.p - s * vec, sc.p + s * vec
+                    ax.plot([a[0], b[0]], [a[1], b[1]], [a[2], b[2]], color=style["color"], lw=0.8,
+                            gid=f"semi-axis:{nm}:{k}")
+        for k, u_dir in enumerate(eg.infinite):
+            a, b = _line_in_box(sc.p, u_dir, lo, hi)
+            ax.plot([a[0], b[0]], [a[1], b[1]], [a[2], b[2]], color=style["color"], lw=1.3, ls=(0, (1, 2)),
+                    gid=f"infinite:{nm}:{k}")
+    ax.set_xlim(lo[0], hi[0])
+    ax.set_ylim(lo[1], hi[1])
+    ax.set_zlim(lo[2], hi[2])
+    ax.set_box_aspect((1, 1, 1))
+    ax.tick_params(labelsize=7, pad=0)
+    ax.set_xlabel("x")
+    ax.set_ylabel("y")
+    ax.set_zlabel("z")
+
+
+# --- sweeps ------------------------------------------------------------------------------------
+
+
+def read_sweep(path: str | os.PathLike[str]) -> list[dict[str, str]]:
+    """The rows of a sweep CSV (``manip sweep``) as dictionaries of strings."""
+    try:
+        with open(path, newline="", encoding="utf-8") as fh:
+            reader = csv.DictReader(fh)
+            rows = list(reader)
+            header = reader.fieldnames or []
+    except OSError as exc:
+        raise PlotError(f"{path}: cannot read the sweep: {exc.strerror or exc}") from None
+    except (UnicodeDecodeError, csv.Error) as exc:
+        raise PlotError(f"{path}: not a CSV file ({exc})") from None
+    missing = [c for c in ("point", "status") if c not in header]
+    if missing:
+        raise PlotError(f"{path}: not a sweep of manip sweep (no {missing[0]!r} column)")
+    return rows
+
+
+def _cell(v: Any) -> float:
+    if v is None:
+        return math.nan
+    if isinstance(v, (int, float, np.floating, np.integer)):
+        return float(v)
+    text = str(v).strip()
+    if not text:
+        return math.nan
+    try:
+        return float(text)
+    except ValueError:
+        return math.nan
+
+
+@dataclass(frozen=True)
+class _Sweep:
+    columns: list[str]
+    joints: list[str]
+    status: list[str]
+    data: dict[str, np.ndarray]  # every column but status, as numbers (NaN: empty or not a number)
+    texts: dict[str, bool]  # whether a column has a non-empty cell that is not a number
+
+    def column(self, name: str) -> np.ndarray:
+        return self.data[name]
+
+
+def _sweep_table(rows_or_path: Any) -> _Sweep:
+    if isinstance(rows_or_path, (str, os.PathLike)):
+        rows: list[Mapping[str, Any]] = list(read_sweep(rows_or_path))
+        where = f"{rows_or_path}: "
+    else:
+        rows = list(rows_or_path)
+        where = ""
+    if not rows:
+        raise PlotError(f"{where}the sweep has no points")
+    columns = list(rows[0].keys())
+    for c in ("point", "status"):
+        if c not in columns:
+            raise PlotError(f"{where}not a sweep of manip sweep (no {c!r} column)")
+    i, j = columns.index("point"), columns.index("status")
+    joints = columns[i + 1 : j]
+    status = [str(r.get("status", "") or "").strip() for r in rows]
+    data = {c: np.array([_cell(r.get(c)) for r in rows]) for c in columns if c != "status"}
+    texts = {
+        c: any(str(r.get(c) or "").strip() and not math.isfinite(_cell(r.get(c))) for r in rows)
+        for c in columns
+        if c != "status"
+    }
+    return _Sweep(columns, joints, status, data, texts)
+
+
+def plot_sweep(
+    rows_or_path: str | os.PathLike[str] | Iterable[Mapping[str, Any]],
+    *,
+    value: str = "kinematic.isotropy",
+    x: str | None = None,
+    y: str | None = None,
+    workspace: bool = False,
+    log: bool = False,
+    size: tuple[float, float] | None = None,
+    title: str | None = None,
+    cmap: str = "viridis",
+) -> Figure:
+    """A heat map of one scalar of a sweep over two varied joints, or over the workspace.
+
+    Parameters
+    ----------
+    rows_or_path : a sweep CSV file of ``manip sweep``, or its rows as mappings from column name
+        to cell (strings as read from the file, or numbers; ``""``, ``None`` or NaN for empty).
+    value : the column to show, e.g. ``kinematic.isotropy``, ``active_force.min``,
+        ``passive_force.volume``.
+    x, y : the joints on the axes (default: the two of :func:`varied_joints`; a sweep of one
+        joint is drawn as a curve). Every (x, y) pair must occur once.
+    workspace : place each point at the reference point's position ``object.x, object.y``
+        instead (failed points with a position are marked, the others counted in a note).
+    log : logarithmic colour scale.
+    size : figure size in inches (default ``SWEEP_SIZE``).
+
+    Returns
+    -------
+    matplotlib.figure.Figure: the value is the artist with gid ``value`` (a QuadMesh whose
+    masked cells are the points without a value, or a scatter), the non-ok grid points the one
+    with gid ``status`` (cell values 1 unreachable, 2 no_convergence).
+    """
+    mpl = require_matplotlib()
+    from matplotlib.colors import LogNorm, Normalize
+    from matplotlib.figure import Figure
+    from matplotlib.patches import Patch
+
+    sw = _sweep_table(rows_or_path)
+    if value not in sw.data or value in ("point",) or value in sw.joints:
+        stats = [c for c in sw.columns if "." in c and c.rsplit(".", 1)[1] in SWEEP_STATS]
+        raise PlotError(f"no column {value!r} in the sweep; choose one of: {', '.join(stats) or 'none'}")
+    z = sw.column(value)
+    if not np.isfinite(z).any() and sw.texts[value]:
+        raise PlotError(f"the column {value!r} holds no numbers; choose a scalar such as {value.split('.')[0]}.min")
+    status = np.array(sw.status)
+    ok = status == "ok"
+    good = ok & np.isfinite(z)
+    if log:
+        good &= z > 0
+    norm_cls = LogNorm if log else Normalize
+    zmin, zmax = (float(z[good].min()), float(z[good].max())) if good.any() else (1.0, 10.0 if log else 1.0)
+    norm = norm_cls(vmin=zmin, vmax=zmax if zmax > zmin else zmin * (1 + 1e-9) + 1e-12)
+
+    with mpl.rc_context({"svg.hashsalt": "manipcli", "font.size": 9}):
+        fig = Figure(figsize=size or SWEEP_SIZE, layout="constrained")
+        ax = fig.add_subplot(1, 1, 1)
+        legend = []
+        counts = {s: int((status == s).sum()) for s in STATUSES}
+        if workspace:
+            for c in ("object.x", "object.y"):
+                if c not in sw.data:
+                    raise PlotError(f"the sweep has no {c!r} column: cannot draw the workspace")
+            px, py = sw.column("object.x"), sw.column("object.y")
+            placed = np.isfinite(px) & np.isfinite(py)
+            art = ax.scatter(px[good & placed], py[good & placed], c=z[good & placed], cmap=cmap, norm=norm,
+                             s=_marker_size(int((good & placed).sum())), marker="s", linewidths=0)
+            art.set_gid("value")
+            novalue = ok & ~good & placed
+            if novalue.any():
+                ax.scatter(px[novalue], py[novalue], facecolors="none", edgecolors="black", s=12, linewidths=0.6)
+                legend.append(Patch(facecolor="white", edgecolor="black", label=f"ok, no value ({int(novalue.sum())})"))
+            from matplotlib.lines import Line2D
+
+            for s_name, color in WORKSPACE_STATUS_COLORS.items():
+                m = (status == s_name) & placed
+                if m.any():
+                    ax.scatter(px[m], py[m], marker="x", color=color, s=28, linewidths=1.4, gid=f"status:{s_name}")
+                    legend.append(Line2D([], [], marker="x", ls="none", color=color, mew=1.4,
+                                         label=f"{s_name.replace('_', ' ')} ({int(m.sum())})"))
+            counts = dict.fromkeys(STATUSES, 0)  # the legend already lists those drawn
+            unplaced = {s: int(((status == s) & ~placed).sum()) for s in STATUS_COLORS}
+            note = ", ".join(f"{v} {k.replace('_', ' ')}" for k, v in unplaced.items() if v)
+            if note:
+                ax.text(0.01, 0.99, f"not shown (no position): {note}", transform=ax.transAxes, va="top",
+                        fontsize=7)
+            ax.set_aspect("equal", adjustable="datalim")
+            ax.set_xlabel("object.x")
+            ax.set_ylabel("object.y")
+        else:
+            varied = varied_joints(sw) if x is None and y is None else []
+            if len(varied) == 1:
+                art = _sweep_curve(ax, sw, varied[0], z, good, status, value, log)
+                ax.set_title(title if title is not None else f"{value}", fontsize=10)
+                if any(counts[s] for s in STATUS_COLORS):
+                    fig.legend(handles=_status_legend(counts), loc="outside lower center", ncol=3, fontsize=8,
+                               frameon=False)
+                return fig
+            xs_name, ys_name = _grid_axes(sw, x, y)
+            art = _sweep_grid(ax, sw, xs_name, ys_name, z, good, status, cmap, norm)
+            novalue = ok & ~good
+            if novalue.any():
+                legend.append(Patch(facecolor="white", edgecolor="black", label=f"ok, no value ({int(novalue.sum())})"))
+            ax.set_xlabel(xs_name)
+            ax.set_ylabel(ys_name)
+        cb = fig.colorbar(art, ax=ax)
+        cb.set_label(value)
+        legend = _status_legend(counts) + legend
+        if legend:
+            fig.legend(handles=legend, loc="outside lower center", ncol=3, fontsize=8, frameon=False)
+        ax.set_title(title if title is not None else f"{value}", fontsize=10)
+    return fig
+
+
+def _status_legend(counts: dict[str, int]) -> list:
+    from matplotlib.patches import Patch
+
+    return [
+        Patch(facecolor=color, edgecolor="black", linewidth=0.5, label=f"{s.replace('_', ' ')} ({counts[s]})")
+        for s, color in STATUS_COLORS.items()
+        if counts[s]
+    ]
+
+
+def _marker_size(n: int) -> float:
+    return float(np.clip(6000.0 / max(n, 1), 4.0, 80.0))
+
+
+def varied_joints(sw: _Sweep) -> list[str]:
+    """The joints that span a sweep's grid, among its joint columns (a sweep lists every joint,
+    the varied ones and those the closure solved for).
+
+    A varied joint has a value at every point, and on a grid of several joints repeats each of
+    them: the varied joints are the columns whose numbers of distinct values multiply to the
+    number of points, with every combination once. With one varied joint, it is the first column
+    with a value at every point whose values are all distinct and in order.
+    """
+    n = len(sw.status)
+    cand = [j for j in sw.joints if np.isfinite(sw.column(j)).all() and len(np.unique(sw.column(j))) > 1]
+    counts = {j: len(np.unique(sw.column(j))) for j in cand}
+
+    def full_grid(names: Sequence[str]) -> bool:
+        if math.prod(counts[j] for j in names) != n:
+            return False
+        return len(np.unique(np.column_stack([sw.column(j) for j in names]), axis=0)) == n
+
+    repeating = [j for j in cand if counts[j] < n]
+    if len(repeating) >= 2 and full_grid(repeating):
+        return repeating
+    for i, a in enumerate(repeating):
+        for b in repeating[i + 1 :]:
+            if full_grid((a, b)):
+                return [a, b]
+    for j in cand:
+        v = sw.column(j)
+        if counts[j] == n and (np.all(np.diff(v) > 0) or np.all(np.diff(v) < 0)):
+            return [j]
+    return []
+
+
+def _grid_axes(sw: _Sweep, x: str | None, y: str | None) -> tuple[str, str]:
+    if (x is None) != (y is None):
+        raise PlotError("give both --x and --y, or neither")
+    if x is None or y is None:
+        varied = varied_joints(sw)
+        if len(varied) != 2:
+            found = f"varies {len(varied)} joint(s) ({', '.join(varied)})" if varied else "is no grid of joints"
+            raise PlotError(
+                f"the sweep {found}: name the two on the axes with --x and --y, or draw the "
+                "workspace with --workspace"
+            )
+        x, y = varied
+    for name in (x, y):
+        if name not in sw.joints:
+            raise PlotError(f"{name!r} is not a joint of the sweep; choose among {', '.join(sw.joints)}")
+    if x == y:
+        raise PlotError("--x and --y name the same joint")
+    for name in (x, y):
+        if not np.isfinite(sw.column(name)).all():
+            raise PlotError(f"the joint {name!r} has no value at some points: it is not a varied joint")
+    pairs = np.column_stack([sw.column(x), sw.column(y)])
+    if len(np.unique(pairs, axis=0)) != len(pairs):
+        others = [j for j in varied_joints(sw) if j not in (x, y)]
+        also = f"the sweep also varies {', '.join(others)}; " if others else ""
+        raise PlotError(
+            f"several points share the same ({x}, {y}): {also}a heat map needs one point per cell "
+            "(use --workspace)"
+        )
+    return x, y
+
+
+def _edges(v: np.ndarray) -> np.ndarray:
+    """Cell edges around sorted unique centres: midpoints, the ends extended by half a step."""
+    if len(v) == 1:
+        return np.array([v[0] - 0.5, v[0] + 0.5])
+    mid = 0.5 * (v[1:] + v[:-1])
+    return np.concatenate([[v[0] - (mid[0] - v[0])], mid, [v[-1] + (v[-1] - mid[-1])]])
+
+
+def _sweep_grid(ax, sw: _Sweep, xn: str, yn: str, z, good, status, cmap, norm):
+    from matplotlib.colors import ListedColormap
+
+    xv, yv = sw.column(xn), sw.column(yn)
+    if not (np.isfinite(xv).all() and np.isfinite(yv).all()):
+        raise PlotError(f"the joint columns {xn}, {yn} must hold a number at every point")
+    xs, ys = np.unique(xv), np.unique(yv)
+    ix, iy = np.searchsorted(xs, xv), np.searchsorted(ys, yv)
+    Z = np.full((len(ys), len(xs)), np.nan)
+    Z[iy[good], ix[good]] = z[good]
+    code = np.zeros((len(ys), len(xs)))
+    for k, s in enumerate(STATUS_COLORS, start=1):
+        m = status == s
+        code[iy[m], ix[m]] = k
+    xe, ye = _edges(xs), _edges(ys)
+    art = ax.pcolormesh(xe, ye, np.ma.masked_invalid(Z), cmap=cmap, norm=norm, shading="flat")
+    art.set_gid("value")
+    if code.any():
+        scm = ListedColormap(list(STATUS_COLORS.values()))
+        st = ax.pcolormesh(xe, ye, np.ma.masked_equal(code, 0), cmap=scm, vmin=0.5, vmax=len(STATUS_COLORS) + 0.5,
+                           shading="flat")
+        st.set_gid("status")
+    ax.set_xlim(xe[0], xe[-1])
+    ax.set_ylim(ye[0], ye[-1])
+    return art
+
+
+def _sweep_curve(ax, sw: _Sweep, xn: str, z, good, status, value: str, log: bool):
+    xv = sw.column(xn)
+    order = np.argsort(xv, kind="stable")
+    xs, zs = xv[order], np.where(good, z, np.nan)[order]
+    (art,) = ax.plot(xs, zs, marker="o", ms=3, color="#1f62b4", gid="value")
+    for s, color in STATUS_COLORS.items():
+        for xbad in xv[status == s]:
+            ax.axvline(xbad, color=color, lw=2.5, alpha=0.8, zorder=0)
+    if log:
+        ax.set_yscale("log")
+    ax.set_xlabel(xn)
+    ax.set_ylabel(value)
+    ax.grid(True, color="#eeeeee", lw=0.6)
+    return art
+
+
+# --- output ------------------------------------------------------------------------------------
+
+
+def image_format(path: str | os.PathLike[str]) -> str:
+    """The image format named by a file's suffix (``png``, ``svg`` or ``pdf``)."""
+    fmt = Path(path).suffix.lower().lstrip(".")
+    if fmt not in FORMATS:
+        raise PlotError(f"{path}: unknown image format {fmt!r}: the name must end in .png, .svg or .pdf")
+    return fmt
+
+
+_METADATA = {
+    "png": {"Software": None},
+    "svg": {"Date": None, "Creator": None},
+    "pdf": {"CreationDate": None, "ModDate": None, "Producer": None, "Creator": None},
+}
+
+
+def save_figure(fig: Figure, path: str | os.PathLike[str], *, dpi: float = DEFAULT_DPI) -> Path:
+    """Write a figure atomically (a temporary file, then a rename), format from the suffix.
+
+    The PNG is ``figsize * dpi`` pixels; SVG and PDF carry no date, so that the same picture gives
+    the same bytes (for a given matplotlib version).
+    """
+    mpl = require_matplotlib()
+    fmt = image_format(path)
+    target = Path(path).resolve()
+    if not target.parent.is_dir():
+        raise PlotError(f"{path}: the directory {target.parent} does not exist")
+    # A fresh name rather than mkstemp, so that the image gets the usual permissions (umask).
+    tmp = str(target.parent / f".{target.name}.{uuid.uuid4().hex}.{fmt}")
+    try:
+        with mpl.rc_context({"svg.hashsalt": "manipcli"}):
+            fig.savefig(tmp, format=fmt, dpi=dpi, metadata=_METADATA[fmt])
+        os.replace(tmp, target)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    return target
+
+
+__all__ = [
+    "DEFAULT_ELLIPSES",
+    "MISSING_MATPLOTLIB",
+    "EllipseGeometry",
+    "PlotError",
+    "ellipse_geometry",
+    "image_format",
+    "nice_scale",
+    "plot_mechanisms",
+    "plot_sweep",
+    "projection",
+    "read_sweep",
+    "require_matplotlib",
+    "save_figure",
+    "varied_joints",
+]
