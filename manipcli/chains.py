@@ -12,8 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .load import Loaded
 from .kinematics import base_transform
+from .load import Loaded
 
 
 @dataclass(frozen=True)
@@ -141,9 +141,9 @@ class Chains:
 
         Row order and selector rows follow :func:`manipcli.assembly.assemble`.
         """
-        links, O, Zj = self.frames(Q)
+        links, origins, Zj = self.frames(Q)
         C, Z, X = self.contact_frames(links)
-        return assemble_arrays(self, O, Zj, C, Z, X, P)
+        return assemble_arrays(self, origins, Zj, C, Z, X, P)
 
 
 def _dh_standard(theta, d, a, alpha):
@@ -217,15 +217,15 @@ def selector_stack(kind: str, planar: bool, z: np.ndarray, x: np.ndarray) -> tup
     return pair, I3  # prismatic
 
 
-def assemble_arrays(chains: Chains, O, Zj, C, Z, X, P) -> tuple[np.ndarray, np.ndarray]:
+def assemble_arrays(chains: Chains, origins, Zj, C, Z, X, P) -> tuple[np.ndarray, np.ndarray]:
     """``J`` and ``G`` from stacked joint frames, contact frames and reference points."""
     planar = chains.planar
     s, ca = (2, 1) if planar else (3, 3)
-    b, q = O.shape[0], O.shape[1]
+    b, q = origins.shape[0], origins.shape[1]
     rev = ~chains.prismatic
     force_J, moment_J, force_G, moment_G = [], [], [], []
     for i, c in enumerate(chains.contacts):
-        r = C[:, i][:, None, :] - O  # (b, q, 3)
+        r = C[:, i][:, None, :] - origins  # (b, q, 3)
         v = np.where(rev[None, :, None], np.cross(Zj, r), Zj) * chains.moves[i][None, :, None]
         w = Zj * (rev & chains.moves[i])[None, :, None]
         lin = np.swapaxes(v, 1, 2)[:, :s]  # (b, s, q)

@@ -57,6 +57,13 @@ def warn(file: str, message: str) -> None:
     typer.echo(f"{file}: warning: {message}", err=True)
 
 
+def _umask_mode() -> int:
+    """The mode a new file gets from the umask (a temporary file is created 0600)."""
+    mask = os.umask(0)
+    os.umask(mask)
+    return 0o666 & ~mask
+
+
 def write_output(text: str, output: Path | None) -> None:
     """Write to standard output, or atomically to ``output`` (a temporary file, then a rename)."""
     if output is None:
@@ -68,6 +75,7 @@ def write_output(text: str, output: Path | None) -> None:
     try:
         with os.fdopen(fd, "w", encoding="utf-8") as fh:
             fh.write(text)
+        os.chmod(tmp, _umask_mode())
         os.replace(tmp, target)
     except BaseException:
         if os.path.exists(tmp):
@@ -249,6 +257,123 @@ def check(
         typer.echo(f"{result.file}: {len(diffs)} difference(s) from {golden}", err=True)
         raise typer.Exit(1)
     typer.echo(f"{result.file}: matches {golden} (rtol {rtol:g}, atol {atol:g})")
+
+
+from .plotcli import register as _register_plot  # noqa: E402
+
+_register_plot(app)
+
+
+class SweepFormat(StrEnum):
+    csv = "csv"
+    json = "json"
+    jsonl = "jsonl"
+
+
+class _Sink:
+    """Standard output, or a temporary file renamed onto ``output`` only when all went well."""
+
+    def __init__(self, output: Path | None):
+        self.output = output
+        self.tmp: str | None = None
+
+    def __enter__(self):
+        if self.output is None:
+            return sys.stdout
+        target = self.output.resolve()
+        fd, self.tmp = tempfile.mkstemp(prefix=f".{target.name}.", dir=target.parent)
+        self.fh = os.fdopen(fd, "w", encoding="utf-8", newline="")
+        return self.fh
+
+    def __exit__(self, kind, value, tb):
+        if self.output is None:
+            sys.stdout.flush()
+            return False
+        self.fh.close()
+        if kind is None:
+            os.chmod(self.tmp, _umask_mode())
+            os.replace(self.tmp, self.output.resolve())
+        elif self.tmp and os.path.exists(self.tmp):
+            os.unlink(self.tmp)
+        return False
+
+
+@app.command()
+def sweep(
+    file: Annotated[str, typer.Argument(metavar="FILE", help="Mechanism file; - reads standard input.")],
+    vary: Annotated[
+        list[str],
+        typer.Option("--vary", "-v", metavar="JOINT=START:STOP:N", help="A joint to vary (file's angle unit); repeat for a grid."),
+    ],
+    format: Annotated[SweepFormat, typer.Option("--format", "-f", help="Output format.")] = SweepFormat.csv,
+    tol: Annotated[float, typer.Option(help="Relative tolerance of the rank decisions.")] = 1e-9,
+    jobs: Annotated[int, typer.Option("--jobs", "-j", min=1, help="Processes for the analysis.")] = 1,
+    output: Annotated[
+        Path | None, typer.Option("--output", "-o", help="Write to this file (atomically).")
+    ] = None,
+) -> None:
+    """Analyse a grid of configurations: closes the chains at every point, then analyses it."""
+    import csv
+
+    from .api import load
+    from .result import dumps
+    from .sweep import Sweep, Vary, columns, header_dict, row_format
+
+    if not 0 < tol < 1:
+        raise typer.BadParameter("must be a number between 0 and 1", param_hint="--tol")
+    try:
+        specs = [Vary.parse(v) for v in vary]
+    except ValueError as exc:
+        raise typer.BadParameter(str(exc), param_hint="--vary") from None
+    shown = "<stdin>" if file == "-" else file
+    try:
+        sw = Sweep(load(file), specs, tol=tol)
+    except ManipError as exc:
+        report(exc, shown)
+        raise typer.Exit(1) from None
+    executor = None
+    if jobs > 1:
+        from concurrent.futures import ProcessPoolExecutor
+
+        executor = ProcessPoolExecutor(max_workers=jobs)
+    progress_ctx, advance = _progress(sw.size)
+    kind = "csv" if format is SweepFormat.csv else "json"
+    try:
+        with progress_ctx, _Sink(output) as out:
+            lines = sw.lines(kind, progress=advance, executor=executor)
+            if format is SweepFormat.csv:
+                csv.writer(out, lineterminator="\n").writerow(columns(row_format(sw)))
+                for line in lines:
+                    out.write(line + "\n")
+            elif format is SweepFormat.jsonl:
+                for line in lines:
+                    out.write(line + "\n")
+            else:
+                head = dumps(header_dict(sw), indent=None)
+                out.write(head[:-1] + ', "points": [\n')
+                for k, line in enumerate(lines):
+                    out.write(("" if k == 0 else ",\n") + line)
+                out.write("\n]}\n")
+    except ManipError as exc:
+        report(exc, shown)
+        raise typer.Exit(1) from None
+    finally:
+        if executor is not None:
+            executor.shutdown()
+
+
+def _progress(total: int):
+    """A rich progress bar on standard error for long runs, when it is a terminal."""
+    import contextlib
+
+    if total < 2000 or not sys.stderr.isatty():
+        return contextlib.nullcontext(), None
+    from rich.console import Console
+    from rich.progress import Progress
+
+    bar = Progress(console=Console(stderr=True), transient=True)
+    task = bar.add_task("closing", total=total)
+    return bar, lambda k: bar.advance(task, k)
 
 
 def main() -> None:

@@ -124,7 +124,7 @@ class Closure:
 
     def _evaluate(self, st: State, jacobian: bool):
         ch = self.chains
-        links, O, Zj = ch.frames(st.Q)
+        links, origins, Zj = ch.frames(st.Q)
         C, Z, X = ch.contact_frames(links)
         b = st.Q.shape[0]
         fr, mr, Zo = [], [], np.zeros_like(Z)
@@ -150,7 +150,7 @@ class Closure:
         r = r * row_scale
         if not jacobian:
             return r, None
-        J, G = assemble_arrays(ch, O, Zj, C, Zo, X, st.P)
+        J, G = assemble_arrays(ch, origins, Zj, C, Zo, X, st.P)
         A = np.concatenate([J[:, :, self.free], -np.swapaxes(G, 1, 2)], axis=2)
         A = row_scale[None, :, None] * A * self.col_scale[None, None, :]
         return r, A

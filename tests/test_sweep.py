@@ -8,7 +8,6 @@ import json
 
 import numpy as np
 import pytest
-from conftest import SPECS
 from numpy.testing import assert_allclose
 from typer.testing import CliRunner
 
@@ -19,6 +18,8 @@ from manipcli.cli import app
 from manipcli.closure import Closure
 from manipcli.errors import AnalysisError
 from manipcli.sweep import Sweep, Vary
+
+from conftest import SPECS
 
 FIVEBAR = SPECS / "fivebar_a.yaml"
 # The five-bar's geometry (math.md): ground pivots, link lengths, the object j2-j3 and p.
