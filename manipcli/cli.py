@@ -311,6 +311,12 @@ def sweep(
     output: Annotated[
         Path | None, typer.Option("--output", "-o", help="Write to this file (atomically).")
     ] = None,
+    plot: Annotated[
+        Path | None, typer.Option("--plot", help="Also draw a map of the sweep (.png, .svg, .pdf).")
+    ] = None,
+    plot_value: Annotated[
+        str, typer.Option("--plot-value", help="Column to map with --plot.")
+    ] = "kinematic.isotropy",
 ) -> None:
     """Analyse a grid of configurations: closes the chains at every point, then analyses it."""
     import csv
@@ -325,6 +331,8 @@ def sweep(
         specs = [Vary.parse(v) for v in vary]
     except ValueError as exc:
         raise typer.BadParameter(str(exc), param_hint="--vary") from None
+    if plot is not None and format is not SweepFormat.csv:
+        raise typer.BadParameter("--plot draws from the CSV rows: use --format csv (the default)", param_hint="--plot")
     shown = "<stdin>" if file == "-" else file
     try:
         sw = Sweep(load(file), specs, tol=tol)
@@ -342,9 +350,13 @@ def sweep(
         with progress_ctx, _Sink(output) as out:
             lines = sw.lines(kind, progress=advance, executor=executor)
             if format is SweepFormat.csv:
-                csv.writer(out, lineterminator="\n").writerow(columns(row_format(sw)))
+                tee = tempfile.TemporaryFile("w+", encoding="utf-8") if plot is not None else None
+                for sink in (out, tee) if tee else (out,):
+                    csv.writer(sink, lineterminator="\n").writerow(columns(row_format(sw)))
                 for line in lines:
                     out.write(line + "\n")
+                    if tee:
+                        tee.write(line + "\n")
             elif format is SweepFormat.jsonl:
                 for line in lines:
                     out.write(line + "\n")
@@ -354,6 +366,13 @@ def sweep(
                 for k, line in enumerate(lines):
                     out.write(("" if k == 0 else ",\n") + line)
                 out.write("\n]}\n")
+        if plot is not None:
+            from .plot import plot_sweep, save_figure
+
+            tee.seek(0)
+            rows = list(csv.DictReader(tee))
+            tee.close()
+            save_figure(plot_sweep(rows, value=plot_value, title=f"{sw.mech.name}: {plot_value}"), plot)
     except ManipError as exc:
         report(exc, shown)
         raise typer.Exit(1) from None

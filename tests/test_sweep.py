@@ -229,3 +229,13 @@ def test_grid_status_matches_the_closed_form_workspace(loaded):
     assert feasible.sum() < sw.size  # the grid crosses the workspace boundary
     assert np.array_equal(status == "ok", feasible)
     assert residual[status == "ok"].max() < 1e-10
+
+
+def test_sweep_plot_draws_a_map(tmp_path):
+    runner = CliRunner()
+    png = tmp_path / "map.png"
+    args = ["sweep", str(FIVEBAR), "--vary", "j1=0.0:1.5:12", "--vary", "j5=1.5:3.0:12"]
+    out = runner.invoke(app, [*args, "-o", str(tmp_path / "s.csv"), "--plot", str(png), "--plot-value", "kinematic.min"])
+    assert out.exit_code == 0, out.output
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert runner.invoke(app, [*args, "-f", "json", "--plot", str(png)]).exit_code == 2
