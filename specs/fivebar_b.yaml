@@ -1,13 +1,14 @@
 # Five-bar linkage of Bicchi & Prattichizzo (ICRA 1998), section 5, case b: joints 2 and 4 actuated.
 #
 # Two limbs form a closed chain with the link j2-j3 as the reference member ("object"). Limb A is
-# j1 (actuated) and j2 (passive); limb B is j5 (actuated), j4 and j3 (passive). Each limb is welded
-# to the object at its last frame's origin by a planar complete-constraint contact, so the passive
-# joints j2 and j3 are the pins between the limbs and the object.
+# j1 (passive) and j2 (actuated); limb B is j5 (passive), j4 (actuated) and j3 (passive). Each
+# limb is welded to the object at its last frame's origin by a planar complete-constraint
+# contact, so j2 and j3 are the pins between the limbs and the object.
 #
-# Expected (paper): kinematic eigenvalues 13.4 and 0.6; no redundancy, no indeterminacy;
+# Expected (paper): kinematic eigenvalues 1.55 and 0.32; no redundancy, no indeterminacy;
 # 3 internal forces (dim ker G) and 1 structural wrench (dim ker J^T); the passive force
-# ellipsoid has one infinite eigenvalue. Geometry from math.md (the paper gives none).
+# ellipsoid has one infinite eigenvalue. Actuating the inner joints makes the ellipses rounder
+# than in case a (kinematic ratio 4.8 against 22). Geometry from math.md (the paper gives none).
 name: fivebar-b
 planar: true
 angle_unit: rad

@@ -1,13 +1,14 @@
 # Five-bar linkage of Bicchi & Prattichizzo (ICRA 1998), section 5, case c: all five joints actuated.
 #
 # Two limbs form a closed chain with the link j2-j3 as the reference member ("object"). Limb A is
-# j1 (actuated) and j2 (passive); limb B is j5 (actuated), j4 and j3 (passive). Each limb is welded
-# to the object at its last frame's origin by a planar complete-constraint contact, so the passive
-# joints j2 and j3 are the pins between the limbs and the object.
+# j1 and j2, limb B is j5, j4 and j3, every joint actuated. Each limb is welded to the object at
+# its last frame's origin by a planar complete-constraint contact.
 #
-# Expected (paper): kinematic eigenvalues 13.4 and 0.6; no redundancy, no indeterminacy;
+# Expected (paper): kinematic eigenvalues 0.63 and 0.17; no redundancy, no indeterminacy;
 # 3 internal forces (dim ker G) and 1 structural wrench (dim ker J^T); the passive force
-# ellipsoid has one infinite eigenvalue. Geometry from math.md (the paper gives none).
+# ellipsoid has one infinite eigenvalue; the active force ellipsoid has 5 eigenvalues, 3 of them
+# zero (the internal forces that the five actuators can load without any wrench on the object).
+# Geometry from math.md (the paper gives none).
 name: fivebar-c
 planar: true
 angle_unit: rad

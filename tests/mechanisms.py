@@ -729,3 +729,150 @@ def random_planar_set(n: int, seed: int = 0) -> list[Mech]:
 
 def copy_mech(mech: Mech) -> Mech:
     return copy.deepcopy(mech)
+
+
+# --- random mechanisms for the property suite (tests/test_properties.py) ----------------------
+
+
+def _ground_limb(rng: np.random.Generator, name: str, planar: bool, contact: str) -> tuple[dict, dict]:
+    """A limb without joints whose base touches the object: a piece of the ground (it makes the
+    system hyperstatic as soon as another limb constrains the same object motions)."""
+    if planar:
+        yaw = float(rng.uniform(-math.pi, math.pi))
+        pos = rng.uniform(-1, 1, 2)
+        limb = {"name": name, "base": {"position": pos, "rpy": [0.0, 0.0, yaw]}, "joints": []}
+        T = homogeneous(rpy(0.0, 0.0, yaw), vec3(pos))
+        phi = rng.uniform(-math.pi, math.pi)
+        direction = np.array([math.cos(phi), math.sin(phi), 0.0])
+        offset = np.append(rng.uniform(-0.3, 0.3, 2), 0.0)
+        c = _random_contact(rng, contact, name, 0, (T, offset, direction))
+    else:
+        limb = {"name": name, "base": {"position": rng.uniform(-1, 1, 3), "rpy": rng.uniform(-3, 3, 3)}, "joints": []}
+        c = _random_contact(rng, contact, name, 0)
+    return limb, c
+
+
+def random_mechanism(rng: np.random.Generator, *, planar: bool | None = None) -> Mech:
+    """A random valid mechanism: :func:`random_planar` or :func:`random_spatial`, then, each with
+    some probability, every joint actuated or a single one, a limb of the ground touching the
+    object (no joints), and weights that are random SPD matrices, diagonal lists, scalars or none."""
+    planar = bool(rng.random() < 0.5) if planar is None else planar
+    mech = random_planar(rng, weights=False) if planar else random_spatial(rng, weights=False)
+    joints = [j for lb in mech["limbs"] for j in lb["joints"]]
+    pattern = rng.random()
+    if pattern < 0.12:
+        for j in joints:
+            j["actuated"] = True
+    elif pattern < 0.24:
+        k = int(rng.integers(len(joints)))
+        for i, j in enumerate(joints):
+            j["actuated"] = i == k
+    if rng.random() < 0.15:
+        limb, contact = _ground_limb(rng, "ground", planar, f"c{len(mech['contacts'])}")
+        mech["limbs"].append(plain(limb))
+        mech["contacts"].append(plain(contact))
+    style = rng.random()
+    if style < 0.55:
+        mech["weights"] = random_weights(rng, mech)
+    elif style < 0.75:
+        d = 3 if planar else 6
+        q_a = len(actuated_names(mech))
+        mech["weights"] = {
+            "Wu": rng.uniform(0.3, 3.0, d),
+            "Wq": rng.uniform(0.3, 3.0, q_a),
+            "Ww": float(rng.uniform(0.3, 3.0)),
+        }
+    mech["name"] = f"random-{'planar' if planar else 'spatial'}"
+    return plain(mech)
+
+
+def random_mechanism_set(n: int, seed: int = 0) -> list[Mech]:
+    """``n`` random mechanisms, planar and spatial alternately, from one seeded generator."""
+    rng = np.random.default_rng(seed)
+    return [random_mechanism(rng, planar=bool(i % 2)) for i in range(n)]
+
+
+# --- singular configurations (tests/test_numerics.py) ---------------------------------------
+
+FIVEBAR_POINTS = {
+    "j1": (0.0, 0.0),
+    "j2": (0.909110, 0.605026),
+    "j3": (2.203859, 0.790561),
+    "j4": (0.995834, 0.920767),
+    "j5": (2.0, 0.0),
+}
+"""The joints of the paper's five-bar (math.md): the object is the link j2-j3."""
+
+
+def fivebar_from_points(points: dict[str, Any], actuated=("j1", "j5"), name: str = "fivebar") -> Mech:
+    """The five-bar of math.md with its joints at ``points`` (``j1`` .. ``j5``, planar): limb A is
+    j1, j2 from j1; limb B is j5, j4, j3 from j5; both welded to the object (``complete``), whose
+    reference point is the midpoint of j2-j3. The DH rows are computed from the points."""
+    P = {k: np.asarray(v, dtype=float) for k, v in points.items()}
+
+    def angle(u):
+        return math.atan2(float(u[1]), float(u[0]))
+
+    t1 = angle(P["j2"] - P["j1"])
+    t5 = angle(P["j4"] - P["j5"])
+    t4 = angle(P["j3"] - P["j4"]) - t5
+    joint = lambda n, th, a: {"name": n, "type": "revolute", "actuated": n in actuated, "theta": th, "a": a}  # noqa: E731
+    limbs = [
+        {
+            "name": "A",
+            "base": {"position": P["j1"]},
+            "joints": [joint("j1", t1, float(np.linalg.norm(P["j2"] - P["j1"]))), joint("j2", 0.0, 0.0)],
+        },
+        {
+            "name": "B",
+            "base": {"position": P["j5"]},
+            "joints": [
+                joint("j5", t5, float(np.linalg.norm(P["j4"] - P["j5"]))),
+                joint("j4", t4, float(np.linalg.norm(P["j3"] - P["j4"]))),
+                joint("j3", 0.0, 0.0),
+            ],
+        },
+    ]
+    return plain(
+        {
+            "name": name,
+            "planar": True,
+            "object": {"position": 0.5 * (P["j2"] + P["j3"])},
+            "limbs": limbs,
+            "contacts": [
+                {"name": "cA", "limb": "A", "type": "complete"},
+                {"name": "cB", "limb": "B", "type": "complete"},
+            ],
+        }
+    )
+
+
+def stewart_fichter(psi: float, *, height: float = 1.0) -> dict[str, np.ndarray]:
+    """A symmetric 6-6 Stewart geometry (base radius 1, hexagon angles 120k -+ 10 deg; platform
+    radius 0.6, 120k -+ 50 deg) with the platform turned by ``psi`` about the vertical: Fichter's
+    singularity at ``psi = 90 deg``, where the six leg lines are linearly dependent."""
+    ab = np.deg2rad([120.0 * k + s * 10.0 for k in range(3) for s in (-1, 1)])
+    ap = np.deg2rad([120.0 * k + s * 50.0 for k in range(3) for s in (-1, 1)])
+    b = np.column_stack([np.cos(ab), np.sin(ab), np.zeros(6)])
+    p = np.array([0.0, 0.0, height])
+    a = p + 0.6 * np.column_stack([np.cos(ap), np.sin(ap), np.zeros(6)]) @ Rz(psi).T
+    return {"b": b, "a": a, "p": p}
+
+
+def parallelogram(n_cranks: int = 3, *, length: float = 0.8, angle: float = math.pi / 3) -> Mech:
+    """Equal cranks from ground pivots at x = 0, 1, 2.5, ... (first actuated, the others passive),
+    pinned to one coupler bar (the object) by planar ``revolute`` joint-contacts; ``p`` at the
+    second pin. Two cranks make a parallelogram with one motion (the coupler translates); each
+    further crank adds a loop that statics cannot resolve: ``hyperstatic = n_cranks - 2``."""
+    xs = [0.0, 1.0, 2.5, 3.1, 4.4][:n_cranks]
+    limbs = [
+        {
+            "name": f"crank{k}",
+            "base": {"position": [x, 0.0]},
+            "joints": [{"name": f"q{k}", "type": "revolute", "actuated": k == 0, "theta": angle, "a": length}],
+        }
+        for k, x in enumerate(xs)
+    ]
+    contacts = [{"name": f"pin{k}", "limb": f"crank{k}", "type": "revolute"} for k in range(n_cranks)]
+    tip = [xs[1] + length * math.cos(angle), length * math.sin(angle)]
+    return plain({"name": "parallelogram", "planar": True, "object": {"position": tip}, "limbs": limbs, "contacts": contacts})
