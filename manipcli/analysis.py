@@ -357,9 +357,9 @@ def _analyze(
     thr = tol * scale
     decided = [
         decide(C, thr, "[J_a J_p -G^T]"),
-        decide(J_a, thr, "J_a"),
+        decide(J_a, thr, "J_a", bases=details),  # only its rank is needed unless bases are asked
         decide(J_p, thr, "J_p"),
-        decide(GT, thr, "G^T"),
+        decide(GT, thr, "G^T", bases=details),
         decide(np.concatenate([J_p, -GT], axis=2), thr, "[J_p -G^T]"),
         decide(np.concatenate([J_a, J_p], axis=2), thr, "J = [J_a J_p]"),
         decide(np.concatenate([J_a, -GT], axis=2), thr, "[J_a -G^T]"),
@@ -393,9 +393,13 @@ def _analyze_group(
     rC, rJa, rJp, rGT, ri, ru, rau = (int(r) for r in key)
     N = dec_C.ker(idx, rC)
     hyper_basis = dec_C.coker(idx, rC)
-    ker_Ja = dec_Ja.ker(idx, rJa)
     ker_Jp, T = dec_Jp.ker(idx, rJp), dec_Jp.coker(idx, rJp)
-    ker_GT, ker_G = dec_GT.ker(idx, rGT), dec_GT.coker(idx, rGT)
+    if details:
+        ker_Ja = dec_Ja.ker(idx, rJa)
+        ker_GT, ker_G = dec_GT.ker(idx, rGT), dec_GT.coker(idx, rGT)
+    else:  # placeholders of the right sizes: only their dimensions are used
+        ker_Ja = np.zeros((k, 0, dec_Ja.cols - rJa))
+        ker_GT, ker_G = np.zeros((k, 0, dec_GT.cols - rGT)), np.zeros((k, 0, dec_GT.rows - rGT))
     M_i, T_h = dec_i.ker(idx, ri), dec_i.coker(idx, ri)
     M_u, T_s = dec_u.ker(idx, ru), dec_u.coker(idx, ru)
     M_au = dec_au.ker(idx, rau)

@@ -90,9 +90,16 @@ class Decided:
         return out
 
 
-def decide(M: np.ndarray, threshold: np.ndarray, label: str) -> Decided:
-    """Decide the rank of every matrix of a stack: singular values above ``threshold`` count."""
+def decide(M: np.ndarray, threshold: np.ndarray, label: str, *, bases: bool = True) -> Decided:
+    """Decide the rank of every matrix of a stack: singular values above ``threshold`` count.
+
+    ``bases=False`` computes the singular values only (``ker``/``coker`` are then unavailable).
+    """
     b, rows, cols = M.shape
+    if not bases and rows and cols:
+        s = np.linalg.svd(M, compute_uv=False)
+        rank = np.sum(s > np.asarray(threshold)[:, None], axis=1)
+        return Decided(label, np.zeros((b, 0, 0)), s, np.zeros((b, 0, 0)), rank, np.asarray(threshold, dtype=float), rows, cols)
     if rows == 0 or cols == 0:
         return Decided(
             label,

@@ -163,31 +163,55 @@ class Sweep:
         if progress:
             progress(1)
 
-        # Breadth-first layers over grid neighbours.
-        frontier = [seed]
+        # Coarse to fine: close a coarse sub-grid (through the seed) in breadth-first layers,
+        # each point starting from a closed coarse neighbour; then every other point at once,
+        # from its nearest coarse point (a few grid steps away).
+        seed_sub = np.unravel_index(seed, self.shape) if self.shape else ()
+        coarse_axes = []
+        for a, size in enumerate(self.shape):
+            c = self._coarse_stride(a)
+            coarse_axes.append(np.array(sorted(set(range(int(seed_sub[a]) % c, size, c)) | {0, size - 1})))
+        cshape = tuple(len(ax) for ax in coarse_axes)
+
+        def fine(cflat: np.ndarray) -> np.ndarray:
+            sub = np.unravel_index(cflat, cshape)
+            return np.ravel_multi_index(tuple(coarse_axes[a][sub[a]] for a in range(len(cshape))), self.shape)
+
+        cseed = int(np.ravel_multi_index(tuple(int(np.searchsorted(coarse_axes[a], seed_sub[a])) for a in range(len(cshape))), cshape)) if cshape else 0
+        frontier = [cseed]
+        cdone = {cseed}
         while frontier:
             cand: dict[int, int] = {}
             for f in frontier:
-                for nb in self._neighbours(f):
-                    if not done[nb] and (nb not in cand or (status[cand[nb]] != STATUS_OK and status[f] == STATUS_OK)):
+                for nb in _grid_neighbours(f, cshape):
+                    if nb in cdone:
+                        continue
+                    if nb not in cand or (status[fine(np.array([cand[nb]]))[0]] != STATUS_OK and status[fine(np.array([f]))[0]] == STATUS_OK):
                         cand[nb] = f
             if not cand:
                 break
-            pts = np.fromiter(cand.keys(), dtype=int)
-            src = np.fromiter(cand.values(), dtype=int)
-            init = State(Q[src].copy(), P[src].copy(), R[src].copy())
-            init.Q[:, self.idx] = values[pts]
-            sol = self.closure.solve(init, max_iter=self.layer_iterations)
-            again = np.nonzero((sol.status != STATUS_OK) & (sol.residual < 1e-6))[0]
-            if len(again):  # slow convergence near a singularity: a second, longer attempt
-                retry = self.closure.solve(sol.state.take(again))
-                sol.state.Q[again], sol.state.P[again], sol.state.R[again] = retry.state.Q, retry.state.P, retry.state.R
-                sol.residual[again], sol.status[again] = retry.residual, retry.status
-            Q[pts], P[pts], R[pts] = sol.state.Q, sol.state.P, sol.state.R
-            residual[pts], status[pts], done[pts] = sol.residual, sol.status, True
+            cpts = np.fromiter(cand.keys(), dtype=int)
+            pts = fine(cpts)
+            src = fine(np.fromiter(cand.values(), dtype=int))
+            self._solve_from(pts, src, values, Q, P, R, residual, status, done)
+            cdone.update(cand.keys())
             if progress:
                 progress(len(pts))
-            frontier = list(pts)
+            frontier = list(cpts)
+        rest = np.nonzero(~done)[0]
+        if len(rest):
+            sub = np.unravel_index(rest, self.shape)
+            near = []
+            for a in range(len(self.shape)):
+                ax = coarse_axes[a]
+                k = np.clip(np.searchsorted(ax, sub[a]), 1, len(ax) - 1) if len(ax) > 1 else np.zeros(len(rest), dtype=int)
+                if len(ax) > 1:
+                    k = np.where(np.abs(ax[k - 1] - sub[a]) <= np.abs(ax[k] - sub[a]), k - 1, k)
+                near.append(ax[k])
+            src = np.ravel_multi_index(tuple(near), self.shape)
+            self._solve_from(rest, src, values, Q, P, R, residual, status, done)
+            if progress:
+                progress(len(rest))
 
         # Repair: a point that failed from one neighbour may close from another closed one
         # (near the workspace boundary the first start can be poor).
@@ -214,14 +238,30 @@ class Sweep:
         return State(Q, P, R), residual, status
 
     def _neighbours(self, flat: int) -> Iterator[int]:
-        stride = 1
-        for size in reversed(self.shape):  # C order: the last axis varies fastest
-            k = (flat // stride) % size
-            if k > 0:
-                yield flat - stride
-            if k < size - 1:
-                yield flat + stride
-            stride *= size
+        return _grid_neighbours(flat, self.shape)
+
+    def _coarse_stride(self, axis: int) -> int:
+        """Grid steps between coarse points along an axis: about 0.1 rad (or 0.1 of the
+        characteristic length), at most 8, 1 when the grid itself is that coarse."""
+        v = self.vary[axis]
+        if v.n < 3:
+            return 1
+        unit = self.asm.length_scale if self.chains.prismatic[self.idx[axis]] else 1.0
+        step = abs(v.stop - v.start) / (v.n - 1) * abs(self.scale[axis]) / unit
+        return int(min(8, max(1, np.floor(0.1 / step)))) if step > 0 else 1
+
+    def _solve_from(self, pts, src, values, Q, P, R, residual, status, done) -> None:
+        """Close the points ``pts`` starting from the closed points ``src``; store the results."""
+        init = State(Q[src].copy(), P[src].copy(), R[src].copy())
+        init.Q[:, self.idx] = values[pts]
+        sol = self.closure.solve(init, max_iter=self.layer_iterations)
+        again = np.nonzero((sol.status != STATUS_OK) & (sol.residual < 1e-6))[0]
+        if len(again):  # slow convergence near a singularity: a second, longer attempt
+            retry = self.closure.solve(sol.state.take(again))
+            sol.state.Q[again], sol.state.P[again], sol.state.R[again] = retry.state.Q, retry.state.P, retry.state.R
+            sol.residual[again], sol.status[again] = retry.residual, retry.status
+        Q[pts], P[pts], R[pts] = sol.state.Q, sol.state.P, sol.state.R
+        residual[pts], status[pts], done[pts] = sol.residual, sol.status, True
 
     # --- analysis -----------------------------------------------------------------------------
 
@@ -370,11 +410,15 @@ def csv_row(fmt: RowFormat, pt: Point) -> list[str]:
     cells.append(repr(an.margin) if math.isfinite(an.margin) else "")
     cells += [str(an.mobility[key]) for key in fmt.mobility_keys]
     cells += [str(an.statics[key]) for key in fmt.statics_keys]
-    for name in INDEX_NAMES:
+    for name in INDEX_NAMES:  # the loop body is summary() inlined: this runs for every point
         ix = an.indices[name]
         values = ix.eigenvalues.tolist()
-        sm = summary(values)
-        cells += ["" if sm[key] is None else repr(sm[key]) for key in ("min", "max", "isotropy", "volume")]
+        nz = [v for v in values if v > 0]
+        if nz:
+            lo, hi = min(nz), max(nz)
+            cells += [repr(lo), repr(hi), repr(lo / hi), repr(math.sqrt(math.prod(nz)))]
+        else:
+            cells += ["", "", "", ""]
         cells += [str(ix.zero), str(ix.infinite), ";".join(map(repr, values))]
     return cells
 
@@ -404,3 +448,15 @@ def header_dict(sweep: Sweep) -> dict[str, Any]:
         "vary": [{"joint": v.joint, "start": v.start, "stop": v.stop, "n": v.n} for v in sweep.vary],
         "tol": sweep.tol,
     }
+
+
+def _grid_neighbours(flat: int, shape: tuple[int, ...]) -> Iterator[int]:
+    """Flat indices of the grid points next to ``flat`` along each axis (C order)."""
+    stride = 1
+    for size in reversed(shape):  # C order: the last axis varies fastest
+        k = (flat // stride) % size
+        if k > 0:
+            yield flat - stride
+        if k < size - 1:
+            yield flat + stride
+        stride *= size
