@@ -43,7 +43,7 @@ def _num(x: float) -> str:
 
 def dimension_table(result: Result) -> Table:
     """Mobility and statics dimensions, with the paper's symbols."""
-    table = Table(title=f"{result.name}: subspace dimensions", title_justify="left")
+    table = Table(title=Text(f"{result.name}: subspace dimensions"), title_justify="left")
     table.add_column("subspace")
     table.add_column("dim", justify="right")
     table.add_column("paper")
@@ -58,7 +58,7 @@ def dimension_table(result: Result) -> Table:
 
 def eigenvalue_table(result: Result) -> Table:
     """Eigenvalues and ellipsoid semi-axes (√λ) of each index; zero and infinite ones marked."""
-    table = Table(title=f"{result.name}: manipulability eigenvalues", title_justify="left")
+    table = Table(title=Text(f"{result.name}: manipulability eigenvalues"), title_justify="left")
     table.add_column("index")
     table.add_column("paper")
     table.add_column("λ", justify="right")
@@ -95,10 +95,10 @@ def matrix_table(title: str, block: dict) -> Table:
     """One labelled matrix as a table (rows and columns named as in ``manip matrices``)."""
     table = Table(title=title, title_justify="left")
     table.add_column("")
-    for col in block["cols"]:
-        table.add_column(col, justify="right")
+    for col in block["cols"]:  # names come from the file: never read as markup
+        table.add_column(Text(col), justify="right")
     for label, row in zip(block["rows"], block["data"], strict=True):
-        table.add_row(label, *(_cell(x) for x in row))
+        table.add_row(Text(label), *(_cell(x) for x in row))
     return table
 
 
