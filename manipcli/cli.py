@@ -322,8 +322,7 @@ def sweep(
     import csv
 
     from .api import load
-    from .result import dumps
-    from .sweep import Sweep, Vary, columns, header_dict, row_format
+    from .sweep import Sweep, Vary
 
     if not 0 < tol < 1:
         raise typer.BadParameter("must be a number between 0 and 1", param_hint="--tol")
@@ -346,39 +345,52 @@ def sweep(
         executor = ProcessPoolExecutor(max_workers=jobs)
     progress_ctx, advance = _progress(sw.size)
     kind = "csv" if format is SweepFormat.csv else "json"
-    try:
-        with progress_ctx, _Sink(output) as out:
-            lines = sw.lines(kind, progress=advance, executor=executor)
-            if format is SweepFormat.csv:
-                tee = tempfile.TemporaryFile("w+", encoding="utf-8") if plot is not None else None
-                for sink in (out, tee) if tee else (out,):
-                    csv.writer(sink, lineterminator="\n").writerow(columns(row_format(sw)))
-                for line in lines:
-                    out.write(line + "\n")
-                    if tee:
-                        tee.write(line + "\n")
-            elif format is SweepFormat.jsonl:
-                for line in lines:
-                    out.write(line + "\n")
-            else:
-                head = dumps(header_dict(sw), indent=None)
-                out.write(head[:-1] + ', "points": [\n')
-                for k, line in enumerate(lines):
-                    out.write(("" if k == 0 else ",\n") + line)
-                out.write("\n]}\n")
-        if plot is not None:
-            from .plot import plot_sweep, save_figure
+    import contextlib
 
-            tee.seek(0)
-            rows = list(csv.DictReader(tee))
-            tee.close()
-            save_figure(plot_sweep(rows, value=plot_value, title=f"{sw.mech.name}: {plot_value}"), plot)
+    try:
+        with contextlib.ExitStack() as stack:
+            # the rows are kept in a temporary file only when a map is drawn from them
+            tee = stack.enter_context(tempfile.TemporaryFile("w+", encoding="utf-8")) if plot else None
+            with progress_ctx, _Sink(output) as out:
+                lines = sw.lines(kind, progress=advance, executor=executor)
+                _write_sweep(format, sw, lines, out, tee)
+            if plot is not None and tee is not None:
+                from .plot import plot_sweep, save_figure
+
+                tee.seek(0)
+                rows = list(csv.DictReader(tee))
+                save_figure(plot_sweep(rows, value=plot_value, title=f"{sw.mech.name}: {plot_value}"), plot)
     except ManipError as exc:
         report(exc, shown)
         raise typer.Exit(1) from None
     finally:
         if executor is not None:
             executor.shutdown()
+
+
+def _write_sweep(format: SweepFormat, sw, lines, out, tee) -> None:
+    """Write the rows of a sweep in its format (CSV rows also to ``tee`` when given)."""
+    import csv
+
+    from .result import dumps
+    from .sweep import columns, header_dict, row_format
+
+    if format is SweepFormat.csv:
+        for sink in (out, tee) if tee else (out,):
+            csv.writer(sink, lineterminator="\n").writerow(columns(row_format(sw)))
+        for line in lines:
+            out.write(line + "\n")
+            if tee:
+                tee.write(line + "\n")
+    elif format is SweepFormat.jsonl:
+        for line in lines:
+            out.write(line + "\n")
+    else:
+        head = dumps(header_dict(sw), indent=None)
+        out.write(head[:-1] + ', "points": [\n')
+        for k, line in enumerate(lines):
+            out.write(("" if k == 0 else ",\n") + line)
+        out.write("\n]}\n")
 
 
 def _progress(total: int):
