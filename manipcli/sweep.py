@@ -250,8 +250,15 @@ class Sweep:
         step = abs(v.stop - v.start) / (v.n - 1) * abs(self.scale[axis]) / unit
         return int(min(8, max(1, np.floor(0.1 / step)))) if step > 0 else 1
 
+    #: Points closed together at most (bounds the memory of the stacked solve).
+    block = 8192
+
     def _solve_from(self, pts, src, values, Q, P, R, residual, status, done) -> None:
         """Close the points ``pts`` starting from the closed points ``src``; store the results."""
+        if len(pts) > self.block:
+            for a in range(0, len(pts), self.block):
+                self._solve_from(pts[a : a + self.block], src[a : a + self.block], values, Q, P, R, residual, status, done)
+            return
         init = State(Q[src].copy(), P[src].copy(), R[src].copy())
         init.Q[:, self.idx] = values[pts]
         sol = self.closure.solve(init, max_iter=self.layer_iterations)
