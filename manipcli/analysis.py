@@ -77,6 +77,23 @@ class Analysis:
     bases: dict[str, np.ndarray] = field(default_factory=dict)
 
 
+@dataclass
+class Group:
+    """Points of a stack that share their rank decisions, analysed together (``compact=True``).
+
+    ``idx`` indexes the stack; the other arrays have one row per point of the group.
+    """
+
+    idx: np.ndarray  # (k,)
+    mobility: dict[str, np.ndarray]  # (k,) int each
+    statics: dict[str, int]
+    eigenvalues: dict[str, np.ndarray]  # (k, m) per index, descending
+    zero: dict[str, int]
+    infinite: dict[str, int]
+    margins: np.ndarray  # (k,)
+    warnings: list[list[str]]
+
+
 # --- weights ----------------------------------------------------------------------------------
 
 
@@ -279,6 +296,7 @@ def analyze_stack(
     warn_margin: float = WARN_MARGIN,
     details: bool = False,
     directions: bool = True,
+    compact: bool = False,
 ) -> list[Analysis]:
     """:func:`analyze_assembly` for a stack of configurations of one mechanism.
 
@@ -286,7 +304,8 @@ def analyze_stack(
     are grouped by their rank decisions, and each group is analysed by stacked linear algebra,
     so that every point gets exactly the computation a single analysis would give it.
     ``details`` adds the rank decisions and the bases; ``directions=False`` leaves the
-    principal directions empty (faster for sweeps).
+    principal directions empty (faster for sweeps); ``compact=True`` returns the
+    :class:`Group` results instead of one :class:`Analysis` per point (no directions).
     """
     if not tol > 0:
         raise AnalysisError(f"the tolerance must be positive, got {tol}")
@@ -318,18 +337,24 @@ def analyze_stack(
         },
         tol=tol,
         warn_margin=warn_margin,
-        details=details,
-        directions=directions,
+        details=details and not compact,
+        directions=directions and not compact,
+        compact=compact,
     )
+    if compact:
+        return nd  # type: ignore[return-value]
     Dx = np.concatenate([Dqa, Dqp, Du])
     back = {"N": Dx, "K_a": Dx, "K_u": Dx, "ker_J_a": Dqa, "ker_J_p": Dqp, "ker_G_T": Du}
     for an in nd:
         for name, ix in an.indices.items() if directions else ():
             kin = name in KINEMATIC_INDICES
             ts, js = (Du, Dqa) if kin else (1.0 / Du, 1.0 / Dqa)
-            an.indices[name] = Index(
-                ix.eigenvalues, ix.zero, ix.infinite, ix.task * ts, ix.joint * js, ix.infinite_task * ts
-            )
+            task, joint, inf_task = ix.task * ts, ix.joint * js, ix.infinite_task * ts
+            # the sign convention holds in the file's units (scaling can change the largest component)
+            sgn = _sign_fix(task[None], joint[None])[0]
+            task, joint = task * sgn[:, None], joint * sgn[:, None]
+            inf_task = inf_task * _sign_fix(inf_task[None], np.zeros((1, len(inf_task), 0)))[0][:, None]
+            an.indices[name] = Index(ix.eigenvalues, ix.zero, ix.infinite, task, joint, inf_task)
         for key, basis in an.bases.items():
             D = back.get(key, R)  # the statics subspaces live in t: t = R t_nd
             an.bases[key] = orth((D[:, None] * basis)[None], basis.shape[1])[0] if basis.size else basis
@@ -346,6 +371,7 @@ def _analyze(
     warn_margin: float,
     details: bool,
     directions: bool,
+    compact: bool = False,
 ) -> list[Analysis]:
     """The analysis of dimensionless stacked matrices with weight matrices ``W``."""
     b, t, q_a = J_a.shape
@@ -353,16 +379,18 @@ def _analyze(
     nx = q_a + q_p + d
     GT = _T(G)
     C = np.concatenate([J_a, J_p, -GT], axis=2)
-    scale = np.maximum(1.0, np.linalg.norm(C, ord=2, axis=(1, 2))) if C.size else np.ones(b)
-    thr = tol * scale
+    dec_C = decide(C, None, "[J_a J_p -G^T]", tol=tol)  # its SVD also gives the scale
+    thr = dec_C.threshold
+    scale = thr / tol
     decided = [
-        decide(C, thr, "[J_a J_p -G^T]"),
+        dec_C,
         decide(J_a, thr, "J_a", bases=details),  # only its rank is needed unless bases are asked
         decide(J_p, thr, "J_p"),
         decide(GT, thr, "G^T", bases=details),
         decide(np.concatenate([J_p, -GT], axis=2), thr, "[J_p -G^T]"),
         decide(np.concatenate([J_a, J_p], axis=2), thr, "J = [J_a J_p]"),
-        decide(np.concatenate([J_a, -GT], axis=2), thr, "[J_a -G^T]"),
+        # its kernel is needed only where coordinated motions may overlap (see _analyze_group)
+        decide(np.concatenate([J_a, -GT], axis=2), thr, "[J_a -G^T]", bases=True if details else "lazy"),
     ]
     ranks = np.stack([dc.rank for dc in decided], axis=1)  # (b, 7)
     margins = np.min(np.stack([dc.margins() for dc in decided], axis=1), axis=1)
@@ -370,23 +398,27 @@ def _analyze(
     L = {k: _chol(W[k], k) for k in ("Wu", "Wq", "Ww", "Wtau")}
     L_inv_T = {k: np.linalg.inv(v.T) if v.size else v for k, v in L.items()}
     out: list[Analysis | None] = [None] * b
+    groups = []
     keys, inverse = np.unique(ranks, axis=0, return_inverse=True)
     for g, key in enumerate(keys):
         idx = np.nonzero(inverse.ravel() == g)[0]
         results = _analyze_group(
             idx, key, decided, J_a[idx], G[idx], L, L_inv_T, nx, q_a, q_p, d, t,
             tol=tol, warn_margin=warn_margin, margins=margins[idx], scale=scale[idx],
-            details=details, directions=directions,
+            details=details, directions=directions, compact=compact,
         )
+        if compact:
+            groups.append(results)
+            continue
         for i, res in zip(idx, results, strict=True):
             out[i] = res
-    return out  # type: ignore[return-value]
+    return groups if compact else out  # type: ignore[return-value]
 
 
 def _analyze_group(
     idx, key, decided: list[Decided], J_a, G, L, L_inv_T, nx, q_a, q_p, d, t,
-    *, tol, warn_margin, margins, scale, details, directions,
-) -> list[Analysis]:
+    *, tol, warn_margin, margins, scale, details, directions, compact=False,
+) -> list[Analysis] | Group:
     """Every point of ``idx`` shares the ranks ``key``: one stacked computation serves them all."""
     k = len(idx)
     dec_C, dec_Ja, dec_Jp, dec_GT, dec_i, dec_u, dec_au = decided
@@ -402,10 +434,8 @@ def _analyze_group(
         ker_GT, ker_G = np.zeros((k, 0, dec_GT.cols - rGT)), np.zeros((k, 0, dec_GT.rows - rGT))
     M_i, T_h = dec_i.ker(idx, ri), dec_i.coker(idx, ri)
     M_u, T_s = dec_u.ker(idx, ru), dec_u.coker(idx, ru)
-    M_au = dec_au.ker(idx, rau)
-
     dof, red, pf, of = N.shape[2], ker_Ja.shape[2], ker_Jp.shape[2], ker_GT.shape[2]
-    indet, ku, kau = M_i.shape[2], M_u.shape[2], M_au.shape[2]
+    indet, ku, kau = M_i.shape[2], M_u.shape[2], dec_au.cols - rau
     coord = dof - red - indet
     x21 = ku - red - pf
     x23 = kau - red - of
@@ -415,7 +445,7 @@ def _analyze_group(
     # dim(A n B) counts the vanishing sines of the principal angles between them (orthonormal
     # bases, so the threshold is tol itself).
     A = orth(M_u[:, :q_a], ku - pf)
-    B = orth(M_au[:, :q_a], kau - of)
+    B = orth(dec_au.ker(idx, rau)[:, :q_a], kau - of) if A.shape[2] and kau - of > 0 else np.zeros((k, q_a, 0))
     overlap = np.zeros(k, dtype=int)
     dec_ov = None
     if A.shape[2] and B.shape[2]:
@@ -495,6 +525,21 @@ def _analyze_group(
         name: solve_pencil(V, num, den, zero, inf, warnings, name, directions)
         for name, (V, num, den, zero, inf) in pencils.items()
     }
+    if compact:
+        mob = {key_: np.full(k, val) for key_, val in base_mobility.items()}
+        mob["all_coordinated"] = coord - x21 - x23 + overlap
+        mob["actuated_object_coordinated"] = np.full(k, x23)
+        mob["coordinated_overlap"] = np.asarray(overlap) + np.zeros(k, dtype=int)
+        return Group(
+            idx,
+            mob,
+            dict(statics),
+            {name: lam for name, (lam, *_rest) in solved.items()},
+            {name: pencils[name][3] for name in solved},
+            {name: pencils[name][4] for name in solved},
+            margins,
+            warnings,
+        )
     results = []
     for j in range(k):
         indices = {}

@@ -52,8 +52,13 @@ class Decided:
     rows: int
     cols: int
 
+    M: np.ndarray | None = None  # kept when the bases are computed on demand
+
     def ker(self, idx: np.ndarray, r: int) -> np.ndarray:
         """Orthonormal ``ker M`` of the points ``idx`` whose rank is ``r``, shape (k, cols, cols - r)."""
+        if self.M is not None and self.rows and self.cols:  # bases on demand, for these points only
+            _, _, Vt = np.linalg.svd(self.M[idx], full_matrices=True)
+            return np.swapaxes(Vt[:, r:, :], 1, 2)
         return np.swapaxes(self.Vt[idx, r:, :], 1, 2)
 
     def coker(self, idx: np.ndarray, r: int) -> np.ndarray:
@@ -90,16 +95,35 @@ class Decided:
         return out
 
 
-def decide(M: np.ndarray, threshold: np.ndarray, label: str, *, bases: bool = True) -> Decided:
+def decide(
+    M: np.ndarray,
+    threshold: np.ndarray | None,
+    label: str,
+    *,
+    bases: bool | str = True,
+    tol: float = 0.0,
+) -> Decided:
     """Decide the rank of every matrix of a stack: singular values above ``threshold`` count.
 
-    ``bases=False`` computes the singular values only (``ker``/``coker`` are then unavailable).
+    ``threshold=None`` takes ``tol * max(1, sigma_max)`` of each matrix. ``bases=False``
+    computes the singular values only (``ker``/``coker`` are then unavailable);
+    ``bases="lazy"`` computes ``ker`` on demand for the points that need it.
     """
     b, rows, cols = M.shape
-    if not bases and rows and cols:
+    if threshold is None:
+        if rows and cols:
+            U, s, Vt = np.linalg.svd(M, full_matrices=True)
+            threshold = tol * np.maximum(1.0, s[:, 0])
+            rank = np.sum(s > threshold[:, None], axis=1)
+            return Decided(label, U, s, Vt, rank, threshold, rows, cols)
+        threshold = np.full(b, tol)
+    if bases is not True and rows and cols:
         s = np.linalg.svd(M, compute_uv=False)
         rank = np.sum(s > np.asarray(threshold)[:, None], axis=1)
-        return Decided(label, np.zeros((b, 0, 0)), s, np.zeros((b, 0, 0)), rank, np.asarray(threshold, dtype=float), rows, cols)
+        empty = np.zeros((b, 0, 0))
+        return Decided(
+            label, empty, s, empty, rank, np.asarray(threshold, dtype=float), rows, cols, M if bases == "lazy" else None
+        )
     if rows == 0 or cols == 0:
         return Decided(
             label,

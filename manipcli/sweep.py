@@ -313,7 +313,17 @@ class Sweep:
         """
         fmt = row_format(self)
         if executor is None:
+            act = self.chains.actuated
             for infos, Q, P in self._chunks(progress):
+                if kind == "csv":
+                    J, G = self.chains.assemble(Q, P) if len(Q) else (None, None)
+                    groups = (
+                        analyze_stack(J[:, :, act], J[:, :, ~act], G, self.layout, self.weights, tol=self.tol, compact=True)
+                        if len(Q)
+                        else []
+                    )
+                    yield from csv_chunk(fmt, infos, groups)
+                    continue
                 analysed = iter(self.analyze_points(Q, P) if len(Q) else [])
                 pts = [Point(i, q, st, res, obj, next(analysed) if st == STATUS_OK else None) for i, q, st, res, obj in infos]
                 yield from format_points(kind, fmt, pts)
@@ -430,6 +440,46 @@ def csv_row(fmt: RowFormat, pt: Point) -> list[str]:
     return cells
 
 
+def csv_chunk(fmt: RowFormat, infos: list, groups: list) -> list[str]:
+    """CSV rows of a chunk from the :class:`~manipcli.analysis.Group` results of its closed
+    points: one ``%`` template per group formats every row of the group in one call each
+    (the same cells as :func:`csv_row`)."""
+    k = 2 if fmt.planar else 3
+    rows: list[str | None] = [None] * len(infos)
+    ok_pos = [i for i, info in enumerate(infos) if info[2] == STATUS_OK]
+    n_dims = len(fmt.mobility_keys) + len(fmt.statics_keys)
+    for pos, info in enumerate(infos):
+        if info[2] != STATUS_OK:
+            rows[pos] = ",".join(csv_row(fmt, Point(*info, None)))
+    q = len(fmt.joint_names)
+    for g in groups:
+        pos = [ok_pos[i] for i in g.idx]
+        head = np.array([np.concatenate([infos[p][1], [infos[p][3]], infos[p][4][:k]]) for p in pos]).tolist()
+        margins = ["" if not math.isfinite(m) else repr(m) for m in g.margins.tolist()]
+        ints = np.column_stack(
+            [g.mobility[key] for key in fmt.mobility_keys] + [np.full(len(pos), g.statics[key]) for key in fmt.statics_keys]
+        ).tolist()
+        parts = ["%d," + ",".join(["%r"] * q) + ",ok,%r," + ",".join(["%r"] * k) + ",%s," + ",".join(["%d"] * n_dims)]
+        blocks = []
+        for name in INDEX_NAMES:
+            lam = g.eigenvalues[name]
+            m = lam.shape[1]
+            nz = m - g.zero[name]
+            if nz > 0:
+                lo, hi = lam[:, nz - 1], lam[:, 0]
+                blocks += [lo, hi, lo / hi, np.sqrt(np.prod(lam[:, :nz], axis=1))]
+                parts.append("%r,%r,%r,%r")
+            else:
+                parts.append(",,,")
+            parts.append(f"{g.zero[name]},{g.infinite[name]}," + ";".join(["%r"] * m))
+            blocks += [lam[:, c] for c in range(m)]
+        template = ",".join(parts)
+        tails = np.column_stack(blocks).tolist() if blocks else [[] for _ in pos]
+        for r, p in enumerate(pos):
+            rows[p] = template % (infos[p][0], *head[r][:q], *head[r][q:], margins[r], *ints[r], *tails[r])
+    return rows  # type: ignore[return-value]
+
+
 def format_points(kind: str, fmt: RowFormat, points: list[Point]) -> list[str]:
     """Points as text lines (no newline): ``csv`` rows or compact JSON objects."""
     from .result import dumps
@@ -441,6 +491,9 @@ def format_points(kind: str, fmt: RowFormat, points: list[Point]) -> list[str]:
 
 def analyse_and_format(kind, fmt, layout, weights, tol, J_a, J_p, G, infos) -> list[str]:
     """A chunk's rows, for a worker process: analyse the closed points, then format all."""
+    if kind == "csv":
+        groups = analyze_stack(J_a, J_p, G, layout, weights, tol=tol, compact=True) if len(J_a) else []
+        return csv_chunk(fmt, infos, groups)
     analysed = iter(analyze_stack(J_a, J_p, G, layout, weights, tol=tol, directions=False) if len(J_a) else [])
     points = [Point(i, q, st, res, obj, next(analysed) if st == STATUS_OK else None) for i, q, st, res, obj in infos]
     return format_points(kind, fmt, points)
