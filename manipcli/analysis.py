@@ -24,6 +24,10 @@ from .subspaces import Decided, RankDecision, complement, decide, embed, orth, s
 
 DEFAULT_TOL = 1e-9
 WARN_MARGIN = 100.0
+#: A generalized eigenproblem whose definite form has ``eps * cond`` above this is reported.
+ILL_CONDITIONED = 1e-8
+#: Finite eigenvalues of one index spanning more than this ratio are reported.
+SPAN = 1e-13
 
 INDEX_NAMES = (
     "kinematic",
@@ -190,8 +194,10 @@ def solve_pencil(
     A = 0.5 * (A + _T(A))
     D = 0.5 * (D + _T(D))
     if infinite == 0:
-        lam, X = sym_pencil(A, D)  # ascending; X^T D X = I
-        lam = np.maximum(lam, 0.0)
+        lam, X, cond = sym_pencil(A, D)  # ascending; X^T D X = I
+        # round-off can leave a positive form's eigenvalue at or below 0: hold it at the
+        # round-off floor (the imposed zeros are set below; a warning reports the span)
+        lam = np.maximum(lam, np.finfo(float).eps * np.abs(lam).max(axis=1, keepdims=True, initial=0.0))
         if 0 < zero < m:
             top = lam[:, zero:].max(axis=1)
             for i in np.nonzero(lam[:, zero - 1] > 1e-6 * top)[0]:
@@ -204,8 +210,8 @@ def solve_pencil(
         finite_X = X[:, :, ::-1]
         inf_X = X[:, :, :0]
     else:
-        mu, X = sym_pencil(D, A)  # ascending; X^T A X = I; mu = 1/lambda
-        mu = np.maximum(mu, 0.0)
+        mu, X, cond = sym_pencil(D, A)  # ascending; X^T A X = I; mu = 1/lambda
+        mu = np.maximum(mu, np.finfo(float).eps * np.abs(mu).max(axis=1, keepdims=True, initial=0.0))
         if infinite < m:
             top = mu[:, infinite:].max(axis=1)
             for i in np.nonzero(mu[:, infinite - 1] > 1e-6 * top)[0]:
@@ -222,6 +228,24 @@ def solve_pencil(
         lam = np.take_along_axis(lam, order, axis=1)
         finite_X = np.take_along_axis(finite_X, order[:, None, :], axis=2)
 
+    # Finite eigenvalues (not imposed zeros) more than 13 decades below the largest are at the
+    # level of round-off: say so rather than print them as numbers.
+    free = lam[:, : lam.shape[1] - zero] if zero else lam
+    if free.shape[1]:
+        big = free.max(axis=1)
+        for i in np.nonzero(free.min(axis=1) <= SPAN * big)[0]:
+            warnings[i].append(
+                f"{label}: its eigenvalues span more than {int(-np.log10(SPAN))} decades (largest "
+                f"{big[i]:.3g}, smallest {free[i].min():.3g}): the smallest are at the level of round-off "
+                "(identity weights on lengths far from 1 mix units this way; weight the norms)"
+            )
+    for i in np.nonzero(cond * np.finfo(float).eps > ILL_CONDITIONED)[0]:
+        warnings[i].append(
+            f"{label}: the eigenproblem is ill-conditioned (condition number {cond[i]:.3g}); its "
+            f"eigenvalues may keep only about {max(0, int(-np.log10(cond[i] * np.finfo(float).eps)))} "
+            "significant digits (a reference point far from the mechanism, or weights of very "
+            "different sizes, can cause this)"
+        )
     if not directions:
         return lam, _EMPTY, _EMPTY, _EMPTY
     task = num.vectors(V @ finite_X)
