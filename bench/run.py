@@ -31,11 +31,19 @@ from manipcli.closure import State  # noqa: E402
 from manipcli.sweep import Point, Sweep, Vary, format_points, row_format  # noqa: E402
 
 
-def batched_rate(sweep: Sweep) -> tuple[float, float]:
-    """Points per second of the whole sweep (closure, analysis, CSV rows), and its wall time."""
+def batched_rate(sweep: Sweep, jobs: int = 1) -> tuple[float, float]:
+    """Points per second of the whole sweep (closure, analysis, CSV rows), and its wall time;
+    with ``jobs`` > 1 the chunks are analysed and formatted in worker processes (``--jobs``)."""
+    from concurrent.futures import ProcessPoolExecutor
+
+    pool = ProcessPoolExecutor(jobs) if jobs > 1 else None
+    if pool is not None:
+        pool.submit(int).result()  # start the workers before the clock
     t0 = time.perf_counter()
-    n = sum(1 for _ in sweep.lines("csv"))
+    n = sum(1 for _ in sweep.lines("csv", executor=pool))
     dt = time.perf_counter() - t0
+    if pool is not None:
+        pool.shutdown()
     return n / dt, dt
 
 
@@ -150,6 +158,7 @@ def main() -> int:
     five = manipcli.load(ROOT / "specs" / "fivebar_a.yaml")
     sweep5 = Sweep(five, [Vary("j1", 0.3, 0.9, n5), Vary("j5", 2.1, 2.7, n5)])
     rate5, wall5 = batched_rate(sweep5)
+    rate5j, _ = batched_rate(Sweep(five, [Vary("j1", 0.3, 0.9, n5), Vary("j5", 2.1, 2.7, n5)]), jobs=2)
     loop5 = per_point_rate(Sweep(five, [Vary("j1", 0.3, 0.9, n5), Vary("j5", 2.1, 2.7, n5)]), n_pp)
 
     from mechanisms import stewart
@@ -182,13 +191,16 @@ def main() -> int:
         "| mechanism | grid | batched (points/s) | per-point loop (points/s) | ratio |",
         "|---|---|---|---|---|",
         f"| five-bar, case a | {n5}×{n5} | {rate5:,.0f} | {loop5:,.0f} | {rate5 / loop5:.1f}× |",
+        f"| five-bar, case a, `--jobs 2` | {n5}×{n5} | {rate5j:,.0f} | {loop5:,.0f} | {rate5j / loop5:.1f}× |",
         f"| Stewart platform | {n_st}×{n_st} (two legs) | {rate_st:,.0f} | {loop_st:,.0f} | {rate_st / loop_st:.1f}× |",
         "",
-        "The batched path closes the grid in breadth-first layers (one stacked Gauss-Newton solve per",
-        "layer), then analyses chunks of 2048 points with stacked SVDs and eigen-decompositions,",
-        "grouped by rank. The per-point loop does the same work one configuration at a time (each",
-        "point closed from the previous one, analysed alone), on the first",
-        f"{n_pp} points of the grid (five-bar).",
+        "The batched path closes a coarse sub-grid in breadth-first layers, then every other point",
+        "in stacked Gauss-Newton solves from its nearest coarse point, then analyses chunks of 2048",
+        "points with stacked SVDs and eigen-decompositions grouped by rank, and formats each rank",
+        "group's rows with one template. The per-point loop does the same work one configuration at",
+        "a time (each point closed from the previous one, analysed alone, its row formatted), on the",
+        f"first {n_pp} points of the grid (five-bar) and {min(n_pp // 2, n_st * n_st)} (Stewart).",
+        "Another process busy on the second core (the load average above) slows `--jobs 2` most.",
         "",
         "## Cold start of one analysis",
         "",
