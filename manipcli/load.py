@@ -24,7 +24,7 @@ from pydantic.fields import FieldInfo
 from .errors import InputError, Path, Problem
 from .kinematics import Kinematics, forward_kinematics
 from .model import Mechanism, semantic_problems
-from .source import Source, parse, read_text
+from .source import Source, parse, read_text, tidy
 
 
 @dataclass(frozen=True)
@@ -63,16 +63,11 @@ def load_source(src: Source) -> Loaded:
     """Validate parsed data: Pydantic first, then the checks across keys, then planarity."""
     problems = list(src.problems)
     if not isinstance(src.data, dict):
-        raise InputError(
-            [
-                *problems,
-                src.problem(
-                    (),
-                    f"the file must be a mapping of keys (name, object, limbs, contacts, ...), "
-                    f"not {_describe(src.data)}",
-                ),
-            ]
+        root = src.problem(
+            (),
+            f"the file must be a mapping of keys (name, object, limbs, contacts, ...), not {_describe(src.data)}",
         )
+        raise InputError(tidy([*problems, root]))
     mech: Mechanism | None
     try:
         mech = Mechanism.model_validate(src.data)
@@ -96,7 +91,8 @@ def load_source(src: Source) -> Loaded:
 
 
 def _in_file_order(problems: list[Problem]) -> list[Problem]:
-    return sorted(problems, key=lambda p: (p.line, p.col))
+    """The problems sorted by position, with over-long keys and values cut (:func:`tidy`)."""
+    return tidy(sorted(problems, key=lambda p: (p.line, p.col)))
 
 
 def _related(a: Path, b: Path) -> bool:

@@ -206,15 +206,30 @@ def as3(v) -> np.ndarray:
     return np.array([a[0], a[1], 0.0]) if a.shape == (2,) else a
 
 
+_SMALL_WEIGHT = "(the eigenvalues would leave the range of floating-point numbers; scale every weight up instead)"
+
+
 def _weight_problems(
-    spec: WeightSpec | None, path: Path, size: int, *, tol: float = 1e-12, diag_tol: float = 1e-15
+    spec: WeightSpec | None,
+    path: Path,
+    size: int,
+    *,
+    tol: float = 1e-12,
+    diag_tol: float = 1e-15,
+    min_weight: float = 1e-12,
 ) -> list[Problem]:
     """Problems of one weight: its size, symmetry and positive definiteness (``tol`` relative
-    for a full matrix; ``diag_tol`` for the ratio of a diagonal's entries, which is exact)."""
+    for a full matrix; ``diag_tol`` for the ratio of a diagonal's entries, which is exact), and a
+    smallest eigenvalue of at least ``min_weight`` (with numbers up to 1e12, the eigenvalues of
+    the indices then stay far from overflow and underflow)."""
     if spec is None:
         return []
     if isinstance(spec, (int, float)):
-        return [] if spec > 0 else [Problem(path, f"a scalar weight must be positive, got {spec}")]
+        if spec <= 0:
+            return [Problem(path, f"a scalar weight must be positive, got {spec}")]
+        if spec < min_weight:
+            return [Problem(path, f"a scalar weight must be at least {min_weight:g}, got {spec:g} {_SMALL_WEIGHT}")]
+        return []
     if spec and isinstance(spec[0], list):
         rows = len(spec)
         if any(len(r) != rows for r in spec):  # type: ignore[arg-type]
@@ -243,6 +258,14 @@ def _weight_problems(
                     f"{eig[-1]:.6g}, a ratio below {tol:g}",
                 )
             ]
+        if eig[0] < min_weight:
+            return [
+                Problem(
+                    path,
+                    f"the smallest eigenvalue of a weight matrix must be at least {min_weight:g}, "
+                    f"got {eig[0]:.6g} {_SMALL_WEIGHT}",
+                )
+            ]
         return []
     if len(spec) != size:
         return [Problem(path, f"the diagonal weight has {len(spec)} entries, expected {size}")]
@@ -257,6 +280,10 @@ def _weight_problems(
                 f"{max(spec):g}, a ratio below {diag_tol:g}",  # type: ignore[type-var]
             )
         ]
+    small = [i for i, v in enumerate(spec) if v < min_weight]  # type: ignore[operator]
+    if small:
+        value = spec[small[0]]
+        return [Problem((*path, small[0]), f"every diagonal weight must be at least {min_weight:g}, got {value:g} {_SMALL_WEIGHT}")]
     return []
 
 
@@ -312,15 +339,44 @@ _MEANING = {
 }
 
 
-def _magnitude_problems(value: Any, path: Path, max_abs: float) -> list[Problem]:
-    """A problem at every number whose magnitude is over ``max_abs`` (the analysis would overflow)."""
+def _magnitude_problems(value: Any, path: Path, max_abs: float, min_abs: float = 0.0) -> list[Problem]:
+    """A problem at every number whose magnitude is over ``max_abs`` (the analysis would
+    overflow) or, not being 0, under ``min_abs`` (it would underflow: the squares of lengths of
+    1e-160 are 0)."""
     if isinstance(value, dict):
-        return [p for k, v in value.items() for p in _magnitude_problems(v, (*path, k), max_abs)]
+        return [p for k, v in value.items() for p in _magnitude_problems(v, (*path, k), max_abs, min_abs)]
     if isinstance(value, list):
-        return [p for i, v in enumerate(value) for p in _magnitude_problems(v, (*path, i), max_abs)]
+        return [p for i, v in enumerate(value) for p in _magnitude_problems(v, (*path, i), max_abs, min_abs)]
     if isinstance(value, float) and abs(value) > max_abs:
         return [Problem(path, f"{value:g} is too large: numbers must lie within ±{max_abs:g}")]
+    if isinstance(value, float) and 0.0 < abs(value) < min_abs:
+        return [Problem(path, f"{value:g} is too small: a number must be 0 or at least {min_abs:g} in magnitude")]
     return []
+
+
+def _size_problems(mech: Mechanism, max_joints: int, max_contacts: int) -> list[Problem]:
+    """A problem when the mechanism is too large for the dense analysis, whose time and memory
+    grow with the cube of the number of joints and contact rows (500 joints and 100 contacts
+    take a few seconds; ten times more, hours and gigabytes)."""
+    problems = []
+    n_joints = sum(len(limb.joints) for limb in mech.limbs)
+    if n_joints > max_joints:
+        problems.append(
+            Problem(
+                ("limbs",),
+                f"the mechanism has {n_joints} joints; at most {max_joints} can be analysed "
+                "(the cost of the analysis grows with the cube of their number)",
+            )
+        )
+    if len(mech.contacts) > max_contacts:
+        problems.append(
+            Problem(
+                ("contacts",),
+                f"the mechanism has {len(mech.contacts)} contacts; at most {max_contacts} can be analysed "
+                "(the cost of the analysis grows with the cube of their number)",
+            )
+        )
+    return problems
 
 
 def _reference_problems(mech: Mechanism) -> list[Problem]:
@@ -358,6 +414,9 @@ def semantic_problems(
     parallel_tol: float = 1e-6,
     rotation_tol: float = 1e-5,
     max_abs: float = 1e12,
+    min_abs: float = 1e-100,
+    max_joints: int = 500,
+    max_contacts: int = 100,
 ) -> list[Problem]:
     """Every problem that involves more than one key: names, references, sizes, directions.
 
@@ -365,12 +424,19 @@ def semantic_problems(
     the angle below which a tangent counts as parallel to its normal, ``rotation_tol`` the
     tolerance of the check that a base matrix is a rigid transform (loose enough for entries
     rounded to 6 decimals), and ``max_abs`` the largest
-    magnitude of any number (beyond it, products in the analysis overflow). Planarity of the joint
+    magnitude of any number (beyond it, products in the analysis overflow), ``min_abs`` the
+    smallest magnitude of a number other than 0 and the weights (below it, they underflow; the
+    weights have their own lower bound, ``min_weight`` of :func:`_weight_problems`), ``max_joints`` and
+    ``max_contacts`` the largest mechanism analysed (in bounded time and memory). Planarity of the joint
     axes, which needs the kinematics, is checked in :func:`manipcli.kinematics.forward_kinematics`.
     """
-    huge = _magnitude_problems(mech.model_dump(exclude_defaults=True), (), max_abs)
-    problems = huge + _reference_problems(mech)
-    if huge:  # the checks below would compute with these numbers
+    numbers = mech.model_dump(exclude_defaults=True)
+    weights = numbers.pop("weights", {})
+    out_of_range = _magnitude_problems(numbers, (), max_abs, min_abs) + _magnitude_problems(
+        weights, ("weights",), max_abs
+    )
+    problems = out_of_range + _size_problems(mech, max_joints, max_contacts) + _reference_problems(mech)
+    if out_of_range:  # the checks below would compute with these numbers
         return problems
     planar = mech.planar
 

@@ -9,6 +9,9 @@ laughs") or contain themselves. Duplicate keys do not stop the reading: they are
 
 Numbers follow YAML 1.2 rather than PyYAML's YAML 1.1: ``1e-3`` is a float, ``010`` and ``1:30``
 are not numbers (YAML 1.1 reads them as 8 and 90), and ``=`` is plain text.
+
+Messages stay short whatever the file holds: :func:`tidy` cuts keys and quoted values longer than
+:data:`MAX_QUOTE` characters, and messages longer than :data:`MAX_MESSAGE`.
 """
 
 from __future__ import annotations
@@ -29,6 +32,11 @@ MAX_NODES = 200_000
 """Largest number of YAML nodes a document may expand to (after following aliases)."""
 MAX_DEPTH = 64
 """Deepest nesting of lists and mappings accepted (a mechanism file needs about 6)."""
+
+MAX_QUOTE = 40
+"""Longest key or value of the file quoted in a message, in characters (longer ones are cut)."""
+MAX_MESSAGE = 400
+"""Longest message, in characters."""
 
 _Base = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 
@@ -156,11 +164,48 @@ def decode(raw: bytes, shown: str) -> str:
         ) from None
 
 
+def clip(text: str, limit: int = MAX_QUOTE) -> str:
+    """``text`` cut to ``limit`` characters, ending in ``...`` when it was longer."""
+    return text if len(text) <= limit else text[: max(limit - 3, 1)] + "..."
+
+
+_QUOTED = re.compile(r"'(?:[^'\\\n]|\\.)*'" + r'|"(?:[^"\\\n]|\\.)*"')  # Python's repr of a string
+
+
+def printable(text: str) -> str:
+    """``text`` with every character that is not printable (line breaks, tabs, controls, the
+    bidirectional overrides) written as its Python escape, so that a message stays one line."""
+    return text if text.isprintable() else "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
+
+
+def tidy(problems: list[Problem], *, max_quote: int = MAX_QUOTE, max_message: int = MAX_MESSAGE) -> list[Problem]:
+    """The problems with every key of their path, and every quoted value in a long message, cut
+    to ``max_quote`` characters, each message to ``max_message``, and characters that are not
+    printable escaped: a file may hold a key of a million characters or with a line break in
+    it, and its message must still be one readable line."""
+    out = []
+    for p in problems:
+        path = tuple(clip(printable(part), max_quote) if isinstance(part, str) else part for part in p.path)
+        message = printable(p.message)
+        if len(message) > max_message // 2:
+            message = _QUOTED.sub(lambda m: clip(m.group(0)[:-1], max_quote + 1) + m.group(0)[-1], message)
+        message = clip(message, max_message)
+        out.append(p if (path, message) == (p.path, p.message) else Problem(path, message, p.file, p.line, p.col))
+    return out
+
+
 def parse(text: str, file: str, *, max_nodes: int | None = None, max_depth: int | None = None) -> Source:
     """YAML text to plain data with positions; every failure is an :class:`InputError`.
 
     ``max_nodes`` and ``max_depth`` default to :data:`MAX_NODES` and :data:`MAX_DEPTH`.
     """
+    try:
+        return _parse(text, file, max_nodes=max_nodes, max_depth=max_depth)
+    except InputError as exc:
+        raise InputError(tidy(exc.problems)) from None
+
+
+def _parse(text: str, file: str, *, max_nodes: int | None, max_depth: int | None) -> Source:
     if all(not ln.strip() or ln.lstrip().startswith("#") for ln in text.splitlines()):
         what = "has only comments" if text.strip() else "is empty"
         raise InputError([Problem((), f"the file {what}: expected a mapping with name, object, limbs, contacts", file, 1, 1)])
