@@ -4,7 +4,7 @@ VENV ?= .venv
 PYTHON := $(VENV)/bin/python
 STAMP := $(VENV)/.manipcli-installed
 
-.PHONY: install test lint golden bench docs
+.PHONY: install test lint golden bench docs fuzz
 
 $(PYTHON):
 	python3 -m venv $(VENV)
@@ -34,3 +34,11 @@ docs: $(STAMP)
 # Benchmarks: sweep throughput, cold start, growth with fingers, memory; writes docs/performance.md.
 bench: $(STAMP)
 	$(PYTHON) bench/run.py
+
+# The long fuzzing campaign: 10 000 mutated mechanism files through the command line; every case
+# must end with exit code 0 or 1 and a message. Failing cases are saved in fuzz-failures/ (move the
+# ones worth keeping to tests/fuzz_corpus/). Options: FUZZ_CASES, FUZZ_SEED.
+FUZZ_CASES ?= 10000
+FUZZ_SEED ?= 0
+fuzz: $(STAMP)
+	$(PYTHON) tests/fuzz_campaign.py --cases $(FUZZ_CASES) --seed $(FUZZ_SEED) --save fuzz-failures

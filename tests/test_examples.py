@@ -24,7 +24,6 @@ import math
 import numpy as np
 import pytest
 import scipy.linalg
-import test_bruteforce as BF
 import yaml
 from numpy.testing import assert_allclose
 
@@ -32,6 +31,7 @@ import manipcli
 from manipcli.golden import compare
 
 import mechanisms as M
+import test_bruteforce as BF
 from conftest import ROOT, SPECS
 
 SPEC_FILES = sorted(SPECS.glob("*.yaml"))
