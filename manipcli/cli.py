@@ -64,6 +64,28 @@ def _umask_mode() -> int:
     return 0o666 & ~mask
 
 
+def analyze_all(files: list[str], tol: float) -> list:
+    """Analyse every file, reporting each one's problems and warnings on standard error; exit 1
+    (after all files) if any failed, so that nothing is written for a partial batch."""
+    from .api import analyze
+
+    results = []
+    failed = False
+    for file in files:
+        try:
+            result = analyze(file, tol=tol)
+        except ManipError as exc:
+            report(exc, "<stdin>" if file == "-" else file)
+            failed = True
+            continue
+        for message in result.warnings:
+            warn(result.file, message)
+        results.append(result)
+    if failed:
+        raise typer.Exit(1)
+    return results
+
+
 def write_output(text: str, output: Path | None) -> None:
     """Write to standard output, or atomically to ``output`` (a temporary file, then a rename)."""
     if output is None:
@@ -108,26 +130,11 @@ def analyze(
     ] = None,
 ) -> None:
     """Mobility dimensions and manipulability eigenvalues of each mechanism file."""
-    from .api import analyze as run
     from .result import dumps
 
     if not tol > 0 or tol >= 1:
         raise typer.BadParameter("must be a number between 0 and 1", param_hint="--tol")
-    results = []
-    failed = False
-    for file in files:
-        try:
-            result = run(file, tol=tol)
-        except ManipError as exc:
-            report(exc, "<stdin>" if file == "-" else file)
-            failed = True
-            continue
-        for message in result.warnings:
-            warn(result.file, message)
-        results.append(result)
-    if failed:
-        raise typer.Exit(1)
-
+    results = analyze_all(files, tol)
     if format is Format.table:
         from .render import render_tables
 

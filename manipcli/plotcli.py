@@ -144,24 +144,10 @@ def plot(
     if not 0 < tol < 1:
         raise typer.BadParameter("must be a number between 0 and 1", param_hint="--tol")
     _need_matplotlib()
-    from .api import analyze
-    from .cli import report, warn
+    from .cli import analyze_all
     from .plot import plot_mechanisms, save_figure
 
-    results = []
-    failed = False
-    for file in files:
-        try:
-            result = analyze(file, tol=tol)
-        except ManipError as exc:
-            report(exc, "<stdin>" if file == "-" else file)
-            failed = True
-            continue
-        for message in result.warnings:
-            warn(result.file, message)
-        results.append(result)
-    if failed:
-        raise typer.Exit(1)
+    results = analyze_all(files, tol)
     try:
         fig = plot_mechanisms(
             results, ellipses=names, scale=scales, part=part.value, labels=labels, semi_axes=axes, info=info,
