@@ -33,6 +33,7 @@ from manipcli.golden import compare
 import mechanisms as M
 import test_bruteforce as BF
 from conftest import ROOT, SPECS
+from test_invariance import assert_same_analysis  # same dimensions, eigenvalues to 1e-9
 
 SPEC_FILES = sorted(SPECS.glob("*.yaml"))
 EXAMPLES_MD = ROOT / "docs" / "examples.md"
@@ -87,16 +88,6 @@ def planar_twist_norm2(v_point: np.ndarray, omega: float, point: np.ndarray, p: 
 
 def descending(values) -> np.ndarray:
     return np.sort(np.asarray(values, dtype=float))[::-1]
-
-
-def assert_same_analysis(r1, r2, label: str = "") -> None:
-    assert r1.mobility == r2.mobility, label
-    assert r1.statics == r2.statics, label
-    for name in M.INDEX_NAMES:
-        a, b = r1[name], r2[name]
-        assert (a.zero, a.infinite) == (b.zero, b.infinite), f"{label} {name}"
-        assert a.eigenvalues.shape == b.eigenvalues.shape, f"{label} {name}"
-        assert_allclose(b.eigenvalues, a.eigenvalues, rtol=RTOL, atol=0, err_msg=f"{label} {name}")
 
 
 def assert_dual(r, rtol: float = 1e-9) -> None:
