@@ -19,8 +19,8 @@ import numpy as np
 
 from .assembly import Assembly
 from .errors import AnalysisError
-from .model import WeightSpec
 from .subspaces import Decided, RankDecision, complement, decide, embed, orth, sym_pencil
+from .views import WeightSpec
 
 DEFAULT_TOL = 1e-9
 WARN_MARGIN = 100.0

@@ -7,7 +7,7 @@ from typing import Any
 
 from .analysis import DEFAULT_TOL, analyze_assembly
 from .assembly import Assembly, assemble
-from .load import Loaded, load_data, load_file, load_text
+from .loader import Loaded, load_data, load_file, load_text
 from .result import Result
 
 

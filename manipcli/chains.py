@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .kinematics import base_transform
-from .load import Loaded
+from .loader import Loaded
 
 
 @dataclass(frozen=True)

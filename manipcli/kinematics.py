@@ -3,11 +3,15 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .errors import Problem
-from .model import Mechanism, as3
+from .views import as3
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .model import Mechanism
 
 
 def rot_x(angle: float) -> np.ndarray:

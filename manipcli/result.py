@@ -5,14 +5,16 @@ from __future__ import annotations
 import json
 import math
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from .analysis import INDEX_NAMES, Analysis, Index
 from .assembly import Assembly
 from .kinematics import Kinematics
-from .model import Mechanism
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .model import Mechanism
 
 FORMAT = "manipcli.analysis/1"
 

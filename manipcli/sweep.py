@@ -21,7 +21,7 @@ from .assembly import assemble
 from .chains import Chains
 from .closure import STATUS_OK, Closure, State
 from .errors import AnalysisError
-from .load import Loaded
+from .loader import Loaded
 
 SWEEP_FORMAT = "manipcli.sweep/1"
 _VARY = re.compile(r"^\s*([^=\s]+)\s*=\s*([^:]+):([^:]+):([^:]+)\s*$")

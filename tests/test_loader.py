@@ -15,7 +15,7 @@ from numpy.testing import assert_allclose
 
 import manipcli
 from manipcli.errors import InputError, ManipError
-from manipcli.load import load_data, load_text
+from manipcli.loader import load_data, load_text
 from manipcli.source import decode, parse
 
 from conftest import SPECS

@@ -2,7 +2,7 @@
 
 Every problem found is reported at once, in file order: the reader's (duplicate keys), Pydantic's
 (types, unknown and missing keys), and the checks across keys of
-:func:`~manipcli.model.semantic_problems`. When Pydantic rejects a value that has a default, the
+:func:`~manipcli.checks.semantic_problems`. When Pydantic rejects a value that has a default, the
 cross-key checks still run on the rest of the file, with that value left out.
 """
 
@@ -15,21 +15,32 @@ import math
 import re
 import types
 import typing
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from pydantic import BaseModel, ValidationError
-from pydantic.fields import FieldInfo
+from pydantic_core import ValidationError
 
+from .checks import semantic_problems
 from .errors import InputError, Path, Problem
 from .kinematics import Kinematics, forward_kinematics
-from .model import Mechanism, semantic_problems
 from .source import Source, parse, read_text, tidy
+from .validation import validate_mechanism, validate_record
+
+if TYPE_CHECKING:  # pragma: no cover
+    from pydantic import BaseModel
+    from pydantic.fields import FieldInfo
+
+    from .model import Mechanism
 
 
 @dataclass(frozen=True)
 class Loaded:
-    """A validated mechanism with the source it came from and its forward kinematics."""
+    """A validated mechanism with the source it came from and its forward kinematics.
+
+    ``mechanism`` is an instance of the models, or a record with the same attributes when it
+    was loaded with ``records=True`` (:mod:`manipcli.validation`).
+    """
 
     mechanism: Mechanism
     source: Source
@@ -40,27 +51,32 @@ class Loaded:
         return self.source.file
 
 
-def load_file(path: str) -> Loaded:
+def load_file(path: str, *, records: bool = False) -> Loaded:
     """Read, parse and validate a mechanism file (``-``: standard input)."""
     text, shown = read_text(path)
-    return load_text(text, shown)
+    return load_text(text, shown, records=records)
 
 
-def load_text(text: str, file: str = "<string>") -> Loaded:
+def load_text(text: str, file: str = "<string>", *, records: bool = False) -> Loaded:
     """Parse and validate mechanism YAML text; ``file`` names it in error messages."""
-    return load_source(parse(text, file))
+    return load_source(parse(text, file), records=records)
 
 
-def load_data(data: dict[str, Any], file: str = "<dict>") -> Loaded:
+def load_data(data: dict[str, Any], file: str = "<dict>", *, records: bool = False) -> Loaded:
     """Validate a mechanism given as plain data (as ``yaml.safe_load`` would return it).
 
     Problems carry the key path but no position (line and column 0).
     """
-    return load_source(Source(file, data))
+    return load_source(Source(file, data), records=records)
 
 
-def load_source(src: Source) -> Loaded:
-    """Validate parsed data: Pydantic first, then the checks across keys, then planarity."""
+def load_source(src: Source, *, records: bool = False) -> Loaded:
+    """Validate parsed data: Pydantic first, then the checks across keys, then planarity.
+
+    ``records``: the mechanism as records rather than the models' instances (the same values
+    and errors; see :mod:`manipcli.validation`).
+    """
+    validate = validate_record if records else validate_mechanism
     problems = list(src.problems)
     if not isinstance(src.data, dict):
         root = src.problem(
@@ -70,12 +86,12 @@ def load_source(src: Source) -> Loaded:
         raise InputError(tidy([*problems, root]))
     mech: Mechanism | None
     try:
-        mech = Mechanism.model_validate(src.data)
+        mech = validate(src.data)
         pruned: list[Path] = []
     except ValidationError as exc:
         errors = exc.errors()
         problems += [_pydantic_problem(src, err) for err in errors]
-        mech, pruned = _without_bad_values(src.data, errors)
+        mech, pruned = _without_bad_values(src.data, errors, validate)
     if mech is not None:
         problems += [
             src.problem(p.path, p.message)
@@ -224,6 +240,8 @@ def _describe(value: Any) -> str:
 
 def _model_of(annotation: Any) -> type[BaseModel] | None:
     """The model class inside ``Model``, ``Model | None`` or ``list[Model]``."""
+    from pydantic import BaseModel
+
     if isinstance(annotation, type) and issubclass(annotation, BaseModel):
         return annotation
     origin = typing.get_origin(annotation)
@@ -237,6 +255,8 @@ def _model_of(annotation: Any) -> type[BaseModel] | None:
 
 def _field_at(path: Path) -> FieldInfo | None:
     """The model field that the key path names (list indices skipped), if any."""
+    from .model import Mechanism
+
     model: type[BaseModel] | None = Mechanism
     info: FieldInfo | None = None
     for part in path:
@@ -253,6 +273,8 @@ def _field_at(path: Path) -> FieldInfo | None:
 
 def _allowed_keys(path: Path) -> list[str]:
     """The keys that the mapping at ``path`` may have."""
+    from .model import Mechanism
+
     if all(isinstance(p, int) for p in path):
         model: type[BaseModel] | None = Mechanism
     else:
@@ -267,7 +289,9 @@ def _allowed_keys(path: Path) -> list[str]:
 _KEEP = {"planar", "limbs", "joints", "contacts", "object"}
 
 
-def _without_bad_values(data: dict[str, Any], errors: list[Any]) -> tuple[Mechanism | None, list[Path]]:
+def _without_bad_values(
+    data: dict[str, Any], errors: list[Any], validate: Callable[[Any], Mechanism] = validate_mechanism
+) -> tuple[Mechanism | None, list[Path]]:
     """The mechanism without the keys Pydantic rejected, when each has a default; else ``None``.
 
     Returns the model and the removed key paths (the cross-key checks skip what lies there).
@@ -287,7 +311,7 @@ def _without_bad_values(data: dict[str, Any], errors: list[Any]) -> tuple[Mechan
             del parent[target[-1]]
             removed.append(target)
         try:
-            return Mechanism.model_validate(data), removed
+            return validate(data), removed
         except ValidationError as exc:
             errors = exc.errors()
     return None, removed  # pragma: no cover - removing optional keys cannot add errors

@@ -1,0 +1,333 @@
+"""The checks of a mechanism that span several keys: names, references, sizes, directions.
+
+They run on a validated mechanism, a model or a record (:mod:`manipcli.views`), after
+Pydantic has checked each key on its own.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from .errors import Path, Problem, dotted_path
+from .views import WeightSpec, as3
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .model import Matrix4, Mechanism
+
+
+NEEDS_NORMAL_3D = {"point", "soft_finger", "line", "line_friction", "planar"}
+NEEDS_NORMAL_2D = {"point", "line", "planar"}
+NEEDS_TANGENT_3D = {"line", "line_friction"}
+NEEDS_AXIS_3D = {"revolute", "prismatic"}
+NEEDS_AXIS_2D = {"prismatic"}
+
+
+def _vector_problems(
+    vec: list[float] | None,
+    path: Path,
+    planar: bool,
+    direction: bool,
+    *,
+    along_z: bool = False,
+    zero_tol: float = 1e-12,
+) -> list[Problem]:
+    """Problems of one vector: its size for the file, a non-zero z in a planar file, zero length.
+
+    ``along_z``: a planar revolute axis, which must be 3 numbers along z (checked later).
+    """
+    if vec is None:
+        return []
+    if not planar and len(vec) != 3:
+        return [Problem(path, f"a spatial file (planar: false) needs 3 components, got {len(vec)}")]
+    if planar and len(vec) == 3 and vec[2] != 0.0 and not along_z:
+        return [Problem(path, f"the third component must be 0 in a planar file, got {vec[2]!r}")]
+    if direction and float(np.linalg.norm(vec)) <= zero_tol:
+        return [Problem(path, "a direction must not be the zero vector")]
+    return []
+
+
+_SMALL_WEIGHT = "(the eigenvalues would leave the range of floating-point numbers; scale every weight up instead)"
+
+
+def _weight_problems(
+    spec: WeightSpec | None,
+    path: Path,
+    size: int,
+    *,
+    tol: float = 1e-12,
+    diag_tol: float = 1e-15,
+    min_weight: float = 1e-12,
+) -> list[Problem]:
+    """Problems of one weight: its size, symmetry and positive definiteness (``tol`` relative
+    for a full matrix; ``diag_tol`` for the ratio of a diagonal's entries, which is exact), and a
+    smallest eigenvalue of at least ``min_weight`` (with numbers up to 1e12, the eigenvalues of
+    the indices then stay far from overflow and underflow)."""
+    if spec is None:
+        return []
+    if isinstance(spec, (int, float)):
+        if spec <= 0:
+            return [Problem(path, f"a scalar weight must be positive, got {spec}")]
+        if spec < min_weight:
+            return [Problem(path, f"a scalar weight must be at least {min_weight:g}, got {spec:g} {_SMALL_WEIGHT}")]
+        return []
+    if spec and isinstance(spec[0], list):
+        rows = len(spec)
+        if any(len(r) != rows for r in spec):  # type: ignore[arg-type]
+            return [Problem(path, f"a weight matrix must be square ({size}x{size} here)")]
+        if rows != size:
+            return [Problem(path, f"the weight matrix is {rows}x{rows}, expected {size}x{size}")]
+        W = np.array(spec, dtype=float)
+        scale = max(1.0, float(np.abs(W).max()))
+        if not np.allclose(W, W.T, rtol=0.0, atol=tol * scale):
+            i, j = np.unravel_index(int(np.argmax(np.abs(W - W.T))), W.shape)
+            return [
+                Problem(
+                    path,
+                    f"a weight matrix must be symmetric, but row {i + 1}, column {j + 1} is {float(W[i, j])!r} "
+                    f"and row {j + 1}, column {i + 1} is {float(W[j, i])!r}",
+                )
+            ]
+        eig = np.linalg.eigvalsh(W)
+        if eig[0] <= 0:
+            return [Problem(path, f"a weight matrix must be positive definite, but its smallest eigenvalue is {eig[0]:.6g}")]
+        if eig[0] <= tol * eig[-1]:
+            return [
+                Problem(
+                    path,
+                    f"the weight matrix is numerically singular: its eigenvalues run from {eig[0]:.6g} to "
+                    f"{eig[-1]:.6g}, a ratio below {tol:g}",
+                )
+            ]
+        if eig[0] < min_weight:
+            return [
+                Problem(
+                    path,
+                    f"the smallest eigenvalue of a weight matrix must be at least {min_weight:g}, "
+                    f"got {eig[0]:.6g} {_SMALL_WEIGHT}",
+                )
+            ]
+        return []
+    if len(spec) != size:
+        return [Problem(path, f"the diagonal weight has {len(spec)} entries, expected {size}")]
+    bad = [i for i, v in enumerate(spec) if v <= 0]  # type: ignore[operator]
+    if bad:
+        return [Problem((*path, bad[0]), f"every diagonal weight must be positive, got {spec[bad[0]]!r}")]
+    if spec and min(spec) < diag_tol * max(spec):  # type: ignore[type-var]
+        return [
+            Problem(
+                path,
+                f"the diagonal weight is numerically singular: its entries run from {min(spec):g} to "  # type: ignore[type-var]
+                f"{max(spec):g}, a ratio below {diag_tol:g}",  # type: ignore[type-var]
+            )
+        ]
+    small = [i for i, v in enumerate(spec) if v < min_weight]  # type: ignore[operator]
+    if small:
+        value = spec[small[0]]
+        return [Problem((*path, small[0]), f"every diagonal weight must be at least {min_weight:g}, got {value:g} {_SMALL_WEIGHT}")]
+    return []
+
+
+def _matrix_problems(matrix: Matrix4, path: Path, *, tol: float = 1e-5) -> list[Problem]:
+    """Problems of a 4x4 homogeneous transform: its last row, and a rotation block (``tol``)."""
+    M = np.array(matrix, dtype=float)
+    R = M[:3, :3]
+    if not np.allclose(M[3], [0, 0, 0, 1], rtol=0.0, atol=tol):
+        return [Problem((*path, 3), f"the last row must be [0, 0, 0, 1], got {M[3].tolist()}")]
+    error = float(np.abs(R @ R.T - np.eye(3)).max())
+    if error > tol:
+        return [
+            Problem(
+                path,
+                f"the upper-left 3x3 block must be a rotation, but its rows are not orthonormal "
+                f"(R R^T differs from I by {error:.3g}; allowed {tol:g})",
+            )
+        ]
+    if np.linalg.det(R) < 0:
+        return [Problem(path, "the upper-left 3x3 block must be a rotation, but it is a reflection (det -1)")]
+    return []
+
+
+def _duplicates(names: list[str], paths: list[Path], what: str) -> list[Problem]:
+    """A problem at each repeated name, naming where it was first given."""
+    first: dict[str, Path] = {}
+    problems = []
+    for name, path in zip(names, paths, strict=True):
+        if name in first:
+            where = dotted_path(first[name])
+            problems.append(Problem(path, f"duplicate {what} name {name!r} (already used at {where}); names must be unique"))
+        else:
+            first[name] = path
+    return problems
+
+
+def _needed(type_: str, planar: bool) -> list[str]:
+    """The direction keys that a contact type needs (math.md, "Contact and joint selectors")."""
+    needs = []
+    if type_ in (NEEDS_NORMAL_2D if planar else NEEDS_NORMAL_3D):
+        needs.append("normal")
+    if not planar and type_ in NEEDS_TANGENT_3D:
+        needs.append("tangent")
+    if type_ in (NEEDS_AXIS_2D if planar else NEEDS_AXIS_3D):
+        needs.append("axis")
+    return needs
+
+
+_MEANING = {
+    "normal": "the contact normal z_i",
+    "tangent": "the contact line x_i, not parallel to the normal",
+    "axis": "the joint axis z_i",
+}
+
+
+def _plain(node: Any) -> Any:
+    """A mechanism's values as nested dicts and lists, in field order (what ``model_dump``
+    gives a model, for a record too)."""
+    if hasattr(node, "__pydantic_fields_set__"):
+        return {name: _plain(value) for name, value in vars(node).items()}
+    if isinstance(node, list):
+        return [_plain(v) for v in node]
+    return node
+
+
+def _magnitude_problems(value: Any, path: Path, max_abs: float, min_abs: float = 0.0) -> list[Problem]:
+    """A problem at every number whose magnitude is over ``max_abs`` (the analysis would
+    overflow) or, not being 0, under ``min_abs`` (it would underflow: the squares of lengths of
+    1e-160 are 0)."""
+    if isinstance(value, dict):
+        return [p for k, v in value.items() for p in _magnitude_problems(v, (*path, k), max_abs, min_abs)]
+    if isinstance(value, list):
+        return [p for i, v in enumerate(value) for p in _magnitude_problems(v, (*path, i), max_abs, min_abs)]
+    if isinstance(value, float) and abs(value) > max_abs:
+        return [Problem(path, f"{value:g} is too large: numbers must lie within ±{max_abs:g}")]
+    if isinstance(value, float) and 0.0 < abs(value) < min_abs:
+        return [Problem(path, f"{value:g} is too small: a number must be 0 or at least {min_abs:g} in magnitude")]
+    return []
+
+
+def _size_problems(mech: Mechanism, max_joints: int, max_contacts: int) -> list[Problem]:
+    """A problem when the mechanism is too large for the dense analysis, whose time and memory
+    grow with the cube of the number of joints and contact rows (500 joints and 100 contacts
+    take a few seconds; ten times more, hours and gigabytes)."""
+    problems = []
+    n_joints = sum(len(limb.joints) for limb in mech.limbs)
+    if n_joints > max_joints:
+        problems.append(
+            Problem(
+                ("limbs",),
+                f"the mechanism has {n_joints} joints; at most {max_joints} can be analysed "
+                "(the cost of the analysis grows with the cube of their number)",
+            )
+        )
+    if len(mech.contacts) > max_contacts:
+        problems.append(
+            Problem(
+                ("contacts",),
+                f"the mechanism has {len(mech.contacts)} contacts; at most {max_contacts} can be analysed "
+                "(the cost of the analysis grows with the cube of their number)",
+            )
+        )
+    return problems
+
+
+def _reference_problems(mech: Mechanism) -> list[Problem]:
+    """Duplicate names, unknown limbs, and link indices out of range."""
+    problems = _duplicates(
+        [lb.name for lb in mech.limbs], [("limbs", i, "name") for i in range(len(mech.limbs))], "limb"
+    )
+    problems += _duplicates(
+        [j.name for _, _, j in mech.joints], [("limbs", i, "joints", k, "name") for i, k, _ in mech.joints], "joint"
+    )
+    problems += _duplicates(
+        [c.name for c in mech.contacts], [("contacts", i, "name") for i in range(len(mech.contacts))], "contact"
+    )
+    limbs = {lb.name: lb for lb in mech.limbs}
+    for c_idx, c in enumerate(mech.contacts):
+        limb = limbs.get(c.limb)
+        if limb is None:
+            known = ", ".join(repr(n) for n in limbs)
+            problems.append(Problem(("contacts", c_idx, "limb"), f"unknown limb {c.limb!r} (known: {known})"))
+        elif c.link is not None and not 0 <= c.link <= len(limb.joints):
+            problems.append(
+                Problem(
+                    ("contacts", c_idx, "link"),
+                    f"link {c.link} is out of range: limb {limb.name!r} has links 0..{len(limb.joints)} "
+                    "(0 is its base, k is moved by joints 1..k)",
+                )
+            )
+    return problems
+
+
+def semantic_problems(
+    mech: Mechanism,
+    *,
+    zero_tol: float = 1e-12,
+    parallel_tol: float = 1e-6,
+    rotation_tol: float = 1e-5,
+    max_abs: float = 1e12,
+    min_abs: float = 1e-100,
+    max_joints: int = 500,
+    max_contacts: int = 100,
+) -> list[Problem]:
+    """Every problem that involves more than one key: names, references, sizes, directions.
+
+    ``zero_tol`` is the length below which a direction counts as zero, ``parallel_tol`` the sine of
+    the angle below which a tangent counts as parallel to its normal, ``rotation_tol`` the
+    tolerance of the check that a base matrix is a rigid transform (loose enough for entries
+    rounded to 6 decimals), and ``max_abs`` the largest
+    magnitude of any number (beyond it, products in the analysis overflow), ``min_abs`` the
+    smallest magnitude of a number other than 0 and the weights (below it, they underflow; the
+    weights have their own lower bound, ``min_weight`` of :func:`_weight_problems`), ``max_joints`` and
+    ``max_contacts`` the largest mechanism analysed (in bounded time and memory). Planarity of the joint
+    axes, which needs the kinematics, is checked in :func:`manipcli.kinematics.forward_kinematics`.
+    """
+    numbers = _plain(mech)
+    weights = numbers.pop("weights", {})
+    out_of_range = _magnitude_problems(numbers, (), max_abs, min_abs) + _magnitude_problems(
+        weights, ("weights",), max_abs
+    )
+    problems = out_of_range + _size_problems(mech, max_joints, max_contacts) + _reference_problems(mech)
+    if out_of_range:  # the checks below would compute with these numbers
+        return problems
+    planar = mech.planar
+
+    problems += _vector_problems(mech.object.position, ("object", "position"), planar, False)
+    for i, limb in enumerate(mech.limbs):
+        base = limb.base
+        path: Path = ("limbs", i, "base")
+        if base.matrix is not None:
+            if base.position is not None or base.rpy is not None:
+                other = "position" if base.position is not None else "rpy"
+                problems.append(
+                    Problem((*path, "matrix"), f"give either matrix or position/rpy, not both (drop `{other}` or `matrix`)")
+                )
+            else:
+                problems += _matrix_problems(base.matrix, (*path, "matrix"), tol=rotation_tol)
+        problems += _vector_problems(base.position, (*path, "position"), planar, False, zero_tol=zero_tol)
+
+    for c_idx, c in enumerate(mech.contacts):
+        path = ("contacts", c_idx)
+        problems += _vector_problems(c.position, (*path, "position"), planar, False, zero_tol=zero_tol)
+        for key in ("normal", "tangent", "axis"):
+            along_z = key == "axis" and c.type == "revolute"
+            problems += _vector_problems(getattr(c, key), (*path, key), planar, True, along_z=along_z, zero_tol=zero_tol)
+        needs = _needed(c.type, planar)
+        for key in needs:
+            if getattr(c, key) is None:
+                problems.append(Problem(path, f"a {c.type!r} contact needs `{key}` ({_MEANING[key]})"))
+        if c.normal is not None and c.tangent is not None and "tangent" in needs:
+            z = as3(c.normal)
+            x = as3(c.tangent)
+            nz, nx = float(np.linalg.norm(z)), float(np.linalg.norm(x))
+            if nz > zero_tol and nx > zero_tol and float(np.linalg.norm(np.cross(z, x))) <= parallel_tol * nz * nx:
+                problems.append(
+                    Problem((*path, "tangent"), "the tangent is parallel to the normal; it must lie across it")
+                )
+
+    d = 3 if planar else 6
+    q_a = sum(1 for _, _, j in mech.joints if j.actuated)
+    sizes = {"Wu": d, "Wq": q_a, "Ww": d, "Wtau": q_a}
+    for key, size in sizes.items():
+        problems += _weight_problems(getattr(mech.weights, key), ("weights", key), size, tol=zero_tol)
+    return problems
