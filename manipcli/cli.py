@@ -1,8 +1,11 @@
-"""The ``manip`` command line: a thin layer that turns library results and errors into output."""
+"""The ``manip`` command line: a thin layer that turns library results and errors into output.
+
+This is the full parser (typer). ``manip`` starts in :mod:`manipcli.launch`, which runs the
+plain calls of ``analyze`` and ``validate`` without it; both call :mod:`manipcli.commands`.
+"""
 
 from __future__ import annotations
 
-import io
 import os
 import sys
 import tempfile
@@ -12,7 +15,8 @@ from typing import Annotated
 
 import typer
 
-from . import __version__
+from . import __version__, commands
+from .commands import report, shown, write_output
 from .errors import AnalysisError, InputError, ManipError
 
 app = typer.Typer(
@@ -44,74 +48,20 @@ def _root(
     """Mobility and manipulability of cooperating robots and closed chains with passive joints."""
 
 
-def report(exc: ManipError, file: str) -> None:
-    """Print an error to standard error as ``file:line:col: message`` lines."""
-    if isinstance(exc, InputError):
-        for problem in exc.problems:
-            typer.echo(problem.format(), err=True)
-    else:
-        typer.echo(f"{file}: error: {exc}", err=True)
-
-
-def warn(file: str, message: str) -> None:
-    typer.echo(f"{file}: warning: {message}", err=True)
-
-
-def _umask_mode() -> int:
-    """The mode a new file gets from the umask (a temporary file is created 0600)."""
-    mask = os.umask(0)
-    os.umask(mask)
-    return 0o666 & ~mask
+def _run(command, *args) -> None:
+    """Run one of :mod:`manipcli.commands`, turning its exit into typer's."""
+    try:
+        command(*args)
+    except commands.Exit as exc:
+        raise typer.Exit(exc.code) from None
 
 
 def analyze_all(files: list[str], tol: float) -> list:
-    """Analyse every file, reporting each one's problems and warnings on standard error; exit 1
-    (after all files) if any failed, so that nothing is written for a partial batch."""
-    from .api import analyze
-
-    results = []
-    failed = False
-    for file in files:
-        try:
-            result = analyze(file, tol=tol)
-        except ManipError as exc:
-            report(exc, "<stdin>" if file == "-" else file)
-            failed = True
-            continue
-        for message in result.warnings:
-            warn(result.file, message)
-        results.append(result)
-    if failed:
-        raise typer.Exit(1)
-    return results
-
-
-def write_output(text: str, output: Path | None) -> None:
-    """Write to standard output, or atomically to ``output`` (a temporary file, then a rename)."""
-    if output is None:
-        sys.stdout.write(text)
-        sys.stdout.flush()
-        return
-    target = output.resolve()
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", dir=target.parent)
+    """:func:`manipcli.commands.analyze_all` for the commands defined with typer."""
     try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-        os.chmod(tmp, _umask_mode())
-        os.replace(tmp, target)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-
-
-def _console(output: Path | None):
-    from rich.console import Console
-
-    if output is None:
-        return Console(), None
-    buffer = io.StringIO()
-    return Console(file=buffer, width=120, color_system=None, force_terminal=False), buffer
+        return commands.analyze_all(files, tol)
+    except commands.Exit as exc:
+        raise typer.Exit(exc.code) from None
 
 
 @app.command()
@@ -130,27 +80,9 @@ def analyze(
     ] = None,
 ) -> None:
     """Mobility dimensions and manipulability eigenvalues of each mechanism file."""
-    from .result import dumps
-
     if not tol > 0 or tol >= 1:
         raise typer.BadParameter("must be a number between 0 and 1", param_hint="--tol")
-    results = analyze_all(files, tol)
-    if format is Format.table:
-        from .render import render_tables
-
-        console, buffer = _console(output)
-        for result in results:
-            render_tables(result, console)
-        if buffer is not None:
-            write_output(buffer.getvalue(), output)
-        return
-    if format is Format.jsonl:
-        text = "".join(dumps(r.to_dict(directions), indent=None) + "\n" for r in results)
-    elif len(results) == 1:
-        text = dumps(results[0].to_dict(directions)) + "\n"
-    else:
-        text = dumps([r.to_dict(directions) for r in results]) + "\n"
-    write_output(text, output)
+    _run(commands.analyze, files, format.value, tol, directions, output)
 
 
 @app.command()
@@ -158,17 +90,7 @@ def validate(
     files: Annotated[list[str], typer.Argument(metavar="FILE...", help="Mechanism files; - reads standard input.")],
 ) -> None:
     """Check mechanism files; print nothing but the problems; exit 0 when all are valid."""
-    from .api import load
-
-    failed = False
-    for file in files:
-        try:
-            load(file)
-        except ManipError as exc:
-            report(exc, "<stdin>" if file == "-" else file)
-            failed = True
-    if failed:
-        raise typer.Exit(1)
+    _run(commands.validate, files)
 
 
 class MatrixFormat(StrEnum):
@@ -193,7 +115,7 @@ def matrices(
         loaded = load(file)
         asm = assemble(loaded)
     except ManipError as exc:
-        report(exc, "<stdin>" if file == "-" else file)
+        report(exc, shown(file))
         raise typer.Exit(1) from None
     data = matrices_dict(asm, loaded.mechanism.name, loaded.file)
     if format is MatrixFormat.json:
@@ -201,10 +123,7 @@ def matrices(
         return
     from .render import render_matrices
 
-    console, buffer = _console(output)
-    render_matrices(data, console)
-    if buffer is not None:
-        write_output(buffer.getvalue(), output)
+    write_output(render_matrices(data), output)
 
 
 @app.command()
@@ -254,7 +173,7 @@ def check(
     try:
         result = run(file, tol=use_tol)
     except ManipError as exc:
-        report(exc, "<stdin>" if file == "-" else file)
+        report(exc, shown(file))
         raise typer.Exit(1) from None
     with_directions = any(isinstance(v, dict) and "directions" in v for v in stored.values())
     diffs = compare(stored, result.to_dict(with_directions), rtol=rtol, atol=atol)
@@ -288,7 +207,10 @@ class _Sink:
         if self.output is None:
             return sys.stdout
         target = self.output.resolve()
-        fd, self.tmp = tempfile.mkstemp(prefix=f".{target.name}.", dir=target.parent)
+        try:
+            fd, self.tmp = tempfile.mkstemp(prefix=f".{target.name}.", dir=target.parent)
+        except OSError as exc:
+            commands.cannot_write(self.output, exc)
         self.fh = os.fdopen(fd, "w", encoding="utf-8", newline="")
         return self.fh
 
@@ -298,8 +220,12 @@ class _Sink:
             return False
         self.fh.close()
         if kind is None:
-            os.chmod(self.tmp, _umask_mode())
-            os.replace(self.tmp, self.output.resolve())
+            try:
+                os.chmod(self.tmp, commands.umask_mode())
+                os.replace(self.tmp, self.output.resolve())
+            except OSError as exc:
+                os.unlink(self.tmp)
+                commands.cannot_write(self.output, exc)
         elif self.tmp and os.path.exists(self.tmp):
             os.unlink(self.tmp)
         return False
@@ -414,21 +340,17 @@ def _progress(total: int):
     return bar, lambda k: bar.advance(task, k)
 
 
-def main() -> None:
-    """Entry point of ``manip``: no traceback reaches the user unless ``MANIP_DEBUG`` is set."""
+def main(args: list[str] | None = None) -> None:
+    """Entry point of the full parser (``manip`` itself starts in :mod:`manipcli.launch`): no
+    traceback reaches the user unless ``MANIP_DEBUG`` is set."""
     try:
-        app()
+        app(args=args)
+    except commands.Exit as exc:  # from a helper of manipcli.commands, outside _run
+        sys.exit(exc.code)
     except (AnalysisError, InputError) as exc:  # pragma: no cover - commands report their own
         report(exc, "manip")
         sys.exit(1)
     except KeyboardInterrupt:
         sys.exit(130)
     except Exception as exc:
-        if os.environ.get("MANIP_DEBUG"):
-            raise
-        typer.echo(
-            f"manip: internal error: {type(exc).__name__}: {exc} "
-            "(this is a bug; set MANIP_DEBUG=1 to see where)",
-            err=True,
-        )
-        sys.exit(1)
+        commands.internal_error(exc)
