@@ -19,7 +19,7 @@ import numpy as np
 from .analysis import DEFAULT_TOL, INDEX_NAMES, Analysis, Layout, analyze_assembly, analyze_stack
 from .assembly import assemble
 from .chains import Chains
-from .closure import STATUS_OK, Closure, State
+from .closure import STATUS_OK, Closure, Solved, State
 from .errors import AnalysisError
 from .loader import Loaded
 
@@ -228,9 +228,7 @@ class Sweep:
                 break
             pts = np.fromiter(cand.keys(), dtype=int)
             src = np.fromiter(cand.values(), dtype=int)
-            init = State(Q[src].copy(), P[src].copy(), R[src].copy())
-            init.Q[:, self.idx] = values[pts]
-            sol = self.closure.solve(init)
+            sol = self._solve_near(pts, src, values, Q, P, R)
             fixed = sol.status == STATUS_OK
             good = pts[fixed]
             Q[good], P[good], R[good] = sol.state.Q[fixed], sol.state.P[fixed], sol.state.R[fixed]
@@ -259,16 +257,23 @@ class Sweep:
             for a in range(0, len(pts), self.block):
                 self._solve_from(pts[a : a + self.block], src[a : a + self.block], values, Q, P, R, residual, status, done)
             return
+        sol = self._solve_near(pts, src, values, Q, P, R)
+        Q[pts], P[pts], R[pts] = sol.state.Q, sol.state.P, sol.state.R
+        residual[pts], status[pts], done[pts] = sol.residual, sol.status, True
+
+    def _solve_near(self, pts, src, values, Q, P, R) -> Solved:
+        """Close ``pts`` from the closed points ``src`` a few grid steps away: at most
+        ``layer_iterations``, then a second, longer attempt for the points that converge slowly
+        (near a singularity); a point still far from closing is out of reach from there."""
         init = State(Q[src].copy(), P[src].copy(), R[src].copy())
         init.Q[:, self.idx] = values[pts]
         sol = self.closure.solve(init, max_iter=self.layer_iterations)
         again = np.nonzero((sol.status != STATUS_OK) & (sol.residual < 1e-6))[0]
-        if len(again):  # slow convergence near a singularity: a second, longer attempt
+        if len(again):
             retry = self.closure.solve(sol.state.take(again))
             sol.state.Q[again], sol.state.P[again], sol.state.R[again] = retry.state.Q, retry.state.P, retry.state.R
             sol.residual[again], sol.status[again] = retry.residual, retry.status
-        Q[pts], P[pts], R[pts] = sol.state.Q, sol.state.P, sol.state.R
-        residual[pts], status[pts], done[pts] = sol.residual, sol.status, True
+        return sol
 
     # --- analysis -----------------------------------------------------------------------------
 
