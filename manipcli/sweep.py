@@ -86,7 +86,7 @@ class Sweep:
     #: from a neighbour on the grid; more means it is out of reach or on another branch).
     layer_iterations = 20
 
-    def __init__(self, loaded: Loaded, vary: list[Vary], *, tol: float = DEFAULT_TOL, chunk: int = 2048):
+    def __init__(self, loaded: Loaded, vary: list[Vary], *, tol: float = DEFAULT_TOL, chunk: int = 512):
         self.loaded = loaded
         self.mech = loaded.mechanism
         self.vary = vary
