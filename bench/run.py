@@ -2,7 +2,8 @@
 
 Everything is measured in one run, so that the ratios compare like with like on a noisy
 machine: sweep throughput batched against a per-point loop (five-bar, Stewart platform), the wall
-time of a cold ``manip analyze`` process against ``python -c 'import numpy, pydantic, yaml'``,
+time of a cold ``manip analyze`` process against ``python -c 'import numpy, pydantic, yaml'``
+(cached validator, and the first run that caches it),
 how one analysis grows with the number of fingers of a spatial hand, and the peak memory of a
 100,000-point sweep.
 """
@@ -17,6 +18,7 @@ import statistics
 import subprocess
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -31,19 +33,25 @@ from manipcli.closure import State  # noqa: E402
 from manipcli.sweep import Point, Sweep, Vary, format_points, row_format  # noqa: E402
 
 
-def batched_rate(sweep: Sweep, jobs: int = 1) -> tuple[float, float]:
-    """Points per second of the whole sweep (closure, analysis, CSV rows), and its wall time;
-    with ``jobs`` > 1 the chunks are analysed and formatted in worker processes (``--jobs``)."""
+def batched_rate(make: Callable[[], Sweep], jobs: int = 1, runs: int = 3) -> tuple[float, float]:
+    """Points per second of the whole sweep (closure, analysis, CSV rows), and its wall time,
+    the median of ``runs`` sweeps made by ``make``; with ``jobs`` > 1 the chunks are analysed
+    and formatted in worker processes (``--jobs``)."""
     from concurrent.futures import ProcessPoolExecutor
 
     pool = ProcessPoolExecutor(jobs) if jobs > 1 else None
     if pool is not None:
-        pool.submit(int).result()  # start the workers before the clock
-    t0 = time.perf_counter()
-    n = sum(1 for _ in sweep.lines("csv", executor=pool))
-    dt = time.perf_counter() - t0
+        for f in [pool.submit(int) for _ in range(jobs)]:  # start the workers before the clock
+            f.result()
+    walls, n = [], 0
+    for _ in range(runs):
+        sweep = make()
+        t0 = time.perf_counter()
+        n = sum(1 for _ in sweep.lines("csv", executor=pool))
+        walls.append(time.perf_counter() - t0)
     if pool is not None:
         pool.shutdown()
+    dt = statistics.median(walls)
     return n / dt, dt
 
 
@@ -66,24 +74,40 @@ def per_point_rate(sweep: Sweep, count: int) -> float:
     return count / (time.perf_counter() - t0)
 
 
-STACK = "import numpy, yaml, typer, rich.console, rich.table; from pydantic import BaseModel"
+
+def _manip() -> list[str]:
+    """The ``manip`` command as users run it: the console script beside this Python, if any."""
+    script = Path(sys.executable).with_name("manip")
+    return [str(script)] if script.exists() else [sys.executable, "-m", "manipcli"]
 
 
-def cold_start(runs: int) -> tuple[float, float, float]:
-    """Median wall times of a cold `manip analyze`, of the bare imports, and of importing the
-    rest of the stack that the command needs (typer, rich, pydantic's BaseModel), interleaved."""
-    manip = [sys.executable, "-m", "manipcli", "analyze", str(ROOT / "specs" / "fivebar_a.yaml")]
-    bare = [sys.executable, "-c", "import numpy, pydantic, yaml"]
-    stack = [sys.executable, "-c", STACK]
-    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
-    subprocess.run(manip, capture_output=True, check=True, env=env)  # write the bytecode caches
-    times: list[list[float]] = [[], [], []]
-    for _ in range(runs):
-        for cmd, out in zip((manip, bare, stack), times, strict=True):
-            t0 = time.perf_counter()
+def cold_start(runs: int) -> dict[str, float]:
+    """Median wall times of cold processes, interleaved: ``manip analyze`` (table and JSON) and
+    ``manip validate`` with the compiled validator cached, the bare imports, and ``manip
+    analyze`` on a first run, with an empty cache (the schema generated and stored)."""
+    import tempfile
+
+    spec = str(ROOT / "specs" / "fivebar_a.yaml")
+    cmds = {
+        "table": [*_manip(), "analyze", spec],
+        "json": [*_manip(), "analyze", spec, "--format", "json"],
+        "validate": [*_manip(), "validate", spec],
+        "bare": [sys.executable, "-c", "import numpy, pydantic, yaml"],
+        "first": [*_manip(), "analyze", spec],
+    }
+    times: dict[str, list[float]] = {k: [] for k in cmds}
+    with tempfile.TemporaryDirectory() as tmp:
+        env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+        env["MANIPCLI_CACHE_DIR"] = os.path.join(tmp, "cache")
+        for cmd in cmds.values():  # write the bytecode caches and the validator cache
             subprocess.run(cmd, capture_output=True, check=True, env=env)
-            out.append(time.perf_counter() - t0)
-    return statistics.median(times[0]), statistics.median(times[1]), statistics.median(times[2])
+        for k in range(runs):
+            for name, cmd in cmds.items():
+                run_env = {**env, "MANIPCLI_CACHE_DIR": os.path.join(tmp, f"empty-{k}")} if name == "first" else env
+                t0 = time.perf_counter()
+                subprocess.run(cmd, capture_output=True, check=True, env=run_env)
+                times[name].append(time.perf_counter() - t0)
+    return {name: statistics.median(t) for name, t in times.items()}
 
 
 def hand(fingers: int) -> dict:
@@ -148,6 +172,10 @@ def peak_memory(points_per_axis: int) -> tuple[float, float, int]:
     return int(kb) / 1024, float(dt), points_per_axis**2
 
 
+def _met(ok: bool) -> str:
+    return "yes" if ok else "**no**"
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--quick", action="store_true", help="smaller grids (a smoke run)")
@@ -156,10 +184,14 @@ def main() -> int:
     n5, n_pp, n_st, cold_runs, mem_axis = (30, 60, 10, 3, 50) if args.quick else (100, 400, 40, 15, 317)
 
     five = manipcli.load(ROOT / "specs" / "fivebar_a.yaml")
-    sweep5 = Sweep(five, [Vary("j1", 0.3, 0.9, n5), Vary("j5", 2.1, 2.7, n5)])
-    rate5, wall5 = batched_rate(sweep5)
-    rate5j, _ = batched_rate(Sweep(five, [Vary("j1", 0.3, 0.9, n5), Vary("j5", 2.1, 2.7, n5)]), jobs=2)
-    loop5 = per_point_rate(Sweep(five, [Vary("j1", 0.3, 0.9, n5), Vary("j5", 2.1, 2.7, n5)]), n_pp)
+
+    def sweep_five() -> Sweep:
+        return Sweep(five, [Vary("j1", 0.3, 0.9, n5), Vary("j5", 2.1, 2.7, n5)])
+
+    sweep5 = sweep_five()
+    rate5, wall5 = batched_rate(sweep_five)
+    rate5j, _ = batched_rate(sweep_five, jobs=2)
+    loop5 = per_point_rate(sweep_five(), n_pp)
 
     from mechanisms import stewart
 
@@ -168,10 +200,11 @@ def main() -> int:
     legs = [n for n, p in zip(ch.joint_names, ch.prismatic, strict=True) if p]
     q0 = dict(zip(ch.joint_names, ch.q0, strict=True))
     vary = [Vary(legs[0], q0[legs[0]] - 0.05, q0[legs[0]] + 0.05, n_st), Vary(legs[3], q0[legs[3]] - 0.05, q0[legs[3]] + 0.05, n_st)]
-    rate_st, wall_st = batched_rate(Sweep(st, vary))
+    rate_st, wall_st = batched_rate(lambda: Sweep(st, vary))
     loop_st = per_point_rate(Sweep(st, vary), min(n_pp // 2, n_st * n_st))
 
-    cold, bare, stack = cold_start(cold_runs)
+    cold = cold_start(cold_runs)
+    bare = cold["bare"]
     scaling = hand_scaling([2, 4, 6, 8, 10], 256)
     mem_mb, mem_wall, mem_points = peak_memory(mem_axis)
 
@@ -186,6 +219,18 @@ def main() -> int:
         f"numpy {np.__version__}; {datetime.date.today().isoformat()}",
         f"- load average during the run: {os.getloadavg()[0]:.2f}",
         "",
+        "## Targets",
+        "",
+        "| target | measured | met |",
+        "|---|---|---|",
+        f"| five-bar sweep, at least 20× the per-point loop | {rate5 / loop5:.1f}× ({max(rate5, rate5j) / loop5:.1f}× with `--jobs 2`) "
+        f"| {_met(rate5 / loop5 >= 20)} |",
+        f"| five-bar sweep, at least 10,000 points/s on two cores | {rate5j:,.0f} with `--jobs 2` ({rate5:,.0f} in one process) "
+        f"| {_met(max(rate5, rate5j) >= 10_000)} |",
+        f"| cold `manip analyze`, at most 1.5× `import numpy, pydantic, yaml` | {cold['table'] / bare:.2f}× "
+        f"| {_met(cold['table'] / bare <= 1.5)} |",
+        f"| peak memory of a 100,000-point sweep under 500 MB | {mem_mb:.0f} MB | {_met(mem_mb < 500)} |",
+        "",
         "## Sweep throughput (closure, full analysis and CSV row per point)",
         "",
         "| mechanism | grid | batched (points/s) | per-point loop (points/s) | ratio |",
@@ -195,27 +240,33 @@ def main() -> int:
         f"| Stewart platform | {n_st}×{n_st} (two legs) | {rate_st:,.0f} | {loop_st:,.0f} | {rate_st / loop_st:.1f}× |",
         "",
         "The batched path closes a coarse sub-grid in breadth-first layers, then every other point",
-        "in stacked Gauss-Newton solves from its nearest coarse point, then analyses chunks of 2048",
+        f"in stacked Gauss-Newton solves from its nearest coarse point, then analyses chunks of {sweep5.chunk}",
         "points with stacked SVDs and eigen-decompositions grouped by rank, and formats each rank",
         "group's rows with one template. The per-point loop does the same work one configuration at",
         "a time (each point closed from the previous one, analysed alone, its row formatted), on the",
         f"first {n_pp} points of the grid (five-bar) and {min(n_pp // 2, n_st * n_st)} (Stewart).",
-        "Another process busy on the second core (the load average above) slows `--jobs 2` most.",
+        "Batched rates are the median of 3 sweeps. With `--jobs 2` the workers analyse and format;",
+        "the closure of the whole grid comes first, in the main process. Another process busy on the",
+        "second core (the load average above) slows `--jobs 2` most.",
         "",
         "## Cold start of one analysis",
         "",
-        "| command | median wall time (s) |",
-        "|---|---|",
-        f"| `manip analyze specs/fivebar_a.yaml` | {cold:.3f} |",
-        f"| `python -c 'import numpy, pydantic, yaml'` | {bare:.3f} |",
-        f"| `python -c '{STACK}'` | {stack:.3f} |",
-        f"| ratio, manip analyze to the bare imports | {cold / bare:.2f}× |",
-        f"| ratio, the stack's imports alone to the bare imports | {stack / bare:.2f}× |",
+        "| command | median wall time (s) | ratio to the bare imports |",
+        "|---|---|---|",
+        f"| `manip analyze specs/fivebar_a.yaml` | {cold['table']:.3f} | **{cold['table'] / bare:.2f}×** |",
+        f"| `manip analyze specs/fivebar_a.yaml --format json` | {cold['json']:.3f} | {cold['json'] / bare:.2f}× |",
+        f"| `manip validate specs/fivebar_a.yaml` | {cold['validate']:.3f} | {cold['validate'] / bare:.2f}× |",
+        f"| `python -c 'import numpy, pydantic, yaml'` | {bare:.3f} | 1.00× |",
+        f"| `manip analyze specs/fivebar_a.yaml`, first run (empty cache) | {cold['first']:.3f} | {cold['first'] / bare:.2f}× |",
         "",
-        f"Median of {cold_runs} runs each, interleaved, bytecode caches written. `import pydantic`",
-        "alone is lazy; building models needs `BaseModel`, which imports pydantic-core and the",
-        "plugin loader. The third row is the floor set by the libraries the command needs before",
-        "any of manipcli runs; the rest is manipcli's own import, validation, analysis and table.",
+        f"Median of {cold_runs} runs each, interleaved, bytecode caches written, `manip` being the",
+        "installed console script. The first three rows are every run but the first: `manip",
+        "analyze` and `manip validate` start without the command-line parser (typer, click, rich)",
+        "and without Pydantic's model machinery, compiling the validator from the core schema",
+        "cached on the first run (`manipcli/launch.py`, `manipcli/validation.py`). The last row is",
+        "that first run after an install or upgrade, which generates the schema with Pydantic and",
+        "stores it. `import pydantic` alone is lazy: it loads pydantic-core, not the models'",
+        "machinery, which `from pydantic import BaseModel` and `Field` would add.",
         "",
         "## Growth with the number of fingers (spatial hand, soft-finger contacts)",
         "",
