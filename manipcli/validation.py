@@ -14,8 +14,8 @@ The compiled validator gives one of two kinds of objects, with the same checks a
   views of :mod:`manipcli.views`, which need none of Pydantic's model machinery (the command
   line, where nothing else sees the objects).
 
-The cache file is named after a hash of the models' source and the versions of Python,
-Pydantic and pydantic-core, so an edit or an upgrade makes a new one. Python objects in the
+The cache file is named after a hash of the source of the models and of this module and the
+versions of Python, Pydantic and pydantic-core, so an edit or an upgrade makes a new one. Python objects in the
 schema (model classes, validators, default factories) are stored by name and resolved only
 in :mod:`manipcli.model` (for models) or :mod:`manipcli.views` (for records). A cache that is
 missing, stale, unreadable or unwritable costs time, never correctness: the schema is then
@@ -45,7 +45,8 @@ if TYPE_CHECKING:  # pragma: no cover
 
 FORMAT = "manipcli.validator/1"
 HERE = os.path.dirname(os.path.abspath(__file__))
-SCHEMA_SOURCES = ("model.py", "views.py")  # what the core schema is generated from
+# What the stored schema depends on: the models, the views they use, and how it is stored.
+SCHEMA_SOURCES = ("model.py", "views.py", "validation.py")
 
 _validators: dict[str, pydantic_core.SchemaValidator] = {}
 
