@@ -152,7 +152,7 @@ def test_defaults_made_by_factories_are_the_same_for_records():
     assert type(record.limbs[0].base).__name__ == "Base" and record.limbs[0].base is not record.limbs[1].base
 
 
-def test_the_first_validation_writes_the_cache_and_later_ones_read_it(tmp_path):
+def test_the_first_validation_writes_the_cache_and_later_ones_read_it(monkeypatch):
     data = yaml.safe_load((SPECS / "fivebar_a.yaml").read_text())
     path = Path(validation.cache_file())
     assert not path.exists()
@@ -160,9 +160,14 @@ def test_the_first_validation_writes_the_cache_and_later_ones_read_it(tmp_path):
     stored = json.loads(path.read_text())
     assert stored["format"] == validation.FORMAT
     validation._validators.clear()
-    path.write_text(json.dumps({**stored, "schema": {**stored["schema"], "ref": "from the cache"}}))
-    validate_record(data)  # compiled from the file just written: a SchemaError would have rebuilt it
-    assert json.loads(path.read_text())["schema"]["ref"] == "from the cache"
+
+    def no_generation():
+        raise AssertionError("the schema was generated again instead of read from the cache")
+
+    monkeypatch.setattr(validation, "core_schema", no_generation)
+    for validate in (validate_record, validate_mechanism):
+        assert _outcome(validate, data)[0] == "ok"
+        assert _outcome(validate, {**data, "planar": "yes"})[0] == "error"
 
 
 @pytest.mark.parametrize(
