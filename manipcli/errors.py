@@ -57,3 +57,16 @@ class InputError(ManipError):
 
 class AnalysisError(ManipError):
     """The analysis cannot be carried out (for example, a weight of the wrong size)."""
+
+
+class FileError(ManipError):
+    """A file other than a mechanism file cannot be used; ``target`` names it, ``message`` says why."""
+
+    def __init__(self, target: str, message: str):
+        self.target = target
+        self.message = message
+        super().__init__(f"{target}: {message}")
+
+
+class OutputError(FileError):
+    """An output cannot be written (a missing directory, a full disk, no permission, ...)."""
