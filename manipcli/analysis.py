@@ -1,9 +1,10 @@
-"""Mobility and statics subspaces, and the manipulability indices as generalized eigenproblems.
+"""Mobility and statics subspaces, and the six manipulability indices, on stacks of configurations.
 
 Every index is a ratio of two quadratic forms on a quotient space, so that no result depends on
-the choice of bases (``math.md``, "Manipulability as generalized eigenproblems, basis-free").
-A form that is minimised over a subspace ``K`` (``min_{k in K} |M (x + k)|^2``) is represented by
-the map ``(I - U U^T) M`` with ``U`` an orthonormal basis of ``M K``.
+the choice of bases (``docs/conventions.md``); the pencils are solved in :mod:`manipcli.pencils`.
+:func:`analyze_stack` analyses a stack of configurations of one mechanism, grouping the points
+that share their rank decisions so that each group is one stacked computation; one
+configuration is a stack of one (:func:`analyze_assembly`).
 
 References
 ----------
@@ -13,21 +14,24 @@ ICRA 1998, eqs. (2)-(5), (9)-(10), (12)-(17).
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .assembly import Assembly
 from .errors import AnalysisError
-from .subspaces import Decided, RankDecision, complement, decide, embed, orth, sym_pencil
-from .views import WeightSpec
+from .pencils import Form, Solution, sign_fix, solve_pencil
+from .subspaces import Decided, RankDecision, complement, decide, embed, orth
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .model import WeightMatrices
 
 DEFAULT_TOL = 1e-9
+"""Default relative tolerance of every rank decision."""
 WARN_MARGIN = 100.0
-#: A generalized eigenproblem whose definite form has ``eps * cond`` above this is reported.
-ILL_CONDITIONED = 1e-8
-#: Finite eigenvalues of one index spanning more than this ratio are reported.
-SPAN = 1e-13
+"""A rank decision whose singular values clear the threshold by less than this factor is warned of."""
 
 INDEX_NAMES = (
     "kinematic",
@@ -37,16 +41,20 @@ INDEX_NAMES = (
     "kinematic_passive",
     "force_worst_optimized",
 )
+KINEMATIC_INDICES = ("kinematic", "kinematic_active", "kinematic_passive")
+
+_EMPTY = np.zeros((0, 0))
 
 
 @dataclass(frozen=True)
 class Index:
-    """One manipulability index: its eigenvalues and principal directions.
+    """One manipulability index of one configuration: its eigenvalues and principal directions.
 
     ``eigenvalues`` holds the finite ones, descending, zeros included (set exactly to 0).
     Row ``k`` of ``task``/``joint`` is the principal direction of ``eigenvalues[k]`` scaled to unit
     effort, so that ``|task[k]|^2_W = eigenvalues[k]`` (the ellipsoid's semi-axis); for the
     ``infinite`` ones, ``infinite_task`` rows have unit performance norm and zero effort.
+    Without directions, the three arrays are empty (shape (0, 0)).
     """
 
     eigenvalues: np.ndarray  # shape (m,)
@@ -81,188 +89,84 @@ class Analysis:
     bases: dict[str, np.ndarray] = field(default_factory=dict)
 
 
+@dataclass(frozen=True)
+class IndexStack:
+    """One index over a group of ``k`` points: eigenvalues (k, m), descending; the number of
+    zero and infinite ones (the same for the whole group); directions as in :class:`Index`,
+    with a leading axis of ``k``, or ``None`` without directions."""
+
+    eigenvalues: np.ndarray
+    zero: int
+    infinite: int
+    task: np.ndarray | None = None
+    joint: np.ndarray | None = None
+    infinite_task: np.ndarray | None = None
+
+
 @dataclass
 class Group:
-    """Points of a stack that share their rank decisions, analysed together (``compact=True``).
+    """The points of a stack that share their rank decisions, analysed together.
 
-    ``idx`` indexes the stack; the other arrays have one row per point of the group.
+    ``idx`` (k,) indexes the stack; every other array has one row per point of the group.
     """
 
-    idx: np.ndarray  # (k,)
+    idx: np.ndarray
     mobility: dict[str, np.ndarray]  # (k,) int each
     statics: dict[str, int]
-    eigenvalues: dict[str, np.ndarray]  # (k, m) per index, descending
-    zero: dict[str, int]
-    infinite: dict[str, int]
+    indices: dict[str, IndexStack]
     margins: np.ndarray  # (k,)
+    scale: np.ndarray  # (k,)
     warnings: list[list[str]]
+    decisions: list[list[RankDecision]] = field(default_factory=list)  # per point, with details
+    bases: dict[str, np.ndarray] = field(default_factory=dict)  # (k, n, m) each, with details
 
-
-# --- weights ----------------------------------------------------------------------------------
-
-
-def weight_matrix(spec: WeightSpec | None, size: int, name: str) -> np.ndarray:
-    """A weight spec (None, scalar, diagonal list or full matrix) as a ``size x size`` matrix."""
-    if spec is None:
-        return np.eye(size)
-    if isinstance(spec, (int, float)):
-        return float(spec) * np.eye(size)
-    W = np.array(spec, dtype=float)
-    if W.ndim == 1:
-        W = np.diag(W)
-    if W.shape != (size, size):
-        raise AnalysisError(f"weight {name} has shape {W.shape}, expected ({size}, {size})")
-    return W
-
-
-def _chol(W: np.ndarray, name: str) -> np.ndarray:
-    if W.size == 0:
-        return W
-    try:
-        return np.linalg.cholesky(0.5 * (W + W.T))
-    except np.linalg.LinAlgError:
-        raise AnalysisError(f"weight {name} is not positive definite") from None
-
-
-# --- quadratic forms and pencils --------------------------------------------------------------
-
-
-def _T(X: np.ndarray) -> np.ndarray:
-    return np.swapaxes(X, -1, -2)
-
-
-@dataclass(frozen=True)
-class Form:
-    """Stacked quadratic forms ``|M x|^2``; ``L^{-T} M x`` is the physical vector realising it."""
-
-    M: np.ndarray  # shape (b, k, ambient)
-    L_inv_T: np.ndarray  # inverse of L^T, W = L L^T, shape (k, k)
-
-    def minimised_over(self, K: np.ndarray, rank: int) -> Form:
-        """``min_{k in span K} |M (x + k)|^2``, where ``M K`` is known to have rank ``rank``."""
-        U = orth(self.M @ K, rank)
-        return Form(self.M - U @ (_T(U) @ self.M), self.L_inv_T)
-
-    def vectors(self, X: np.ndarray) -> np.ndarray:
-        """Physical vectors for the ambient columns of ``X`` (b, ambient, c), shape (b, c, k)."""
-        return _T(self.L_inv_T @ (self.M @ X))
-
-
-def _sign_fix(task: np.ndarray, joint: np.ndarray) -> np.ndarray:
-    """Signs (b, c) making the largest component of each task vector (b, c, k) positive, or of
-    the joint vector where the task vector is zero."""
-    def pick(v: np.ndarray) -> np.ndarray:
-        if v.shape[-1] == 0:
-            return np.zeros(v.shape[:-1])
-        k = np.argmax(np.abs(np.round(v, 12)), axis=-1)
-        return np.take_along_axis(v, k[..., None], axis=-1)[..., 0]
-
-    t = pick(task)
-    j = pick(joint)
-    ref = np.where(np.abs(t) > 0, t, j)
-    return np.where(ref < 0, -1.0, 1.0)
-
-
-def solve_pencil(
-    V: np.ndarray,
-    num: Form,
-    den: Form,
-    zero: int,
-    infinite: int,
-    warnings: list[list[str]],
-    label: str,
-    directions: bool = True,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Eigenvalues of ``num(x) = lambda den(x)`` on ``span V`` (b, ambient, m), for a stack.
-
-    ``zero`` and ``infinite`` are the dimensions of the kernels of ``num`` and ``den`` on the
-    space, known from the rank decisions; they are imposed, not re-decided. A singular
-    denominator is handled by swapping the pencil (``den x = mu num x``, ``lambda = 1/mu``).
-    Returns the finite eigenvalues (b, m - infinite), descending; their task and joint directions
-    (b, m - infinite, d), (b, m - infinite, q_a); and the infinite task directions.
-    """
-    b, _, m = V.shape
-    d_task, d_joint = num.M.shape[1], den.M.shape[1]
-    if m == 0:
-        return (np.zeros((b, 0)), np.zeros((b, 0, d_task)), np.zeros((b, 0, d_joint)), np.zeros((b, 0, d_task)))
-    if zero and infinite:
-        raise AnalysisError(f"{label}: both forms are singular on the quotient space")
-    An = num.M @ V
-    Ad = den.M @ V
-    A = _T(An) @ An
-    D = _T(Ad) @ Ad
-    A = 0.5 * (A + _T(A))
-    D = 0.5 * (D + _T(D))
-    if infinite == 0:
-        lam, X, cond = sym_pencil(A, D)  # ascending; X^T D X = I
-        # round-off can leave a positive form's eigenvalue at or below 0: hold it at the
-        # round-off floor (the imposed zeros are set below; a warning reports the span)
-        lam = np.maximum(lam, np.finfo(float).eps * np.abs(lam).max(axis=1, keepdims=True, initial=0.0))
-        if 0 < zero < m:
-            top = lam[:, zero:].max(axis=1)
-            for i in np.nonzero(lam[:, zero - 1] > 1e-6 * top)[0]:
-                warnings[i].append(
-                    f"{label}: an eigenvalue expected to vanish is {lam[i, zero - 1]:.3g} "
-                    f"(largest {top[i]:.3g}); a rank decision is close to the tolerance"
-                )
-        lam[:, :zero] = 0.0
-        lam = lam[:, ::-1]
-        finite_X = X[:, :, ::-1]
-        inf_X = X[:, :, :0]
-    else:
-        mu, X, cond = sym_pencil(D, A)  # ascending; X^T A X = I; mu = 1/lambda
-        mu = np.maximum(mu, np.finfo(float).eps * np.abs(mu).max(axis=1, keepdims=True, initial=0.0))
-        if infinite < m:
-            top = mu[:, infinite:].max(axis=1)
-            for i in np.nonzero(mu[:, infinite - 1] > 1e-6 * top)[0]:
-                warnings[i].append(
-                    f"{label}: an eigenvalue expected to be infinite is {1 / mu[i, infinite - 1]:.3g}; "
-                    "a rank decision is close to the tolerance"
-                )
-        inf_X = X[:, :, :infinite]
-        fin_mu = mu[:, infinite:]
-        with np.errstate(divide="ignore"):
-            lam = 1.0 / fin_mu
-        finite_X = X[:, :, infinite:] / np.sqrt(fin_mu)[:, None, :]  # rescaled to unit effort
-        order = np.argsort(-lam, axis=1, kind="stable")
-        lam = np.take_along_axis(lam, order, axis=1)
-        finite_X = np.take_along_axis(finite_X, order[:, None, :], axis=2)
-
-    # Finite eigenvalues (not imposed zeros) more than 13 decades below the largest are at the
-    # level of round-off: say so rather than print them as numbers.
-    free = lam[:, : lam.shape[1] - zero] if zero else lam
-    if free.shape[1]:
-        big = free.max(axis=1)
-        for i in np.nonzero(free.min(axis=1) <= SPAN * big)[0]:
-            warnings[i].append(
-                f"{label}: its eigenvalues span more than {int(-np.log10(SPAN))} decades (largest "
-                f"{big[i]:.3g}, smallest {free[i].min():.3g}): the smallest are at the level of round-off "
-                "(identity weights on lengths far from 1 mix units this way; weight the norms)"
-            )
-    for i in np.nonzero(cond * np.finfo(float).eps > ILL_CONDITIONED)[0]:
-        warnings[i].append(
-            f"{label}: the eigenproblem is ill-conditioned (condition number {cond[i]:.3g}); its "
-            f"eigenvalues may keep only about {max(0, int(-np.log10(cond[i] * np.finfo(float).eps)))} "
-            "significant digits (a reference point far from the mechanism, or weights of very "
-            "different sizes, can cause this)"
+    def analysis(self, j: int, tol: float) -> Analysis:
+        """The :class:`Analysis` of the group's point ``j``."""
+        indices = {}
+        for name, ix in self.indices.items():
+            if ix.task is not None and ix.joint is not None and ix.infinite_task is not None:
+                indices[name] = Index(ix.eigenvalues[j], ix.zero, ix.infinite, ix.task[j], ix.joint[j], ix.infinite_task[j])
+            else:
+                indices[name] = Index(ix.eigenvalues[j], ix.zero, ix.infinite, _EMPTY, _EMPTY, _EMPTY)
+        return Analysis(
+            tol,
+            float(self.scale[j]),
+            {key: int(v[j]) for key, v in self.mobility.items()},
+            dict(self.statics),
+            indices,
+            float(self.margins[j]),
+            list(self.warnings[j]),
+            list(self.decisions[j]) if self.decisions else [],
+            {key: basis[j] for key, basis in self.bases.items()},
         )
-    if not directions:
-        return lam, _EMPTY, _EMPTY, _EMPTY
-    task = num.vectors(V @ finite_X)
-    joint = den.vectors(V @ finite_X)
-    task[lam == 0.0] = 0.0  # the imposed zeros: no performance, by the rank decisions
-    sgn = _sign_fix(task, joint)
-    task *= sgn[..., None]
-    joint *= sgn[..., None]
-    inf_task = num.vectors(V @ inf_X)
-    inf_task *= _sign_fix(inf_task, np.zeros(inf_task.shape[:2] + (0,)))[..., None]
-    return lam, task, joint, inf_task
 
 
-# --- the analysis -----------------------------------------------------------------------------
+@dataclass
+class StackedAnalysis:
+    """The analysis of a stack of ``b`` configurations: item ``i`` is the :class:`Analysis` of
+    configuration ``i``; ``groups`` hold the same results as stacked arrays."""
 
-KINEMATIC_INDICES = ("kinematic", "kinematic_active", "kinematic_passive")
-DECISIONS = ("C", "J_a", "J_p", "G^T", "[J_p -G^T]", "J", "[J_a -G^T]")
+    tol: float
+    size: int
+    groups: list[Group]
+
+    def __post_init__(self) -> None:
+        self._where = np.zeros((self.size, 2), dtype=int)
+        for g, group in enumerate(self.groups):
+            self._where[group.idx, 0] = g
+            self._where[group.idx, 1] = np.arange(len(group.idx))
+
+    def __len__(self) -> int:
+        return self.size
+
+    def __getitem__(self, i: int) -> Analysis:
+        if not -self.size <= i < self.size:
+            raise IndexError(f"configuration {i} of a stack of {self.size}")
+        g, j = self._where[i]
+        return self.groups[int(g)].analysis(int(j), self.tol)
+
+    def __iter__(self) -> Iterator[Analysis]:
+        return (self[i] for i in range(self.size))
 
 
 @dataclass(frozen=True)
@@ -280,33 +184,32 @@ class Layout:
         return cls(asm.planar, asm.actuated, asm.prismatic, asm.n_force_rows, asm.length_scale)
 
 
+def _chol(W: np.ndarray, name: str) -> np.ndarray:
+    if W.size == 0:
+        return W
+    try:
+        return np.linalg.cholesky(0.5 * (W + W.T))
+    except np.linalg.LinAlgError:
+        raise AnalysisError(f"weight {name} is not positive definite") from None
+
+
+def _T(X: np.ndarray) -> np.ndarray:
+    return np.swapaxes(X, -1, -2)
+
+
 def analyze_assembly(
     asm: Assembly,
-    weights: dict[str, WeightSpec | None] | None = None,
+    weights: WeightMatrices | None = None,
     *,
     tol: float = DEFAULT_TOL,
     warn_margin: float = WARN_MARGIN,
 ) -> Analysis:
-    """Mobility and statics dimensions and the six manipulability indices of an assembly.
-
-    Ranks are decided with lengths in units of ``asm.length_scale`` (a change of the file's
-    length unit changes no decision); the results are returned in the file's units.
-
-    Parameters
-    ----------
-    asm : the assembled constraint.
-    weights : ``Wu, Wq, Ww, Wtau`` specs (default identity), in the file's units.
-    tol : relative tolerance of every rank decision: singular values at or below
-        ``tol * max(1, sigma_max(C))`` count as zero, ``C = [J_a  J_p  -G^T]`` made
-        dimensionless by the characteristic length.
-    warn_margin : a rank decision whose singular values clear the threshold by less than this
-        factor produces a warning.
-    """
-    (result,) = analyze_stack(
+    """Mobility and statics dimensions and the six indices of one assembly, with the rank
+    decisions and the bases: :func:`analyze_stack` on a stack of one."""
+    return analyze_stack(
         asm.J_a[None], asm.J_p[None], asm.G[None], Layout.of(asm), weights,
         tol=tol, warn_margin=warn_margin, details=True,
-    )
-    return result
+    )[0]
 
 
 def analyze_stack(
@@ -314,32 +217,44 @@ def analyze_stack(
     J_p: np.ndarray,
     G: np.ndarray,
     layout: Layout,
-    weights: dict[str, WeightSpec | None] | None = None,
+    weights: WeightMatrices | None = None,
     *,
     tol: float = DEFAULT_TOL,
     warn_margin: float = WARN_MARGIN,
     details: bool = False,
     directions: bool = True,
-    compact: bool = False,
-) -> list[Analysis]:
-    """:func:`analyze_assembly` for a stack of configurations of one mechanism.
+) -> StackedAnalysis:
+    """Mobility and statics dimensions and the six manipulability indices of a stack.
 
-    ``J_a`` (b, t, q_a), ``J_p`` (b, t, q_p) and ``G`` (b, d, t) in the file's units. Points
+    Ranks are decided with lengths in units of ``layout.length_scale`` (a change of the file's
+    length unit changes no decision); the results are returned in the file's units. Points
     are grouped by their rank decisions, and each group is analysed by stacked linear algebra,
     so that every point gets exactly the computation a single analysis would give it.
-    ``details`` adds the rank decisions and the bases; ``directions=False`` leaves the
-    principal directions empty (faster for sweeps); ``compact=True`` returns the
-    :class:`Group` results instead of one :class:`Analysis` per point (no directions).
+
+    Parameters
+    ----------
+    J_a, J_p, G : shape (b, t, q_a), (b, t, q_p), (b, d, t), in the file's units.
+    layout : rows and columns of the matrices.
+    weights : ``W_u, W_q, W_w, W_tau`` in the file's units (default identity).
+    tol : relative tolerance of every rank decision: singular values at or below
+        ``tol * max(1, sigma_max(C))`` count as zero, ``C = [J_a  J_p  -G^T]`` made
+        dimensionless by the characteristic length.
+    warn_margin : a rank decision whose singular values clear the threshold by less than this
+        factor produces a warning.
+    details : also keep the rank decisions and the bases of the subspaces.
+    directions : compute the principal directions (a sweep does without).
     """
     if not tol > 0:
         raise AnalysisError(f"the tolerance must be positive, got {tol}")
-    weights = weights or {}
     b, t, q_a = J_a.shape
     d = G.shape[1]
-    W_u = weight_matrix(weights.get("Wu"), d, "Wu")
-    W_q = weight_matrix(weights.get("Wq"), q_a, "Wq")
-    W_w = weight_matrix(weights.get("Ww"), d, "Ww")
-    W_tau = weight_matrix(weights.get("Wtau"), q_a, "Wtau")
+    if weights is None:
+        W_u, W_q, W_w, W_tau = np.eye(d), np.eye(q_a), np.eye(d), np.eye(q_a)
+    else:
+        W_u, W_q, W_w, W_tau = weights.W_u, weights.W_q, weights.W_w, weights.W_tau
+    for name, W, size in (("Wu", W_u, d), ("Wq", W_q, q_a), ("Ww", W_w, d), ("Wtau", W_tau, q_a)):
+        if W.shape != (size, size):
+            raise AnalysisError(f"weight {name} has shape {W.shape}, expected ({size}, {size})")
 
     # Dimensionless variables (lengths in units of ell), chosen so that power is unchanged:
     # u = Du u_nd, q = Dq q_nd, w = Du^-1 w_nd, tau = Dq^-1 tau_nd, t = R t_nd.
@@ -349,7 +264,7 @@ def analyze_stack(
     Dq = np.where(layout.prismatic, ell, 1.0)
     R = np.where(np.arange(t) < layout.n_force_rows, 1.0 / ell, 1.0)
     Dqa, Dqp = Dq[layout.actuated], Dq[~layout.actuated]
-    nd = _analyze(
+    groups = _analyze(
         R[:, None] * J_a * Dqa,
         R[:, None] * J_p * Dqp,
         Du[:, None] * G * R,
@@ -361,28 +276,27 @@ def analyze_stack(
         },
         tol=tol,
         warn_margin=warn_margin,
-        details=details and not compact,
-        directions=directions and not compact,
-        compact=compact,
+        details=details,
+        directions=directions,
     )
-    if compact:
-        return nd  # type: ignore[return-value]
     Dx = np.concatenate([Dqa, Dqp, Du])
     back = {"N": Dx, "K_a": Dx, "K_u": Dx, "ker_J_a": Dqa, "ker_J_p": Dqp, "ker_G_T": Du}
-    for an in nd:
-        for name, ix in an.indices.items() if directions else ():
-            kin = name in KINEMATIC_INDICES
-            ts, js = (Du, Dqa) if kin else (1.0 / Du, 1.0 / Dqa)
-            task, joint, inf_task = ix.task * ts, ix.joint * js, ix.infinite_task * ts
-            # the sign convention holds in the file's units (scaling can change the largest component)
-            sgn = _sign_fix(task[None], joint[None])[0]
-            task, joint = task * sgn[:, None], joint * sgn[:, None]
-            inf_task = inf_task * _sign_fix(inf_task[None], np.zeros((1, len(inf_task), 0)))[0][:, None]
-            an.indices[name] = Index(ix.eigenvalues, ix.zero, ix.infinite, task, joint, inf_task)
-        for key, basis in an.bases.items():
+    for g in groups:
+        if directions:
+            for name, ix in g.indices.items():
+                assert ix.task is not None and ix.joint is not None and ix.infinite_task is not None
+                kin = name in KINEMATIC_INDICES
+                ts, js = (Du, Dqa) if kin else (1.0 / Du, 1.0 / Dqa)
+                task, joint, inf_task = ix.task * ts, ix.joint * js, ix.infinite_task * ts
+                # the sign convention holds in the file's units (scaling can change the largest component)
+                sgn = sign_fix(task, joint)
+                task, joint = task * sgn[..., None], joint * sgn[..., None]
+                inf_task = inf_task * sign_fix(inf_task, np.zeros(inf_task.shape[:2] + (0,)))[..., None]
+                g.indices[name] = IndexStack(ix.eigenvalues, ix.zero, ix.infinite, task, joint, inf_task)
+        for key, basis in g.bases.items():
             D = back.get(key, R)  # the statics subspaces live in t: t = R t_nd
-            an.bases[key] = orth((D[:, None] * basis)[None], basis.shape[1])[0] if basis.size else basis
-    return nd
+            g.bases[key] = orth(D[:, None] * basis, basis.shape[2]) if basis.size else basis
+    return StackedAnalysis(float(tol), b, groups)
 
 
 def _analyze(
@@ -395,12 +309,8 @@ def _analyze(
     warn_margin: float,
     details: bool,
     directions: bool,
-    compact: bool = False,
-) -> list[Analysis]:
-    """The analysis of dimensionless stacked matrices with weight matrices ``W``."""
-    b, t, q_a = J_a.shape
-    q_p, d = J_p.shape[2], G.shape[1]
-    nx = q_a + q_p + d
+) -> list[Group]:
+    """The analysis of dimensionless stacked matrices with weight matrices ``W``, by group."""
     GT = _T(G)
     C = np.concatenate([J_a, J_p, -GT], axis=2)
     dec_C = decide(C, None, "[J_a J_p -G^T]", tol=tol)  # its SVD also gives the scale
@@ -421,32 +331,43 @@ def _analyze(
 
     L = {k: _chol(W[k], k) for k in ("Wu", "Wq", "Ww", "Wtau")}
     L_inv_T = {k: np.linalg.inv(v.T) if v.size else v for k, v in L.items()}
-    out: list[Analysis | None] = [None] * b
-    groups = []
     keys, inverse = np.unique(ranks, axis=0, return_inverse=True)
+    groups = []
     for g, key in enumerate(keys):
         idx = np.nonzero(inverse.ravel() == g)[0]
-        results = _analyze_group(
-            idx, key, decided, J_a[idx], G[idx], L, L_inv_T, nx, q_a, q_p, d, t,
-            tol=tol, warn_margin=warn_margin, margins=margins[idx], scale=scale[idx],
-            details=details, directions=directions, compact=compact,
+        groups.append(
+            _analyze_group(
+                idx, tuple(int(r) for r in key), decided, J_a[idx], G[idx], L, L_inv_T,
+                tol=tol, warn_margin=warn_margin, margins=margins[idx], scale=scale[idx],
+                details=details, directions=directions,
+            )
         )
-        if compact:
-            groups.append(results)
-            continue
-        for i, res in zip(idx, results, strict=True):
-            out[i] = res
-    return groups if compact else out  # type: ignore[return-value]
+    return groups
 
 
 def _analyze_group(
-    idx, key, decided: list[Decided], J_a, G, L, L_inv_T, nx, q_a, q_p, d, t,
-    *, tol, warn_margin, margins, scale, details, directions, compact=False,
-) -> list[Analysis] | Group:
+    idx: np.ndarray,
+    key: tuple[int, ...],
+    decided: list[Decided],
+    J_a: np.ndarray,
+    G: np.ndarray,
+    L: dict[str, np.ndarray],
+    L_inv_T: dict[str, np.ndarray],
+    *,
+    tol: float,
+    warn_margin: float,
+    margins: np.ndarray,
+    scale: np.ndarray,
+    details: bool,
+    directions: bool,
+) -> Group:
     """Every point of ``idx`` shares the ranks ``key``: one stacked computation serves them all."""
     k = len(idx)
+    q_a, d = J_a.shape[2], G.shape[1]
     dec_C, dec_Ja, dec_Jp, dec_GT, dec_i, dec_u, dec_au = decided
-    rC, rJa, rJp, rGT, ri, ru, rau = (int(r) for r in key)
+    rC, rJa, rJp, rGT, ri, ru, rau = key
+    q_p = dec_Jp.cols
+    nx = q_a + q_p + d
     N = dec_C.ker(idx, rC)
     hyper_basis = dec_C.coker(idx, rC)
     ker_Jp, T = dec_Jp.ker(idx, rJp), dec_Jp.coker(idx, rJp)
@@ -495,7 +416,7 @@ def _analyze_group(
         for w in warnings:
             w.append(
                 "the rank decisions disagree with each other (a negative dimension): the "
-                "configuration is within the tolerance of a singularity; try another --tol"
+                "configuration is within the tolerance of a singularity; try another tolerance"
             )
     all_decided = [*decided, dec_ov] if dec_ov is not None else decided
     for dc in all_decided:
@@ -505,7 +426,7 @@ def _analyze_group(
             gi = j if len(dc.rank) == k else idx[j]
             warnings[j].append(
                 f"rank of {dc.label} decided as {int(dc.rank[gi])} with margin {dm[j]:.3g} "
-                f"(threshold {float(dc.threshold[gi]):.3g}): the result may change with --tol"
+                f"(threshold {float(dc.threshold[gi]):.3g}): the result may change with another tolerance"
             )
     if hyp:
         for w in warnings:
@@ -537,69 +458,57 @@ def _analyze_group(
     V_pas = complement(T, T_h, dim_Th)
     V_17 = complement(T, np.concatenate([T_h, T_s], axis=2), dim_Th + dim_Ts - hyp)
 
+    # name: (space, numerator, denominator, zero eigenvalues, infinite eigenvalues)
     pencils = {
+        # eq. (9): min over K_a of |u|_Wu^2 / min over K_u of |q_a|_Wq^2 on N / (K_a + K_u)
         "kinematic": (V_kin, speed_min, effort_min, 0, 0),
+        # eqs. (14)-(15): min over T_s of |w|_Ww^2 / |tau_a|_Wtau^2 on T / T_s
         "active_force": (V_act, wrench_min, torque, dim_Th - hyp, 0),
+        # eq. (16): |w|_Ww^2 / min over T_h of |tau_a|_Wtau^2 on T / T_h
         "passive_force": (V_pas, wrench, torque_min, 0, dim_Ts - hyp),
+        # section 4.3, R_ak: no optimisation over the redundancy, on N / K_a
         "kinematic_active": (V_ak, speed_min, effort, ku - pf, 0),
+        # section 4.3, R_pk: no worst case over the indeterminacy, on N / K_u
         "kinematic_passive": (V_pk, speed, effort_min, 0, indet - pf),
+        # eq. (17): both minimisations, on T / (T_h + T_s)
         "force_worst_optimized": (V_17, wrench_min, torque_min, 0, 0),
     }
-    solved = {
-        name: solve_pencil(V, num, den, zero, inf, warnings, name, directions)
+    solved: dict[str, Solution] = {
+        name: solve_pencil(V, num, den, zero, inf, warnings, name, directions=directions)
         for name, (V, num, den, zero, inf) in pencils.items()
     }
-    if compact:
-        mob = {key_: np.full(k, val) for key_, val in base_mobility.items()}
-        mob["all_coordinated"] = coord - x21 - x23 + overlap
-        mob["actuated_object_coordinated"] = np.full(k, x23)
-        mob["coordinated_overlap"] = np.asarray(overlap) + np.zeros(k, dtype=int)
-        return Group(
-            idx,
-            mob,
-            dict(statics),
-            {name: lam for name, (lam, *_rest) in solved.items()},
-            {name: pencils[name][3] for name in solved},
-            {name: pencils[name][4] for name in solved},
-            margins,
-            warnings,
-        )
-    results = []
-    for j in range(k):
-        indices = {}
-        for name, (lam, task, joint, inf_task) in solved.items():
-            zero, inf = pencils[name][3], pencils[name][4]
-            if directions:
-                indices[name] = Index(lam[j], zero, inf, task[j], joint[j], inf_task[j])
-            else:
-                indices[name] = Index(lam[j], zero, inf, _EMPTY, _EMPTY, _EMPTY)
-        ov = int(overlap[j])
-        mobility = {
-            **base_mobility,
-            "all_coordinated": coord - x21 - x23 + ov,
-            "actuated_object_coordinated": x23,
-            "coordinated_overlap": ov,
+    mobility = {key_: np.full(k, val) for key_, val in base_mobility.items()}
+    mobility["all_coordinated"] = coord - x21 - x23 + overlap + np.zeros(k, dtype=int)
+    mobility["actuated_object_coordinated"] = np.full(k, x23)
+    mobility["coordinated_overlap"] = np.asarray(overlap) + np.zeros(k, dtype=int)
+    group = Group(
+        idx,
+        mobility,
+        statics,
+        {
+            name: IndexStack(sol.eigenvalues, pencils[name][3], pencils[name][4], sol.task, sol.joint, sol.infinite_task)
+            for name, sol in solved.items()
+        },
+        margins,
+        scale,
+        warnings,
+    )
+    if details:
+        group.decisions = [
+            [dc.decision(int(i)) for dc in decided] + ([dec_ov.decision(j)] if dec_ov is not None else [])
+            for j, i in enumerate(idx)
+        ]
+        group.bases = {
+            "N": N,
+            "K_a": K_a,
+            "K_u": K_u,
+            "ker_J_a": ker_Ja,
+            "ker_J_p": ker_Jp,
+            "ker_G_T": ker_GT,
+            "T": T,
+            "T_h": T_h,
+            "T_s": T_s,
+            "ker_G": ker_G,
+            "hyperstatic": hyper_basis,
         }
-        an = Analysis(float(tol), float(scale[j]), mobility, dict(statics), indices, float(margins[j]), warnings[j])
-        if details:
-            an.decisions = [dc.decision(idx[j]) for dc in decided]
-            if dec_ov is not None:
-                an.decisions.append(dec_ov.decision(j))
-            an.bases = {
-                "N": N[j],
-                "K_a": K_a[j],
-                "K_u": K_u[j],
-                "ker_J_a": ker_Ja[j],
-                "ker_J_p": ker_Jp[j],
-                "ker_G_T": ker_GT[j],
-                "T": T[j],
-                "T_h": T_h[j],
-                "T_s": T_s[j],
-                "ker_G": ker_G[j],
-                "hyperstatic": hyper_basis[j],
-            }
-        results.append(an)
-    return results
-
-
-_EMPTY = np.zeros((0, 0))
+    return group

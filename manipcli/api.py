@@ -25,7 +25,7 @@ def load(source: str | os.PathLike[str] | dict[str, Any]) -> Loaded:
 def matrices(source: str | os.PathLike[str] | dict[str, Any] | Loaded) -> Assembly:
     """The assembled ``J~, G~, H, J, G`` (with ``J_a``, ``J_p``) of a mechanism."""
     loaded = source if isinstance(source, Loaded) else load(source)
-    return assemble(loaded.kinematics, loaded.mechanism.planar)
+    return assemble(loaded.kinematics)
 
 
 def analyze(
@@ -41,9 +41,8 @@ def analyze(
     """
     loaded = source if isinstance(source, Loaded) else load(source)
     mech = loaded.mechanism
-    asm = assemble(loaded.kinematics, mech.planar)
-    weights = {k: getattr(mech.weights, k) for k in ("Wu", "Wq", "Ww", "Wtau")}
-    an = analyze_assembly(asm, weights, tol=tol)
+    asm = assemble(loaded.kinematics)
+    an = analyze_assembly(asm, mech.weight_matrices(), tol=tol)
     return Result(mech, loaded.file, loaded.kinematics, asm, an)
 
 

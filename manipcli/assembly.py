@@ -1,9 +1,16 @@
-"""Assembly of the constraint: ``J~``, ``G~``, ``H`` and from them ``J_a``, ``J_p``, ``G``.
+"""Assembly of the constraint on stacks of configurations: ``J~``, ``G~``, ``H``, then ``J``, ``G``.
+
+Per contact ``i``, the joints ``j`` that move it give the contact frame's velocity
+``z_j x (c_i - o_j)`` and angular velocity ``z_j`` (revolute), or ``z_j`` and none (prismatic):
+the columns of ``J~``; ``G~`` maps the contact's force and moment to the object wrench about the
+reference point ``p``; the selector rows of Tables 1-2 form ``H``. ``J = H J~`` and
+``G^T = H G~^T`` are computed contact by contact (``H`` is block diagonal), so a sweep gets them
+for every configuration of a stack at once; :func:`assemble` is the stack of one, with labels.
 
 References
 ----------
 A. Bicchi, D. Prattichizzo, ICRA 1998, section 2 and appendix A (with the corrected skew matrix
-``S(a) b = a x b`` and ``G^T = H G~^T``, see ``math.md``).
+``S(a) b = a x b`` and ``G^T = H G~^T``, see ``docs/conventions.md``).
 """
 
 from __future__ import annotations
@@ -12,23 +19,110 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .kinematics import Kinematics
-from .selectors import selector_rows
+from .kinematics import Frames, Kinematics, Structure
+from .selectors import selector_labels, selector_rows
 
 
 def skew(c: np.ndarray) -> np.ndarray:
-    """``S(c)`` with ``S(c) b = c x b``, shape (3, 3)."""
-    return np.array([[0.0, -c[2], c[1]], [c[2], 0.0, -c[0]], [-c[1], c[0], 0.0]])
+    """``S(c)`` with ``S(c) b = c x b`` for a stack of vectors (b, 3), shape (b, 3, 3)."""
+    S = np.zeros(c.shape[:-1] + (3, 3))
+    S[..., 0, 1], S[..., 0, 2], S[..., 1, 0] = -c[..., 2], c[..., 1], c[..., 2]
+    S[..., 1, 2], S[..., 2, 0], S[..., 2, 1] = -c[..., 0], -c[..., 1], c[..., 0]
+    return S
 
 
-def skew2(c: np.ndarray) -> np.ndarray:
-    """Planar ``S(c) = [-c_y, c_x]``: the moment about z of a force ``f`` at ``c`` is ``S(c) f``."""
-    return np.array([[-c[1], c[0]]])
+@dataclass(frozen=True)
+class Constraint:
+    """``J`` (b, t, q) and ``G`` (b, d, t) of a stack; with ``full``, also ``J~`` (b, n s + n c, q),
+    ``G~`` (b, d, n s + n c) and ``H`` (b, t, n s + n c), where ``c`` is 1 planar, 3 spatial."""
+
+    J: np.ndarray
+    G: np.ndarray
+    J_tilde: np.ndarray | None = None
+    G_tilde: np.ndarray | None = None
+    H: np.ndarray | None = None
+
+
+def constraint(
+    structure: Structure, frames: Frames, P: np.ndarray, *, z: np.ndarray | None = None, full: bool = False
+) -> Constraint:
+    """The constraint ``J q' - G^T u' = 0`` of every configuration of a stack.
+
+    Parameters
+    ----------
+    structure : the mechanism's structure.
+    frames : world frames of the stack (:meth:`~manipcli.kinematics.Structure.frames`).
+    P : reference points of the object, shape (b, 3).
+    z : contact normals and axes to select with instead of ``frames.z`` (b, n, 3): the closure
+        selects with the object's side of each contact.
+    full : also return ``J~``, ``G~`` and ``H``.
+    """
+    planar = structure.planar
+    s, ca = (2, 1) if planar else (3, 3)
+    b, q = frames.origins.shape[0], frames.origins.shape[1]
+    n = len(structure.contacts)
+    Z = frames.z if z is None else z
+    rev = structure.revolute
+    force_J, moment_J, force_G, moment_G = [], [], [], []
+    blocks = []
+    for i, c in enumerate(structure.contacts):
+        r = frames.points[:, i][:, None, :] - frames.origins  # (b, q, 3)
+        v = np.where(rev[None, :, None], np.cross(frames.axes, r), frames.axes) * structure.moves[i][None, :, None]
+        w = frames.axes * (rev & structure.moves[i])[None, :, None]
+        lin = np.swapaxes(v, 1, 2)[:, :s]  # (b, s, q)
+        ang = np.swapaxes(w, 1, 2)[:, 2:] if planar else np.swapaxes(w, 1, 2)
+        FS, MS = selector_rows(c.type, planar, Z[:, i], frames.x[:, i])
+        rho = frames.points[:, i] - P  # (b, 3)
+        if planar:
+            moment = np.stack([-rho[:, 1], rho[:, 0]], 1)[:, :, None]  # S(rho) f = rho x f, about z
+            Gt_lin = np.concatenate([np.broadcast_to(np.eye(2), (b, 2, 2)), moment], axis=2)
+            Gt_ang = np.broadcast_to(np.array([[0.0, 0.0, 1.0]]), (b, 1, 3))
+        else:
+            Gt_lin = np.concatenate([np.broadcast_to(np.eye(3), (b, 3, 3)), -skew(rho)], axis=2)  # v + w x rho
+            Gt_ang = np.broadcast_to(np.concatenate([np.zeros((3, 3)), np.eye(3)], axis=1), (b, 3, 6))
+        force_J.append(FS @ lin)
+        force_G.append(FS @ Gt_lin)
+        moment_J.append(MS @ ang)
+        moment_G.append(MS @ Gt_ang)
+        if full:
+            blocks.append((lin, ang, Gt_lin, Gt_ang, FS, MS))
+    J = np.concatenate(force_J + moment_J, axis=1) if n else np.zeros((b, 0, q))
+    GT = np.concatenate(force_G + moment_G, axis=1) if n else np.zeros((b, 0, s + ca))
+    if not full:
+        return Constraint(J, np.swapaxes(GT, 1, 2))
+    J_tilde = np.zeros((b, n * (s + ca), q))
+    G_tilde = np.zeros((b, s + ca, n * (s + ca)))
+    H = np.zeros((b, J.shape[1], n * (s + ca)))
+    row = 0
+    for i, (lin, _, Gt_lin, _, FS, _) in enumerate(blocks):
+        J_tilde[:, i * s : (i + 1) * s] = lin
+        G_tilde[:, :, i * s : (i + 1) * s] = np.swapaxes(Gt_lin, 1, 2)
+        H[:, row : row + FS.shape[1], i * s : (i + 1) * s] = FS
+        row += FS.shape[1]
+    for i, (_, ang, _, Gt_ang, _, MS) in enumerate(blocks):
+        cols = slice(n * s + i * ca, n * s + (i + 1) * ca)
+        J_tilde[:, cols] = ang
+        G_tilde[:, :, cols] = np.swapaxes(Gt_ang, 1, 2)
+        H[:, row : row + MS.shape[1], cols] = MS
+        row += MS.shape[1]
+    return Constraint(J, np.swapaxes(GT, 1, 2), J_tilde, G_tilde, H)
+
+
+def characteristic_length(structure: Structure, frames: Frames, P: np.ndarray) -> np.ndarray:
+    """The largest distance from the reference point to a joint origin or contact point, (b,).
+
+    Rank decisions are made with lengths measured in this unit, so that they do not depend on
+    the unit of the file; 1 when every point coincides with the reference point.
+    """
+    k = 2 if structure.planar else 3
+    pts = np.concatenate([frames.origins, frames.points], axis=1)[:, :, :k] - P[:, None, :k]
+    dist = np.linalg.norm(pts, axis=2).max(axis=1, initial=0.0)
+    return np.where((dist > 0) & np.isfinite(dist), dist, 1.0)
 
 
 @dataclass(frozen=True)
 class Assembly:
-    """The assembled matrices with their labels.
+    """The assembled matrices of one configuration, with their labels.
 
     Shapes: ``J_tilde`` (n s + n c, q), ``G_tilde`` (d, n s + n c), ``H`` (t, n s + n c),
     ``J`` (t, q), ``G`` (d, t), ``J_a`` (t, q_a), ``J_p`` (t, q_p), where ``c`` is 1 planar, 3 spatial.
@@ -76,97 +170,43 @@ class Assembly:
         return self.H.shape[0]
 
 
-def characteristic_length(kin: Kinematics, planar: bool) -> float:
-    """The largest distance from the reference point to a joint origin or contact point.
-
-    Rank decisions are made with lengths measured in this unit, so that they do not depend on
-    the unit of the file; 1 when every point coincides with the reference point.
-    """
-    p = kin.object_point
-    points = [jf.origin for jf in kin.joints] + [c.point for c in kin.contacts]
-    k = 2 if planar else 3
-    dist = max((float(np.linalg.norm((x - p)[:k])) for x in points), default=0.0)
-    return dist if dist > 0 and np.isfinite(dist) else 1.0
+def row_labels(structure: Structure) -> tuple[list[str], int]:
+    """Names of the rows of ``H``, ``J`` and ``G^T`` (forces of every contact, then moments),
+    and the number of force rows."""
+    force, moment = [], []
+    for c in structure.contacts:
+        fl, ml = selector_labels(c.type, structure.planar)
+        force += [f"{c.name}.{lb}" for lb in fl]
+        moment += [f"{c.name}.{lb}" for lb in ml]
+    return force + moment, len(force)
 
 
-def assemble(kin: Kinematics, planar: bool) -> Assembly:
-    """Build ``J~``, ``G~`` and ``H`` from the world frames of joints and contacts.
-
-    A joint moves a contact when it belongs to the contact's limb and precedes the touched link.
-    Revolute joint j at ``o_j`` about ``z_j`` gives the point ``c`` the velocity ``z_j x (c - o_j)``
-    and the angular velocity ``z_j``; prismatic joint j gives ``z_j`` and no rotation.
-    """
-    s, ca = (2, 1) if planar else (3, 3)
-    n = len(kin.contacts)
-    q = len(kin.joints)
-    p = kin.object_point
-    J_lin = np.zeros((n * s, q))
-    J_ang = np.zeros((n * ca, q))
-    G_lin = np.zeros((s + ca, n * s))
-    G_ang = np.zeros((s + ca, n * ca))
-    for i, c in enumerate(kin.contacts):
-        for j, jf in enumerate(kin.joints):
-            if jf.limb != c.limb or jf.index >= c.link:
-                continue
-            if jf.revolute:
-                v = np.cross(jf.axis, c.point - jf.origin)
-                w = jf.axis
-            else:
-                v = jf.axis
-                w = np.zeros(3)
-            J_lin[i * s : (i + 1) * s, j] = v[:s]
-            J_ang[i * ca : (i + 1) * ca, j] = w[2:] if planar else w
-        r = c.point - p
-        G_lin[:s, i * s : (i + 1) * s] = np.eye(s)
-        G_lin[s:, i * s : (i + 1) * s] = skew2(r) if planar else skew(r)
-        G_ang[s:, i * ca : (i + 1) * ca] = np.eye(ca)
-    J_tilde = np.vstack([J_lin, J_ang])
-    G_tilde = np.hstack([G_lin, G_ang])
-
-    force_blocks, moment_blocks = [], []
-    force_labels, moment_labels = [], []
-    for c in kin.contacts:
-        FS, MS, fl, ml = selector_rows(c.type, planar, c.z, c.x)
-        force_blocks.append(FS)
-        moment_blocks.append(MS)
-        force_labels += [f"{c.name}.{lb}" for lb in fl]
-        moment_labels += [f"{c.name}.{lb}" for lb in ml]
-    H = np.zeros((len(force_labels) + len(moment_labels), n * (s + ca)))
-    row = 0
-    for i, FS in enumerate(force_blocks):
-        H[row : row + FS.shape[0], i * s : (i + 1) * s] = FS
-        row += FS.shape[0]
-    for i, MS in enumerate(moment_blocks):
-        H[row : row + MS.shape[0], n * s + i * ca : n * s + (i + 1) * ca] = MS
-        row += MS.shape[0]
-
-    J = H @ J_tilde
-    G = (H @ G_tilde.T).T
+def assemble(kin: Kinematics) -> Assembly:
+    """``J~``, ``G~``, ``H``, ``J`` and ``G`` of one configuration, with their labels."""
+    st = kin.structure
+    P = kin.object_point[None]
+    con = constraint(st, kin.frames, P, full=True)
+    assert con.J_tilde is not None and con.G_tilde is not None and con.H is not None
+    planar = st.planar
     lin = ["x", "y"] if planar else ["x", "y", "z"]
     ang = ["z"] if planar else ["x", "y", "z"]
-    twist = [f"v{a}" for a in lin] + [f"w{a}" for a in ang]
-    wrench = [f"f{a}" for a in lin] + [f"m{a}" for a in ang]
-    velocity = [f"{c.name}.v{a}" for c in kin.contacts for a in lin] + [
-        f"{c.name}.w{a}" for c in kin.contacts for a in ang
-    ]
-    contact_force = [f"{c.name}.f{a}" for c in kin.contacts for a in lin] + [
-        f"{c.name}.m{a}" for c in kin.contacts for a in ang
-    ]
+    names = [c.name for c in st.contacts]
+    rows, n_force = row_labels(st)
     return Assembly(
         planar=planar,
-        J_tilde=J_tilde,
-        G_tilde=G_tilde,
-        H=H,
-        J=J,
-        G=G,
-        actuated=np.array([jf.actuated for jf in kin.joints], dtype=bool),
-        prismatic=np.array([not jf.revolute for jf in kin.joints], dtype=bool),
-        n_force_rows=len(force_labels),
-        length_scale=characteristic_length(kin, planar),
-        joint_names=[jf.name for jf in kin.joints],
-        twist_labels=twist,
-        wrench_labels=wrench,
-        velocity_labels=velocity,
-        contact_force_labels=contact_force,
-        row_labels=force_labels + moment_labels,
+        J_tilde=con.J_tilde[0],
+        G_tilde=con.G_tilde[0],
+        H=con.H[0],
+        J=con.J[0],
+        G=con.G[0],
+        actuated=st.actuated.copy(),
+        prismatic=st.prismatic.copy(),
+        n_force_rows=n_force,
+        length_scale=float(characteristic_length(st, kin.frames, P)[0]),
+        joint_names=list(st.joint_names),
+        twist_labels=[f"v{a}" for a in lin] + [f"w{a}" for a in ang],
+        wrench_labels=[f"f{a}" for a in lin] + [f"m{a}" for a in ang],
+        velocity_labels=[f"{c}.v{a}" for c in names for a in lin] + [f"{c}.w{a}" for c in names for a in ang],
+        contact_force_labels=[f"{c}.f{a}" for c in names for a in lin] + [f"{c}.m{a}" for c in names for a in ang],
+        row_labels=rows,
     )

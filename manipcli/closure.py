@@ -14,8 +14,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .chains import Chains, assemble_arrays, selector_stack
+from .assembly import constraint
 from .errors import AnalysisError
+from .kinematics import Structure
+from .selectors import selector_rows
 
 BILATERAL = ("complete", "revolute", "prismatic", "spherical")
 STATUS_OK, STATUS_UNREACHABLE, STATUS_NO_CONVERGENCE = "ok", "unreachable", "no_convergence"
@@ -70,7 +72,7 @@ class Closure:
 
     Parameters
     ----------
-    chains : the mechanism's structure.
+    structure : the mechanism's structure.
     free : boolean mask over the joints solved for (the others are held at their given values).
     length_scale : lengths are divided by it in the residual and the step (as in the analysis).
     tol : convergence: largest dimensionless residual component.
@@ -80,7 +82,7 @@ class Closure:
 
     def __init__(
         self,
-        chains: Chains,
+        structure: Structure,
         free: np.ndarray,
         *,
         length_scale: float = 1.0,
@@ -88,44 +90,43 @@ class Closure:
         ok_tol: float = 1e-10,
         max_iter: int = 60,
     ):
-        others = sorted({c.type for c in chains.contacts} - set(BILATERAL))
+        others = sorted({c.type for c in structure.contacts} - set(BILATERAL))
         if others:
-            names = [c.name for c in chains.contacts if c.type not in BILATERAL]
+            names = [c.name for c in structure.contacts if c.type not in BILATERAL]
             raise AnalysisError(
                 "closure needs bilateral contacts (complete, revolute, prismatic, spherical); "
                 f"contacts {', '.join(map(repr, names))} are of type {', '.join(others)}, whose relative "
                 "pose changes as the mechanism moves"
             )
-        self.chains = chains
+        self.structure = structure
         self.free = np.asarray(free, dtype=bool)
         self.ell = float(length_scale)
         self.tol, self.ok_tol, self.max_iter = tol, ok_tol, max_iter
-        Q0 = chains.q0[None]
-        links, _, _ = chains.frames(Q0)
+        links, _, _ = structure.link_frames(structure.q0[None])
         # Each contact's frame on the object, in the object frame (origin p0, orientation I).
         self.c_obj = []  # contact point minus p0, object frame
         self.R_obj = []  # orientation of the link at the file's configuration
-        for c in chains.contacts:
+        for c in structure.contacts:
             T = links[c.limb][0, c.link]
-            self.c_obj.append(T[:3, :3] @ c.point + T[:3, 3] - chains.p0)
+            self.c_obj.append(T[:3, :3] @ c.point + T[:3, 3] - structure.p0)
             self.R_obj.append(T[:3, :3].copy())
-        self.planar = chains.planar
+        self.planar = structure.planar
         s = 2 if self.planar else 3
         self.s = s
         # Scaling of rows and unknowns (dimensionless, as in the analysis).
         self.col_scale = np.concatenate(
-            [np.where(chains.prismatic[self.free], self.ell, 1.0), np.where(np.arange(s + (1 if self.planar else 3)) < s, self.ell, 1.0)]
+            [np.where(structure.prismatic[self.free], self.ell, 1.0), np.where(np.arange(s + (1 if self.planar else 3)) < s, self.ell, 1.0)]
         )
 
     def initial(self, Q: np.ndarray) -> State:
         """The file's object pose for each row of ``Q``."""
         b = Q.shape[0]
-        return State(Q.copy(), np.broadcast_to(self.chains.p0, (b, 3)).copy(), np.broadcast_to(np.eye(3), (b, 3, 3)).copy())
+        return State(Q.copy(), np.broadcast_to(self.structure.p0, (b, 3)).copy(), np.broadcast_to(np.eye(3), (b, 3, 3)).copy())
 
     def _evaluate(self, st: State, jacobian: bool):
-        ch = self.chains
-        links, origins, Zj = ch.frames(st.Q)
-        C, Z, X = ch.contact_frames(links)
+        ch = self.structure
+        frames = ch.frames(st.Q)
+        links, C, Z, X = frames.links, frames.points, frames.z, frames.x
         b = st.Q.shape[0]
         fr, mr, Zo = [], [], np.zeros_like(Z)
         for i, c in enumerate(ch.contacts):
@@ -137,7 +138,7 @@ class Closure:
             e_r = log_rotation(R_l @ np.swapaxes(R_o, 1, 2))
             zo = R_o @ c.z if c.z is not None else np.zeros((b, 3))
             Zo[:, i] = zo
-            FS, MS = selector_stack(c.type, self.planar, zo, X[:, i])
+            FS, MS = selector_rows(c.type, self.planar, zo, X[:, i])
             if self.planar:
                 fr.append(FS @ e_p[:, :2, None])
                 mr.append(MS @ e_r[:, 2:, None])
@@ -150,8 +151,8 @@ class Closure:
         r = r * row_scale
         if not jacobian:
             return r, None
-        J, G = assemble_arrays(ch, origins, Zj, C, Zo, X, st.P)
-        A = np.concatenate([J[:, :, self.free], -np.swapaxes(G, 1, 2)], axis=2)
+        con = constraint(ch, frames, st.P, z=Zo)
+        A = np.concatenate([con.J[:, :, self.free], -np.swapaxes(con.G, 1, 2)], axis=2)
         A = row_scale[None, :, None] * A * self.col_scale[None, None, :]
         return r, A
 

@@ -1,23 +1,25 @@
 """The mechanism file as Pydantic models: every key, its type, default and description.
 
-The checks that span several keys are in :mod:`manipcli.checks`; what a mechanism offers
-besides its keys, in :mod:`manipcli.views`.
+The checks that span several keys are in :mod:`manipcli.checks`.
 """
 
 from __future__ import annotations
 
+import math
+from dataclasses import dataclass
 from typing import Annotated, Any, Literal
 
+import numpy as np
 from pydantic import (
     BaseModel,
     ConfigDict,
     Field,
-    ValidationInfo,
+    ValidationError,
     ValidatorFunctionWrapHandler,
     field_validator,
 )
 
-from .views import MechanismViews, WeightSpec, one_weight_message
+WeightSpec = float | list[float] | list[list[float]]
 
 CONTACT_TYPES = (
     "point",
@@ -55,19 +57,7 @@ Matrix4 = Annotated[
 
 
 class _Strict(BaseModel):
-    # defer_build: defining the classes generates no schema. Files are validated through
-    # manipcli.validation, which has Pydantic generate the core schema once and caches it.
-    model_config = ConfigDict(strict=True, extra="forbid", allow_inf_nan=False, frozen=True, defer_build=True)
-
-
-def _identity_base() -> Base:
-    """The default base (identity pose), made without running a validator."""
-    return Base.model_construct()
-
-
-def _default_weights() -> Weights:
-    """The default weights (identity norms), made without running a validator."""
-    return Weights.model_construct()
+    model_config = ConfigDict(strict=True, extra="forbid", allow_inf_nan=False, frozen=True)
 
 
 class Base(_Strict):
@@ -99,7 +89,7 @@ class Limb(_Strict):
     """A serial chain of joints from a base; link k is moved by joints 1..k."""
 
     name: str = Field(min_length=1, description="unique name of the limb")
-    base: Base = Field(default_factory=_identity_base, description="pose of the base frame (default identity)")
+    base: Base = Field(default_factory=Base, description="pose of the base frame (default identity)")
     convention: Literal["standard", "modified"] = Field(
         "standard",
         description="standard (distal) DH: T = Rz(theta) Tz(d) Tx(a) Rx(alpha); "
@@ -138,8 +128,17 @@ class Weights(_Strict):
 
     @field_validator("Wu", "Wq", "Ww", "Wtau", mode="wrap")
     @classmethod
-    def _one_message(cls, value: Any, handler: ValidatorFunctionWrapHandler, info: ValidationInfo):
-        return one_weight_message(value, handler, info)
+    def _one_message(cls, value: Any, handler: ValidatorFunctionWrapHandler) -> Any:
+        """One message for a bad weight, in place of the errors of every branch of the union."""
+        try:
+            return handler(value)
+        except ValidationError as exc:
+            if any(e["type"] == "finite_number" for e in exc.errors()):
+                raise ValueError("a weight must be finite (no .nan or .inf)") from None
+            raise ValueError(
+                "a weight is a positive number, a list of positive numbers (the diagonal) "
+                "or a square matrix (list of rows)"
+            ) from None
 
 
 class ObjectSpec(_Strict):
@@ -148,7 +147,28 @@ class ObjectSpec(_Strict):
     position: Vector = Field(description="reference point p, world frame")
 
 
-class Mechanism(_Strict, MechanismViews):
+@dataclass(frozen=True)
+class WeightMatrices:
+    """The weights of the four norms as matrices: ``W_u`` and ``W_w`` (d, d), ``W_q`` and
+    ``W_tau`` (q_a, q_a), in the file's units."""
+
+    W_u: np.ndarray
+    W_q: np.ndarray
+    W_w: np.ndarray
+    W_tau: np.ndarray
+
+
+def weight_matrix(spec: WeightSpec | None, size: int) -> np.ndarray:
+    """A weight as given in the file (None, scalar, diagonal list or full matrix), ``size x size``."""
+    if spec is None:
+        return np.eye(size)
+    if isinstance(spec, (int, float)):
+        return float(spec) * np.eye(size)
+    W = np.array(spec, dtype=float)
+    return np.diag(W) if W.ndim == 1 else W
+
+
+class Mechanism(_Strict):
     """A cooperating system: limbs of DH joints touching one object at contacts."""
 
     name: str = Field(description="free text, echoed in every output")
@@ -157,4 +177,23 @@ class Mechanism(_Strict, MechanismViews):
     object: ObjectSpec = Field(description="the reference member")
     limbs: list[Limb] = Field(min_length=1, description="the limbs (fingers, arms, legs)")
     contacts: list[Contact] = Field(min_length=1, description="contacts with the object")
-    weights: Weights = Field(default_factory=_default_weights, description="weights of the norms")
+    weights: Weights = Field(default_factory=Weights, description="weights of the norms")
+
+    @property
+    def joints(self) -> list[tuple[int, int, Joint]]:
+        """Every joint as ``(limb index, joint index, joint)``, limbs then joints in file order."""
+        return [(i, k, j) for i, limb in enumerate(self.limbs) for k, j in enumerate(limb.joints)]
+
+    @property
+    def angle_scale(self) -> float:
+        """Radians per unit of the file's angles."""
+        return math.pi / 180.0 if self.angle_unit == "deg" else 1.0
+
+    def weight_matrices(self) -> WeightMatrices:
+        """The four weights as matrices of the sizes the analysis needs."""
+        d = 3 if self.planar else 6
+        q_a = sum(1 for _, _, j in self.joints if j.actuated)
+        w = self.weights
+        return WeightMatrices(
+            weight_matrix(w.Wu, d), weight_matrix(w.Wq, q_a), weight_matrix(w.Ww, d), weight_matrix(w.Wtau, q_a)
+        )

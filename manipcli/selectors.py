@@ -1,7 +1,7 @@
-"""Contact and joint selectors (Tables 1 and 2 of the paper), as rows in the world frame.
+"""Contact and joint selectors (Tables 1 and 2 of the paper), as stacked rows in the world frame.
 
-Rows follow the corrected table of ``math.md``: ``planar`` selects the moments about ``x`` and
-``y`` (not ``I_6``), and ``line_friction`` transmits all three force components.
+Rows follow the corrected tables of ``docs/conventions.md``: ``planar`` selects the moments
+about ``x`` and ``y`` (not ``I_6``), and ``line_friction`` transmits all three force components.
 
 References
 ----------
@@ -13,92 +13,91 @@ from __future__ import annotations
 
 import numpy as np
 
-E3 = np.eye(3)
+# Component names of the force and moment rows of each type: (3D force, 3D moment, 2D force, 2D moment).
+_LABELS: dict[str, tuple[list[str], list[str], list[str], list[str]]] = {
+    "point": (["fn"], [], ["fn"], []),
+    "hard_finger": (["fx", "fy", "fz"], [], ["fx", "fy"], []),
+    "soft_finger": (["fx", "fy", "fz"], ["mn"], ["fx", "fy"], []),
+    "line": (["fn"], ["my"], ["fn"], ["mz"]),
+    "line_friction": (["fx", "fy", "fz"], ["my", "mn"], ["fx", "fy"], ["mz"]),
+    "planar": (["fn"], ["mx", "my"], ["fn"], ["mz"]),
+    "complete": (["fx", "fy", "fz"], ["mx", "my", "mz"], ["fx", "fy"], ["mz"]),
+    "revolute": (["fx", "fy", "fz"], ["mx", "my"], ["fx", "fy"], []),
+    "prismatic": (["fx", "fy"], ["mx", "my", "mz"], ["fn"], ["mz"]),
+    "spherical": (["fx", "fy", "fz"], [], ["fx", "fy"], []),
+}
 
 
-def normal_pair(z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Two unit vectors ``x, y`` with ``(x, y, z)`` right-handed and orthonormal."""
-    helper = E3[int(np.argmin(np.abs(z)))]
+def selector_labels(kind: str, planar: bool) -> tuple[list[str], list[str]]:
+    """Names of the force and moment components that a contact of type ``kind`` selects."""
+    f3, m3, f2, m2 = _LABELS[kind]
+    return (list(f2), list(m2)) if planar else (list(f3), list(m3))
+
+
+def normal_pairs(z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Unit vectors ``x, y`` with ``(x, y, z)`` right-handed and orthonormal, for a stack of unit
+    ``z`` (b, 3)."""
+    helper = np.eye(3)[np.argmin(np.abs(z), axis=-1)]
     x = np.cross(helper, z)
-    x /= np.linalg.norm(x)
+    x /= np.linalg.norm(x, axis=-1, keepdims=True)
     return x, np.cross(z, x)
 
 
-def selector_rows(
-    kind: str, planar: bool, z: np.ndarray | None, x: np.ndarray | None
-) -> tuple[np.ndarray, np.ndarray, list[str], list[str]]:
-    """Force and moment selector rows of one contact, in the world frame.
+def selector_rows(kind: str, planar: bool, z: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Force and moment selector rows of one contact, for a stack of ``b`` configurations.
 
     Parameters
     ----------
     kind : contact type (``point`` ... ``spherical``).
     planar : planar system (``s = 2``; moments are about the world z axis only).
-    z : unit normal (contact types) or axis (``revolute``, ``prismatic``), shape (3,), or None.
-    x : unit tangent of a line contact, orthogonal to ``z``, shape (3,), or None.
+    z : unit normal (contact types) or axis (``revolute``, ``prismatic``), shape (b, 3); unused
+        (any value) for the types that need none.
+    x : unit tangent of a line contact, orthogonal to ``z``, shape (b, 3); unused otherwise.
 
     Returns
     -------
-    FS : shape (k, s), rows select components of the relative linear velocity / contact force.
-    MS : shape (m, 1) planar or (m, 3) spatial, rows select angular velocity / moment components.
-    force_labels, moment_labels : component names, e.g. ``fx``, ``fn``, ``mz``.
+    FS : shape (b, k, s), rows select components of the relative linear velocity / contact force.
+    MS : shape (b, m, 1) planar or (b, m, 3) spatial, rows select angular velocity / moment
+        components; the rows are named by :func:`selector_labels`.
     """
+    b = z.shape[0]
     if planar:
-        return _rows_2d(kind, z)
-    return _rows_3d(kind, z, x)
-
-
-def _rows_3d(kind, z, x):
-    I3 = (E3, ["fx", "fy", "fz"])
-    none = (np.zeros((0, 3)), [])
-    if kind in ("point", "soft_finger", "planar"):
-        assert z is not None
-    if kind == "point":
-        F, M = (z[None, :], ["fn"]), none
-    elif kind == "hard_finger" or kind == "spherical":
-        F, M = I3, none
-    elif kind == "soft_finger":
-        F, M = I3, (z[None, :], ["mn"])
-    elif kind in ("line", "line_friction"):
-        assert z is not None and x is not None
-        y = np.cross(z, x)
-        if kind == "line":
-            F, M = (z[None, :], ["fn"]), (y[None, :], ["my"])
-        else:
-            F, M = I3, (np.vstack([y, z]), ["my", "mn"])
-    elif kind == "planar":
-        xa, ya = normal_pair(z)
-        F, M = (z[None, :], ["fn"]), (np.vstack([xa, ya]), ["mx", "my"])
-    elif kind == "complete":
-        F, M = I3, (E3, ["mx", "my", "mz"])
-    elif kind == "revolute":
-        assert z is not None
-        xa, ya = normal_pair(z)
-        F, M = I3, (np.vstack([xa, ya]), ["mx", "my"])
-    elif kind == "prismatic":
-        assert z is not None
-        xa, ya = normal_pair(z)
-        F, M = (np.vstack([xa, ya]), ["fx", "fy"]), (E3, ["mx", "my", "mz"])
-    else:  # pragma: no cover - the model admits only the types above
+        zn = z[:, :2] / np.maximum(np.linalg.norm(z[:, :2], axis=1, keepdims=True), 1e-300)
+        I2 = np.broadcast_to(np.eye(2), (b, 2, 2))
+        one = np.ones((b, 1, 1))
+        none = np.zeros((b, 0, 1))
+        if kind == "point":
+            return zn[:, None], none
+        if kind in ("hard_finger", "soft_finger", "spherical", "revolute"):
+            return I2, none
+        if kind in ("line", "planar"):
+            return zn[:, None], one
+        if kind in ("line_friction", "complete"):
+            return I2, one
+        if kind == "prismatic":
+            normal = np.stack([-zn[:, 1], zn[:, 0]], axis=1)  # in-plane normal to the sliding axis
+            return normal[:, None], one
         raise ValueError(f"unknown contact type {kind!r}")
-    return F[0], M[0], F[1], M[1]
-
-
-def _rows_2d(kind, z):
-    I2 = (np.eye(2), ["fx", "fy"])
-    m1 = (np.ones((1, 1)), ["mz"])
-    none = (np.zeros((0, 1)), [])
-    zn = None if z is None else z[:2] / np.linalg.norm(z[:2]) if kind != "revolute" else None
+    I3 = np.broadcast_to(np.eye(3), (b, 3, 3))
+    none = np.zeros((b, 0, 3))
     if kind == "point":
-        F, M = (zn[None, :], ["fn"]), none
-    elif kind in ("hard_finger", "soft_finger", "spherical", "revolute"):
-        F, M = I2, none
-    elif kind in ("line", "planar"):
-        F, M = (zn[None, :], ["fn"]), m1
-    elif kind in ("line_friction", "complete"):
-        F, M = I2, m1
-    elif kind == "prismatic":
-        normal = np.array([-zn[1], zn[0]])  # in-plane normal to the sliding axis
-        F, M = (normal[None, :], ["fn"]), m1
-    else:  # pragma: no cover
-        raise ValueError(f"unknown contact type {kind!r}")
-    return F[0], M[0], F[1], M[1]
+        return z[:, None], none
+    if kind in ("hard_finger", "spherical"):
+        return I3, none
+    if kind == "soft_finger":
+        return I3, z[:, None]
+    if kind == "line":
+        return z[:, None], np.cross(z, x)[:, None]
+    if kind == "line_friction":
+        return I3, np.stack([np.cross(z, x), z], axis=1)
+    if kind == "complete":
+        return I3, I3
+    if kind in ("planar", "revolute", "prismatic"):
+        xa, ya = normal_pairs(z)
+        pair = np.stack([xa, ya], axis=1)
+        if kind == "planar":
+            return z[:, None], pair
+        if kind == "revolute":
+            return I3, pair
+        return pair, I3
+    raise ValueError(f"unknown contact type {kind!r}")

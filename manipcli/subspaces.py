@@ -175,22 +175,3 @@ def embed(basis: np.ndarray, size: int, start: int) -> np.ndarray:
     out = np.zeros((b, size, k))
     out[:, start : start + n] = basis
     return out
-
-
-def sym_pencil(A: np.ndarray, D: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Generalized eigenpairs of stacks of symmetric ``A x = lam D x`` with ``D`` definite.
-
-    ``D`` is whitened through its own eigen-decomposition (``W = V E^{-1/2}``), so that the
-    call never fails on a batch; returns ``lam`` ascending (b, m), ``X`` (b, m, m) with
-    ``X^T D X = I``, and the condition number of ``D`` (b,), which bounds how many digits the
-    eigenvalues keep (about ``eps * cond`` relative).
-    """
-    e, Vd = np.linalg.eigh(D)
-    top = np.abs(e).max(axis=1, keepdims=True)
-    floor = np.finfo(float).tiny + np.finfo(float).eps * top
-    safe = np.maximum(e, floor)
-    W = Vd / np.sqrt(safe)[:, None, :]
-    C = np.swapaxes(W, 1, 2) @ A @ W
-    C = 0.5 * (C + np.swapaxes(C, 1, 2))
-    lam, Y = np.linalg.eigh(C)
-    return lam, W @ Y, top[:, 0] / safe.min(axis=1)

@@ -2,26 +2,37 @@
 
 Grid points are closed in breadth-first layers from the grid point nearest the file's
 configuration, each point starting from an already closed neighbour. Closed points are then
-analysed in chunks, in grid order, with :func:`manipcli.analysis.analyze_stack`, and each row
-is written as soon as its chunk is done, so memory stays bounded by the chunk size.
+assembled and analysed in chunks, in grid order, on the stacked pipeline
+(:func:`manipcli.assembly.constraint`, :func:`manipcli.analysis.analyze_stack`), and each row
+is written as soon as its chunk is done, so memory stays bounded by the chunk size. One writer,
+:func:`chunk_lines`, turns a chunk's stacked results into rows of every format.
 """
 
 from __future__ import annotations
 
 import math
 import re
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from .analysis import DEFAULT_TOL, INDEX_NAMES, Analysis, Layout, analyze_assembly, analyze_stack
-from .assembly import assemble
-from .chains import Chains
+from .analysis import (
+    DEFAULT_TOL,
+    INDEX_NAMES,
+    Analysis,
+    Group,
+    Layout,
+    StackedAnalysis,
+    analyze_assembly,
+    analyze_stack,
+)
+from .assembly import assemble, constraint
 from .closure import STATUS_OK, Closure, Solved, State
 from .errors import AnalysisError
 from .loader import Loaded
+from .model import WeightMatrices
 
 SWEEP_FORMAT = "manipcli.sweep/1"
 _VARY = re.compile(r"^\s*([^=\s]+)\s*=\s*([^:]+):([^:]+):([^:]+)\s*$")
@@ -62,18 +73,6 @@ class Vary:
         return np.linspace(self.start, self.stop, self.n)
 
 
-@dataclass
-class Point:
-    """One row of a sweep."""
-
-    index: int
-    joints: np.ndarray  # all joint variables, file units
-    status: str
-    residual: float
-    object_point: np.ndarray  # (3,)
-    analysis: Analysis | None
-
-
 class Sweep:
     """A grid over ``vary`` for a loaded mechanism, ready to run.
 
@@ -86,46 +85,58 @@ class Sweep:
     #: from a neighbour on the grid; more means it is out of reach or on another branch).
     layer_iterations = 20
 
-    def __init__(self, loaded: Loaded, vary: list[Vary], *, tol: float = DEFAULT_TOL, chunk: int = 512):
+    def __init__(
+        self,
+        loaded: Loaded,
+        vary: list[Vary],
+        *,
+        tol: float = DEFAULT_TOL,
+        chunk: int = 512,
+        independence_tol: float = 1e-8,
+    ):
+        """``independence_tol``: the varied joints' rows of the motions at the file's
+        configuration (an orthonormal basis) must have singular values above it."""
         self.loaded = loaded
         self.mech = loaded.mechanism
         self.vary = vary
         self.tol = tol
         self.chunk = chunk
-        self.chains = Chains.of(loaded)
-        self.asm = assemble(loaded.kinematics, self.mech.planar)
+        self.structure = loaded.kinematics.structure
+        self.asm = assemble(loaded.kinematics)
         self.layout = Layout.of(self.asm)
-        self.weights = {k: getattr(self.mech.weights, k) for k in ("Wu", "Wq", "Ww", "Wtau")}
-        names = self.chains.joint_names
-        self.idx = []
+        self.weights = self.mech.weight_matrices()
+        names = self.structure.joint_names
+        self.idx: list[int] = []
         for v in vary:
             if v.joint not in names:
-                raise AnalysisError(f"--vary {v.joint}: no joint of that name (joints: {', '.join(names)})")
+                raise AnalysisError(f"no joint named {v.joint!r} to vary (joints: {', '.join(names)})")
             if names.index(v.joint) in self.idx:
-                raise AnalysisError(f"--vary {v.joint}: the joint is varied twice")
+                raise AnalysisError(f"the joint {v.joint!r} is varied twice")
             self.idx.append(names.index(v.joint))
         base = analyze_assembly(self.asm, self.weights, tol=tol)
         self.base = base
         dof = base.mobility["dof"]
         N = base.bases["N"][: len(names)]  # joint rows of the motions (q_a first, then q_p)
-        order = list(np.nonzero(self.chains.actuated)[0]) + list(np.nonzero(~self.chains.actuated)[0])
+        order = [int(j) for j in np.nonzero(self.structure.actuated)[0]] + [
+            int(j) for j in np.nonzero(~self.structure.actuated)[0]
+        ]
         rows = [order.index(j) for j in self.idx]
         if len(self.idx) > dof:
             raise AnalysisError(
                 f"{len(self.idx)} joints varied, but the mechanism has {dof} degree(s) of freedom at the "
                 "file's configuration: vary at most that many"
             )
-        if len(self.idx) and np.linalg.matrix_rank(N[rows], tol=1e-8) < len(self.idx):
+        if len(self.idx) and np.linalg.matrix_rank(N[rows], tol=independence_tol) < len(self.idx):
             raise AnalysisError(
                 "the joints " + ", ".join(v.joint for v in vary) + " cannot be varied independently "
                 "at the file's configuration (their motions are coupled by the closure)"
             )
         free = np.ones(len(names), dtype=bool)
         free[self.idx] = False
-        self.closure = Closure(self.chains, free, length_scale=self.asm.length_scale)
+        self.closure = Closure(self.structure, free, length_scale=self.asm.length_scale)
         self.shape = tuple(v.n for v in vary)
         self.size = int(np.prod(self.shape)) if self.shape else 1
-        self.scale = np.array([self.mech.angle_scale if not self.chains.prismatic[j] else 1.0 for j in self.idx])
+        self.scale = np.array([self.mech.angle_scale if not self.structure.prismatic[j] else 1.0 for j in self.idx])
 
     # --- closure ------------------------------------------------------------------------------
 
@@ -138,7 +149,7 @@ class Sweep:
     def close(self, progress: Callable[[int], None] | None = None) -> tuple[State, np.ndarray, np.ndarray]:
         """Close every grid point by continuation; returns the states, residuals and statuses."""
         n = self.size
-        q = len(self.chains.q0)
+        q = len(self.structure.q0)
         Q = np.empty((n, q))
         P = np.empty((n, 3))
         R = np.empty((n, 3, 3))
@@ -147,13 +158,13 @@ class Sweep:
         done = np.zeros(n, dtype=bool)
 
         # Seed: the grid point nearest the file's configuration, reached in small steps.
-        target = self.chains.q0[self.idx]
+        target = self.structure.q0[self.idx]
         flat_all = np.arange(n)
         values = self.grid_values(flat_all)
         seed = int(np.argmin(np.linalg.norm((values - target) / np.maximum(np.abs(self.scale), 1e-300), axis=1)))
-        st = self.closure.initial(self.chains.q0[None])
+        st = self.closure.initial(self.structure.q0[None])
         span = values[seed] - target
-        steps = max(1, int(np.ceil(np.abs(span / np.where(self.chains.prismatic[self.idx], self.asm.length_scale, 1.0)).max(initial=0) / 0.05)))
+        steps = max(1, int(np.ceil(np.abs(span / np.where(self.structure.prismatic[self.idx], self.asm.length_scale, 1.0)).max(initial=0) / 0.05)))
         for k in range(1, steps + 1):
             st.Q[0, self.idx] = target + span * (k / steps)
             sol = self.closure.solve(st)
@@ -204,10 +215,10 @@ class Sweep:
             near = []
             for a in range(len(self.shape)):
                 ax = coarse_axes[a]
-                k = np.clip(np.searchsorted(ax, sub[a]), 1, len(ax) - 1) if len(ax) > 1 else np.zeros(len(rest), dtype=int)
+                at = np.clip(np.searchsorted(ax, sub[a]), 1, len(ax) - 1) if len(ax) > 1 else np.zeros(len(rest), dtype=int)
                 if len(ax) > 1:
-                    k = np.where(np.abs(ax[k - 1] - sub[a]) <= np.abs(ax[k] - sub[a]), k - 1, k)
-                near.append(ax[k])
+                    at = np.where(np.abs(ax[at - 1] - sub[a]) <= np.abs(ax[at] - sub[a]), at - 1, at)
+                near.append(ax[at])
             src = np.ravel_multi_index(tuple(near), self.shape)
             self._solve_from(rest, src, values, Q, P, R, residual, status, done)
             if progress:
@@ -218,7 +229,7 @@ class Sweep:
         tried: set[tuple[int, int]] = set()
         for _ in range(4):
             cand = {}
-            for f in np.nonzero(status != STATUS_OK)[0]:
+            for f in np.nonzero(status != STATUS_OK)[0].tolist():
                 for nb in self._neighbours(int(f)):
                     if status[nb] == STATUS_OK and (int(f), nb) not in tried:
                         cand[int(f)] = nb
@@ -244,7 +255,7 @@ class Sweep:
         v = self.vary[axis]
         if v.n < 3:
             return 1
-        unit = self.asm.length_scale if self.chains.prismatic[self.idx[axis]] else 1.0
+        unit = self.asm.length_scale if self.structure.prismatic[self.idx[axis]] else 1.0
         step = abs(v.stop - v.start) / (v.n - 1) * abs(self.scale[axis]) / unit
         return int(min(8, max(1, np.floor(0.1 / step)))) if step > 0 else 1
 
@@ -275,40 +286,36 @@ class Sweep:
             sol.residual[again], sol.status[again] = retry.residual, retry.status
         return sol
 
-    # --- analysis -----------------------------------------------------------------------------
+        # --- analysis ---------------------------------------------------------------------------------
 
-    def analyze_points(self, Q: np.ndarray, P: np.ndarray) -> list[Analysis]:
-        """The batched analysis of closed configurations (no principal directions)."""
-        J, G = self.chains.assemble(Q, P)
-        act = self.chains.actuated
-        return analyze_stack(
-            J[:, :, act], J[:, :, ~act], G, self.layout, self.weights, tol=self.tol, directions=False
-        )
+    def constraint_of(self, Q: np.ndarray, P: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``J_a``, ``J_p`` and ``G`` of closed configurations (joint variables ``Q``, points ``P``)."""
+        con = constraint(self.structure, self.structure.frames(Q), P)
+        act = self.structure.actuated
+        return con.J[:, :, act], con.J[:, :, ~act], con.G
 
-    def _chunks(self, progress):
+    def analyze_points(self, Q: np.ndarray, P: np.ndarray) -> StackedAnalysis:
+        """The stacked analysis of closed configurations (no principal directions)."""
+        J_a, J_p, G = self.constraint_of(Q, P)
+        return analyze_stack(J_a, J_p, G, self.layout, self.weights, tol=self.tol, directions=False)
+
+    def _chunks(self, progress: Callable[[int], None] | None) -> Iterator[tuple[list[PointInfo], np.ndarray, np.ndarray]]:
         """Close the grid, then yield per chunk: the infos of its points and the closed ones."""
         state, residual, status = self.close(progress)
-        unit = np.where(self.chains.prismatic, 1.0, self.mech.angle_scale)
+        unit = np.where(self.structure.prismatic, 1.0, self.mech.angle_scale)
         for start in range(0, self.size, self.chunk):
             sl = np.arange(start, min(start + self.chunk, self.size))
             ok = sl[status[sl] == STATUS_OK]
-            infos = [
-                (int(i), state.Q[i] / unit, str(status[i]), float(residual[i]), state.P[i]) for i in sl
-            ]
+            infos = [PointInfo(int(i), state.Q[i] / unit, str(status[i]), float(residual[i]), state.P[i]) for i in sl]
             yield infos, state.Q[ok], state.P[ok]
 
-    def points(
-        self, progress: Callable[[int], None] | None = None, analyze: Callable | None = None
-    ) -> Iterator[Point]:
-        """Every grid point in grid order, analysed chunk by chunk.
-
-        ``analyze`` replaces the batched analysis of a chunk (``(Q, P) -> list[Analysis]``).
-        """
-        run = analyze or self.analyze_points
+    def points(self, progress: Callable[[int], None] | None = None) -> Iterator[Point]:
+        """Every grid point in grid order, with its analysis (``None`` where not closed)."""
         for infos, Q, P in self._chunks(progress):
-            analysed = iter(run(Q, P) if len(Q) else [])
-            for i, q, st, res, obj in infos:
-                yield Point(i, q, st, res, obj, next(analysed) if st == STATUS_OK else None)
+            analysed = iter(self.analyze_points(Q, P) if len(Q) else [])
+            for info in infos:
+                analysis = next(analysed) if info.status == STATUS_OK else None
+                yield Point(info.index, info.joints, info.status, info.residual, info.object_point, analysis)
 
     def lines(self, kind: str, progress: Callable[[int], None] | None = None, executor: Any = None) -> Iterator[str]:
         """Every grid point as a text line (``csv`` or ``json``), in grid order.
@@ -317,35 +324,15 @@ class Sweep:
         a few ahead of the one being written.
         """
         fmt = row_format(self)
-        if executor is None:
-            act = self.chains.actuated
-            for infos, Q, P in self._chunks(progress):
-                if kind == "csv":
-                    J, G = self.chains.assemble(Q, P) if len(Q) else (None, None)
-                    groups = (
-                        analyze_stack(J[:, :, act], J[:, :, ~act], G, self.layout, self.weights, tol=self.tol, compact=True)
-                        if len(Q)
-                        else []
-                    )
-                    yield from csv_chunk(fmt, infos, groups)
-                    continue
-                analysed = iter(self.analyze_points(Q, P) if len(Q) else [])
-                pts = [Point(i, q, st, res, obj, next(analysed) if st == STATUS_OK else None) for i, q, st, res, obj in infos]
-                yield from format_points(kind, fmt, pts)
-            return
-        act = self.chains.actuated
         pending = []
         window = 2 * max(1, getattr(executor, "_max_workers", 1))
         for infos, Q, P in self._chunks(progress):
-            if len(Q):
-                J, G = self.chains.assemble(Q, P)
-            else:
-                J, G = np.zeros((0, self.asm.t, len(act))), np.zeros((0, self.asm.d, self.asm.t))
-            pending.append(
-                executor.submit(
-                    analyse_and_format, kind, fmt, self.layout, self.weights, self.tol, J[:, :, act], J[:, :, ~act], G, infos
-                )
-            )
+            J_a, J_p, G = self.constraint_of(Q, P)
+            args = (kind, fmt, self.layout, self.weights, self.tol, J_a, J_p, G, infos)
+            if executor is None:
+                yield from analyse_and_format(*args)
+                continue
+            pending.append(executor.submit(analyse_and_format, *args))
             if len(pending) >= window:
                 yield from pending.pop(0).result()
         for fut in pending:
@@ -355,15 +342,32 @@ class Sweep:
 # --- rows ---------------------------------------------------------------------------------------
 
 
-def summary(eigenvalues: np.ndarray | list[float]) -> dict[str, float | None]:
-    """Scalar summaries over the finite non-zero eigenvalues: min, max, isotropy (min/max) and
-    volume (product of the semi-axes sqrt(lambda), proportional to the ellipsoid's volume)."""
-    values = eigenvalues.tolist() if isinstance(eigenvalues, np.ndarray) else eigenvalues
-    nz = [v for v in values if v > 0]
-    if not nz:
-        return {"min": None, "max": None, "isotropy": None, "volume": None}
-    lo, hi = min(nz), max(nz)
-    return {"min": lo, "max": hi, "isotropy": lo / hi, "volume": math.sqrt(math.prod(nz))}
+@dataclass(frozen=True)
+class PointInfo:
+    """What a sweep knows of a grid point before its analysis."""
+
+    index: int
+    joints: np.ndarray  # all joint variables, file units
+    status: str
+    residual: float
+    object_point: np.ndarray  # (3,)
+
+
+@dataclass
+class Point:
+    """One row of a sweep."""
+
+    index: int
+    joints: np.ndarray  # all joint variables, file units
+    status: str
+    residual: float
+    object_point: np.ndarray  # (3,)
+    analysis: Analysis | None
+
+
+SUMMARY = ("min", "max", "isotropy", "volume")
+"""Scalar summaries of an index over its finite non-zero eigenvalues: the smallest and largest,
+their ratio (min/max), and the product of the semi-axes sqrt(lambda)."""
 
 
 @dataclass(frozen=True)
@@ -378,7 +382,7 @@ class RowFormat:
 
 def row_format(sweep: Sweep) -> RowFormat:
     return RowFormat(
-        list(sweep.chains.joint_names), sweep.mech.planar, list(sweep.base.mobility), list(sweep.base.statics)
+        list(sweep.structure.joint_names), sweep.mech.planar, list(sweep.base.mobility), list(sweep.base.statics)
     )
 
 
@@ -391,117 +395,142 @@ def columns(fmt: RowFormat) -> list[str]:
     cols += [f"mobility.{k}" for k in fmt.mobility_keys]
     cols += [f"statics.{k}" for k in fmt.statics_keys]
     for name in INDEX_NAMES:
-        cols += [f"{name}.{k}" for k in ("min", "max", "isotropy", "volume", "zero", "infinite", "eigenvalues")]
+        cols += [f"{name}.{k}" for k in (*SUMMARY, "zero", "infinite", "eigenvalues")]
     return cols
 
 
-def point_dict(fmt: RowFormat, pt: Point) -> dict[str, Any]:
-    """One point as JSON-ready data."""
-    k = 2 if fmt.planar else 3
-    out: dict[str, Any] = {
-        "point": pt.index,
-        "joints": dict(zip(fmt.joint_names, pt.joints.tolist(), strict=True)),
-        "status": pt.status,
-        "residual": pt.residual if math.isfinite(pt.residual) else None,
-        "object": pt.object_point[:k].tolist(),
+def _summaries(lam: np.ndarray, zero: int) -> list[np.ndarray] | None:
+    """The :data:`SUMMARY` columns of a group's eigenvalues (k, m), descending, of which the
+    last ``zero`` are zero; ``None`` when none is non-zero."""
+    nz = lam.shape[1] - zero
+    if nz <= 0:
+        return None
+    lo, hi = lam[:, nz - 1], lam[:, 0]
+    return [lo, hi, lo / hi, np.sqrt(np.prod(lam[:, :nz], axis=1))]
+
+
+def _head(info: PointInfo, k: int) -> dict[str, Any]:
+    return {
+        "point": info.index,
+        "joints": info.joints.tolist(),
+        "status": info.status,
+        "residual": info.residual if math.isfinite(info.residual) else None,
+        "object": info.object_point[:k].tolist(),
     }
-    an = pt.analysis
-    if an is not None:
-        out["margin"] = an.margin if math.isfinite(an.margin) else None
-        out["mobility"] = dict(an.mobility)
-        out["statics"] = dict(an.statics)
-        out["indices"] = {}
-        for name in INDEX_NAMES:
-            ix = an.indices[name]
-            values = ix.eigenvalues.tolist()
-            out["indices"][name] = {**summary(values), "zero": ix.zero, "infinite": ix.infinite, "eigenvalues": values}
-        if an.warnings:
-            out["warnings"] = list(an.warnings)
-    return out
 
 
-def csv_row(fmt: RowFormat, pt: Point) -> list[str]:
-    """One point as CSV cells (empty where the point has no analysis)."""
-    k = 2 if fmt.planar else 3
-    cells = [str(pt.index), *map(repr, pt.joints.tolist()), pt.status]
-    cells.append(repr(pt.residual) if math.isfinite(pt.residual) else "")
-    cells += list(map(repr, pt.object_point[:k].tolist()))
-    an = pt.analysis
-    if an is None:
-        return cells + [""] * (1 + len(fmt.mobility_keys) + len(fmt.statics_keys) + 7 * len(INDEX_NAMES))
-    cells.append(repr(an.margin) if math.isfinite(an.margin) else "")
-    cells += [str(an.mobility[key]) for key in fmt.mobility_keys]
-    cells += [str(an.statics[key]) for key in fmt.statics_keys]
-    for name in INDEX_NAMES:  # the loop body is summary() inlined: this runs for every point
-        ix = an.indices[name]
-        values = ix.eigenvalues.tolist()
-        nz = [v for v in values if v > 0]
-        if nz:
-            lo, hi = min(nz), max(nz)
-            cells += [repr(lo), repr(hi), repr(lo / hi), repr(math.sqrt(math.prod(nz)))]
-        else:
-            cells += ["", "", "", ""]
-        cells += [str(ix.zero), str(ix.infinite), ";".join(map(repr, values))]
-    return cells
+def _named_joints(fmt: RowFormat, head: dict[str, Any]) -> dict[str, Any]:
+    """The head of a JSON row, its joint values keyed by joint name."""
+    return {**head, "joints": dict(zip(fmt.joint_names, head["joints"], strict=True))}
 
 
-def csv_chunk(fmt: RowFormat, infos: list, groups: list) -> list[str]:
-    """CSV rows of a chunk from the :class:`~manipcli.analysis.Group` results of its closed
-    points: one ``%`` template per group formats every row of the group in one call each
-    (the same cells as :func:`csv_row`)."""
-    k = 2 if fmt.planar else 3
-    rows: list[str | None] = [None] * len(infos)
-    ok_pos = [i for i, info in enumerate(infos) if info[2] == STATUS_OK]
-    n_dims = len(fmt.mobility_keys) + len(fmt.statics_keys)
-    for pos, info in enumerate(infos):
-        if info[2] != STATUS_OK:
-            rows[pos] = ",".join(csv_row(fmt, Point(*info, None)))
-    q = len(fmt.joint_names)
-    for g in groups:
-        pos = [ok_pos[i] for i in g.idx]
-        head = np.array([np.concatenate([infos[p][1], [infos[p][3]], infos[p][4][:k]]) for p in pos]).tolist()
-        margins = ["" if not math.isfinite(m) else repr(m) for m in g.margins.tolist()]
-        ints = np.column_stack(
-            [g.mobility[key] for key in fmt.mobility_keys] + [np.full(len(pos), g.statics[key]) for key in fmt.statics_keys]
-        ).tolist()
-        parts = ["%d," + ",".join(["%r"] * q) + ",ok,%r," + ",".join(["%r"] * k) + ",%s," + ",".join(["%d"] * n_dims)]
-        blocks = []
-        for name in INDEX_NAMES:
-            lam = g.eigenvalues[name]
-            m = lam.shape[1]
-            nz = m - g.zero[name]
-            if nz > 0:
-                lo, hi = lam[:, nz - 1], lam[:, 0]
-                blocks += [lo, hi, lo / hi, np.sqrt(np.prod(lam[:, :nz], axis=1))]
-                parts.append("%r,%r,%r,%r")
-            else:
-                parts.append(",,,")
-            parts.append(f"{g.zero[name]},{g.infinite[name]}," + ";".join(["%r"] * m))
-            blocks += [lam[:, c] for c in range(m)]
-        template = ",".join(parts)
-        tails = np.column_stack(blocks).tolist() if blocks else [[] for _ in pos]
-        for r, p in enumerate(pos):
-            rows[p] = template % (infos[p][0], *head[r][:q], *head[r][q:], margins[r], *ints[r], *tails[r])
-    return rows  # type: ignore[return-value]
+def _csv_head(head: dict[str, Any]) -> str:
+    residual = "" if head["residual"] is None else repr(head["residual"])
+    return ",".join([str(head["point"]), *map(repr, head["joints"]), head["status"], residual, *map(repr, head["object"])])
 
 
-def format_points(kind: str, fmt: RowFormat, points: list[Point]) -> list[str]:
-    """Points as text lines (no newline): ``csv`` rows or compact JSON objects."""
+def chunk_lines(kind: str, fmt: RowFormat, infos: list[PointInfo], stacked: StackedAnalysis | None) -> list[str]:
+    """The rows of a chunk, in its order: ``csv`` lines or compact JSON objects (no newline).
+
+    ``stacked`` is the analysis of the chunk's closed points, in order. Every cell is computed
+    once per rank group, as columns; a point that did not close has its analysis cells empty.
+    """
     from .result import dumps
 
-    if kind == "csv":  # no cell holds a comma, a quote or a newline
-        return [",".join(csv_row(fmt, p)) for p in points]
-    return [dumps(point_dict(fmt, p), indent=None) for p in points]
+    k = 2 if fmt.planar else 3
+    n_empty = 1 + len(fmt.mobility_keys) + len(fmt.statics_keys) + (len(SUMMARY) + 3) * len(INDEX_NAMES)
+    rows: list[str] = [""] * len(infos)
+    ok_pos = []
+    for pos, info in enumerate(infos):
+        if info.status == STATUS_OK:
+            ok_pos.append(pos)
+            continue
+        head = _head(info, k)
+        if kind == "csv":
+            rows[pos] = _csv_head(head) + "," * n_empty
+        else:
+            rows[pos] = dumps(_named_joints(fmt, head), indent=None)
+    for g in stacked.groups if stacked is not None else []:
+        where = [ok_pos[i] for i in g.idx]
+        write = _group_csv if kind == "csv" else _group_json
+        for p, line in zip(where, write(fmt, g, [infos[p] for p in where], k), strict=True):
+            rows[p] = line
+    return rows
 
 
-def analyse_and_format(kind, fmt, layout, weights, tol, J_a, J_p, G, infos) -> list[str]:
-    """A chunk's rows, for a worker process: analyse the closed points, then format all."""
-    if kind == "csv":
-        groups = analyze_stack(J_a, J_p, G, layout, weights, tol=tol, compact=True) if len(J_a) else []
-        return csv_chunk(fmt, infos, groups)
-    analysed = iter(analyze_stack(J_a, J_p, G, layout, weights, tol=tol, directions=False) if len(J_a) else [])
-    points = [Point(i, q, st, res, obj, next(analysed) if st == STATUS_OK else None) for i, q, st, res, obj in infos]
-    return format_points(kind, fmt, points)
+def _group_csv(fmt: RowFormat, g: Group, infos: list[PointInfo], k: int) -> list[str]:
+    """CSV rows of one rank group: one ``%`` template formats each row in one call."""
+    q = len(fmt.joint_names)
+    head = np.array([np.concatenate([info.joints, [info.residual], info.object_point[:k]]) for info in infos]).tolist()
+    margins = ["" if not math.isfinite(m) else repr(m) for m in g.margins.tolist()]
+    n_dims = len(fmt.mobility_keys) + len(fmt.statics_keys)
+    ints = np.column_stack(
+        [g.mobility[key] for key in fmt.mobility_keys] + [np.full(len(infos), g.statics[key]) for key in fmt.statics_keys]
+    ).tolist()
+    parts = ["%d," + ",".join(["%r"] * q) + ",ok,%r," + ",".join(["%r"] * k) + ",%s," + ",".join(["%d"] * n_dims)]
+    blocks: list[np.ndarray] = []
+    for name in INDEX_NAMES:
+        ix = g.indices[name]
+        lam = ix.eigenvalues
+        summaries = _summaries(lam, ix.zero)
+        if summaries is not None:
+            blocks += summaries
+            parts.append(",".join(["%r"] * len(SUMMARY)))
+        else:
+            parts.append("," * (len(SUMMARY) - 1))
+        parts.append(f"{ix.zero},{ix.infinite}," + ";".join(["%r"] * lam.shape[1]))
+        blocks += [lam[:, c] for c in range(lam.shape[1])]
+    template = ",".join(parts)
+    tails = np.column_stack(blocks).tolist() if blocks else [[] for _ in infos]
+    return [
+        template % (info.index, *head[r][:q], *head[r][q:], margins[r], *ints[r], *tails[r])
+        for r, info in enumerate(infos)
+    ]
+
+
+def _group_json(fmt: RowFormat, g: Group, infos: list[PointInfo], k: int) -> list[str]:
+    """Compact JSON objects of one rank group's points."""
+    from .result import dumps
+
+    columns: dict[str, tuple[list[Any] | None, int, int, list[list[float]]]] = {}
+    for name in INDEX_NAMES:
+        ix = g.indices[name]
+        summaries = _summaries(ix.eigenvalues, ix.zero)
+        stats = None if summaries is None else np.column_stack(summaries).tolist()
+        columns[name] = (stats, ix.zero, ix.infinite, ix.eigenvalues.tolist())
+    mobility = {key: g.mobility[key].tolist() for key in fmt.mobility_keys}
+    lines = []
+    for r, info in enumerate(infos):
+        out = _named_joints(fmt, _head(info, k))
+        margin = float(g.margins[r])
+        out["margin"] = margin if math.isfinite(margin) else None
+        out["mobility"] = {key: mobility[key][r] for key in fmt.mobility_keys}
+        out["statics"] = {key: g.statics[key] for key in fmt.statics_keys}
+        indices = {}
+        for name, (stats, zero, infinite, lam) in columns.items():
+            summary = dict(zip(SUMMARY, stats[r], strict=True)) if stats is not None else dict.fromkeys(SUMMARY)
+            indices[name] = {**summary, "zero": zero, "infinite": infinite, "eigenvalues": lam[r]}
+        out["indices"] = indices
+        if g.warnings[r]:
+            out["warnings"] = list(g.warnings[r])
+        lines.append(dumps(out, indent=None))
+    return lines
+
+
+def analyse_and_format(
+    kind: str,
+    fmt: RowFormat,
+    layout: Layout,
+    weights: WeightMatrices,
+    tol: float,
+    J_a: np.ndarray,
+    J_p: np.ndarray,
+    G: np.ndarray,
+    infos: list[PointInfo],
+) -> list[str]:
+    """A chunk's rows (in a worker process with ``--jobs``): analyse the closed points, then format all."""
+    stacked = analyze_stack(J_a, J_p, G, layout, weights, tol=tol, directions=False) if len(J_a) else None
+    return chunk_lines(kind, fmt, infos, stacked)
 
 
 def header_dict(sweep: Sweep) -> dict[str, Any]:
@@ -525,3 +554,37 @@ def _grid_neighbours(flat: int, shape: tuple[int, ...]) -> Iterator[int]:
         if k < size - 1:
             yield flat + stride
         stride *= size
+
+
+SWEEP_FORMATS = ("csv", "json", "jsonl")
+
+
+def sweep_text(format: str, sweep: Sweep, lines: Iterable[str]) -> Iterator[str]:
+    """The text of a sweep in ``format`` (``csv``: a header and a row per point; ``jsonl``: an
+    object per point; ``json``: one object, the sweep's header with its points), piece by piece.
+
+    ``lines`` are the rows of :meth:`Sweep.lines`, made with kind ``csv`` for ``csv`` and
+    ``json`` otherwise.
+    """
+    if format not in SWEEP_FORMATS:
+        raise ValueError(f"unknown sweep format {format!r}")
+    if format == "csv":
+        import csv
+        import io
+
+        header = io.StringIO()
+        csv.writer(header, lineterminator="\n").writerow(columns(row_format(sweep)))
+        yield header.getvalue()
+        for line in lines:
+            yield line + "\n"
+    elif format == "jsonl":
+        for line in lines:
+            yield line + "\n"
+    else:
+        from .result import dumps
+
+        head = dumps(header_dict(sweep), indent=None)
+        yield head[:-1] + ', "points": [\n'
+        for k, line in enumerate(lines):
+            yield ("" if k == 0 else ",\n") + line
+        yield "\n]}\n"

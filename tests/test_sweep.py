@@ -1,4 +1,4 @@
-"""Sweeps: closure against the five-bar's inverse kinematics, batched against per-point analysis."""
+"""Sweeps: closure against the five-bar's inverse kinematics, each point against ``analyze`` of its configuration."""
 
 from __future__ import annotations
 
@@ -12,8 +12,8 @@ from numpy.testing import assert_allclose
 from typer.testing import CliRunner
 
 import manipcli
-from manipcli.analysis import INDEX_NAMES, analyze_assembly
-from manipcli.chains import Chains
+from manipcli.analysis import INDEX_NAMES
+from manipcli.assembly import constraint
 from manipcli.cli import app
 from manipcli.closure import Closure
 from manipcli.errors import AnalysisError
@@ -71,7 +71,7 @@ def reachable(q1: float, q5: float) -> bool:
 
 
 def test_closure_matches_the_inverse_kinematics(loaded):
-    ch = Chains.of(loaded)
+    ch = loaded.kinematics.structure
     closure = Closure(ch, ~ch.actuated, length_scale=1.7)
     rng = np.random.default_rng(0)
     Q = np.repeat(ch.q0[None], 20, axis=0)
@@ -124,41 +124,63 @@ def test_sweep_at_the_file_configuration_gives_the_numbers_of_analyze(loaded):
         assert pt.analysis.indices[name].infinite == ref[name].infinite
 
 
-def test_batched_analysis_equals_the_per_point_path(loaded):
-    """Stacked analysis of many closed points against analyze_assembly one point at a time."""
+def _at(mech: dict, sw: Sweep, q: np.ndarray, p: np.ndarray) -> dict:
+    """The mechanism file ``mech`` with its joint variables set to ``q`` (file units) and its
+    reference point to ``p``: the configuration of a sweep point, written as a file."""
+    import copy
+
+    out = copy.deepcopy(mech)
+    names = sw.structure.joint_names
+    for limb in out["limbs"]:
+        for joint in limb["joints"]:
+            key = "d" if joint["type"] == "prismatic" else "theta"
+            joint[key] = float(q[names.index(joint["name"])])
+    out["object"]["position"] = [float(x) for x in p[: len(out["object"]["position"])]]
+    return out
+
+
+def test_every_sweep_point_equals_the_analysis_of_its_configuration(loaded):
+    """The stacked analysis of a chunk of closed points against ``manipcli.analyze`` of each
+    point's configuration written as a mechanism file: the same dimensions and eigenvalues."""
+    import yaml
+
+    mech = yaml.safe_load(FIVEBAR.read_text())
     sw = Sweep(loaded, [Vary("j1", 0.2, 1.2, 9), Vary("j5", 2.0, 2.8, 7)])
-    state, _, status = sw.close()
-    ok = np.nonzero(status == "ok")[0]
-    assert len(ok) > 40
-    batched = sw.analyze_points(state.Q[ok], state.P[ok])
-    ch = sw.chains
-    for k, i in enumerate(ok):
-        J, G = ch.assemble(state.Q[i : i + 1], state.P[i : i + 1])
-        asm = sw.asm
-        single_asm = type(asm)(**{**asm.__dict__, "J": J[0], "G": G[0]})
-        single = analyze_assembly(single_asm, sw.weights)
-        assert batched[k].mobility == single.mobility
+    points = [pt for pt in sw.points() if pt.status == "ok"]
+    assert len(points) > 40
+    for pt in points[::3]:
+        # the object turns with limb A's last link: p is carried by the closure
+        ref = manipcli.analyze(_at(mech, sw, pt.joints, pt.object_point))
+        assert pt.analysis.mobility == ref.mobility and pt.analysis.statics == ref.statics
         for name in INDEX_NAMES:
-            assert_allclose(batched[k].indices[name].eigenvalues, single.indices[name].eigenvalues, rtol=1e-9)
+            assert_allclose(pt.analysis.indices[name].eigenvalues, ref[name].eigenvalues, rtol=1e-9, atol=0)
+            assert pt.analysis.indices[name].infinite == ref[name].infinite
 
 
-def test_stacked_assembly_equals_the_file_assembly_on_random_mechanisms():
+def test_a_stack_assembles_as_its_configurations_one_by_one():
+    """``constraint`` of a stack of random configurations equals that of each configuration
+    alone, and ``J = H J~``, ``G^T = H G~^T`` (the blocks assembled contact by contact)."""
     import mechanisms as M
 
-    for mech in M.random_spatial_set(12, seed=5) + M.random_planar_set(12, seed=6) + [M.stewart()]:
-        L = manipcli.load(mech)
-        asm = manipcli.matrices(L)
-        ch = Chains.of(L)
-        J, G = ch.assemble(ch.q0[None], ch.p0[None])
-        assert_allclose(J[0], asm.J, atol=1e-12)
-        assert_allclose(G[0], asm.G, atol=1e-12)
+    rng = np.random.default_rng(5)
+    for mech in M.random_spatial_set(8, seed=5) + M.random_planar_set(8, seed=6) + [M.stewart()]:
+        st = manipcli.load(mech).kinematics.structure
+        Q = st.q0[None] + rng.uniform(-0.3, 0.3, (5, len(st.q0)))
+        P = st.p0[None] + rng.uniform(-0.2, 0.2, (5, 3)) * (0 if st.planar else 1)
+        whole = constraint(st, st.frames(Q), P, full=True)
+        assert_allclose(whole.J, whole.H @ whole.J_tilde, atol=1e-12)
+        assert_allclose(np.swapaxes(whole.G, 1, 2), whole.H @ np.swapaxes(whole.G_tilde, 1, 2), atol=1e-12)
+        for k in range(5):
+            one = constraint(st, st.frames(Q[k : k + 1]), P[k : k + 1])
+            assert_allclose(one.J[0], whole.J[k], atol=1e-12)
+            assert_allclose(one.G[0], whole.G[k], atol=1e-12)
 
 
 def test_stewart_sweep_closes_the_legs():
     import mechanisms as M
 
     L = manipcli.load(M.stewart())
-    ch = Chains.of(L)
+    ch = L.kinematics.structure
     legs = [n for n, p in zip(ch.joint_names, ch.prismatic, strict=True) if p]
     q0 = dict(zip(ch.joint_names, ch.q0, strict=True))
     sw = Sweep(L, [Vary(legs[0], q0[legs[0]] - 0.05, q0[legs[0]] + 0.05, 5), Vary(legs[3], q0[legs[3]], q0[legs[3]] + 0.05, 3)])

@@ -1,0 +1,205 @@
+"""Generalized eigenproblems of the indices: quadratic forms on quotient spaces, and their pencils.
+
+Every manipulability index is the ratio of two quadratic forms ``num(x) / den(x)`` on a
+quotient space, represented by an orthonormal basis ``V`` of a complement; its eigenvalues are
+those of the symmetric pencil ``V^T A V x = lambda V^T D V x``. A form minimised over a
+subspace ``K`` (``min_{k in K} |M (x + k)|^2``) is the map ``(I - U U^T) M`` with ``U`` an
+orthonormal basis of ``M K`` (:meth:`Form.minimised_over`). See ``docs/conventions.md``
+("Manipulability as generalized eigenproblems") for why no result depends on a basis.
+
+References
+----------
+A. Bicchi, D. Prattichizzo, "Manipulability of Cooperating Robots with Passive Joints",
+ICRA 1998, eqs. (9), (14)-(17) and section 4.3.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import AnalysisError
+from .subspaces import orth
+
+
+def _T(X: np.ndarray) -> np.ndarray:
+    return np.swapaxes(X, -1, -2)
+
+
+@dataclass(frozen=True)
+class Form:
+    """Stacked quadratic forms ``|M x|^2``; ``L^{-T} M x`` is the physical vector realising it.
+
+    ``M`` has shape (b, k, ambient); ``L_inv_T`` (k, k) is the inverse of ``L^T``, where
+    ``W = L L^T`` is the weight of the norm.
+    """
+
+    M: np.ndarray
+    L_inv_T: np.ndarray
+
+    def minimised_over(self, K: np.ndarray, rank: int) -> Form:
+        """``min_{k in span K} |M (x + k)|^2``, where ``M K`` is known to have rank ``rank``."""
+        U = orth(self.M @ K, rank)
+        return Form(self.M - U @ (_T(U) @ self.M), self.L_inv_T)
+
+    def vectors(self, X: np.ndarray) -> np.ndarray:
+        """Physical vectors for the ambient columns of ``X`` (b, ambient, c), shape (b, c, k)."""
+        return _T(self.L_inv_T @ (self.M @ X))
+
+
+def sign_fix(task: np.ndarray, joint: np.ndarray, *, digits: int = 12) -> np.ndarray:
+    """Signs (b, c) making the largest component of each task vector (b, c, k) positive, or of
+    the joint vector where the task vector is zero (components compared rounded to ``digits``)."""
+
+    def pick(v: np.ndarray) -> np.ndarray:
+        if v.shape[-1] == 0:
+            return np.zeros(v.shape[:-1])
+        k = np.argmax(np.abs(np.round(v, digits)), axis=-1)
+        return np.take_along_axis(v, k[..., None], axis=-1)[..., 0]
+
+    t = pick(task)
+    j = pick(joint)
+    ref = np.where(np.abs(t) > 0, t, j)
+    return np.where(ref < 0, -1.0, 1.0)
+
+
+def sym_pencil(A: np.ndarray, D: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Generalized eigenpairs of stacks of symmetric ``A x = lam D x`` with ``D`` definite.
+
+    ``D`` is whitened through its own eigen-decomposition (``W = V E^{-1/2}``), so that the
+    call never fails on a batch; returns ``lam`` ascending (b, m), ``X`` (b, m, m) with
+    ``X^T D X = I``, and the condition number of ``D`` (b,), which bounds how many digits the
+    eigenvalues keep (about ``eps * cond`` relative).
+    """
+    e, Vd = np.linalg.eigh(D)
+    top = np.abs(e).max(axis=1, keepdims=True)
+    floor = np.finfo(float).tiny + np.finfo(float).eps * top
+    safe = np.maximum(e, floor)
+    W = Vd / np.sqrt(safe)[:, None, :]
+    C = _T(W) @ A @ W
+    C = 0.5 * (C + _T(C))
+    lam, Y = np.linalg.eigh(C)
+    return lam, W @ Y, top[:, 0] / safe.min(axis=1)
+
+
+@dataclass(frozen=True)
+class Solution:
+    """The eigenvalues of one index on a stack, with their directions.
+
+    ``eigenvalues`` (b, m - infinite) are the finite ones, descending; ``task`` (b, m - infinite,
+    d) and ``joint`` (b, m - infinite, q_a) their directions scaled to unit effort, and
+    ``infinite_task`` (b, infinite, d) the directions of the infinite ones; the three are
+    ``None`` when directions were not asked for.
+    """
+
+    eigenvalues: np.ndarray
+    task: np.ndarray | None
+    joint: np.ndarray | None
+    infinite_task: np.ndarray | None
+
+
+def solve_pencil(
+    V: np.ndarray,
+    num: Form,
+    den: Form,
+    zero: int,
+    infinite: int,
+    warnings: list[list[str]],
+    label: str,
+    *,
+    directions: bool = True,
+    vanish_tol: float = 1e-6,
+    span: float = 1e-13,
+    ill_conditioned: float = 1e-8,
+) -> Solution:
+    """Eigenvalues of ``num(x) = lambda den(x)`` on ``span V`` (b, ambient, m), for a stack.
+
+    ``zero`` and ``infinite`` are the dimensions of the kernels of ``num`` and ``den`` on the
+    space, known from the rank decisions; they are imposed, not re-decided. A singular
+    denominator is handled by swapping the pencil (``den x = mu num x``, ``lambda = 1/mu``).
+
+    Warnings are appended to ``warnings[i]`` for point ``i`` when an eigenvalue imposed as zero
+    (infinite) is above ``vanish_tol`` times the largest (below ``1/vanish_tol`` times the
+    smallest), when the finite eigenvalues span more than ``1/span`` (the smallest are then at
+    the level of round-off), and when the definite form's condition number times the machine
+    epsilon exceeds ``ill_conditioned``.
+    """
+    b, _, m = V.shape
+    d_task, d_joint = num.M.shape[1], den.M.shape[1]
+    if m == 0:
+        empty = np.zeros((b, 0, d_task)) if directions else None
+        return Solution(np.zeros((b, 0)), empty, np.zeros((b, 0, d_joint)) if directions else None, empty)
+    if zero and infinite:
+        raise AnalysisError(f"{label}: both forms are singular on the quotient space")
+    An = num.M @ V
+    Ad = den.M @ V
+    A = _T(An) @ An
+    D = _T(Ad) @ Ad
+    A = 0.5 * (A + _T(A))
+    D = 0.5 * (D + _T(D))
+    eps = np.finfo(float).eps
+    if infinite == 0:
+        lam, X, cond = sym_pencil(A, D)  # ascending; X^T D X = I
+        # round-off can leave a positive form's eigenvalue at or below 0: hold it at the
+        # round-off floor (the imposed zeros are set below; a warning reports the span)
+        lam = np.maximum(lam, eps * np.abs(lam).max(axis=1, keepdims=True, initial=0.0))
+        if 0 < zero < m:
+            top = lam[:, zero:].max(axis=1)
+            for i in np.nonzero(lam[:, zero - 1] > vanish_tol * top)[0]:
+                warnings[i].append(
+                    f"{label}: an eigenvalue expected to vanish is {lam[i, zero - 1]:.3g} "
+                    f"(largest {top[i]:.3g}); a rank decision is close to the tolerance"
+                )
+        lam[:, :zero] = 0.0
+        lam = lam[:, ::-1]
+        finite_X = X[:, :, ::-1]
+        inf_X = X[:, :, :0]
+    else:
+        mu, X, cond = sym_pencil(D, A)  # ascending; X^T A X = I; mu = 1/lambda
+        mu = np.maximum(mu, eps * np.abs(mu).max(axis=1, keepdims=True, initial=0.0))
+        if infinite < m:
+            top = mu[:, infinite:].max(axis=1)
+            for i in np.nonzero(mu[:, infinite - 1] > vanish_tol * top)[0]:
+                warnings[i].append(
+                    f"{label}: an eigenvalue expected to be infinite is {1 / mu[i, infinite - 1]:.3g}; "
+                    "a rank decision is close to the tolerance"
+                )
+        inf_X = X[:, :, :infinite]
+        fin_mu = mu[:, infinite:]
+        with np.errstate(divide="ignore"):
+            lam = 1.0 / fin_mu
+        finite_X = X[:, :, infinite:] / np.sqrt(fin_mu)[:, None, :]  # rescaled to unit effort
+        order = np.argsort(-lam, axis=1, kind="stable")
+        lam = np.take_along_axis(lam, order, axis=1)
+        finite_X = np.take_along_axis(finite_X, order[:, None, :], axis=2)
+
+    # Finite eigenvalues (not imposed zeros) more than 13 decades below the largest are at the
+    # level of round-off: say so rather than print them as numbers.
+    free = lam[:, : lam.shape[1] - zero] if zero else lam
+    if free.shape[1]:
+        big = free.max(axis=1)
+        for i in np.nonzero(free.min(axis=1) <= span * big)[0]:
+            warnings[i].append(
+                f"{label}: its eigenvalues span more than {int(-np.log10(span))} decades (largest "
+                f"{big[i]:.3g}, smallest {free[i].min():.3g}): the smallest are at the level of round-off "
+                "(identity weights on lengths far from 1 mix units this way; weight the norms)"
+            )
+    for i in np.nonzero(cond * eps > ill_conditioned)[0]:
+        warnings[i].append(
+            f"{label}: the eigenproblem is ill-conditioned (condition number {cond[i]:.3g}); its "
+            f"eigenvalues may keep only about {max(0, int(-np.log10(cond[i] * eps)))} "
+            "significant digits (a reference point far from the mechanism, or weights of very "
+            "different sizes, can cause this)"
+        )
+    if not directions:
+        return Solution(lam, None, None, None)
+    task = num.vectors(V @ finite_X)
+    joint = den.vectors(V @ finite_X)
+    task[lam == 0.0] = 0.0  # the imposed zeros: no performance, by the rank decisions
+    sgn = sign_fix(task, joint)
+    task *= sgn[..., None]
+    joint *= sgn[..., None]
+    inf_task = num.vectors(V @ inf_X)
+    inf_task *= sign_fix(inf_task, np.zeros(inf_task.shape[:2] + (0,)))[..., None]
+    return Solution(lam, task, joint, inf_task)
