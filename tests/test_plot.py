@@ -26,13 +26,10 @@ pytest.importorskip("matplotlib")
 
 from matplotlib.image import imread  # noqa: E402
 
-from manipcli.plot import (  # noqa: E402
-    MISSING_MATPLOTLIB,
-    PlotError,
-    plot_mechanisms,
-    plot_sweep,
-    save_figure,
-)
+from manipcli.errors import OutputError  # noqa: E402
+from manipcli.figure import MISSING_MATPLOTLIB, PlotError, parse_size, save_figure  # noqa: E402
+from manipcli.picture import DEFAULT_ELLIPSES, parse_ellipses, parse_scales, plot_mechanisms  # noqa: E402
+from manipcli.sweepmap import plot_sweep  # noqa: E402
 
 FIVEBAR = [str(SPECS / f"fivebar_{c}.yaml") for c in "abc"]
 DRAWN = ("kinematic", "active_force", "passive_force")
@@ -186,7 +183,8 @@ def test_degenerate_and_infinite_ellipses_in_a_grasp():
     ell = by_gid(ax, "ellipse:kinematic")
     S = projected(r["kinematic"], slice(0, 2))
     assert_allclose(drawn_shape(ell), S, rtol=1e-9, atol=1e-12)
-    assert min(ell.get_width(), ell.get_height()) <= 1e-9 * max(ell.get_width(), ell.get_height())
+    # a segment: the minor axis is the square root of a round-off eigenvalue, about sqrt(eps)
+    assert min(ell.get_width(), ell.get_height()) <= 1e-7 * max(ell.get_width(), ell.get_height())
     lines = gids(ax, "infinite:kinematic_passive:")
     assert len(lines) == r["kinematic_passive"].infinite == 2
     for line, u in zip(lines, r["kinematic_passive"].infinite_task, strict=True):
@@ -353,7 +351,8 @@ def test_sweep_of_one_joint_is_a_curve(tmp_path):
         (["--value", "kinematic.speed"], "no column 'kinematic.speed'"),
         (["--value", "kinematic.eigenvalues"], "holds no numbers"),
         (["--x", "j1", "--y", "j9"], "'j9' is not a joint of the sweep"),
-        (["--x", "j1"], "give both --x and --y"),
+        (["--x", "j1"], "name the joints of both the horizontal and the vertical axis, or of neither"),
+        (["--x", "j1", "--y", "j1"], "the horizontal and the vertical axis name the same joint"),
     ],
 )
 def test_sweep_errors_are_messages(tmp_path, runner, sweep_csv, args, message):
@@ -419,7 +418,7 @@ def test_missing_matplotlib_is_a_message(monkeypatch, tmp_path, runner, sweep_cs
         (["-o", "x.png", "--scale", "kinematic=-1"], 2, "positive"),
         (["-o", "x.png", "--size", "big"], 2, "WIDTH,HEIGHT"),
         (["-o", "x.png", "--part", "rotation"], 1, "rotational part of a planar twist"),
-        (["-o", "nowhere/x.png"], 1, "does not exist"),
+        (["-o", "nowhere/x.png"], 1, "nowhere/x.png: error: cannot write the output: No such file or directory"),
     ],
 )
 def test_plot_errors(tmp_path, runner, monkeypatch, args, code, message):
@@ -427,6 +426,107 @@ def test_plot_errors(tmp_path, runner, monkeypatch, args, code, message):
     out = runner.invoke(app, ["plot", FIVEBAR[0], *args])
     assert out.exit_code == code, out.output
     assert message in out.output and "Traceback" not in out.output
+
+
+@pytest.mark.parametrize(
+    ("text", "size"),
+    [(None, None), ("5,4", (5.0, 4.0)), ("4x3", (4.0, 3.0)), ("4X3.5", (4.0, 3.5)), (" 6 , 4.8 ", (6.0, 4.8)),
+     ("100,0.5", (100.0, 0.5))],
+)
+def test_parse_size(text, size):
+    assert parse_size(text) == size
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("big", "expected WIDTH,HEIGHT in inches, got 'big'"),
+        ("5", "expected WIDTH,HEIGHT in inches, got '5'"),
+        ("1,2,3", "expected WIDTH,HEIGHT in inches, got '1,2,3'"),
+        ("", "expected WIDTH,HEIGHT in inches, got ''"),
+        ("0,4", "width and height must be between 0 and 100 inches"),
+        ("5,-1", "width and height must be between 0 and 100 inches"),
+        ("101,4", "width and height must be between 0 and 100 inches"),
+        ("nan,4", "width and height must be between 0 and 100 inches"),
+        ("inf,4", "width and height must be between 0 and 100 inches"),
+    ],
+)
+def test_parse_size_rejects(text, message):
+    with pytest.raises(ValueError, match=re.escape(message)) as info:
+        parse_size(text)
+    assert str(info.value) == message
+
+
+def test_parse_ellipses():
+    assert parse_ellipses(None) == parse_ellipses([]) == DEFAULT_ELLIPSES == DRAWN
+    assert parse_ellipses(["none"]) == ()
+    assert parse_ellipses(["all"]) == INDEX_NAMES
+    assert parse_ellipses(["passive_force, kinematic", "kinematic", ",active_force,"]) == (
+        "passive_force",
+        "kinematic",
+        "active_force",
+    )
+    assert parse_ellipses(["kinematic_passive", "all"])[:2] == ("kinematic_passive", "kinematic")
+    assert parse_ellipses(["none,kinematic"]) == ("kinematic",)
+
+
+@pytest.mark.parametrize("values", [["kinematics"], ["kinematic", "Kinematic"], ["all,speed"]])
+def test_parse_ellipses_rejects(values):
+    with pytest.raises(ValueError, match=r"^unknown index '\w+'; choose among kinematic, .*, all, none$") as info:
+        parse_ellipses(values)
+    assert "--" not in str(info.value)
+
+
+def test_parse_scales():
+    assert parse_scales(None) is None and parse_scales([]) is None
+    assert parse_scales(["kinematic=0.2", "active_force=3"]) == {"kinematic": 0.2, "active_force": 3.0}
+    assert parse_scales(["0.5"]) == dict.fromkeys(INDEX_NAMES, 0.5)
+    both = parse_scales(["kinematic=0.2", "0.5", "1e-3"])  # the last common number wins
+    assert both == {**dict.fromkeys(INDEX_NAMES, 1e-3), "kinematic": 0.2}
+
+
+@pytest.mark.parametrize(
+    ("values", "message"),
+    [
+        (["big"], "expected a number or INDEX=NUMBER, got 'big'"),
+        (["kinematic="], "expected a number or INDEX=NUMBER, got 'kinematic='"),
+        (["kinematic=-1"], "a scale must be a positive number, got 'kinematic=-1'"),
+        (["0"], "a scale must be a positive number, got '0'"),
+        (["inf"], "a scale must be a positive number, got 'inf'"),
+        (["nan"], "a scale must be a positive number, got 'nan'"),
+        (["speed=1"], "unknown index 'speed'; choose among " + ", ".join(INDEX_NAMES)),
+    ],
+)
+def test_parse_scales_rejects(values, message):
+    with pytest.raises(ValueError) as info:
+        parse_scales(values)
+    assert str(info.value) == message
+
+
+@pytest.mark.parametrize(
+    ("args", "flag"), [(["--size", "big"], "--size"), (["-e", "speed"], "--ellipse"), (["--scale", "0"], "--scale")]
+)
+def test_the_cli_names_the_option_of_a_bad_value(tmp_path, runner, args, flag):
+    out = runner.invoke(app, ["plot", FIVEBAR[0], "-o", str(tmp_path / "x.png"), *args])
+    assert out.exit_code == 2, out.output
+    assert f"Invalid value for {flag}: " in out.output
+    assert not (tmp_path / "x.png").exists()
+
+
+def test_a_missing_directory_is_an_output_error(tmp_path):
+    fig = plot_sweep(sweep_rows(), value="kinematic.min")
+    with pytest.raises(OutputError, match="cannot write the output: No such file or directory"):
+        save_figure(fig, tmp_path / "nowhere" / "map.svg")
+    assert not (tmp_path / "nowhere").exists()
+
+
+@pytest.mark.parametrize("fmt", ["svg", "pdf"])
+def test_saved_vector_images_are_reproducible(tmp_path, fmt):
+    one, two = tmp_path / f"one.{fmt}", tmp_path / f"two.{fmt}"
+    assert save_figure(plot_sweep(sweep_rows()), one) == one.resolve()
+    save_figure(plot_sweep(sweep_rows()), two)
+    assert one.read_bytes() == two.read_bytes()
+    assert sorted(p.name for p in tmp_path.iterdir()) == [one.name, two.name]  # no temporary file left
 
 
 def test_an_invalid_mechanism_file_is_reported_at_its_position(tmp_path, runner):
