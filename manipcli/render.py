@@ -1,18 +1,30 @@
 """Rendering results for people: text tables of dimensions, eigenvalues and matrices.
 
-The tables are drawn here, in the box style of rich's default table (a heavy head, light
-body), because importing and running rich would take longer than the analysis it shows.
-Cells are never cut: only the free-text columns wrap when a table is wider than the output.
-Characters that are not printable (a line break or tab in a name from the file) are shown
-escaped, as in the error messages, so that a cell stays on its line.
+The tables are rich tables (``rich.table.Table``, its default box: a heavy head, light body),
+rendered into a string by a console that ignores the terminal: no colour, style or control codes,
+no emoji codes, no highlighting, whatever ``TERM``, ``NO_COLOR``, ``FORCE_COLOR`` or ``COLUMNS``
+say, so that the same result always gives the same text. Every cell and title is a
+``rich.text.Text``, never console markup, so a name from the file (``[red]x``) is printed as
+written; characters that are not printable (a line break or tab in a name) are shown escaped, as
+in the error messages, so that a cell stays on its line.
+
+Only the free-text "meaning" column of the dimension table wraps. Keys, symbols and numbers are
+never cut, wrapped or ellipsised: a table that cannot be made as narrow as asked is drawn wider,
+and a title wider than its table stays on one line. This module imports rich: only the code that
+prints tables imports it (``manip analyze`` in JSON, ``manip validate`` do not).
 """
 
 from __future__ import annotations
 
+import io
 import os
 import sys
-import unicodedata
-from dataclasses import dataclass, field
+from typing import Literal
+
+from rich.cells import cell_len
+from rich.console import Console
+from rich.table import Table
+from rich.text import Text
 
 from .analysis import INDEX_NAMES
 from .result import Result
@@ -52,136 +64,95 @@ MATRIX_TITLES = {
     "J_p": "J_p = H J~, passive columns",
     "G": "G (object wrench per constraint force), G^T = H G~^T",
 }
-MIN_WRAP = 12  # narrowest a wrapping column gets
 
 
-# --- text tables ------------------------------------------------------------------------------
+# --- drawing ----------------------------------------------------------------------------------
+
+Justify = Literal["left", "right"]
 
 
-def cell_width(text: str) -> int:
-    """Columns that ``text`` takes in a terminal: 2 for wide East Asian characters, 0 for
-    combining marks and format characters, 1 otherwise."""
-    if text.isascii():
-        return len(text)
-    width = 0
-    for ch in text:
-        if unicodedata.combining(ch) or unicodedata.category(ch) in ("Mn", "Me", "Cf"):
-            continue
-        width += 2 if unicodedata.east_asian_width(ch) in ("W", "F") else 1
-    return width
+def _text(text: str) -> Text:
+    """``text`` as a plain rich text (no markup, no emoji codes), unprintable characters escaped."""
+    return Text(printable(text))
 
 
-def _wrap(text: str, width: int) -> list[str]:
-    """``text`` broken at spaces into lines of at most ``width`` columns (a longer word is cut)."""
-    lines: list[str] = []
-    line = ""
-    for word in text.split():
-        while cell_width(word) > width:
-            if line:
-                lines.append(line)
-                line = ""
-            cut = _prefix(word, width)
-            lines.append(word[:cut])
-            word = word[cut:]
-        if not line:
-            line = word
-        elif cell_width(line) + 1 + cell_width(word) <= width:
-            line = f"{line} {word}"
-        else:
-            lines.append(line)
-            line = word
-    if line or not lines:
-        lines.append(line)
-    return lines
+def _new_table(title: str) -> Table:
+    """An empty table in rich's default box, its title at the left and on one line (a title
+    that overflows with "ignore" is neither wrapped, nor cut, nor padded by rich)."""
+    return Table(
+        title=Text(printable(title), no_wrap=True, overflow="ignore"),
+        title_justify="left",
+        highlight=False,
+    )
 
 
-def _prefix(word: str, width: int) -> int:
-    """The length of the longest prefix of ``word`` that fits in ``width`` columns (at least 1)."""
-    n = 1
-    while n < len(word) and cell_width(word[: n + 1]) <= width:
-        n += 1
-    return n
+def _add_column(table: Table, header: str, justify: Justify = "left", wrap: bool = False) -> None:
+    table.add_column(_text(header), justify=justify, no_wrap=not wrap, overflow="fold")
 
 
-@dataclass
-class Column:
-    """A column: its header, ``left`` or ``right`` justified; ``wrap`` lets its text wrap."""
-
-    header: str
-    justify: str = "left"
-    wrap: bool = False
+def _add_row(table: Table, *cells: str) -> None:
+    table.add_row(*(_text(c) for c in cells))
 
 
-@dataclass
-class Table:
-    """A titled table of text cells, in sections; :meth:`lines` draws it."""
+def _console(width: int) -> tuple[Console, io.StringIO]:
+    """A console that writes plain text of ``width`` columns into a string, whatever the
+    terminal and the environment."""
+    buf = io.StringIO()
+    console = Console(
+        file=buf,
+        width=width,
+        height=25,
+        color_system=None,
+        force_terminal=False,
+        force_jupyter=False,
+        force_interactive=False,
+        no_color=True,
+        highlight=False,
+        emoji=False,
+        markup=False,
+        soft_wrap=False,
+        legacy_windows=False,
+    )
+    return console, buf
 
-    title: str
-    columns: list[Column]
-    rows: list[list[str] | None] = field(default_factory=list)  # None: a section rule
 
-    def __post_init__(self) -> None:
-        self.title = printable(self.title)
-        self.columns = [Column(printable(c.header), c.justify, c.wrap) for c in self.columns]
+def _plain(cell: object) -> str:
+    return cell.plain if isinstance(cell, Text) else str(cell)
 
-    def add_row(self, *cells: str) -> None:
-        if len(cells) != len(self.columns):
-            raise ValueError(f"a row of {len(cells)} cells in a table of {len(self.columns)} columns")
-        self.rows.append([printable(c) for c in cells])
 
-    def add_section(self) -> None:
-        self.rows.append(None)
+def _pin(table: Table) -> Table:
+    """Make every column that does not wrap at least as wide as its widest cell, so that rich
+    never narrows it (by cutting or ellipsising)."""
+    for column in table.columns:
+        if column.no_wrap:
+            column.min_width = max(cell_len(_plain(c)) for c in [column.header, *column.cells])
+    return table
 
-    def widths(self, width: int | None = None) -> list[int]:
-        """Each column's width: its widest cell, the wrapping columns narrowed (down to their
-        longest word, at least ``MIN_WRAP``) while the table is wider than ``width``."""
-        cells = [[self.columns[k].header] + [r[k] for r in self.rows if r is not None] for k in range(len(self.columns))]
-        widths = [max(cell_width(c) for c in col) for col in cells]
-        if width is None:
-            return widths
-        excess = sum(widths) + 3 * len(widths) + 1 - width
-        for k in reversed(range(len(widths))):
-            if excess <= 0:
-                break
-            if not self.columns[k].wrap:
-                continue
-            words = [cell_width(w) for c in cells[k] for w in c.split()] or [0]
-            floor = min(widths[k], max(MIN_WRAP, max(words)))
-            cut = min(excess, widths[k] - floor)
-            widths[k] -= cut
-            excess -= cut
-        return widths
 
-    def lines(self, width: int | None = None) -> list[str]:
-        """The title and the drawn table, at most ``width`` columns wide where the free-text
-        columns can wrap that far (``None``: no limit)."""
-        widths = self.widths(width)
+def table_widths(table: Table) -> tuple[int, int]:
+    """The narrowest ``table`` can be drawn (the wrapping columns at their longest word, the
+    others whole) and its natural width (nothing wrapped), borders and padding included.
 
-        def rule(left: str, fill: str, mid: str, right: str) -> str:
-            return left + mid.join(fill * (w + 2) for w in widths) + right
+    The cells are single-line texts (:func:`_text`), so their widths are their ``cell_len``.
+    """
+    narrow = wide = len(table.columns) + 1  # the vertical rules
+    for column in table.columns:
+        cells = [_plain(c) for c in [column.header, *column.cells]]
+        full = max(cell_len(c) for c in cells)
+        words = max((cell_len(w) for c in cells for w in c.split()), default=0)
+        narrow += 2 + (full if column.no_wrap else words)  # 2: a space either side
+        wide += 2 + full
+    return narrow, wide
 
-        def row(cells: list[str], edge: str, wrap: bool) -> list[str]:
-            split = [
-                _wrap(c, w) if wrap and col.wrap and cell_width(c) > w else [c]
-                for c, w, col in zip(cells, widths, self.columns, strict=True)
-            ]
-            out = []
-            for i in range(max(len(s) for s in split)):
-                parts = []
-                for s, w, col in zip(split, widths, self.columns, strict=True):
-                    text = s[i] if i < len(s) else ""
-                    pad = " " * max(0, w - cell_width(text))
-                    parts.append(f" {pad}{text} " if col.justify == "right" else f" {text}{pad} ")
-                out.append(edge + edge.join(parts) + edge)
-            return out
 
-        out = [self.title, rule("┏", "━", "┳", "┓")]
-        out += row([c.header for c in self.columns], "┃", wrap=True)
-        out.append(rule("┡", "━", "╇", "┩"))
-        for r in self.rows:
-            out += [rule("├", "─", "┼", "┤")] if r is None else row(r, "│", wrap=True)
-        out.append(rule("└", "─", "┴", "┘"))
-        return out
+def table_lines(table: Table, width: int | None = None) -> list[str]:
+    """The title and the drawn ``table``, at most ``width`` columns wide when the table can be
+    that narrow, wider otherwise (``None``: as wide as its content). A title wider than the
+    table is not wrapped; no line has trailing spaces."""
+    narrow, wide = table_widths(table)
+    console, buf = _console(wide if width is None else max(width, narrow, 1))
+    console.print(table, crop=False)
+    return [line.rstrip() for line in buf.getvalue().splitlines()]
 
 
 def output_width(to_file: bool = False) -> int:
@@ -208,25 +179,28 @@ def _num(x: float) -> str:
 
 
 def dimension_table(result: Result) -> Table:
-    """Mobility and statics dimensions, with the paper's symbols."""
-    table = Table(
-        f"{result.name}: subspace dimensions",
-        [Column("subspace"), Column("dim", "right"), Column("paper"), Column("meaning", wrap=True)],
-    )
+    """Mobility and statics dimensions, with the paper's symbols (only the meanings wrap)."""
+    table = _new_table(f"{result.name}: subspace dimensions")
+    _add_column(table, "subspace")
+    _add_column(table, "dim", "right")
+    _add_column(table, "paper")
+    _add_column(table, "meaning", wrap=True)
     for key, symbol, meaning in MOBILITY_ROWS:
-        table.add_row(key, str(result.mobility[key]), symbol, meaning)
+        _add_row(table, key, str(result.mobility[key]), symbol, meaning)
     table.add_section()
     for key, symbol, meaning in STATICS_ROWS:
-        table.add_row(key, str(result.statics[key]), symbol, meaning)
-    return table
+        _add_row(table, key, str(result.statics[key]), symbol, meaning)
+    return _pin(table)
 
 
 def eigenvalue_table(result: Result) -> Table:
     """Eigenvalues and ellipsoid semi-axes (√λ) of each index; zero and infinite ones marked."""
-    table = Table(
-        f"{result.name}: manipulability eigenvalues",
-        [Column("index"), Column("paper"), Column("λ", "right"), Column("√λ (semi-axis)", "right"), Column("")],
-    )
+    table = _new_table(f"{result.name}: manipulability eigenvalues")
+    _add_column(table, "index")
+    _add_column(table, "paper")
+    _add_column(table, "λ", "right")
+    _add_column(table, "√λ (semi-axis)", "right")
+    _add_column(table, "")
     for pos, name in enumerate(INDEX_NAMES):
         ix = result.indices[name]
         title, eq = INDEX_TITLES[name]
@@ -239,17 +213,18 @@ def eigenvalue_table(result: Result) -> Table:
             table.add_section()
         for k, (lam_s, axis_s, note) in enumerate(rows):
             first = k == 0
-            table.add_row(title if first else "", eq if first else "", lam_s, axis_s, note)
-    return table
+            _add_row(table, title if first else "", eq if first else "", lam_s, axis_s, note)
+    return _pin(table)
 
 
 def render_tables(result: Result, width: int | None = 80) -> str:
-    """Both tables and the rank summary of one result, as text."""
+    """Both tables and the rank summary of one result, as text, ``width`` columns wide where
+    the meanings can wrap that far (``None``: no limit)."""
     an = result.analysis
     margin = "∞" if an.margin == float("inf") else f"{an.margin:.3g}"
     summary = f"rank tolerance {an.tol:g} × scale {an.scale:.4g}; closest decision margin {margin}"
-    lines = dimension_table(result).lines(width) + eigenvalue_table(result).lines(width) + [summary]
-    return "".join(line + "\n" for line in lines)
+    lines = table_lines(dimension_table(result), width) + table_lines(eigenvalue_table(result), width)
+    return "".join(line + "\n" for line in [*lines, summary])
 
 
 def _cell(x: float) -> str:
@@ -258,19 +233,23 @@ def _cell(x: float) -> str:
 
 def matrix_table(title: str, block: dict) -> Table:
     """One labelled matrix as a table (rows and columns named as in ``manip matrices``)."""
-    table = Table(title, [Column("")] + [Column(col, "right") for col in block["cols"]])
+    table = _new_table(title)
+    _add_column(table, "")
+    for col in block["cols"]:
+        _add_column(table, col, "right")
     for label, row in zip(block["rows"], block["data"], strict=True):
-        table.add_row(label, *(_cell(x) for x in row))
-    return table
+        _add_row(table, label, *(_cell(x) for x in row))
+    return _pin(table)
 
 
 def render_matrices(data: dict, width: int | None = None) -> str:
-    """Every assembled matrix of ``manip matrices``, as text (matrices never wrap)."""
-    lines = [f"{data['name']}: assembled matrices"]
+    """Every assembled matrix of ``manip matrices``, as text (matrices never wrap: ``width``
+    changes nothing, a matrix is as wide as its numbers)."""
+    lines = [printable(f"{data['name']}: assembled matrices")]
     for key, title in MATRIX_TITLES.items():
         block = data[key]
         if not block["rows"] or not block["cols"]:
             lines.append(f"{title}: empty ({len(block['rows'])}x{len(block['cols'])})")
             continue
-        lines += matrix_table(title, block).lines(width)
+        lines += table_lines(matrix_table(title, block), width)
     return "".join(line + "\n" for line in lines)
