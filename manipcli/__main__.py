@@ -1,5 +1,5 @@
 """``python -m manipcli``."""
 
-from .launch import main
+from .cli import main
 
 main()

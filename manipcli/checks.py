@@ -1,7 +1,6 @@
 """The checks of a mechanism that span several keys: names, references, sizes, directions.
 
-They run on a validated mechanism, a model or a record (:mod:`manipcli.views`), after
-Pydantic has checked each key on its own.
+They run on a validated mechanism, after Pydantic has checked each key on its own.
 """
 
 from __future__ import annotations
@@ -11,10 +10,10 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from .errors import Path, Problem, dotted_path
-from .views import WeightSpec, as3
+from .kinematics import as3
 
 if TYPE_CHECKING:  # pragma: no cover
-    from .model import Matrix4, Mechanism
+    from .model import Matrix4, Mechanism, WeightSpec
 
 
 NEEDS_NORMAL_3D = {"point", "soft_finger", "line", "line_friction", "planar"}
@@ -111,20 +110,21 @@ def _weight_problems(
         return []
     if len(spec) != size:
         return [Problem(path, f"the diagonal weight has {len(spec)} entries, expected {size}")]
-    bad = [i for i, v in enumerate(spec) if v <= 0]  # type: ignore[operator]
+    diag = [float(v) for v in spec if isinstance(v, (int, float))]  # every item, by the model
+    bad = [i for i, v in enumerate(diag) if v <= 0]
     if bad:
-        return [Problem((*path, bad[0]), f"every diagonal weight must be positive, got {spec[bad[0]]!r}")]
-    if spec and min(spec) < diag_tol * max(spec):  # type: ignore[type-var]
+        return [Problem((*path, bad[0]), f"every diagonal weight must be positive, got {diag[bad[0]]!r}")]
+    if diag and min(diag) < diag_tol * max(diag):
         return [
             Problem(
                 path,
-                f"the diagonal weight is numerically singular: its entries run from {min(spec):g} to "  # type: ignore[type-var]
-                f"{max(spec):g}, a ratio below {diag_tol:g}",  # type: ignore[type-var]
+                f"the diagonal weight is numerically singular: its entries run from {min(diag):g} to "
+                f"{max(diag):g}, a ratio below {diag_tol:g}",
             )
         ]
-    small = [i for i, v in enumerate(spec) if v < min_weight]  # type: ignore[operator]
+    small = [i for i, v in enumerate(diag) if v < min_weight]
     if small:
-        value = spec[small[0]]
+        value = diag[small[0]]
         return [Problem((*path, small[0]), f"every diagonal weight must be at least {min_weight:g}, got {value:g} {_SMALL_WEIGHT}")]
     return []
 
@@ -163,7 +163,7 @@ def _duplicates(names: list[str], paths: list[Path], what: str) -> list[Problem]
 
 
 def _needed(type_: str, planar: bool) -> list[str]:
-    """The direction keys that a contact type needs (math.md, "Contact and joint selectors")."""
+    """The direction keys that a contact type needs (``docs/conventions.md``, "Contacts")."""
     needs = []
     if type_ in (NEEDS_NORMAL_2D if planar else NEEDS_NORMAL_3D):
         needs.append("normal")
@@ -182,8 +182,7 @@ _MEANING = {
 
 
 def _plain(node: Any) -> Any:
-    """A mechanism's values as nested dicts and lists, in field order (what ``model_dump``
-    gives a model, for a record too)."""
+    """A mechanism's values as nested dicts and lists, in field order (``model_dump``)."""
     if hasattr(node, "__pydantic_fields_set__"):
         return {name: _plain(value) for name, value in vars(node).items()}
     if isinstance(node, list):

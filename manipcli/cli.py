@@ -1,23 +1,30 @@
-"""The ``manip`` command line: a thin layer that turns library results and errors into output.
+"""The ``manip`` command line: it declares the commands and turns results and errors into output.
 
-This is the full parser (typer). ``manip`` starts in :mod:`manipcli.launch`, which runs the
-plain calls of ``analyze`` and ``validate`` without it; both call :mod:`manipcli.commands`.
+The work of every command is done by library functions that return data or raise
+(:mod:`manipcli.api`, :mod:`manipcli.golden`, :mod:`manipcli.sweep`, :mod:`manipcli.picture`,
+:mod:`manipcli.sweepmap`); each module is imported when the command that needs it runs.
+
+This module does not use ``from __future__ import annotations``: typer reads the commands'
+annotations at every call, and evaluating them from strings costs more than the analysis of a
+small mechanism.
 """
-
-from __future__ import annotations
 
 import os
 import sys
-import tempfile
+from collections.abc import Callable
+from contextlib import AbstractContextManager
 from enum import StrEnum
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated, Any, NoReturn
 
 import typer
 
-from . import __version__, commands
-from .commands import report, shown, write_output
-from .errors import AnalysisError, InputError, ManipError
+from . import __version__
+from .analysis import DEFAULT_TOL, INDEX_NAMES
+from .errors import FileError, InputError, ManipError
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .result import Result
 
 app = typer.Typer(
     add_completion=False,
@@ -27,10 +34,72 @@ app = typer.Typer(
 )
 
 
-class Format(StrEnum):
-    table = "table"
-    json = "json"
-    jsonl = "jsonl"
+# --- turning results and errors into output ---------------------------------------------------
+
+
+def _echo(text: str, err: bool = False) -> None:
+    stream = sys.stderr if err else sys.stdout
+    stream.write(text + "\n")
+    stream.flush()
+
+
+def _shown(file: str) -> str:
+    """How a file argument is named in messages (``-`` is standard input)."""
+    return "<stdin>" if file == "-" else file
+
+
+def report(exc: ManipError, file: str) -> None:
+    """Print an error to standard error: ``file:line:col: key: message`` for each problem of an
+    input file, ``file: error: message`` otherwise."""
+    if isinstance(exc, InputError):
+        for problem in exc.problems:
+            _echo(problem.format(), err=True)
+    elif isinstance(exc, FileError):
+        _echo(f"{exc.target}: error: {exc.message}", err=True)
+    else:
+        _echo(f"{file}: error: {exc}", err=True)
+
+
+def _fail(exc: ManipError, file: str) -> NoReturn:
+    report(exc, file)
+    raise typer.Exit(1)
+
+
+def _check_tol(tol: float) -> None:
+    if not 0 < tol < 1:
+        raise typer.BadParameter("must be a number between 0 and 1", param_hint="--tol")
+
+
+def _write(text: str, output: Path | None) -> None:
+    """Write a command's output whole (standard output when ``output`` is None)."""
+    from .output import write_output
+
+    try:
+        write_output(text, output)
+    except ManipError as exc:
+        _fail(exc, str(output))
+
+
+def analyze_all(files: list[str], tol: float) -> "list[Result]":
+    """Analyse every file, reporting each one's problems and warnings on standard error; exit 1
+    (after all files) if any failed, so that nothing is written for a partial batch."""
+    from .api import analyze as run
+
+    results = []
+    failed = False
+    for file in files:
+        try:
+            result = run(file, tol=tol)
+        except ManipError as exc:
+            report(exc, _shown(file))
+            failed = True
+            continue
+        for message in result.warnings:
+            _echo(f"{result.file}: warning: {message}", err=True)
+        results.append(result)
+    if failed:
+        raise typer.Exit(1)
+    return results
 
 
 def _version(value: bool) -> None:
@@ -48,49 +117,65 @@ def _root(
     """Mobility and manipulability of cooperating robots and closed chains with passive joints."""
 
 
-def _run(command, *args) -> None:
-    """Run one of :mod:`manipcli.commands`, turning its exit into typer's."""
-    try:
-        command(*args)
-    except commands.Exit as exc:
-        raise typer.Exit(exc.code) from None
+# --- analyze, validate, matrices, schema, check ------------------------------------------------
 
 
-def analyze_all(files: list[str], tol: float) -> list:
-    """:func:`manipcli.commands.analyze_all` for the commands defined with typer."""
-    try:
-        return commands.analyze_all(files, tol)
-    except commands.Exit as exc:
-        raise typer.Exit(exc.code) from None
+class Format(StrEnum):
+    table = "table"
+    json = "json"
+    jsonl = "jsonl"
+
+
+FILES = Annotated[list[str], typer.Argument(metavar="FILE...", help="Mechanism files; - reads standard input.")]
+FILE = Annotated[str, typer.Argument(metavar="FILE", help="Mechanism file; - reads standard input.")]
+TOL = Annotated[float, typer.Option(help="Relative tolerance of the rank decisions (× max(1, σ_max) of the constraint).")]
+OUTPUT = Annotated[Path | None, typer.Option("--output", "-o", help="Write to this file (atomically); - is standard output.")]
 
 
 @app.command()
 def analyze(
-    files: Annotated[list[str], typer.Argument(metavar="FILE...", help="Mechanism files; - reads standard input.")],
+    files: FILES,
     format: Annotated[Format, typer.Option("--format", "-f", help="Output format.")] = Format.table,
-    tol: Annotated[
-        float,
-        typer.Option(help="Relative tolerance of the rank decisions (× max(1, σ_max) of the constraint)."),
-    ] = 1e-9,
+    tol: TOL = DEFAULT_TOL,
     directions: Annotated[
         bool, typer.Option("--directions", help="Include principal directions in task and joint space.")
     ] = False,
-    output: Annotated[
-        Path | None, typer.Option("--output", "-o", help="Write the result to this file (atomically).")
-    ] = None,
+    output: OUTPUT = None,
 ) -> None:
     """Mobility dimensions and manipulability eigenvalues of each mechanism file."""
-    if not tol > 0 or tol >= 1:
-        raise typer.BadParameter("must be a number between 0 and 1", param_hint="--tol")
-    _run(commands.analyze, files, format.value, tol, directions, output)
+    _check_tol(tol)
+    results = analyze_all(files, tol)
+    if format is Format.table:
+        from .render import output_width, render_tables
+
+        width = output_width(to_file=output is not None and str(output) != "-")
+        _write("".join(render_tables(r, width) for r in results), output)
+        return
+    from .result import dumps
+
+    if format is Format.jsonl:
+        text = "".join(dumps(r.to_dict(directions), indent=None) + "\n" for r in results)
+    elif len(results) == 1:
+        text = dumps(results[0].to_dict(directions)) + "\n"
+    else:
+        text = dumps([r.to_dict(directions) for r in results]) + "\n"
+    _write(text, output)
 
 
 @app.command()
-def validate(
-    files: Annotated[list[str], typer.Argument(metavar="FILE...", help="Mechanism files; - reads standard input.")],
-) -> None:
+def validate(files: FILES) -> None:
     """Check mechanism files; print nothing but the problems; exit 0 when all are valid."""
-    _run(commands.validate, files)
+    from .api import load
+
+    failed = False
+    for file in files:
+        try:
+            load(file)
+        except ManipError as exc:
+            report(exc, _shown(file))
+            failed = True
+    if failed:
+        raise typer.Exit(1)
 
 
 class MatrixFormat(StrEnum):
@@ -100,11 +185,9 @@ class MatrixFormat(StrEnum):
 
 @app.command()
 def matrices(
-    file: Annotated[str, typer.Argument(metavar="FILE", help="Mechanism file; - reads standard input.")],
+    file: FILE,
     format: Annotated[MatrixFormat, typer.Option("--format", "-f", help="Output format.")] = MatrixFormat.table,
-    output: Annotated[
-        Path | None, typer.Option("--output", "-o", help="Write to this file (atomically).")
-    ] = None,
+    output: OUTPUT = None,
 ) -> None:
     """The assembled J~, G~, H, J_a, J_p and G, with row and column labels."""
     from .api import load
@@ -115,33 +198,28 @@ def matrices(
         loaded = load(file)
         asm = assemble(loaded)
     except ManipError as exc:
-        report(exc, shown(file))
-        raise typer.Exit(1) from None
+        _fail(exc, _shown(file))
     data = matrices_dict(asm, loaded.mechanism.name, loaded.file)
     if format is MatrixFormat.json:
-        write_output(dumps(data) + "\n", output)
+        _write(dumps(data) + "\n", output)
         return
     from .render import render_matrices
 
-    write_output(render_matrices(data), output)
+    _write(render_matrices(data), output)
 
 
 @app.command()
-def schema(
-    output: Annotated[
-        Path | None, typer.Option("--output", "-o", help="Write to this file (atomically).")
-    ] = None,
-) -> None:
+def schema(output: OUTPUT = None) -> None:
     """The JSON Schema of the mechanism file, for editors' YAML language servers."""
     from .result import dumps
     from .schema import json_schema
 
-    write_output(dumps(json_schema()) + "\n", output)
+    _write(dumps(json_schema()) + "\n", output)
 
 
 @app.command()
 def check(
-    file: Annotated[str, typer.Argument(metavar="FILE", help="Mechanism file; - reads standard input.")],
+    file: FILE,
     golden: Annotated[Path, typer.Option("--golden", "-g", help="Stored result (JSON of manip analyze).")],
     rtol: Annotated[float, typer.Option(help="Relative tolerance of numbers.")] = 1e-7,
     atol: Annotated[float, typer.Option(help="Absolute tolerance of numbers.")] = 1e-10,
@@ -150,44 +228,25 @@ def check(
     ] = None,
 ) -> None:
     """Re-run the analysis and compare it with a stored result, key by key; exit 1 on a difference."""
-    import json
-
-    from .api import analyze as run
-    from .golden import compare, is_result
+    from .golden import check as run
 
     if rtol < 0 or atol < 0:
         raise typer.BadParameter("tolerances must not be negative", param_hint="--rtol/--atol")
+    if tol is not None:
+        _check_tol(tol)
     try:
-        stored = json.loads(golden.read_text(encoding="utf-8"))
-    except OSError as exc:
-        typer.echo(f"{golden}: error: cannot read the stored result: {exc.strerror or exc}", err=True)
-        raise typer.Exit(1) from None
-    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
-        typer.echo(f"{golden}: error: not a JSON file ({exc})", err=True)
-        raise typer.Exit(1) from None
-    if not is_result(stored):
-        typer.echo(f"{golden}: error: not a stored result of manip analyze (no 'format' tag)", err=True)
-        raise typer.Exit(1)
-    stored_tol = stored.get("rank", {}).get("tol") if isinstance(stored.get("rank"), dict) else None
-    use_tol = tol if tol is not None else stored_tol if isinstance(stored_tol, float) else 1e-9
-    try:
-        result = run(file, tol=use_tol)
+        outcome = run(file, golden, rtol=rtol, atol=atol, tol=tol)
     except ManipError as exc:
-        report(exc, shown(file))
-        raise typer.Exit(1) from None
-    with_directions = any(isinstance(v, dict) and "directions" in v for v in stored.values())
-    diffs = compare(stored, result.to_dict(with_directions), rtol=rtol, atol=atol)
-    if diffs:
-        for d in diffs:
+        _fail(exc, _shown(file))
+    if outcome.differences:
+        for d in outcome.differences:
             typer.echo(d.format())
-        typer.echo(f"{result.file}: {len(diffs)} difference(s) from {golden}", err=True)
+        typer.echo(f"{outcome.file}: {len(outcome.differences)} difference(s) from {golden}", err=True)
         raise typer.Exit(1)
-    typer.echo(f"{result.file}: matches {golden} (rtol {rtol:g}, atol {atol:g})")
+    typer.echo(f"{outcome.file}: matches {golden} (rtol {rtol:g}, atol {atol:g})")
 
 
-from .plotcli import register as _register_plot  # noqa: E402
-
-_register_plot(app)
+# --- sweep -------------------------------------------------------------------------------------
 
 
 class SweepFormat(StrEnum):
@@ -196,54 +255,17 @@ class SweepFormat(StrEnum):
     jsonl = "jsonl"
 
 
-class _Sink:
-    """Standard output, or a temporary file renamed onto ``output`` only when all went well."""
-
-    def __init__(self, output: Path | None):
-        self.output = output
-        self.tmp: str | None = None
-
-    def __enter__(self):
-        if self.output is None:
-            return sys.stdout
-        target = self.output.resolve()
-        try:
-            fd, self.tmp = tempfile.mkstemp(prefix=f".{target.name}.", dir=target.parent)
-        except OSError as exc:
-            commands.cannot_write(self.output, exc)
-        self.fh = os.fdopen(fd, "w", encoding="utf-8", newline="")
-        return self.fh
-
-    def __exit__(self, kind, value, tb):
-        if self.output is None:
-            sys.stdout.flush()
-            return False
-        self.fh.close()
-        if kind is None:
-            try:
-                os.chmod(self.tmp, commands.umask_mode())
-                os.replace(self.tmp, self.output.resolve())
-            except OSError as exc:
-                os.unlink(self.tmp)
-                commands.cannot_write(self.output, exc)
-        elif self.tmp and os.path.exists(self.tmp):
-            os.unlink(self.tmp)
-        return False
-
-
 @app.command()
 def sweep(
-    file: Annotated[str, typer.Argument(metavar="FILE", help="Mechanism file; - reads standard input.")],
+    file: FILE,
     vary: Annotated[
         list[str],
         typer.Option("--vary", "-v", metavar="JOINT=START:STOP:N", help="A joint to vary (file's angle unit); repeat for a grid."),
     ],
     format: Annotated[SweepFormat, typer.Option("--format", "-f", help="Output format.")] = SweepFormat.csv,
-    tol: Annotated[float, typer.Option(help="Relative tolerance of the rank decisions.")] = 1e-9,
+    tol: Annotated[float, typer.Option(help="Relative tolerance of the rank decisions.")] = DEFAULT_TOL,
     jobs: Annotated[int, typer.Option("--jobs", "-j", min=1, help="Processes for the analysis.")] = 1,
-    output: Annotated[
-        Path | None, typer.Option("--output", "-o", help="Write to this file (atomically).")
-    ] = None,
+    output: OUTPUT = None,
     plot: Annotated[
         Path | None, typer.Option("--plot", help="Also draw a map of the sweep (.png, .svg, .pdf).")
     ] = None,
@@ -252,81 +274,58 @@ def sweep(
     ] = "kinematic.isotropy",
 ) -> None:
     """Analyse a grid of configurations: closes the chains at every point, then analyses it."""
-    import csv
+    import contextlib
+    import tempfile
 
     from .api import load
-    from .sweep import Sweep, Vary
+    from .output import open_output
+    from .sweep import Sweep, Vary, sweep_text
 
-    if not 0 < tol < 1:
-        raise typer.BadParameter("must be a number between 0 and 1", param_hint="--tol")
+    _check_tol(tol)
     try:
         specs = [Vary.parse(v) for v in vary]
     except ValueError as exc:
         raise typer.BadParameter(str(exc), param_hint="--vary") from None
     if plot is not None and format is not SweepFormat.csv:
         raise typer.BadParameter("--plot draws from the CSV rows: use --format csv (the default)", param_hint="--plot")
-    shown = "<stdin>" if file == "-" else file
+    shown = _shown(file)
     try:
         sw = Sweep(load(file), specs, tol=tol)
     except ManipError as exc:
-        report(exc, shown)
-        raise typer.Exit(1) from None
+        _fail(exc, shown)
     executor = None
     if jobs > 1:
         from concurrent.futures import ProcessPoolExecutor
 
         executor = ProcessPoolExecutor(max_workers=jobs)
-    progress_ctx, advance = _progress(sw.size)
+    progress, advance = _progress(sw.size)
     kind = "csv" if format is SweepFormat.csv else "json"
-    import contextlib
-
     try:
         with contextlib.ExitStack() as stack:
             # the rows are kept in a temporary file only when a map is drawn from them
             tee = stack.enter_context(tempfile.TemporaryFile("w+", encoding="utf-8")) if plot else None
-            with progress_ctx, _Sink(output) as out:
-                lines = sw.lines(kind, progress=advance, executor=executor)
-                _write_sweep(format, sw, lines, out, tee)
+            with progress, open_output(output) as out:
+                for piece in sweep_text(format.value, sw, sw.lines(kind, progress=advance, executor=executor)):
+                    out.write(piece)
+                    if tee is not None:
+                        tee.write(piece)
             if plot is not None and tee is not None:
-                from .plot import plot_sweep, save_figure
+                import csv
+
+                from .figure import save_figure
+                from .sweepmap import plot_sweep as draw
 
                 tee.seek(0)
                 rows = list(csv.DictReader(tee))
-                save_figure(plot_sweep(rows, value=plot_value, title=f"{sw.mech.name}: {plot_value}"), plot)
+                save_figure(draw(rows, value=plot_value, title=f"{sw.mech.name}: {plot_value}"), plot)
     except ManipError as exc:
-        report(exc, shown)
-        raise typer.Exit(1) from None
+        _fail(exc, shown)
     finally:
         if executor is not None:
             executor.shutdown()
 
 
-def _write_sweep(format: SweepFormat, sw, lines, out, tee) -> None:
-    """Write the rows of a sweep in its format (CSV rows also to ``tee`` when given)."""
-    import csv
-
-    from .result import dumps
-    from .sweep import columns, header_dict, row_format
-
-    if format is SweepFormat.csv:
-        for sink in (out, tee) if tee else (out,):
-            csv.writer(sink, lineterminator="\n").writerow(columns(row_format(sw)))
-        for line in lines:
-            out.write(line + "\n")
-            if tee:
-                tee.write(line + "\n")
-    elif format is SweepFormat.jsonl:
-        for line in lines:
-            out.write(line + "\n")
-    else:
-        head = dumps(header_dict(sw), indent=None)
-        out.write(head[:-1] + ', "points": [\n')
-        for k, line in enumerate(lines):
-            out.write(("" if k == 0 else ",\n") + line)
-        out.write("\n]}\n")
-
-
-def _progress(total: int):
+def _progress(total: int) -> tuple[AbstractContextManager[Any], Callable[[int], None] | None]:
     """A rich progress bar on standard error for long runs, when it is a terminal."""
     import contextlib
 
@@ -340,17 +339,169 @@ def _progress(total: int):
     return bar, lambda k: bar.advance(task, k)
 
 
+# --- pictures ----------------------------------------------------------------------------------
+
+
+class Part(StrEnum):
+    translation = "translation"
+    rotation = "rotation"
+
+
+IMAGE = Annotated[Path, typer.Option("--output", "-o", help="Image to write: .png, .svg or .pdf.", show_default=False)]
+SIZE = Annotated[str | None, typer.Option(help="Figure size WIDTH,HEIGHT in inches.", show_default=False)]
+DPI = Annotated[float, typer.Option(help="Pixels per inch of a PNG.")]
+
+
+def _parsed(parse: Callable[[Any], Any], value: Any, flag: str) -> Any:
+    """A value parsed by a library function; its ``ValueError`` is a usage error of ``flag``."""
+    try:
+        return parse(value)
+    except ValueError as exc:
+        raise typer.BadParameter(str(exc), param_hint=flag) from None
+
+
+def _image(output: Path, dpi: float) -> None:
+    from .figure import image_format
+
+    try:
+        image_format(output)
+    except ManipError as exc:
+        raise typer.BadParameter(str(exc).removeprefix(f"{output}: "), param_hint="--output") from None
+    if not 1 <= dpi <= 2000:
+        raise typer.BadParameter("must be between 1 and 2000", param_hint="--dpi")
+
+
+def _need_matplotlib() -> None:
+    from .figure import require_matplotlib
+
+    try:
+        require_matplotlib()
+    except ManipError as exc:
+        _echo(f"manip: error: {exc}", err=True)
+        raise typer.Exit(1) from None
+
+
+@app.command()
+def plot(
+    files: Annotated[list[str], typer.Argument(metavar="FILE...", help="Mechanism files, drawn side by side.")],
+    output: IMAGE,
+    ellipse: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--ellipse",
+            "-e",
+            help="Index to draw (repeat or comma-separate): "
+            + ", ".join(INDEX_NAMES)
+            + ", all, none. (default: kinematic, active_force, passive_force)",
+            show_default=False,
+        ),
+    ] = None,
+    scale: Annotated[
+        list[str] | None,
+        typer.Option(
+            help="Length units per unit of twist or wrench: NUMBER for every ellipse, or INDEX=NUMBER "
+            "(repeatable). (default: a round number per index, shared by all panels)",
+            show_default=False,
+        ),
+    ] = None,
+    part: Annotated[
+        Part, typer.Option(help="Components drawn of a spatial twist or wrench (planar: translation).")
+    ] = Part.translation,
+    size: SIZE = None,
+    dpi: DPI = 150.0,
+    labels: Annotated[bool, typer.Option("--labels/--no-labels", help="Write joint names and p.")] = True,
+    axes: Annotated[
+        bool, typer.Option("--axes/--no-axes", help="Draw the projected principal vectors as diameters.")
+    ] = True,
+    info: Annotated[bool, typer.Option("--info/--no-info", help="Write the eigenvalues in each panel.")] = True,
+    tol: Annotated[float, typer.Option(help="Relative tolerance of the rank decisions.")] = DEFAULT_TOL,
+) -> None:
+    """Draw planar or spatial mechanisms with their manipulability ellipses, side by side on shared scales."""
+    from .figure import parse_size
+    from .picture import parse_ellipses, parse_scales
+
+    _image(output, dpi)
+    figsize = _parsed(parse_size, size, "--size")
+    names = _parsed(parse_ellipses, ellipse, "--ellipse")
+    scales = _parsed(parse_scales, scale, "--scale")
+    _check_tol(tol)
+    _need_matplotlib()
+    from .figure import save_figure
+    from .picture import plot_mechanisms
+
+    results = analyze_all(files, tol)
+    try:
+        fig = plot_mechanisms(
+            results, ellipses=names, scale=scales, part=part.value, labels=labels, semi_axes=axes, info=info,
+            size=figsize,
+        )
+        save_figure(fig, output, dpi=dpi)
+    except FileError as exc:
+        _fail(exc, str(output))
+    except ManipError as exc:
+        _fail(exc, "manip")
+
+
+@app.command("plot-sweep")
+def plot_sweep(
+    sweep: Annotated[Path, typer.Argument(metavar="SWEEP.csv", help="The CSV written by manip sweep.")],
+    output: IMAGE,
+    value: Annotated[
+        str, typer.Option(help="Column to map: INDEX.STAT, STAT one of min, max, isotropy, volume.")
+    ] = "kinematic.isotropy",
+    x: Annotated[str | None, typer.Option("--x", help="Varied joint on the horizontal axis.")] = None,
+    y: Annotated[str | None, typer.Option("--y", help="Varied joint on the vertical axis.")] = None,
+    workspace: Annotated[
+        bool, typer.Option("--workspace", help="Place points at the reference point (object.x, object.y).")
+    ] = False,
+    log: Annotated[bool, typer.Option("--log", help="Logarithmic colour scale.")] = False,
+    title: Annotated[str | None, typer.Option(help="Title. (default: the value)", show_default=False)] = None,
+    size: SIZE = None,
+    dpi: DPI = 150.0,
+) -> None:
+    """Heat map of one scalar of a sweep over two varied joints or the workspace; unreachable points in grey."""
+    from .figure import parse_size
+
+    _image(output, dpi)
+    figsize = _parsed(parse_size, size, "--size")
+    if workspace and (x is not None or y is not None):
+        raise typer.BadParameter("--workspace places points by position; it takes no --x or --y", param_hint="--workspace")
+    _need_matplotlib()
+    from .figure import save_figure
+    from .sweepmap import plot_sweep as draw
+
+    try:
+        fig = draw(sweep, value=value, x=x, y=y, workspace=workspace, log=log, size=figsize, title=title)
+        save_figure(fig, output, dpi=dpi)
+    except FileError as exc:
+        _fail(exc, str(sweep))
+    except ManipError as exc:
+        _echo(f"{sweep}: error: {str(exc).removeprefix(f'{sweep}: ')}", err=True)
+        raise typer.Exit(1) from None
+
+
+# --- entry point -------------------------------------------------------------------------------
+
+
+def internal_error(exc: BaseException) -> NoReturn:
+    """Exit 1 with one line for an exception that is a bug (re-raised when ``MANIP_DEBUG`` is set)."""
+    if os.environ.get("MANIP_DEBUG"):
+        raise exc
+    _echo(
+        f"manip: internal error: {type(exc).__name__}: {exc} (this is a bug; set MANIP_DEBUG=1 to see where)",
+        err=True,
+    )
+    sys.exit(1)
+
+
 def main(args: list[str] | None = None) -> None:
-    """Entry point of the full parser (``manip`` itself starts in :mod:`manipcli.launch`): no
-    traceback reaches the user unless ``MANIP_DEBUG`` is set."""
+    """Entry point of ``manip``: no traceback reaches the user unless ``MANIP_DEBUG`` is set."""
     try:
         app(args=args)
-    except commands.Exit as exc:  # from a helper of manipcli.commands, outside _run
-        sys.exit(exc.code)
-    except (AnalysisError, InputError) as exc:  # pragma: no cover - commands report their own
+    except ManipError as exc:  # pragma: no cover - the commands report their own
         report(exc, "manip")
         sys.exit(1)
     except KeyboardInterrupt:
         sys.exit(130)
     except Exception as exc:
-        commands.internal_error(exc)
+        internal_error(exc)

@@ -8,11 +8,13 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import sys
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from .errors import FileError
 from .result import FORMAT
 
 DEFAULT_RTOL = 1e-7
@@ -94,9 +96,64 @@ def is_result(data: Any) -> bool:
     return isinstance(data, dict) and isinstance(data.get("format"), str) and data["format"].split("/")[0] == FORMAT.split("/")[0]
 
 
+@dataclass(frozen=True)
+class Check:
+    """The outcome of :func:`check`: the re-run result's file and every difference found."""
+
+    file: str
+    golden: str
+    differences: list[Difference]
+
+
+def read_stored(path: str | os.PathLike[str]) -> dict[str, Any]:
+    """A stored result of ``manip analyze``, read from a JSON file.
+
+    Raises :class:`~manipcli.errors.FileError` when the file cannot be read, is not JSON, or is
+    not a stored result.
+    """
+    shown = os.fspath(path)
+    try:
+        with open(shown, encoding="utf-8") as fh:
+            stored = json.load(fh)
+    except OSError as exc:
+        raise FileError(shown, f"cannot read the stored result: {exc.strerror or exc}") from None
+    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise FileError(shown, f"not a JSON file ({exc})") from None
+    if not is_result(stored):
+        raise FileError(shown, "not a stored result of manip analyze (no 'format' tag)")
+    return stored
+
+
+def check(
+    file: str,
+    golden: str | os.PathLike[str],
+    *,
+    rtol: float = DEFAULT_RTOL,
+    atol: float = DEFAULT_ATOL,
+    tol: float | None = None,
+) -> Check:
+    """Re-run the analysis of ``file`` and compare it with the stored result in ``golden``.
+
+    ``tol`` is the rank tolerance of the re-run; by default the one stored in the result (else
+    the default tolerance). Principal directions are compared when the stored result has them.
+    """
+    from .analysis import DEFAULT_TOL
+    from .api import analyze
+
+    stored = read_stored(golden)
+    rank = stored.get("rank")
+    stored_tol = rank.get("tol") if isinstance(rank, dict) else None
+    use_tol = tol if tol is not None else stored_tol if isinstance(stored_tol, float) else DEFAULT_TOL
+    result = analyze(file, tol=use_tol)
+    with_directions = any(isinstance(v, dict) and "directions" in v for v in stored.values())
+    diffs = compare(stored, result.to_dict(with_directions), rtol=rtol, atol=atol)
+    return Check(result.file, os.fspath(golden), diffs)
+
+
 def regenerate(specs: Path, golden: Path) -> list[Path]:
     """Analyse every ``specs/*.yaml`` and write ``golden/<stem>.json``; returns the files written."""
     from .api import analyze
+    from .output import write_output
     from .result import dumps
 
     golden.mkdir(parents=True, exist_ok=True)
@@ -104,7 +161,7 @@ def regenerate(specs: Path, golden: Path) -> list[Path]:
     for spec in sorted(specs.glob("*.yaml")):
         result = analyze(spec)
         target = golden / f"{spec.stem}.json"
-        target.write_text(dumps(result.to_dict()) + "\n", encoding="utf-8")
+        write_output(dumps(result.to_dict()) + "\n", target)
         written.append(target)
     return written
 

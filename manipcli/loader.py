@@ -15,7 +15,6 @@ import math
 import re
 import types
 import typing
-from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -24,23 +23,17 @@ from pydantic_core import ValidationError
 from .checks import semantic_problems
 from .errors import InputError, Path, Problem
 from .kinematics import Kinematics, forward_kinematics
+from .model import Mechanism
 from .source import Source, parse, read_text, tidy
-from .validation import validate_mechanism, validate_record
 
 if TYPE_CHECKING:  # pragma: no cover
     from pydantic import BaseModel
     from pydantic.fields import FieldInfo
 
-    from .model import Mechanism
-
 
 @dataclass(frozen=True)
 class Loaded:
-    """A validated mechanism with the source it came from and its forward kinematics.
-
-    ``mechanism`` is an instance of the models, or a record with the same attributes when it
-    was loaded with ``records=True`` (:mod:`manipcli.validation`).
-    """
+    """A validated mechanism with the source it came from and its forward kinematics."""
 
     mechanism: Mechanism
     source: Source
@@ -51,32 +44,27 @@ class Loaded:
         return self.source.file
 
 
-def load_file(path: str, *, records: bool = False) -> Loaded:
+def load_file(path: str) -> Loaded:
     """Read, parse and validate a mechanism file (``-``: standard input)."""
     text, shown = read_text(path)
-    return load_text(text, shown, records=records)
+    return load_text(text, shown)
 
 
-def load_text(text: str, file: str = "<string>", *, records: bool = False) -> Loaded:
+def load_text(text: str, file: str = "<string>") -> Loaded:
     """Parse and validate mechanism YAML text; ``file`` names it in error messages."""
-    return load_source(parse(text, file), records=records)
+    return load_source(parse(text, file))
 
 
-def load_data(data: dict[str, Any], file: str = "<dict>", *, records: bool = False) -> Loaded:
+def load_data(data: dict[str, Any], file: str = "<dict>") -> Loaded:
     """Validate a mechanism given as plain data (as ``yaml.safe_load`` would return it).
 
     Problems carry the key path but no position (line and column 0).
     """
-    return load_source(Source(file, data), records=records)
+    return load_source(Source(file, data))
 
 
-def load_source(src: Source, *, records: bool = False) -> Loaded:
-    """Validate parsed data: Pydantic first, then the checks across keys, then planarity.
-
-    ``records``: the mechanism as records rather than the models' instances (the same values
-    and errors; see :mod:`manipcli.validation`).
-    """
-    validate = validate_record if records else validate_mechanism
+def load_source(src: Source) -> Loaded:
+    """Validate parsed data: Pydantic first, then the checks across keys, then planarity."""
     problems = list(src.problems)
     if not isinstance(src.data, dict):
         root = src.problem(
@@ -86,12 +74,12 @@ def load_source(src: Source, *, records: bool = False) -> Loaded:
         raise InputError(tidy([*problems, root]))
     mech: Mechanism | None
     try:
-        mech = validate(src.data)
+        mech = Mechanism.model_validate(src.data)
         pruned: list[Path] = []
     except ValidationError as exc:
         errors = exc.errors()
         problems += [_pydantic_problem(src, err) for err in errors]
-        mech, pruned = _without_bad_values(src.data, errors, validate)
+        mech, pruned = _without_bad_values(src.data, errors)
     if mech is not None:
         problems += [
             src.problem(p.path, p.message)
@@ -255,8 +243,6 @@ def _model_of(annotation: Any) -> type[BaseModel] | None:
 
 def _field_at(path: Path) -> FieldInfo | None:
     """The model field that the key path names (list indices skipped), if any."""
-    from .model import Mechanism
-
     model: type[BaseModel] | None = Mechanism
     info: FieldInfo | None = None
     for part in path:
@@ -273,8 +259,6 @@ def _field_at(path: Path) -> FieldInfo | None:
 
 def _allowed_keys(path: Path) -> list[str]:
     """The keys that the mapping at ``path`` may have."""
-    from .model import Mechanism
-
     if all(isinstance(p, int) for p in path):
         model: type[BaseModel] | None = Mechanism
     else:
@@ -289,9 +273,7 @@ def _allowed_keys(path: Path) -> list[str]:
 _KEEP = {"planar", "limbs", "joints", "contacts", "object"}
 
 
-def _without_bad_values(
-    data: dict[str, Any], errors: list[Any], validate: Callable[[Any], Mechanism] = validate_mechanism
-) -> tuple[Mechanism | None, list[Path]]:
+def _without_bad_values(data: dict[str, Any], errors: list[Any]) -> tuple[Mechanism | None, list[Path]]:
     """The mechanism without the keys Pydantic rejected, when each has a default; else ``None``.
 
     Returns the model and the removed key paths (the cross-key checks skip what lies there).
@@ -299,10 +281,11 @@ def _without_bad_values(
     data = copy.deepcopy(data)
     removed: list[Path] = []
     for _ in range(3):
-        targets = [_removable(data, err) for err in errors]
-        if any(t is None for t in targets):
+        found = [_removable(data, err) for err in errors]
+        targets = [t for t in found if t is not None]
+        if len(targets) < len(found):
             return None, removed
-        for target in sorted(set(targets), key=len):  # type: ignore[arg-type]
+        for target in sorted(set(targets), key=len):
             if _file_path(data, target) != target:  # inside a key removed just before
                 continue
             parent: Any = data
@@ -311,7 +294,7 @@ def _without_bad_values(
             del parent[target[-1]]
             removed.append(target)
         try:
-            return validate(data), removed
+            return Mechanism.model_validate(data), removed
         except ValidationError as exc:
             errors = exc.errors()
     return None, removed  # pragma: no cover - removing optional keys cannot add errors
