@@ -18,9 +18,11 @@ install: $(STAMP)
 test: $(STAMP)
 	$(PYTHON) -m pytest
 
+# Lint and types: ruff on the package, the tests and the benchmarks; mypy on the package.
 lint: $(STAMP)
-	$(PYTHON) -m pip install --quiet ruff
-	$(PYTHON) -m ruff check manipcli tests
+	$(PYTHON) -m pip install --quiet ruff mypy
+	$(PYTHON) -m ruff check manipcli tests bench
+	$(PYTHON) -m mypy manipcli
 
 # Regenerate the stored results of specs/ (read the diff, and explain every changed number in the
 # commit that stores it).

@@ -349,7 +349,7 @@ def test_fivebar_parallel_singularity_needs_its_digits():
             j["theta"] = round(j["theta"], 6)
     r = analyze(mech)
     assert r.mobility["indeterminacy"] == 0 and r.analysis.margin < 100
-    assert any("may change with --tol" in w for w in r.warnings)
+    assert any("may change with another tolerance" in w for w in r.warnings)
     assert r["kinematic"].eigenvalues[0] > 1e12  # the nearly free turn, nearly for free
     assert manipcli.analyze(mech, tol=1e-7).mobility["indeterminacy"] == 1
 
@@ -449,7 +449,8 @@ def test_two_finger_frictionless_grasp():
     assert_allclose(r["kinematic"].eigenvalues, [lam], rtol=1e-10)
     pk = r["kinematic_passive"]
     assert pk.infinite == 2
-    assert_allclose(np.abs(pk.infinite_task) @ np.abs(pk.infinite_task).T, np.eye(2), atol=1e-12)
+    # the two infinite directions are orthonormal (identity W_u); any basis of their plane will do
+    assert_allclose(pk.infinite_task @ pk.infinite_task.T, np.eye(2), atol=1e-12)
     for u in pk.infinite_task:  # no normal speed at either contact: they slide past the fingers
         for c, n in zip(points, normals, strict=True):
             assert abs(n @ (u[:2] + u[2] * perp(c - p[:2]))) < 1e-12

@@ -175,7 +175,7 @@ def test_a_small_margin_is_reported_and_warned():
     (warning,) = margin_warnings(near)
     closest = min(near.analysis.decisions, key=lambda d: d.margin)
     assert f"rank of {closest.label} decided as {closest.rank} with margin" in warning
-    assert "may change with --tol" in warning
+    assert "may change with another tolerance" in warning
     fine = manipcli.analyze(serial(1e-6))
     assert 100 < fine.analysis.margin < 1e4 and not margin_warnings(fine)
     dropped = manipcli.analyze(serial(1e-10))
