@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
@@ -46,8 +46,7 @@ KINEMATIC_INDICES = ("kinematic", "kinematic_active", "kinematic_passive")
 _EMPTY = np.zeros((0, 0))
 
 
-@dataclass(frozen=True)
-class Index:
+class Index(NamedTuple):
     """One manipulability index of one configuration: its eigenvalues and principal directions.
 
     ``eigenvalues`` holds the finite ones, descending, zeros included (set exactly to 0).
@@ -89,8 +88,7 @@ class Analysis:
     bases: dict[str, np.ndarray] = field(default_factory=dict)
 
 
-@dataclass(frozen=True)
-class IndexStack:
+class IndexStack(NamedTuple):
     """One index over a group of ``k`` points: eigenvalues (k, m), descending; the number of
     zero and infinite ones (the same for the whole group); directions as in :class:`Index`,
     with a leading axis of ``k``, or ``None`` without directions."""
@@ -169,8 +167,7 @@ class StackedAnalysis:
         return (self[i] for i in range(self.size))
 
 
-@dataclass(frozen=True)
-class Layout:
+class Layout(NamedTuple):
     """What the analysis needs to know about the rows and columns of ``J`` and ``G``."""
 
     planar: bool

@@ -15,7 +15,7 @@ A. Bicchi, D. Prattichizzo, ICRA 1998, section 2 and appendix A (with the correc
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -31,8 +31,7 @@ def skew(c: np.ndarray) -> np.ndarray:
     return S
 
 
-@dataclass(frozen=True)
-class Constraint:
+class Constraint(NamedTuple):
     """``J`` (b, t, q) and ``G`` (b, d, t) of a stack; with ``full``, also ``J~`` (b, n s + n c, q),
     ``G~`` (b, d, n s + n c) and ``H`` (b, t, n s + n c), where ``c`` is 1 planar, 3 spatial."""
 
@@ -120,8 +119,7 @@ def characteristic_length(structure: Structure, frames: Frames, P: np.ndarray) -
     return np.where((dist > 0) & np.isfinite(dist), dist, 1.0)
 
 
-@dataclass(frozen=True)
-class Assembly:
+class Assembly(NamedTuple):
     """The assembled matrices of one configuration, with their labels.
 
     Shapes: ``J_tilde`` (n s + n c, q), ``G_tilde`` (d, n s + n c), ``H`` (t, n s + n c),

@@ -2,13 +2,12 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from typing import NamedTuple
 
 Path = tuple[str | int, ...]
 
 
-@dataclass(frozen=True)
-class Problem:
+class Problem(NamedTuple):
     """One thing wrong with an input, at a key path such as ``("limbs", 0, "joints", 1, "a")``.
 
     ``line`` and ``col`` are 1-based positions in the source text, or 0 when unknown.

@@ -10,7 +10,7 @@ from the file once; :meth:`Structure.frames` then evaluates any stack of joint-v
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
@@ -86,8 +86,7 @@ def base_transform(base: Base, angle_scale: float = 1.0) -> np.ndarray:
     return T
 
 
-@dataclass(frozen=True)
-class LimbChain:
+class LimbChain(NamedTuple):
     """One limb's fixed data: its base pose and the DH constants of its joints."""
 
     base: np.ndarray  # T_world_base, shape (4, 4)
@@ -97,8 +96,7 @@ class LimbChain:
     revolute: np.ndarray  # shape (n,)
 
 
-@dataclass(frozen=True)
-class ContactSpec:
+class ContactSpec(NamedTuple):
     """A contact's frame in the frame of the link it touches (directions unit, or None)."""
 
     name: str
@@ -110,8 +108,7 @@ class ContactSpec:
     x: np.ndarray | None  # tangent of a line contact, orthogonal to z
 
 
-@dataclass(frozen=True)
-class Frames:
+class Frames(NamedTuple):
     """World frames of a stack of ``b`` configurations.
 
     ``links[i]`` holds ``T_world_link`` of limb ``i``'s links 0..n, shape (b, n + 1, 4, 4);
@@ -127,8 +124,7 @@ class Frames:
     x: np.ndarray
 
 
-@dataclass(frozen=True)
-class Structure:
+class Structure(NamedTuple):
     """What a configuration does not change: limbs, joints, contacts attached to their links."""
 
     planar: bool
@@ -262,8 +258,7 @@ class JointFrame:
     axis: np.ndarray  # shape (3,), unit
 
 
-@dataclass(frozen=True)
-class ContactFrame:
+class ContactFrame(NamedTuple):
     """A contact in the world: point ``c``, unit normal/axis ``z`` and tangent ``x`` (may be None)."""
 
     name: str
@@ -275,8 +270,7 @@ class ContactFrame:
     x: np.ndarray | None
 
 
-@dataclass(frozen=True)
-class Kinematics:
+class Kinematics(NamedTuple):
     """One configuration: the structure with its frames (a stack of one) and the reference point."""
 
     structure: Structure

@@ -5,7 +5,7 @@ quotient space, represented by an orthonormal basis ``V`` of a complement; its e
 those of the symmetric pencil ``V^T A V x = lambda V^T D V x``. A form minimised over a
 subspace ``K`` (``min_{k in K} |M (x + k)|^2``) is the map ``(I - U U^T) M`` with ``U`` an
 orthonormal basis of ``M K`` (:meth:`Form.minimised_over`). See ``docs/conventions.md``
-("Manipulability as generalized eigenproblems") for why no result depends on a basis.
+("Indices: basis-free generalized eigenproblems") for why no result depends on a basis.
 
 References
 ----------
@@ -15,7 +15,7 @@ ICRA 1998, eqs. (9), (14)-(17) and section 4.3.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -27,8 +27,7 @@ def _T(X: np.ndarray) -> np.ndarray:
     return np.swapaxes(X, -1, -2)
 
 
-@dataclass(frozen=True)
-class Form:
+class Form(NamedTuple):
     """Stacked quadratic forms ``|M x|^2``; ``L^{-T} M x`` is the physical vector realising it.
 
     ``M`` has shape (b, k, ambient); ``L_inv_T`` (k, k) is the inverse of ``L^T``, where
@@ -83,8 +82,7 @@ def sym_pencil(A: np.ndarray, D: np.ndarray) -> tuple[np.ndarray, np.ndarray, np
     return lam, W @ Y, top[:, 0] / safe.min(axis=1)
 
 
-@dataclass(frozen=True)
-class Solution:
+class Solution(NamedTuple):
     """The eigenvalues of one index on a stack, with their directions.
 
     ``eigenvalues`` (b, m - infinite) are the finite ones, descending; ``task`` (b, m - infinite,

@@ -10,12 +10,12 @@ from those decisions, never from a second threshold.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
 
-@dataclass(frozen=True)
-class RankDecision:
+class RankDecision(NamedTuple):
     """The outcome of one rank decision: how close the nearest singular values came to the cut."""
 
     label: str
