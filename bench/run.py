@@ -119,9 +119,9 @@ def import_costs(runs: int) -> list[tuple[str, float]]:
         for line in res.stderr.splitlines():
             if not line.startswith("import time:") or "|" not in line:
                 continue
-            _, self_us, name = (part.strip() for part in line.split("|"))
+            head, _, name = (part.strip() for part in line.split("|"))  # self, cumulative, name
             try:
-                us = float(self_us)
+                us = float(head.removeprefix("import time:"))
             except ValueError:
                 continue  # the header line
             top = name.split(".")[0]

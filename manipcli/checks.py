@@ -163,7 +163,7 @@ def _duplicates(names: list[str], paths: list[Path], what: str) -> list[Problem]
 
 
 def _needed(type_: str, planar: bool) -> list[str]:
-    """The direction keys that a contact type needs (``docs/conventions.md``, "Contacts")."""
+    """The direction keys that a contact type needs (``docs/conventions.md``, "The paper, as implemented")."""
     needs = []
     if type_ in (NEEDS_NORMAL_2D if planar else NEEDS_NORMAL_3D):
         needs.append("normal")
