@@ -353,15 +353,10 @@ class PointInfo:
     object_point: np.ndarray  # (3,)
 
 
-@dataclass
-class Point:
-    """One row of a sweep."""
+@dataclass(frozen=True)
+class Point(PointInfo):
+    """One row of a sweep: the grid point with its analysis (``None`` where it did not close)."""
 
-    index: int
-    joints: np.ndarray  # all joint variables, file units
-    status: str
-    residual: float
-    object_point: np.ndarray  # (3,)
     analysis: Analysis | None
 
 
