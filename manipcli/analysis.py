@@ -30,6 +30,8 @@ if TYPE_CHECKING:  # pragma: no cover
 
 DEFAULT_TOL = 1e-9
 """Default relative tolerance of every rank decision."""
+MIN_TOL = float(np.finfo(float).eps)
+"""The smallest tolerance: singular values are not known more closely than the machine precision."""
 WARN_MARGIN = 100.0
 """A rank decision whose singular values clear the threshold by less than this factor is warned of."""
 
@@ -202,11 +204,33 @@ def analyze_assembly(
     warn_margin: float = WARN_MARGIN,
 ) -> Analysis:
     """Mobility and statics dimensions and the six indices of one assembly, with the rank
-    decisions and the bases: :func:`analyze_stack` on a stack of one."""
+    decisions and the bases: :func:`analyze_stack` on a stack of one, its ranks decided about
+    the mechanism's centroid, its results expressed at the reference point."""
     return analyze_stack(
-        asm.J_a[None], asm.J_p[None], asm.G[None], Layout.of(asm), weights,
-        tol=tol, warn_margin=warn_margin, details=True,
+        asm.J_a[None], asm.J_p[None], asm.G_centre[None], Layout.of(asm), weights,
+        offset=(asm.reference_point - asm.centre)[None], tol=tol, warn_margin=warn_margin, details=True,
     )[0]
+
+
+def moved_reference(offset: np.ndarray, planar: bool) -> tuple[np.ndarray, np.ndarray]:
+    """The maps that move twists and wrenches from a point ``c`` to ``p = c + r``, for a stack
+    of offsets ``r`` (b, 3): ``u_p = A u_c`` (``v_p = v_c + w x r``) and ``w_p = B w_c``
+    (``m_p = m_c - r x f``), with ``B = A^-T`` so that power is unchanged; shapes (b, d, d)."""
+    b = offset.shape[0]
+    if planar:
+        A = np.broadcast_to(np.eye(3), (b, 3, 3)).copy()
+        A[:, 0, 2], A[:, 1, 2] = -offset[:, 1], offset[:, 0]
+        B = np.broadcast_to(np.eye(3), (b, 3, 3)).copy()
+        B[:, 2, 0], B[:, 2, 1] = offset[:, 1], -offset[:, 0]
+        return A, B
+    S = np.zeros((b, 3, 3))
+    S[:, 0, 1], S[:, 0, 2], S[:, 1, 0] = -offset[:, 2], offset[:, 1], offset[:, 2]
+    S[:, 1, 2], S[:, 2, 0], S[:, 2, 1] = -offset[:, 0], -offset[:, 1], offset[:, 0]
+    A = np.broadcast_to(np.eye(6), (b, 6, 6)).copy()
+    A[:, :3, 3:] = -S
+    B = np.broadcast_to(np.eye(6), (b, 6, 6)).copy()
+    B[:, 3:, :3] = -S
+    return A, B
 
 
 def analyze_stack(
@@ -216,6 +240,7 @@ def analyze_stack(
     layout: Layout,
     weights: WeightMatrices | None = None,
     *,
+    offset: np.ndarray | None = None,
     tol: float = DEFAULT_TOL,
     warn_margin: float = WARN_MARGIN,
     details: bool = False,
@@ -230,9 +255,14 @@ def analyze_stack(
 
     Parameters
     ----------
-    J_a, J_p, G : shape (b, t, q_a), (b, t, q_p), (b, d, t), in the file's units.
-    layout : rows and columns of the matrices.
-    weights : ``W_u, W_q, W_w, W_tau`` in the file's units (default identity).
+    J_a, J_p, G : shape (b, t, q_a), (b, t, q_p), (b, d, t), in the file's units; ``G`` is
+        written about an internal point ``c`` of the mechanism (its centroid), on which every
+        rank is decided, so that no decision depends on where the reference point is.
+    layout : rows and columns of the matrices, and the mechanism's length.
+    weights : ``W_u, W_q, W_w, W_tau`` in the file's units, at the reference point ``p``
+        (default identity).
+    offset : ``p - c``, shape (3,) or (b, 3) (default 0): the twists, wrenches, eigenvalues
+        and bases are those of the object at ``p``.
     tol : relative tolerance of every rank decision: singular values at or below
         ``tol * max(1, sigma_max(C))`` count as zero, ``C = [J_a  J_p  -G^T]`` made
         dimensionless by the characteristic length.
@@ -241,8 +271,8 @@ def analyze_stack(
     details : also keep the rank decisions and the bases of the subspaces.
     directions : compute the principal directions (a sweep does without).
     """
-    if not tol > 0:
-        raise AnalysisError(f"the tolerance must be positive, got {tol}")
+    if not MIN_TOL <= tol < 1:
+        raise AnalysisError(f"the tolerance must be at least {MIN_TOL:.3g} (the machine precision) and below 1, got {tol:g}")
     b, t, q_a = J_a.shape
     d = G.shape[1]
     if weights is None:
@@ -261,6 +291,8 @@ def analyze_stack(
     Dq = np.where(layout.prismatic, ell, 1.0)
     R = np.where(np.arange(t) < layout.n_force_rows, 1.0 / ell, 1.0)
     Dqa, Dqp = Dq[layout.actuated], Dq[~layout.actuated]
+    r = np.zeros((b, 3)) if offset is None else np.broadcast_to(np.asarray(offset, dtype=float), (b, 3))
+    A_nd, B_nd = moved_reference(r / ell, layout.planar)  # in the dimensionless variables
     groups = _analyze(
         R[:, None] * J_a * Dqa,
         R[:, None] * J_p * Dqp,
@@ -271,6 +303,8 @@ def analyze_stack(
             "Ww": W_w / np.outer(Du, Du),
             "Wtau": W_tau / np.outer(Dqa, Dqa),
         },
+        A_nd,
+        B_nd,
         tol=tol,
         warn_margin=warn_margin,
         details=details,
@@ -291,8 +325,14 @@ def analyze_stack(
                 inf_task = inf_task * sign_fix(inf_task, np.zeros(inf_task.shape[:2] + (0,)))[..., None]
                 g.indices[name] = IndexStack(ix.eigenvalues, ix.zero, ix.infinite, task, joint, inf_task)
         for key, basis in g.bases.items():
+            if not basis.size:
+                continue
+            if key in ("N", "K_a", "K_u"):  # [q_a; q_p; u]: the twist moved to p
+                basis = np.concatenate([basis[:, : q_a + Dqp.size], A_nd[g.idx] @ basis[:, q_a + Dqp.size :]], axis=1)
+            elif key == "ker_G_T":
+                basis = A_nd[g.idx] @ basis
             D = back.get(key, R)  # the statics subspaces live in t: t = R t_nd
-            g.bases[key] = orth(D[:, None] * basis, basis.shape[2]) if basis.size else basis
+            g.bases[key] = orth(D[:, None] * basis, basis.shape[2])
     return StackedAnalysis(float(tol), b, groups)
 
 
@@ -301,13 +341,16 @@ def _analyze(
     J_p: np.ndarray,
     G: np.ndarray,
     W: dict[str, np.ndarray],
+    A: np.ndarray,
+    B: np.ndarray,
     *,
     tol: float,
     warn_margin: float,
     details: bool,
     directions: bool,
 ) -> list[Group]:
-    """The analysis of dimensionless stacked matrices with weight matrices ``W``, by group."""
+    """The analysis of dimensionless stacked matrices with weight matrices ``W`` (at the
+    reference point), by group; ``A`` and ``B`` move twists and wrenches to it."""
     GT = _T(G)
     C = np.concatenate([J_a, J_p, -GT], axis=2)
     dec_C = decide(C, None, "[J_a J_p -G^T]", tol=tol)  # its SVD also gives the scale
@@ -334,7 +377,7 @@ def _analyze(
         idx = np.nonzero(inverse.ravel() == g)[0]
         groups.append(
             _analyze_group(
-                idx, tuple(int(r) for r in key), decided, J_a[idx], G[idx], L, L_inv_T,
+                idx, tuple(int(r) for r in key), decided, J_a[idx], G[idx], A[idx], B[idx], L, L_inv_T,
                 tol=tol, warn_margin=warn_margin, margins=margins[idx], scale=scale[idx],
                 details=details, directions=directions,
             )
@@ -348,6 +391,8 @@ def _analyze_group(
     decided: list[Decided],
     J_a: np.ndarray,
     G: np.ndarray,
+    A_ref: np.ndarray,
+    B_ref: np.ndarray,
     L: dict[str, np.ndarray],
     L_inv_T: dict[str, np.ndarray],
     *,
@@ -438,7 +483,8 @@ def _analyze_group(
     S_u = np.broadcast_to(eye[q_a + q_p :], (k, d, nx))
     K_a = embed(M_i, nx, q_a)  # actuators locked
     K_u = embed(M_u, nx, 0)  # object locked
-    speed = Form(L["Wu"].T @ S_u, L_inv_T["Wu"])
+    # the norms are those at the reference point: u_p = A_ref u, w_p = B_ref w
+    speed = Form(L["Wu"].T @ A_ref @ S_u, L_inv_T["Wu"])
     effort = Form(L["Wq"].T @ S_a, L_inv_T["Wq"])
     speed_min = speed.minimised_over(K_a, indet - pf)  # worst case over the indeterminacy
     effort_min = effort.minimised_over(K_u, ku - pf)  # optimal over the redundancy
@@ -447,7 +493,7 @@ def _analyze_group(
     V_pk = complement(N, K_u, ku)
 
     # --- force indices on quotients of T = ker J_p^T ----------------------------------------
-    wrench = Form(L["Ww"].T @ G, L_inv_T["Ww"])
+    wrench = Form(L["Ww"].T @ (B_ref @ G), L_inv_T["Ww"])
     torque = Form(L["Wtau"].T @ (-_T(J_a)), L_inv_T["Wtau"])
     wrench_min = wrench.minimised_over(T_s, dim_Ts - hyp)
     torque_min = torque.minimised_over(T_h, dim_Th - hyp)

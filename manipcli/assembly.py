@@ -107,16 +107,24 @@ def constraint(
     return Constraint(J, np.swapaxes(GT, 1, 2), J_tilde, G_tilde, H)
 
 
-def characteristic_length(structure: Structure, frames: Frames, P: np.ndarray) -> np.ndarray:
-    """The largest distance from the reference point to a joint origin or contact point, (b,).
+def internal_reference(structure: Structure, frames: Frames) -> tuple[np.ndarray, np.ndarray]:
+    """The mechanism's own reference point and length, for a stack: the centroid ``c`` (b, 3) of
+    the joint origins and contact points, and their largest distance from it (b,).
 
-    Rank decisions are made with lengths measured in this unit, so that they do not depend on
-    the unit of the file; 1 when every point coincides with the reference point.
+    Rank decisions are made on the constraint written about ``c`` with lengths in this unit,
+    so that they depend neither on where the object's reference point ``p`` is nor on the unit
+    of the file; the length is 1 when every point coincides with the centroid.
     """
     k = 2 if structure.planar else 3
-    pts = np.concatenate([frames.origins, frames.points], axis=1)[:, :, :k] - P[:, None, :k]
-    dist = np.linalg.norm(pts, axis=2).max(axis=1, initial=0.0)
-    return np.where((dist > 0) & np.isfinite(dist), dist, 1.0)
+    pts = np.concatenate([frames.origins, frames.points], axis=1)
+    b = pts.shape[0]
+    if pts.shape[1] == 0:
+        return np.zeros((b, 3)), np.ones(b)
+    centre = pts.mean(axis=1)
+    if structure.planar:
+        centre[:, 2] = 0.0
+    dist = np.linalg.norm(pts[:, :, :k] - centre[:, None, :k], axis=2).max(axis=1)
+    return centre, np.where((dist > 0) & np.isfinite(dist), dist, 1.0)
 
 
 class Assembly(NamedTuple):
@@ -135,7 +143,10 @@ class Assembly(NamedTuple):
     actuated: np.ndarray  # boolean mask over the q joints
     prismatic: np.ndarray  # boolean mask over the q joints
     n_force_rows: int  # the first rows of H, J, G^T select forces (linear velocities)
-    length_scale: float  # characteristic length: farthest joint or contact from p (1 if none)
+    length_scale: float  # the mechanism's length: farthest joint or contact from the centroid (1 if none)
+    centre: np.ndarray  # the centroid c of joint origins and contact points, shape (3,)
+    G_centre: np.ndarray  # G written about c instead of p, shape (d, t): what ranks are decided on
+    reference_point: np.ndarray  # the object's reference point p, shape (3,)
     joint_names: list[str]
     twist_labels: list[str]  # object twist components, length d
     wrench_labels: list[str]  # object wrench components, length d
@@ -185,6 +196,7 @@ def assemble(kin: Kinematics) -> Assembly:
     P = kin.object_point[None]
     con = constraint(st, kin.frames, P, full=True)
     assert con.J_tilde is not None and con.G_tilde is not None and con.H is not None
+    centre, length = internal_reference(st, kin.frames)
     planar = st.planar
     lin = ["x", "y"] if planar else ["x", "y", "z"]
     ang = ["z"] if planar else ["x", "y", "z"]
@@ -200,7 +212,10 @@ def assemble(kin: Kinematics) -> Assembly:
         actuated=st.actuated.copy(),
         prismatic=st.prismatic.copy(),
         n_force_rows=n_force,
-        length_scale=float(characteristic_length(st, kin.frames, P)[0]),
+        length_scale=float(length[0]),
+        centre=centre[0],
+        G_centre=constraint(st, kin.frames, centre).G[0],
+        reference_point=kin.object_point.copy(),
         joint_names=list(st.joint_names),
         twist_labels=[f"v{a}" for a in lin] + [f"w{a}" for a in ang],
         wrench_labels=[f"f{a}" for a in lin] + [f"m{a}" for a in ang],

@@ -28,7 +28,7 @@ from .analysis import (
     analyze_assembly,
     analyze_stack,
 )
-from .assembly import assemble, constraint
+from .assembly import assemble, constraint, internal_reference
 from .closure import STATUS_OK, Closure, Solved, State
 from .errors import AnalysisError
 from .loader import Loaded
@@ -288,16 +288,19 @@ class Sweep:
 
         # --- analysis ---------------------------------------------------------------------------------
 
-    def constraint_of(self, Q: np.ndarray, P: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """``J_a``, ``J_p`` and ``G`` of closed configurations (joint variables ``Q``, points ``P``)."""
-        con = constraint(self.structure, self.structure.frames(Q), P)
+    def constraint_of(self, Q: np.ndarray, P: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """``J_a``, ``J_p`` and ``G`` of closed configurations (joint variables ``Q``, reference
+        points ``P``), ``G`` written about each configuration's centroid, and ``P`` minus it."""
+        frames = self.structure.frames(Q)
+        centre, _ = internal_reference(self.structure, frames)
+        con = constraint(self.structure, frames, centre)
         act = self.structure.actuated
-        return con.J[:, :, act], con.J[:, :, ~act], con.G
+        return con.J[:, :, act], con.J[:, :, ~act], con.G, P - centre
 
     def analyze_points(self, Q: np.ndarray, P: np.ndarray) -> StackedAnalysis:
         """The stacked analysis of closed configurations (no principal directions)."""
-        J_a, J_p, G = self.constraint_of(Q, P)
-        return analyze_stack(J_a, J_p, G, self.layout, self.weights, tol=self.tol, directions=False)
+        J_a, J_p, G, offset = self.constraint_of(Q, P)
+        return analyze_stack(J_a, J_p, G, self.layout, self.weights, offset=offset, tol=self.tol, directions=False)
 
     def _chunks(self, progress: Callable[[int], None] | None) -> Iterator[tuple[list[PointInfo], np.ndarray, np.ndarray]]:
         """Close the grid, then yield per chunk: the infos of its points and the closed ones."""
@@ -320,23 +323,29 @@ class Sweep:
     def lines(self, kind: str, progress: Callable[[int], None] | None = None, executor: Any = None) -> Iterator[str]:
         """Every grid point as a text line (``csv`` or ``json``), in grid order.
 
-        With an ``executor`` (a process pool), chunks are analysed and formatted in parallel,
-        a few ahead of the one being written.
+        With an ``executor`` (a process pool, e.g. :func:`start_workers`), chunks are analysed
+        and formatted in parallel, a few ahead of the one being written. When the lines are not
+        all read (an error, an interruption: the generator is closed), the chunks not started
+        yet are cancelled.
         """
         fmt = row_format(self)
-        pending = []
+        pending: list[Any] = []
         window = 2 * max(1, getattr(executor, "_max_workers", 1))
-        for infos, Q, P in self._chunks(progress):
-            J_a, J_p, G = self.constraint_of(Q, P)
-            args = (kind, fmt, self.layout, self.weights, self.tol, J_a, J_p, G, infos)
-            if executor is None:
-                yield from analyse_and_format(*args)
-                continue
-            pending.append(executor.submit(analyse_and_format, *args))
-            if len(pending) >= window:
+        try:
+            for infos, Q, P in self._chunks(progress):
+                J_a, J_p, G, offset = self.constraint_of(Q, P)
+                args = (kind, fmt, self.layout, self.weights, self.tol, J_a, J_p, G, offset, infos)
+                if executor is None:
+                    yield from analyse_and_format(*args)
+                    continue
+                pending.append(executor.submit(analyse_and_format, *args))
+                if len(pending) >= window:
+                    yield from pending.pop(0).result()
+            while pending:
                 yield from pending.pop(0).result()
-        for fut in pending:
-            yield from fut.result()
+        finally:
+            for fut in pending:
+                fut.cancel()
 
 
 # --- rows ---------------------------------------------------------------------------------------
@@ -521,10 +530,11 @@ def analyse_and_format(
     J_a: np.ndarray,
     J_p: np.ndarray,
     G: np.ndarray,
+    offset: np.ndarray,
     infos: list[PointInfo],
 ) -> list[str]:
     """A chunk's rows (in a worker process with ``--jobs``): analyse the closed points, then format all."""
-    stacked = analyze_stack(J_a, J_p, G, layout, weights, tol=tol, directions=False) if len(J_a) else None
+    stacked = analyze_stack(J_a, J_p, G, layout, weights, offset=offset, tol=tol, directions=False) if len(J_a) else None
     return chunk_lines(kind, fmt, infos, stacked)
 
 

@@ -17,21 +17,25 @@
 
 from __future__ import annotations
 
+import copy
 import math
 import re
 
 import numpy as np
 import pytest
+import yaml
 from numpy.testing import assert_allclose
 from typer.testing import CliRunner
 
 import manipcli
+from manipcli.analysis import INDEX_NAMES
 from manipcli.cli import app
 from manipcli.errors import InputError
 
 import fuzz_campaign as FZ
 import mechanisms as M
 import test_bruteforce as BF
+from conftest import SPECS
 
 DEFAULT_TOL = 1e-9
 
@@ -559,3 +563,65 @@ def test_reference_point_far_from_the_mechanism(x):
         digits = claimed_digits(r, name)
         rtol = 1e-6 if digits is None else 10.0 ** (1 - digits)
         assert_allclose(r[name].eigenvalues, expected, rtol=rtol, atol=1e-13 * top, err_msg=f"{name} ({digits} digits)")
+
+
+# --- dimensions do not depend on where the reference point is ----------------------------------
+
+FAR = [2.0, 100.0, -3.7e4, 1e8, 1e11, -9.9e11]  # inside the input limit of ±1e12
+
+
+def dimensions(r) -> tuple:
+    return tuple(sorted(r.mobility.items())), tuple(sorted(r.statics.items())), tuple(
+        (name, len(r[name].eigenvalues), r[name].zero, r[name].infinite) for name in INDEX_NAMES
+    )
+
+
+def moved(mech: dict, x: float, axis: int = 0) -> dict:
+    out = copy.deepcopy(mech)
+    position = list(out["object"]["position"]) + [0.0] * (3 - len(out["object"]["position"]))
+    position[axis] = x
+    if out.get("planar"):
+        position = position[:2]
+    out["object"]["position"] = position
+    return out
+
+
+def test_the_issues_five_bar_with_p_far_away():
+    """``fivebar_a.yaml`` with only ``object.position`` moved to x = 1e11: dof 2, hyperstatic 0,
+    two kinematic eigenvalues (before, the decisions were made about p: dof 4, hyperstatic 2)."""
+    mech = yaml.safe_load((SPECS / "fivebar_a.yaml").read_text())
+    near = manipcli.analyze(mech)
+    far = manipcli.analyze(moved(mech, 1e11))
+    assert far.mobility["dof"] == 2 and far.statics["hyperstatic"] == 0
+    assert len(far["kinematic"].eigenvalues) == 2
+    assert dimensions(far) == dimensions(near)
+    assert far.analysis.scale == pytest.approx(near.analysis.scale, rel=1e-12)  # the decisions are the same ones
+
+
+@pytest.mark.parametrize("i", range(60))
+def test_moving_the_reference_point_changes_no_dimension(i):
+    """Random mechanisms (planar and spatial, every contact type) with ``p`` moved along each
+    axis as far as the input allows: the same dimensions, counts of eigenvalues, zero and
+    infinite ones, and the same rank decisions (the singular values they were made on)."""
+    mech = M.random_mechanism_set(60, seed=11)[i]
+    ref = manipcli.analyze(mech)
+    for axis in (0, 1) if mech.get("planar") else (0, 1, 2):
+        for x in FAR:
+            r = manipcli.analyze(moved(mech, x, axis))
+            assert dimensions(r) == dimensions(ref), (axis, x)
+            for a, b in zip(r.analysis.decisions, ref.analysis.decisions, strict=True):
+                assert a.rank == b.rank and a.label == b.label
+
+
+def test_eigenvalues_follow_the_reference_point():
+    """What does depend on p does so as it must: the kinematic eigenvalues of the five-bar with
+    p moved are those of the twist at the new point, u_p = A u_c, computed here from the
+    file's assembly at the new p by brute force."""
+    mech = yaml.safe_load((SPECS / "fivebar_a.yaml").read_text())
+    for x in (0.3, 5.0, 40.0):
+        m = moved(mech, x)
+        r = manipcli.analyze(m)
+        ratios = BF.ratios(r.assembly.J_a, r.assembly.J_p, r.assembly.G, M.weights_of(m))
+        A, D = ratios["kinematic"].grams()
+        expected = BF.pencil(A, D, ratios["kinematic"].zero, ratios["kinematic"].infinite)
+        assert_allclose(r["kinematic"].eigenvalues, expected, rtol=1e-8)
