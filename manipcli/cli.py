@@ -20,7 +20,7 @@ from typing import TYPE_CHECKING, Annotated, Any, NoReturn
 import typer
 
 from . import __version__
-from .analysis import DEFAULT_TOL, INDEX_NAMES
+from .analysis import DEFAULT_TOL, INDEX_NAMES, MIN_TOL
 from .errors import FileError, InputError, ManipError
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -66,8 +66,10 @@ def _fail(exc: ManipError, file: str) -> NoReturn:
 
 
 def _check_tol(tol: float) -> None:
-    if not 0 < tol < 1:
-        raise typer.BadParameter("must be a number between 0 and 1", param_hint="--tol")
+    if not MIN_TOL <= tol < 1:
+        raise typer.BadParameter(
+            f"must be a number from {MIN_TOL:.3g} (the machine precision) to below 1", param_hint="--tol"
+        )
 
 
 def _write(text: str, output: Path | None) -> None:
@@ -230,8 +232,8 @@ def check(
     """Re-run the analysis and compare it with a stored result, key by key; exit 1 on a difference."""
     from .golden import check as run
 
-    if rtol < 0 or atol < 0:
-        raise typer.BadParameter("tolerances must not be negative", param_hint="--rtol/--atol")
+    if not (rtol >= 0 and atol >= 0):  # also refuses nan
+        raise typer.BadParameter("tolerances must be non-negative numbers", param_hint="--rtol/--atol")
     if tol is not None:
         _check_tol(tol)
     try:
@@ -293,14 +295,16 @@ def sweep(
         sw = Sweep(load(file), specs, tol=tol)
     except ManipError as exc:
         _fail(exc, shown)
-    executor = None
-    if jobs > 1:
-        from concurrent.futures import ProcessPoolExecutor
+    from concurrent.futures.process import BrokenProcessPool
 
-        executor = ProcessPoolExecutor(max_workers=jobs)
+    from .sweep import start_workers
+
+    executor = None
     progress, advance = _progress(sw.size)
     kind = "csv" if format is SweepFormat.csv else "json"
     try:
+        # workers that end with this process, even killed (a killed sweep leaves nothing running)
+        executor = start_workers(jobs) if jobs > 1 else None
         with contextlib.ExitStack() as stack:
             # the rows are kept in a temporary file only when a map is drawn from them
             tee = stack.enter_context(tempfile.TemporaryFile("w+", encoding="utf-8")) if plot else None
@@ -320,13 +324,20 @@ def sweep(
                 save_figure(draw(rows, value=plot_value, title=f"{sw.mech.name}: {plot_value}"), plot)
     except ManipError as exc:
         _fail(exc, shown)
+    except BrokenProcessPool:  # a worker was killed from outside (the OOM killer, kill -9)
+        _echo(f"{shown}: error: a worker process of the sweep ended abruptly", err=True)
+        raise typer.Exit(1) from None
     finally:
         if executor is not None:
-            executor.shutdown()
+            # the chunks not started are cancelled (an error, a signal); the running ones end
+            executor.shutdown(wait=True, cancel_futures=True)
 
 
 def _progress(total: int) -> tuple[AbstractContextManager[Any], Callable[[int], None] | None]:
-    """A rich progress bar on standard error for long runs, when it is a terminal."""
+    """A rich progress bar on standard error for long runs, when it is a terminal.
+
+    Taking the bar away never fails: a terminal gone (``SIGHUP``) does not replace the error or
+    the signal that ends the sweep."""
     import contextlib
 
     if total < 2000 or not sys.stderr.isatty():
@@ -336,7 +347,24 @@ def _progress(total: int) -> tuple[AbstractContextManager[Any], Callable[[int], 
 
     bar = Progress(console=Console(stderr=True), transient=True)
     task = bar.add_task("closing", total=total)
-    return bar, lambda k: bar.advance(task, k)
+    return _shown_while(bar), lambda k: bar.advance(task, k)
+
+
+def _shown_while(bar: Any) -> AbstractContextManager[None]:
+    """Show the rich progress ``bar`` during a ``with`` block; its removal fails quietly."""
+    import contextlib
+    from collections.abc import Iterator
+
+    @contextlib.contextmanager
+    def shown() -> Iterator[None]:
+        bar.start()
+        try:
+            yield
+        finally:
+            with contextlib.suppress(OSError, ValueError):
+                bar.stop()
+
+    return shown()
 
 
 # --- pictures ----------------------------------------------------------------------------------
@@ -494,14 +522,124 @@ def internal_error(exc: BaseException) -> NoReturn:
     sys.exit(1)
 
 
+class _Stopped(BaseException):
+    """Raised in the main thread by the handler of ``SIGTERM`` or ``SIGHUP``: like the
+    ``KeyboardInterrupt`` of ``SIGINT``, it unwinds every ``with`` and ``finally`` (temporary
+    files removed, workers shut down), and no ``except Exception`` stops it."""
+
+    def __init__(self, signum: int):
+        super().__init__(signum)
+        self.signum = signum
+
+
+#: The signals that stop a command as Ctrl-C (``SIGINT``, handled by Python and typer) does.
+_STOP_SIGNALS = ("SIGTERM", "SIGHUP")
+
+#: errno names of an OSError that is the user's situation (a full disk, a device that fails),
+#: should one reach :func:`main` unconverted (``typer.echo`` to a full standard output).
+_IO_ERRNOS = ("ENOSPC", "EDQUOT", "EFBIG", "EIO", "EROFS", "EBADF")
+
+
+def _on_stop_signal(signum: int, frame: Any) -> None:
+    import contextlib
+    import signal
+
+    for name in _STOP_SIGNALS:  # a second signal waits for the clean-up of the first
+        with contextlib.suppress(ValueError, OSError):
+            signal.signal(getattr(signal, name), _while_stopping)
+    raise _Stopped(signum)
+
+
+def _while_stopping(signum: int, frame: Any) -> None:
+    """Handler of a stop signal once stopping: the clean-up under way goes on (SIGKILL still ends all)."""
+
+
+def _catch_stop_signals() -> dict[int, Any]:
+    """Install the handler of :data:`_STOP_SIGNALS` (not where it is ignored, as under ``nohup``);
+    returns the handlers it replaced. Only the main thread can."""
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        return {}
+    previous = {}
+    for name in _STOP_SIGNALS:
+        signum = getattr(signal, name, None)
+        if signum is None:
+            continue
+        old = signal.getsignal(signum)
+        if old is signal.SIG_IGN:
+            continue
+        previous[signum] = old
+        signal.signal(signum, _on_stop_signal)
+    return previous
+
+
+def _restore_signals(previous: dict[int, Any]) -> None:
+    import contextlib
+    import signal
+
+    for signum, handler in previous.items():
+        with contextlib.suppress(ValueError, OSError, TypeError):
+            signal.signal(signum, signal.SIG_DFL if handler is None else handler)
+
+
+def _stdout_unwritable() -> bool:
+    """Whether what standard output still buffers cannot be written (it is then dropped, so that
+    the exit does not fail on it again)."""
+    from .output import discard_stdout
+
+    try:
+        sys.stdout.flush()
+    except (OSError, ValueError):
+        discard_stdout()
+        return True
+    except ManipError:  # closed (output.ClosedOutput)
+        return True
+    return False
+
+
+def _say(text: str) -> None:
+    """One line on standard error, if it can still be written (a terminal hung up cannot)."""
+    import contextlib
+
+    with contextlib.suppress(OSError, ValueError):
+        _echo(text, err=True)
+
+
 def main(args: list[str] | None = None) -> None:
-    """Entry point of ``manip``: no traceback reaches the user unless ``MANIP_DEBUG`` is set."""
+    """Entry point of ``manip``: no traceback reaches the user unless ``MANIP_DEBUG`` is set.
+
+    Exit status: 0 done, 1 an error (the input's, the output's: a full disk, a read-only or
+    missing directory, a closed standard output), 2 a usage error, 128 + the signal when
+    stopped by ``SIGINT`` (130), ``SIGHUP`` (129) or ``SIGTERM`` (143); those three clean up
+    alike (no temporary file left, the workers of a sweep shut down).
+    """
+    import signal
+
+    from .output import guard_standard_streams
+
+    guard_standard_streams()
+    previous = _catch_stop_signals()
     try:
         app(args=args)
-    except ManipError as exc:  # pragma: no cover - the commands report their own
+    except ManipError as exc:  # the commands report their own; a write to a closed stdout may not
         report(exc, "manip")
         sys.exit(1)
     except KeyboardInterrupt:
         sys.exit(130)
+    except _Stopped as exc:
+        _say(f"manip: stopped by {signal.Signals(exc.signum).name}")
+        sys.exit(128 + exc.signum)
+    except OSError as exc:
+        import errno
+
+        if exc.errno not in {getattr(errno, n) for n in _IO_ERRNOS if hasattr(errno, n)}:
+            internal_error(exc)
+        target = "<stdout>" if _stdout_unwritable() else "manip"
+        _say(f"{target}: error: cannot write the output: {exc.strerror or exc}")
+        sys.exit(1)
     except Exception as exc:
         internal_error(exc)
+    finally:
+        _restore_signals(previous)

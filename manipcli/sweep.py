@@ -593,3 +593,89 @@ def sweep_text(format: str, sweep: Sweep, lines: Iterable[str]) -> Iterator[str]
         for k, line in enumerate(lines):
             yield ("" if k == 0 else ",\n") + line
         yield "\n]}\n"
+
+
+# --- worker processes ---------------------------------------------------------------------------
+
+#: Seconds between two looks of a worker process at its parent.
+PARENT_POLL = 0.25
+
+
+def start_workers(jobs: int) -> Any:
+    """A process pool of ``jobs`` workers for :meth:`Sweep.lines` that end with their parent.
+
+    Each worker (:func:`_worker_start`) leaves ``SIGINT`` and ``SIGHUP`` to its parent (which
+    cancels the pending chunks and shuts the pool down), and exits by itself as soon as the
+    parent is gone, even killed with ``SIGKILL``: on Linux the kernel kills it with the parent
+    (``prctl(PR_SET_PDEATHSIG)``), and everywhere a thread watches the parent's process id.
+    Call it from the thread that keeps the pool: Linux ties that signal to the thread that
+    started the worker.
+    """
+    import multiprocessing
+    import os
+    from concurrent.futures import ProcessPoolExecutor
+
+    context = multiprocessing.get_context()
+    return ProcessPoolExecutor(
+        max_workers=jobs,
+        mp_context=context,
+        initializer=_worker_start,
+        initargs=(os.getpid(), context.get_start_method()),
+    )
+
+
+def _worker_start(parent: int, start_method: str) -> None:
+    """Initializer of a worker process: its signals, then the watch of its parent."""
+    import os
+    import signal
+    import threading
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C reaches the whole group: the parent decides
+    if hasattr(signal, "SIGHUP"):
+        signal.signal(signal.SIGHUP, signal.SIG_IGN)  # so does a hang-up of the terminal
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)  # not the parent's handler, inherited by fork
+    _die_with_parent()
+    ppid = os.getppid()
+    if (start_method == "fork" and ppid != parent) or not _alive(parent):
+        os._exit(1)  # the parent died before this worker started
+    threading.Thread(target=_watch_parent, args=(parent, ppid), name="manip-parent-watch", daemon=True).start()
+
+
+def _die_with_parent() -> None:
+    """Linux: ask the kernel for ``SIGKILL`` when the parent dies (``prctl(PR_SET_PDEATHSIG)``)."""
+    import signal
+    import sys
+
+    if not sys.platform.startswith("linux"):
+        return
+    try:
+        import ctypes
+
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, int(signal.SIGKILL), 0, 0, 0)  # 1: PR_SET_PDEATHSIG
+    except (OSError, AttributeError, ValueError):  # no libc, no prctl: the watch thread is enough
+        pass
+
+
+def _alive(pid: int) -> bool:
+    """Whether the process ``pid`` exists."""
+    import os
+
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except OSError:  # EPERM: it exists
+        return True
+    return True
+
+
+def _watch_parent(parent: int, ppid: int) -> None:
+    """Exit the worker at once (no clean-up: nobody waits for its results) when its parent is gone."""
+    import os
+    import time
+
+    while True:
+        time.sleep(PARENT_POLL)
+        if os.getppid() != ppid or not _alive(parent):
+            os._exit(1)
