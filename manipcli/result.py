@@ -155,8 +155,11 @@ def sanitize(obj: Any) -> Any:
 
 
 def dumps(data: Any, indent: int | None = 2) -> str:
-    """Strict JSON (``allow_nan=False``), keys in insertion order."""
-    return json.dumps(sanitize(data), indent=indent, allow_nan=False, ensure_ascii=False)
+    """Strict JSON (``allow_nan=False``), keys in insertion order, non-ASCII text as it is but
+    for U+2028 and U+2029, which are escaped: JavaScript and readers that split lines on them
+    would break a record (a name may hold them)."""
+    text = json.dumps(sanitize(data), indent=indent, allow_nan=False, ensure_ascii=False)
+    return text.replace("\u2028", "\\u2028").replace("\u2029", "\\u2029")
 
 
 MATRICES_FORMAT = "manipcli.matrices/1"

@@ -37,6 +37,8 @@ MAX_QUOTE = 40
 """Longest key or value of the file quoted in a message, in characters (longer ones are cut)."""
 MAX_MESSAGE = 400
 """Longest message, in characters."""
+MAX_PROBLEMS = 100
+"""Most problems reported for one file; the rest are counted in a last line."""
 
 _Base = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 
@@ -115,8 +117,8 @@ def read_text(path: str, *, max_bytes: int | None = None) -> tuple[str, str]:
     limit = MAX_BYTES if max_bytes is None else max_bytes
     shown = "<stdin>" if path == "-" else path
 
-    def fail(message: str) -> InputError:
-        return InputError([Problem((), message, shown, 0, 0)])
+    def fail(message: str, where: tuple[int, int] = (0, 0)) -> InputError:
+        return InputError([Problem((), message, shown, *where)])
 
     try:
         if path == "-":
@@ -126,7 +128,7 @@ def read_text(path: str, *, max_bytes: int | None = None) -> tuple[str, str]:
                 raise fail("is a directory, not a mechanism file")
             size = os.path.getsize(path)
             if size > limit:
-                raise fail(f"the file is {size} bytes, over the limit of {limit} bytes")
+                raise fail(f"the file is {size} bytes, over the limit of {limit} bytes for a mechanism file", (1, 1))
             with open(path, "rb") as fh:
                 raw = fh.read(limit + 1)
     except InputError:
@@ -137,7 +139,7 @@ def read_text(path: str, *, max_bytes: int | None = None) -> tuple[str, str]:
     except ValueError as exc:  # a path with a NUL character
         raise fail(f"cannot read the file: {exc}") from None
     if len(raw) > limit:
-        raise fail(f"the input is over the limit of {limit} bytes")
+        raise fail(f"the input is more than {limit} bytes, the limit for a mechanism file", (1, 1))
     return decode(raw, shown), shown
 
 
@@ -178,11 +180,28 @@ def printable(text: str) -> str:
     return text if text.isprintable() else "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
 
 
-def tidy(problems: list[Problem], *, max_quote: int = MAX_QUOTE, max_message: int = MAX_MESSAGE) -> list[Problem]:
+def tidy(
+    problems: list[Problem],
+    *,
+    max_quote: int = MAX_QUOTE,
+    max_message: int = MAX_MESSAGE,
+    max_problems: int = MAX_PROBLEMS,
+) -> list[Problem]:
     """The problems with every key of their path, and every quoted value in a long message, cut
     to ``max_quote`` characters, each message to ``max_message``, and characters that are not
     printable escaped: a file may hold a key of a million characters or with a line break in
-    it, and its message must still be one readable line."""
+    it, and its message must still be one readable line. Beyond ``max_problems``, the rest are
+    summarised in one last problem, placed at the first of them."""
+    if len(problems) > max_problems:
+        rest = problems[max_problems]
+        summary = Problem(
+            (),
+            f"{len(problems) - max_problems} more problems not shown (the first {max_problems} are listed above)",
+            rest.file,
+            rest.line,
+            rest.col,
+        )
+        problems = [*problems[:max_problems], summary]
     out = []
     for p in problems:
         path = tuple(clip(printable(part), max_quote) if isinstance(part, str) else part for part in p.path)
@@ -330,6 +349,7 @@ class _Builder:
         """
         sizes: dict[int, int] = {}
         active: set[int] = set()
+        aliased = False  # a node met a second time is an alias of its anchor
 
         def children(node: yaml.Node) -> list[tuple[str | int, yaml.Node, yaml.Node]]:
             if isinstance(node, yaml.SequenceNode):
@@ -339,7 +359,9 @@ class _Builder:
             return []
 
         def size(node: yaml.Node, path: Path, depth: int) -> int:
+            nonlocal aliased
             if id(node) in sizes:
+                aliased = True
                 return sizes[id(node)]
             if id(node) in active:
                 self._stop(node, path, "a recursive alias: the anchored node contains an alias to itself")
@@ -359,12 +381,15 @@ class _Builder:
         for part, child, key_node in children(root):
             total += size(child, (part,), 1)
             if total > max_nodes:
-                self._stop(
-                    key_node,
-                    (part,),
+                why = (
                     f"the document expands to more than {max_nodes} values: aliases (*name) repeat "
-                    "anchored nodes too many times",
+                    "anchored nodes too many times"
+                    if aliased
+                    else f"the document holds more than {max_nodes} values (keys, list items and "
+                    f"numbers), the limit of a mechanism file; the values under {str(part)[:MAX_QUOTE]!r} "
+                    "pass it"
                 )
+                self._stop(key_node, (part,), why)
 
     def build(self, node: yaml.Node, path: Path) -> Any:
         self.src.values.setdefault(path, _mark(node))

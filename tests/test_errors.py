@@ -451,13 +451,13 @@ def test_a_file_over_the_size_limit(tmp_path: Path, monkeypatch: pytest.MonkeyPa
     path = tmp_path / "big.yaml"
     path.write_text(FIVEBAR)
     lines = assert_clean_failure(run(["analyze", str(path)]))
-    assert lines == [f"{path}:0:0: the file is {path.stat().st_size} bytes, over the limit of 100 bytes"]
+    assert lines == [f"{path}:1:1: the file is {path.stat().st_size} bytes, over the limit of 100 bytes for a mechanism file"]
 
 
 def test_standard_input_over_the_size_limit(monkeypatch: pytest.MonkeyPatch):
     monkeypatch.setattr(manipcli.source, "MAX_BYTES", 100)
     lines = assert_clean_failure(run(["analyze", "-"], input=FIVEBAR))
-    assert lines == ["<stdin>:0:0: the input is over the limit of 100 bytes"]
+    assert lines == ["<stdin>:1:1: the input is more than 100 bytes, the limit for a mechanism file"]
 
 
 def test_bad_standard_input_is_named_stdin():

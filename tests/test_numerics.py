@@ -28,7 +28,7 @@ from numpy.testing import assert_allclose
 from typer.testing import CliRunner
 
 import manipcli
-from manipcli.analysis import INDEX_NAMES
+from manipcli.analysis import INDEX_NAMES, MIN_TOL
 from manipcli.cli import app
 from manipcli.errors import InputError
 
@@ -162,10 +162,10 @@ def test_the_margin_is_how_far_the_tolerance_may_move(build, eps):
     assert r.analysis.margin == pytest.approx(min(up, down))
     dims = nonzero_dims(r)
     for tol in (DEFAULT_TOL * 0.1 * r.analysis.margin, DEFAULT_TOL / (0.1 * r.analysis.margin)):
-        if 0 < tol < 1:
+        if MIN_TOL <= tol < 1:  # tolerances below the machine precision are refused
             assert nonzero_dims(manipcli.analyze(mech, tol=tol)) == dims, f"tol {tol:g}"
     for tol in (DEFAULT_TOL * 10 * up, DEFAULT_TOL / (10 * down)):
-        if 0 < tol < 1:
+        if MIN_TOL <= tol < 1:  # tolerances below the machine precision are refused
             assert nonzero_dims(manipcli.analyze(mech, tol=tol)) != dims, f"tol {tol:g}"
 
 
