@@ -139,3 +139,21 @@ def test_a_full_device_is_a_write_error(tmp_path):
 def test_dash_is_standard_output():
     out = CliRunner().invoke(app, ["analyze", FIVEBAR, "-f", "json", "-o", "-"])
     assert out.exit_code == 0 and out.stdout.startswith("{")
+
+
+def test_standard_output_named_as_a_path_when_it_is_a_pipe(tmp_path):
+    """``-o /dev/stdout`` with standard output a pipe (it failed: the rename went to a
+    ``pipe:[...]`` name). Named here through a private link to ``/proc/self/fd/1``, so that no
+    node of the machine's ``/dev`` is involved even if the writer were wrong."""
+    import subprocess
+    import sys
+
+    link = tmp_path / "stdout"
+    link.symlink_to("/proc/self/fd/1")
+    out = subprocess.run(
+        [sys.executable, "-m", "manipcli", "analyze", FIVEBAR, "-f", "json", "-o", str(link)],
+        capture_output=True, text=True, timeout=120,
+    )
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.startswith("{") and '"fivebar-a"' in out.stdout
+    assert link.is_symlink() and leftovers(tmp_path) == []
