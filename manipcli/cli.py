@@ -22,6 +22,7 @@ import typer
 from . import __version__
 from .analysis import DEFAULT_TOL, INDEX_NAMES, MIN_TOL
 from .errors import FileError, InputError, ManipError
+from .golden import DEFAULT_ATOL, DEFAULT_RTOL
 
 if TYPE_CHECKING:  # pragma: no cover
     from .result import Result
@@ -223,8 +224,8 @@ def schema(output: OUTPUT = None) -> None:
 def check(
     file: FILE,
     golden: Annotated[Path, typer.Option("--golden", "-g", help="Stored result (JSON of manip analyze).")],
-    rtol: Annotated[float, typer.Option(help="Relative tolerance of numbers.")] = 1e-7,
-    atol: Annotated[float, typer.Option(help="Absolute tolerance of numbers.")] = 1e-10,
+    rtol: Annotated[float, typer.Option(help="Relative tolerance of numbers.")] = DEFAULT_RTOL,
+    atol: Annotated[float, typer.Option(help="Absolute tolerance of numbers.")] = DEFAULT_ATOL,
     tol: Annotated[
         float | None, typer.Option(help="Rank tolerance (default: the one stored in the result).")
     ] = None,
