@@ -27,7 +27,7 @@ sys.path.insert(0, str(ROOT / "tests"))
 
 import manipcli  # noqa: E402
 from manipcli.analysis import Layout, analyze_stack  # noqa: E402
-from manipcli.assembly import constraint  # noqa: E402
+from manipcli.assembly import constraint, internal_reference  # noqa: E402
 from manipcli.closure import State  # noqa: E402
 from manipcli.sweep import PointInfo, Sweep, Vary, chunk_lines, row_format  # noqa: E402
 
@@ -168,14 +168,44 @@ def hand_scaling(counts: list[int], batch: int) -> list[tuple[int, int, int, flo
             manipcli.analyze(loaded)
         single = (time.perf_counter() - t0) / reps
         Q = ch.q0[None] + rng.normal(0, 0.05, (batch, len(ch.q0)))
-        con = constraint(ch, ch.frames(Q), np.repeat(ch.p0[None], batch, axis=0))
+        frames = ch.frames(Q)
+        centre, _ = internal_reference(ch, frames)
+        con = constraint(ch, frames, centre)
         J, G = con.J, con.G
         act = ch.actuated
         t0 = time.perf_counter()
-        analyze_stack(J[:, :, act], J[:, :, ~act], G, Layout.of(asm), directions=False)
+        analyze_stack(J[:, :, act], J[:, :, ~act], G, Layout.of(asm), offset=ch.p0 - centre, directions=False)
         batched = (time.perf_counter() - t0) / batch
         rows.append((f, len(ch.q0), asm.t, single * 1e3, batched * 1e6))
     return rows
+
+
+def largest(limbs: int = 5, joints: int = 100, contacts: int = 20) -> dict:
+    """A spatial mechanism at the loader's limits: ``limbs`` limbs of ``joints`` joints (every
+    other one actuated), ``contacts`` complete contacts along each: 500 joints, 100 contacts."""
+    rng = np.random.default_rng(0)
+    out_limbs, out_contacts = [], []
+    for i in range(limbs):
+        js = [
+            {"name": f"j{i}_{k}", "type": "revolute", "actuated": k % 2 == 0,
+             "theta": float(rng.uniform(-1, 1)), "a": 0.01, "alpha": float(rng.uniform(-1, 1))}
+            for k in range(joints)
+        ]
+        out_limbs.append({"name": f"L{i}", "base": {"position": [float(i), 0.0, 0.0]}, "joints": js})
+        step = joints // contacts
+        out_contacts += [{"name": f"c{i}_{c}", "limb": f"L{i}", "link": step * (c + 1), "type": "complete"} for c in range(contacts)]
+    return {"name": "largest", "object": {"position": [0.0, 0.0, 0.0]}, "limbs": out_limbs, "contacts": out_contacts}
+
+
+def largest_seconds(runs: int = 3) -> float:
+    """Median seconds of ``manipcli.analyze`` on :func:`largest` (loading included)."""
+    data = largest()
+    times = []
+    for _ in range(runs):
+        t0 = time.perf_counter()
+        manipcli.analyze(data)
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times)
 
 
 def peak_memory(points_per_axis: int) -> tuple[float, float, int]:
@@ -230,6 +260,7 @@ def main() -> int:
     bare = cold["bare"]
     costs = import_costs(cold_runs)
     scaling = hand_scaling([2, 4, 6, 8, 10], 256)
+    big = largest_seconds(1 if args.quick else 3)
     mem_mb, mem_wall, mem_points = peak_memory(mem_axis)
 
     lines = [
@@ -300,6 +331,11 @@ def main() -> int:
         "| fingers | joints | constraint rows | one analysis, cold API call (ms) | batched, per configuration (µs) |",
         "|---|---|---|---|---|",
         *[f"| {f} | {q} | {t} | {a:.2f} | {b:.0f} |" for f, q, t, a, b in scaling],
+        "",
+        "## Largest mechanism",
+        "",
+        "A spatial mechanism at the loader's limits (5 limbs of 100 joints, 100 complete contacts: 500",
+        f"joints, 600 constraint rows) loads and analyses in {big:.2f} s (`manipcli.analyze`, median).",
         "",
         "## Memory",
         "",
