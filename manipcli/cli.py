@@ -282,11 +282,12 @@ def sweep(
 
     from .api import load
     from .output import open_output
-    from .sweep import Sweep, Vary, sweep_text
+    from .sweep import Sweep, Vary, check_grid, sweep_text
 
     _check_tol(tol)
     try:
         specs = [Vary.parse(v) for v in vary]
+        check_grid(specs)
     except ValueError as exc:
         raise typer.BadParameter(str(exc), param_hint="--vary") from None
     if plot is not None and format is not SweepFormat.csv:
@@ -323,6 +324,8 @@ def sweep(
                 tee.seek(0)
                 rows = list(csv.DictReader(tee))
                 save_figure(draw(rows, value=plot_value, title=f"{sw.mech.name}: {plot_value}"), plot)
+        for note in sw.notes:
+            _echo(f"{shown}: warning: {note}", err=True)
     except ManipError as exc:
         _fail(exc, shown)
     except BrokenProcessPool:  # a worker was killed from outside (the OOM killer, kill -9)

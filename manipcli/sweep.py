@@ -37,6 +37,12 @@ from .model import WeightMatrices
 SWEEP_FORMAT = "manipcli.sweep/1"
 _VARY = re.compile(r"^\s*([^=\s]+)\s*=\s*([^:]+):([^:]+):([^:]+)\s*$")
 
+MAX_POINTS = 1_000_000
+"""Largest grid swept: every point's closed configuration is held until its rows are written
+(a 100,489-point five-bar sweep peaks at about 120 MB)."""
+MAX_VALUE = 1e12
+"""Largest magnitude of a varied joint value, as for every number of a mechanism file."""
+
 
 @dataclass(frozen=True)
 class Vary:
@@ -60,17 +66,34 @@ class Vary:
             raise ValueError(f"{text!r}: START and STOP must be numbers") from None
         if not (math.isfinite(start) and math.isfinite(stop)):
             raise ValueError(f"{text!r}: START and STOP must be finite")
+        if max(abs(start), abs(stop)) > MAX_VALUE:
+            raise ValueError(f"{text!r}: START and STOP must lie within ±{MAX_VALUE:g}")
         try:
             count = int(n)
         except ValueError:
             raise ValueError(f"{text!r}: N must be a whole number") from None
         if count < 1:
             raise ValueError(f"{text!r}: N must be at least 1")
+        if count > MAX_POINTS:
+            raise ValueError(f"{text!r}: N is {count}; a sweep has at most {MAX_POINTS:,} points")
         return cls(joint, start, stop, count)
 
     @property
     def values(self) -> np.ndarray:
         return np.linspace(self.start, self.stop, self.n)
+
+
+def grid_points(vary: list[Vary]) -> int:
+    """The number of points of the grid over ``vary``."""
+    return math.prod(v.n for v in vary)
+
+
+def check_grid(vary: list[Vary]) -> None:
+    """Raise ``ValueError`` when the grid has more than :data:`MAX_POINTS` points."""
+    size = grid_points(vary)
+    if size > MAX_POINTS:
+        shape = " x ".join(str(v.n) for v in vary)
+        raise ValueError(f"the grid has {size:,} points ({shape}); a sweep has at most {MAX_POINTS:,}")
 
 
 class Sweep:
@@ -96,9 +119,15 @@ class Sweep:
     ):
         """``independence_tol``: the varied joints' rows of the motions at the file's
         configuration (an orthonormal basis) must have singular values above it."""
+        try:
+            check_grid(vary)
+        except ValueError as exc:
+            raise AnalysisError(str(exc)) from None
         self.loaded = loaded
         self.mech = loaded.mechanism
         self.vary = vary
+        #: What a run found that a user should hear of (a target that cannot be reached).
+        self.notes: list[str] = []
         self.tol = tol
         self.chunk = chunk
         self.structure = loaded.kinematics.structure
@@ -157,22 +186,18 @@ class Sweep:
         status = np.full(n, "", dtype=object)
         done = np.zeros(n, dtype=bool)
 
-        # Seed: the grid point nearest the file's configuration, reached in small steps.
-        target = self.structure.q0[self.idx]
         flat_all = np.arange(n)
         values = self.grid_values(flat_all)
-        seed = int(np.argmin(np.linalg.norm((values - target) / np.maximum(np.abs(self.scale), 1e-300), axis=1)))
-        st = self.closure.initial(self.structure.q0[None])
-        span = values[seed] - target
-        steps = max(1, int(np.ceil(np.abs(span / np.where(self.structure.prismatic[self.idx], self.asm.length_scale, 1.0)).max(initial=0) / 0.05)))
-        for k in range(1, steps + 1):
-            st.Q[0, self.idx] = target + span * (k / steps)
-            sol = self.closure.solve(st)
-            st = sol.state
+        seed, st, sol = self._seed(values)
         Q[seed], P[seed], R[seed] = st.Q[0], st.P[0], st.R[0]
         residual[seed], status[seed], done[seed] = sol.residual[0], sol.status[0], True
         if progress:
             progress(1)
+        if status[seed] != STATUS_OK:  # no closed point to continue from: none is reached
+            status[:] = status[seed]
+            if progress:
+                progress(n - 1)
+            return State(Q, P, R), residual, status
 
         # Coarse to fine: close a coarse sub-grid (through the seed) in breadth-first layers,
         # each point starting from a closed coarse neighbour; then every other point at once,
@@ -245,6 +270,52 @@ class Sweep:
             Q[good], P[good], R[good] = sol.state.Q[fixed], sol.state.P[fixed], sol.state.R[fixed]
             residual[good], status[good] = sol.residual[fixed], STATUS_OK
         return State(Q, P, R), residual, status
+
+    #: The seed is reached from the file's configuration in steps of this size (radians, or
+    #: lengths in units of the mechanism's length) ...
+    seed_step = 0.05
+    #: ... and in at most this many steps: a prismatic target further than
+    #: ``seed_step * seed_steps`` lengths away is approached in longer steps, or not reached.
+    seed_steps = 200
+
+    def _seed(self, values: np.ndarray) -> tuple[int, State, Solved]:
+        """Close the grid point nearest the file's configuration, by continuation from it.
+
+        A revolute joint turns the short way to an angle equivalent to its target (at most half
+        a turn), so the work is bounded whatever the target; the last step puts it at the
+        target itself. A step that does not close stops the continuation: the point is then
+        out of reach from the file's configuration, and :attr:`notes` says so.
+        """
+        q0 = self.structure.q0[self.idx]
+        unit = np.where(self.structure.prismatic[self.idx], self.asm.length_scale, 1.0)
+        with np.errstate(over="ignore", invalid="ignore"):
+            distance = np.abs((values - q0) / unit)
+        distance = np.where(self.structure.prismatic[self.idx], distance, np.abs(_wrapped(values - q0)))
+        seed = int(np.argmin(np.linalg.norm(distance, axis=1)))
+        target = values[seed]
+        span = target - q0
+        span = np.where(self.structure.prismatic[self.idx], span, _wrapped(span))
+        steps = int(np.clip(np.ceil(np.abs(span / unit).max(initial=0) / self.seed_step), 1, self.seed_steps))
+        stops = [q0 + span * (k / steps) for k in range(1, steps + 1)]
+        if np.any(span != target - q0):  # a revolute joint went to an equivalent angle
+            stops.append(target)
+        st = self.closure.initial(self.structure.q0[None])
+        sol = None
+        for stop in stops:
+            st.Q[0, self.idx] = stop
+            sol = self.closure.solve(st)
+            st = sol.state
+            if sol.status[0] != STATUS_OK:
+                shown = ", ".join(
+                    f"{v.joint} = {target[a] / self.scale[a]:g}" for a, v in enumerate(self.vary)
+                )
+                self.notes.append(
+                    f"the grid point nearest the file's configuration ({shown}) cannot be reached from "
+                    "it by a continuous motion of the varied joints; no point of the grid was closed"
+                )
+                break
+        assert sol is not None
+        return seed, st, sol
 
     def _neighbours(self, flat: int) -> Iterator[int]:
         return _grid_neighbours(flat, self.shape)
@@ -547,6 +618,11 @@ def header_dict(sweep: Sweep) -> dict[str, Any]:
         "vary": [{"joint": v.joint, "start": v.start, "stop": v.stop, "n": v.n} for v in sweep.vary],
         "tol": sweep.tol,
     }
+
+
+def _wrapped(angle: np.ndarray) -> np.ndarray:
+    """Angles brought into [-pi, pi] (those already there are returned as they are)."""
+    return np.where(np.abs(angle) <= np.pi, angle, np.pi - np.mod(np.pi - angle, 2 * np.pi))
 
 
 def _grid_neighbours(flat: int, shape: tuple[int, ...]) -> Iterator[int]:

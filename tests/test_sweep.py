@@ -261,3 +261,79 @@ def test_sweep_plot_draws_a_map(tmp_path):
     assert out.exit_code == 0, out.output
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert runner.invoke(app, [*args, "-f", "json", "--plot", str(png)]).exit_code == 2
+
+
+# --- bounded work ---------------------------------------------------------------------------
+
+
+def counting(sw: Sweep) -> list[int]:
+    """Count the stacked closure solves of a sweep (the work, not the time)."""
+    calls: list[int] = []
+    solve = sw.closure.solve
+
+    def counted(*args, **kwargs):
+        calls.append(1)
+        return solve(*args, **kwargs)
+
+    sw.closure.solve = counted  # type: ignore[method-assign]
+    return calls
+
+
+@pytest.mark.parametrize("turns", [15, 1000, 10**9])
+def test_a_far_revolute_target_turns_the_short_way(loaded, turns):
+    """j1 at the file's angle plus many turns is the file's configuration: it closes, in the
+    few steps of at most half a turn, and gives the file's eigenvalues; its column reads the
+    value asked for."""
+    target = 0.587204 + 2 * np.pi * turns
+    sw = Sweep(loaded, [Vary("j1", target, target, 1), Vary("j5", 2.399493, 2.399493, 1)])
+    calls = counting(sw)
+    (pt,) = list(sw.points())
+    assert pt.status == "ok" and len(calls) <= 4 and sw.notes == []
+    assert pt.joints[0] == pytest.approx(target, rel=1e-15)
+    ref = manipcli.analyze(loaded)
+    assert_allclose(pt.analysis.indices["kinematic"].eigenvalues, ref["kinematic"].eigenvalues, rtol=1e-6)
+
+
+def test_a_target_out_of_reach_is_said_and_the_work_bounded():
+    """A Stewart leg 1e6 long: the continuation stops at its first step that does not close,
+    after at most ``seed_steps`` steps; no point is closed, and the sweep says why."""
+    import mechanisms as M
+
+    L = manipcli.load(M.stewart())
+    leg = next(n for n, p in zip(L.kinematics.structure.joint_names, L.kinematics.structure.prismatic, strict=True) if p)
+    sw = Sweep(L, [Vary(leg, 1e6, 1e6 + 1, 3)])
+    calls = counting(sw)
+    points = list(sw.points())
+    assert {p.status for p in points} == {"unreachable"}
+    assert len(calls) <= Sweep.seed_steps + 1
+    assert sw.notes and "cannot be reached" in sw.notes[0]
+
+
+@pytest.mark.parametrize(
+    ("vary", "message"),
+    [
+        (["j1=0:1:1000000000"], "N is 1000000000; a sweep has at most 1,000,000 points"),
+        (["j1=0:1:1001", "j5=0:1:1000"], "the grid has 1,001,000 points (1001 x 1000); a sweep has at most 1,000,000"),
+        (["j1=1e308:-1e308:3"], "START and STOP must lie within ±1e+12"),
+        (["j1=nan:1:3"], "START and STOP must be finite"),
+    ],
+)
+def test_grids_too_large_or_not_finite_are_usage_errors(vary, message):
+    args = ["sweep", str(FIVEBAR)] + [a for v in vary for a in ("--vary", v)]
+    out = CliRunner().invoke(app, args)
+    assert out.exit_code == 2, out.output
+    assert message in " ".join(out.output.split()) and out.stdout.count("point,") == 0
+
+
+def test_a_sweep_that_reaches_nothing_warns(tmp_path):
+    import yaml
+
+    import mechanisms as M
+
+    path = tmp_path / "stewart.yaml"
+    path.write_text(yaml.safe_dump(M.stewart()))
+    L = manipcli.load(M.stewart())
+    leg = next(n for n, p in zip(L.kinematics.structure.joint_names, L.kinematics.structure.prismatic, strict=True) if p)
+    out = CliRunner().invoke(app, ["sweep", str(path), "--vary", f"{leg}=1e6:1e6:2"])
+    assert out.exit_code == 0, out.output
+    assert "warning: the grid point nearest the file's configuration" in out.stderr
