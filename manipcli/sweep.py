@@ -453,11 +453,16 @@ class RowFormat:
     planar: bool
     mobility_keys: list[str]
     statics_keys: list[str]
+    varied: tuple[int, ...] = ()  # indices of the varied joints among joint_names
 
 
 def row_format(sweep: Sweep) -> RowFormat:
     return RowFormat(
-        list(sweep.structure.joint_names), sweep.mech.planar, list(sweep.base.mobility), list(sweep.base.statics)
+        list(sweep.structure.joint_names),
+        sweep.mech.planar,
+        list(sweep.base.mobility),
+        list(sweep.base.statics),
+        tuple(sweep.idx),
     )
 
 
@@ -499,9 +504,23 @@ def _named_joints(fmt: RowFormat, head: dict[str, Any]) -> dict[str, Any]:
     return {**head, "joints": dict(zip(fmt.joint_names, head["joints"], strict=True))}
 
 
-def _csv_head(head: dict[str, Any]) -> str:
-    residual = "" if head["residual"] is None else repr(head["residual"])
-    return ",".join([str(head["point"]), *map(repr, head["joints"]), head["status"], residual, *map(repr, head["object"])])
+def _open_head(fmt: RowFormat, info: PointInfo, k: int) -> dict[str, Any]:
+    """The head of a point that did not close: its grid values and residual, but not the
+    closure's last iterate (the other joints and the object are unknown there)."""
+    head = _head(info, k)
+    head["joints"] = [v if j in fmt.varied else None for j, v in enumerate(head["joints"])]
+    head["object"] = None
+    return head
+
+
+def _cell(x: float | None) -> str:
+    return "" if x is None else repr(x)
+
+
+def _csv_head(head: dict[str, Any], k: int) -> str:
+    place = head["object"] if head["object"] is not None else [None] * k
+    cells = [str(head["point"]), *map(_cell, head["joints"]), head["status"], _cell(head["residual"]), *map(_cell, place)]
+    return ",".join(cells)
 
 
 def chunk_lines(kind: str, fmt: RowFormat, infos: list[PointInfo], stacked: StackedAnalysis | None) -> list[str]:
@@ -520,9 +539,9 @@ def chunk_lines(kind: str, fmt: RowFormat, infos: list[PointInfo], stacked: Stac
         if info.status == STATUS_OK:
             ok_pos.append(pos)
             continue
-        head = _head(info, k)
+        head = _open_head(fmt, info, k)
         if kind == "csv":
-            rows[pos] = _csv_head(head) + "," * n_empty
+            rows[pos] = _csv_head(head, k) + "," * n_empty
         else:
             rows[pos] = dumps(_named_joints(fmt, head), indent=None)
     for g in stacked.groups if stacked is not None else []:

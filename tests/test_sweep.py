@@ -337,3 +337,20 @@ def test_a_sweep_that_reaches_nothing_warns(tmp_path):
     out = CliRunner().invoke(app, ["sweep", str(path), "--vary", f"{leg}=1e6:1e6:2"])
     assert out.exit_code == 0, out.output
     assert "warning: the grid point nearest the file's configuration" in out.stderr
+
+
+def test_a_point_that_does_not_close_shows_its_grid_values_only(tmp_path):
+    """Unreachable points: the varied joints and the residual, the rest empty (null in JSON),
+    not the solver's last iterate."""
+    args = ["sweep", str(FIVEBAR), "--vary", "j1=0.587204:0.587204:1", "--vary", "j5=2.399493:-0.6:31"]
+    rows = list(csv.DictReader(io.StringIO(CliRunner().invoke(app, args).stdout)))
+    bad = [r for r in rows if r["status"] != "ok"]
+    assert bad and all(r["status"] == "unreachable" for r in bad)
+    for r in bad:
+        assert r["j1"] == "0.587204" and r["j5"] and float(r["residual"]) > 0
+        assert r["j2"] == r["j3"] == r["j4"] == r["object.x"] == r["object.y"] == "" == r["kinematic.min"]
+    lines = CliRunner().invoke(app, [*args, "-f", "jsonl"]).stdout.splitlines()
+    for obj in (json.loads(line) for line in lines):
+        if obj["status"] != "ok":
+            assert obj["object"] is None and obj["joints"]["j2"] is None and obj["joints"]["j1"] == 0.587204
+            assert "indices" not in obj
