@@ -15,8 +15,9 @@ ICRA 1998, eqs. (2)-(5), (9)-(10), (12)-(17).
 from __future__ import annotations
 
 from collections.abc import Iterator
+from contextlib import AbstractContextManager
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 
@@ -183,6 +184,24 @@ class Layout(NamedTuple):
         return cls(asm.planar, asm.actuated, asm.prismatic, asm.n_force_rows, asm.length_scale)
 
 
+_blas: Any = None
+
+
+def one_blas_thread() -> AbstractContextManager[Any]:
+    """A context in which BLAS and LAPACK run on one thread (threadpoolctl).
+
+    The matrices of an analysis are small: a second thread costs more than it saves (a
+    16-finger hand analysed in 50 ms with two OpenBLAS threads, 26 ms with one) and competes
+    with the worker processes of a sweep, which are how the cores are used.
+    """
+    global _blas
+    if _blas is None:
+        from threadpoolctl import ThreadpoolController
+
+        _blas = ThreadpoolController()
+    return _blas.limit(limits=1, user_api="blas")
+
+
 def _chol(W: np.ndarray, name: str) -> np.ndarray:
     if W.size == 0:
         return W
@@ -293,23 +312,24 @@ def analyze_stack(
     Dqa, Dqp = Dq[layout.actuated], Dq[~layout.actuated]
     r = np.zeros((b, 3)) if offset is None else np.broadcast_to(np.asarray(offset, dtype=float), (b, 3))
     A_nd, B_nd = moved_reference(r / ell, layout.planar)  # in the dimensionless variables
-    groups = _analyze(
-        R[:, None] * J_a * Dqa,
-        R[:, None] * J_p * Dqp,
-        Du[:, None] * G * R,
-        {
-            "Wu": Du[:, None] * W_u * Du,
-            "Wq": Dqa[:, None] * W_q * Dqa,
-            "Ww": W_w / np.outer(Du, Du),
-            "Wtau": W_tau / np.outer(Dqa, Dqa),
-        },
-        A_nd,
-        B_nd,
-        tol=tol,
-        warn_margin=warn_margin,
-        details=details,
-        directions=directions,
-    )
+    with one_blas_thread():
+        groups = _analyze(
+            R[:, None] * J_a * Dqa,
+            R[:, None] * J_p * Dqp,
+            Du[:, None] * G * R,
+            {
+                "Wu": Du[:, None] * W_u * Du,
+                "Wq": Dqa[:, None] * W_q * Dqa,
+                "Ww": W_w / np.outer(Du, Du),
+                "Wtau": W_tau / np.outer(Dqa, Dqa),
+            },
+            A_nd,
+            B_nd,
+            tol=tol,
+            warn_margin=warn_margin,
+            details=details,
+            directions=directions,
+        )
     Dx = np.concatenate([Dqa, Dqp, Du])
     back = {"N": Dx, "K_a": Dx, "K_u": Dx, "ker_J_a": Dqa, "ker_J_p": Dqp, "ker_G_T": Du}
     for g in groups:

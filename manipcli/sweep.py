@@ -27,6 +27,7 @@ from .analysis import (
     StackedAnalysis,
     analyze_assembly,
     analyze_stack,
+    one_blas_thread,
 )
 from .assembly import assemble, constraint, internal_reference
 from .closure import STATUS_OK, Closure, Solved, State
@@ -176,7 +177,12 @@ class Sweep:
         return np.stack(cols, axis=1) if cols else np.zeros((len(flat), 0))
 
     def close(self, progress: Callable[[int], None] | None = None) -> tuple[State, np.ndarray, np.ndarray]:
-        """Close every grid point by continuation; returns the states, residuals and statuses."""
+        """Close every grid point by continuation; returns the states, residuals and statuses
+        (on one BLAS thread, as the analysis: the stacked solves are small)."""
+        with one_blas_thread():
+            return self._close(progress)
+
+    def _close(self, progress: Callable[[int], None] | None) -> tuple[State, np.ndarray, np.ndarray]:
         n = self.size
         q = len(self.structure.q0)
         Q = np.empty((n, q))

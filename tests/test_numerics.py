@@ -625,3 +625,33 @@ def test_eigenvalues_follow_the_reference_point():
         A, D = ratios["kinematic"].grams()
         expected = BF.pencil(A, D, ratios["kinematic"].zero, ratios["kinematic"].infinite)
         assert_allclose(r["kinematic"].eigenvalues, expected, rtol=1e-8)
+
+
+def test_the_analysis_and_the_closure_run_blas_on_one_thread(monkeypatch):
+    """The matrices are small: BLAS runs on one thread inside the analysis and the closure
+    (a second one doubled the time of a 16-finger hand), and the process's setting is back
+    afterwards."""
+    import threadpoolctl
+
+    from manipcli import analysis, closure
+
+    def blas_threads() -> set[int]:
+        return {i["num_threads"] for i in threadpoolctl.threadpool_info() if i["user_api"] == "blas"}
+
+    before = blas_threads()
+    seen: list[set[int]] = []
+    for module, name in ((analysis, "_analyze"), (closure.Closure, "solve")):
+        real = getattr(module, name)
+
+        def spy(*args, _real=real, **kwargs):
+            seen.append(blas_threads())
+            return _real(*args, **kwargs)
+
+        monkeypatch.setattr(module, name, spy)
+    from manipcli.sweep import Sweep, Vary
+
+    manipcli.analyze(SPECS / "fivebar_a.yaml")
+    sw = Sweep(manipcli.load(SPECS / "fivebar_a.yaml"), [Vary("j1", 0.5, 0.6, 3)])
+    list(sw.points())
+    assert seen and all(s == {1} for s in seen)
+    assert blas_threads() == before
