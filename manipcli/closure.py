@@ -21,6 +21,8 @@ from .selectors import selector_rows
 
 BILATERAL = ("complete", "revolute", "prismatic", "spherical")
 STATUS_OK, STATUS_UNREACHABLE, STATUS_NO_CONVERGENCE = "ok", "unreachable", "no_convergence"
+STATUS_OTHER_MODE = "other_mode"
+"""Closed, but only on another assembly mode than the file's (from every neighbour tried)."""
 
 
 def log_rotation(R: np.ndarray) -> np.ndarray:
@@ -155,6 +157,19 @@ class Closure:
         A = np.concatenate([con.J[:, :, self.free], -np.swapaxes(con.G, 1, 2)], axis=2)
         A = row_scale[None, :, None] * A * self.col_scale[None, None, :]
         return r, A
+
+    def mode(self, st: State) -> np.ndarray:
+        """The assembly mode of each configuration of a stack, as the sign (+1 or -1) of the
+        determinant of the closure's Jacobian on the unknowns, where it is square; 0 where it is
+        not square or is singular (the mode cannot be told there). Two configurations on one
+        continuous branch between singularities have the same sign."""
+        _, A = self._evaluate(st, True)
+        assert A is not None
+        b, rows, cols = A.shape
+        if rows != cols or rows == 0:
+            return np.zeros(b, dtype=int)
+        sign, logdet = np.linalg.slogdet(A)
+        return np.where(np.isfinite(logdet), sign, 0.0).astype(int)
 
     def _step(self, st: State, dx: np.ndarray) -> State:
         dx = dx * self.col_scale

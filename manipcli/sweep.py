@@ -30,7 +30,7 @@ from .analysis import (
     one_blas_thread,
 )
 from .assembly import assemble, constraint, internal_reference
-from .closure import STATUS_OK, Closure, Solved, State
+from .closure import STATUS_OK, STATUS_OTHER_MODE, Closure, Solved, State
 from .errors import AnalysisError
 from .loader import Loaded
 from .model import WeightMatrices
@@ -164,6 +164,8 @@ class Sweep:
         free = np.ones(len(names), dtype=bool)
         free[self.idx] = False
         self.closure = Closure(self.structure, free, length_scale=self.asm.length_scale)
+        #: The file's assembly mode (the sign of the closure Jacobian's determinant; 0: unknown).
+        self.mode = int(self.closure.mode(self.closure.initial(self.structure.q0[None]))[0])
         self.shape = tuple(v.n for v in vary)
         self.size = int(np.prod(self.shape)) if self.shape else 1
         self.scale = np.array([self.mech.angle_scale if not self.structure.prismatic[j] else 1.0 for j in self.idx])
@@ -258,7 +260,7 @@ class Sweep:
         # Repair: a point that failed from one neighbour may close from another closed one
         # (near the workspace boundary the first start can be poor).
         tried: set[tuple[int, int]] = set()
-        for _ in range(4):
+        for _ in range(self.repair_rounds):
             cand = {}
             for f in np.nonzero(status != STATUS_OK)[0].tolist():
                 for nb in self._neighbours(int(f)):
@@ -276,6 +278,10 @@ class Sweep:
             Q[good], P[good], R[good] = sol.state.Q[fixed], sol.state.P[fixed], sol.state.R[fixed]
             residual[good], status[good] = sol.residual[fixed], STATUS_OK
         return State(Q, P, R), residual, status
+
+    #: Rounds of the repair pass: each tries every point not closed from one more closed
+    #: neighbour (a point fixed in one round can serve its neighbours in the next).
+    repair_rounds = 12
 
     #: The seed is reached from the file's configuration in steps of this size (radians, or
     #: lengths in units of the mechanism's length) ...
@@ -321,6 +327,13 @@ class Sweep:
                 )
                 break
         assert sol is not None
+        if sol.status[0] == STATUS_OK:
+            self._keep_mode(sol)
+            if sol.status[0] == STATUS_OTHER_MODE:
+                self.notes.append(
+                    "the continuation from the file's configuration reached the nearest grid point only on "
+                    "another assembly mode; no point of the grid was closed on the file's"
+                )
         return seed, st, sol
 
     def _neighbours(self, flat: int) -> Iterator[int]:
@@ -361,7 +374,35 @@ class Sweep:
             retry = self.closure.solve(sol.state.take(again))
             sol.state.Q[again], sol.state.P[again], sol.state.R[again] = retry.state.Q, retry.state.P, retry.state.R
             sol.residual[again], sol.status[again] = retry.residual, retry.status
+        self._keep_mode(sol, State(Q[src], P[src], R[src]))
         return sol
+
+    #: Where no determinant tells the mode: the largest motion of the object from the
+    #: neighbour a point is closed from, in radians and in units of the mechanism's length; a
+    #: larger one is taken for a jump to another assembly.
+    max_jump = 0.5
+
+    def _keep_mode(self, sol: Solved, source: State | None = None) -> None:
+        """Mark the closed points of ``sol`` that lie on another assembly mode than the file's
+        (the solver can jump to another branch near a singularity): where the closure's
+        Jacobian is square, by the sign of its determinant, which changes only through a
+        singularity; elsewhere, by a jump of the object of more than :attr:`max_jump` from the
+        closed ``source`` it started from (near a singularity a point on the same branch can
+        move further than that per grid step, so the determinant is preferred). The repair pass
+        tries them again from their other neighbours."""
+        ok = np.nonzero(sol.status == STATUS_OK)[0]
+        if not len(ok):
+            return
+        other = np.zeros(len(ok), dtype=bool)
+        if self.mode != 0:
+            mode = self.closure.mode(sol.state.take(ok))
+            other |= (mode != 0) & (mode != self.mode)
+        elif source is not None:
+            turn = np.swapaxes(source.R[ok], 1, 2) @ sol.state.R[ok]
+            angle = np.arccos(np.clip((np.trace(turn, axis1=1, axis2=2) - 1.0) / 2.0, -1.0, 1.0))
+            shift = np.linalg.norm(sol.state.P[ok] - source.P[ok], axis=1) / self.asm.length_scale
+            other |= (angle > self.max_jump) | (shift > self.max_jump)
+        sol.status[ok[other]] = STATUS_OTHER_MODE
 
         # --- analysis ---------------------------------------------------------------------------------
 

@@ -17,12 +17,12 @@ if TYPE_CHECKING:  # pragma: no cover - typing only
     from matplotlib.artist import Artist
     from matplotlib.figure import Figure
 
-STATUSES = ("ok", "unreachable", "no_convergence")
+STATUSES = ("ok", "unreachable", "no_convergence", "other_mode")
 SWEEP_STATS = ("min", "max", "isotropy", "volume", "zero", "infinite")
 
 SWEEP_SIZE = (6.0, 4.8)  # inches of `plot_sweep`
-STATUS_COLORS = {"unreachable": "#c4c4c4", "no_convergence": "#5a5a5a"}
-WORKSPACE_STATUS_COLORS = {"unreachable": "#7f7f7f", "no_convergence": "#000000"}
+STATUS_COLORS = {"unreachable": "#c4c4c4", "no_convergence": "#5a5a5a", "other_mode": "#e8a33d"}
+WORKSPACE_STATUS_COLORS = {"unreachable": "#7f7f7f", "no_convergence": "#000000", "other_mode": "#c05000"}
 
 
 def read_sweep(path: str | os.PathLike[str]) -> list[dict[str, str]]:

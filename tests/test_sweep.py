@@ -354,3 +354,102 @@ def test_a_point_that_does_not_close_shows_its_grid_values_only(tmp_path):
         if obj["status"] != "ok":
             assert obj["object"] is None and obj["joints"]["j2"] is None and obj["joints"]["j1"] == 0.587204
             assert "indices" not in obj
+
+
+# --- the file's assembly mode -------------------------------------------------------------------
+
+
+def on_file_branch(q1: float, q5: float, q: np.ndarray, p: np.ndarray) -> bool:
+    """Whether a closed five-bar configuration is the closed form's on the file's branch."""
+    j2, j3, _ = five_bar_ik(q1, q5)
+    turn = angle(j3 - j2) - angle(J3_0 - J2_0)
+    same_object = abs(np.exp(1j * turn) - np.exp(1j * (q1 + q[1] - (0.587204 - 0.444875)))) < 1e-8
+    same_link = abs(np.exp(1j * angle(j3 - (J5 + L5 * np.array([np.cos(q5), np.sin(q5)])))) - np.exp(1j * (q5 + q[3]))) < 1e-8
+    rot = np.array([[np.cos(turn), -np.sin(turn)], [np.sin(turn), np.cos(turn)]])
+    return bool(same_object and same_link and np.allclose(p[:2], j2 + rot @ (P_0 - J2_0), atol=1e-8))
+
+
+def test_the_docs_five_bar_sweep_stays_on_the_files_assembly_mode(loaded):
+    """The example of docs/sweeps.md, 100 x 100 around the unreachable hole: every point the
+    two circles reach is closed, on the file's branch of the closed form (before, 83 of them
+    were on the other assembly mode near the rim of the hole), and no other point is."""
+    sw = Sweep(loaded, [Vary("j1", 0.3, 0.9, 100), Vary("j5", 2.1, 2.7, 100)])
+    state, _, status = sw.close()
+    values = sw.grid_values(np.arange(sw.size))
+    feasible = np.array([reachable(a, b) for a, b in values])
+    assert 400 < (~feasible).sum() < 1000  # the hole is in the grid
+    assert np.array_equal(status == "ok", feasible)
+    for k in np.nonzero(status == "ok")[0]:
+        assert on_file_branch(values[k, 0], values[k, 1], state.Q[k], state.P[k]), k
+
+
+def test_a_coarse_grid_across_the_hole_stays_on_the_files_mode(loaded):
+    """31 x 31 over j1 in [0.3, 2.0]: point 794 (j1 = 2.0, j5 = 2.583) was on the other mode."""
+    sw = Sweep(loaded, [Vary("j1", 0.3, 2.0, 31), Vary("j5", 2.1, 2.7, 31)])
+    state, _, status = sw.close()
+    values = sw.grid_values(np.arange(sw.size))
+    for k in np.nonzero(status == "ok")[0]:
+        assert on_file_branch(values[k, 0], values[k, 1], state.Q[k], state.P[k]), k
+    assert status[794] == "ok"
+
+
+def test_a_four_bar_driven_across_its_toggle():
+    """specs/fourbar_fig1d.yaml (non-Grashof: the crank j1 cannot turn fully) swept over half a
+    turn: the rocker angle j4 follows the closed form on the file's branch up to the toggles,
+    where coupler and rocker line up, and no point past them is closed."""
+    L = manipcli.load(SPECS / "fourbar_fig1d.yaml")
+    A, B = np.array([0.0, 0.0]), np.array([2.0, 0.0])
+    crank, rocker = 1.0, 1.5
+    j2_0 = A + crank * np.array([np.cos(np.radians(60)), np.sin(np.radians(60))])
+    j3_0 = B + rocker * np.array([np.cos(np.radians(100)), np.sin(np.radians(100))])
+    coupler = np.linalg.norm(j3_0 - j2_0)
+    def cross(u: np.ndarray, v: np.ndarray) -> float:
+        return float(u[0] * v[1] - u[1] * v[0])
+
+    side0 = np.sign(cross(B - j2_0, j3_0 - j2_0))
+
+    def j4_closed_form(q1: float) -> float | None:
+        j2 = A + crank * np.array([np.cos(q1), np.sin(q1)])
+        d = np.linalg.norm(B - j2)
+        if not abs(coupler - rocker) < d < coupler + rocker:
+            return None
+        a = (coupler**2 - rocker**2 + d**2) / (2 * d)
+        h = np.sqrt(max(coupler**2 - a**2, 0.0))
+        u = (B - j2) / d
+        j3 = j2 + a * u + side0 * h * np.array([-u[1], u[0]])
+        return float(np.arctan2(*(j3 - B)[::-1]))
+
+    sw = Sweep(L, [Vary("j1", 0.0, 180.0, 181)])
+    points = list(sw.points())
+    assert {p.status for p in points} == {"ok", "unreachable"}
+    crossed = 0
+    for p in points:
+        expected = j4_closed_form(np.radians(p.joints[0]))
+        if p.status == "ok":
+            assert expected is not None
+            assert np.exp(1j * np.radians(p.joints[2])) == pytest.approx(np.exp(1j * expected), abs=1e-8)
+        else:
+            crossed += 1
+            assert expected is None, p.joints[0]  # out of reach past the toggle, by the closed form
+    assert crossed > 10  # the sweep runs past the toggle
+
+
+def test_the_stewart_platform_keeps_its_assembly_mode():
+    """A Stewart sweep over two legs: every point closes and the platform's pose moves
+    continuously over the grid (neighbouring points' orientations differ by a small rotation):
+    its closure has more unknowns than rows (the legs' passive joints), so no determinant tells
+    the mode, and the sweep checks that the object does not jump."""
+    import mechanisms as M
+
+    L = manipcli.load(M.stewart())
+    ch = L.kinematics.structure
+    legs = [n for n, p in zip(ch.joint_names, ch.prismatic, strict=True) if p]
+    q0 = dict(zip(ch.joint_names, ch.q0, strict=True))
+    sw = Sweep(L, [Vary(legs[0], q0[legs[0]] - 0.08, q0[legs[0]] + 0.08, 9), Vary(legs[3], q0[legs[3]] - 0.08, q0[legs[3]] + 0.08, 9)])
+    state, _, status = sw.close()
+    assert set(status) == {"ok"} and sw.mode == 0
+    R = state.R.reshape(9, 9, 3, 3)
+    for i in range(9):
+        for j in range(8):
+            turn = np.arccos(np.clip((np.trace(R[i, j].T @ R[i, j + 1]) - 1) / 2, -1, 1))
+            assert turn < 0.05
