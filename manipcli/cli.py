@@ -302,7 +302,7 @@ def sweep(
     from .sweep import start_workers
 
     executor = None
-    progress, advance = _progress(sw.size)
+    progress, advance, analysed = _progress(sw.size)
     kind = "csv" if format is SweepFormat.csv else "json"
     try:
         # workers that end with this process, even killed (a killed sweep leaves nothing running)
@@ -311,7 +311,8 @@ def sweep(
             # the rows are kept in a temporary file only when a map is drawn from them
             tee = stack.enter_context(tempfile.TemporaryFile("w+", encoding="utf-8")) if plot else None
             with progress, open_output(output) as out:
-                for piece in sweep_text(format.value, sw, sw.lines(kind, progress=advance, executor=executor)):
+                lines = sw.lines(kind, progress=advance, executor=executor, analysed=analysed)
+                for piece in sweep_text(format.value, sw, lines):
                     out.write(piece)
                     if tee is not None:
                         tee.write(piece)
@@ -337,21 +338,42 @@ def sweep(
             executor.shutdown(wait=True, cancel_futures=True)
 
 
-def _progress(total: int) -> tuple[AbstractContextManager[Any], Callable[[int], None] | None]:
-    """A rich progress bar on standard error for long runs, when it is a terminal.
+def _progress(
+    total: int,
+) -> tuple[AbstractContextManager[Any], Callable[[int], None] | None, Callable[[int], None] | None]:
+    """Rich progress bars on standard error for long runs, when it is a terminal: the points
+    closed and the points analysed, each as it happens, with its rate in points per second.
 
-    Taking the bar away never fails: a terminal gone (``SIGHUP``) does not replace the error or
+    Taking the bars away never fails: a terminal gone (``SIGHUP``) does not replace the error or
     the signal that ends the sweep."""
     import contextlib
 
     if total < 2000 or not sys.stderr.isatty():
-        return contextlib.nullcontext(), None
+        return contextlib.nullcontext(), None, None
     from rich.console import Console
-    from rich.progress import Progress
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
-    bar = Progress(console=Console(stderr=True), transient=True)
-    task = bar.add_task("closing", total=total)
-    return _shown_while(bar), lambda k: bar.advance(task, k)
+    bar = Progress(
+        TextColumn("{task.description:>9}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TextColumn("{task.fields[rate]}"),
+        TimeElapsedColumn(),
+        console=Console(stderr=True),
+        transient=True,
+    )
+    closing = bar.add_task("closing", total=total, rate="")
+    analysing = bar.add_task("analysing", total=total, rate="")
+
+    def advance(task: Any) -> Callable[[int], None]:
+        def step(k: int) -> None:
+            bar.advance(task, k)
+            speed = bar.tasks[task].speed
+            bar.update(task, rate=f"{speed:,.0f} points/s" if speed else "")
+
+        return step
+
+    return _shown_while(bar), advance(closing), advance(analysing)
 
 
 def _shown_while(bar: Any) -> AbstractContextManager[None]:

@@ -237,10 +237,8 @@ class Sweep:
             cpts = np.fromiter(cand.keys(), dtype=int)
             pts = fine(cpts)
             src = fine(np.fromiter(cand.values(), dtype=int))
-            self._solve_from(pts, src, values, Q, P, R, residual, status, done)
+            self._solve_from(pts, src, values, Q, P, R, residual, status, done, progress)
             cdone.update(cand.keys())
-            if progress:
-                progress(len(pts))
             frontier = list(cpts)
         rest = np.nonzero(~done)[0]
         if len(rest):
@@ -253,9 +251,7 @@ class Sweep:
                     at = np.where(np.abs(ax[at - 1] - sub[a]) <= np.abs(ax[at] - sub[a]), at - 1, at)
                 near.append(ax[at])
             src = np.ravel_multi_index(tuple(near), self.shape)
-            self._solve_from(rest, src, values, Q, P, R, residual, status, done)
-            if progress:
-                progress(len(rest))
+            self._solve_from(rest, src, values, Q, P, R, residual, status, done, progress)
 
         # Repair: a point that failed from one neighbour may close from another closed one
         # (near the workspace boundary the first start can be poor).
@@ -349,18 +345,20 @@ class Sweep:
         step = abs(v.stop - v.start) / (v.n - 1) * abs(self.scale[axis]) / unit
         return int(min(8, max(1, np.floor(0.1 / step)))) if step > 0 else 1
 
-    #: Points closed together at most (bounds the memory of the stacked solve).
-    block = 8192
+    #: Points closed together at most (bounds the memory of the stacked solve, and is the
+    #: step of the progress bar).
+    block = 2048
 
-    def _solve_from(self, pts, src, values, Q, P, R, residual, status, done) -> None:
-        """Close the points ``pts`` starting from the closed points ``src``; store the results."""
-        if len(pts) > self.block:
-            for a in range(0, len(pts), self.block):
-                self._solve_from(pts[a : a + self.block], src[a : a + self.block], values, Q, P, R, residual, status, done)
-            return
-        sol = self._solve_near(pts, src, values, Q, P, R)
-        Q[pts], P[pts], R[pts] = sol.state.Q, sol.state.P, sol.state.R
-        residual[pts], status[pts], done[pts] = sol.residual, sol.status, True
+    def _solve_from(self, pts, src, values, Q, P, R, residual, status, done, progress=None) -> None:
+        """Close the points ``pts`` starting from the closed points ``src``, a block at a time;
+        store the results, and tell ``progress`` after each block."""
+        for a in range(0, len(pts), self.block):
+            block, start = pts[a : a + self.block], src[a : a + self.block]
+            sol = self._solve_near(block, start, values, Q, P, R)
+            Q[block], P[block], R[block] = sol.state.Q, sol.state.P, sol.state.R
+            residual[block], status[block], done[block] = sol.residual, sol.status, True
+            if progress:
+                progress(len(block))
 
     def _solve_near(self, pts, src, values, Q, P, R) -> Solved:
         """Close ``pts`` from the closed points ``src`` a few grid steps away: at most
@@ -438,8 +436,17 @@ class Sweep:
                 analysis = next(analysed) if info.status == STATUS_OK else None
                 yield Point(info.index, info.joints, info.status, info.residual, info.object_point, analysis)
 
-    def lines(self, kind: str, progress: Callable[[int], None] | None = None, executor: Any = None) -> Iterator[str]:
+    def lines(
+        self,
+        kind: str,
+        progress: Callable[[int], None] | None = None,
+        executor: Any = None,
+        analysed: Callable[[int], None] | None = None,
+    ) -> Iterator[str]:
         """Every grid point as a text line (``csv`` or ``json``), in grid order.
+
+        ``progress`` is told how many points each step of the closure closed, ``analysed`` how
+        many rows each chunk gave, as they are made.
 
         With an ``executor`` (a process pool, e.g. :func:`start_workers`), chunks are analysed
         and formatted in parallel, a few ahead of the one being written. When the lines are not
@@ -449,18 +456,24 @@ class Sweep:
         fmt = row_format(self)
         pending: list[Any] = []
         window = 2 * max(1, getattr(executor, "_max_workers", 1))
+
+        def done(rows: list[str]) -> list[str]:
+            if analysed:
+                analysed(len(rows))
+            return rows
+
         try:
             for infos, Q, P in self._chunks(progress):
                 J_a, J_p, G, offset = self.constraint_of(Q, P)
                 args = (kind, fmt, self.layout, self.weights, self.tol, J_a, J_p, G, offset, infos)
                 if executor is None:
-                    yield from analyse_and_format(*args)
+                    yield from done(analyse_and_format(*args))
                     continue
                 pending.append(executor.submit(analyse_and_format, *args))
                 if len(pending) >= window:
-                    yield from pending.pop(0).result()
+                    yield from done(pending.pop(0).result())
             while pending:
-                yield from pending.pop(0).result()
+                yield from done(pending.pop(0).result())
         finally:
             for fut in pending:
                 fut.cancel()

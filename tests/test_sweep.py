@@ -453,3 +453,46 @@ def test_the_stewart_platform_keeps_its_assembly_mode():
         for j in range(8):
             turn = np.arccos(np.clip((np.trace(R[i, j].T @ R[i, j + 1]) - 1) / 2, -1, 1))
             assert turn < 0.05
+
+
+def test_progress_shows_closure_and_analysis_on_a_terminal_only(tmp_path):
+    """On a terminal, two bars run as the work happens, closing and analysing, each with its rate;
+    on a pipe, standard error stays empty."""
+    import os
+    import pty
+    import select
+    import subprocess
+    import sys
+    import time
+
+    args = [sys.executable, "-m", "manipcli", "sweep", str(FIVEBAR), "--vary", "j1=0.3:0.9:100", "--vary", "j5=2.1:2.7:100"]
+    master, slave = pty.openpty()
+    env = {**os.environ, "TERM": "xterm-256color"}  # a terminal that draws (the suite's is "dumb")
+    proc = subprocess.Popen(
+        [*args, "-o", str(tmp_path / "s.csv")], stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=slave, env=env
+    )
+    os.close(slave)
+    seen = b""
+    deadline = time.monotonic() + 120
+    try:
+        while time.monotonic() < deadline:
+            ready, _, _ = select.select([master], [], [], 0.5)
+            if ready:
+                try:
+                    chunk = os.read(master, 65536)
+                except OSError:
+                    break
+                if not chunk:
+                    break
+                seen += chunk
+            elif proc.poll() is not None:
+                break
+        assert proc.wait(timeout=60) == 0
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+        os.close(master)
+    text = seen.decode("utf-8", "replace")
+    assert "closing" in text and "analysing" in text and "points/s" in text
+    quiet = subprocess.run([*args, "-o", str(tmp_path / "t.csv")], capture_output=True, text=True, timeout=120)
+    assert quiet.returncode == 0 and quiet.stderr == ""
