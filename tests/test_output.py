@@ -141,19 +141,17 @@ def test_dash_is_standard_output():
     assert out.exit_code == 0 and out.stdout.startswith("{")
 
 
-def test_standard_output_named_as_a_path_when_it_is_a_pipe(tmp_path):
-    """``-o /dev/stdout`` with standard output a pipe (it failed: the rename went to a
-    ``pipe:[...]`` name). Named here through a private link to ``/proc/self/fd/1``, so that no
-    node of the machine's ``/dev`` is involved even if the writer were wrong."""
-    import subprocess
-    import sys
-
+def test_a_link_to_a_pipe_is_written_through(tmp_path):
+    """``-o`` naming a pipe through a symbolic link (as a name for standard output does when it
+    is a pipe: the rename used to go to the link's ``pipe:[...]`` target and fail). The pipe is a
+    FIFO of the test's own directory; nothing outside it is named."""
+    fifo = tmp_path / "pipe"
+    os.mkfifo(fifo)
     link = tmp_path / "stdout"
-    link.symlink_to("/proc/self/fd/1")
-    out = subprocess.run(
-        [sys.executable, "-m", "manipcli", "analyze", FIVEBAR, "-f", "json", "-o", str(link)],
-        capture_output=True, text=True, timeout=120,
-    )
-    assert out.returncode == 0, out.stderr
-    assert out.stdout.startswith("{") and '"fivebar-a"' in out.stdout
-    assert link.is_symlink() and leftovers(tmp_path) == []
+    link.symlink_to(fifo)
+    t, got = read_fifo(fifo)
+    out = CliRunner().invoke(app, ["analyze", FIVEBAR, "-f", "json", "-o", str(link)])
+    t.join(10)
+    assert out.exit_code == 0, out.output
+    assert got and got[0].startswith(b"{") and b'"fivebar-a"' in got[0]
+    assert link.is_symlink() and stat.S_ISFIFO(fifo.stat().st_mode) and leftovers(tmp_path) == []
