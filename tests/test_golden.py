@@ -52,3 +52,25 @@ def test_compare_accepts_a_change_within_tolerance():
     now = copy.deepcopy(stored)
     now["kinematic"]["eigenvalues"][1] *= 1 + 0.1 * DEFAULT_RTOL
     assert compare(stored, now) == []
+
+
+@pytest.mark.parametrize("spec", SPEC_FILES, ids=lambda p: p.stem)
+def test_stored_length_scale_is_the_spread_about_the_centroid(spec):
+    """``rank.length_scale`` of every golden file against the reference kinematics of
+    ``tests/mechanisms.py`` (DH chains and contact frames written from the interface, not the
+    package's): the largest distance of a joint origin or contact point from their centroid.
+    The eigenvalues of the same files are held against brute force in test_examples."""
+    import numpy as np
+    import yaml
+
+    import mechanisms as M
+
+    mech = yaml.safe_load(spec.read_text())
+    points = [o for limb in mech["limbs"] for o, _, _ in M.chain(mech, limb)[1]]
+    points += [M.contact_frame(mech, c)[0] for c in mech["contacts"]]
+    P = np.array(points)
+    k = 2 if mech.get("planar") else 3
+    centre = P.mean(axis=0)
+    spread = float(np.linalg.norm(P[:, :k] - centre[:k], axis=1).max())
+    stored = json.loads((GOLDEN / f"{spec.stem}.json").read_text())
+    assert stored["rank"]["length_scale"] == pytest.approx(spread if spread > 0 else 1.0, rel=1e-12)
