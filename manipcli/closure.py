@@ -67,6 +67,7 @@ class Solved:
     residual: np.ndarray  # (b,) largest dimensionless residual component
     status: np.ndarray  # (b,) object: STATUS_*
     iterations: np.ndarray  # (b,)
+    mode: np.ndarray  # (b,) int: the assembly mode at the final state (Closure.mode)
 
 
 class Closure:
@@ -165,6 +166,11 @@ class Closure:
         continuous branch between singularities have the same sign."""
         _, A = self._evaluate(st, True)
         assert A is not None
+        return self._mode_of(A)
+
+    @staticmethod
+    def _mode_of(A: np.ndarray) -> np.ndarray:
+        """:meth:`mode` from the closure's Jacobians ``A`` (b, rows, cols)."""
         b, rows, cols = A.shape
         if rows != cols or rows == 0:
             return np.zeros(b, dtype=int)
@@ -238,4 +244,4 @@ class Closure:
             # stationary, stalled, or still far from closing after the iterations: out of reach
             out = (g <= 1e-6 * np.maximum(scale, 1e-300)) | stalled[bad] | (res[bad] > 1e-6)
             status[bad[out]] = STATUS_UNREACHABLE
-        return Solved(st, res, status, iters)
+        return Solved(st, res, status, iters, self._mode_of(A))

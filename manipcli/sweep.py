@@ -371,7 +371,7 @@ class Sweep:
         if len(again):
             retry = self.closure.solve(sol.state.take(again))
             sol.state.Q[again], sol.state.P[again], sol.state.R[again] = retry.state.Q, retry.state.P, retry.state.R
-            sol.residual[again], sol.status[again] = retry.residual, retry.status
+            sol.residual[again], sol.status[again], sol.mode[again] = retry.residual, retry.status, retry.mode
         self._keep_mode(sol, State(Q[src], P[src], R[src]))
         return sol
 
@@ -393,7 +393,7 @@ class Sweep:
             return
         other = np.zeros(len(ok), dtype=bool)
         if self.mode != 0:
-            mode = self.closure.mode(sol.state.take(ok))
+            mode = sol.mode[ok]  # at the final state, from the solver's own last Jacobian
             other |= (mode != 0) & (mode != self.mode)
         elif source is not None:
             turn = np.swapaxes(source.R[ok], 1, 2) @ sol.state.R[ok]
