@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+import orjson
 
 from .analysis import INDEX_NAMES, Analysis, Index
 from .assembly import Assembly
@@ -155,10 +155,15 @@ def sanitize(obj: Any) -> Any:
 
 
 def dumps(data: Any, indent: int | None = 2) -> str:
-    """Strict JSON (``allow_nan=False``), keys in insertion order, non-ASCII text as it is but
-    for U+2028 and U+2029, which are escaped: JavaScript and readers that split lines on them
-    would break a record (a name may hold them)."""
-    text = json.dumps(sanitize(data), indent=indent, allow_nan=False, ensure_ascii=False)
+    """Strict JSON, indented by 2 or (``indent=None``) compact: keys in insertion order, numbers
+    in their shortest round-trip form (orjson), non-finite ones as ``null``, numpy scalars and
+    arrays as numbers and lists, non-ASCII text as it is but for U+2028 and U+2029, which are
+    escaped: JavaScript and readers that split lines on them would break a record (a name may
+    hold them)."""
+    if indent not in (None, 2):
+        raise ValueError(f"indent must be 2 or None, not {indent!r}")
+    option = orjson.OPT_SERIALIZE_NUMPY | (orjson.OPT_INDENT_2 if indent else 0)
+    text = orjson.dumps(data, option=option).decode()
     return text.replace("\u2028", "\\u2028").replace("\u2029", "\\u2029")
 
 

@@ -10,6 +10,7 @@ is written as soon as its chunk is done, so memory stays bounded by the chunk si
 
 from __future__ import annotations
 
+import itertools
 import math
 import re
 from collections.abc import Callable, Iterable, Iterator
@@ -17,6 +18,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+import orjson
 
 from .analysis import (
     DEFAULT_TOL,
@@ -574,7 +576,8 @@ def _open_head(fmt: RowFormat, info: PointInfo, k: int) -> dict[str, Any]:
 
 
 def _cell(x: float | None) -> str:
-    return "" if x is None else repr(x)
+    """One number as :func:`number_cells` writes it."""
+    return "" if x is None or not math.isfinite(x) else orjson.dumps(x).decode()
 
 
 def _csv_head(head: dict[str, Any], k: int) -> str:
@@ -612,34 +615,45 @@ def chunk_lines(kind: str, fmt: RowFormat, infos: list[PointInfo], stacked: Stac
     return rows
 
 
+def number_cells(M: np.ndarray, sep: str = ",") -> list[str]:
+    """Each row of ``M`` (k, m) as its numbers in their shortest round-trip form (orjson, in C),
+    separated by ``sep``; a non-finite number gives an empty cell."""
+    k, m = M.shape
+    if m == 0 or k == 0:
+        return [""] * k
+    text = orjson.dumps(np.ascontiguousarray(M), option=orjson.OPT_SERIALIZE_NUMPY).decode()
+    if "null" in text:
+        text = text.replace("null", "")
+    rows = text[2:-2].split("],[")
+    return [r.replace(",", sep) for r in rows] if sep != "," else rows
+
+
 def _group_csv(fmt: RowFormat, g: Group, infos: list[PointInfo], k: int) -> list[str]:
-    """CSV rows of one rank group: one ``%`` template formats each row in one call."""
-    q = len(fmt.joint_names)
-    head = np.array([np.concatenate([info.joints, [info.residual], info.object_point[:k]]) for info in infos]).tolist()
-    margins = ["" if not math.isfinite(m) else repr(m) for m in g.margins.tolist()]
-    n_dims = len(fmt.mobility_keys) + len(fmt.statics_keys)
-    ints = np.column_stack(
-        [g.mobility[key] for key in fmt.mobility_keys] + [np.full(len(infos), g.statics[key]) for key in fmt.statics_keys]
-    ).tolist()
-    parts = ["%d," + ",".join(["%r"] * q) + ",ok,%r," + ",".join(["%r"] * k) + ",%s," + ",".join(["%d"] * n_dims)]
-    blocks: list[np.ndarray] = []
+    """CSV rows of one rank group: every block of cells is formatted for the whole group at
+    once (:func:`number_cells`), then each row is one join."""
+    n = len(infos)
+    points = [str(info.index) for info in infos]
+    joints = number_cells(np.array([info.joints for info in infos], dtype=float))
+    place = number_cells(
+        np.array([[info.residual, *info.object_point[:k]] for info in infos], dtype=float).reshape(n, 1 + k)
+    )
+    margins = number_cells(g.margins.astype(float).reshape(n, 1))
+    dims = number_cells(
+        np.column_stack(
+            [g.mobility[key] for key in fmt.mobility_keys] + [np.full(n, g.statics[key]) for key in fmt.statics_keys]
+        ).astype(np.int64)
+    )
+    cells: list[Iterable[str]] = [points, joints, itertools.repeat("ok"), place, margins, dims]
     for name in INDEX_NAMES:
         ix = g.indices[name]
-        lam = ix.eigenvalues
-        summaries = _summaries(lam, ix.zero)
-        if summaries is not None:
-            blocks += summaries
-            parts.append(",".join(["%r"] * len(SUMMARY)))
+        summaries = _summaries(ix.eigenvalues, ix.zero)
+        if summaries is None:
+            cells.append(itertools.repeat("," * (len(SUMMARY) - 1)))
         else:
-            parts.append("," * (len(SUMMARY) - 1))
-        parts.append(f"{ix.zero},{ix.infinite}," + ";".join(["%r"] * lam.shape[1]))
-        blocks += [lam[:, c] for c in range(lam.shape[1])]
-    template = ",".join(parts)
-    tails = np.column_stack(blocks).tolist() if blocks else [[] for _ in infos]
-    return [
-        template % (info.index, *head[r][:q], *head[r][q:], margins[r], *ints[r], *tails[r])
-        for r, info in enumerate(infos)
-    ]
+            cells.append(number_cells(np.column_stack(summaries)))
+        cells.append(itertools.repeat(f"{ix.zero},{ix.infinite}"))
+        cells.append(number_cells(ix.eigenvalues, ";"))
+    return [",".join(row) for row in zip(*cells)]
 
 
 def _group_json(fmt: RowFormat, g: Group, infos: list[PointInfo], k: int) -> list[str]:
