@@ -32,7 +32,16 @@ from .analysis import (
     one_blas_thread,
 )
 from .assembly import assemble, constraint, internal_reference
-from .closure import STATUS_OK, STATUS_OTHER_MODE, Closure, Solved, State
+from .closure import (
+    STATUS_OK,
+    STATUS_OTHER_MODE,
+    STATUS_UNREACHABLE,
+    Closure,
+    Solved,
+    State,
+    exp_rotation,
+    log_rotation,
+)
 from .errors import AnalysisError
 from .loader import Loaded
 from .model import WeightMatrices
@@ -99,6 +108,30 @@ def check_grid(vary: list[Vary]) -> None:
         raise ValueError(f"the grid has {size:,} points ({shape}); a sweep has at most {MAX_POINTS:,}")
 
 
+@dataclass
+class _Grid:
+    """The closure of a grid as it proceeds: the states, residuals and statuses of its points
+    (status "" while not tried), and the varied joints' values at each (radians / lengths)."""
+
+    state: State
+    residual: np.ndarray
+    status: np.ndarray
+    values: np.ndarray
+
+    def store(self, pts: np.ndarray, sol: Solved, rows: np.ndarray | None = None) -> None:
+        """Keep the solution ``sol`` (its ``rows``, default all) for the grid points ``pts``."""
+        r = slice(None) if rows is None else rows
+        self.state.Q[pts], self.state.P[pts], self.state.R[pts] = sol.state.Q[r], sol.state.P[r], sol.state.R[r]
+        self.residual[pts], self.status[pts] = sol.residual[r], sol.status[r]
+
+
+def _closed_at(grid: _Grid, flat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``flat`` (-1: off the grid), and where it is a closed point."""
+    ok = flat >= 0
+    ok[ok] = grid.status[flat[ok]] == STATUS_OK
+    return flat, ok
+
+
 class Sweep:
     """A grid over ``vary`` for a loaded mechanism, ready to run.
 
@@ -107,9 +140,9 @@ class Sweep:
     independently, or when a contact is not bilateral.
     """
 
-    #: Gauss-Newton iterations for a point started from a closed neighbour (it needs 3 or 4
-    #: from a neighbour on the grid; more means it is out of reach or on another branch).
-    layer_iterations = 20
+    #: Gauss-Newton iterations for a point started from closed neighbours (from their
+    #: interpolation it needs 2 or 3; more means it is out of reach or on another branch).
+    layer_iterations = 8
 
     def __init__(
         self,
@@ -189,97 +222,177 @@ class Sweep:
     def _close(self, progress: Callable[[int], None] | None) -> tuple[State, np.ndarray, np.ndarray]:
         n = self.size
         q = len(self.structure.q0)
-        Q = np.empty((n, q))
-        P = np.empty((n, 3))
-        R = np.empty((n, 3, 3))
-        residual = np.full(n, np.inf)
-        status = np.full(n, "", dtype=object)
-        done = np.zeros(n, dtype=bool)
-
-        flat_all = np.arange(n)
-        values = self.grid_values(flat_all)
-        seed, st, sol = self._seed(values)
-        Q[seed], P[seed], R[seed] = st.Q[0], st.P[0], st.R[0]
-        residual[seed], status[seed], done[seed] = sol.residual[0], sol.status[0], True
+        grid = _Grid(
+            State(np.empty((n, q)), np.empty((n, 3)), np.empty((n, 3, 3))),
+            np.full(n, np.inf),
+            np.full(n, "", dtype=object),
+            self.grid_values(np.arange(n)),
+        )
+        seed, st, sol = self._seed(grid.values)
+        grid.store(np.array([seed]), sol)
         if progress:
             progress(1)
-        if status[seed] != STATUS_OK:  # no closed point to continue from: none is reached
-            status[:] = status[seed]
+        if grid.status[seed] != STATUS_OK:  # no closed point to continue from: none is reached
+            grid.status[:] = grid.status[seed]
             if progress:
                 progress(n - 1)
-            return State(Q, P, R), residual, status
-
-        # Coarse to fine: close a coarse sub-grid (through the seed) in breadth-first layers,
-        # each point starting from a closed coarse neighbour; then every other point at once,
-        # from its nearest coarse point (a few grid steps away).
+            return grid.state, grid.residual, grid.status
+        # The coarse lattice: every `stride` grid steps from the seed along each axis, and the
+        # ends of the axis.
         seed_sub = np.unravel_index(seed, self.shape) if self.shape else ()
-        coarse_axes = []
+        coords = []
         for a, size in enumerate(self.shape):
             c = self._coarse_stride(a)
-            coarse_axes.append(np.array(sorted(set(range(int(seed_sub[a]) % c, size, c)) | {0, size - 1})))
-        cshape = tuple(len(ax) for ax in coarse_axes)
+            coords.append(np.array(sorted(set(range(int(seed_sub[a]) % c, size, c)) | {0, size - 1})))
+        self._close_coarse(grid, seed, seed_sub, coords, progress)
+        self._refine(grid, coords, progress)
+        self._repair(grid)
+        return grid.state, grid.residual, grid.status
 
-        def fine(cflat: np.ndarray) -> np.ndarray:
-            sub = np.unravel_index(cflat, cshape)
-            return np.ravel_multi_index(tuple(coarse_axes[a][sub[a]] for a in range(len(cshape))), self.shape)
+    def _flat(self, coords: list[np.ndarray]) -> np.ndarray:
+        """Flat indices (C order) of the grid points whose coordinates along each axis are in ``coords``."""
+        mesh = np.meshgrid(*coords, indexing="ij")
+        return np.ravel_multi_index(tuple(m.ravel() for m in mesh), self.shape)
 
-        cseed = int(np.ravel_multi_index(tuple(int(np.searchsorted(coarse_axes[a], seed_sub[a])) for a in range(len(cshape))), cshape)) if cshape else 0
-        frontier = [cseed]
-        cdone = {cseed}
+    def _offset(self, flat: np.ndarray, axis: int, steps: np.ndarray | int) -> np.ndarray:
+        """The grid points ``steps`` along ``axis`` from ``flat``; -1 where that is off the grid."""
+        stride = math.prod(self.shape[axis + 1 :])
+        at = (flat // stride) % self.shape[axis] + steps
+        return np.where((at >= 0) & (at < self.shape[axis]), flat + steps * stride, -1)
+
+    def _close_coarse(self, grid: _Grid, seed: int, seed_sub: tuple[Any, ...], coords: list[np.ndarray], progress) -> None:
+        """Close the coarse lattice through the seed in breadth-first layers, each point from a
+        closed lattice neighbour, extrapolated along the line from the neighbour's own source
+        (the lattice point one step further back) where that closed too."""
+        cshape = tuple(len(c) for c in coords)
+
+        def fine(csub: tuple[int, ...]) -> int:
+            return int(np.ravel_multi_index(tuple(int(coords[a][csub[a]]) for a in range(len(cshape))), self.shape))
+
+        start = tuple(int(np.searchsorted(coords[a], seed_sub[a])) for a in range(len(cshape)))
+        frontier = [start]
+        seen = {start}
         while frontier:
-            cand: dict[int, int] = {}
+            cand: dict[tuple[int, ...], tuple[int, int, float]] = {}
             for f in frontier:
-                for nb in _grid_neighbours(f, cshape):
-                    if nb in cdone:
-                        continue
-                    if nb not in cand or (status[fine(np.array([cand[nb]]))[0]] != STATUS_OK and status[fine(np.array([f]))[0]] == STATUS_OK):
-                        cand[nb] = f
+                ff = fine(f)
+                if grid.status[ff] != STATUS_OK:
+                    continue
+                for a in range(len(cshape)):
+                    for sign in (-1, 1):
+                        nb = f[:a] + (f[a] + sign,) + f[a + 1 :]
+                        if not 0 <= nb[a] < cshape[a] or nb in seen or nb in cand:
+                            continue
+                        back = f[:a] + (f[a] - sign,) + f[a + 1 :]
+                        far, weight = -1, 0.0
+                        if 0 <= back[a] < cshape[a] and grid.status[fine(back)] == STATUS_OK:
+                            far = fine(back)
+                            weight = -abs(coords[a][nb[a]] - coords[a][f[a]]) / abs(coords[a][f[a]] - coords[a][back[a]])
+                        cand[nb] = (ff, far, weight)
             if not cand:
                 break
-            cpts = np.fromiter(cand.keys(), dtype=int)
-            pts = fine(cpts)
-            src = fine(np.fromiter(cand.values(), dtype=int))
-            self._solve_from(pts, src, values, Q, P, R, residual, status, done, progress)
-            cdone.update(cand.keys())
-            frontier = list(cpts)
-        rest = np.nonzero(~done)[0]
-        if len(rest):
-            sub = np.unravel_index(rest, self.shape)
-            near = []
+            pts = np.array([fine(c) for c in cand], dtype=int)
+            starts = list(cand.values())
+            near = np.array([v[0] for v in starts], dtype=int)
+            behind = np.array([v[1] for v in starts], dtype=int)
+            share = np.array([v[2] for v in starts], dtype=float)
+            self._solve_layer(grid, pts, near, behind, share, progress)
+            seen.update(cand)
+            frontier = list(cand)
+
+    def _refine(self, grid: _Grid, coords: list[np.ndarray], progress) -> None:
+        """Refine the lattice, an axis at a time, by the midpoints of its gaps until it is the
+        whole grid. Each added point lies between two lattice points along that axis and
+        starts from their interpolation (a second-order predictor); at the edge of the grid,
+        or where one of the two did not close, it is extrapolated from the two closed lattice
+        points on one side."""
+        coords = list(coords)
+        while any(len(c) < size for c, size in zip(coords, self.shape, strict=True)):
             for a in range(len(self.shape)):
-                ax = coarse_axes[a]
-                at = np.clip(np.searchsorted(ax, sub[a]), 1, len(ax) - 1) if len(ax) > 1 else np.zeros(len(rest), dtype=int)
-                if len(ax) > 1:
-                    at = np.where(np.abs(ax[at - 1] - sub[a]) <= np.abs(ax[at] - sub[a]), at - 1, at)
-                near.append(ax[at])
-            src = np.ravel_multi_index(tuple(near), self.shape)
-            self._solve_from(rest, src, values, Q, P, R, residual, status, done, progress)
+                c = coords[a]
+                gap = np.diff(c)
+                i = np.nonzero(gap > 1)[0]
+                if not len(i):
+                    continue
+                mids = c[i] + gap[i] // 2
+                sub = list(coords)
+                sub[a] = mids
+                pts = self._flat(sub)
+                # per added point: its mid's index k among `mids`, the same for every point of a line
+                k = np.broadcast_to(
+                    np.arange(len(mids)).reshape([-1 if b == a else 1 for b in range(len(self.shape))]),
+                    [len(x) for x in sub],
+                ).ravel()
+                m = mids[k]
+                lo, hi = c[i[k]], c[i[k] + 1]
+                lo2 = np.where(i[k] > 0, c[np.maximum(i[k] - 1, 0)], -1)
+                hi2 = np.where(i[k] + 2 < len(c), c[np.minimum(i[k] + 2, len(c) - 1)], -1)
 
-        # Repair: a point that failed from one neighbour may close from another closed one
-        # (near the workspace boundary the first start can be poor).
-        tried: set[tuple[int, int]] = set()
-        for _ in range(self.repair_rounds):
-            cand = {}
-            for f in np.nonzero(status != STATUS_OK)[0].tolist():
-                for nb in self._neighbours(int(f)):
-                    if status[nb] == STATUS_OK and (int(f), nb) not in tried:
-                        cand[int(f)] = nb
-                        tried.add((int(f), nb))
-                        break
-            if not cand:
-                break
-            pts = np.fromiter(cand.keys(), dtype=int)
-            src = np.fromiter(cand.values(), dtype=int)
-            sol = self._solve_near(pts, src, values, Q, P, R)
-            fixed = sol.status == STATUS_OK
-            good = pts[fixed]
-            Q[good], P[good], R[good] = sol.state.Q[fixed], sol.state.P[fixed], sol.state.R[fixed]
-            residual[good], status[good] = sol.residual[fixed], STATUS_OK
-        return State(Q, P, R), residual, status
+                step = math.prod(self.shape[a + 1 :])
+                (f_lo, ok_lo), (f_hi, ok_hi), (f_lo2, ok_lo2), (f_hi2, ok_hi2) = (
+                    _closed_at(grid, np.where(x >= 0, pts + (x - m) * step, -1)) for x in (lo, hi, lo2, hi2)
+                )
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    t_mid = (m - lo) / (hi - lo)
+                    t_lo = -(m - lo) / (lo - lo2)
+                    t_hi = -(hi - m) / (hi2 - hi)
+                both, only_lo, only_hi = ok_lo & ok_hi, ok_lo & ~ok_hi, ok_hi & ~ok_lo
+                near = np.select([ok_lo, ok_hi], [f_lo, f_hi], -1)
+                far = np.select([both, only_lo & ok_lo2, only_hi & ok_hi2], [f_hi, f_lo2, f_hi2], -1)
+                weight = np.select([both, only_lo & ok_lo2, only_hi & ok_hi2], [t_mid, t_lo, t_hi], 0.0)
+                has = near >= 0
+                self._solve_layer(grid, pts[has], near[has], far[has], weight[has], progress)
+                if progress and (~has).any():
+                    progress(int((~has).sum()))  # left to the repair pass
+                coords[a] = np.union1d(c, mids)
 
-    #: Rounds of the repair pass: each tries every point not closed from one more closed
-    #: neighbour (a point fixed in one round can serve its neighbours in the next).
-    repair_rounds = 12
+    def _repair(self, grid: _Grid) -> None:
+        """Close the points left: a point that failed from one neighbour may close from another
+        closed one (near the workspace boundary the first start can be poor), and a point that
+        had no closed lattice neighbour is reached from the closed points around it. Each round
+        tries every point not closed from one more closed grid neighbour, extrapolated along the
+        line through it where the next point on that line closed too; a point fixed in one
+        round serves its neighbours in the next. Each pair of neighbours is tried once, so the
+        rounds end; the points never closed are out of reach."""
+        directions = [(a, sign) for a in range(len(self.shape)) for sign in (-1, 1)]
+        tried = np.zeros((self.size, len(directions)), dtype=bool)
+        across = np.zeros(self.size, dtype=bool)
+        while True:
+            pending = np.nonzero(grid.status != STATUS_OK)[0]
+            near = np.full(len(pending), -1)
+            far = np.full(len(pending), -1)
+            for d, (a, sign) in enumerate(directions):
+                nb = self._offset(pending, a, sign)
+                use = (near < 0) & (nb >= 0) & ~tried[pending, d]
+                use[use] = grid.status[nb[use]] == STATUS_OK
+                near[use] = nb[use]
+                tried[pending[use], d] = True
+                beyond = self._offset(nb[use], a, sign)
+                beyond[beyond >= 0] = np.where(grid.status[beyond[beyond >= 0]] == STATUS_OK, beyond[beyond >= 0], -1)
+                far[use] = beyond
+            has = near >= 0
+            if not has.any():
+                # Across a gap: a point never tried starts from the last iterate of a neighbour
+                # that failed (along a line the chain may close again past a stretch where it
+                # opens); it counts only if it lands on the file's mode.
+                for a, sign in directions:
+                    nb = self._offset(pending, a, sign)
+                    use = (near < 0) & (nb >= 0) & (grid.status[pending] == "") & ~across[pending]
+                    use[use] = ~np.isin(grid.status[nb[use]], (STATUS_OK, ""))
+                    near[use] = nb[use]
+                across[pending[near >= 0]] = True
+                has = near >= 0
+                if not has.any():
+                    break
+            pts = pending[has]
+            sol = self._solve_near(grid, pts, near[has], far[has], np.full(len(pts), -1.0))
+            fixed = np.nonzero(sol.status == STATUS_OK)[0]
+            grid.store(pts[fixed], sol, fixed)
+            failed = np.nonzero(sol.status != STATUS_OK)[0]
+            untried = grid.status[pts[failed]] == ""
+            grid.store(pts[failed[untried]], sol, failed[untried])  # tried now: keep why it failed
+        grid.status[grid.status == ""] = STATUS_UNREACHABLE
+
 
     #: The seed is reached from the file's configuration in steps of this size (radians, or
     #: lengths in units of the mechanism's length) ...
@@ -338,43 +451,60 @@ class Sweep:
         return _grid_neighbours(flat, self.shape)
 
     def _coarse_stride(self, axis: int) -> int:
-        """Grid steps between coarse points along an axis: about 0.1 rad (or 0.1 of the
-        characteristic length), at most 8, 1 when the grid itself is that coarse."""
+        """Grid steps between coarse points along an axis: the largest power of two that is at
+        most about 0.1 rad (or 0.1 of the characteristic length), 1 when the grid itself is
+        that coarse."""
         v = self.vary[axis]
         if v.n < 3:
             return 1
         unit = self.asm.length_scale if self.structure.prismatic[self.idx[axis]] else 1.0
         step = abs(v.stop - v.start) / (v.n - 1) * abs(self.scale[axis]) / unit
-        return int(min(8, max(1, np.floor(0.1 / step)))) if step > 0 else 1
+        if not step > 0:
+            return 1
+        stride = 1
+        while stride * 2 * step <= 0.1 and stride * 2 < v.n:
+            stride *= 2
+        return stride
 
     #: Points closed together at most (bounds the memory of the stacked solve, and is the
     #: step of the progress bar).
     block = 2048
 
-    def _solve_from(self, pts, src, values, Q, P, R, residual, status, done, progress=None) -> None:
-        """Close the points ``pts`` starting from the closed points ``src``, a block at a time;
-        store the results, and tell ``progress`` after each block."""
+    def _solve_layer(self, grid: _Grid, pts, near, far, weight, progress=None) -> None:
+        """Close the points ``pts`` from the closed points ``near`` (see :meth:`_solve_near`),
+        a block at a time; store the results, and tell ``progress`` after each block."""
         for a in range(0, len(pts), self.block):
-            block, start = pts[a : a + self.block], src[a : a + self.block]
-            sol = self._solve_near(block, start, values, Q, P, R)
-            Q[block], P[block], R[block] = sol.state.Q, sol.state.P, sol.state.R
-            residual[block], status[block], done[block] = sol.residual, sol.status, True
+            sl = slice(a, a + self.block)
+            sol = self._solve_near(grid, pts[sl], near[sl], far[sl], weight[sl])
+            grid.store(pts[sl], sol)
             if progress:
-                progress(len(block))
+                progress(len(pts[sl]))
 
-    def _solve_near(self, pts, src, values, Q, P, R) -> Solved:
-        """Close ``pts`` from the closed points ``src`` a few grid steps away: at most
-        ``layer_iterations``, then a second, longer attempt for the points that converge slowly
-        (near a singularity); a point still far from closing is out of reach from there."""
-        init = State(Q[src].copy(), P[src].copy(), R[src].copy())
-        init.Q[:, self.idx] = values[pts]
+    def _solve_near(self, grid: _Grid, pts, near, far, weight) -> Solved:
+        """Close ``pts`` starting from the closed points ``near`` a few grid steps away, moved by
+        ``weight`` times the way to ``far`` where ``far`` is a closed point (-1: none): an
+        interpolation (0.5) or a linear extrapolation (-0.5) of the closed configurations.
+        At most ``layer_iterations``, then a second, longer attempt for the points that
+        converge slowly (near a singularity); a point still far from closing is out of reach
+        from there."""
+        source = grid.state.take(near)
+        init = source.take(np.arange(len(near)))
+        two = np.nonzero(far >= 0)[0]
+        if len(two):
+            other = grid.state.take(far[two])
+            w = weight[two]
+            init.Q[two] += w[:, None] * (other.Q - init.Q[two])
+            init.P[two] += w[:, None] * (other.P - init.P[two])
+            turn = log_rotation(np.swapaxes(init.R[two], 1, 2) @ other.R)
+            init.R[two] = init.R[two] @ exp_rotation(w[:, None] * turn)
+        init.Q[:, self.idx] = grid.values[pts]
         sol = self.closure.solve(init, max_iter=self.layer_iterations)
-        again = np.nonzero((sol.status != STATUS_OK) & (sol.residual < 1e-6))[0]
+        again = np.nonzero((sol.residual > self.closure.tol) & (sol.residual < 1e-6))[0]
         if len(again):
             retry = self.closure.solve(sol.state.take(again))
             sol.state.Q[again], sol.state.P[again], sol.state.R[again] = retry.state.Q, retry.state.P, retry.state.R
             sol.residual[again], sol.status[again], sol.mode[again] = retry.residual, retry.status, retry.mode
-        self._keep_mode(sol, State(Q[src], P[src], R[src]))
+        self._keep_mode(sol, source)
         return sol
 
     #: Where no determinant tells the mode: the largest motion of the object from the
@@ -653,7 +783,7 @@ def _group_csv(fmt: RowFormat, g: Group, infos: list[PointInfo], k: int) -> list
             cells.append(number_cells(np.column_stack(summaries)))
         cells.append(itertools.repeat(f"{ix.zero},{ix.infinite}"))
         cells.append(number_cells(ix.eigenvalues, ";"))
-    return [",".join(row) for row in zip(*cells)]
+    return [",".join(row) for row in zip(*cells, strict=False)]  # the constant cells repeat
 
 
 def _group_json(fmt: RowFormat, g: Group, infos: list[PointInfo], k: int) -> list[str]:
