@@ -378,13 +378,12 @@ def _analyze(
     scale = thr / tol
     decided = [
         dec_C,
-        decide(J_a, thr, "J_a", bases=details),  # only its rank is needed unless bases are asked
+        decide(J_a, thr, "J_a"),
         decide(J_p, thr, "J_p"),
-        decide(GT, thr, "G^T", bases=details),
+        decide(GT, thr, "G^T"),
         decide(np.concatenate([J_p, -GT], axis=2), thr, "[J_p -G^T]"),
         decide(np.concatenate([J_a, J_p], axis=2), thr, "J = [J_a J_p]"),
-        # its kernel is needed only where coordinated motions may overlap (see _analyze_group)
-        decide(np.concatenate([J_a, -GT], axis=2), thr, "[J_a -G^T]", bases=True if details else "lazy"),
+        decide(np.concatenate([J_a, -GT], axis=2), thr, "[J_a -G^T]"),
     ]
     ranks = np.stack([dc.rank for dc in decided], axis=1)  # (b, 7)
     margins = np.min(np.stack([dc.margins() for dc in decided], axis=1), axis=1)

@@ -41,29 +41,53 @@ def decision_margin(threshold: float, kept: float | None, dropped: float | None)
 
 @dataclass
 class Decided:
-    """A stack of matrices ``M`` (shape ``(b, rows, cols)``) with their SVDs and ranks."""
+    """A stack of matrices ``M`` (shape ``(b, rows, cols)``) with their singular values and ranks.
+
+    Bases of ``ker M`` and ``ker M^T`` are computed on demand, for the points that need them
+    (:meth:`ker`, :meth:`coker`).
+    """
 
     label: str
-    U: np.ndarray  # (b, rows, rows)
-    s: np.ndarray  # (b, min(rows, cols))
-    Vt: np.ndarray  # (b, cols, cols)
+    M: np.ndarray  # (b, rows, cols)
+    s: np.ndarray  # (b, min(rows, cols)), descending
     rank: np.ndarray  # (b,) int
     threshold: np.ndarray  # (b,)
     rows: int
     cols: int
+    _svd: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None  # (idx, U, Vt) of the last full SVD
 
-    M: np.ndarray | None = None  # kept when the bases are computed on demand
+    def _full(self, idx: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        if self._svd is None or not np.array_equal(self._svd[0], idx):
+            U, _, Vt = np.linalg.svd(self.M[idx], full_matrices=True)
+            self._svd = (idx, U, Vt)
+        return self._svd[1], self._svd[2]
 
     def ker(self, idx: np.ndarray, r: int) -> np.ndarray:
-        """Orthonormal ``ker M`` of the points ``idx`` whose rank is ``r``, shape (k, cols, cols - r)."""
-        if self.M is not None and self.rows and self.cols:  # bases on demand, for these points only
-            _, _, Vt = np.linalg.svd(self.M[idx], full_matrices=True)
-            return np.swapaxes(Vt[:, r:, :], 1, 2)
-        return np.swapaxes(self.Vt[idx, r:, :], 1, 2)
+        """Orthonormal ``ker M`` of the points ``idx`` whose rank is ``r``, shape (k, cols, cols - r).
+
+        With full row rank it is the complement of the row space, from a QR decomposition of
+        ``M^T``; with a lower rank, the trailing right singular vectors (those of the singular
+        values decided to be zero).
+        """
+        k = len(idx)
+        if r >= self.cols:
+            return np.zeros((k, self.cols, 0))
+        if r == 0:
+            return np.broadcast_to(np.eye(self.cols), (k, self.cols, self.cols)).copy()
+        if r == self.rows:
+            return np.linalg.qr(np.swapaxes(self.M[idx], 1, 2), mode="complete")[0][:, :, r:]
+        return np.swapaxes(self._full(idx)[1][:, r:, :], 1, 2)
 
     def coker(self, idx: np.ndarray, r: int) -> np.ndarray:
-        """Orthonormal ``ker M^T``, shape (k, rows, rows - r)."""
-        return self.U[idx, :, r:]
+        """Orthonormal ``ker M^T``, shape (k, rows, rows - r), as :meth:`ker` for ``M^T``."""
+        k = len(idx)
+        if r >= self.rows:
+            return np.zeros((k, self.rows, 0))
+        if r == 0:
+            return np.broadcast_to(np.eye(self.rows), (k, self.rows, self.rows)).copy()
+        if r == self.cols:
+            return np.linalg.qr(self.M[idx], mode="complete")[0][:, :, r:]
+        return self._full(idx)[0][:, :, r:]
 
     def decision(self, i: int) -> RankDecision:
         """The decision of point ``i`` as a :class:`RankDecision`."""
@@ -95,49 +119,19 @@ class Decided:
         return out
 
 
-def decide(
-    M: np.ndarray,
-    threshold: np.ndarray | None,
-    label: str,
-    *,
-    bases: bool | str = True,
-    tol: float = 0.0,
-) -> Decided:
+def decide(M: np.ndarray, threshold: np.ndarray | None, label: str, *, tol: float = 0.0) -> Decided:
     """Decide the rank of every matrix of a stack: singular values above ``threshold`` count.
 
-    ``threshold=None`` takes ``tol * max(1, sigma_max)`` of each matrix. ``bases=False``
-    computes the singular values only (``ker``/``coker`` are then unavailable);
-    ``bases="lazy"`` computes ``ker`` on demand for the points that need it.
+    ``threshold=None`` takes ``tol * max(1, sigma_max)`` of each matrix. Only the singular
+    values are computed here; bases follow on demand (:meth:`Decided.ker`, :meth:`Decided.coker`).
     """
     b, rows, cols = M.shape
+    s = np.linalg.svd(M, compute_uv=False) if rows and cols else np.zeros((b, 0))
     if threshold is None:
-        if rows and cols:
-            U, s, Vt = np.linalg.svd(M, full_matrices=True)
-            threshold = tol * np.maximum(1.0, s[:, 0])
-            rank = np.sum(s > threshold[:, None], axis=1)
-            return Decided(label, U, s, Vt, rank, threshold, rows, cols)
-        threshold = np.full(b, tol)
-    if bases is not True and rows and cols:
-        s = np.linalg.svd(M, compute_uv=False)
-        rank = np.sum(s > np.asarray(threshold)[:, None], axis=1)
-        empty = np.zeros((b, 0, 0))
-        return Decided(
-            label, empty, s, empty, rank, np.asarray(threshold, dtype=float), rows, cols, M if bases == "lazy" else None
-        )
-    if rows == 0 or cols == 0:
-        return Decided(
-            label,
-            np.broadcast_to(np.eye(rows), (b, rows, rows)),
-            np.zeros((b, 0)),
-            np.broadcast_to(np.eye(cols), (b, cols, cols)),
-            np.zeros(b, dtype=int),
-            np.asarray(threshold, dtype=float),
-            rows,
-            cols,
-        )
-    U, s, Vt = np.linalg.svd(M, full_matrices=True)
-    rank = np.sum(s > np.asarray(threshold)[:, None], axis=1)
-    return Decided(label, U, s, Vt, rank, np.asarray(threshold, dtype=float), rows, cols)
+        threshold = tol * np.maximum(1.0, s[:, 0]) if s.shape[1] else np.full(b, tol)
+    threshold = np.asarray(threshold, dtype=float)
+    rank = np.sum(s > threshold[:, None], axis=1)
+    return Decided(label, M, s, rank, threshold, rows, cols)
 
 
 def orth(B: np.ndarray, rank: int) -> np.ndarray:
@@ -149,6 +143,10 @@ def orth(B: np.ndarray, rank: int) -> np.ndarray:
     b, n, k = B.shape
     if rank <= 0 or k == 0:
         return np.zeros((b, n, 0))
+    if k == rank == 1:
+        return B / np.linalg.norm(B, axis=1, keepdims=True)
+    if k == rank:  # independent columns: a QR decomposition spans them (and is cheaper)
+        return np.linalg.qr(B)[0]
     U, _, _ = np.linalg.svd(B, full_matrices=False)
     return U[:, :, :rank]
 
@@ -156,7 +154,9 @@ def orth(B: np.ndarray, rank: int) -> np.ndarray:
 def complement(V: np.ndarray, B: np.ndarray, rank_B: int) -> np.ndarray:
     """Orthonormal bases of the orthogonal complement of ``span B`` inside ``span V``.
 
-    ``V`` (b, n, k) has orthonormal columns and ``span B`` (of dimension ``rank_B``) lies in it.
+    ``V`` (b, n, k) has orthonormal columns and ``span B`` (of dimension ``rank_B``) lies in it,
+    so that ``B = V C`` with ``C = V^T B``: the complement is ``V`` times the orthogonal
+    complement of ``range C`` in ``R^k``, found from a decomposition of the small ``C``.
     """
     b, n, k = V.shape
     m = k - rank_B
@@ -164,9 +164,27 @@ def complement(V: np.ndarray, B: np.ndarray, rank_B: int) -> np.ndarray:
         return np.zeros((b, n, 0))
     if rank_B == 0:
         return V
-    Q = orth(B, rank_B)
-    W = V - Q @ (np.swapaxes(Q, 1, 2) @ V)
-    return orth(W, m)
+    C = np.swapaxes(V, 1, 2) @ B
+    if C.shape[2] == rank_B == 1:
+        U = reflector(C[:, :, 0])
+    elif C.shape[2] == rank_B:  # independent columns
+        U = np.linalg.qr(C, mode="complete")[0]
+    else:
+        U = np.linalg.svd(C, full_matrices=True)[0]
+    return V @ U[:, :, rank_B:]
+
+
+def reflector(c: np.ndarray) -> np.ndarray:
+    """Householder reflectors ``H`` (b, k, k) of a stack of non-zero vectors ``c`` (b, k): ``H`` is
+    orthogonal and symmetric, its first column is ``c`` normalised (up to sign) and the others
+    are an orthonormal basis of the complement of ``c``, as a complete QR decomposition of the
+    single column ``c`` gives."""
+    b, k = c.shape
+    v = c.copy()
+    v[:, 0] += np.where(c[:, 0] >= 0, 1.0, -1.0) * np.linalg.norm(c, axis=1)
+    vv = np.einsum("bi,bi->b", v, v)
+    scale = np.divide(2.0, vv, out=np.zeros_like(vv), where=vv > 0)
+    return np.eye(k) - scale[:, None, None] * (v[:, :, None] * v[:, None, :])
 
 
 def embed(basis: np.ndarray, size: int, start: int) -> np.ndarray:
