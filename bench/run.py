@@ -29,7 +29,7 @@ import manipcli  # noqa: E402
 from manipcli.analysis import Layout, analyze_stack  # noqa: E402
 from manipcli.assembly import constraint, internal_reference  # noqa: E402
 from manipcli.closure import State  # noqa: E402
-from manipcli.sweep import PointInfo, Sweep, Vary, chunk_lines, row_format  # noqa: E402
+from manipcli.sweep import Rows, Sweep, Vary, chunk_lines, row_format  # noqa: E402
 
 
 def batched_rate(make: Callable[[], Sweep], jobs: int = 1, runs: int = 3) -> tuple[float, float]:
@@ -70,8 +70,8 @@ def per_point_rate(sweep: Sweep, count: int) -> float:
         stacked = sweep.analyze_points(sol.state.Q, sol.state.P) if ok else None
         if ok:
             st = sol.state
-        info = PointInfo(i, sol.state.Q[0] / unit, str(sol.status[0]), float(sol.residual[0]), sol.state.P[0])
-        chunk_lines("csv", fmt, [info], stacked)
+        rows = Rows(np.array([i]), sol.state.Q / unit, sol.status, sol.residual, sol.state.P)
+        chunk_lines("csv", fmt, rows, stacked)
     return count / (time.perf_counter() - t0)
 
 

@@ -390,10 +390,17 @@ def _analyze(
 
     L = {k: _chol(W[k], k) for k in ("Wu", "Wq", "Ww", "Wtau")}
     L_inv_T = {k: np.linalg.inv(v.T) if v.size else v for k, v in L.items()}
-    keys, inverse = np.unique(ranks, axis=0, return_inverse=True)
+    # one integer per combination of ranks (each is at most the matrices' size), grouped by a 1-D unique
+    base = 1 + max(C.shape[1], C.shape[2])
+    code = ranks @ (base ** np.arange(ranks.shape[1], dtype=np.int64))
+    if len(code) and (code == code[0]).all():  # the usual case: one group
+        codes, inverse = code[:1], np.zeros(len(code), dtype=int)
+    else:
+        codes, inverse = np.unique(code, return_inverse=True)
     groups = []
-    for g, key in enumerate(keys):
-        idx = np.nonzero(inverse.ravel() == g)[0]
+    for g in range(len(codes)):
+        idx = np.nonzero(inverse == g)[0]
+        key = ranks[idx[0]]
         groups.append(
             _analyze_group(
                 idx, tuple(int(r) for r in key), decided, J_a[idx], G[idx], A[idx], B[idx], L, L_inv_T,

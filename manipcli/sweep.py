@@ -15,7 +15,7 @@ import math
 import re
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 import orjson
@@ -43,6 +43,7 @@ from .closure import (
     log_rotation,
 )
 from .errors import AnalysisError
+from .kinematics import Structure
 from .loader import Loaded
 from .model import WeightMatrices
 
@@ -150,7 +151,7 @@ class Sweep:
         vary: list[Vary],
         *,
         tol: float = DEFAULT_TOL,
-        chunk: int = 512,
+        chunk: int = 2048,
         independence_tol: float = 1e-8,
     ):
         """``independence_tol``: the varied joints' rows of the motions at the file's
@@ -166,6 +167,7 @@ class Sweep:
         self.notes: list[str] = []
         self.tol = tol
         self.chunk = chunk
+        self._executor: Any = None  # the process pool of a run with --jobs, while it closes
         self.structure = loaded.kinematics.structure
         self.asm = assemble(loaded.kinematics)
         self.layout = Layout.of(self.asm)
@@ -213,21 +215,29 @@ class Sweep:
         cols = [self.vary[a].values[sub[a]] * self.scale[a] for a in range(len(self.vary))]
         return np.stack(cols, axis=1) if cols else np.zeros((len(flat), 0))
 
-    def close(self, progress: Callable[[int], None] | None = None) -> tuple[State, np.ndarray, np.ndarray]:
+    def close(
+        self, progress: Callable[[int], None] | None = None, executor: Any = None
+    ) -> tuple[State, np.ndarray, np.ndarray]:
         """Close every grid point by continuation; returns the states, residuals and statuses
-        (on one BLAS thread, as the analysis: the stacked solves are small)."""
-        with one_blas_thread():
-            return self._close(progress)
+        (on one BLAS thread, as the analysis: the stacked solves are small). With an
+        ``executor`` (a process pool), the blocks of each large layer are closed in parallel."""
+        self._executor = executor
+        try:
+            with one_blas_thread():
+                return self._close(progress)
+        finally:
+            self._executor = None
 
     def _close(self, progress: Callable[[int], None] | None) -> tuple[State, np.ndarray, np.ndarray]:
         n = self.size
         q = len(self.structure.q0)
         grid = _Grid(
-            State(np.empty((n, q)), np.empty((n, 3)), np.empty((n, 3, 3))),
+            State(np.zeros((n, q)), np.zeros((n, 3)), np.zeros((n, 3, 3))),
             np.full(n, np.inf),
             np.full(n, "", dtype=object),
             self.grid_values(np.arange(n)),
         )
+        grid.state.Q[:, self.idx] = grid.values  # a point never reached still shows its grid values
         seed, st, sol = self._seed(grid.values)
         grid.store(np.array([seed]), sol)
         if progress:
@@ -353,8 +363,10 @@ class Sweep:
         tries every point not closed from one more closed grid neighbour, extrapolated along the
         line through it where the next point on that line closed too; a point fixed in one
         round serves its neighbours in the next. Each pair of neighbours is tried once, so the
-        rounds end; the points never closed are out of reach."""
+        rounds end; the points never closed are out of reach. On a grid of one axis, a stretch
+        where the chain does not close is crossed (see below)."""
         directions = [(a, sign) for a in range(len(self.shape)) for sign in (-1, 1)]
+        line = sum(size > 1 for size in self.shape) == 1
         tried = np.zeros((self.size, len(directions)), dtype=bool)
         across = np.zeros(self.size, dtype=bool)
         while True:
@@ -371,10 +383,11 @@ class Sweep:
                 beyond[beyond >= 0] = np.where(grid.status[beyond[beyond >= 0]] == STATUS_OK, beyond[beyond >= 0], -1)
                 far[use] = beyond
             has = near >= 0
-            if not has.any():
-                # Across a gap: a point never tried starts from the last iterate of a neighbour
-                # that failed (along a line the chain may close again past a stretch where it
-                # opens); it counts only if it lands on the file's mode.
+            if not has.any() and line:
+                # Across a gap of a line: a point never tried starts from the last iterate of a
+                # neighbour that failed (the chain may close again past a stretch where it
+                # opens); it counts only if it lands on the file's mode. On a grid of more
+                # axes, the closed points around such a stretch reach past it.
                 for a, sign in directions:
                     nb = self._offset(pending, a, sign)
                     use = (near < 0) & (nb >= 0) & (grid.status[pending] == "") & ~across[pending]
@@ -382,8 +395,8 @@ class Sweep:
                     near[use] = nb[use]
                 across[pending[near >= 0]] = True
                 has = near >= 0
-                if not has.any():
-                    break
+            if not has.any():
+                break
             pts = pending[has]
             sol = self._solve_near(grid, pts, near[has], far[has], np.full(len(pts), -1.0))
             fixed = np.nonzero(sol.status == STATUS_OK)[0]
@@ -472,21 +485,25 @@ class Sweep:
 
     def _solve_layer(self, grid: _Grid, pts, near, far, weight, progress=None) -> None:
         """Close the points ``pts`` from the closed points ``near`` (see :meth:`_solve_near`),
-        a block at a time; store the results, and tell ``progress`` after each block."""
-        for a in range(0, len(pts), self.block):
-            sl = slice(a, a + self.block)
-            sol = self._solve_near(grid, pts[sl], near[sl], far[sl], weight[sl])
+        a block at a time, the blocks in the worker processes when there are some (the points
+        of a layer are independent); store the results, and tell ``progress`` after each block."""
+        blocks = [slice(a, a + self.block) for a in range(0, len(pts), self.block)]
+        starts = [self._starts(grid, pts[sl], near[sl], far[sl], weight[sl]) for sl in blocks]
+        pool = self._executor if len(blocks) > 1 else None
+        if pool is not None:
+            futures = [pool.submit(close_block, self.closure, init, self.layer_iterations) for init, _ in starts]
+        for k, (sl, (init, source)) in enumerate(zip(blocks, starts, strict=True)):
+            sol = futures[k].result() if pool is not None else close_block(self.closure, init, self.layer_iterations)
+            self._keep_mode(sol, source)
             grid.store(pts[sl], sol)
             if progress:
                 progress(len(pts[sl]))
 
-    def _solve_near(self, grid: _Grid, pts, near, far, weight) -> Solved:
-        """Close ``pts`` starting from the closed points ``near`` a few grid steps away, moved by
-        ``weight`` times the way to ``far`` where ``far`` is a closed point (-1: none): an
-        interpolation (0.5) or a linear extrapolation (-0.5) of the closed configurations.
-        At most ``layer_iterations``, then a second, longer attempt for the points that
-        converge slowly (near a singularity); a point still far from closing is out of reach
-        from there."""
+    def _starts(self, grid: _Grid, pts, near, far, weight) -> tuple[State, State]:
+        """Where the points ``pts`` start, and the closed points ``near`` they start from: each
+        is ``near`` moved by ``weight`` times the way to ``far`` where ``far`` is a closed point
+        (-1: none), an interpolation (0.5) or a linear extrapolation (-0.5) of the closed
+        configurations, with the varied joints at the point's values."""
         source = grid.state.take(near)
         init = source.take(np.arange(len(near)))
         two = np.nonzero(far >= 0)[0]
@@ -498,12 +515,13 @@ class Sweep:
             turn = log_rotation(np.swapaxes(init.R[two], 1, 2) @ other.R)
             init.R[two] = init.R[two] @ exp_rotation(w[:, None] * turn)
         init.Q[:, self.idx] = grid.values[pts]
-        sol = self.closure.solve(init, max_iter=self.layer_iterations)
-        again = np.nonzero((sol.residual > self.closure.tol) & (sol.residual < 1e-6))[0]
-        if len(again):
-            retry = self.closure.solve(sol.state.take(again))
-            sol.state.Q[again], sol.state.P[again], sol.state.R[again] = retry.state.Q, retry.state.P, retry.state.R
-            sol.residual[again], sol.status[again], sol.mode[again] = retry.residual, retry.status, retry.mode
+        return init, source
+
+    def _solve_near(self, grid: _Grid, pts, near, far, weight) -> Solved:
+        """Close ``pts`` in this process from where :meth:`_starts` puts them (see
+        :func:`close_block`), and mark those that land on another assembly mode."""
+        init, source = self._starts(grid, pts, near, far, weight)
+        sol = close_block(self.closure, init, self.layer_iterations)
         self._keep_mode(sol, source)
         return sol
 
@@ -537,34 +555,33 @@ class Sweep:
         # --- analysis ---------------------------------------------------------------------------------
 
     def constraint_of(self, Q: np.ndarray, P: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """``J_a``, ``J_p`` and ``G`` of closed configurations (joint variables ``Q``, reference
-        points ``P``), ``G`` written about each configuration's centroid, and ``P`` minus it."""
-        frames = self.structure.frames(Q)
-        centre, _ = internal_reference(self.structure, frames)
-        con = constraint(self.structure, frames, centre)
-        act = self.structure.actuated
-        return con.J[:, :, act], con.J[:, :, ~act], con.G, P - centre
+        """:func:`constraint_at` of this sweep's mechanism."""
+        return constraint_at(self.structure, Q, P)
 
     def analyze_points(self, Q: np.ndarray, P: np.ndarray) -> StackedAnalysis:
         """The stacked analysis of closed configurations (no principal directions)."""
         J_a, J_p, G, offset = self.constraint_of(Q, P)
         return analyze_stack(J_a, J_p, G, self.layout, self.weights, offset=offset, tol=self.tol, directions=False)
 
-    def _chunks(self, progress: Callable[[int], None] | None) -> Iterator[tuple[list[PointInfo], np.ndarray, np.ndarray]]:
-        """Close the grid, then yield per chunk: the infos of its points and the closed ones."""
-        state, residual, status = self.close(progress)
+    def _chunks(
+        self, progress: Callable[[int], None] | None, executor: Any = None
+    ) -> Iterator[tuple[Rows, np.ndarray, np.ndarray]]:
+        """Close the grid, then yield per chunk: what is known of its points, and the closed ones'
+        joint variables and reference points."""
+        state, residual, status = self.close(progress, executor)
         unit = np.where(self.structure.prismatic, 1.0, self.mech.angle_scale)
         for start in range(0, self.size, self.chunk):
-            sl = np.arange(start, min(start + self.chunk, self.size))
-            ok = sl[status[sl] == STATUS_OK]
-            infos = [PointInfo(int(i), state.Q[i] / unit, str(status[i]), float(residual[i]), state.P[i]) for i in sl]
-            yield infos, state.Q[ok], state.P[ok]
+            sl = slice(start, min(start + self.chunk, self.size))
+            ok = np.nonzero(status[sl] == STATUS_OK)[0] + start
+            rows = Rows(np.arange(start, sl.stop), state.Q[sl] / unit, status[sl], residual[sl], state.P[sl])
+            yield rows, state.Q[ok], state.P[ok]
 
     def points(self, progress: Callable[[int], None] | None = None) -> Iterator[Point]:
         """Every grid point in grid order, with its analysis (``None`` where not closed)."""
-        for infos, Q, P in self._chunks(progress):
+        for rows, Q, P in self._chunks(progress):
             analysed = iter(self.analyze_points(Q, P) if len(Q) else [])
-            for info in infos:
+            for i in range(len(rows.point)):
+                info = rows.info(i)
                 analysis = next(analysed) if info.status == STATUS_OK else None
                 yield Point(info.index, info.joints, info.status, info.residual, info.object_point, analysis)
 
@@ -595,9 +612,8 @@ class Sweep:
             return rows
 
         try:
-            for infos, Q, P in self._chunks(progress):
-                J_a, J_p, G, offset = self.constraint_of(Q, P)
-                args = (kind, fmt, self.layout, self.weights, self.tol, J_a, J_p, G, offset, infos)
+            for rows, Q, P in self._chunks(progress, executor):
+                args = (kind, fmt, self.structure, self.layout, self.weights, self.tol, Q, P, rows)
                 if executor is None:
                     yield from done(analyse_and_format(*args))
                     continue
@@ -630,6 +646,23 @@ class Point(PointInfo):
     """One row of a sweep: the grid point with its analysis (``None`` where it did not close)."""
 
     analysis: Analysis | None
+
+
+class Rows(NamedTuple):
+    """What a sweep knows of the points of a chunk before their analysis, as arrays (k points)."""
+
+    point: np.ndarray  # (k,) int: grid indices
+    joints: np.ndarray  # (k, q): all joint variables, file units
+    status: np.ndarray  # (k,) str
+    residual: np.ndarray  # (k,)
+    object_point: np.ndarray  # (k, 3)
+
+    def info(self, i: int) -> PointInfo:
+        """Point ``i`` of the chunk."""
+        return PointInfo(int(self.point[i]), self.joints[i], str(self.status[i]), float(self.residual[i]), self.object_point[i])
+
+    def take(self, idx: np.ndarray) -> Rows:
+        return Rows(self.point[idx], self.joints[idx], self.status[idx], self.residual[idx], self.object_point[idx])
 
 
 SUMMARY = ("min", "max", "isotropy", "volume")
@@ -716,7 +749,7 @@ def _csv_head(head: dict[str, Any], k: int) -> str:
     return ",".join(cells)
 
 
-def chunk_lines(kind: str, fmt: RowFormat, infos: list[PointInfo], stacked: StackedAnalysis | None) -> list[str]:
+def chunk_lines(kind: str, fmt: RowFormat, rows: Rows, stacked: StackedAnalysis | None) -> list[str]:
     """The rows of a chunk, in its order: ``csv`` lines or compact JSON objects (no newline).
 
     ``stacked`` is the analysis of the chunk's closed points, in order. Every cell is computed
@@ -726,23 +759,21 @@ def chunk_lines(kind: str, fmt: RowFormat, infos: list[PointInfo], stacked: Stac
 
     k = 2 if fmt.planar else 3
     n_empty = 1 + len(fmt.mobility_keys) + len(fmt.statics_keys) + (len(SUMMARY) + 3) * len(INDEX_NAMES)
-    rows: list[str] = [""] * len(infos)
-    ok_pos = []
-    for pos, info in enumerate(infos):
-        if info.status == STATUS_OK:
-            ok_pos.append(pos)
-            continue
-        head = _open_head(fmt, info, k)
+    lines: list[str] = [""] * len(rows.point)
+    closed = rows.status == STATUS_OK
+    for pos in np.nonzero(~closed)[0].tolist():
+        head = _open_head(fmt, rows.info(pos), k)
         if kind == "csv":
-            rows[pos] = _csv_head(head, k) + "," * n_empty
+            lines[pos] = _csv_head(head, k) + "," * n_empty
         else:
-            rows[pos] = dumps(_named_joints(fmt, head), indent=None)
+            lines[pos] = dumps(_named_joints(fmt, head), indent=None)
+    ok_pos = np.nonzero(closed)[0]
     for g in stacked.groups if stacked is not None else []:
-        where = [ok_pos[i] for i in g.idx]
+        where = ok_pos[g.idx]
         write = _group_csv if kind == "csv" else _group_json
-        for p, line in zip(where, write(fmt, g, [infos[p] for p in where], k), strict=True):
-            rows[p] = line
-    return rows
+        for p, line in zip(where.tolist(), write(fmt, g, rows.take(where), k), strict=True):
+            lines[p] = line
+    return lines
 
 
 def number_cells(M: np.ndarray, sep: str = ",") -> list[str]:
@@ -751,29 +782,29 @@ def number_cells(M: np.ndarray, sep: str = ",") -> list[str]:
     k, m = M.shape
     if m == 0 or k == 0:
         return [""] * k
-    text = orjson.dumps(np.ascontiguousarray(M), option=orjson.OPT_SERIALIZE_NUMPY).decode()
+    text = orjson.dumps(np.ascontiguousarray(M), option=orjson.OPT_SERIALIZE_NUMPY).decode()[2:-2]
     if "null" in text:
         text = text.replace("null", "")
-    rows = text[2:-2].split("],[")
-    return [r.replace(",", sep) for r in rows] if sep != "," else rows
+    if sep == ",":
+        return text.split("],[")
+    return text.replace("],[", "\n").replace(",", sep).split("\n")
 
 
-def _group_csv(fmt: RowFormat, g: Group, infos: list[PointInfo], k: int) -> list[str]:
+def _group_csv(fmt: RowFormat, g: Group, rows: Rows, k: int) -> list[str]:
     """CSV rows of one rank group: every block of cells is formatted for the whole group at
     once (:func:`number_cells`), then each row is one join."""
-    n = len(infos)
-    points = [str(info.index) for info in infos]
-    joints = number_cells(np.array([info.joints for info in infos], dtype=float))
-    place = number_cells(
-        np.array([[info.residual, *info.object_point[:k]] for info in infos], dtype=float).reshape(n, 1 + k)
+    n = len(rows.point)
+    dims = np.column_stack(
+        [g.mobility[key] for key in fmt.mobility_keys] + [np.full(n, g.statics[key]) for key in fmt.statics_keys]
     )
-    margins = number_cells(g.margins.astype(float).reshape(n, 1))
-    dims = number_cells(
-        np.column_stack(
-            [g.mobility[key] for key in fmt.mobility_keys] + [np.full(n, g.statics[key]) for key in fmt.statics_keys]
-        ).astype(np.int64)
-    )
-    cells: list[Iterable[str]] = [points, joints, itertools.repeat("ok"), place, margins, dims]
+    cells: list[Iterable[str]] = [
+        [str(i) for i in rows.point.tolist()],
+        number_cells(rows.joints),
+        itertools.repeat("ok"),
+        number_cells(np.column_stack([rows.residual, rows.object_point[:, :k]])),
+        number_cells(g.margins.astype(float).reshape(n, 1)),
+        number_cells(dims.astype(np.int64)),
+    ]
     for name in INDEX_NAMES:
         ix = g.indices[name]
         summaries = _summaries(ix.eigenvalues, ix.zero)
@@ -786,7 +817,7 @@ def _group_csv(fmt: RowFormat, g: Group, infos: list[PointInfo], k: int) -> list
     return [",".join(row) for row in zip(*cells, strict=False)]  # the constant cells repeat
 
 
-def _group_json(fmt: RowFormat, g: Group, infos: list[PointInfo], k: int) -> list[str]:
+def _group_json(fmt: RowFormat, g: Group, rows: Rows, k: int) -> list[str]:
     """Compact JSON objects of one rank group's points."""
     from .result import dumps
 
@@ -797,11 +828,18 @@ def _group_json(fmt: RowFormat, g: Group, infos: list[PointInfo], k: int) -> lis
         stats = None if summaries is None else np.column_stack(summaries).tolist()
         columns[name] = (stats, ix.zero, ix.infinite, ix.eigenvalues.tolist())
     mobility = {key: g.mobility[key].tolist() for key in fmt.mobility_keys}
+    joints, residuals, places = rows.joints.tolist(), rows.residual.tolist(), rows.object_point[:, :k].tolist()
+    margins = g.margins.tolist()
     lines = []
-    for r, info in enumerate(infos):
-        out = _named_joints(fmt, _head(info, k))
-        margin = float(g.margins[r])
-        out["margin"] = margin if math.isfinite(margin) else None
+    for r, index in enumerate(rows.point.tolist()):
+        out: dict[str, Any] = {
+            "point": index,
+            "joints": dict(zip(fmt.joint_names, joints[r], strict=True)),
+            "status": STATUS_OK,
+            "residual": residuals[r],
+            "object": places[r],
+            "margin": margins[r],  # null where infinite
+        }
         out["mobility"] = {key: mobility[key][r] for key in fmt.mobility_keys}
         out["statics"] = {key: g.statics[key] for key in fmt.statics_keys}
         indices = {}
@@ -815,21 +853,48 @@ def _group_json(fmt: RowFormat, g: Group, infos: list[PointInfo], k: int) -> lis
     return lines
 
 
+def close_block(closure: Closure, init: State, iterations: int) -> Solved:
+    """Close a block of points from their starts ``init`` (in a worker process with
+    ``--jobs``): at most ``iterations``, then a second, longer attempt for the points that
+    converge slowly (near a singularity) or met the ``ok`` residual but not the tolerance; a
+    point still far from closing is out of reach from there."""
+    sol = closure.solve(init, max_iter=iterations)
+    again = np.nonzero((sol.residual > closure.tol) & (sol.residual < 1e-6))[0]
+    if len(again):
+        retry = closure.solve(sol.state.take(again))
+        sol.state.Q[again], sol.state.P[again], sol.state.R[again] = retry.state.Q, retry.state.P, retry.state.R
+        sol.residual[again], sol.status[again], sol.mode[again] = retry.residual, retry.status, retry.mode
+    return sol
+
+
+def constraint_at(structure: Structure, Q: np.ndarray, P: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """``J_a``, ``J_p`` and ``G`` of closed configurations (joint variables ``Q``, reference
+    points ``P``), ``G`` written about each configuration's centroid, and ``P`` minus it."""
+    frames = structure.frames(Q)
+    centre, _ = internal_reference(structure, frames)
+    con = constraint(structure, frames, centre)
+    act = structure.actuated
+    return con.J[:, :, act], con.J[:, :, ~act], con.G, P - centre
+
+
 def analyse_and_format(
     kind: str,
     fmt: RowFormat,
+    structure: Structure,
     layout: Layout,
     weights: WeightMatrices,
     tol: float,
-    J_a: np.ndarray,
-    J_p: np.ndarray,
-    G: np.ndarray,
-    offset: np.ndarray,
-    infos: list[PointInfo],
+    Q: np.ndarray,
+    P: np.ndarray,
+    rows: Rows,
 ) -> list[str]:
-    """A chunk's rows (in a worker process with ``--jobs``): analyse the closed points, then format all."""
-    stacked = analyze_stack(J_a, J_p, G, layout, weights, offset=offset, tol=tol, directions=False) if len(J_a) else None
-    return chunk_lines(kind, fmt, infos, stacked)
+    """A chunk's rows (in a worker process with ``--jobs``): assemble and analyse the closed
+    points (joint variables ``Q``, reference points ``P``), then format every row."""
+    stacked = None
+    if len(Q):
+        J_a, J_p, G, offset = constraint_at(structure, Q, P)
+        stacked = analyze_stack(J_a, J_p, G, layout, weights, offset=offset, tol=tol, directions=False)
+    return chunk_lines(kind, fmt, rows, stacked)
 
 
 def header_dict(sweep: Sweep) -> dict[str, Any]:
