@@ -20,7 +20,7 @@ from typing import NamedTuple
 import numpy as np
 
 from .errors import AnalysisError
-from .subspaces import orth
+from .subspaces import eigh_small, orth
 
 
 def _T(X: np.ndarray) -> np.ndarray:
@@ -80,29 +80,6 @@ def sym_pencil(A: np.ndarray, D: np.ndarray) -> tuple[np.ndarray, np.ndarray, np
     C = 0.5 * (C + _T(C))
     lam, Y = eigh_small(C)
     return lam, W @ Y, top[:, 0] / safe.min(axis=1)
-
-
-def eigh_small(S: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Eigenvalues (ascending) and orthonormal eigenvectors of a stack of symmetric matrices, as
-    ``numpy.linalg.eigh``; sizes 1 and 2 in closed form (a rotation by the angle that
-    diagonalises the 2x2 block), which is as accurate as LAPACK's and much cheaper per matrix."""
-    b, m, _ = S.shape
-    if m == 1:
-        return S[:, :, 0].copy(), np.ones((b, 1, 1))
-    if m != 2:
-        return np.linalg.eigh(S)
-    a, c, off = S[:, 0, 0], S[:, 1, 1], 0.5 * (S[:, 0, 1] + S[:, 1, 0])
-    mean, half = 0.5 * (a + c), 0.5 * (a - c)
-    radius = np.hypot(half, off)
-    big = mean + np.where(mean >= 0, radius, -radius)  # the eigenvalue of larger magnitude, no cancellation
-    with np.errstate(divide="ignore", invalid="ignore"):
-        small = np.where(big != 0, (a * c - off * off) / big, 0.0)
-    lo, hi = np.minimum(small, big), np.maximum(small, big)
-    angle = 0.5 * np.arctan2(off, half)  # (cos, sin) of it is the eigenvector of mean + radius
-    cos, sin = np.cos(angle), np.sin(angle)
-    V = np.empty((b, 2, 2))
-    V[:, 0, 0], V[:, 1, 0], V[:, 0, 1], V[:, 1, 1] = -sin, cos, cos, sin  # columns: lo, hi
-    return np.stack([lo, hi], axis=1), V
 
 
 class Solution(NamedTuple):

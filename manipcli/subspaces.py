@@ -123,15 +123,91 @@ def decide(M: np.ndarray, threshold: np.ndarray | None, label: str, *, tol: floa
     """Decide the rank of every matrix of a stack: singular values above ``threshold`` count.
 
     ``threshold=None`` takes ``tol * max(1, sigma_max)`` of each matrix. Only the singular
-    values are computed here; bases follow on demand (:meth:`Decided.ker`, :meth:`Decided.coker`).
+    values are computed here (:func:`singular_values`); bases follow on demand
+    (:meth:`Decided.ker`, :meth:`Decided.coker`). A matrix whose values come within a factor
+    ``1 + 1e-6`` of the threshold gets them from its SVD, so that the decision is the SVD's.
     """
     b, rows, cols = M.shape
-    s = np.linalg.svd(M, compute_uv=False) if rows and cols else np.zeros((b, 0))
+    s = singular_values(M)
     if threshold is None:
         threshold = tol * np.maximum(1.0, s[:, 0]) if s.shape[1] else np.full(b, tol)
     threshold = np.asarray(threshold, dtype=float)
+    if s.shape[1]:
+        near = np.abs(s / np.maximum(threshold, np.finfo(float).tiny)[:, None] - 1.0) <= 1e-6
+        close = np.nonzero(near.any(axis=1))[0]
+        if len(close):
+            s[close] = np.linalg.svd(M[close], compute_uv=False)
     rank = np.sum(s > threshold[:, None], axis=1)
     return Decided(label, M, s, rank, threshold, rows, cols)
+
+
+GRAM_CONDITION = 1e3
+"""Largest condition number for which singular values are taken from the Gram matrix."""
+
+
+def singular_values(M: np.ndarray) -> np.ndarray:
+    """Singular values (descending) of a stack of matrices (b, rows, cols), shape (b, min(rows, cols)).
+
+    They are the square roots of the eigenvalues of the smaller Gram matrix (``M^T M`` or
+    ``M M^T``), which is several times cheaper than an SVD of small matrices, wherever that is
+    accurate: where the condition number is at most :data:`GRAM_CONDITION`, the smallest
+    value has a relative error of at most ``n eps kappa^2`` (about 1e-10 here). Elsewhere (a
+    matrix that is rank deficient or nearly so, whose smallest values the Gram matrix cannot
+    resolve below ``sqrt(eps) sigma_max``) they come from the SVD.
+    """
+    b, rows, cols = M.shape
+    n = min(rows, cols)
+    if n == 0:
+        return np.zeros((b, 0))
+    gram = np.swapaxes(M, 1, 2) @ M if cols <= rows else M @ np.swapaxes(M, 1, 2)
+    lam = eigvalsh_small(gram)[:, ::-1]
+    top = lam[:, 0]
+    s = np.sqrt(np.maximum(lam, 0.0))
+    poor = np.nonzero(~(lam[:, -1] >= top / GRAM_CONDITION**2) | ~(top > 0))[0]
+    if len(poor):
+        s[poor] = np.linalg.svd(M[poor], compute_uv=False)
+    return s
+
+
+def _eig2(S: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The entries of 2x2 symmetric blocks' eigen-decompositions: the smaller and larger
+    eigenvalue, and half the diagonalising angle's ``half``, ``off`` parts (``atan2(off, half) / 2``)."""
+    a, c, off = S[:, 0, 0], S[:, 1, 1], 0.5 * (S[:, 0, 1] + S[:, 1, 0])
+    mean, half = 0.5 * (a + c), 0.5 * (a - c)
+    radius = np.hypot(half, off)
+    big = mean + np.where(mean >= 0, radius, -radius)  # the eigenvalue of larger magnitude, no cancellation
+    with np.errstate(divide="ignore", invalid="ignore"):
+        small = np.where(big != 0, (a * c - off * off) / big, 0.0)
+    return np.minimum(small, big), np.maximum(small, big), half, off
+
+
+def eigvalsh_small(S: np.ndarray) -> np.ndarray:
+    """Eigenvalues (ascending) of a stack of symmetric matrices, as ``numpy.linalg.eigvalsh``;
+    sizes 1 and 2 in closed form."""
+    m = S.shape[1]
+    if m == 1:
+        return S[:, :, 0].copy()
+    if m == 2:
+        lo, hi, _, _ = _eig2(S)
+        return np.stack([lo, hi], axis=1)
+    return np.linalg.eigvalsh(S)
+
+
+def eigh_small(S: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Eigenvalues (ascending) and orthonormal eigenvectors of a stack of symmetric matrices, as
+    ``numpy.linalg.eigh``; sizes 1 and 2 in closed form (a rotation by the angle that
+    diagonalises the 2x2 block), which is as accurate as LAPACK's and much cheaper per matrix."""
+    b, m, _ = S.shape
+    if m == 1:
+        return S[:, :, 0].copy(), np.ones((b, 1, 1))
+    if m != 2:
+        return np.linalg.eigh(S)
+    lo, hi, half, off = _eig2(S)
+    angle = 0.5 * np.arctan2(off, half)  # (cos, sin) of it is the eigenvector of the larger (mean + radius)
+    cos, sin = np.cos(angle), np.sin(angle)
+    V = np.empty((b, 2, 2))
+    V[:, 0, 0], V[:, 1, 0], V[:, 0, 1], V[:, 1, 1] = -sin, cos, cos, sin  # columns: lo, hi
+    return np.stack([lo, hi], axis=1), V
 
 
 def orth(B: np.ndarray, rank: int) -> np.ndarray:

@@ -17,7 +17,7 @@ from manipcli.assembly import constraint
 from manipcli.cli import app
 from manipcli.closure import Closure
 from manipcli.errors import AnalysisError
-from manipcli.sweep import Sweep, Vary
+from manipcli.sweep import Sweep, Vary, sweep_text
 
 from conftest import SPECS
 
@@ -155,6 +155,43 @@ def test_every_sweep_point_equals_the_analysis_of_its_configuration(loaded):
         for name in INDEX_NAMES:
             assert_allclose(pt.analysis.indices[name].eigenvalues, ref[name].eigenvalues, rtol=1e-9, atol=0)
             assert pt.analysis.indices[name].infinite == ref[name].infinite
+
+
+@pytest.mark.parametrize(
+    "spec, vary",
+    [
+        ("fivebar_a.yaml", [Vary("j1", 0.3, 0.9, 12), Vary("j5", 2.1, 2.7, 11)]),
+        ("stewart.yaml", [Vary("l1", 1.10, 1.20, 5), Vary("l4", 1.10, 1.20, 4)]),
+    ],
+)
+def test_the_csv_rows_equal_analyze_of_each_point_to_1e_12(spec, vary):
+    """What a user reads: each CSV row's eigenvalues (as written, shortest round-trip) against
+    ``manipcli.analyze`` of the row's configuration written as a mechanism file, to 1e-12 of
+    the index's largest eigenvalue; the same dimensions and counts."""
+    import yaml
+
+    path = SPECS / spec
+    sw = Sweep(manipcli.load(path), vary)
+    mech = yaml.safe_load(path.read_text())
+    text = "".join(sweep_text("csv", sw, sw.lines("csv")))
+    rows = list(csv.DictReader(io.StringIO(text)))
+    names = sw.structure.joint_names
+    k = 2 if sw.mech.planar else 3
+    closed = [row for row in rows if row["status"] == "ok"]
+    assert len(closed) >= 0.8 * len(rows)
+    for row in closed:
+        q = np.array([float(row[n]) for n in names])
+        p = np.array([float(row[f"object.{a}"]) for a in "xyz"[:k]])
+        ref = manipcli.analyze(_at(mech, sw, q, p))
+        for key, value in ref.mobility.items():
+            assert int(row[f"mobility.{key}"]) == value
+        for name in INDEX_NAMES:
+            lam = np.array([float(x) for x in row[f"{name}.eigenvalues"].split(";") if x])
+            want = ref[name].eigenvalues
+            assert lam.shape == want.shape
+            if want.size:
+                assert np.max(np.abs(lam - want)) <= 1e-12 * np.max(np.abs(want)), (name, row["point"])
+            assert int(row[f"{name}.infinite"]) == ref[name].infinite
 
 
 def test_a_stack_assembles_as_its_configurations_one_by_one():
