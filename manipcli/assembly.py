@@ -15,6 +15,7 @@ A. Bicchi, D. Prattichizzo, ICRA 1998, section 2 and appendix A (with the correc
 
 from __future__ import annotations
 
+import functools
 from typing import NamedTuple
 
 import numpy as np
@@ -47,6 +48,9 @@ def constraint(
 ) -> Constraint:
     """The constraint ``J q' - G^T u' = 0`` of every configuration of a stack.
 
+    Every contact is handled at once (the selectors of a type for all its contacts together),
+    so that the cost per configuration does not grow with Python loops over contacts.
+
     Parameters
     ----------
     structure : the mechanism's structure.
@@ -60,51 +64,92 @@ def constraint(
     s, ca = (2, 1) if planar else (3, 3)
     b, q = frames.origins.shape[0], frames.origins.shape[1]
     n = len(structure.contacts)
+    d = s + ca
+    if not n:
+        J, GT = np.zeros((b, 0, q)), np.zeros((b, 0, d))
+        if not full:
+            return Constraint(J, np.swapaxes(GT, 1, 2))
+        return Constraint(J, np.swapaxes(GT, 1, 2), np.zeros((b, 0, q)), np.zeros((b, d, 0)), np.zeros((b, 0, 0)))
     Z = frames.z if z is None else z
     rev = structure.revolute
-    force_J, moment_J, force_G, moment_G = [], [], [], []
-    blocks = []
-    for i, c in enumerate(structure.contacts):
-        r = frames.points[:, i][:, None, :] - frames.origins  # (b, q, 3)
-        v = np.where(rev[None, :, None], np.cross(frames.axes, r), frames.axes) * structure.moves[i][None, :, None]
-        w = frames.axes * (rev & structure.moves[i])[None, :, None]
-        lin = np.swapaxes(v, 1, 2)[:, :s]  # (b, s, q)
-        ang = np.swapaxes(w, 1, 2)[:, 2:] if planar else np.swapaxes(w, 1, 2)
-        FS, MS = selector_rows(c.type, planar, Z[:, i], frames.x[:, i])
-        rho = frames.points[:, i] - P  # (b, 3)
-        if planar:
-            moment = np.stack([-rho[:, 1], rho[:, 0]], 1)[:, :, None]  # S(rho) f = rho x f, about z
-            Gt_lin = np.concatenate([np.broadcast_to(np.eye(2), (b, 2, 2)), moment], axis=2)
-            Gt_ang = np.broadcast_to(np.array([[0.0, 0.0, 1.0]]), (b, 1, 3))
-        else:
-            Gt_lin = np.concatenate([np.broadcast_to(np.eye(3), (b, 3, 3)), -skew(rho)], axis=2)  # v + w x rho
-            Gt_ang = np.broadcast_to(np.concatenate([np.zeros((3, 3)), np.eye(3)], axis=1), (b, 3, 6))
-        force_J.append(FS @ lin)
-        force_G.append(FS @ Gt_lin)
-        moment_J.append(MS @ ang)
-        moment_G.append(MS @ Gt_ang)
-        if full:
-            blocks.append((lin, ang, Gt_lin, Gt_ang, FS, MS))
-    J = np.concatenate(force_J + moment_J, axis=1) if n else np.zeros((b, 0, q))
-    GT = np.concatenate(force_G + moment_G, axis=1) if n else np.zeros((b, 0, s + ca))
+    moves = structure.moves  # (n, q)
+    # J~ blocks: the velocity of each contact frame (b, n, q, 3) and its angular velocity
+    r = frames.points[:, :, None, :] - frames.origins[:, None, :, :]
+    axes = np.broadcast_to(frames.axes[:, None], r.shape)
+    v = np.where(rev[None, None, :, None], np.cross(axes, r), axes) * moves[None, :, :, None]
+    w = axes * (rev[None, :] & moves)[None, :, :, None]
+    lin = np.swapaxes(v, 2, 3)[:, :, :s]  # (b, n, s, q)
+    ang = np.swapaxes(w, 2, 3)[:, :, 2:] if planar else np.swapaxes(w, 2, 3)  # (b, n, ca, q)
+    # G~^T blocks: v + w x rho of the contact point (rho from p), and w
+    rho = frames.points - P[:, None, :]  # (b, n, 3)
+    Gt_lin = np.zeros((b, n, s, d))
+    Gt_lin[:, :, :, :s] = np.eye(s)
+    if planar:
+        Gt_lin[:, :, 0, 2], Gt_lin[:, :, 1, 2] = -rho[:, :, 1], rho[:, :, 0]  # S(rho) f = rho x f, about z
+    else:
+        Gt_lin[:, :, :, s:] = -skew(rho)
+    Gt_ang = np.zeros((ca, d))
+    Gt_ang[:, s:] = np.eye(ca)
+    layout = _row_layout(structure)
+    J = np.empty((b, layout.rows, q))
+    GT = np.empty((b, layout.rows, d))
+    selectors = []
+    for kind, members, f_rows, m_rows in layout.types:
+        k = len(members)
+        FS, MS = selector_rows(kind, planar, Z[:, members].reshape(b * k, 3), frames.x[:, members].reshape(b * k, 3))
+        FS = FS.reshape(b, k, FS.shape[1], s)
+        MS = MS.reshape(b, k, MS.shape[1], ca)
+        J[:, f_rows] = (FS @ lin[:, members]).reshape(b, len(f_rows), q)
+        GT[:, f_rows] = (FS @ Gt_lin[:, members]).reshape(b, len(f_rows), d)
+        J[:, m_rows] = (MS @ ang[:, members]).reshape(b, len(m_rows), q)
+        GT[:, m_rows] = (MS @ Gt_ang).reshape(b, len(m_rows), d)
+        selectors.append((members, f_rows, m_rows, FS, MS))
     if not full:
         return Constraint(J, np.swapaxes(GT, 1, 2))
-    J_tilde = np.zeros((b, n * (s + ca), q))
-    G_tilde = np.zeros((b, s + ca, n * (s + ca)))
-    H = np.zeros((b, J.shape[1], n * (s + ca)))
-    row = 0
-    for i, (lin, _, Gt_lin, _, FS, _) in enumerate(blocks):
-        J_tilde[:, i * s : (i + 1) * s] = lin
-        G_tilde[:, :, i * s : (i + 1) * s] = np.swapaxes(Gt_lin, 1, 2)
-        H[:, row : row + FS.shape[1], i * s : (i + 1) * s] = FS
-        row += FS.shape[1]
-    for i, (_, ang, _, Gt_ang, _, MS) in enumerate(blocks):
-        cols = slice(n * s + i * ca, n * s + (i + 1) * ca)
-        J_tilde[:, cols] = ang
-        G_tilde[:, :, cols] = np.swapaxes(Gt_ang, 1, 2)
-        H[:, row : row + MS.shape[1], cols] = MS
-        row += MS.shape[1]
+    J_tilde = np.concatenate([lin.reshape(b, n * s, q), ang.reshape(b, n * ca, q)], axis=1)
+    G_tilde = np.concatenate(
+        [
+            np.swapaxes(Gt_lin, 2, 3).transpose(0, 2, 1, 3).reshape(b, d, n * s),
+            np.broadcast_to(Gt_ang.T[None, :, None, :], (b, d, n, ca)).reshape(b, d, n * ca),
+        ],
+        axis=2,
+    )
+    H = np.zeros((b, layout.rows, n * d))
+    for members, f_rows, m_rows, FS, MS in selectors:
+        fk, mk = FS.shape[2], MS.shape[2]
+        for j, i in enumerate(members):
+            H[:, f_rows[j * fk : (j + 1) * fk], i * s : (i + 1) * s] = FS[:, j]
+            H[:, m_rows[j * mk : (j + 1) * mk], n * s + i * ca : n * s + (i + 1) * ca] = MS[:, j]
     return Constraint(J, np.swapaxes(GT, 1, 2), J_tilde, G_tilde, H)
+
+
+class _RowLayout(NamedTuple):
+    """Where the selected rows of each contact go: the contacts grouped by type, with the rows
+    of ``J`` (forces of every contact, then moments, in contact order) each group fills."""
+
+    rows: int
+    types: list[tuple[str, np.ndarray, np.ndarray, np.ndarray]]  # kind, contacts, force rows, moment rows
+
+
+def _row_layout(structure: Structure) -> _RowLayout:
+    return _layout_of(structure.planar, tuple(c.type for c in structure.contacts))
+
+
+@functools.lru_cache(maxsize=64)
+def _layout_of(planar: bool, kinds_in_order: tuple[str, ...]) -> _RowLayout:
+    counts = [selector_labels(kind, planar) for kind in kinds_in_order]
+    n_force = sum(len(f) for f, _ in counts)
+    f_start = np.cumsum([0] + [len(f) for f, _ in counts])
+    m_start = n_force + np.cumsum([0] + [len(m) for _, m in counts])
+    kinds: dict[str, list[int]] = {}
+    for i, kind in enumerate(kinds_in_order):
+        kinds.setdefault(kind, []).append(i)
+    types = []
+    for kind, members in kinds.items():
+        f_rows = np.concatenate([np.arange(f_start[i], f_start[i + 1]) for i in members]).astype(int)
+        m_rows = np.concatenate([np.arange(m_start[i], m_start[i + 1]) for i in members]).astype(int)
+        types.append((kind, np.array(members), f_rows, m_rows))
+    return _RowLayout(int(m_start[-1]), types)
 
 
 def internal_reference(structure: Structure, frames: Frames) -> tuple[np.ndarray, np.ndarray]:

@@ -96,6 +96,14 @@ class LimbChain(NamedTuple):
     revolute: np.ndarray  # shape (n,)
 
 
+def _limb_groups(limbs: list[LimbChain]) -> list[list[int]]:
+    """The limbs' indices, grouped by number of joints and DH convention (in order of first appearance)."""
+    groups: dict[tuple[int, bool], list[int]] = {}
+    for i, limb in enumerate(limbs):
+        groups.setdefault((len(limb.joints), limb.modified), []).append(i)
+    return list(groups.values())
+
+
 class ContactSpec(NamedTuple):
     """A contact's frame in the frame of the link it touches (directions unit, or None)."""
 
@@ -145,27 +153,37 @@ class Structure(NamedTuple):
         return ~self.prismatic
 
     def link_frames(self, Q: np.ndarray) -> tuple[list[np.ndarray], np.ndarray, np.ndarray]:
-        """Link frames per limb (b, n + 1, 4, 4), joint origins (b, q, 3) and axes (b, q, 3)."""
+        """Link frames per limb (b, n + 1, 4, 4), joint origins (b, q, 3) and axes (b, q, 3).
+
+        Limbs with the same number of joints and DH convention (the legs of a platform, the
+        fingers of a hand) are evaluated together, as one stack.
+        """
         b, q = Q.shape
         origins = np.zeros((b, q, 3))
         axes = np.zeros((b, q, 3))
-        links = []
-        for limb in self.limbs:
-            n = len(limb.joints)
-            out = np.empty((b, n + 1, 4, 4))
-            out[:, 0] = limb.base
+        links: list[np.ndarray] = [np.empty(0)] * len(self.limbs)
+        for members in _limb_groups(self.limbs):
+            group = [self.limbs[i] for i in members]
+            n = len(group[0].joints)
+            out = np.empty((b, len(group), n + 1, 4, 4))
+            out[:, :, 0] = np.stack([limb.base for limb in group])
             if n:
-                v = Q[:, limb.joints]  # (b, n)
-                theta = np.where(limb.revolute, v, limb.const[:, 0])
-                d = np.where(limb.revolute, limb.const[:, 1], v)
-                A = (dh_modified if limb.modified else dh_standard)(theta, d, limb.const[:, 2], limb.const[:, 3])
+                joints = np.stack([limb.joints for limb in group])  # (L, n)
+                const = np.stack([limb.const for limb in group])  # (L, n, 4)
+                revolute = np.stack([limb.revolute for limb in group])
+                v = Q[:, joints]  # (b, L, n)
+                theta = np.where(revolute, v, const[:, :, 0])
+                d = np.where(revolute, const[:, :, 1], v)
+                A = (dh_modified if group[0].modified else dh_standard)(theta, d, const[:, :, 2], const[:, :, 3])
                 for k in range(n):
-                    out[:, k + 1] = out[:, k] @ A[:, k]
+                    out[:, :, k + 1] = out[:, :, k] @ A[:, :, k]
                 # the frame whose z is joint k's axis: the one before it (standard), its own (modified)
-                F = out[:, 1:] if limb.modified else out[:, :-1]
-                origins[:, limb.joints] = F[:, :, :3, 3]
-                axes[:, limb.joints] = F[:, :, :3, 2]
-            links.append(out)
+                F = out[:, :, 1:] if group[0].modified else out[:, :, :-1]
+                flat = joints.ravel()
+                origins[:, flat] = F[..., :3, 3].reshape(b, len(flat), 3)
+                axes[:, flat] = F[..., :3, 2].reshape(b, len(flat), 3)
+            for j, i in enumerate(members):
+                links[i] = out[:, j]
         return links, origins, axes
 
     def frames(self, Q: np.ndarray) -> Frames:
