@@ -411,6 +411,15 @@ def _analyze(
     return groups
 
 
+def _join(A: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """The columns of two stacks of bases side by side (one of them itself when the other has none)."""
+    if not B.shape[2]:
+        return A
+    if not A.shape[2]:
+        return B
+    return np.concatenate([A, B], axis=2)
+
+
 def _analyze_group(
     idx: np.ndarray,
     key: tuple[int, ...],
@@ -514,7 +523,7 @@ def _analyze_group(
     effort = Form(L["Wq"].T @ S_a, L_inv_T["Wq"])
     speed_min = speed.minimised_over(K_a, indet - pf)  # worst case over the indeterminacy
     effort_min = effort.minimised_over(K_u, ku - pf)  # optimal over the redundancy
-    V_kin = complement(N, np.concatenate([K_a, K_u], axis=2), indet + ku - pf)
+    V_kin = complement(N, _join(K_a, K_u), indet + ku - pf)
     V_ak = complement(N, K_a, indet)
     V_pk = complement(N, K_u, ku)
 
@@ -525,7 +534,7 @@ def _analyze_group(
     torque_min = torque.minimised_over(T_h, dim_Th - hyp)
     V_act = complement(T, T_s, dim_Ts)
     V_pas = complement(T, T_h, dim_Th)
-    V_17 = complement(T, np.concatenate([T_h, T_s], axis=2), dim_Th + dim_Ts - hyp)
+    V_17 = complement(T, _join(T_h, T_s), dim_Th + dim_Ts - hyp)
 
     # name: (space, numerator, denominator, zero eigenvalues, infinite eigenvalues)
     pencils = {
@@ -542,10 +551,23 @@ def _analyze_group(
         # eq. (17): both minimisations, on T / (T_h + T_s)
         "force_worst_optimized": (V_17, wrench_min, torque_min, 0, 0),
     }
-    solved: dict[str, Solution] = {
-        name: solve_pencil(V, num, den, zero, inf, warnings, name, directions=directions)
-        for name, (V, num, den, zero, inf) in pencils.items()
-    }
+    # Indices that are the same pencil (no redundancy, no indeterminacy, ...: the same arrays)
+    # are solved once; their warnings are the first one's, named for each.
+    solved: dict[str, Solution] = {}
+    done: dict[tuple[int, ...], tuple[str, list[list[str]]]] = {}
+    for name, (V, num, den, zero, inf) in pencils.items():
+        key = (id(V), id(num.M), id(num.L_inv_T), id(den.M), id(den.L_inv_T), zero, inf)
+        if key in done:
+            first, said = done[key]
+            solved[name] = solved[first]
+            for w, extra in zip(warnings, said, strict=True):
+                w.extend(name + text[len(first) :] for text in extra)
+            continue
+        said = [[] for _ in range(k)]
+        solved[name] = solve_pencil(V, num, den, zero, inf, said, name, directions=directions)
+        for w, extra in zip(warnings, said, strict=True):
+            w.extend(extra)
+        done[key] = (name, said)
     mobility = {key_: np.full(k, val) for key_, val in base_mobility.items()}
     mobility["all_coordinated"] = coord - x21 - x23 + overlap + np.zeros(k, dtype=int)
     mobility["actuated_object_coordinated"] = np.full(k, x23)

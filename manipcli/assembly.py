@@ -73,11 +73,15 @@ def constraint(
     Z = frames.z if z is None else z
     rev = structure.revolute
     moves = structure.moves  # (n, q)
-    # J~ blocks: the velocity of each contact frame (b, n, q, 3) and its angular velocity
-    r = frames.points[:, :, None, :] - frames.origins[:, None, :, :]
-    axes = np.broadcast_to(frames.axes[:, None], r.shape)
-    v = np.where(rev[None, None, :, None], np.cross(axes, r), axes) * moves[None, :, :, None]
-    w = axes * (rev[None, :] & moves)[None, :, :, None]
+    # J~ blocks: the velocity of each contact frame (b, n, q, 3) and its angular velocity, from
+    # the pairs (contact i, joint j) where joint j moves contact i (zero elsewhere)
+    pi, pj = np.nonzero(moves)
+    r = frames.points[:, pi] - frames.origins[:, pj]
+    ax = frames.axes[:, pj]
+    v = np.zeros((b, n, q, 3))
+    w = np.zeros((b, n, q, 3))
+    v[:, pi, pj] = np.where(rev[pj][None, :, None], np.cross(ax, r), ax)
+    w[:, pi, pj] = ax * rev[pj][None, :, None]
     lin = np.swapaxes(v, 2, 3)[:, :, :s]  # (b, n, s, q)
     ang = np.swapaxes(w, 2, 3)[:, :, 2:] if planar else np.swapaxes(w, 2, 3)  # (b, n, ca, q)
     # G~^T blocks: v + w x rho of the contact point (rho from p), and w

@@ -38,7 +38,10 @@ class Form(NamedTuple):
     L_inv_T: np.ndarray
 
     def minimised_over(self, K: np.ndarray, rank: int) -> Form:
-        """``min_{k in span K} |M (x + k)|^2``, where ``M K`` is known to have rank ``rank``."""
+        """``min_{k in span K} |M (x + k)|^2``, where ``M K`` is known to have rank ``rank``
+        (the form itself when that is 0)."""
+        if rank <= 0:
+            return self
         U = orth(self.M @ K, rank)
         return Form(self.M - U @ (_T(U) @ self.M), self.L_inv_T)
 
