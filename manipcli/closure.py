@@ -16,7 +16,7 @@ import numpy as np
 
 from .assembly import constraint
 from .errors import AnalysisError
-from .kinematics import Structure
+from .kinematics import Frames, Structure
 from .selectors import selector_rows
 
 BILATERAL = ("complete", "revolute", "prismatic", "spherical")
@@ -67,7 +67,16 @@ class Solved:
     residual: np.ndarray  # (b,) largest dimensionless residual component
     status: np.ndarray  # (b,) object: STATUS_*
     iterations: np.ndarray  # (b,)
-    mode: np.ndarray  # (b,) int: the assembly mode at the final state (Closure.mode)
+    mode: np.ndarray  # (b,) int: the assembly mode (Closure.mode) at the last Jacobian evaluated: the
+    # final state, or one Gauss-Newton step before it where that step closed the chain
+
+
+def _take_frames(frames: Frames, idx: np.ndarray) -> Frames:
+    """The frames of the configurations ``idx`` of a stack."""
+    return Frames(
+        [links[idx] for links in frames.links], frames.origins[idx], frames.axes[idx], frames.points[idx],
+        frames.z[idx], frames.x[idx],
+    )
 
 
 class Closure:
@@ -126,7 +135,14 @@ class Closure:
         b = Q.shape[0]
         return State(Q.copy(), np.broadcast_to(self.structure.p0, (b, 3)).copy(), np.broadcast_to(np.eye(3), (b, 3, 3)).copy())
 
-    def _evaluate(self, st: State, jacobian: bool):
+    def _evaluate(self, st: State, jacobian: bool) -> tuple[np.ndarray, np.ndarray | None]:
+        """The scaled residuals (b, rows) of a stack and, with ``jacobian``, their Jacobians."""
+        frames, r, Zo = self._residual(st)
+        return r, self._jacobian(st.P, frames, Zo) if jacobian else None
+
+    def _residual(self, st: State) -> tuple[Frames, np.ndarray, np.ndarray]:
+        """The frames of a stack, its scaled residuals (b, rows), and the object's side of each
+        contact's direction (what the Jacobian selects with)."""
         ch = self.structure
         frames = ch.frames(st.Q)
         links, C, Z, X = frames.links, frames.points, frames.z, frames.x
@@ -150,14 +166,14 @@ class Closure:
                 mr.append(MS @ e_r[:, :, None])
         r = np.concatenate(fr + mr, axis=1)[:, :, 0] if ch.contacts else np.zeros((b, 0))
         n_force = sum(f.shape[1] for f in fr)
-        row_scale = np.where(np.arange(r.shape[1]) < n_force, 1.0 / self.ell, 1.0)
-        r = r * row_scale
-        if not jacobian:
-            return r, None
-        con = constraint(ch, frames, st.P, z=Zo)
+        self._row_scale = np.where(np.arange(r.shape[1]) < n_force, 1.0 / self.ell, 1.0)
+        return frames, r * self._row_scale, Zo
+
+    def _jacobian(self, P: np.ndarray, frames: Frames, Zo: np.ndarray) -> np.ndarray:
+        """The scaled Jacobians of the residuals on the unknowns, ``[J -G^T]`` restricted to them."""
+        con = constraint(self.structure, frames, P, z=Zo)
         A = np.concatenate([con.J[:, :, self.free], -np.swapaxes(con.G, 1, 2)], axis=2)
-        A = row_scale[None, :, None] * A * self.col_scale[None, None, :]
-        return r, A
+        return self._row_scale[None, :, None] * A * self.col_scale[None, None, :]
 
     def mode(self, st: State) -> np.ndarray:
         """The assembly mode of each configuration of a stack, as the sign (+1 or -1) of the
@@ -195,7 +211,8 @@ class Closure:
         """Close every configuration of the stack, starting from ``st`` (changed in place)."""
         b = st.Q.shape[0]
         limit = self.max_iter if max_iter is None else max_iter
-        r, A = self._evaluate(st, True)
+        frames, r, Zo = self._residual(st)
+        A = self._jacobian(st.P, frames, Zo)
         res = np.abs(r).max(axis=1, initial=0.0)
         mu = np.full(b, 1e-12)
         active = res > self.tol
@@ -217,12 +234,19 @@ class Closure:
                 )[:, :, None]
             dx = -(np.swapaxes(Ai, 1, 2) @ y)[:, :, 0]
             trial = self._step(st.take(idx), dx)
-            r_new, A_new = self._evaluate(trial, True)
+            frames, r_new, Zo = self._residual(trial)
             res_new = np.abs(r_new).max(axis=1, initial=0.0)
             better = res_new < res[idx]
+            # The Jacobian where the next step needs it: not where the step was refused, nor
+            # where it closed the chain (the mode is then read one step before the solution).
+            need = np.nonzero(better & (res_new > self.tol))[0]
+            if len(need) == len(idx):
+                A[idx] = self._jacobian(trial.P, frames, Zo)
+            elif len(need):
+                A[idx[need]] = self._jacobian(trial.P[need], _take_frames(frames, need), Zo[need])
             acc = idx[better]
             st.Q[acc], st.P[acc], st.R[acc] = trial.Q[better], trial.P[better], trial.R[better]
-            r[acc], A[acc], res[acc] = r_new[better], A_new[better], res_new[better]
+            r[acc], res[acc] = r_new[better], res_new[better]
             iters[idx] += 1
             mu[acc] = np.maximum(mu[acc] * 0.1, 1e-15)
             rej = idx[~better]
