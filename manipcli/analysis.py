@@ -14,6 +14,7 @@ ICRA 1998, eqs. (2)-(5), (9)-(10), (12)-(17).
 
 from __future__ import annotations
 
+from collections import defaultdict
 from collections.abc import Iterator
 from contextlib import AbstractContextManager
 from dataclasses import dataclass, field
@@ -554,20 +555,19 @@ def _analyze_group(
     # Indices that are the same pencil (no redundancy, no indeterminacy, ...: the same arrays)
     # are solved once; their warnings are the first one's, named for each.
     solved: dict[str, Solution] = {}
-    done: dict[tuple[int, ...], tuple[str, list[list[str]]]] = {}
+    done: dict[tuple[int, ...], tuple[str, dict[int, list[str]]]] = {}
     for name, (V, num, den, zero, inf) in pencils.items():
         key = (id(V), id(num.M), id(num.L_inv_T), id(den.M), id(den.L_inv_T), zero, inf)
         if key in done:
             first, said = done[key]
             solved[name] = solved[first]
-            for w, extra in zip(warnings, said, strict=True):
-                w.extend(name + text[len(first) :] for text in extra)
-            continue
-        said = [[] for _ in range(k)]
-        solved[name] = solve_pencil(V, num, den, zero, inf, said, name, directions=directions)
-        for w, extra in zip(warnings, said, strict=True):
-            w.extend(extra)
-        done[key] = (name, said)
+        else:
+            said = defaultdict(list)  # point -> its warnings about this pencil
+            solved[name] = solve_pencil(V, num, den, zero, inf, said, name, directions=directions)
+            first = name
+            done[key] = (name, said)
+        for i, texts in said.items():
+            warnings[i].extend(name + text[len(first) :] for text in texts)
     mobility = {key_: np.full(k, val) for key_, val in base_mobility.items()}
     mobility["all_coordinated"] = coord - x21 - x23 + overlap + np.zeros(k, dtype=int)
     mobility["actuated_object_coordinated"] = np.full(k, x23)

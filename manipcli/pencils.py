@@ -15,6 +15,7 @@ ICRA 1998, eqs. (9), (14)-(17) and section 4.3.
 
 from __future__ import annotations
 
+from collections.abc import MutableMapping
 from typing import NamedTuple
 
 import numpy as np
@@ -106,7 +107,7 @@ def solve_pencil(
     den: Form,
     zero: int,
     infinite: int,
-    warnings: list[list[str]],
+    warnings: MutableMapping[int, list[str]] | list[list[str]],
     label: str,
     *,
     directions: bool = True,
@@ -147,7 +148,7 @@ def solve_pencil(
         lam = np.maximum(lam, eps * np.abs(lam).max(axis=1, keepdims=True, initial=0.0))
         if 0 < zero < m:
             top = lam[:, zero:].max(axis=1)
-            for i in np.nonzero(lam[:, zero - 1] > vanish_tol * top)[0]:
+            for i in np.nonzero(lam[:, zero - 1] > vanish_tol * top)[0].tolist():
                 warnings[i].append(
                     f"{label}: an eigenvalue expected to vanish is {lam[i, zero - 1]:.3g} "
                     f"(largest {top[i]:.3g}); a rank decision is close to the tolerance"
@@ -161,7 +162,7 @@ def solve_pencil(
         mu = np.maximum(mu, eps * np.abs(mu).max(axis=1, keepdims=True, initial=0.0))
         if infinite < m:
             top = mu[:, infinite:].max(axis=1)
-            for i in np.nonzero(mu[:, infinite - 1] > vanish_tol * top)[0]:
+            for i in np.nonzero(mu[:, infinite - 1] > vanish_tol * top)[0].tolist():
                 warnings[i].append(
                     f"{label}: an eigenvalue expected to be infinite is {1 / mu[i, infinite - 1]:.3g}; "
                     "a rank decision is close to the tolerance"
@@ -178,13 +179,13 @@ def solve_pencil(
     free = lam[:, : lam.shape[1] - zero] if zero else lam
     if free.shape[1]:
         big = free.max(axis=1)
-        for i in np.nonzero(free.min(axis=1) <= span * big)[0]:
+        for i in np.nonzero(free.min(axis=1) <= span * big)[0].tolist():
             warnings[i].append(
                 f"{label}: its eigenvalues span more than {int(-np.log10(span))} decades (largest "
                 f"{big[i]:.3g}, smallest {free[i].min():.3g}): the smallest are at the level of round-off "
                 "(identity weights on lengths far from 1 mix units this way; weight the norms)"
             )
-    for i in np.nonzero(cond * eps > ill_conditioned)[0]:
+    for i in np.nonzero(cond * eps > ill_conditioned)[0].tolist():
         warnings[i].append(
             f"{label}: the eigenproblem is ill-conditioned (condition number {cond[i]:.3g}); its "
             f"eigenvalues may keep only about {max(0, int(-np.log10(cond[i] * eps)))} "
