@@ -10,7 +10,7 @@ from those decisions, never from a second threshold.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -55,8 +55,15 @@ class Decided:
     rows: int
     cols: int
     _svd: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None  # (idx, U, Vt) of the last full SVD
+    svd: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None  # (points, U, Vt): those decide() made
 
     def _full(self, idx: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        if self.svd is not None:
+            pos = np.full(len(self.rank), -1)
+            pos[self.svd[0]] = np.arange(len(self.svd[0]))
+            at = pos[idx]
+            if (at >= 0).all():
+                return self.svd[1][at], self.svd[2][at]
         if self._svd is None or not np.array_equal(self._svd[0], idx):
             U, _, Vt = np.linalg.svd(self.M[idx], full_matrices=True)
             self._svd = (idx, U, Vt)
@@ -128,7 +135,7 @@ def decide(M: np.ndarray, threshold: np.ndarray | None, label: str, *, tol: floa
     ``1 + 1e-6`` of the threshold gets them from its SVD, so that the decision is the SVD's.
     """
     b, rows, cols = M.shape
-    s = singular_values(M)
+    s, svd = singular_values(M, keep=True)
     if threshold is None:
         threshold = tol * np.maximum(1.0, s[:, 0]) if s.shape[1] else np.full(b, tol)
     threshold = np.asarray(threshold, dtype=float)
@@ -138,14 +145,14 @@ def decide(M: np.ndarray, threshold: np.ndarray | None, label: str, *, tol: floa
         if len(close):
             s[close] = np.linalg.svd(M[close], compute_uv=False)
     rank = np.sum(s > threshold[:, None], axis=1)
-    return Decided(label, M, s, rank, threshold, rows, cols)
+    return Decided(label, M, s, rank, threshold, rows, cols, svd=svd)
 
 
 GRAM_CONDITION = 1e3
 """Largest condition number for which singular values are taken from the Gram matrix."""
 
 
-def singular_values(M: np.ndarray) -> np.ndarray:
+def singular_values(M: np.ndarray, keep: bool = False) -> Any:
     """Singular values (descending) of a stack of matrices (b, rows, cols), shape (b, min(rows, cols)).
 
     They are the square roots of the eigenvalues of the smaller Gram matrix (``M^T M`` or
@@ -154,19 +161,28 @@ def singular_values(M: np.ndarray) -> np.ndarray:
     value has a relative error of at most ``n eps kappa^2`` (about 1e-10 here). Elsewhere (a
     matrix that is rank deficient or nearly so, whose smallest values the Gram matrix cannot
     resolve below ``sqrt(eps) sigma_max``) they come from the SVD.
+
+    With ``keep``, returns ``(s, svd)``: ``svd`` is ``(points, U, Vt)``, the full SVDs of the
+    points that needed one (their bases, most often needed next: such a matrix is usually
+    rank deficient), or None.
     """
     b, rows, cols = M.shape
     n = min(rows, cols)
     if n == 0:
-        return np.zeros((b, 0))
+        s = np.zeros((b, 0))
+        return (s, None) if keep else s
     gram = np.swapaxes(M, 1, 2) @ M if cols <= rows else M @ np.swapaxes(M, 1, 2)
     lam = eigvalsh_small(gram)[:, ::-1]
     top = lam[:, 0]
     s = np.sqrt(np.maximum(lam, 0.0))
     poor = np.nonzero(~(lam[:, -1] >= top / GRAM_CONDITION**2) | ~(top > 0))[0]
-    if len(poor):
+    svd = None
+    if len(poor) and keep:
+        U, s[poor], Vt = np.linalg.svd(M[poor], full_matrices=True)
+        svd = (poor, U, Vt)
+    elif len(poor):
         s[poor] = np.linalg.svd(M[poor], compute_uv=False)
-    return s
+    return (s, svd) if keep else s
 
 
 def _eig2(S: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
