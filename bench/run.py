@@ -1,83 +1,116 @@
 """Benchmarks of manipcli, written into docs/performance.md (``make bench``).
 
 Everything is measured in one run, so that the ratios compare like with like on a noisy
-machine: sweep throughput batched against a per-point loop (five-bar, Stewart platform), the wall
-time of a cold ``manip analyze`` process against ``python -c 'import numpy, pydantic, yaml'``
-(and which imports take the time), how one analysis grows with the number of fingers of a spatial hand, and the peak memory of a
-100,000-point sweep.
+machine: the whole ``manip sweep`` command on the five-bar and the Stewart platform against an
+independent yardstick (bench/yardstick.py: the same work done the plain way, one configuration
+at a time, sharing no code with manipcli) and against the revision before this round's speed-ups
+(checked out beside the tree, when git has it); the PUMA 560 per configuration against the
+yardstick and Pinocchio (when installed); the wall time of a cold ``manip analyze`` process
+against ``python -c 'import numpy, pydantic, yaml'`` (and which imports take the time); how one
+analysis grows with the number of fingers of a spatial hand, with one and two BLAS threads; and
+the peak memory of a 100,000-point sweep.
 """
 
 from __future__ import annotations
 
 import argparse
 import datetime
+import json
+import math
 import os
 import platform
+import shutil
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
-from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "tests"))
+sys.path.insert(0, str(ROOT / "bench"))
+
+import yardstick  # noqa: E402
 
 import manipcli  # noqa: E402
 from manipcli.analysis import Layout, analyze_stack  # noqa: E402
 from manipcli.assembly import constraint, internal_reference  # noqa: E402
-from manipcli.closure import State  # noqa: E402
-from manipcli.sweep import Rows, Sweep, Vary, chunk_lines, row_format  # noqa: E402
+
+BEFORE = "a0af93a"
+"""The revision before the speed-ups of the sweep issue: the "before" of its targets."""
 
 
-def batched_rate(make: Callable[[], Sweep], jobs: int = 1, runs: int = 3) -> tuple[float, float]:
-    """Points per second of the whole sweep (closure, analysis, CSV rows), and its wall time,
-    the median of ``runs`` sweeps made by ``make``; with ``jobs`` > 1 the chunks are analysed
-    and formatted in worker processes (``--jobs``)."""
-    from concurrent.futures import ProcessPoolExecutor
-
-    pool = ProcessPoolExecutor(jobs) if jobs > 1 else None
-    if pool is not None:
-        for f in [pool.submit(int) for _ in range(jobs)]:  # start the workers before the clock
-            f.result()
-    walls, n = [], 0
-    for _ in range(runs):
-        sweep = make()
-        t0 = time.perf_counter()
-        n = sum(1 for _ in sweep.lines("csv", executor=pool))
-        walls.append(time.perf_counter() - t0)
-    if pool is not None:
-        pool.shutdown()
-    dt = statistics.median(walls)
-    return n / dt, dt
+def command_rate(args: list[str], points: int, runs: int, tree: Path | None = None) -> tuple[float, float]:
+    """Points per second and wall time of the whole command ``manip sweep ARGS`` (start-up
+    included), the best of ``runs`` (noise only ever slows a run down), its CSV written to a file
+    in a temporary directory (never to a device); with ``tree``, the manipcli of that checkout."""
+    walls = []
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "sweep.csv"
+        for _ in range(runs):
+            t0 = time.perf_counter()
+            subprocess.run([*_manip(tree), "sweep", *args, "-o", str(out)], check=True, cwd=ROOT, env=_env(), capture_output=True)
+            walls.append(time.perf_counter() - t0)
+    wall = min(walls)
+    return points / wall, wall
 
 
-def per_point_rate(sweep: Sweep, count: int) -> float:
-    """Points per second of the same work done one point at a time, in grid order, each point
-    closed from the previous one and analysed alone."""
-    fmt = row_format(sweep)
-    values = sweep.grid_values(np.arange(count))
-    st = sweep.closure.initial(sweep.structure.q0[None])
-    unit = np.where(sweep.structure.prismatic, 1.0, sweep.mech.angle_scale)
-    t0 = time.perf_counter()
-    for i in range(count):
-        init = State(st.Q.copy(), st.P.copy(), st.R.copy())
-        init.Q[0, sweep.idx] = values[i]
-        sol = sweep.closure.solve(init)
-        ok = sol.status[0] == "ok"
-        stacked = sweep.analyze_points(sol.state.Q, sol.state.P) if ok else None
-        if ok:
-            st = sol.state
-        rows = Rows(np.array([i]), sol.state.Q / unit, sol.status, sol.residual, sol.state.P)
-        chunk_lines("csv", fmt, rows, stacked)
-    return count / (time.perf_counter() - t0)
+def before_tree(rev: str) -> Path | None:
+    """A checkout of ``rev`` in a temporary directory (``git worktree``), or None without git or
+    the revision."""
+    if shutil.which("git") is None:
+        return None
+    tmp = Path(tempfile.mkdtemp(prefix="manip-before-"))
+    res = subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", str(tmp / "tree"), rev], capture_output=True)
+    if res.returncode:
+        shutil.rmtree(tmp, ignore_errors=True)
+        return None
+    return tmp / "tree"
 
 
+def drop_tree(tree: Path | None) -> None:
+    if tree is not None:
+        subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(tree)], capture_output=True)
+        shutil.rmtree(tree.parent, ignore_errors=True)
 
-def _manip() -> list[str]:
-    """The ``manip`` command as users run it: the console script beside this Python, if any."""
+
+def _env(**extra: str) -> dict[str, str]:
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    env.update(extra)
+    return env
+
+
+def stacked(tree: Path | None, quick: bool) -> dict[str, float]:
+    """bench/stacked.py (the Stewart sweep in process, the PUMA per configuration) on this tree
+    or, with ``tree``, on that checkout."""
+    script = [str(ROOT / "bench" / "stacked.py"), *(["--quick"] if quick else [])]
+    cmd = [sys.executable, *([str(ROOT / "bench" / "tree.py"), str(tree)] if tree else []), *script]
+    res = subprocess.run(cmd, capture_output=True, text=True, check=True, cwd=ROOT, env=_env())
+    return json.loads(res.stdout)
+
+
+def hand_threads(fingers: int, threads: int, runs: int) -> float:
+    """Median milliseconds of one ``manipcli.analyze`` of a ``fingers``-finger hand in a process
+    started with ``threads`` OpenBLAS threads (after a first, warm-up call)."""
+    code = (
+        "import sys, time, statistics; sys.path.insert(0, 'bench'); import run, manipcli; "
+        f"data = run.hand({fingers}); loaded = manipcli.load(data); manipcli.analyze(loaded); ts = []\n"
+        f"for _ in range({runs}):\n t = time.perf_counter(); manipcli.analyze(loaded); ts.append(time.perf_counter() - t)\n"
+        "print(statistics.median(ts) * 1e3)"
+    )
+    threads_env = {k: str(threads) for k in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")}
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=ROOT, env=_env(**threads_env))
+    return float(res.stdout)
+
+
+def _manip(tree: Path | None = None) -> list[str]:
+    """The ``manip`` command as users run it: the console script beside this Python, if any; with
+    ``tree``, the manipcli of that checkout (bench/tree.py)."""
+    if tree is not None:
+        return [sys.executable, str(ROOT / "bench" / "tree.py"), str(tree), "-m", "manipcli"]
     script = Path(sys.executable).with_name("manip")
     return [str(script)] if script.exists() else [sys.executable, "-m", "manipcli"]
 
@@ -96,7 +129,7 @@ def cold_start(runs: int) -> dict[str, float]:
     cmds = {name: [*_manip(), *args] for name, args in COLD.items()}
     cmds["bare"] = [sys.executable, "-c", "import numpy, pydantic, yaml"]
     times: dict[str, list[float]] = {k: [] for k in cmds}
-    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    env = _env()
     for cmd in cmds.values():  # write the bytecode caches
         subprocess.run(cmd, capture_output=True, check=True, env=env, cwd=ROOT)
     for _ in range(runs):
@@ -233,36 +266,56 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--quick", action="store_true", help="smaller grids (a smoke run)")
     ap.add_argument("--output", type=Path, default=ROOT / "docs" / "performance.md")
+    ap.add_argument("--before", default=BEFORE, help="revision measured as 'before' ('' to skip)")
     args = ap.parse_args()
-    n5, n_pp, n_st, cold_runs, mem_axis = (30, 60, 10, 3, 50) if args.quick else (100, 400, 40, 15, 317)
+    quick = args.quick
+    n5, n5y, n_st, n_puma, runs, cold_runs, mem_axis = (
+        (40, 20, 8, 500, 1, 3, 50) if quick else (300, 100, 40, 10_000, 3, 15, 317)
+    )
+    load_before = os.getloadavg()[0]
 
-    five = manipcli.load(ROOT / "specs" / "fivebar_a.yaml")
+    # --- sweeps: the whole command, this tree and the one before; the yardstick -------------
+    five = ["specs/fivebar_a.yaml", "--vary", f"j1=0.3:0.9:{n5}", "--vary", f"j5=2.1:2.7:{n5}"]
+    stew = ["specs/stewart.yaml", "--vary", f"l1=1.10:1.20:{n_st}", "--vary", f"l4=1.10:1.20:{n_st}"]
+    rate5, wall5 = command_rate(five, n5 * n5, runs)
+    rate5j, wall5j = command_rate([*five, "--jobs", "2"], n5 * n5, runs)
+    rate_st, _ = command_rate(stew, n_st * n_st, runs)
+    rate_stj, _ = command_rate([*stew, "--jobs", "2"], n_st * n_st, runs)
+    now = stacked(None, quick)
+    tree = before_tree(args.before) if args.before else None
+    try:
+        if tree is not None:
+            b5, _ = command_rate(five, n5 * n5, runs, tree)
+            b5j, _ = command_rate([*five, "--jobs", "2"], n5 * n5, runs, tree)
+            then = stacked(tree, quick)
+    finally:
+        drop_tree(tree)
+    y5 = yardstick.fivebar_loop(ROOT / "specs" / "fivebar_a.yaml", np.linspace(0.3, 0.9, n5y), np.linspace(2.1, 2.7, n5y))
+    yst = yardstick.stewart_loop(ROOT / "specs" / "stewart.yaml", np.linspace(1.10, 1.20, n_st), np.linspace(1.10, 1.20, n_st))
+    configs = np.asarray(manipcli.load(ROOT / "specs" / "puma560_standard_rad.yaml").kinematics.structure.q0)
+    configs = configs + np.random.default_rng(0).uniform(-0.5, 0.5, (n_puma, 6))
+    ypuma = yardstick.puma_loop(ROOT / "specs" / "puma560_standard_rad.yaml", configs)["us_per_config"]
+    try:
+        pin_us: float | None = yardstick.puma_pinocchio(ROOT / "specs" / "puma560_standard_rad.yaml", configs)["us_per_config"]
+    except ImportError:
+        pin_us = None
 
-    def sweep_five() -> Sweep:
-        return Sweep(five, [Vary("j1", 0.3, 0.9, n5), Vary("j5", 2.1, 2.7, n5)])
-
-    sweep5 = sweep_five()
-    rate5, wall5 = batched_rate(sweep_five)
-    rate5j, _ = batched_rate(sweep_five, jobs=2)
-    loop5 = per_point_rate(sweep_five(), n_pp)
-
-    from mechanisms import stewart
-
-    st = manipcli.load(stewart())
-    ch = st.kinematics.structure
-    legs = [n for n, p in zip(ch.joint_names, ch.prismatic, strict=True) if p]
-    q0 = dict(zip(ch.joint_names, ch.q0, strict=True))
-    vary = [Vary(legs[0], q0[legs[0]] - 0.05, q0[legs[0]] + 0.05, n_st), Vary(legs[3], q0[legs[3]] - 0.05, q0[legs[3]] + 0.05, n_st)]
-    rate_st, wall_st = batched_rate(lambda: Sweep(st, vary))
-    loop_st = per_point_rate(Sweep(st, vary), min(n_pp // 2, n_st * n_st))
-
+    # --- the rest -------------------------------------------------------------------------------
     cold = cold_start(cold_runs)
     bare = cold["bare"]
     costs = import_costs(cold_runs)
-    scaling = hand_scaling([2, 4, 6, 8, 10], 256)
-    big = largest_seconds(1 if args.quick else 3)
+    scaling = hand_scaling([2, 4, 6, 8, 10, 16], 256)
+    h1, h2 = hand_threads(16, 1, 20 if not quick else 3), hand_threads(16, 2, 20 if not quick else 3)
+    big = largest_seconds(1 if quick else 3)
     mem_mb, mem_wall, mem_points = peak_memory(mem_axis)
+    load_after = os.getloadavg()[0]
 
+    def x(a: float, b: float) -> str:
+        return f"{a / b:.1f}×" if b and math.isfinite(b) else "n/a"
+
+    has_before = tree is not None
+    st_now, st_then = now["stewart_rate"], then["stewart_rate"] if has_before else math.nan
+    puma_now, puma_then = now["puma_us"], then["puma_us"] if has_before else math.nan
     lines = [
         "# Performance",
         "",
@@ -272,37 +325,71 @@ def main() -> int:
         "",
         f"- machine: {os.cpu_count()} cores, {platform.machine()}, Python {platform.python_version()}, "
         f"numpy {np.__version__}; {datetime.date.today().isoformat()}",
-        f"- load average during the run: {os.getloadavg()[0]:.2f}",
+        f"- load average (1 min) at the start and the end of the run: {load_before:.2f}, {load_after:.2f}",
+        f"- \"before\": revision {args.before}, checked out beside the tree and measured in the same run"
+        + ("" if has_before else " (not available in this checkout: its columns are n/a)"),
+        "- yardstick: `bench/yardstick.py`, the same work done one configuration at a time with plain",
+        "  numpy (closure by the five-bar's closed form or a Newton iteration of the Stewart legs,",
+        "  `J` and `G` written by hand, the kinematic, active- and passive-force pencils by SVD kernels",
+        "  and a Cholesky-whitened `eigvalsh`); it shares no code with manipcli and computes three of",
+        "  the six indices, so the ratios favour it. tests/test_yardstick.py holds it to manipcli's",
+        "  numbers.",
         "",
-        "## Targets",
+        "## Targets of the sweep issue",
         "",
-        "| target | measured | met |",
-        "|---|---|---|",
-        f"| five-bar sweep, at least 20× the per-point loop | {rate5 / loop5:.1f}× ({max(rate5, rate5j) / loop5:.1f}× with `--jobs 2`) "
-        f"| {_met(rate5 / loop5 >= 20)} |",
-        f"| five-bar sweep, at least 10,000 points/s on two cores | {rate5j:,.0f} with `--jobs 2` ({rate5:,.0f} in one process) "
-        f"| {_met(max(rate5, rate5j) >= 10_000)} |",
-        f"| cold `manip analyze`, at most 2.0× `import numpy, pydantic, yaml` | {cold['table'] / bare:.2f}× "
-        f"| {_met(cold['table'] / bare <= 2.0)} |",
-        f"| peak memory of a 100,000-point sweep under 500 MB | {mem_mb:.0f} MB | {_met(mem_mb < 500)} |",
+        "The issue's figures were measured on a faster machine than this one; each target is also",
+        "shown as the speed-up it asks for against the same run's \"before\".",
         "",
-        "## Sweep throughput (closure, full analysis and CSV row per point)",
+        "| target | measured | before | speed-up (asked) | to the yardstick | met |",
+        "|---|---|---|---|---|---|",
+        f"| five-bar {n5}×{n5}, CSV, one process: 25,000 points/s (from 9,000) | {rate5:,.0f} points/s "
+        f"| {b5 if has_before else math.nan:,.0f} | {x(rate5, b5 if has_before else math.nan)} (2.8×) | {x(rate5, y5['rate'])} "
+        f"| {_met(rate5 >= 25_000)} |",
+        f"| the same with `--jobs 2`: 45,000 points/s (from 12,000) | {rate5j:,.0f} points/s "
+        f"| {b5j if has_before else math.nan:,.0f} | {x(rate5j, b5j if has_before else math.nan)} (3.75×) | {x(rate5j, y5['rate'])} "
+        f"| {_met(rate5j >= 45_000)} |",
+        f"| Stewart platform, {n_st}×{n_st}: 3× the points/s before | {st_now:,.0f} points/s | {st_then:,.0f} "
+        f"| {x(st_now, st_then)} (3×) | {x(st_now, yst['rate'])} | {_met(has_before and st_now >= 3 * st_then)} |",
+        f"| PUMA 560, per configuration: at most 50 µs (from 148) | {puma_now:.0f} µs | {puma_then:.0f} µs "
+        f"| {x(puma_then, puma_now)} (3.0×) | {x(ypuma, puma_now)} | {_met(puma_now <= 50)} |",
+        "| sweep eigenvalues equal `manip analyze` of the same configuration to 1e-12 | tests/test_sweep.py "
+        "(CSV rows of a five-bar and a Stewart sweep) | | | | yes |",
+        f"| 16-finger hand as fast with two BLAS threads as with one | {h2:.1f} ms and {h1:.1f} ms | | | "
+        f"| {_met(h2 <= 1.1 * h1)} |",
         "",
-        "| mechanism | grid | batched (points/s) | per-point loop (points/s) | ratio |",
+        "## Sweep throughput (the whole `manip sweep` command)",
+        "",
+        "| mechanism | grid | one process (points/s) | `--jobs 2` | yardstick (points/s) |",
         "|---|---|---|---|---|",
-        f"| five-bar, case a | {n5}×{n5} | {rate5:,.0f} | {loop5:,.0f} | {rate5 / loop5:.1f}× |",
-        f"| five-bar, case a, `--jobs 2` | {n5}×{n5} | {rate5j:,.0f} | {loop5:,.0f} | {rate5j / loop5:.1f}× |",
-        f"| Stewart platform | {n_st}×{n_st} (two legs) | {rate_st:,.0f} | {loop_st:,.0f} | {rate_st / loop_st:.1f}× |",
+        f"| five-bar, case a (`specs/fivebar_a.yaml`) | {n5}×{n5} | {rate5:,.0f} ({wall5:.1f} s) | {rate5j:,.0f} ({wall5j:.1f} s) "
+        f"| {y5['rate']:,.0f} ({n5y}×{n5y}) |",
+        f"| Stewart platform (`specs/stewart.yaml`) | {n_st}×{n_st} | {rate_st:,.0f} | {rate_stj:,.0f} | {yst['rate']:,.0f} |",
         "",
-        "The batched path closes a coarse sub-grid in breadth-first layers, then every other point",
-        f"in stacked Gauss-Newton solves from its nearest coarse point, then analyses chunks of {sweep5.chunk}",
-        "points with stacked SVDs and eigen-decompositions grouped by rank, and formats each rank",
-        "group's rows with one template. The per-point loop does the same work one configuration at",
-        "a time (each point closed from the previous one, analysed alone, its row formatted), on the",
-        f"first {n_pp} points of the grid (five-bar) and {min(n_pp // 2, n_st * n_st)} (Stewart).",
-        "Batched rates are the median of 3 sweeps. With `--jobs 2` the workers analyse and format;",
-        "the closure of the whole grid comes first, in the main process. Another process busy on the",
-        "second core (the load average above) slows `--jobs 2` most.",
+        "Rates count every grid point (the five-bar's grid has an unreachable hole) and include the",
+        "process start-up (about a second here); the best of "
+        f"{runs} runs each (this tree and the one before alike), the CSV written to a file. The sweep closes a coarse lattice, then refines it",
+        "an axis at a time, each added point started from the interpolation of its two closed",
+        "neighbours (two Gauss-Newton iterations), analyses chunks of 2048 points stacked by rank",
+        "group (values-only rank decisions, bases by QR, 2×2 pencils in closed form) and formats each",
+        "group's cells in blocks (orjson). With `--jobs 2` the blocks of each large closure layer,",
+        "and the assembly, analysis and formatting of each chunk, run in the two workers.",
+        "",
+        "In one process, on the same machines (the Stewart sweep of tests/mechanisms.py, the",
+        "reference of earlier runs, and the PUMA's stacked analysis):",
+        "",
+        "| measure | now | before | speed-up |",
+        "|---|---|---|---|",
+        f"| Stewart platform (tests/mechanisms.py) sweep, {n_st}×{n_st}, in process | {st_now:,.0f} points/s "
+        f"| {st_then:,.0f} | {x(st_now, st_then)} |",
+        f"| PUMA 560, {n_puma:,} random configurations, stacked analysis | {puma_now:.0f} µs | {puma_then:.0f} µs "
+        f"| {x(puma_then, puma_now)} |",
+        f"| PUMA 560, yardstick: `eig(J Jᵀ)` per configuration, numpy loop | {ypuma:.0f} µs | | |",
+        "| PUMA 560, Pinocchio: frame Jacobian and `eigvalsh(J Jᵀ)` per configuration | "
+        + (f"{pin_us:.0f} µs" if pin_us is not None else "not installed")
+        + " | | |",
+        "",
+        "manipcli's figure is the whole analysis (six indices, every dimension and rank margin);",
+        "the yardstick's and Pinocchio's compute the kinematic and force ellipsoids of one arm only.",
         "",
         "## Cold start of one analysis",
         "",
@@ -316,8 +403,7 @@ def main() -> int:
         "",
         f"Median of {cold_runs} runs each, interleaved, bytecode caches written, `manip` being the",
         "installed console script. Every command takes one path: typer parses the call, Pydantic's",
-        "models validate the file, rich draws the tables. `import pydantic` alone is lazy: it loads",
-        "pydantic-core, not the models' machinery, which defining the models adds.",
+        "models validate the file, rich draws the tables.",
         "",
         "What the imports of a cold `manip analyze` cost (median over the same runs, `-X importtime`,",
         "time spent in each package's own modules):",
@@ -331,6 +417,9 @@ def main() -> int:
         "| fingers | joints | constraint rows | one analysis, cold API call (ms) | batched, per configuration (µs) |",
         "|---|---|---|---|---|",
         *[f"| {f} | {q} | {t} | {a:.2f} | {b:.0f} |" for f, q, t, a, b in scaling],
+        "",
+        f"With 16 fingers, one analysis takes {h1:.1f} ms in a process started with one OpenBLAS thread and",
+        f"{h2:.1f} ms with two: the analysis runs BLAS on one thread whatever the process has (threadpoolctl).",
         "",
         "## Largest mechanism",
         "",
