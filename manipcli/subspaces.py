@@ -54,20 +54,20 @@ class Decided:
     threshold: np.ndarray  # (b,)
     rows: int
     cols: int
-    _svd: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None  # (idx, U, Vt) of the last full SVD
-    svd: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None  # (points, U, Vt): those decide() made
+    svd: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None  # (points, U, Vt) of the last full SVDs
 
     def _full(self, idx: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``U`` and ``Vt`` of the points ``idx``: from the last full SVDs when they cover them
+        (those :func:`decide` made, or the previous call's), else computed now."""
         if self.svd is not None:
             pos = np.full(len(self.rank), -1)
             pos[self.svd[0]] = np.arange(len(self.svd[0]))
             at = pos[idx]
             if (at >= 0).all():
                 return self.svd[1][at], self.svd[2][at]
-        if self._svd is None or not np.array_equal(self._svd[0], idx):
-            U, _, Vt = np.linalg.svd(self.M[idx], full_matrices=True)
-            self._svd = (idx, U, Vt)
-        return self._svd[1], self._svd[2]
+        U, _, Vt = np.linalg.svd(self.M[idx], full_matrices=True)
+        self.svd = (idx, U, Vt)
+        return U, Vt
 
     def ker(self, idx: np.ndarray, r: int) -> np.ndarray:
         """Orthonormal ``ker M`` of the points ``idx`` whose rank is ``r``, shape (k, cols, cols - r).
@@ -76,25 +76,24 @@ class Decided:
         ``M^T``; with a lower rank, the trailing right singular vectors (those of the singular
         values decided to be zero).
         """
-        k = len(idx)
-        if r >= self.cols:
-            return np.zeros((k, self.cols, 0))
-        if r == 0:
-            return np.broadcast_to(np.eye(self.cols), (k, self.cols, self.cols)).copy()
-        if r == self.rows:
-            return np.linalg.qr(np.swapaxes(self.M[idx], 1, 2), mode="complete")[0][:, :, r:]
-        return np.swapaxes(self._full(idx)[1][:, r:, :], 1, 2)
+        return self._null(idx, r, left=False)
 
     def coker(self, idx: np.ndarray, r: int) -> np.ndarray:
         """Orthonormal ``ker M^T``, shape (k, rows, rows - r), as :meth:`ker` for ``M^T``."""
+        return self._null(idx, r, left=True)
+
+    def _null(self, idx: np.ndarray, r: int, *, left: bool) -> np.ndarray:
+        n, other = (self.rows, self.cols) if left else (self.cols, self.rows)
         k = len(idx)
-        if r >= self.rows:
-            return np.zeros((k, self.rows, 0))
+        if r >= n:
+            return np.zeros((k, n, 0))
         if r == 0:
-            return np.broadcast_to(np.eye(self.rows), (k, self.rows, self.rows)).copy()
-        if r == self.cols:
-            return np.linalg.qr(self.M[idx], mode="complete")[0][:, :, r:]
-        return self._full(idx)[0][:, :, r:]
+            return np.broadcast_to(np.eye(n), (k, n, n)).copy()
+        if r == other:  # the complement of the (column or row) space of full rank
+            M = self.M[idx] if left else np.swapaxes(self.M[idx], 1, 2)
+            return np.linalg.qr(M, mode="complete")[0][:, :, r:]
+        U, Vt = self._full(idx)
+        return U[:, :, r:] if left else np.swapaxes(Vt[:, r:, :], 1, 2)
 
     def decision(self, i: int) -> RankDecision:
         """The decision of point ``i`` as a :class:`RankDecision`."""
