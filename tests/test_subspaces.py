@@ -1,0 +1,98 @@
+"""The small linear algebra of the analysis against numpy's LAPACK routines: closed-form 2x2
+eigenproblems, singular values from Gram matrices, Householder complements, and the bases of a
+rank decision (QR where the rank is full, SVD below)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from manipcli.subspaces import complement, decide, eigh_small, eigvalsh_small, reflector, singular_values
+
+
+def _symmetric(rng: np.random.Generator, b: int, m: int) -> np.ndarray:
+    S = rng.standard_normal((b, m, m))
+    S = S + np.swapaxes(S, 1, 2)
+    S[0] = 0.0  # zero
+    S[1] = np.eye(m)  # repeated eigenvalue
+    S[2] = np.diag(np.r_[1e-20, np.ones(m - 1)])  # nearly singular
+    S[3] = -np.eye(m) + 1e-9  # negative, nearly repeated
+    return S
+
+
+@pytest.mark.parametrize("m", [1, 2, 3])
+def test_small_eigenproblems_equal_lapack(m):
+    S = _symmetric(np.random.default_rng(m), 5000, m)
+    lam, V = eigh_small(S)
+    want = np.linalg.eigvalsh(S)
+    scale = np.maximum(np.abs(want).max(axis=1, keepdims=True), 1e-300)
+    assert np.max(np.abs(lam - want) / scale) < 1e-14
+    assert np.max(np.abs(eigvalsh_small(S) - want) / scale) < 1e-14
+    assert np.max(np.abs(np.swapaxes(V, 1, 2) @ V - np.eye(m))) < 1e-14  # orthonormal
+    assert np.max(np.abs(S @ V - V * lam[:, None, :]) / scale[:, :, None]) < 1e-14  # eigenvectors
+
+
+@pytest.mark.parametrize("shape", [(6, 8), (6, 5), (6, 2), (18, 30), (30, 12), (1, 6)])
+def test_singular_values_equal_the_svd_also_where_the_gram_matrix_cannot_resolve_them(shape):
+    rng = np.random.default_rng(sum(shape))
+    M = rng.standard_normal((3000, *shape))
+    n = min(shape)
+    U, s, Vt = np.linalg.svd(M[:1000], full_matrices=False)
+    s[:, -1] *= 1e-3  # condition numbers above the Gram limit
+    s[500:, -1] = 0.0  # rank deficient
+    M[:1000] = (U * s[:, None, :]) @ Vt
+    got = singular_values(M)
+    want = np.linalg.svd(M, compute_uv=False)
+    assert got.shape == (3000, n)
+    assert np.max(np.abs(got - want) / np.maximum(want[:, :1], 1e-300)) < 1e-13
+    # the smallest to high relative accuracy where it is not round-off
+    keep = want[:, -1] > 1e-12 * want[:, 0]
+    assert keep.sum() > 1000
+    assert np.max(np.abs(got[keep, -1] - want[keep, -1]) / want[keep, -1]) < 1e-9
+
+
+def test_a_reflector_completes_its_vector_to_an_orthonormal_basis():
+    c = np.random.default_rng(0).standard_normal((1000, 4))
+    c[0] = [0.0, 0.0, 0.0, 3.0]
+    c[1] = [-2.0, 0.0, 0.0, 0.0]
+    H = reflector(c)
+    assert np.max(np.abs(np.swapaxes(H, 1, 2) @ H - np.eye(4))) < 1e-14
+    assert np.max(np.abs(np.einsum("bij,bi->bj", H[:, :, 1:], c))) < 1e-14  # the others are orthogonal to c
+    parallel = np.abs(np.einsum("bi,bi->b", H[:, :, 0], c)) - np.linalg.norm(c, axis=1)
+    assert np.max(np.abs(parallel)) < 1e-13
+
+
+@pytest.mark.parametrize("rank", [0, 1, 3, 4])
+def test_decided_bases_span_the_kernels(rank):
+    """ker M and ker M^T of 4x6 matrices of each rank (full row rank: QR; lower: SVD; none: the
+    identity): orthonormal,
+    annihilated, and of the dimension the decision gave."""
+    rng = np.random.default_rng(rank)
+    r = rank
+    M = rng.standard_normal((200, 4, r)) @ rng.standard_normal((200, r, 6))
+    dec = decide(M, np.full(200, 1e-9), "M")
+    assert (dec.rank == r).all()
+    idx = np.arange(200)
+    K, L = dec.ker(idx, r), dec.coker(idx, r)
+    assert K.shape == (200, 6, 6 - r) and L.shape == (200, 4, 4 - r)
+    for B in (K, L):
+        assert np.max(np.abs(np.swapaxes(B, 1, 2) @ B - np.eye(B.shape[2])), initial=0.0) < 1e-13
+    assert np.max(np.abs(M @ K), initial=0.0) < 1e-12
+    assert np.max(np.abs(np.swapaxes(M, 1, 2) @ L), initial=0.0) < 1e-12
+
+
+def test_the_complement_inside_a_subspace():
+    """The complement of span B in span V: orthonormal, inside V, orthogonal to B, of the right size
+    (B with independent columns, one column, and dependent columns)."""
+    rng = np.random.default_rng(5)
+    V = np.linalg.qr(rng.standard_normal((300, 7, 5)))[0]
+    for B, rank in [
+        (V @ rng.standard_normal((300, 5, 2)), 2),
+        (V @ rng.standard_normal((300, 5, 1)), 1),
+        (V @ np.repeat(rng.standard_normal((300, 5, 1)), 3, axis=2), 1),
+    ]:
+        W = complement(V, B, rank)
+        assert W.shape == (300, 7, 5 - rank)
+        assert np.max(np.abs(np.swapaxes(W, 1, 2) @ W - np.eye(5 - rank))) < 1e-13
+        assert np.max(np.abs(W - V @ (np.swapaxes(V, 1, 2) @ W))) < 1e-13  # inside V
+        assert np.max(np.abs(np.swapaxes(W, 1, 2) @ B)) < 1e-12  # orthogonal to B
