@@ -118,6 +118,7 @@ class _Grid:
     residual: np.ndarray
     status: np.ndarray
     values: np.ndarray
+    pool: Any = None  # the process pool of a run with --jobs: the large layers are closed in it
 
     def store(self, pts: np.ndarray, sol: Solved, rows: np.ndarray | None = None) -> None:
         """Keep the solution ``sol`` (its ``rows``, default all) for the grid points ``pts``."""
@@ -167,7 +168,6 @@ class Sweep:
         self.notes: list[str] = []
         self.tol = tol
         self.chunk = chunk
-        self._executor: Any = None  # the process pool of a run with --jobs, while it closes
         self.structure = loaded.kinematics.structure
         self.asm = assemble(loaded.kinematics)
         self.layout = Layout.of(self.asm)
@@ -221,14 +221,10 @@ class Sweep:
         """Close every grid point by continuation; returns the states, residuals and statuses
         (on one BLAS thread, as the analysis: the stacked solves are small). With an
         ``executor`` (a process pool), the blocks of each large layer are closed in parallel."""
-        self._executor = executor
-        try:
-            with one_blas_thread():
-                return self._close(progress)
-        finally:
-            self._executor = None
+        with one_blas_thread():
+            return self._close(progress, executor)
 
-    def _close(self, progress: Callable[[int], None] | None) -> tuple[State, np.ndarray, np.ndarray]:
+    def _close(self, progress: Callable[[int], None] | None, pool: Any = None) -> tuple[State, np.ndarray, np.ndarray]:
         n = self.size
         q = len(self.structure.q0)
         grid = _Grid(
@@ -236,6 +232,7 @@ class Sweep:
             np.full(n, np.inf),
             np.full(n, "", dtype=object),
             self.grid_values(np.arange(n)),
+            pool,
         )
         grid.state.Q[:, self.idx] = grid.values  # a point never reached still shows its grid values
         seed, st, sol = self._seed(grid.values)
@@ -489,7 +486,7 @@ class Sweep:
         of a layer are independent); store the results, and tell ``progress`` after each block."""
         blocks = [slice(a, a + self.block) for a in range(0, len(pts), self.block)]
         starts = [self._starts(grid, pts[sl], near[sl], far[sl], weight[sl]) for sl in blocks]
-        pool = self._executor if len(blocks) > 1 else None
+        pool = grid.pool if len(blocks) > 1 else None
         if pool is not None:
             futures = [pool.submit(close_block, self.closure, init, self.layer_iterations) for init, _ in starts]
         for k, (sl, (init, source)) in enumerate(zip(blocks, starts, strict=True)):
