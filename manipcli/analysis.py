@@ -17,7 +17,7 @@ from __future__ import annotations
 from collections import defaultdict
 from collections.abc import Iterator
 from contextlib import AbstractContextManager
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
@@ -377,15 +377,22 @@ def _analyze(
     dec_C = decide(C, None, "[J_a J_p -G^T]", tol=tol)  # its SVD also gives the scale
     thr = dec_C.threshold
     scale = thr / tol
-    decided = [
-        dec_C,
-        decide(J_a, thr, "J_a"),
-        decide(J_p, thr, "J_p"),
-        decide(GT, thr, "G^T"),
-        decide(np.concatenate([J_p, -GT], axis=2), thr, "[J_p -G^T]"),
-        decide(np.concatenate([J_a, J_p], axis=2), thr, "J = [J_a J_p]"),
-        decide(np.concatenate([J_a, -GT], axis=2), thr, "[J_a -G^T]"),
-    ]
+    dec_Ja, dec_Jp, dec_GT = decide(J_a, thr, "J_a"), decide(J_p, thr, "J_p"), decide(GT, thr, "G^T")
+    # Without passive (actuated) joints, the three pairs are matrices decided above, with an
+    # empty block beside them (-G^T has the singular values of G^T): their decisions are those.
+    if not J_p.shape[2]:
+        dec_i = replace(dec_GT, label="[J_p -G^T]", M=-GT, svd=None)
+        dec_u = replace(dec_Ja, label="J = [J_a J_p]")
+        dec_au = replace(dec_C, label="[J_a -G^T]")
+    elif not J_a.shape[2]:
+        dec_i = replace(dec_C, label="[J_p -G^T]")
+        dec_u = replace(dec_Jp, label="J = [J_a J_p]")
+        dec_au = replace(dec_GT, label="[J_a -G^T]", M=-GT, svd=None)
+    else:
+        dec_i = decide(np.concatenate([J_p, -GT], axis=2), thr, "[J_p -G^T]")
+        dec_u = decide(np.concatenate([J_a, J_p], axis=2), thr, "J = [J_a J_p]")
+        dec_au = decide(np.concatenate([J_a, -GT], axis=2), thr, "[J_a -G^T]")
+    decided = [dec_C, dec_Ja, dec_Jp, dec_GT, dec_i, dec_u, dec_au]
     ranks = np.stack([dc.rank for dc in decided], axis=1)  # (b, 7)
     margins = np.min(np.stack([dc.margins() for dc in decided], axis=1), axis=1)
 

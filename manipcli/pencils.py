@@ -21,7 +21,7 @@ from typing import NamedTuple
 import numpy as np
 
 from .errors import AnalysisError
-from .subspaces import eigh_small, orth
+from .subspaces import eigh_small, eigvalsh_small, orth
 
 
 def _T(X: np.ndarray) -> np.ndarray:
@@ -67,13 +67,21 @@ def sign_fix(task: np.ndarray, joint: np.ndarray, *, digits: int = 12) -> np.nda
     return np.where(ref < 0, -1.0, 1.0)
 
 
-def sym_pencil(A: np.ndarray, D: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def sym_pencil(
+    A: np.ndarray, D: np.ndarray, *, vectors: bool = True
+) -> tuple[np.ndarray, np.ndarray | None, np.ndarray]:
     """Generalized eigenpairs of stacks of symmetric ``A x = lam D x`` with ``D`` definite.
 
     ``D`` is whitened through its own eigen-decomposition (``W = V E^{-1/2}``), so that the
     call never fails on a batch; returns ``lam`` ascending (b, m), ``X`` (b, m, m) with
-    ``X^T D X = I``, and the condition number of ``D`` (b,), which bounds how many digits the
-    eigenvalues keep (about ``eps * cond`` relative).
+    ``X^T D X = I`` (None without ``vectors``), and the condition number of ``D`` (b,), which
+    bounds how many digits the eigenvalues keep (about ``eps * cond`` relative).
+
+    The eigenvalues come from a values-only solver with or without ``vectors``, so that asking
+    for the directions changes no eigenvalue by a rounding error. (A Cholesky factor would
+    whiten for less, but it depends on the basis of the space: the same pencil written in two
+    bases, as a sweep point and ``manip analyze`` of its configuration write it, then differed
+    by 5e-12 of the largest eigenvalue, against below 1e-12 with the eigen-decomposition.)
     """
     e, Vd = eigh_small(D)
     top = np.abs(e).max(axis=1, keepdims=True)
@@ -82,8 +90,9 @@ def sym_pencil(A: np.ndarray, D: np.ndarray) -> tuple[np.ndarray, np.ndarray, np
     W = Vd / np.sqrt(safe)[:, None, :]
     C = _T(W) @ A @ W
     C = 0.5 * (C + _T(C))
-    lam, Y = eigh_small(C)
-    return lam, W @ Y, top[:, 0] / safe.min(axis=1)
+    lam = eigvalsh_small(C)
+    X = W @ eigh_small(C)[1] if vectors else None
+    return lam, X, top[:, 0] / safe.min(axis=1)
 
 
 class Solution(NamedTuple):
@@ -142,7 +151,7 @@ def solve_pencil(
     D = 0.5 * (D + _T(D))
     eps = np.finfo(float).eps
     if infinite == 0:
-        lam, X, cond = sym_pencil(A, D)  # ascending; X^T D X = I
+        lam, X, cond = sym_pencil(A, D, vectors=directions)  # ascending; X^T D X = I
         # round-off can leave a positive form's eigenvalue at or below 0: hold it at the
         # round-off floor (the imposed zeros are set below; a warning reports the span)
         lam = np.maximum(lam, eps * np.abs(lam).max(axis=1, keepdims=True, initial=0.0))
@@ -155,10 +164,10 @@ def solve_pencil(
                 )
         lam[:, :zero] = 0.0
         lam = lam[:, ::-1]
-        finite_X = X[:, :, ::-1]
-        inf_X = X[:, :, :0]
+        if X is not None:
+            finite_X, inf_X = X[:, :, ::-1], X[:, :, :0]
     else:
-        mu, X, cond = sym_pencil(D, A)  # ascending; X^T A X = I; mu = 1/lambda
+        mu, X, cond = sym_pencil(D, A, vectors=directions)  # ascending; X^T A X = I; mu = 1/lambda
         mu = np.maximum(mu, eps * np.abs(mu).max(axis=1, keepdims=True, initial=0.0))
         if infinite < m:
             top = mu[:, infinite:].max(axis=1)
@@ -167,11 +176,12 @@ def solve_pencil(
                     f"{label}: an eigenvalue expected to be infinite is {1 / mu[i, infinite - 1]:.3g}; "
                     "a rank decision is close to the tolerance"
                 )
-        inf_X = X[:, :, :infinite]
         fin_mu = mu[:, infinite:]
         with np.errstate(divide="ignore"):
             lam = 1.0 / fin_mu
-        finite_X = X[:, :, infinite:] / np.sqrt(fin_mu)[:, None, :]  # rescaled to unit effort
+        if X is not None:
+            inf_X = X[:, :, :infinite]
+            finite_X = X[:, :, infinite:] / np.sqrt(fin_mu)[:, None, :]  # rescaled to unit effort
         # mu is ascending and positive, so lambda = 1/mu is already descending
 
     # Finite eigenvalues (not imposed zeros) more than 13 decades below the largest are at the
@@ -192,7 +202,7 @@ def solve_pencil(
             "significant digits (a reference point far from the mechanism, or weights of very "
             "different sizes, can cause this)"
         )
-    if not directions:
+    if X is None:
         return Solution(lam, None, None, None)
     task = num.vectors(V @ finite_X)
     joint = den.vectors(V @ finite_X)

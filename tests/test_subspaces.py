@@ -96,3 +96,43 @@ def test_the_complement_inside_a_subspace():
         assert np.max(np.abs(np.swapaxes(W, 1, 2) @ W - np.eye(5 - rank))) < 1e-13
         assert np.max(np.abs(W - V @ (np.swapaxes(V, 1, 2) @ W))) < 1e-13  # inside V
         assert np.max(np.abs(np.swapaxes(W, 1, 2) @ B)) < 1e-12  # orthogonal to B
+
+
+@pytest.mark.parametrize("passive", [0, 6])
+def test_without_passive_or_actuated_joints_the_pairs_take_the_decisions_of_their_blocks(passive):
+    """With no passive (or no actuated) joint, ``[J_p -G^T]``, ``J`` and ``[J_a -G^T]`` are
+    matrices already decided (beside an empty block): their decisions, as the analysis reports
+    them, equal decisions made on the concatenated matrices, rank-deficient ``G`` included."""
+    from manipcli.analysis import Layout, analyze_stack
+    from manipcli.subspaces import decide as decide_now
+
+    rng = np.random.default_rng(passive)
+    b, t, d = 40, 6, 6
+    J = rng.standard_normal((b, t, 6))
+    J[::4, :, -1] = J[::4, :, 0]  # some rank-deficient limbs
+    G = rng.standard_normal((b, d, t))
+    G[1::3, -1] = G[1::3, 0]  # and some rank-deficient grasps
+    J_a, J_p = (J, J[:, :, :0]) if not passive else (J[:, :, :0], J)
+    layout = Layout(False, np.array([not passive] * 6), np.zeros(6, dtype=bool), 0, 1.0)
+    out = analyze_stack(J_a, J_p, G, layout, details=True, directions=False)
+    GT = np.swapaxes(G, 1, 2)
+    C = np.concatenate([J_a, J_p, -GT], axis=2)
+    dec_C = decide_now(C, None, "", tol=out.tol)
+    want = {
+        "[J_p -G^T]": decide_now(np.concatenate([J_p, -GT], axis=2), dec_C.threshold, ""),
+        "J = [J_a J_p]": decide_now(np.concatenate([J_a, J_p], axis=2), dec_C.threshold, ""),
+        "[J_a -G^T]": decide_now(np.concatenate([J_a, -GT], axis=2), dec_C.threshold, ""),
+    }
+    seen = 0
+    for i in range(b):
+        got = {dc.label: dc for dc in out[i].decisions}
+        for label, dec in want.items():
+            w = dec.decision(i)
+            g = got[label]
+            assert (g.rank, g.threshold) == (w.rank, w.threshold)
+            assert g.smallest_kept == pytest.approx(w.smallest_kept, rel=1e-12)
+            assert (g.largest_dropped is None) == (w.largest_dropped is None)
+            if w.largest_dropped:
+                assert g.largest_dropped == pytest.approx(w.largest_dropped, rel=1e-6, abs=1e-14)
+            seen += w.rank < min(dec.rows, dec.cols)
+    assert seen > 10  # the rank-deficient cases were met
