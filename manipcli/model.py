@@ -174,10 +174,23 @@ class Mechanism(_Strict):
     name: str = Field(description="free text, echoed in every output")
     planar: bool = Field(False, description="true: planar system in the xy plane (d = 3)")
     angle_unit: Literal["rad", "deg"] = Field("rad", description="unit of every angle in the file")
+    length_unit: str | None = Field(
+        None,
+        min_length=1,
+        description="name of the unit of every length in the file (such as m or mm), echoed in the output",
+    )
     object: ObjectSpec = Field(description="the reference member")
     limbs: list[Limb] = Field(min_length=1, description="the limbs (fingers, arms, legs)")
     contacts: list[Contact] = Field(min_length=1, description="contacts with the object")
     weights: Weights = Field(default_factory=Weights, description="weights of the norms")
+
+    @field_validator("length_unit")
+    @classmethod
+    def _unit_name(cls, value: str | None) -> str | None:
+        """A unit's name is a short word on one line, as it is printed in headers and on axes."""
+        if value is not None and (len(value) > 16 or not value.isprintable() or value != value.strip()):
+            raise ValueError("must be the short name of a unit on one line (such as m or mm), at most 16 characters")
+        return value
 
     @property
     def joints(self) -> list[tuple[int, int, Joint]]:

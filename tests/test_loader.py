@@ -414,3 +414,19 @@ def test_mutated_mechanisms_give_input_errors_only(data):
 @given(st.binary(max_size=200))
 def test_random_bytes_give_input_errors_only(raw):
     assert_input_error_or_analysis(lambda: load_text(decode(raw, "b.yaml"), "b.yaml"))
+
+
+@pytest.mark.parametrize("written", ["m", "mm", "µm", "in"])
+def test_a_length_unit_is_kept_as_written(written):
+    assert load_text(edit("planar: true", f"planar: true\nlength_unit: {written}"), "x").mechanism.length_unit == written
+    assert load_text(FIVEBAR, "x").mechanism.length_unit is None
+
+
+@pytest.mark.parametrize("written", ["''", "3", "'metres, or the like'", '"a\\x01"', "' m'", "[m]"])
+def test_a_length_unit_that_is_not_a_short_name_is_refused_at_its_place(written):
+    text = edit("planar: true", f"planar: true\nlength_unit: {written}")
+    with pytest.raises(InputError) as err:
+        load_text(text, "x")
+    (problem,) = err.value.problems
+    line, col = position_of(text, "length_unit: ")
+    assert (problem.dotted, problem.line, problem.col) == ("length_unit", line, col + len("length_unit: "))
