@@ -47,7 +47,9 @@ from .kinematics import Structure
 from .loader import Loaded
 from .model import WeightMatrices
 
-SWEEP_FORMAT = "manipcli.sweep/1"
+SWEEP_FORMAT = "manipcli.sweep/2"
+"""The format of a sweep's JSON; 2: the statistics take every eigenvalue (``inf`` where one is
+infinite, 0 where one is zero) and ``isotropy`` is the ratio of the semi-axes (:func:`summaries`)."""
 _VARY = re.compile(r"^\s*([^=\s]+)\s*=\s*([^:]+):([^:]+):([^:]+)\s*$")
 
 MAX_POINTS = 1_000_000
@@ -663,8 +665,118 @@ class Rows(NamedTuple):
 
 
 SUMMARY = ("min", "max", "isotropy", "volume")
-"""Scalar summaries of an index over its finite non-zero eigenvalues: the smallest and largest,
-their ratio (min/max), and the product of the semi-axes sqrt(lambda)."""
+"""The statistics of an index in every row of a sweep, in column order; :func:`summaries`
+defines them."""
+
+INFINITE_TEXT = "inf"
+"""How a sweep writes an infinite statistic, in a CSV cell and as a JSON string (strict JSON has
+no token for it): ``float("inf")``, numpy and pandas read it back as infinity."""
+
+
+def summaries(lam: np.ndarray, zero: int = 0, infinite: int = 0) -> dict[str, np.ndarray]:
+    """The statistics of one index over a stack of points: ``min``, ``max``, ``isotropy``, ``volume``.
+
+    The index has ``n = m + infinite`` eigenvalues ``lambda_i`` at each point: the ``m`` finite
+    ones in ``lam``, descending, the last ``zero`` of them zero, then ``infinite`` infinite ones
+    (the counts, as the analysis gives them, are the same for every point of the stack). The
+    ellipsoid of the index has semi-axes ``sigma_i = sqrt(lambda_i)``. Every eigenvalue takes
+    part; none is left out:
+
+    - ``min``: the smallest eigenvalue, 0 when one is zero, ``inf`` when all are infinite.
+    - ``max``: the largest eigenvalue, ``inf`` when one is infinite.
+    - ``isotropy``: ``sigma_min / sigma_max = sqrt(lambda_min / lambda_max)``, in [0, 1], 1 for
+      a sphere: the inverse condition number ``1/kappa`` of the ellipsoid (for the unweighted
+      kinematic index of a serial arm, ``sigma_min(J) / sigma_max(J)``, the Robotics Toolbox's
+      ``invcondition``). It is 0 when an eigenvalue is zero (a flat ellipsoid) or infinite (an
+      unbounded one).
+    - ``volume``: ``prod_i sigma_i = sqrt(prod_i lambda_i)`` over all ``n`` eigenvalues,
+      Yoshikawa's measure ``w = sqrt(det(J J^T))`` in that same case; the ellipsoid's volume is
+      ``pi^(n/2) / Gamma(n/2 + 1)`` times it. It is 0 when an eigenvalue is zero, ``inf`` when
+      one is infinite.
+
+    A statistic that is not defined is NaN: all four for an index without eigenvalues, the
+    isotropy when every eigenvalue is infinite, the volume when one is zero and another
+    infinite (the analysis never gives such an index). Where the index's own dimension ``n``
+    drops (at a singularity the quotient space it lives on can shrink, as the five-bar's
+    kinematic index does at a serial or parallel singularity), these are the statistics of
+    the lower-dimensional ellipsoid.
+
+    Parameters
+    ----------
+    lam : array, shape (k, m), or (m,) for a single point
+        Finite eigenvalues, descending, as :attr:`manipcli.analysis.Index.eigenvalues`
+        (one point) or :attr:`manipcli.analysis.IndexStack.eigenvalues` (a stack).
+    zero, infinite : int
+        How many of ``lam`` are zero, and how many infinite eigenvalues the index has besides.
+
+    Returns
+    -------
+    dict
+        :data:`SUMMARY` name to an array of shape (k,) (shape () for a 1-D ``lam``).
+
+    Examples
+    --------
+    Semi-axes 2 and 1; a zero eigenvalue; an infinite one:
+
+    >>> s = summaries(np.array([[4.0, 1.0]]))
+    >>> [float(s[k][0]) for k in SUMMARY]
+    [1.0, 4.0, 0.5, 2.0]
+    >>> s = summaries(np.array([[4.0, 0.0]]), zero=1)
+    >>> [float(s[k][0]) for k in SUMMARY]
+    [0.0, 4.0, 0.0, 0.0]
+    >>> s = summaries(np.array([4.0, 1.0]), infinite=1)
+    >>> [float(s[k]) for k in SUMMARY]
+    [1.0, inf, 0.0, inf]
+    """
+    lam = np.asarray(lam, dtype=float)
+    if lam.ndim not in (1, 2):
+        raise ValueError(f"eigenvalues of shape {lam.shape}: expected (m,) or (k, m)")
+    stack = lam if lam.ndim == 2 else lam[None]
+    k, m = stack.shape
+    if not 0 <= zero <= m or infinite < 0:
+        raise ValueError(f"{zero} zero and {infinite} infinite eigenvalues do not fit {m} finite ones")
+    if m + infinite == 0:
+        nan = np.full(k, np.nan)
+        out = dict.fromkeys(SUMMARY, nan)
+    else:
+        if zero:
+            stack = stack.copy()
+            stack[:, m - zero :] = 0.0
+        lo = stack[:, -1] if m else np.full(k, np.inf)
+        hi = np.full(k, np.inf) if infinite else stack[:, 0]
+        with np.errstate(over="ignore"):
+            finite_volume = np.sqrt(stack).prod(axis=1)
+        if zero and infinite:
+            volume = np.full(k, np.nan)
+        elif infinite:
+            volume = np.full(k, np.inf)
+        else:
+            volume = finite_volume
+        if zero or (infinite and m):
+            isotropy = np.zeros(k)
+        elif infinite:
+            isotropy = np.full(k, np.nan)  # every semi-axis infinite
+        else:
+            with np.errstate(divide="ignore", invalid="ignore"):
+                isotropy = np.sqrt(lo / hi)
+        out = {"min": lo, "max": hi, "isotropy": isotropy, "volume": volume}
+    if lam.ndim == 1:
+        return {key: v[0] for key, v in out.items()}
+    return out
+
+
+def summary_text(x: float) -> str:
+    """One statistic as a CSV cell: its shortest round-trip form, ``inf``, or empty when undefined."""
+    if math.isnan(x):
+        return ""
+    return INFINITE_TEXT if math.isinf(x) else orjson.dumps(float(x)).decode()
+
+
+def summary_json(x: float) -> float | str | None:
+    """One statistic as a value of strict JSON: a number, ``"inf"``, or ``null`` when undefined."""
+    if math.isnan(x):
+        return None
+    return INFINITE_TEXT if math.isinf(x) else float(x)
 
 
 @dataclass(frozen=True)
@@ -701,14 +813,23 @@ def columns(fmt: RowFormat) -> list[str]:
     return cols
 
 
-def _summaries(lam: np.ndarray, zero: int) -> list[np.ndarray] | None:
-    """The :data:`SUMMARY` columns of a group's eigenvalues (k, m), descending, of which the
-    last ``zero`` are zero; ``None`` when none is non-zero."""
-    nz = lam.shape[1] - zero
-    if nz <= 0:
-        return None
-    lo, hi = lam[:, nz - 1], lam[:, 0]
-    return [lo, hi, lo / hi, np.sqrt(np.prod(lam[:, :nz], axis=1))]
+def _summary_cells(S: np.ndarray) -> list[str]:
+    """Each row of statistics ``S`` (k, len(SUMMARY)) as CSV cells (:func:`summary_text`), formatted
+    a column at a time; a column of one non-finite value (the rank group decides which are
+    infinite or undefined) is one repeated cell."""
+    finite = np.isfinite(S)
+    if finite.all():
+        return number_cells(S)
+    cols: list[list[str]] = []
+    for j in range(S.shape[1]):
+        col = S[:, j]
+        if finite[:, j].all():
+            cols.append(number_cells(col[:, None]))
+        elif not finite[:, j].any() and (np.isnan(col).all() or (col == col[0]).all()):
+            cols.append([summary_text(float(col[0]))] * len(col))
+        else:
+            cols.append([summary_text(x) for x in col.tolist()])
+    return [",".join(row) for row in zip(*cols, strict=True)]
 
 
 def _head(info: PointInfo, k: int) -> dict[str, Any]:
@@ -804,11 +925,8 @@ def _group_csv(fmt: RowFormat, g: Group, rows: Rows, k: int) -> list[str]:
     ]
     for name in INDEX_NAMES:
         ix = g.indices[name]
-        summaries = _summaries(ix.eigenvalues, ix.zero)
-        if summaries is None:
-            cells.append(itertools.repeat("," * (len(SUMMARY) - 1)))
-        else:
-            cells.append(number_cells(np.column_stack(summaries)))
+        stats = summaries(ix.eigenvalues, ix.zero, ix.infinite)
+        cells.append(_summary_cells(np.column_stack([stats[key] for key in SUMMARY])))
         cells.append(itertools.repeat(f"{ix.zero},{ix.infinite}"))
         cells.append(number_cells(ix.eigenvalues, ";"))
     return [",".join(row) for row in zip(*cells, strict=False)]  # the constant cells repeat
@@ -818,11 +936,14 @@ def _group_json(fmt: RowFormat, g: Group, rows: Rows, k: int) -> list[str]:
     """Compact JSON objects of one rank group's points."""
     from .result import dumps
 
-    columns: dict[str, tuple[list[Any] | None, int, int, list[list[float]]]] = {}
+    columns: dict[str, tuple[list[list[Any]], int, int, list[list[float]]]] = {}
     for name in INDEX_NAMES:
         ix = g.indices[name]
-        summaries = _summaries(ix.eigenvalues, ix.zero)
-        stats = None if summaries is None else np.column_stack(summaries).tolist()
+        by_key = summaries(ix.eigenvalues, ix.zero, ix.infinite)
+        S = np.column_stack([by_key[key] for key in SUMMARY])
+        stats: list[list[Any]] = S.tolist()
+        if not np.isfinite(S).all():  # "inf" for infinite, null for undefined
+            stats = [[summary_json(x) for x in row] for row in stats]
         columns[name] = (stats, ix.zero, ix.infinite, ix.eigenvalues.tolist())
     mobility = {key: g.mobility[key].tolist() for key in fmt.mobility_keys}
     joints, residuals, places = rows.joints.tolist(), rows.residual.tolist(), rows.object_point[:, :k].tolist()
@@ -841,8 +962,7 @@ def _group_json(fmt: RowFormat, g: Group, rows: Rows, k: int) -> list[str]:
         out["statics"] = {key: g.statics[key] for key in fmt.statics_keys}
         indices = {}
         for name, (stats, zero, infinite, lam) in columns.items():
-            summary = dict(zip(SUMMARY, stats[r], strict=True)) if stats is not None else dict.fromkeys(SUMMARY)
-            indices[name] = {**summary, "zero": zero, "infinite": infinite, "eigenvalues": lam[r]}
+            indices[name] = {**dict(zip(SUMMARY, stats[r], strict=True)), "zero": zero, "infinite": infinite, "eigenvalues": lam[r]}
         out["indices"] = indices
         if g.warnings[r]:
             out["warnings"] = list(g.warnings[r])

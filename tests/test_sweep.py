@@ -251,13 +251,14 @@ def test_sweep_command_csv_json_jsonl(tmp_path):
     assert out.exit_code == 0, out.output
     rows = list(csv.DictReader(io.StringIO(out.stdout)))
     assert len(rows) == 6 and rows[0]["status"] == "ok"
+    # the ratio of the semi-axes sqrt(lambda): sqrt(min / max) of the eigenvalues
     assert float(rows[0]["kinematic.isotropy"]) == pytest.approx(
-        float(rows[0]["kinematic.min"]) / float(rows[0]["kinematic.max"])
+        np.sqrt(float(rows[0]["kinematic.min"]) / float(rows[0]["kinematic.max"])), rel=1e-14
     )
     lines = runner.invoke(app, [*args, "-f", "jsonl"]).stdout.splitlines()
     assert len(lines) == 6 and json.loads(lines[5])["point"] == 5
     data = json.loads(runner.invoke(app, [*args, "-f", "json"]).stdout)
-    assert data["format"] == "manipcli.sweep/1" and len(data["points"]) == 6
+    assert data["format"] == "manipcli.sweep/2" and len(data["points"]) == 6
     target = tmp_path / "s.csv"
     assert runner.invoke(app, [*args, "-o", str(target)]).exit_code == 0
     assert target.read_text().startswith("point,j1,")
@@ -533,3 +534,149 @@ def test_progress_shows_closure_and_analysis_on_a_terminal_only(tmp_path):
     assert "closing" in text and "analysing" in text and "points/s" in text
     quiet = subprocess.run([*args, "-o", str(tmp_path / "t.csv")], capture_output=True, text=True, timeout=120)
     assert quiet.returncode == 0 and quiet.stderr == ""
+
+
+# --- statistics ---------------------------------------------------------------------------------
+
+INF, NAN = float("inf"), float("nan")
+
+
+@pytest.mark.parametrize(
+    ("lam", "zero", "infinite", "expected"),
+    [
+        ([[4.0, 1.0]], 0, 0, (1.0, 4.0, 0.5, 2.0)),  # semi-axes 2 and 1
+        ([[9.0, 4.0, 1.0]], 0, 0, (1.0, 9.0, 1 / 3, 6.0)),  # semi-axes 3, 2, 1
+        ([[4.0, 0.0]], 1, 0, (0.0, 4.0, 0.0, 0.0)),  # a flat ellipse
+        ([[0.0, 0.0]], 2, 0, (0.0, 0.0, 0.0, 0.0)),  # a point
+        ([[4.0, 1.0]], 0, 1, (1.0, INF, 0.0, INF)),  # an unbounded cylinder
+        (np.zeros((1, 0)), 0, 2, (INF, INF, NAN, INF)),  # the whole space: no ratio of axes
+        (np.zeros((1, 0)), 0, 0, (NAN, NAN, NAN, NAN)),  # no ellipsoid at all
+        ([[4.0, 0.0]], 1, 1, (0.0, INF, 0.0, NAN)),  # 0 times infinity
+    ],
+)
+def test_summaries_take_every_eigenvalue(lam, zero, infinite, expected):
+    from manipcli.sweep import SUMMARY, summaries
+
+    s = summaries(np.array(lam, dtype=float), zero, infinite)
+    assert list(s) == list(SUMMARY)
+    assert_allclose([s[k][0] for k in SUMMARY], expected, rtol=1e-15)
+    one = summaries(np.array(lam, dtype=float)[0], zero, infinite)  # a single point: scalars
+    assert_allclose([one[k] for k in SUMMARY], expected, rtol=1e-15)
+    assert all(np.shape(one[k]) == () for k in SUMMARY)
+
+
+def test_summaries_of_a_stack_are_each_points():
+    from manipcli.sweep import SUMMARY, summaries
+
+    lam = np.sort(np.random.default_rng(3).uniform(0.1, 10.0, (7, 3)), axis=1)[:, ::-1]
+    s = summaries(lam)
+    for r in range(7):
+        one = summaries(lam[r])
+        assert [float(one[k]) for k in SUMMARY] == [float(s[k][r]) for k in SUMMARY]
+    assert_allclose(s["isotropy"], np.sqrt(lam[:, -1] / lam[:, 0]), rtol=1e-15)
+    assert_allclose(s["volume"], np.sqrt(np.prod(lam, axis=1)), rtol=1e-14)
+    with pytest.raises(ValueError):
+        summaries(lam, zero=4)
+
+
+def test_statistic_cells_and_json_values():
+    """``inf`` for infinity (float(), numpy and pandas read it), empty (null) where undefined,
+    numbers in their shortest round-trip form; a CSV block mixing them row by row."""
+    from manipcli.sweep import _summary_cells, summary_json, summary_text
+
+    assert [summary_text(x) for x in (INF, NAN, 0.0, 0.1)] == ["inf", "", "0.0", "0.1"]
+    assert [summary_json(x) for x in (INF, NAN, 0.0, 0.1)] == ["inf", None, 0.0, 0.1]
+    S = np.array([[1.0, INF, 0.0, NAN], [0.5, 2.0, 0.25, 1.5], [0.1, INF, NAN, INF]])
+    assert _summary_cells(S) == ["1.0,inf,0.0,", "0.5,2.0,0.25,1.5", "0.1,inf,,inf"]
+    assert np.array_equal(np.genfromtxt(io.StringIO("\n".join(_summary_cells(S))), delimiter=","), S, equal_nan=True)
+
+
+def _sweep_rows(path, vary: list[str], fmt: str = "csv") -> list[dict]:
+    args = ["sweep", str(path)] + [a for v in vary for a in ("--vary", v)] + ["--format", fmt]
+    out = CliRunner().invoke(app, args)
+    assert out.exit_code == 0, out.output
+    if fmt == "csv":
+        return list(csv.DictReader(io.StringIO(out.stdout)))
+
+    def strict(token: str) -> None:
+        raise AssertionError(f"non-standard JSON token {token}")
+
+    return [json.loads(line, parse_constant=strict) for line in out.stdout.splitlines()]
+
+
+def test_an_infinite_eigenvalue_is_said_in_the_cell():
+    """The five-bar's passive force index has an infinite eigenvalue: its largest eigenvalue and
+    its volume are infinite and its isotropy 0, written ``inf`` in CSV (read back as infinity)
+    and ``"inf"`` in strict JSON; its smallest is the smallest finite one."""
+    vary = ["j1=0.4:0.8:3", "j5=2.3:2.5:2"]
+    rows = _sweep_rows(FIVEBAR, vary)
+    for row in rows:
+        lam = [float(x) for x in row["passive_force.eigenvalues"].split(";")]
+        assert row["passive_force.infinite"] == "1"
+        assert (row["passive_force.max"], row["passive_force.volume"], row["passive_force.isotropy"]) == ("inf", "inf", "0.0")
+        assert float(row["passive_force.min"]) == min(lam)
+        assert float(row["passive_force.max"]) == INF
+        # the kinematic index is finite: its statistics are numbers
+        k = [float(x) for x in row["kinematic.eigenvalues"].split(";")]
+        assert float(row["kinematic.volume"]) == pytest.approx(np.sqrt(k[0] * k[1]), rel=1e-14)
+    for obj in _sweep_rows(FIVEBAR, vary, "jsonl"):
+        ix = obj["indices"]["passive_force"]
+        assert (ix["max"], ix["volume"], ix["isotropy"], ix["infinite"]) == ("inf", "inf", 0.0, 1)
+        assert ix["min"] == min(ix["eigenvalues"])
+
+
+@pytest.mark.parametrize(
+    ("spec", "index", "infinite_index"),
+    [
+        ("fivebar_a_serial_singularity.yaml", "kinematic_active", "passive_force"),
+        ("fivebar_a_parallel_singularity.yaml", "active_force", "kinematic_passive"),
+    ],
+)
+def test_a_zero_eigenvalue_gives_volume_and_isotropy_zero(spec, index, infinite_index):
+    """At the five-bar's singularities (the file's configuration, a grid of one point) an index
+    has a zero eigenvalue: its smallest eigenvalue, isotropy and volume are 0, not those of the
+    other eigenvalues; another index gains an infinite one."""
+    path = SPECS / spec
+    ref = manipcli.analyze(path)
+    j1 = manipcli.load(path).mechanism.limbs[0].joints[0].theta
+    vary = [f"j1={j1!r}:{j1!r}:1"]  # j1 and j5 are coupled at the parallel singularity
+    (row,) = _sweep_rows(path, vary)
+    assert row["status"] == "ok" and int(row[f"{index}.zero"]) == ref[index].zero == 1
+    assert [row[f"{index}.{k}"] for k in ("min", "isotropy", "volume")] == ["0.0", "0.0", "0.0"]
+    assert float(row[f"{index}.max"]) == pytest.approx(ref[index].eigenvalues[0], rel=1e-12)
+    assert int(row[f"{infinite_index}.infinite"]) >= 1
+    assert (row[f"{infinite_index}.max"], row[f"{infinite_index}.volume"]) == ("inf", "inf")
+    (obj,) = _sweep_rows(path, vary, "jsonl")
+    assert [obj["indices"][index][k] for k in ("min", "isotropy", "volume")] == [0.0, 0.0, 0.0]
+
+
+@pytest.mark.parametrize(
+    ("spec", "vary"),
+    [
+        ("puma560_standard_rad.yaml", ["q2=-0.75:-0.65:3", "q3=0.5:0.55:2"]),
+        ("redundant_4r.yaml", ["q1=20:40:3", "q3=-40:-20:2"]),  # degrees, one redundant joint
+    ],
+)
+def test_volume_is_yoshikawas_w_and_isotropy_the_inverse_condition_number(spec, vary):
+    """A serial arm welded to the object, identity weights: the kinematic index's volume is
+    Yoshikawa's w = sqrt(det(J J^T)) and its isotropy 1/cond(J) = sigma_min / sigma_max (the
+    Robotics Toolbox's ``invcondition``), with J = G^-T J_a the arm's Jacobian at p, computed
+    here by numpy from the assembled matrices of each row's configuration."""
+    import yaml
+
+    path = SPECS / spec
+    mech = yaml.safe_load(path.read_text())
+    sw = Sweep(manipcli.load(path), [Vary.parse(v) for v in vary])
+    rows = _sweep_rows(path, vary)
+    assert len(rows) == 6 and {r["status"] for r in rows} == {"ok"}
+    k = 2 if sw.mech.planar else 3
+    for row in rows:
+        q = np.array([float(row[n]) for n in sw.structure.joint_names])
+        p = np.array([float(row[f"object.{a}"]) for a in "xyz"[:k]])
+        asm = manipcli.matrices(_at(mech, sw, q, p))
+        J = np.linalg.solve(asm.G.T, asm.J_a)
+        sigma = np.linalg.svd(J, compute_uv=False)
+        assert float(row["kinematic.volume"]) == pytest.approx(np.sqrt(np.linalg.det(J @ J.T)), rel=1e-10)
+        assert float(row["kinematic.isotropy"]) == pytest.approx(sigma.min() / sigma.max(), rel=1e-10)
+        assert float(row["kinematic.max"]) == pytest.approx(sigma.max() ** 2, rel=1e-10)
+        assert float(row["kinematic.min"]) == pytest.approx(sigma.min() ** 2, rel=1e-10)
