@@ -813,23 +813,56 @@ def columns(fmt: RowFormat) -> list[str]:
     return cols
 
 
-def _summary_cells(S: np.ndarray) -> list[str]:
-    """Each row of statistics ``S`` (k, len(SUMMARY)) as CSV cells (:func:`summary_text`), formatted
-    a column at a time; a column of one non-finite value (the rank group decides which are
-    infinite or undefined) is one repeated cell."""
-    finite = np.isfinite(S)
-    if finite.all():
-        return number_cells(S)
-    cols: list[list[str]] = []
-    for j in range(S.shape[1]):
-        col = S[:, j]
-        if finite[:, j].all():
-            cols.append(number_cells(col[:, None]))
-        elif not finite[:, j].any() and (np.isnan(col).all() or (col == col[0]).all()):
-            cols.append([summary_text(float(col[0]))] * len(col))
+def _constant(col: np.ndarray) -> bool:
+    """Whether every entry of ``col`` is the same number, or NaN."""
+    return bool((col == col[0]).all() or np.isnan(col).all())
+
+
+def _summary_blocks(S: np.ndarray) -> list[Iterable[str]]:
+    """The statistics ``S`` (k, len(SUMMARY)) of a rank group as CSV cells
+    (:func:`summary_text`): blocks of cells, each block one cell or more of every row, in column
+    order. Within a rank group the counts of zero and infinite eigenvalues are fixed, so a
+    column is either numbers, formatted together (:func:`number_cells`), or one value
+    throughout (``inf``, 0, undefined), repeated."""
+    k, m = S.shape
+    if k == 0:
+        return [[]]
+    if np.isfinite(S).all():
+        return [number_cells(S)]
+    blocks: list[Iterable[str]] = []
+    j = 0
+    while j < m:
+        if _constant(S[:, j]):
+            run = [summary_text(float(S[0, j]))]
+            j += 1
+            while j < m and _constant(S[:, j]):
+                run.append(summary_text(float(S[0, j])))
+                j += 1
+            blocks.append(itertools.repeat(",".join(run), k))
         else:
-            cols.append([summary_text(x) for x in col.tolist()])
-    return [",".join(row) for row in zip(*cols, strict=True)]
+            start = j
+            while j < m and not _constant(S[:, j]):
+                j += 1
+            part = S[:, start:j]
+            if np.isfinite(part).all():
+                blocks.append(number_cells(part))
+            else:  # a number too large for a float product, say
+                blocks.append([",".join(summary_text(x) for x in row) for row in part.tolist()])
+    return blocks
+
+
+def _summary_values(S: np.ndarray) -> list[tuple[Any, ...]]:
+    """Each row of statistics ``S`` (k, len(SUMMARY)) as JSON values (:func:`summary_json`),
+    converted a column at a time."""
+    cols: list[list[Any]] = []
+    for col in S.T:
+        if np.isfinite(col).all():
+            cols.append(col.tolist())
+        elif _constant(col):
+            cols.append([summary_json(float(col[0]))] * len(col))
+        else:
+            cols.append([summary_json(x) for x in col.tolist()])
+    return list(zip(*cols, strict=True))
 
 
 def _head(info: PointInfo, k: int) -> dict[str, Any]:
@@ -926,7 +959,7 @@ def _group_csv(fmt: RowFormat, g: Group, rows: Rows, k: int) -> list[str]:
     for name in INDEX_NAMES:
         ix = g.indices[name]
         stats = summaries(ix.eigenvalues, ix.zero, ix.infinite)
-        cells.append(_summary_cells(np.column_stack([stats[key] for key in SUMMARY])))
+        cells += _summary_blocks(np.column_stack([stats[key] for key in SUMMARY]))
         cells.append(itertools.repeat(f"{ix.zero},{ix.infinite}"))
         cells.append(number_cells(ix.eigenvalues, ";"))
     return [",".join(row) for row in zip(*cells, strict=False)]  # the constant cells repeat
@@ -936,14 +969,11 @@ def _group_json(fmt: RowFormat, g: Group, rows: Rows, k: int) -> list[str]:
     """Compact JSON objects of one rank group's points."""
     from .result import dumps
 
-    columns: dict[str, tuple[list[list[Any]], int, int, list[list[float]]]] = {}
+    columns: dict[str, tuple[list[tuple[Any, ...]], int, int, list[list[float]]]] = {}
     for name in INDEX_NAMES:
         ix = g.indices[name]
         by_key = summaries(ix.eigenvalues, ix.zero, ix.infinite)
-        S = np.column_stack([by_key[key] for key in SUMMARY])
-        stats: list[list[Any]] = S.tolist()
-        if not np.isfinite(S).all():  # "inf" for infinite, null for undefined
-            stats = [[summary_json(x) for x in row] for row in stats]
+        stats = _summary_values(np.column_stack([by_key[key] for key in SUMMARY]))  # "inf", null
         columns[name] = (stats, ix.zero, ix.infinite, ix.eigenvalues.tolist())
     mobility = {key: g.mobility[key].tolist() for key in fmt.mobility_keys}
     joints, residuals, places = rows.joints.tolist(), rows.residual.tolist(), rows.object_point[:, :k].tolist()

@@ -582,13 +582,23 @@ def test_summaries_of_a_stack_are_each_points():
 def test_statistic_cells_and_json_values():
     """``inf`` for infinity (float(), numpy and pandas read it), empty (null) where undefined,
     numbers in their shortest round-trip form; a CSV block mixing them row by row."""
-    from manipcli.sweep import _summary_cells, summary_json, summary_text
+    from manipcli.sweep import _summary_blocks, _summary_values, summary_json, summary_text
 
     assert [summary_text(x) for x in (INF, NAN, 0.0, 0.1)] == ["inf", "", "0.0", "0.1"]
     assert [summary_json(x) for x in (INF, NAN, 0.0, 0.1)] == ["inf", None, 0.0, 0.1]
+
+    def cells(S: np.ndarray) -> list[str]:
+        return [",".join(row) for row in zip(*_summary_blocks(S), strict=True)]
+
     S = np.array([[1.0, INF, 0.0, NAN], [0.5, 2.0, 0.25, 1.5], [0.1, INF, NAN, INF]])
-    assert _summary_cells(S) == ["1.0,inf,0.0,", "0.5,2.0,0.25,1.5", "0.1,inf,,inf"]
-    assert np.array_equal(np.genfromtxt(io.StringIO("\n".join(_summary_cells(S))), delimiter=","), S, equal_nan=True)
+    assert cells(S) == ["1.0,inf,0.0,", "0.5,2.0,0.25,1.5", "0.1,inf,,inf"]
+    assert np.array_equal(np.genfromtxt(io.StringIO("\n".join(cells(S))), delimiter=","), S, equal_nan=True)
+    assert _summary_values(S) == [(1.0, "inf", 0.0, None), (0.5, 2.0, 0.25, 1.5), (0.1, "inf", None, "inf")]
+    # a rank group: numbers in some columns, one value throughout in the others
+    G = np.array([[0.3, INF, 0.0, INF], [0.2, INF, 0.0, INF]])
+    assert cells(G) == ["0.3,inf,0.0,inf", "0.2,inf,0.0,inf"]
+    assert _summary_values(G) == [(0.3, "inf", 0.0, "inf"), (0.2, "inf", 0.0, "inf")]
+    assert cells(np.array([[0.5, 2.0, 0.5, 1.0], [0.25, 2.0, 0.35, 0.7]])) == ["0.5,2.0,0.5,1.0", "0.25,2.0,0.35,0.7"]
 
 
 def _sweep_rows(path, vary: list[str], fmt: str = "csv") -> list[dict]:
