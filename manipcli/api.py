@@ -1,49 +1,543 @@
-"""The Python API: load a mechanism, analyse it, get a :class:`~manipcli.result.Result`."""
+"""The Python API: load a mechanism, move it, analyse it, sweep it.
+
+:func:`load` gives a :class:`Configuration` (a validated mechanism at one configuration);
+:meth:`Configuration.at` moves it to new joint values; :func:`analyze` gives a
+:class:`~manipcli.result.Result`; :func:`sweep_grid` closes and analyses a grid of joint values,
+as ``manip sweep`` does, and returns numpy arrays (:class:`SweepResult`).
+"""
 
 from __future__ import annotations
 
+import math
 import os
-from typing import Any
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any, TypeAlias
 
-from .analysis import DEFAULT_TOL, analyze_assembly
+import numpy as np
+
+from .analysis import DEFAULT_TOL, INDEX_NAMES, analyze_assembly
 from .assembly import Assembly, assemble
-from .loader import Loaded, load_data, load_file, load_text
+from .errors import AnalysisError
+from .kinematics import Kinematics, Structure
+from .loader import Loaded, load_data, load_file
+from .loader import load_text as _load_text
+from .model import Mechanism
 from .result import Result
 
+#: What :func:`load`, :func:`analyze`, :func:`matrices` and :func:`sweep_grid` accept.
+Source: TypeAlias = str | os.PathLike[str] | dict[str, Any] | Mechanism | Loaded
 
-def load(source: str | os.PathLike[str] | dict[str, Any]) -> Loaded:
-    """A validated mechanism from a file path (``-``: standard input) or a dict.
+
+class Configuration(Loaded):
+    """A validated mechanism at one configuration: what :func:`load` returns.
+
+    It is the mechanism file's model (``mechanism``, its joint variables and reference point
+    those of this configuration), the source it came from (``source``, ``file``) and its
+    forward kinematics (``kinematics``); :func:`analyze`, :func:`matrices` and
+    :func:`sweep_grid` accept it.
+    """
+
+    __slots__ = ()
+
+    @property
+    def joint_values(self) -> dict[str, float]:
+        """Every joint variable by name, in file order and in the file's units (``angle_unit``
+        for revolute joints, the length unit for prismatic ones)."""
+        st = self.kinematics.structure
+        values = {name: float(v) for name, v in zip(st.joint_names, st.q0 / _file_unit(st), strict=True)}
+        # as the file (or at()) gives them, without a round trip through radians
+        for limb in self.mechanism.limbs:
+            for joint in limb.joints:
+                if joint.name in values:
+                    values[joint.name] = joint.d if joint.type == "prismatic" else joint.theta
+        return values
+
+    def at(self, q: Mapping[str, float] | Sequence[float] | np.ndarray) -> Configuration:
+        """The mechanism at new joint values, the chains closed again.
+
+        Parameters
+        ----------
+        q : mapping or sequence of float
+            New joint values in the file's units (``angle_unit`` for revolute joints, the
+            length unit for prismatic ones). A mapping names some joints: they are held at
+            the values given and every other joint, and the object's pose, is solved so that
+            each contact holds again, by continuation from this configuration, as ``manip
+            sweep`` reaches the first point of its grid (so the mechanism stays on its assembly
+            mode); at most as many joints as it has degrees of freedom here, and independent
+            ones. A sequence gives every joint, in file order (as :attr:`joint_values`): the
+            values must close the chains, and only the object's pose is solved.
+
+        Returns
+        -------
+        Configuration
+            The same mechanism at the new configuration: its joint variables set, the
+            reference point ``object.position`` carried with the object (as in a sweep), the
+            contact data given in the world (``frame: world``) carried with their links.
+
+        Raises
+        ------
+        AnalysisError
+            When a joint is unknown, when more joints are named than can move independently,
+            when a contact is not bilateral (its relative pose is not fixed, so the object's
+            pose does not follow from the joints), or when the chains cannot be closed there.
+        ValueError, TypeError
+            When ``q`` is not a mapping of numbers or a vector of one finite number per joint.
+
+        Examples
+        --------
+        The five-bar of section 5, its two actuated joints moved; back at the file's values,
+        the file's numbers:
+
+        >>> m = load("specs/fivebar_a.yaml")
+        >>> moved = m.at({"j1": 0.7, "j5": 2.3})
+        >>> {k: round(v, 4) for k, v in moved.joint_values.items()}
+        {'j1': 0.7, 'j2': -1.0026, 'j5': 2.3, 'j4': -2.9163, 'j3': 3.4552}
+        >>> [round(float(v), 3) for v in analyze(moved)["kinematic"].eigenvalues]
+        [9.694, 0.091]
+        >>> back = moved.at({"j1": 0.587204, "j5": 2.399493})
+        >>> [round(float(v), 1) for v in analyze(back)["kinematic"].eigenvalues]
+        [13.4, 0.6]
+
+        Every joint given, in file order: only the object is placed, where it already was.
+
+        >>> same = m.at(list(moved.joint_values.values()))
+        >>> bool(np.allclose(same.kinematics.object_point, moved.kinematics.object_point, atol=1e-12))
+        True
+        """
+        from .closure import STATUS_OK, Closure
+        from .sweep import Sweep, Vary
+
+        st = self.kinematics.structure
+        names = st.joint_names
+        unit = _file_unit(st)
+        if isinstance(q, Mapping):
+            unknown = [k for k in q if k not in names]
+            if unknown:
+                raise AnalysisError(f"no joint named {unknown[0]!r} (joints: {', '.join(names)})")
+            given = {str(k): _finite(v, f"the value of {k!r}") for k, v in q.items()}
+            fixed = np.array([n in given for n in names], dtype=bool)
+            Q = st.q0.copy()
+            for name, v in given.items():
+                Q[names.index(name)] = v * unit[names.index(name)]
+        else:
+            if isinstance(q, (str, bytes)):
+                raise TypeError("q must be a mapping {joint: value} or a sequence of every joint's value")
+            arr = np.asarray(q, dtype=float)
+            if arr.shape != (len(names),):
+                raise ValueError(
+                    f"q has shape {arr.shape}; a vector of joint values needs one per joint, in file order "
+                    f"({len(names)}: {', '.join(names)})"
+                )
+            if not np.isfinite(arr).all():
+                raise ValueError("every joint value must be a finite number")
+            fixed = np.ones(len(names), dtype=bool)
+            Q = arr * unit
+            given = dict(zip(names, arr.tolist(), strict=True))
+        shown = ", ".join(f"{k} = {v:g}" for k, v in given.items())
+        if fixed.all():
+            # every joint given: only the object's pose is unknown
+            closure = Closure(st, ~fixed, length_scale=assemble(self.kinematics).length_scale)
+            sol = closure.solve(closure.initial(Q[None]))
+            if sol.status[0] != STATUS_OK:
+                raise AnalysisError(
+                    f"the joint values ({shown}) do not close the chains: the contacts hold only to a "
+                    f"residual of {sol.residual[0]:.3g} (status {sol.status[0]})"
+                )
+            Q_new, P_new = sol.state.Q[0], sol.state.P[0]
+        else:
+            sweep = Sweep(self, [Vary(k, v, v, 1) for k, v in given.items()])
+            state, residual, status = sweep.close()
+            if status[0] != STATUS_OK:
+                why = _WHY.get(str(status[0]), f"the closure ended with status {status[0]}")
+                raise AnalysisError(f"the mechanism cannot be moved to {shown}: {why}")
+            Q_new, P_new = state.Q[0], state.P[0]
+        return self._moved(Q_new, P_new, given)
+
+    def _moved(self, Q: np.ndarray, P: np.ndarray, given: Mapping[str, float]) -> Configuration:
+        """This mechanism at the closed configuration ``Q`` (radians, lengths), reference point
+        ``P``; the joints in ``given`` at those values (file units)."""
+        st = self.kinematics.structure
+        moved = st._replace(q0=np.array(Q, dtype=float), p0=np.array(P, dtype=float))
+        kin = Kinematics(moved, moved.frames(moved.q0[None]), moved.p0)
+        return Configuration(_moved_model(self.mechanism, st, moved, given), self.source, kin)
+
+
+_WHY = {
+    "unreachable": "no continuous motion of the joints named reaches it from the current configuration "
+    "(the values lie outside the workspace, or the chains open on the way)",
+    "no_convergence": "the closure did not converge there (a singular configuration on the way can cause this)",
+    "other_mode": "it is reached only on another assembly mode than the current one",
+}
+
+
+def _file_unit(st: Structure) -> np.ndarray:
+    """Radians (or lengths) per file unit of each joint variable."""
+    return np.where(st.prismatic, 1.0, st.angle_scale)
+
+
+def _finite(v: Any, what: str) -> float:
+    if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)):
+        raise TypeError(f"{what} must be a number, not {type(v).__name__}")
+    x = float(v)
+    if not math.isfinite(x):
+        raise ValueError(f"{what} must be finite, not {x}")
+    return x
+
+
+def _moved_model(mech: Mechanism, old: Structure, new: Structure, given: Mapping[str, float]) -> Mechanism:
+    """The mechanism file's model at the configuration of ``new``: each joint's variable (those
+    in ``given`` as given, in file units), the reference point, and the contact data given in
+    the world moved rigidly with its link."""
+    data = mech.model_dump(exclude_unset=True)
+    where = {name: j for j, name in enumerate(new.joint_names)}
+    for limb in data["limbs"]:
+        for joint in limb.get("joints", []):
+            j = where.get(joint.get("name"))
+            if j is None:
+                continue
+            key = "d" if new.prismatic[j] else "theta"
+            if joint["name"] in given:
+                joint[key] = float(given[joint["name"]])
+            elif new.prismatic[j]:
+                joint["d"] = float(new.q0[j])
+            else:
+                joint["theta"] = float(new.q0[j] / new.angle_scale)
+    n = len(data["object"]["position"])
+    data["object"]["position"] = [float(x) for x in new.p0[:n]]
+    if any(c.get("frame") == "world" for c in data["contacts"]):
+        before, _, _ = old.link_frames(old.q0[None])
+        after, _, _ = new.link_frames(new.q0[None])
+        for contact, spec in zip(data["contacts"], new.contacts, strict=True):
+            if contact.get("frame") != "world":
+                continue
+            T0, T1 = before[spec.limb][0, spec.link], after[spec.limb][0, spec.link]
+            turn = T1[:3, :3] @ T0[:3, :3].T
+            for key in ("position", "normal", "tangent", "axis"):
+                v = contact.get(key)
+                if v is None:
+                    continue
+                w = np.zeros(3)
+                w[: len(v)] = v
+                w = turn @ (w - T0[:3, 3]) + T1[:3, 3] if key == "position" else turn @ w
+                contact[key] = [float(x) for x in w[: len(v)]]
+    return Mechanism.model_validate(data)
+
+
+def load(source: Source) -> Configuration:
+    """A validated mechanism from a file path (``-``: standard input), a dict or a
+    :class:`~manipcli.model.Mechanism`.
 
     Raises :class:`~manipcli.errors.InputError` listing every problem found, each with its
-    file, line and column.
+    file, line and column (line and column 0 for a dict or a model, which have none).
     """
+    if isinstance(source, Configuration):
+        return source
+    if isinstance(source, Loaded):
+        return Configuration(*source)
+    if isinstance(source, Mechanism):
+        # the model's own validation does not see across keys (a contact's limb, a link's
+        # index, ...): the file's checks run on its data
+        return Configuration(*load_data(source.model_dump(exclude_unset=True), file="<Mechanism>"))
     if isinstance(source, dict):
-        return load_data(source)
-    return load_file(os.fspath(source))
+        return Configuration(*load_data(source))
+    if isinstance(source, (str, os.PathLike)):
+        return Configuration(*load_file(os.fspath(source)))
+    raise TypeError(
+        "a mechanism is a file path, a dict, a manipcli.Mechanism or what manipcli.load returned, "
+        f"not {type(source).__name__}"
+    )
 
 
-def matrices(source: str | os.PathLike[str] | dict[str, Any] | Loaded) -> Assembly:
+def load_text(text: str, file: str = "<string>") -> Configuration:
+    """Parse and validate mechanism YAML text; ``file`` names it in error messages."""
+    return Configuration(*_load_text(text, file))
+
+
+def matrices(source: Source) -> Assembly:
     """The assembled ``J~, G~, H, J, G`` (with ``J_a``, ``J_p``) of a mechanism."""
-    loaded = source if isinstance(source, Loaded) else load(source)
-    return assemble(loaded.kinematics)
+    return assemble(load(source).kinematics)
 
 
-def analyze(
-    source: str | os.PathLike[str] | dict[str, Any] | Loaded, *, tol: float = DEFAULT_TOL
-) -> Result:
-    """Analyse a mechanism (a path, a dict, or what :func:`load` returned).
+def analyze(source: Source, *, tol: float = DEFAULT_TOL) -> Result:
+    """Analyse a mechanism (a path, a dict, a :class:`~manipcli.model.Mechanism`, or what
+    :func:`load` or :meth:`Configuration.at` returned).
 
     Examples
     --------
     >>> r = analyze("specs/fivebar_a.yaml")
-    >>> [round(v, 1) for v in r["kinematic"].eigenvalues]
+    >>> [round(float(v), 1) for v in r["kinematic"].eigenvalues]
     [13.4, 0.6]
     """
-    loaded = source if isinstance(source, Loaded) else load(source)
+    loaded = load(source)
     mech = loaded.mechanism
     asm = assemble(loaded.kinematics)
     an = analyze_assembly(asm, mech.weight_matrices(), tol=tol)
     return Result(mech, loaded.file, loaded.kinematics, asm, an)
 
 
-__all__ = ["analyze", "load", "load_text", "matrices"]
+# --- sweeps -------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class IndexGrid:
+    """One index over a sweep's grid: arrays of the grid's shape (``eigenvalues`` with one more
+    axis). Where a point did not close every entry is NaN.
+
+    ``eigenvalues`` holds each point's finite eigenvalues, descending, zeros included, as
+    :attr:`manipcli.analysis.Index.eigenvalues`, padded with NaN to the largest number at any
+    point (the number can change from point to point, at singular configurations); ``zero`` and
+    ``infinite`` count the zero and the infinite ones (as floats, NaN where not closed);
+    ``min``, ``max``, ``isotropy`` and ``volume`` are the statistics of
+    :func:`manipcli.sweep.summaries` (``inf`` where infinite, NaN where undefined).
+    """
+
+    eigenvalues: np.ndarray
+    zero: np.ndarray
+    infinite: np.ndarray
+    min: np.ndarray
+    max: np.ndarray
+    isotropy: np.ndarray
+    volume: np.ndarray
+
+    @property
+    def dimension(self) -> np.ndarray:
+        """The number of eigenvalues at each point, finite and infinite (NaN where not closed).
+        It drops where the space of the index shrinks, at some exact singularities: the
+        statistics there are those of the smaller ellipsoid (``docs/sweeps.md``)."""
+        return np.where(np.isnan(self.infinite), np.nan, (~np.isnan(self.eigenvalues)).sum(axis=-1) + self.infinite)
+
+
+@dataclass(frozen=True)
+class SweepResult:
+    """A sweep as numpy arrays, every one of the grid's ``shape`` first (C order: the last
+    varied joint varies fastest, as the rows of ``manip sweep``).
+
+    Attributes
+    ----------
+    name : the mechanism's name.
+    joints : every joint's name, in file order.
+    varied : the varied joints, one per axis of the grid.
+    values : per axis, the varied joint's values (file units), shape (n_i,).
+    status : shape ``shape``, str: ``ok``, ``unreachable``, ``no_convergence`` or ``other_mode``
+        (``docs/sweeps.md``).
+    residual : largest dimensionless residual of the closure (NaN where none was tried).
+    q : every joint variable after closure, shape ``shape + (len(joints),)``, file units; where
+        a point did not close, only the varied joints have a value (the others are NaN).
+    object : the reference point after closure, shape ``shape + (2 or 3,)`` (2 in a planar
+        file); NaN where not closed.
+    margin : the smallest margin of the rank decisions.
+    mobility, statics : every dimension of ``manip analyze`` by name, as floats (NaN where not
+        closed).
+    indices : every index by name (:class:`IndexGrid`); ``result[name]`` is the same.
+    warnings : the analysis's warnings by flat grid index, where there are some.
+    notes : what the closure found that a user should hear of (a grid out of reach).
+    """
+
+    name: str
+    joints: list[str]
+    varied: list[str]
+    values: tuple[np.ndarray, ...]
+    status: np.ndarray
+    residual: np.ndarray
+    q: np.ndarray
+    object: np.ndarray
+    margin: np.ndarray
+    mobility: dict[str, np.ndarray]
+    statics: dict[str, np.ndarray]
+    indices: dict[str, IndexGrid]
+    warnings: dict[int, list[str]] = field(default_factory=dict)
+    notes: list[str] = field(default_factory=list)
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        """The grid's shape, one axis per varied joint."""
+        return tuple(len(v) for v in self.values)
+
+    @property
+    def ok(self) -> np.ndarray:
+        """Where the chains closed (status ``ok``): the points analysed."""
+        return np.asarray(self.status == "ok")
+
+    def __getitem__(self, name: str) -> IndexGrid:
+        return self.indices[name]
+
+
+VarySpec: TypeAlias = Mapping[str, Sequence[float]] | Iterable[str]
+
+
+def sweep_grid(source: Source, vary: VarySpec, *, tol: float = DEFAULT_TOL) -> SweepResult:
+    """Close and analyse a grid of joint values, as ``manip sweep`` does; the rows as arrays.
+
+    Parameters
+    ----------
+    source : a mechanism (anything :func:`load` accepts); the grid is closed by continuation
+        from its configuration.
+    vary : mapping or iterable of str
+        The varied joints, in the order of the grid's axes: ``{joint: (start, stop, n)}``, ``n``
+        evenly spaced values from ``start`` to ``stop`` in the file's units, or the strings of
+        ``manip sweep --vary``, ``"JOINT=START:STOP:N"``. The rules are the command's: at most
+        as many joints as the mechanism has degrees of freedom, independent ones, at most
+        1,000,000 points.
+    tol : relative tolerance of the rank decisions.
+
+    Returns
+    -------
+    SweepResult
+        Arrays of the grid's shape: status, joints, object, dimensions and, per index, the
+        eigenvalues and their statistics. Every closed point holds the numbers of
+        :func:`analyze` of its configuration (the same code).
+
+    Raises
+    ------
+    ValueError, TypeError
+        A malformed ``vary`` (not a number, a count below 1, a grid too large).
+    AnalysisError
+        A joint unknown or varied twice, more joints varied than can move independently, or a
+        contact that is not bilateral.
+
+    Examples
+    --------
+    The five-bar over a 3 x 3 grid of its actuated joints around the file's configuration:
+
+    >>> s = sweep_grid("specs/fivebar_a.yaml", {"j1": (0.4, 0.8, 3), "j5": (2.3, 2.5, 3)})
+    >>> s.shape, s.varied, bool(s.ok.all())
+    ((3, 3), ['j1', 'j5'], True)
+    >>> s["kinematic"].isotropy.round(3)
+    array([[0.459, 0.391, 0.275],
+           [0.213, 0.2  , 0.118],
+           [0.018, 0.015, 0.013]])
+
+    The passive force index has an infinite eigenvalue everywhere (a load along the first
+    link costs no passive torque), so its largest eigenvalue is infinite and its isotropy 0:
+
+    >>> ix = s["passive_force"]
+    >>> float(ix.infinite[0, 0]), float(ix.max[0, 0]), float(ix.isotropy[0, 0])
+    (1.0, inf, 0.0)
+
+    With j1 held and j5 turned down, the chain opens: those points are ``unreachable``, and
+    only their grid values are known.
+
+    >>> t = sweep_grid("specs/fivebar_a.yaml", {"j1": (0.587204, 0.587204, 1), "j5": (2.4, -0.6, 6)})
+    >>> t.status
+    array([['ok', 'ok', 'ok', 'ok', 'unreachable', 'unreachable']], dtype='<U11')
+    >>> t["kinematic"].isotropy.round(3)
+    array([[0.211, 0.141, 0.066, 0.015,   nan,   nan]])
+    >>> t.q[0, -1].tolist()
+    [0.587204, nan, -0.6, nan, nan]
+    """
+    from .closure import STATUS_OK
+    from .sweep import Sweep, check_grid, summaries
+
+    loaded = load(source)
+    specs = _vary_list(vary)
+    check_grid(specs)
+    sw = Sweep(loaded, specs, tol=tol)
+    st = sw.structure
+    state, residual, status = sw.close()
+    n, shape = sw.size, sw.shape
+    closed = status == STATUS_OK
+    k = 2 if st.planar else 3
+    q = state.Q / _file_unit(st)
+    q[~closed] = np.nan
+    q[np.ix_(~closed, np.array(sw.idx, dtype=int))] = sw.grid_values(np.nonzero(~closed)[0]) / sw.scale
+    place = state.P[:, :k].copy()
+    place[~closed] = np.nan
+    margin = np.full(n, np.nan)
+    mobility = {key: np.full(n, np.nan) for key in sw.base.mobility}
+    statics = {key: np.full(n, np.nan) for key in sw.base.statics}
+    parts: dict[str, list[tuple[np.ndarray, np.ndarray, int, int, dict[str, np.ndarray]]]] = {
+        name: [] for name in INDEX_NAMES
+    }
+    warnings: dict[int, list[str]] = {}
+    ok_points = np.nonzero(closed)[0]
+    for start in range(0, len(ok_points), sw.chunk):
+        chunk = ok_points[start : start + sw.chunk]
+        stacked = sw.analyze_points(state.Q[chunk], state.P[chunk])
+        for g in stacked.groups:
+            pts = chunk[g.idx]
+            margin[pts] = g.margins
+            for key, v in g.mobility.items():
+                mobility.setdefault(key, np.full(n, np.nan))[pts] = v
+            for key, c in g.statics.items():
+                statics.setdefault(key, np.full(n, np.nan))[pts] = c
+            for name in INDEX_NAMES:
+                ix = g.indices[name]
+                parts[name].append((pts, ix.eigenvalues, ix.zero, ix.infinite, summaries(ix.eigenvalues, ix.zero, ix.infinite)))
+            for p, said in zip(pts.tolist(), g.warnings, strict=True):
+                if said:
+                    warnings[p] = list(said)
+    indices = {}
+    for name in INDEX_NAMES:
+        width = max((lam.shape[1] for _, lam, _, _, _ in parts[name]), default=0)
+        lam_all = np.full((n, width), np.nan)
+        counts = {"zero": np.full(n, np.nan), "infinite": np.full(n, np.nan)}
+        stats = {key: np.full(n, np.nan) for key in ("min", "max", "isotropy", "volume")}
+        for pts, lam, zero, infinite, s in parts[name]:
+            lam_all[pts, : lam.shape[1]] = lam
+            counts["zero"][pts], counts["infinite"][pts] = zero, infinite
+            for key in stats:
+                stats[key][pts] = s[key]
+        indices[name] = IndexGrid(
+            lam_all.reshape(*shape, width), counts["zero"].reshape(shape), counts["infinite"].reshape(shape),
+            *(stats[key].reshape(shape) for key in ("min", "max", "isotropy", "volume")),
+        )
+    res = np.where(np.isfinite(residual), residual, np.nan)
+    return SweepResult(
+        name=loaded.mechanism.name,
+        joints=list(st.joint_names),
+        varied=[v.joint for v in specs],
+        values=tuple(v.values for v in specs),
+        status=np.asarray(status, dtype=str).reshape(shape),
+        residual=res.reshape(shape),
+        q=q.reshape(*shape, len(st.joint_names)),
+        object=place.reshape(*shape, k),
+        margin=margin.reshape(shape),
+        mobility={key: v.reshape(shape) for key, v in mobility.items()},
+        statics={key: v.reshape(shape) for key, v in statics.items()},
+        indices=indices,
+        warnings=warnings,
+        notes=list(sw.notes),
+    )
+
+
+def _vary_list(vary: VarySpec) -> list[Any]:
+    """The :class:`~manipcli.sweep.Vary` of each varied joint, checked as ``--vary`` is."""
+    from .sweep import MAX_POINTS, MAX_VALUE, Vary
+
+    if isinstance(vary, str):
+        vary = [vary]
+    out = []
+    if isinstance(vary, Mapping):
+        for joint, spec in vary.items():
+            if isinstance(spec, str) or not isinstance(spec, Sequence) or len(spec) != 3:
+                raise ValueError(f"{joint!r}: give (start, stop, n), not {spec!r}")
+            start, stop, count = spec
+            a, b = (_finite(x, f"{joint!r}: start and stop") for x in (start, stop))
+            if max(abs(a), abs(b)) > MAX_VALUE:
+                raise ValueError(f"{joint!r}: start and stop must lie within ±{MAX_VALUE:g}")
+            if isinstance(count, bool) or not isinstance(count, (int, np.integer)):
+                raise ValueError(f"{joint!r}: n must be a whole number, not {count!r}")
+            if not 1 <= int(count) <= MAX_POINTS:
+                raise ValueError(f"{joint!r}: n is {count}; it must be from 1 to {MAX_POINTS:,}")
+            out.append(Vary(str(joint), a, b, int(count)))
+    else:
+        for text in vary:
+            if not isinstance(text, str):
+                raise TypeError(f"vary: give {{joint: (start, stop, n)}} or strings JOINT=START:STOP:N, not {text!r}")
+            out.append(Vary.parse(text))
+    if not out:
+        raise ValueError("vary names no joint: give at least one")
+    return out
+
+
+__all__ = [
+    "Configuration",
+    "IndexGrid",
+    "SweepResult",
+    "analyze",
+    "load",
+    "load_text",
+    "matrices",
+    "sweep_grid",
+]
