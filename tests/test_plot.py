@@ -4,8 +4,11 @@ projections of the eigen-decomposition (read back from the drawn artists, not fr
 from __future__ import annotations
 
 import csv
+import importlib.metadata
+import json
 import math
 import re
+import shlex
 import struct
 import subprocess
 import sys
@@ -27,7 +30,7 @@ pytest.importorskip("matplotlib")
 from matplotlib.image import imread  # noqa: E402
 
 from manipcli.errors import OutputError  # noqa: E402
-from manipcli.figure import MISSING_MATPLOTLIB, PlotError, parse_size, save_figure  # noqa: E402
+from manipcli.figure import PlotError, install_hint, parse_size, save_figure  # noqa: E402
 from manipcli.picture import DEFAULT_ELLIPSES, parse_ellipses, parse_scales, plot_mechanisms  # noqa: E402
 from manipcli.sweepmap import plot_sweep  # noqa: E402
 
@@ -400,14 +403,101 @@ def test_the_varied_joints_are_found_among_the_solved_ones(tmp_path):
 
 
 def test_missing_matplotlib_is_a_message(monkeypatch, tmp_path, runner, sweep_csv):
+    hint = install_hint()
     monkeypatch.setitem(sys.modules, "matplotlib", None)  # `import matplotlib` now raises ImportError
     for args in (["plot", FIVEBAR[0], "-o", str(tmp_path / "x.png")], ["plot-sweep", str(sweep_csv), "-o", str(tmp_path / "y.png")]):
         out = runner.invoke(app, args)
         assert out.exit_code == 1, out.output
-        assert MISSING_MATPLOTLIB in out.stderr and "Traceback" not in out.output
-    assert MISSING_MATPLOTLIB == "matplotlib is not installed: pip install 'manipcli[plot]'"
+        assert f"matplotlib is not installed: {hint}\n" in out.stderr and "Traceback" not in out.output
+    # the command runs the pip of this interpreter, never a bare `pip` of whatever is on the PATH
+    assert shlex.split(hint)[:4] == [sys.executable, "-m", "pip", "install"]
     with pytest.raises(PlotError, match="matplotlib is not installed"):
         plot_sweep(sweep_csv)
+
+
+def fake_install(tmp_path: Path, direct_url: dict | None, *, installer: str = "pip") -> importlib.metadata.Distribution:
+    """A manipcli distribution in a site directory of its own, installed as ``direct_url`` says
+    (PEP 610; ``None``: from a package index), with the package's files next to it."""
+    site = tmp_path / "site"
+    info = site / "manipcli-0.1.0.dist-info"
+    info.mkdir(parents=True)
+    (site / "manipcli").mkdir()
+    (site / "manipcli" / "__init__.py").write_text("")
+    (info / "METADATA").write_text(
+        "Metadata-Version: 2.1\nName: manipcli\nVersion: 0.1.0\nRequires-Dist: numpy>=1.26\n"
+        'Requires-Dist: matplotlib>=3.7; extra == "plot"\nRequires-Dist: pytest>=8.0; extra == "test"\n'
+    )
+    (info / "INSTALLER").write_text(installer + "\n")
+    if direct_url is not None:
+        (info / "direct_url.json").write_text(json.dumps(direct_url))
+    return importlib.metadata.PathDistribution(info)
+
+
+def checkout(tmp_path: Path, name: str = "manipcli") -> Path:
+    root = tmp_path / name
+    (root / "manipcli").mkdir(parents=True)
+    (root / "pyproject.toml").write_text("[project]\nname = 'manipcli'\n")
+    return root
+
+
+PY = "/opt/py/bin/python3"
+
+
+def test_install_hint_from_a_package_index(tmp_path):
+    dist = fake_install(tmp_path, None)
+    assert install_hint(dist=dist, package=tmp_path / "site" / "manipcli", python=PY) == (
+        f"{PY} -m pip install 'manipcli[plot]'"
+    )
+    # the manipcli that runs is another copy (a source tree on PYTHONPATH): matplotlib alone
+    other = checkout(tmp_path, "elsewhere") / "manipcli"
+    assert install_hint(dist=dist, package=other, python=PY) == f"{PY} -m pip install 'matplotlib>=3.7'"
+
+
+def test_install_hint_from_a_checkout(tmp_path):
+    root = checkout(tmp_path, "my checkout")  # a space in the path: quoted for the shell
+    editable = fake_install(tmp_path, {"url": root.as_uri(), "dir_info": {"editable": True}})
+    hint = install_hint(dist=editable, package=root / "manipcli", python=PY)
+    assert hint == f"{PY} -m pip install -e '{root}[plot]'"
+    assert shlex.split(hint) == [PY, "-m", "pip", "install", "-e", f"{root}[plot]"]
+    other = checkout(tmp_path, "another") / "manipcli"
+    assert install_hint(dist=editable, package=other, python=PY) == f"{PY} -m pip install 'matplotlib>=3.7'"
+
+
+def test_install_hint_from_a_directory_copied_in(tmp_path):
+    root = checkout(tmp_path)
+    dist = fake_install(tmp_path, {"url": root.as_uri(), "dir_info": {}})
+    installed = tmp_path / "site" / "manipcli"
+    assert install_hint(dist=dist, package=installed, python=PY) == f"{PY} -m pip install '{root}[plot]'"
+    (root / "pyproject.toml").unlink()  # the checkout is gone: it cannot be installed again
+    assert install_hint(dist=dist, package=installed, python=PY) == f"{PY} -m pip install 'matplotlib>=3.7'"
+
+
+@pytest.mark.parametrize(
+    "direct_url",
+    [
+        {"url": "https://github.com/o/manipcli.git", "vcs_info": {"vcs": "git", "commit_id": "ab12"}},
+        {"url": "file:///tmp/manipcli-0.1.0-py3-none-any.whl", "archive_info": {}},
+        {"url": "https://example.org/manipcli", "dir_info": {}},
+    ],
+    ids=["vcs", "archive", "remote-dir"],
+)
+def test_install_hint_where_the_install_cannot_be_repeated(tmp_path, direct_url):
+    dist = fake_install(tmp_path, direct_url)
+    hint = install_hint(dist=dist, package=tmp_path / "site" / "manipcli", python=PY)
+    assert hint == f"{PY} -m pip install 'matplotlib>=3.7'"
+
+
+def test_install_hint_with_uv_and_without_an_installed_manipcli(tmp_path, monkeypatch):
+    root = checkout(tmp_path)
+    dist = fake_install(tmp_path, {"url": root.as_uri(), "dir_info": {"editable": True}}, installer="uv")
+    hint = install_hint(dist=dist, package=root / "manipcli", python=PY)
+    assert hint == f"uv pip install --python {PY} -e '{root}[plot]'"
+
+    def missing(name):
+        raise importlib.metadata.PackageNotFoundError(name)
+
+    monkeypatch.setattr(importlib.metadata, "distribution", missing)
+    assert install_hint(package=root / "manipcli", python=PY) == f"{PY} -m pip install matplotlib"
 
 
 @pytest.mark.parametrize(
