@@ -7,7 +7,7 @@ import math
 import os
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import IO, TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -25,21 +25,168 @@ STATUS_COLORS = {"unreachable": "#c4c4c4", "no_convergence": "#5a5a5a", "other_m
 WORKSPACE_STATUS_COLORS = {"unreachable": "#7f7f7f", "no_convergence": "#000000", "other_mode": "#c05000"}
 
 
-def read_sweep(path: str | os.PathLike[str]) -> list[dict[str, str]]:
-    """The rows of a sweep CSV (``manip sweep``) as dictionaries of strings."""
+@dataclass(frozen=True)
+class SweepFile:
+    """A sweep as ``manip sweep`` writes it, in any of its formats, as rows of the CSV's columns.
+
+    ``rows`` map each column (``point``, the joints, ``status``, ``residual``, ``object.x``, ...,
+    ``<index>.<stat>``) to a cell: a string as read from a CSV file, or a number or ``None``
+    (empty) from JSON, whose ``<index>.eigenvalues`` are joined by ``;`` as in the CSV.
+    ``format`` is ``csv``, ``json`` or ``jsonl``; ``header`` the JSON document's fields other
+    than its points (``name``, ``file``, ``vary``, ...; empty for the other formats).
+    """
+
+    rows: list[dict[str, Any]]
+    format: str
+    header: dict[str, Any]
+
+    @property
+    def name(self) -> str | None:
+        """The mechanism's name, where the file holds it (the JSON document's header)."""
+        name = self.header.get("name")
+        return name if isinstance(name, str) and name.strip() else None
+
+    @property
+    def length_unit(self) -> str | None:
+        """The mechanism's length unit, where the file holds it (the JSON document's header)."""
+        unit = self.header.get("length_unit")
+        return unit if isinstance(unit, str) and unit.strip() else None
+
+
+def read_sweep(source: str | os.PathLike[str] | IO[str], *, name: str | None = None) -> SweepFile:
+    """A sweep written by ``manip sweep``, CSV (``--format csv``), a JSON document (``json``) or
+    JSON lines (``jsonl``), told apart by the content (the file's name may end in anything).
+
+    ``source`` is a path or an open text file; ``name`` names it in messages (default: the path).
+    Raises :class:`~manipcli.figure.PlotError` for a file that cannot be read or is no sweep.
+    """
+    where = name if name is not None else str(getattr(source, "name", source))
     try:
-        with open(path, newline="", encoding="utf-8") as fh:
-            reader = csv.DictReader(fh)
-            rows = list(reader)
-            header = reader.fieldnames or []
+        if isinstance(source, (str, os.PathLike)):
+            with open(source, encoding="utf-8", newline="") as fh:
+                text = fh.read()
+        else:
+            text = source.read()
     except OSError as exc:
-        raise PlotError(f"{path}: cannot read the sweep: {exc.strerror or exc}") from None
-    except (UnicodeDecodeError, csv.Error) as exc:
-        raise PlotError(f"{path}: not a CSV file ({exc})") from None
-    missing = [c for c in ("point", "status") if c not in header]
-    if missing:
-        raise PlotError(f"{path}: not a sweep of manip sweep (no {missing[0]!r} column)")
-    return rows
+        raise PlotError(f"{where}: cannot read the sweep: {exc.strerror or exc}") from None
+    except UnicodeDecodeError as exc:
+        raise PlotError(f"{where}: not a sweep of manip sweep: not UTF-8 text ({exc.reason})") from None
+    text = text.removeprefix("\ufeff")
+    sweep = _read_json(text, where) if text.lstrip().startswith("{") else _read_csv(text, where)
+    header = list(sweep.rows[0]) if sweep.rows else []
+    for column in ("point", "status"):
+        if sweep.rows and column not in header:
+            raise PlotError(f"{where}: not a sweep of manip sweep (no {column!r} column)")
+    return sweep
+
+
+def _read_csv(text: str, where: str) -> SweepFile:
+    import io
+
+    try:
+        reader = csv.DictReader(io.StringIO(text, newline=""))
+        rows = list(reader)
+        header = reader.fieldnames or []
+    except csv.Error as exc:
+        raise PlotError(f"{where}: not a CSV file ({exc})") from None
+    for column in ("point", "status"):
+        if column not in header:
+            raise PlotError(f"{where}: not a sweep of manip sweep (no {column!r} column)")
+    return SweepFile(rows, "csv", {})
+
+
+def _read_json(text: str, where: str) -> SweepFile:
+    """A JSON document ``{"format": "manipcli.sweep/1", ..., "points": [...]}`` or JSON lines,
+    one point per line."""
+    import orjson
+
+    first, _, _ = text.lstrip().partition("\n")
+    try:
+        head = orjson.loads(first)
+    except orjson.JSONDecodeError:
+        head = None
+    if isinstance(head, dict) and "points" not in head:  # JSON lines: every line an object
+        points: list[Any] = []
+        for number, line in enumerate(text.splitlines(), start=1):
+            if not line.strip():
+                continue
+            try:
+                points.append(orjson.loads(line))
+            except orjson.JSONDecodeError as exc:
+                raise PlotError(f"{where}: line {number}: not a JSON object of a sweep ({exc})") from None
+        header: dict[str, Any] = {}
+        fmt = "jsonl"
+    else:
+        try:
+            doc = orjson.loads(text)
+        except orjson.JSONDecodeError as exc:
+            raise PlotError(f"{where}: not a JSON document of a sweep ({exc})") from None
+        if not isinstance(doc, dict) or not isinstance(doc.get("points"), list):
+            raise PlotError(f"{where}: not a sweep of manip sweep (no list of 'points')")
+        points = doc["points"]
+        header = {k: v for k, v in doc.items() if k != "points"}
+        fmt = "json"
+    rows = []
+    for k, point in enumerate(points):
+        if not isinstance(point, dict):
+            raise PlotError(f"{where}: point {k}: not a JSON object of a sweep")
+        for key in ("point", "status"):
+            if key not in point:
+                raise PlotError(f"{where}: point {k}: not a sweep of manip sweep (no {key!r})")
+        rows.append(_flat_point(point))
+    _fill_columns(rows)
+    return SweepFile(rows, fmt, header)
+
+
+_OBJECT = ("object.x", "object.y", "object.z")
+
+
+def _flat_point(point: Mapping[str, Any]) -> dict[str, Any]:
+    """One JSON point of a sweep as a row of the CSV's columns (see :class:`SweepFile`)."""
+    row: dict[str, Any] = {"point": point["point"]}
+    joints = point.get("joints")
+    if isinstance(joints, Mapping):
+        row |= {str(k): v for k, v in joints.items()}
+    row["status"] = point["status"]
+    row["residual"] = point.get("residual")
+    place = point.get("object")
+    if isinstance(place, list):
+        row |= dict(zip(_OBJECT, place, strict=False))
+    else:
+        row |= dict.fromkeys(_OBJECT[:2])
+    if "margin" in point:
+        row["margin"] = point["margin"]
+    for group in ("mobility", "statics"):
+        values = point.get(group)
+        if isinstance(values, Mapping):
+            row |= {f"{group}.{k}": v for k, v in values.items()}
+    indices = point.get("indices")
+    if isinstance(indices, Mapping):
+        for ix, stats in indices.items():
+            if not isinstance(stats, Mapping):
+                continue
+            for stat, v in stats.items():
+                if isinstance(v, list):
+                    v = ";".join(repr(float(x)) if isinstance(x, (int, float)) else str(x) for x in v)
+                row[f"{ix}.{stat}"] = v
+    return row
+
+
+def _fill_columns(rows: list[dict[str, Any]]) -> None:
+    """Give every row the columns of all (in their first order, the joints before ``status``),
+    empty where a row has none: the points that did not close have no analysis in JSON."""
+    joints: dict[str, None] = {}
+    rest: dict[str, None] = {}
+    for row in rows:
+        keys = list(row)
+        i = keys.index("status")
+        joints |= dict.fromkeys(keys[1:i])
+        rest |= dict.fromkeys(keys[i + 1 :])
+    # the head as in the CSV; a spatial sweep's points that closed give the third coordinate
+    head = ["residual", *(c for c in _OBJECT if c in rest)]
+    order = ["point", *joints, "status", *head, *(c for c in rest if c not in head)]
+    for k, row in enumerate(rows):
+        rows[k] = {c: row.get(c) for c in order}
 
 
 def _cell(v: Any) -> float:
@@ -68,10 +215,16 @@ class _Sweep:
         return self.data[name]
 
 
-def _sweep_table(rows_or_path: Any) -> _Sweep:
+def _sweep_table(rows_or_path: Any) -> tuple[_Sweep, SweepFile | None]:
+    sweep: SweepFile | None = None
     if isinstance(rows_or_path, (str, os.PathLike)):
-        rows: list[Mapping[str, Any]] = list(read_sweep(rows_or_path))
+        sweep = read_sweep(rows_or_path)
+        rows: list[Mapping[str, Any]] = list(sweep.rows)
         where = f"{rows_or_path}: "
+    elif isinstance(rows_or_path, SweepFile):
+        sweep = rows_or_path
+        rows = list(sweep.rows)
+        where = ""
     else:
         rows = list(rows_or_path)
         where = ""
@@ -90,11 +243,11 @@ def _sweep_table(rows_or_path: Any) -> _Sweep:
         for c in columns
         if c != "status"
     }
-    return _Sweep(columns, joints, status, data, texts)
+    return _Sweep(columns, joints, status, data, texts), sweep
 
 
 def plot_sweep(
-    rows_or_path: str | os.PathLike[str] | Iterable[Mapping[str, Any]],
+    rows_or_path: str | os.PathLike[str] | SweepFile | Iterable[Mapping[str, Any]],
     *,
     value: str = "kinematic.isotropy",
     x: str | None = None,
@@ -109,8 +262,9 @@ def plot_sweep(
 
     Parameters
     ----------
-    rows_or_path : a sweep CSV file of ``manip sweep``, or its rows as mappings from column name
-        to cell (strings as read from the file, or numbers; ``""``, ``None`` or NaN for empty).
+    rows_or_path : a sweep file of ``manip sweep`` in any of its formats (:func:`read_sweep`),
+        a :class:`SweepFile`, or its rows as mappings from column name to cell (strings as read
+        from a CSV file, or numbers; ``""``, ``None`` or NaN for empty).
     value : the column to show, e.g. ``kinematic.isotropy``, ``active_force.min``,
         ``passive_force.volume``.
     x, y : the joints on the axes (default: the two of :func:`varied_joints`; a sweep of one
@@ -131,7 +285,9 @@ def plot_sweep(
     from matplotlib.figure import Figure
     from matplotlib.patches import Patch
 
-    sw = _sweep_table(rows_or_path)
+    sw, _ = _sweep_table(rows_or_path)
+    if title is None:
+        title = value
     if value not in sw.data or value in ("point",) or value in sw.joints:
         stats = [c for c in sw.columns if "." in c and c.rsplit(".", 1)[1] in SWEEP_STATS]
         raise PlotError(f"no column {value!r} in the sweep; choose one of: {', '.join(stats) or 'none'}")
@@ -186,7 +342,8 @@ def plot_sweep(
             varied = varied_joints(sw) if x is None and y is None else []
             if len(varied) == 1:
                 art = _sweep_curve(ax, sw, varied[0], z, good, status, value, log)
-                ax.set_title(title if title is not None else f"{value}", fontsize=10)
+                ax.set_xlabel(varied[0])
+                ax.set_title(title, fontsize=10)
                 if any(counts[s] for s in STATUS_COLORS):
                     fig.legend(handles=_status_legend(counts), loc="outside lower center", ncol=3, fontsize=8,
                                frameon=False)
@@ -203,7 +360,7 @@ def plot_sweep(
         legend = _status_legend(counts) + legend
         if legend:
             fig.legend(handles=legend, loc="outside lower center", ncol=3, fontsize=8, frameon=False)
-        ax.set_title(title if title is not None else f"{value}", fontsize=10)
+        ax.set_title(title, fontsize=10)
     return fig
 
 
@@ -329,7 +486,6 @@ def _sweep_curve(ax, sw: _Sweep, xn: str, z, good, status, value: str, log: bool
             ax.axvline(xbad, color=color, lw=2.5, alpha=0.8, zorder=0)
     if log:
         ax.set_yscale("log")
-    ax.set_xlabel(xn)
     ax.set_ylabel(value)
     ax.grid(True, color="#eeeeee", lw=0.6)
     return art
@@ -339,6 +495,7 @@ def _sweep_curve(ax, sw: _Sweep, xn: str, z, good, status, value: str, log: bool
 __all__ = [
     "STATUSES",
     "SWEEP_STATS",
+    "SweepFile",
     "plot_sweep",
     "read_sweep",
     "varied_joints",

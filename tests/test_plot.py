@@ -32,7 +32,8 @@ from matplotlib.image import imread  # noqa: E402
 from manipcli.errors import OutputError  # noqa: E402
 from manipcli.figure import PlotError, install_hint, parse_size, save_figure  # noqa: E402
 from manipcli.picture import DEFAULT_ELLIPSES, parse_ellipses, parse_scales, plot_mechanisms  # noqa: E402
-from manipcli.sweepmap import plot_sweep  # noqa: E402
+from manipcli.sweep import SWEEP_FORMATS  # noqa: E402
+from manipcli.sweepmap import plot_sweep, read_sweep  # noqa: E402
 
 FIVEBAR = [str(SPECS / f"fivebar_{c}.yaml") for c in "abc"]
 DRAWN = ("kinematic", "active_force", "passive_force")
@@ -397,6 +398,126 @@ def test_the_varied_joints_are_found_among_the_solved_ones(tmp_path):
     one = [r for r in sweep_rows(joints=("j1",), solved=("j2",)) if int(r["point"]) < NX]
     xs, _ = by_gid(plot_sweep(one).axes[0], "value").get_data()
     assert_allclose(xs, [0.3 + 0.1 * a for a in range(NX)])
+
+
+# --- every format that manip sweep writes ------------------------------------------------------
+
+SWEEPS = {
+    # two joints across the five-bar's unreachable hole, one joint, and a spatial grid (object.z)
+    "grid": ("fivebar_a.yaml", ["--vary", "j1=-1:2.5:8", "--vary", "j5=1.5:3.5:7"]),
+    "one": ("fivebar_a.yaml", ["--vary", "j5=3.4:1.2:15"]),
+    "spatial": ("stewart.yaml", ["--vary", "l1=1.10:1.30:3", "--vary", "l4=1.10:1.20:2"]),
+}
+
+
+@pytest.fixture(scope="module")
+def written_sweeps(tmp_path_factory) -> dict[tuple[str, str], Path]:
+    """Each sweep of ``SWEEPS`` as ``manip sweep`` writes it in each of its formats."""
+    where = tmp_path_factory.mktemp("sweeps")
+    runner = CliRunner()
+    out = {}
+    for key, (spec, vary) in SWEEPS.items():
+        for fmt in SWEEP_FORMATS:
+            path = where / f"{key}.{fmt}"
+            done = runner.invoke(app, ["sweep", str(SPECS / spec), *vary, "--format", fmt, "-o", str(path)])
+            assert done.exit_code == 0, done.output
+            out[key, fmt] = path
+    return out
+
+
+def map_data(fig) -> dict:
+    """What a sweep map shows, read back from its artists: the values and statuses of the cells
+    (or the curve, or the placed points), the axes' labels and the title."""
+    ax = fig.axes[0]
+    shown = {"labels": (ax.get_xlabel(), ax.get_ylabel()), "title": ax.get_title()}
+    for a in ax.get_children():
+        gid = a.get_gid() or ""
+        if gid in ("value", "status") and hasattr(a, "get_array"):
+            arr = a.get_array()
+            data = np.ma.getdata(arr).astype(float)
+            shown[gid] = (np.where(np.isnan(data), -1.0, data).tolist(), np.ma.getmaskarray(arr).tolist())
+            if hasattr(a, "get_offsets") and gid == "value" and len(a.get_offsets()):
+                shown["offsets"] = np.asarray(a.get_offsets()).tolist()
+        elif gid == "value":
+            shown[gid] = [np.nan_to_num(np.asarray(v, dtype=float), nan=-1.0).tolist() for v in a.get_data()]
+        elif gid.startswith("status:"):
+            shown[gid] = np.asarray(a.get_offsets()).tolist()
+    return shown
+
+
+def test_manip_sweep_writes_the_formats_that_are_read():
+    assert set(SWEEP_FORMATS) == {"csv", "json", "jsonl"}  # a new format needs a reader
+
+
+@pytest.mark.parametrize("key", list(SWEEPS))
+def test_every_format_of_a_sweep_reads_the_same(written_sweeps, key):
+    tables = {fmt: read_sweep(written_sweeps[key, fmt]) for fmt in SWEEP_FORMATS}
+    assert {fmt: t.format for fmt, t in tables.items()} == {fmt: fmt for fmt in SWEEP_FORMATS}
+    csv_rows = tables["csv"].rows
+    assert csv_rows and "point" in csv_rows[0] and "status" in csv_rows[0]
+    for fmt in ("json", "jsonl"):
+        rows = tables[fmt].rows
+        assert [list(r) for r in rows] == [list(r) for r in csv_rows], fmt  # the same columns, in order
+        for a, b in zip(csv_rows, rows, strict=True):
+            for column, text in a.items():
+                if column == "status" or column.endswith(".eigenvalues"):
+                    assert (b[column] or "") == text or [float(v) for v in b[column].split(";")] == [
+                        float(v) for v in text.split(";")
+                    ], (fmt, column)
+                elif text == "":
+                    assert b[column] is None, (fmt, column)
+                else:
+                    assert b[column] == float(text), (fmt, column)  # the same number, bit for bit
+
+
+@pytest.mark.parametrize(
+    ("key", "options"),
+    [
+        ("grid", {"value": "kinematic.isotropy"}),
+        ("grid", {"value": "passive_force.min", "log": True}),
+        ("grid", {"value": "kinematic.max", "workspace": True}),
+        ("one", {"value": "active_force.isotropy"}),
+        ("spatial", {"value": "kinematic.min"}),
+        ("spatial", {"value": "kinematic.min", "workspace": True}),
+    ],
+)
+def test_every_format_of_a_sweep_gives_the_same_map(written_sweeps, key, options):
+    shown = {fmt: map_data(plot_sweep(written_sweeps[key, fmt], **options, title="map")) for fmt in SWEEP_FORMATS}
+    assert "value" in shown["csv"]
+    if key == "grid" and not options.get("workspace"):
+        assert "status" in shown["csv"]  # the hole is drawn
+    for fmt in ("json", "jsonl"):
+        assert shown[fmt] == shown["csv"], fmt
+
+
+def test_plot_sweep_draws_json_sweeps(tmp_path, runner, written_sweeps):
+    """The issue's case: a map of ``manip sweep --format jsonl`` (or json), whatever the name."""
+    for fmt in ("json", "jsonl"):
+        renamed = tmp_path / f"sweep-{fmt}.txt"  # the content tells the format, not the suffix
+        renamed.write_bytes(written_sweeps["grid", fmt].read_bytes())
+        out = runner.invoke(app, ["plot-sweep", str(renamed), "-o", str(tmp_path / f"{fmt}.png")])
+        assert out.exit_code == 0, out.output
+        assert_png(tmp_path / f"{fmt}.png", (900, 720))
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ('{"point": 0, "status": "ok"}\n{"point": 1, "status"\n', "line 2: not a JSON object of a sweep"),
+        ('{"point": 0, "status": "ok"}\n[1, 2]\n', "point 1: not a JSON object of a sweep"),
+        ('{"point": 0}\n', "point 0: not a sweep of manip sweep (no 'status')"),
+        ('{"format": "manipcli.sweep/1", "points": [\n{"point": 0, "status": "ok"}', "not a JSON document of a sweep"),
+        ('{"format": "manipcli.sweep/1", "name": "x",\n"points": 3}', "not a sweep of manip sweep (no list of 'points')"),
+        ("point,j1\n0,1\n", "not a sweep of manip sweep (no 'status' column)"),
+    ],
+)
+def test_a_broken_sweep_file_is_a_message(tmp_path, runner, text, message):
+    path = tmp_path / "broken.jsonl"
+    path.write_text(text, encoding="utf-8")
+    out = runner.invoke(app, ["plot-sweep", str(path), "-o", str(tmp_path / "x.png")])
+    assert out.exit_code == 1, out.output
+    assert out.stderr.startswith(f"{path}: error: ") and message in out.stderr, out.stderr
+    assert "Traceback" not in out.output and not (tmp_path / "x.png").exists()
 
 
 # --- errors and the optional dependency -------------------------------------------------------
