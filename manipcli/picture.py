@@ -208,28 +208,6 @@ def _eigen_line(ix: Index) -> str:
     return ", ".join(vals) if vals else "none"
 
 
-def _free_corner(sc: _Scene, g, scales, lo: np.ndarray, hi: np.ndarray, w: float, h: float) -> tuple[int, int]:
-    """The corner of the axes (0 or 1 in x and y) where a box of ``w`` x ``h`` (axes fractions)
-    covers the fewest points of the picture (sampled along links and ellipses), preferring the
-    lower left."""
-    pts = [np.linspace(a, b, 12) for chain in sc.chains for a, b in zip(chain[:-1], chain[1:], strict=True)]
-    pts.append(sc.p[None])
-    t = np.linspace(0.0, 2.0 * np.pi, 48)
-    for nm, eg in g.items():
-        A = scales[nm] * eg.axes * eg.semi_axes
-        pts.append(sc.p + np.outer(np.cos(t), A[:, 0]) + np.outer(np.sin(t), A[:, 1]))
-    uv = (np.vstack(pts) - lo) / (hi - lo)
-    best, corner = None, (0, 0)
-    for fy in (0, 1):
-        for fx in (0, 1):
-            inside_x = uv[:, 0] >= 1 - w if fx else uv[:, 0] <= w
-            inside_y = uv[:, 1] >= 1 - h if fy else uv[:, 1] <= h
-            count = int((inside_x & inside_y).sum())
-            if best is None or count < best:
-                best, corner = count, (fx, fy)
-    return corner
-
-
 def _line_in_box(p: np.ndarray, u: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The two ends of the line ``p + r u`` where it leaves the box ``[lo, hi]`` (``p`` inside it)."""
     back, ahead = -math.inf, math.inf
@@ -265,9 +243,10 @@ def plot_mechanisms(
         all panels.
     part : ``"translation"`` or ``"rotation"``: the components of the twist/wrench drawn
         (planar mechanisms: translation only).
-    labels : write the joint names and the reference point ``p``.
+    labels : write the joint names (beside their markers, one label for the joints drawn at one
+        point) and the reference point ``p``.
     semi_axes : also draw the projected principal vectors ``P task_k`` as diameters.
-    info : write each drawn index's eigenvalues in a corner of its panel.
+    info : write each drawn index's eigenvalues above its panel, under its title.
     size : figure size in inches, default ``PANEL_SIZE`` per panel.
     tol : rank tolerance of the analysis of sources that are not results yet.
 
@@ -277,6 +256,13 @@ def plot_mechanisms(
     :class:`matplotlib.patches.Ellipse` with the gid ``ellipse:<index>``, a spatial ellipsoid
     three curves in its principal planes, ``ellipse:<index>:<k>`` (and a translucent surface);
     diameters have ``semi-axis:<index>:<k>``, infinite directions ``infinite:<index>:<k>``.
+    The axes are labelled in the files' ``length_unit`` (:func:`length_label`).
+
+    Raises
+    ------
+    PlotError
+        for an unknown index or part, a planar mechanism's rotational part, or files side by
+        side whose ``length_unit`` differ (they would share one scale).
     """
     mpl = require_matplotlib()
     from matplotlib.figure import Figure
@@ -291,6 +277,12 @@ def plot_mechanisms(
         if nm not in INDEX_NAMES:
             raise PlotError(f"unknown index {nm!r}: choose among {', '.join(INDEX_NAMES)}")
     scenes = [_scene(r) for r in results]
+    units = sorted({u for r in results if (u := r.mechanism.length_unit) is not None})
+    if len(units) > 1:
+        raise PlotError(
+            f"the mechanisms' lengths are in different units ({', '.join(units)}): panels side by side share "
+            "one scale, draw them apart"
+        )
     geoms: list[dict[str, EllipseGeometry]] = []
     for r in results:
         try:
@@ -326,23 +318,30 @@ def plot_mechanisms(
         Line2D([], [], **{k: v for k, v in STYLE[nm].items() if k != "zorder"}, label=f"{nm}{unit} ×{scales[nm]:g}")
         for nm in names
     ]
-    kinds = {(rev, act) for sc in scenes for _, _, rev, act, _ in sc.joints}
+    kinds = set()  # (revolute, frozenset of actuated) of the joints drawn at one point
+    for sc in scenes:
+        for group in _joint_groups(sc):
+            kinds.add((sc.joints[group[0]][2], frozenset(sc.joints[k][3] for k in group)))
+    what = {frozenset({True}): "actuated", frozenset({False}): "passive", frozenset({True, False}): "actuated and passive"}
     handles += [
-        Line2D([], [], marker="o" if rev else "s", ls="none", mfc="black" if act else "white", mec="black", ms=7,
-               label=f"{'actuated' if act else 'passive'} {'joint' if rev else 'slider'}")
-        for rev, act in ((True, True), (True, False), (False, True), (False, False))
+        Line2D([], [], marker="o" if rev else "s", ls="none", mec="black", ms=7, **_joint_fill(set(act)),
+               label=f"{what[act]} {'joint' if rev else 'slider'}{'s at one point' if len(act) > 1 else ''}")
+        for rev in (True, False)
+        for act in what
         if (rev, act) in kinds
     ]
     handles += [
-        Line2D([], [], marker="D", ls="none", mfc="#f2a900", mec="black", ms=5, label="contact"),
+        Line2D([], [], marker="D", ls="none", mfc=CONTACT_COLOR, mec="black", ms=5, label="contact"),
         Line2D([], [], marker="+", ls="none", color="black", ms=9, label="reference point p"),
     ]
     if any(eg.infinite.size for g in geoms for eg in g.values()):
         handles.append(Line2D([], [], color="black", ls=(0, (1, 2)), lw=1, label="infinite direction"))
 
-    # A fixed layout (margins in inches), not constrained layout: equal-aspect panels, a title
-    # above each and the legend in its own band at the bottom, as many columns as fit.
+    # A fixed layout (margins in inches), not constrained layout: equal-aspect panels, above each
+    # its title and the eigenvalues (outside the drawing), the legend in its own band at the
+    # bottom, as many columns as fit.
     from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.transforms import blended_transform_factory, offset_copy
 
     n = len(scenes)
     W, H = size if size is not None else (PANEL_SIZE[0] * n, PANEL_SIZE[1])
@@ -359,8 +358,14 @@ def plot_mechanisms(
                 break
         assert legend is not None
         band = legend.get_window_extent(renderer).height / fig.dpi  # inches
+        left, right = min(0.6 / W, 0.3), 1 - min(0.2 / W, 0.1)
+        panel = (right - left) * W / (n + 0.25 * (n - 1))  # inches, as subplots_adjust(wspace=0.25) spaces them
+        texts = [_info_text(sc, g, names, part, INFO_FONT, 72.0 * (panel + 0.2), renderer) if info else ""
+                 for sc, g in zip(scenes, geoms, strict=True)]
+        info_h = max((_text_height(fig, t, INFO_FONT, renderer) for t in texts if t), default=0.0)  # points
+        above = (TITLE_FONT * 1.4 + (info_h + 2 * INFO_GAP if info_h else 0.0) + 8.0) / 72.0  # inches
         fig.subplots_adjust(
-            left=min(0.6 / W, 0.3), right=1 - min(0.2 / W, 0.1), top=1 - min(0.4 / H, 0.2),
+            left=left, right=right, top=1 - min(above / H, 0.45),
             bottom=min((band + 0.55) / H, 0.6), wspace=0.25,
         )
         for i, (sc, g) in enumerate(zip(scenes, geoms, strict=True)):
@@ -371,28 +376,186 @@ def plot_mechanisms(
             else:
                 ax = fig.add_subplot(1, n, i + 1, projection="3d")
                 _draw_spatial(ax, sc, g, scales, lo, hi, labels, semi_axes)
-            ax.set_title(sc.result.name, fontsize=11, fontweight="bold")
-            lines = [
-                f"{nm}: λ = {_eigen_line(sc.result[nm])}"
-                + ("" if g[nm].semi_axes.any() or g[nm].infinite.size or not sc.result[nm].eigenvalues.size
-                   else f" (no {part}al part: not drawn)")
-                for nm in names
-            ]
-            if info and lines:
+            for axis, name in zip(("x", "y", "z")[: sc.dim], ("x", "y", "z"), strict=False):
+                getattr(ax, f"set_{axis}label")(length_label(name, sc.result.mechanism.length_unit))
+            gap = info_h + 2 * INFO_GAP if info_h else 6.0
+            ax.set_title(sc.result.name, fontsize=TITLE_FONT, fontweight="bold", pad=gap)
+            if texts[i]:
+                # above the drawing, at the left of the panel (the axes' box, shrunk to the data's
+                # aspect, may be narrower than the text), INFO_GAP points above the axes' top
+                ax.apply_aspect()
+                box = ax.get_position()
+                wide = max(_text_width(line, INFO_FONT, renderer) for line in texts[i].split("\n")) > 72.0 * box.width * W
+                spec = ax.get_subplotspec()
+                x0 = spec.get_position(fig).x0 if wide and spec is not None else box.x0
+                where = offset_copy(blended_transform_factory(fig.transFigure, ax.transAxes), fig=fig, y=INFO_GAP,
+                                    units="points")
                 write = ax.text2D if isinstance(ax, Axes3D) else ax.text
-                y0, va = (0.02, "bottom") if sc.dim == 2 else (0.99, "top")
-                text = write(
-                    0.02, y0, "\n".join(lines), transform=ax.transAxes, fontsize=7, va=va, ha="left",
-                    zorder=20, bbox={"facecolor": "white", "alpha": 0.8, "edgecolor": "none"}, gid="eigenvalues",
-                )
-                if sc.dim == 2:
-                    ax.apply_aspect()
-                    box = text.get_window_extent(renderer).transformed(ax.transAxes.inverted())
-                    fx, fy = _free_corner(sc, g, scales, lo, hi, box.width + 0.02, box.height + 0.02)
-                    text.set_position((0.02 + 0.96 * fx, 0.02 + 0.96 * fy))
-                    text.set_horizontalalignment("right" if fx else "left")
-                    text.set_verticalalignment("top" if fy else "bottom")
+                write(x0, 1.0, texts[i], transform=where, fontsize=INFO_FONT, va="bottom", ha="left",
+                      linespacing=1.25, clip_on=False, gid="eigenvalues")
+        if labels:
+            _place_labels(fig, renderer)
     return fig
+
+
+TITLE_FONT = 11.0  # points, the mechanism's name above each panel
+INFO_FONT = 7.0  # points, the eigenvalues between the title and the drawing
+INFO_GAP = 3.0  # points between the eigenvalues and the drawing, and the title
+
+
+def length_label(axis: str, unit: str | None) -> str:
+    """The label of an axis of lengths: ``x [m]`` in the file's ``length_unit``, or, when the file
+    names none, ``x (file's unit)``: lengths are drawn as the file gives them."""
+    return f"{axis} [{unit}]" if unit else f"{axis} (file's unit)"
+
+
+def _info_text(sc: _Scene, g, names: Sequence[str], part: str, font: float, width: float, renderer) -> str:
+    """The eigenvalues of the drawn indices, one index a line, wrapped after a comma into lines
+    at most ``width`` points wide."""
+    lines = []
+    for nm in names:
+        note = (
+            "" if g[nm].semi_axes.any() or g[nm].infinite.size or not sc.result[nm].eigenvalues.size
+            else f" (no {part}al part: not drawn)"
+        )
+        words = f"{nm}: λ = {_eigen_line(sc.result[nm])}{note}".split(", ")
+        line = words[0]
+        for word in words[1:]:
+            if _text_width(f"{line}, {word}", font, renderer) <= width:
+                line = f"{line}, {word}"
+            else:
+                lines.append(line + ",")
+                line = "    " + word
+        lines.append(line)
+    return "\n".join(lines)
+
+
+def _text_width(text: str, font: float, renderer) -> float:
+    from matplotlib.font_manager import FontProperties
+
+    w, _, _ = renderer.get_text_width_height_descent(text, FontProperties(size=font), ismath=False)
+    return float(w) * 72.0 / renderer.dpi
+
+
+def _text_height(fig, text: str, font: float, renderer) -> float:
+    """Points of height of a text of several lines as :func:`plot_mechanisms` writes it."""
+    t = fig.text(0, 0, text, fontsize=font, linespacing=1.25)
+    height = float(t.get_window_extent(renderer).height) * 72.0 / fig.dpi
+    t.remove()
+    return height
+
+
+JOINT_SIZE = {2: 8.0, 3: 6.0}  # marker size (points) of a joint, planar and spatial
+CONTACT_COLOR = "#f2a900"
+LABEL_BOX = {"boxstyle": "round,pad=0.12", "facecolor": "white", "edgecolor": "none", "alpha": 0.75}
+
+
+def _joint_groups(sc: _Scene, *, tol: float = 1e-6) -> list[list[int]]:
+    """The joints drawn at one point with one marker shape (the revolute joints of a spherical
+    joint, say), as lists of indices into ``sc.joints`` in the order of their first joint; points
+    closer than ``tol`` times the mechanism's size are one."""
+    groups: list[list[int]] = []
+    eps = tol * sc.extent()
+    for k, (_, o, revolute, _, _) in enumerate(sc.joints):
+        for group in groups:
+            first = sc.joints[group[0]]
+            if first[2] == revolute and float(np.linalg.norm(first[1] - o)) <= eps:
+                group.append(k)
+                break
+        else:
+            groups.append([k])
+    return groups
+
+
+def _joint_fill(actuated: set[bool]) -> dict[str, Any]:
+    """The marker fill of joints at one point: black when all are actuated, white when all are
+    passive, the left half black when some are each."""
+    if actuated == {True}:
+        return {"mfc": "black"}
+    if actuated == {False}:
+        return {"mfc": "white"}
+    return {"mfc": "black", "mfcalt": "white", "fillstyle": "left"}
+
+
+def _contact_style(sc: _Scene, c: np.ndarray, dim: int, *, tol: float = 1e-6) -> dict[str, Any]:
+    """A contact's diamond: small on top where no joint is; where a joint's marker is, a larger
+    one beneath it, so that the joint shows (filled or white) framed by the diamond."""
+    at_joint = any(float(np.linalg.norm(j[1] - c)) <= tol * sc.extent() for j in sc.joints)
+    size = 1.6 * JOINT_SIZE[dim] if at_joint else 0.75 * JOINT_SIZE[dim]
+    return {"marker": "D", "ms": size, "mfc": CONTACT_COLOR, "mec": "black", "mew": 0.8,
+            "zorder": 8 if at_joint else 10}
+
+
+# Where a joint's label goes, beside its marker (offset in points, alignment), in order of preference.
+LABEL_PLACES = (
+    (6.0, 5.0, "left", "bottom"), (-6.0, 5.0, "right", "bottom"), (6.0, -5.0, "left", "top"),
+    (-6.0, -5.0, "right", "top"), (8.0, 0.0, "left", "center"), (-8.0, 0.0, "right", "center"),
+    (0.0, 7.0, "center", "bottom"), (0.0, -7.0, "center", "top"),
+)
+
+
+def _label_place(ax, k: int) -> dict[str, Any]:
+    """The keywords of a label text in the ``k``-th place of ``LABEL_PLACES``."""
+    from matplotlib.transforms import offset_copy
+
+    dx, dy, ha, va = LABEL_PLACES[k]
+    where = offset_copy(ax.transData, fig=ax.get_figure(), x=dx, y=dy, units="points")
+    return {"transform": where, "ha": ha, "va": va}
+
+
+def _place_labels(fig, renderer) -> None:
+    """Move each joint label to the first place beside its marker where it covers no label
+    placed before it and no other joint's marker (the fewest, where every place covers some):
+    labels of joints drawn close together on the screen would otherwise run over each other."""
+    fig.draw_without_rendering()  # the 3D projections, so that window extents are those drawn
+    for ax in fig.axes:
+        texts = [t for t in ax.texts if (t.get_gid() or "").startswith("label:")]
+        markers = {
+            a.get_gid(): a.get_window_extent(renderer)
+            for a in ax.get_lines()
+            if (a.get_gid() or "").startswith("joint:")
+        }
+        placed = [label_extent(t, renderer) for t in ax.texts if t.get_gid() == "reference-label"]
+        for t in texts:
+            own = {f"joint:{name}" for name in t.get_gid().removeprefix("label:").split(", ")}
+            others = [b for gid, b in markers.items() if gid not in own]
+            best, best_cost = 0, math.inf
+            for k in range(len(LABEL_PLACES)):
+                t.update(_label_place(ax, k))
+                box = label_extent(t, renderer).padded(1.0)
+                # what it covers of earlier labels and of other joints, and what sticks out of the panel
+                cost = sum(_overlap(box, b) for b in placed + others) + box.width * box.height - _overlap(box, ax.bbox)
+                if cost < best_cost:
+                    best, best_cost = k, cost
+                if cost == 0:
+                    break
+            t.update(_label_place(ax, best))
+            placed.append(label_extent(t, renderer))
+
+
+def label_extent(t, renderer):
+    """The window extent of a text as drawn, also of a text in 3D (whose position matplotlib
+    projects only while drawing it): call it after the figure was drawn."""
+    from mpl_toolkits.mplot3d.art3d import Text3D
+
+    if not isinstance(t, Text3D):
+        return t.get_window_extent(renderer)
+    from mpl_toolkits.mplot3d import proj3d
+
+    xyz = t.get_position_3d()
+    x, y, _ = proj3d.proj_transform(*([v] for v in xyz), t.axes.M)
+    t.set_position((float(x[0]), float(y[0])))
+    try:
+        return t.get_window_extent(renderer)
+    finally:
+        t.set_position_3d(xyz)
+
+
+def _overlap(a, b) -> float:
+    """The area common to two boxes (display units)."""
+    w = min(a.x1, b.x1) - max(a.x0, b.x0)
+    h = min(a.y1, b.y1) - max(a.y0, b.y0)
+    return max(w, 0.0) * max(h, 0.0)
 
 
 def _draw_planar(ax, sc: _Scene, g, scales, lo, hi, labels: bool, semi_axes: bool) -> None:
@@ -409,22 +572,25 @@ def _draw_planar(ax, sc: _Scene, g, scales, lo, hi, labels: bool, semi_axes: boo
         ax.add_patch(tri)
     for chain in sc.chains:
         ax.plot(chain[:, 0], chain[:, 1], color="black", lw=2.4, solid_capstyle="round", zorder=3)
-    for name, o, revolute, actuated, _axis in sc.joints:
-        ax.plot(
-            [o[0]], [o[1]], marker="o" if revolute else "s", ms=8, ls="none", mec="black", mew=1.4,
-            mfc="black" if actuated else "white", zorder=9, gid=f"joint:{name}",
-        )
+    for group in _joint_groups(sc):
+        members = [sc.joints[k] for k in group]
+        o, fill = members[0][1], _joint_fill({m[3] for m in members})
+        for name, _, revolute, _actuated, _axis in members:
+            ax.plot([o[0]], [o[1]], marker="o" if revolute else "s", ms=JOINT_SIZE[2], ls="none", mec="black",
+                    mew=1.4, zorder=9, gid=f"joint:{name}", **fill)
         if labels:
-            ax.annotate(name, o, xytext=(5, 5), textcoords="offset points", fontsize=8, zorder=10)
+            names = ", ".join(m[0] for m in members)
+            ax.text(o[0], o[1], names, fontsize=8, zorder=12, bbox=LABEL_BOX, gid=f"label:{names}",
+                    **_label_place(ax, 0))
     for name, kind, c, z in sc.contacts:
-        ax.plot([c[0]], [c[1]], marker="D", ms=4.5, ls="none", mfc="#f2a900", mec="black", mew=0.8, zorder=10,
-                gid=f"contact:{name}")
+        ax.plot([c[0]], [c[1]], ls="none", gid=f"contact:{name}", **_contact_style(sc, c, 2))
         if z is not None and kind not in ("revolute",) and np.linalg.norm(z) > 1e-9:
             u = 0.12 * ext * z / np.linalg.norm(z)
-            ax.annotate("", c + u, c, arrowprops={"arrowstyle": "->", "color": "#f2a900", "lw": 1.2}, zorder=10)
+            ax.annotate("", c + u, c, arrowprops={"arrowstyle": "->", "color": CONTACT_COLOR, "lw": 1.2}, zorder=10)
     ax.plot([sc.p[0]], [sc.p[1]], marker="+", ms=11, mew=1.6, color="black", ls="none", zorder=11, gid="reference")
     if labels:
-        ax.annotate("p", sc.p, xytext=(5, -11), textcoords="offset points", fontsize=8, zorder=11)
+        ax.annotate("p", sc.p, xytext=(5, -11), textcoords="offset points", fontsize=8, zorder=11,
+                    gid="reference-label")
 
     for nm, eg in g.items():
         s = scales[nm]
@@ -451,8 +617,6 @@ def _draw_planar(ax, sc: _Scene, g, scales, lo, hi, labels: bool, semi_axes: boo
     ax.set_ylim(lo[1], hi[1])
     ax.set_autoscale_on(False)
     ax.set_aspect("equal", adjustable="box")
-    ax.set_xlabel("x")
-    ax.set_ylabel("y")
     ax.grid(True, color="#eeeeee", lw=0.6, zorder=0)
     ax.set_axisbelow(True)
 
@@ -512,17 +676,18 @@ def _draw_spatial(ax, sc: _Scene, g, scales, lo, hi, labels: bool, semi_axes: bo
         ax.plot([base[0]], [base[1]], [base[2]], marker="^", ms=9, color="#9a9a9a", mec="black", ls="none")
     for chain in sc.chains:
         ax.plot(chain[:, 0], chain[:, 1], chain[:, 2], color="black", lw=2.0)
-    seen: set[tuple[float, ...]] = set()
-    for name, o, revolute, actuated, _axis in sc.joints:
-        ax.plot([o[0]], [o[1]], [o[2]], marker="o" if revolute else "s", ms=6, ls="none", mec="black",
-                mew=1.2, mfc="black" if actuated else "white", gid=f"joint:{name}")
-        key = tuple(np.round(o, 6))
-        if labels and key not in seen:  # coincident joints (a spherical joint of three revolutes): one label
-            ax.text(o[0], o[1], o[2], f" {name}", fontsize=6)
-            seen.add(key)
+    for group in _joint_groups(sc):
+        members = [sc.joints[k] for k in group]
+        o, fill = members[0][1], _joint_fill({m[3] for m in members})
+        for name, _, revolute, _actuated, _axis in members:
+            ax.plot([o[0]], [o[1]], [o[2]], marker="o" if revolute else "s", ms=JOINT_SIZE[3], ls="none",
+                    mec="black", mew=1.2, zorder=9, gid=f"joint:{name}", **fill)
+        if labels:  # beside the marker, not on it; co-located joints (a spherical joint) in one label
+            names = ", ".join(m[0] for m in members)
+            ax.text(o[0], o[1], o[2], names, fontsize=6, zorder=12, bbox=LABEL_BOX, gid=f"label:{names}",
+                    **_label_place(ax, 0))
     for name, _kind, c, _z in sc.contacts:
-        ax.plot([c[0]], [c[1]], [c[2]], marker="D", ms=4, ls="none", mfc="#f2a900", mec="black", mew=0.7,
-                gid=f"contact:{name}")
+        ax.plot([c[0]], [c[1]], [c[2]], ls="none", gid=f"contact:{name}", **_contact_style(sc, c, 3))
     ax.plot([sc.p[0]], [sc.p[1]], [sc.p[2]], marker="+", ms=10, mew=1.5, color="black", ls="none", gid="reference")
     for nm, eg in g.items():
         s = scales[nm]
@@ -549,10 +714,11 @@ def _draw_spatial(ax, sc: _Scene, g, scales, lo, hi, labels: bool, semi_axes: bo
     ax.set_ylim(lo[1], hi[1])
     ax.set_zlim(lo[2], hi[2])
     ax.set_box_aspect((1, 1, 1))
+    from matplotlib.ticker import MaxNLocator
+
+    for axis in (ax.xaxis, ax.yaxis, ax.zaxis):  # few enough ticks that their labels do not run together
+        axis.set_major_locator(MaxNLocator(nbins=5, steps=[1, 2, 2.5, 5, 10]))
     ax.tick_params(labelsize=7, pad=0)
-    ax.set_xlabel("x")
-    ax.set_ylabel("y")
-    ax.set_zlabel("z")
 
 
 

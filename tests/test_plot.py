@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import csv
 import importlib.metadata
+import itertools
 import json
 import math
 import re
@@ -16,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 from numpy.testing import assert_allclose
 from typer.testing import CliRunner
 
@@ -31,7 +33,7 @@ from matplotlib.image import imread  # noqa: E402
 
 from manipcli.errors import OutputError  # noqa: E402
 from manipcli.figure import PlotError, install_hint, parse_size, save_figure  # noqa: E402
-from manipcli.picture import DEFAULT_ELLIPSES, parse_ellipses, parse_scales, plot_mechanisms  # noqa: E402
+from manipcli.picture import DEFAULT_ELLIPSES, label_extent, parse_ellipses, parse_scales, plot_mechanisms  # noqa: E402
 from manipcli.sweep import SWEEP_FORMATS  # noqa: E402
 from manipcli.sweepmap import plot_sweep, read_sweep  # noqa: E402
 
@@ -229,6 +231,174 @@ def test_the_readme_picture_is_the_tools_output():
     assert_png(image, (3 * 675, 720))
     assert "docs/fivebar_cases.png" in (ROOT / "README.md").read_text(encoding="utf-8")
     assert "docs/fivebar_cases.png" in (ROOT / "Makefile").read_text(encoding="utf-8")
+
+
+# --- what the picture shows, read from its artists ------------------------------------------
+
+ALL_SPECS = sorted(SPECS.glob("*.yaml"))
+
+
+def drawn(fig):
+    """The figure drawn (3D artists projected), and a renderer to measure what was drawn."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    renderer = FigureCanvasAgg(fig).get_renderer()
+    fig.draw_without_rendering()
+    return renderer
+
+
+def overlap(a, b) -> float:
+    return max(0.0, min(a.x1, b.x1) - max(a.x0, b.x0)) * max(0.0, min(a.y1, b.y1) - max(a.y0, b.y0))
+
+
+def joint_labels(ax) -> dict[str, object]:
+    """Each name written in a panel, but for ``p`` and the eigenvalues, with its text (a label
+    lists the joints drawn at one point, separated by commas)."""
+    out = {}
+    for t in ax.texts:
+        if t.get_gid() != "eigenvalues" and t.get_text() not in ("", "p"):
+            for name in t.get_text().split(", "):
+                assert name not in out, f"{name} labelled twice"
+                out[name] = t
+    return out
+
+
+@pytest.mark.parametrize("spec", ALL_SPECS, ids=[p.stem for p in ALL_SPECS])
+def test_every_joint_is_labelled_in_full_beside_its_marker(spec):
+    """Every joint's whole name is written once, next to its marker and not under it nor under
+    another joint's, and no two labels run over each other (the Stewart platform's ``l4`` was
+    drawn from the marker's centre and read ``4``; co-located joints lost their names)."""
+    r = manipcli.analyze(spec)
+    fig = plot_mechanisms([r])
+    renderer = drawn(fig)
+    (ax,) = fig.axes
+    labels = joint_labels(ax)
+    assert sorted(labels) == sorted(j.name for j in r.kinematics.joints)
+    markers = {a.get_gid().removeprefix("joint:"): a.get_window_extent(renderer) for a in ax.get_lines()
+               if (a.get_gid() or "").startswith("joint:")}
+    boxes = {}
+    for t in set(labels.values()):
+        box = label_extent(t, renderer)
+        boxes[t.get_text()] = box
+        for name, m in markers.items():
+            assert overlap(box, m) == 0, f"{t.get_text()!r} covers the marker of {name}"
+    texts = list(boxes)
+    for i, a in enumerate(texts):
+        for b in texts[:i]:
+            assert overlap(boxes[a], boxes[b]) == 0, f"{a!r} and {b!r} overlap"
+
+
+def test_co_located_joints_share_one_label_and_show_both_kinds():
+    """The PUMA's q1 and q2 (and q5, q6) are drawn at one point: one label names them all; where
+    an actuated and a passive joint meet, the marker is half filled, and the legend says so."""
+    fig = plot_mechanisms([SPECS / "puma560_standard_deg.yaml"])
+    (ax,) = fig.axes
+    assert {t.get_text() for t in ax.texts if (t.get_gid() or "").startswith("label:")} == {
+        "q1, q2", "q3", "q4", "q5, q6"
+    }
+    assert by_gid(ax, "joint:q1").get_fillstyle() == "full"
+    text = (SPECS / "puma560_standard_deg.yaml").read_text().replace(
+        "{name: q2, type: revolute, actuated: true", "{name: q2, type: revolute, actuated: false"
+    )
+    fig = plot_mechanisms([manipcli.analyze(yaml.safe_load(text))])
+    (ax,) = fig.axes
+    for name in ("q1", "q2"):
+        m = by_gid(ax, f"joint:{name}")
+        assert (m.get_fillstyle(), m.get_markerfacecolor(), m.get_markerfacecoloralt()) == ("left", "black", "white")
+    assert by_gid(ax, "joint:q3").get_fillstyle() == "full"
+    assert "actuated and passive joints at one point" in [t.get_text() for t in fig.legends[0].get_texts()]
+
+
+def test_a_contact_at_a_joint_frames_it_and_leaves_its_kind_visible(fivebar_results):
+    """Five-bar b: the contacts sit on j2 (actuated) and j3 (passive). The diamond is drawn
+    beneath the joint's marker and larger, so the joint shows filled or white inside it; a
+    contact that is at no joint keeps a small diamond on top."""
+    ax = plot_mechanisms([fivebar_results[1]]).axes[0]
+    for joint, contact, fill in (("j2", "cA", "black"), ("j3", "cB", "white")):
+        j, c = by_gid(ax, f"joint:{joint}"), by_gid(ax, f"contact:{contact}")
+        assert_allclose(np.ravel(c.get_data()), np.ravel(j.get_data()), atol=1e-12)
+        assert j.get_markerfacecolor() == fill
+        assert j.get_zorder() > c.get_zorder()
+        assert c.get_markersize() > j.get_markersize() + 2 * j.get_markeredgewidth()
+    r = manipcli.analyze(two_finger_point_grasp())
+    ax = plot_mechanisms([r]).axes[0]
+    for c in r.kinematics.contacts:
+        marker = by_gid(ax, f"contact:{c.name}")
+        assert marker.get_zorder() > max(a.get_zorder() for a in gids(ax, "joint:"))
+        assert marker.get_markersize() < by_gid(ax, "joint:l1").get_markersize()
+
+
+def with_unit(spec: str, unit: str | None):
+    data = yaml.safe_load((SPECS / spec).read_text())
+    if unit is not None:
+        data["length_unit"] = unit
+    return manipcli.analyze(data)
+
+
+def test_axes_carry_the_length_unit():
+    fig = plot_mechanisms([with_unit("fivebar_a.yaml", "m"), with_unit("stewart.yaml", "m")])
+    planar, spatial = fig.axes
+    assert (planar.get_xlabel(), planar.get_ylabel()) == ("x [m]", "y [m]")
+    assert (spatial.get_xlabel(), spatial.get_ylabel(), spatial.get_zlabel()) == ("x [m]", "y [m]", "z [m]")
+    ax = plot_mechanisms([with_unit("fivebar_b.yaml", None), with_unit("fivebar_c.yaml", "m")]).axes[0]
+    assert ax.get_xlabel() == "x (file's unit)" and ax.get_ylabel() == "y (file's unit)"
+    with pytest.raises(PlotError, match=r"different units \(in, mm\): panels side by side share one scale"):
+        plot_mechanisms([with_unit("fivebar_b.yaml", "mm"), with_unit("fivebar_c.yaml", "in")])
+
+
+@pytest.mark.parametrize(
+    "panels",
+    [["fivebar_a.yaml"], ["stewart.yaml"], ["three_finger_soft.yaml", "fivebar_b.yaml"],
+     ["puma560_standard_deg.yaml", "stewart.yaml", "door.yaml"]],
+    ids=["planar", "spatial", "both", "three-spatial"],
+)
+@pytest.mark.parametrize("ellipses", [DRAWN, INDEX_NAMES], ids=["default", "all"])
+def test_the_eigenvalues_are_written_beside_the_drawing_not_on_it(panels, ellipses):
+    """The eigenvalue box lies between the panel's title and its drawing: it overlaps no axes'
+    area (a 3D drawing fills its axes), no title, no other panel's box, and stays in the figure."""
+    fig = plot_mechanisms([SPECS / p for p in panels], ellipses=ellipses)
+    renderer = drawn(fig)
+    boxes = []
+    for ax in fig.axes:
+        (info,) = [t for t in ax.texts if t.get_gid() == "eigenvalues"]
+        box = info.get_window_extent(renderer)
+        assert all(name in info.get_text() for name in ellipses)
+        for other in fig.axes:
+            assert overlap(box, other.bbox) == 0, f"{ax.get_title()}: the eigenvalues cover a drawing"
+            assert overlap(box, other.title.get_window_extent(renderer)) == 0
+        assert box.y0 >= ax.bbox.y1 and box.y1 <= ax.title.get_window_extent(renderer).y0 + 1e-6
+        assert fig.bbox.x0 <= box.x0 and box.x1 <= fig.bbox.x1 and box.y1 <= fig.bbox.y1
+        boxes.append(box)
+    for i, a in enumerate(boxes):
+        for b in boxes[:i]:
+            assert overlap(a, b) == 0
+
+
+SPATIAL = [p for p in ALL_SPECS if not yaml.safe_load(p.read_text()).get("planar", False)]
+
+
+@pytest.mark.parametrize("spec", SPATIAL, ids=[p.stem for p in SPATIAL])
+def test_3d_tick_labels_keep_apart(spec):
+    """Neighbouring tick labels of each 3D axis are at least 3 points apart (they ran into each
+    other at 8 to 11 ticks an axis)."""
+    fig = plot_mechanisms([spec])
+    renderer = drawn(fig)
+    (ax,) = fig.axes
+    assert ax.name == "3d"
+    for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
+        lo, hi = sorted(axis.get_view_interval())
+        # the labels as drawn (get_ticklabels() would move them back to where a 2D axis has them)
+        labels = [t.label1 for t in axis.majorTicks if lo <= t.get_loc() <= hi and t.label1.get_text()]
+        assert len(labels) >= 3
+        boxes = [t.get_window_extent(renderer) for t in labels]
+        for a, b in itertools.pairwise(boxes):
+            gap = max(b.x0 - a.x1, a.x0 - b.x1, b.y0 - a.y1, a.y0 - b.y1) * 72 / fig.dpi
+            assert gap >= 3, ([t.get_text() for t in labels], gap)
+
+
+def test_titles_name_the_mechanisms(fivebar_results):
+    fig = plot_mechanisms(fivebar_results)
+    assert [ax.get_title() for ax in fig.axes] == ["fivebar-a", "fivebar-b", "fivebar-c"]
 
 
 # --- sweeps -----------------------------------------------------------------------------------
