@@ -17,6 +17,8 @@ if TYPE_CHECKING:  # pragma: no cover - typing only
     from matplotlib.artist import Artist
     from matplotlib.figure import Figure
 
+    from .model import Mechanism
+
 STATUSES = ("ok", "unreachable", "no_convergence", "other_mode")
 SWEEP_STATS = ("min", "max", "isotropy", "volume", "zero", "infinite")
 
@@ -210,6 +212,7 @@ class _Sweep:
     status: list[str]
     data: dict[str, np.ndarray]  # every column but status, as numbers (NaN: empty or not a number)
     texts: dict[str, bool]  # whether a column has a non-empty cell that is not a number
+    declared: tuple[str, ...] = ()  # the varied joints that the file names (a JSON document's header)
 
     def column(self, name: str) -> np.ndarray:
         return self.data[name]
@@ -243,7 +246,13 @@ def _sweep_table(rows_or_path: Any) -> tuple[_Sweep, SweepFile | None]:
         for c in columns
         if c != "status"
     }
-    return _Sweep(columns, joints, status, data, texts), sweep
+    declared: tuple[str, ...] = ()
+    vary = sweep.header.get("vary") if sweep is not None else None
+    if isinstance(vary, list):
+        declared = tuple(
+            str(v["joint"]) for v in vary if isinstance(v, Mapping) and "joint" in v and v.get("n", 2) != 1
+        )
+    return _Sweep(columns, joints, status, data, texts, declared), sweep
 
 
 def plot_sweep(
@@ -256,6 +265,8 @@ def plot_sweep(
     log: bool = False,
     size: tuple[float, float] | None = None,
     title: str | None = None,
+    name: str | None = None,
+    units: Mapping[str, str] | None = None,
     cmap: str = "viridis",
 ) -> Figure:
     """A heat map of one scalar of a sweep over two varied joints, or over the workspace.
@@ -273,6 +284,12 @@ def plot_sweep(
         instead (failed points with a position are marked, the others counted in a note).
     log : logarithmic colour scale.
     size : figure size in inches (default ``SWEEP_SIZE``).
+    title : the title (default: ``NAME: VALUE``).
+    name : the mechanism's name in the default title (default: the one the file holds, which
+        only a JSON document does; else the sweep file's name).
+    units : the unit of a column, by column name (``{"j1": "deg", "object.x": "m"}``), written
+        on its axis as ``j1 [deg]`` (see :func:`sweep_units`); ``object.x`` and ``object.y``
+        default to the length unit that the file holds.
 
     Returns
     -------
@@ -285,9 +302,17 @@ def plot_sweep(
     from matplotlib.figure import Figure
     from matplotlib.patches import Patch
 
-    sw, _ = _sweep_table(rows_or_path)
+    sw, sweep = _sweep_table(rows_or_path)
+    if name is None and sweep is not None:
+        name = sweep.name
+    if name is None and isinstance(rows_or_path, (str, os.PathLike)):
+        name = os.path.basename(os.fspath(rows_or_path))
+    unit_of = dict(units or {})
+    if sweep is not None and sweep.length_unit is not None:
+        for c in _OBJECT:
+            unit_of.setdefault(c, sweep.length_unit)
     if title is None:
-        title = value
+        title = f"{name}: {value}" if name else value
     if value not in sw.data or value in ("point",) or value in sw.joints:
         stats = [c for c in sw.columns if "." in c and c.rsplit(".", 1)[1] in SWEEP_STATS]
         raise PlotError(f"no column {value!r} in the sweep; choose one of: {', '.join(stats) or 'none'}")
@@ -336,13 +361,13 @@ def plot_sweep(
                 ax.text(0.01, 0.99, f"not shown (no position): {note}", transform=ax.transAxes, va="top",
                         fontsize=7)
             ax.set_aspect("equal", adjustable="datalim")
-            ax.set_xlabel("object.x")
-            ax.set_ylabel("object.y")
+            ax.set_xlabel(axis_label("object.x", unit_of))
+            ax.set_ylabel(axis_label("object.y", unit_of))
         else:
             varied = varied_joints(sw) if x is None and y is None else []
             if len(varied) == 1:
                 art = _sweep_curve(ax, sw, varied[0], z, good, status, value, log)
-                ax.set_xlabel(varied[0])
+                ax.set_xlabel(axis_label(varied[0], unit_of))
                 ax.set_title(title, fontsize=10)
                 if any(counts[s] for s in STATUS_COLORS):
                     fig.legend(handles=_status_legend(counts), loc="outside lower center", ncol=3, fontsize=8,
@@ -353,8 +378,8 @@ def plot_sweep(
             novalue = ok & ~good
             if novalue.any():
                 legend.append(Patch(facecolor="white", edgecolor="black", label=f"ok, no value ({int(novalue.sum())})"))
-            ax.set_xlabel(xs_name)
-            ax.set_ylabel(ys_name)
+            ax.set_xlabel(axis_label(xs_name, unit_of))
+            ax.set_ylabel(axis_label(ys_name, unit_of))
         cb = fig.colorbar(art, ax=ax)
         cb.set_label(value)
         legend = _status_legend(counts) + legend
@@ -362,6 +387,29 @@ def plot_sweep(
             fig.legend(handles=legend, loc="outside lower center", ncol=3, fontsize=8, frameon=False)
         ax.set_title(title, fontsize=10)
     return fig
+
+
+def axis_label(column: str, units: Mapping[str, str]) -> str:
+    """The label of an axis that shows a column: ``j1 [deg]`` with its unit, ``j1`` without."""
+    unit = units.get(column)
+    return f"{column} [{unit}]" if unit else column
+
+
+def sweep_units(mechanism: Mechanism) -> dict[str, str]:
+    """The units of a sweep's columns that a mechanism tells: each revolute joint's in the
+    file's ``angle_unit``, each prismatic joint's and the reference point's (``object.x``, ...)
+    in its ``length_unit`` (none when the file names none)."""
+    units: dict[str, str] = {}
+    length = mechanism.length_unit
+    for limb in mechanism.limbs:
+        for joint in limb.joints:
+            if joint.type == "revolute":
+                units[joint.name] = mechanism.angle_unit
+            elif joint.type == "prismatic" and length:
+                units[joint.name] = length
+    if length:
+        units |= dict.fromkeys(_OBJECT, length)
+    return units
 
 
 def _status_legend(counts: dict[str, int]) -> list[Artist]:
@@ -385,10 +433,14 @@ def varied_joints(sw: _Sweep) -> list[str]:
     A varied joint has a value at every point, and on a grid of several joints repeats each of
     them: the varied joints are the columns whose numbers of distinct values multiply to the
     number of points, with every combination once. With one varied joint, it is the first column
-    with a value at every point whose values are all distinct and in order.
+    with a value at every point whose values are all distinct and in order, in equal steps if
+    one is (the joints solved for follow the varied one in order, but not evenly). A sweep that
+    names its varied joints (the header of a JSON document) is taken at its word.
     """
     n = len(sw.status)
     cand = [j for j in sw.joints if np.isfinite(sw.column(j)).all() and len(np.unique(sw.column(j))) > 1]
+    if sw.declared and all(j in cand for j in sw.declared):
+        return list(sw.declared)
     counts = {j: len(np.unique(sw.column(j))) for j in cand}
 
     def full_grid(names: Sequence[str]) -> bool:
@@ -403,11 +455,18 @@ def varied_joints(sw: _Sweep) -> list[str]:
         for b in repeating[i + 1 :]:
             if full_grid((a, b)):
                 return [a, b]
-    for j in cand:
-        v = sw.column(j)
-        if counts[j] == n and (np.all(np.diff(v) > 0) or np.all(np.diff(v) < 0)):
-            return [j]
-    return []
+    monotone = [j for j in cand if counts[j] == n and (np.all(np.diff(sw.column(j)) > 0) or np.all(np.diff(sw.column(j)) < 0))]
+    # the varied joint takes evenly spaced values (START:STOP:N); the joints solved for move with
+    # it, in order too near the file's configuration, but not in equal steps
+    even = [j for j in monotone if _evenly_spaced(sw.column(j))]
+    return (even or monotone)[:1]
+
+
+def _evenly_spaced(v: np.ndarray, *, rtol: float = 1e-9) -> bool:
+    """Whether values are ``START + k (STOP - START) / (N - 1)``, to ``rtol`` of their range."""
+    span = float(v[-1] - v[0])
+    step = span / (len(v) - 1)
+    return bool(np.all(np.abs(np.diff(v) - step) <= rtol * abs(span)))
 
 
 def _grid_axes(sw: _Sweep, x: str | None, y: str | None) -> tuple[str, str]:
@@ -496,7 +555,9 @@ __all__ = [
     "STATUSES",
     "SWEEP_STATS",
     "SweepFile",
+    "axis_label",
     "plot_sweep",
     "read_sweep",
+    "sweep_units",
     "varied_joints",
 ]

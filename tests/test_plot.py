@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import csv
 import importlib.metadata
+import io
 import itertools
 import json
 import math
@@ -35,7 +36,7 @@ from manipcli.errors import OutputError  # noqa: E402
 from manipcli.figure import PlotError, install_hint, parse_size, save_figure  # noqa: E402
 from manipcli.picture import DEFAULT_ELLIPSES, label_extent, parse_ellipses, parse_scales, plot_mechanisms  # noqa: E402
 from manipcli.sweep import SWEEP_FORMATS  # noqa: E402
-from manipcli.sweepmap import plot_sweep, read_sweep  # noqa: E402
+from manipcli.sweepmap import plot_sweep, read_sweep, sweep_units  # noqa: E402
 
 FIVEBAR = [str(SPECS / f"fivebar_{c}.yaml") for c in "abc"]
 DRAWN = ("kinematic", "active_force", "passive_force")
@@ -654,10 +655,60 @@ def test_every_format_of_a_sweep_reads_the_same(written_sweeps, key):
 def test_every_format_of_a_sweep_gives_the_same_map(written_sweeps, key, options):
     shown = {fmt: map_data(plot_sweep(written_sweeps[key, fmt], **options, title="map")) for fmt in SWEEP_FORMATS}
     assert "value" in shown["csv"]
+    if not options.get("workspace"):  # the joints that were varied, not those solved with them
+        x = shown["csv"]["labels"][0]
+        assert x == {"grid": "j1", "one": "j5", "spatial": "l1"}[key]
     if key == "grid" and not options.get("workspace"):
         assert "status" in shown["csv"]  # the hole is drawn
     for fmt in ("json", "jsonl"):
         assert shown[fmt] == shown["csv"], fmt
+
+
+def test_sweep_titles_name_the_mechanism(written_sweeps):
+    """The title is ``NAME: VALUE``: the mechanism's name where the file holds it (a JSON
+    document), else the sweep file's name; ``name`` and ``title`` say otherwise."""
+    title = {fmt: plot_sweep(written_sweeps["grid", fmt]).axes[0].get_title() for fmt in SWEEP_FORMATS}
+    assert title == {"csv": "grid.csv: kinematic.isotropy", "json": "fivebar-a: kinematic.isotropy",
+                     "jsonl": "grid.jsonl: kinematic.isotropy"}
+    path = written_sweeps["one", "csv"]
+    assert plot_sweep(path, value="kinematic.min", name="fivebar-a").axes[0].get_title() == "fivebar-a: kinematic.min"
+    assert plot_sweep(path, title="mine").axes[0].get_title() == "mine"
+    assert plot_sweep(sweep_rows()).axes[0].get_title() == "kinematic.isotropy"  # rows without a name
+    assert read_sweep(written_sweeps["grid", "json"]).name == "fivebar-a"
+
+
+def test_a_json_sweep_names_its_varied_joints(written_sweeps):
+    """The header's ``vary`` says which joints were varied: taken at its word (here altered to
+    name j1, which the values alone would not pick, as the closure solved it)."""
+    doc = json.loads(written_sweeps["one", "json"].read_text())
+    assert [v["joint"] for v in doc["vary"]] == ["j5"]
+    assert plot_sweep(read_sweep(io.StringIO(json.dumps(doc)))).axes[0].get_xlabel() == "j5"
+    doc["vary"][0]["joint"] = "j1"
+    assert plot_sweep(read_sweep(io.StringIO(json.dumps(doc)))).axes[0].get_xlabel() == "j1"
+
+
+def test_sweep_axes_carry_units(written_sweeps):
+    fivebar = manipcli.load(SPECS / "fivebar_a.yaml").mechanism
+    assert fivebar.length_unit is None
+    units = sweep_units(fivebar)
+    assert units == dict.fromkeys(["j1", "j2", "j5", "j4", "j3"], "rad")
+    ax = plot_sweep(written_sweeps["grid", "csv"], units=units).axes[0]
+    assert (ax.get_xlabel(), ax.get_ylabel()) == ("j1 [rad]", "j5 [rad]")
+    ax = plot_sweep(written_sweeps["one", "jsonl"], units=units).axes[0]
+    assert ax.get_xlabel() == "j5 [rad]"
+    data = yaml.safe_load((SPECS / "stewart.yaml").read_text()) | {"length_unit": "m"}
+    stewart_units = sweep_units(manipcli.load(data).mechanism)
+    assert stewart_units["s1a"] == "deg" and stewart_units["l1"] == "m" and stewart_units["object.z"] == "m"
+    ax = plot_sweep(written_sweeps["spatial", "json"], units=stewart_units).axes[0]
+    assert (ax.get_xlabel(), ax.get_ylabel()) == ("l1 [m]", "l4 [m]")
+    ax = plot_sweep(written_sweeps["spatial", "json"], units=stewart_units, workspace=True).axes[0]
+    assert (ax.get_xlabel(), ax.get_ylabel()) == ("object.x [m]", "object.y [m]")
+    # a JSON document that names its length unit labels the workspace with it
+    doc = json.loads(written_sweeps["grid", "json"].read_text()) | {"length_unit": "mm"}
+    sweep = read_sweep(io.StringIO(json.dumps(doc)), name="doc.json")
+    ax = plot_sweep(sweep, workspace=True).axes[0]
+    assert (ax.get_xlabel(), ax.get_ylabel()) == ("object.x [mm]", "object.y [mm]")
+    assert plot_sweep(sweep).axes[0].get_xlabel() == "j1"  # a joint's unit is not in the file
 
 
 def test_plot_sweep_draws_json_sweeps(tmp_path, runner, written_sweeps):
