@@ -4,8 +4,13 @@ projections of the eigen-decomposition (read back from the drawn artists, not fr
 from __future__ import annotations
 
 import csv
+import importlib.metadata
+import io
+import itertools
+import json
 import math
 import re
+import shlex
 import struct
 import subprocess
 import sys
@@ -13,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 from numpy.testing import assert_allclose
 from typer.testing import CliRunner
 
@@ -27,9 +33,10 @@ pytest.importorskip("matplotlib")
 from matplotlib.image import imread  # noqa: E402
 
 from manipcli.errors import OutputError  # noqa: E402
-from manipcli.figure import MISSING_MATPLOTLIB, PlotError, parse_size, save_figure  # noqa: E402
-from manipcli.picture import DEFAULT_ELLIPSES, parse_ellipses, parse_scales, plot_mechanisms  # noqa: E402
-from manipcli.sweepmap import plot_sweep  # noqa: E402
+from manipcli.figure import PlotError, install_hint, parse_size, save_figure  # noqa: E402
+from manipcli.picture import DEFAULT_ELLIPSES, label_extent, parse_ellipses, parse_scales, plot_mechanisms  # noqa: E402
+from manipcli.sweep import SWEEP_FORMATS  # noqa: E402
+from manipcli.sweepmap import plot_sweep, read_sweep, sweep_units  # noqa: E402
 
 FIVEBAR = [str(SPECS / f"fivebar_{c}.yaml") for c in "abc"]
 DRAWN = ("kinematic", "active_force", "passive_force")
@@ -227,6 +234,174 @@ def test_the_readme_picture_is_the_tools_output():
     assert "docs/fivebar_cases.png" in (ROOT / "Makefile").read_text(encoding="utf-8")
 
 
+# --- what the picture shows, read from its artists ------------------------------------------
+
+ALL_SPECS = sorted(SPECS.glob("*.yaml"))
+
+
+def drawn(fig):
+    """The figure drawn (3D artists projected), and a renderer to measure what was drawn."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    renderer = FigureCanvasAgg(fig).get_renderer()
+    fig.draw_without_rendering()
+    return renderer
+
+
+def overlap(a, b) -> float:
+    return max(0.0, min(a.x1, b.x1) - max(a.x0, b.x0)) * max(0.0, min(a.y1, b.y1) - max(a.y0, b.y0))
+
+
+def joint_labels(ax) -> dict[str, object]:
+    """Each name written in a panel, but for ``p`` and the eigenvalues, with its text (a label
+    lists the joints drawn at one point, separated by commas)."""
+    out = {}
+    for t in ax.texts:
+        if t.get_gid() != "eigenvalues" and t.get_text() not in ("", "p"):
+            for name in t.get_text().split(", "):
+                assert name not in out, f"{name} labelled twice"
+                out[name] = t
+    return out
+
+
+@pytest.mark.parametrize("spec", ALL_SPECS, ids=[p.stem for p in ALL_SPECS])
+def test_every_joint_is_labelled_in_full_beside_its_marker(spec):
+    """Every joint's whole name is written once, next to its marker and not under it nor under
+    another joint's, and no two labels run over each other (the Stewart platform's ``l4`` was
+    drawn from the marker's centre and read ``4``; co-located joints lost their names)."""
+    r = manipcli.analyze(spec)
+    fig = plot_mechanisms([r])
+    renderer = drawn(fig)
+    (ax,) = fig.axes
+    labels = joint_labels(ax)
+    assert sorted(labels) == sorted(j.name for j in r.kinematics.joints)
+    markers = {a.get_gid().removeprefix("joint:"): a.get_window_extent(renderer) for a in ax.get_lines()
+               if (a.get_gid() or "").startswith("joint:")}
+    boxes = {}
+    for t in set(labels.values()):
+        box = label_extent(t, renderer)
+        boxes[t.get_text()] = box
+        for name, m in markers.items():
+            assert overlap(box, m) == 0, f"{t.get_text()!r} covers the marker of {name}"
+    texts = list(boxes)
+    for i, a in enumerate(texts):
+        for b in texts[:i]:
+            assert overlap(boxes[a], boxes[b]) == 0, f"{a!r} and {b!r} overlap"
+
+
+def test_co_located_joints_share_one_label_and_show_both_kinds():
+    """The PUMA's q1 and q2 (and q5, q6) are drawn at one point: one label names them all; where
+    an actuated and a passive joint meet, the marker is half filled, and the legend says so."""
+    fig = plot_mechanisms([SPECS / "puma560_standard_deg.yaml"])
+    (ax,) = fig.axes
+    assert {t.get_text() for t in ax.texts if (t.get_gid() or "").startswith("label:")} == {
+        "q1, q2", "q3", "q4", "q5, q6"
+    }
+    assert by_gid(ax, "joint:q1").get_fillstyle() == "full"
+    text = (SPECS / "puma560_standard_deg.yaml").read_text().replace(
+        "{name: q2, type: revolute, actuated: true", "{name: q2, type: revolute, actuated: false"
+    )
+    fig = plot_mechanisms([manipcli.analyze(yaml.safe_load(text))])
+    (ax,) = fig.axes
+    for name in ("q1", "q2"):
+        m = by_gid(ax, f"joint:{name}")
+        assert (m.get_fillstyle(), m.get_markerfacecolor(), m.get_markerfacecoloralt()) == ("left", "black", "white")
+    assert by_gid(ax, "joint:q3").get_fillstyle() == "full"
+    assert "actuated and passive joints at one point" in [t.get_text() for t in fig.legends[0].get_texts()]
+
+
+def test_a_contact_at_a_joint_frames_it_and_leaves_its_kind_visible(fivebar_results):
+    """Five-bar b: the contacts sit on j2 (actuated) and j3 (passive). The diamond is drawn
+    beneath the joint's marker and larger, so the joint shows filled or white inside it; a
+    contact that is at no joint keeps a small diamond on top."""
+    ax = plot_mechanisms([fivebar_results[1]]).axes[0]
+    for joint, contact, fill in (("j2", "cA", "black"), ("j3", "cB", "white")):
+        j, c = by_gid(ax, f"joint:{joint}"), by_gid(ax, f"contact:{contact}")
+        assert_allclose(np.ravel(c.get_data()), np.ravel(j.get_data()), atol=1e-12)
+        assert j.get_markerfacecolor() == fill
+        assert j.get_zorder() > c.get_zorder()
+        assert c.get_markersize() > j.get_markersize() + 2 * j.get_markeredgewidth()
+    r = manipcli.analyze(two_finger_point_grasp())
+    ax = plot_mechanisms([r]).axes[0]
+    for c in r.kinematics.contacts:
+        marker = by_gid(ax, f"contact:{c.name}")
+        assert marker.get_zorder() > max(a.get_zorder() for a in gids(ax, "joint:"))
+        assert marker.get_markersize() < by_gid(ax, "joint:l1").get_markersize()
+
+
+def with_unit(spec: str, unit: str | None):
+    data = yaml.safe_load((SPECS / spec).read_text())
+    if unit is not None:
+        data["length_unit"] = unit
+    return manipcli.analyze(data)
+
+
+def test_axes_carry_the_length_unit():
+    fig = plot_mechanisms([with_unit("fivebar_a.yaml", "m"), with_unit("stewart.yaml", "m")])
+    planar, spatial = fig.axes
+    assert (planar.get_xlabel(), planar.get_ylabel()) == ("x [m]", "y [m]")
+    assert (spatial.get_xlabel(), spatial.get_ylabel(), spatial.get_zlabel()) == ("x [m]", "y [m]", "z [m]")
+    ax = plot_mechanisms([with_unit("fivebar_b.yaml", None), with_unit("fivebar_c.yaml", "m")]).axes[0]
+    assert ax.get_xlabel() == "x (file's unit)" and ax.get_ylabel() == "y (file's unit)"
+    with pytest.raises(PlotError, match=r"different units \(in, mm\): panels side by side share one scale"):
+        plot_mechanisms([with_unit("fivebar_b.yaml", "mm"), with_unit("fivebar_c.yaml", "in")])
+
+
+@pytest.mark.parametrize(
+    "panels",
+    [["fivebar_a.yaml"], ["stewart.yaml"], ["three_finger_soft.yaml", "fivebar_b.yaml"],
+     ["puma560_standard_deg.yaml", "stewart.yaml", "door.yaml"]],
+    ids=["planar", "spatial", "both", "three-spatial"],
+)
+@pytest.mark.parametrize("ellipses", [DRAWN, INDEX_NAMES], ids=["default", "all"])
+def test_the_eigenvalues_are_written_beside_the_drawing_not_on_it(panels, ellipses):
+    """The eigenvalue box lies between the panel's title and its drawing: it overlaps no axes'
+    area (a 3D drawing fills its axes), no title, no other panel's box, and stays in the figure."""
+    fig = plot_mechanisms([SPECS / p for p in panels], ellipses=ellipses)
+    renderer = drawn(fig)
+    boxes = []
+    for ax in fig.axes:
+        (info,) = [t for t in ax.texts if t.get_gid() == "eigenvalues"]
+        box = info.get_window_extent(renderer)
+        assert all(name in info.get_text() for name in ellipses)
+        for other in fig.axes:
+            assert overlap(box, other.bbox) == 0, f"{ax.get_title()}: the eigenvalues cover a drawing"
+            assert overlap(box, other.title.get_window_extent(renderer)) == 0
+        assert box.y0 >= ax.bbox.y1 and box.y1 <= ax.title.get_window_extent(renderer).y0 + 1e-6
+        assert fig.bbox.x0 <= box.x0 and box.x1 <= fig.bbox.x1 and box.y1 <= fig.bbox.y1
+        boxes.append(box)
+    for i, a in enumerate(boxes):
+        for b in boxes[:i]:
+            assert overlap(a, b) == 0
+
+
+SPATIAL = [p for p in ALL_SPECS if not yaml.safe_load(p.read_text()).get("planar", False)]
+
+
+@pytest.mark.parametrize("spec", SPATIAL, ids=[p.stem for p in SPATIAL])
+def test_3d_tick_labels_keep_apart(spec):
+    """Neighbouring tick labels of each 3D axis are at least 3 points apart (they ran into each
+    other at 8 to 11 ticks an axis)."""
+    fig = plot_mechanisms([spec])
+    renderer = drawn(fig)
+    (ax,) = fig.axes
+    assert ax.name == "3d"
+    for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
+        lo, hi = sorted(axis.get_view_interval())
+        # the labels as drawn (get_ticklabels() would move them back to where a 2D axis has them)
+        labels = [t.label1 for t in axis.majorTicks if lo <= t.get_loc() <= hi and t.label1.get_text()]
+        assert len(labels) >= 3
+        boxes = [t.get_window_extent(renderer) for t in labels]
+        for a, b in itertools.pairwise(boxes):
+            gap = max(b.x0 - a.x1, a.x0 - b.x1, b.y0 - a.y1, a.y0 - b.y1) * 72 / fig.dpi
+            assert gap >= 3, ([t.get_text() for t in labels], gap)
+
+
+def test_titles_name_the_mechanisms(fivebar_results):
+    fig = plot_mechanisms(fivebar_results)
+    assert [ax.get_title() for ax in fig.axes] == ["fivebar-a", "fivebar-b", "fivebar-c"]
+
+
 # --- sweeps -----------------------------------------------------------------------------------
 
 NX, NY = 6, 4
@@ -396,18 +571,275 @@ def test_the_varied_joints_are_found_among_the_solved_ones(tmp_path):
     assert_allclose(xs, [0.3 + 0.1 * a for a in range(NX)])
 
 
+# --- every format that manip sweep writes ------------------------------------------------------
+
+SWEEPS = {
+    # two joints across the five-bar's unreachable hole, one joint, and a spatial grid (object.z)
+    "grid": ("fivebar_a.yaml", ["--vary", "j1=-1:2.5:8", "--vary", "j5=1.5:3.5:7"]),
+    "one": ("fivebar_a.yaml", ["--vary", "j5=3.4:1.2:15"]),
+    "spatial": ("stewart.yaml", ["--vary", "l1=1.10:1.30:3", "--vary", "l4=1.10:1.20:2"]),
+}
+
+
+@pytest.fixture(scope="module")
+def written_sweeps(tmp_path_factory) -> dict[tuple[str, str], Path]:
+    """Each sweep of ``SWEEPS`` as ``manip sweep`` writes it in each of its formats."""
+    where = tmp_path_factory.mktemp("sweeps")
+    runner = CliRunner()
+    out = {}
+    for key, (spec, vary) in SWEEPS.items():
+        for fmt in SWEEP_FORMATS:
+            path = where / f"{key}.{fmt}"
+            done = runner.invoke(app, ["sweep", str(SPECS / spec), *vary, "--format", fmt, "-o", str(path)])
+            assert done.exit_code == 0, done.output
+            out[key, fmt] = path
+    return out
+
+
+def map_data(fig) -> dict:
+    """What a sweep map shows, read back from its artists: the values and statuses of the cells
+    (or the curve, or the placed points), the axes' labels and the title."""
+    ax = fig.axes[0]
+    shown = {"labels": (ax.get_xlabel(), ax.get_ylabel()), "title": ax.get_title()}
+    for a in ax.get_children():
+        gid = a.get_gid() or ""
+        if gid in ("value", "status") and hasattr(a, "get_array"):
+            arr = a.get_array()
+            data = np.ma.getdata(arr).astype(float)
+            shown[gid] = (np.where(np.isnan(data), -1.0, data).tolist(), np.ma.getmaskarray(arr).tolist())
+            if hasattr(a, "get_offsets") and gid == "value" and len(a.get_offsets()):
+                shown["offsets"] = np.asarray(a.get_offsets()).tolist()
+        elif gid == "value":
+            shown[gid] = [np.nan_to_num(np.asarray(v, dtype=float), nan=-1.0).tolist() for v in a.get_data()]
+        elif gid.startswith("status:"):
+            shown[gid] = np.asarray(a.get_offsets()).tolist()
+    return shown
+
+
+def test_manip_sweep_writes_the_formats_that_are_read():
+    assert set(SWEEP_FORMATS) == {"csv", "json", "jsonl"}  # a new format needs a reader
+
+
+@pytest.mark.parametrize("key", list(SWEEPS))
+def test_every_format_of_a_sweep_reads_the_same(written_sweeps, key):
+    tables = {fmt: read_sweep(written_sweeps[key, fmt]) for fmt in SWEEP_FORMATS}
+    assert {fmt: t.format for fmt, t in tables.items()} == {fmt: fmt for fmt in SWEEP_FORMATS}
+    csv_rows = tables["csv"].rows
+    assert csv_rows and "point" in csv_rows[0] and "status" in csv_rows[0]
+    for fmt in ("json", "jsonl"):
+        rows = tables[fmt].rows
+        assert [list(r) for r in rows] == [list(r) for r in csv_rows], fmt  # the same columns, in order
+        for a, b in zip(csv_rows, rows, strict=True):
+            for column, text in a.items():
+                if column == "status" or column.endswith(".eigenvalues"):
+                    assert (b[column] or "") == text or [float(v) for v in b[column].split(";")] == [
+                        float(v) for v in text.split(";")
+                    ], (fmt, column)
+                elif text == "":
+                    assert b[column] is None, (fmt, column)
+                else:
+                    assert b[column] == float(text), (fmt, column)  # the same number, bit for bit
+
+
+@pytest.mark.parametrize(
+    ("key", "options"),
+    [
+        ("grid", {"value": "kinematic.isotropy"}),
+        ("grid", {"value": "passive_force.min", "log": True}),
+        ("grid", {"value": "kinematic.max", "workspace": True}),
+        ("one", {"value": "active_force.isotropy"}),
+        ("spatial", {"value": "kinematic.min"}),
+        ("spatial", {"value": "kinematic.min", "workspace": True}),
+    ],
+)
+def test_every_format_of_a_sweep_gives_the_same_map(written_sweeps, key, options):
+    shown = {fmt: map_data(plot_sweep(written_sweeps[key, fmt], **options, title="map")) for fmt in SWEEP_FORMATS}
+    assert "value" in shown["csv"]
+    if not options.get("workspace"):  # the joints that were varied, not those solved with them
+        x = shown["csv"]["labels"][0]
+        assert x == {"grid": "j1", "one": "j5", "spatial": "l1"}[key]
+    if key == "grid" and not options.get("workspace"):
+        assert "status" in shown["csv"]  # the hole is drawn
+    for fmt in ("json", "jsonl"):
+        assert shown[fmt] == shown["csv"], fmt
+
+
+def test_sweep_titles_name_the_mechanism(written_sweeps):
+    """The title is ``NAME: VALUE``: the mechanism's name where the file holds it (a JSON
+    document), else the sweep file's name; ``name`` and ``title`` say otherwise."""
+    title = {fmt: plot_sweep(written_sweeps["grid", fmt]).axes[0].get_title() for fmt in SWEEP_FORMATS}
+    assert title == {"csv": "grid.csv: kinematic.isotropy", "json": "fivebar-a: kinematic.isotropy",
+                     "jsonl": "grid.jsonl: kinematic.isotropy"}
+    path = written_sweeps["one", "csv"]
+    assert plot_sweep(path, value="kinematic.min", name="fivebar-a").axes[0].get_title() == "fivebar-a: kinematic.min"
+    assert plot_sweep(path, title="mine").axes[0].get_title() == "mine"
+    assert plot_sweep(sweep_rows()).axes[0].get_title() == "kinematic.isotropy"  # rows without a name
+    assert read_sweep(written_sweeps["grid", "json"]).name == "fivebar-a"
+
+
+def test_a_json_sweep_names_its_varied_joints(written_sweeps):
+    """The header's ``vary`` says which joints were varied: taken at its word (here altered to
+    name j1, which the values alone would not pick, as the closure solved it)."""
+    doc = json.loads(written_sweeps["one", "json"].read_text())
+    assert [v["joint"] for v in doc["vary"]] == ["j5"]
+    assert plot_sweep(read_sweep(io.StringIO(json.dumps(doc)))).axes[0].get_xlabel() == "j5"
+    doc["vary"][0]["joint"] = "j1"
+    assert plot_sweep(read_sweep(io.StringIO(json.dumps(doc)))).axes[0].get_xlabel() == "j1"
+
+
+def test_sweep_axes_carry_units(written_sweeps):
+    fivebar = manipcli.load(SPECS / "fivebar_a.yaml").mechanism
+    assert fivebar.length_unit is None
+    units = sweep_units(fivebar)
+    assert units == dict.fromkeys(["j1", "j2", "j5", "j4", "j3"], "rad")
+    ax = plot_sweep(written_sweeps["grid", "csv"], units=units).axes[0]
+    assert (ax.get_xlabel(), ax.get_ylabel()) == ("j1 [rad]", "j5 [rad]")
+    ax = plot_sweep(written_sweeps["one", "jsonl"], units=units).axes[0]
+    assert ax.get_xlabel() == "j5 [rad]"
+    data = yaml.safe_load((SPECS / "stewart.yaml").read_text()) | {"length_unit": "m"}
+    stewart_units = sweep_units(manipcli.load(data).mechanism)
+    assert stewart_units["s1a"] == "deg" and stewart_units["l1"] == "m" and stewart_units["object.z"] == "m"
+    ax = plot_sweep(written_sweeps["spatial", "json"], units=stewart_units).axes[0]
+    assert (ax.get_xlabel(), ax.get_ylabel()) == ("l1 [m]", "l4 [m]")
+    ax = plot_sweep(written_sweeps["spatial", "json"], units=stewart_units, workspace=True).axes[0]
+    assert (ax.get_xlabel(), ax.get_ylabel()) == ("object.x [m]", "object.y [m]")
+    # a JSON document that names its length unit labels the workspace with it
+    doc = json.loads(written_sweeps["grid", "json"].read_text()) | {"length_unit": "mm"}
+    sweep = read_sweep(io.StringIO(json.dumps(doc)), name="doc.json")
+    ax = plot_sweep(sweep, workspace=True).axes[0]
+    assert (ax.get_xlabel(), ax.get_ylabel()) == ("object.x [mm]", "object.y [mm]")
+    assert plot_sweep(sweep).axes[0].get_xlabel() == "j1"  # a joint's unit is not in the file
+
+
+def test_plot_sweep_draws_json_sweeps(tmp_path, runner, written_sweeps):
+    """The issue's case: a map of ``manip sweep --format jsonl`` (or json), whatever the name."""
+    for fmt in ("json", "jsonl"):
+        renamed = tmp_path / f"sweep-{fmt}.txt"  # the content tells the format, not the suffix
+        renamed.write_bytes(written_sweeps["grid", fmt].read_bytes())
+        out = runner.invoke(app, ["plot-sweep", str(renamed), "-o", str(tmp_path / f"{fmt}.png")])
+        assert out.exit_code == 0, out.output
+        assert_png(tmp_path / f"{fmt}.png", (900, 720))
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ('{"point": 0, "status": "ok"}\n{"point": 1, "status"\n', "line 2: not a JSON object of a sweep"),
+        ('{"point": 0, "status": "ok"}\n[1, 2]\n', "point 1: not a JSON object of a sweep"),
+        ('{"point": 0}\n', "point 0: not a sweep of manip sweep (no 'status')"),
+        ('{"format": "manipcli.sweep/1", "points": [\n{"point": 0, "status": "ok"}', "not a JSON document of a sweep"),
+        ('{"format": "manipcli.sweep/1", "name": "x",\n"points": 3}', "not a sweep of manip sweep (no list of 'points')"),
+        ("point,j1\n0,1\n", "not a sweep of manip sweep (no 'status' column)"),
+    ],
+)
+def test_a_broken_sweep_file_is_a_message(tmp_path, runner, text, message):
+    path = tmp_path / "broken.jsonl"
+    path.write_text(text, encoding="utf-8")
+    out = runner.invoke(app, ["plot-sweep", str(path), "-o", str(tmp_path / "x.png")])
+    assert out.exit_code == 1, out.output
+    assert out.stderr.startswith(f"{path}: error: ") and message in out.stderr, out.stderr
+    assert "Traceback" not in out.output and not (tmp_path / "x.png").exists()
+
+
 # --- errors and the optional dependency -------------------------------------------------------
 
 
 def test_missing_matplotlib_is_a_message(monkeypatch, tmp_path, runner, sweep_csv):
+    hint = install_hint()
     monkeypatch.setitem(sys.modules, "matplotlib", None)  # `import matplotlib` now raises ImportError
     for args in (["plot", FIVEBAR[0], "-o", str(tmp_path / "x.png")], ["plot-sweep", str(sweep_csv), "-o", str(tmp_path / "y.png")]):
         out = runner.invoke(app, args)
         assert out.exit_code == 1, out.output
-        assert MISSING_MATPLOTLIB in out.stderr and "Traceback" not in out.output
-    assert MISSING_MATPLOTLIB == "matplotlib is not installed: pip install 'manipcli[plot]'"
+        assert f"matplotlib is not installed: {hint}\n" in out.stderr and "Traceback" not in out.output
+    # the command runs the pip of this interpreter, never a bare `pip` of whatever is on the PATH
+    assert shlex.split(hint)[:4] == [sys.executable, "-m", "pip", "install"]
     with pytest.raises(PlotError, match="matplotlib is not installed"):
         plot_sweep(sweep_csv)
+
+
+def fake_install(tmp_path: Path, direct_url: dict | None, *, installer: str = "pip") -> importlib.metadata.Distribution:
+    """A manipcli distribution in a site directory of its own, installed as ``direct_url`` says
+    (PEP 610; ``None``: from a package index), with the package's files next to it."""
+    site = tmp_path / "site"
+    info = site / "manipcli-0.1.0.dist-info"
+    info.mkdir(parents=True)
+    (site / "manipcli").mkdir()
+    (site / "manipcli" / "__init__.py").write_text("")
+    (info / "METADATA").write_text(
+        "Metadata-Version: 2.1\nName: manipcli\nVersion: 0.1.0\nRequires-Dist: numpy>=1.26\n"
+        'Requires-Dist: matplotlib>=3.7; extra == "plot"\nRequires-Dist: pytest>=8.0; extra == "test"\n'
+    )
+    (info / "INSTALLER").write_text(installer + "\n")
+    if direct_url is not None:
+        (info / "direct_url.json").write_text(json.dumps(direct_url))
+    return importlib.metadata.PathDistribution(info)
+
+
+def checkout(tmp_path: Path, name: str = "manipcli") -> Path:
+    root = tmp_path / name
+    (root / "manipcli").mkdir(parents=True)
+    (root / "pyproject.toml").write_text("[project]\nname = 'manipcli'\n")
+    return root
+
+
+PY = "/opt/py/bin/python3"
+
+
+def test_install_hint_from_a_package_index(tmp_path):
+    dist = fake_install(tmp_path, None)
+    assert install_hint(dist=dist, package=tmp_path / "site" / "manipcli", python=PY) == (
+        f"{PY} -m pip install 'manipcli[plot]'"
+    )
+    # the manipcli that runs is another copy (a source tree on PYTHONPATH): matplotlib alone
+    other = checkout(tmp_path, "elsewhere") / "manipcli"
+    assert install_hint(dist=dist, package=other, python=PY) == f"{PY} -m pip install 'matplotlib>=3.7'"
+
+
+def test_install_hint_from_a_checkout(tmp_path):
+    root = checkout(tmp_path, "my checkout")  # a space in the path: quoted for the shell
+    editable = fake_install(tmp_path, {"url": root.as_uri(), "dir_info": {"editable": True}})
+    hint = install_hint(dist=editable, package=root / "manipcli", python=PY)
+    assert hint == f"{PY} -m pip install -e '{root}[plot]'"
+    assert shlex.split(hint) == [PY, "-m", "pip", "install", "-e", f"{root}[plot]"]
+    other = checkout(tmp_path, "another") / "manipcli"
+    assert install_hint(dist=editable, package=other, python=PY) == f"{PY} -m pip install 'matplotlib>=3.7'"
+
+
+def test_install_hint_from_a_directory_copied_in(tmp_path):
+    root = checkout(tmp_path)
+    dist = fake_install(tmp_path, {"url": root.as_uri(), "dir_info": {}})
+    installed = tmp_path / "site" / "manipcli"
+    assert install_hint(dist=dist, package=installed, python=PY) == f"{PY} -m pip install '{root}[plot]'"
+    (root / "pyproject.toml").unlink()  # the checkout is gone: it cannot be installed again
+    assert install_hint(dist=dist, package=installed, python=PY) == f"{PY} -m pip install 'matplotlib>=3.7'"
+
+
+@pytest.mark.parametrize(
+    "direct_url",
+    [
+        {"url": "https://github.com/o/manipcli.git", "vcs_info": {"vcs": "git", "commit_id": "ab12"}},
+        {"url": "file:///tmp/manipcli-0.1.0-py3-none-any.whl", "archive_info": {}},
+        {"url": "https://example.org/manipcli", "dir_info": {}},
+    ],
+    ids=["vcs", "archive", "remote-dir"],
+)
+def test_install_hint_where_the_install_cannot_be_repeated(tmp_path, direct_url):
+    dist = fake_install(tmp_path, direct_url)
+    hint = install_hint(dist=dist, package=tmp_path / "site" / "manipcli", python=PY)
+    assert hint == f"{PY} -m pip install 'matplotlib>=3.7'"
+
+
+def test_install_hint_with_uv_and_without_an_installed_manipcli(tmp_path, monkeypatch):
+    root = checkout(tmp_path)
+    dist = fake_install(tmp_path, {"url": root.as_uri(), "dir_info": {"editable": True}}, installer="uv")
+    hint = install_hint(dist=dist, package=root / "manipcli", python=PY)
+    assert hint == f"uv pip install --python {PY} -e '{root}[plot]'"
+
+    def missing(name):
+        raise importlib.metadata.PackageNotFoundError(name)
+
+    monkeypatch.setattr(importlib.metadata, "distribution", missing)
+    assert install_hint(package=root / "manipcli", python=PY) == f"{PY} -m pip install matplotlib"
 
 
 @pytest.mark.parametrize(
