@@ -24,6 +24,9 @@ SWEEP_STATS = ("min", "max", "isotropy", "volume", "zero", "infinite")
 
 SWEEP_SIZE = (6.0, 4.8)  # inches of `plot_sweep`
 STATUS_COLORS = {"unreachable": "#c4c4c4", "no_convergence": "#5a5a5a", "other_mode": "#e8a33d"}
+VALUE_COLORS = {"infinite": "#d81b60", "zero": "#7fb3d5"}
+"""Closed points whose value the colour scale cannot show: infinite (an infinite eigenvalue: the
+sweep writes ``inf``), and zero on a logarithmic scale."""
 WORKSPACE_STATUS_COLORS = {"unreachable": "#7f7f7f", "no_convergence": "#000000", "other_mode": "#c05000"}
 
 
@@ -168,7 +171,9 @@ def _flat_point(point: Mapping[str, Any]) -> dict[str, Any]:
             if not isinstance(stats, Mapping):
                 continue
             for stat, v in stats.items():
-                if isinstance(v, list):
+                if v == "inf":  # strict JSON's infinite statistic (docs/sweeps.md)
+                    v = math.inf
+                elif isinstance(v, list):
                     v = ";".join(repr(float(x)) if isinstance(x, (int, float)) else str(x) for x in v)
                 row[f"{ix}.{stat}"] = v
     return row
@@ -242,7 +247,7 @@ def _sweep_table(rows_or_path: Any) -> tuple[_Sweep, SweepFile | None]:
     status = [str(r.get("status", "") or "").strip() for r in rows]
     data = {c: np.array([_cell(r.get(c)) for r in rows]) for c in columns if c != "status"}
     texts = {
-        c: any(str(r.get(c) or "").strip() and not math.isfinite(_cell(r.get(c))) for r in rows)
+        c: any(str(r.get(c) or "").strip() and math.isnan(_cell(r.get(c))) for r in rows)
         for c in columns
         if c != "status"
     }
@@ -317,13 +322,20 @@ def plot_sweep(
         stats = [c for c in sw.columns if "." in c and c.rsplit(".", 1)[1] in SWEEP_STATS]
         raise PlotError(f"no column {value!r} in the sweep; choose one of: {', '.join(stats) or 'none'}")
     z = sw.column(value)
-    if not np.isfinite(z).any() and sw.texts[value]:
+    if np.isnan(z).all() and sw.texts[value]:
         raise PlotError(f"the column {value!r} holds no numbers; choose a scalar such as {value.split('.')[0]}.min")
     status = np.array(sw.status)
     ok = status == "ok"
     good = ok & np.isfinite(z)
+    special = {"infinite": ok & np.isinf(z)}  # drawn in colours of their own, not on the scale
     if log:
+        special["zero"] = good & (z <= 0)
         good &= z > 0
+    if ok.any() and not good.any() and special["infinite"].any():
+        raise PlotError(
+            f"every value of {value!r} is infinite or not a number at the closed points (an eigenvalue is "
+            f"infinite there); choose another, such as {value.split('.')[0]}.min"
+        )
     norm_cls = LogNorm if log else Normalize
     zmin, zmax = (float(z[good].min()), float(z[good].max())) if good.any() else (1.0, 10.0 if log else 1.0)
     norm = norm_cls(vmin=zmin, vmax=zmax if zmax > zmin else zmin * (1 + 1e-9) + 1e-12)
@@ -342,10 +354,15 @@ def plot_sweep(
             art = ax.scatter(px[good & placed], py[good & placed], c=z[good & placed], cmap=cmap, norm=norm,
                              s=_marker_size(int((good & placed).sum())), marker="s", linewidths=0)
             art.set_gid("value")
-            novalue = ok & ~good & placed
+            novalue = ok & ~good & placed & ~np.logical_or.reduce(list(special.values()))
             if novalue.any():
                 ax.scatter(px[novalue], py[novalue], facecolors="none", edgecolors="black", s=12, linewidths=0.6)
                 legend.append(Patch(facecolor="white", edgecolor="black", label=f"ok, no value ({int(novalue.sum())})"))
+            for kind, m in special.items():
+                if (m & placed).any():
+                    ax.scatter(px[m & placed], py[m & placed], color=VALUE_COLORS[kind], marker="s",
+                               s=_marker_size(int((good & placed).sum())), linewidths=0, gid=kind)
+            legend += _value_legend(special)
             from matplotlib.lines import Line2D
 
             for s_name, color in WORKSPACE_STATUS_COLORS.items():
@@ -366,16 +383,17 @@ def plot_sweep(
         else:
             varied = varied_joints(sw) if x is None and y is None else []
             if len(varied) == 1:
-                art = _sweep_curve(ax, sw, varied[0], z, good, status, value, log)
+                art = _sweep_curve(ax, sw, varied[0], z, good, status, value, log, special)
                 ax.set_xlabel(axis_label(varied[0], unit_of))
                 ax.set_title(title, fontsize=10)
-                if any(counts[s] for s in STATUS_COLORS):
-                    fig.legend(handles=_status_legend(counts), loc="outside lower center", ncol=3, fontsize=8,
-                               frameon=False)
+                curve_legend = _status_legend(counts) + _value_legend(special)
+                if curve_legend:
+                    fig.legend(handles=curve_legend, loc="outside lower center", ncol=3, fontsize=8, frameon=False)
                 return fig
             xs_name, ys_name = _grid_axes(sw, x, y)
-            art = _sweep_grid(ax, sw, xs_name, ys_name, z, good, status, cmap, norm)
-            novalue = ok & ~good
+            art = _sweep_grid(ax, sw, xs_name, ys_name, z, good, status, cmap, norm, special)
+            legend += _value_legend(special)
+            novalue = ok & ~good & ~np.logical_or.reduce(list(special.values()))
             if novalue.any():
                 legend.append(Patch(facecolor="white", edgecolor="black", label=f"ok, no value ({int(novalue.sum())})"))
             ax.set_xlabel(axis_label(xs_name, unit_of))
@@ -410,6 +428,16 @@ def sweep_units(mechanism: Mechanism) -> dict[str, str]:
     if length:
         units |= dict.fromkeys(_OBJECT, length)
     return units
+
+
+def _value_legend(special: dict[str, np.ndarray]) -> list[Artist]:
+    from matplotlib.patches import Patch
+
+    return [
+        Patch(facecolor=VALUE_COLORS[kind], edgecolor="black", linewidth=0.5, label=f"{kind} ({int(m.sum())})")
+        for kind, m in special.items()
+        if m.any()
+    ]
 
 
 def _status_legend(counts: dict[str, int]) -> list[Artist]:
@@ -508,7 +536,7 @@ def _edges(v: np.ndarray) -> np.ndarray:
     return np.concatenate([[v[0] - (mid[0] - v[0])], mid, [v[-1] + (v[-1] - mid[-1])]])
 
 
-def _sweep_grid(ax, sw: _Sweep, xn: str, yn: str, z, good, status, cmap, norm):
+def _sweep_grid(ax, sw: _Sweep, xn: str, yn: str, z, good, status, cmap, norm, special):
     from matplotlib.colors import ListedColormap
 
     xv, yv = sw.column(xn), sw.column(yn)
@@ -525,6 +553,12 @@ def _sweep_grid(ax, sw: _Sweep, xn: str, yn: str, z, good, status, cmap, norm):
     xe, ye = _edges(xs), _edges(ys)
     art = ax.pcolormesh(xe, ye, np.ma.masked_invalid(Z), cmap=cmap, norm=norm, shading="flat")
     art.set_gid("value")
+    for kind, m in special.items():
+        if m.any():
+            cells = np.zeros((len(ys), len(xs)))
+            cells[iy[m], ix[m]] = 1.0
+            ax.pcolormesh(xe, ye, np.ma.masked_equal(cells, 0), cmap=ListedColormap([VALUE_COLORS[kind]]),
+                          vmin=0.5, vmax=1.5, shading="flat").set_gid(kind)
     if code.any():
         scm = ListedColormap(list(STATUS_COLORS.values()))
         st = ax.pcolormesh(xe, ye, np.ma.masked_equal(code, 0), cmap=scm, vmin=0.5, vmax=len(STATUS_COLORS) + 0.5,
@@ -535,14 +569,16 @@ def _sweep_grid(ax, sw: _Sweep, xn: str, yn: str, z, good, status, cmap, norm):
     return art
 
 
-def _sweep_curve(ax, sw: _Sweep, xn: str, z, good, status, value: str, log: bool):
+def _sweep_curve(ax, sw: _Sweep, xn: str, z, good, status, value: str, log: bool, special):
     xv = sw.column(xn)
     order = np.argsort(xv, kind="stable")
     xs, zs = xv[order], np.where(good, z, np.nan)[order]
     (art,) = ax.plot(xs, zs, marker="o", ms=3, color="#1f62b4", gid="value")
-    for s, color in STATUS_COLORS.items():
-        for xbad in xv[status == s]:
-            ax.axvline(xbad, color=color, lw=2.5, alpha=0.8, zorder=0)
+    marks = [(status == s, color, s) for s, color in STATUS_COLORS.items()]
+    marks += [(m, VALUE_COLORS[kind], kind) for kind, m in special.items()]
+    for m, color, gid in marks:
+        for xbad in xv[m]:
+            ax.axvline(xbad, color=color, lw=2.5, alpha=0.8, zorder=0, gid=gid)
     if log:
         ax.set_yscale("log")
     ax.set_ylabel(value)

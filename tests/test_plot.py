@@ -441,7 +441,10 @@ def sweep_rows(joints=("j1", "j5"), *, solved: tuple[str, ...] = (), layers: int
                     row |= {"residual": "1e-14", **position}
                     for ix in INDEX_NAMES:
                         hi, lo = max(lam), min(lam)
-                        cells = (lo, hi, lo / hi, math.sqrt(lo * hi), 0, int(ix == "passive_force"), f"{hi};{lo}")
+                        if ix == "passive_force":  # one infinite eigenvalue besides the two finite ones
+                            cells = (lo, "inf", 0.0, "inf", 0, 1, f"{hi};{lo}")
+                        else:
+                            cells = (lo, hi, math.sqrt(lo / hi), math.sqrt(lo * hi), 0, 0, f"{hi};{lo}")
                         row |= {f"{ix}.{stat}": str(cell) for stat, cell in zip(STATS, cells, strict=True)}
                 rows.append(row)
     return rows
@@ -973,3 +976,32 @@ def test_the_cli_does_not_import_matplotlib():
     code = "import sys, manipcli.cli; print('matplotlib' in sys.modules)"
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert done.stdout.strip() == "False"
+
+
+def test_infinite_and_zero_values_have_colours_of_their_own():
+    """A statistic that is infinite (``inf``, an infinite eigenvalue) or zero on a logarithmic
+    scale is drawn in a colour of its own and counted in the legend, not left as "no value"."""
+    rows = sweep_rows()
+    ok = [r for r in rows if r["status"] == "ok"]
+    for r in ok[:3]:
+        r["kinematic.max"] = "inf"
+    for r in ok[3:5]:
+        r["kinematic.max"] = "0.0"
+    for log, kinds in ((False, {"infinite": 3}), (True, {"infinite": 3, "zero": 2})):
+        fig = plot_sweep(rows, value="kinematic.max", log=log)
+        ax = fig.axes[0]
+        Z = by_gid(ax, "value").get_array()
+        for kind, n in kinds.items():
+            cells = by_gid(ax, kind).get_array()
+            assert int((~np.ma.getmaskarray(cells)).sum()) == n
+            assert (np.ma.getmaskarray(Z) | np.ma.getmaskarray(cells)).all()  # never both
+        labels = [t.get_text() for t in fig.legends[0].get_texts()]
+        assert [f"{k} ({n})" for k, n in kinds.items()] == [t for t in labels if t.split(" (")[0] in kinds]
+        assert not any(t.startswith("ok, no value") for t in labels)
+    curve = plot_sweep([r for r in rows if int(r["point"]) < NX], value="kinematic.max")
+    assert len(gids(curve.axes[0], "infinite")) == 3
+
+
+def test_a_statistic_infinite_everywhere_is_refused_in_words():
+    with pytest.raises(PlotError, match="every value of 'passive_force.max' is infinite"):
+        plot_sweep(sweep_rows(), value="passive_force.max")
