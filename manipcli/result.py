@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import orjson
 
-from .analysis import INDEX_NAMES, Analysis, Index
+from .analysis import DEFAULT_TOL, INDEX_NAMES, Analysis, Index
 from .assembly import Assembly
 from .kinematics import Kinematics
 
@@ -71,6 +71,7 @@ class Result:
             "name": self.mechanism.name,
             "file": self.file,
             "planar": self.mechanism.planar,
+            **unit_key(self.mechanism.length_unit),
             "sizes": {
                 "q_a": int(asm.actuated.sum()),
                 "q_p": int((~asm.actuated).sum()),
@@ -106,6 +107,12 @@ class Result:
     def to_json(self, directions: bool = False, indent: int | None = 2) -> str:
         """Strict RFC 8259 JSON of :meth:`to_dict`."""
         return dumps(self.to_dict(directions), indent=indent)
+
+
+def unit_key(length_unit: str | None) -> dict[str, str]:
+    """``{"length_unit": name}`` when the file names its length unit, else nothing: a result
+    of a file without one keeps the keys it always had, so that stored results still match."""
+    return {} if length_unit is None else {"length_unit": length_unit}
 
 
 def index_dict(ix: Index, asm: Assembly, name: str, directions: bool) -> dict[str, Any]:
@@ -154,20 +161,51 @@ def sanitize(obj: Any) -> Any:
     return obj
 
 
-def dumps(data: Any, indent: int | None = 2) -> str:
+def dumps(data: Any, indent: int | None = 2, encoding: str | None = None) -> str:
     """Strict JSON, indented by 2 or (``indent=None``) compact: keys in insertion order, numbers
     in their shortest round-trip form (orjson), non-finite ones as ``null``, numpy scalars and
     arrays as numbers and lists, non-ASCII text as it is but for U+2028 and U+2029, which are
     escaped: JavaScript and readers that split lines on them would break a record (a name may
-    hold them)."""
+    hold them).
+
+    ``encoding``: the encoding of the stream the text is for (``None``: UTF-8); characters it
+    cannot encode (a name in Greek on a cp1252 console) are written as JSON escapes
+    (``\\u03bb``), so that the text decodes to the same data.
+    """
     if indent not in (None, 2):
         raise ValueError(f"indent must be 2 or None, not {indent!r}")
     option = orjson.OPT_SERIALIZE_NUMPY | (orjson.OPT_INDENT_2 if indent else 0)
     text = orjson.dumps(data, option=option).decode()
-    return text.replace("\u2028", "\\u2028").replace("\u2029", "\\u2029")
+    text = text.replace("\u2028", "\\u2028").replace("\u2029", "\\u2029")
+    return text if encoding is None else escape_unencodable(text, encoding)
+
+
+def escape_unencodable(text: str, encoding: str) -> str:
+    """JSON ``text`` with every character that ``encoding`` cannot encode written as a JSON
+    escape (two, a surrogate pair, beyond U+FFFF); such characters are only ever inside
+    strings. An encoding Python does not know is taken as ASCII."""
+    try:
+        text.encode(encoding)
+        return text
+    except LookupError:
+        encoding = "ascii"
+    except UnicodeEncodeError:
+        pass
+
+    def shown(c: str) -> str:
+        try:
+            c.encode(encoding)
+            return c
+        except UnicodeEncodeError:
+            units = c.encode("utf-16-be")
+            return "".join(f"\\u{units[k]:02x}{units[k + 1]:02x}" for k in range(0, len(units), 2))
+
+    return "".join(shown(c) for c in text)
 
 
 MATRICES_FORMAT = "manipcli.matrices/1"
+MATRIX_KEYS = ("J_tilde", "G_tilde", "H", "J_a", "J_p", "G")
+"""The matrices of ``manip matrices``, in the order they are written."""
 
 
 def labelled(M: np.ndarray, rows: list[str], cols: list[str]) -> dict[str, Any]:
@@ -175,20 +213,85 @@ def labelled(M: np.ndarray, rows: list[str], cols: list[str]) -> dict[str, Any]:
     return {"rows": list(rows), "cols": list(cols), "data": [[float(x) for x in r] for r in M]}
 
 
-def matrices_dict(asm: Assembly, name: str, file: str) -> dict[str, Any]:
-    """The assembled matrices of ``manip matrices --format json``, each with its labels."""
+def constraint_velocity_labels(asm: Assembly) -> list[str]:
+    """Names of the rows of ``J = H J~`` (and of ``J_a``, ``J_p``): the constraint components
+    as the relative velocities they constrain, ``cA.vx`` where ``H`` and ``G`` name the force
+    ``cA.fx``, ``cA.wz`` for the moment ``cA.mz`` (``fn``, ``mn``: along the normal)."""
+    out = []
+    for k, label in enumerate(asm.row_labels):
+        contact, _, component = label.rpartition(".")
+        out.append(f"{contact}.{'v' if k < asm.n_force_rows else 'w'}{component[1:]}")
+    return out
+
+
+def matrices_dict(asm: Assembly, name: str, file: str, length_unit: str | None = None) -> dict[str, Any]:
+    """The assembled matrices of ``manip matrices --format json``, each with its labels (and
+    the file's ``length_unit`` when it names one)."""
     act, pas = asm.actuated_names, asm.passive_names
+    velocity_rows = constraint_velocity_labels(asm)
     return sanitize(
         {
             "format": MATRICES_FORMAT,
             "name": name,
             "file": file,
             "planar": asm.planar,
+            **unit_key(length_unit),
             "J_tilde": labelled(asm.J_tilde, asm.velocity_labels, asm.joint_names),
             "G_tilde": labelled(asm.G_tilde, asm.wrench_labels, asm.contact_force_labels),
             "H": labelled(asm.H, asm.row_labels, asm.contact_force_labels),
-            "J_a": labelled(asm.J_a, asm.row_labels, act),
-            "J_p": labelled(asm.J_p, asm.row_labels, pas),
+            "J_a": labelled(asm.J_a, velocity_rows, act),
+            "J_p": labelled(asm.J_p, velocity_rows, pas),
             "G": labelled(asm.G, asm.wrench_labels, asm.row_labels),
         }
     )
+
+
+def dimensionless_scales(asm: Assembly) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """For each matrix ``M`` of :data:`MATRIX_KEYS`, the row and column factors ``(r, c)`` with
+    which ``r[:, None] * M * c`` is ``M`` in the analysis's dimensionless variables: lengths in
+    units of the mechanism's length ``l`` (``asm.length_scale``), so that a linear velocity
+    row is divided by ``l`` and a prismatic joint's or an object translation's column
+    multiplied by it (:func:`manipcli.analysis.analyze_stack`; forces and moments dually)."""
+    ell = asm.length_scale
+    s = 2 if asm.planar else 3
+    n_lin = s * (len(asm.velocity_labels) // asm.d)  # J~'s rows: every contact's linear ones first
+
+    def first(n: int, size: int, value: float) -> np.ndarray:
+        return np.where(np.arange(size) < n, value, 1.0)
+
+    contact = first(n_lin, len(asm.velocity_labels), 1.0 / ell)  # contact frame velocities
+    row = first(asm.n_force_rows, asm.t, 1.0 / ell)  # constraint components
+    twist = first(s, asm.d, ell)  # object twist columns of -G^T (and wrench rows of G)
+    joint = np.where(asm.prismatic, ell, 1.0)
+    return {
+        "J_tilde": (contact, joint),
+        "G_tilde": (twist, contact),
+        "H": (row, 1.0 / contact),
+        "J_a": (row, joint[asm.actuated]),
+        "J_p": (row, joint[~asm.actuated]),
+        "G": (twist, row),
+    }
+
+
+def round_off(asm: Assembly, tol: float = DEFAULT_TOL) -> dict[str, np.ndarray]:
+    """Which entries of each matrix of :data:`MATRIX_KEYS` are zero to the rank tolerance:
+    boolean masks of the matrices' shapes.
+
+    An entry is zero to the rank tolerance when its magnitude in the dimensionless variables
+    of the analysis (:func:`dimensionless_scales`) is at most ``tol * max(1, sigma_max)``,
+    ``sigma_max`` the largest singular value of the whole matrix in those variables: the
+    threshold below which the analysis counts a singular value as zero (there of the
+    constraint ``C``; here of each matrix). Such an entry is round-off of a zero (``6e-17``
+    for a cosine of 90 degrees) or too small to change a rank decision made at ``tol``;
+    it does not depend on the file's length unit.
+    """
+    out = {}
+    for key, (r, c) in dimensionless_scales(asm).items():
+        M = getattr(asm, key)
+        if not M.size:
+            out[key] = np.zeros(M.shape, dtype=bool)
+            continue
+        M_nd = r[:, None] * M * c
+        threshold = tol * max(1.0, float(np.linalg.norm(M_nd, 2)))
+        out[key] = np.abs(M_nd) <= threshold
+    return out
