@@ -143,25 +143,42 @@ def analyze(
     directions: Annotated[
         bool, typer.Option("--directions", help="Include principal directions in task and joint space.")
     ] = False,
+    joint_directions: Annotated[
+        bool,
+        typer.Option(
+            "--joint-directions",
+            help="With the table: also the actuator rates and torques of each principal axis (implies --directions).",
+        ),
+    ] = False,
     output: OUTPUT = None,
 ) -> None:
     """Mobility dimensions and manipulability eigenvalues of each mechanism file."""
+    from .render import output_encoding
+
     _check_tol(tol)
     results = analyze_all(files, tol)
+    directions = directions or joint_directions
+    encoding = output_encoding(to_file=output is not None and str(output) != "-")
     if format is Format.table:
         from .render import output_width, render_tables
 
         width = output_width(to_file=output is not None and str(output) != "-")
-        _write("".join(render_tables(r, width) for r in results), output)
+        _write(
+            "".join(
+                render_tables(r, width, directions=directions, joint=joint_directions, encoding=encoding)
+                for r in results
+            ),
+            output,
+        )
         return
     from .result import dumps
 
     if format is Format.jsonl:
-        text = "".join(dumps(r.to_dict(directions), indent=None) + "\n" for r in results)
+        text = "".join(dumps(r.to_dict(directions), indent=None, encoding=encoding) + "\n" for r in results)
     elif len(results) == 1:
-        text = dumps(results[0].to_dict(directions)) + "\n"
+        text = dumps(results[0].to_dict(directions), encoding=encoding) + "\n"
     else:
-        text = dumps([r.to_dict(directions) for r in results]) + "\n"
+        text = dumps([r.to_dict(directions) for r in results], encoding=encoding) + "\n"
     _write(text, output)
 
 
@@ -202,13 +219,18 @@ def matrices(
         asm = assemble(loaded)
     except ManipError as exc:
         _fail(exc, _shown(file))
-    data = matrices_dict(asm, loaded.mechanism.name, loaded.file)
+    data = matrices_dict(asm, loaded.mechanism.name, loaded.file, loaded.mechanism.length_unit)
+    from .render import output_encoding, output_width
+
+    to_file = output is not None and str(output) != "-"
     if format is MatrixFormat.json:
-        _write(dumps(data) + "\n", output)
+        _write(dumps(data, encoding=output_encoding(to_file)) + "\n", output)
         return
     from .render import render_matrices
+    from .result import round_off
 
-    _write(render_matrices(data), output)
+    text = render_matrices(data, output_width(to_file), zero=round_off(asm), encoding=output_encoding(to_file))
+    _write(text, output)
 
 
 @app.command()

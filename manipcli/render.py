@@ -1,4 +1,4 @@
-"""Rendering results for people: text tables of dimensions, eigenvalues and matrices.
+"""Rendering results for people: text tables of dimensions, eigenvalues, principal axes and matrices.
 
 The tables are rich tables (``rich.table.Table``, its default box: a heavy head, light body),
 rendered into a string by a console that ignores the terminal: no colour, style or control codes,
@@ -8,26 +8,39 @@ say, so that the same result always gives the same text. Every cell and title is
 written; characters that are not printable (a line break or tab in a name) are shown escaped, as
 in the error messages, so that a cell stays on its line.
 
-Only the free-text "meaning" column of the dimension table wraps. Keys, symbols and numbers are
-never cut, wrapped or ellipsised: a table that cannot be made as narrow as asked is drawn wider,
-and a title wider than its table stays on one line. This module imports rich: only the code that
-prints tables imports it (``manip analyze`` in JSON, ``manip validate`` do not).
+Text is written for the encoding of the stream it goes to (:class:`Glyphs`): where that
+encoding can write every box line and symbol the tables use (UTF-8), they are drawn as they
+are; otherwise (``cp1252``, ``ascii``) the whole output is ASCII: ``+-|=`` box lines, ``lambda``,
+``sqrt``, ``inf``, ``Gamma``, ``^T``. Names from the file keep the characters the stream can
+encode and escape the others (``\\u03bb``).
+
+Only the free-text "meaning" column of the dimension table and the lines of explanation under
+the tables wrap. Keys, symbols and numbers are never cut, wrapped or ellipsised: a table that
+cannot be made as narrow as asked is drawn wider, and a title wider than its table stays on one
+line. This module imports rich: only the code that prints tables imports it (``manip analyze``
+in JSON, ``manip validate`` do not).
 """
 
 from __future__ import annotations
 
+import codecs
 import io
 import os
 import sys
+import textwrap
+from collections.abc import Mapping
+from dataclasses import dataclass
 from typing import Literal
 
+import numpy as np
+from rich import box
 from rich.cells import cell_len
 from rich.console import Console
 from rich.table import Table
 from rich.text import Text
 
-from .analysis import INDEX_NAMES
-from .result import Result
+from .analysis import DEFAULT_TOL, INDEX_NAMES, KINEMATIC_INDICES
+from .result import MATRIX_KEYS, Result, clean
 from .source import printable
 
 MOBILITY_ROWS = [
@@ -56,14 +69,105 @@ INDEX_TITLES = {
     "kinematic_passive": ("kinematic_passive", "R_pk"),
     "force_worst_optimized": ("force_worst_optimized", "(17)"),
 }
+EIGENVALUE_HEADERS = ("index", "paper", "λ", "√λ (semi-axis)", "note")
+FORCE_INDICES = tuple(name for name in INDEX_NAMES if name not in KINEMATIC_INDICES)
 MATRIX_TITLES = {
     "J_tilde": "J~ (contact frame velocities per joint)",
     "G_tilde": "G~ (object wrench per contact force)",
     "H": "H (selected constraint components)",
-    "J_a": "J_a = H J~, actuated columns",
-    "J_p": "J_p = H J~, passive columns",
+    "J_a": "J_a = H J~, actuated columns (constraint velocities per actuated joint)",
+    "J_p": "J_p = H J~, passive columns (constraint velocities per passive joint)",
     "G": "G (object wrench per constraint force), G^T = H G~^T",
 }
+
+ASCII_SYMBOLS = (
+    ("√λ", "sqrt(lambda)"),
+    ("λ", "lambda"),
+    ("√", "sqrt"),
+    ("∞", "inf"),
+    ("–", "-"),
+    ("×", "x"),
+    ("·", "*"),
+    ("Γ", "Gamma"),
+    ("ᵀ", "^T"),
+    ("∩", "cap"),
+    ("²", "^2"),
+    ("‖", "|"),
+    ("\u0307", "dot"),  # the dot of q̇, u̇
+    ("τ", "tau"),
+)
+"""The symbols of the tables and how they are written in ASCII, in the order they are replaced."""
+
+UNICODE_BOX = box.HEAVY_HEAD
+ASCII_BOX = box.ASCII_DOUBLE_HEAD
+UNICODE_ALPHABET = "".join(sorted({c for symbol, _ in ASCII_SYMBOLS for c in symbol} | set(str(UNICODE_BOX)) - set(" \n")))
+"""Every character other than ASCII that the tables may write of their own (names aside)."""
+
+
+# --- characters ---------------------------------------------------------------------------------
+
+
+def _encodes(text: str, encoding: str) -> bool:
+    try:
+        text.encode(encoding)
+    except (UnicodeEncodeError, LookupError):
+        return False
+    return True
+
+
+def to_ascii(text: str) -> str:
+    """The tables' own ``text`` in ASCII (:data:`ASCII_SYMBOLS`); anything else escaped."""
+    for symbol, plain in ASCII_SYMBOLS:
+        text = text.replace(symbol, plain)
+    return text.encode("ascii", "backslashreplace").decode("ascii")
+
+
+@dataclass(frozen=True)
+class Glyphs:
+    """The characters of one text output: ``unicode`` box lines and symbols, or ASCII ones; the
+    names from the file keep what ``encoding`` can write and escape the rest."""
+
+    encoding: str = "utf-8"
+    unicode: bool = True
+
+    @classmethod
+    def of(cls, encoding: str | None) -> Glyphs:
+        """The glyphs for a stream of ``encoding`` (``None``: UTF-8): Unicode when it can encode
+        all of :data:`UNICODE_ALPHABET`, else ASCII; an encoding Python does not know is ASCII."""
+        if encoding is None:
+            return cls()
+        try:
+            codecs.lookup(encoding)
+        except LookupError:
+            return cls("ascii", False)
+        return cls(encoding, _encodes(UNICODE_ALPHABET, encoding))
+
+    @property
+    def box(self) -> box.Box:
+        return UNICODE_BOX if self.unicode else ASCII_BOX
+
+    def own(self, text: str) -> str:
+        """The tables' own words and symbols."""
+        return text if self.unicode else to_ascii(text)
+
+    def given(self, text: str) -> str:
+        """A name from the file: unprintable characters escaped, and those the stream cannot
+        encode (as Python escapes them: ``\\xe9``, ``\\u03bb``)."""
+        shown = printable(text)
+        if _encodes(shown, self.encoding):
+            return shown
+        return shown.encode(self.encoding, "backslashreplace").decode(self.encoding)
+
+
+UNICODE = Glyphs()
+
+
+def output_encoding(to_file: bool = False) -> str:
+    """The encoding the output is written in: UTF-8 to a file (``-o``), else that of standard
+    output (a console's code page, ``PYTHONIOENCODING``)."""
+    if to_file:
+        return "utf-8"
+    return getattr(sys.stdout, "encoding", None) or "utf-8"
 
 
 # --- drawing ----------------------------------------------------------------------------------
@@ -71,27 +175,24 @@ MATRIX_TITLES = {
 Justify = Literal["left", "right"]
 
 
-def _text(text: str) -> Text:
-    """``text`` as a plain rich text (no markup, no emoji codes), unprintable characters escaped."""
-    return Text(printable(text))
-
-
-def _new_table(title: str) -> Table:
-    """An empty table in rich's default box, its title at the left and on one line (a title
-    that overflows with "ignore" is neither wrapped, nor cut, nor padded by rich)."""
+def _new_table(title: str, glyphs: Glyphs) -> Table:
+    """An empty table in rich's default box (or its ASCII one), its title (already written for
+    the stream) at the left and on one line (a title that overflows with "ignore" is neither
+    wrapped, nor cut, nor padded by rich)."""
     return Table(
-        title=Text(printable(title), no_wrap=True, overflow="ignore"),
+        title=Text(title, no_wrap=True, overflow="ignore"),
         title_justify="left",
         highlight=False,
+        box=glyphs.box,
     )
 
 
 def _add_column(table: Table, header: str, justify: Justify = "left", wrap: bool = False) -> None:
-    table.add_column(_text(header), justify=justify, no_wrap=not wrap, overflow="fold")
+    table.add_column(Text(header), justify=justify, no_wrap=not wrap, overflow="fold")
 
 
 def _add_row(table: Table, *cells: str) -> None:
-    table.add_row(*(_text(c) for c in cells))
+    table.add_row(*(Text(c) for c in cells))
 
 
 def _console(width: int) -> tuple[Console, io.StringIO]:
@@ -133,7 +234,7 @@ def table_widths(table: Table) -> tuple[int, int]:
     """The narrowest ``table`` can be drawn (the wrapping columns at their longest word, the
     others whole) and its natural width (nothing wrapped), borders and padding included.
 
-    The cells are single-line texts (:func:`_text`), so their widths are their ``cell_len``.
+    The cells are single-line texts, so their widths are their ``cell_len``.
     """
     narrow = wide = len(table.columns) + 1  # the vertical rules
     for column in table.columns:
@@ -155,6 +256,19 @@ def table_lines(table: Table, width: int | None = None) -> list[str]:
     return [line.rstrip() for line in buf.getvalue().splitlines()]
 
 
+def prose_lines(paragraphs: list[str], width: int | None = None) -> list[str]:
+    """Lines of explanation, each paragraph wrapped at ``width`` (``None``: not wrapped), its
+    continuation lines indented by two spaces; words are never broken."""
+    if width is None:
+        return list(paragraphs)
+    lines: list[str] = []
+    for text in paragraphs:
+        lines += textwrap.wrap(
+            text, max(width, 20), subsequent_indent="  ", break_long_words=False, break_on_hyphens=False
+        ) or [""]
+    return lines
+
+
 def output_width(to_file: bool = False) -> int:
     """The width to draw at: 120 in a file; on standard output ``$COLUMNS``, else the
     terminal's width, else 80."""
@@ -171,44 +285,49 @@ def output_width(to_file: bool = False) -> int:
     return 80
 
 
-# --- the tables of manip analyze and manip matrices ------------------------------------------
+# --- the tables of manip analyze ----------------------------------------------------------------
 
 
 def _num(x: float) -> str:
     return f"{x:.6g}"
 
 
-def dimension_table(result: Result) -> Table:
+def _lengths(unit: str | None, glyphs: Glyphs) -> str:
+    """`` (lengths in m)`` after a title when the file names its length unit."""
+    return "" if unit is None else f" (lengths in {glyphs.given(unit)})"
+
+
+def dimension_table(result: Result, glyphs: Glyphs = UNICODE) -> Table:
     """Mobility and statics dimensions, with the paper's symbols (only the meanings wrap)."""
-    table = _new_table(f"{result.name}: subspace dimensions")
-    _add_column(table, "subspace")
-    _add_column(table, "dim", "right")
-    _add_column(table, "paper")
+    g = glyphs
+    table = _new_table(f"{g.given(result.name)}: subspace dimensions", g)
+    for header in ("subspace", "dim", "paper"):
+        _add_column(table, header, "right" if header == "dim" else "left")
     _add_column(table, "meaning", wrap=True)
     for key, symbol, meaning in MOBILITY_ROWS:
-        _add_row(table, key, str(result.mobility[key]), symbol, meaning)
+        _add_row(table, key, str(result.mobility[key]), g.own(symbol), g.own(meaning))
     table.add_section()
     for key, symbol, meaning in STATICS_ROWS:
-        _add_row(table, key, str(result.statics[key]), symbol, meaning)
+        _add_row(table, key, str(result.statics[key]), g.own(symbol), g.own(meaning))
     return _pin(table)
 
 
-def eigenvalue_table(result: Result) -> Table:
-    """Eigenvalues and ellipsoid semi-axes (√λ) of each index; zero and infinite ones marked."""
-    table = _new_table(f"{result.name}: manipulability eigenvalues")
-    _add_column(table, "index")
-    _add_column(table, "paper")
-    _add_column(table, "λ", "right")
-    _add_column(table, "√λ (semi-axis)", "right")
-    _add_column(table, "")
+def eigenvalue_table(result: Result, glyphs: Glyphs = UNICODE) -> Table:
+    """Eigenvalues and ellipsoid semi-axes (√λ) of each index; zero and infinite ones noted."""
+    g = glyphs
+    unit = _lengths(result.mechanism.length_unit, g)
+    table = _new_table(f"{g.given(result.name)}: manipulability eigenvalues{unit}", g)
+    for header in EIGENVALUE_HEADERS:
+        _add_column(table, g.own(header), "right" if "λ" in header else "left")
+    inf, dash = g.own("∞"), g.own("–")
     for pos, name in enumerate(INDEX_NAMES):
         ix = result.indices[name]
         title, eq = INDEX_TITLES[name]
-        rows: list[tuple[str, str, str]] = [("∞", "∞", "infinite") for _ in range(ix.infinite)]
+        rows: list[tuple[str, str, str]] = [(inf, inf, "infinite") for _ in range(ix.infinite)]
         for lam in ix.eigenvalues:
             rows.append((_num(lam), _num(lam**0.5), "zero" if lam == 0.0 else ""))
         if not rows:
-            rows.append(("–", "–", "no eigenvalues"))
+            rows.append((dash, dash, "no eigenvalues"))
         if pos:
             table.add_section()
         for k, (lam_s, axis_s, note) in enumerate(rows):
@@ -217,39 +336,216 @@ def eigenvalue_table(result: Result) -> Table:
     return _pin(table)
 
 
-def render_tables(result: Result, width: int | None = 80) -> str:
-    """Both tables and the rank summary of one result, as text, ``width`` columns wide where
-    the meanings can wrap that far (``None``: no limit)."""
+def _is_identity(W: np.ndarray) -> bool:
+    return bool(np.array_equal(W, np.eye(W.shape[0])))
+
+
+def unit_lines(result: Result, glyphs: Glyphs = UNICODE) -> list[str]:
+    """What the eigenvalues of each kind of index are measured in, in words (one paragraph
+    each): the squared norms whose ratio they are, with the units of the components."""
+    g = glyphs
+    asm = result.assembly
+    given = result.mechanism.length_unit
+    L = "L" if given is None else g.given(given)
+    lin, ang = (["x", "y"], ["z"]) if asm.planar else (["x", "y", "z"], ["x", "y", "z"])
+    prismatic = asm.prismatic[asm.actuated]
+
+    def per_kind(revolute: str, sliding: str) -> str:
+        if not prismatic.size:
+            return "none: no actuated joint"
+        if prismatic.all():
+            return sliding
+        if not prismatic.any():
+            return revolute
+        return f"{revolute} revolute, {sliding} prismatic"
+
+    W = result.mechanism.weight_matrices()
+    weighted = {key: not _is_identity(M) for key, M in (("Wu", W.W_u), ("Wq", W.W_q), ("Ww", W.W_w), ("Wtau", W.W_tau))}
+
+    def norm(symbol: str, key: str) -> str:
+        return f"‖{symbol}‖²_{key}" if weighted[key] else f"‖{symbol}‖²"
+
+    twist = f"{', '.join('v' + a for a in lin)} in {L}/s; {', '.join('w' + a for a in ang)} in rad/s"
+    wrench = f"{', '.join('f' + a for a in lin)} in N; {', '.join('m' + a for a in ang)} in N·{L}"
+    lines = [
+        f"λ of the kinematic indices: {norm('u̇', 'Wu')} / {norm('q̇_a', 'Wq')}, object twist u̇ ({twist}) "
+        f"per actuator rates q̇_a ({per_kind('rad/s', f'{L}/s')})",
+        f"λ of the force indices: {norm('w', 'Ww')} / {norm('τ_a', 'Wtau')}, object wrench w ({wrench}) "
+        f"per actuator torques τ_a ({per_kind(f'N·{L}', 'N')})",
+    ]
+    mixed = [f"{L}/s to rad/s" if not weighted["Wu"] else "", f"N to N·{L}" if not weighted["Ww"] else ""]
+    mixed = [m for m in mixed if m]
+    if mixed:
+        lines.append(
+            f"identity weights add {' and '.join(mixed)}: the λ of an axis that combines translation and "
+            "rotation depends on the length unit"
+        )
+    if any(weighted.values()):
+        keys = ", ".join(k for k, v in weighted.items() if v)
+        lines.append(f"{keys}: the file's weights (‖x‖²_W = xᵀ W x); the units they carry multiply these")
+    if given is None:
+        lines.append("L: the length unit of the file, which does not name it (length_unit: m would)")
+    return [g.own(line) for line in lines]
+
+
+def _axis_cells(values: np.ndarray | None, size: int, glyphs: Glyphs) -> list[str]:
+    """The components of a unit vector (round-off as in the JSON: :func:`manipcli.result.clean`),
+    or dashes where the axis has none."""
+    if values is None:
+        return [glyphs.own("–")] * size
+    return [_cell(x) for x in clean(values)]
+
+
+def axes_table(result: Result, kinematic: bool, joint: bool = False, glyphs: Glyphs = UNICODE) -> Table:
+    """The principal axes of the kinematic (or force) indices: for each eigenvalue the
+    semi-axis ``√λ`` and the unit task-space direction ``u`` (twist or wrench, unit in the
+    index's weighted norm), so that ``√λ · u`` is the direction of ``--directions`` in the
+    JSON; with ``joint``, also the unit actuator rates (torques) that produce it.
+
+    A zero eigenvalue has no task direction (its actuator effort moves or loads nothing), an
+    infinite one no actuator effort (it costs none): dashes. The rows of an index are those
+    of :func:`eigenvalue_table`: infinite ones first, then the finite ones, descending.
+    """
+    g = glyphs
+    asm = result.assembly
+    names = KINEMATIC_INDICES if kinematic else FORCE_INDICES
+    what = "object twists" if kinematic else "object wrenches"
+    if joint:
+        what += " and actuator rates" if kinematic else " and actuator torques"
+    unit = _lengths(result.mechanism.length_unit, g)
+    kind = "kinematic" if kinematic else "force"
+    table = _new_table(f"{g.given(result.name)}: principal axes of the {kind} indices, unit {what}{unit}", g)
+    task_labels = asm.twist_labels if kinematic else asm.wrench_labels
+    joint_labels = [f"{g.own('q̇' if kinematic else 'τ')} {g.given(n)}" for n in asm.actuated_names] if joint else []
+    _add_column(table, "index")
+    _add_column(table, "paper")
+    _add_column(table, g.own("√λ"), "right")
+    for label in [*task_labels, *joint_labels]:
+        _add_column(table, label, "right")
+    d, q_a = len(task_labels), len(joint_labels)
+    inf, dash = g.own("∞"), g.own("–")
+    for pos, name in enumerate(names):
+        ix = result.indices[name]
+        title, eq = INDEX_TITLES[name]
+        rows: list[list[str]] = []
+        for k in range(ix.infinite):
+            rows.append([inf, *_axis_cells(ix.infinite_task[k], d, g), *_axis_cells(None, q_a, g)])
+        for k, lam in enumerate(ix.eigenvalues):
+            axis = float(np.sqrt(lam))
+            task = ix.task[k] / axis if lam > 0 else None
+            rows.append([_num(axis), *_axis_cells(task, d, g), *_axis_cells(ix.joint[k] if joint else None, q_a, g)])
+        if not rows:
+            rows.append([dash] * (1 + d + q_a))
+        if pos:
+            table.add_section()
+        for k, cells in enumerate(rows):
+            _add_row(table, title if k == 0 else "", eq if k == 0 else "", *cells)
+    return _pin(table)
+
+
+def axes_lines(joint: bool, glyphs: Glyphs = UNICODE) -> list[str]:
+    """How to read the tables of principal axes."""
+    lines = [
+        "principal axes: √λ × u, a semi-axis of the index's ellipsoid, is the object twist (wrench) reached "
+        "with actuator rates (torques) of unit norm"
+        + (", those under q̇ (τ)" if joint else "")
+        + "; the unit direction u has norm 1 in the norm of its λ (the Euclidean one with identity weights)",
+        "–: no unit direction for a zero λ (the actuators then move or load nothing of the object)"
+        + ("; no actuator rates (torques) for an infinite λ (it takes no actuator effort)" if joint else ""),
+    ]
+    return [glyphs.own(line) for line in lines]
+
+
+def rank_lines(result: Result, glyphs: Glyphs = UNICODE) -> list[str]:
+    """The rank summary in words: the threshold of the decisions and the closest margin."""
     an = result.analysis
-    margin = "∞" if an.margin == float("inf") else f"{an.margin:.3g}"
-    summary = f"rank tolerance {an.tol:g} × scale {an.scale:.4g}; closest decision margin {margin}"
-    lines = table_lines(dimension_table(result), width) + table_lines(eigenvalue_table(result), width)
-    return "".join(line + "\n" for line in [*lines, summary])
+    unit = "" if result.mechanism.length_unit is None else f" {glyphs.given(result.mechanism.length_unit)}"
+    threshold = an.tol * an.scale
+    lines = [
+        f"rank decisions: singular values at or below tolerance {an.tol:g} × scale {an.scale:.4g} = "
+        f"{threshold:.4g} count as zero (scale: the largest singular value of the constraint, at least 1, "
+        f"with lengths in units of the mechanism's size {result.assembly.length_scale:.4g}{unit})",
+    ]
+    if an.margin == float("inf"):
+        lines.append("closest decision margin ∞: no decision had a singular value other than an exact zero")
+    else:
+        margin = f"{an.margin:.3g}"
+        lines.append(
+            f"closest decision margin {margin}: the singular value nearest the threshold is {margin} times "
+            "above or below it (under 100: a warning)"
+        )
+    return [glyphs.own(line) for line in lines]
+
+
+def render_tables(
+    result: Result,
+    width: int | None = 80,
+    *,
+    directions: bool = False,
+    joint: bool = False,
+    encoding: str | None = None,
+) -> str:
+    """The tables of one result as text, ``width`` columns wide where the meanings and the
+    explanations can wrap that far (``None``: no limit): dimensions, eigenvalues with their
+    units, with ``directions`` the principal axes (with ``joint`` their actuator rates and
+    torques too), and the rank summary; for a stream of ``encoding`` (:class:`Glyphs`)."""
+    g = Glyphs.of(encoding)
+    lines = table_lines(dimension_table(result, g), width) + table_lines(eigenvalue_table(result, g), width)
+    lines += prose_lines(unit_lines(result, g), width)
+    if directions or joint:
+        for kinematic in (True, False):
+            lines += table_lines(axes_table(result, kinematic, joint, g), width)
+        lines += prose_lines(axes_lines(joint, g), width)
+    lines += prose_lines(rank_lines(result, g), width)
+    return "".join(line + "\n" for line in lines)
+
+
+# --- the tables of manip matrices ---------------------------------------------------------------
 
 
 def _cell(x: float) -> str:
     return "0" if x == 0 else f"{x:.4g}"
 
 
-def matrix_table(title: str, block: dict) -> Table:
-    """One labelled matrix as a table (rows and columns named as in ``manip matrices``)."""
-    table = _new_table(title)
+def matrix_table(title: str, block: dict, zero: np.ndarray | None = None, glyphs: Glyphs = UNICODE) -> Table:
+    """One labelled matrix as a table (rows and columns named as in ``manip matrices``); the
+    entries where ``zero`` is true are printed as 0."""
+    g = glyphs
+    table = _new_table(g.own(title), g)
     _add_column(table, "")
     for col in block["cols"]:
-        _add_column(table, col, "right")
-    for label, row in zip(block["rows"], block["data"], strict=True):
-        _add_row(table, label, *(_cell(x) for x in row))
+        _add_column(table, g.given(col), "right")
+    mask = np.zeros((len(block["rows"]), len(block["cols"])), dtype=bool) if zero is None else np.asarray(zero)
+    for k, (label, row) in enumerate(zip(block["rows"], block["data"], strict=True)):
+        _add_row(table, g.given(label), *("0" if mask[k, j] else _cell(x) for j, x in enumerate(row)))
     return _pin(table)
 
 
-def render_matrices(data: dict, width: int | None = None) -> str:
+def render_matrices(
+    data: dict,
+    width: int | None = None,
+    *,
+    zero: Mapping[str, np.ndarray] | None = None,
+    tol: float = DEFAULT_TOL,
+    encoding: str | None = None,
+) -> str:
     """Every assembled matrix of ``manip matrices``, as text (matrices never wrap: ``width``
-    changes nothing, a matrix is as wide as its numbers)."""
-    lines = [printable(f"{data['name']}: assembled matrices")]
-    for key, title in MATRIX_TITLES.items():
-        block = data[key]
+    changes only the closing explanation). ``zero`` (:func:`manipcli.result.round_off` at
+    the rank tolerance ``tol``) marks the entries printed as 0; for a stream of ``encoding``."""
+    g = Glyphs.of(encoding)
+    unit = data.get("length_unit")
+    lines = [f"{g.given(data['name'])}: assembled matrices{_lengths(unit, g)}"]
+    for key in MATRIX_KEYS:
+        title, block = MATRIX_TITLES[key], data[key]
         if not block["rows"] or not block["cols"]:
             lines.append(f"{title}: empty ({len(block['rows'])}x{len(block['cols'])})")
             continue
-        lines += table_lines(matrix_table(title, block), width)
+        lines += table_lines(matrix_table(title, block, None if zero is None else zero[key], g), width)
+    if zero is not None:
+        note = (
+            f"0: an entry zero to the rank tolerance, at most {tol:g} × the largest singular value of its "
+            "matrix (at least 1), both with lengths in units of the mechanism's size as the analysis "
+            "decides ranks (round-off such as 6e-17 included); --format json keeps every value as computed"
+        )
+        lines += prose_lines([g.own(note)], width)
     return "".join(line + "\n" for line in lines)

@@ -52,7 +52,7 @@ SPEC_FILES = sorted(SPECS.glob("*.yaml"))
 MATRIX_KEYS = ("J_tilde", "G_tilde", "H", "J_a", "J_p", "G")
 DIMENSION_ROWS = MOBILITY_ROWS + STATICS_ROWS
 DIMENSION_HEADERS = ["subspace", "dim", "paper", "meaning"]
-EIGENVALUE_HEADERS = ["index", "paper", "λ", "√λ (semi-axis)", ""]
+EIGENVALUE_HEADERS = ["index", "paper", "λ", "√λ (semi-axis)", "note"]
 
 
 @functools.cache
@@ -114,31 +114,50 @@ def split(line: str, edge: str) -> list[str]:
     return parts
 
 
-def read_tables(text: str) -> tuple[list[Drawn], list[str]]:
-    """The tables drawn in ``text`` and its other lines (summaries, empty matrices)."""
+@dataclass(frozen=True)
+class Box:
+    """The characters that start each kind of line of a drawn table."""
+
+    top: str
+    head: str
+    head_rule: str
+    body: str
+    rule: str
+    bottom: str
+
+
+UNICODE_BOX = Box("┏", "┃", "┡", "│", "├", "└")
+ASCII_BOX = Box("+-", "|", "+=", "|", "+-", "+-")  # rich's ASCII_DOUBLE_HEAD
+
+
+def read_tables(text: str, box: Box = UNICODE_BOX) -> tuple[list[Drawn], list[str]]:
+    """The tables drawn in ``text`` and its other lines (explanations, empty matrices)."""
     lines = text.splitlines()
     tables: list[Drawn] = []
     other: list[str] = []
     k = 0
     while k < len(lines):
-        if k + 1 >= len(lines) or lines[k + 1][:1] != "┏":
+        if k + 2 >= len(lines) or not lines[k + 1].startswith(box.top) or not lines[k + 2].startswith(box.head):
             other.append(lines[k])
             k += 1
             continue
         start, k = k, k + 2
         table = Drawn(lines[start], [])
         header: list[list[str]] = []
-        while lines[k][0] == "┃":
-            header.append([c.strip() for c in split(lines[k], "┃")])
+        while lines[k].startswith(box.head):
+            header.append([c.strip() for c in split(lines[k], box.head)])
             k += 1
         table.header = [" ".join(c for c in column if c) for column in zip(*header, strict=True)]
-        assert lines[k][0] == "┡", lines[k]
+        assert lines[k].startswith(box.head_rule), lines[k]
         k += 1
-        while lines[k][0] != "└":
-            if lines[k][0] == "├":
+        while True:
+            line = lines[k]
+            if line.startswith(box.bottom) and (k + 1 == len(lines) or not lines[k + 1].startswith(box.body)):
+                break
+            if line.startswith(box.rule):
                 table.sections += 1
             else:
-                table.raw.append(split(lines[k], "│"))
+                table.raw.append(split(line, box.body))
                 table.body.append([p.strip() for p in table.raw[-1]])
             k += 1
         table.lines = lines[start : k + 1]
@@ -149,9 +168,20 @@ def read_tables(text: str) -> tuple[list[Drawn], list[str]]:
     return tables, other
 
 
+def paragraphs(lines: list[str]) -> list[str]:
+    """Lines of explanation joined into their paragraphs (a continuation line starts with two spaces)."""
+    out: list[str] = []
+    for line in lines:
+        if line.startswith("  ") and out:
+            out[-1] += " " + line.strip()
+        else:
+            out.append(line)
+    return out
+
+
 def drawn_dimensions(r, width) -> Drawn:
     tables, other = read_tables(render_tables(r, width))
-    assert len(tables) == 2 and len(other) == 1
+    assert len(tables) == 2 and len(paragraphs(other)) >= 4
     return tables[0]
 
 
@@ -165,22 +195,45 @@ def natural_dimensions(spec) -> Drawn:
 NUMBER = r"[-+0-9.e]+"
 
 
+RANK_DECISIONS = re.compile(
+    rf"rank decisions: singular values at or below tolerance ({NUMBER}) × scale ({NUMBER}) = ({NUMBER}) "
+    r"count as zero \(scale: the largest singular value of the constraint, at least 1, with lengths in "
+    rf"units of the mechanism's size ({NUMBER})( [^ )]+)?\)"
+)
+MARGIN = re.compile(
+    rf"closest decision margin ({NUMBER}): the singular value nearest the threshold is ({NUMBER}) times "
+    r"above or below it \(under 100: a warning\)"
+)
+
+
+def summary(text: str) -> tuple[re.Match, re.Match]:
+    """The two paragraphs of the rank summary that end the tables, matched."""
+    *_, decisions, margin = paragraphs(read_tables(text)[1])
+    m, n = RANK_DECISIONS.fullmatch(decisions), MARGIN.fullmatch(margin)
+    assert m and n, (decisions, margin)
+    return m, n
+
+
 @pytest.mark.parametrize("spec", SPEC_FILES, ids=lambda p: p.stem)
 def test_render_tables(spec):
     r = result(spec)
     text = render_tables(r, 80)
     assert text.endswith("\n") and "\n\n" not in text
     assert not any(line != line.rstrip() for line in text.splitlines())
-    (dims, eigen), (summary,) = read_tables(text)
+    (dims, eigen), other = read_tables(text)
     assert dims.title == f"{r.name}: subspace dimensions"
     assert eigen.title == f"{r.name}: manipulability eigenvalues"
     assert (dims.header, eigen.header) == (DIMENSION_HEADERS, EIGENVALUE_HEADERS)
-    assert text.splitlines()[-1] == summary
-    m = re.fullmatch(rf"rank tolerance 1e-09 × scale ({NUMBER}); closest decision margin ({NUMBER})", summary)
-    assert m, summary
-    assert_allclose(float(m[1]), r.analysis.scale, rtol=5e-4)
-    assert_allclose(float(m[2]), r.analysis.margin, rtol=5e-3)
-    assert render_tables(r, None).splitlines()[-1] == summary
+    assert all(cell_len(line) <= 80 for line in other)  # the explanations wrap
+    decisions, margin = summary(text)
+    assert decisions[1] == "1e-09"
+    assert_allclose(float(decisions[2]), r.analysis.scale, rtol=5e-4)
+    assert_allclose(float(decisions[3]), r.analysis.tol * r.analysis.scale, rtol=5e-4)
+    assert_allclose(float(decisions[4]), r.assembly.length_scale, rtol=5e-4)
+    assert decisions[5] is None  # no length unit named
+    assert margin[1] == margin[2]
+    assert_allclose(float(margin[1]), r.analysis.margin, rtol=5e-3)
+    assert paragraphs(read_tables(render_tables(r, None))[1])[-2:] == [decisions[0], margin[0]]
     # the counts of the dimension table
     counts = {**r.mobility, **r.statics}
     assert [(row[0][0], int(row[0][1])) for row in dims.rows] == [
@@ -192,9 +245,11 @@ def test_render_tables(spec):
 
 def test_render_tables_summary_of_another_tolerance_and_an_infinite_margin():
     r = manipcli.analyze(SPECS / "fivebar_a.yaml", tol=1e-6)
-    assert render_tables(r).splitlines()[-1].startswith("rank tolerance 1e-06 × scale ")
+    decisions, _ = summary(render_tables(r))
+    assert decisions[1] == "1e-06"
     r = replace(r, analysis=replace(r.analysis, margin=math.inf))
-    assert render_tables(r).splitlines()[-1].endswith("; closest decision margin ∞")
+    last = paragraphs(read_tables(render_tables(r))[1])[-1]
+    assert last == "closest decision margin ∞: no decision had a singular value other than an exact zero"
 
 
 @pytest.mark.parametrize("spec", SPEC_FILES, ids=lambda p: p.stem)
@@ -228,8 +283,7 @@ def test_eigenvalue_table_numbers(spec):
 
 def test_eigenvalue_and_matrix_tables_do_not_wrap_at_any_width():
     r = result(SPECS / "stewart.yaml")
-    natural = render_tables(r, None).split("rank tolerance")[0]
-    eigen = read_tables(natural)[0][1]
+    eigen = read_tables(render_tables(r, None))[0][1]
     for width in (1, 20, 40, eigen.width - 1, 80):
         assert read_tables(render_tables(r, width))[0][1].lines == eigen.lines
 
@@ -351,7 +405,7 @@ def test_render_matrices_reports_empty_blocks():
     data = matrix_data(SPECS / "fourbar_fig1b.yaml")  # no passive joint: J_p has no columns
     assert (len(data["J_p"]["rows"]), len(data["J_p"]["cols"])) == (4, 0)
     text = render_matrices(data)
-    assert "J_p = H J~, passive columns: empty (4x0)\n" in text
+    assert "J_p = H J~, passive columns (constraint velocities per passive joint): empty (4x0)\n" in text
     assert text.count(": empty (") == 1
     no_rows = dict(data, G={**data["G"], "rows": [], "data": []})
     assert (
