@@ -491,3 +491,13 @@ def test_velocity_labels_of_the_examples():
     assert matrix_data(SPECS / "two_finger_frictionless.yaml")["J_a"]["rows"][0].endswith(".vn")
     soft = matrix_data(SPECS / "three_finger_soft.yaml")["J_p"]["rows"]
     assert soft[-3:] == ["c1.wn", "c2.wn", "c3.wn"]
+
+
+def test_the_sample_in_the_docs_is_the_output():
+    """docs/examples.md shows parts of ``manip analyze`` of the five-bar with ``length_unit: m``:
+    each of its lines is a line of today's output at 80 columns, in order."""
+    text = (ROOT / "docs" / "examples.md").read_text(encoding="utf-8")
+    sample = text.split("## Reading the output", 1)[1].split("```text\n", 1)[1].split("```", 1)[0].splitlines()
+    output = iter(render_tables(manipcli.analyze(with_unit(FIVEBAR, "m")), 80, directions=True).splitlines())
+    assert len(sample) >= 20
+    assert all(any(line == out for out in output) for line in sample), "the sample in docs/examples.md is stale"
