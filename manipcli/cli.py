@@ -153,7 +153,7 @@ def analyze(
     output: OUTPUT = None,
 ) -> None:
     """Mobility dimensions and manipulability eigenvalues of each mechanism file."""
-    from .render import output_encoding
+    from .result import output_encoding
 
     _check_tol(tol)
     results = analyze_all(files, tol)
@@ -220,13 +220,13 @@ def matrices(
     except ManipError as exc:
         _fail(exc, _shown(file))
     data = matrices_dict(asm, loaded.mechanism.name, loaded.file, loaded.mechanism.length_unit)
-    from .render import output_encoding, output_width
+    from .result import output_encoding
 
     to_file = output is not None and str(output) != "-"
     if format is MatrixFormat.json:
         _write(dumps(data, encoding=output_encoding(to_file)) + "\n", output)
         return
-    from .render import render_matrices
+    from .render import output_width, render_matrices
     from .result import round_off
 
     text = render_matrices(data, output_width(to_file), zero=round_off(asm), encoding=output_encoding(to_file))

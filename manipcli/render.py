@@ -161,15 +161,6 @@ class Glyphs:
 
 UNICODE = Glyphs()
 
-
-def output_encoding(to_file: bool = False) -> str:
-    """The encoding the output is written in: UTF-8 to a file (``-o``), else that of standard
-    output (a console's code page, ``PYTHONIOENCODING``)."""
-    if to_file:
-        return "utf-8"
-    return getattr(sys.stdout, "encoding", None) or "utf-8"
-
-
 # --- drawing ----------------------------------------------------------------------------------
 
 Justify = Literal["left", "right"]

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import sys
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -178,6 +179,14 @@ def dumps(data: Any, indent: int | None = 2, encoding: str | None = None) -> str
     text = orjson.dumps(data, option=option).decode()
     text = text.replace("\u2028", "\\u2028").replace("\u2029", "\\u2029")
     return text if encoding is None else escape_unencodable(text, encoding)
+
+
+def output_encoding(to_file: bool = False) -> str:
+    """The encoding an output is written in: UTF-8 to a file (``-o``), else that of standard
+    output (a console's code page, ``PYTHONIOENCODING``)."""
+    if to_file:
+        return "utf-8"
+    return getattr(sys.stdout, "encoding", None) or "utf-8"
 
 
 def escape_unencodable(text: str, encoding: str) -> str:

@@ -32,12 +32,11 @@ from manipcli.render import (
     ASCII_SYMBOLS,
     UNICODE_ALPHABET,
     Glyphs,
-    output_encoding,
     render_matrices,
     render_tables,
     to_ascii,
 )
-from manipcli.result import MATRIX_KEYS, dumps, matrices_dict, round_off
+from manipcli.result import MATRIX_KEYS, dumps, matrices_dict, output_encoding, round_off
 
 import fuzz_campaign as FZ
 from conftest import GOLDEN, ROOT, SPECS
