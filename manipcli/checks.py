@@ -1,10 +1,14 @@
 """The checks of a mechanism that span several keys: names, references, sizes, directions.
 
-They run on a validated mechanism, after Pydantic has checked each key on its own.
+They run after Pydantic has checked each key on its own, on a mechanism in which the values it
+rejected have been replaced (:class:`Known` says which); each check that would use a replaced
+value is left out, so that it reports neither a consequence of that value nor a problem that the
+file does not have.
 """
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -23,24 +27,47 @@ NEEDS_AXIS_3D = {"revolute", "prismatic"}
 NEEDS_AXIS_2D = {"prismatic"}
 
 
+class Known:
+    """Which values of a mechanism are the file's own: all but those at the key paths in
+    ``unknown`` (values that were rejected, and replaced by a default or a placeholder; keys that
+    are not part of the format) and everything inside them."""
+
+    def __init__(self, unknown: Iterable[Path] = ()):
+        self.unknown = frozenset(tuple(p) for p in unknown)
+
+    def value(self, path: Path) -> bool:
+        """Whether the value at ``path`` is the file's (no key at or around it was replaced)."""
+        return not self.unknown or not any(tuple(path[:n]) in self.unknown for n in range(len(path) + 1))
+
+    def whole(self, path: Path) -> bool:
+        """Whether the value at ``path`` and everything inside it are the file's."""
+        n = len(path)
+        return self.value(path) and not any(u[:n] == tuple(path) for u in self.unknown)
+
+    def given(self, path: Path, value: Any) -> bool:
+        """Whether the file gives the optional key at ``path``, valid (``value``) or rejected."""
+        return value is not None or tuple(path) in self.unknown
+
+
 def _vector_problems(
     vec: list[float] | None,
     path: Path,
-    planar: bool,
+    planar: bool | None,
     direction: bool,
     *,
-    along_z: bool = False,
+    along_z: bool | None = False,
     zero_tol: float = 1e-12,
 ) -> list[Problem]:
     """Problems of one vector: its size for the file, a non-zero z in a planar file, zero length.
 
     ``along_z``: a planar revolute axis, which must be 3 numbers along z (checked later).
+    ``None`` (for ``planar`` or ``along_z``): not known, and what depends on it is not checked.
     """
     if vec is None:
         return []
-    if not planar and len(vec) != 3:
+    if planar is False and len(vec) != 3:
         return [Problem(path, f"a spatial file (planar: false) needs 3 components, got {len(vec)}")]
-    if planar and len(vec) == 3 and vec[2] != 0.0 and not along_z:
+    if planar and len(vec) == 3 and vec[2] != 0.0 and along_z is False:
         return [Problem(path, f"the third component must be 0 in a planar file, got {vec[2]!r}")]
     if direction and float(np.linalg.norm(vec)) <= zero_tol:
         return [Problem(path, "a direction must not be the zero vector")]
@@ -53,7 +80,7 @@ _SMALL_WEIGHT = "(the eigenvalues would leave the range of floating-point number
 def _weight_problems(
     spec: WeightSpec | None,
     path: Path,
-    size: int,
+    size: int | None,
     *,
     tol: float = 1e-12,
     diag_tol: float = 1e-15,
@@ -62,7 +89,8 @@ def _weight_problems(
     """Problems of one weight: its size, symmetry and positive definiteness (``tol`` relative
     for a full matrix; ``diag_tol`` for the ratio of a diagonal's entries, which is exact), and a
     smallest eigenvalue of at least ``min_weight`` (with numbers up to 1e12, the eigenvalues of
-    the indices then stay far from overflow and underflow)."""
+    the indices then stay far from overflow and underflow). ``size`` ``None``: the size it must
+    have is not known (it depends on a rejected value), and only the rest is checked."""
     if spec is None:
         return []
     if isinstance(spec, (int, float)):
@@ -74,8 +102,9 @@ def _weight_problems(
     if spec and isinstance(spec[0], list):
         rows = len(spec)
         if any(len(r) != rows for r in spec):  # type: ignore[arg-type]
-            return [Problem(path, f"a weight matrix must be square ({size}x{size} here)")]
-        if rows != size:
+            here = f" ({size}x{size} here)" if size is not None else ""
+            return [Problem(path, f"a weight matrix must be square{here}")]
+        if size is not None and rows != size:
             return [Problem(path, f"the weight matrix is {rows}x{rows}, expected {size}x{size}")]
         W = np.array(spec, dtype=float)
         scale = max(1.0, float(np.abs(W).max()))
@@ -108,7 +137,7 @@ def _weight_problems(
                 )
             ]
         return []
-    if len(spec) != size:
+    if size is not None and len(spec) != size:
         return [Problem(path, f"the diagonal weight has {len(spec)} entries, expected {size}")]
     diag = [float(v) for v in spec if isinstance(v, (int, float))]  # every item, by the model
     bad = [i for i, v in enumerate(diag) if v <= 0]
@@ -205,18 +234,20 @@ def _magnitude_problems(value: Any, path: Path, max_abs: float, min_abs: float =
     return []
 
 
-def _size_problems(mech: Mechanism, max_joints: int, max_contacts: int) -> list[Problem]:
+def _size_problems(mech: Mechanism, known: Known, max_joints: int, max_contacts: int) -> list[Problem]:
     """A problem when the mechanism is too large for the dense analysis, whose time and memory
     grow with the cube of the number of joints and contact rows (500 joints and 100 contacts
-    take a few seconds; ten times more, hours and gigabytes)."""
+    take a few seconds; ten times more, hours and gigabytes). Joints in a list that was
+    rejected are not counted: the count is then a lower bound."""
     problems = []
     n_joints = sum(len(limb.joints) for limb in mech.limbs)
+    counted = known.value(("limbs",)) and all(known.value(("limbs", i, "joints")) for i in range(len(mech.limbs)))
     if n_joints > max_joints:
         problems.append(
             Problem(
                 ("limbs",),
-                f"the mechanism has {n_joints} joints; at most {max_joints} can be analysed "
-                "(the cost of the analysis grows with the cube of their number)",
+                f"the mechanism has {'' if counted else 'at least '}{n_joints} joints; at most {max_joints} "
+                "can be analysed (the cost of the analysis grows with the cube of their number)",
             )
         )
     if len(mech.contacts) > max_contacts:
@@ -230,24 +261,36 @@ def _size_problems(mech: Mechanism, max_joints: int, max_contacts: int) -> list[
     return problems
 
 
-def _reference_problems(mech: Mechanism) -> list[Problem]:
-    """Duplicate names, unknown limbs, and link indices out of range."""
-    problems = _duplicates(
-        [lb.name for lb in mech.limbs], [("limbs", i, "name") for i in range(len(mech.limbs))], "limb"
-    )
-    problems += _duplicates(
+def _reference_problems(mech: Mechanism, known: Known) -> list[Problem]:
+    """Duplicate names, unknown limbs, and link indices out of range, among the names and
+    indices that are known. A limb is unknown only if every limb's name is known."""
+
+    def named(names: list[str], paths: list[Path], what: str) -> list[Problem]:
+        kept = [(n, p) for n, p in zip(names, paths, strict=True) if known.value(p)]
+        return _duplicates([n for n, _ in kept], [p for _, p in kept], what)
+
+    limb_paths: list[Path] = [("limbs", i, "name") for i in range(len(mech.limbs))]
+    problems = named([lb.name for lb in mech.limbs], limb_paths, "limb")
+    problems += named(
         [j.name for _, _, j in mech.joints], [("limbs", i, "joints", k, "name") for i, k, _ in mech.joints], "joint"
     )
-    problems += _duplicates(
+    problems += named(
         [c.name for c in mech.contacts], [("contacts", i, "name") for i in range(len(mech.contacts))], "contact"
     )
-    limbs = {lb.name: lb for lb in mech.limbs}
+    every_name = known.value(("limbs",)) and all(known.value(p) for p in limb_paths)
+    limbs = {lb.name: (i, lb) for i, lb in enumerate(mech.limbs) if known.value(limb_paths[i])}
     for c_idx, c in enumerate(mech.contacts):
-        limb = limbs.get(c.limb)
-        if limb is None:
-            known = ", ".join(repr(n) for n in limbs)
-            problems.append(Problem(("contacts", c_idx, "limb"), f"unknown limb {c.limb!r} (known: {known})"))
-        elif c.link is not None and not 0 <= c.link <= len(limb.joints):
+        if not known.value(("contacts", c_idx, "limb")):
+            continue
+        found = limbs.get(c.limb)
+        if found is None:
+            if every_name:
+                names = ", ".join(repr(n) for n in limbs)
+                problems.append(Problem(("contacts", c_idx, "limb"), f"unknown limb {c.limb!r} (known: {names})"))
+            continue
+        i, limb = found
+        counted = known.value(("limbs", i, "joints"))
+        if c.link is not None and counted and known.value(("contacts", c_idx, "link")) and not 0 <= c.link <= len(limb.joints):
             problems.append(
                 Problem(
                     ("contacts", c_idx, "link"),
@@ -261,6 +304,7 @@ def _reference_problems(mech: Mechanism) -> list[Problem]:
 def semantic_problems(
     mech: Mechanism,
     *,
+    unknown: Iterable[Path] = (),
     zero_tol: float = 1e-12,
     parallel_tol: float = 1e-6,
     rotation_tol: float = 1e-5,
@@ -271,7 +315,9 @@ def semantic_problems(
 ) -> list[Problem]:
     """Every problem that involves more than one key: names, references, sizes, directions.
 
-    ``zero_tol`` is the length below which a direction counts as zero, ``parallel_tol`` the sine of
+    ``unknown`` lists the key paths whose values were rejected and replaced (see :class:`Known`):
+    a check that needs one of them is left out. ``zero_tol`` is the length below which a direction
+    counts as zero, ``parallel_tol`` the sine of
     the angle below which a tangent counts as parallel to its normal, ``rotation_tol`` the
     tolerance of the check that a base matrix is a rigid transform (loose enough for entries
     rounded to 6 decimals), and ``max_abs`` the largest
@@ -281,41 +327,60 @@ def semantic_problems(
     ``max_contacts`` the largest mechanism analysed (in bounded time and memory). Planarity of the joint
     axes, which needs the kinematics, is checked in :func:`manipcli.kinematics.forward_kinematics`.
     """
+    known = Known(unknown)
     numbers = _plain(mech)
     weights = numbers.pop("weights", {})
-    out_of_range = _magnitude_problems(numbers, (), max_abs, min_abs) + _magnitude_problems(
-        weights, ("weights",), max_abs
-    )
-    problems = out_of_range + _size_problems(mech, max_joints, max_contacts) + _reference_problems(mech)
-    if out_of_range:  # the checks below would compute with these numbers
-        return problems
-    planar = mech.planar
+    out_of_range = [
+        p
+        for p in _magnitude_problems(numbers, (), max_abs, min_abs) + _magnitude_problems(weights, ("weights",), max_abs)
+        if known.value(p.path)
+    ]
+    # the checks below would compute with these numbers: they count as unknown there
+    known = Known([*known.unknown, *(p.path for p in out_of_range)])
+    problems = out_of_range + _size_problems(mech, known, max_joints, max_contacts) + _reference_problems(mech, known)
+    planar = mech.planar if known.value(("planar",)) else None
 
-    problems += _vector_problems(mech.object.position, ("object", "position"), planar, False)
+    if known.whole(("object", "position")):
+        problems += _vector_problems(mech.object.position, ("object", "position"), planar, False)
     for i, limb in enumerate(mech.limbs):
         base = limb.base
         path: Path = ("limbs", i, "base")
-        if base.matrix is not None:
-            if base.position is not None or base.rpy is not None:
-                other = "position" if base.position is not None else "rpy"
+        if not known.value(path):
+            continue
+        if known.given((*path, "matrix"), base.matrix):
+            given = [key for key in ("position", "rpy") if known.given((*path, key), getattr(base, key))]
+            if given:
                 problems.append(
-                    Problem((*path, "matrix"), f"give either matrix or position/rpy, not both (drop `{other}` or `matrix`)")
+                    Problem((*path, "matrix"), f"give either matrix or position/rpy, not both (drop `{given[0]}` or `matrix`)")
                 )
-            else:
+            elif base.matrix is not None and known.whole((*path, "matrix")):
                 problems += _matrix_problems(base.matrix, (*path, "matrix"), tol=rotation_tol)
-        problems += _vector_problems(base.position, (*path, "position"), planar, False, zero_tol=zero_tol)
+        if known.whole((*path, "position")):
+            problems += _vector_problems(base.position, (*path, "position"), planar, False, zero_tol=zero_tol)
 
     for c_idx, c in enumerate(mech.contacts):
         path = ("contacts", c_idx)
-        problems += _vector_problems(c.position, (*path, "position"), planar, False, zero_tol=zero_tol)
-        for key in ("normal", "tangent", "axis"):
-            along_z = key == "axis" and c.type == "revolute"
-            problems += _vector_problems(getattr(c, key), (*path, key), planar, True, along_z=along_z, zero_tol=zero_tol)
-        needs = _needed(c.type, planar)
+        if not known.value(path):
+            continue
+        type_ = c.type if known.value((*path, "type")) else None
+        for key in ("position", "normal", "tangent", "axis"):
+            if not known.whole((*path, key)):
+                continue
+            along_z = (type_ == "revolute" if type_ is not None else None) if key == "axis" else False
+            problems += _vector_problems(
+                getattr(c, key), (*path, key), planar, key != "position", along_z=along_z, zero_tol=zero_tol
+            )
+        if type_ is None:
+            continue
+        if planar is None:  # what a planar and a spatial file both need
+            needs = [key for key in _needed(type_, True) if key in _needed(type_, False)]
+        else:
+            needs = _needed(type_, planar)
         for key in needs:
-            if getattr(c, key) is None:
+            if not known.given((*path, key), getattr(c, key)):
                 problems.append(Problem(path, f"a {c.type!r} contact needs `{key}` ({_MEANING[key]})"))
-        if c.normal is not None and c.tangent is not None and "tangent" in needs:
+        whole = known.whole((*path, "normal")) and known.whole((*path, "tangent"))
+        if c.normal is not None and c.tangent is not None and "tangent" in needs and whole:
             z = as3(c.normal)
             x = as3(c.tangent)
             nz, nx = float(np.linalg.norm(z)), float(np.linalg.norm(x))
@@ -324,9 +389,15 @@ def semantic_problems(
                     Problem((*path, "tangent"), "the tangent is parallel to the normal; it must lie across it")
                 )
 
-    d = 3 if planar else 6
-    q_a = sum(1 for _, _, j in mech.joints if j.actuated)
+    d = None if planar is None else 3 if planar else 6
+    counted = known.value(("limbs",)) and all(known.value(("limbs", i, "joints")) for i in range(len(mech.limbs)))
+    if counted and all(known.value(("limbs", i, "joints", k, "actuated")) for i, k, _ in mech.joints):
+        q_a: int | None = sum(1 for _, _, j in mech.joints if j.actuated)
+    else:
+        q_a = None
     sizes = {"Wu": d, "Wq": q_a, "Ww": d, "Wtau": q_a}
     for key, size in sizes.items():
-        problems += _weight_problems(getattr(mech.weights, key), ("weights", key), size, tol=zero_tol)
+        if known.whole(("weights", key)):
+            problems += _weight_problems(getattr(mech.weights, key), ("weights", key), size, tol=zero_tol)
     return problems
+

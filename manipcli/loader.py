@@ -1,9 +1,11 @@
 """From a file, a string or a dict to a validated :class:`~manipcli.model.Mechanism`.
 
 Every problem found is reported at once, in file order: the reader's (duplicate keys), Pydantic's
-(types, unknown and missing keys), and the checks across keys of
-:func:`~manipcli.checks.semantic_problems`. When Pydantic rejects a value that has a default, the
-cross-key checks still run on the rest of the file, with that value left out.
+(types, unknown and missing keys), the checks across keys of
+:func:`~manipcli.checks.semantic_problems`, and the planarity of the joint axes. When Pydantic
+rejects values, each is replaced (by its default, or by a placeholder where the key is required)
+and the checks across keys run on the rest of the file, leaving out only what would use a replaced
+value; planarity is checked on the limbs and contacts that have no problem of their own.
 """
 
 from __future__ import annotations
@@ -73,23 +75,44 @@ def load_source(src: Source) -> Loaded:
     mech: Mechanism | None
     try:
         mech = Mechanism.model_validate(src.data)
-        pruned: list[Path] = []
+        unknown: set[Path] = set()
     except ValidationError as exc:
         errors = exc.errors()
         problems += [_pydantic_problem(src, err) for err in errors]
-        mech, pruned = _without_bad_values(src.data, errors)
-    if mech is not None:
-        problems += [
-            src.problem(p.path, p.message)
-            for p in semantic_problems(mech)
-            if not any(_related(p.path, q) for q in pruned)
-        ]
-    if mech is None or problems:
+        mech, unknown = _with_placeholders(src.data, errors)
+    if mech is None:  # pragma: no cover - every rejected value has a placeholder
         raise InputError(_in_file_order(problems))
+    found = semantic_problems(mech, unknown=unknown)
+    if problems or found:
+        found += _planarity_of_sound_parts(mech, [*unknown, *(p.path for p in problems + found)])
+        raise InputError(_in_file_order(problems + [src.problem(p.path, p.message) for p in found]))
     kin, planar_problems = forward_kinematics(mech)
     if planar_problems:
         raise InputError(_in_file_order([src.problem(p.path, p.message) for p in planar_problems]))
     return Loaded(mech, src, kin)
+
+
+def _planarity_of_sound_parts(mech: Mechanism, doubtful: list[Path]) -> list[Problem]:
+    """The planarity problems of the limbs and contacts with nothing ``doubtful`` in or around
+    them (a rejected value or a problem, other than a name's), so that a tilted axis is reported
+    with the other problems of the file. A contact is looked at only with its limb."""
+    marks = {tuple(p) for p in doubtful if not (p and p[-1] == "name")}
+
+    def sound(path: Path) -> bool:
+        return not any(_related(path, m) for m in marks)
+
+    if not mech.planar or not sound(("planar",)) or not sound(("angle_unit",)):
+        return []
+    limbs = [i for i in range(len(mech.limbs)) if sound(("limbs", i))]
+    if not limbs:
+        return []
+    names = [lb.name for lb in mech.limbs]
+    kept = {names[i] for i in limbs if names.count(names[i]) == 1}
+    contacts = [k for k, c in enumerate(mech.contacts) if sound(("contacts", k)) and c.limb in kept]
+    part = mech.model_copy(update={"limbs": [mech.limbs[i] for i in limbs], "contacts": [mech.contacts[k] for k in contacts]})
+    _, found = forward_kinematics(part)
+    index = {"limbs": limbs, "contacts": contacts}
+    return [Problem((p.path[0], index[str(p.path[0])][int(p.path[1])], *p.path[2:]), p.message) for p in found]
 
 
 def _in_file_order(problems: list[Problem]) -> list[Problem]:
@@ -265,55 +288,129 @@ def _allowed_keys(path: Path) -> list[str]:
     return list(model.model_fields) if model is not None else []
 
 
-# --- validation of what is left when bad values are dropped ----------------------------------
-
-# Keys whose removal would change what the remaining checks see (or shift list indices).
-_KEEP = {"planar", "limbs", "joints", "contacts", "object"}
+# --- placeholders for the values Pydantic rejected ------------------------------------------
 
 
-def _without_bad_values(data: dict[str, Any], errors: list[Any]) -> tuple[Mechanism | None, list[Path]]:
-    """The mechanism without the keys Pydantic rejected, when each has a default; else ``None``.
+def _with_placeholders(data: dict[str, Any], errors: list[Any]) -> tuple[Mechanism | None, set[Path]]:
+    """The mechanism with every value Pydantic rejected replaced, and the key paths replaced.
 
-    Returns the model and the removed key paths (the cross-key checks skip what lies there).
+    A rejected value is replaced at the deepest key that can take a stand-in: a number in a list
+    by 0, an optional key by its default, a required one by a placeholder of its type; an unknown
+    key is dropped. The checks across keys leave out what lies at the paths returned.
     """
     data = copy.deepcopy(data)
-    removed: list[Path] = []
+    replaced: set[Path] = set()
     for _ in range(3):
-        found = [_removable(data, err) for err in errors]
-        targets = [t for t in found if t is not None]
-        if len(targets) < len(found):
-            return None, removed
-        for target in sorted(set(targets), key=len):
-            if _file_path(data, target) != target:  # inside a key removed just before
+        targets = [_target(data, err) for err in errors]
+        if any(t is None for t in targets):  # pragma: no cover - every path has a stand-in
+            return None, replaced
+        for target, value in sorted(_unique(t for t in targets if t is not None), key=lambda t: len(t[0])):
+            if any(target[:n] in replaced for n in range(len(target))):  # inside one replaced just before
                 continue
             parent: Any = data
             for part in target[:-1]:
                 parent = parent[part]
-            del parent[target[-1]]
-            removed.append(target)
+            if value is _DROP:
+                del parent[target[-1]]
+            else:
+                parent[target[-1]] = value
+            replaced.add(target)
         try:
-            return Mechanism.model_validate(data), removed
-        except ValidationError as exc:
+            return Mechanism.model_validate(data), replaced
+        except ValidationError as exc:  # pragma: no cover - placeholders are valid
             errors = exc.errors()
-    return None, removed  # pragma: no cover - removing optional keys cannot add errors
+    return None, replaced  # pragma: no cover
 
 
-def _removable(data: dict[str, Any], err: Any) -> Path | None:
-    """The deepest key around a rejected value that may be left out (it has a default)."""
+def _unique(targets: typing.Iterable[tuple[Path, Any]]) -> list[tuple[Path, Any]]:
+    seen: dict[Path, Any] = {}
+    for path, value in targets:
+        seen.setdefault(path, value)
+    return list(seen.items())
+
+
+_DROP = object()
+"""The stand-in of an optional key and of an unknown one: leave the key out."""
+
+
+def _target(data: dict[str, Any], err: Any) -> tuple[Path, Any] | None:
+    """The key path at which the value that ``err`` rejects is replaced, and its stand-in."""
     loc = tuple(err["loc"])
-    if err["type"] == "missing":
-        return None
     if err["type"] in ("extra_forbidden", "invalid_key"):
+        return _file_path(data, loc, keep_last=True), _DROP
+    if err["type"] == "missing":
         path = _file_path(data, loc, keep_last=True)
-        return path if path and _file_path(data, path) == path else None
+        info = _field_at(path)
+        return (path, _placeholder(info.annotation, _min_length(info.metadata))) if info is not None else None
     path = _file_path(data, loc)
     for n in range(len(path), 0, -1):
-        part = path[n - 1]
-        if isinstance(part, int):
-            continue
-        if part in _KEEP:
-            return None
-        info = _field_at(path[:n])
-        if info is not None and not info.is_required():
-            return path[:n]
+        value = _stand_in(path[:n])
+        if value is not None:
+            return path[:n], value
+    return None  # pragma: no cover - each top-level key has a stand-in
+
+
+def _stand_in(path: Path) -> Any:
+    """What replaces the value at ``path``: :data:`_DROP` (the default), a placeholder, or
+    ``None`` where nothing can (a list item that is itself a list: the list is replaced)."""
+    if isinstance(path[-1], int):
+        item = _item_at(path)
+        if item is float:
+            return 0.0
+        model = _model_of(item)
+        return _placeholder(model) if model is not None and model is item else None
+    info = _field_at(path)
+    if info is None:  # pragma: no cover - Pydantic's locations name fields
+        return None
+    if not info.is_required():
+        return _DROP
+    return _placeholder(info.annotation, _min_length(info.metadata))
+
+
+def _item_at(path: Path) -> Any:
+    """The type of the list item at ``path`` (its last part is an index), if a list holds it."""
+    info = _field_at(path)
+    annotation = info.annotation if info is not None else None
+    depth = 0
+    for part in reversed(path):
+        if not isinstance(part, int):
+            break
+        depth += 1
+    for _ in range(depth):
+        annotation = _list_item(annotation)
+    return annotation
+
+
+def _list_item(annotation: Any) -> Any:
+    origin = typing.get_origin(annotation)
+    if origin is typing.Annotated:
+        return _list_item(typing.get_args(annotation)[0])
+    if origin in (typing.Union, types.UnionType):
+        args = [a for a in typing.get_args(annotation) if a is not type(None)]
+        return _list_item(args[0]) if len(args) == 1 else None
+    if origin is list:
+        return typing.get_args(annotation)[0]
     return None
+
+
+def _min_length(metadata: list[Any]) -> int:
+    return max([int(getattr(m, "min_length", 0) or 0) for m in metadata] + [1])
+
+
+def _placeholder(annotation: Any, length: int = 1) -> Any:
+    """A valid value of a required key's type, which no check looks at."""
+    model = _model_of(annotation)
+    if model is annotation and model is not None:
+        return {
+            name: _placeholder(info.annotation, _min_length(info.metadata))
+            for name, info in model.model_fields.items()
+            if info.is_required()
+        }
+    origin = typing.get_origin(annotation)
+    if origin is typing.Literal:
+        return typing.get_args(annotation)[0]
+    if origin is list:
+        return [_placeholder(typing.get_args(annotation)[0]) for _ in range(length)]
+    if origin is typing.Annotated:
+        return _placeholder(typing.get_args(annotation)[0], length)
+    return {bool: False, float: 0.0, int: 0, str: "?"}[annotation]

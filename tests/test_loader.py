@@ -18,6 +18,7 @@ from manipcli.errors import InputError, ManipError
 from manipcli.loader import load_data, load_text
 from manipcli.source import decode, parse
 
+import mechanisms as M
 from conftest import SPECS
 
 FIVEBAR = (SPECS / "fivebar_a.yaml").read_text(encoding="utf-8")
@@ -430,3 +431,266 @@ def test_a_length_unit_that_is_not_a_short_name_is_refused_at_its_place(written)
     (problem,) = err.value.problems
     line, col = position_of(text, "length_unit: ")
     assert (problem.dotted, problem.line, problem.col) == ("length_unit", line, col + len("length_unit: "))
+
+
+# --- every problem, whatever else is wrong (issue "Validation", item 11) ---------------------
+
+
+def located(text: str) -> list[tuple[str, tuple[int, int], str]]:
+    """The problems of a file that does not load: key path, position and message, in the order given."""
+    with pytest.raises(InputError) as err:
+        load_text(text, "m.yaml")
+    return [(p.dotted, (p.line, p.col), p.message) for p in err.value.problems]
+
+
+def assert_located(text: str, expected: list[tuple[str, str, str]]) -> None:
+    """Exactly the ``expected`` problems, once each and in this order: a key path, the text at
+    which the problem is placed (unique in ``text``) and a part of its message."""
+    got = located(text)
+    assert [(d, at) for d, at, _ in got] == [(d, position_of(text, needle)) for d, needle, _ in expected], got
+    for (_, _, message), (_, _, part) in zip(got, expected, strict=True):
+        assert part in message, (message, part)
+
+
+ISSUE_EXAMPLE = """\
+name: every-problem
+planar: true
+object:
+  position: [1, 0]
+limbs:
+  - name: A
+    joints:
+      - {name: j1, type: revolute, actuated: true, theta: 0.5, a: 1, alfa: 0}
+      - {name: j2, type: helical, actuated: false, theta: x, a: 1}
+      - {name: j1, type: revolute, actuated: true, a: 1}
+contacts:
+  - {name: c1, limb: A, type: sticky}
+  - {name: c2, limb: Z, type: complete}
+weights:
+  Wq: [1, 2, 3]
+"""
+
+
+def test_the_problems_of_each_kind_are_all_reported_in_one_run():
+    """An unknown key, an unknown joint type, a text angle and an unknown contact type do not
+    hide the duplicate name, the unknown limb and the weight of the wrong size."""
+    assert_located(
+        ISSUE_EXAMPLE,
+        [
+            ("limbs[0].joints[0].alfa", "alfa", "unknown key 'alfa'; did you mean 'alpha'?"),
+            ("limbs[0].joints[1].type", "helical", "must be one of revolute, prismatic"),
+            ("limbs[0].joints[1].theta", "x, a: 1}", "must be a number, got the text 'x'"),
+            ("limbs[0].joints[2].name", "j1, type: revolute, actuated: true, a", "duplicate joint name 'j1'"),
+            ("contacts[0].type", "sticky", "must be one of point, hard_finger"),
+            ("contacts[1].limb", "Z", "unknown limb 'Z' (known: 'A')"),
+            ("weights.Wq", "[1, 2, 3]", "the diagonal weight has 3 entries, expected 2"),
+        ],
+    )
+
+
+CONTACTS = "contacts:\n  - {name: cA, limb: A, type: complete}\n  - {name: cB, limb: B, link: 3, type: complete}\n"
+
+# (id, edits of the five-bar, the problems expected: key path, where, part of the message)
+EVERY_PROBLEM = [
+    (
+        "a-limb-that-is-not-a-mapping",
+        [("  - name: B\n", "  - 3\n  - name: B\n"), ("name: cB", "name: cA"), ("link: 3", "link: 4")],
+        [
+            ("limbs[1]", "3\n  - name: B", "must be a mapping"),
+            ("contacts[1].name", "cA, limb: B", "duplicate contact name 'cA'"),
+            ("contacts[1].link", "4, type: complete", "link 4 is out of range: limb 'B' has links 0..3"),
+        ],
+    ),
+    (
+        "joints-that-are-not-a-list",  # limb A's links and the actuated joints cannot be counted
+        [
+            ("    joints:\n      - {name: j1", "    joints: 5\n    jointz:\n      - {name: j1"),
+            ("limb: A, type", "limb: A, link: 7, type"),
+            ("link: 3", "link: 9"),
+            ("limbs:\n", "weights: {Wq: [1, 2, 3]}\nlimbs:\n"),
+        ],
+        [
+            ("limbs[0].joints", "5\n", "must be a list"),
+            ("limbs[0].jointz", "jointz", "unknown key 'jointz'"),
+            ("contacts[1].link", "9, type", "link 9 is out of range"),
+        ],
+    ),
+    (
+        "a-limb-name-that-is-not-text",  # a limb may be any name then: no limb is unknown
+        [("name: B", "name: [B]"), ("name: j4", "name: j5"), ("limb: A, type", "limb: C, type")],
+        [
+            ("limbs[1].name", "[B]", "must be text, got a list"),
+            ("limbs[1].joints[1].name", "j5, type: revolute, actuated: false", "duplicate joint name 'j5'"),
+        ],
+    ),
+    (
+        "an-actuated-that-is-not-a-boolean",  # the size of Wq is not known, that of Wu is
+        [("actuated: true, theta: 0.587204", "actuated: maybe, theta: 0.587204"), ("limbs:\n", "weights: {Wq: [1, 2, 3], Wu: [1, 2]}\nlimbs:\n")],
+        [
+            ("weights.Wu", "[1, 2]}", "the diagonal weight has 2 entries, expected 3"),
+            ("limbs[0].joints[0].actuated", "maybe", "must be true or false"),
+        ],
+    ),
+    (
+        "a-planar-that-is-not-a-boolean",  # what a planar and a spatial file both need is checked
+        [
+            ("planar: true", "planar: 3"),
+            ("position: [2, 0, 0]", "position: [2, 0]"),
+            ("{name: cA, limb: A, type: complete}", "{name: cA, limb: A, type: point, normal: [0, 0.0, 0]}"),
+            ("link: 3, type: complete", "link: 3, type: line"),
+            ("limbs:\n", "weights: {Wu: [1, 2]}\nlimbs:\n"),
+        ],
+        [
+            ("planar", "3\n", "must be true or false"),
+            ("contacts[0].normal", "[0, 0.0, 0]", "a direction must not be the zero vector"),
+            ("contacts[1]", "{name: cB", "a 'line' contact needs `normal`"),
+        ],
+    ),
+    (
+        "an-angle-unit-that-is-not-rad-or-deg",  # the axes are not computed: no planarity
+        [("angle_unit: rad", "angle_unit: radians"), ("a: 1.092033}", "a: 1.092033, alpha: 0.3}"), ("name: cB", "name: cA")],
+        [
+            ("angle_unit", "radians", "must be one of rad, deg"),
+            ("contacts[1].name", "cA, limb: B", "duplicate contact name 'cA'"),
+        ],
+    ),
+    (
+        "a-tilted-axis-among-other-problems",  # limb A is checked; limb B, with a rejected value, is not
+        [
+            ("a: 1.092033}", "a: 1.092033, alpha: 0.3}"),
+            ("theta: 2.399493, a: 1.362410}", "theta: 2.399493, a: 1.362410, alpha: 0.2}"),
+            ("theta: -2.506863", "theta: x"),
+            ("name: cB", "name: cA"),
+        ],
+        [
+            ("limbs[0].joints[0].alpha", "0.3}", "joint 'j2': a revolute axis in a planar file must be along z"),
+            ("limbs[1].joints[1].theta", "x, a: 1.215022", "must be a number"),
+            ("contacts[1].name", "cA, limb: B", "duplicate contact name 'cA'"),
+        ],
+    ),
+    (
+        "tilts-of-the-second-limb-and-contact-among-other-problems",  # found on the sound parts alone
+        [
+            ("theta: 0.587204", "theta: x"),
+            ("theta: 2.399493, a: 1.362410}", "theta: 2.399493, a: 1.362410, alpha: 0.2}"),
+            ("{name: cA, limb: A, type: complete}", "{name: cA, limb: A, type: sticky}"),
+            ("link: 3, type: complete}", "link: 3, type: revolute, axis: [0, 0, 1]}"),
+        ],
+        [
+            ("limbs[0].joints[0].theta", "x, a: 1.092033", "must be a number"),
+            ("limbs[1].joints[0].alpha", "0.2}", "joint 'j4': a revolute axis in a planar file must be along z"),
+            ("contacts[0].type", "sticky", "must be one of point"),
+            ("contacts[1].axis", "[0, 0, 1]", "contact 'cB': a revolute axis in a planar file must be along z"),
+        ],
+    ),
+    (
+        "a-rejected-position-does-not-hide-a-missing-normal",
+        [("{name: cA, limb: A, type: complete}", "{name: cA, limb: A, type: point, position: [0, x]}")],
+        [
+            ("contacts[0]", "{name: cA", "a 'point' contact needs `normal`"),
+            ("contacts[0].position[1]", "x]", "must be a number"),
+        ],
+    ),
+    (
+        "a-rejected-matrix-given-with-a-position",
+        [("base: {position: [2, 0, 0]}", "base: {position: [2, 0, 0], matrix: [[1, 0, 0, 2], [0, x, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]}")],
+        [
+            ("limbs[1].base.matrix", "[[1, 0, 0, 2]", "give either matrix or position/rpy, not both"),
+            ("limbs[1].base.matrix[1][1]", "x, 0, 0]", "must be a number"),
+        ],
+    ),
+    (
+        "a-number-out-of-range-does-not-stop-the-other-checks",
+        [("a: 1.092033}", "a: 1.0e+300}"), ("{name: cA, limb: A, type: complete}", "{name: cA, limb: A, type: point}"), ("name: j4", "name: j5")],
+        [
+            ("limbs[0].joints[0].a", "1.0e+300", "1e+300 is too large"),
+            ("limbs[1].joints[1].name", "j5, type: revolute, actuated: false", "duplicate joint name 'j5'"),
+            ("contacts[0]", "{name: cA", "a 'point' contact needs `normal`"),
+        ],
+    ),
+    (
+        "a-rejected-link-does-not-hide-another-contact's",
+        [("link: 3", "link: three"), ("limb: A, type", "limb: A, link: 7, type")],
+        [
+            ("contacts[0].link", "7, type", "link 7 is out of range"),
+            ("contacts[1].link", "three", "must be a whole number"),
+        ],
+    ),
+    (
+        "a-contact-of-unknown-type-has-its-vectors-checked",
+        [("{name: cA, limb: A, type: complete}", "{name: cA, limb: A, type: sticky, normal: [0, 0]}")],
+        [
+            ("contacts[0].type", "sticky", "must be one of point"),
+            ("contacts[0].normal", "[0, 0]}", "a direction must not be the zero vector"),
+        ],
+    ),
+    (
+        "a-missing-required-key-among-other-problems",
+        [("type: revolute, actuated: true, theta: 0.587204", "actuated: true, theta: 0.587204"), ("name: cB", "name: cA")],
+        [
+            ("limbs[0].joints[0].type", "{name: j1", "the required key 'type' is missing"),
+            ("contacts[1].name", "cA, limb: B", "duplicate contact name 'cA'"),
+        ],
+    ),
+    (
+        "contacts-that-are-not-a-list",
+        [(CONTACTS, "contacts: nothing\n"), ("name: B", "name: A")],
+        [
+            ("limbs[1].name", "A\n    base: {position: [2", "duplicate limb name 'A'"),
+            ("contacts", "nothing", "must be a list"),
+        ],
+    ),
+]
+
+
+@pytest.mark.parametrize(("edits", "expected"), [c[1:] for c in EVERY_PROBLEM], ids=[c[0] for c in EVERY_PROBLEM])
+def test_a_rejected_value_hides_only_the_checks_that_need_it(edits, expected):
+    text = FIVEBAR
+    for old, new in edits:
+        text = edit(old, new, text)
+    assert_located(text, expected)
+
+
+def _valid_seeds() -> dict[str, dict]:
+    seeds = {path.stem: yaml.safe_load(path.read_text(encoding="utf-8")) for path in sorted(SPECS.glob("*.yaml"))}
+    seeds["stewart"] = M.stewart()
+    seeds["two_fingers"] = M.two_finger_point_grasp(passive_tip=True)
+    seeds["pusher"] = M.pusher()
+    return seeds
+
+
+SEEDS = _valid_seeds()
+
+
+@st.composite
+def one_value_rejected(draw) -> tuple[dict, tuple]:
+    """A valid mechanism with a wrongly sized ``Ww`` (a problem of its own) and one value, list
+    or mapping replaced by one of the wrong type."""
+    data = copy.deepcopy(SEEDS[draw(st.sampled_from(sorted(SEEDS)))])
+    data.setdefault("weights", {})["Ww"] = [1, 2]
+    path, node = draw(st.sampled_from([(p, n) for p, n in _nodes(data) if p]))
+    parent = data
+    for part in path[:-1]:
+        parent = parent[part]
+    parent[path[-1]] = [1] if isinstance(node, str) else "x"
+    return data, path
+
+
+@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(one_value_rejected())
+def test_one_rejected_value_gives_its_own_problem_and_no_consequence(case):
+    """The value's problem, at its key (or at the weight it lies in), and the other problem of
+    the file, unless it needs the rejected value: nothing less, nothing more."""
+    data, path = case
+    with pytest.raises(InputError) as err:
+        load_data(data)
+    problems = err.value.problems
+    own = [p for p in problems if p.path != ("weights", "Ww") or path[:2] == ("weights", "Ww")]
+    assert len(own) == 1, [p.format() for p in problems]
+    (p,) = own
+    assert path[: len(p.path)] == p.path and len(p.path) >= min(len(path), 2), (path, p.format())
+    needs = path in (("planar",), ("weights",)) or path[:2] == ("weights", "Ww")
+    assert len(problems) == (1 if needs else 2), [p.format() for p in problems]
+    if not needs:
+        (ww,) = [p for p in problems if p.path == ("weights", "Ww")]
+        assert "the diagonal weight has 2 entries" in ww.message
