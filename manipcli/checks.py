@@ -8,6 +8,7 @@ file does not have.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable
 from typing import TYPE_CHECKING, Any
 
@@ -401,3 +402,26 @@ def semantic_problems(
             problems += _weight_problems(getattr(mech.weights, key), ("weights", key), size, tol=zero_tol)
     return problems
 
+
+def angle_warnings(mech: Mechanism, *, max_angle: float = 2 * math.pi, rtol: float = 1e-5) -> list[Problem]:
+    """The angles of a file in radians that are more than a full turn in magnitude: likely
+    degrees (a unit slip). The angles are the DH ``theta`` and ``alpha`` of every joint and the
+    base ``rpy``; ``rtol`` lets a full turn written to a few digits (6.2832) pass. A file in
+    degrees is not looked at: there, any value may be meant."""
+    if mech.angle_unit != "rad":
+        return []
+    angles: list[tuple[Path, float]] = []
+    for i, limb in enumerate(mech.limbs):
+        if limb.base.rpy is not None:
+            angles += [(("limbs", i, "base", "rpy", k), v) for k, v in enumerate(limb.base.rpy)]
+        for k, j in enumerate(limb.joints):
+            angles += [(("limbs", i, "joints", k, "theta"), j.theta), (("limbs", i, "joints", k, "alpha"), j.alpha)]
+    return [
+        Problem(
+            path,
+            f"{value:.10g} rad is more than a full turn (2π): if the angles of this file are in degrees, "
+            "write `angle_unit: deg`",
+        )
+        for path, value in angles
+        if abs(value) > max_angle * (1 + rtol)
+    ]

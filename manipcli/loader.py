@@ -6,6 +6,9 @@ Every problem found is reported at once, in file order: the reader's (duplicate 
 rejects values, each is replaced (by its default, or by a placeholder where the key is required)
 and the checks across keys run on the rest of the file, leaving out only what would use a replaced
 value; planarity is checked on the limbs and contacts that have no problem of their own.
+
+A file that loads may still carry warnings (:attr:`Loaded.warnings`): angles of a file in radians
+that are more than a full turn (:func:`~manipcli.checks.angle_warnings`).
 """
 
 from __future__ import annotations
@@ -21,7 +24,7 @@ from typing import TYPE_CHECKING, Any, NamedTuple
 
 from pydantic_core import ValidationError
 
-from .checks import semantic_problems
+from .checks import angle_warnings, semantic_problems
 from .errors import InputError, Path, Problem
 from .kinematics import Kinematics, forward_kinematics
 from .model import Mechanism
@@ -33,15 +36,25 @@ if TYPE_CHECKING:  # pragma: no cover
 
 
 class Loaded(NamedTuple):
-    """A validated mechanism with the source it came from and its forward kinematics."""
+    """A validated mechanism with the source it came from and its forward kinematics.
+
+    ``warnings``: what is likely wrong but does not stop the analysis, located in the file like
+    problems, in file order (print them with :func:`format_warning`).
+    """
 
     mechanism: Mechanism
     source: Source
     kinematics: Kinematics
+    warnings: tuple[Problem, ...] = ()
 
     @property
     def file(self) -> str:
         return self.source.file
+
+
+def format_warning(warning: Problem) -> str:
+    """A warning as standard error shows it: ``FILE:LINE:COL: key: warning: message``."""
+    return warning._replace(message=f"warning: {warning.message}").format()
 
 
 def load_file(path: str) -> Loaded:
@@ -89,7 +102,8 @@ def load_source(src: Source) -> Loaded:
     kin, planar_problems = forward_kinematics(mech)
     if planar_problems:
         raise InputError(_in_file_order([src.problem(p.path, p.message) for p in planar_problems]))
-    return Loaded(mech, src, kin)
+    warnings = [src.problem(p.path, p.message) for p in angle_warnings(mech)]
+    return Loaded(mech, src, kin, tuple(sorted(warnings, key=lambda p: (p.line, p.col))))
 
 
 def _planarity_of_sound_parts(mech: Mechanism, doubtful: list[Path]) -> list[Problem]:

@@ -15,7 +15,7 @@ from numpy.testing import assert_allclose
 
 import manipcli
 from manipcli.errors import InputError, ManipError
-from manipcli.loader import load_data, load_text
+from manipcli.loader import format_warning, load_data, load_text
 from manipcli.source import decode, parse
 
 import mechanisms as M
@@ -694,3 +694,66 @@ def test_one_rejected_value_gives_its_own_problem_and_no_consequence(case):
     if not needs:
         (ww,) = [p for p in problems if p.path == ("weights", "Ww")]
         assert "the diagonal weight has 2 entries" in ww.message
+
+
+# --- angles of a file in radians that look like degrees (issue "Validation", item 17) ----------
+
+SLIDER = """\
+name: slider
+object: {position: [0, 0, 1]}
+limbs:
+  - name: L
+    base: {rpy: [0, 0, 0.5]}
+    joints:
+      - {name: s, type: prismatic, actuated: true, theta: 0.25, d: 1, alpha: 1.5}
+      - {name: r, type: revolute, actuated: true, theta: 0.5, a: 1}
+contacts:
+  - {name: c, limb: L, type: complete}
+"""
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "dotted", "needle", "shown"),
+    [
+        ("theta: 0.5", "theta: 33.6", "limbs[0].joints[1].theta", "33.6", "33.6"),  # a revolute joint's variable
+        ("theta: 0.25", "theta: 90", "limbs[0].joints[0].theta", "90", "90"),  # a prismatic joint's constant angle
+        ("alpha: 1.5", "alpha: -90.0", "limbs[0].joints[0].alpha", "-90.0", "-90"),
+        ("0, 0.5]", "0, -400]", "limbs[0].base.rpy[2]", "-400", "-400"),
+    ],
+)
+def test_an_angle_over_a_full_turn_in_a_radian_file_is_warned_of_at_its_place(old, new, dotted, needle, shown):
+    text = edit(old, new, SLIDER)
+    loaded = load_text(text, "m.yaml")
+    (warning,) = loaded.warnings
+    assert (warning.dotted, (warning.line, warning.col)) == (dotted, position_of(text, needle))
+    assert warning.message.startswith(f"{shown} rad is more than a full turn (2π)")
+    assert "angle_unit: deg" in warning.message
+    line, col = position_of(text, needle)
+    assert format_warning(warning) == f"m.yaml:{line}:{col}: {dotted}: warning: {warning.message}"
+    assert manipcli.analyze(loaded).mobility["dof"] == manipcli.analyze(load_text(SLIDER)).mobility["dof"]
+
+
+def test_the_warnings_are_in_file_order_and_the_file_says_rad_or_nothing():
+    text = edit("theta: 0.25, d: 1, alpha: 1.5", "alpha: 100, d: 1, theta: 7", edit("0, 0.5]", "0, 45]", SLIDER))
+    in_order = ["limbs[0].base.rpy[2]", "limbs[0].joints[0].alpha", "limbs[0].joints[0].theta"]
+    assert [w.dotted for w in load_text(text).warnings] == in_order
+    assert [w.dotted for w in load_text("angle_unit: rad\n" + text).warnings] == in_order
+    assert load_text(SLIDER).warnings == ()
+    # data without positions: in the order of the keys
+    dotted = [(w.dotted, w.line, w.col) for w in load_data(yaml.safe_load(text)).warnings]
+    assert sorted(dotted) == sorted((d, 0, 0) for d in in_order)
+
+
+@pytest.mark.parametrize("value", [repr(2 * math.pi), "6.2832", "-6.2832", "-6.28", "3.141593"])
+def test_a_full_turn_written_to_a_few_digits_is_not_warned_of(value):
+    assert load_text(edit("theta: 0.5", f"theta: {value}", SLIDER)).warnings == ()
+
+
+def test_a_degree_file_is_not_warned_of_even_beyond_a_full_turn():
+    text = edit("theta: 0.5", "theta: 400", "angle_unit: deg\n" + SLIDER)
+    assert load_text(text).warnings == ()
+
+
+def test_an_invalid_file_reports_its_problems_not_its_warnings():
+    text = edit("name: r", "name: s", edit("theta: 0.5", "theta: 33.6", SLIDER))
+    assert [dotted for dotted, _, _ in located(text)] == ["limbs[0].joints[1].name"]
