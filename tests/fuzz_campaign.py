@@ -15,9 +15,10 @@ space: more is a ``MemoryError``), and
 * on exit 1: standard output is empty, standard error is not, and every line of it is
   ``FILE:LINE:COL: message`` (``FILE: error: message`` for an analysis error) with a position inside
   the file, a message of at most :data:`MAX_MESSAGE` characters and no Python internals in it;
-* on exit 0: standard error holds only ``FILE: warning: ...`` lines; JSON output is strict
+* on exit 0: standard error holds only warnings, ``FILE: warning: ...`` (of the analysis) and
+  ``FILE:LINE:COL: key: warning: ...`` (of the file, at a position inside it); JSON output is strict
   (RFC 8259, no NaN or Infinity), every eigenvalue and semi-axis is a finite number, eigenvalues are
-  descending and non-negative, exactly ``zero`` of them are 0; and unless a warning is printed: no
+  descending and non-negative, exactly ``zero`` of them are 0; and unless the analysis warns: no
   dimension is negative, no non-zero eigenvalue is below :data:`ROUND_OFF` times the largest of its
   index, and the indices that coincide in exact arithmetic (:data:`COINCIDENT`) agree to
   :data:`COINCIDENT_RTOL`.
@@ -554,6 +555,7 @@ class Outcome:
 
 
 _POSITION = re.compile(r"^(?P<line>\d+):(?P<col>\d+): (?P<message>.+)$")
+_LOCATED_WARNING = re.compile(r"^(?P<line>\d+):(?P<col>\d+): (?:\S+: )?warning: \S")
 _LINE_BREAK = re.compile("\r\n|[\n\r\x85\u2028\u2029]")
 
 
@@ -590,7 +592,7 @@ def run(case: Case, workdir: Path, *, time_limit: float = TIME_LIMIT) -> Outcome
     seconds = time.perf_counter() - start
     outcome = Outcome(result.exit_code, seconds, stdout=result.stdout, stderr=result.stderr)
     outcome.failure = judge(case, str(path), result)
-    outcome.warnings = sum(1 for ln in result.stderr.splitlines() if ln.startswith(f"{path}: warning: "))
+    outcome.warnings = sum(1 for ln in result.stderr.splitlines() if _is_warning(str(path), ln))
     outcome.analysis_error = any(ln.startswith(f"{path}: error: ") for ln in result.stderr.splitlines())
     if outcome.failure is None and seconds > time_limit:
         outcome.failure = f"took {seconds:.1f} s (limit {time_limit:g} s)"
@@ -627,9 +629,11 @@ def judge(case: Case, file: str, result: Any) -> str | None:
             return "exit 1 without a message"
         return _judge_messages(case, file, lines)
     for ln in lines:
-        if not ln.startswith(f"{file}: warning: "):
+        if not _is_warning(file, ln):
             return f"exit 0 with a line on standard error that is not a warning: {ln[:300]!r}"
-    warned = any(ln.startswith(f"{file}: warning: ") for ln in lines)
+        if not ln.startswith(f"{file}: warning: ") and _outside(case, ln[len(file) + 1 :]):
+            return f"a warning placed outside the file: {ln[:300]!r}"
+    warned = any(ln.startswith(f"{file}: warning: ") for ln in lines)  # the analysis's, not the file's
     command = case.command
     if command[0] == "validate":
         return "validate printed something on success" if out else None
@@ -646,6 +650,26 @@ def judge(case: Case, file: str, result: Any) -> str | None:
         if problem:
             return problem
     return None
+
+
+def _is_warning(file: str, line: str) -> bool:
+    """Whether a line of standard error is a warning: the analysis's or, at its place, the file's."""
+    if line.startswith(f"{file}: warning: "):
+        return True
+    return line.startswith(f"{file}:") and _LOCATED_WARNING.match(line[len(file) + 1 :]) is not None
+
+
+def _outside(case: Case, located: str) -> bool:
+    """Whether ``LINE:COL: ...`` names a position that the case's text does not have."""
+    found = _POSITION.match(located)
+    if found is None:
+        return True
+    try:
+        n_lines = len(_LINE_BREAK.split(case.raw.decode("utf-8-sig")))
+    except UnicodeDecodeError:  # a file that loads is text
+        return False
+    line, col = int(found["line"]), int(found["col"])
+    return line > n_lines + 1 or (line == 0) != (col == 0)
 
 
 def _judge_messages(case: Case, file: str, lines: list[str]) -> str | None:

@@ -12,6 +12,7 @@ import os
 import subprocess
 import sys
 from pathlib import Path
+from types import SimpleNamespace
 
 import pytest
 from typer.testing import CliRunner
@@ -76,6 +77,22 @@ def test_short_campaign_prints_only_supported_numbers(short_campaign):
     indices that agree (the numerical half of the judge; see tests/test_numerics.py)."""
     bad = [(c, o) for c, o in short_campaign.failures if FZ.kind(o.failure or "") == "unsupported numbers"]
     assert not bad, f"{len(bad)} of {short_campaign.cases} cases failed:\n{_listed(bad)}"
+
+
+def test_the_judge_takes_a_warning_of_the_file_at_its_place_for_a_warning():
+    """``FILE:LINE:COL: key: warning: ...`` (an angle in radians over a full turn) passes on exit 0
+    when the position is in the file, and does not excuse the numbers as the analysis's do."""
+    case = FZ.Case(FIVEBAR, ("validate",), ("judge",))
+    file = "case.yaml"
+
+    def judged(stderr: str) -> str | None:
+        return FZ.judge(case, file, SimpleNamespace(exception=None, exit_code=0, stdout="", stderr=stderr))
+
+    assert judged(f"{file}:21:58: limbs[0].joints[0].theta: warning: 33.6 rad is more than a full turn\n") is None
+    assert judged(f"{file}: warning: the system is hyperstatic\n") is None
+    assert "outside the file" in (judged(f"{file}:999:1: limbs[0].joints[0].theta: warning: x\n") or "")
+    assert "not a warning" in (judged(f"{file}:21:58: limbs[0].joints[0].theta: 33.6\n") or "")
+    assert FZ._is_warning(file, f"{file}:3:4: rpy[2]: warning: y") and not FZ._is_warning(file, f"{file}:3:4: oops")
 
 
 # --- systematic damage to the five-bar --------------------------------------------------------
