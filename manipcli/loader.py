@@ -13,6 +13,7 @@ that are more than a full turn (:func:`~manipcli.checks.angle_warnings`).
 
 from __future__ import annotations
 
+import collections
 import copy
 import datetime
 import difflib
@@ -120,8 +121,8 @@ def _planarity_of_sound_parts(mech: Mechanism, doubtful: list[Path]) -> list[Pro
     limbs = [i for i in range(len(mech.limbs)) if sound(("limbs", i))]
     if not limbs:
         return []
-    names = [lb.name for lb in mech.limbs]
-    kept = {names[i] for i in limbs if names.count(names[i]) == 1}
+    uses = collections.Counter(lb.name for lb in mech.limbs)
+    kept = {mech.limbs[i].name for i in limbs if uses[mech.limbs[i].name] == 1}  # a name that is not ambiguous
     contacts = [k for k, c in enumerate(mech.contacts) if sound(("contacts", k)) and c.limb in kept]
     part = mech.model_copy(update={"limbs": [mech.limbs[i] for i in limbs], "contacts": [mech.contacts[k] for k in contacts]})
     _, found = forward_kinematics(part)

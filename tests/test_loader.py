@@ -584,6 +584,19 @@ EVERY_PROBLEM = [
         ],
     ),
     (
+        "a-contact-on-an-ambiguous-limb-name-is-not-placed-on-either",
+        [
+            ("name: B", "name: A"),
+            ("theta: 2.399493, a: 1.362410}", "theta: 2.399493, a: 1.362410, alpha: 0.2}"),
+            ("{name: cA, limb: A, type: complete}", "{name: cA, limb: A, type: revolute, axis: [0, 0, 1]}"),
+        ],
+        [
+            ("limbs[1].name", "A\n    base: {position: [2", "duplicate limb name 'A'"),
+            ("limbs[1].joints[0].alpha", "0.2}", "joint 'j4': a revolute axis in a planar file must be along z"),
+            ("contacts[1].limb", "B, link", "unknown limb 'B'"),
+        ],
+    ),
+    (
         "a-rejected-position-does-not-hide-a-missing-normal",
         [("{name: cA, limb: A, type: complete}", "{name: cA, limb: A, type: point, position: [0, x]}")],
         [
