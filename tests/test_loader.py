@@ -770,3 +770,22 @@ def test_a_degree_file_is_not_warned_of_even_beyond_a_full_turn():
 def test_an_invalid_file_reports_its_problems_not_its_warnings():
     text = edit("name: r", "name: s", edit("theta: 0.5", "theta: 33.6", SLIDER))
     assert [dotted for dotted, _, _ in located(text)] == ["limbs[0].joints[1].name"]
+
+
+def test_a_joint_count_with_a_list_rejected_is_a_lower_bound():
+    joints = [{"name": f"j{k}", "type": "revolute", "actuated": False, "a": 0.1} for k in range(501)]
+    data = {
+        "name": "long",
+        "object": {"position": [0, 0, 0]},
+        "limbs": [{"name": "A", "joints": joints}, {"name": "B", "joints": 5}],
+        "contacts": [{"name": "c", "limb": "A", "type": "complete"}],
+    }
+    with pytest.raises(InputError) as err:
+        load_data(data)
+    assert [(p.dotted, p.message[:40]) for p in err.value.problems] == [
+        ("limbs[1].joints", "must be a list, got 5"),
+        ("limbs", "the mechanism has at least 501 joints; a"),
+    ]
+    data["limbs"][1]["joints"] = []
+    with pytest.raises(InputError, match="the mechanism has 501 joints; at most 500"):
+        load_data(data)
