@@ -186,14 +186,21 @@ def singular_values(M: np.ndarray, keep: bool = False) -> Any:
 
 def _eig2(S: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """The entries of 2x2 symmetric blocks' eigen-decompositions: the smaller and larger
-    eigenvalue, and half the diagonalising angle's ``half``, ``off`` parts (``atan2(off, half) / 2``)."""
+    eigenvalue, and half the diagonalising angle's ``half``, ``off`` parts (``atan2(off, half) / 2``).
+
+    The entries are scaled by a power of two (exactly) so that the determinant neither
+    overflows nor underflows, whatever the size of the entries."""
     a, c, off = S[:, 0, 0], S[:, 1, 1], 0.5 * (S[:, 0, 1] + S[:, 1, 0])
+    top = np.maximum(np.maximum(np.abs(a), np.abs(c)), np.abs(off))
+    _, e = np.frexp(np.where(np.isfinite(top) & (top > 0), top, 1.0))
+    a, c, off = np.ldexp(a, -e), np.ldexp(c, -e), np.ldexp(off, -e)
     mean, half = 0.5 * (a + c), 0.5 * (a - c)
     radius = np.hypot(half, off)
     big = mean + np.where(mean >= 0, radius, -radius)  # the eigenvalue of larger magnitude, no cancellation
     with np.errstate(divide="ignore", invalid="ignore"):
         small = np.where(big != 0, (a * c - off * off) / big, 0.0)
-    return np.minimum(small, big), np.maximum(small, big), half, off
+    lo, hi = np.ldexp(np.minimum(small, big), e), np.ldexp(np.maximum(small, big), e)
+    return lo, hi, half, off
 
 
 def eigvalsh_small(S: np.ndarray) -> np.ndarray:

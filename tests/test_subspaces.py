@@ -136,3 +136,15 @@ def test_without_passive_or_actuated_joints_the_pairs_take_the_decisions_of_thei
                 assert g.largest_dropped == pytest.approx(w.largest_dropped, rel=1e-6, abs=1e-14)
             seen += w.rank < min(dec.rows, dec.cols)
     assert seen > 10  # the rank-deficient cases were met
+
+
+@pytest.mark.parametrize("size", [1e-300, 1e-160, 1e160, 1e300])
+def test_small_eigenproblems_of_tiny_or_huge_entries_neither_overflow_nor_underflow(size):
+    S = _symmetric(np.random.default_rng(7), 200, 2)[4:]
+    want = np.linalg.eigvalsh(S) * size
+    with np.errstate(all="raise"):
+        lam, V = eigh_small(S * size)
+        values = eigvalsh_small(S * size)
+    scale = np.abs(want).max(axis=1, keepdims=True)
+    assert np.max(np.abs(lam - want) / scale) < 1e-14 and np.max(np.abs(values - want) / scale) < 1e-14
+    assert np.max(np.abs(np.swapaxes(V, 1, 2) @ V - np.eye(2))) < 1e-14
