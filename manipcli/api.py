@@ -273,7 +273,7 @@ def analyze(source: Source, *, tol: float = DEFAULT_TOL) -> Result:
     mech = loaded.mechanism
     asm = assemble(loaded.kinematics)
     an = analyze_assembly(asm, mech.weight_matrices(), tol=tol)
-    return Result(mech, loaded.file, loaded.kinematics, asm, an)
+    return Result(mech, loaded.file, loaded.kinematics, asm, an, loaded.warnings)
 
 
 # --- sweeps -------------------------------------------------------------------------------------

@@ -12,6 +12,7 @@ import orjson
 
 from .analysis import DEFAULT_TOL, INDEX_NAMES, Analysis, Index
 from .assembly import Assembly
+from .errors import Problem
 from .kinematics import Kinematics
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -32,13 +33,18 @@ SPACES = {
 
 @dataclass(frozen=True)
 class Result:
-    """One analysed mechanism. ``to_dict()`` is exactly the JSON of ``manip analyze``."""
+    """One analysed mechanism. ``to_dict()`` is exactly the JSON of ``manip analyze``.
+
+    ``file_warnings`` are the file's own (:attr:`~manipcli.loader.Loaded.warnings`, located in
+    it); :attr:`warnings` are the analysis's. The JSON's ``warnings`` lists both, the file's first.
+    """
 
     mechanism: Mechanism
     file: str
     kinematics: Kinematics
     assembly: Assembly
     analysis: Analysis
+    file_warnings: tuple[Problem, ...] = ()
 
     @property
     def name(self) -> str:
@@ -102,7 +108,7 @@ class Result:
                 for d in an.decisions
             ],
         }
-        out["warnings"] = list(an.warnings)
+        out["warnings"] = [f"{w.dotted}: {w.message}" for w in self.file_warnings] + list(an.warnings)
         return sanitize(out)
 
     def to_json(self, directions: bool = False, indent: int | None = 2) -> str:
