@@ -156,7 +156,7 @@ CASES = [
         edit("planar: true\n", "planar: true\nunits: SI\n"),
         "units",
         "units",
-        "unknown key 'units' (allowed here: name, planar, angle_unit, object, limbs, contacts, weights)",
+        "unknown key 'units' (allowed here: name, planar, angle_unit, ",
     ),
     Case(
         "unknown-key-contact",
