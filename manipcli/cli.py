@@ -227,7 +227,7 @@ def check(
     rtol: Annotated[float, typer.Option(help="Relative tolerance of numbers.")] = DEFAULT_RTOL,
     atol: Annotated[float, typer.Option(help="Absolute tolerance of numbers.")] = DEFAULT_ATOL,
     tol: Annotated[
-        float | None, typer.Option(help="Rank tolerance (default: the one stored in the result).")
+        float | None, typer.Option(help="Rank tolerance of the re-run (default: the one stored in the result).")
     ] = None,
 ) -> None:
     """Re-run the analysis and compare it with a stored result, key by key; exit 1 on a difference."""
@@ -246,7 +246,8 @@ def check(
             typer.echo(d.format())
         typer.echo(f"{outcome.file}: {len(outcome.differences)} difference(s) from {golden}", err=True)
         raise typer.Exit(1)
-    typer.echo(f"{outcome.file}: matches {golden} (rtol {rtol:g}, atol {atol:g})")
+    with_tol = f", rank tol {tol:g}" if tol is not None else ""
+    typer.echo(f"{outcome.file}: matches {golden} (rtol {rtol:g}, atol {atol:g}{with_tol})")
 
 
 # --- sweep -------------------------------------------------------------------------------------

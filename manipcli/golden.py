@@ -27,7 +27,7 @@ import math
 import os
 import re
 import sys
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Collection, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -42,6 +42,9 @@ DEFAULT_RTOL = 1e-7
 DEFAULT_ATOL = 1e-10
 # Keys whose values are not results but diagnostics of round-off: compared by presence only.
 UNCOMPARED = {"file", "margin"}
+RUN_TOLERANCE = ("rank.tol", "rank.threshold")
+"""The keys that hold the rank tolerance of a run (and the threshold it gives, ``tol × scale``)
+rather than its result: compared by presence only when :func:`check` is given ``tol``."""
 
 MAX_BYTES = 10 * 1024 * 1024
 """Largest stored result read, in bytes (a real one is a few kilobytes)."""
@@ -93,14 +96,21 @@ def _is_number(x: Any) -> bool:
 
 
 def compare(
-    stored: Any, now: Any, *, rtol: float = DEFAULT_RTOL, atol: float = DEFAULT_ATOL, key: str = ""
+    stored: Any,
+    now: Any,
+    *,
+    rtol: float = DEFAULT_RTOL,
+    atol: float = DEFAULT_ATOL,
+    key: str = "",
+    ignore: Collection[str] = (),
 ) -> list[Difference]:
     """Every difference between two JSON values: numbers within ``atol + rtol * |stored|`` agree.
 
     Missing and extra keys, list lengths, types, strings and booleans are compared exactly;
-    ``warnings`` by their number; the keys in :data:`UNCOMPARED` only by presence. Integers are
-    compared exactly with integers; an integer too large for a float differs from every float.
-    The walk keeps its own stack, so that no nesting depth makes it fail.
+    ``warnings`` by their number; the keys named in :data:`UNCOMPARED`, and those whose whole
+    dotted key (``rank.tol``) is in ``ignore``, only by presence. Integers are compared exactly
+    with integers; an integer too large for a float differs from every float. The walk keeps
+    its own stack, so that no nesting depth makes it fail.
     """
     out: list[Difference] = []
     # Depth first, in the order of the keys: each item is a pair still to compare, or a
@@ -118,7 +128,7 @@ def compare(
                 sub = f"{here}.{k}" if here else k
                 if k not in b:
                     pending.append(Difference(sub, a[k], MISSING))
-                elif k in UNCOMPARED:
+                elif k in UNCOMPARED or sub in ignore:
                     continue
                 elif k == "warnings" and isinstance(a[k], list) and isinstance(b[k], list):
                     if len(a[k]) != len(b[k]):
@@ -604,6 +614,9 @@ def check(
 
     ``tol`` is the rank tolerance of the re-run; by default the one stored in the result (which
     :func:`read_stored` has checked is a number from the machine precision to below 1), else the default tolerance.
+    A ``tol`` chosen for the re-run is not a difference of the result: the keys of
+    :data:`RUN_TOLERANCE` are then compared by presence only (the ranks, eigenvalues and scale
+    it decides are compared as ever).
     Principal directions are compared when the stored result has them.
     """
     from .analysis import DEFAULT_TOL
@@ -614,7 +627,8 @@ def check(
     use_tol = tol if tol is not None else float(stored_tol) if stored_tol is not None else DEFAULT_TOL
     result = analyze(file, tol=use_tol)
     with_directions = any(isinstance(v, dict) and "directions" in v for v in stored.values())
-    diffs = compare(stored, result.to_dict(with_directions), rtol=rtol, atol=atol)
+    ignore = RUN_TOLERANCE if tol is not None else ()
+    diffs = compare(stored, result.to_dict(with_directions), rtol=rtol, atol=atol, ignore=ignore)
     return Check(result.file, os.fspath(golden), diffs)
 
 

@@ -235,13 +235,42 @@ def test_the_stored_tol_is_used_and_tol_overrides_it(tmp_path):
     # The stored 1e-6 is used for the re-run: everything agrees, the threshold included.
     passed = check(path)
     assert passed.exit_code == 0, passed.output
-    # --tol 1e-9 overrides it: the re-run's tolerance and threshold are the new ones.
+    assert passed.stdout.endswith("(rtol 1e-07, atol 1e-10)\n")
+    # --tol 1e-9 overrides it; the tolerance chosen for the re-run is no difference of the result.
     overridden = check(path, "--tol", "1e-9")
-    assert overridden.exit_code == 1 and isinstance(overridden.exception, SystemExit)
-    assert "rank.tol: 1e-06 → 1e-09" in overridden.stdout.splitlines()
-    assert any(line.startswith("rank.threshold: ") for line in overridden.stdout.splitlines())
+    assert overridden.exit_code == 0, overridden.output
+    assert overridden.stdout.endswith("(rtol 1e-07, atol 1e-10, rank tol 1e-09)\n")
     # ... and --tol is checked as before.
     assert CliRunner().invoke(app, ["check", SPEC, "--golden", str(path), "--tol", "5"]).exit_code == 2
+
+
+def test_a_tol_chosen_for_the_re_run_passes_against_the_shipped_golden_file():
+    """The issue's case: ``manip check --tol`` could not pass, for ``rank.tol: 1e-09 → 1e-06``."""
+    out = check(GOLDEN / "fivebar_a.json", "--tol", "1e-6")
+    assert out.exit_code == 0, out.output
+    assert "rank.tol" not in out.output and "rank.threshold" not in out.output
+
+
+def test_a_tol_that_changes_the_result_still_fails_on_the_result_alone():
+    """A tolerance so coarse that ranks change: the ranks and eigenvalues differ, the tolerance
+    and the threshold it sets are not listed among the differences."""
+    out = check(GOLDEN / "fivebar_a.json", "--tol", "0.5")
+    assert out.exit_code == 1, out.output
+    keys = [line.split(":")[0] for line in out.stdout.splitlines()]
+    assert "mobility.dof" in keys and "kinematic.eigenvalues (length)" in keys
+    assert "rank.tol" not in keys and "rank.threshold" not in keys
+
+
+def test_compare_ignores_exactly_the_keys_named_and_still_wants_them_present():
+    stored = {"rank": {"tol": 1e-9, "threshold": 2e-9, "scale": 2.0}, "tol": 1.0}
+    now = {"rank": {"tol": 1e-6, "threshold": 2e-6, "scale": 2.0}, "tol": 2.0}
+    assert [d.key for d in compare(stored, now)] == ["rank.tol", "rank.threshold", "tol"]
+    assert [d.key for d in compare(stored, now, ignore=golden.RUN_TOLERANCE)] == ["tol"]
+    del now["rank"]["tol"]
+    assert [d.format() for d in compare(stored, now, ignore=golden.RUN_TOLERANCE)] == [
+        "rank.tol: 1e-09 → (missing)",
+        "tol: 1.0 → 2.0",
+    ]
 
 
 def test_tol_overrides_a_stored_tol_only_when_the_stored_one_is_valid(tmp_path):
