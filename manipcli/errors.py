@@ -10,7 +10,8 @@ Path = tuple[str | int, ...]
 class Problem(NamedTuple):
     """One thing wrong with an input, at a key path such as ``("limbs", 0, "joints", 1, "a")``.
 
-    ``line`` and ``col`` are 1-based positions in the source text, or 0 when unknown.
+    ``line`` and ``col`` are 1-based positions in the source text, or 0 when unknown (a file
+    that cannot be read, data that did not come from a file).
     """
 
     path: Path
@@ -25,8 +26,9 @@ class Problem(NamedTuple):
         return dotted_path(self.path)
 
     def format(self) -> str:
-        """``file:line:col: path.to.key: message`` (the key path is left out at the top level)."""
-        where = f"{self.file}:{self.line}:{self.col}"
+        """``file:line:col: path.to.key: message`` (the key path is left out at the top level);
+        ``file: error: ...`` without a position, as every message of a file as a whole reads."""
+        where = f"{self.file}:{self.line}:{self.col}" if self.line > 0 else f"{self.file}: error"
         key = self.dotted
         return f"{where}: {key}: {self.message}" if key else f"{where}: {self.message}"
 

@@ -437,13 +437,13 @@ def test_the_alias_bomb_is_refused_quickly(tmp_path: Path):
 
 def test_a_directory(tmp_path: Path):
     lines = assert_clean_failure(run(["analyze", str(tmp_path)]))
-    assert lines == [f"{tmp_path}:0:0: is a directory, not a mechanism file"]
+    assert lines == [f"{tmp_path}: error: is a directory, not a mechanism file"]
 
 
 def test_a_missing_path(tmp_path: Path):
     missing = tmp_path / "nope.yaml"
     lines = assert_clean_failure(run(["analyze", str(missing)]))
-    assert lines == [f"{missing}:0:0: cannot read the file: No such file or directory"]
+    assert lines == [f"{missing}: error: cannot read the file: No such file or directory"]
 
 
 def test_a_file_over_the_size_limit(tmp_path: Path, monkeypatch: pytest.MonkeyPatch):

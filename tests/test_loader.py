@@ -260,7 +260,7 @@ def test_a_bad_dict_names_the_keys_without_positions():
         manipcli.load(data)
     got = {(p.dotted, p.line, p.col) for p in err.value.problems}
     assert got == {("limbs[0].joints[0].thetta", 0, 0), ("contacts[1].limb", 0, 0), ("weights.Wu", 0, 0)}
-    assert str(err.value).startswith("<dict>:0:0: limbs[0].joints[0].thetta: unknown key 'thetta'")
+    assert str(err.value).startswith("<dict>: error: limbs[0].joints[0].thetta: unknown key 'thetta'")
 
 
 def test_a_dict_that_is_not_a_mapping():
