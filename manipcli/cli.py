@@ -83,9 +83,9 @@ def _write(text: str, output: Path | None) -> None:
         _fail(exc, str(output))
 
 
-def analyze_all(files: list[str], tol: float) -> "list[Result]":
-    """Analyse every file, reporting each one's problems and warnings on standard error; exit 1
-    (after all files) if any failed, so that nothing is written for a partial batch."""
+def analyze_each(files: list[str], tol: float) -> "tuple[list[Result], bool]":
+    """Analyse every file, reporting each one's problems and warnings on standard error: the
+    results of the valid files, and whether any failed."""
     from .api import analyze as run
 
     results = []
@@ -100,6 +100,13 @@ def analyze_all(files: list[str], tol: float) -> "list[Result]":
         for message in result.warnings:
             _echo(f"{result.file}: warning: {message}", err=True)
         results.append(result)
+    return results, failed
+
+
+def analyze_all(files: list[str], tol: float) -> "list[Result]":
+    """Analyse every file as :func:`analyze_each` does; exit 1 (after all files) if any failed,
+    so that nothing is written for a partial batch."""
+    results, failed = analyze_each(files, tol)
     if failed:
         raise typer.Exit(1)
     return results
@@ -145,24 +152,37 @@ def analyze(
     ] = False,
     output: OUTPUT = None,
 ) -> None:
-    """Mobility dimensions and manipulability eigenvalues of each mechanism file."""
+    """Mobility dimensions and manipulability eigenvalues of each mechanism file.
+
+    Every valid file is analysed and printed; the problems of the others go to standard error,
+    and the exit status is then 1. With -o, a bad file means nothing is written.
+    """
     _check_tol(tol)
-    results = analyze_all(files, tol)
+    to_file = output is not None and str(output) != "-"
+    results, failed = analyze_each(files, tol)
+    if failed and to_file:  # -o writes the whole batch or nothing
+        raise typer.Exit(1)
+    if results:
+        _write(_analysis_text(results, format, directions, several=len(files) > 1, to_file=to_file), output)
+    if failed:
+        raise typer.Exit(1)
+
+
+def _analysis_text(results: "list[Result]", format: Format, directions: bool, *, several: bool, to_file: bool) -> str:
+    """The output of ``manip analyze``; a JSON list when ``several`` files were named (whatever
+    number of them is valid), else one object."""
     if format is Format.table:
         from .render import output_width, render_tables
 
-        width = output_width(to_file=output is not None and str(output) != "-")
-        _write("".join(render_tables(r, width) for r in results), output)
-        return
+        width = output_width(to_file=to_file)
+        return "".join(render_tables(r, width) for r in results)
     from .result import dumps
 
     if format is Format.jsonl:
-        text = "".join(dumps(r.to_dict(directions), indent=None) + "\n" for r in results)
-    elif len(results) == 1:
-        text = dumps(results[0].to_dict(directions)) + "\n"
-    else:
-        text = dumps([r.to_dict(directions) for r in results]) + "\n"
-    _write(text, output)
+        return "".join(dumps(r.to_dict(directions), indent=None) + "\n" for r in results)
+    if not several:
+        return dumps(results[0].to_dict(directions)) + "\n"
+    return dumps([r.to_dict(directions) for r in results]) + "\n"
 
 
 @app.command()

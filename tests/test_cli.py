@@ -294,3 +294,73 @@ def test_real_pipeline_through_standard_input():
         check=False,
     )
     assert consumer.returncode == 0 and consumer.stdout.strip() == b"2"
+
+
+# --- several files: every valid one is printed, every bad one reported ------------------------
+
+
+def _bad_file(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text((SPECS / "fivebar_a.yaml").read_text().replace("limb: A", "limb: Z"))
+    return bad
+
+
+@pytest.mark.parametrize("fmt", ["table", "json", "jsonl"])
+def test_a_bad_file_does_not_suppress_the_results_of_the_good_ones(runner, tmp_path, fmt):
+    bad, missing = _bad_file(tmp_path), tmp_path / "missing.yaml"
+    files = [FIVEBAR_A, str(bad), str(SPECS / "fivebar_b.yaml"), str(missing)]
+    out = runner.invoke(app, ["analyze", *files, "--format", fmt])
+    assert out.exit_code == 1, out.output
+    assert isinstance(out.exception, SystemExit)
+    assert f"{bad}:" in out.stderr and "contacts[0].limb" in out.stderr
+    assert f"{missing}: error: cannot read the file" in out.stderr
+    if fmt == "table":
+        assert out.stdout.count("subspace dimensions") == 2
+        assert "fivebar-a" in out.stdout and "fivebar-b" in out.stdout
+    elif fmt == "json":
+        assert [d["name"] for d in _strict_json(out.stdout)] == ["fivebar-a", "fivebar-b"]
+    else:
+        assert [_strict_json(x)["name"] for x in out.stdout.splitlines()] == ["fivebar-a", "fivebar-b"]
+
+
+def test_json_is_a_list_when_several_files_are_named_even_if_one_is_valid(runner, tmp_path):
+    out = runner.invoke(app, ["analyze", FIVEBAR_A, str(_bad_file(tmp_path)), "-f", "json"])
+    assert out.exit_code == 1
+    assert [d["name"] for d in _strict_json(out.stdout)] == ["fivebar-a"]
+    single = runner.invoke(app, ["analyze", FIVEBAR_A, "-f", "json"])
+    assert _strict_json(single.stdout)["name"] == "fivebar-a"  # one file named: an object
+
+
+def test_nothing_is_printed_when_no_file_is_valid(runner, tmp_path):
+    for fmt in ("table", "json", "jsonl"):
+        out = runner.invoke(app, ["analyze", str(_bad_file(tmp_path)), str(tmp_path / "nope.yaml"), "-f", fmt])
+        assert out.exit_code == 1 and out.stdout == "", out.output
+        assert len(out.stderr.splitlines()) == 2
+
+
+@pytest.mark.parametrize("fmt", ["table", "json", "jsonl"])
+def test_output_file_stays_all_or_nothing(runner, tmp_path, fmt):
+    target = tmp_path / "out.txt"
+    target.write_text("before\n")
+    out = runner.invoke(app, ["analyze", FIVEBAR_A, str(_bad_file(tmp_path)), "-f", fmt, "-o", str(target)])
+    assert out.exit_code == 1 and out.stdout == ""
+    assert target.read_text() == "before\n"
+    # "-o -" is standard output, which carries the valid results
+    out = runner.invoke(app, ["analyze", FIVEBAR_A, str(_bad_file(tmp_path)), "-f", "jsonl", "-o", "-"])
+    assert out.exit_code == 1 and _strict_json(out.stdout)["name"] == "fivebar-a"
+
+
+def test_the_issue_pipeline_writes_the_valid_file_and_reports_the_missing_one(tmp_path):
+    """``manip analyze specs/fivebar_a.yaml missing.yaml --format jsonl``, as a shell runs it:
+    the line of the valid file on stdout, the missing one on stderr only, exit 1."""
+    done = subprocess.run(
+        [sys.executable, "-m", "manipcli", "analyze", "specs/fivebar_a.yaml", "missing.yaml", "--format", "jsonl"],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        check=False,
+    )
+    assert done.returncode == 1, done.stderr
+    (line,) = done.stdout.splitlines()
+    assert _strict_json(line)["file"] == "specs/fivebar_a.yaml"
+    assert done.stderr == "missing.yaml: error: cannot read the file: No such file or directory\n"

@@ -152,4 +152,11 @@ def test_corpus_in_a_real_process():
         )
         assert proc.returncode == 1, proc.stderr
         assert "Traceback" not in proc.stderr and "internal error" not in proc.stderr, proc.stderr
-        assert proc.stdout == ""
+        if command == ["validate"]:
+            assert proc.stdout == ""
+            continue
+        # the valid files are analysed all the same, and only they: a line each
+        errors = [ln for ln in proc.stderr.splitlines() if ": warning: " not in ln]
+        bad = {str(p) for p in CORPUS_FILES if any(ln.startswith(f"{p}:") for ln in errors)}
+        printed = [json.loads(line)["file"] for line in proc.stdout.splitlines()]
+        assert bad and printed == [str(p) for p in CORPUS_FILES if str(p) not in bad]
