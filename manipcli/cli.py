@@ -134,6 +134,7 @@ class Format(StrEnum):
     table = "table"
     json = "json"
     jsonl = "jsonl"
+    csv = "csv"
 
 
 FILES = Annotated[list[str], typer.Argument(metavar="FILE...", help="Mechanism files; - reads standard input.")]
@@ -176,6 +177,10 @@ def _analysis_text(results: "list[Result]", format: Format, directions: bool, *,
 
         width = output_width(to_file=to_file)
         return "".join(render_tables(r, width) for r in results)
+    if format is Format.csv:
+        from .batch import csv_text
+
+        return csv_text(results)
     from .result import dumps
 
     if format is Format.jsonl:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import csv
+import io
 import json
 import subprocess
 import sys
@@ -12,6 +14,7 @@ from numpy.testing import assert_allclose
 from typer.testing import CliRunner
 
 import manipcli
+import manipcli.analysis
 from manipcli.cli import app
 from manipcli.golden import compare
 
@@ -305,7 +308,7 @@ def _bad_file(tmp_path):
     return bad
 
 
-@pytest.mark.parametrize("fmt", ["table", "json", "jsonl"])
+@pytest.mark.parametrize("fmt", ["table", "json", "jsonl", "csv"])
 def test_a_bad_file_does_not_suppress_the_results_of_the_good_ones(runner, tmp_path, fmt):
     bad, missing = _bad_file(tmp_path), tmp_path / "missing.yaml"
     files = [FIVEBAR_A, str(bad), str(SPECS / "fivebar_b.yaml"), str(missing)]
@@ -319,8 +322,10 @@ def test_a_bad_file_does_not_suppress_the_results_of_the_good_ones(runner, tmp_p
         assert "fivebar-a" in out.stdout and "fivebar-b" in out.stdout
     elif fmt == "json":
         assert [d["name"] for d in _strict_json(out.stdout)] == ["fivebar-a", "fivebar-b"]
-    else:
+    elif fmt == "jsonl":
         assert [_strict_json(x)["name"] for x in out.stdout.splitlines()] == ["fivebar-a", "fivebar-b"]
+    else:
+        assert [row["name"] for row in csv.DictReader(io.StringIO(out.stdout))] == ["fivebar-a", "fivebar-b"]
 
 
 def test_json_is_a_list_when_several_files_are_named_even_if_one_is_valid(runner, tmp_path):
@@ -332,13 +337,13 @@ def test_json_is_a_list_when_several_files_are_named_even_if_one_is_valid(runner
 
 
 def test_nothing_is_printed_when_no_file_is_valid(runner, tmp_path):
-    for fmt in ("table", "json", "jsonl"):
+    for fmt in ("table", "json", "jsonl", "csv"):
         out = runner.invoke(app, ["analyze", str(_bad_file(tmp_path)), str(tmp_path / "nope.yaml"), "-f", fmt])
         assert out.exit_code == 1 and out.stdout == "", out.output
         assert len(out.stderr.splitlines()) == 2
 
 
-@pytest.mark.parametrize("fmt", ["table", "json", "jsonl"])
+@pytest.mark.parametrize("fmt", ["table", "json", "jsonl", "csv"])
 def test_output_file_stays_all_or_nothing(runner, tmp_path, fmt):
     target = tmp_path / "out.txt"
     target.write_text("before\n")
@@ -364,3 +369,83 @@ def test_the_issue_pipeline_writes_the_valid_file_and_reports_the_missing_one(tm
     (line,) = done.stdout.splitlines()
     assert _strict_json(line)["file"] == "specs/fivebar_a.yaml"
     assert done.stderr == "missing.yaml: error: cannot read the file: No such file or directory\n"
+
+
+# --- one CSV row per file ------------------------------------------------------------------------
+
+
+def _csv_rows(text: str) -> list[dict[str, str]]:
+    return list(csv.DictReader(io.StringIO(text)))
+
+
+def test_csv_has_one_row_per_file_with_dimensions_and_statistics(runner):
+    files = [str(SPECS / f"{s}.yaml") for s in ("fivebar_a", "stewart", "door")]
+    out = runner.invoke(app, ["analyze", *files, "--format", "csv"])
+    assert out.exit_code == 0, out.output
+    rows = _csv_rows(out.stdout)
+    assert [r["file"] for r in rows] == files
+    data = [manipcli.analyze(f).to_dict() for f in files]
+    for row, d in zip(rows, data, strict=True):
+        assert row["name"] == d["name"] and row["planar"] == ("true" if d["planar"] else "false")
+        for group in ("sizes", "mobility", "statics"):
+            for key, value in d[group].items():
+                assert int(row[f"{group}.{key}"]) == value, (group, key)
+        for name in manipcli.analysis.INDEX_NAMES:
+            lam = np.array(d[name]["eigenvalues"])
+            zero = d[name]["zero"]
+            assert row[f"{name}.zero"] == str(zero) and row[f"{name}.infinite"] == str(d[name]["infinite"])
+            assert [float(x) for x in row[f"{name}.eigenvalues"].split(";") if x] == lam.tolist()
+            nonzero = lam[: len(lam) - zero]
+            if len(nonzero):  # by hand: the smallest and largest non-zero, their ratio, prod sqrt
+                assert float(row[f"{name}.min"]) == pytest.approx(nonzero.min(), rel=1e-14)
+                assert float(row[f"{name}.max"]) == pytest.approx(nonzero.max(), rel=1e-14)
+                assert float(row[f"{name}.isotropy"]) == pytest.approx(nonzero.min() / nonzero.max(), rel=1e-14)
+                assert float(row[f"{name}.volume"]) == pytest.approx(np.prod(np.sqrt(nonzero)), rel=1e-13)
+    # five-bar case a: the paper's kinematic eigenvalues 13.4 and 0.6
+    assert float(rows[0]["kinematic.max"]) == pytest.approx(13.4, abs=1e-4)
+    assert float(rows[0]["kinematic.min"]) == pytest.approx(0.6, abs=1e-4)
+
+
+def test_csv_cells_are_the_sweep_csv_cells_of_the_same_configuration(runner):
+    """A sweep of one point at the file's own configuration writes the same cells, under the
+    same column names, as the per-file CSV: one definition of the statistics for both."""
+    analysed = _csv_rows(runner.invoke(app, ["analyze", FIVEBAR_A, "-f", "csv"]).stdout)[0]
+    swept = runner.invoke(app, ["sweep", FIVEBAR_A, "--vary", "j1=0.587204:0.587204:1", "--vary", "j5=2.399493:2.399493:1"])
+    assert swept.exit_code == 0, swept.output
+    point = _csv_rows(swept.stdout)[0]
+    shared = [c for c in point if c.split(".")[0] in manipcli.analysis.INDEX_NAMES or c.startswith(("mobility.", "statics."))]
+    assert len(shared) > 40
+    assert set(shared) <= set(analysed)
+    for c in shared:
+        if c.endswith((".eigenvalues", ".min", ".max", ".isotropy", ".volume")):
+            got = [float(x) for x in analysed[c].split(";") if x]
+            want = [float(x) for x in point[c].split(";") if x]
+            assert got == pytest.approx(want, rel=1e-9), c  # the sweep closes the chain anew
+        else:
+            assert analysed[c] == point[c], c
+
+
+def test_csv_of_different_kinds_shares_one_header(runner, tmp_path):
+    """Planar and spatial files, other joints: one header, no column of one joint or one
+    task space; a name with a comma and a quote is quoted as CSV asks."""
+    quoted = tmp_path / "quoted.yaml"
+    quoted.write_text((SPECS / "fivebar_a.yaml").read_text().replace("name: fivebar-a", "name: 'five, \"a\"'"))
+    files = [str(SPECS / "stewart.yaml"), str(quoted), str(SPECS / "puma560_standard_deg.yaml")]
+    out = runner.invoke(app, ["analyze", *files, "-f", "csv"])
+    assert out.exit_code == 0, out.output
+    lines = out.stdout.splitlines()
+    assert len(lines) == 4
+    rows = _csv_rows(out.stdout)
+    assert [r["name"] for r in rows] == ["stewart", 'five, "a"', rows[2]["name"]]
+    assert all(None not in r and all(v is not None for v in r.values()) for r in rows)  # no ragged row
+    header = next(csv.reader(io.StringIO(out.stdout)))
+    assert header[:3] == ["file", "name", "planar"]
+    assert not any(c.startswith(("j", "object.")) for c in header)
+    assert [r["planar"] for r in rows] == ["false", "true", "false"]
+
+
+def test_csv_header_is_the_union_of_the_columns():
+    from manipcli import batch
+
+    rows = [{"file": "a", "name": "x", "mobility.dof": "1"}, {"file": "b", "name": "y", "length_unit": "mm"}]
+    assert batch.header(rows)[:4] == ["file", "name", "mobility.dof", "length_unit"]
