@@ -23,12 +23,14 @@ from . import __version__
 from .analysis import DEFAULT_TOL, INDEX_NAMES, MIN_TOL
 from .errors import FileError, InputError, ManipError
 from .golden import DEFAULT_ATOL, DEFAULT_RTOL
+from .usage import HELP_OPTIONS, Command, Group
 
 if TYPE_CHECKING:  # pragma: no cover
     from .result import Result
 
 app = typer.Typer(
-    add_completion=False,
+    cls=Group,
+    context_settings={"help_option_names": HELP_OPTIONS},
     no_args_is_help=True,
     pretty_exceptions_enable=False,
     help="Mobility and manipulability of cooperating robots and closed chains with passive joints.",
@@ -137,16 +139,30 @@ class Format(StrEnum):
     csv = "csv"
 
 
-FILES = Annotated[list[str], typer.Argument(metavar="FILE...", help="Mechanism files; - reads standard input.")]
+FILES = Annotated[list[str], typer.Argument(metavar="FILE", help="Mechanism files; - reads standard input.")]
 FILE = Annotated[str, typer.Argument(metavar="FILE", help="Mechanism file; - reads standard input.")]
-TOL = Annotated[float, typer.Option(help="Relative tolerance of the rank decisions (× max(1, σ_max) of the constraint).")]
-OUTPUT = Annotated[Path | None, typer.Option("--output", "-o", help="Write to this file (atomically); - is standard output.")]
+TOL = Annotated[
+    float,
+    typer.Option(metavar="T", help="Relative tolerance of the rank decisions (× max(1, σ_max) of the constraint)."),
+]
+OUTPUT = Annotated[
+    Path | None,
+    typer.Option("--output", "-o", metavar="OUT", help="Write to this file (atomically); - is standard output."),
+]
 
 
-@app.command()
+@app.command(cls=Command)
 def analyze(
     files: FILES,
-    format: Annotated[Format, typer.Option("--format", "-f", help="Output format.")] = Format.table,
+    format: Annotated[
+        Format,
+        typer.Option(
+            "--format",
+            "-f",
+            metavar="FORMAT",
+            help="table; json: an object, a list for several files; jsonl: a line per file; csv: a row per file.",
+        ),
+    ] = Format.table,
     tol: TOL = DEFAULT_TOL,
     directions: Annotated[
         bool, typer.Option("--directions", help="Include principal directions in task and joint space.")
@@ -190,7 +206,7 @@ def _analysis_text(results: "list[Result]", format: Format, directions: bool, *,
     return dumps([r.to_dict(directions) for r in results]) + "\n"
 
 
-@app.command()
+@app.command(cls=Command)
 def validate(files: FILES) -> None:
     """Check mechanism files; print nothing but the problems; exit 0 when all are valid."""
     from .api import load
@@ -211,10 +227,12 @@ class MatrixFormat(StrEnum):
     json = "json"
 
 
-@app.command()
+@app.command(cls=Command)
 def matrices(
     file: FILE,
-    format: Annotated[MatrixFormat, typer.Option("--format", "-f", help="Output format.")] = MatrixFormat.table,
+    format: Annotated[
+        MatrixFormat, typer.Option("--format", "-f", metavar="FORMAT", help="table or json.")
+    ] = MatrixFormat.table,
     output: OUTPUT = None,
 ) -> None:
     """The assembled J~, G~, H, J_a, J_p and G, with row and column labels."""
@@ -236,7 +254,7 @@ def matrices(
     _write(render_matrices(data), output)
 
 
-@app.command()
+@app.command(cls=Command)
 def schema(output: OUTPUT = None) -> None:
     """The JSON Schema of the mechanism file, for editors' YAML language servers."""
     from .result import dumps
@@ -245,14 +263,17 @@ def schema(output: OUTPUT = None) -> None:
     _write(dumps(json_schema()) + "\n", output)
 
 
-@app.command()
+@app.command(cls=Command)
 def check(
     file: FILE,
-    golden: Annotated[Path, typer.Option("--golden", "-g", help="Stored result (JSON of manip analyze).")],
-    rtol: Annotated[float, typer.Option(help="Relative tolerance of numbers.")] = DEFAULT_RTOL,
-    atol: Annotated[float, typer.Option(help="Absolute tolerance of numbers.")] = DEFAULT_ATOL,
+    golden: Annotated[
+        Path, typer.Option("--golden", "-g", metavar="GOLDEN.json", help="Stored result (JSON of manip analyze).")
+    ],
+    rtol: Annotated[float, typer.Option(metavar="R", help="Relative tolerance of numbers.")] = DEFAULT_RTOL,
+    atol: Annotated[float, typer.Option(metavar="A", help="Absolute tolerance of numbers.")] = DEFAULT_ATOL,
     tol: Annotated[
-        float | None, typer.Option(help="Rank tolerance of the re-run (default: the one stored in the result).")
+        float | None,
+        typer.Option(metavar="T", help="Rank tolerance of the re-run (default: the one stored in the result)."),
     ] = None,
 ) -> None:
     """Re-run the analysis and compare it with a stored result, key by key; exit 1 on a difference."""
@@ -284,22 +305,26 @@ class SweepFormat(StrEnum):
     jsonl = "jsonl"
 
 
-@app.command()
+@app.command(cls=Command)
 def sweep(
     file: FILE,
     vary: Annotated[
         list[str],
-        typer.Option("--vary", "-v", metavar="JOINT=START:STOP:N", help="A joint to vary (file's angle unit); repeat for a grid."),
+        typer.Option(
+            "--vary", metavar="JOINT=START:STOP:N", help="A joint to vary (file's angle unit); repeat for a grid."
+        ),
     ],
-    format: Annotated[SweepFormat, typer.Option("--format", "-f", help="Output format.")] = SweepFormat.csv,
-    tol: Annotated[float, typer.Option(help="Relative tolerance of the rank decisions.")] = DEFAULT_TOL,
-    jobs: Annotated[int, typer.Option("--jobs", "-j", min=1, help="Processes for the analysis.")] = 1,
+    format: Annotated[
+        SweepFormat, typer.Option("--format", "-f", metavar="FORMAT", help="csv, json or jsonl.")
+    ] = SweepFormat.csv,
+    tol: Annotated[float, typer.Option(metavar="T", help="Relative tolerance of the rank decisions.")] = DEFAULT_TOL,
+    jobs: Annotated[int, typer.Option("--jobs", "-j", metavar="N", help="Processes for the analysis (1 or more).")] = 1,
     output: OUTPUT = None,
     plot: Annotated[
-        Path | None, typer.Option("--plot", help="Also draw a map of the sweep (.png, .svg, .pdf).")
+        Path | None, typer.Option("--plot", metavar="IMAGE", help="Also draw a map of the sweep (.png, .svg, .pdf).")
     ] = None,
     plot_value: Annotated[
-        str, typer.Option("--plot-value", help="Column to map with --plot.")
+        str, typer.Option("--plot-value", metavar="COLUMN", help="Column to map with --plot.")
     ] = "kinematic.isotropy",
 ) -> None:
     """Analyse a grid of configurations: closes the chains at every point, then analyses it."""
@@ -311,6 +336,8 @@ def sweep(
     from .sweep import Sweep, Vary, check_grid, sweep_text
 
     _check_tol(tol)
+    if jobs < 1:
+        raise typer.BadParameter("must be at least 1", param_hint="--jobs")
     try:
         specs = [Vary.parse(v) for v in vary]
         check_grid(specs)
@@ -427,9 +454,14 @@ class Part(StrEnum):
     rotation = "rotation"
 
 
-IMAGE = Annotated[Path, typer.Option("--output", "-o", help="Image to write: .png, .svg or .pdf.", show_default=False)]
-SIZE = Annotated[str | None, typer.Option(help="Figure size WIDTH,HEIGHT in inches.", show_default=False)]
-DPI = Annotated[float, typer.Option(help="Pixels per inch of a PNG.")]
+IMAGE = Annotated[
+    Path,
+    typer.Option("--output", "-o", metavar="IMAGE", help="Image to write: .png, .svg or .pdf.", show_default=False),
+]
+SIZE = Annotated[
+    str | None, typer.Option(metavar="W,H", help="Figure size: width and height in inches.", show_default=False)
+]
+DPI = Annotated[float, typer.Option(metavar="DPI", help="Pixels per inch of a PNG.")]
 
 
 def _parsed(parse: Callable[[Any], Any], value: Any, flag: str) -> Any:
@@ -461,15 +493,16 @@ def _need_matplotlib() -> None:
         raise typer.Exit(1) from None
 
 
-@app.command()
+@app.command(cls=Command)
 def plot(
-    files: Annotated[list[str], typer.Argument(metavar="FILE...", help="Mechanism files, drawn side by side.")],
+    files: Annotated[list[str], typer.Argument(metavar="FILE", help="Mechanism files, drawn side by side.")],
     output: IMAGE,
     ellipse: Annotated[
         list[str] | None,
         typer.Option(
             "--ellipse",
             "-e",
+            metavar="INDEX",
             help="Index to draw (repeat or comma-separate): "
             + ", ".join(INDEX_NAMES)
             + ", all, none. (default: kinematic, active_force, passive_force)",
@@ -479,13 +512,19 @@ def plot(
     scale: Annotated[
         list[str] | None,
         typer.Option(
+            metavar="SCALE",
             help="Length units per unit of twist or wrench: NUMBER for every ellipse, or INDEX=NUMBER "
             "(repeatable). (default: a round number per index, shared by all panels)",
             show_default=False,
         ),
     ] = None,
     part: Annotated[
-        Part, typer.Option(help="Components drawn of a spatial twist or wrench (planar: translation).")
+        Part,
+        typer.Option(
+            metavar="PART",
+            help="translation or rotation: the components drawn of a spatial twist or wrench "
+            "(a planar one: translation).",
+        ),
     ] = Part.translation,
     size: SIZE = None,
     dpi: DPI = 150.0,
@@ -494,7 +533,7 @@ def plot(
         bool, typer.Option("--axes/--no-axes", help="Draw the projected principal vectors as diameters.")
     ] = True,
     info: Annotated[bool, typer.Option("--info/--no-info", help="Write the eigenvalues in each panel.")] = True,
-    tol: Annotated[float, typer.Option(help="Relative tolerance of the rank decisions.")] = DEFAULT_TOL,
+    tol: Annotated[float, typer.Option(metavar="T", help="Relative tolerance of the rank decisions.")] = DEFAULT_TOL,
 ) -> None:
     """Draw planar or spatial mechanisms with their manipulability ellipses, side by side on shared scales."""
     from .figure import parse_size
@@ -522,20 +561,23 @@ def plot(
         _fail(exc, "manip")
 
 
-@app.command("plot-sweep")
+@app.command("plot-sweep", cls=Command)
 def plot_sweep(
     sweep: Annotated[Path, typer.Argument(metavar="SWEEP.csv", help="The CSV written by manip sweep.")],
     output: IMAGE,
     value: Annotated[
-        str, typer.Option(help="Column to map: INDEX.STAT, STAT one of min, max, isotropy, volume.")
+        str,
+        typer.Option(metavar="COLUMN", help="Column to map: INDEX.STAT, STAT one of min, max, isotropy, volume."),
     ] = "kinematic.isotropy",
-    x: Annotated[str | None, typer.Option("--x", help="Varied joint on the horizontal axis.")] = None,
-    y: Annotated[str | None, typer.Option("--y", help="Varied joint on the vertical axis.")] = None,
+    x: Annotated[str | None, typer.Option("--x", metavar="JOINT", help="Varied joint on the horizontal axis.")] = None,
+    y: Annotated[str | None, typer.Option("--y", metavar="JOINT", help="Varied joint on the vertical axis.")] = None,
     workspace: Annotated[
         bool, typer.Option("--workspace", help="Place points at the reference point (object.x, object.y).")
     ] = False,
     log: Annotated[bool, typer.Option("--log", help="Logarithmic colour scale.")] = False,
-    title: Annotated[str | None, typer.Option(help="Title. (default: the value)", show_default=False)] = None,
+    title: Annotated[
+        str | None, typer.Option(metavar="TEXT", help="Title. (default: the value)", show_default=False)
+    ] = None,
     size: SIZE = None,
     dpi: DPI = 150.0,
 ) -> None:
