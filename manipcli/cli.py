@@ -23,7 +23,7 @@ from . import __version__
 from .analysis import DEFAULT_TOL, INDEX_NAMES, MIN_TOL
 from .errors import FileError, InputError, ManipError
 from .golden import DEFAULT_ATOL, DEFAULT_RTOL
-from .usage import HELP_OPTIONS, Command, Group
+from .usage import HELP_OPTIONS, PROG, Command, Group, fail_usage
 
 if TYPE_CHECKING:  # pragma: no cover
     from .result import Result
@@ -70,9 +70,7 @@ def _fail(exc: ManipError, file: str) -> NoReturn:
 
 def _check_tol(tol: float) -> None:
     if not MIN_TOL <= tol < 1:
-        raise typer.BadParameter(
-            f"must be a number from {MIN_TOL:.3g} (the machine precision) to below 1", param_hint="--tol"
-        )
+        fail_usage("--tol", f"{tol:g}", f"must be a number from {MIN_TOL:.3g} (the machine precision) to below 1")
 
 
 def _write(text: str, output: Path | None) -> None:
@@ -279,8 +277,9 @@ def check(
     """Re-run the analysis and compare it with a stored result, key by key; exit 1 on a difference."""
     from .golden import check as run
 
-    if not (rtol >= 0 and atol >= 0):  # also refuses nan
-        raise typer.BadParameter("tolerances must be non-negative numbers", param_hint="--rtol/--atol")
+    for flag, value in (("--rtol", rtol), ("--atol", atol)):
+        if not value >= 0:  # also refuses nan
+            fail_usage(flag, f"{value:g}", "must be a non-negative number")
     if tol is not None:
         _check_tol(tol)
     try:
@@ -337,17 +336,27 @@ def sweep(
 
     _check_tol(tol)
     if jobs < 1:
-        raise typer.BadParameter("must be at least 1", param_hint="--jobs")
+        fail_usage("--jobs", str(jobs), "must be at least 1")
+    specs = []
+    for text in vary:
+        try:
+            specs.append(Vary.parse(text))
+        except ValueError as exc:  # its message starts with the text: "'j1=0:1' is not ..."
+            fail_usage("--vary", text, str(exc).removeprefix(f"{text!r}: ").removeprefix(f"{text!r} is "))
     try:
-        specs = [Vary.parse(v) for v in vary]
         check_grid(specs)
     except ValueError as exc:
-        raise typer.BadParameter(str(exc), param_hint="--vary") from None
+        fail_usage("--vary", None, str(exc))
     if plot is not None and format is not SweepFormat.csv:
-        raise typer.BadParameter("--plot draws from the CSV rows: use --format csv (the default)", param_hint="--plot")
+        fail_usage("--plot", str(plot), "the map is drawn from the CSV rows: use --format csv (the default)")
     shown = _shown(file)
     try:
-        sw = Sweep(load(file), specs, tol=tol)
+        loaded = load(file)
+    except ManipError as exc:
+        _fail(exc, shown)
+    _check_varied(loaded.kinematics.structure.joint_names, vary, specs, shown)
+    try:
+        sw = Sweep(loaded, specs, tol=tol)
     except ManipError as exc:
         _fail(exc, shown)
     from concurrent.futures.process import BrokenProcessPool
@@ -389,6 +398,17 @@ def sweep(
         if executor is not None:
             # the chunks not started are cancelled (an error, a signal); the running ones end
             executor.shutdown(wait=True, cancel_futures=True)
+
+
+def _check_varied(names: list[str], texts: list[str], specs: list[Any], shown: str) -> None:
+    """Each ``--vary`` names a joint of the mechanism, and no joint twice (usage errors)."""
+    seen: set[str] = set()
+    for text, spec in zip(texts, specs, strict=True):
+        if spec.joint not in names:
+            fail_usage("--vary", text, f"no joint named {spec.joint!r} in {shown} (joints: {', '.join(names)})")
+        if spec.joint in seen:
+            fail_usage("--vary", text, f"the joint {spec.joint!r} is varied twice")
+        seen.add(spec.joint)
 
 
 def _progress(
@@ -469,7 +489,7 @@ def _parsed(parse: Callable[[Any], Any], value: Any, flag: str) -> Any:
     try:
         return parse(value)
     except ValueError as exc:
-        raise typer.BadParameter(str(exc), param_hint=flag) from None
+        fail_usage(flag, None, str(exc))
 
 
 def _image(output: Path, dpi: float) -> None:
@@ -478,18 +498,18 @@ def _image(output: Path, dpi: float) -> None:
     try:
         image_format(output)
     except ManipError as exc:
-        raise typer.BadParameter(str(exc).removeprefix(f"{output}: "), param_hint="--output") from None
+        fail_usage("--output", str(output), str(exc).removeprefix(f"{output}: "))
     if not 1 <= dpi <= 2000:
-        raise typer.BadParameter("must be between 1 and 2000", param_hint="--dpi")
+        fail_usage("--dpi", f"{dpi:g}", "must be between 1 and 2000")
 
 
-def _need_matplotlib() -> None:
+def _need_matplotlib(command: str) -> None:
     from .figure import require_matplotlib
 
     try:
         require_matplotlib()
     except ManipError as exc:
-        _echo(f"manip: error: {exc}", err=True)
+        _echo(f"{PROG} {command}: error: {exc}", err=True)
         raise typer.Exit(1) from None
 
 
@@ -544,11 +564,20 @@ def plot(
     names = _parsed(parse_ellipses, ellipse, "--ellipse")
     scales = _parsed(parse_scales, scale, "--scale")
     _check_tol(tol)
-    _need_matplotlib()
+    _need_matplotlib("plot")
     from .figure import save_figure
     from .picture import plot_mechanisms
 
     results = analyze_all(files, tol)
+    if part is Part.rotation:
+        planar = [r.file for r in results if r.mechanism.planar]
+        if planar:
+            fail_usage(
+                "--part",
+                part.value,
+                f"{planar[0]} is planar: the rotational part of a planar twist or wrench is a single "
+                "number (wz or mz); draw --part translation",
+            )
     try:
         fig = plot_mechanisms(
             results, ellipses=names, scale=scales, part=part.value, labels=labels, semi_axes=axes, info=info,
@@ -558,7 +587,8 @@ def plot(
     except FileError as exc:
         _fail(exc, str(output))
     except ManipError as exc:
-        _fail(exc, "manip")
+        _echo(f"{PROG} plot: error: {exc}", err=True)
+        raise typer.Exit(1) from None
 
 
 @app.command("plot-sweep", cls=Command)
@@ -587,8 +617,13 @@ def plot_sweep(
     _image(output, dpi)
     figsize = _parsed(parse_size, size, "--size")
     if workspace and (x is not None or y is not None):
-        raise typer.BadParameter("--workspace places points by position; it takes no --x or --y", param_hint="--workspace")
-    _need_matplotlib()
+        fail_usage("--workspace", None, "places points by position; it takes no --x or --y")
+    if (x is None) != (y is None):
+        fail_usage("--x" if x is not None else "--y", None, "name the joints of both axes (--x and --y), or of neither")
+    if x is not None and x == y:
+        fail_usage("--y", y, "the horizontal and the vertical axis name the same joint")
+    _check_sweep_columns(sweep, value, x, y)
+    _need_matplotlib("plot-sweep")
     from .figure import save_figure
     from .sweepmap import plot_sweep as draw
 
@@ -600,6 +635,29 @@ def plot_sweep(
     except ManipError as exc:
         _echo(f"{sweep}: error: {str(exc).removeprefix(f'{sweep}: ')}", err=True)
         raise typer.Exit(1) from None
+
+
+def _check_sweep_columns(sweep: Path, value: str, x: str | None, y: str | None) -> None:
+    """``--value``, ``--x`` and ``--y`` name columns of the sweep's header (usage errors); a file
+    that cannot be read as a sweep is left to the drawing, which says why."""
+    import csv
+
+    try:
+        with open(sweep, encoding="utf-8", newline="") as fh:
+            header = next(csv.reader(fh), None)
+    except (OSError, UnicodeDecodeError, csv.Error, ValueError):
+        return
+    if not header or "point" not in header or "status" not in header:
+        return
+    from .sweepmap import SWEEP_STATS
+
+    joints = header[header.index("point") + 1 : header.index("status")]
+    if value not in header or value == "point" or value in joints:
+        stats = [c for c in header if "." in c and c.rsplit(".", 1)[1] in SWEEP_STATS]
+        fail_usage("--value", value, f"no such column in {sweep}; choose one of: {', '.join(stats) or 'none'}")
+    for flag, name in (("--x", x), ("--y", y)):
+        if name is not None and name not in joints:
+            fail_usage(flag, name, f"not a joint of {sweep} (joints: {', '.join(joints)})")
 
 
 # --- entry point -------------------------------------------------------------------------------

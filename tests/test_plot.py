@@ -348,17 +348,20 @@ def test_sweep_of_one_joint_is_a_curve(tmp_path):
 @pytest.mark.parametrize(
     ("args", "message"),
     [
-        (["--value", "kinematic.speed"], "no column 'kinematic.speed'"),
+        (["--value", "kinematic.speed"], "--value kinematic.speed: no such column"),
         (["--value", "kinematic.eigenvalues"], "holds no numbers"),
-        (["--x", "j1", "--y", "j9"], "'j9' is not a joint of the sweep"),
-        (["--x", "j1"], "name the joints of both the horizontal and the vertical axis, or of neither"),
-        (["--x", "j1", "--y", "j1"], "the horizontal and the vertical axis name the same joint"),
+        (["--x", "j1", "--y", "j9"], "--y j9: not a joint of"),
+        (["--x", "j1"], "--x: name the joints of both axes (--x and --y), or of neither"),
+        (["--x", "j1", "--y", "j1"], "--y j1: the horizontal and the vertical axis name the same joint"),
     ],
 )
 def test_sweep_errors_are_messages(tmp_path, runner, sweep_csv, args, message):
     out = runner.invoke(app, ["plot-sweep", str(sweep_csv), "-o", str(tmp_path / "x.png"), *args])
-    assert out.exit_code == 1, out.output
-    assert message in out.stderr and out.stderr.startswith(f"{sweep_csv}: error: ")
+    # a value that names no column or joint of the sweep is a usage error (2), the rest the file's (1)
+    usage = message.startswith("--")
+    assert out.exit_code == (2 if usage else 1), out.output
+    prefix = "manip plot-sweep: error: " if usage else f"{sweep_csv}: error: "
+    assert message in out.stderr and out.stderr.startswith(prefix)
     assert "Traceback" not in out.output and not (tmp_path / "x.png").exists()
 
 
@@ -417,7 +420,7 @@ def test_missing_matplotlib_is_a_message(monkeypatch, tmp_path, runner, sweep_cs
         (["-o", "x.png", "--ellipse", "kinematics"], 2, "unknown index 'kinematics'"),
         (["-o", "x.png", "--scale", "kinematic=-1"], 2, "positive"),
         (["-o", "x.png", "--size", "big"], 2, "WIDTH,HEIGHT"),
-        (["-o", "x.png", "--part", "rotation"], 1, "rotational part of a planar twist"),
+        (["-o", "x.png", "--part", "rotation"], 2, "rotational part of a planar twist"),
         (["-o", "nowhere/x.png"], 1, "nowhere/x.png: error: cannot write the output: No such file or directory"),
     ],
 )
@@ -509,7 +512,7 @@ def test_parse_scales_rejects(values, message):
 def test_the_cli_names_the_option_of_a_bad_value(tmp_path, runner, args, flag):
     out = runner.invoke(app, ["plot", FIVEBAR[0], "-o", str(tmp_path / "x.png"), *args])
     assert out.exit_code == 2, out.output
-    assert f"Invalid value for {flag}: " in out.output
+    assert out.stderr.startswith(f"manip plot: error: {flag}: ")
     assert not (tmp_path / "x.png").exists()
 
 

@@ -268,7 +268,7 @@ def test_sweep_command_errors():
     out = runner.invoke(app, ["sweep", str(FIVEBAR), "--vary", "j1=0:1"])
     assert out.exit_code == 2
     out = runner.invoke(app, ["sweep", str(FIVEBAR), "--vary", "j9=0:1:3"])
-    assert out.exit_code == 1 and "no joint" in out.stderr and "Traceback" not in out.output
+    assert out.exit_code == 2 and "no joint" in out.stderr and "Traceback" not in out.output
 
 
 def test_sweep_refuses_unilateral_contacts(tmp_path):
