@@ -23,12 +23,15 @@ from . import __version__
 from .analysis import DEFAULT_TOL, INDEX_NAMES, MIN_TOL
 from .errors import FileError, InputError, ManipError
 from .golden import DEFAULT_ATOL, DEFAULT_RTOL
+from .usage import HELP_OPTIONS, PROG, Command, Group, fail_usage
 
 if TYPE_CHECKING:  # pragma: no cover
+    from .errors import Problem
     from .result import Result
 
 app = typer.Typer(
-    add_completion=False,
+    cls=Group,
+    context_settings={"help_option_names": HELP_OPTIONS},
     no_args_is_help=True,
     pretty_exceptions_enable=False,
     help="Mobility and manipulability of cooperating robots and closed chains with passive joints.",
@@ -68,9 +71,7 @@ def _fail(exc: ManipError, file: str) -> NoReturn:
 
 def _check_tol(tol: float) -> None:
     if not MIN_TOL <= tol < 1:
-        raise typer.BadParameter(
-            f"must be a number from {MIN_TOL:.3g} (the machine precision) to below 1", param_hint="--tol"
-        )
+        fail_usage("--tol", f"{tol:g}", f"must be a number from {MIN_TOL:.3g} (the machine precision) to below 1")
 
 
 def _write(text: str, output: Path | None) -> None:
@@ -83,9 +84,9 @@ def _write(text: str, output: Path | None) -> None:
         _fail(exc, str(output))
 
 
-def analyze_all(files: list[str], tol: float) -> "list[Result]":
-    """Analyse every file, reporting each one's problems and warnings on standard error; exit 1
-    (after all files) if any failed, so that nothing is written for a partial batch."""
+def analyze_each(files: list[str], tol: float) -> "tuple[list[Result], bool]":
+    """Analyse every file, reporting each one's problems and warnings on standard error: the
+    results of the valid files, and whether any failed."""
     from .api import analyze as run
 
     results = []
@@ -97,9 +98,25 @@ def analyze_all(files: list[str], tol: float) -> "list[Result]":
             report(exc, _shown(file))
             failed = True
             continue
+        _file_warnings(result.file_warnings)
         for message in result.warnings:
             _echo(f"{result.file}: warning: {message}", err=True)
         results.append(result)
+    return results, failed
+
+
+def _file_warnings(warnings: "tuple[Problem, ...]") -> None:
+    """A file's own warnings on standard error, each at its place: ``FILE:LINE:COL: key: warning: ...``."""
+    from .loader import format_warning
+
+    for w in warnings:
+        _echo(format_warning(w), err=True)
+
+
+def analyze_all(files: list[str], tol: float) -> "list[Result]":
+    """Analyse every file as :func:`analyze_each` does; exit 1 (after all files) if any failed,
+    so that nothing is written for a partial batch."""
+    results, failed = analyze_each(files, tol)
     if failed:
         raise typer.Exit(1)
     return results
@@ -127,18 +144,33 @@ class Format(StrEnum):
     table = "table"
     json = "json"
     jsonl = "jsonl"
+    csv = "csv"
 
 
-FILES = Annotated[list[str], typer.Argument(metavar="FILE...", help="Mechanism files; - reads standard input.")]
+FILES = Annotated[list[str], typer.Argument(metavar="FILE", help="Mechanism files; - reads standard input.")]
 FILE = Annotated[str, typer.Argument(metavar="FILE", help="Mechanism file; - reads standard input.")]
-TOL = Annotated[float, typer.Option(help="Relative tolerance of the rank decisions (× max(1, σ_max) of the constraint).")]
-OUTPUT = Annotated[Path | None, typer.Option("--output", "-o", help="Write to this file (atomically); - is standard output.")]
+TOL = Annotated[
+    float,
+    typer.Option(metavar="T", help="Relative tolerance of the rank decisions (× max(1, σ_max) of the constraint)."),
+]
+OUTPUT = Annotated[
+    Path | None,
+    typer.Option("--output", "-o", metavar="OUT", help="Write to this file (atomically); - is standard output."),
+]
 
 
-@app.command()
+@app.command(cls=Command)
 def analyze(
     files: FILES,
-    format: Annotated[Format, typer.Option("--format", "-f", help="Output format.")] = Format.table,
+    format: Annotated[
+        Format,
+        typer.Option(
+            "--format",
+            "-f",
+            metavar="FORMAT",
+            help="table; json: an object, a list for several files; jsonl: a line per file; csv: a row per file.",
+        ),
+    ] = Format.table,
     tol: TOL = DEFAULT_TOL,
     directions: Annotated[
         bool, typer.Option("--directions", help="Include principal directions in task and joint space.")
@@ -152,37 +184,53 @@ def analyze(
     ] = False,
     output: OUTPUT = None,
 ) -> None:
-    """Mobility dimensions and manipulability eigenvalues of each mechanism file."""
+    """Mobility dimensions and manipulability eigenvalues of each mechanism file.
+
+    Every valid file is analysed and printed; the problems of the others go to standard error,
+    and the exit status is then 1. With -o, a bad file means nothing is written.
+    """
+    _check_tol(tol)
+    to_file = output is not None and str(output) != "-"
+    results, failed = analyze_each(files, tol)
+    if failed and to_file:  # -o writes the whole batch or nothing
+        raise typer.Exit(1)
+    if results:
+        text = _analysis_text(
+            results, format, directions or joint_directions, joint_directions, several=len(files) > 1, to_file=to_file
+        )
+        _write(text, output)
+    if failed:
+        raise typer.Exit(1)
+
+
+def _analysis_text(
+    results: "list[Result]", format: Format, directions: bool, joint: bool, *, several: bool, to_file: bool
+) -> str:
+    """The output of ``manip analyze``; a JSON list when ``several`` files were named (whatever
+    number of them is valid), else one object. ``joint``: the table's principal axes also in
+    actuator space."""
     from .result import output_encoding
 
-    _check_tol(tol)
-    results = analyze_all(files, tol)
-    directions = directions or joint_directions
-    encoding = output_encoding(to_file=output is not None and str(output) != "-")
+    encoding = output_encoding(to_file=to_file)
     if format is Format.table:
         from .render import output_width, render_tables
 
-        width = output_width(to_file=output is not None and str(output) != "-")
-        _write(
-            "".join(
-                render_tables(r, width, directions=directions, joint=joint_directions, encoding=encoding)
-                for r in results
-            ),
-            output,
-        )
-        return
+        width = output_width(to_file=to_file)
+        return "".join(render_tables(r, width, directions=directions, joint=joint, encoding=encoding) for r in results)
+    if format is Format.csv:
+        from .batch import csv_text
+
+        return csv_text(results)
     from .result import dumps
 
     if format is Format.jsonl:
-        text = "".join(dumps(r.to_dict(directions), indent=None, encoding=encoding) + "\n" for r in results)
-    elif len(results) == 1:
-        text = dumps(results[0].to_dict(directions), encoding=encoding) + "\n"
-    else:
-        text = dumps([r.to_dict(directions) for r in results], encoding=encoding) + "\n"
-    _write(text, output)
+        return "".join(dumps(r.to_dict(directions), indent=None, encoding=encoding) + "\n" for r in results)
+    if not several:
+        return dumps(results[0].to_dict(directions), encoding=encoding) + "\n"
+    return dumps([r.to_dict(directions) for r in results], encoding=encoding) + "\n"
 
 
-@app.command()
+@app.command(cls=Command)
 def validate(files: FILES) -> None:
     """Check mechanism files; print nothing but the problems; exit 0 when all are valid."""
     from .api import load
@@ -190,7 +238,7 @@ def validate(files: FILES) -> None:
     failed = False
     for file in files:
         try:
-            load(file)
+            _file_warnings(load(file).warnings)
         except ManipError as exc:
             report(exc, _shown(file))
             failed = True
@@ -203,10 +251,12 @@ class MatrixFormat(StrEnum):
     json = "json"
 
 
-@app.command()
+@app.command(cls=Command)
 def matrices(
     file: FILE,
-    format: Annotated[MatrixFormat, typer.Option("--format", "-f", help="Output format.")] = MatrixFormat.table,
+    format: Annotated[
+        MatrixFormat, typer.Option("--format", "-f", metavar="FORMAT", help="table or json.")
+    ] = MatrixFormat.table,
     output: OUTPUT = None,
 ) -> None:
     """The assembled J~, G~, H, J_a, J_p and G, with row and column labels."""
@@ -219,6 +269,7 @@ def matrices(
         asm = assemble(loaded)
     except ManipError as exc:
         _fail(exc, _shown(file))
+    _file_warnings(loaded.warnings)
     data = matrices_dict(asm, loaded.mechanism.name, loaded.file, loaded.mechanism.length_unit)
     from .result import output_encoding
 
@@ -233,7 +284,7 @@ def matrices(
     _write(text, output)
 
 
-@app.command()
+@app.command(cls=Command)
 def schema(output: OUTPUT = None) -> None:
     """The JSON Schema of the mechanism file, for editors' YAML language servers."""
     from .result import dumps
@@ -242,21 +293,25 @@ def schema(output: OUTPUT = None) -> None:
     _write(dumps(json_schema()) + "\n", output)
 
 
-@app.command()
+@app.command(cls=Command)
 def check(
     file: FILE,
-    golden: Annotated[Path, typer.Option("--golden", "-g", help="Stored result (JSON of manip analyze).")],
-    rtol: Annotated[float, typer.Option(help="Relative tolerance of numbers.")] = DEFAULT_RTOL,
-    atol: Annotated[float, typer.Option(help="Absolute tolerance of numbers.")] = DEFAULT_ATOL,
+    golden: Annotated[
+        Path, typer.Option("--golden", "-g", metavar="GOLDEN.json", help="Stored result (JSON of manip analyze).")
+    ],
+    rtol: Annotated[float, typer.Option(metavar="R", help="Relative tolerance of numbers.")] = DEFAULT_RTOL,
+    atol: Annotated[float, typer.Option(metavar="A", help="Absolute tolerance of numbers.")] = DEFAULT_ATOL,
     tol: Annotated[
-        float | None, typer.Option(help="Rank tolerance (default: the one stored in the result).")
+        float | None,
+        typer.Option(metavar="T", help="Rank tolerance of the re-run (default: the one stored in the result)."),
     ] = None,
 ) -> None:
     """Re-run the analysis and compare it with a stored result, key by key; exit 1 on a difference."""
     from .golden import check as run
 
-    if not (rtol >= 0 and atol >= 0):  # also refuses nan
-        raise typer.BadParameter("tolerances must be non-negative numbers", param_hint="--rtol/--atol")
+    for flag, value in (("--rtol", rtol), ("--atol", atol)):
+        if not value >= 0:  # also refuses nan
+            fail_usage(flag, f"{value:g}", "must be a non-negative number")
     if tol is not None:
         _check_tol(tol)
     try:
@@ -268,7 +323,8 @@ def check(
             typer.echo(d.format())
         typer.echo(f"{outcome.file}: {len(outcome.differences)} difference(s) from {golden}", err=True)
         raise typer.Exit(1)
-    typer.echo(f"{outcome.file}: matches {golden} (rtol {rtol:g}, atol {atol:g})")
+    with_tol = f", rank tol {tol:g}" if tol is not None else ""
+    typer.echo(f"{outcome.file}: matches {golden} (rtol {rtol:g}, atol {atol:g}{with_tol})")
 
 
 # --- sweep -------------------------------------------------------------------------------------
@@ -280,22 +336,26 @@ class SweepFormat(StrEnum):
     jsonl = "jsonl"
 
 
-@app.command()
+@app.command(cls=Command)
 def sweep(
     file: FILE,
     vary: Annotated[
         list[str],
-        typer.Option("--vary", "-v", metavar="JOINT=START:STOP:N", help="A joint to vary (file's angle unit); repeat for a grid."),
+        typer.Option(
+            "--vary", metavar="JOINT=START:STOP:N", help="A joint to vary (file's angle unit); repeat for a grid."
+        ),
     ],
-    format: Annotated[SweepFormat, typer.Option("--format", "-f", help="Output format.")] = SweepFormat.csv,
-    tol: Annotated[float, typer.Option(help="Relative tolerance of the rank decisions.")] = DEFAULT_TOL,
-    jobs: Annotated[int, typer.Option("--jobs", "-j", min=1, help="Processes for the analysis.")] = 1,
+    format: Annotated[
+        SweepFormat, typer.Option("--format", "-f", metavar="FORMAT", help="csv, json or jsonl.")
+    ] = SweepFormat.csv,
+    tol: Annotated[float, typer.Option(metavar="T", help="Relative tolerance of the rank decisions.")] = DEFAULT_TOL,
+    jobs: Annotated[int, typer.Option("--jobs", "-j", metavar="N", help="Processes for the analysis (1 or more).")] = 1,
     output: OUTPUT = None,
     plot: Annotated[
-        Path | None, typer.Option("--plot", help="Also draw a map of the sweep (.png, .svg, .pdf).")
+        Path | None, typer.Option("--plot", metavar="IMAGE", help="Also draw a map of the sweep (.png, .svg, .pdf).")
     ] = None,
     plot_value: Annotated[
-        str, typer.Option("--plot-value", help="Column to map with --plot.")
+        str, typer.Option("--plot-value", metavar="COLUMN", help="Column to map with --plot.")
     ] = "kinematic.isotropy",
 ) -> None:
     """Analyse a grid of configurations: closes the chains at every point, then analyses it."""
@@ -307,16 +367,27 @@ def sweep(
     from .sweep import Sweep, Vary, check_grid, sweep_text
 
     _check_tol(tol)
+    if jobs < 1:
+        fail_usage("--jobs", str(jobs), "must be at least 1")
+    specs = []
+    for text in vary:
+        try:
+            specs.append(Vary.parse(text))
+        except ValueError as exc:  # its message starts with the text: "'j1=0:1' is not ..."
+            fail_usage("--vary", text, str(exc).removeprefix(f"{text!r}: ").removeprefix(f"{text!r} is "))
     try:
-        specs = [Vary.parse(v) for v in vary]
         check_grid(specs)
     except ValueError as exc:
-        raise typer.BadParameter(str(exc), param_hint="--vary") from None
-    if plot is not None and format is not SweepFormat.csv:
-        raise typer.BadParameter("--plot draws from the CSV rows: use --format csv (the default)", param_hint="--plot")
+        fail_usage("--vary", None, str(exc))
     shown = _shown(file)
     try:
-        sw = Sweep(load(file), specs, tol=tol)
+        loaded = load(file)
+    except ManipError as exc:
+        _fail(exc, shown)
+    _file_warnings(loaded.warnings)
+    _check_varied(loaded.kinematics.structure.joint_names, vary, specs, shown)
+    try:
+        sw = Sweep(loaded, specs, tol=tol)
     except ManipError as exc:
         _fail(exc, shown)
     from concurrent.futures.process import BrokenProcessPool
@@ -339,14 +410,13 @@ def sweep(
                     if tee is not None:
                         tee.write(piece)
             if plot is not None and tee is not None:
-                import csv
-
                 from .figure import save_figure
                 from .sweepmap import plot_sweep as draw
+                from .sweepmap import read_sweep, sweep_units
 
                 tee.seek(0)
-                rows = list(csv.DictReader(tee))
-                save_figure(draw(rows, value=plot_value, title=f"{sw.mech.name}: {plot_value}"), plot)
+                rows = read_sweep(tee, name=str(plot))
+                save_figure(draw(rows, value=plot_value, name=sw.mech.name, units=sweep_units(sw.mech)), plot)
         for note in sw.notes:
             _echo(f"{shown}: warning: {note}", err=True)
     except ManipError as exc:
@@ -358,6 +428,17 @@ def sweep(
         if executor is not None:
             # the chunks not started are cancelled (an error, a signal); the running ones end
             executor.shutdown(wait=True, cancel_futures=True)
+
+
+def _check_varied(names: list[str], texts: list[str], specs: list[Any], shown: str) -> None:
+    """Each ``--vary`` names a joint of the mechanism, and no joint twice (usage errors)."""
+    seen: set[str] = set()
+    for text, spec in zip(texts, specs, strict=True):
+        if spec.joint not in names:
+            fail_usage("--vary", text, f"no joint named {spec.joint!r} in {shown} (joints: {', '.join(names)})")
+        if spec.joint in seen:
+            fail_usage("--vary", text, f"the joint {spec.joint!r} is varied twice")
+        seen.add(spec.joint)
 
 
 def _progress(
@@ -423,9 +504,14 @@ class Part(StrEnum):
     rotation = "rotation"
 
 
-IMAGE = Annotated[Path, typer.Option("--output", "-o", help="Image to write: .png, .svg or .pdf.", show_default=False)]
-SIZE = Annotated[str | None, typer.Option(help="Figure size WIDTH,HEIGHT in inches.", show_default=False)]
-DPI = Annotated[float, typer.Option(help="Pixels per inch of a PNG.")]
+IMAGE = Annotated[
+    Path,
+    typer.Option("--output", "-o", metavar="IMAGE", help="Image to write: .png, .svg or .pdf.", show_default=False),
+]
+SIZE = Annotated[
+    str | None, typer.Option(metavar="W,H", help="Figure size: width and height in inches.", show_default=False)
+]
+DPI = Annotated[float, typer.Option(metavar="DPI", help="Pixels per inch of a PNG.")]
 
 
 def _parsed(parse: Callable[[Any], Any], value: Any, flag: str) -> Any:
@@ -433,7 +519,7 @@ def _parsed(parse: Callable[[Any], Any], value: Any, flag: str) -> Any:
     try:
         return parse(value)
     except ValueError as exc:
-        raise typer.BadParameter(str(exc), param_hint=flag) from None
+        fail_usage(flag, None, str(exc))
 
 
 def _image(output: Path, dpi: float) -> None:
@@ -442,30 +528,31 @@ def _image(output: Path, dpi: float) -> None:
     try:
         image_format(output)
     except ManipError as exc:
-        raise typer.BadParameter(str(exc).removeprefix(f"{output}: "), param_hint="--output") from None
+        fail_usage("--output", str(output), str(exc).removeprefix(f"{output}: "))
     if not 1 <= dpi <= 2000:
-        raise typer.BadParameter("must be between 1 and 2000", param_hint="--dpi")
+        fail_usage("--dpi", f"{dpi:g}", "must be between 1 and 2000")
 
 
-def _need_matplotlib() -> None:
+def _need_matplotlib(command: str) -> None:
     from .figure import require_matplotlib
 
     try:
         require_matplotlib()
     except ManipError as exc:
-        _echo(f"manip: error: {exc}", err=True)
+        _echo(f"{PROG} {command}: error: {exc}", err=True)
         raise typer.Exit(1) from None
 
 
-@app.command()
+@app.command(cls=Command)
 def plot(
-    files: Annotated[list[str], typer.Argument(metavar="FILE...", help="Mechanism files, drawn side by side.")],
+    files: Annotated[list[str], typer.Argument(metavar="FILE", help="Mechanism files, drawn side by side.")],
     output: IMAGE,
     ellipse: Annotated[
         list[str] | None,
         typer.Option(
             "--ellipse",
             "-e",
+            metavar="INDEX",
             help="Index to draw (repeat or comma-separate): "
             + ", ".join(INDEX_NAMES)
             + ", all, none. (default: kinematic, active_force, passive_force)",
@@ -475,13 +562,19 @@ def plot(
     scale: Annotated[
         list[str] | None,
         typer.Option(
+            metavar="SCALE",
             help="Length units per unit of twist or wrench: NUMBER for every ellipse, or INDEX=NUMBER "
             "(repeatable). (default: a round number per index, shared by all panels)",
             show_default=False,
         ),
     ] = None,
     part: Annotated[
-        Part, typer.Option(help="Components drawn of a spatial twist or wrench (planar: translation).")
+        Part,
+        typer.Option(
+            metavar="PART",
+            help="translation or rotation: the components drawn of a spatial twist or wrench "
+            "(a planar one: translation).",
+        ),
     ] = Part.translation,
     size: SIZE = None,
     dpi: DPI = 150.0,
@@ -490,7 +583,7 @@ def plot(
         bool, typer.Option("--axes/--no-axes", help="Draw the projected principal vectors as diameters.")
     ] = True,
     info: Annotated[bool, typer.Option("--info/--no-info", help="Write the eigenvalues in each panel.")] = True,
-    tol: Annotated[float, typer.Option(help="Relative tolerance of the rank decisions.")] = DEFAULT_TOL,
+    tol: Annotated[float, typer.Option(metavar="T", help="Relative tolerance of the rank decisions.")] = DEFAULT_TOL,
 ) -> None:
     """Draw planar or spatial mechanisms with their manipulability ellipses, side by side on shared scales."""
     from .figure import parse_size
@@ -501,11 +594,20 @@ def plot(
     names = _parsed(parse_ellipses, ellipse, "--ellipse")
     scales = _parsed(parse_scales, scale, "--scale")
     _check_tol(tol)
-    _need_matplotlib()
+    _need_matplotlib("plot")
     from .figure import save_figure
     from .picture import plot_mechanisms
 
     results = analyze_all(files, tol)
+    if part is Part.rotation:
+        planar = [r.file for r in results if r.mechanism.planar]
+        if planar:
+            fail_usage(
+                "--part",
+                part.value,
+                f"{planar[0]} is planar: the rotational part of a planar twist or wrench is a single "
+                "number (wz or mz); draw --part translation",
+            )
     try:
         fig = plot_mechanisms(
             results, ellipses=names, scale=scales, part=part.value, labels=labels, semi_axes=axes, info=info,
@@ -515,23 +617,27 @@ def plot(
     except FileError as exc:
         _fail(exc, str(output))
     except ManipError as exc:
-        _fail(exc, "manip")
+        _echo(f"{PROG} plot: error: {exc}", err=True)
+        raise typer.Exit(1) from None
 
 
-@app.command("plot-sweep")
+@app.command("plot-sweep", cls=Command)
 def plot_sweep(
-    sweep: Annotated[Path, typer.Argument(metavar="SWEEP.csv", help="The CSV written by manip sweep.")],
+    sweep: Annotated[Path, typer.Argument(metavar="SWEEP", help="A sweep written by manip sweep (CSV, JSON or JSON lines).")],
     output: IMAGE,
     value: Annotated[
-        str, typer.Option(help="Column to map: INDEX.STAT, STAT one of min, max, isotropy, volume.")
+        str,
+        typer.Option(metavar="COLUMN", help="Column to map: INDEX.STAT, STAT one of min, max, isotropy, volume."),
     ] = "kinematic.isotropy",
-    x: Annotated[str | None, typer.Option("--x", help="Varied joint on the horizontal axis.")] = None,
-    y: Annotated[str | None, typer.Option("--y", help="Varied joint on the vertical axis.")] = None,
+    x: Annotated[str | None, typer.Option("--x", metavar="JOINT", help="Varied joint on the horizontal axis.")] = None,
+    y: Annotated[str | None, typer.Option("--y", metavar="JOINT", help="Varied joint on the vertical axis.")] = None,
     workspace: Annotated[
         bool, typer.Option("--workspace", help="Place points at the reference point (object.x, object.y).")
     ] = False,
     log: Annotated[bool, typer.Option("--log", help="Logarithmic colour scale.")] = False,
-    title: Annotated[str | None, typer.Option(help="Title. (default: the value)", show_default=False)] = None,
+    title: Annotated[
+        str | None, typer.Option(metavar="TEXT", help="Title. (default: the value)", show_default=False)
+    ] = None,
     size: SIZE = None,
     dpi: DPI = 150.0,
 ) -> None:
@@ -541,8 +647,13 @@ def plot_sweep(
     _image(output, dpi)
     figsize = _parsed(parse_size, size, "--size")
     if workspace and (x is not None or y is not None):
-        raise typer.BadParameter("--workspace places points by position; it takes no --x or --y", param_hint="--workspace")
-    _need_matplotlib()
+        fail_usage("--workspace", None, "places points by position; it takes no --x or --y")
+    if (x is None) != (y is None):
+        fail_usage("--x" if x is not None else "--y", None, "name the joints of both axes (--x and --y), or of neither")
+    if x is not None and x == y:
+        fail_usage("--y", y, "the horizontal and the vertical axis name the same joint")
+    _check_sweep_columns(sweep, value, x, y)
+    _need_matplotlib("plot-sweep")
     from .figure import save_figure
     from .sweepmap import plot_sweep as draw
 
@@ -554,6 +665,29 @@ def plot_sweep(
     except ManipError as exc:
         _echo(f"{sweep}: error: {str(exc).removeprefix(f'{sweep}: ')}", err=True)
         raise typer.Exit(1) from None
+
+
+def _check_sweep_columns(sweep: Path, value: str, x: str | None, y: str | None) -> None:
+    """``--value``, ``--x`` and ``--y`` name columns of the sweep's header (usage errors); a file
+    that cannot be read as a sweep is left to the drawing, which says why."""
+    import csv
+
+    try:
+        with open(sweep, encoding="utf-8", newline="") as fh:
+            header = next(csv.reader(fh), None)
+    except (OSError, UnicodeDecodeError, csv.Error, ValueError):
+        return
+    if not header or "point" not in header or "status" not in header:
+        return
+    from .sweepmap import SWEEP_STATS
+
+    joints = header[header.index("point") + 1 : header.index("status")]
+    if value not in header or value == "point" or value in joints:
+        stats = [c for c in header if "." in c and c.rsplit(".", 1)[1] in SWEEP_STATS]
+        fail_usage("--value", value, f"no such column in {sweep}; choose one of: {', '.join(stats) or 'none'}")
+    for flag, name in (("--x", x), ("--y", y)):
+        if name is not None and name not in joints:
+            fail_usage(flag, name, f"not a joint of {sweep} (joints: {', '.join(joints)})")
 
 
 # --- entry point -------------------------------------------------------------------------------

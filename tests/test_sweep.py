@@ -269,7 +269,7 @@ def test_sweep_command_errors():
     out = runner.invoke(app, ["sweep", str(FIVEBAR), "--vary", "j1=0:1"])
     assert out.exit_code == 2
     out = runner.invoke(app, ["sweep", str(FIVEBAR), "--vary", "j9=0:1:3"])
-    assert out.exit_code == 1 and "no joint" in out.stderr and "Traceback" not in out.output
+    assert out.exit_code == 2 and "no joint" in out.stderr and "Traceback" not in out.output
 
 
 def test_sweep_refuses_unilateral_contacts(tmp_path):
@@ -298,7 +298,11 @@ def test_sweep_plot_draws_a_map(tmp_path):
     out = runner.invoke(app, [*args, "-o", str(tmp_path / "s.csv"), "--plot", str(png), "--plot-value", "kinematic.min"])
     assert out.exit_code == 0, out.output
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    assert runner.invoke(app, [*args, "-f", "json", "--plot", str(png)]).exit_code == 2
+    # from the rows of any format: JSON lines draw the same map
+    png2 = tmp_path / "map2.png"
+    out = runner.invoke(app, [*args, "-f", "jsonl", "-o", str(tmp_path / "s.jsonl"), "--plot", str(png2), "--plot-value", "kinematic.min"])
+    assert out.exit_code == 0, out.output
+    assert png2.read_bytes() == png.read_bytes()
 
 
 # --- bounded work ---------------------------------------------------------------------------
