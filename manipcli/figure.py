@@ -68,10 +68,10 @@ def install_hint(
     python = python or sys.executable or "python3"
     package = (package or Path(__file__).parent).resolve()
     if dist is None:
-        try:
-            dist = importlib.metadata.distribution("manipcli")
-        except importlib.metadata.PackageNotFoundError:
-            dist = None
+        # the installed one first: run from a checkout, its own build metadata (manipcli.egg-info,
+        # left by `pip install .`) is found too, and it says nothing of how manipcli was installed
+        found = list(importlib.metadata.distributions(name="manipcli"))
+        dist = next((d for d in found if _direct_url(d) is not None), found[0] if found else None)
     requirement = "matplotlib"
     installer = "pip"
     target: list[str] | None = None  # what installs the extra; None: matplotlib alone

@@ -841,10 +841,7 @@ def test_install_hint_with_uv_and_without_an_installed_manipcli(tmp_path, monkey
     hint = install_hint(dist=dist, package=root / "manipcli", python=PY)
     assert hint == f"uv pip install --python {PY} -e '{root}[plot]'"
 
-    def missing(name):
-        raise importlib.metadata.PackageNotFoundError(name)
-
-    monkeypatch.setattr(importlib.metadata, "distribution", missing)
+    monkeypatch.setattr(importlib.metadata, "distributions", lambda **kw: iter(()))  # not installed
     assert install_hint(package=root / "manipcli", python=PY) == f"{PY} -m pip install matplotlib"
 
 
@@ -1008,3 +1005,17 @@ def test_infinite_and_zero_values_have_colours_of_their_own():
 def test_a_statistic_infinite_everywhere_is_refused_in_words():
     with pytest.raises(PlotError, match="every value of 'passive_force.max' is infinite"):
         plot_sweep(sweep_rows(), value="passive_force.max")
+
+
+def test_install_hint_prefers_the_installed_metadata_to_a_checkouts_own_build_metadata(tmp_path, monkeypatch):
+    """Run from a checkout in which ``pip install .`` left ``manipcli.egg-info``, Python finds that
+    metadata too (the working directory is on the path): it does not say how manipcli was
+    installed, the editable install's ``direct_url.json`` does."""
+    root = checkout(tmp_path)
+    egg = root / "manipcli.egg-info"
+    egg.mkdir()
+    (egg / "PKG-INFO").write_text("Metadata-Version: 2.1\nName: manipcli\nVersion: 0.1.0\n")
+    editable = fake_install(tmp_path, {"url": root.as_uri(), "dir_info": {"editable": True}})
+    found = [importlib.metadata.PathDistribution(egg), editable]
+    monkeypatch.setattr(importlib.metadata, "distributions", lambda **kw: iter(found))
+    assert install_hint(package=root / "manipcli", python=PY) == f"{PY} -m pip install -e '{root}[plot]'"
