@@ -65,7 +65,12 @@ def read_sweep(source: str | os.PathLike[str] | IO[str], *, name: str | None = N
     ``source`` is a path or an open text file; ``name`` names it in messages (default: the path).
     Raises :class:`~manipcli.figure.PlotError` for a file that cannot be read or is no sweep.
     """
-    where = name if name is not None else str(getattr(source, "name", source))
+    if name is not None:
+        where = name
+    elif isinstance(source, (str, os.PathLike)):
+        where = os.fspath(source)  # a Path's .name would be its last component only
+    else:
+        where = str(getattr(source, "name", "<stream>"))
     try:
         if isinstance(source, (str, os.PathLike)):
             with open(source, encoding="utf-8", newline="") as fh:
