@@ -213,8 +213,12 @@ class Sweep:
 
     def grid_values(self, flat: np.ndarray) -> np.ndarray:
         """Varied joint variables (radians / lengths) of flat grid indices, shape (k, n_vary)."""
+        return self.grid_file_values(flat) * self.scale
+
+    def grid_file_values(self, flat: np.ndarray) -> np.ndarray:
+        """Varied joint values of flat grid indices as ``--vary`` gives them (the file's units)."""
         sub = np.unravel_index(flat, self.shape) if self.shape else ()
-        cols = [self.vary[a].values[sub[a]] * self.scale[a] for a in range(len(self.vary))]
+        cols = [self.vary[a].values[sub[a]] for a in range(len(self.vary))]
         return np.stack(cols, axis=1) if cols else np.zeros((len(flat), 0))
 
     def close(
@@ -572,7 +576,11 @@ class Sweep:
         for start in range(0, self.size, self.chunk):
             sl = slice(start, min(start + self.chunk, self.size))
             ok = np.nonzero(status[sl] == STATUS_OK)[0] + start
-            rows = Rows(np.arange(start, sl.stop), state.Q[sl] / unit, status[sl], residual[sl], state.P[sl])
+            joints = state.Q[sl] / unit
+            # the varied joints as the grid gives them, in the file's units: no round trip through
+            # radians (20 deg would come back as 19.999999999999996)
+            joints[:, self.idx] = self.grid_file_values(np.arange(start, sl.stop))
+            rows = Rows(np.arange(start, sl.stop), joints, status[sl], residual[sl], state.P[sl])
             yield rows, state.Q[ok], state.P[ok]
 
     def points(self, progress: Callable[[int], None] | None = None) -> Iterator[Point]:
@@ -1045,11 +1053,17 @@ def analyse_and_format(
 
 
 def header_dict(sweep: Sweep) -> dict[str, Any]:
+    """The head of a JSON sweep: what was swept, with the file's units (``length_unit`` only
+    where the file names one, as ``manip analyze`` writes it)."""
+    from .result import unit_key
+
     return {
         "format": SWEEP_FORMAT,
         "name": sweep.mech.name,
         "file": sweep.loaded.file,
         "planar": sweep.mech.planar,
+        "angle_unit": sweep.mech.angle_unit,
+        **unit_key(sweep.mech.length_unit),
         "vary": [{"joint": v.joint, "start": v.start, "stop": v.stop, "n": v.n} for v in sweep.vary],
         "tol": sweep.tol,
     }

@@ -694,3 +694,28 @@ def test_volume_is_yoshikawas_w_and_isotropy_the_inverse_condition_number(spec, 
         assert float(row["kinematic.isotropy"]) == pytest.approx(sigma.min() / sigma.max(), rel=1e-10)
         assert float(row["kinematic.max"]) == pytest.approx(sigma.max() ** 2, rel=1e-10)
         assert float(row["kinematic.min"]) == pytest.approx(sigma.min() ** 2, rel=1e-10)
+
+
+def test_varied_values_are_written_as_the_grid_gives_them_in_the_files_units():
+    """A degree file's varied joint is written as ``--vary`` spaced it (20, not the round trip
+    through radians 19.999999999999996), in CSV and JSON; the JSON head names the file's units."""
+    runner = CliRunner()
+    args = ["sweep", str(SPECS / "puma560_standard_deg.yaml"), "--vary", "q2=10:30:3", "--vary", "q3=-7:7:8"]
+    rows = list(csv.DictReader(io.StringIO(runner.invoke(app, args).stdout)))
+    want = {(repr(float(a)), repr(float(b))) for a in np.linspace(10, 30, 3) for b in np.linspace(-7, 7, 8)}
+    assert {(r["q2"], r["q3"]) for r in rows if r["status"] == "ok"} <= want
+    assert sum(r["status"] == "ok" for r in rows) > 12
+    head, *points = runner.invoke(app, [*args, "-f", "jsonl"]).stdout.splitlines()
+    points = [json.loads(p) for p in points]
+    assert {(p["joints"]["q2"], p["joints"]["q3"]) for p in points if p["status"] == "ok"} <= {
+        (float(a), float(b)) for a, b in want
+    }
+    text = FIVEBAR.read_text(encoding="utf-8").replace("planar: true", "planar: true\nlength_unit: mm", 1)
+    for source, units in ((SPECS / "puma560_standard_deg.yaml", {"angle_unit": "deg"}),
+                          (text, {"angle_unit": "rad", "length_unit": "mm"}),
+                          (FIVEBAR, {"angle_unit": "rad"})):
+        loaded = manipcli.load_text(text, "x") if isinstance(source, str) else manipcli.load(source)
+        from manipcli.sweep import header_dict
+
+        head = header_dict(Sweep(loaded, [Vary(loaded.kinematics.structure.joint_names[0], 0.1, 0.2, 2)]))
+        assert {k: head[k] for k in ("angle_unit", "length_unit") if k in head} == units
