@@ -151,7 +151,7 @@ FILES = Annotated[list[str], typer.Argument(metavar="FILE", help="Mechanism file
 FILE = Annotated[str, typer.Argument(metavar="FILE", help="Mechanism file; - reads standard input.")]
 TOL = Annotated[
     float,
-    typer.Option(metavar="T", help="Relative tolerance of the rank decisions (× max(1, σ_max) of the constraint)."),
+    typer.Option(metavar="T", help="Relative tolerance of the rank decisions (times max(1, sigma_max) of the constraint)."),
 ]
 OUTPUT = Annotated[
     Path | None,

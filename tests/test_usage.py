@@ -264,3 +264,14 @@ def test_help_paragraphs_wrap_to_the_terminal_not_to_the_source(monkeypatch):
     out = invoke("analyze", "--help")
     (line,) = [ln for ln in out.stdout.splitlines() if "Every valid file" in ln]
     assert "nothing is written." in line
+
+
+def test_help_prints_on_a_stream_that_is_not_utf8():
+    """Every command's help in a real process whose standard output is ASCII (a C locale; a
+    Windows console's cp1252 encodes less than UTF-8 too): no internal error, exit 0."""
+    env = {**os.environ, "PYTHONIOENCODING": "ascii", "COLUMNS": "80"}
+    for command in ([], *([c] for c in COMMANDS)):
+        done = subprocess.run(
+            [sys.executable, "-m", "manipcli", *command, "--help"], capture_output=True, env=env, cwd=ROOT, check=False
+        )
+        assert done.returncode == 0 and b"Usage:" in done.stdout, (command, done.stderr.decode(errors="replace"))
