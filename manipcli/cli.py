@@ -209,7 +209,7 @@ def _analysis_text(
     """The output of ``manip analyze``; a JSON list when ``several`` files were named (whatever
     number of them is valid), else one object. ``joint``: the table's principal axes also in
     actuator space."""
-    from .result import output_encoding
+    from .result import for_stream, output_encoding
 
     encoding = output_encoding(to_file=to_file)
     if format is Format.table:
@@ -220,7 +220,7 @@ def _analysis_text(
     if format is Format.csv:
         from .batch import csv_text
 
-        return csv_text(results)
+        return for_stream(csv_text(results), encoding, json=False)
     from .result import dumps
 
     if format is Format.jsonl:
@@ -364,6 +364,7 @@ def sweep(
 
     from .api import load
     from .output import open_output
+    from .result import for_stream, output_encoding
     from .sweep import Sweep, Vary, check_grid, sweep_text
 
     _check_tol(tol)
@@ -405,8 +406,9 @@ def sweep(
             tee = stack.enter_context(tempfile.TemporaryFile("w+", encoding="utf-8")) if plot else None
             with progress, open_output(output) as out:
                 lines = sw.lines(kind, progress=advance, executor=executor, analysed=analysed)
+                encoding = output_encoding(to_file=output is not None and str(output) != "-")
                 for piece in sweep_text(format.value, sw, lines):
-                    out.write(piece)
+                    out.write(for_stream(piece, encoding, json=kind == "json"))
                     if tee is not None:
                         tee.write(piece)
             if plot is not None and tee is not None:

@@ -195,6 +195,24 @@ def output_encoding(to_file: bool = False) -> str:
     return getattr(sys.stdout, "encoding", None) or "utf-8"
 
 
+def for_stream(text: str, encoding: str, *, json: bool) -> str:
+    """Output text as a stream of ``encoding`` can take it: JSON with JSON escapes
+    (:func:`escape_unencodable`), other text (CSV) with Python's backslash escapes (``\\u03bb``)
+    for the characters it cannot encode; the text itself where it can (the usual case, UTF-8)."""
+    if encoding.lower().replace("-", "").replace("_", "") == "utf8":
+        return text
+    if json:
+        return escape_unencodable(text, encoding)
+    try:
+        text.encode(encoding)
+        return text
+    except LookupError:
+        encoding = "ascii"
+    except UnicodeEncodeError:
+        pass
+    return text.encode(encoding, "backslashreplace").decode(encoding)
+
+
 def escape_unencodable(text: str, encoding: str) -> str:
     """JSON ``text`` with every character that ``encoding`` cannot encode written as a JSON
     escape (two, a surrogate pair, beyond U+FFFF); such characters are only ever inside

@@ -13,6 +13,7 @@
 from __future__ import annotations
 
 import copy
+import csv
 import io
 import json
 import os
@@ -198,6 +199,18 @@ def test_non_utf8_standard_output_through_the_command_line(tmp_path, encoding):
         done = run_manip(args, encoding, tmp_path)
         assert done.returncode == 0 and done.stderr == b"", done.stderr
         assert json.loads(done.stdout.decode(encoding))["name"] == "πέντε-bar"
+    # and in sweeps (JSON escapes) and CSV (backslash escapes): every output the stream can take
+    for fmt in ("json", "jsonl"):
+        done = run_manip(["sweep", str(greek), "--vary", "j1=0.5:0.6:2", "-f", fmt], encoding, tmp_path)
+        assert done.returncode == 0 and done.stderr == b"", done.stderr
+        first = json.loads(done.stdout.decode(encoding)) if fmt == "json" else None
+        assert first is None or first["name"] == "πέντε-bar"
+    for args in (["analyze", str(greek), "-f", "csv"], ["sweep", str(greek), "--vary", "j1=0.5:0.6:2"]):
+        done = run_manip(args, encoding, tmp_path)
+        assert done.returncode == 0 and done.stderr == b"", done.stderr
+        rows = list(csv.DictReader(io.StringIO(done.stdout.decode(encoding))))
+        assert len(rows) == (1 if args[0] == "analyze" else 2)
+        assert args[0] == "sweep" or rows[0]["name"] == "\\u03c0\\u03ad\\u03bd\\u03c4\\u03b5-bar"
     done = run_manip(["analyze", str(greek)], encoding, tmp_path)
     assert done.returncode == 0 and done.stderr == b""
     assert done.stdout.decode(encoding).splitlines()[0] == "\\u03c0\\u03ad\\u03bd\\u03c4\\u03b5-bar: subspace dimensions"
