@@ -203,31 +203,33 @@ def for_stream(text: str, encoding: str, *, json: bool) -> str:
         return text
     if json:
         return escape_unencodable(text, encoding)
+    short = _short_of(text, encoding)
+    return text if short is None else text.encode(short, "backslashreplace").decode(short)
+
+
+def _short_of(text: str, encoding: str) -> str | None:
+    """None where ``encoding`` encodes all of ``text``, else the encoding to escape it in (ASCII
+    for an encoding Python does not know)."""
     try:
         text.encode(encoding)
-        return text
+        return None
     except LookupError:
-        encoding = "ascii"
+        return "ascii"
     except UnicodeEncodeError:
-        pass
-    return text.encode(encoding, "backslashreplace").decode(encoding)
+        return encoding
 
 
 def escape_unencodable(text: str, encoding: str) -> str:
     """JSON ``text`` with every character that ``encoding`` cannot encode written as a JSON
     escape (two, a surrogate pair, beyond U+FFFF); such characters are only ever inside
     strings. An encoding Python does not know is taken as ASCII."""
-    try:
-        text.encode(encoding)
+    short = _short_of(text, encoding)
+    if short is None:
         return text
-    except LookupError:
-        encoding = "ascii"
-    except UnicodeEncodeError:
-        pass
 
     def shown(c: str) -> str:
         try:
-            c.encode(encoding)
+            c.encode(short)
             return c
         except UnicodeEncodeError:
             units = c.encode("utf-16-be")
