@@ -427,7 +427,7 @@ def sweep_grid(source: Source, vary: VarySpec, *, tol: float = DEFAULT_TOL) -> S
     [0.587204, nan, -0.6, nan, nan]
     """
     from .closure import STATUS_OK
-    from .sweep import Sweep, check_grid, summaries
+    from .sweep import SUMMARY, Sweep, check_grid, summaries
 
     loaded = load(source)
     specs = _vary_list(vary)
@@ -472,7 +472,7 @@ def sweep_grid(source: Source, vary: VarySpec, *, tol: float = DEFAULT_TOL) -> S
         width = max((lam.shape[1] for _, lam, _, _, _ in parts[name]), default=0)
         lam_all = np.full((n, width), np.nan)
         counts = {"zero": np.full(n, np.nan), "infinite": np.full(n, np.nan)}
-        stats = {key: np.full(n, np.nan) for key in ("min", "max", "isotropy", "volume")}
+        stats = {key: np.full(n, np.nan) for key in SUMMARY}
         for pts, lam, zero, infinite, s in parts[name]:
             lam_all[pts, : lam.shape[1]] = lam
             counts["zero"][pts], counts["infinite"][pts] = zero, infinite
@@ -480,7 +480,7 @@ def sweep_grid(source: Source, vary: VarySpec, *, tol: float = DEFAULT_TOL) -> S
                 stats[key][pts] = s[key]
         indices[name] = IndexGrid(
             lam_all.reshape(*shape, width), counts["zero"].reshape(shape), counts["infinite"].reshape(shape),
-            *(stats[key].reshape(shape) for key in ("min", "max", "isotropy", "volume")),
+            *(stats[key].reshape(shape) for key in SUMMARY),
         )
     res = np.where(np.isfinite(residual), residual, np.nan)
     return SweepResult(
