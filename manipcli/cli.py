@@ -365,7 +365,7 @@ def sweep(
     from .api import load
     from .output import open_output
     from .result import for_stream, output_encoding
-    from .sweep import Sweep, Vary, check_grid, sweep_text
+    from .sweep import Sweep, Vary, VaryError, check_grid, sweep_text
 
     _check_tol(tol)
     if jobs < 1:
@@ -389,6 +389,8 @@ def sweep(
     _check_varied(loaded.kinematics.structure.joint_names, vary, specs, shown)
     try:
         sw = Sweep(loaded, specs, tol=tol)
+    except VaryError as exc:  # the choice of joints does not fit the mechanism
+        fail_usage("--vary", None, f"{exc} ({shown})")
     except ManipError as exc:
         _fail(exc, shown)
     from concurrent.futures.process import BrokenProcessPool

@@ -59,6 +59,12 @@ MAX_VALUE = 1e12
 """Largest magnitude of a varied joint value, as for every number of a mechanism file."""
 
 
+
+class VaryError(AnalysisError):
+    """The joints chosen to vary do not fit the mechanism: a joint it does not have or one named
+    twice, more joints than its degrees of freedom, or joints whose motions the closure couples.
+    A choice of the user's, not a fault of the file (the command line says it as a usage error)."""
+
 @dataclass(frozen=True)
 class Vary:
     """One varied joint: ``n`` values from ``start`` to ``stop`` (file units: deg or rad)."""
@@ -178,9 +184,9 @@ class Sweep:
         self.idx: list[int] = []
         for v in vary:
             if v.joint not in names:
-                raise AnalysisError(f"no joint named {v.joint!r} to vary (joints: {', '.join(names)})")
+                raise VaryError(f"no joint named {v.joint!r} to vary (joints: {', '.join(names)})")
             if names.index(v.joint) in self.idx:
-                raise AnalysisError(f"the joint {v.joint!r} is varied twice")
+                raise VaryError(f"the joint {v.joint!r} is varied twice")
             self.idx.append(names.index(v.joint))
         base = analyze_assembly(self.asm, self.weights, tol=tol)
         self.base = base
@@ -191,12 +197,12 @@ class Sweep:
         ]
         rows = [order.index(j) for j in self.idx]
         if len(self.idx) > dof:
-            raise AnalysisError(
+            raise VaryError(
                 f"{len(self.idx)} joints varied, but the mechanism has {dof} degree(s) of freedom at the "
                 "file's configuration: vary at most that many"
             )
         if len(self.idx) and np.linalg.matrix_rank(N[rows], tol=independence_tol) < len(self.idx):
-            raise AnalysisError(
+            raise VaryError(
                 "the joints " + ", ".join(v.joint for v in vary) + " cannot be varied independently "
                 "at the file's configuration (their motions are coupled by the closure)"
             )

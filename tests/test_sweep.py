@@ -229,11 +229,13 @@ def test_stewart_sweep_closes_the_legs():
 
 
 def test_too_many_or_unknown_joints_are_refused(loaded):
-    with pytest.raises(AnalysisError, match="degree"):
+    from manipcli.sweep import VaryError  # an AnalysisError that the command line says as a usage error
+
+    with pytest.raises(VaryError, match="degree"):
         Sweep(loaded, [Vary("j1", 0, 1, 2), Vary("j5", 0, 1, 2), Vary("j2", 0, 1, 2)])
-    with pytest.raises(AnalysisError, match="no joint"):
+    with pytest.raises(VaryError, match="no joint"):
         Sweep(loaded, [Vary("jx", 0, 1, 2)])
-    with pytest.raises(AnalysisError, match="twice"):
+    with pytest.raises(VaryError, match="twice"):
         Sweep(loaded, [Vary("j1", 0, 1, 2), Vary("j1", 0, 1, 2)])
 
 

@@ -91,6 +91,10 @@ PYDANTIC = ("Input should", "Value error", "valid number", "unable to parse", "I
         (["sweep", FIVEBAR, "--vary", "jx=0:1:3"], f"--vary jx=0:1:3: no joint named 'jx' in {FIVEBAR} (joints: j1, j2, j5, j4, j3)"),
         (["sweep", FIVEBAR, "--vary", "j1=0:1:3", "--vary", "j1=0:2:3"], "--vary j1=0:2:3: the joint 'j1' is varied twice"),
         (["sweep", FIVEBAR, "--vary", "j1=0:1:3", "-j", "0"], "--jobs 0: must be at least 1"),
+        (
+            ["sweep", FIVEBAR, "--vary", "j1=0:1:2", "--vary", "j5=2:3:2", "--vary", "j2=0:1:2"],
+            "--vary: 3 joints varied, but the mechanism has 2 degree(s) of freedom at the file's configuration",
+        ),
         (["plot", FIVEBAR, "-o", "x.txt"], "--output x.txt: unknown image format 'txt'"),
         (["plot", FIVEBAR, "-o", "x.png", "--dpi", "0"], "--dpi 0: must be between 1 and 2000"),
         (["plot", FIVEBAR, "-o", "x.png", "--size", "big"], "--size: expected WIDTH,HEIGHT in inches, got 'big'"),
