@@ -143,7 +143,7 @@ def cold_start(runs: int) -> dict[str, float]:
 def import_costs(runs: int) -> list[tuple[str, float]]:
     """What a cold ``manip analyze`` spends its imports on: median cumulative ``-X importtime``
     (ms) of the heaviest top-level packages it loads."""
-    groups = ("numpy", "pydantic", "pydantic_core", "yaml", "typer", "click", "rich", "manipcli")
+    groups = ("numpy", "pydantic", "pydantic_core", "yaml", "typer", "rich", "manipcli")
     samples: dict[str, list[float]] = {g: [] for g in groups}
     code = "import sys; from manipcli.cli import main; main(['analyze', 'specs/fivebar_a.yaml'])"
     for _ in range(runs):
