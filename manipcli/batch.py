@@ -34,7 +34,7 @@ INDEX_COLUMNS = ("zero", "infinite", "eigenvalues")
 
 
 def _text(value: Any) -> str:
-    """One cell of text, quoted as RFC 4180 asks when it holds a comma, a quote or a line break."""
+    """One cell's text (the CSV writer quotes it where it must)."""
     if value is None:
         return ""
     if isinstance(value, bool):
@@ -43,10 +43,7 @@ def _text(value: Any) -> str:
         from .sweep import number_cells
 
         return number_cells(np.array([[value]]))[0]
-    s = str(value)
-    if any(c in s for c in ',"\r\n') or s != s.strip():
-        return '"' + s.replace('"', '""') + '"'
-    return s
+    return str(value)
 
 
 def index_cells(ix: Index) -> dict[str, str]:
@@ -87,7 +84,12 @@ def header(rows: list[dict[str, str]]) -> list[str]:
 
 def csv_text(results: list[Result]) -> str:
     """The CSV of ``results``: a header, then one line per result."""
+    import csv
+    import io
+
     rows = [row(r) for r in results]
-    columns = header(rows)
-    lines = [",".join(columns)] + [",".join(r.get(c, "") for c in columns) for r in rows]
-    return "\n".join(lines) + "\n"
+    out = io.StringIO()
+    writer = csv.DictWriter(out, header(rows), restval="", lineterminator="\n")
+    writer.writeheader()
+    writer.writerows(rows)
+    return out.getvalue()
