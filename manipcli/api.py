@@ -440,7 +440,7 @@ def sweep_grid(source: Source, vary: VarySpec, *, tol: float = DEFAULT_TOL) -> S
     k = 2 if st.planar else 3
     q = state.Q / _file_unit(st)
     q[~closed] = np.nan
-    q[np.ix_(~closed, np.array(sw.idx, dtype=int))] = sw.grid_values(np.nonzero(~closed)[0]) / sw.scale
+    q[:, sw.idx] = sw.grid_file_values(np.arange(n))  # as the grid gives them, as the CSV rows
     place = state.P[:, :k].copy()
     place[~closed] = np.nan
     margin = np.full(n, np.nan)

@@ -712,6 +712,9 @@ def test_varied_values_are_written_as_the_grid_gives_them_in_the_files_units():
     assert {(p["joints"]["q2"], p["joints"]["q3"]) for p in points if p["status"] == "ok"} <= {
         (float(a), float(b)) for a, b in want
     }
+    grid = manipcli.sweep_grid(SPECS / "puma560_standard_deg.yaml", ["q2=10:30:3", "q3=-7:7:8"])
+    names = grid.joints
+    assert {(repr(float(a)), repr(float(b))) for a, b in grid.q[..., [names.index("q2"), names.index("q3")]].reshape(-1, 2)} == want
     text = FIVEBAR.read_text(encoding="utf-8").replace("planar: true", "planar: true\nlength_unit: mm", 1)
     for source, units in ((SPECS / "puma560_standard_deg.yaml", {"angle_unit": "deg"}),
                           (text, {"angle_unit": "rad", "length_unit": "mm"}),
