@@ -23,7 +23,7 @@ from . import __version__
 from .analysis import DEFAULT_TOL, INDEX_NAMES, MIN_TOL
 from .errors import FileError, InputError, ManipError
 from .golden import DEFAULT_ATOL, DEFAULT_RTOL
-from .usage import HELP_OPTIONS, PROG, Command, Group, fail_usage
+from .usage import HELP_OPTIONS, PROG, Command, Group, fail_usage, say
 
 if TYPE_CHECKING:  # pragma: no cover
     from .errors import Problem
@@ -785,14 +785,6 @@ def _stdout_unwritable() -> bool:
     return False
 
 
-def _say(text: str) -> None:
-    """One line on standard error, if it can still be written (a terminal hung up cannot)."""
-    import contextlib
-
-    with contextlib.suppress(OSError, ValueError):
-        _echo(text, err=True)
-
-
 def main(args: list[str] | None = None) -> None:
     """Entry point of ``manip``: no traceback reaches the user unless ``MANIP_DEBUG`` is set.
 
@@ -815,7 +807,7 @@ def main(args: list[str] | None = None) -> None:
     except KeyboardInterrupt:
         sys.exit(130)
     except _Stopped as exc:
-        _say(f"manip: stopped by {signal.Signals(exc.signum).name}")
+        say(f"manip: stopped by {signal.Signals(exc.signum).name}")
         sys.exit(128 + exc.signum)
     except OSError as exc:
         import errno
@@ -823,7 +815,7 @@ def main(args: list[str] | None = None) -> None:
         if exc.errno not in {getattr(errno, n) for n in _IO_ERRNOS if hasattr(errno, n)}:
             internal_error(exc)
         target = "<stdout>" if _stdout_unwritable() else "manip"
-        _say(f"{target}: error: cannot write the output: {exc.strerror or exc}")
+        say(f"{target}: error: cannot write the output: {exc.strerror or exc}")
         sys.exit(1)
     except Exception as exc:
         internal_error(exc)

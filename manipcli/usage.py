@@ -244,7 +244,7 @@ def _knowing_the_shell(callback: Any, flag: str) -> Any:
             shell = _get_shell_name()
             if shell not in SHELLS:
                 which = f"the shell {shell!r}" if shell else "an unknown shell"
-                _say(f"{PROG}: error: {flag}: manip runs in {which}; completion is written for {', '.join(SHELLS)}")
+                say(f"{PROG}: error: {flag}: manip runs in {which}; completion is written for {', '.join(SHELLS)}")
                 raise Exit(1)
         return callback(ctx, param, value)
 
@@ -324,17 +324,18 @@ class Group(TyperGroup):
             if isinstance(exc, UsageError):
                 show_usage_error(exc)
             else:
-                _say(f"{PROG}: error: {_one_line(exc.format_message())}")
+                say(f"{PROG}: error: {_one_line(exc.format_message())}")
             sys.exit(exc.exit_code)
         except Abort:
-            _say(f"{PROG}: aborted")
+            say(f"{PROG}: aborted")
             sys.exit(1)
         except Exit as exc:  # pragma: no cover - typer returns its code instead
             sys.exit(exc.exit_code)
         sys.exit(code if isinstance(code, int) else 0)
 
 
-def _say(text: str) -> None:
+def say(text: str) -> None:
+    """One line on standard error, if it can still be written (a terminal hung up cannot)."""
     try:
         sys.stderr.write(text + "\n")
         sys.stderr.flush()
