@@ -656,33 +656,34 @@ def plot_sweep(
         fail_usage("--x" if x is not None else "--y", None, "name the joints of both axes (--x and --y), or of neither")
     if x is not None and x == y:
         fail_usage("--y", y, "the horizontal and the vertical axis name the same joint")
-    _check_sweep_columns(sweep, value, x, y)
-    _need_matplotlib("plot-sweep")
     from .figure import save_figure
     from .sweepmap import plot_sweep as draw
+    from .sweepmap import read_sweep
+
+    def fail(exc: ManipError) -> NoReturn:
+        _echo(f"{sweep}: error: {str(exc).removeprefix(f'{sweep}: ')}", err=True)
+        raise typer.Exit(1) from None
 
     try:
-        fig = draw(sweep, value=value, x=x, y=y, workspace=workspace, log=log, size=figsize, title=title)
+        table = read_sweep(sweep)  # once, in whichever format manip sweep wrote it
+    except ManipError as exc:
+        fail(exc)
+    if table.rows:
+        _check_sweep_columns(list(table.rows[0]), sweep, value, x, y)
+    _need_matplotlib("plot-sweep")
+    try:
+        name = table.name or sweep.name
+        fig = draw(table, value=value, x=x, y=y, workspace=workspace, log=log, size=figsize, title=title, name=name)
         save_figure(fig, output, dpi=dpi)
     except FileError as exc:
         _fail(exc, str(sweep))
     except ManipError as exc:
-        _echo(f"{sweep}: error: {str(exc).removeprefix(f'{sweep}: ')}", err=True)
-        raise typer.Exit(1) from None
+        fail(exc)
 
 
-def _check_sweep_columns(sweep: Path, value: str, x: str | None, y: str | None) -> None:
-    """``--value``, ``--x`` and ``--y`` name columns of the sweep's header (usage errors); a file
-    that cannot be read as a sweep is left to the drawing, which says why."""
-    import csv
-
-    try:
-        with open(sweep, encoding="utf-8", newline="") as fh:
-            header = next(csv.reader(fh), None)
-    except (OSError, UnicodeDecodeError, csv.Error, ValueError):
-        return
-    if not header or "point" not in header or "status" not in header:
-        return
+def _check_sweep_columns(header: list[str], sweep: Path, value: str, x: str | None, y: str | None) -> None:
+    """``--value``, ``--x`` and ``--y`` name columns of the sweep (``header``: its columns, as
+    :func:`~manipcli.sweepmap.read_sweep` gives them for every format): usage errors."""
     from .sweepmap import SWEEP_STATS
 
     joints = header[header.index("point") + 1 : header.index("status")]

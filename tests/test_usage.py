@@ -115,10 +115,11 @@ def test_usage_errors_have_one_form(tmp_path, monkeypatch, args, message):
     assert not list(tmp_path.iterdir())  # nothing written
 
 
-def test_a_value_that_does_not_fit_the_sweep_file_is_a_usage_error(tmp_path, monkeypatch):
+@pytest.mark.parametrize("fmt", ["csv", "json", "jsonl"])
+def test_a_value_that_does_not_fit_the_sweep_file_is_a_usage_error(tmp_path, monkeypatch, fmt):
     monkeypatch.chdir(tmp_path)
-    sweep = tmp_path / "s.csv"
-    done = invoke("sweep", FIVEBAR, "--vary", "j1=0.5:0.6:2", "--vary", "j5=2.3:2.4:2", "-o", str(sweep))
+    sweep = tmp_path / f"s.{fmt}"
+    done = invoke("sweep", FIVEBAR, "--vary", "j1=0.5:0.6:2", "--vary", "j5=2.3:2.4:2", "-f", fmt, "-o", str(sweep))
     assert done.exit_code == 0, done.output
     got = usage_error("plot-sweep", str(sweep), "-o", "m.png", "--value", "kinematic.speed")
     assert got.startswith(f"--value kinematic.speed: no such column in {sweep}; choose one of: kinematic.min, ")
@@ -126,7 +127,7 @@ def test_a_value_that_does_not_fit_the_sweep_file_is_a_usage_error(tmp_path, mon
     assert got.startswith("--value j1: no such column")
     got = usage_error("plot-sweep", str(sweep), "-o", "m.png", "--x", "j9", "--y", "j5")
     assert got == f"--x j9: not a joint of {sweep} (joints: j1, j2, j5, j4, j3)"
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["s.csv"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == [sweep.name]  # nothing drawn
 
 
 def test_file_problems_keep_their_form_and_exit_1(tmp_path):
