@@ -184,6 +184,17 @@ class Layout(NamedTuple):
     def of(cls, asm: Assembly) -> Layout:
         return cls(asm.planar, asm.actuated, asm.prismatic, asm.n_force_rows, asm.length_scale)
 
+    def dimensionless(self, d: int, t: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The analysis's dimensionless variables, lengths in units of ``length_scale``: the
+        factors ``Du`` (d,), ``Dq`` (joints,) and ``R`` (t,) of ``u = Du u_nd``, ``q = Dq q_nd``
+        and ``t = R t_nd`` (wrenches and torques dually, so that power is unchanged)."""
+        ell = self.length_scale
+        s = 2 if self.planar else 3
+        Du = np.where(np.arange(d) < s, ell, 1.0)
+        Dq = np.where(self.prismatic, ell, 1.0)
+        R = np.where(np.arange(t) < self.n_force_rows, 1.0 / ell, 1.0)
+        return Du, Dq, R
+
 
 _blas: Any = None
 
@@ -306,10 +317,7 @@ def analyze_stack(
     # Dimensionless variables (lengths in units of ell), chosen so that power is unchanged:
     # u = Du u_nd, q = Dq q_nd, w = Du^-1 w_nd, tau = Dq^-1 tau_nd, t = R t_nd.
     ell = layout.length_scale
-    s = 2 if layout.planar else 3
-    Du = np.where(np.arange(d) < s, ell, 1.0)
-    Dq = np.where(layout.prismatic, ell, 1.0)
-    R = np.where(np.arange(t) < layout.n_force_rows, 1.0 / ell, 1.0)
+    Du, Dq, R = layout.dimensionless(d, t)
     Dqa, Dqp = Dq[layout.actuated], Dq[~layout.actuated]
     r = np.zeros((b, 3)) if offset is None else np.broadcast_to(np.asarray(offset, dtype=float), (b, 3))
     A_nd, B_nd = moved_reference(r / ell, layout.planar)  # in the dimensionless variables

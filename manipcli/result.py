@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import orjson
 
-from .analysis import DEFAULT_TOL, INDEX_NAMES, Analysis, Index
+from .analysis import DEFAULT_TOL, INDEX_NAMES, Analysis, Index, Layout
 from .assembly import Assembly
 from .errors import Problem
 from .kinematics import Kinematics
@@ -287,17 +287,9 @@ def dimensionless_scales(asm: Assembly) -> dict[str, tuple[np.ndarray, np.ndarra
     units of the mechanism's length ``l`` (``asm.length_scale``), so that a linear velocity
     row is divided by ``l`` and a prismatic joint's or an object translation's column
     multiplied by it (:func:`manipcli.analysis.analyze_stack`; forces and moments dually)."""
-    ell = asm.length_scale
-    s = 2 if asm.planar else 3
-    n_lin = s * (len(asm.velocity_labels) // asm.d)  # J~'s rows: every contact's linear ones first
-
-    def first(n: int, size: int, value: float) -> np.ndarray:
-        return np.where(np.arange(size) < n, value, 1.0)
-
-    contact = first(n_lin, len(asm.velocity_labels), 1.0 / ell)  # contact frame velocities
-    row = first(asm.n_force_rows, asm.t, 1.0 / ell)  # constraint components
-    twist = first(s, asm.d, ell)  # object twist columns of -G^T (and wrench rows of G)
-    joint = np.where(asm.prismatic, ell, 1.0)
+    twist, joint, row = Layout.of(asm).dimensionless(asm.d, asm.t)  # object twist, joints, constraint
+    n_lin = (2 if asm.planar else 3) * (len(asm.velocity_labels) // asm.d)  # J~'s rows: linear ones first
+    contact = np.where(np.arange(len(asm.velocity_labels)) < n_lin, 1.0 / asm.length_scale, 1.0)  # contact frames
     return {
         "J_tilde": (contact, joint),
         "G_tilde": (twist, contact),
