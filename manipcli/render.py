@@ -40,7 +40,7 @@ from rich.table import Table
 from rich.text import Text
 
 from .analysis import DEFAULT_TOL, INDEX_NAMES, KINEMATIC_INDICES
-from .result import MATRIX_KEYS, Result, clean
+from .result import MATRIX_KEYS, Result, clean, escaping_for
 from .source import printable
 
 MOBILITY_ROWS = [
@@ -108,11 +108,7 @@ UNICODE_ALPHABET = "".join(sorted({c for symbol, _ in ASCII_SYMBOLS for c in sym
 
 
 def _encodes(text: str, encoding: str) -> bool:
-    try:
-        text.encode(encoding)
-    except (UnicodeEncodeError, LookupError):
-        return False
-    return True
+    return escaping_for(text, encoding) is None
 
 
 def to_ascii(text: str) -> str:

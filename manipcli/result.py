@@ -203,11 +203,11 @@ def for_stream(text: str, encoding: str, *, json: bool) -> str:
         return text
     if json:
         return escape_unencodable(text, encoding)
-    short = _short_of(text, encoding)
+    short = escaping_for(text, encoding)
     return text if short is None else text.encode(short, "backslashreplace").decode(short)
 
 
-def _short_of(text: str, encoding: str) -> str | None:
+def escaping_for(text: str, encoding: str) -> str | None:
     """None where ``encoding`` encodes all of ``text``, else the encoding to escape it in (ASCII
     for an encoding Python does not know)."""
     try:
@@ -223,7 +223,7 @@ def escape_unencodable(text: str, encoding: str) -> str:
     """JSON ``text`` with every character that ``encoding`` cannot encode written as a JSON
     escape (two, a surrogate pair, beyond U+FFFF); such characters are only ever inside
     strings. An encoding Python does not know is taken as ASCII."""
-    short = _short_of(text, encoding)
+    short = escaping_for(text, encoding)
     if short is None:
         return text
 
