@@ -62,16 +62,17 @@ def constraint(
     """
     planar = structure.planar
     s, ca = (2, 1) if planar else (3, 3)
-    b, q = frames.origins.shape[0], frames.origins.shape[1]
+    b, q = frames.origins.shape[0], frames.origins.shape[1]  # q: the moving joints, until folded below
     n = len(structure.contacts)
     d = s + ca
     if not n:
-        J, GT = np.zeros((b, 0, q)), np.zeros((b, 0, d))
+        qv = len(structure.q0)
+        J, GT = np.zeros((b, 0, qv)), np.zeros((b, 0, d))
         if not full:
             return Constraint(J, np.swapaxes(GT, 1, 2))
-        return Constraint(J, np.swapaxes(GT, 1, 2), np.zeros((b, 0, q)), np.zeros((b, d, 0)), np.zeros((b, 0, 0)))
+        return Constraint(J, np.swapaxes(GT, 1, 2), np.zeros((b, 0, qv)), np.zeros((b, d, 0)), np.zeros((b, 0, 0)))
     Z = frames.z if z is None else z
-    rev = structure.revolute
+    rev = ~structure.motions.prismatic
     moves = structure.moves  # (n, q)
     # J~ blocks: the velocity of each contact frame (b, n, q, 3) and its angular velocity, from
     # the pairs (contact i, joint j) where joint j moves contact i (zero elsewhere)
@@ -108,9 +109,14 @@ def constraint(
         J[:, m_rows] = (MS @ ang[:, members]).reshape(b, len(m_rows), q)
         GT[:, m_rows] = (MS @ Gt_ang).reshape(b, len(m_rows), d)
         selectors.append((members, f_rows, m_rows, FS, MS))
+    fold = structure.motions.matrix(len(structure.q0)) if structure.motions.followers else None
+    if fold is not None:  # a mimic joint's column goes, times its multiplier, to its leader's
+        J = J @ fold
     if not full:
         return Constraint(J, np.swapaxes(GT, 1, 2))
     J_tilde = np.concatenate([lin.reshape(b, n * s, q), ang.reshape(b, n * ca, q)], axis=1)
+    if fold is not None:
+        J_tilde = J_tilde @ fold
     G_tilde = np.concatenate(
         [
             np.swapaxes(Gt_lin, 2, 3).transpose(0, 2, 1, 3).reshape(b, d, n * s),

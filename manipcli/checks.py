@@ -291,7 +291,14 @@ def _reference_problems(mech: Mechanism, known: Known) -> list[Problem]:
             continue
         i, limb = found
         counted = known.value(("limbs", i, "joints"))
-        if c.link is not None and counted and known.value(("contacts", c_idx, "link")) and not 0 <= c.link <= len(limb.joints):
+        if isinstance(c.link, str) and counted and known.value(("contacts", c_idx, "link")) and limb.link_index(c.link) is None:
+            links = [n for n in limb.link_names if n is not None]
+            has = f"its links: {', '.join(repr(n) for n in links)}" if links else (
+                "its links have no names (a `child` of a joint names one); give the link's index "
+                f"0..{len(limb.joints)}"
+            )
+            problems.append(Problem(("contacts", c_idx, "link"), f"limb {limb.name!r} has no link {c.link!r} ({has})"))
+        if isinstance(c.link, int) and counted and known.value(("contacts", c_idx, "link")) and not 0 <= c.link <= len(limb.joints):
             problems.append(
                 Problem(
                     ("contacts", c_idx, "link"),
@@ -299,6 +306,90 @@ def _reference_problems(mech: Mechanism, known: Known) -> list[Problem]:
                     "(0 is its base, k is moved by joints 1..k)",
                 )
             )
+    return problems
+
+
+_DH_KEYS = ("a", "alpha")
+_URDF_KEYS = ("origin", "axis", "mimic")
+_LIMITS = ("position_limit", "velocity_limit", "torque_limit")
+_ACTUATED = "`actuated` (true: driven by an actuator; false: passive)"
+
+
+def _joint_problems(mech: Mechanism, known: Known) -> list[Problem]:
+    """The keys a joint may and must have for its limb's convention and its type; mimic joints'
+    leaders; limits in order."""
+    problems: list[Problem] = []
+    motions = {j.name: j for _, _, j in mech.joints if j.type != "fixed"}
+    for i, k, j in mech.joints:
+        path: Path = ("limbs", i, "joints", k)
+        if known.value(path) and known.value(("limbs", i, "convention")) and known.value((*path, "type")):
+            given = {key for key in j.model_fields_set if known.given((*path, key), getattr(j, key))}
+            problems += _joint_keys(j, path, mech.limbs[i].convention == "urdf", given, motions, known)
+    return problems
+
+
+def _joint_keys(j: Any, path: Path, urdf: bool, given: set[str], motions: dict[str, Any], known: Known) -> list[Problem]:
+    """The problems of one joint (:func:`_joint_problems`); ``given``: its keys in the file."""
+    problems = []
+    if not urdf:
+        if j.type == "fixed":
+            problems.append(Problem((*path, "type"), "a fixed joint needs `convention: urdf` on its limb (a DH joint is revolute or prismatic)"))
+        problems += [
+            Problem((*path, key), f"`{key}` is a key of `convention: urdf` limbs; a DH joint is placed by theta, d, a and alpha")
+            for key in _URDF_KEYS
+            if key in given
+        ]
+    else:
+        problems += [
+            Problem((*path, key), f"`{key}` is a DH key; a joint of a `convention: urdf` limb is placed by `origin` and `axis`")
+            for key in _DH_KEYS
+            if key in given
+        ]
+    if j.type == "fixed":
+        return problems + [
+            Problem((*path, key), f"a fixed joint has no `{key}` (it does not move)")
+            for key in ("actuated", "theta", "d", "axis", "mimic", *_LIMITS)
+            if key in given
+        ]
+    value, other = ("theta", "d") if j.type == "revolute" else ("d", "theta")
+    if urdf and other in given:
+        problems.append(Problem((*path, other), f"a {j.type} joint's value is `{value}`; place the joint with `origin`"))
+    if j.mimic is not None and known.whole((*path, "mimic")):
+        leader = j.mimic.joint
+        problems += [
+            Problem((*path, key), f"a mimic joint follows {leader!r}: it has no `{key}` of its own")
+            for key in ("actuated", value)
+            if key in given
+        ]
+        lead = motions.get(leader)
+        where = (*path, "mimic", "joint")
+        if lead is None:
+            names = ", ".join(repr(n) for n, m in motions.items() if m.mimic is None)
+            problems.append(Problem(where, f"unknown joint {leader!r} (joints that move on their own: {names})"))
+        elif lead.mimic is not None or lead is j:
+            problems.append(Problem(where, f"{leader!r} follows a joint itself; a mimic joint follows a joint that moves on its own"))
+        elif lead.type != j.type:
+            problems.append(Problem(where, f"a {j.type} joint cannot follow the {lead.type} joint {leader!r}"))
+    elif j.mimic is None and "actuated" not in given and known.value((*path, "actuated")):
+        problems.append(Problem(path, f"missing key {_ACTUATED}"))
+    if known.whole((*path, "axis")):
+        problems += _vector_problems(j.axis, (*path, "axis"), None, True)
+    return problems + _limit_problems(j, path, known)
+
+
+def _limit_problems(j: Any, path: Path, known: Known) -> list[Problem]:
+    """``position_limit`` ``[lower, upper]`` with lower < upper; the actuator limits a positive
+    number or ``[min, max]`` with min < max."""
+    problems = []
+    for key in _LIMITS:
+        limit = getattr(j, key)
+        if limit is None or not known.whole((*path, key)):
+            continue
+        if isinstance(limit, list):
+            if not limit[0] < limit[1]:
+                problems.append(Problem((*path, key), f"[{limit[0]:g}, {limit[1]:g}]: the first must be less than the second"))
+        elif limit <= 0:
+            problems.append(Problem((*path, key), f"{limit:g}: a limit must be positive (or [min, max])"))
     return problems
 
 
@@ -339,6 +430,7 @@ def semantic_problems(
     # the checks below would compute with these numbers: they count as unknown there
     known = Known([*known.unknown, *(p.path for p in out_of_range)])
     problems = out_of_range + _size_problems(mech, known, max_joints, max_contacts) + _reference_problems(mech, known)
+    problems += _joint_problems(mech, known)
     planar = mech.planar if known.value(("planar",)) else None
 
     if known.whole(("object", "position")):
@@ -416,6 +508,8 @@ def angle_warnings(mech: Mechanism, *, max_angle: float = 2 * math.pi, rtol: flo
             angles += [(("limbs", i, "base", "rpy", k), v) for k, v in enumerate(limb.base.rpy)]
         for k, j in enumerate(limb.joints):
             angles += [(("limbs", i, "joints", k, "theta"), j.theta), (("limbs", i, "joints", k, "alpha"), j.alpha)]
+            if j.origin is not None:
+                angles += [(("limbs", i, "joints", k, "origin", "rpy", m), v) for m, v in enumerate(j.origin.rpy)]
     return [
         Problem(
             path,

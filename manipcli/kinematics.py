@@ -17,7 +17,7 @@ import numpy as np
 from .errors import Problem
 
 if TYPE_CHECKING:  # pragma: no cover
-    from .model import Base, Mechanism
+    from .model import Base, Joint, Mechanism
 
 
 def as3(v: object) -> np.ndarray:
@@ -86,22 +86,82 @@ def base_transform(base: Base, angle_scale: float = 1.0) -> np.ndarray:
     return T
 
 
+def axis_rotation(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
+    """Rotations by ``angle`` (any shape) about the unit axes ``axis`` (same shape + (3,)),
+    shape ``angle.shape + (3, 3)`` (Rodrigues' formula)."""
+    c, s = np.cos(angle)[..., None, None], np.sin(angle)[..., None, None]
+    K = np.zeros(angle.shape + (3, 3))
+    x, y, z = axis[..., 0], axis[..., 1], axis[..., 2]
+    K[..., 0, 1], K[..., 0, 2], K[..., 1, 0] = -z, y, z
+    K[..., 1, 2], K[..., 2, 0], K[..., 2, 1] = -x, -y, x
+    return np.eye(3) + s * K + (1.0 - c) * (K @ K)
+
+
+def origin_transform(xyz: object, rpy: object, angle_scale: float = 1.0) -> np.ndarray:
+    """The pose ``Tr(xyz) R(rpy)`` of a URDF-style joint frame in the previous link's frame, (4, 4)."""
+    T = np.eye(4)
+    T[:3, :3] = rpy_matrix(*(angle_scale * np.asarray(rpy, dtype=float)))
+    T[:3, 3] = np.asarray(xyz, dtype=float)
+    return T
+
+
 class LimbChain(NamedTuple):
-    """One limb's fixed data: its base pose and the DH constants of its joints."""
+    """One limb's fixed data: its base pose and the constants of its joints.
+
+    A DH limb (``standard``, ``modified``) keeps its joints' DH constants; a ``urdf`` limb each
+    joint's ``origin`` (the pose of its frame in the previous link's) and unit ``axis`` in that
+    frame. Fixed joints (``urdf`` only) have no motion, and index -1 in ``joints``.
+    """
 
     base: np.ndarray  # T_world_base, shape (4, 4)
-    modified: bool
-    joints: np.ndarray  # global indices of the limb's joints, in order, shape (n,)
+    convention: str  # standard | modified | urdf
+    joints: np.ndarray  # index of each joint's motion (Structure.motions), -1 if fixed, shape (n,)
     const: np.ndarray  # DH constants per joint: theta, d, a, alpha (radians), shape (n, 4)
     revolute: np.ndarray  # shape (n,)
+    origin: np.ndarray  # urdf: T_previous_joint per joint, shape (n, 4, 4)
+    axis: np.ndarray  # urdf: unit axis in the joint frame, shape (n, 3)
+
+    @property
+    def modified(self) -> bool:
+        return self.convention == "modified"
 
 
 def _limb_groups(limbs: list[LimbChain]) -> list[list[int]]:
-    """The limbs' indices, grouped by number of joints and DH convention (in order of first appearance)."""
-    groups: dict[tuple[int, bool], list[int]] = {}
+    """The limbs' indices, grouped by number of joints and convention (in order of first
+    appearance); urdf limbs also by where their fixed joints are."""
+    groups: dict[tuple[int, str, tuple[bool, ...]], list[int]] = {}
     for i, limb in enumerate(limbs):
-        groups.setdefault((len(limb.joints), limb.modified), []).append(i)
+        fixed = tuple(bool(k < 0) for k in limb.joints) if limb.convention == "urdf" else ()
+        groups.setdefault((len(limb.joints), limb.convention, fixed), []).append(i)
     return list(groups.values())
+
+
+class Motions(NamedTuple):
+    """The moving joints of a mechanism (every joint but the fixed ones), in file order.
+
+    A mimic joint moves with a leading joint; every other moving joint is a joint variable of
+    its own. Joint variable ``variable[e]`` drives motion ``e`` by
+    ``value = multiplier[e] * q[variable[e]] + offset[e]``.
+    """
+
+    names: list[str]
+    limb: np.ndarray  # shape (m,)
+    position: np.ndarray  # 0-based position in its limb (fixed joints counted), shape (m,)
+    prismatic: np.ndarray  # shape (m,)
+    variable: np.ndarray  # shape (m,)
+    multiplier: np.ndarray  # shape (m,)
+    offset: np.ndarray  # radians or lengths, shape (m,)
+
+    @property
+    def followers(self) -> bool:
+        """Whether some motion follows another joint's variable (a mimic joint)."""
+        return len(np.unique(self.variable)) < len(self.variable)
+
+    def matrix(self, q: int) -> np.ndarray:
+        """``M`` (m, q): the motions' rates are ``M q'``."""
+        M = np.zeros((len(self.variable), q))
+        M[np.arange(len(self.variable)), self.variable] = self.multiplier
+        return M
 
 
 class ContactSpec(NamedTuple):
@@ -120,7 +180,8 @@ class Frames(NamedTuple):
     """World frames of a stack of ``b`` configurations.
 
     ``links[i]`` holds ``T_world_link`` of limb ``i``'s links 0..n, shape (b, n + 1, 4, 4);
-    joint origins and unit axes have shape (b, q, 3); contact points, ``z`` and ``x`` directions
+    the origins and unit axes of the moving joints (:class:`Motions`) have shape (b, m, 3), ``m``
+    being ``q`` unless joints follow others (mimic); contact points, ``z`` and ``x`` directions
     (b, n_contacts, 3), with 0 where a contact has no such direction.
     """
 
@@ -130,6 +191,23 @@ class Frames(NamedTuple):
     points: np.ndarray
     z: np.ndarray
     x: np.ndarray
+
+
+def _urdf_chain(out: np.ndarray, origin: np.ndarray, axis: np.ndarray, revolute: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Fill the link frames ``out`` (b, L, n + 1, 4, 4) of URDF-style limbs from their base
+    frames ``out[:, :, 0]``: link k = link k-1 . origin_k . motion_k(v_k), a rotation by
+    ``v_k`` about ``axis_k`` (revolute) or a translation along it (prismatic; fixed joints have
+    ``v_k`` = 0). Returns the joint frames ``link k-1 . origin_k`` (b, L, n, 4, 4)."""
+    b, L, n = v.shape
+    motion = np.broadcast_to(np.eye(4), (b, L, n, 4, 4)).copy()
+    ax = np.broadcast_to(axis, (b, L, n, 3))
+    motion[..., :3, :3] = np.where(revolute[..., None, None], axis_rotation(ax, np.where(revolute, v, 0.0)), np.eye(3))
+    motion[..., :3, 3] = np.where(revolute[..., None], 0.0, v[..., None] * ax)
+    F = np.empty((b, L, n, 4, 4))
+    for k in range(n):
+        F[:, :, k] = out[:, :, k] @ origin[:, k]
+        out[:, :, k + 1] = F[:, :, k] @ motion[:, :, k]
+    return F
 
 
 class Structure(NamedTuple):
@@ -145,22 +223,27 @@ class Structure(NamedTuple):
     joint_index: np.ndarray  # 0-based position of each joint in its limb, shape (q,)
     actuated: np.ndarray  # boolean mask over the joints, shape (q,)
     prismatic: np.ndarray  # boolean mask over the joints, shape (q,)
-    moves: np.ndarray  # (n_contacts, q): joint j moves contact i
+    moves: np.ndarray  # (n_contacts, m): motion e moves contact i
     angle_scale: float  # radians per unit of the file's angles
+    motions: Motions  # the moving joints; the joint variables are the ones that follow no other
 
     @property
     def revolute(self) -> np.ndarray:
         return ~self.prismatic
 
     def link_frames(self, Q: np.ndarray) -> tuple[list[np.ndarray], np.ndarray, np.ndarray]:
-        """Link frames per limb (b, n + 1, 4, 4), joint origins (b, q, 3) and axes (b, q, 3).
+        """Link frames per limb (b, n + 1, 4, 4), and the origins and axes (b, m, 3) of the
+        moving joints (:attr:`motions`), at joint variables ``Q`` (b, q).
 
-        Limbs with the same number of joints and DH convention (the legs of a platform, the
+        Limbs with the same number of joints and convention (the legs of a platform, the
         fingers of a hand) are evaluated together, as one stack.
         """
-        b, q = Q.shape
-        origins = np.zeros((b, q, 3))
-        axes = np.zeros((b, q, 3))
+        b = Q.shape[0]
+        mo = self.motions
+        V = Q[:, mo.variable] * mo.multiplier + mo.offset if mo.followers else Q
+        m = V.shape[1]
+        origins = np.zeros((b, m, 3))
+        axes = np.zeros((b, m, 3))
         links: list[np.ndarray] = [np.empty(0)] * len(self.limbs)
         for members in _limb_groups(self.limbs):
             group = [self.limbs[i] for i in members]
@@ -169,19 +252,26 @@ class Structure(NamedTuple):
             out[:, :, 0] = np.stack([limb.base for limb in group])
             if n:
                 joints = np.stack([limb.joints for limb in group])  # (L, n)
-                const = np.stack([limb.const for limb in group])  # (L, n, 4)
                 revolute = np.stack([limb.revolute for limb in group])
-                v = Q[:, joints]  # (b, L, n)
-                theta = np.where(revolute, v, const[:, :, 0])
-                d = np.where(revolute, const[:, :, 1], v)
-                A = (dh_modified if group[0].modified else dh_standard)(theta, d, const[:, :, 2], const[:, :, 3])
-                for k in range(n):
-                    out[:, :, k + 1] = out[:, :, k] @ A[:, :, k]
-                # the frame whose z is joint k's axis: the one before it (standard), its own (modified)
-                F = out[:, :, 1:] if group[0].modified else out[:, :, :-1]
-                flat = joints.ravel()
-                origins[:, flat] = F[..., :3, 3].reshape(b, len(flat), 3)
-                axes[:, flat] = F[..., :3, 2].reshape(b, len(flat), 3)
+                moving = joints >= 0
+                v = np.where(moving, V[:, np.maximum(joints, 0)], 0.0)  # (b, L, n)
+                if group[0].convention == "urdf":
+                    F = _urdf_chain(out, np.stack([limb.origin for limb in group]), np.stack([limb.axis for limb in group]), revolute, v)
+                    z = F[..., :3, :3] @ np.stack([limb.axis for limb in group])[..., None]
+                    F_axes = z[..., 0]
+                else:
+                    const = np.stack([limb.const for limb in group])  # (L, n, 4)
+                    theta = np.where(revolute, v, const[:, :, 0])
+                    d = np.where(revolute, const[:, :, 1], v)
+                    A = (dh_modified if group[0].modified else dh_standard)(theta, d, const[:, :, 2], const[:, :, 3])
+                    for k in range(n):
+                        out[:, :, k + 1] = out[:, :, k] @ A[:, :, k]
+                    # the frame whose z is joint k's axis: the one before it (standard), its own (modified)
+                    F = out[:, :, 1:] if group[0].modified else out[:, :, :-1]
+                    F_axes = F[..., :3, 2]
+                flat = joints[moving]
+                origins[:, flat] = F[..., :3, 3][:, moving]
+                axes[:, flat] = F_axes[:, moving]
             for j, i in enumerate(members):
                 links[i] = out[:, j]
         return links, origins, axes
@@ -206,32 +296,53 @@ class Structure(NamedTuple):
     def of(cls, mech: Mechanism) -> Structure:
         """The structure of a validated mechanism, its contact data brought into link frames."""
         s = mech.angle_scale
-        limbs, q0, names, limb_of, index_of, actuated, prismatic = [], [], [], [], [], [], []
-        start = 0
-        for i, limb in enumerate(mech.limbs):
+        limbs = []
+        # the moving joints (motions), then the joint variables: the motions that follow no other
+        moving = [(i, k, j) for i, k, j in mech.joints if j.type != "fixed"]
+        leaders = [(i, k, j) for i, k, j in moving if j.mimic is None]
+        variable_of = {j.name: v for v, (_, _, j) in enumerate(leaders)}
+        motion_of = {j.name: e for e, (_, _, j) in enumerate(moving)}
+        for limb in mech.limbs:
             n = len(limb.joints)
             const = np.array([[s * j.theta, j.d, j.a, s * j.alpha] for j in limb.joints], dtype=float).reshape(n, 4)
             revolute = np.array([j.type == "revolute" for j in limb.joints], dtype=bool)
-            q0 += [const[k, 0] if revolute[k] else const[k, 1] for k in range(n)]
-            names += [j.name for j in limb.joints]
-            limb_of += [i] * n
-            index_of += list(range(n))
-            actuated += [j.actuated for j in limb.joints]
-            prismatic += [not r for r in revolute]
-            base = base_transform(limb.base, s)
-            limbs.append(LimbChain(base, limb.convention == "modified", np.arange(start, start + n), const, revolute))
-            start += n
+            index = np.array([motion_of.get(j.name, -1) if j.type != "fixed" else -1 for j in limb.joints], dtype=int)
+            if limb.convention == "urdf":
+                origin = np.array(
+                    [origin_transform(j.origin.xyz, j.origin.rpy, s) if j.origin else np.eye(4) for j in limb.joints]
+                ).reshape(n, 4, 4)
+                axis = np.array([_unit(j.axis) if j.axis is not None else (1.0, 0.0, 0.0) for j in limb.joints], dtype=float).reshape(n, 3)
+            else:
+                origin, axis = np.broadcast_to(np.eye(4), (n, 4, 4)), np.broadcast_to([0.0, 0.0, 1.0], (n, 3))
+            limbs.append(LimbChain(base_transform(limb.base, s), limb.convention, index, const, revolute, origin, axis))
+
+        def value(j: Joint, angle: float, length: float) -> float:
+            return s * angle if j.type == "revolute" else length
+
+        motions = Motions(
+            [j.name for _, _, j in moving],
+            np.array([i for i, _, _ in moving], dtype=int),
+            np.array([k for _, k, _ in moving], dtype=int),
+            np.array([j.type == "prismatic" for _, _, j in moving], dtype=bool),
+            np.array([variable_of[j.mimic.joint if j.mimic else j.name] for _, _, j in moving], dtype=int),
+            np.array([j.mimic.multiplier if j.mimic else 1.0 for _, _, j in moving], dtype=float),
+            np.array([value(j, j.mimic.offset, j.mimic.offset) if j.mimic else 0.0 for _, _, j in moving], dtype=float),
+        )
+        q0 = np.array([value(j, j.theta, j.d) for _, _, j in leaders], dtype=float)
         shell = cls(
-            mech.planar, limbs, [], np.array(q0, dtype=float), as3(mech.object.position), names,
-            np.array(limb_of, dtype=int), np.array(index_of, dtype=int), np.array(actuated, dtype=bool),
-            np.array(prismatic, dtype=bool), np.zeros((0, len(q0)), dtype=bool), s,
+            mech.planar, limbs, [], q0, as3(mech.object.position), [j.name for _, _, j in leaders],
+            np.array([i for i, _, _ in leaders], dtype=int), np.array([k for _, k, _ in leaders], dtype=int),
+            np.array([bool(j.actuated) for _, _, j in leaders], dtype=bool),
+            np.array([j.type == "prismatic" for _, _, j in leaders], dtype=bool),
+            np.zeros((0, len(moving)), dtype=bool), s, motions,
         )
         links, _, _ = shell.link_frames(shell.q0[None])
         limb_index = {lb.name: i for i, lb in enumerate(mech.limbs)}
         contacts = []
         for c in mech.contacts:
             i = limb_index[c.limb]
-            link = len(mech.limbs[i].joints) if c.link is None else c.link
+            link = mech.limbs[i].link_index(c.link)
+            assert link is not None  # the checks have found every link's name
             T = links[i][0, link]
             R, o = T[:3, :3], T[:3, 3]
             # data given in the world is brought into the link frame at the file's configuration
@@ -252,12 +363,9 @@ class Structure(NamedTuple):
                     x = x / np.linalg.norm(x)
             contacts.append(ContactSpec(c.name, c.type, i, link, point, z, x))
         moves = np.array(
-            [[limb_of[j] == c.limb and index_of[j] < c.link for j in range(len(q0))] for c in contacts], dtype=bool
-        ).reshape(len(contacts), len(q0))
-        return cls(
-            shell.planar, limbs, contacts, shell.q0, shell.p0, names, shell.joint_limb, shell.joint_index,
-            shell.actuated, shell.prismatic, moves, s,
-        )
+            [(motions.limb == c.limb) & (motions.position < c.link) for c in contacts], dtype=bool
+        ).reshape(len(contacts), len(moving))
+        return shell._replace(contacts=contacts, moves=moves)
 
 
 # --- one configuration, by name ---------------------------------------------------------------
@@ -297,13 +405,14 @@ class Kinematics(NamedTuple):
 
     @property
     def joints(self) -> list[JointFrame]:
-        st, f = self.structure, self.frames
+        """Every moving joint; a mimic joint is not actuated (it follows its leader)."""
+        st, f, mo = self.structure, self.frames, self.structure.motions
         return [
             JointFrame(
-                name, int(st.joint_limb[j]), int(st.joint_index[j]), not bool(st.prismatic[j]),
-                bool(st.actuated[j]), f.origins[0, j], f.axes[0, j],
+                name, int(mo.limb[e]), int(mo.position[e]), not bool(mo.prismatic[e]),
+                bool(st.actuated[mo.variable[e]]) and st.joint_names[mo.variable[e]] == name, f.origins[0, e], f.axes[0, e],
             )
-            for j, name in enumerate(st.joint_names)
+            for e, name in enumerate(mo.names)
         ]
 
     @property
@@ -325,13 +434,22 @@ class Kinematics(NamedTuple):
 
 def _tilt_cause(mech: Mechanism, limb_index: int, k: int) -> tuple[str | int, ...]:
     """The key that most likely tilted joint k's axis: the twist alpha that places its frame
-    (joint k-1's in standard DH, joint k's own in modified DH), else the limb's base."""
+    (joint k-1's in standard DH, joint k's own in modified DH), its own axis or a tilted origin
+    (urdf), else the limb's base."""
     limb = mech.limbs[limb_index]
-    candidates = range(k - 1, -1, -1) if limb.convention == "standard" else range(k, -1, -1)
-    for m in candidates:
-        alpha = mech.angle_scale * limb.joints[m].alpha
-        if abs(np.sin(alpha)) > 1e-12:
-            return ("limbs", limb_index, "joints", m, "alpha")
+    if limb.convention == "urdf":
+        own = limb.joints[k]
+        if own.axis is not None and np.linalg.norm(_unit(own.axis)[:2]) > 1e-12:
+            return ("limbs", limb_index, "joints", k, "axis")
+        for m in range(k, -1, -1):
+            origin = limb.joints[m].origin
+            if origin is not None and np.abs(np.sin(mech.angle_scale * np.asarray(origin.rpy[:2]))).max() > 1e-12:
+                return ("limbs", limb_index, "joints", m, "origin", "rpy")
+    else:
+        for m in range(k - 1, -1, -1) if limb.convention == "standard" else range(k, -1, -1):
+            alpha = mech.angle_scale * limb.joints[m].alpha
+            if abs(np.sin(alpha)) > 1e-12:
+                return ("limbs", limb_index, "joints", m, "alpha")
     base = limb.base
     key = "matrix" if base.matrix is not None else "rpy" if base.rpy is not None else None
     return ("limbs", limb_index, "base", key) if key else ("limbs", limb_index, "base")
@@ -343,13 +461,13 @@ def planarity_problems(mech: Mechanism, kin: Kinematics, *, planar_tol: float = 
     if not mech.planar:
         return []
     problems: list[Problem] = []
-    st, axes = kin.structure, kin.frames.axes[0]
+    mo, axes = kin.structure.motions, kin.frames.axes[0]
     reported: set[int] = set()
-    for j, name in enumerate(st.joint_names):
-        i, k = int(st.joint_limb[j]), int(st.joint_index[j])
+    for j, name in enumerate(mo.names):
+        i, k = int(mo.limb[j]), int(mo.position[j])
         if i in reported:
             continue  # the first tilted axis of a limb; later ones follow from it
-        revolute = not st.prismatic[j]
+        revolute = not mo.prismatic[j]
         axis = axes[j]
         ok = abs(abs(axis[2]) - 1.0) <= planar_tol if revolute else abs(axis[2]) <= planar_tol
         if not ok:
@@ -360,10 +478,12 @@ def planarity_problems(mech: Mechanism, kin: Kinematics, *, planar_tol: float = 
                 Problem(
                     _tilt_cause(mech, i, k),
                     f"joint {name!r}: a {kind} axis in a planar file must {want}, "
-                    f"but it is {np.round(axis, 6).tolist()} (check alpha and the base rotation)",
+                    f"but it is {np.round(axis, 6).tolist()} (check "
+                    + ("its axis, the origins' rpy" if mech.limbs[i].convention == "urdf" else "alpha")
+                    + " and the base rotation)",
                 )
             )
-    for c_idx, (c, spec) in enumerate(zip(mech.contacts, st.contacts, strict=True)):
+    for c_idx, (c, spec) in enumerate(zip(mech.contacts, kin.structure.contacts, strict=True)):
         if spec.z is None:
             continue
         z = kin.frames.z[0, c_idx]

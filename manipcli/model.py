@@ -73,16 +73,70 @@ class Base(_Strict):
     )
 
 
+Triple = Annotated[list[float], Field(min_length=3, max_length=3)]
+Limit = float | Annotated[list[float], Field(min_length=2, max_length=2)]
+
+
+class Origin(_Strict):
+    """Pose of a joint frame in the previous link's frame (URDF's ``<origin>``)."""
+
+    xyz: Triple = Field(default_factory=lambda: [0.0, 0.0, 0.0], description="position, previous link frame")
+    rpy: Triple = Field(
+        default_factory=lambda: [0.0, 0.0, 0.0],
+        description="roll, pitch, yaw about the fixed x, y, z axes: R = Rz(yaw) Ry(pitch) Rx(roll)",
+    )
+
+
+class Mimic(_Strict):
+    """A joint that moves with another: value = multiplier x leader's value + offset (URDF's ``<mimic>``)."""
+
+    joint: str = Field(min_length=1, description="name of the leading joint")
+    multiplier: float = Field(1.0, description="ratio of this joint's motion to the leader's")
+    offset: float = Field(0.0, description="value of this joint when the leader's is 0 (file units)")
+
+
 class Joint(_Strict):
-    """One Denavit-Hartenberg joint; its variable (theta or d) holds the analysed configuration."""
+    """One joint; its variable (theta or d) holds the analysed configuration.
+
+    In a DH limb (``standard``, ``modified``), ``theta, d, a, alpha`` place it; in a ``urdf``
+    limb, ``origin`` and ``axis`` do, and a joint may be ``fixed`` or follow another (``mimic``).
+    """
 
     name: str = Field(min_length=1, description="unique name of the joint in the mechanism")
-    type: Literal["revolute", "prismatic"] = Field(description="revolute | prismatic")
-    actuated: bool = Field(description="true: driven by an actuator; false: passive (free)")
-    theta: float = Field(0.0, description="DH angle about z (the variable of a revolute joint)")
-    d: float = Field(0.0, description="DH offset along z (the variable of a prismatic joint)")
+    type: Literal["revolute", "prismatic", "fixed"] = Field(
+        description="revolute | prismatic | fixed (fixed: convention urdf only)"
+    )
+    actuated: bool | None = Field(
+        None, description="true: driven by an actuator; false: passive (free); absent for fixed and mimic joints"
+    )
+    theta: float = Field(0.0, description="DH angle about z; the value of a revolute joint")
+    d: float = Field(0.0, description="DH offset along z; the value of a prismatic joint")
     a: float = Field(0.0, description="DH length along x")
     alpha: float = Field(0.0, description="DH twist about x")
+    origin: Origin | None = Field(None, description="convention urdf: pose of the joint frame in the previous link's frame")
+    axis: Triple | None = Field(
+        None, description="convention urdf: the joint's axis in its frame (default [1, 0, 0], as in URDF)"
+    )
+    child: str | None = Field(None, min_length=1, description="name of the link this joint moves (contacts may name it)")
+    mimic: Mimic | None = Field(None, description="convention urdf: this joint moves with another")
+    position_limit: Annotated[list[float], Field(min_length=2, max_length=2)] | None = Field(
+        None, description="[lower, upper] of the joint's value (file units)"
+    )
+    velocity_limit: Limit | None = Field(
+        None, description="actuator speed limit: a positive number (symmetric) or [min, max]"
+    )
+    torque_limit: Limit | None = Field(
+        None, description="actuator torque (force, prismatic) limit: a positive number or [min, max]"
+    )
+
+
+class UrdfSource(_Strict):
+    """A limb read from a URDF file: the chain of joints from one link to another."""
+
+    file: str = Field(min_length=1, description="the URDF (or xacro) file, relative to the mechanism file")
+    base_link: str = Field(min_length=1, description="the link at the limb's base (placed by `base`)")
+    tip_link: str = Field(min_length=1, description="the last link of the limb")
+    prefix: str = Field("", description="put in front of the joint names (two limbs from one file)")
 
 
 class Limb(_Strict):
@@ -90,12 +144,36 @@ class Limb(_Strict):
 
     name: str = Field(min_length=1, description="unique name of the limb")
     base: Base = Field(default_factory=Base, description="pose of the base frame (default identity)")
-    convention: Literal["standard", "modified"] = Field(
+    convention: Literal["standard", "modified", "urdf"] = Field(
         "standard",
         description="standard (distal) DH: T = Rz(theta) Tz(d) Tx(a) Rx(alpha); "
-        "modified (Craig): T = Rx(alpha) Tx(a) Rz(theta) Tz(d)",
+        "modified (Craig): T = Rx(alpha) Tx(a) Rz(theta) Tz(d); "
+        "urdf: T = origin, then the motion about (along) axis",
     )
     joints: list[Joint] = Field(default_factory=list, description="joints from base to tip")
+    urdf: UrdfSource | None = Field(None, description="read the joints from a URDF file (in place of `joints`)")
+    q: dict[str, float] | None = Field(
+        None, description="with urdf: joint values by the URDF's joint names (file units); missing: 0"
+    )
+    passive: list[str] | None = Field(
+        None, description="with urdf: the URDF's joints that are passive (default: every moving joint actuated)"
+    )
+
+    @property
+    def link_names(self) -> list[str | None]:
+        """The name of each link 0..n, where it has one: the URDF's base link for link 0, and
+        each joint's ``child`` for the link it moves."""
+        return [self.urdf.base_link if self.urdf else None, *(j.child for j in self.joints)]
+
+    def link_index(self, link: int | str | None) -> int | None:
+        """A contact's ``link`` as an index 0..n (None: the last link; a name the limb does not
+        have: None)."""
+        if link is None:
+            return len(self.joints)
+        if isinstance(link, int):
+            return link
+        names = self.link_names
+        return names.index(link) if link in names else None
 
 
 class Contact(_Strict):
@@ -103,8 +181,10 @@ class Contact(_Strict):
 
     name: str = Field(min_length=1, description="unique name of the contact")
     limb: str = Field(min_length=1, description="name of the limb that touches the object")
-    link: int | None = Field(
-        None, description="link k is moved by joints 1..k of the limb (0: its base); default last"
+    link: int | str | None = Field(
+        None,
+        description="link k is moved by joints 1..k of the limb (0: its base), or a link's name "
+        "(a URDF link, a joint's child); default last",
     )
     type: ContactType = Field(description="contact type of Table 1 or joint model of Table 2")
     frame: Literal["link", "world"] = Field(

@@ -1,0 +1,84 @@
+"""Limbs read from URDF files: a mechanism file's ``urdf:`` limbs, turned into ``convention: urdf`` joints.
+
+A limb with ``urdf: {file, base_link, tip_link}`` takes the chain of joints of the URDF file
+from ``base_link`` to ``tip_link`` (:func:`manipcli.urdf.read_chain`); ``q`` gives joint values
+by the URDF's names (missing: 0) and ``passive`` the joints that are passive (every other moving
+joint is actuated; mimic joints are neither). The limb then reads as if written by hand in the
+``convention: urdf`` form, and every check and the analysis treat it so. Problems of the YAML
+keys are located in the mechanism file; problems in the URDF name its file, element and attribute.
+"""
+
+from __future__ import annotations
+
+import os
+from typing import Any
+
+from .checks import Known
+from .errors import Path, Problem
+from .model import Joint, Limb, Mechanism
+
+
+def expand(mech: Mechanism, file: str, known: Known) -> tuple[Mechanism, list[Problem]]:
+    """``mech`` with its URDF limbs read (relative paths from the directory of ``file``, the
+    mechanism file's name as shown; the working directory for standard input), and the problems
+    found. A limb with a problem keeps no joints."""
+    problems: list[Problem] = []
+    limbs = []
+    for i, limb in enumerate(mech.limbs):
+        found, joints = _limb(mech, i, limb, file, known)
+        problems += found
+        limbs.append(limb if joints is None else limb.model_copy(update={"joints": joints, "convention": "urdf"}))
+    if not any(lb.urdf for lb in mech.limbs):
+        return mech, problems
+    return mech.model_copy(update={"limbs": limbs}), problems
+
+
+def _limb(mech: Mechanism, i: int, limb: Limb, file: str, known: Known) -> tuple[list[Problem], list[Joint] | None]:
+    path: Path = ("limbs", i)
+    given = limb.model_fields_set
+    if limb.urdf is None:
+        return [
+            Problem((*path, key), f"`{key}` goes with `urdf` (it names joints of a limb read from a URDF file)")
+            for key in ("q", "passive")
+            if key in given
+        ], None
+    problems = [
+        Problem((*path, key), f"a limb read from a URDF file (`urdf`) has no `{key}`: its joints are the URDF's")
+        for key in ("joints", "convention")
+        if key in given
+    ]
+    if problems or not known.whole((*path, "urdf")) or not known.value(("angle_unit",)):
+        return problems, []
+    from .urdf import UrdfError, read_chain  # the URDF reader's libraries are loaded only when needed
+
+    source = limb.urdf
+    where = os.path.dirname(file) if file not in ("<stdin>", "<string>", "<dict>") else ""
+    target = source.file if os.path.isabs(source.file) else os.path.join(where, source.file)
+    try:
+        chain = read_chain(target, source.base_link, source.tip_link, prefix=source.prefix, angle_scale=mech.angle_scale)
+    except UrdfError as exc:
+        return [Problem((*path, "urdf"), str(exc))], []
+    joints = [dict(j) for j in chain.joints]
+    own = {j["name"][len(source.prefix):]: j for j in joints}
+    movers = [n for n, j in own.items() if j["type"] != "fixed" and "mimic" not in j]
+    listed = ", ".join(repr(n) for n in movers) or "none"
+    for name, value in (limb.q or {}).items():
+        if name not in movers or not known.value((*path, "q", name)):
+            problems.append(Problem((*path, "q", name), _not_a_mover(name, own, listed)))
+        else:
+            own[name]["theta" if own[name]["type"] == "revolute" else "d"] = value
+    for k, name in enumerate(limb.passive or []):
+        if name not in movers:
+            problems.append(Problem((*path, "passive", k), _not_a_mover(name, own, listed)))
+        else:
+            own[name]["actuated"] = False
+    return problems, [Joint.model_validate(j) for j in joints]
+
+
+def _not_a_mover(name: str, own: dict[str, Any], listed: str) -> str:
+    """Why ``name`` cannot take a value or be passive: not a joint of the chain, a fixed joint,
+    or a mimic joint."""
+    if name not in own:
+        return f"the limb's chain has no joint {name!r} (its moving joints: {listed})"
+    kind = "a fixed joint" if own[name]["type"] == "fixed" else f"a mimic joint (it follows {own[name]['mimic']['joint']!r})"
+    return f"{name!r} is {kind}: it has no value of its own and is neither actuated nor passive (moving joints: {listed})"
