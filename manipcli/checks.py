@@ -333,7 +333,7 @@ def _joint_keys(j: Any, path: Path, urdf: bool, given: set[str], motions: dict[s
     problems = []
     if not urdf:
         if j.type == "fixed":
-            problems.append(Problem((*path, "type"), "a fixed joint needs `convention: urdf` on its limb (a DH joint is revolute or prismatic)"))
+            return [Problem((*path, "type"), "a fixed joint needs `convention: urdf` on its limb (a DH joint is revolute or prismatic)")]
         problems += [
             Problem((*path, key), f"`{key}` is a key of `convention: urdf` limbs; a DH joint is placed by theta, d, a and alpha")
             for key in _URDF_KEYS

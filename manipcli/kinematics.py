@@ -300,13 +300,16 @@ class Structure(NamedTuple):
         # the moving joints (motions), then the joint variables: the motions that follow no other
         moving = [(i, k, j) for i, k, j in mech.joints if j.type != "fixed"]
         leaders = [(i, k, j) for i, k, j in moving if j.mimic is None]
-        variable_of = {j.name: v for v, (_, _, j) in enumerate(leaders)}
-        motion_of = {j.name: e for e, (_, _, j) in enumerate(moving)}
-        for limb in mech.limbs:
+        variable_at = {(i, k): v for v, (i, k, _) in enumerate(leaders)}
+        variable_of: dict[str, int] = {}  # a mimic joint's leader, by name (the first of that name)
+        for (i, k), v in variable_at.items():
+            variable_of.setdefault(mech.limbs[i].joints[k].name, v)
+        motion_at = {(i, k): e for e, (i, k, _) in enumerate(moving)}
+        for i, limb in enumerate(mech.limbs):
             n = len(limb.joints)
             const = np.array([[s * j.theta, j.d, j.a, s * j.alpha] for j in limb.joints], dtype=float).reshape(n, 4)
             revolute = np.array([j.type == "revolute" for j in limb.joints], dtype=bool)
-            index = np.array([motion_of.get(j.name, -1) if j.type != "fixed" else -1 for j in limb.joints], dtype=int)
+            index = np.array([motion_at.get((i, k), -1) for k in range(n)], dtype=int)
             if limb.convention == "urdf":
                 origin = np.array(
                     [origin_transform(j.origin.xyz, j.origin.rpy, s) if j.origin else np.eye(4) for j in limb.joints]
@@ -324,7 +327,7 @@ class Structure(NamedTuple):
             np.array([i for i, _, _ in moving], dtype=int),
             np.array([k for _, k, _ in moving], dtype=int),
             np.array([j.type == "prismatic" for _, _, j in moving], dtype=bool),
-            np.array([variable_of[j.mimic.joint if j.mimic else j.name] for _, _, j in moving], dtype=int),
+            np.array([variable_of[j.mimic.joint] if j.mimic else variable_at[i, k] for i, k, j in moving], dtype=int),
             np.array([j.mimic.multiplier if j.mimic else 1.0 for _, _, j in moving], dtype=float),
             np.array([value(j, j.mimic.offset, j.mimic.offset) if j.mimic else 0.0 for _, _, j in moving], dtype=float),
         )

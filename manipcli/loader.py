@@ -138,6 +138,8 @@ def _planarity_of_sound_parts(mech: Mechanism, doubtful: list[Path]) -> list[Pro
     if not mech.planar or not sound(("planar",)) or not sound(("angle_unit",)):
         return []
     limbs = [i for i in range(len(mech.limbs)) if sound(("limbs", i))]
+    leaders = {j.name for i in limbs for j in mech.limbs[i].joints if j.type != "fixed" and j.mimic is None}
+    limbs = [i for i in limbs if all(j.mimic is None or j.mimic.joint in leaders for j in mech.limbs[i].joints)]
     if not limbs:
         return []
     uses = collections.Counter(lb.name for lb in mech.limbs)

@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 import yaml
+from scipy.spatial.transform import Rotation
 
 SPECS = Path(__file__).resolve().parent.parent / "specs"
 
@@ -198,31 +199,71 @@ def base_matrix(mech: Mech, limb: dict) -> np.ndarray:
     return homogeneous(R, p)
 
 
+def joint_value(mech: Mech, j: dict) -> float:
+    """A moving joint's value in radians or length units; a mimic joint's from its leader's."""
+    s = angle_scale(mech)
+    if "mimic" in j:
+        m = j["mimic"]
+        lead = next(x for lb in mech["limbs"] for x in lb.get("joints", []) if x["name"] == m["joint"])
+        offset = m.get("offset", 0.0) * (s if j["type"] == "revolute" else 1.0)
+        return m.get("multiplier", 1.0) * joint_value(mech, lead) + offset
+    return s * j.get("theta", 0.0) if j["type"] == "revolute" else j.get("d", 0.0)
+
+
 def chain(mech: Mech, limb: dict) -> tuple[list[np.ndarray], list[tuple[np.ndarray, np.ndarray, bool]]]:
-    """Link frames ``T_world_k`` (k = 0..n) and, per joint, (origin, unit axis, revolute)."""
+    """Link frames ``T_world_k`` (k = 0..n) and, per moving joint, (origin, unit axis, revolute).
+
+    A ``convention: urdf`` joint is the pose of its frame (``origin``: a translation, then
+    roll-pitch-yaw about fixed axes), then its motion about the unit axis of that frame: a
+    rotation (scipy's rotation vector) or a translation; a fixed joint has no motion and no axis.
+    """
     s = angle_scale(mech)
     T = base_matrix(mech, limb)
     links = [T]
     axes = []
-    modified = limb.get("convention", "standard") == "modified"
+    convention = limb.get("convention", "standard")
     for j in limb.get("joints", []):
-        args = (s * j.get("theta", 0.0), j.get("d", 0.0), j.get("a", 0.0), s * j.get("alpha", 0.0))
-        if modified:
-            T = T @ dh_modified(*args)
-            axes.append((T[:3, 3].copy(), T[:3, 2].copy(), j["type"] == "revolute"))
+        if convention == "urdf":
+            origin = j.get("origin", {})
+            roll, pitch, yaw = (s * np.asarray(origin.get("rpy", [0.0, 0.0, 0.0]), dtype=float)).tolist()
+            R0 = Rotation.from_euler("xyz", [roll, pitch, yaw]).as_matrix()  # extrinsic x, y, z: Rz Ry Rx
+            T = T @ homogeneous(R0, np.asarray(origin.get("xyz", [0.0, 0.0, 0.0]), dtype=float))
+            if j["type"] != "fixed":
+                a = unit(j.get("axis", [1.0, 0.0, 0.0]))
+                axes.append((T[:3, 3].copy(), T[:3, :3] @ a, j["type"] == "revolute"))
+                v = joint_value(mech, j)
+                motion = (
+                    homogeneous(Rotation.from_rotvec(v * a).as_matrix(), np.zeros(3))
+                    if j["type"] == "revolute"
+                    else homogeneous(np.eye(3), v * a)
+                )
+                T = T @ motion
         else:
-            axes.append((T[:3, 3].copy(), T[:3, 2].copy(), j["type"] == "revolute"))
-            T = T @ dh_standard(*args)
+            args = (s * j.get("theta", 0.0), j.get("d", 0.0), j.get("a", 0.0), s * j.get("alpha", 0.0))
+            if convention == "modified":
+                T = T @ dh_modified(*args)
+                axes.append((T[:3, 3].copy(), T[:3, 2].copy(), j["type"] == "revolute"))
+            else:
+                axes.append((T[:3, 3].copy(), T[:3, 2].copy(), j["type"] == "revolute"))
+                T = T @ dh_standard(*args)
         links.append(T)
     return links, axes
+
+
+def link_number(limb: dict, link: Any) -> int:
+    """A contact's ``link``: an index, a joint's ``child`` (its index + 1), or absent (the last)."""
+    if link is None:
+        return len(limb.get("joints", []))
+    if isinstance(link, str):
+        return 1 + [j.get("child") for j in limb["joints"]].index(link)
+    return int(link)
 
 
 def contact_frame(mech: Mech, contact: dict) -> tuple[np.ndarray, np.ndarray | None, np.ndarray | None]:
     """World point, unit ``z`` (normal or axis) and unit ``x`` (tangent, orthogonalised) of a contact."""
     limb = next(lb for lb in mech["limbs"] if lb["name"] == contact["limb"])
     links, _ = chain(mech, limb)
-    k = contact.get("link", len(limb.get("joints", [])))
-    T = links[k]
+    T = links[link_number(limb, contact.get("link"))]
     world = contact.get("frame", "link") == "world"
     R = np.eye(3) if world else T[:3, :3]
     o = np.zeros(3) if world else T[:3, 3]
@@ -312,31 +353,35 @@ def reference_constraint(mech: Mech) -> tuple[np.ndarray, np.ndarray, np.ndarray
     """
     planar = bool(mech.get("planar", False))
     p = vec3(mech["object"]["position"])
-    joint_info = []  # (limb name, index, origin, axis, revolute, actuated)
+    joint_info = []  # (limb name, index, origin, axis, revolute, actuated, variable, multiplier)
+    variables = [j["name"] for lb in mech["limbs"] for j in lb.get("joints", []) if j["type"] != "fixed" and "mimic" not in j]
     for limb in mech["limbs"]:
         _, axes = chain(mech, limb)
-        for k, (j, (o, z, rev)) in enumerate(zip(limb.get("joints", []), axes, strict=True)):
-            joint_info.append((limb["name"], k, o, z, rev, bool(j["actuated"])))
+        moving = [(k, j) for k, j in enumerate(limb.get("joints", [])) if j["type"] != "fixed"]
+        for (k, j), (o, z, rev) in zip(moving, axes, strict=True):
+            mimic = j.get("mimic")
+            var = variables.index(mimic["joint"] if mimic else j["name"])
+            mult = mimic.get("multiplier", 1.0) if mimic else 1.0
+            joint_info.append((limb["name"], k, o, z, rev, bool(j.get("actuated")), var, mult))
     Cq_rows, Cu_rows = [], []
     for contact in mech["contacts"]:
         limb = next(lb for lb in mech["limbs"] if lb["name"] == contact["limb"])
-        link = contact.get("link", len(limb.get("joints", [])))
+        link = link_number(limb, contact.get("link"))
         c, z, x = contact_frame(mech, contact)
         if planar and z is None and contact["type"] == "revolute":
             z = np.array([0.0, 0.0, 1.0])
         r = c - p
         for f, m in constraint_rows(contact["type"], planar, z, x):
-            row_q = []
-            for name, k, o, ax, rev, _ in joint_info:
+            row_q = [0.0] * len(variables)  # a mimic joint's term goes, times its multiplier, to its leader
+            for name, k, o, ax, rev, _, var, mult in joint_info:
                 if name != contact["limb"] or k >= link:
-                    row_q.append(0.0)
                     continue
                 v = np.cross(ax, c - o) if rev else ax
                 w = ax if rev else np.zeros(3)
                 if planar:
-                    row_q.append(float(f @ v[:2] + m[0] * w[2]))
+                    row_q[var] += mult * float(f @ v[:2] + m[0] * w[2])
                 else:
-                    row_q.append(float(f @ v + m @ w))
+                    row_q[var] += mult * float(f @ v + m @ w)
             # object point velocity v + w x r: f.(w x r) = w.(r x f)
             if planar:
                 coeff_w = r[0] * f[1] - r[1] * f[0] + m[0]
@@ -345,11 +390,14 @@ def reference_constraint(mech: Mech) -> tuple[np.ndarray, np.ndarray, np.ndarray
                 row_u = -np.concatenate([f, np.cross(r, f) + m])
             Cq_rows.append(row_q)
             Cu_rows.append(row_u)
-    q = len(joint_info)
+    q = len(variables)
     d = 3 if planar else 6
     Cq = np.array(Cq_rows, dtype=float).reshape(-1, q)
     Cu = np.array(Cu_rows, dtype=float).reshape(-1, d)
-    act = np.array([info[5] for info in joint_info], dtype=bool)
+    act = np.array(
+        [bool(j["actuated"]) for lb in mech["limbs"] for j in lb.get("joints", []) if j["type"] != "fixed" and "mimic" not in j],
+        dtype=bool,
+    )
     return Cq, Cu, act
 
 

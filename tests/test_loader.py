@@ -623,10 +623,10 @@ EVERY_PROBLEM = [
     ),
     (
         "a-rejected-link-does-not-hide-another-contact's",
-        [("link: 3", "link: three"), ("limb: A, type", "limb: A, link: 7, type")],
+        [("link: 3", "link: 3.5"), ("limb: A, type", "limb: A, link: 7, type")],
         [
             ("contacts[0].link", "7, type", "link 7 is out of range"),
-            ("contacts[1].link", "three", "must be a whole number"),
+            ("contacts[1].link", "3.5", "must be a whole number"),
         ],
     ),
     (
