@@ -1,0 +1,348 @@
+"""Serial chains of URDF files, as the joints of a limb in the ``convention: urdf`` form.
+
+:func:`read_chain` walks a URDF tree from a tip link up to a base link and returns each joint
+on the way as a plain dict (name, type, origin, axis, value, child link, mimic, limits), in the
+units of the mechanism file; :func:`limb_yaml` writes such a chain as a limb to paste under
+``limbs:``. The URDF is read by yourdfpy (the extra ``manipcli[urdf]``), a ``.xacro`` file is
+expanded by xacro first; both are imported only here, when a file is read. Link ``k``'s frame is
+link ``k - 1``'s frame times ``Origin_k`` times the joint's motion (a rotation by ``theta`` about
+``axis`` or a translation by ``d`` along it), which is URDF's own convention.
+"""
+
+from __future__ import annotations
+
+import io
+import math
+import numbers
+import shlex
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .errors import ManipError
+
+KINDS = {"revolute": "revolute", "continuous": "revolute", "prismatic": "prismatic", "fixed": "fixed"}
+MOVING = ("revolute", "continuous", "prismatic")
+NUMBERS = {  # the number attributes of a <joint>'s elements, with how many numbers each holds
+    "origin": {"xyz": 3, "rpy": 3},
+    "axis": {"xyz": 3},
+    "limit": {"lower": 1, "upper": 1, "effort": 1, "velocity": 1},
+    "mimic": {"multiplier": 1, "offset": 1},
+}
+INSTALL = "pip install 'manipcli[urdf]'"
+
+
+class UrdfError(ManipError):
+    """A URDF file cannot give the chain asked for; ``file``, ``line`` (0: unknown) and ``message`` say why."""
+
+    def __init__(self, file: str | Path, message: str, line: int = 0, col: int = 0):
+        self.file, self.line, self.message = str(file), line, message
+        where = f"{file}:{line}:{col}" if line and col else f"{file}:{line}" if line else str(file)
+        super().__init__(f"{where}: {message}")
+
+
+@dataclass(frozen=True)
+class UrdfChain:
+    """The joints from ``base_link`` to ``tip_link`` of a URDF file; ``links[k]`` is link ``k`` (0: the base)."""
+
+    file: Path
+    base_link: str
+    tip_link: str
+    joints: list[dict[str, Any]]
+    links: list[str]
+
+
+def rpy_from_matrix(R: np.ndarray) -> tuple[float, float, float]:
+    """Roll, pitch, yaw (radians) with ``R = Rz(yaw) Ry(pitch) Rx(roll)``, shape (3, 3) in.
+
+    The pitch lies in [-pi/2, pi/2]. Near pitch = +-pi/2 only roll -/+ yaw is defined: the yaw is
+    read from what is left of the first column (0 when nothing is), and the roll from the
+    rotation that remains, so that the three reproduce ``R`` however close to the pole it is.
+    """
+    pitch = math.atan2(-R[2, 0], math.hypot(R[0, 0], R[1, 0]))
+    yaw = math.atan2(R[1, 0], R[0, 0])
+    cy, sy, cp, sp = math.cos(yaw), math.sin(yaw), math.cos(pitch), math.sin(pitch)
+    Rz = np.array([[cy, -sy, 0.0], [sy, cy, 0.0], [0.0, 0.0, 1.0]])
+    Ry = np.array([[cp, 0.0, sp], [0.0, 1.0, 0.0], [-sp, 0.0, cp]])
+    Rx = (Rz @ Ry).T @ R
+    roll = math.atan2(Rx[2, 1] - Rx[1, 2], Rx[1, 1] + Rx[2, 2])
+    return roll, pitch, yaw
+
+
+def _number(x: Any) -> float:
+    return float(x) + 0.0  # a Python float, never -0.0
+
+
+def _some(names: Iterable[str], at_most: int = 10) -> str:
+    names = list(names)
+    shown = ", ".join(names[:at_most])
+    return shown + (f", ... ({len(names)} in all)" if len(names) > at_most else "") if names else "none"
+
+
+def _xml(path: Path) -> tuple[bytes, bool]:
+    """The URDF text of a file (a ``.xacro`` file expanded), and whether its lines are the file's."""
+    if path.suffix.lower() != ".xacro":
+        try:
+            return path.read_bytes(), True
+        except OSError as e:
+            raise UrdfError(path, f"cannot be read: {e.strerror or e}") from None
+    try:
+        import xacro
+    except ImportError:
+        urdf = path.name[: -len(".xacro")] + ("" if path.name.endswith(".urdf.xacro") else ".urdf")
+        hint = f"pip install xacro); or expand it first: xacro {shlex.quote(str(path))} > {shlex.quote(urdf)}"
+        raise UrdfError(path, f"expanding a .xacro file needs the package xacro ({hint}") from None
+    try:
+        return xacro.process_file(str(path)).toxml().encode("utf-8"), False
+    except Exception as e:  # xacro raises many kinds; each is a fault of the file
+        raise UrdfError(path, f"xacro cannot expand it: {e}") from None
+
+
+def _check_joints(path: Path, root: Any, lines: bool) -> dict[str, Any]:
+    """The ``<joint>`` elements by name, once what yourdfpy would misread or fail on is ruled out.
+
+    yourdfpy reads ``xyz="1 2 3 4"`` as ``1 2 3`` and ``nan`` as a number, and fails with a bare
+    ``KeyError`` on a missing name: each is said here with the element and its line.
+    """
+    for el in [root, *root.iterfind("link")]:
+        if not el.get("name"):
+            raise UrdfError(path, f"<{el.tag}> has no name", el.sourceline if lines else 0)
+    elements: dict[str, Any] = {}
+    for el in root.iterfind("joint"):
+        name, line = el.get("name"), el.sourceline if lines else 0
+        where = f"<joint name={name!r}>" if name else "<joint>"
+        if not name or not all(el.findtext(f"{end}[@link]") is not None for end in ("parent", "child")):
+            what = "needs a <parent link> and a <child link>" if name else "has no name"
+            raise UrdfError(path, f"{where}: {what}", line)
+        elements.setdefault(name, el)
+        for tag, attributes in NUMBERS.items():
+            for attribute, n in attributes.items():
+                text = None if el.find(tag) is None else el.find(tag).get(attribute)
+                try:
+                    x = [float(w) for w in ("0 " * n if text is None else text).split()]
+                    finite = all(map(math.isfinite, x))
+                except ValueError:
+                    x, finite = [], True
+                if len(x) != n or not finite:
+                    what = f"{'three' if n == 3 else 'a'} {'' if finite else 'finite '}number{'s' * (n > 1)}"
+                    raise UrdfError(path, f"{where}: <{tag} {attribute}>: {text!r} is not {what}", line)
+    return elements
+
+
+def _load(path: Path) -> tuple[Any, dict[str, Any], bool]:
+    """The yourdfpy model of a file (no meshes, no scene graph), its ``<joint>`` elements, whether lines are the file's."""
+    try:
+        import yourdfpy
+        from lxml import etree
+    except ImportError:
+        raise UrdfError(path, f"reading URDF files needs the package yourdfpy: {INSTALL}") from None
+    data, lines = _xml(path)
+    try:  # yourdfpy would read a file that is not well-formed XML in lxml's recovery mode
+        root = etree.fromstring(data)
+    except etree.XMLSyntaxError as e:
+        line, col = e.position if lines else (0, 0)
+        raise UrdfError(path, f"not well-formed XML: {e.msg}", line, col) from None
+    if root.tag != "robot":
+        raise UrdfError(
+            path, f"the top element is <{root.tag}>, not <robot>", root.sourceline if lines else 0
+        )
+    elements = _check_joints(path, root, lines)
+    try:
+        model = yourdfpy.URDF.load(
+            io.BytesIO(data),
+            build_scene_graph=False,
+            load_meshes=False,
+            build_collision_scene_graph=False,
+            load_collision_meshes=False,
+            filename_handler=yourdfpy.filename_handler_null,
+        )
+    except Exception as e:  # yourdfpy raises what its parsing meets (KeyError, ValueError, ...)
+        raise UrdfError(path, f"cannot be read as URDF: {type(e).__name__}: {e}") from None
+    return model, elements, lines
+
+
+def _walk(path: Path, model: Any, base: str, tip: str) -> list[Any]:
+    """The yourdfpy joints from ``base`` down to ``tip``."""
+    for name in (base, tip):
+        if name not in model.link_map:
+            raise UrdfError(path, f"link {name!r} is not in the file (links: {_some(model.link_map)})")
+    above: dict[str, list[Any]] = {}
+    for j in model.robot.joints:
+        above.setdefault(j.child, []).append(j)
+
+    def up(link: str) -> list[Any]:  # the joints from link up to the root, nearest first
+        joints: list[Any] = []
+        while link in above:
+            if len(above[link]) > 1:
+                names = _some(j.name for j in above[link])
+                raise UrdfError(
+                    path, f"link {link!r} is the child of several joints ({names}): a URDF is a tree"
+                )
+            joints.append(above[link][0])
+            link = joints[-1].parent
+            if any(j.child == link for j in joints):
+                raise UrdfError(path, f"the joints above link {link!r} form a loop: a URDF is a tree")
+        return joints
+
+    chain = up(tip) if base != tip else []
+    for k, j in enumerate(chain):
+        if j.parent == base:
+            return chain[k::-1]
+    if base == tip:
+        return []
+    no = f"no chain of joints leads from link {base!r} to link {tip!r}"
+    if any(j.parent == tip for j in up(base)):
+        raise UrdfError(path, f"{no}: {tip!r} is above {base!r} (swap base_link and tip_link)")
+    top = f"the joints above {tip!r} end at link {chain[-1].parent!r}" if chain else f"{tip!r} has no parent"
+    raise UrdfError(path, f"{no}: {top}, and {base!r} is not on the way")
+
+
+def read_chain(
+    path: Path,
+    base_link: str,
+    tip_link: str,
+    *,
+    q: Mapping[str, float] | None = None,
+    passive: Iterable[str] = (),
+    prefix: str = "",
+    angle_scale: float = 1.0,
+) -> UrdfChain:
+    """The joints of a URDF file from ``base_link`` to ``tip_link`` (fixed ones too), in the file's units.
+
+    Parameters
+    ----------
+    path : the URDF file (``.xacro``: expanded by xacro first).
+    base_link, tip_link : the links at the two ends of the chain (equal: an empty chain).
+    q : joint values by URDF name in the mechanism file's units (angles times ``angle_scale`` are
+        radians); joints left out are at 0. Fixed and mimic joints take none.
+    passive : URDF names of moving joints that are passive (the others are actuated; a mimic
+        joint is neither).
+    prefix : put in front of each joint's name and of the leader named by ``mimic``.
+    angle_scale : radians per angle unit of the mechanism file: URDF's radians (``rpy``, revolute
+        limits and mimic offsets) are divided by it; ``theta`` is ``q``'s value as it is.
+
+    Raises
+    ------
+    UrdfError : the file cannot be read, a link is missing, no chain joins them, a joint on it
+        cannot be part of a limb, or ``q`` or ``passive`` name a joint that takes no value.
+    """
+    path = Path(path)
+    model, elements, lines = _load(path)
+    chain = _walk(path, model, base_link, tip_link)
+
+    def fault(j: Any, message: str) -> UrdfError:
+        return UrdfError(
+            path, f"<joint name={j.name!r}>: {message}", elements[j.name].sourceline if lines else 0
+        )
+
+    leaders: list[Any] = []
+    for j in chain:
+        if KINDS.get(j.type) is None:
+            what = f"type {j.type!r} cannot be a joint of a limb" if j.type else "has no type"
+            raise fault(j, f"{what} (revolute, continuous, prismatic or fixed only)")
+        if j.type != "fixed" and not np.linalg.norm(j.axis):
+            raise fault(j, "<axis xyz>: is zero, not a direction")
+        leader = None if j.mimic is None else model.joint_map.get(j.mimic.joint)
+        if j.mimic is not None and (leader is None or leader.mimic is not None or leader.type not in MOVING):
+            why = "is not a joint of the file" if leader is None else f"is a {leader.type} joint"
+            why = f"mimics {leader.mimic.joint!r} itself" if leader and leader.mimic else why
+            raise fault(j, f"<mimic joint>: {j.mimic.joint!r} {why}")
+        leaders.append(leader)
+    valued = [j.name for j in chain if j.type != "fixed" and j.mimic is None]
+    by_name = {j.name: j for j in chain}
+    q, passive = dict(q or {}), list(passive)
+    for key, given in (("q", q), ("passive", passive)):
+        for name in given:
+            if name not in valued:
+                other = by_name.get(name)
+                why = "is not a joint of the chain" if other is None else "is fixed"
+                why = f"mimics {other.mimic.joint!r}" if other and other.mimic else why
+                moving = f"the chain's moving joints: {_some(valued)}"
+                raise UrdfError(path, f"{key}: joint {name!r} {why} ({moving})")
+    for name, value in q.items():
+        if not isinstance(value, numbers.Real) or isinstance(value, bool) or not math.isfinite(value):
+            raise UrdfError(path, f"q: joint {name!r}: {value!r} is not a finite number")
+    joints = [
+        _joint(j, leader, prefix, angle_scale, q.get(j.name, 0.0), j.name not in passive)
+        for j, leader in zip(chain, leaders, strict=True)
+    ]
+    return UrdfChain(path, base_link, tip_link, joints, [base_link] + [j.child for j in chain])
+
+
+def _joint(
+    j: Any, leader: Any, prefix: str, angle_scale: float, value: float, actuated: bool
+) -> dict[str, Any]:
+    """One yourdfpy joint (mimicking ``leader``, or None) in the ``convention: urdf`` form; see :func:`read_chain`."""
+    kind = KINDS[j.type]
+    scale = angle_scale if kind == "revolute" else 1.0  # of this joint's values: radians or lengths
+    T = np.eye(4) if j.origin is None else np.asarray(j.origin, dtype=float)
+    out: dict[str, Any] = {"name": prefix + j.name, "type": kind}
+    if kind != "fixed" and j.mimic is None:
+        out["actuated"] = actuated
+    out["origin"] = {
+        "xyz": [_number(x) for x in T[:3, 3]],
+        "rpy": [_number(a / angle_scale) for a in rpy_from_matrix(T[:3, :3])],
+    }
+    if kind != "fixed":
+        axis = np.asarray(j.axis, dtype=float)
+        out["axis"] = [_number(a) for a in axis / np.linalg.norm(axis)]
+        if j.mimic is None:
+            out["theta" if kind == "revolute" else "d"] = _number(value)
+    out["child"] = j.child
+    if j.mimic is not None:
+        leader_scale = angle_scale if KINDS[leader.type] == "revolute" else 1.0
+        out["mimic"] = {
+            "joint": prefix + j.mimic.joint,
+            "multiplier": _number(j.mimic.multiplier * leader_scale / scale),
+            "offset": _number(j.mimic.offset / scale),
+        }
+    limit = j.limit
+    if limit is not None and kind != "fixed":
+        if j.type != "continuous" and (limit.lower is not None or limit.upper is not None):
+            out["position_limit"] = [_number((b or 0.0) / scale) for b in (limit.lower, limit.upper)]
+        if limit.velocity is not None and limit.velocity > 0:
+            out["velocity_limit"] = _number(limit.velocity / scale)
+        if limit.effort is not None and limit.effort > 0:
+            out["torque_limit"] = _number(limit.effort)
+    return out
+
+
+def _scalar(x: Any) -> str:
+    """One value in YAML flow style that ``yaml.safe_load`` reads back as it is."""
+    import yaml
+
+    if isinstance(x, bool):
+        return "true" if x else "false"
+    if isinstance(x, float):
+        text = repr(x)  # YAML 1.1 wants a point in the mantissa: 1e-05 would read as a string
+        mantissa, e, exponent = text.partition("e")
+        return f"{mantissa}.0e{exponent}" if e and "." not in mantissa else text
+    if isinstance(x, list):
+        return "[" + ", ".join(_scalar(v) for v in x) + "]"
+    if isinstance(x, dict):
+        return "{" + ", ".join(f"{_scalar(k)}: {_scalar(v)}" for k, v in x.items()) + "}"
+    plain = x[:1].isalpha() and all(c.isalnum() or c in "_-./" for c in x)
+    if plain and yaml.safe_load(x) == x:
+        return x
+    return yaml.safe_dump(x, default_style='"', width=math.inf, allow_unicode=True).rstrip("\n")
+
+
+def limb_yaml(chain: UrdfChain, *, limb_name: str, angle_unit: str = "rad") -> str:
+    """The chain as a limb in the ``convention: urdf`` form, the YAML to paste under ``limbs:``.
+
+    One joint a line in flow style, numbers in their shortest round-trip form; a comment at the
+    top names the URDF file, the two links and the unit of the angles. ``yaml.safe_load`` of it
+    gives ``[{"name": limb_name, "convention": "urdf", "joints": chain.joints}]``.
+    """
+    source = str(chain.file).replace("\n", " ")
+    lines = [
+        f"# {source}: link {chain.base_link!r} to link {chain.tip_link!r} (angles in {angle_unit})",
+        f"- name: {_scalar(limb_name)}",
+        "  convention: urdf",
+        "  joints:" + ("" if chain.joints else " []"),
+    ]
+    lines += [f"    - {_scalar(joint)}" for joint in chain.joints]
+    return "\n".join(lines) + "\n"

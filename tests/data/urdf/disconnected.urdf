@@ -1,0 +1,20 @@
+<?xml version="1.0"?>
+<!-- Two trees: base - l1, and island - l2. -->
+<robot name="disconnected">
+  <link name="base"/>
+  <link name="l1"/>
+  <link name="island"/>
+  <link name="l2"/>
+  <joint name="j1" type="revolute">
+    <parent link="base"/>
+    <child link="l1"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" effort="1" velocity="1"/>
+  </joint>
+  <joint name="j2" type="revolute">
+    <parent link="island"/>
+    <child link="l2"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" effort="1" velocity="1"/>
+  </joint>
+</robot>
