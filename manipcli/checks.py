@@ -312,7 +312,7 @@ def _reference_problems(mech: Mechanism, known: Known) -> list[Problem]:
 _DH_KEYS = ("a", "alpha")
 _URDF_KEYS = ("origin", "axis", "mimic")
 _LIMITS = ("position_limit", "velocity_limit", "torque_limit")
-_ACTUATED = "`actuated` (true: driven by an actuator; false: passive)"
+_ACTUATED = "true: driven by an actuator; false: passive (free)"
 
 
 def _joint_problems(mech: Mechanism, known: Known) -> list[Problem]:
@@ -371,7 +371,7 @@ def _joint_keys(j: Any, path: Path, urdf: bool, given: set[str], motions: dict[s
         elif lead.type != j.type:
             problems.append(Problem(where, f"a {j.type} joint cannot follow the {lead.type} joint {leader!r}"))
     elif j.mimic is None and "actuated" not in given and known.value((*path, "actuated")):
-        problems.append(Problem(path, f"missing key {_ACTUATED}"))
+        problems.append(Problem((*path, "actuated"), f"the required key 'actuated' is missing: {_ACTUATED}"))
     if known.whole((*path, "axis")):
         problems += _vector_problems(j.axis, (*path, "axis"), None, True)
     return problems + _limit_problems(j, path, known)

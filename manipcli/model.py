@@ -195,6 +195,16 @@ class Contact(_Strict):
     tangent: Vector | None = Field(None, description="contact tangent x_i (the line of a line)")
     axis: Vector | None = Field(None, description="joint axis z_i of a revolute or prismatic contact")
 
+    @field_validator("link", mode="wrap")
+    @classmethod
+    def _one_link_message(cls, value: Any, handler: ValidatorFunctionWrapHandler) -> Any:
+        """One message for a bad link, in place of the errors of both branches of the union."""
+        try:
+            return handler(value)
+        except ValidationError:
+            shown = repr(value) if isinstance(value, (int, float, str, bool)) else type(value).__name__
+            raise ValueError(f"must be a whole number (the link's index) or a link's name, got {shown}") from None
+
 
 class Weights(_Strict):
     """Positive definite weights of the four norms: a scalar, a diagonal list or a full matrix."""

@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 
 from .errors import ManipError
+from .extras import install_hint
 
 KINDS = {"revolute": "revolute", "continuous": "revolute", "prismatic": "prismatic", "fixed": "fixed"}
 MOVING = ("revolute", "continuous", "prismatic")
@@ -32,7 +33,7 @@ NUMBERS = {  # the number attributes of a <joint>'s elements, with how many numb
     "limit": {"lower": 1, "upper": 1, "effort": 1, "velocity": 1},
     "mimic": {"multiplier": 1, "offset": 1},
 }
-INSTALL = "pip install 'manipcli[urdf]'"
+EXTRA = "urdf"  # the optional dependencies of URDF files (pyproject.toml)
 
 
 class UrdfError(ManipError):
@@ -93,7 +94,7 @@ def _xml(path: Path) -> tuple[bytes, bool]:
         import xacro
     except ImportError:
         urdf = path.name[: -len(".xacro")] + ("" if path.name.endswith(".urdf.xacro") else ".urdf")
-        hint = f"pip install xacro); or expand it first: xacro {shlex.quote(str(path))} > {shlex.quote(urdf)}"
+        hint = f"{install_hint(EXTRA, 'xacro')}); or expand it first: xacro {shlex.quote(str(path))} > {shlex.quote(urdf)}"
         raise UrdfError(path, f"expanding a .xacro file needs the package xacro ({hint}") from None
     try:
         return xacro.process_file(str(path)).toxml().encode("utf-8"), False
@@ -138,7 +139,7 @@ def _load(path: Path) -> tuple[Any, dict[str, Any], bool]:
         import yourdfpy
         from lxml import etree
     except ImportError:
-        raise UrdfError(path, f"reading URDF files needs the package yourdfpy: {INSTALL}") from None
+        raise UrdfError(path, f"reading URDF files needs the package yourdfpy: {install_hint(EXTRA, 'yourdfpy')}") from None
     data, lines = _xml(path)
     try:  # yourdfpy would read a file that is not well-formed XML in lxml's recovery mode
         root = etree.fromstring(data)

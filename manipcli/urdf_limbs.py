@@ -11,6 +11,7 @@ keys are located in the mechanism file; problems in the URDF name its file, elem
 from __future__ import annotations
 
 import os
+import pathlib
 from typing import Any
 
 from .checks import Known
@@ -55,7 +56,7 @@ def _limb(mech: Mechanism, i: int, limb: Limb, file: str, known: Known) -> tuple
     where = os.path.dirname(file) if file not in ("<stdin>", "<string>", "<dict>") else ""
     target = source.file if os.path.isabs(source.file) else os.path.join(where, source.file)
     try:
-        chain = read_chain(target, source.base_link, source.tip_link, prefix=source.prefix, angle_scale=mech.angle_scale)
+        chain = read_chain(pathlib.Path(target), source.base_link, source.tip_link, prefix=source.prefix, angle_scale=mech.angle_scale)
     except UrdfError as exc:
         return [Problem((*path, "urdf"), str(exc))], []
     joints = [dict(j) for j in chain.joints]

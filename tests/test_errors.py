@@ -149,7 +149,7 @@ CASES = [
         edit("theta: 0.587204", "thetta: 0.587204"),
         "thetta",
         "limbs[0].joints[0].thetta",
-        "unknown key 'thetta'; did you mean 'theta'? (allowed here: name, type, actuated, theta, d, a, alpha)",
+        "unknown key 'thetta'; did you mean 'theta'? (allowed here: name, type, actuated, theta, d, a, alpha, origin, axis, child, ",
     ),
     Case(
         "unknown-key-top",
@@ -191,7 +191,7 @@ CASES = [
     Case("list-for-mapping", edit("base: {position: [2, 0, 0]}", "base: [2, 0, 0]"), "[2, 0, 0]", "limbs[1].base", "must be a mapping of keys"),
     Case("number-for-name", edit("name: fivebar-a", "name: 5"), "5\n", "name", "must be text, got 5 (put it in quotes"),
     Case("empty-joint-name", edit("{name: j1,", "{name: '',"), "'',", "limbs[0].joints[0].name", "must not be empty"),
-    Case("float-link", edit("link: 3", "link: 3.0"), "3.0", "contacts[1].link", "must be a whole number, got 3.0"),
+    Case("float-link", edit("link: 3", "link: 3.0"), "3.0", "contacts[1].link", "must be a whole number (the link's index) or a link's name, got 3.0"),
     Case("string-in-vector", edit("position: [2, 0, 0]", "position: [2, x, 0]"), "x, 0]", "limbs[1].base.position[1]", "must be a number, got the text 'x'"),
     Case("vector-too-long", edit("position: [2, 0, 0]", "position: [2, 0, 0, 0]"), "[2, 0, 0, 0]", "limbs[1].base.position", "at most 3 items, got 4"),
     Case("vector-too-short", edit("position: [2, 0, 0]", "position: [2]"), "[2]", "limbs[1].base.position", "at least 2 items, got 1"),
@@ -225,7 +225,7 @@ CASES = [
         edit("{name: j1, type: revolute", "{name: j1, type: revolut"),
         "revolut,",
         "limbs[0].joints[0].type",
-        "must be one of revolute, prismatic; got 'revolut'; did you mean 'revolute'?",
+        "must be one of revolute, prismatic, fixed; got 'revolut'; did you mean 'revolute'?",
     ),
     Case(
         "bad-contact-type",

@@ -626,7 +626,7 @@ EVERY_PROBLEM = [
         [("link: 3", "link: 3.5"), ("limb: A, type", "limb: A, link: 7, type")],
         [
             ("contacts[0].link", "7, type", "link 7 is out of range"),
-            ("contacts[1].link", "3.5", "must be a whole number"),
+            ("contacts[1].link", "3.5", "must be a whole number (the link's index) or a link's name, got 3.5"),
         ],
     ),
     (

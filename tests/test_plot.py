@@ -1019,3 +1019,15 @@ def test_install_hint_prefers_the_installed_metadata_to_a_checkouts_own_build_me
     found = [importlib.metadata.PathDistribution(egg), editable]
     monkeypatch.setattr(importlib.metadata, "distributions", lambda **kw: iter(found))
     assert install_hint(package=root / "manipcli", python=PY) == f"{PY} -m pip install -e '{root}[plot]'"
+
+
+def test_install_hint_names_the_extra_and_its_requirement(tmp_path):
+    """The same rules for another extra: ``urdf``, whose main package is yourdfpy."""
+    from manipcli import extras
+
+    dist = fake_install(tmp_path, None)
+    site = tmp_path / "site" / "manipcli"
+    assert extras.install_hint("urdf", "yourdfpy", dist=dist, package=site, python=PY) == f"{PY} -m pip install 'manipcli[urdf]'"
+    other = checkout(tmp_path, "elsewhere") / "manipcli"  # not declared in the extra: the bare name
+    assert extras.install_hint("urdf", "yourdfpy", dist=dist, package=other, python=PY) == f"{PY} -m pip install yourdfpy"
+    assert extras.install_hint("plot", "matplotlib", dist=dist, package=other, python=PY) == f"{PY} -m pip install 'matplotlib>=3.7'"

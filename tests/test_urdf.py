@@ -22,6 +22,7 @@ from hypothesis import strategies as st
 from numpy.testing import assert_allclose
 from scipy.spatial.transform import Rotation
 
+from manipcli.extras import install_hint
 from manipcli.urdf import UrdfChain, UrdfError, limb_yaml, read_chain, rpy_from_matrix
 
 yourdfpy = pytest.importorskip("yourdfpy")
@@ -503,14 +504,16 @@ def test_meshes_are_never_looked_for(monkeypatch):
 def test_without_yourdfpy_or_xacro_the_message_says_what_to_install(monkeypatch):
     monkeypatch.setitem(sys.modules, "xacro", None)
     xacro_file = DATA / "arm.urdf.xacro"
+    hint = install_hint("urdf", "xacro")  # how this manipcli was installed: tests/test_plot.py tests the cases
+    assert hint.endswith("[urdf]'") or "xacro" in hint
     assert message(xacro_file, "base", "tool") == (
-        f"{xacro_file}: expanding a .xacro file needs the package xacro (pip install xacro); or expand it "
+        f"{xacro_file}: expanding a .xacro file needs the package xacro ({hint}); or expand it "
         f"first: xacro {xacro_file} > arm.urdf"
     )
     monkeypatch.setitem(sys.modules, "yourdfpy", None)
     assert (
         message(ARM, "base", "tool")
-        == f"{ARM}: reading URDF files needs the package yourdfpy: pip install 'manipcli[urdf]'"
+        == f"{ARM}: reading URDF files needs the package yourdfpy: {install_hint('urdf', 'yourdfpy')}"
     )
 
 

@@ -239,7 +239,7 @@ def test_the_arm_loads():
         ("{name: k1, type: revolute", "{name: k1, type: fixed", [("limbs[1].joints[0].type", "fixed, actuated: true, a", "needs `convention: urdf`")]),
         ("theta: 0.1, child: l1", "theta: 0.1, alpha: 1, child: l1", [("limbs[0].joints[0].alpha", "1, child: l1", "is a DH key")]),
         ("type: fixed, origin", "type: fixed, actuated: true, origin", [("limbs[0].joints[2].actuated", "true, origin", "a fixed joint has no `actuated`")]),
-        ("actuated: false, origin", "origin", [("limbs[0].joints[1]", "{name: j2", "missing key `actuated`")]),
+        ("actuated: false, origin", "origin", [("limbs[0].joints[1].actuated", "{name: j2", "the required key 'actuated' is missing")]),
         ("actuated: false, origin", "mimic: {joint: j9}, origin", [("limbs[0].joints[1].mimic.joint", "j9}", "unknown joint 'j9'")]),
         ("actuated: false, origin", "actuated: false, mimic: {joint: j1}, origin", [("limbs[0].joints[1].actuated", "false, mimic", "it has no `actuated` of its own")]),
         ("axis: [0, 1, 0]", "axis: [0, 0, 0]", [("limbs[0].joints[1].axis", "[0, 0, 0]", "must not be the zero vector")]),
