@@ -10,7 +10,7 @@ $(PYTHON):
 	python3 -m venv $(VENV)
 
 $(STAMP): pyproject.toml | $(PYTHON)
-	$(PYTHON) -m pip install --quiet -e '.[test,plot]'
+	$(PYTHON) -m pip install --quiet -e '.[test,plot,urdf]'
 	touch $(STAMP)
 
 install: $(STAMP)

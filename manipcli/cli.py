@@ -251,6 +251,11 @@ class MatrixFormat(StrEnum):
     json = "json"
 
 
+class AngleUnit(StrEnum):
+    rad = "rad"
+    deg = "deg"
+
+
 @app.command(cls=Command)
 def matrices(
     file: FILE,
@@ -282,6 +287,33 @@ def matrices(
 
     text = render_matrices(data, output_width(to_file), zero=round_off(asm), encoding=output_encoding(to_file))
     _write(text, output)
+
+
+@app.command("import-urdf", cls=Command)
+def import_urdf(
+    file: Annotated[str, typer.Argument(metavar="URDF", help="A URDF file (or a .xacro file, with xacro installed).")],
+    base_link: Annotated[str, typer.Option("--base-link", metavar="LINK", help="The link at the limb's base.")],
+    tip_link: Annotated[str, typer.Option("--tip-link", metavar="LINK", help="The last link of the limb.")],
+    name: Annotated[
+        str | None, typer.Option("--name", metavar="NAME", help="The limb's name. (default: the URDF file's name)", show_default=False)
+    ] = None,
+    prefix: Annotated[str, typer.Option("--prefix", metavar="TEXT", help="Put in front of every joint's name.")] = "",
+    angle_unit: Annotated[AngleUnit, typer.Option("--angle-unit", metavar="UNIT", help="rad or deg: the unit of the mechanism file.")] = AngleUnit.rad,
+    output: OUTPUT = None,
+) -> None:
+    """Print a chain of a URDF file as a limb of `convention: urdf`, to paste under `limbs:`."""
+    import math
+
+    from .urdf import limb_yaml, read_chain
+
+    scale = math.pi / 180.0 if angle_unit is AngleUnit.deg else 1.0
+    try:
+        chain = read_chain(Path(file), base_link, tip_link, prefix=prefix, angle_scale=scale)
+    except ManipError as exc:
+        _echo(f"{exc}", err=True)
+        raise typer.Exit(1) from None
+    limb = name if name is not None else Path(file).name.split(".")[0] or "limb"
+    _write(limb_yaml(chain, limb_name=limb, angle_unit=angle_unit.value), output)
 
 
 @app.command(cls=Command)

@@ -255,6 +255,8 @@ def link_number(limb: dict, link: Any) -> int:
     if link is None:
         return len(limb.get("joints", []))
     if isinstance(link, str):
+        if link == limb.get("urdf", {}).get("base_link"):
+            return 0
         return 1 + [j.get("child") for j in limb["joints"]].index(link)
     return int(link)
 

@@ -42,7 +42,17 @@ RTOL = 1e-9
 
 
 def spec(stem: str) -> M.Mech:
-    return yaml.safe_load((SPECS / f"{stem}.yaml").read_text(encoding="utf-8"))
+    """The file as ``yaml.safe_load`` gives it; a limb read from a URDF file (``urdf``) with the
+    joints the loader read (tests/test_urdf.py and tests/test_urdf_robots.py check that reading
+    against yourdfpy's and Pinocchio's kinematics)."""
+    mech = yaml.safe_load((SPECS / f"{stem}.yaml").read_text(encoding="utf-8"))
+    read = None
+    for i, lb in enumerate(mech["limbs"]):
+        if "urdf" in lb:
+            read = read or manipcli.load(SPECS / f"{stem}.yaml").mechanism
+            lb["convention"] = "urdf"
+            lb["joints"] = [j.model_dump(exclude_none=True, exclude_unset=True) for j in read.limbs[i].joints]
+    return mech
 
 
 def analyze(source):
@@ -187,7 +197,9 @@ def test_the_examples_cover_every_contact_type_and_joint_model():
         assert (True, joint_model) in kinds and (False, joint_model) in kinds
     joints = {(bool(m.get("planar")), j["type"]) for m in mechs for lb in m["limbs"] for j in lb["joints"]}
     assert (True, "prismatic") in joints and (False, "prismatic") in joints
-    assert {lb.get("convention", "standard") for m in mechs for lb in m["limbs"]} == {"standard", "modified"}
+    assert {lb.get("convention", "standard") for m in mechs for lb in m["limbs"]} == {"standard", "modified", "urdf"}
+    kinds_of_joint = {j["type"] for m in mechs for lb in m["limbs"] for j in lb["joints"]}
+    assert "fixed" in kinds_of_joint and any("mimic" in j for m in mechs for lb in m["limbs"] for j in lb["joints"])
     assert {m.get("angle_unit", "rad") for m in mechs} == {"rad", "deg"}
     assert any(m.get("weights") for m in mechs)
 
@@ -198,7 +210,9 @@ def test_the_docs_table_has_the_tools_numbers():
     for path in SPEC_FILES:
         row = next(line for line in text.splitlines() if line.startswith(f"| [`{path.stem}`]"))
         kin = analyze(path.stem)["kinematic"].eigenvalues
-        for value in (kin[0], kin[-1]):
+        if not len(kin):
+            assert "| none |" in row, path.stem
+        for value in (kin[0], kin[-1]) if len(kin) else ():
             assert f"{value:.4g}" in row, (path.stem, f"{value:.4g}")
 
 
