@@ -97,7 +97,8 @@ def load_source(src: Source) -> Loaded:
         mech, unknown = _with_placeholders(src.data, errors)
     if mech is None:  # pragma: no cover - every rejected value has a placeholder
         raise InputError(_in_file_order(problems))
-    mech, found = urdf_limbs.expand(mech, src.file, Known(unknown))
+    mech, found, unread = urdf_limbs.expand(mech, src.file, Known(unknown))
+    unknown |= set(unread)
     found = _in_urdf_limbs(mech, found + semantic_problems(mech, unknown=unknown))
     if problems or found:
         found += _planarity_of_sound_parts(mech, [*unknown, *(p.path for p in problems + found)])

@@ -19,22 +19,29 @@ from .errors import Path, Problem
 from .model import Joint, Limb, Mechanism
 
 
-def expand(mech: Mechanism, file: str, known: Known) -> tuple[Mechanism, list[Problem]]:
+def expand(mech: Mechanism, file: str, known: Known) -> tuple[Mechanism, list[Problem], list[Path]]:
     """``mech`` with its URDF limbs read (relative paths from the directory of ``file``, the
-    mechanism file's name as shown; the working directory for standard input), and the problems
-    found. A limb with a problem keeps no joints."""
+    mechanism file's name as shown; the working directory for standard input), the problems
+    found, and the key paths of the limbs whose joints could not be read (a limb keeps no joints
+    then: the checks that need them are left out)."""
     problems: list[Problem] = []
-    limbs = []
+    limbs, unread = [], list[Path]()
     for i, limb in enumerate(mech.limbs):
         found, joints = _limb(mech, i, limb, file, known)
         problems += found
-        limbs.append(limb if joints is None else limb.model_copy(update={"joints": joints, "convention": "urdf"}))
+        if limb.urdf is None:
+            limbs.append(limb)
+            continue
+        limbs.append(limb.model_copy(update={"joints": joints or [], "convention": "urdf"}))
+        if joints is None:
+            unread.append(("limbs", i, "joints"))
     if not any(lb.urdf for lb in mech.limbs):
-        return mech, problems
-    return mech.model_copy(update={"limbs": limbs}), problems
+        return mech, problems, unread
+    return mech.model_copy(update={"limbs": limbs}), problems, unread
 
 
 def _limb(mech: Mechanism, i: int, limb: Limb, file: str, known: Known) -> tuple[list[Problem], list[Joint] | None]:
+    """The problems of a limb's URDF keys, and its joints read (None: not read, or not a URDF limb)."""
     path: Path = ("limbs", i)
     given = limb.model_fields_set
     if limb.urdf is None:
@@ -49,7 +56,7 @@ def _limb(mech: Mechanism, i: int, limb: Limb, file: str, known: Known) -> tuple
         if key in given
     ]
     if problems or not known.whole((*path, "urdf")) or not known.value(("angle_unit",)):
-        return problems, []
+        return problems, None
     from .urdf import UrdfError, read_chain  # the URDF reader's libraries are loaded only when needed
 
     source = limb.urdf
@@ -58,7 +65,7 @@ def _limb(mech: Mechanism, i: int, limb: Limb, file: str, known: Known) -> tuple
     try:
         chain = read_chain(pathlib.Path(target), source.base_link, source.tip_link, prefix=source.prefix, angle_scale=mech.angle_scale)
     except UrdfError as exc:
-        return [Problem((*path, "urdf"), str(exc))], []
+        return [Problem((*path, "urdf"), str(exc))], None
     joints = [dict(j) for j in chain.joints]
     own = {j["name"][len(source.prefix):]: j for j in joints}
     movers = [n for n, j in own.items() if j["type"] != "fixed" and "mimic" not in j]
