@@ -97,32 +97,33 @@ def load_source(src: Source) -> Loaded:
         mech, unknown = _with_placeholders(src.data, errors)
     if mech is None:  # pragma: no cover - every rejected value has a placeholder
         raise InputError(_in_file_order(problems))
+    written = mech
     mech, found, unread = urdf_limbs.expand(mech, src.file, Known(unknown))
     unknown |= set(unread)
-    found = _in_urdf_limbs(mech, found + semantic_problems(mech, unknown=unknown))
+    found = _in_urdf_limbs(written, mech, found + semantic_problems(mech, unknown=unknown))
     if problems or found:
-        found += _planarity_of_sound_parts(mech, [*unknown, *(p.path for p in problems + found)])
+        found += _in_urdf_limbs(written, mech, _planarity_of_sound_parts(mech, [*unknown, *(p.path for p in problems + found)]))
         raise InputError(_in_file_order(problems + [src.problem(p.path, p.message) for p in found]))
     kin, planar_problems = forward_kinematics(mech)
     if planar_problems:
-        planar_problems = _in_urdf_limbs(mech, planar_problems)
+        planar_problems = _in_urdf_limbs(written, mech, planar_problems)
         raise InputError(_in_file_order([src.problem(p.path, p.message) for p in planar_problems]))
-    warnings = [src.problem(p.path, p.message) for p in _in_urdf_limbs(mech, angle_warnings(mech))]
+    warnings = [src.problem(p.path, p.message) for p in _in_urdf_limbs(written, mech, angle_warnings(mech))]
     return Loaded(mech, src, kin, tuple(sorted(warnings, key=lambda p: (p.line, p.col))))
 
 
-def _in_urdf_limbs(mech: Mechanism, problems: list[Problem]) -> list[Problem]:
-    """The problems of joints that a limb read from a URDF file holds, located at its ``urdf``
-    key and naming the joint (the mechanism file does not list them)."""
+def _in_urdf_limbs(written: Mechanism, read: Mechanism, problems: list[Problem]) -> list[Problem]:
+    """The problems of joints that a limb read from a URDF file holds (``read``), located at its
+    ``urdf`` key in the file (``written``) and naming the joint: the file does not list them."""
     out = []
     for p in problems:
         if len(p.path) >= 4 and p.path[0] == "limbs" and p.path[2] == "joints" and isinstance(p.path[1], int):
-            limb = mech.limbs[p.path[1]]
-            if limb.urdf is not None and isinstance(p.path[3], int) and p.path[3] < len(limb.joints):
-                joint = limb.joints[p.path[3]]
+            source = written.limbs[p.path[1]].urdf
+            joints = read.limbs[p.path[1]].joints
+            if source is not None and isinstance(p.path[3], int) and p.path[3] < len(joints):
                 detail = "".join(f".{k}" for k in p.path[4:])
                 hint = " (limbs read from one URDF file need a `urdf.prefix` each)" if "duplicate joint name" in p.message else ""
-                p = Problem(("limbs", p.path[1], "urdf"), f"joint {joint.name!r}{detail} of {limb.urdf.file}: {p.message}{hint}")
+                p = Problem(("limbs", p.path[1], "urdf"), f"joint {joints[p.path[3]].name!r}{detail} of {source.file}: {p.message}{hint}")
         out.append(p)
     return out
 

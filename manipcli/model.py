@@ -151,6 +151,7 @@ class Limb(_Strict):
         "urdf: T = origin, then the motion about (along) axis",
     )
     joints: list[Joint] = Field(default_factory=list, description="joints from base to tip")
+    base_link: str | None = Field(None, min_length=1, description="the name of link 0, the base (contacts may name it)")
     urdf: UrdfSource | None = Field(None, description="read the joints from a URDF file (in place of `joints`)")
     q: dict[str, float] | None = Field(
         None, description="with urdf: joint values by the URDF's joint names (file units); missing: 0"
@@ -161,9 +162,10 @@ class Limb(_Strict):
 
     @property
     def link_names(self) -> list[str | None]:
-        """The name of each link 0..n, where it has one: the URDF's base link for link 0, and
-        each joint's ``child`` for the link it moves."""
-        return [self.urdf.base_link if self.urdf else None, *(j.child for j in self.joints)]
+        """The name of each link 0..n, where it has one: ``base_link`` (the URDF's, for a limb
+        read from one) for link 0, and each joint's ``child`` for the link it moves."""
+        base = self.base_link or (self.urdf.base_link if self.urdf else None)
+        return [base, *(j.child for j in self.joints)]
 
     def link_index(self, link: int | str | None) -> int | None:
         """A contact's ``link`` as an index 0..n (None: the last link; a name the limb does not

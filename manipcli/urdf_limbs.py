@@ -4,7 +4,8 @@ A limb with ``urdf: {file, base_link, tip_link}`` takes the chain of joints of t
 from ``base_link`` to ``tip_link`` (:func:`manipcli.urdf.read_chain`); ``q`` gives joint values
 by the URDF's names (missing: 0) and ``passive`` the joints that are passive (every other moving
 joint is actuated; mimic joints are neither). The limb then reads as if written by hand in the
-``convention: urdf`` form, and every check and the analysis treat it so. Problems of the YAML
+``convention: urdf`` form (with ``base_link`` naming link 0), and every check and the analysis
+treat it so: the loaded model holds it in that form, which loads again without the URDF file. Problems of the YAML
 keys are located in the mechanism file; problems in the URDF name its file, element and attribute.
 """
 
@@ -16,7 +17,7 @@ from typing import Any
 
 from .checks import Known
 from .errors import Path, Problem
-from .model import Joint, Limb, Mechanism
+from .model import Limb, Mechanism
 
 
 def expand(mech: Mechanism, file: str, known: Known) -> tuple[Mechanism, list[Problem], list[Path]]:
@@ -32,15 +33,20 @@ def expand(mech: Mechanism, file: str, known: Known) -> tuple[Mechanism, list[Pr
         if limb.urdf is None:
             limbs.append(limb)
             continue
-        limbs.append(limb.model_copy(update={"joints": joints or [], "convention": "urdf"}))
         if joints is None:
+            limbs.append(limb.model_copy(update={"joints": []}))
             unread.append(("limbs", i, "joints"))
+            continue
+        # the limb as if written by hand: self-contained, so that its model loads again anywhere
+        written = {k: v for k, v in limb.model_dump(exclude_unset=True).items() if k not in ("urdf", "q", "passive")}
+        written.update(convention="urdf", base_link=limb.urdf.base_link, joints=joints)
+        limbs.append(Limb.model_validate(written))
     if not any(lb.urdf for lb in mech.limbs):
         return mech, problems, unread
     return mech.model_copy(update={"limbs": limbs}), problems, unread
 
 
-def _limb(mech: Mechanism, i: int, limb: Limb, file: str, known: Known) -> tuple[list[Problem], list[Joint] | None]:
+def _limb(mech: Mechanism, i: int, limb: Limb, file: str, known: Known) -> tuple[list[Problem], list[dict[str, Any]] | None]:
     """The problems of a limb's URDF keys, and its joints read (None: not read, or not a URDF limb)."""
     path: Path = ("limbs", i)
     given = limb.model_fields_set
@@ -80,7 +86,7 @@ def _limb(mech: Mechanism, i: int, limb: Limb, file: str, known: Known) -> tuple
             problems.append(Problem((*path, "passive", k), _not_a_mover(name, own, listed)))
         else:
             own[name]["actuated"] = False
-    return problems, [Joint.model_validate(j) for j in joints]
+    return problems, joints
 
 
 def _not_a_mover(name: str, own: dict[str, Any], listed: str) -> str:

@@ -160,7 +160,7 @@ def weights_of(mech: Mech) -> dict[str, np.ndarray]:
 
 
 def actuated_names(mech: Mech) -> list[str]:
-    return [j["name"] for limb in mech["limbs"] for j in limb.get("joints", []) if j["actuated"]]
+    return [j["name"] for limb in mech["limbs"] for j in limb.get("joints", []) if j.get("actuated")]
 
 
 def random_weights(rng: np.random.Generator, mech: Mech) -> dict[str, list]:

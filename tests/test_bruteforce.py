@@ -26,20 +26,24 @@ import manipcli
 
 import mechanisms as M
 
-RCOND = 1e-9  # relative cut of the null spaces (the mechanisms below are far from singular)
+RCOND = 1e-9  # cut of the null spaces, times max(1, sigma_max) (the mechanisms below are far from singular)
 
 
 # --- linear algebra, from scratch ------------------------------------------------------------
 
 
 def ns(A: np.ndarray) -> np.ndarray:
-    """Orthonormal basis of ``ker A``, shape (cols, nullity)."""
+    """Orthonormal basis of ``ker A``, shape (cols, nullity): singular values at or below
+    ``RCOND * max(1, sigma_max)`` count as zero, so that a block of an orthonormal basis whose
+    entries are all round-off (an actuator that no motion moves) has a kernel."""
     rows, cols = A.shape
     if cols == 0:
         return np.zeros((0, 0))
     if rows == 0 or not np.any(A):
         return np.eye(cols)
-    return scipy.linalg.null_space(A, rcond=RCOND)
+    _, s, Vt = scipy.linalg.svd(A)
+    rank = int((s > RCOND * max(1.0, s[0])).sum())
+    return Vt[rank:].T.conj()
 
 
 def span(B: np.ndarray, scale: float = 1.0) -> np.ndarray:
