@@ -15,7 +15,6 @@
 # The Jacobians of the chain equal Pinocchio's for this URDF (tests/test_urdf_robots.py), and the
 # analysis is invariant under a rigid motion of the whole scene (same test file).
 name: dual-panda-box
-length_unit: m
 object:
   position: [0, 0, 0.40279]
 limbs:

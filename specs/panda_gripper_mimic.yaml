@@ -15,7 +15,6 @@
 # - internal_forces 1: the squeeze, which loads the actuator (hyperstatic 0); structural 5: the
 #   other contact forces are resisted by the hand's structure without loading the actuator.
 name: panda-gripper
-length_unit: m
 object:
   position: [0, 0, 0.1034]
 limbs:

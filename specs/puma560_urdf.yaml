@@ -9,7 +9,6 @@
 # The results equal those of the DH files to rounding (tests/test_examples.py).
 name: puma560-urdf
 angle_unit: rad
-length_unit: m
 object:
   position: [0.348984, -0.074858, 0.296462]
 limbs:

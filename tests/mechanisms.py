@@ -406,6 +406,33 @@ def reference_constraint(mech: Mech) -> tuple[np.ndarray, np.ndarray, np.ndarray
 # --- the paper's five-bar --------------------------------------------------------------------
 
 
+def spec_data(path: Path) -> Mech:
+    """A file of ``specs/`` as ``yaml.safe_load`` gives it, the URDF files of its limbs named by
+    absolute paths (the data then loads from any directory, as a dict)."""
+    mech = yaml.safe_load(Path(path).read_text(encoding="utf-8"))
+    for limb in mech["limbs"]:
+        if "urdf" in limb:
+            limb["urdf"]["file"] = str(Path(path).parent / limb["urdf"]["file"])
+    return mech
+
+
+def read_spec(path: Path) -> Mech:
+    """:func:`spec_data`, with each limb read from a URDF file (``urdf``) turned into the joints
+    the loader read (``convention: urdf``), for the reference assembly here. That reading is
+    checked against yourdfpy's and Pinocchio's kinematics in tests/test_urdf.py and
+    tests/test_urdf_robots.py."""
+    import manipcli
+
+    mech = spec_data(path)
+    read = None
+    for i, limb in enumerate(mech["limbs"]):
+        if "urdf" in limb:
+            read = read or manipcli.load(mech).mechanism
+            limb["convention"] = "urdf"
+            limb["joints"] = [j.model_dump(exclude_none=True, exclude_unset=True) for j in read.limbs[i].joints]
+    return mech
+
+
 def fivebar(case: str) -> Mech:
     """``specs/fivebar_{case}.yaml`` as ``yaml.safe_load`` gives it."""
     with open(SPECS / f"fivebar_{case}.yaml", encoding="utf-8") as fh:

@@ -24,7 +24,6 @@ import math
 import numpy as np
 import pytest
 import scipy.linalg
-import yaml
 from numpy.testing import assert_allclose
 
 import manipcli
@@ -42,17 +41,8 @@ RTOL = 1e-9
 
 
 def spec(stem: str) -> M.Mech:
-    """The file as ``yaml.safe_load`` gives it; a limb read from a URDF file (``urdf``) with the
-    joints the loader read (tests/test_urdf.py and tests/test_urdf_robots.py check that reading
-    against yourdfpy's and Pinocchio's kinematics)."""
-    mech = yaml.safe_load((SPECS / f"{stem}.yaml").read_text(encoding="utf-8"))
-    read = None
-    for i, lb in enumerate(mech["limbs"]):
-        if "urdf" in lb:
-            read = read or manipcli.load(SPECS / f"{stem}.yaml").mechanism
-            lb["convention"] = "urdf"
-            lb["joints"] = [j.model_dump(exclude_none=True, exclude_unset=True) for j in read.limbs[i].joints]
-    return mech
+    """The file as plain data, limbs read from URDF files as their joints (``mechanisms.read_spec``)."""
+    return M.read_spec(SPECS / f"{stem}.yaml")
 
 
 def analyze(source):

@@ -61,11 +61,10 @@ def test_stored_length_scale_is_the_spread_about_the_centroid(spec):
     package's): the largest distance of a joint origin or contact point from their centroid.
     The eigenvalues of the same files are held against brute force in test_examples."""
     import numpy as np
-    import yaml
 
     import mechanisms as M
 
-    mech = yaml.safe_load(spec.read_text())
+    mech = M.read_spec(spec)
     points = [o for limb in mech["limbs"] for o, _, _ in M.chain(mech, limb)[1]]
     points += [M.contact_frame(mech, c)[0] for c in mech["contacts"]]
     P = np.array(points)

@@ -665,7 +665,7 @@ def test_a_rejected_value_hides_only_the_checks_that_need_it(edits, expected):
 
 
 def _valid_seeds() -> dict[str, dict]:
-    seeds = {path.stem: yaml.safe_load(path.read_text(encoding="utf-8")) for path in sorted(SPECS.glob("*.yaml"))}
+    seeds = {path.stem: M.spec_data(path) for path in sorted(SPECS.glob("*.yaml"))}
     seeds["stewart"] = M.stewart()
     seeds["two_fingers"] = M.two_finger_point_grasp(passive_tip=True)
     seeds["pusher"] = M.pusher()

@@ -40,6 +40,7 @@ from manipcli.render import (
 from manipcli.result import MATRIX_KEYS, dumps, matrices_dict, output_encoding, round_off
 
 import fuzz_campaign as FZ
+import mechanisms
 from conftest import GOLDEN, ROOT, SPECS
 from test_render import ASCII_BOX, Renamed, matrix_data, paragraphs, read_tables, result
 
@@ -252,6 +253,9 @@ def test_principal_axes_are_the_json_directions(spec):
         for name, rows in zip(names, table.rows, strict=True):
             ix = data[name]
             assert len(rows) == max(1, ix["infinite"] + len(ix["eigenvalues"]))
+            if not ix["infinite"] + len(ix["eigenvalues"]):  # an empty index: one row of dashes
+                assert rows[0][2:] == ["–"] * (1 + d + len(joints)), rows
+                continue
             for line, direction in zip(rows, ix["infinite_directions"], strict=False):
                 assert line[2] == "∞" and line[3 + d :] == ["–"] * len(joints)
                 assert_allclose(numbers(line[3 : 3 + d]), direction["task"], rtol=5e-4, atol=0)
@@ -414,7 +418,7 @@ def factor(label: str, prismatic: dict[str, bool], ell: float) -> float:
 def test_round_off_is_zero_to_the_rank_tolerance(spec):
     """The definition, from the labels: ``|M_nd[i, j]| <= tol * max(1, sigma_max(M_nd))``, with
     ``M_nd[i, j] = M[i, j] * factor(row i) / factor(column j)``."""
-    mech = yaml.safe_load(spec.read_text())
+    mech = mechanisms.read_spec(spec)
     prismatic = {j["name"]: j.get("type") == "prismatic" for limb in mech["limbs"] for j in limb["joints"]}
     asm = manipcli.matrices(spec)
     data = matrix_data(spec)
