@@ -487,11 +487,13 @@ def _contact_style(sc: _Scene, c: np.ndarray, dim: int, *, tol: float = 1e-6) ->
 
 
 # Where a joint's label goes, beside its marker (offset in points, alignment), in order of preference.
-LABEL_PLACES = (
+_NEAR = (
     (6.0, 5.0, "left", "bottom"), (-6.0, 5.0, "right", "bottom"), (6.0, -5.0, "left", "top"),
     (-6.0, -5.0, "right", "top"), (8.0, 0.0, "left", "center"), (-8.0, 0.0, "right", "center"),
     (0.0, 7.0, "center", "bottom"), (0.0, -7.0, "center", "top"),
 )
+# the same directions farther out, for crowded pictures (two arms: many joints close on the screen)
+LABEL_PLACES = _NEAR + tuple((f * dx, f * dy, ha, va) for f in (2.0, 3.0) for dx, dy, ha, va in _NEAR)
 
 
 def _label_place(ax, k: int) -> dict[str, Any]:
@@ -714,11 +716,22 @@ def _draw_spatial(ax, sc: _Scene, g, scales, lo, hi, labels: bool, semi_axes: bo
     ax.set_ylim(lo[1], hi[1])
     ax.set_zlim(lo[2], hi[2])
     ax.set_box_aspect((1, 1, 1))
+    for axis, a, b in zip((ax.xaxis, ax.yaxis, ax.zaxis), lo, hi, strict=True):
+        axis.set_major_locator(_tick_locator(float(a), float(b)))
+    ax.tick_params(labelsize=7, pad=0)
+
+
+def _tick_locator(lo: float, hi: float) -> Any:
+    """Few enough ticks on a 3D axis that their labels do not run together: up to 5, or 3 when
+    the labels are long (six characters or more, such as ``−0.025``)."""
     from matplotlib.ticker import MaxNLocator
 
-    for axis in (ax.xaxis, ax.yaxis, ax.zaxis):  # few enough ticks that their labels do not run together
-        axis.set_major_locator(MaxNLocator(nbins=5, steps=[1, 2, 2.5, 5, 10]))
-    ax.tick_params(labelsize=7, pad=0)
+    steps = [1, 2, 2.5, 5, 10]
+    ticks = MaxNLocator(nbins=5, steps=steps).tick_values(lo, hi)
+    step = float(ticks[1] - ticks[0]) if len(ticks) > 1 else 1.0
+    decimals = max(0, -math.floor(math.log10(step) + 1e-9)) + (1 if f"{step:.1e}".startswith("2.5") else 0)
+    widest = max(len(f"{abs(t):.{decimals}f}") + (t < 0) for t in ticks)
+    return MaxNLocator(nbins=5 if widest < 6 else 3, steps=steps)
 
 
 

@@ -20,11 +20,11 @@ object:
 limbs:
   - name: left
     base: {position: [0, 0.6, 0], rpy: [0, 0, -1.5707963267948966]}
-    urdf: {file: urdf/panda_arm.urdf, base_link: panda_link0, tip_link: panda_hand, prefix: left_}
+    urdf: {file: urdf/panda_arm.urdf, base_link: panda_link0, tip_link: panda_hand, prefix: l_}
     q: {panda_joint2: -0.3, panda_joint4: -2.2, panda_joint6: 1.9, panda_joint7: 0.785}
   - name: right
     base: {position: [0, -0.6, 0], rpy: [0, 0, 1.5707963267948966]}
-    urdf: {file: urdf/panda_arm.urdf, base_link: panda_link0, tip_link: panda_hand, prefix: right_}
+    urdf: {file: urdf/panda_arm.urdf, base_link: panda_link0, tip_link: panda_hand, prefix: r_}
     q: {panda_joint2: -0.3, panda_joint4: -2.2, panda_joint6: 1.9, panda_joint7: 0.785}
 contacts:
   - {name: left_grip, limb: left, link: panda_hand, type: complete, position: [0, 0, 0.1034]}
