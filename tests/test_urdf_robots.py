@@ -36,6 +36,7 @@ pin = pytest.importorskip("pinocchio", reason="Pinocchio (pip install pin) is th
 pytest.importorskip("yourdfpy", reason="reading URDF files needs yourdfpy (the extra urdf)")
 
 PANDA = SPECS / "urdf" / "panda_arm.urdf"
+IIWA = Path(__file__).resolve().parent / "data" / "urdf" / "iiwa14.urdf"  # from the published DH table
 
 
 def robot_file(relative: str) -> Path:
@@ -113,9 +114,12 @@ def moving_joints(urdf: Path, base: str, tip: str) -> list[str]:
     return [j["name"] for j in read_chain(urdf, base, tip).joints if j["type"] != "fixed" and "mimic" not in j]
 
 
-@pytest.mark.parametrize("robot", [*ROBOTS, "specs-panda"])
+OWN = {"specs-panda": (PANDA, "panda_link0", "panda_hand"), "iiwa14": (IIWA, "iiwa_link_0", "iiwa_flange")}
+
+
+@pytest.mark.parametrize("robot", [*ROBOTS, *OWN])
 def test_each_limb_jacobian_equals_pinocchios(robot):
-    urdf, base, tip = (PANDA, "panda_link0", "panda_hand") if robot == "specs-panda" else (robot_file(ROBOTS[robot][0]), *ROBOTS[robot][1:])
+    urdf, base, tip = OWN[robot] if robot in OWN else (robot_file(ROBOTS[robot][0]), *ROBOTS[robot][1:])
     names = moving_joints(urdf, base, tip)
     rng = np.random.default_rng(abs(hash(robot)) % 2**32)
     for _ in range(4):
@@ -194,3 +198,48 @@ def test_the_gripper_by_hand_and_against_pinocchio():
     right, cr = pinocchio_jacobian(PANDA, "panda_rightfinger", q, point, np.linalg.inv(hand))
     column = np.concatenate([left[:3, cl.index("panda_finger_joint1")], 1.0 * right[:3, cr.index("panda_finger_joint2")]])
     assert_allclose(asm.J[:, 0], column, atol=1e-12)
+
+
+def test_the_iiwa_read_from_its_urdf_equals_its_dh_table():
+    """The iiwa's URDF was written from its standard DH table; the table itself, as a DH limb,
+    gives the same analysis (a second path from the published numbers to the results)."""
+    rng = np.random.default_rng(11)
+    d = [0.36, 0, 0.42, 0, 0.4, 0, 0.126]
+    alpha = [-np.pi / 2, np.pi / 2, np.pi / 2, -np.pi / 2, -np.pi / 2, np.pi / 2, 0]
+    for _ in range(3):
+        q = rng.uniform(-2, 2, 7)
+        urdf = single_arm(IIWA, "iiwa_link_0", "iiwa_flange", {f"iiwa_joint_{k + 1}": float(v) for k, v in enumerate(q)}, [0.0, 0.0, 0.05])
+        dh = {
+            "name": "iiwa-dh", "object": urdf["object"],
+            "limbs": [{"name": "arm", "joints": [
+                {"name": f"j{k + 1}", "type": "revolute", "actuated": True, "theta": float(q[k]), "d": d[k], "alpha": alpha[k]}
+                for k in range(7)
+            ]}],
+            "contacts": [{"name": "c", "limb": "arm", "type": "complete", "position": [0.0, 0.0, 0.05]}],
+        }
+        assert_same_analysis(manipcli.analyze(dh), manipcli.analyze(urdf))
+
+
+def run(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "manipcli", *args], capture_output=True, text=True)
+
+
+def test_import_urdf_prints_a_limb_in_the_files_angle_unit_or_writes_it(tmp_path):
+    rad = yaml.safe_load(run("import-urdf", str(IIWA), "--base-link", "iiwa_link_0", "--tip-link", "iiwa_flange").stdout)
+    deg = yaml.safe_load(run("import-urdf", str(IIWA), "--base-link", "iiwa_link_0", "--tip-link", "iiwa_flange", "--angle-unit", "deg").stdout)
+    assert rad[0]["name"] == "iiwa14" and len(rad[0]["joints"]) == 8 and rad[0]["joints"][-1]["type"] == "fixed"
+    assert_allclose(deg[0]["joints"][1]["origin"]["rpy"], np.degrees(rad[0]["joints"][1]["origin"]["rpy"]), rtol=1e-15)
+    assert_allclose(deg[0]["joints"][0]["position_limit"], [-170.0, 170.0], rtol=1e-12)
+    out = tmp_path / "limb.yaml"
+    done = run("import-urdf", str(IIWA), "--base-link", "iiwa_link_0", "--tip-link", "iiwa_flange", "--name", "arm", "-o", str(out))
+    assert done.returncode == 0 and done.stdout == "" and yaml.safe_load(out.read_text())[0]["name"] == "arm"
+
+
+def test_import_urdf_errors():
+    bad = run("import-urdf", str(IIWA), "--base-link", "iiwa_link_0", "--tip-link", "hand")
+    assert bad.returncode == 1 and bad.stdout == ""
+    assert bad.stderr.startswith(f"{IIWA}: link 'hand' is not in the file (links: iiwa_link_0, ")
+    missing = run("import-urdf", "nowhere.urdf", "--base-link", "a", "--tip-link", "b")
+    assert missing.returncode == 1 and missing.stderr.startswith("nowhere.urdf") and "Traceback" not in missing.stderr
+    usage = run("import-urdf", str(IIWA), "--base-link", "iiwa_link_0")
+    assert usage.returncode == 2 and "--tip-link LINK is required" in usage.stderr
