@@ -30,10 +30,10 @@ def expand(mech: Mechanism, file: str, known: Known) -> tuple[Mechanism, list[Pr
     for i, limb in enumerate(mech.limbs):
         found, joints = _limb(mech, i, limb, file, known)
         problems += found
-        if limb.urdf is None:
+        if limb.urdf is None and known.value(("limbs", i, "urdf")):
             limbs.append(limb)
             continue
-        if joints is None:
+        if joints is None or limb.urdf is None:  # not read, or a rejected `urdf`
             limbs.append(limb.model_copy(update={"joints": []}))
             unread.append(("limbs", i, "joints"))
             continue
@@ -41,7 +41,7 @@ def expand(mech: Mechanism, file: str, known: Known) -> tuple[Mechanism, list[Pr
         written = {k: v for k, v in limb.model_dump(exclude_unset=True).items() if k not in ("urdf", "q", "passive")}
         written.update(convention="urdf", base_link=limb.urdf.base_link, joints=joints)
         limbs.append(Limb.model_validate(written))
-    if not any(lb.urdf for lb in mech.limbs):
+    if not any(lb.urdf for lb in mech.limbs) and not unread:
         return mech, problems, unread
     return mech.model_copy(update={"limbs": limbs}), problems, unread
 
@@ -50,11 +50,11 @@ def _limb(mech: Mechanism, i: int, limb: Limb, file: str, known: Known) -> tuple
     """The problems of a limb's URDF keys, and its joints read (None: not read, or not a URDF limb)."""
     path: Path = ("limbs", i)
     given = limb.model_fields_set
-    if limb.urdf is None:
+    if limb.urdf is None:  # (a rejected `urdf` is no reason to say that q and passive need one)
         return [
             Problem((*path, key), f"`{key}` goes with `urdf` (it names joints of a limb read from a URDF file)")
             for key in ("q", "passive")
-            if key in given
+            if key in given and known.value((*path, "urdf"))
         ], None
     problems = [
         Problem((*path, key), f"a limb read from a URDF file (`urdf`) has no `{key}`: its joints are the URDF's")
