@@ -30,7 +30,7 @@ from manipcli.output import TEMP_PREFIX
 from conftest import ROOT
 
 FIVEBAR = "specs/fivebar_a.yaml"  # relative to ROOT, the working directory of every run
-LONG_SWEEP = ["--vary", "j1=0.3:0.9:100", "--vary", "j5=2.1:2.7:120"]  # a few seconds
+LONG_SWEEP = ["--vary", "j1=0.3:0.9:300", "--vary", "j5=2.1:2.7:300"]  # seconds: still running when a signal comes once the workers run
 SHORT_SWEEP = ["--vary", "j1=0.5:0.6:3"]
 NO_SPACE = "cannot write the output: No space left on device"
 IS_ROOT = hasattr(os, "geteuid") and os.geteuid() == 0
