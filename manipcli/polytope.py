@@ -39,8 +39,10 @@ class Polytope:
     length for a segment, 0 for a point). ``inscribed_radius`` maps ``"translation"`` and
     ``"rotation"`` (the first 2 of 3 or 3 of 6 components, and the rest; ``"all"`` for another
     size) to the largest ``r`` such that every pure translation (rotation) of norm ``r`` lies in
-    ``P``: ``inf`` when they all lie along ``unbounded``, 0 when 0 is on or outside the boundary
-    or when some of them lie outside ``P``'s span (a flat polytope). ``notes`` says in words which
+    ``P``: ``min b / |a_T|`` over the facets, ``inf`` when those components all lie along
+    ``unbounded``, 0 when 0 is on or outside the boundary or when some of them lie outside
+    ``P``'s span (a flat polytope: a planar hard finger exerts no moment ``mz``, and a radius
+    measured within the span alone would call the moment unlimited). ``notes`` says in words which
     degenerate cases occurred.
     """
 
@@ -72,6 +74,18 @@ def image_polytope(A, B, lo, hi, *, tol: float = 1e-9, translational: int | None
     otherwise ``Z`` is the intersection of halfspaces about its Chebyshev centre (``linprog``), in
     the affine span of ``Z`` when it is flat. The hull is taken in the coordinates of the affine
     span of the image (dimensions 0 and 1 by hand), so that a flat polytope has its own volume.
+
+    Examples
+    --------
+    The square ``[-1, 1]^2`` stretched by 2 along ``y`` (area 8, inscribed radius 1); the square
+    with ``|x + y| <= 1`` too, a hexagon (its corners ``(1, 1)`` and ``(-1, -1)`` cut, area 3):
+
+    >>> P = image_polytope([[1.0, 0.0], [0.0, 2.0]], np.eye(2), -1.0, 1.0)
+    >>> P.dimension, P.volume, P.inscribed_radius, len(P.vertices)
+    (2, 8.0, {'all': 1.0}, 4)
+    >>> P = image_polytope(np.eye(2), [[1, 0], [0, 1], [1, 1]], -1.0, [1.0, 1.0, 1.0])
+    >>> len(P.vertices), round(P.volume, 12), P.notes
+    (6, 3.0, ['the components of B x are coupled (rank 2 of 3)'])
     """
     A, B = np.atleast_2d(np.asarray(A, dtype=float)), np.atleast_2d(np.asarray(B, dtype=float))
     if A.ndim != 2 or B.ndim != 2 or B.shape[1] != A.shape[1]:
@@ -83,11 +97,23 @@ def image_polytope(A, B, lo, hi, *, tol: float = 1e-9, translational: int | None
 def velocity_polytope(asm: Assembly, qd_min, qd_max, *, tol: float = 1e-9) -> Polytope:
     """The object twists ``u`` at ``p`` reachable with actuated rates in ``[qd_min, qd_max]``.
 
-    ``V = {u : J_a q_a' + J_p q_p' = G^T u, qd_min <= q_a' <= qd_max}`` (eq. 2), the limits of the
-    actuated joints in file order (rad/s, length/s); unbounded along the indeterminate twists
-    (those with the actuators locked). Ranks are decided as the analysis decides them: on the
-    constraint about the mechanism's centroid, lengths in units of its size, ``tol`` relative to
-    ``max(1, sigma_max)``; the twists are then moved to ``p``.
+    ``V = {u : J_a q_a' + J_p q_p' = G^T u, qd_min <= q_a' <= qd_max}`` (eq. 2): ``image_polytope``
+    with ``x`` in a basis of ``N = ker [J_a J_p -G^T]``, ``B`` its rows ``q_a'``, ``A`` its rows ``u``.
+    It is unbounded along the indeterminate twists (object motions with the actuators locked).
+
+    Parameters
+    ----------
+    asm : the assembled constraint (:func:`manipcli.matrices`).
+    qd_min, qd_max : limits of the actuated joints' rates in file order, shape (q_a,) or scalars
+        (rad/s for revolute, length/s for prismatic joints); a range need not contain 0.
+    tol : rank tolerance. ``N`` is decided as the analysis decides it: on the constraint about
+        the mechanism's centroid, lengths in units of its size, ``tol`` relative to
+        ``max(1, sigma_max)``; the twists are then moved to ``p``.
+
+    Returns
+    -------
+    Polytope
+        In the twist components of ``asm.twist_labels`` (``vx, vy, wz`` or ``vx .. wz``).
     """
     Ja, Jp, _, dec, D = _dimensionless(asm, tol)
     N = dec.ker(np.zeros(1, dtype=int), int(dec.rank[0]))[0]
@@ -107,11 +133,24 @@ def velocity_polytope(asm: Assembly, qd_min, qd_max, *, tol: float = 1e-9) -> Po
 def force_polytope(asm: Assembly, tau_min, tau_max, *, tol: float = 1e-9) -> Polytope:
     """The object wrenches ``w`` about ``p`` the actuators balance within ``[tau_min, tau_max]``.
 
-    ``W = {w = G t : J_p^T t = 0, tau_min <= tau_a <= tau_max}`` with ``tau_a = -J_a^T t`` (eqs.
-    12-13 and ``docs/conventions.md``: the torques the actuators exert to balance the contact
-    forces ``t``, ``w`` the wrench the contacts exert on the object), the passive joints
-    unloaded; unbounded along the structural wrenches (``G ker J^T``, borne with no actuator
-    torque). ``T = ker J_p^T`` is decided as in the analysis (:func:`velocity_polytope`).
+    ``W = {w = G t : J_p^T t = 0, tau_min <= tau_a <= tau_max}`` with ``tau_a = -J_a^T t``, the sign
+    of the analysis (eqs. 12-13, ``docs/conventions.md``): ``tau_a`` the torques the actuators
+    exert to balance the contact forces ``t``, ``w`` the wrench the contacts exert on the object.
+    The passive joints are unloaded (``t`` in ``T = ker J_p^T``); ``W`` is unbounded along the
+    structural wrenches ``G ker J^T`` (borne with no actuator torque). For a serial arm with ``p``
+    at its tip, ``W = {w : -J^T w in [tau_min, tau_max]}`` with ``J`` its task Jacobian.
+
+    Parameters
+    ----------
+    asm : the assembled constraint (:func:`manipcli.matrices`).
+    tau_min, tau_max : limits of the actuator torques in file order, shape (q_a,) or scalars
+        (force times length for revolute, force for prismatic joints).
+    tol : rank tolerance; ``T`` is decided as in the analysis (:func:`velocity_polytope`).
+
+    Returns
+    -------
+    Polytope
+        In the wrench components of ``asm.wrench_labels`` (``fx, fy, mz`` or ``fx .. mz``).
     """
     Ja, Jp, _, dec, D = _dimensionless(asm, tol)
     dec_p = decide(Jp[None], dec.threshold, "J_p")

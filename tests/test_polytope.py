@@ -15,6 +15,7 @@ pycapacity's ``force_polytope(J, -tau_min, -tau_max)`` (its ``tau = J^T f``).
 
 from __future__ import annotations
 
+import doctest
 import math
 import warnings
 
@@ -141,6 +142,13 @@ def spatial_6r(rng: np.random.Generator) -> M.Mech:
                         "contacts": [{"name": "weld", "limb": "arm", "type": "complete"}]})
         if np.linalg.cond(task_jacobian(mech)) < 1e3:
             return mech
+
+
+def test_the_docstring_examples_run():
+    runner = doctest.DocTestRunner()
+    for test in doctest.DocTestFinder().find(polytope, "manipcli.polytope"):
+        runner.run(test, out=lambda _: None)
+    assert runner.summarize(verbose=False) == (0, 4)
 
 
 # --- serial arms against pycapacity --------------------------------------------------------------
