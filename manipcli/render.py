@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import codecs
 import io
+import math
 import os
 import sys
 import textwrap
@@ -464,6 +465,28 @@ def rank_lines(result: Result, glyphs: Glyphs = UNICODE) -> list[str]:
     return [glyphs.own(line) for line in lines]
 
 
+def polytope_lines(result: Result, glyphs: Glyphs = UNICODE) -> list[str]:
+    """The capacity polytopes in words: vertices, dimension, volume, the largest ball about 0
+    inside and the unbounded directions; or which actuated joints lack the limit one needs.
+    Nothing for a file without actuator limits."""
+    lines = []
+    for name, poly in result.polytopes.items():
+        what = name.replace("_", " ")
+        if isinstance(poly, list):
+            if poly:
+                key = "velocity_limit" if name == "velocity_polytope" else "torque_limit"
+                joints = ", ".join(repr(n) for n in poly)
+                lines.append(f"{what}: not computed: the actuated joint{'s' if len(poly) > 1 else ''} {joints} "
+                             f"{'have' if len(poly) > 1 else 'has'} no {key}")
+            continue
+        size = {0: "point", 1: "length", 2: "area"}.get(poly.dimension, "volume")
+        radius = ", ".join(f"{k} {'∞' if math.isinf(v) else f'{v:.4g}'}" for k, v in poly.inscribed_radius.items())
+        line = (f"{what}: {len(poly.vertices)} vertices, {poly.dimension}-dimensional, {size} {poly.volume:.4g}; "
+                f"largest ball about 0 inside: {radius}")
+        lines.append(line + "".join(f"; {note}" for note in poly.notes))  # the notes say what is unbounded
+    return [glyphs.own(line) for line in lines]
+
+
 def render_tables(
     result: Result,
     width: int | None = 80,
@@ -479,6 +502,7 @@ def render_tables(
     g = Glyphs.of(encoding)
     lines = table_lines(dimension_table(result, g), width) + table_lines(eigenvalue_table(result, g), width)
     lines += prose_lines(unit_lines(result, g), width)
+    lines += prose_lines(polytope_lines(result, g), width)
     if directions or joint:
         for kinematic in (True, False):
             lines += table_lines(axes_table(result, kinematic, joint, g), width)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import math
 import sys
 from dataclasses import dataclass
@@ -17,6 +18,7 @@ from .kinematics import Kinematics
 
 if TYPE_CHECKING:  # pragma: no cover
     from .model import Mechanism
+    from .polytope import Polytope
 
 FORMAT = "manipcli.analysis/1"
 
@@ -29,6 +31,30 @@ SPACES = {
     "passive_force": ("wrench", "torque"),
     "force_worst_optimized": ("wrench", "torque"),
 }
+
+
+POLYTOPES = {"velocity_polytope": "velocity_limit", "force_polytope": "torque_limit"}
+"""The capacity polytopes, each with the actuator limit it needs on every actuated joint."""
+
+
+def actuator_limits(mech: Mechanism, key: str) -> tuple[np.ndarray, np.ndarray] | list[str]:
+    """The limits ``key`` (``velocity_limit`` or ``torque_limit``) of the actuated joints, in file
+    order, as ``(lower, upper)`` in the analysis's units (rad/s for a revolute joint's speed in a
+    file in degrees); or the names of the actuated joints that have none. A number ``v`` is the
+    range ``[-v, v]``."""
+    lo, hi, missing = [], [], []
+    for _, _, j in mech.joints:
+        if not j.actuated:
+            continue
+        limit = getattr(j, key)
+        if limit is None:
+            missing.append(j.name)
+            continue
+        a, b = (-float(limit), float(limit)) if not isinstance(limit, list) else (float(limit[0]), float(limit[1]))
+        unit = mech.angle_scale if key == "velocity_limit" and j.type == "revolute" else 1.0
+        lo.append(a * unit)
+        hi.append(b * unit)
+    return missing if missing else (np.array(lo), np.array(hi))
 
 
 @dataclass(frozen=True)
@@ -69,6 +95,24 @@ class Result:
     def __getitem__(self, name: str) -> Index:
         return self.analysis.indices[name]
 
+    @functools.cached_property
+    def polytopes(self) -> dict[str, Polytope | list[str]]:
+        """Each capacity polytope (:mod:`manipcli.polytope`) the file's limits allow, or the
+        actuated joints that lack the limit it needs (empty: the file gives no limit of that
+        kind, and the polytope is not asked for)."""
+        from .polytope import force_polytope, velocity_polytope
+
+        out: dict[str, Polytope | list[str]] = {}
+        for name, key in POLYTOPES.items():
+            limits = actuator_limits(self.mechanism, key)
+            if isinstance(limits, list):
+                given = any(getattr(j, key) is not None for _, _, j in self.mechanism.joints)
+                out[name] = limits if given else []
+            else:
+                build = velocity_polytope if name == "velocity_polytope" else force_polytope
+                out[name] = build(self.assembly, *limits, tol=self.analysis.tol)
+        return out
+
     def to_dict(self, directions: bool = False) -> dict[str, Any]:
         """The analysis as JSON-ready data (non-finite numbers become ``null``)."""
         asm = self.assembly
@@ -91,6 +135,10 @@ class Result:
         }
         for name in INDEX_NAMES:
             out[name] = index_dict(an.indices[name], asm, name, directions)
+        for name, poly in self.polytopes.items():
+            if not isinstance(poly, list):
+                labels = asm.twist_labels if name == "velocity_polytope" else asm.wrench_labels
+                out[name] = polytope_dict(poly, labels)
         out["rank"] = {
             "tol": an.tol,
             "length_scale": asm.length_scale,
@@ -114,6 +162,41 @@ class Result:
     def to_json(self, directions: bool = False, indent: int | None = 2) -> str:
         """Strict RFC 8259 JSON of :meth:`to_dict`."""
         return dumps(self.to_dict(directions), indent=indent)
+
+
+def polytope_dict(poly: Polytope, labels: list[str]) -> dict[str, Any]:
+    """A capacity polytope as JSON: its vertices, halfspaces ``[a..., b]`` (``a·x <= b``), the
+    unit directions along which it is unbounded, and its measures, in the task coordinates ``labels``."""
+    def in_order(rows: np.ndarray) -> list[list[float]]:  # the same list whatever order the hull found them in
+        cleaned = [clean(r) for r in rows]
+        return sorted(cleaned, key=lambda r: [round(x, 9) for x in r])
+
+    return {
+        "task_labels": list(labels),
+        "dimension": poly.dimension,
+        "vertices": in_order(poly.vertices),
+        "halfspaces": in_order(poly.halfspaces),
+        "unbounded": [clean(u) for u in canonical_basis(poly.unbounded)],
+        "inscribed_radius": {k: float(v) for k, v in poly.inscribed_radius.items()},
+        "volume": float(poly.volume),
+        "notes": list(poly.notes),
+    }
+
+
+def canonical_basis(U: np.ndarray) -> np.ndarray:
+    """The orthonormal basis of the span of the rows of ``U`` (orthonormal, (k, d)) that
+    Gram-Schmidt makes of the coordinate axes projected on it, taking at each step the axis whose
+    projection is largest (the first of equals, to 9 digits), with its sign: one basis per
+    subspace, whichever basis of it ``U`` is."""
+    k, d = U.shape
+    P = U.T @ U  # the projection on the span; column i: axis i projected
+    out: list[np.ndarray] = []
+    for _ in range(k):
+        R = P - sum((np.outer(w, w) @ P for w in out), np.zeros_like(P))
+        norms = np.round(np.linalg.norm(R, axis=0), 9)
+        i = int(np.argmax(norms))
+        out.append(R[:, i] / np.linalg.norm(R[:, i]))
+    return np.array(out).reshape(k, d)
 
 
 def unit_key(length_unit: str | None) -> dict[str, str]:

@@ -1,0 +1,107 @@
+"""The capacity polytopes in the results: when they are computed, their JSON and their lines in
+the tables, and the units of the limits (the polytopes themselves: tests/test_polytope.py)."""
+
+from __future__ import annotations
+
+import copy
+import json
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import yaml
+from numpy.testing import assert_allclose
+
+import manipcli
+from manipcli.polytope import force_polytope, velocity_polytope
+from manipcli.render import render_tables
+from manipcli.result import canonical_basis, polytope_dict
+
+from conftest import SPECS
+
+pytest.importorskip("scipy")
+
+FIVEBAR = SPECS / "fivebar_a_limits.yaml"
+TWO_FINGER = SPECS / "two_finger_limits.yaml"
+
+
+def data(path) -> dict:
+    return yaml.safe_load(path.read_text(encoding="utf-8"))
+
+
+def test_a_file_without_limits_has_no_polytope():
+    r = manipcli.analyze(SPECS / "fivebar_a.yaml")
+    assert "velocity_polytope" not in r.to_dict() and "force_polytope" not in r.to_dict()
+    assert "polytope" not in render_tables(r, 80)
+
+
+def test_the_json_holds_the_polytopes_of_the_limits():
+    r = manipcli.analyze(FIVEBAR)
+    out = r.to_dict()
+    asm = r.assembly
+    by_hand = velocity_polytope(asm, [-1.0, -1.0], [1.0, 1.0])  # j1, j5: velocity_limit 1
+    v = out["velocity_polytope"]
+    assert v["task_labels"] == ["vx", "vy", "wz"] and v["dimension"] == by_hand.dimension == 2
+    assert_allclose(sorted(map(tuple, v["vertices"])), sorted(map(tuple, by_hand.vertices)), atol=1e-12)
+    assert v["volume"] == pytest.approx(by_hand.volume, rel=1e-12)
+    f = out["force_polytope"]
+    assert_allclose(f["volume"], force_polytope(asm, [-2.0, -2.0], [2.0, 2.0]).volume, rtol=1e-12)
+    assert len(f["unbounded"]) == 1 and set(f) == set(v)
+    json.dumps(out, allow_nan=False)
+
+
+def test_a_missing_limit_leaves_its_polytope_out_and_says_which_joint():
+    mech = data(FIVEBAR)
+    del mech["limbs"][1]["joints"][0]["velocity_limit"]  # j5
+    r = manipcli.analyze(mech)
+    assert "velocity_polytope" not in r.to_dict() and "force_polytope" in r.to_dict()
+    assert "velocity polytope: not computed: the actuated joint 'j5' has no velocity_limit" in render_tables(r, None)
+
+
+def test_limits_in_a_file_in_degrees_are_degrees_per_second():
+    """The two-finger file in degrees against the same file in radians (angles and speed limits
+    times pi/180, torques as they are): the same polytopes."""
+    deg = data(TWO_FINGER)
+    rad = copy.deepcopy(deg)
+    rad["angle_unit"] = "rad"
+    for limb in rad["limbs"]:
+        assert "rpy" not in limb.get("base", {})  # no other angles to convert
+        for j in limb["joints"]:
+            for key in ("theta", "alpha"):
+                if key in j:
+                    j[key] = math.radians(j[key])
+            j["velocity_limit"] = math.radians(j["velocity_limit"])
+    a, b = manipcli.analyze(deg).to_dict(), manipcli.analyze(rad).to_dict()
+    for key in ("velocity_polytope", "force_polytope"):
+        assert_allclose(np.array(a[key]["vertices"]), np.array(b[key]["vertices"]), atol=1e-12)
+        for part, value in a[key]["inscribed_radius"].items():
+            other = b[key]["inscribed_radius"][part]
+            assert (value is None and other is None) or value == pytest.approx(other, rel=1e-12), (key, part)
+
+
+def test_an_infinite_radius_is_null_in_the_json_and_infinite_in_the_table():
+    r = manipcli.analyze(TWO_FINGER)
+    assert r.to_dict()["velocity_polytope"]["inscribed_radius"]["rotation"] is None
+    assert "rotation ∞" in render_tables(r, None)
+
+
+def test_the_json_is_the_same_whatever_order_or_basis_the_geometry_gives():
+    poly = manipcli.analyze(SPECS / "stewart_limits.yaml").polytopes["velocity_polytope"]
+    rng = np.random.default_rng(1)
+    shuffled = type(poly)(**{**poly.__dict__, "vertices": poly.vertices[rng.permutation(len(poly.vertices))],
+                             "halfspaces": poly.halfspaces[rng.permutation(len(poly.halfspaces))]})
+    labels = ["vx", "vy", "vz", "wx", "wy", "wz"]
+    assert polytope_dict(shuffled, labels) == polytope_dict(poly, labels)
+    Q, _ = np.linalg.qr(rng.normal(size=(6, 3)))
+    R, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+    assert_allclose(canonical_basis((Q @ R).T), canonical_basis(Q.T), atol=1e-12)
+    assert_allclose(canonical_basis(Q.T) @ canonical_basis(Q.T).T, np.eye(3), atol=1e-12)
+
+
+def test_the_table_and_the_command_line():
+    out = subprocess.run([sys.executable, "-m", "manipcli", "analyze", str(FIVEBAR)], capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    assert "velocity polytope: 4 vertices, 2-dimensional, area 11.34" in " ".join(out.stdout.split())
+    assert "force polytope: 4 vertices, 2-dimensional, area 5.643" in " ".join(out.stdout.split())
