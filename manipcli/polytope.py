@@ -290,11 +290,12 @@ def _halfspace_vertices(H: np.ndarray, b: np.ndarray, tol: float, notes: list[st
 
 
 def _distinct(X: np.ndarray, thr: float) -> np.ndarray:
-    keep: list[int] = []
-    for i, x in enumerate(X):
-        if not keep or np.abs(X[keep] - x).max(axis=1).min() > thr:
-            keep.append(i)
-    return X[keep]
+    """The rows of ``X`` without repeats: rows equal on a grid of ``10 thr`` count as one (the
+    first is kept, in order). qhull gives a facet once per simplex of it, and vertices twice."""
+    if len(X) == 0:
+        return X
+    _, first = np.unique(np.round(X / (10.0 * max(thr, 1e-300))), axis=0, return_index=True)
+    return X[np.sort(first)]
 
 
 def _hull(Y: np.ndarray, Q: np.ndarray, tol: float, translational: int | None, notes: list[str]) -> Polytope:
