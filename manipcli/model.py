@@ -129,6 +129,17 @@ class Joint(_Strict):
         None, description="actuator torque (force, prismatic) limit: a positive number or [min, max]"
     )
 
+    @field_validator("velocity_limit", "torque_limit", mode="wrap")
+    @classmethod
+    def _one_limit_message(cls, value: Any, handler: ValidatorFunctionWrapHandler) -> Any:
+        """One message for a bad limit, in place of the errors of both branches of the union."""
+        try:
+            return handler(value)
+        except ValidationError as exc:
+            if any(e["type"] == "finite_number" for e in exc.errors()):
+                raise ValueError("a limit must be finite (no .nan or .inf)") from None
+            raise ValueError("a limit is a positive number (the range [-v, v]) or a list [min, max]") from None
+
 
 class UrdfSource(_Strict):
     """A limb read from a URDF file: the chain of joints from one link to another."""

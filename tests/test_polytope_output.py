@@ -105,3 +105,21 @@ def test_the_table_and_the_command_line():
     assert out.returncode == 0, out.stderr
     assert "velocity polytope: 4 vertices, 2-dimensional, area 11.34" in " ".join(out.stdout.split())
     assert "force polytope: 4 vertices, 2-dimensional, area 5.643" in " ".join(out.stdout.split())
+
+
+@pytest.mark.parametrize(
+    ("bad", "message"),
+    [
+        ("velocity_limit: x", "a limit is a positive number (the range [-v, v]) or a list [min, max]"),
+        ("velocity_limit: [1, 2, 3]", "a limit is a positive number (the range [-v, v]) or a list [min, max]"),
+        ("velocity_limit: .inf", "a limit must be finite (no .nan or .inf)"),
+        ("velocity_limit: -1", "-1: a limit must be positive (or [min, max])"),
+        ("velocity_limit: [2, 1]", "[2, 1]: the first must be less than the second"),
+    ],
+)
+def test_a_bad_limit_is_one_located_message(bad, message):
+    text = FIVEBAR.read_text(encoding="utf-8").replace("velocity_limit: 1,", f"{bad},", 1)
+    with pytest.raises(manipcli.InputError) as err:
+        manipcli.load_text(text, "m.yaml")
+    (p,) = err.value.problems
+    assert p.dotted == "limbs[0].joints[0].velocity_limit" and p.message == message and p.line == 25
