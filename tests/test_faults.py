@@ -49,6 +49,13 @@ def _env() -> dict[str, str]:
     return env
 
 
+def _default_signals() -> None:
+    """In the child: the signals a terminal sends, as a shell started in the foreground gives
+    them (a shell's background job, where these tests may run, starts with SIGINT ignored)."""
+    for signum in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+        signal.signal(signum, signal.SIG_DFL)
+
+
 def manip(*args: str) -> list[str]:
     return [sys.executable, "-m", "manipcli", *args]
 
@@ -312,6 +319,7 @@ def start_sweep(directory: Path, jobs: str, command: list[str] | None = None) ->
     proc = subprocess.Popen(
         [*args, "sweep", FIVEBAR, "-j", jobs, *LONG_SWEEP, "-o", str(directory / "out.csv")],
         cwd=ROOT, env=_env(), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+        preexec_fn=_default_signals,
     )
     workers: dict[int, int] = {}
     try:
