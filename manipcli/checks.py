@@ -320,16 +320,21 @@ def _joint_problems(mech: Mechanism, known: Known) -> list[Problem]:
     leaders; limits in order."""
     problems: list[Problem] = []
     motions = {j.name: j for _, _, j in mech.joints if j.type != "fixed"}
+    # a leader is unknown only if every joint is the file's (a rejected limb may hold it)
+    every = known.value(("limbs",)) and all(known.whole(("limbs", i)) for i in range(len(mech.limbs)))
     for i, k, j in mech.joints:
         path: Path = ("limbs", i, "joints", k)
         if known.value(path) and known.value(("limbs", i, "convention")) and known.value((*path, "type")):
             given = {key for key in j.model_fields_set if known.given((*path, key), getattr(j, key))}
-            problems += _joint_keys(j, path, mech.limbs[i].convention == "urdf", given, motions, known)
+            problems += _joint_keys(j, path, mech.limbs[i].convention == "urdf", given, motions, known, every)
     return problems
 
 
-def _joint_keys(j: Any, path: Path, urdf: bool, given: set[str], motions: dict[str, Any], known: Known) -> list[Problem]:
-    """The problems of one joint (:func:`_joint_problems`); ``given``: its keys in the file."""
+def _joint_keys(
+    j: Any, path: Path, urdf: bool, given: set[str], motions: dict[str, Any], known: Known, every: bool
+) -> list[Problem]:
+    """The problems of one joint (:func:`_joint_problems`); ``given``: its keys in the file;
+    ``every``: whether every joint of the file is known (else an unknown leader is not reported)."""
     problems = []
     if not urdf:
         if j.type == "fixed":
@@ -365,7 +370,8 @@ def _joint_keys(j: Any, path: Path, urdf: bool, given: set[str], motions: dict[s
         where = (*path, "mimic", "joint")
         if lead is None:
             names = ", ".join(repr(n) for n, m in motions.items() if m.mimic is None)
-            problems.append(Problem(where, f"unknown joint {leader!r} (joints that move on their own: {names})"))
+            if every:
+                problems.append(Problem(where, f"unknown joint {leader!r} (joints that move on their own: {names})"))
         elif lead.mimic is not None or lead is j:
             problems.append(Problem(where, f"{leader!r} follows a joint itself; a mimic joint follows a joint that moves on its own"))
         elif lead.type != j.type:
