@@ -57,6 +57,20 @@ def actuator_limits(mech: Mechanism, key: str) -> tuple[np.ndarray, np.ndarray] 
     return missing if missing else (np.array(lo), np.array(hi))
 
 
+def polytope_limits(mech: Mechanism) -> dict[str, tuple[np.ndarray, np.ndarray] | list[str]]:
+    """For each capacity polytope of :data:`POLYTOPES`, the limits it is computed with
+    (:func:`actuator_limits`) when every actuated joint has the one it needs; else the actuated
+    joints that lack it (empty: the file gives no limit of that kind, and the polytope is not
+    asked for)."""
+    out: dict[str, tuple[np.ndarray, np.ndarray] | list[str]] = {}
+    for name, key in POLYTOPES.items():
+        limits = actuator_limits(mech, key)
+        if isinstance(limits, list) and not any(getattr(j, key) is not None for _, _, j in mech.joints):
+            limits = []
+        out[name] = limits
+    return out
+
+
 @dataclass(frozen=True)
 class Result:
     """One analysed mechanism. ``to_dict()`` is exactly the JSON of ``manip analyze``.
@@ -103,11 +117,9 @@ class Result:
         from .polytope import force_polytope, velocity_polytope
 
         out: dict[str, Polytope | list[str]] = {}
-        for name, key in POLYTOPES.items():
-            limits = actuator_limits(self.mechanism, key)
+        for name, limits in polytope_limits(self.mechanism).items():
             if isinstance(limits, list):
-                given = any(getattr(j, key) is not None for _, _, j in self.mechanism.joints)
-                out[name] = limits if given else []
+                out[name] = limits
             else:
                 build = velocity_polytope if name == "velocity_polytope" else force_polytope
                 out[name] = build(self.assembly, *limits, tol=self.analysis.tol)
