@@ -309,6 +309,24 @@ class IndexGrid:
 
 
 @dataclass(frozen=True)
+class PolytopeGrid:
+    """One capacity polytope over a sweep's grid: its measures (:data:`manipcli.sweep.POLYTOPE_MEASURES`)
+    as arrays of the grid's shape, NaN where a point did not close (or, with a warning, where the
+    polytope could not be computed there).
+
+    ``volume`` is that of the polytope's bounded part in its own dimension (:attr:`dimension`
+    of :class:`~manipcli.polytope.Polytope`); ``radius_translation`` and ``radius_rotation`` its
+    inscribed radii of pure translations and rotations (``inf`` along unbounded directions);
+    ``unbounded`` how many directions it is unbounded along (as floats).
+    """
+
+    volume: np.ndarray
+    radius_translation: np.ndarray
+    radius_rotation: np.ndarray
+    unbounded: np.ndarray
+
+
+@dataclass(frozen=True)
 class SweepResult:
     """A sweep as numpy arrays, every one of the grid's ``shape`` first (C order: the last
     varied joint varies fastest, as the rows of ``manip sweep``).
@@ -330,7 +348,10 @@ class SweepResult:
     mobility, statics : every dimension of ``manip analyze`` by name, as floats (NaN where not
         closed).
     indices : every index by name (:class:`IndexGrid`); ``result[name]`` is the same.
-    warnings : the analysis's warnings by flat grid index, where there are some.
+    polytopes : the capacity polytopes whose limits every actuated joint has in the file, by
+        name (``velocity_polytope``, ``force_polytope``; :class:`PolytopeGrid`); empty without.
+    warnings : the analysis's warnings by flat grid index, where there are some (and why a
+        polytope could not be computed at a point).
     notes : what the closure found that a user should hear of (a grid out of reach).
     """
 
@@ -346,6 +367,7 @@ class SweepResult:
     mobility: dict[str, np.ndarray]
     statics: dict[str, np.ndarray]
     indices: dict[str, IndexGrid]
+    polytopes: dict[str, PolytopeGrid] = field(default_factory=dict)
     warnings: dict[int, list[str]] = field(default_factory=dict)
     notes: list[str] = field(default_factory=list)
 
@@ -427,7 +449,7 @@ def sweep_grid(source: Source, vary: VarySpec, *, tol: float = DEFAULT_TOL) -> S
     [0.587204, nan, -0.6, nan, nan]
     """
     from .closure import STATUS_OK
-    from .sweep import SUMMARY, Sweep, check_grid, summaries
+    from .sweep import POLYTOPE_MEASURES, SUMMARY, Sweep, check_grid, summaries
 
     loaded = load(source)
     specs = _vary_list(vary)
@@ -450,10 +472,18 @@ def sweep_grid(source: Source, vary: VarySpec, *, tol: float = DEFAULT_TOL) -> S
         name: [] for name in INDEX_NAMES
     }
     warnings: dict[int, list[str]] = {}
+    measures = {name: np.full((n, len(POLYTOPE_MEASURES)), np.nan) for name in sw.limits}
     ok_points = np.nonzero(closed)[0]
     for start in range(0, len(ok_points), sw.chunk):
         chunk = ok_points[start : start + sw.chunk]
         stacked = sw.analyze_points(state.Q[chunk], state.P[chunk])
+        if sw.limits:
+            measured = sw.measure_points(state.Q[chunk], state.P[chunk])
+            for name, values in measured.values.items():
+                measures[name][chunk] = values
+            for p, said in zip(chunk.tolist(), measured.notes, strict=True):
+                if said:
+                    warnings.setdefault(p, []).extend(said)
         for g in stacked.groups:
             pts = chunk[g.idx]
             margin[pts] = g.margins
@@ -466,7 +496,7 @@ def sweep_grid(source: Source, vary: VarySpec, *, tol: float = DEFAULT_TOL) -> S
                 parts[name].append((pts, ix.eigenvalues, ix.zero, ix.infinite, summaries(ix.eigenvalues, ix.zero, ix.infinite)))
             for p, said in zip(pts.tolist(), g.warnings, strict=True):
                 if said:
-                    warnings[p] = list(said)
+                    warnings[p] = list(said) + warnings.get(p, [])
     indices = {}
     for name in INDEX_NAMES:
         width = max((lam.shape[1] for _, lam, _, _, _ in parts[name]), default=0)
@@ -496,6 +526,10 @@ def sweep_grid(source: Source, vary: VarySpec, *, tol: float = DEFAULT_TOL) -> S
         mobility={key: v.reshape(shape) for key, v in mobility.items()},
         statics={key: v.reshape(shape) for key, v in statics.items()},
         indices=indices,
+        polytopes={
+            name: PolytopeGrid(**{key: values[:, k].reshape(shape) for k, key in enumerate(POLYTOPE_MEASURES)})
+            for name, values in measures.items()
+        },
         warnings=warnings,
         notes=list(sw.notes),
     )
@@ -534,6 +568,7 @@ def _vary_list(vary: VarySpec) -> list[Any]:
 __all__ = [
     "Configuration",
     "IndexGrid",
+    "PolytopeGrid",
     "SweepResult",
     "analyze",
     "load",

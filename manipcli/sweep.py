@@ -4,8 +4,10 @@ Grid points are closed in breadth-first layers from the grid point nearest the f
 configuration, each point starting from an already closed neighbour. Closed points are then
 assembled and analysed in chunks, in grid order, on the stacked pipeline
 (:func:`manipcli.assembly.constraint`, :func:`manipcli.analysis.analyze_stack`), and each row
-is written as soon as its chunk is done, so memory stays bounded by the chunk size. One writer,
-:func:`chunk_lines`, turns a chunk's stacked results into rows of every format.
+is written as soon as its chunk is done, so memory stays bounded by the chunk size. Where the
+file gives actuator limits, the capacity polytopes of each closed point are measured too, one
+point at a time (:func:`polytope_measures`). One writer, :func:`chunk_lines`, turns a chunk's
+stacked results into rows of every format.
 """
 
 from __future__ import annotations
@@ -29,9 +31,10 @@ from .analysis import (
     StackedAnalysis,
     analyze_assembly,
     analyze_stack,
+    moved_reference,
     one_blas_thread,
 )
-from .assembly import assemble, constraint, internal_reference
+from .assembly import Assembly, assemble, constraint, internal_reference
 from .closure import (
     STATUS_OK,
     STATUS_OTHER_MODE,
@@ -46,6 +49,7 @@ from .errors import AnalysisError
 from .kinematics import Structure
 from .loader import Loaded
 from .model import WeightMatrices
+from .result import POLYTOPES, polytope_limits
 
 SWEEP_FORMAT = "manipcli.sweep/2"
 """The format of a sweep's JSON; 2: the statistics take every eigenvalue (``inf`` where one is
@@ -154,16 +158,24 @@ class Sweep:
     #: interpolation it needs 2 or 3; more means it is out of reach or on another branch).
     layer_iterations = 8
 
+    #: Points analysed per chunk (stacked; the rows are written a chunk at a time) ...
+    chunk_points = 2048
+    #: ... and where the rows carry capacity polytopes, measured a point at a time (a few
+    #: milliseconds each): smaller chunks share them out among the workers of ``--jobs``.
+    polytope_chunk_points = 256
+
     def __init__(
         self,
         loaded: Loaded,
         vary: list[Vary],
         *,
         tol: float = DEFAULT_TOL,
-        chunk: int = 2048,
+        chunk: int | None = None,
         independence_tol: float = 1e-8,
     ):
-        """``independence_tol``: the varied joints' rows of the motions at the file's
+        """``chunk``: points per chunk (default :attr:`chunk_points`, or
+        :attr:`polytope_chunk_points` where the file's limits give polytopes);
+        ``independence_tol``: the varied joints' rows of the motions at the file's
         configuration (an orthonormal basis) must have singular values above it."""
         try:
             check_grid(vary)
@@ -175,6 +187,21 @@ class Sweep:
         #: What a run found that a user should hear of (a target that cannot be reached).
         self.notes: list[str] = []
         self.tol = tol
+        #: The actuator limits ``(lower, upper)`` of each capacity polytope that every row
+        #: carries: those whose limit every actuated joint has (as :attr:`Result.polytopes`).
+        self.limits: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+        for name, limits in polytope_limits(self.mech).items():
+            if not isinstance(limits, list):
+                self.limits[name] = limits
+            elif limits:  # some limits of the kind given, not all: say which are missing
+                joints = ", ".join(repr(n) for n in limits)
+                self.notes.append(
+                    f"the actuated joint{'s' if len(limits) > 1 else ''} {joints} "
+                    f"{'have' if len(limits) > 1 else 'has'} no {POLYTOPES[name]}: the rows have no "
+                    f"{name} columns"
+                )
+        if chunk is None:
+            chunk = self.polytope_chunk_points if self.limits else self.chunk_points
         self.chunk = chunk
         self.structure = loaded.kinematics.structure
         self.asm = assemble(loaded.kinematics)
@@ -572,6 +599,12 @@ class Sweep:
         J_a, J_p, G, offset = self.constraint_of(Q, P)
         return analyze_stack(J_a, J_p, G, self.layout, self.weights, offset=offset, tol=self.tol, directions=False)
 
+    def measure_points(self, Q: np.ndarray, P: np.ndarray) -> PolytopeMeasures:
+        """The measures of the capacity polytopes of :attr:`limits` at closed configurations
+        (:func:`polytope_measures`)."""
+        J_a, J_p, G, offset = self.constraint_of(Q, P)
+        return polytope_measures(self.layout, self.limits, J_a, J_p, G, P - offset, P, tol=self.tol)
+
     def _chunks(
         self, progress: Callable[[int], None] | None, executor: Any = None
     ) -> Iterator[tuple[Rows, np.ndarray, np.ndarray]]:
@@ -626,7 +659,7 @@ class Sweep:
 
         try:
             for rows, Q, P in self._chunks(progress, executor):
-                args = (kind, fmt, self.structure, self.layout, self.weights, self.tol, Q, P, rows)
+                args = (kind, fmt, self.structure, self.layout, self.weights, self.tol, Q, P, rows, self.limits)
                 if executor is None:
                     yield from done(analyse_and_format(*args))
                     continue
@@ -802,6 +835,7 @@ class RowFormat:
     mobility_keys: list[str]
     statics_keys: list[str]
     varied: tuple[int, ...] = ()  # indices of the varied joints among joint_names
+    polytopes: tuple[str, ...] = ()  # the capacity polytopes measured at each point
 
 
 def row_format(sweep: Sweep) -> RowFormat:
@@ -811,6 +845,7 @@ def row_format(sweep: Sweep) -> RowFormat:
         list(sweep.base.mobility),
         list(sweep.base.statics),
         tuple(sweep.idx),
+        tuple(sweep.limits),
     )
 
 
@@ -824,6 +859,8 @@ def columns(fmt: RowFormat) -> list[str]:
     cols += [f"statics.{k}" for k in fmt.statics_keys]
     for name in INDEX_NAMES:
         cols += [f"{name}.{k}" for k in (*SUMMARY, "zero", "infinite", "eigenvalues")]
+    for name in fmt.polytopes:
+        cols += [f"{name}.{k}" for k in POLYTOPE_MEASURES]
     return cols
 
 
@@ -914,16 +951,20 @@ def _csv_head(head: dict[str, Any], k: int) -> str:
     return ",".join(cells)
 
 
-def chunk_lines(kind: str, fmt: RowFormat, rows: Rows, stacked: StackedAnalysis | None) -> list[str]:
+def chunk_lines(
+    kind: str, fmt: RowFormat, rows: Rows, stacked: StackedAnalysis | None, measures: PolytopeMeasures | None = None
+) -> list[str]:
     """The rows of a chunk, in its order: ``csv`` lines or compact JSON objects (no newline).
 
-    ``stacked`` is the analysis of the chunk's closed points, in order. Every cell is computed
-    once per rank group, as columns; a point that did not close has its analysis cells empty.
+    ``stacked`` is the analysis of the chunk's closed points, in order, and ``measures`` their
+    capacity polytopes' (one per name of ``fmt.polytopes``). Every cell is computed once per
+    rank group, as columns; a point that did not close has its analysis cells empty.
     """
     from .result import dumps
 
     k = 2 if fmt.planar else 3
     n_empty = 1 + len(fmt.mobility_keys) + len(fmt.statics_keys) + (len(SUMMARY) + 3) * len(INDEX_NAMES)
+    n_empty += len(POLYTOPE_MEASURES) * len(fmt.polytopes)
     lines: list[str] = [""] * len(rows.point)
     closed = rows.status == STATUS_OK
     for pos in np.nonzero(~closed)[0].tolist():
@@ -933,10 +974,12 @@ def chunk_lines(kind: str, fmt: RowFormat, rows: Rows, stacked: StackedAnalysis 
         else:
             lines[pos] = dumps(_named_joints(fmt, head), indent=None)
     ok_pos = np.nonzero(closed)[0]
+    if measures is None:  # none measured: the polytopes' cells are empty
+        measures = PolytopeMeasures.unknown(fmt.polytopes, len(ok_pos))
     for g in stacked.groups if stacked is not None else []:
         where = ok_pos[g.idx]
         write = _group_csv if kind == "csv" else _group_json
-        for p, line in zip(where.tolist(), write(fmt, g, rows.take(where), k), strict=True):
+        for p, line in zip(where.tolist(), write(fmt, g, rows.take(where), k, measures.take(g.idx)), strict=True):
             lines[p] = line
     return lines
 
@@ -955,7 +998,7 @@ def number_cells(M: np.ndarray, sep: str = ",") -> list[str]:
     return text.replace("],[", "\n").replace(",", sep).split("\n")
 
 
-def _group_csv(fmt: RowFormat, g: Group, rows: Rows, k: int) -> list[str]:
+def _group_csv(fmt: RowFormat, g: Group, rows: Rows, k: int, measures: PolytopeMeasures) -> list[str]:
     """CSV rows of one rank group: every block of cells is formatted for the whole group at
     once (:func:`number_cells`), then each row is one join."""
     n = len(rows.point)
@@ -976,10 +1019,21 @@ def _group_csv(fmt: RowFormat, g: Group, rows: Rows, k: int) -> list[str]:
         cells += _summary_blocks(np.column_stack([stats[key] for key in SUMMARY]))
         cells.append(itertools.repeat(f"{ix.zero},{ix.infinite}"))
         cells.append(number_cells(ix.eigenvalues, ";"))
+    for name in fmt.polytopes:
+        cells += _polytope_cells(measures.values[name])
     return [",".join(row) for row in zip(*cells, strict=False)]  # the constant cells repeat
 
 
-def _group_json(fmt: RowFormat, g: Group, rows: Rows, k: int) -> list[str]:
+def _polytope_cells(M: np.ndarray) -> list[Iterable[str]]:
+    """The measures ``M`` (k, len(POLYTOPE_MEASURES)) of a polytope as CSV cells: the three
+    numbers as the statistics are written (``inf``; empty where not computed), the count of
+    unbounded directions as a whole number."""
+    count = M[:, -1]
+    counts = ["" if math.isnan(c) else str(int(c)) for c in count.tolist()]
+    return [*_summary_blocks(M[:, :-1]), counts]
+
+
+def _group_json(fmt: RowFormat, g: Group, rows: Rows, k: int, measures: PolytopeMeasures) -> list[str]:
     """Compact JSON objects of one rank group's points."""
     from .result import dumps
 
@@ -1008,10 +1062,21 @@ def _group_json(fmt: RowFormat, g: Group, rows: Rows, k: int) -> list[str]:
         for name, (stats, zero, infinite, lam) in columns.items():
             indices[name] = {**dict(zip(SUMMARY, stats[r], strict=True)), "zero": zero, "infinite": infinite, "eigenvalues": lam[r]}
         out["indices"] = indices
-        if g.warnings[r]:
-            out["warnings"] = list(g.warnings[r])
+        for name in fmt.polytopes:
+            out[name] = _polytope_json(measures.values[name][r])
+        said = list(g.warnings[r]) + measures.notes[r]
+        if said:
+            out["warnings"] = said
         lines.append(dumps(out, indent=None))
     return lines
+
+
+def _polytope_json(m: np.ndarray) -> dict[str, Any]:
+    """The measures of a polytope at one point as JSON values: the numbers as the statistics
+    are (``"inf"``; ``null`` where not computed), the count of unbounded directions a whole number."""
+    out: dict[str, Any] = {key: summary_json(float(x)) for key, x in zip(POLYTOPE_MEASURES[:-1], m[:-1].tolist(), strict=True)}
+    out[POLYTOPE_MEASURES[-1]] = None if math.isnan(m[-1]) else int(m[-1])
+    return out
 
 
 def close_block(closure: Closure, init: State, iterations: int) -> Solved:
@@ -1048,14 +1113,130 @@ def analyse_and_format(
     Q: np.ndarray,
     P: np.ndarray,
     rows: Rows,
+    limits: dict[str, tuple[np.ndarray, np.ndarray]] | None = None,
 ) -> list[str]:
     """A chunk's rows (in a worker process with ``--jobs``): assemble and analyse the closed
-    points (joint variables ``Q``, reference points ``P``), then format every row."""
-    stacked = None
+    points (joint variables ``Q``, reference points ``P``), measure their capacity polytopes
+    of ``limits`` (:func:`polytope_measures`), then format every row."""
+    stacked = measures = None
     if len(Q):
         J_a, J_p, G, offset = constraint_at(structure, Q, P)
         stacked = analyze_stack(J_a, J_p, G, layout, weights, offset=offset, tol=tol, directions=False)
-    return chunk_lines(kind, fmt, rows, stacked)
+        if limits:
+            measures = polytope_measures(layout, limits, J_a, J_p, G, P - offset, P, tol=tol)
+    return chunk_lines(kind, fmt, rows, stacked, measures)
+
+
+POLYTOPE_MEASURES = ("volume", "radius_translation", "radius_rotation", "unbounded")
+"""The measures of a capacity polytope in each row of a sweep whose file gives its limits, in
+column order: the volume of its bounded part in that part's own dimension (an area where it is
+flat in 2 dimensions), its inscribed radii of pure translations and of pure rotations (``inf``
+where they are all unbounded), and the number of directions along which it is unbounded
+(:class:`~manipcli.polytope.Polytope`)."""
+
+
+class PolytopeMeasures(NamedTuple):
+    """The measures of the capacity polytopes at the points of a stack."""
+
+    values: dict[str, np.ndarray]  # polytope name -> (k, len(POLYTOPE_MEASURES)), NaN where not computed
+    notes: list[list[str]]  # per point: why a polytope was not computed there
+
+    def take(self, idx: np.ndarray) -> PolytopeMeasures:
+        return PolytopeMeasures({k: v[idx] for k, v in self.values.items()}, [self.notes[i] for i in idx.tolist()])
+
+    @classmethod
+    def unknown(cls, names: Iterable[str], k: int) -> PolytopeMeasures:
+        """No measure of the polytopes ``names`` at ``k`` points (NaN)."""
+        return cls({name: np.full((k, len(POLYTOPE_MEASURES)), np.nan) for name in names}, [[] for _ in range(k)])
+
+
+def point_assembly(layout: Layout, J: np.ndarray, G: np.ndarray, G_centre: np.ndarray, centre: np.ndarray, p: np.ndarray) -> Assembly:
+    """The :class:`~manipcli.assembly.Assembly` of one configuration of a stack, with what the
+    polytopes read: ``J`` (t, q), ``G`` about ``p`` and about the centroid ``centre``, and the
+    characteristic length of ``layout`` (the sweep's, on which its rank decisions are made).
+    The contact-frame matrices ``J~``, ``G~`` and ``H``, which a sweep does not assemble, have
+    no columns, and there are no labels."""
+    t, q = J.shape
+    d = G.shape[0]
+    return Assembly(
+        planar=layout.planar,
+        J_tilde=np.zeros((0, q)),
+        G_tilde=np.zeros((d, 0)),
+        H=np.zeros((t, 0)),
+        J=J,
+        G=G,
+        actuated=layout.actuated,
+        prismatic=layout.prismatic,
+        n_force_rows=layout.n_force_rows,
+        length_scale=layout.length_scale,
+        centre=centre,
+        G_centre=G_centre,
+        reference_point=p,
+        joint_names=[],
+        twist_labels=[],
+        wrench_labels=[],
+        velocity_labels=[],
+        contact_force_labels=[],
+        row_labels=[],
+    )
+
+
+def polytope_measures(
+    layout: Layout,
+    limits: dict[str, tuple[np.ndarray, np.ndarray]],
+    J_a: np.ndarray,
+    J_p: np.ndarray,
+    G: np.ndarray,
+    centre: np.ndarray,
+    P: np.ndarray,
+    *,
+    tol: float = DEFAULT_TOL,
+) -> PolytopeMeasures:
+    """The measures (:data:`POLYTOPE_MEASURES`) of each capacity polytope of ``limits`` at every
+    point of a stack, one point at a time (:func:`manipcli.polytope.velocity_polytope`,
+    :func:`~manipcli.polytope.force_polytope`).
+
+    Parameters
+    ----------
+    layout : the rows and columns of the matrices, and the sweep's characteristic length.
+    limits : polytope name (:data:`~manipcli.result.POLYTOPES`) to the actuated joints'
+        limits ``(lower, upper)``, each shape (q_a,), in the analysis's units.
+    J_a, J_p, G : shape (b, t, q_a), (b, t, q_p), (b, d, t); ``G`` about ``centre``.
+    centre, P : the centroids and the reference points, shape (b, 3).
+    tol : the rank tolerance of the analysis.
+
+    Returns
+    -------
+    PolytopeMeasures
+        NaN, and a note saying why, where a polytope could not be computed.
+    """
+    from .polytope import force_polytope, velocity_polytope
+
+    b, t, _ = J_a.shape
+    J = np.empty((b, t, len(layout.actuated)))
+    J[:, :, layout.actuated], J[:, :, ~layout.actuated] = J_a, J_p
+    _, move = moved_reference(P - centre, layout.planar)
+    G_p = move @ G  # wrenches about p
+    values = {name: np.full((b, len(POLYTOPE_MEASURES)), np.nan) for name in limits}
+    notes: list[list[str]] = [[] for _ in range(b)]
+    with one_blas_thread():
+        for i in range(b):
+            asm = point_assembly(layout, J[i], G_p[i], G[i], centre[i], P[i])
+            for name, (lo, hi) in limits.items():
+                build = velocity_polytope if name == "velocity_polytope" else force_polytope
+                try:
+                    poly = build(asm, lo, hi, tol=tol)
+                except AnalysisError as exc:
+                    notes[i].append(f"{name}: not computed: {exc}")
+                    continue
+                radius = poly.inscribed_radius
+                values[name][i] = (
+                    poly.volume,
+                    radius.get("translation", math.nan),
+                    radius.get("rotation", math.nan),
+                    len(poly.unbounded),
+                )
+    return PolytopeMeasures(values, notes)
 
 
 def header_dict(sweep: Sweep) -> dict[str, Any]:

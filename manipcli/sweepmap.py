@@ -12,6 +12,7 @@ from typing import IO, TYPE_CHECKING, Any
 import numpy as np
 
 from .figure import PlotError, require_matplotlib
+from .result import POLYTOPES
 
 if TYPE_CHECKING:  # pragma: no cover - typing only
     from matplotlib.artist import Artist
@@ -20,7 +21,7 @@ if TYPE_CHECKING:  # pragma: no cover - typing only
     from .model import Mechanism
 
 STATUSES = ("ok", "unreachable", "no_convergence", "other_mode")
-SWEEP_STATS = ("min", "max", "isotropy", "volume", "zero", "infinite")
+SWEEP_STATS = ("min", "max", "isotropy", "volume", "zero", "infinite", "radius_translation", "radius_rotation", "unbounded")
 
 SWEEP_SIZE = (6.0, 4.8)  # inches of `plot_sweep`
 STATUS_COLORS = {"unreachable": "#c4c4c4", "no_convergence": "#5a5a5a", "other_mode": "#e8a33d"}
@@ -181,6 +182,10 @@ def _flat_point(point: Mapping[str, Any]) -> dict[str, Any]:
                 elif isinstance(v, list):
                     v = ";".join(repr(float(x)) if isinstance(x, (int, float)) else str(x) for x in v)
                 row[f"{ix}.{stat}"] = v
+    for name in POLYTOPES:  # a capacity polytope's measures, where the file gives its limits
+        measures = point.get(name)
+        if isinstance(measures, Mapping):
+            row |= {f"{name}.{k}": math.inf if v == "inf" else v for k, v in measures.items()}
     return row
 
 

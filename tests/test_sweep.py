@@ -724,3 +724,205 @@ def test_varied_values_are_written_as_the_grid_gives_them_in_the_files_units():
 
         head = header_dict(Sweep(loaded, [Vary(loaded.kinematics.structure.joint_names[0], 0.1, 0.2, 2)]))
         assert {k: head[k] for k in ("angle_unit", "length_unit") if k in head} == units
+
+
+# --- the capacity polytopes in the rows ---------------------------------------------------------
+
+LIMITS = SPECS / "fivebar_a_limits.yaml"  # fivebar_a.yaml with velocity and torque limits
+POLY_VARY = ["j1=0.0:1.5:5", "j5=1.5:3.0:5"]  # 25 points, one of them in the unreachable hole
+MEASURES = ("volume", "radius_translation", "radius_rotation", "unbounded")
+POLY_COLUMNS = [f"{name}.{k}" for name in ("velocity_polytope", "force_polytope") for k in MEASURES]
+# The header of a five-bar sweep as it was before the polytopes: a file without limits keeps it.
+FIVEBAR_HEADER = (
+    "point,j1,j2,j5,j4,j3,status,residual,object.x,object.y,margin,"
+    "mobility.dof,mobility.redundancy,mobility.indeterminacy,mobility.coordinated,mobility.passive_free,"
+    "mobility.object_free,mobility.passive_object_indeterminate,mobility.actuated_passive_coordinated,"
+    "mobility.all_coordinated,mobility.actuated_object_coordinated,mobility.coordinated_overlap,"
+    "statics.internal_forces,statics.equilibrium_internal,statics.structural,statics.hyperstatic,"
+    + ",".join(
+        f"{ix}.{k}"
+        for ix in ("kinematic", "active_force", "passive_force", "kinematic_active", "kinematic_passive", "force_worst_optimized")
+        for k in ("min", "max", "isotropy", "volume", "zero", "infinite", "eigenvalues")
+    )
+)
+
+
+def _measures(poly) -> list[float]:
+    """The measures of a :class:`~manipcli.polytope.Polytope` a sweep row holds, in column order."""
+    return [poly.volume, poly.inscribed_radius["translation"], poly.inscribed_radius["rotation"], len(poly.unbounded)]
+
+
+def _cell_value(text: str) -> float:
+    return float(text) if text else np.nan
+
+
+def test_rows_carry_the_measures_of_the_capacity_polytopes():
+    """Each closed row's polytope columns (CSV, after all the others) and keys (JSON lines)
+    against ``Result.polytopes`` of ``manipcli.analyze`` at the row's configuration (every joint
+    as the row gives it, so that ``at`` only places the object), to 1e-9; the row that did
+    not close has them empty (no keys in JSON)."""
+    L = manipcli.load(LIMITS)
+    rows = _sweep_rows(LIMITS, POLY_VARY)
+    objs = _sweep_rows(LIMITS, POLY_VARY, "jsonl")
+    assert list(rows[0])[-8:] == POLY_COLUMNS and list(rows[0])[:-8] == FIVEBAR_HEADER.split(",")
+    names = L.kinematics.structure.joint_names
+    closed = 0
+    for row, obj in zip(rows, objs, strict=True):
+        assert None not in row and None not in row.values(), row  # as many cells as columns
+        if row["status"] != "ok":
+            assert [row[c] for c in POLY_COLUMNS] == [""] * 8
+            assert "velocity_polytope" not in obj and "force_polytope" not in obj
+            continue
+        closed += 1
+        ref = manipcli.analyze(L.at([float(row[n]) for n in names]))
+        for name in ("velocity_polytope", "force_polytope"):
+            want = _measures(ref.polytopes[name])
+            got = [float(row[f"{name}.{k}"]) for k in MEASURES]
+            assert_allclose(got, want, rtol=1e-9, atol=1e-9, err_msg=f"{name} at point {row['point']}")
+            assert row[f"{name}.unbounded"] == str(want[-1])  # a count
+            assert [obj[name][k] for k in MEASURES] == got  # the same numbers in JSON
+    assert 0 < closed < len(rows)
+    # the velocity polytope is flat (2 actuators, 3 twist components): no ball fits in it; the
+    # force polytope is unbounded along the structural wrench, a ball of forces fits
+    assert {r["velocity_polytope.radius_translation"] for r in rows if r["status"] == "ok"} == {"0.0"}
+    assert {r["force_polytope.unbounded"] for r in rows if r["status"] == "ok"} == {"1"}
+
+
+def test_a_sweep_without_limits_is_as_it_was():
+    """fivebar_a.yaml gives no actuator limit: its sweep has the header it had before the
+    polytopes (fixed above) and no polytope key in its JSON rows; and its rows are, byte for
+    byte, those of the same five-bar with limits without their last eight cells."""
+    args = [a for v in POLY_VARY for a in ("--vary", v)]
+    for fmt in ("csv", "jsonl"):
+        plain = CliRunner().invoke(app, ["sweep", str(FIVEBAR), *args, "-f", fmt])
+        limited = CliRunner().invoke(app, ["sweep", str(LIMITS), *args, "-f", fmt])
+        assert plain.exit_code == limited.exit_code == 0, plain.output + limited.output
+        if fmt == "csv":
+            assert plain.stdout.splitlines()[0] == FIVEBAR_HEADER
+            assert plain.stdout.splitlines() == [",".join(line.split(",")[:-8]) for line in limited.stdout.splitlines()]
+        else:
+            for a, b in zip(plain.stdout.splitlines(), limited.stdout.splitlines(), strict=True):
+                with_limits = json.loads(b)
+                assert "velocity_polytope" not in json.loads(a)
+                with_limits.pop("velocity_polytope", None), with_limits.pop("force_polytope", None)
+                assert json.loads(a) == with_limits
+    assert manipcli.sweep_grid(FIVEBAR, POLY_VARY).polytopes == {}
+
+
+def test_the_polytopes_are_measured_in_the_workers_with_jobs():
+    """With worker processes (several chunks of a few points each, as ``--jobs 2``), the rows,
+    polytope columns included, are those of one process; and so are the command's."""
+    from manipcli.sweep import start_workers
+
+    L = manipcli.load(LIMITS)
+    vary = [Vary.parse(v) for v in POLY_VARY]
+    one = list(Sweep(L, vary, chunk=4).lines("csv"))
+    pool = start_workers(2)
+    try:
+        two = list(Sweep(L, vary, chunk=4).lines("csv", executor=pool))
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
+    assert two == one and len(one) == 25
+    assert sum(line.split(",")[-1] == "1" for line in one) == 24  # the force polytope's unbounded count
+    args = ["sweep", str(LIMITS), *(a for v in POLY_VARY for a in ("--vary", v)), "-f", "jsonl"]
+    runs = [CliRunner().invoke(app, [*args, "--jobs", jobs]) for jobs in ("1", "2")]
+    assert runs[0].exit_code == runs[1].exit_code == 0, runs[0].output + runs[1].output
+    assert runs[0].stdout == runs[1].stdout and '"force_polytope"' in runs[0].stdout
+
+
+PINNED_ARM = """\
+name: pinned-2r
+planar: true
+object:
+  position: [1.135060056902555, 1.160264890642405]   # the arm's tip, where the pin is
+limbs:
+  - name: A
+    joints:
+      - {name: j1, type: revolute, actuated: true, theta: 0.4, a: 1.0, velocity_limit: 1, torque_limit: [-1, 2]}
+      - {name: j2, type: revolute, actuated: true, theta: 0.9, a: 0.8, velocity_limit: 2, torque_limit: 1}
+contacts:
+  - {name: c, limb: A, type: revolute, axis: [0, 0, 1]}
+"""
+
+
+def test_an_unbounded_rotation_gives_an_infinite_radius(tmp_path):
+    """A 2R arm holding its object by a pin at p: with the actuators locked the object still
+    turns about p, so the velocity polytope is unbounded along that rotation and its rotation
+    radius is infinite, written as the sweep writes every infinite value (``inf`` in CSV, the
+    string ``"inf"`` in JSON); the numbers are those of ``analyze``."""
+    path = tmp_path / "pinned.yaml"
+    path.write_text(PINNED_ARM)
+    L = manipcli.load(path)
+    vary = ["j1=0.3:0.5:2", "j2=0.5:0.9:3"]
+    rows = _sweep_rows(path, vary)
+    objs = _sweep_rows(path, vary, "jsonl")
+    assert [r["status"] for r in rows] == ["ok"] * 6
+    for row, obj in zip(rows, objs, strict=True):
+        assert row["velocity_polytope.radius_rotation"] == "inf" and row["velocity_polytope.unbounded"] == "1"
+        assert obj["velocity_polytope"]["radius_rotation"] == "inf"
+        ref = manipcli.analyze(L.at([float(row["j1"]), float(row["j2"])]))
+        for name in ("velocity_polytope", "force_polytope"):
+            got = [float(row[f"{name}.{k}"]) for k in MEASURES]
+            assert_allclose(got, _measures(ref.polytopes[name]), rtol=1e-9, atol=1e-9)
+        assert 0 < float(row["velocity_polytope.radius_translation"]) < INF
+
+
+def test_limits_on_some_actuated_joints_only_give_no_columns_and_a_warning(tmp_path):
+    """As ``Result.polytopes``: a polytope needs its limit on every actuated joint. Velocity
+    limits on j1 only: no polytope columns, and a warning names j5; the torque limits, given on
+    no joint, are not asked for and go unmentioned."""
+    text = LIMITS.read_text().replace(", torque_limit: 2}", "}").replace("a: 1.362410, velocity_limit: 1}", "a: 1.362410}")
+    assert text.count("velocity_limit: 1}") == 1 and "torque_limit: 2}" not in text
+    path = tmp_path / "partial.yaml"
+    path.write_text(text)
+    out = CliRunner().invoke(app, ["sweep", str(path), "--vary", "j1=0.5:0.6:2"])
+    assert out.exit_code == 0, out.output
+    assert out.stdout.splitlines()[0] == FIVEBAR_HEADER
+    assert "warning: the actuated joint 'j5' has no velocity_limit: the rows have no velocity_polytope columns" in out.stderr
+    assert "torque_limit" not in out.stderr
+
+
+def test_sweep_grid_carries_the_polytope_measures():
+    """``manipcli.sweep_grid``: each polytope's measures as arrays of the grid's shape, the
+    numbers of the CSV rows, NaN where a point did not close."""
+    s = manipcli.sweep_grid(LIMITS, POLY_VARY)
+    rows = _sweep_rows(LIMITS, POLY_VARY)
+    assert set(s.polytopes) == {"velocity_polytope", "force_polytope"}
+    for name, grid in s.polytopes.items():
+        for k in MEASURES:
+            want = np.array([_cell_value(r[f"{name}.{k}"]) for r in rows]).reshape(s.shape)
+            np.testing.assert_array_equal(getattr(grid, k), want)
+            assert np.isnan(getattr(grid, k)[~s.ok]).all() and not np.isnan(getattr(grid, k)[s.ok]).any()
+
+
+def test_a_polytope_that_cannot_be_computed_leaves_its_cells_empty(monkeypatch):
+    """Where a polytope cannot be computed at a point, its cells are empty (``null`` in JSON)
+    and the JSON row's warnings say why; the other polytope and the rest of the row stand."""
+    import manipcli.polytope
+
+    def failing(*args, **kwargs):
+        raise AnalysisError("the polytope's linear program failed: for the test")
+
+    monkeypatch.setattr(manipcli.polytope, "force_polytope", failing)
+    vary = ["j1=0.5:0.6:2"]
+    (row, _) = _sweep_rows(LIMITS, vary)
+    assert row["status"] == "ok" and [row[f"force_polytope.{k}"] for k in MEASURES] == [""] * 4
+    assert float(row["velocity_polytope.volume"]) > 0
+    obj = _sweep_rows(LIMITS, vary, "jsonl")[0]
+    assert obj["force_polytope"] == dict.fromkeys(MEASURES)
+    assert obj["warnings"] == ["force_polytope: not computed: the polytope's linear program failed: for the test"]
+
+
+def test_a_plot_of_a_json_sweep_reads_the_polytope_columns(tmp_path):
+    """``manip plot-sweep`` reads a polytope column from JSON lines as from CSV."""
+    from manipcli.sweepmap import read_sweep
+
+    args = ["sweep", str(LIMITS), *(a for v in POLY_VARY for a in ("--vary", v))]
+    for fmt in ("csv", "jsonl"):
+        assert CliRunner().invoke(app, [*args, "-f", fmt, "-o", str(tmp_path / f"s.{fmt}")]).exit_code == 0
+    from_csv, from_json = read_sweep(tmp_path / "s.csv"), read_sweep(tmp_path / "s.jsonl")
+    assert list(from_json.rows[0]) == list(from_csv.rows[0])
+    for a, b in zip(from_csv.rows, from_json.rows, strict=True):
+        assert [_cell_value(a[c]) for c in POLY_COLUMNS] == pytest.approx(
+            [np.nan if b[c] is None else float(b[c]) for c in POLY_COLUMNS], nan_ok=True, rel=0, abs=0
+        )
