@@ -620,6 +620,14 @@ def plot(
     ] = True,
     info: Annotated[bool, typer.Option("--info/--no-info", help="Write the eigenvalues in each panel.")] = True,
     tol: Annotated[float, typer.Option(metavar="T", help="Relative tolerance of the rank decisions.")] = DEFAULT_TOL,
+    polytope: Annotated[
+        bool,
+        typer.Option(
+            "--polytope/--no-polytope",
+            help="Also draw the velocity and force polytopes of the actuator limits (velocity_limit, "
+            "torque_limit) with the kinematic and active_force ellipses, on their scales.",
+        ),
+    ] = False,
 ) -> None:
     """Draw planar or spatial mechanisms with their manipulability ellipses, side by side on shared scales."""
     from .figure import parse_size
@@ -647,7 +655,7 @@ def plot(
     try:
         fig = plot_mechanisms(
             results, ellipses=names, scale=scales, part=part.value, labels=labels, semi_axes=axes, info=info,
-            size=figsize,
+            size=figsize, polytope=polytope,
         )
         save_figure(fig, output, dpi=dpi)
     except FileError as exc:

@@ -20,10 +20,12 @@ import numpy as np
 
 from .analysis import INDEX_NAMES, Index
 from .figure import PlotError, require_matplotlib
+from .result import canonical_basis
 
 if TYPE_CHECKING:  # pragma: no cover - typing only
     from matplotlib.figure import Figure
 
+    from .polytope import Polytope
     from .result import Result
 
 DEFAULT_ELLIPSES = ("kinematic", "active_force", "passive_force")
@@ -112,6 +114,103 @@ def ellipse_geometry(ix: Index, P: np.ndarray, *, tol: float = 1e-9) -> EllipseG
     return EllipseGeometry(S, np.sqrt(mu), V, conj, inf.reshape(-1, P.shape[0]))
 
 
+# The capacity polytope drawn for an index: the velocity polytope with the kinematic ellipse, the
+# force polytope with the active force ellipse (the same unit effort: one unit of each actuator's
+# limit where the weights are W_q = diag(1/qd_max^2), W_tau = diag(1/tau_max^2)).
+POLYTOPE_OF = {"kinematic": "velocity", "active_force": "force"}
+
+
+@dataclass(frozen=True)
+class PolytopeGeometry:
+    """The drawn projection ``P V`` of a capacity polytope, before scaling, about the origin.
+
+    ``vertices`` (n, k) are the vertices of the hull of the projected vertices (a 2D hull in its
+    order around the boundary; ``n = 1`` a point, ``n = 2`` a segment); ``dimension`` that of their
+    affine span; ``faces`` (m, j, k) and ``edges`` (e, 2, k), in 3D, the hull's triangles (``j = 3``)
+    and the edges between its facets, or for a flat hull the polygon as one face and its sides;
+    ``unbounded`` an orthonormal basis (rows) of the projection of the directions along which the
+    polytope is unbounded (empty when they all project to zero).
+    """
+
+    vertices: np.ndarray  # (n, k)
+    dimension: int
+    faces: np.ndarray  # (m, j, k)
+    edges: np.ndarray  # (e, 2, k)
+    unbounded: np.ndarray  # (n_u, k)
+
+
+def polytope_geometry(poly: Polytope, P: np.ndarray, *, tol: float = 1e-9) -> PolytopeGeometry:
+    """The projection of a capacity polytope onto the drawn components (see :class:`PolytopeGeometry`).
+
+    Parameters
+    ----------
+    poly : a polytope of :mod:`manipcli.polytope`, ``vertices`` shape (v, d), ``unbounded`` (u, d).
+    P : the selector of :func:`projection`, shape (k, d).
+    tol : the projected vertices' affine span keeps the directions whose singular value exceeds
+        ``tol`` times the largest vertex's norm; the projected unbounded directions (unit vectors
+        before) span the directions whose singular value exceeds ``sqrt(tol)``, the tolerance
+        with which :mod:`manipcli.polytope` decides that pure rotations lie along the unbounded
+        directions (its infinite inscribed radius). A file's reference point given to 6 digits
+        (the two-finger grasp's) makes the free spin of the object a twist with a ``vx`` of
+        ``5e-7`` per rad/s: still the spin, not a translation that reaches every ``vx``.
+
+    Examples
+    --------
+    The cube ``[-1, 1]^3`` unbounded along ``z``, seen in ``(x, y)``: its square, and no unbounded
+    direction (``z`` projects to zero); seen in ``(x, z)``: its square and the ``z`` axis.
+
+    >>> from manipcli.polytope import image_polytope
+    >>> cube = image_polytope(np.eye(3), np.eye(3)[:2], -1.0, 1.0)
+    >>> g = polytope_geometry(cube, np.eye(3)[:2])
+    >>> g.dimension, len(g.vertices), g.unbounded.shape
+    (2, 4, (0, 2))
+    >>> polytope_geometry(cube, np.eye(3)[[0, 2]]).unbounded
+    array([[0., 1.]])
+    """
+    k = P.shape[0]
+    V = np.asarray(poly.vertices, dtype=float) @ P.T
+    U = np.asarray(poly.unbounded, dtype=float).reshape(-1, P.shape[1]) @ P.T
+    unbounded = np.zeros((0, k))
+    if U.size:
+        _, s, Vt = np.linalg.svd(U, full_matrices=False)
+        unbounded = canonical_basis(Vt[: int(np.sum(s > math.sqrt(tol)))])
+    none = np.zeros((0, 3, k)), np.zeros((0, 2, k))
+    if not len(V):
+        return PolytopeGeometry(V, -1, *none, unbounded)
+    c = V.mean(axis=0)
+    _, s, Vt = np.linalg.svd(V - c, full_matrices=False)
+    ref = float(np.max(np.linalg.norm(np.asarray(poly.vertices, dtype=float), axis=1)))
+    r = int(np.sum(s > tol * max(ref, 1e-300)))
+    basis = Vt[:r].T  # (k, r): the affine span c + span(basis)
+    X = (V - c) @ basis
+    if r == 0:
+        return PolytopeGeometry(c[None], 0, *none, unbounded)
+    if r == 1:
+        ends = V[[int(np.argmin(X[:, 0])), int(np.argmax(X[:, 0]))]]
+        return PolytopeGeometry(ends, 1, *none, unbounded)
+    from scipy.spatial import ConvexHull
+
+    hull = ConvexHull(X)
+    if r == 2:  # in 2D, or a flat hull in 3D: its vertices go around the boundary (qhull's order)
+        ring = V[hull.vertices]
+        if k == 2:
+            return PolytopeGeometry(ring, 2, *none, unbounded)
+        edges = np.stack([ring, np.roll(ring, -1, axis=0)], axis=1)
+        return PolytopeGeometry(ring, 2, ring[None], edges, unbounded)
+    triangles = V[hull.simplices]
+    # an edge is shared by two triangles; it is one of the drawn hull's edges unless both lie in
+    # one facet (qhull splits a facet of more than three vertices into triangles), that is
+    # unless their normals agree
+    normal = hull.equations[:, :-1] / np.linalg.norm(hull.equations[:, :-1], axis=1)[:, None]
+    sides = [
+        V[np.delete(simplex, j)]
+        for i, simplex in enumerate(hull.simplices)
+        for j, other in enumerate(hull.neighbors[i])
+        if i < other and float(np.linalg.norm(normal[i] - normal[other])) > math.sqrt(tol)
+    ]
+    return PolytopeGeometry(V[np.sort(hull.vertices)], 3, triangles, np.array(sides).reshape(-1, 2, k), unbounded)
+
+
 def nice_scale(x: float) -> float:
     """The largest of 1, 2, 2.5, 5 times a power of ten that is at most ``x`` (``x > 0``)."""
     e = math.floor(math.log10(x))
@@ -179,9 +278,11 @@ def _resolve_scales(
     names: Sequence[str],
     geoms: list[dict[str, EllipseGeometry]],
     extent: float,
+    reach: Sequence[Mapping[str, float]] = (),
 ) -> dict[str, float]:
     """One length scale per index name, shared by all panels: the given one, else a nice number
-    that makes the largest drawn semi-axis at most ``AUTO_FRACTION`` of the mechanisms' size."""
+    that makes the largest drawn semi-axis, or the farthest vertex from ``p`` of the polytope drawn
+    with the index (``reach``, per panel), at most ``AUTO_FRACTION`` of the mechanisms' size."""
     given: dict[str, float] = {}
     if isinstance(scale, Mapping):
         given = {str(k): float(v) for k, v in scale.items()}
@@ -199,8 +300,104 @@ def _resolve_scales(
             out[n] = given[n]
             continue
         biggest = max((float(g[n].semi_axes.max(initial=0.0)) for g in geoms if n in g), default=0.0)
+        biggest = max([biggest, *(far[n] for far in reach if n in far)])
         out[n] = nice_scale(AUTO_FRACTION * extent / biggest) if biggest > 0 else 1.0
     return out
+
+
+@dataclass(frozen=True)
+class _Shape:
+    """The polytope drawn with an index in one panel: the polytope and its drawn projection, or
+    (``geometry`` None) the actuated joints that lack the limit it needs."""
+
+    polytope: Polytope | None
+    geometry: PolytopeGeometry | None
+    missing: list[str]
+
+    @property
+    def reach(self) -> float:
+        """The largest distance of a drawn vertex from ``p``, before scaling."""
+        assert self.geometry is not None
+        return float(np.linalg.norm(self.geometry.vertices, axis=1).max(initial=0.0))
+
+
+def _polytopes(r: Result, names: Sequence[str], P: np.ndarray) -> dict[str, _Shape]:
+    """The polytopes of a result to draw, by the drawn index they go with (:data:`POLYTOPE_OF`):
+    those its file's limits give, and, for a kind of limit given to some actuated joints only,
+    the joints that lack it (a file with no limit of a kind draws nothing of it)."""
+    out = {}
+    for nm in names:
+        if nm not in POLYTOPE_OF:
+            continue
+        poly = r.polytopes[f"{POLYTOPE_OF[nm]}_polytope"]
+        if isinstance(poly, list):
+            if poly:
+                out[nm] = _Shape(None, None, poly)
+        else:
+            out[nm] = _Shape(poly, polytope_geometry(poly, P), [])
+    return out
+
+
+POLYTOPE_FILL = 0.12  # opacity of a polytope's fill (planar; 3D faces are lighter still)
+
+
+def _polytope_style(nm: str) -> dict[str, Any]:
+    """A polytope's patch keywords: the outline in its index's colour and line style, thinner, on
+    a light fill of that colour; beneath the ellipses."""
+    from matplotlib.colors import to_rgba
+
+    style = STYLE[nm]
+    return {"facecolor": to_rgba(style["color"], POLYTOPE_FILL), "edgecolor": style["color"],
+            "linestyle": style["linestyle"], "linewidth": 1.0}
+
+
+def _draw_polytope(ax, sc: _Scene, kind: str, nm: str, pg: PolytopeGeometry, s: float, lo, hi) -> None:
+    """The scaled projection of a polytope at ``p``, with dotted lines along its unbounded
+    directions across the panel (as the ellipses' infinite directions)."""
+    if pg.dimension < 0:  # empty: the limits cannot all hold (the info line says so)
+        return
+    style = _polytope_style(nm)
+    z = STYLE[nm]["zorder"] - 2  # above the links, beneath the ellipses and the joints
+    V = sc.p + s * pg.vertices
+    cols = [V[:, i] for i in range(sc.dim)]
+    line = {"color": style["edgecolor"], "lw": 1.6, "zorder": z, "gid": f"polytope:{kind}"}
+    if pg.dimension == 0:
+        ax.plot(*cols, marker="o", ms=5, ls="none", mfc=style["facecolor"], mec=style["edgecolor"], **line)
+    elif pg.dimension == 1:
+        ax.plot(*cols, ls=style["linestyle"], solid_capstyle="butt", **line)
+    elif sc.dim == 2:
+        from matplotlib.patches import Polygon
+
+        ax.add_patch(Polygon(V, closed=True, zorder=z, gid=f"polytope:{kind}", **style))
+    elif pg.dimension >= 2:
+        from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+        faces = sc.p + s * pg.faces
+        fill = (*style["facecolor"][:3], 0.5 * POLYTOPE_FILL)
+        ax.add_collection3d(Poly3DCollection(list(faces), facecolor=fill, edgecolor="none", gid=f"polytope:{kind}"),
+                            autolim=False)
+        ends = sc.p + s * pg.edges  # (e, 2, 3): one line, the edges apart by a row of NaN
+        broken = np.concatenate([ends, np.full((len(ends), 1, 3), np.nan)], axis=1).reshape(-1, 3)
+        ax.plot(*(broken[:, i] for i in range(3)), color=style["edgecolor"], ls=style["linestyle"], lw=0.9,
+                gid=f"polytope-edges:{kind}")
+    for k, u in enumerate(pg.unbounded):
+        a, b = _line_in_box(sc.p, u, lo, hi)
+        ax.plot(*([a[i], b[i]] for i in range(sc.dim)), color=style["edgecolor"], lw=1.3, ls=(0, (1, 2)),
+                zorder=z, gid=f"unbounded:{kind}:{k}")
+
+
+def _polytope_line(kind: str, sh: _Shape) -> str:
+    """The info line of a polytope: its vertices and measure (those of the polytope in its task
+    space, not of the drawn projection), or why it is not drawn."""
+    if sh.polytope is None:
+        limit = {"velocity": "velocity_limit", "force": "torque_limit"}[kind]
+        return f"{kind} polytope: not drawn, no {limit} on {', '.join(sh.missing)}"
+    poly, pg = sh.polytope, sh.geometry
+    if poly.dimension < 0:
+        return f"{kind} polytope: empty (the actuator limits cannot all hold)"
+    n = len(poly.vertices)
+    text = f"{kind} polytope: {n} vert{'ex' if n == 1 else 'ices'}, {poly.dimension}-D volume {_format_value(poly.volume)}"
+    return text + (", unbounded" if pg is not None and pg.unbounded.size else "")
 
 
 def _eigen_line(ix: Index) -> str:
@@ -231,6 +428,7 @@ def plot_mechanisms(
     info: bool = True,
     size: tuple[float, float] | None = None,
     tol: float | None = None,
+    polytope: bool = False,
 ) -> Figure:
     """The mechanisms side by side with their manipulability ellipses, on shared scales.
 
@@ -249,6 +447,10 @@ def plot_mechanisms(
     info : write each drawn index's eigenvalues above its panel, under its title.
     size : figure size in inches, default ``PANEL_SIZE`` per panel.
     tol : rank tolerance of the analysis of sources that are not results yet.
+    polytope : also draw the capacity polytopes of the actuator limits (``Result.polytopes``), in
+        projection as the ellipses: the velocity polytope with the ``kinematic`` ellipse, the force
+        polytope with the ``active_force`` one, each in its ellipse's colour and on its scale; an
+        index not drawn, or a file without the limits, draws none.
 
     Returns
     -------
@@ -256,7 +458,11 @@ def plot_mechanisms(
     :class:`matplotlib.patches.Ellipse` with the gid ``ellipse:<index>``, a spatial ellipsoid
     three curves in its principal planes, ``ellipse:<index>:<k>`` (and a translucent surface);
     diameters have ``semi-axis:<index>:<k>``, infinite directions ``infinite:<index>:<k>``.
-    The axes are labelled in the files' ``length_unit`` (:func:`length_label`).
+    The axes are labelled in the files' ``length_unit`` (:func:`length_label`). A polytope is
+    ``polytope:velocity`` or ``polytope:force``: a filled :class:`matplotlib.patches.Polygon`
+    (planar), a :class:`~mpl_toolkits.mplot3d.art3d.Poly3DCollection` of its hull's triangles
+    with its edges ``polytope-edges:<kind>`` (one line, broken by NaN), or a line (a segment, a
+    point); its unbounded directions are ``unbounded:<kind>:<k>``.
 
     Raises
     ------
@@ -267,6 +473,7 @@ def plot_mechanisms(
     mpl = require_matplotlib()
     from matplotlib.figure import Figure
     from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
     from mpl_toolkits.mplot3d import Axes3D  # registers the 3d projection
 
     results = [_as_result(s, tol) for s in sources]
@@ -284,23 +491,30 @@ def plot_mechanisms(
             "one scale, draw them apart"
         )
     geoms: list[dict[str, EllipseGeometry]] = []
+    shapes: list[dict[str, _Shape]] = []  # per panel, the polytope drawn with an index
     for r in results:
         try:
             P = projection(r.assembly.d, part)
         except PlotError as exc:
             raise PlotError(f"{r.file}: {exc}") from None
         geoms.append({n: ellipse_geometry(r[n], P) for n in names})
+        shapes.append(_polytopes(r, names, P) if polytope else {})
     extent = max(sc.extent() for sc in scenes)
-    scales = _resolve_scales(scale, names, geoms, extent)
+    reach = [{nm: sh.reach for nm, sh in shape.items() if sh.geometry is not None} for shape in shapes]
+    scales = _resolve_scales(scale, names, geoms, extent, reach)
 
-    # Shared limits, per dimension: every mechanism and every scaled ellipse's bounding box.
+    # Shared limits, per dimension: every mechanism, every scaled ellipse's bounding box and
+    # every scaled polytope's vertices.
     limits: dict[int, tuple[np.ndarray, np.ndarray]] = {}
-    for sc, g in zip(scenes, geoms, strict=True):
+    for sc, g, shape in zip(scenes, geoms, shapes, strict=True):
         pts = [sc.points()]
         for nm, eg in g.items():
-            reach = scales[nm] * np.sqrt(np.maximum(np.diag(eg.shape), 0.0))  # half the bounding box
-            if reach.size == sc.dim:
-                pts += [(sc.p + reach)[None], (sc.p - reach)[None]]
+            semi = scales[nm] * np.sqrt(np.maximum(np.diag(eg.shape), 0.0))  # half the bounding box
+            if semi.size == sc.dim:
+                pts += [(sc.p + semi)[None], (sc.p - semi)[None]]
+        for nm, sh in shape.items():
+            if sh.geometry is not None:
+                pts.append(sc.p + scales[nm] * sh.geometry.vertices)
         pts_all = np.vstack(pts)
         lo, hi = pts_all.min(axis=0), pts_all.max(axis=0)
         if sc.dim == 2:  # the ground symbols hang below the bases
@@ -314,10 +528,13 @@ def plot_mechanisms(
         limits[dim] = (centre - half, centre + half)
 
     unit = {"translation": "", "rotation": " (rotational part)"}[part]
-    handles = [
-        Line2D([], [], **{k: v for k, v in STYLE[nm].items() if k != "zorder"}, label=f"{nm}{unit} ×{scales[nm]:g}")
-        for nm in names
-    ]
+    drawn = {nm for shape in shapes for nm, sh in shape.items() if sh.geometry is not None and sh.geometry.dimension >= 0}
+    handles: list[Any] = []
+    for nm in names:
+        handles.append(Line2D([], [], **{k: v for k, v in STYLE[nm].items() if k != "zorder"},
+                              label=f"{nm}{unit} ×{scales[nm]:g}"))
+        if nm in drawn:  # its polytope, on the same scale, beside it
+            handles.append(Patch(**_polytope_style(nm), label=f"{POLYTOPE_OF[nm]} polytope{unit} ×{scales[nm]:g}"))
     kinds = set()  # (revolute, frozenset of actuated) of the joints drawn at one point
     for sc in scenes:
         for group in _joint_groups(sc):
@@ -334,8 +551,12 @@ def plot_mechanisms(
         Line2D([], [], marker="D", ls="none", mfc=CONTACT_COLOR, mec="black", ms=5, label="contact"),
         Line2D([], [], marker="+", ls="none", color="black", ms=9, label="reference point p"),
     ]
-    if any(eg.infinite.size for g in geoms for eg in g.values()):
-        handles.append(Line2D([], [], color="black", ls=(0, (1, 2)), lw=1, label="infinite direction"))
+    infinite = any(eg.infinite.size for g in geoms for eg in g.values())
+    unbounded = any(sh.geometry is not None and sh.geometry.unbounded.size for s in shapes for sh in s.values())
+    if infinite or unbounded:
+        what_dir = {(True, False): "infinite", (False, True): "unbounded", (True, True): "infinite or unbounded"}
+        handles.append(Line2D([], [], color="black", ls=(0, (1, 2)), lw=1,
+                              label=f"{what_dir[infinite, unbounded]} direction"))
 
     # A fixed layout (margins in inches), not constrained layout: equal-aspect panels, above each
     # its title and the eigenvalues (outside the drawing), the legend in its own band at the
@@ -360,15 +581,15 @@ def plot_mechanisms(
         band = legend.get_window_extent(renderer).height / fig.dpi  # inches
         left, right = min(0.6 / W, 0.3), 1 - min(0.2 / W, 0.1)
         panel = (right - left) * W / (n + 0.25 * (n - 1))  # inches, as subplots_adjust(wspace=0.25) spaces them
-        texts = [_info_text(sc, g, names, part, INFO_FONT, 72.0 * (panel + 0.2), renderer) if info else ""
-                 for sc, g in zip(scenes, geoms, strict=True)]
+        texts = [_info_text(sc, g, shape, names, part, INFO_FONT, 72.0 * (panel + 0.2), renderer) if info else ""
+                 for sc, g, shape in zip(scenes, geoms, shapes, strict=True)]
         info_h = max((_text_height(fig, t, INFO_FONT, renderer) for t in texts if t), default=0.0)  # points
         above = (TITLE_FONT * 1.4 + (info_h + 2 * INFO_GAP if info_h else 0.0) + 8.0) / 72.0  # inches
         fig.subplots_adjust(
             left=left, right=right, top=1 - min(above / H, 0.45),
             bottom=min((band + 0.55) / H, 0.6), wspace=0.25,
         )
-        for i, (sc, g) in enumerate(zip(scenes, geoms, strict=True)):
+        for i, (sc, g, shape) in enumerate(zip(scenes, geoms, shapes, strict=True)):
             lo, hi = limits[sc.dim]
             if sc.dim == 2:
                 ax = fig.add_subplot(1, n, i + 1)
@@ -376,6 +597,9 @@ def plot_mechanisms(
             else:
                 ax = fig.add_subplot(1, n, i + 1, projection="3d")
                 _draw_spatial(ax, sc, g, scales, lo, hi, labels, semi_axes)
+            for nm, sh in shape.items():
+                if sh.geometry is not None:
+                    _draw_polytope(ax, sc, POLYTOPE_OF[nm], nm, sh.geometry, scales[nm], lo, hi)
             for axis, name in zip(("x", "y", "z")[: sc.dim], ("x", "y", "z"), strict=False):
                 getattr(ax, f"set_{axis}label")(length_label(name, sc.result.mechanism.length_unit))
             gap = info_h + 2 * INFO_GAP if info_h else 6.0
@@ -409,16 +633,20 @@ def length_label(axis: str, unit: str | None) -> str:
     return f"{axis} [{unit}]" if unit else f"{axis} (file's unit)"
 
 
-def _info_text(sc: _Scene, g, names: Sequence[str], part: str, font: float, width: float, renderer) -> str:
-    """The eigenvalues of the drawn indices, one index a line, wrapped after a comma into lines
-    at most ``width`` points wide."""
+def _info_text(sc: _Scene, g, shape, names: Sequence[str], part: str, font: float, width: float, renderer) -> str:
+    """The eigenvalues of the drawn indices, one index a line, then a line for each polytope
+    (:func:`_polytope_line`), wrapped after a comma into lines at most ``width`` points wide."""
     lines = []
+    entries = []
     for nm in names:
         note = (
             "" if g[nm].semi_axes.any() or g[nm].infinite.size or not sc.result[nm].eigenvalues.size
             else f" (no {part}al part: not drawn)"
         )
-        words = f"{nm}: λ = {_eigen_line(sc.result[nm])}{note}".split(", ")
+        entries.append(f"{nm}: λ = {_eigen_line(sc.result[nm])}{note}")
+    entries += [_polytope_line(POLYTOPE_OF[nm], shape[nm]) for nm in names if nm in shape]
+    for entry in entries:
+        words = entry.split(", ")
         line = words[0]
         for word in words[1:]:
             if _text_width(f"{line}, {word}", font, renderer) <= width:

@@ -1031,3 +1031,299 @@ def test_install_hint_names_the_extra_and_its_requirement(tmp_path):
     other = checkout(tmp_path, "elsewhere") / "manipcli"  # not declared in the extra: the bare name
     assert extras.install_hint("urdf", "yourdfpy", dist=dist, package=other, python=PY) == f"{PY} -m pip install yourdfpy"
     assert extras.install_hint("plot", "matplotlib", dist=dist, package=other, python=PY) == f"{PY} -m pip install 'matplotlib>=3.7'"
+
+
+# --- capacity polytopes (--polytope) ------------------------------------------------------------
+
+LIMITS = [SPECS / f"fivebar_{c}_limits.yaml" for c in "abc"]
+KIND_OF = {"kinematic": "velocity", "active_force": "force"}
+
+
+def json_polytope(r, kind: str) -> tuple[np.ndarray, np.ndarray]:
+    """The vertices and unbounded directions of a polytope as ``manip analyze --format json`` writes them."""
+    data = json.loads(r.to_json())[f"{kind}_polytope"]
+    d = len(data["task_labels"])
+    return np.array(data["vertices"], dtype=float).reshape(-1, d), np.array(data["unbounded"], dtype=float).reshape(-1, d)
+
+
+def hull_of(points: np.ndarray) -> np.ndarray:
+    """The vertices of the convex hull of points (rows), sorted, written out again here."""
+    from scipy.spatial import ConvexHull
+
+    return np.array(sorted(map(tuple, points[ConvexHull(points).vertices])))
+
+
+def dotted(line) -> tuple:
+    """What tells a line's dots: its style and width, and its dash pattern where matplotlib
+    keeps one (``get_linestyle`` says ``--`` for every pattern given as numbers)."""
+    return line.get_linestyle(), line.get_linewidth(), getattr(line, "_unscaled_dash_pattern", None)
+
+
+def legend_texts(fig) -> list[str]:
+    return [t.get_text() for t in fig.legends[0].get_texts()]
+
+
+def info_text(ax) -> str:
+    (info,) = [t for t in ax.texts if t.get_gid() == "eigenvalues"]
+    return info.get_text()
+
+
+def test_the_docstring_examples_of_the_picture_run():
+    import doctest
+
+    from manipcli import picture
+
+    out = io.StringIO()
+    runner = doctest.DocTestRunner()
+    for test in doctest.DocTestFinder().find(picture, "manipcli.picture"):
+        runner.run(test, out=out.write)
+    result = runner.summarize(verbose=False)
+    assert result.attempted > 0 and result.failed == 0, out.getvalue()
+
+
+@pytest.mark.parametrize("case", [0, 1, 2], ids=["a", "b", "c"])
+def test_planar_polytopes_are_the_hull_of_the_projected_vertices(case):
+    """The five-bar's polygons are the hull of the JSON vertices' (vx, vy) or (fx, fy), times the
+    scale of the ellipse of the same kind, about p; the force polytope's structural wrench is a
+    dotted line through p along its (fx, fy)."""
+    r = manipcli.analyze(LIMITS[case])
+    scales = {"kinematic": 0.3, "active_force": 0.07}
+    fig = plot_mechanisms([r], ellipses=("kinematic", "active_force", "passive_force"), scale=scales | {"passive_force": 1},
+                          polytope=True)
+    (ax,) = fig.axes
+    p = r.kinematics.object_point[:2]
+    infinite = by_gid(ax, "infinite:passive_force:0")
+    for name, kind in KIND_OF.items():
+        V, U = json_polytope(r, kind)
+        poly = by_gid(ax, f"polytope:{kind}")
+        assert type(poly).__name__ == "Polygon"
+        xy = poly.get_xy()
+        assert_allclose(xy[0], xy[-1])  # closed
+        assert_allclose(np.array(sorted(map(tuple, xy[:-1]))), hull_of(p + scales[name] * V[:, :2]), atol=1e-12)
+        assert poly.get_edgecolor()[:3] == by_gid(ax, f"ellipse:{name}").get_edgecolor()[:3]
+        assert 0 < poly.get_facecolor()[3] < 0.5  # a light fill
+        assert f"{kind} polytope ×{scales[name]:g}" in legend_texts(fig)
+        lines = gids(ax, f"unbounded:{kind}:")
+        assert len(lines) == len(U) == (1 if kind == "force" else 0)
+        for line, u in zip(lines, U, strict=True):
+            xs, ys = line.get_data()
+            d = np.array([xs[1] - xs[0], ys[1] - ys[0]])
+            assert abs(d[0] * u[1] - d[1] * u[0]) <= 1e-9 * np.linalg.norm(d)
+            assert abs((xs[0] - p[0]) * u[1] - (ys[0] - p[1]) * u[0]) <= 1e-9  # through p
+            assert dotted(line) == dotted(infinite)  # as an infinite direction of an ellipse
+    assert "infinite or unbounded direction" in legend_texts(fig)
+
+
+@pytest.mark.parametrize("case", [0, 1, 2], ids=["a", "b", "c"])
+def test_the_velocity_ellipse_lies_in_its_polytope_on_the_shared_scale(case):
+    """Limits of 1 rad/s and identity weights: the unit ball of rates lies in the box of limits,
+    so the drawn kinematic ellipse lies in the drawn velocity polygon with the automatic scales
+    (one for both), and the legend names the same scale for both."""
+    r = manipcli.analyze(LIMITS[case])
+    fig = plot_mechanisms([r], polytope=True)
+    (ax,) = fig.axes
+    ell, poly = by_gid(ax, "ellipse:kinematic"), by_gid(ax, "polytope:velocity")
+    t = np.linspace(0, 2 * np.pi, 721)
+    a, b, phi = ell.get_width() / 2, ell.get_height() / 2, math.radians(ell.get_angle())
+    R = np.array([[math.cos(phi), -math.sin(phi)], [math.sin(phi), math.cos(phi)]])
+    rim = np.array(ell.get_center()) + np.column_stack([a * np.cos(t), b * np.sin(t)]) @ R.T
+    from scipy.spatial import ConvexHull
+
+    eq = ConvexHull(poly.get_xy()[:-1]).equations
+    assert (rim @ eq[:, :2].T + eq[:, 2] <= 1e-9).all()
+    (s,) = {float(x.split("×")[1]) for x in legend_texts(fig) if x.startswith(("kinematic ", "velocity polytope"))}
+    assert_allclose(drawn_shape(ell), s * s * projected(r["kinematic"], slice(0, 2)), rtol=1e-9, atol=1e-12)
+    V, _ = json_polytope(r, "velocity")
+    assert_allclose(np.array(sorted(map(tuple, poly.get_xy()[:-1]))), hull_of(r.kinematics.object_point[:2] + s * V[:, :2]),
+                    atol=1e-12)
+
+
+def test_the_automatic_scale_keeps_the_polytopes_in_the_picture():
+    """The automatic scale of an index counts its polytope: the farthest drawn vertex from p is
+    at most 40 % of the largest mechanism, as the largest semi-axis of an ellipse is (the force
+    polytope of case c is 4.5 times its ellipse: on the ellipse's scale it left the panel)."""
+    fig = plot_mechanisms(LIMITS, polytope=True)
+    size = max(float(np.ptp(np.vstack([f.origin[:2] for f in manipcli.analyze(x).kinematics.joints]), axis=0).max())
+               for x in LIMITS)
+    for kind in ("velocity", "force"):
+        far = max(float(np.linalg.norm(by_gid(ax, f"polytope:{kind}").get_xy() - np.array(r.kinematics.object_point[:2]),
+                                       axis=1).max())
+                  for ax, r in zip(fig.axes, map(manipcli.analyze, LIMITS), strict=True))
+        assert 0.4 * size / 2.5 / 1.01 <= far <= 0.4 * size * 1.01, (kind, far, size)
+    assert all(ax.get_xlim() == fig.axes[0].get_xlim() for ax in fig.axes)
+    # a scale given large: the shared limits grow to hold every polygon
+    fig = plot_mechanisms(LIMITS, scale={"active_force": 0.3}, polytope=True)
+    widest = 0.0
+    for ax in fig.axes:
+        xy = by_gid(ax, "polytope:force").get_xy()
+        (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+        assert x0 <= xy[:, 0].min() and xy[:, 0].max() <= x1 and y0 <= xy[:, 1].min() and xy[:, 1].max() <= y1
+        widest = max(widest, float(np.ptp(xy, axis=0).max()))
+    assert widest > 1.5 * size  # case c's, larger than the mechanisms
+
+
+@pytest.mark.parametrize("part", ["translation", "rotation"])
+def test_spatial_polytopes_are_the_hull_of_the_projected_vertices(part):
+    """The Stewart platform's 64-vertex polytopes seen in (vx, vy, vz) or (wx, wy, wz): the hull's
+    triangles as a translucent collection, its edges one line whose points are the hull's vertices."""
+    r = manipcli.analyze(SPECS / "stewart_limits.yaml")
+    cols = slice(0, 3) if part == "translation" else slice(3, 6)
+    scales = {"kinematic": 2.0, "active_force": 5e-4}
+    fig = plot_mechanisms([r], ellipses=("kinematic", "active_force"), scale=scales, part=part, polytope=True)
+    (ax,) = fig.axes
+    fig.draw_without_rendering()
+    p = r.kinematics.object_point
+    from scipy.spatial import ConvexHull
+
+    for name, kind in KIND_OF.items():
+        V, U = json_polytope(r, kind)
+        assert not U.size
+        W = p + scales[name] * V[:, cols]
+        edges = np.column_stack(by_gid(ax, f"polytope-edges:{kind}").get_data_3d())
+        ends = edges[~np.isnan(edges).any(axis=1)]
+        assert_allclose(np.unique(np.round(ends, 9), axis=0), np.unique(np.round(hull_of(W), 9), axis=0), atol=1e-9)
+        faces = by_gid(ax, f"polytope:{kind}")
+        assert type(faces).__name__ == "Poly3DCollection"
+        hull = ConvexHull(W)
+        assert len(faces.get_paths()) == len(hull.simplices)
+        # the edges are those of the facets, not the diagonals qhull cuts facets into: each lies
+        # in two facets' planes, and there are V + F - 2 of them (Euler)
+        planes = np.unique(np.round(hull.equations / np.abs(hull.equations).max(axis=1)[:, None], 6), axis=0)
+        mids = 0.5 * (ends[0::2] + ends[1::2])
+        on = np.abs(mids @ planes[:, :3].T + planes[:, 3]) <= 1e-6 * np.abs(W).max()
+        assert (on.sum(axis=1) >= 2).all()
+        assert len(mids) == len(hull.vertices) + len(planes) - 2
+        assert 0 < faces.get_facecolor()[0][3] < 0.2
+    assert "unbounded direction" not in " ".join(legend_texts(fig))
+
+
+def test_a_flat_spatial_polytope_is_one_face():
+    """A spatial arm of two actuated joints in the xy plane holding the object: its velocity
+    polytope is a parallelogram, flat in (vx, vy, vz), drawn as one face and its four sides."""
+    arm = {
+        "name": "two-joint arm", "object": {"position": [1.2, 0.9, 0]},
+        "limbs": [{"name": "A", "joints": [
+            {"name": "q1", "type": "revolute", "actuated": True, "theta": 0.3, "a": 1.0, "velocity_limit": 1},
+            {"name": "q2", "type": "revolute", "actuated": True, "theta": 0.9, "a": 0.8, "velocity_limit": 2},
+        ]}],
+        "contacts": [{"name": "c", "limb": "A", "type": "complete"}],
+    }
+    r = manipcli.analyze(arm)
+    fig = plot_mechanisms([r], ellipses=("kinematic",), scale=0.2, polytope=True)
+    (ax,) = fig.axes
+    fig.draw_without_rendering()
+    V, _ = json_polytope(r, "velocity")
+    assert len(V) == 4
+    assert len(by_gid(ax, "polytope:velocity").get_paths()) == 1
+    edges = np.column_stack(by_gid(ax, "polytope-edges:velocity").get_data_3d())
+    ends = edges[~np.isnan(edges).any(axis=1)]
+    assert len(ends) == 8  # four sides
+    expected = r.kinematics.object_point + 0.2 * V[:, :3]
+    assert_allclose(np.unique(np.round(ends, 9), axis=0), np.unique(np.round(expected, 9), axis=0), atol=1e-9)
+
+
+def test_unbounded_directions_of_a_grasp_are_dotted_lines():
+    """The frictionless two-finger grasp: the velocity polytope is a segment along vx, unbounded
+    along vy (the box slides) and wz (it spins); vy is drawn through p, wz projects to nothing
+    (the spin's vx of 5e-7 per rad/s, from p given to 6 digits, is not a direction of its own).
+    The force polytope is a segment along fx, bounded."""
+    r = manipcli.analyze(SPECS / "two_finger_limits.yaml")
+    fig = plot_mechanisms([r], ellipses=("kinematic", "active_force"), scale=0.5, polytope=True)
+    (ax,) = fig.axes
+    p = r.kinematics.object_point[:2]
+    for kind in ("velocity", "force"):
+        V, _ = json_polytope(r, kind)
+        seg = by_gid(ax, f"polytope:{kind}")
+        ends = np.column_stack(seg.get_data())
+        assert len(ends) == 2
+        assert_allclose(np.array(sorted(map(tuple, ends))), np.array(sorted(map(tuple, p + 0.5 * V[:, :2]))), atol=1e-12)
+    (line,) = gids(ax, "unbounded:velocity:")
+    xs, ys = line.get_data()
+    assert line.get_linestyle() != "-" and abs(xs[1] - xs[0]) <= 1e-9 * abs(ys[1] - ys[0])
+    assert_allclose(xs, p[0], atol=1e-12)
+    assert (min(ys), max(ys)) == pytest.approx(ax.get_ylim())  # across the panel
+    assert not gids(ax, "unbounded:force")
+    text = info_text(ax)
+    assert "velocity polytope: 2 vertices, 1-D volume 1.39, unbounded" in text
+    assert "force polytope: 2 vertices, 1-D volume 5.86" in text and "5.86, unbounded" not in text
+    assert "unbounded direction" in legend_texts(fig)
+
+
+def test_the_info_box_gives_each_polytopes_vertices_and_volume():
+    r = manipcli.analyze(LIMITS[2])
+    fig = plot_mechanisms([r], polytope=True)
+    text = info_text(fig.axes[0])
+    data = json.loads(r.to_json())
+    for kind in ("velocity", "force"):
+        poly = data[f"{kind}_polytope"]
+        line = f"{kind} polytope: {len(poly['vertices'])} vertices, {poly['dimension']}-D volume {poly['volume']:.3g}"
+        assert line in text
+    assert text.index("kinematic: λ") < text.index("velocity polytope") < text.index("force polytope")
+    assert "force polytope: 10 vertices, 2-D volume 136, unbounded" in text
+
+
+def test_nothing_is_drawn_without_limits_or_without_the_index():
+    """A file without limits draws no polytope and says nothing of one; an index not drawn draws
+    no polytope either; a file with limits beside one without draws its own only."""
+    bare = manipcli.analyze(FIVEBAR[0])
+    fig = plot_mechanisms([bare], polytope=True)
+    (ax,) = fig.axes
+    assert not gids(ax, "polytope") and not gids(ax, "unbounded")
+    assert not any("polytope" in t for t in legend_texts(fig)) and "polytope" not in info_text(ax)
+    assert legend_texts(fig) == legend_texts(plot_mechanisms([bare]))
+    limited = manipcli.analyze(LIMITS[0])
+    ax = plot_mechanisms([limited], ellipses=("passive_force",), polytope=True).axes[0]
+    assert not gids(ax, "polytope") and "polytope" not in info_text(ax)
+    ax = plot_mechanisms([limited], ellipses=("active_force",), polytope=True).axes[0]
+    assert gids(ax, "polytope:force") and not gids(ax, "polytope:velocity")
+    fig = plot_mechanisms([bare, limited], polytope=True)
+    assert not gids(fig.axes[0], "polytope") and len(gids(fig.axes[1], "polytope:")) == 2
+    assert not gids(plot_mechanisms([limited]).axes[0], "polytope")  # off by default
+
+
+def test_a_limit_missing_on_some_joints_is_said_not_drawn():
+    data = yaml.safe_load(LIMITS[0].read_text())
+    del data["limbs"][1]["joints"][0]["velocity_limit"]  # j5
+    ax = plot_mechanisms([manipcli.analyze(data)], polytope=True).axes[0]
+    assert not gids(ax, "polytope:velocity") and gids(ax, "polytope:force")
+    assert "velocity polytope: not drawn, no velocity_limit on j5" in info_text(ax)
+
+
+def test_an_empty_polytope_is_said_and_a_point_is_a_marker():
+    """Five-bar c with every rate in [0.5, 1] rad/s: no motion keeps all five within (the rates
+    are coupled), nothing is drawn and the info line says why. A one-joint arm holding the object
+    at its axis moves p not at all: its velocity polytope (a segment along wz) is a point at p."""
+    data = yaml.safe_load(LIMITS[2].read_text())
+    for limb in data["limbs"]:
+        for joint in limb["joints"]:
+            joint["velocity_limit"] = [0.5, 1]
+    ax = plot_mechanisms([manipcli.analyze(data)], polytope=True).axes[0]
+    assert not gids(ax, "polytope:velocity") and gids(ax, "polytope:force")
+    assert "velocity polytope: empty (the actuator limits cannot all hold)" in info_text(ax)
+    arm = {
+        "name": "one joint", "planar": True, "object": {"position": [0, 0]},
+        "limbs": [{"name": "A", "joints": [{"name": "q", "type": "revolute", "actuated": True, "a": 1.0,
+                                            "velocity_limit": 1}]}],
+        "contacts": [{"name": "c", "limb": "A", "type": "complete"}],
+    }
+    fig = plot_mechanisms([manipcli.analyze(arm)], polytope=True)
+    ax = fig.axes[0]
+    marker = by_gid(ax, "polytope:velocity")
+    assert_allclose(np.column_stack(marker.get_data()), [[0.0, 0.0]], atol=1e-12)
+    assert marker.get_marker() == "o" and marker.get_linestyle() == "None"
+    assert "velocity polytope ×1" in legend_texts(fig)
+
+
+def test_plot_polytope_option(tmp_path, runner):
+    with_p, without = tmp_path / "with.png", tmp_path / "without.png"
+    out = runner.invoke(app, ["plot", str(LIMITS[0]), "--polytope", "-o", str(with_p)])
+    assert out.exit_code == 0, out.output
+    assert_png(with_p, (675, 720))
+    out = runner.invoke(app, ["plot", str(LIMITS[0]), "--no-polytope", "-o", str(without)])
+    assert out.exit_code == 0, out.output
+    assert with_p.read_bytes() != without.read_bytes()
+    svg = tmp_path / "x.svg"
+    out = runner.invoke(app, ["plot", FIVEBAR[0], str(LIMITS[1]), "--polytope", "-o", str(svg)])
+    assert out.exit_code == 0 and not out.stderr, out.output
+    assert "--polytope" in runner.invoke(app, ["plot", "--help"]).output
+
