@@ -29,9 +29,12 @@ lint: $(STAMP)
 golden: $(STAMP)
 	$(PYTHON) -m manipcli.golden regenerate specs golden
 
-# Regenerate the pictures in docs/ with the tool itself (the README shows docs/fivebar_cases.png).
+# Regenerate the pictures in docs/ with the tool itself (the README shows docs/fivebar_cases.png,
+# docs/plots.md docs/fivebar_polytopes.png).
 docs: $(STAMP)
 	$(VENV)/bin/manip plot specs/fivebar_a.yaml specs/fivebar_b.yaml specs/fivebar_c.yaml -o docs/fivebar_cases.png
+	$(VENV)/bin/manip plot specs/fivebar_a_limits.yaml specs/fivebar_b_limits.yaml specs/fivebar_c_limits.yaml \
+		-e kinematic,active_force --polytope -o docs/fivebar_polytopes.png
 
 # Benchmarks: sweep throughput, cold start, growth with fingers, memory; writes docs/performance.md.
 bench: $(STAMP)

@@ -1327,3 +1327,9 @@ def test_plot_polytope_option(tmp_path, runner):
     assert out.exit_code == 0 and not out.stderr, out.output
     assert "--polytope" in runner.invoke(app, ["plot", "--help"]).output
 
+
+def test_the_polytope_picture_is_the_tools_output():
+    image = ROOT / "docs" / "fivebar_polytopes.png"
+    assert_png(image, (3 * 675, 720))
+    assert "docs/fivebar_polytopes.png" in (ROOT / "Makefile").read_text(encoding="utf-8")
+    assert "docs/fivebar_polytopes.png" in (ROOT / "docs" / "plots.md").read_text(encoding="utf-8")
