@@ -1022,11 +1022,14 @@ def parse_scales(values: list[str] | None) -> dict[str, float] | None:
 __all__ = [
     "DEFAULT_ELLIPSES",
     "PARTS",
+    "POLYTOPE_OF",
     "EllipseGeometry",
+    "PolytopeGeometry",
     "ellipse_geometry",
     "nice_scale",
     "parse_ellipses",
     "parse_scales",
     "plot_mechanisms",
+    "polytope_geometry",
     "projection",
 ]
