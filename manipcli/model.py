@@ -56,6 +56,17 @@ Matrix4 = Annotated[
 ]
 
 
+def _one_message(value: Any, handler: ValidatorFunctionWrapHandler, what: str, message: str) -> Any:
+    """``handler(value)``, or one message for a value of a union that no branch accepts, in place
+    of the errors of every branch: ``message``, or that the ``what`` must be finite."""
+    try:
+        return handler(value)
+    except ValidationError as exc:
+        if any(e["type"] == "finite_number" for e in exc.errors()):
+            raise ValueError(f"a {what} must be finite (no .nan or .inf)") from None
+        raise ValueError(message) from None
+
+
 class _Strict(BaseModel):
     model_config = ConfigDict(strict=True, extra="forbid", allow_inf_nan=False, frozen=True)
 
@@ -133,12 +144,7 @@ class Joint(_Strict):
     @classmethod
     def _one_limit_message(cls, value: Any, handler: ValidatorFunctionWrapHandler) -> Any:
         """One message for a bad limit, in place of the errors of both branches of the union."""
-        try:
-            return handler(value)
-        except ValidationError as exc:
-            if any(e["type"] == "finite_number" for e in exc.errors()):
-                raise ValueError("a limit must be finite (no .nan or .inf)") from None
-            raise ValueError("a limit is a positive number (the range [-v, v]) or a list [min, max]") from None
+        return _one_message(value, handler, "limit", "a limit is a positive number (the range [-v, v]) or a list [min, max]")
 
 
 class UrdfSource(_Strict):
@@ -231,17 +237,12 @@ class Weights(_Strict):
 
     @field_validator("Wu", "Wq", "Ww", "Wtau", mode="wrap")
     @classmethod
-    def _one_message(cls, value: Any, handler: ValidatorFunctionWrapHandler) -> Any:
+    def _one_weight_message(cls, value: Any, handler: ValidatorFunctionWrapHandler) -> Any:
         """One message for a bad weight, in place of the errors of every branch of the union."""
-        try:
-            return handler(value)
-        except ValidationError as exc:
-            if any(e["type"] == "finite_number" for e in exc.errors()):
-                raise ValueError("a weight must be finite (no .nan or .inf)") from None
-            raise ValueError(
-                "a weight is a positive number, a list of positive numbers (the diagonal) "
-                "or a square matrix (list of rows)"
-            ) from None
+        return _one_message(
+            value, handler, "weight",
+            "a weight is a positive number, a list of positive numbers (the diagonal) or a square matrix (list of rows)",
+        )
 
 
 class ObjectSpec(_Strict):
