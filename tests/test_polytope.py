@@ -399,3 +399,47 @@ def test_ellipsoids_bracket_the_polytopes(name, mech, kind):
         h_E, h_P = math.sqrt(max(c @ Mq @ c, 0.0)), polytope.support(P, c)
         assert h_E <= h_P * (1 + 1e-9) + 1e-12
         assert h_P <= math.sqrt(k) * h_E * (1 + 1e-9) + 1e-12
+
+
+def stored_limits(mech: M.Mech, key: str) -> tuple[np.ndarray, np.ndarray]:
+    """The limits ``key`` of the actuated joints of a file's data, in file order, in radians (a
+    revolute speed limit of a file in degrees is converted), read from the data directly."""
+    scale = M.angle_scale(mech)
+    lo, hi = [], []
+    for limb in mech["limbs"]:
+        for j in limb["joints"]:
+            if j.get("actuated"):
+                v = j[key]
+                a, b = (-v, v) if not isinstance(v, list) else v
+                unit = scale if key == "velocity_limit" and j["type"] == "revolute" else 1.0
+                lo.append(a * unit)
+                hi.append(b * unit)
+    return np.array(lo, dtype=float), np.array(hi, dtype=float)
+
+
+STORED = sorted(p for p in (M.SPECS.parent / "golden").glob("*.json") if "velocity_polytope" in p.read_text())
+
+
+@pytest.mark.parametrize("kind", ["velocity", "force"])
+@pytest.mark.parametrize("golden", STORED, ids=[p.stem for p in STORED])
+def test_every_stored_polytope_is_the_optimum_of_the_definitions_lp(golden, kind):
+    """The golden files' polytopes, read back as stored, against the linear program of the
+    definition on the constraint assembled from scratch (``mechanisms.reference_constraint``):
+    the support over the stored vertices in random directions orthogonal to the stored unbounded
+    ones, and unboundedness along those."""
+    import json
+
+    stored = json.loads(golden.read_text())[f"{kind}_polytope"]
+    mech = M.read_spec(M.SPECS / f"{golden.stem}.yaml")
+    lo, hi = stored_limits(mech, "velocity_limit" if kind == "velocity" else "torque_limit")
+    V, U = np.array(stored["vertices"]), np.array(stored["unbounded"]).reshape(-1, len(stored["task_labels"]))
+    rng = np.random.default_rng(sum(map(ord, golden.stem)))
+    scale = max(1.0, float(np.abs(V).max()))
+    for _ in range(4 if len(U) < V.shape[1] else 0):
+        c = rng.normal(size=V.shape[1])
+        c -= U.T @ (U @ c)
+        status, value = definition_lp(mech, kind, lo, hi, c)
+        assert status == 0
+        assert float((V @ c).max()) == pytest.approx(value, rel=1e-7, abs=1e-8 * scale)
+    for e in U:
+        assert definition_lp(mech, kind, lo, hi, e, presolve=False)[0] == 3
