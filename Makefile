@@ -34,7 +34,7 @@ golden: $(STAMP)
 docs: $(STAMP)
 	$(VENV)/bin/manip plot specs/fivebar_a.yaml specs/fivebar_b.yaml specs/fivebar_c.yaml -o docs/fivebar_cases.png
 	$(VENV)/bin/manip plot specs/fivebar_a_limits.yaml specs/fivebar_b_limits.yaml specs/fivebar_c_limits.yaml \
-		-e kinematic,active_force --polytope -o docs/fivebar_polytopes.png
+		-e kinematic,active_force --polytopes -o docs/fivebar_polytopes.png
 
 # Benchmarks: sweep throughput, cold start, growth with fingers, memory; writes docs/performance.md.
 bench: $(STAMP)

@@ -259,21 +259,28 @@ def matrices(source: Source) -> Assembly:
     return assemble(load(source).kinematics)
 
 
-def analyze(source: Source, *, tol: float = DEFAULT_TOL) -> Result:
+def analyze(source: Source, *, tol: float = DEFAULT_TOL, polytopes: bool = False) -> Result:
     """Analyse a mechanism (a path, a dict, a :class:`~manipcli.model.Mechanism`, or what
     :func:`load` or :meth:`Configuration.at` returned).
+
+    ``polytopes``: also the capacity polytopes of the actuator limits
+    (:attr:`~manipcli.result.Result.polytopes`, computed when first used); one that cannot
+    be computed is a :class:`~manipcli.result.NotComputed` with the reason, and a warning.
 
     Examples
     --------
     >>> r = analyze("specs/fivebar_a.yaml")
     >>> [round(float(v), 1) for v in r["kinematic"].eigenvalues]
     [13.4, 0.6]
+    >>> p = analyze("specs/fivebar_a_limits.yaml", polytopes=True).polytopes
+    >>> round(p["velocity_polytope"].volume, 2), len(p["force_polytope"].unbounded)
+    (11.34, 1)
     """
     loaded = load(source)
     mech = loaded.mechanism
     asm = assemble(loaded.kinematics)
     an = analyze_assembly(asm, mech.weight_matrices(), tol=tol)
-    return Result(mech, loaded.file, loaded.kinematics, asm, an, loaded.warnings)
+    return Result(mech, loaded.file, loaded.kinematics, asm, an, loaded.warnings, polytopes_asked=polytopes)
 
 
 # --- sweeps -------------------------------------------------------------------------------------
@@ -348,8 +355,9 @@ class SweepResult:
     mobility, statics : every dimension of ``manip analyze`` by name, as floats (NaN where not
         closed).
     indices : every index by name (:class:`IndexGrid`); ``result[name]`` is the same.
-    polytopes : the capacity polytopes whose limits every actuated joint has in the file, by
-        name (``velocity_polytope``, ``force_polytope``; :class:`PolytopeGrid`); empty without.
+    polytopes : with ``polytopes=True``, the capacity polytopes whose limits every actuated
+        joint has in the file, by name (``velocity_polytope``, ``force_polytope``;
+        :class:`PolytopeGrid`); else empty.
     warnings : the analysis's warnings by flat grid index, where there are some (and why a
         polytope could not be computed at a point).
     notes : what the closure found that a user should hear of (a grid out of reach).
@@ -388,7 +396,7 @@ class SweepResult:
 VarySpec: TypeAlias = Mapping[str, Sequence[float]] | Iterable[str]
 
 
-def sweep_grid(source: Source, vary: VarySpec, *, tol: float = DEFAULT_TOL) -> SweepResult:
+def sweep_grid(source: Source, vary: VarySpec, *, tol: float = DEFAULT_TOL, polytopes: bool = False) -> SweepResult:
     """Close and analyse a grid of joint values, as ``manip sweep`` does; the rows as arrays.
 
     Parameters
@@ -402,6 +410,8 @@ def sweep_grid(source: Source, vary: VarySpec, *, tol: float = DEFAULT_TOL) -> S
         as many joints as the mechanism has degrees of freedom, independent ones, at most
         1,000,000 points.
     tol : relative tolerance of the rank decisions.
+    polytopes : also measure the capacity polytopes of the actuator limits at every closed
+        point (:attr:`SweepResult.polytopes`); NaN, and a warning, where one cannot be computed.
 
     Returns
     -------
@@ -454,7 +464,7 @@ def sweep_grid(source: Source, vary: VarySpec, *, tol: float = DEFAULT_TOL) -> S
     loaded = load(source)
     specs = _vary_list(vary)
     check_grid(specs)
-    sw = Sweep(loaded, specs, tol=tol)
+    sw = Sweep(loaded, specs, tol=tol, polytopes=polytopes)
     st = sw.structure
     state, residual, status = sw.close()
     n, shape = sw.size, sw.shape

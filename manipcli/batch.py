@@ -6,7 +6,10 @@ index of :data:`~manipcli.analysis.INDEX_NAMES` the columns of a sweep's CSV
 (:func:`manipcli.sweep.columns`): ``INDEX.min``, ``.max``, ``.isotropy``, ``.volume`` (the
 statistics :data:`~manipcli.sweep.SUMMARY`, computed by the sweep's own function, so that both
 CSVs say the same of the same eigenvalues), ``.zero``, ``.infinite`` and ``.eigenvalues`` (the
-finite ones, descending, separated by ``;``). Numbers are written as the sweep writes them
+finite ones, descending, separated by ``;``); with the polytopes asked for (``--polytopes``),
+last, each polytope's measures as the sweep's CSV has them (``velocity_polytope.volume``,
+``.radius_translation``, ``.radius_rotation``, ``.unbounded``: :data:`~manipcli.sweep.POLYTOPE_MEASURES`),
+empty where it was not computed. Numbers are written as the sweep writes them
 (:func:`~manipcli.sweep.number_cells`: the shortest text that reads back the same double).
 
 Files of different kinds (planar or spatial, other joints, other contacts) share one header:
@@ -70,16 +73,38 @@ def row(result: Result) -> dict[str, str]:
     for name in INDEX_NAMES:
         for key, cell in index_cells(result[name]).items():
             out[f"{name}.{key}"] = cell
+    for name, poly in result.polytopes.items():
+        out.update({f"{name}.{key}": cell for key, cell in polytope_cells(poly).items()})
     return out
 
 
+def polytope_cells(poly: Any) -> dict[str, str]:
+    """The sweep's columns of one polytope (or of one not computed: empty), keyed by their name
+    after ``POLYTOPE.``, computed by the sweep's own formatter."""
+    import math
+
+    from .result import NotComputed
+    from .sweep import POLYTOPE_MEASURES, _polytope_cells
+
+    if isinstance(poly, NotComputed):
+        return dict.fromkeys(POLYTOPE_MEASURES, "")
+    radius = poly.inscribed_radius
+    M = np.array([[poly.volume, radius.get("translation", math.nan), radius.get("rotation", math.nan), len(poly.unbounded)]])
+    row = ",".join(next(iter(block)) for block in _polytope_cells(M))  # one row: a cell or more per block
+    return dict(zip(POLYTOPE_MEASURES, row.split(","), strict=True))
+
+
 def header(rows: list[dict[str, str]]) -> list[str]:
-    """Every column of ``rows``: the index columns last, the others in the order first met."""
-    from .sweep import SUMMARY
+    """Every column of ``rows``: the index columns, then the polytopes', last; the others in the
+    order first met."""
+    from .result import POLYTOPES
+    from .sweep import POLYTOPE_MEASURES, SUMMARY
 
     last = [f"{name}.{k}" for name in INDEX_NAMES for k in (*SUMMARY, *INDEX_COLUMNS)]
-    seen = dict.fromkeys(c for r in rows for c in r if c not in last)
-    return [*seen, *last]
+    polytopes = [f"{name}.{k}" for name in POLYTOPES for k in POLYTOPE_MEASURES]
+    present = [c for c in polytopes if any(c in r for r in rows)]
+    seen = dict.fromkeys(c for r in rows for c in r if c not in last and c not in polytopes)
+    return [*seen, *last, *present]
 
 
 def csv_text(results: list[Result]) -> str:

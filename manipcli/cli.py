@@ -84,20 +84,23 @@ def _write(text: str, output: Path | None) -> None:
         _fail(exc, str(output))
 
 
-def analyze_each(files: list[str], tol: float) -> "tuple[list[Result], bool]":
+def analyze_each(files: list[str], tol: float, polytopes: bool = False) -> "tuple[list[Result], bool]":
     """Analyse every file, reporting each one's problems and warnings on standard error: the
-    results of the valid files, and whether any failed."""
+    results of the valid files, and whether any failed. ``polytopes``: with the capacity
+    polytopes, computed here (:func:`_compute_polytopes`)."""
     from .api import analyze as run
 
     results = []
     failed = False
     for file in files:
         try:
-            result = run(file, tol=tol)
+            result = run(file, tol=tol, polytopes=polytopes)
         except ManipError as exc:
             report(exc, _shown(file))
             failed = True
             continue
+        if polytopes:
+            _compute_polytopes(result)
         _file_warnings(result.file_warnings)
         for message in result.warnings:
             _echo(f"{result.file}: warning: {message}", err=True)
@@ -113,10 +116,79 @@ def _file_warnings(warnings: "tuple[Problem, ...]") -> None:
         _echo(format_warning(w), err=True)
 
 
-def analyze_all(files: list[str], tol: float) -> "list[Result]":
+def _compute_polytopes(result: "Result") -> None:
+    """Compute the polytopes of ``result`` (:meth:`~manipcli.result.Result.computed_polytopes`)
+    in a thread of their own while this one waits, a tenth of a second at a time, so that
+    Ctrl-C and the stop signals act at once even while the geometry runs in C (qhull lets
+    go of the interpreter); the thread is a daemon, and ends with the process. On a terminal,
+    work that reports its progress and lasts over half a second shows a bar on standard error."""
+    import threading
+
+    failure: list[BaseException] = []
+    tell, bar = _polytope_progress()
+
+    def work() -> None:
+        try:
+            result.computed_polytopes(progress=tell)
+        except BaseException as exc:  # noqa: BLE001 - handed to the waiting thread
+            failure.append(exc)
+
+    worker = threading.Thread(target=work, name="polytopes", daemon=True)
+    with bar:
+        worker.start()
+        while worker.is_alive():
+            worker.join(0.1)
+    if failure:
+        raise failure[0]
+
+
+def _polytope_progress() -> "tuple[Callable[[str, int, int], None] | None, AbstractContextManager[Any]]":
+    """The progress callback ``(name, done, total)`` of polytope work and the context that shows
+    it: a rich bar on standard error when it is a terminal, drawn once the work has lasted half
+    a second; nothing (``None``) otherwise."""
+    import contextlib
+
+    if not sys.stderr.isatty():
+        return None, contextlib.nullcontext()
+    import time
+
+    from rich.console import Console
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    bar = Progress(
+        TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+        console=Console(stderr=True), transient=True,
+    )
+    tasks: dict[str, Any] = {}
+    start = time.monotonic()
+    shown: list[bool] = []
+
+    def tell(name: str, done: int, total: int) -> None:
+        if not shown:
+            if time.monotonic() - start < 0.5:
+                return
+            bar.start()
+            shown.append(True)
+        if name not in tasks:
+            tasks[name] = bar.add_task(name.replace("_", " "), total=max(total, 1))
+        bar.update(tasks[name], completed=done, total=max(total, 1))
+
+    @contextlib.contextmanager
+    def showing() -> Any:
+        try:
+            yield
+        finally:
+            if shown:
+                with contextlib.suppress(OSError, ValueError):
+                    bar.stop()
+
+    return tell, showing()
+
+
+def analyze_all(files: list[str], tol: float, polytopes: bool = False) -> "list[Result]":
     """Analyse every file as :func:`analyze_each` does; exit 1 (after all files) if any failed,
     so that nothing is written for a partial batch."""
-    results, failed = analyze_each(files, tol)
+    results, failed = analyze_each(files, tol, polytopes)
     if failed:
         raise typer.Exit(1)
     return results
@@ -157,6 +229,13 @@ OUTPUT = Annotated[
     Path | None,
     typer.Option("--output", "-o", metavar="OUT", help="Write to this file (atomically); - is standard output."),
 ]
+POLYTOPES = Annotated[
+    bool,
+    typer.Option(
+        "--polytopes",
+        help="Also the velocity and force polytopes of the actuator limits (velocity_limit, torque_limit).",
+    ),
+]
 
 
 @app.command(cls=Command)
@@ -182,6 +261,7 @@ def analyze(
             help="With the table: also the actuator rates and torques of each principal axis (implies --directions).",
         ),
     ] = False,
+    polytopes: POLYTOPES = False,
     output: OUTPUT = None,
 ) -> None:
     """Mobility dimensions and manipulability eigenvalues of each mechanism file.
@@ -191,7 +271,7 @@ def analyze(
     """
     _check_tol(tol)
     to_file = output is not None and str(output) != "-"
-    results, failed = analyze_each(files, tol)
+    results, failed = analyze_each(files, tol, polytopes)
     if failed and to_file:  # -o writes the whole batch or nothing
         raise typer.Exit(1)
     if results:
@@ -389,6 +469,10 @@ def sweep(
     plot_value: Annotated[
         str, typer.Option("--plot-value", metavar="COLUMN", help="Column to map with --plot.")
     ] = "kinematic.isotropy",
+    polytopes: Annotated[
+        bool,
+        typer.Option("--polytopes", help="Also measure the velocity and force polytopes of the actuator limits at every point."),
+    ] = False,
 ) -> None:
     """Analyse a grid of configurations: closes the chains at every point, then analyses it."""
     import contextlib
@@ -420,7 +504,7 @@ def sweep(
     _file_warnings(loaded.warnings)
     _check_varied(loaded.kinematics.structure.joint_names, vary, specs, shown)
     try:
-        sw = Sweep(loaded, specs, tol=tol)
+        sw = Sweep(loaded, specs, tol=tol, polytopes=polytopes)
     except VaryError as exc:  # the choice of joints does not fit the mechanism
         fail_usage("--vary", None, f"{exc} ({shown})")
     except ManipError as exc:
@@ -439,7 +523,7 @@ def sweep(
             # the rows are kept in a temporary file only when a map is drawn from them
             tee = stack.enter_context(tempfile.TemporaryFile("w+", encoding="utf-8")) if plot else None
             with progress, open_output(output) as out:
-                lines = sw.lines(kind, progress=advance, executor=executor, analysed=analysed)
+                lines = sw.watched(sw.lines(kind, progress=advance, executor=executor, analysed=analysed), kind)
                 encoding = output_encoding(to_file=output is not None and str(output) != "-")
                 for piece in sweep_text(format.value, sw, lines):
                     out.write(for_stream(piece, encoding, json=kind == "json"))
@@ -620,14 +704,17 @@ def plot(
     ] = True,
     info: Annotated[bool, typer.Option("--info/--no-info", help="Write the eigenvalues in each panel.")] = True,
     tol: Annotated[float, typer.Option(metavar="T", help="Relative tolerance of the rank decisions.")] = DEFAULT_TOL,
-    polytope: Annotated[
+    polytopes: Annotated[
         bool,
         typer.Option(
-            "--polytope/--no-polytope",
+            "--polytopes/--no-polytopes",
             help="Also draw the velocity and force polytopes of the actuator limits (velocity_limit, "
             "torque_limit) with the kinematic and active_force ellipses, on their scales.",
         ),
     ] = False,
+    polytope: Annotated[
+        bool | None, typer.Option("--polytope/--no-polytope", hidden=True, help="Deprecated: --polytopes.")
+    ] = None,
 ) -> None:
     """Draw planar or spatial mechanisms with their manipulability ellipses, side by side on shared scales."""
     from .figure import parse_size
@@ -638,11 +725,14 @@ def plot(
     names = _parsed(parse_ellipses, ellipse, "--ellipse")
     scales = _parsed(parse_scales, scale, "--scale")
     _check_tol(tol)
+    if polytope is not None:  # the spelling of an earlier version
+        say(f"{PROG} plot: warning: --{'' if polytope else 'no-'}polytope is deprecated: use --{'' if polytope else 'no-'}polytopes")
+        polytopes = polytope
     _need_matplotlib("plot")
     from .figure import save_figure
     from .picture import plot_mechanisms
 
-    results = analyze_all(files, tol)
+    results = analyze_all(files, tol, polytopes)
     if part is Part.rotation:
         planar = [r.file for r in results if r.mechanism.planar]
         if planar:
@@ -655,7 +745,7 @@ def plot(
     try:
         fig = plot_mechanisms(
             results, ellipses=names, scale=scales, part=part.value, labels=labels, semi_axes=axes, info=info,
-            size=figsize, polytope=polytope,
+            size=figsize, polytope=polytopes,
         )
         save_figure(fig, output, dpi=dpi)
     except FileError as exc:

@@ -617,15 +617,17 @@ def check(
     A ``tol`` chosen for the re-run is not a difference of the result: the keys of
     :data:`RUN_TOLERANCE` are then compared by presence only (the ranks, eigenvalues and scale
     it decides are compared as ever).
-    Principal directions are compared when the stored result has them.
+    Principal directions are compared when the stored result has them, and the capacity
+    polytopes are computed when it has one of their keys (:data:`~manipcli.result.POLYTOPES`).
     """
     from .analysis import DEFAULT_TOL
     from .api import analyze
+    from .result import POLYTOPES
 
     stored = read_stored(golden)
     stored_tol = stored.get("rank", {}).get("tol")
     use_tol = tol if tol is not None else float(stored_tol) if stored_tol is not None else DEFAULT_TOL
-    result = analyze(file, tol=use_tol)
+    result = analyze(file, tol=use_tol, polytopes=any(name in stored for name in POLYTOPES))
     with_directions = any(isinstance(v, dict) and "directions" in v for v in stored.values())
     ignore = RUN_TOLERANCE if tol is not None else ()
     diffs = compare(stored, result.to_dict(with_directions), rtol=rtol, atol=atol, ignore=ignore)
@@ -633,15 +635,19 @@ def check(
 
 
 def regenerate(specs: Path, golden: Path) -> list[Path]:
-    """Analyse every ``specs/*.yaml`` and write ``golden/<stem>.json``; returns the files written."""
-    from .api import analyze
+    """Analyse every ``specs/*.yaml`` and write ``golden/<stem>.json``; returns the files written.
+    The capacity polytopes are part of the result of a file that gives an actuator limit
+    (``velocity_limit`` or ``torque_limit``, its own or its URDF's), as ``--polytopes`` would
+    give them, and not of the others."""
+    from .api import analyze, load
     from .output import write_output
-    from .result import dumps
+    from .result import dumps, has_limits
 
     golden.mkdir(parents=True, exist_ok=True)
     written = []
     for spec in sorted(specs.glob("*.yaml")):
-        result = analyze(spec)
+        loaded = load(spec)
+        result = analyze(loaded, polytopes=has_limits(loaded.mechanism))
         target = golden / f"{spec.stem}.json"
         write_output(dumps(result.to_dict()) + "\n", target)
         written.append(target)

@@ -308,11 +308,11 @@ def _resolve_scales(
 @dataclass(frozen=True)
 class _Shape:
     """The polytope drawn with an index in one panel: the polytope and its drawn projection, or
-    (``geometry`` None) the actuated joints that lack the limit it needs."""
+    (``geometry`` None) why it was not computed."""
 
     polytope: Polytope | None
     geometry: PolytopeGeometry | None
-    missing: list[str]
+    reason: str = ""
 
     @property
     def reach(self) -> float:
@@ -323,18 +323,23 @@ class _Shape:
 
 def _polytopes(r: Result, names: Sequence[str], P: np.ndarray) -> dict[str, _Shape]:
     """The polytopes of a result to draw, by the drawn index they go with (:data:`POLYTOPE_OF`):
-    those its file's limits give, and, for a kind of limit given to some actuated joints only,
-    the joints that lack it (a file with no limit of a kind draws nothing of it)."""
+    those its file's limits give, and why the others were not computed (a kind of limit the
+    file does not give at all draws nothing, and says nothing)."""
+    from .result import NotComputed, polytope_limits
+
     out = {}
+    given = polytope_limits(r.mechanism)
+    polytopes = r.with_polytopes().polytopes
     for nm in names:
         if nm not in POLYTOPE_OF:
             continue
-        poly = r.polytopes[f"{POLYTOPE_OF[nm]}_polytope"]
-        if isinstance(poly, list):
-            if poly:
-                out[nm] = _Shape(None, None, poly)
+        name = f"{POLYTOPE_OF[nm]}_polytope"
+        poly = polytopes[name]
+        if isinstance(poly, NotComputed):
+            if given[name] != []:  # some limits of the kind, or a failure
+                out[nm] = _Shape(None, None, poly.reason)
         else:
-            out[nm] = _Shape(poly, polytope_geometry(poly, P), [])
+            out[nm] = _Shape(poly, polytope_geometry(poly, P))
     return out
 
 
@@ -390,8 +395,7 @@ def _polytope_line(kind: str, sh: _Shape) -> str:
     """The info line of a polytope: its vertices and measure (those of the polytope in its task
     space, not of the drawn projection), or why it is not drawn."""
     if sh.polytope is None:
-        limit = {"velocity": "velocity_limit", "force": "torque_limit"}[kind]
-        return f"{kind} polytope: not drawn, no {limit} on {', '.join(sh.missing)}"
+        return f"{kind} polytope: not drawn: {sh.reason}"
     poly, pg = sh.polytope, sh.geometry
     if poly.dimension < 0:
         return f"{kind} polytope: empty (the actuator limits cannot all hold)"

@@ -467,17 +467,15 @@ def rank_lines(result: Result, glyphs: Glyphs = UNICODE) -> list[str]:
 
 def polytope_lines(result: Result, glyphs: Glyphs = UNICODE) -> list[str]:
     """The capacity polytopes in words: vertices, dimension, volume, the largest ball about 0
-    inside and the unbounded directions; or which actuated joints lack the limit one needs.
-    Nothing for a file without actuator limits."""
+    inside and the unbounded directions; or why one was not computed (which actuated joints
+    lack the limit it needs, a refusal, a failure). Nothing when they are not asked for."""
+    from .result import NotComputed
+
     lines = []
     for name, poly in result.polytopes.items():
         what = name.replace("_", " ")
-        if isinstance(poly, list):
-            if poly:
-                key = "velocity_limit" if name == "velocity_polytope" else "torque_limit"
-                joints = ", ".join(repr(n) for n in poly)
-                lines.append(f"{what}: not computed: the actuated joint{'s' if len(poly) > 1 else ''} {joints} "
-                             f"{'have' if len(poly) > 1 else 'has'} no {key}")
+        if isinstance(poly, NotComputed):
+            lines.append(f"{what}: not computed: {poly.reason}")
             continue
         size = {0: "point", 1: "length", 2: "area"}.get(poly.dimension, "volume")
         radius = ", ".join(f"{k} {'∞' if math.isinf(v) else f'{v:.4g}'}" for k, v in poly.inscribed_radius.items())

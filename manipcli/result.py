@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 import functools
+import inspect
 import math
 import sys
-from dataclasses import dataclass
+from collections.abc import Callable
+from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -13,7 +15,7 @@ import orjson
 
 from .analysis import DEFAULT_TOL, INDEX_NAMES, Analysis, Index, Layout
 from .assembly import Assembly
-from .errors import Problem
+from .errors import ManipError, Problem
 from .kinematics import Kinematics
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -57,11 +59,60 @@ def actuator_limits(mech: Mechanism, key: str) -> tuple[np.ndarray, np.ndarray] 
     return missing if missing else (np.array(lo), np.array(hi))
 
 
+@dataclass(frozen=True)
+class NotComputed:
+    """A capacity polytope that was asked for and not computed, and why, in one line: the
+    limits it needs are missing, its work was refused as too large, or its geometry failed.
+    The rest of the result stands; the JSON holds ``{"not_computed": reason}`` under its key."""
+
+    reason: str
+    #: whether it is also a warning: not where the file gives no limit of its kind at all
+    warn: bool = True
+
+
+def missing_limits_reason(key: str, missing: list[str]) -> str:
+    """Why a polytope needing the limit ``key`` is not computed: the actuated joints ``missing``
+    lack it (none listed: no joint of the file has it)."""
+    if not missing:
+        return f"no actuated joint has a {key}"
+    joints = ", ".join(repr(n) for n in missing)
+    many = len(missing) > 1
+    return f"the actuated joint{'s' if many else ''} {joints} {'have' if many else 'has'} no {key}"
+
+
+def not_computed_reason(exc: BaseException) -> str:
+    """One line that says why the computation of a polytope raised ``exc``: the message of the
+    package's own errors (a refusal, :class:`~manipcli.polytope.PolytopeNotComputed`, says its
+    estimate and the limit), and for anything else what failed in words, never the dump of
+    qhull (scipy's ``QhullError``, raised on degenerate input)."""
+    if isinstance(exc, ManipError):
+        text = str(exc).strip().splitlines()
+        return text[0] if text else type(exc).__name__
+    if isinstance(exc, MemoryError):
+        return "its computation ran out of memory"
+    if type(exc).__name__ == "QhullError":
+        return "the convex hull of its vertices failed (qhull refused the degenerate input)"
+    first = (str(exc).strip().splitlines() or [""])[0]
+    first = first if len(first) <= 120 else first[:117] + "..."
+    return f"its computation failed ({type(exc).__name__}{': ' + first if first else ''})"
+
+
+def _takes_progress(build: Callable[..., Any]) -> bool:
+    """Whether a polytope function accepts the keyword ``progress``."""
+    try:
+        return "progress" in inspect.signature(build).parameters
+    except (TypeError, ValueError):  # pragma: no cover - a builtin without a signature
+        return False
+
+
+PolytopeProgress = Callable[[str, int, int], None]
+"""A progress report of polytope work: ``(polytope name, done, total)``."""
+
+
 def polytope_limits(mech: Mechanism) -> dict[str, tuple[np.ndarray, np.ndarray] | list[str]]:
     """For each capacity polytope of :data:`POLYTOPES`, the limits it is computed with
     (:func:`actuator_limits`) when every actuated joint has the one it needs; else the actuated
-    joints that lack it (empty: the file gives no limit of that kind, and the polytope is not
-    asked for)."""
+    joints that lack it (empty: the file gives no limit of that kind)."""
     out: dict[str, tuple[np.ndarray, np.ndarray] | list[str]] = {}
     for name, key in POLYTOPES.items():
         limits = actuator_limits(mech, key)
@@ -71,12 +122,22 @@ def polytope_limits(mech: Mechanism) -> dict[str, tuple[np.ndarray, np.ndarray] 
     return out
 
 
+def has_limits(mech: Mechanism) -> bool:
+    """Whether some joint of the mechanism has an actuator limit (``velocity_limit`` or
+    ``torque_limit``)."""
+    return any(getattr(j, key) is not None for _, _, j in mech.joints for key in POLYTOPES.values())
+
+
 @dataclass(frozen=True)
 class Result:
     """One analysed mechanism. ``to_dict()`` is exactly the JSON of ``manip analyze``.
 
     ``file_warnings`` are the file's own (:attr:`~manipcli.loader.Loaded.warnings`, located in
-    it); :attr:`warnings` are the analysis's. The JSON's ``warnings`` lists both, the file's first.
+    it); :attr:`warnings` are the analysis's (and those of the polytopes not computed). The
+    JSON's ``warnings`` lists both, the file's first.
+
+    ``polytopes_asked``: whether the capacity polytopes are part of the result
+    (:attr:`polytopes`); they are computed when first used.
     """
 
     mechanism: Mechanism
@@ -85,6 +146,7 @@ class Result:
     assembly: Assembly
     analysis: Analysis
     file_warnings: tuple[Problem, ...] = ()
+    polytopes_asked: bool = False
 
     @property
     def name(self) -> str:
@@ -104,25 +166,57 @@ class Result:
 
     @property
     def warnings(self) -> list[str]:
-        return self.analysis.warnings
+        """The analysis's warnings, then one for each polytope asked for and not computed (but
+        for the file's lack of any limit of its kind, which its key says)."""
+        return list(self.analysis.warnings) + [
+            f"{name}: not computed: {poly.reason}"
+            for name, poly in self.polytopes.items()
+            if isinstance(poly, NotComputed) and poly.warn
+        ]
 
     def __getitem__(self, name: str) -> Index:
         return self.analysis.indices[name]
 
     @functools.cached_property
-    def polytopes(self) -> dict[str, Polytope | list[str]]:
-        """Each capacity polytope (:mod:`manipcli.polytope`) the file's limits allow, or the
-        actuated joints that lack the limit it needs (empty: the file gives no limit of that
-        kind, and the polytope is not asked for)."""
-        from .polytope import force_polytope, velocity_polytope
+    def polytopes(self) -> dict[str, Polytope | NotComputed]:
+        """Each capacity polytope (:mod:`manipcli.polytope`), or why it was not computed
+        (:class:`NotComputed`), when they are asked for (:attr:`polytopes_asked`); else empty.
+        See :meth:`computed_polytopes`."""
+        return self._compute_polytopes(None)
 
-        out: dict[str, Polytope | list[str]] = {}
+    def computed_polytopes(self, progress: PolytopeProgress | None = None) -> dict[str, Polytope | NotComputed]:
+        """:attr:`polytopes`, computed now if they are not yet, telling ``progress`` (``(name,
+        done, total)``) how the work goes where the polytope functions report it."""
+        if "polytopes" not in self.__dict__:
+            self.__dict__["polytopes"] = self._compute_polytopes(progress)
+        return self.polytopes
+
+    def with_polytopes(self, asked: bool = True) -> Result:
+        """This result with the capacity polytopes asked for (or not); the analysis is shared."""
+        return self if asked == self.polytopes_asked else replace(self, polytopes_asked=asked)
+
+    def _compute_polytopes(self, progress: PolytopeProgress | None) -> dict[str, Polytope | NotComputed]:
+        """The polytopes of the file's limits. Whatever goes wrong in the computation of one
+        (an error of its geometry, a refusal of its work, memory) makes it :class:`NotComputed`
+        with the reason, and nothing else of the result changes; an interruption (Ctrl-C, a
+        stop signal) is not caught."""
+        if not self.polytopes_asked:
+            return {}
+        from . import polytope
+
+        out: dict[str, Polytope | NotComputed] = {}
         for name, limits in polytope_limits(self.mechanism).items():
             if isinstance(limits, list):
-                out[name] = limits
-            else:
-                build = velocity_polytope if name == "velocity_polytope" else force_polytope
-                out[name] = build(self.assembly, *limits, tol=self.analysis.tol)
+                out[name] = NotComputed(missing_limits_reason(POLYTOPES[name], limits), warn=bool(limits))
+                continue
+            build = polytope.velocity_polytope if name == "velocity_polytope" else polytope.force_polytope
+            extra: dict[str, Any] = {}
+            if progress is not None and _takes_progress(build):
+                extra["progress"] = functools.partial(progress, name)
+            try:
+                out[name] = build(self.assembly, *limits, tol=self.analysis.tol, **extra)
+            except Exception as exc:  # noqa: BLE001 - the analysis never depends on a polytope
+                out[name] = NotComputed(not_computed_reason(exc))
         return out
 
     def to_dict(self, directions: bool = False) -> dict[str, Any]:
@@ -148,7 +242,9 @@ class Result:
         for name in INDEX_NAMES:
             out[name] = index_dict(an.indices[name], asm, name, directions)
         for name, poly in self.polytopes.items():
-            if not isinstance(poly, list):
+            if isinstance(poly, NotComputed):
+                out[name] = {"not_computed": poly.reason}
+            else:
                 labels = asm.twist_labels if name == "velocity_polytope" else asm.wrench_labels
                 out[name] = polytope_dict(poly, labels)
         out["rank"] = {
@@ -168,7 +264,7 @@ class Result:
                 for d in an.decisions
             ],
         }
-        out["warnings"] = [f"{w.dotted}: {w.message}" for w in self.file_warnings] + list(an.warnings)
+        out["warnings"] = [f"{w.dotted}: {w.message}" for w in self.file_warnings] + self.warnings
         return sanitize(out)
 
     def to_json(self, directions: bool = False, indent: int | None = 2) -> str:
@@ -183,7 +279,7 @@ def polytope_dict(poly: Polytope, labels: list[str]) -> dict[str, Any]:
         cleaned = [clean(r) for r in rows]
         return sorted(cleaned, key=lambda r: [round(x, 9) for x in r])
 
-    return {
+    out: dict[str, Any] = {
         "task_labels": list(labels),
         "dimension": poly.dimension,
         "vertices": in_order(poly.vertices),
@@ -193,6 +289,14 @@ def polytope_dict(poly: Polytope, labels: list[str]) -> dict[str, Any]:
         "volume": float(poly.volume),
         "notes": list(poly.notes),
     }
+    # how it was computed, where the polytope says: exact, or within a distance bound
+    if hasattr(poly, "approximation"):
+        approximation = getattr(poly, "approximation")
+        out["exact"] = approximation is None
+        out["approximation"] = None if approximation is None else float(approximation)
+    if hasattr(poly, "method"):
+        out["method"] = str(getattr(poly, "method"))
+    return out
 
 
 def canonical_basis(U: np.ndarray) -> np.ndarray:

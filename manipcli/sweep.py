@@ -49,7 +49,7 @@ from .errors import AnalysisError
 from .kinematics import Structure
 from .loader import Loaded
 from .model import WeightMatrices
-from .result import POLYTOPES, polytope_limits
+from .result import POLYTOPES, missing_limits_reason, not_computed_reason, polytope_limits
 
 SWEEP_FORMAT = "manipcli.sweep/2"
 """The format of a sweep's JSON; 2: the statistics take every eigenvalue (``inf`` where one is
@@ -172,11 +172,13 @@ class Sweep:
         tol: float = DEFAULT_TOL,
         chunk: int | None = None,
         independence_tol: float = 1e-8,
+        polytopes: bool = False,
     ):
         """``chunk``: points per chunk (default :attr:`chunk_points`, or
-        :attr:`polytope_chunk_points` where the file's limits give polytopes);
+        :attr:`polytope_chunk_points` where the rows carry polytopes);
         ``independence_tol``: the varied joints' rows of the motions at the file's
-        configuration (an orthonormal basis) must have singular values above it."""
+        configuration (an orthonormal basis) must have singular values above it;
+        ``polytopes``: measure the capacity polytopes of the file's limits at every point."""
         try:
             check_grid(vary)
         except ValueError as exc:
@@ -188,18 +190,14 @@ class Sweep:
         self.notes: list[str] = []
         self.tol = tol
         #: The actuator limits ``(lower, upper)`` of each capacity polytope that every row
-        #: carries: those whose limit every actuated joint has (as :attr:`Result.polytopes`).
+        #: carries, when they are asked for: those whose limit every actuated joint has (as
+        #: :attr:`Result.polytopes`).
         self.limits: dict[str, tuple[np.ndarray, np.ndarray]] = {}
-        for name, limits in polytope_limits(self.mech).items():
+        for name, limits in polytope_limits(self.mech).items() if polytopes else ():
             if not isinstance(limits, list):
                 self.limits[name] = limits
-            elif limits:  # some limits of the kind given, not all: say which are missing
-                joints = ", ".join(repr(n) for n in limits)
-                self.notes.append(
-                    f"the actuated joint{'s' if len(limits) > 1 else ''} {joints} "
-                    f"{'have' if len(limits) > 1 else 'has'} no {POLYTOPES[name]}: the rows have no "
-                    f"{name} columns"
-                )
+            else:  # the limits of the kind missing on some joints, or on all: say so
+                self.notes.append(f"{missing_limits_reason(POLYTOPES[name], limits)}: the rows have no {name} columns")
         if chunk is None:
             chunk = self.polytope_chunk_points if self.limits else self.chunk_points
         self.chunk = chunk
@@ -603,7 +601,40 @@ class Sweep:
         """The measures of the capacity polytopes of :attr:`limits` at closed configurations
         (:func:`polytope_measures`)."""
         J_a, J_p, G, offset = self.constraint_of(Q, P)
-        return polytope_measures(self.layout, self.limits, J_a, J_p, G, P - offset, P, tol=self.tol)
+        return measured_polytopes(self.layout, self.limits, J_a, J_p, G, P - offset, P, tol=self.tol)
+
+    def watched(self, lines: Iterable[str], kind: str) -> Iterator[str]:
+        """The rows ``lines`` of :meth:`lines` (``csv`` or ``json``), passed on as they are;
+        where they carry polytopes, the closed points at which one was not computed (empty
+        cells) are counted, and :attr:`notes` then says so, once per polytope."""
+        if not self.limits:
+            yield from lines
+            return
+        names = list(self.limits)
+        missed: dict[str, list[Any]] = {name: [0, None, ""] for name in names}  # count, first point, its reason
+        cols = columns(row_format(self))
+        status, volume = cols.index("status"), {name: cols.index(f"{name}.volume") for name in names}
+        for line in lines:
+            yield line
+            if kind == "csv":
+                cells = line.split(",")
+                if cells[status] == STATUS_OK:
+                    for name in names:
+                        if cells[volume[name]] == "":
+                            _count(missed[name], int(cells[0]), "")
+            elif '"warnings"' in line:
+                row = orjson.loads(line)
+                for said in row.get("warnings", []):
+                    for name in names:
+                        if said.startswith(f"{name}: not computed: "):
+                            _count(missed[name], row["point"], said.removeprefix(f"{name}: not computed: "))
+        for name, (count, first, reason) in missed.items():
+            if count:
+                why = f": {reason}" if reason else "; the rows of --format jsonl say why"
+                self.notes.append(
+                    f"{name} not computed at {count} closed point{'s' if count > 1 else ''}, its cells left "
+                    f"empty (the first, point {first}{why})"
+                )
 
     def _chunks(
         self, progress: Callable[[int], None] | None, executor: Any = None
@@ -1123,7 +1154,7 @@ def analyse_and_format(
         J_a, J_p, G, offset = constraint_at(structure, Q, P)
         stacked = analyze_stack(J_a, J_p, G, layout, weights, offset=offset, tol=tol, directions=False)
         if limits:
-            measures = polytope_measures(layout, limits, J_a, J_p, G, P - offset, P, tol=tol)
+            measures = measured_polytopes(layout, limits, J_a, J_p, G, P - offset, P, tol=tol)
     return chunk_lines(kind, fmt, rows, stacked, measures)
 
 
@@ -1237,6 +1268,49 @@ def polytope_measures(
                     len(poly.unbounded),
                 )
     return PolytopeMeasures(values, notes)
+
+
+def measured_polytopes(
+    layout: Layout,
+    limits: dict[str, tuple[np.ndarray, np.ndarray]],
+    J_a: np.ndarray,
+    J_p: np.ndarray,
+    G: np.ndarray,
+    centre: np.ndarray,
+    P: np.ndarray,
+    *,
+    tol: float = DEFAULT_TOL,
+) -> PolytopeMeasures:
+    """:func:`polytope_measures` of a stack, whatever goes wrong at one of its points: where
+    their computation raises (an error of the geometry, memory), the stack is measured again a
+    point and a polytope at a time, and a polytope that still raises there has no measures
+    (NaN) and a note saying why (:func:`~manipcli.result.not_computed_reason`), so that no
+    point's polytope stops a sweep. An interruption (Ctrl-C, a stop signal) is not caught."""
+    try:
+        return polytope_measures(layout, limits, J_a, J_p, G, centre, P, tol=tol)
+    except Exception:  # noqa: BLE001 - found out point by point below
+        pass
+    b = J_a.shape[0]
+    values = {name: np.full((b, len(POLYTOPE_MEASURES)), np.nan) for name in limits}
+    notes: list[list[str]] = [[] for _ in range(b)]
+    for i in range(b):
+        one = slice(i, i + 1)
+        for name, limit in limits.items():
+            try:
+                got = polytope_measures(layout, {name: limit}, J_a[one], J_p[one], G[one], centre[one], P[one], tol=tol)
+            except Exception as exc:  # noqa: BLE001 - the rest of the row stands
+                notes[i].append(f"{name}: not computed: {not_computed_reason(exc)}")
+                continue
+            values[name][i] = got.values[name][0]
+            notes[i] += got.notes[0]
+    return PolytopeMeasures(values, notes)
+
+
+def _count(missed: list[Any], point: int, reason: str) -> None:
+    """Count a point at which a polytope was not computed (:meth:`Sweep.watched`)."""
+    if not missed[0]:
+        missed[1], missed[2] = point, reason
+    missed[0] += 1
 
 
 def header_dict(sweep: Sweep) -> dict[str, Any]:

@@ -672,3 +672,44 @@ def test_manip_errors_only(tmp_path):
         path = write(tmp_path, content.encode("latin-1") if content == "\xff" else content)
         with pytest.raises(ManipError):
             read_stored(path)
+
+
+# --- the capacity polytopes: recomputed when the stored result holds them ----------------------
+
+
+def test_check_recomputes_the_polytopes_only_when_the_stored_result_has_them(tmp_path, monkeypatch):
+    """A stored result with polytopes is checked with them (a changed vertex is a difference);
+    the same file's result stored without them is checked without computing any."""
+    spec = "specs/fivebar_a_limits.yaml"
+    stored = json.loads((GOLDEN / "fivebar_a_limits.json").read_text(encoding="utf-8"))
+    assert "velocity_polytope" in stored and "force_polytope" in stored
+    assert check(GOLDEN / "fivebar_a_limits.json", spec=spec).exit_code == 0
+    moved = copy.deepcopy(stored)
+    moved["velocity_polytope"]["vertices"][0][0] += 0.01
+    out = check(write(tmp_path, json.dumps(moved), "moved.json"), spec=spec)
+    assert out.exit_code == 1 and "velocity_polytope.vertices[0][0]" in out.stdout
+    bare = {k: v for k, v in stored.items() if k not in ("velocity_polytope", "force_polytope")}
+    import manipcli.polytope
+
+    def never(*args, **kwargs):
+        raise AssertionError("a polytope computed that the stored result does not hold")
+
+    monkeypatch.setattr(manipcli.polytope, "velocity_polytope", never)
+    monkeypatch.setattr(manipcli.polytope, "force_polytope", never)
+    out = check(write(tmp_path, json.dumps(bare), "bare.json"), spec=spec)
+    assert out.exit_code == 0 and "matches" in out.stdout, out.output
+
+
+def test_a_stored_not_computed_polytope_is_checked_as_one(tmp_path):
+    """A stored ``{"not_computed": ...}`` (a limit missing on j5) is what the re-run gives; the
+    same result stored with another reason differs at that key."""
+    text = (SPECS / "fivebar_a_limits.yaml").read_text(encoding="utf-8").replace("a: 1.362410, velocity_limit: 1,", "a: 1.362410,")
+    spec = write(tmp_path, text, "m.yaml")
+    out = CliRunner().invoke(app, ["analyze", str(spec), "--polytopes", "--format", "json"])
+    assert out.exit_code == 0, out.output
+    data = json.loads(out.stdout)
+    assert data["velocity_polytope"] == {"not_computed": "the actuated joint 'j5' has no velocity_limit"}
+    assert check(write(tmp_path, out.stdout), spec=str(spec)).exit_code == 0
+    data["velocity_polytope"]["not_computed"] = "something else"
+    out = check(write(tmp_path, json.dumps(data)), spec=str(spec))
+    assert out.exit_code == 1 and "velocity_polytope.not_computed" in out.stdout

@@ -9,6 +9,7 @@ import pytest
 
 import manipcli
 from manipcli.golden import DEFAULT_ATOL, DEFAULT_RTOL, compare, is_result
+from manipcli.result import POLYTOPES, has_limits
 
 from conftest import GOLDEN, SPECS
 
@@ -23,11 +24,31 @@ def test_every_spec_has_a_golden_file_and_back():
 
 @pytest.mark.parametrize("spec", SPEC_FILES, ids=lambda p: p.stem)
 def test_analysis_agrees_with_stored_result(spec):
+    """As ``manip check`` compares: with the polytopes where the stored result has them. Those
+    that have them are the files that give an actuator limit (the rule of ``make golden``)."""
     stored = json.loads((GOLDEN / f"{spec.stem}.json").read_text())
     assert is_result(stored)
-    now = manipcli.analyze(spec).to_dict()
+    with_polytopes = any(name in stored for name in POLYTOPES)
+    assert with_polytopes == has_limits(manipcli.load(spec).mechanism)
+    now = manipcli.analyze(spec, polytopes=with_polytopes).to_dict()
     diffs = compare(stored, now, rtol=DEFAULT_RTOL, atol=DEFAULT_ATOL)
     assert not diffs, "\n".join(d.format() for d in diffs)
+
+
+def test_regenerate_writes_the_polytopes_of_the_files_with_limits(tmp_path):
+    """``make golden`` on two examples, with and without limits: the stored results have the
+    polytopes where the file gives limits, and they are the stored ones."""
+    from manipcli.golden import regenerate
+
+    specs = tmp_path / "specs"
+    specs.mkdir()
+    for stem in ("fivebar_a", "fivebar_a_limits"):
+        (specs / f"{stem}.yaml").write_text((SPECS / f"{stem}.yaml").read_text())
+    regenerate(specs, tmp_path / "golden")
+    bare, limits = (json.loads((tmp_path / "golden" / f"{s}.json").read_text()) for s in ("fivebar_a", "fivebar_a_limits"))
+    assert not any(name in bare for name in POLYTOPES) and all(name in limits for name in POLYTOPES)
+    stored = json.loads((GOLDEN / "fivebar_a_limits.json").read_text())
+    assert compare(stored, limits) == []
 
 
 def test_compare_finds_a_perturbed_number_a_missing_key_and_a_changed_count():

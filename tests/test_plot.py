@@ -1041,7 +1041,7 @@ KIND_OF = {"kinematic": "velocity", "active_force": "force"}
 
 def json_polytope(r, kind: str) -> tuple[np.ndarray, np.ndarray]:
     """The vertices and unbounded directions of a polytope as ``manip analyze --format json`` writes them."""
-    data = json.loads(r.to_json())[f"{kind}_polytope"]
+    data = json.loads(r.with_polytopes().to_json())[f"{kind}_polytope"]
     d = len(data["task_labels"])
     return np.array(data["vertices"], dtype=float).reshape(-1, d), np.array(data["unbounded"], dtype=float).reshape(-1, d)
 
@@ -1250,7 +1250,7 @@ def test_unbounded_directions_of_a_grasp_are_dotted_lines():
 
 
 def test_the_info_box_gives_each_polytopes_vertices_and_volume():
-    r = manipcli.analyze(LIMITS[2])
+    r = manipcli.analyze(LIMITS[2], polytopes=True)
     fig = plot_mechanisms([r], polytope=True)
     text = info_text(fig.axes[0])
     data = json.loads(r.to_json())
@@ -1286,7 +1286,7 @@ def test_a_limit_missing_on_some_joints_is_said_not_drawn():
     del data["limbs"][1]["joints"][0]["velocity_limit"]  # j5
     ax = plot_mechanisms([manipcli.analyze(data)], polytope=True).axes[0]
     assert not gids(ax, "polytope:velocity") and gids(ax, "polytope:force")
-    assert "velocity polytope: not drawn, no velocity_limit on j5" in info_text(ax)
+    assert "velocity polytope: not drawn: the actuated joint 'j5' has no velocity_limit" in info_text(ax)
 
 
 def test_an_empty_polytope_is_said_and_a_point_is_a_marker():
@@ -1316,16 +1316,27 @@ def test_an_empty_polytope_is_said_and_a_point_is_a_marker():
 
 def test_plot_polytope_option(tmp_path, runner):
     with_p, without = tmp_path / "with.png", tmp_path / "without.png"
-    out = runner.invoke(app, ["plot", str(LIMITS[0]), "--polytope", "-o", str(with_p)])
+    out = runner.invoke(app, ["plot", str(LIMITS[0]), "--polytopes", "-o", str(with_p)])
     assert out.exit_code == 0, out.output
     assert_png(with_p, (675, 720))
-    out = runner.invoke(app, ["plot", str(LIMITS[0]), "--no-polytope", "-o", str(without)])
+    out = runner.invoke(app, ["plot", str(LIMITS[0]), "--no-polytopes", "-o", str(without)])
     assert out.exit_code == 0, out.output
     assert with_p.read_bytes() != without.read_bytes()
     svg = tmp_path / "x.svg"
-    out = runner.invoke(app, ["plot", FIVEBAR[0], str(LIMITS[1]), "--polytope", "-o", str(svg)])
+    out = runner.invoke(app, ["plot", FIVEBAR[0], str(LIMITS[1]), "--polytopes", "-o", str(svg)])
     assert out.exit_code == 0 and not out.stderr, out.output
-    assert "--polytope" in runner.invoke(app, ["plot", "--help"]).output
+    shown = runner.invoke(app, ["plot", "--help"]).output
+    assert "--polytopes" in shown and "--polytope " not in shown and "--no-polytope " not in shown
+
+
+def test_the_old_spelling_of_the_option_still_draws_and_says_it_is_deprecated(tmp_path, runner):
+    """``--polytope`` (an earlier version's) is a hidden alias of ``--polytopes``."""
+    old, new = tmp_path / "old.png", tmp_path / "new.png"
+    out = runner.invoke(app, ["plot", str(LIMITS[0]), "--polytope", "-o", str(old)])
+    assert out.exit_code == 0, out.output
+    assert "warning: --polytope is deprecated: use --polytopes" in out.stderr
+    assert runner.invoke(app, ["plot", str(LIMITS[0]), "--polytopes", "-o", str(new)]).exit_code == 0
+    assert old.read_bytes() == new.read_bytes()
 
 
 def test_the_polytope_picture_is_the_tools_output():

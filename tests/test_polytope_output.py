@@ -37,8 +37,30 @@ def test_a_file_without_limits_has_no_polytope():
     assert "polytope" not in render_tables(r, 80)
 
 
+def test_the_polytopes_are_computed_only_when_asked(monkeypatch):
+    """Without ``polytopes=True`` a file with limits has no polytope key or line, and no
+    polytope function is called; with it, both are there."""
+    import manipcli.polytope
+
+    def never(*args, **kwargs):
+        raise AssertionError("a polytope computed without being asked for")
+
+    with monkeypatch.context() as m:
+        m.setattr(manipcli.polytope, "velocity_polytope", never)
+        m.setattr(manipcli.polytope, "force_polytope", never)
+        r = manipcli.analyze(FIVEBAR)
+        out = r.to_dict()
+        assert r.polytopes == {} and not r.polytopes_asked
+        assert "velocity_polytope" not in out and "force_polytope" not in out and out["warnings"] == []
+        assert "polytope" not in render_tables(r, 80)
+    asked = manipcli.analyze(FIVEBAR, polytopes=True)
+    assert set(asked.polytopes) == {"velocity_polytope", "force_polytope"}
+    assert {k: v for k, v in asked.to_dict().items() if "polytope" not in k} == out  # the rest unchanged
+    assert r.with_polytopes().to_dict() == asked.to_dict()
+
+
 def test_the_json_holds_the_polytopes_of_the_limits():
-    r = manipcli.analyze(FIVEBAR)
+    r = manipcli.analyze(FIVEBAR, polytopes=True)
     out = r.to_dict()
     asm = r.assembly
     by_hand = velocity_polytope(asm, [-1.0, -1.0], [1.0, 1.0])  # j1, j5: velocity_limit 1
@@ -55,9 +77,12 @@ def test_the_json_holds_the_polytopes_of_the_limits():
 def test_a_missing_limit_leaves_its_polytope_out_and_says_which_joint():
     mech = data(FIVEBAR)
     del mech["limbs"][1]["joints"][0]["velocity_limit"]  # j5
-    r = manipcli.analyze(mech)
-    assert "velocity_polytope" not in r.to_dict() and "force_polytope" in r.to_dict()
-    assert "velocity polytope: not computed: the actuated joint 'j5' has no velocity_limit" in render_tables(r, None)
+    r = manipcli.analyze(mech, polytopes=True)
+    why = "the actuated joint 'j5' has no velocity_limit"
+    assert r.to_dict()["velocity_polytope"] == {"not_computed": why} and "vertices" in r.to_dict()["force_polytope"]
+    assert f"velocity polytope: not computed: {why}" in render_tables(r, None)
+    assert r.to_dict()["warnings"] == [f"velocity_polytope: not computed: {why}"]
+    assert "velocity_polytope" not in manipcli.analyze(mech).to_dict()  # not asked: not said
 
 
 def test_limits_in_a_file_in_degrees_are_degrees_per_second():
@@ -73,7 +98,7 @@ def test_limits_in_a_file_in_degrees_are_degrees_per_second():
                 if key in j:
                     j[key] = math.radians(j[key])
             j["velocity_limit"] = math.radians(j["velocity_limit"])
-    a, b = manipcli.analyze(deg).to_dict(), manipcli.analyze(rad).to_dict()
+    a, b = manipcli.analyze(deg, polytopes=True).to_dict(), manipcli.analyze(rad, polytopes=True).to_dict()
     for key in ("velocity_polytope", "force_polytope"):
         assert_allclose(np.array(a[key]["vertices"]), np.array(b[key]["vertices"]), atol=1e-12)
         for part, value in a[key]["inscribed_radius"].items():
@@ -82,13 +107,13 @@ def test_limits_in_a_file_in_degrees_are_degrees_per_second():
 
 
 def test_an_infinite_radius_is_null_in_the_json_and_infinite_in_the_table():
-    r = manipcli.analyze(TWO_FINGER)
+    r = manipcli.analyze(TWO_FINGER, polytopes=True)
     assert r.to_dict()["velocity_polytope"]["inscribed_radius"]["rotation"] is None
     assert "rotation ∞" in render_tables(r, None)
 
 
 def test_the_json_is_the_same_whatever_order_or_basis_the_geometry_gives():
-    poly = manipcli.analyze(SPECS / "stewart_limits.yaml").polytopes["velocity_polytope"]
+    poly = manipcli.analyze(SPECS / "stewart_limits.yaml", polytopes=True).polytopes["velocity_polytope"]
     rng = np.random.default_rng(1)
     shuffled = type(poly)(**{**poly.__dict__, "vertices": poly.vertices[rng.permutation(len(poly.vertices))],
                              "halfspaces": poly.halfspaces[rng.permutation(len(poly.halfspaces))]})
@@ -101,10 +126,23 @@ def test_the_json_is_the_same_whatever_order_or_basis_the_geometry_gives():
 
 
 def test_the_table_and_the_command_line():
-    out = subprocess.run([sys.executable, "-m", "manipcli", "analyze", str(FIVEBAR)], capture_output=True, text=True)
+    out = subprocess.run([sys.executable, "-m", "manipcli", "analyze", str(FIVEBAR), "--polytopes"], capture_output=True, text=True)
     assert out.returncode == 0, out.stderr
     assert "velocity polytope: 4 vertices, 2-dimensional, area 11.34" in " ".join(out.stdout.split())
     assert "force polytope: 4 vertices, 2-dimensional, area 5.643" in " ".join(out.stdout.split())
+    plain = subprocess.run([sys.executable, "-m", "manipcli", "analyze", str(FIVEBAR)], capture_output=True, text=True)
+    assert plain.returncode == 0 and "polytope" not in plain.stdout and plain.stderr == ""
+    assert plain.stdout.splitlines()[:20] == out.stdout.splitlines()[:20]  # the tables before the polytopes
+
+
+def test_a_file_without_limits_asked_for_polytopes_says_why_they_are_not_there():
+    out = subprocess.run([sys.executable, "-m", "manipcli", "analyze", str(SPECS / "fivebar_a.yaml"), "--polytopes", "-f", "json"],
+                         capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    data = json.loads(out.stdout)
+    assert data["velocity_polytope"] == {"not_computed": "no actuated joint has a velocity_limit"}
+    assert data["force_polytope"] == {"not_computed": "no actuated joint has a torque_limit"}
+    assert "warning: force_polytope: not computed: no actuated joint has a torque_limit" in out.stderr
 
 
 @pytest.mark.parametrize(

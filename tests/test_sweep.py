@@ -607,8 +607,8 @@ def test_statistic_cells_and_json_values():
     assert cells(np.array([[0.5, 2.0, 0.5, 1.0], [0.25, 2.0, 0.35, 0.7]])) == ["0.5,2.0,0.5,1.0", "0.25,2.0,0.35,0.7"]
 
 
-def _sweep_rows(path, vary: list[str], fmt: str = "csv") -> list[dict]:
-    args = ["sweep", str(path)] + [a for v in vary for a in ("--vary", v)] + ["--format", fmt]
+def _sweep_rows(path, vary: list[str], fmt: str = "csv", *extra: str) -> list[dict]:
+    args = ["sweep", str(path)] + [a for v in vary for a in ("--vary", v)] + ["--format", fmt, *extra]
     out = CliRunner().invoke(app, args)
     assert out.exit_code == 0, out.output
     if fmt == "csv":
@@ -762,8 +762,8 @@ def test_rows_carry_the_measures_of_the_capacity_polytopes():
     as the row gives it, so that ``at`` only places the object), to 1e-9; the row that did
     not close has them empty (no keys in JSON)."""
     L = manipcli.load(LIMITS)
-    rows = _sweep_rows(LIMITS, POLY_VARY)
-    objs = _sweep_rows(LIMITS, POLY_VARY, "jsonl")
+    rows = _sweep_rows(LIMITS, POLY_VARY, "csv", "--polytopes")
+    objs = _sweep_rows(LIMITS, POLY_VARY, "jsonl", "--polytopes")
     assert list(rows[0])[-8:] == POLY_COLUMNS and list(rows[0])[:-8] == FIVEBAR_HEADER.split(",")
     names = L.kinematics.structure.joint_names
     closed = 0
@@ -774,7 +774,7 @@ def test_rows_carry_the_measures_of_the_capacity_polytopes():
             assert "velocity_polytope" not in obj and "force_polytope" not in obj
             continue
         closed += 1
-        ref = manipcli.analyze(L.at([float(row[n]) for n in names]))
+        ref = manipcli.analyze(L.at([float(row[n]) for n in names]), polytopes=True)
         for name in ("velocity_polytope", "force_polytope"):
             want = _measures(ref.polytopes[name])
             got = [float(row[f"{name}.{k}"]) for k in MEASURES]
@@ -791,12 +791,16 @@ def test_rows_carry_the_measures_of_the_capacity_polytopes():
 def test_a_sweep_without_limits_is_as_it_was():
     """fivebar_a.yaml gives no actuator limit: its sweep has the header it had before the
     polytopes (fixed above) and no polytope key in its JSON rows; and its rows are, byte for
-    byte, those of the same five-bar with limits without their last eight cells."""
+    byte, those of the same five-bar with limits and ``--polytopes`` without their last eight
+    cells, and those of that five-bar without ``--polytopes``."""
     args = [a for v in POLY_VARY for a in ("--vary", v)]
     for fmt in ("csv", "jsonl"):
         plain = CliRunner().invoke(app, ["sweep", str(FIVEBAR), *args, "-f", fmt])
-        limited = CliRunner().invoke(app, ["sweep", str(LIMITS), *args, "-f", fmt])
-        assert plain.exit_code == limited.exit_code == 0, plain.output + limited.output
+        limited = CliRunner().invoke(app, ["sweep", str(LIMITS), *args, "-f", fmt, "--polytopes"])
+        not_asked = CliRunner().invoke(app, ["sweep", str(LIMITS), *args, "-f", fmt])
+        assert plain.exit_code == limited.exit_code == not_asked.exit_code == 0, plain.output + limited.output
+        assert not_asked.stdout.replace("fivebar-a-limits", "fivebar-a").replace("fivebar_a_limits", "fivebar_a") == plain.stdout
+        assert not_asked.stderr == ""
         if fmt == "csv":
             assert plain.stdout.splitlines()[0] == FIVEBAR_HEADER
             assert plain.stdout.splitlines() == [",".join(line.split(",")[:-8]) for line in limited.stdout.splitlines()]
@@ -807,6 +811,7 @@ def test_a_sweep_without_limits_is_as_it_was():
                 with_limits.pop("velocity_polytope", None), with_limits.pop("force_polytope", None)
                 assert json.loads(a) == with_limits
     assert manipcli.sweep_grid(FIVEBAR, POLY_VARY).polytopes == {}
+    assert manipcli.sweep_grid(LIMITS, POLY_VARY).polytopes == {}  # not asked for
 
 
 def test_the_polytopes_are_measured_in_the_workers_with_jobs():
@@ -816,15 +821,15 @@ def test_the_polytopes_are_measured_in_the_workers_with_jobs():
 
     L = manipcli.load(LIMITS)
     vary = [Vary.parse(v) for v in POLY_VARY]
-    one = list(Sweep(L, vary, chunk=4).lines("csv"))
+    one = list(Sweep(L, vary, chunk=4, polytopes=True).lines("csv"))
     pool = start_workers(2)
     try:
-        two = list(Sweep(L, vary, chunk=4).lines("csv", executor=pool))
+        two = list(Sweep(L, vary, chunk=4, polytopes=True).lines("csv", executor=pool))
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
     assert two == one and len(one) == 25
     assert sum(line.split(",")[-1] == "1" for line in one) == 24  # the force polytope's unbounded count
-    args = ["sweep", str(LIMITS), *(a for v in POLY_VARY for a in ("--vary", v)), "-f", "jsonl"]
+    args = ["sweep", str(LIMITS), *(a for v in POLY_VARY for a in ("--vary", v)), "-f", "jsonl", "--polytopes"]
     runs = [CliRunner().invoke(app, [*args, "--jobs", jobs]) for jobs in ("1", "2")]
     assert runs[0].exit_code == runs[1].exit_code == 0, runs[0].output + runs[1].output
     assert runs[0].stdout == runs[1].stdout and '"force_polytope"' in runs[0].stdout
@@ -854,13 +859,13 @@ def test_an_unbounded_rotation_gives_an_infinite_radius(tmp_path):
     path.write_text(PINNED_ARM)
     L = manipcli.load(path)
     vary = ["j1=0.3:0.5:2", "j2=0.5:0.9:3"]
-    rows = _sweep_rows(path, vary)
-    objs = _sweep_rows(path, vary, "jsonl")
+    rows = _sweep_rows(path, vary, "csv", "--polytopes")
+    objs = _sweep_rows(path, vary, "jsonl", "--polytopes")
     assert [r["status"] for r in rows] == ["ok"] * 6
     for row, obj in zip(rows, objs, strict=True):
         assert row["velocity_polytope.radius_rotation"] == "inf" and row["velocity_polytope.unbounded"] == "1"
         assert obj["velocity_polytope"]["radius_rotation"] == "inf"
-        ref = manipcli.analyze(L.at([float(row["j1"]), float(row["j2"])]))
+        ref = manipcli.analyze(L.at([float(row["j1"]), float(row["j2"])]), polytopes=True)
         for name in ("velocity_polytope", "force_polytope"):
             got = [float(row[f"{name}.{k}"]) for k in MEASURES]
             assert_allclose(got, _measures(ref.polytopes[name]), rtol=1e-9, atol=1e-9)
@@ -870,23 +875,24 @@ def test_an_unbounded_rotation_gives_an_infinite_radius(tmp_path):
 def test_limits_on_some_actuated_joints_only_give_no_columns_and_a_warning(tmp_path):
     """As ``Result.polytopes``: a polytope needs its limit on every actuated joint. Velocity
     limits on j1 only: no polytope columns, and a warning names j5; the torque limits, given on
-    no joint, are not asked for and go unmentioned."""
+    no joint, are said to be given by none."""
     text = LIMITS.read_text().replace(", torque_limit: 2}", "}").replace("a: 1.362410, velocity_limit: 1}", "a: 1.362410}")
     assert text.count("velocity_limit: 1}") == 1 and "torque_limit: 2}" not in text
     path = tmp_path / "partial.yaml"
     path.write_text(text)
-    out = CliRunner().invoke(app, ["sweep", str(path), "--vary", "j1=0.5:0.6:2"])
+    out = CliRunner().invoke(app, ["sweep", str(path), "--vary", "j1=0.5:0.6:2", "--polytopes"])
     assert out.exit_code == 0, out.output
     assert out.stdout.splitlines()[0] == FIVEBAR_HEADER
     assert "warning: the actuated joint 'j5' has no velocity_limit: the rows have no velocity_polytope columns" in out.stderr
-    assert "torque_limit" not in out.stderr
+    assert "warning: no actuated joint has a torque_limit: the rows have no force_polytope columns" in out.stderr
+    assert CliRunner().invoke(app, ["sweep", str(path), "--vary", "j1=0.5:0.6:2"]).stderr == ""  # not asked: not said
 
 
 def test_sweep_grid_carries_the_polytope_measures():
     """``manipcli.sweep_grid``: each polytope's measures as arrays of the grid's shape, the
     numbers of the CSV rows, NaN where a point did not close."""
-    s = manipcli.sweep_grid(LIMITS, POLY_VARY)
-    rows = _sweep_rows(LIMITS, POLY_VARY)
+    s = manipcli.sweep_grid(LIMITS, POLY_VARY, polytopes=True)
+    rows = _sweep_rows(LIMITS, POLY_VARY, "csv", "--polytopes")
     assert set(s.polytopes) == {"velocity_polytope", "force_polytope"}
     for name, grid in s.polytopes.items():
         for k in MEASURES:
@@ -905,10 +911,10 @@ def test_a_polytope_that_cannot_be_computed_leaves_its_cells_empty(monkeypatch):
 
     monkeypatch.setattr(manipcli.polytope, "force_polytope", failing)
     vary = ["j1=0.5:0.6:2"]
-    (row, _) = _sweep_rows(LIMITS, vary)
+    (row, _) = _sweep_rows(LIMITS, vary, "csv", "--polytopes")
     assert row["status"] == "ok" and [row[f"force_polytope.{k}"] for k in MEASURES] == [""] * 4
     assert float(row["velocity_polytope.volume"]) > 0
-    obj = _sweep_rows(LIMITS, vary, "jsonl")[0]
+    obj = _sweep_rows(LIMITS, vary, "jsonl", "--polytopes")[0]
     assert obj["force_polytope"] == dict.fromkeys(MEASURES)
     assert obj["warnings"] == ["force_polytope: not computed: the polytope's linear program failed: for the test"]
 
@@ -917,7 +923,7 @@ def test_a_plot_of_a_json_sweep_reads_the_polytope_columns(tmp_path):
     """``manip plot-sweep`` reads a polytope column from JSON lines as from CSV."""
     from manipcli.sweepmap import read_sweep
 
-    args = ["sweep", str(LIMITS), *(a for v in POLY_VARY for a in ("--vary", v))]
+    args = ["sweep", str(LIMITS), *(a for v in POLY_VARY for a in ("--vary", v)), "--polytopes"]
     for fmt in ("csv", "jsonl"):
         assert CliRunner().invoke(app, [*args, "-f", fmt, "-o", str(tmp_path / f"s.{fmt}")]).exit_code == 0
     from_csv, from_json = read_sweep(tmp_path / "s.csv"), read_sweep(tmp_path / "s.jsonl")
@@ -926,3 +932,72 @@ def test_a_plot_of_a_json_sweep_reads_the_polytope_columns(tmp_path):
         assert [_cell_value(a[c]) for c in POLY_COLUMNS] == pytest.approx(
             [np.nan if b[c] is None else float(b[c]) for c in POLY_COLUMNS], nan_ok=True, rel=0, abs=0
         )
+
+
+def _failing_at(monkeypatch, name: str, where: list[float] | None, exc: BaseException) -> None:
+    """Make ``manipcli.polytope.<name>`` raise ``exc`` where the reference point of the
+    mechanism is ``where`` (x, y; None: everywhere), and compute the polytope elsewhere."""
+    import manipcli.polytope
+
+    real = getattr(manipcli.polytope, name)
+
+    def flaky(asm, *args, **kwargs):
+        if where is None or np.allclose(asm.reference_point[:2], where, atol=1e-9):
+            raise exc
+        return real(asm, *args, **kwargs)
+
+    monkeypatch.setattr(manipcli.polytope, name, flaky)
+
+
+def test_a_point_whose_polytope_raises_anything_gets_empty_cells_and_the_sweep_goes_on(monkeypatch):
+    """qhull's own error (not an error of the package) at the third point of a sweep, as the
+    issue found on two Panda arms: that point's velocity cells are empty, its force cells and
+    every other point's are those of a sweep without the failure, the command exits 0, and a
+    warning says where, with no qhull message; the JSON row says why."""
+    from scipy.spatial import QhullError
+
+    vary = ["j1=0.5:0.7:5"]
+    want = _sweep_rows(LIMITS, vary, "csv", "--polytopes")
+    third = [float(want[2]["object.x"]), float(want[2]["object.y"])]
+    with monkeypatch.context() as m:
+        _failing_at(m, "velocity_polytope", third, QhullError("QH6271 qhull precision error: a dump of 90 lines"))
+        out = CliRunner().invoke(app, ["sweep", str(LIMITS), "--vary", vary[0], "--polytopes"])
+    assert out.exit_code == 0, out.output
+    rows = list(csv.DictReader(io.StringIO(out.stdout)))
+    assert len(rows) == 5 and all(r["status"] == "ok" for r in rows)
+    for i, (row, good) in enumerate(zip(rows, want, strict=True)):
+        if i == 2:
+            assert [row[f"velocity_polytope.{k}"] for k in MEASURES] == [""] * 4
+            assert {k: v for k, v in row.items() if not k.startswith("velocity_polytope.")} == {
+                k: v for k, v in good.items() if not k.startswith("velocity_polytope.")}
+        else:
+            assert row == good
+    assert "velocity_polytope not computed at 1 closed point, its cells left empty (the first, point 2" in out.stderr
+    assert "QH6271" not in out.output and "bug" not in out.output
+    with monkeypatch.context() as m:
+        _failing_at(m, "velocity_polytope", third, QhullError("QH6271 qhull precision error"))
+        objs = _sweep_rows(LIMITS, vary, "jsonl", "--polytopes")
+    reason = "velocity_polytope: not computed: the convex hull of its vertices failed (qhull refused the degenerate input)"
+    assert objs[2]["warnings"] == [reason] and objs[2]["velocity_polytope"] == dict.fromkeys(MEASURES)
+    assert all("warnings" not in o for k, o in enumerate(objs) if k != 2)
+    with monkeypatch.context() as m:
+        _failing_at(m, "velocity_polytope", third, QhullError("QH6271"))
+        s = manipcli.sweep_grid(LIMITS, vary, polytopes=True)
+    assert s.warnings == {2: [reason]} and np.isnan(s.polytopes["velocity_polytope"].volume[2])
+    assert not np.isnan(s.polytopes["force_polytope"].volume).any()
+
+
+def test_a_refused_polytope_at_a_point_is_said_with_its_reason(monkeypatch):
+    """A polytope refused (``PolytopeNotComputed``, an error of the package) at every point:
+    its cells are empty everywhere, the warning gives the refusal's own words."""
+    import manipcli.polytope
+    from manipcli.errors import AnalysisError
+
+    refused = getattr(manipcli.polytope, "PolytopeNotComputed", AnalysisError)
+    _failing_at(monkeypatch, "force_polytope", None, refused("the work estimate 1e12 exceeds the limit 1e8"))
+    out = CliRunner().invoke(app, ["sweep", str(LIMITS), "--vary", "j1=0.5:0.7:3", "--polytopes", "-f", "jsonl"])
+    assert out.exit_code == 0, out.output
+    objs = [json.loads(line) for line in out.stdout.splitlines()]
+    assert all(o["warnings"] == ["force_polytope: not computed: the work estimate 1e12 exceeds the limit 1e8"] for o in objs)
+    assert ("force_polytope not computed at 3 closed points, its cells left empty (the first, point 0: "
+            "the work estimate 1e12 exceeds the limit 1e8)") in out.stderr
