@@ -16,6 +16,7 @@ from pydantic import (
     Field,
     ValidationError,
     ValidatorFunctionWrapHandler,
+    WrapValidator,
     field_validator,
 )
 
@@ -154,6 +155,19 @@ class UrdfSource(_Strict):
     base_link: str = Field(min_length=1, description="the link at the limb's base (placed by `base`)")
     tip_link: str = Field(min_length=1, description="the last link of the limb")
     prefix: str = Field("", description="put in front of the joint names (two limbs from one file)")
+    limits: bool = Field(
+        True,
+        description="false: the URDF's <limit> values (position, velocity, effort) are not read; "
+        "the limb's velocity_limit and torque_limit may still give some",
+    )
+
+
+def _limit_value(value: Any, handler: ValidatorFunctionWrapHandler) -> Any:
+    """One message for a bad limit of a limb's ``velocity_limit``/``torque_limit`` map."""
+    return _one_message(value, handler, "limit", "a limit is a positive number (the range [-v, v]) or a list [min, max]")
+
+
+LimitByJoint = dict[str, Annotated[Limit, WrapValidator(_limit_value)]]
 
 
 class Limb(_Strict):
@@ -175,6 +189,16 @@ class Limb(_Strict):
     )
     passive: list[str] | None = Field(
         None, description="with urdf: the URDF's joints that are passive (default: every moving joint actuated)"
+    )
+    velocity_limit: LimitByJoint | None = Field(
+        None,
+        description="with urdf: actuator speed limits by the URDF's joint names, in place of the URDF's "
+        "(file units): a positive number or [min, max]",
+    )
+    torque_limit: LimitByJoint | None = Field(
+        None,
+        description="with urdf: actuator torque (force) limits by the URDF's joint names, in place of "
+        "the URDF's effort: a positive number or [min, max]",
     )
 
     @property

@@ -3,7 +3,9 @@
 A limb with ``urdf: {file, base_link, tip_link}`` takes the chain of joints of the URDF file
 from ``base_link`` to ``tip_link`` (:func:`manipcli.urdf.read_chain`); ``q`` gives joint values
 by the URDF's names (missing: 0) and ``passive`` the joints that are passive (every other moving
-joint is actuated; mimic joints are neither). The limb then reads as if written by hand in the
+joint is actuated; mimic joints are neither). The URDF's ``<limit>`` values are kept on the
+joints unless ``urdf.limits`` is false; ``velocity_limit`` and ``torque_limit``, maps by the
+URDF's names, set a joint's limit in place of the URDF's. The limb then reads as if written by hand in the
 ``convention: urdf`` form (with ``base_link`` naming link 0), and every check and the analysis
 treat it so: the loaded model holds it in that form, which loads again without the URDF file. Problems of the YAML
 keys are located in the mechanism file; problems in the URDF name its file, element and attribute.
@@ -11,6 +13,7 @@ keys are located in the mechanism file; problems in the URDF name its file, elem
 
 from __future__ import annotations
 
+import difflib
 import os
 import pathlib
 from typing import Any
@@ -38,12 +41,18 @@ def expand(mech: Mechanism, file: str, known: Known) -> tuple[Mechanism, list[Pr
             unread.append(("limbs", i, "joints"))
             continue
         # the limb as if written by hand: self-contained, so that its model loads again anywhere
-        written = {k: v for k, v in limb.model_dump(exclude_unset=True).items() if k not in ("urdf", "q", "passive")}
+        written = {k: v for k, v in limb.model_dump(exclude_unset=True).items() if k not in _URDF_LIMB_KEYS}
         written.update(convention="urdf", base_link=limb.urdf.base_link, joints=joints)
         limbs.append(Limb.model_validate(written))
     if not any(lb.urdf for lb in mech.limbs) and not unread:
         return mech, problems, unread
     return mech.model_copy(update={"limbs": limbs}), problems, unread
+
+
+_URDF_LIMB_KEYS = ("urdf", "q", "passive", "velocity_limit", "torque_limit")
+"""The keys of a limb read from a URDF file that the limb written by hand does not have."""
+
+_LIMIT_KEYS = ("velocity_limit", "torque_limit")
 
 
 def _limb(mech: Mechanism, i: int, limb: Limb, file: str, known: Known) -> tuple[list[Problem], list[dict[str, Any]] | None]:
@@ -53,7 +62,7 @@ def _limb(mech: Mechanism, i: int, limb: Limb, file: str, known: Known) -> tuple
     if limb.urdf is None:  # (a rejected `urdf` is no reason to say that q and passive need one)
         return [
             Problem((*path, key), f"`{key}` goes with `urdf` (it names joints of a limb read from a URDF file)")
-            for key in ("q", "passive")
+            for key in _URDF_LIMB_KEYS[1:]
             if key in given and known.value((*path, "urdf"))
         ], None
     problems = [
@@ -86,13 +95,31 @@ def _limb(mech: Mechanism, i: int, limb: Limb, file: str, known: Known) -> tuple
             problems.append(Problem((*path, "passive", k), _not_a_mover(name, own, listed)))
         else:
             own[name]["actuated"] = False
+    if not source.limits:  # the URDF's <limit> values are not read
+        for j in joints:
+            for key in ("position_limit", *_LIMIT_KEYS):
+                j.pop(key, None)
+    for key in _LIMIT_KEYS:
+        for name, value in (getattr(limb, key) or {}).items():
+            where = (*path, key, name)
+            if not known.value(where):  # rejected (its message is Pydantic's)
+                continue
+            if name not in movers:
+                problems.append(Problem(where, _not_a_mover(name, own, listed, guess=difflib.get_close_matches(name, movers, n=1))))
+            elif isinstance(value, list) and not value[0] < value[1]:
+                problems.append(Problem(where, f"[{value[0]:g}, {value[1]:g}]: the first must be less than the second"))
+            elif not isinstance(value, list) and value <= 0:
+                problems.append(Problem(where, f"{value:g}: a limit must be positive (or [min, max])"))
+            else:
+                own[name][key] = value
     return problems, joints
 
 
-def _not_a_mover(name: str, own: dict[str, Any], listed: str) -> str:
-    """Why ``name`` cannot take a value or be passive: not a joint of the chain, a fixed joint,
-    or a mimic joint."""
+def _not_a_mover(name: str, own: dict[str, Any], listed: str, guess: list[str] | None = None) -> str:
+    """Why ``name`` cannot take a value, a limit or be passive: not a joint of the chain (with
+    the name ``guess`` holds, if any, as a suggestion), a fixed joint, or a mimic joint."""
     if name not in own:
-        return f"the limb's chain has no joint {name!r} (its moving joints: {listed})"
+        hint = f"; did you mean {guess[0]!r}?" if guess else ""
+        return f"the limb's chain has no joint {name!r}{hint} (its moving joints: {listed})"
     kind = "a fixed joint" if own[name]["type"] == "fixed" else f"a mimic joint (it follows {own[name]['mimic']['joint']!r})"
     return f"{name!r} is {kind}: it has no value of its own and is neither actuated nor passive (moving joints: {listed})"
