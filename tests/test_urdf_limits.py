@@ -183,3 +183,36 @@ def test_the_panda_with_its_limits_dropped_and_one_set(here):
     assert yaml.safe_load(text)["limbs"][0]["urdf"]["limits"] is False
     with pytest.raises(InputError):
         manipcli.load_text(text.replace("limits: false", "limits: 0"))
+
+
+def _doc_limb(page: str) -> dict:
+    """The limb of the YAML example with ``limits: false`` in ``docs/<page>``."""
+    import re
+
+    from conftest import ROOT
+
+    text = (ROOT / "docs" / page).read_text(encoding="utf-8")
+    (block,) = [b for b in re.findall(r"```yaml\n(.*?)```", text, flags=re.S) if "limits: false" in b]
+    data = yaml.safe_load(block)
+    limbs = data["limbs"] if isinstance(data, dict) else data
+    return limbs[0]
+
+
+def test_the_examples_of_the_docs_load_to_the_limits_they_say():
+    """docs/urdf.md (the Panda) and docs/polytopes.md (a Solo12 leg), as written."""
+    from manipcli.loader import load_data
+
+    arm = _doc_limb("urdf.md")
+    arm["urdf"]["file"] = str(SPECS / arm["urdf"]["file"])
+    mech = {"name": "doc", "object": {"position": [0.5, 0, 0.5]}, "limbs": [arm],
+            "contacts": [{"name": "c", "limb": "arm", "link": "panda_hand", "type": "complete"}]}
+    joints = {j.name: j for j in load_data(mech).mechanism.limbs[0].joints}
+    assert joints["panda_joint1"].velocity_limit == 1.0 and joints["panda_joint1"].torque_limit == [-40.0, 40.0]
+    assert joints["panda_joint2"].velocity_limit == 1.0 and joints["panda_joint2"].torque_limit is None
+    assert joints["panda_joint3"].velocity_limit is None and joints["panda_joint3"].position_limit is None
+    leg = _doc_limb("polytopes.md")
+    leg["urdf"]["file"] = str(robot("solo_description/robots/solo12.urdf"))
+    mech = {"name": "doc", "object": {"position": [0, 0, -0.25]}, "limbs": [leg],
+            "contacts": [{"name": "c", "limb": "FL", "link": "FL_FOOT", "type": "hard_finger", "frame": "world", "normal": [0, 0, 1]}]}
+    joints = [j for j in load_data(mech).mechanism.limbs[0].joints if j.type != "fixed"]
+    assert [(j.velocity_limit, j.torque_limit) for j in joints] == [(10.0, 2.5), (10.0, 2.5), (10.0, [-2.0, 3.0])]
