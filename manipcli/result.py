@@ -291,11 +291,11 @@ def polytope_dict(poly: Polytope, labels: list[str]) -> dict[str, Any]:
     }
     # how it was computed, where the polytope says: exact, or within a distance bound
     if hasattr(poly, "approximation"):
-        approximation = getattr(poly, "approximation")
+        approximation = getattr(poly, "approximation")  # noqa: B009 - a field of newer polytopes only
         out["exact"] = approximation is None
         out["approximation"] = None if approximation is None else float(approximation)
     if hasattr(poly, "method"):
-        out["method"] = str(getattr(poly, "method"))
+        out["method"] = str(getattr(poly, "method"))  # noqa: B009
     return out
 
 

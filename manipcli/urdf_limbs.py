@@ -101,15 +101,15 @@ def _limb(mech: Mechanism, i: int, limb: Limb, file: str, known: Known) -> tuple
                 j.pop(key, None)
     for key in _LIMIT_KEYS:
         for name, value in (getattr(limb, key) or {}).items():
-            where = (*path, key, name)
-            if not known.value(where):  # rejected (its message is Pydantic's)
+            at = (*path, key, name)
+            if not known.value(at):  # rejected (its message is Pydantic's)
                 continue
             if name not in movers:
-                problems.append(Problem(where, _not_a_mover(name, own, listed, guess=difflib.get_close_matches(name, movers, n=1))))
+                problems.append(Problem(at, _not_a_mover(name, own, listed, guess=difflib.get_close_matches(name, movers, n=1))))
             elif isinstance(value, list) and not value[0] < value[1]:
-                problems.append(Problem(where, f"[{value[0]:g}, {value[1]:g}]: the first must be less than the second"))
+                problems.append(Problem(at, f"[{value[0]:g}, {value[1]:g}]: the first must be less than the second"))
             elif not isinstance(value, list) and value <= 0:
-                problems.append(Problem(where, f"{value:g}: a limit must be positive (or [min, max])"))
+                problems.append(Problem(at, f"{value:g}: a limit must be positive (or [min, max])"))
             else:
                 own[name][key] = value
     return problems, joints

@@ -14,13 +14,13 @@ import shutil
 
 import pytest
 import yaml
+from test_polytope_plumbing import robot
 
 import manipcli
 from manipcli.errors import InputError
 
 from conftest import SPECS
 from test_loader import assert_located
-from test_polytope_plumbing import robot
 
 pytest.importorskip("yourdfpy", reason="reading URDF files needs yourdfpy (the extra urdf)")
 pytest.importorskip("scipy")
