@@ -142,7 +142,7 @@ def test_a_file_without_limits_asked_for_polytopes_says_why_they_are_not_there()
     data = json.loads(out.stdout)
     assert data["velocity_polytope"] == {"not_computed": "no actuated joint has a velocity_limit"}
     assert data["force_polytope"] == {"not_computed": "no actuated joint has a torque_limit"}
-    assert "warning: force_polytope: not computed: no actuated joint has a torque_limit" in out.stderr
+    assert out.stderr == "" and data["warnings"] == []  # the keys say it; the file says nothing of limits
 
 
 @pytest.mark.parametrize(
