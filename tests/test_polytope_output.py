@@ -161,3 +161,30 @@ def test_a_bad_limit_is_one_located_message(bad, message):
         manipcli.load_text(text, "m.yaml")
     (p,) = err.value.problems
     assert p.dotted == "limbs[0].joints[0].velocity_limit" and p.message == message and p.line == 25
+
+
+def test_the_csv_of_analyze_has_the_polytope_columns_of_a_sweep():
+    """``manip analyze --polytopes --format csv``: the sweep's polytope columns, last, with the
+    numbers of a one-point sweep at the file's configuration; empty for a file without limits,
+    and no such column without ``--polytopes``."""
+    import csv
+    import io
+
+    from typer.testing import CliRunner
+
+    from manipcli.cli import app
+
+    bare = SPECS / "fivebar_a.yaml"
+    out = CliRunner().invoke(app, ["analyze", str(FIVEBAR), str(bare), "--polytopes", "-f", "csv"])
+    assert out.exit_code == 0, out.output
+    rows = list(csv.DictReader(io.StringIO(out.stdout)))
+    names = [f"{p}.{k}" for p in ("velocity_polytope", "force_polytope")
+             for k in ("volume", "radius_translation", "radius_rotation", "unbounded")]
+    assert list(rows[0])[-8:] == names
+    sweep = CliRunner().invoke(app, ["sweep", str(FIVEBAR), "--vary", "j1=0.587204:0.587204:1", "--polytopes"])
+    (point,) = list(csv.DictReader(io.StringIO(sweep.stdout)))
+    for c in names:
+        assert float(rows[0][c]) == pytest.approx(float(point[c]), rel=1e-9, abs=1e-12), c
+    assert rows[0]["force_polytope.unbounded"] == "1" and [rows[1][c] for c in names] == [""] * 8
+    plain = CliRunner().invoke(app, ["analyze", str(FIVEBAR), "-f", "csv"])
+    assert "polytope" not in plain.stdout
