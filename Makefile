@@ -25,7 +25,7 @@ lint: $(STAMP)
 	$(PYTHON) -m mypy manipcli
 
 # Regenerate the stored results of specs/ (read the diff, and explain every changed number in the
-# commit that stores it).
+# commit that stores it); the files that give actuator limits get their polytopes (--polytopes).
 golden: $(STAMP)
 	$(PYTHON) -m manipcli.golden regenerate specs golden
 
