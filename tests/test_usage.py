@@ -175,6 +175,9 @@ def test_help_at_80_columns_shows_no_type_and_cuts_no_word(narrow, command):
     cmd = GROUP.commands[command] if command else GROUP  # type: ignore[attr-defined]
     shown = words(out.stdout)
     for param in cmd.params:
+        if getattr(param, "hidden", False):  # an old spelling kept (plot's --polytope): not shown
+            assert not any(name in shown for name in param.opts), param.opts
+            continue
         metavar = getattr(param, "metavar", None) or ""
         names = list(param.opts) + list(getattr(param, "secondary_opts", []))
         if param.param_type_name == "argument":
