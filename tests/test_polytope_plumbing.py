@@ -274,3 +274,22 @@ def test_the_progress_reaches_a_polytope_function_that_takes_it(monkeypatch):
     polys = r.computed_polytopes(progress=lambda *a: calls.append(a))
     assert calls == [("velocity_polytope", 1, 2)] and set(polys) == {"velocity_polytope", "force_polytope"}
     assert r.polytopes is polys and "polytope" in render_tables(r, 80)
+
+
+def test_the_sweep_of_the_issue_over_two_pandas_goes_to_its_end():
+    """The issue's ``manip sweep specs/dual_panda_box.yaml --vary l_panda_joint1=-0.1:0.1:3
+    --polytopes`` stopped at a point whose hull qhull refused: that point (-0.1) and the file's
+    (0) give exit 0 and their rows, and at each point each polytope has its measures or the
+    row's warnings say why it has none."""
+    pytest.importorskip("yourdfpy")
+    out = subprocess.run([sys.executable, "-m", "manipcli", "sweep", str(SPECS / "dual_panda_box.yaml"),
+                          "--vary", "l_panda_joint1=-0.1:0:2", "--polytopes", "-f", "jsonl"],
+                         capture_output=True, text=True, timeout=900)
+    assert out.returncode == 0, out.stderr
+    rows = [json.loads(line) for line in out.stdout.splitlines()]
+    assert [r["status"] for r in rows] == ["ok"] * 2
+    for r in rows:
+        for name in ("velocity_polytope", "force_polytope"):
+            said = [w for w in r.get("warnings", []) if w.startswith(f"{name}: not computed: ")]
+            assert (r[name]["volume"] is None) == bool(said), (r["point"], name, r[name], said)
+    assert "QH" not in out.stdout + out.stderr and "bug" not in out.stderr
