@@ -17,6 +17,7 @@ import math
 import re
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
+from fractions import Fraction
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -105,7 +106,42 @@ class Vary:
 
     @property
     def values(self) -> np.ndarray:
-        return np.linspace(self.start, self.stop, self.n)
+        """The ``n`` values, ``start + i (stop - start) / (n - 1)``: each the exact decimal
+        value of that formula (``start`` and ``stop`` read as the decimals they print as, the
+        shortest that read back the same double: what the user wrote), rounded once to the
+        nearest double, so that a decimal step gives decimals (``2.4:-0.6:61`` gives 2.1 and 0,
+        not 2.0999999999999996 and -4.4e-16); ``start`` and ``stop`` themselves are the ends."""
+        return grid_axis(self.start, self.stop, self.n)
+
+
+def grid_axis(start: float, stop: float, n: int) -> np.ndarray:
+    """``n`` values from ``start`` to ``stop`` (:attr:`Vary.values`).
+
+    With ``start = A / D`` and ``stop = B / D`` exactly (``D`` the power of ten of the more
+    decimals of the two), value ``i`` is the rational ``(A (n - 1) + i (B - A)) / (D (n - 1))``;
+    where numerator and denominator are integers below 2**53 (every grid a user types), one
+    IEEE division rounds it correctly. Otherwise (numbers of 16 or more significant digits) the
+    value is computed in floating point, as ``numpy.linspace`` does.
+
+    >>> grid_axis(2.4, -0.6, 61)[[6, 48, 60]].tolist()
+    [2.1, 0.0, -0.6]
+    >>> grid_axis(0.0, 1.0, 4).tolist() == [0.0, 1 / 3, 2 / 3, 1.0]
+    True
+    """
+    if n == 1:
+        return np.array([float(start)])
+    a, b = Fraction(repr(float(start))), Fraction(repr(float(stop)))
+    den = math.lcm(a.denominator, b.denominator)
+    A, B, D = int(a * den), int(b * den), den * (n - 1)
+    big = 2**53
+    if D < big and max(abs(A * (n - 1)), abs(B * (n - 1))) < big:
+        i = np.arange(n, dtype=np.int64)
+        num = A * (n - 1) + i * (B - A)  # exact in int64, and as a double (|num| < 2**53)
+        out = num.astype(float) / float(D)
+    else:
+        out = np.linspace(start, stop, n)
+    out[0], out[-1] = start, stop
+    return out
 
 
 def grid_points(vary: list[Vary]) -> int:
@@ -239,6 +275,8 @@ class Sweep:
         #: The file's assembly mode (the sign of the closure Jacobian's determinant; 0: unknown).
         self.mode = int(self.closure.mode(self.closure.initial(self.structure.q0[None]))[0])
         self.shape = tuple(v.n for v in vary)
+        #: Each axis's values as ``--vary`` spaces them (file units, :attr:`Vary.values`).
+        self.axis_values = [v.values for v in vary]
         self.size = int(np.prod(self.shape)) if self.shape else 1
         self.scale = np.array([self.mech.angle_scale if not self.structure.prismatic[j] else 1.0 for j in self.idx])
 
@@ -251,7 +289,7 @@ class Sweep:
     def grid_file_values(self, flat: np.ndarray) -> np.ndarray:
         """Varied joint values of flat grid indices as ``--vary`` gives them (the file's units)."""
         sub = np.unravel_index(flat, self.shape) if self.shape else ()
-        cols = [self.vary[a].values[sub[a]] for a in range(len(self.vary))]
+        cols = [self.axis_values[a][sub[a]] for a in range(len(self.vary))]
         return np.stack(cols, axis=1) if cols else np.zeros((len(flat), 0))
 
     def close(

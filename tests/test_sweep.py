@@ -726,6 +726,43 @@ def test_varied_values_are_written_as_the_grid_gives_them_in_the_files_units():
         assert {k: head[k] for k in ("angle_unit", "length_unit") if k in head} == units
 
 
+
+@pytest.mark.parametrize(
+    "start, stop, n",
+    [("2.4", "-0.6", 61), ("0.3", "0.9", 100), ("-1", "1", 201), ("0.1", "0.7", 7), ("10", "30", 3), ("1e-3", "2e-3", 11)],
+)
+def test_grid_values_are_the_decimals_of_the_step(start, stop, n):
+    """Each grid value is the exact rational start + i (stop - start) / (n - 1), start and stop
+    read as the decimals typed, rounded once to a double (Fraction arithmetic, independent of
+    the code's integer route): a decimal step gives decimals, e.g. 2.1 and 0, not
+    2.0999999999999996 and -4.44e-16 (numpy.linspace's)."""
+    from fractions import Fraction
+
+    values = Vary.parse(f"j5={start}:{stop}:{n}").values
+    a, b = Fraction(start), Fraction(stop)
+    exact = [float(a + i * (b - a) / (n - 1)) for i in range(n)]
+    assert values.tolist() == exact
+    step = (b - a) / (n - 1)
+    if step.denominator in (1, 2, 4, 5, 10, 20, 25, 50, 100, 1000, 10000):  # a decimal step
+        assert all(len(repr(v)) <= 8 for v in values.tolist()), values
+
+
+def test_the_docs_one_joint_sweep_writes_its_decimals():
+    """docs/sweeps.md's ``--vary j5=2.4:-0.6:61`` writes j5 as 2.4, 2.35, ..., 2.1, ..., 0, ...
+    -0.6 in CSV, JSON lines and sweep_grid."""
+    runner = CliRunner()
+    args = ["sweep", str(FIVEBAR), "--vary", "j5=2.4:-0.6:61"]
+    rows = list(csv.DictReader(io.StringIO(runner.invoke(app, args).stdout)))
+    want = [f"{(240 - 5 * i) / 100!r}" for i in range(61)]
+    assert [r["j5"] for r in rows] == want
+    assert rows[6]["j5"] == "2.1" and rows[48]["j5"] == "0.0"
+    points = runner.invoke(app, [*args, "-f", "jsonl"]).stdout.splitlines()
+    assert [json.loads(p)["joints"]["j5"] for p in points] == [float(w) for w in want]
+    grid = manipcli.sweep_grid(FIVEBAR, ["j5=2.4:-0.6:61"])
+    assert grid.values[0].tolist() == [float(w) for w in want]
+    assert grid.q[:, grid.joints.index("j5")].tolist() == [float(w) for w in want]
+
+
 # --- the capacity polytopes in the rows ---------------------------------------------------------
 
 LIMITS = SPECS / "fivebar_a_limits.yaml"  # fivebar_a.yaml with velocity and torque limits
