@@ -8,9 +8,10 @@ as ``manip sweep`` does, and returns numpy arrays (:class:`SweepResult`).
 
 from __future__ import annotations
 
+import contextlib
 import math
 import os
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, TypeAlias
 
@@ -53,20 +54,29 @@ class Configuration(Loaded):
                     values[joint.name] = joint.d if joint.type == "prismatic" else joint.theta
         return values
 
-    def at(self, q: Mapping[str, float] | Sequence[float] | np.ndarray) -> Configuration:
+    def at(
+        self, q: Mapping[str, float] | Sequence[float] | np.ndarray, *, solve: Iterable[str] = ()
+    ) -> Configuration:
         """The mechanism at new joint values, the chains closed again.
 
         Parameters
         ----------
         q : mapping or sequence of float
             New joint values in the file's units (``angle_unit`` for revolute joints, the
-            length unit for prismatic ones). A mapping names some joints: they are held at
-            the values given and every other joint, and the object's pose, is solved so that
-            each contact holds again, by continuation from this configuration, as ``manip
-            sweep`` reaches the first point of its grid (so the mechanism stays on its assembly
-            mode); at most as many joints as it has degrees of freedom here, and independent
-            ones. A sequence gives every joint, in file order (as :attr:`joint_values`): the
-            values must close the chains, and only the object's pose is solved.
+            length unit for prismatic ones). A mapping names some joints: they are set to the
+            values given, the actuated joints it does not name are held at their current
+            values, and the passive joints, the actuated ones of ``solve`` and the object's
+            pose are solved so that each contact holds again, by continuation from this
+            configuration, as ``manip sweep`` reaches the first point of its grid (so the
+            mechanism stays on its assembly mode). The rules are those of a sweep's
+            ``--vary`` and ``--solve`` (``docs/sweeps.md``, "What is held"): the joints named
+            and held together at most as many as the degrees of freedom here, and
+            independent. A sequence gives every joint, in file order (as
+            :attr:`joint_values`): the values must close the chains, and only the object's
+            pose is solved.
+        solve : iterable of str
+            Actuated joints that a mapping ``q`` does not name, solved by the closure instead
+            of held (a redundant system, where holding every actuator cannot close).
 
         Returns
         -------
@@ -79,13 +89,20 @@ class Configuration(Loaded):
         ------
         AnalysisError
             When a joint is unknown, when more joints are named than can move independently,
-            when a contact is not bilateral (its relative pose is not fixed, so the object's
+            when the joints named and held cannot all be fixed (the message says what to
+            name in ``solve``), when a contact is not bilateral (its relative pose is not fixed, so the object's
             pose does not follow from the joints), or when the chains cannot be closed there.
         ValueError, TypeError
             When ``q`` is not a mapping of numbers or a vector of one finite number per joint.
 
         Examples
         --------
+        One actuated joint moved: the other, j5, is held; the passive joints follow.
+
+        >>> one = load("specs/fivebar_a.yaml").at({"j1": 0.7})
+        >>> {k: round(v, 4) for k, v in one.joint_values.items()}
+        {'j1': 0.7, 'j2': -0.8864, 'j5': 2.3995, 'j4': -2.7875, 'j3': 3.3432}
+
         The five-bar of section 5, its two actuated joints moved; back at the file's values,
         the file's numbers:
 
@@ -134,6 +151,9 @@ class Configuration(Loaded):
             fixed = np.ones(len(names), dtype=bool)
             Q = arr * unit
             given = dict(zip(names, arr.tolist(), strict=True))
+        solve = [solve] if isinstance(solve, str) else list(solve)
+        if solve and fixed.all():
+            raise AnalysisError("solve: every joint is given; there is no actuated joint left to solve")
         shown = ", ".join(f"{k} = {v:g}" for k, v in given.items())
         if fixed.all():
             # every joint given: only the object's pose is unknown
@@ -146,7 +166,7 @@ class Configuration(Loaded):
                 )
             Q_new, P_new = sol.state.Q[0], sol.state.P[0]
         else:
-            sweep = Sweep(self, [Vary(k, v, v, 1) for k, v in given.items()])
+            sweep = Sweep(self, [Vary(k, v, v, 1) for k, v in given.items()], solve=solve)
             state, residual, status = sweep.close()
             if status[0] != STATUS_OK:
                 why = _WHY.get(str(status[0]), f"the closure ended with status {status[0]}")
@@ -388,7 +408,15 @@ class SweepResult:
 VarySpec: TypeAlias = Mapping[str, Sequence[float]] | Iterable[str]
 
 
-def sweep_grid(source: Source, vary: VarySpec, *, tol: float = DEFAULT_TOL) -> SweepResult:
+def sweep_grid(
+    source: Source,
+    vary: VarySpec,
+    *,
+    tol: float = DEFAULT_TOL,
+    solve: Iterable[str] = (),
+    progress: bool | Callable[[str, int, int], None] | None = None,
+    jobs: int = 1,
+) -> SweepResult:
     """Close and analyse a grid of joint values, as ``manip sweep`` does; the rows as arrays.
 
     Parameters
@@ -397,11 +425,21 @@ def sweep_grid(source: Source, vary: VarySpec, *, tol: float = DEFAULT_TOL) -> S
         from its configuration.
     vary : mapping or iterable of str
         The varied joints, in the order of the grid's axes: ``{joint: (start, stop, n)}``, ``n``
-        evenly spaced values from ``start`` to ``stop`` in the file's units, or the strings of
-        ``manip sweep --vary``, ``"JOINT=START:STOP:N"``. The rules are the command's: at most
-        as many joints as the mechanism has degrees of freedom, independent ones, at most
-        1,000,000 points.
+        evenly spaced values from ``start`` to ``stop`` in the file's units (spaced as
+        ``--vary`` spaces them), or the strings of ``manip sweep --vary``,
+        ``"JOINT=START:STOP:N"``. The rules are the command's (``docs/sweeps.md``, "What is
+        held"): the actuated joints not varied are held at the file's values, the varied and
+        held joints together at most as many as the degrees of freedom and independent, at
+        most 1,000,000 points.
     tol : relative tolerance of the rank decisions.
+    solve : actuated joints solved by the closure as well, instead of held (``--solve``).
+    progress : ``True`` draws the command's progress bars (points closed, points analysed,
+        with the time left) on standard error, wherever it goes (a notebook shows them too); a
+        callable is called as ``progress(stage, done, total)``, ``stage`` ``"closing"`` or
+        ``"analysing"``, ``done`` the points finished so far, after each block of them.
+    jobs : processes closing and analysing the grid (``--jobs``), at most the CPUs this
+        process may use (:func:`manipcli.sweep.available_cpus`): a larger number is lowered
+        to it. The arrays are the same with any ``jobs``.
 
     Returns
     -------
@@ -415,8 +453,9 @@ def sweep_grid(source: Source, vary: VarySpec, *, tol: float = DEFAULT_TOL) -> S
     ValueError, TypeError
         A malformed ``vary`` (not a number, a count below 1, a grid too large).
     AnalysisError
-        A joint unknown or varied twice, more joints varied than can move independently, or a
-        contact that is not bilateral.
+        A joint unknown or varied twice, more joints varied than can move independently, held
+        joints that cannot all be fixed (:class:`~manipcli.sweep.VaryError`, saying what to
+        name in ``solve``), or a contact that is not bilateral.
 
     Examples
     --------
@@ -448,15 +487,61 @@ def sweep_grid(source: Source, vary: VarySpec, *, tol: float = DEFAULT_TOL) -> S
     >>> t.q[0, -1].tolist()
     [0.587204, nan, -0.6, nan, nan]
     """
-    from .closure import STATUS_OK
-    from .sweep import POLYTOPE_MEASURES, SUMMARY, Sweep, check_grid, summaries
+    from .sweep import Sweep, available_cpus, check_grid, start_workers
 
+    if isinstance(jobs, bool) or not isinstance(jobs, (int, np.integer)) or jobs < 1:
+        raise ValueError(f"jobs must be a whole number, 1 or more, not {jobs!r}")
+    if progress is not None and not isinstance(progress, bool) and not callable(progress):
+        raise TypeError(f"progress must be True, False, None or a callable, not {type(progress).__name__}")
     loaded = load(source)
     specs = _vary_list(vary)
     check_grid(specs)
-    sw = Sweep(loaded, specs, tol=tol)
+    sw = Sweep(loaded, specs, tol=tol, solve=[solve] if isinstance(solve, str) else list(solve))
+    with contextlib.ExitStack() as stack:
+        tell = _sweep_progress(stack, progress, sw.size)
+        workers = min(int(jobs), available_cpus())
+        pool = None
+        if workers > 1:
+            pool = start_workers(workers)
+            stack.callback(pool.shutdown, wait=True, cancel_futures=True)
+        return _sweep_arrays(sw, loaded, specs, tell, pool)
+
+
+def _sweep_progress(
+    stack: contextlib.ExitStack, progress: bool | Callable[[str, int, int], None] | None, total: int
+) -> dict[str, Callable[[int], None]]:
+    """The progress counters of a sweep: stage name to ``step(k)``, ``k`` more points done."""
+    if not progress:
+        return {}
+    if progress is True:
+        from .progress import sweep_bars
+
+        bars, closing, analysing = sweep_bars(total)
+        stack.enter_context(bars)
+        return {"closing": closing, "analysing": analysing}
+    assert callable(progress)
+    report = progress
+    counters: dict[str, Callable[[int], None]] = {}
+    for stage in ("closing", "analysing"):
+        done = [0]
+
+        def step(k: int, stage: str = stage, done: list[int] = done) -> None:
+            done[0] = min(done[0] + int(k), total)
+            report(stage, done[0], total)
+
+        counters[stage] = step
+    return counters
+
+
+def _sweep_arrays(
+    sw: Any, loaded: Configuration, specs: list[Any], tell: dict[str, Callable[[int], None]], pool: Any
+) -> SweepResult:
+    """Close and analyse the grid of ``sw`` (in the workers of ``pool`` where there is one)."""
+    from .closure import STATUS_OK
+    from .sweep import POLYTOPE_MEASURES, SUMMARY, analyse_chunk, summaries
+
     st = sw.structure
-    state, residual, status = sw.close()
+    state, residual, status = sw.close(tell.get("closing"), pool)
     n, shape = sw.size, sw.shape
     closed = status == STATUS_OK
     k = 2 if st.planar else 3
@@ -474,11 +559,20 @@ def sweep_grid(source: Source, vary: VarySpec, *, tol: float = DEFAULT_TOL) -> S
     warnings: dict[int, list[str]] = {}
     measures = {name: np.full((n, len(POLYTOPE_MEASURES)), np.nan) for name in sw.limits}
     ok_points = np.nonzero(closed)[0]
-    for start in range(0, len(ok_points), sw.chunk):
-        chunk = ok_points[start : start + sw.chunk]
-        stacked = sw.analyze_points(state.Q[chunk], state.P[chunk])
-        if sw.limits:
-            measured = sw.measure_points(state.Q[chunk], state.P[chunk])
+    chunks = [ok_points[start : start + sw.chunk] for start in range(0, len(ok_points), sw.chunk)]
+    args = (st, sw.layout, sw.weights, sw.tol)
+    if pool is not None:
+        futures = [pool.submit(analyse_chunk, *args, state.Q[c], state.P[c], sw.limits) for c in chunks]
+        results = (f.result() for f in futures)
+    else:
+        results = (analyse_chunk(*args, state.Q[c], state.P[c], sw.limits) for c in chunks)
+    analysing = tell.get("analysing")
+    if analysing and n > len(ok_points):
+        analysing(n - len(ok_points))  # the points not closed: nothing to analyse
+    for chunk, (stacked, measured) in zip(chunks, results, strict=True):
+        if analysing:
+            analysing(len(chunk))
+        if measured is not None:
             for name, values in measured.values.items():
                 measures[name][chunk] = values
             for p, said in zip(chunk.tolist(), measured.notes, strict=True):

@@ -84,25 +84,46 @@ def _write(text: str, output: Path | None) -> None:
         _fail(exc, str(output))
 
 
-def analyze_each(files: list[str], tol: float) -> "tuple[list[Result], bool]":
+def analyze_each(files: list[str], tol: float, *, polytopes: bool = False) -> "tuple[list[Result], bool]":
     """Analyse every file, reporting each one's problems and warnings on standard error: the
-    results of the valid files, and whether any failed."""
+    results of the valid files, and whether any failed. With ``polytopes``, each result's
+    capacity polytopes are computed here too (the output needs them), inside the progress.
+
+    On a terminal, work that lasts more than a second shows a bar of the files on standard
+    error (:func:`manipcli.progress.file_bar`), the file being analysed beside it."""
     from .api import analyze as run
 
     results = []
     failed = False
-    for file in files:
-        try:
-            result = run(file, tol=tol)
-        except ManipError as exc:
-            report(exc, _shown(file))
-            failed = True
-            continue
-        _file_warnings(result.file_warnings)
-        for message in result.warnings:
-            _echo(f"{result.file}: warning: {message}", err=True)
-        results.append(result)
+    shown, done = _file_progress(files)
+    with shown:
+        for k, file in enumerate(files):
+            try:
+                result = run(file, tol=tol)
+                if polytopes:
+                    _ = result.polytopes  # computed once, cached on the result
+            except ManipError as exc:
+                report(exc, _shown(file))
+                failed = True
+                continue
+            finally:
+                done(_shown(files[k + 1]) if k + 1 < len(files) else "")
+            _file_warnings(result.file_warnings)
+            for message in result.warnings:
+                _echo(f"{result.file}: warning: {message}", err=True)
+            results.append(result)
     return results, failed
+
+
+def _file_progress(files: list[str]) -> tuple[AbstractContextManager[Any], Callable[[str], None]]:
+    """The bar of :func:`analyze_each` where standard error is a terminal; else nothing."""
+    import contextlib
+
+    if not sys.stderr.isatty():
+        return contextlib.nullcontext(), lambda name: None
+    from .progress import file_bar
+
+    return file_bar(len(files), first=_shown(files[0]) if files else "")
 
 
 def _file_warnings(warnings: "tuple[Problem, ...]") -> None:
@@ -191,7 +212,7 @@ def analyze(
     """
     _check_tol(tol)
     to_file = output is not None and str(output) != "-"
-    results, failed = analyze_each(files, tol)
+    results, failed = analyze_each(files, tol, polytopes=format is not Format.csv)
     if failed and to_file:  # -o writes the whole batch or nothing
         raise typer.Exit(1)
     if results:
@@ -380,6 +401,14 @@ def sweep(
     format: Annotated[
         SweepFormat, typer.Option("--format", "-f", metavar="FORMAT", help="csv, json or jsonl.")
     ] = SweepFormat.csv,
+    solve: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--solve",
+            metavar="JOINT[,JOINT...]",
+            help="Actuated joints the closure solves as well (the others not varied are held at the file's values).",
+        ),
+    ] = None,
     tol: Annotated[float, typer.Option(metavar="T", help="Relative tolerance of the rank decisions.")] = DEFAULT_TOL,
     jobs: Annotated[int, typer.Option("--jobs", "-j", metavar="N", help="Processes for the analysis (1 or more).")] = 1,
     output: OUTPUT = None,
@@ -419,10 +448,13 @@ def sweep(
         _fail(exc, shown)
     _file_warnings(loaded.warnings)
     _check_varied(loaded.kinematics.structure.joint_names, vary, specs, shown)
+    solved = [name.strip() for text in solve or [] for name in text.split(",") if name.strip()]
     try:
-        sw = Sweep(loaded, specs, tol=tol)
+        sw = Sweep(loaded, specs, tol=tol, solve=solved, solve_option="--solve")
     except VaryError as exc:  # the choice of joints does not fit the mechanism
-        fail_usage("--vary", None, f"{exc} ({shown})")
+        said = str(exc)
+        flag = "--solve" if said.startswith("--solve: ") else "--vary"
+        fail_usage(flag, None, f"{said.removeprefix('--solve: ')} ({shown})")
     except ManipError as exc:
         _fail(exc, shown)
     from concurrent.futures.process import BrokenProcessPool
@@ -481,55 +513,15 @@ def _progress(
     total: int,
 ) -> tuple[AbstractContextManager[Any], Callable[[int], None] | None, Callable[[int], None] | None]:
     """Rich progress bars on standard error for long runs, when it is a terminal: the points
-    closed and the points analysed, each as it happens, with its rate in points per second.
-
-    Taking the bars away never fails: a terminal gone (``SIGHUP``) does not replace the error or
-    the signal that ends the sweep."""
+    closed and the points analysed, each as it happens, with its rate in points per second and
+    the time left (:func:`manipcli.progress.sweep_bars`)."""
     import contextlib
 
     if total < 2000 or not sys.stderr.isatty():
         return contextlib.nullcontext(), None, None
-    from rich.console import Console
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+    from .progress import sweep_bars
 
-    bar = Progress(
-        TextColumn("{task.description:>9}"),
-        BarColumn(),
-        MofNCompleteColumn(),
-        TextColumn("{task.fields[rate]}"),
-        TimeElapsedColumn(),
-        console=Console(stderr=True),
-        transient=True,
-    )
-    closing = bar.add_task("closing", total=total, rate="")
-    analysing = bar.add_task("analysing", total=total, rate="")
-
-    def advance(task: Any) -> Callable[[int], None]:
-        def step(k: int) -> None:
-            bar.advance(task, k)
-            speed = bar.tasks[task].speed
-            bar.update(task, rate=f"{speed:,.0f} points/s" if speed else "")
-
-        return step
-
-    return _shown_while(bar), advance(closing), advance(analysing)
-
-
-def _shown_while(bar: Any) -> AbstractContextManager[None]:
-    """Show the rich progress ``bar`` during a ``with`` block; its removal fails quietly."""
-    import contextlib
-    from collections.abc import Iterator
-
-    @contextlib.contextmanager
-    def shown() -> Iterator[None]:
-        bar.start()
-        try:
-            yield
-        finally:
-            with contextlib.suppress(OSError, ValueError):
-                bar.stop()
-
-    return shown()
+    return sweep_bars(total)
 
 
 # --- pictures ----------------------------------------------------------------------------------

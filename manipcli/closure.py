@@ -79,6 +79,19 @@ def _take_frames(frames: Frames, idx: np.ndarray) -> Frames:
     )
 
 
+def require_bilateral(structure: Structure) -> None:
+    """Raise :class:`AnalysisError` when a contact is not bilateral (its relative pose is not
+    fixed, so the closure cannot keep it)."""
+    others = sorted({c.type for c in structure.contacts} - set(BILATERAL))
+    if others:
+        names = [c.name for c in structure.contacts if c.type not in BILATERAL]
+        raise AnalysisError(
+            "closure needs bilateral contacts (complete, revolute, prismatic, spherical); "
+            f"contacts {', '.join(map(repr, names))} are of type {', '.join(others)}, whose relative "
+            "pose changes as the mechanism moves"
+        )
+
+
 class Closure:
     """The closure constraints of a mechanism, with the joints in ``free`` as unknowns.
 
@@ -102,14 +115,7 @@ class Closure:
         ok_tol: float = 1e-10,
         max_iter: int = 60,
     ):
-        others = sorted({c.type for c in structure.contacts} - set(BILATERAL))
-        if others:
-            names = [c.name for c in structure.contacts if c.type not in BILATERAL]
-            raise AnalysisError(
-                "closure needs bilateral contacts (complete, revolute, prismatic, spherical); "
-                f"contacts {', '.join(map(repr, names))} are of type {', '.join(others)}, whose relative "
-                "pose changes as the mechanism moves"
-            )
+        require_bilateral(structure)
         self.structure = structure
         self.free = np.asarray(free, dtype=bool)
         self.ell = float(length_scale)

@@ -45,6 +45,7 @@ from .closure import (
     State,
     exp_rotation,
     log_rotation,
+    require_bilateral,
 )
 from .errors import AnalysisError
 from .kinematics import Structure
@@ -185,9 +186,14 @@ def _closed_at(grid: _Grid, flat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 class Sweep:
     """A grid over ``vary`` for a loaded mechanism, ready to run.
 
+    The actuated joints that ``vary`` does not name are held at the file's values, unless
+    ``solve`` names them: the closure solves the passive joints, the actuated joints of
+    ``solve`` and the object's pose (docs/sweeps.md, "What is held").
+
     Raises :class:`~manipcli.errors.AnalysisError` when a joint is unknown or repeated, when
     more joints are varied than the mechanism's mobility allows or they cannot be varied
-    independently, or when a contact is not bilateral.
+    independently, when the joints held (varied, and actuated not solved) cannot all be held
+    (:class:`VaryError`, naming ``solve_option``), or when a contact is not bilateral.
     """
 
     #: Gauss-Newton iterations for a point started from closed neighbours (from their
@@ -208,11 +214,15 @@ class Sweep:
         tol: float = DEFAULT_TOL,
         chunk: int | None = None,
         independence_tol: float = 1e-8,
+        solve: Iterable[str] = (),
+        solve_option: str = "solve",
     ):
         """``chunk``: points per chunk (default :attr:`chunk_points`, or
         :attr:`polytope_chunk_points` where the file's limits give polytopes);
-        ``independence_tol``: the varied joints' rows of the motions at the file's
-        configuration (an orthonormal basis) must have singular values above it."""
+        ``independence_tol``: the held joints' rows of the motions at the file's
+        configuration (an orthonormal basis) must have singular values above it;
+        ``solve``: actuated joints solved by the closure instead of held; ``solve_option``:
+        how the messages name that choice (``--solve`` on the command line)."""
         try:
             check_grid(vary)
         except ValueError as exc:
@@ -269,8 +279,18 @@ class Sweep:
                 "the joints " + ", ".join(v.joint for v in vary) + " cannot be varied independently "
                 "at the file's configuration (their motions are coupled by the closure)"
             )
+        #: The actuated joints solved by the closure (``solve``), file order.
+        self.solved = self._solved(list(solve), solve_option)
         free = np.ones(len(names), dtype=bool)
         free[self.idx] = False
+        held_actuated = [
+            j for j in range(len(names)) if self.structure.actuated[j] and j not in self.idx and names[j] not in self.solved
+        ]
+        free[held_actuated] = False
+        #: The actuated joints held at the file's values (not varied, not solved), file order.
+        self.held = [names[j] for j in held_actuated]
+        require_bilateral(self.structure)  # before the joints: a closure is impossible anyway
+        self._check_held(N, order, held_actuated, dof, independence_tol, solve_option)
         self.closure = Closure(self.structure, free, length_scale=self.asm.length_scale)
         #: The file's assembly mode (the sign of the closure Jacobian's determinant; 0: unknown).
         self.mode = int(self.closure.mode(self.closure.initial(self.structure.q0[None]))[0])
@@ -279,6 +299,59 @@ class Sweep:
         self.axis_values = [v.values for v in vary]
         self.size = int(np.prod(self.shape)) if self.shape else 1
         self.scale = np.array([self.mech.angle_scale if not self.structure.prismatic[j] else 1.0 for j in self.idx])
+
+    def _solved(self, solve: list[str], option: str) -> list[str]:
+        """The joints of ``solve`` in file order, checked: each an actuated joint, not varied,
+        named once (:class:`VaryError`, naming ``option``)."""
+        names = self.structure.joint_names
+        varied = {v.joint for v in self.vary}
+        seen: set[str] = set()
+        for name in solve:
+            if name not in names:
+                raise VaryError(f"{option}: no joint named {name!r} (joints: {', '.join(names)})")
+            if name in seen:
+                raise VaryError(f"{option}: the joint {name!r} is named twice")
+            if name in varied:
+                raise VaryError(f"{option}: the joint {name!r} is varied; it cannot be solved as well")
+            if not self.structure.actuated[names.index(name)]:
+                raise VaryError(
+                    f"{option}: the joint {name!r} is passive; the closure solves every passive joint "
+                    "already: name actuated joints only"
+                )
+            seen.add(name)
+        return [n for n in names if n in seen]
+
+    def _check_held(
+        self, N: np.ndarray, order: list[int], held: list[int], dof: int, tol: float, option: str
+    ) -> None:
+        """The varied and the held joints together must be free to take any values near the
+        file's (their rows of the motion basis ``N`` independent: at most ``dof`` of them):
+        otherwise the closure has fewer unknowns than its constraints need, and cannot close.
+        The message names ``option`` and a choice of actuated joints to solve that fits."""
+        if not held:
+            return
+        fixed = self.idx + held
+        if len(fixed) <= dof and np.linalg.matrix_rank(N[[order.index(j) for j in fixed]], tol=tol) == len(fixed):
+            return
+        names = self.structure.joint_names
+        keep: list[int] = list(self.idx)  # greedy: the held joints that fit, in file order
+        for j in held:
+            trial = keep + [j]
+            if len(trial) <= dof and np.linalg.matrix_rank(N[[order.index(i) for i in trial]], tol=tol) == len(trial):
+                keep = trial
+        release = [names[j] for j in held if j not in keep]
+        varied = ", ".join(v.joint for v in self.vary) or "none"
+        count = f"{len(fixed)} joints held (varied: {varied}; actuated, at the file's values: {', '.join(names[j] for j in held)})"
+        if len(fixed) > dof:
+            why = f"{count}, but the mechanism has {dof} degree(s) of freedom at the file's configuration"
+        else:
+            why = f"{count}, but the closure couples their motions at the file's configuration"
+        joined = ",".join(release)
+        hint = f"{option} {joined}" if option.startswith("-") else f"{option}={release!r}"
+        raise VaryError(
+            f"{why}: the chains cannot close with all of them fixed; name actuated joints to be solved "
+            f"as well with {option} (e.g. {hint})"
+        )
 
     # --- closure ------------------------------------------------------------------------------
 
@@ -298,8 +371,22 @@ class Sweep:
         """Close every grid point by continuation; returns the states, residuals and statuses
         (on one BLAS thread, as the analysis: the stacked solves are small). With an
         ``executor`` (a process pool), the blocks of each large layer are closed in parallel."""
+        if progress is None:
+            with one_blas_thread():
+                return self._close(None, executor)
+        told = [0]
+        tell = progress
+
+        def count(k: int) -> None:  # never past the grid's size: the repair pass re-tries points
+            k = min(int(k), self.size - told[0])
+            if k > 0:
+                told[0] += k
+                tell(k)
+
         with one_blas_thread():
-            return self._close(progress, executor)
+            out = self._close(count, executor)
+        count(self.size - told[0])  # every point has its status now: the bar ends at its total
+        return out
 
     def _close(self, progress: Callable[[int], None] | None, pool: Any = None) -> tuple[State, np.ndarray, np.ndarray]:
         n = self.size
@@ -1163,6 +1250,35 @@ def analyse_and_format(
         if limits:
             measures = polytope_measures(layout, limits, J_a, J_p, G, P - offset, P, tol=tol)
     return chunk_lines(kind, fmt, rows, stacked, measures)
+
+
+def analyse_chunk(
+    structure: Structure,
+    layout: Layout,
+    weights: WeightMatrices,
+    tol: float,
+    Q: np.ndarray,
+    P: np.ndarray,
+    limits: dict[str, tuple[np.ndarray, np.ndarray]] | None = None,
+) -> tuple[StackedAnalysis, PolytopeMeasures | None]:
+    """The stacked analysis of closed points (joint variables ``Q``, reference points ``P``)
+    and, with ``limits``, the measures of their capacity polytopes: a chunk of
+    :func:`manipcli.sweep_grid` (in a worker process with ``jobs``)."""
+    J_a, J_p, G, offset = constraint_at(structure, Q, P)
+    stacked = analyze_stack(J_a, J_p, G, layout, weights, offset=offset, tol=tol, directions=False)
+    measures = polytope_measures(layout, limits, J_a, J_p, G, P - offset, P, tol=tol) if limits else None
+    return stacked, measures
+
+
+def available_cpus() -> int:
+    """The CPUs this process may run on (its affinity where the system tells it, else the
+    machine's count; at least 1): the most workers :func:`manipcli.sweep_grid` starts."""
+    import os
+
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):
+        return max(1, os.cpu_count() or 1)
 
 
 POLYTOPE_MEASURES = ("volume", "radius_translation", "radius_rotation", "unbounded")

@@ -463,7 +463,7 @@ def test_a_four_bar_driven_across_its_toggle():
         j3 = j2 + a * u + side0 * h * np.array([-u[1], u[0]])
         return float(np.arctan2(*(j3 - B)[::-1]))
 
-    sw = Sweep(L, [Vary("j1", 0.0, 180.0, 181)])
+    sw = Sweep(L, [Vary("j1", 0.0, 180.0, 181)], solve=["j4"])  # dof 1: the actuated j4 follows
     points = list(sw.points())
     assert {p.status for p in points} == {"ok", "unreachable"}
     crossed = 0
@@ -538,8 +538,93 @@ def test_progress_shows_closure_and_analysis_on_a_terminal_only(tmp_path):
         os.close(master)
     text = seen.decode("utf-8", "replace")
     assert "closing" in text and "analysing" in text and "points/s" in text
+    assert "left" in text and "10000/10000" in text  # the time left; both bars end at the total
     quiet = subprocess.run([*args, "-o", str(tmp_path / "t.csv")], capture_output=True, text=True, timeout=120)
     assert quiet.returncode == 0 and quiet.stderr == ""
+
+
+def _on_a_terminal(args: list[str]) -> tuple[int, str]:
+    """Run ``args`` with standard error on a pseudo-terminal: the exit code and what it drew."""
+    import os
+    import pty
+    import select
+    import subprocess
+    import time
+
+    master, slave = pty.openpty()
+    env = {**os.environ, "TERM": "xterm-256color"}
+    proc = subprocess.Popen(args, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=slave, env=env)
+    os.close(slave)
+    seen = b""
+    deadline = time.monotonic() + 120
+    try:
+        while time.monotonic() < deadline:
+            ready, _, _ = select.select([master], [], [], 0.5)
+            if ready:
+                try:
+                    chunk = os.read(master, 65536)
+                except OSError:
+                    break
+                if not chunk:
+                    break
+                seen += chunk
+            elif proc.poll() is not None:
+                break
+        code = proc.wait(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+        os.close(master)
+    return code, seen.decode("utf-8", "replace")
+
+
+def test_a_long_analyze_shows_its_progress_on_a_terminal_only():
+    """``manip analyze`` of a file that takes seconds (the two Pandas' polytopes) draws a bar with
+    the file's name on a terminal; a quick one draws nothing, and on a pipe standard error
+    stays empty."""
+    import subprocess
+    import sys
+
+    slow = [sys.executable, "-m", "manipcli", "analyze", str(SPECS / "dual_panda_box.yaml"), str(FIVEBAR), "-f", "json"]
+    code, text = _on_a_terminal(slow)
+    assert code == 0
+    assert "analysing" in text and "dual_panda_box.yaml" in text and "/2" in text
+    code, text = _on_a_terminal([sys.executable, "-m", "manipcli", "analyze", str(FIVEBAR)])
+    assert code == 0 and "analysing" not in text
+    quiet = subprocess.run(slow, capture_output=True, text=True, timeout=120)
+    assert quiet.returncode == 0 and quiet.stderr == ""
+
+
+@pytest.mark.parametrize("vary", [["j1=-1:2:50", "j5=0:3:50"], ["j5=2.4:-0.6:61"]])
+def test_the_closing_count_reaches_the_grid_size(loaded, vary):
+    """The closure tells its progress point by point up to the grid's size exactly, also where
+    points are left to the repair pass or never reached (2001 of 2500 and 55 of 61 before)."""
+    sw = Sweep(loaded, [Vary.parse(v) for v in vary])
+    told: list[int] = []
+    _, _, status = sw.close(told.append)
+    assert sum(told) == sw.size and min(told) > 0
+    assert (status != "ok").any()  # the grid crosses the unreachable region
+
+
+def test_sweep_grid_progress_and_jobs():
+    """``sweep_grid(progress=f)`` calls ``f(stage, done, total)`` with ``done`` rising to the
+    total for "closing" and "analysing"; ``jobs=2`` gives the same arrays as one process;
+    ``jobs`` above the CPUs available is lowered to them, below 1 refused."""
+    from manipcli.sweep import available_cpus
+
+    calls: list[tuple[str, int, int]] = []
+    vary = {"j1": (0.3, 0.9, 30), "j5": (2.1, 2.7, 30)}
+    one = manipcli.sweep_grid(FIVEBAR, vary, progress=lambda *a: calls.append(a))
+    for stage in ("closing", "analysing"):
+        done = [d for s, d, t in calls if s == stage]
+        assert done == sorted(done) and done[-1] == 900 and {t for s, _, t in calls if s == stage} == {900}
+    two = manipcli.sweep_grid(FIVEBAR, vary, jobs=2)
+    assert_allclose(two.q, one.q, rtol=0, atol=0, equal_nan=True)
+    assert_allclose(two["kinematic"].eigenvalues, one["kinematic"].eigenvalues, rtol=0, atol=0, equal_nan=True)
+    assert (two.status == one.status).all()
+    assert available_cpus() >= 1
+    with pytest.raises(ValueError, match="jobs"):
+        manipcli.sweep_grid(FIVEBAR, vary, jobs=0)
 
 
 # --- statistics ---------------------------------------------------------------------------------
@@ -607,8 +692,10 @@ def test_statistic_cells_and_json_values():
     assert cells(np.array([[0.5, 2.0, 0.5, 1.0], [0.25, 2.0, 0.35, 0.7]])) == ["0.5,2.0,0.5,1.0", "0.25,2.0,0.35,0.7"]
 
 
-def _sweep_rows(path, vary: list[str], fmt: str = "csv") -> list[dict]:
+def _sweep_rows(path, vary: list[str], fmt: str = "csv", solve: str | None = None) -> list[dict]:
     args = ["sweep", str(path)] + [a for v in vary for a in ("--vary", v)] + ["--format", fmt]
+    if solve:
+        args += ["--solve", solve]
     out = CliRunner().invoke(app, args)
     assert out.exit_code == 0, out.output
     if fmt == "csv":
@@ -655,14 +742,14 @@ def test_a_zero_eigenvalue_gives_volume_and_isotropy_zero(spec, index, infinite_
     path = SPECS / spec
     ref = manipcli.analyze(path)
     j1 = manipcli.load(path).mechanism.limbs[0].joints[0].theta
-    vary = [f"j1={j1!r}:{j1!r}:1"]  # j1 and j5 are coupled at the parallel singularity
-    (row,) = _sweep_rows(path, vary)
+    vary = [f"j1={j1!r}:{j1!r}:1"]  # j1 and j5 are coupled at the parallel singularity: j5 solved
+    (row,) = _sweep_rows(path, vary, solve="j5")
     assert row["status"] == "ok" and int(row[f"{index}.zero"]) == ref[index].zero == 1
     assert [row[f"{index}.{k}"] for k in ("min", "isotropy", "volume")] == ["0.0", "0.0", "0.0"]
     assert float(row[f"{index}.max"]) == pytest.approx(ref[index].eigenvalues[0], rel=1e-12)
     assert int(row[f"{infinite_index}.infinite"]) >= 1
     assert (row[f"{infinite_index}.max"], row[f"{infinite_index}.volume"]) == ("inf", "inf")
-    (obj,) = _sweep_rows(path, vary, "jsonl")
+    (obj,) = _sweep_rows(path, vary, "jsonl", solve="j5")
     assert [obj["indices"][index][k] for k in ("min", "isotropy", "volume")] == [0.0, 0.0, 0.0]
 
 
@@ -963,3 +1050,106 @@ def test_a_plot_of_a_json_sweep_reads_the_polytope_columns(tmp_path):
         assert [_cell_value(a[c]) for c in POLY_COLUMNS] == pytest.approx(
             [np.nan if b[c] is None else float(b[c]) for c in POLY_COLUMNS], nan_ok=True, rel=0, abs=0
         )
+
+
+# --- what is held -------------------------------------------------------------------------------
+
+
+def _two_pumas() -> str:
+    """Two PUMA 560 (6 actuated joints each) welded to one box: 12 joints, dof 6 (redundant)."""
+    import yaml
+
+    arm = yaml.safe_load((SPECS / "puma560_standard_rad.yaml").read_text(encoding="utf-8"))
+    limb = arm["limbs"][0]
+    limbs, contacts = [], []
+    for name, base, turn in (("a", [0.0, 0.0, 0.0], 0.0), ("b", [0.7, 0.1, 0.0], 0.4)):
+        joints = [dict(j, name=f"{name}{j['name']}") for j in limb["joints"]]
+        joints[0]["theta"] += turn
+        limbs.append({"name": name, "base": {"position": base}, "convention": "standard", "joints": joints})
+        contacts.append({"name": f"{name}_flange", "limb": name, "link": 6, "type": "complete", "position": [0, 0, 0.1]})
+    data = {"name": "two-pumas-box", "angle_unit": "rad", "object": {"position": [0.35, 0.0, 0.3]},
+            "limbs": limbs, "contacts": contacts}
+    return yaml.safe_dump(data, sort_keys=False)
+
+
+def _object_point(j2: np.ndarray, j3: np.ndarray) -> list[float]:
+    """The reference point carried rigidly with the link j2-j3 from the file's configuration."""
+    phi = angle(j3 - j2) - angle(J3_0 - J2_0)
+    rot = np.array([[np.cos(phi), -np.sin(phi)], [np.sin(phi), np.cos(phi)]])
+    return (j2 + rot @ (P_0 - J2_0)).tolist()
+
+
+def test_the_docs_sweep_holds_the_actuated_joint_it_does_not_vary():
+    """``manip sweep specs/fivebar_a.yaml --vary j5=2.4:-0.6:61`` (docs/sweeps.md): the actuated
+    j1 stays at the file's 0.587204 in every row (to 1e-12), and every closed row is the closed
+    form's inverse kinematics at (0.587204, j5) on the file's branch: passive joints solved."""
+    out = CliRunner().invoke(app, ["sweep", str(FIVEBAR), "--vary", "j5=2.4:-0.6:61"])
+    assert out.exit_code == 0, out.output
+    rows = list(csv.DictReader(io.StringIO(out.stdout)))
+    ok = [r for r in rows if r["status"] == "ok"]
+    assert len(ok) > 30
+    for r in ok:
+        assert abs(float(r["j1"]) - 0.587204) < 1e-12
+        q5 = float(r["j5"])
+        j2, j3, j4 = five_bar_ik(0.587204, q5)
+        assert np.exp(1j * angle(j3 - j4)) == pytest.approx(np.exp(1j * (q5 + float(r["j4"]))), abs=1e-9)
+        assert _object_point(j2, j3) == pytest.approx([float(r["object.x"]), float(r["object.y"])], abs=1e-9)
+        assert float(r["residual"]) < 1e-10
+    assert {r["status"] for r in rows} == {"ok", "unreachable"}  # j5 down to -0.6 opens the chain
+    # with --solve j1 the actuated j1 moves again, as the closure's minimum-norm step takes it
+    free = list(csv.DictReader(io.StringIO(CliRunner().invoke(
+        app, ["sweep", str(FIVEBAR), "--vary", "j5=2.4:-0.6:61", "--solve", "j1"]).stdout)))
+    assert max(abs(float(r["j1"]) - 0.587204) for r in free if r["status"] == "ok") > 0.5
+
+
+def test_at_holds_the_actuated_joints_it_is_not_given(loaded):
+    """``load(...).at({"j1": 3.0})`` keeps j5 at the file's 2.399493 and closes the chains there
+    (the closed form's j3 at (3.0, 2.399493)); ``solve=["j5"]`` lets it move."""
+    m = manipcli.load(FIVEBAR)
+    moved = m.at({"j1": 3.0})
+    assert moved.joint_values["j5"] == pytest.approx(2.399493, abs=1e-12)
+    j2, j3, j4 = five_bar_ik(3.0, 2.399493)
+    q = moved.joint_values
+    assert np.exp(1j * angle(j3 - j4)) == pytest.approx(np.exp(1j * (2.399493 + q["j4"])), abs=1e-9)
+    assert_allclose(moved.kinematics.object_point[:2], _object_point(j2, j3), atol=1e-9)
+    loose = m.at({"j1": 3.0}, solve=["j5"])
+    assert abs(loose.joint_values["j5"] - 2.399493) > 0.1
+    with pytest.raises(AnalysisError, match=r"solve=\['j5'\]"):
+        m.at({"j2": -0.5})  # j2 passive: with j1 and j5 held, three joints fixed for dof 2
+    with pytest.raises(AnalysisError, match="passive"):
+        m.at({"j1": 0.6}, solve=["j2"])
+
+
+def test_a_redundant_pair_of_arms_needs_joints_named_to_solve(tmp_path):
+    """Two 6-joint arms welded to a box, one joint varied: holding the 11 others cannot close
+    (12 joints fixed, dof 6): a usage error naming --solve (solve= in Python), with a choice
+    that fits; with that choice the sweep closes, arm a's joints held, arm b's solved."""
+    path = tmp_path / "two_pumas.yaml"
+    path.write_text(_two_pumas(), encoding="utf-8")
+    runner = CliRunner()
+    refused = runner.invoke(app, ["sweep", str(path), "--vary", "aq1=0.30:0.40:3"])
+    assert refused.exit_code == 2
+    assert "--solve bq1,bq2,bq3,bq4,bq5,bq6" in refused.stderr and "6 degree(s) of freedom" in refused.stderr
+    assert refused.stdout == ""
+    with pytest.raises(AnalysisError, match="solve="):
+        manipcli.sweep_grid(path, {"aq1": (0.30, 0.40, 3)})
+    solve = ["bq1", "bq2", "bq3", "bq4", "bq5", "bq6"]
+    ok = runner.invoke(app, ["sweep", str(path), "--vary", "aq1=0.30:0.40:3", "--solve", ",".join(solve)])
+    assert ok.exit_code == 0, ok.output
+    rows = list(csv.DictReader(io.StringIO(ok.stdout)))
+    assert [r["status"] for r in rows] == ["ok"] * 3
+    file_values = manipcli.load(path).joint_values
+    for r in rows:
+        for j in ("aq2", "aq3", "aq4", "aq5", "aq6"):
+            assert float(r[j]) == pytest.approx(file_values[j], abs=1e-12)
+        assert float(r["residual"]) < 1e-10
+    assert len({r["bq1"] for r in rows}) == 3  # arm b follows the box
+    grid = manipcli.sweep_grid(path, {"aq1": (0.30, 0.40, 3)}, solve=solve)
+    assert grid.ok.all()
+    # the closed configuration is that of Configuration.at, and it closes: arm b's flange on the box
+    at = manipcli.load(path).at({"aq1": 0.35}, solve=solve)
+    assert_allclose(at.joint_values["bq1"], grid.q[1, grid.joints.index("bq1")], atol=1e-9)
+    assert_allclose(at.kinematics.object_point, grid.object[1], atol=1e-9)
+    # fewer joints solved than needed: still refused, naming the rest
+    few = runner.invoke(app, ["sweep", str(path), "--vary", "aq1=0.30:0.40:3", "--solve", "bq1,bq2"])
+    assert few.exit_code == 2 and "--solve bq3,bq4,bq5,bq6" in few.stderr
