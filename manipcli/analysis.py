@@ -90,6 +90,9 @@ class Analysis:
     warnings: list[str] = field(default_factory=list)
     decisions: list[RankDecision] = field(default_factory=list)
     bases: dict[str, np.ndarray] = field(default_factory=dict)
+    #: Per index, the directions lost at this singular configuration against the regular ones
+    #: nearby, ``(to zero, to infinity)`` (:mod:`manipcli.singular`); only the indices that lost some.
+    lost: dict[str, tuple[int, int]] = field(default_factory=dict)
 
 
 class IndexStack(NamedTuple):
@@ -121,6 +124,13 @@ class Group:
     warnings: list[list[str]]
     decisions: list[list[RankDecision]] = field(default_factory=list)  # per point, with details
     bases: dict[str, np.ndarray] = field(default_factory=dict)  # (k, n, m) each, with details
+    #: Per index, the directions lost at each point (k,) to zero and to infinity, where some
+    #: point of the group lost some (:func:`manipcli.singular.mark_lost`).
+    lost: dict[str, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)
+
+    def lost_counts(self, name: str) -> tuple[np.ndarray | int, np.ndarray | int]:
+        """The directions index ``name`` lost at each point, to zero and to infinity (0: none)."""
+        return self.lost.get(name, (0, 0))
 
     def analysis(self, j: int, tol: float) -> Analysis:
         """The :class:`Analysis` of the group's point ``j``."""
@@ -140,6 +150,11 @@ class Group:
             list(self.warnings[j]),
             list(self.decisions[j]) if self.decisions else [],
             {key: basis[j] for key, basis in self.bases.items()},
+            {
+                name: (int(z[j]), int(i[j]))
+                for name, (z, i) in self.lost.items()
+                if int(z[j]) or int(i[j])
+            },
         )
 
 

@@ -289,10 +289,21 @@ def analyze(source: Source, *, tol: float = DEFAULT_TOL) -> Result:
     >>> [round(float(v), 1) for v in r["kinematic"].eigenvalues]
     [13.4, 0.6]
     """
+    from .analysis import Layout
+    from .singular import lost_at, lost_words
+
     loaded = load(source)
     mech = loaded.mechanism
     asm = assemble(loaded.kinematics)
-    an = analyze_assembly(asm, mech.weight_matrices(), tol=tol)
+    weights = mech.weight_matrices()
+    an = analyze_assembly(asm, weights, tol=tol)
+    # the directions lost at a singular configuration, against the regular ones nearby
+    st = loaded.kinematics.structure
+    here = {name: (np.asarray(ix.eigenvalues, dtype=float), ix.zero, ix.infinite) for name, ix in an.indices.items()}
+    lost = lost_at(st, Layout.of(asm), weights, tol, st.q0, st.p0, here)
+    if lost:
+        an.lost.update({name: (what.zero, what.infinite) for name, what in lost.items()})
+        an.warnings.append(lost_words({name: (what, len(here[name][0]) + here[name][2]) for name, what in lost.items()}))
     return Result(mech, loaded.file, loaded.kinematics, asm, an, loaded.warnings)
 
 
@@ -309,7 +320,8 @@ class IndexGrid:
     point (the number can change from point to point, at singular configurations); ``zero`` and
     ``infinite`` count the zero and the infinite ones (as floats, NaN where not closed);
     ``min``, ``max``, ``isotropy`` and ``volume`` are the statistics of
-    :func:`manipcli.sweep.summaries` (``inf`` where infinite, NaN where undefined).
+    :func:`manipcli.sweep.summaries` (``inf`` where infinite, NaN where undefined), which count
+    the directions lost at a singular point (isotropy 0 there).
     """
 
     eigenvalues: np.ndarray
@@ -324,7 +336,8 @@ class IndexGrid:
     def dimension(self) -> np.ndarray:
         """The number of eigenvalues at each point, finite and infinite (NaN where not closed).
         It drops where the space of the index shrinks, at some exact singularities: the
-        statistics there are those of the smaller ellipsoid (``docs/sweeps.md``)."""
+        statistics there count each lost direction as the 0 or infinite eigenvalue it went to
+        (``docs/sweeps.md``, "Where an index loses a dimension")."""
         return np.where(np.isnan(self.infinite), np.nan, (~np.isnan(self.eigenvalues)).sum(axis=-1) + self.infinite)
 
 
@@ -562,10 +575,10 @@ def _sweep_arrays(
     chunks = [ok_points[start : start + sw.chunk] for start in range(0, len(ok_points), sw.chunk)]
     args = (st, sw.layout, sw.weights, sw.tol)
     if pool is not None:
-        futures = [pool.submit(analyse_chunk, *args, state.Q[c], state.P[c], sw.limits) for c in chunks]
+        futures = [pool.submit(analyse_chunk, *args, state.Q[c], state.P[c], sw.limits, sw.generic) for c in chunks]
         results = (f.result() for f in futures)
     else:
-        results = (analyse_chunk(*args, state.Q[c], state.P[c], sw.limits) for c in chunks)
+        results = (analyse_chunk(*args, state.Q[c], state.P[c], sw.limits, sw.generic) for c in chunks)
     analysing = tell.get("analysing")
     if analysing and n > len(ok_points):
         analysing(n - len(ok_points))  # the points not closed: nothing to analyse
@@ -587,7 +600,8 @@ def _sweep_arrays(
                 statics.setdefault(key, np.full(n, np.nan))[pts] = c
             for name in INDEX_NAMES:
                 ix = g.indices[name]
-                parts[name].append((pts, ix.eigenvalues, ix.zero, ix.infinite, summaries(ix.eigenvalues, ix.zero, ix.infinite)))
+                stats = summaries(ix.eigenvalues, ix.zero, ix.infinite, *g.lost_counts(name))
+                parts[name].append((pts, ix.eigenvalues, ix.zero, ix.infinite, stats))
             for p, said in zip(pts.tolist(), g.warnings, strict=True):
                 if said:
                     warnings[p] = list(said) + warnings.get(p, [])

@@ -46,12 +46,14 @@ def _text(value: Any) -> str:
     return str(value)
 
 
-def index_cells(ix: Index) -> dict[str, str]:
-    """The sweep's columns of one index, keyed by their name after ``INDEX.``."""
+def index_cells(ix: Index, lost: tuple[int, int] = (0, 0)) -> dict[str, str]:
+    """The sweep's columns of one index, keyed by their name after ``INDEX.``; ``lost``: the
+    directions it lost at a singular configuration, to zero and to infinity, which the
+    statistics count (:attr:`manipcli.analysis.Analysis.lost`)."""
     from .sweep import SUMMARY, number_cells, summaries, summary_text
 
     lam = np.asarray(ix.eigenvalues, dtype=float).reshape(1, -1)
-    stats = summaries(lam, ix.zero, ix.infinite)
+    stats = summaries(lam, ix.zero, ix.infinite, *lost)
     out = {key: summary_text(float(stats[key][0])) for key in SUMMARY}
     out.update(zero=str(ix.zero), infinite=str(ix.infinite), eigenvalues=number_cells(lam, ";")[0])
     return out
@@ -68,7 +70,7 @@ def row(result: Result) -> dict[str, str]:
         for key, value in data.get(group, {}).items():
             out[f"{group}.{key}"] = _text(value)
     for name in INDEX_NAMES:
-        for key, cell in index_cells(result[name]).items():
+        for key, cell in index_cells(result[name], result.analysis.lost.get(name, (0, 0))).items():
             out[f"{name}.{key}"] = cell
     return out
 

@@ -115,6 +115,11 @@ class Vary:
         return grid_axis(self.start, self.stop, self.n)
 
 
+EXACT_AXIS_POINTS = 20_000
+"""The longest axis whose values of 16 or more significant digits are rounded exactly (a
+fraction each, some 10 microseconds a value); a longer one is spaced in floating point."""
+
+
 def grid_axis(start: float, stop: float, n: int) -> np.ndarray:
     """``n`` values from ``start`` to ``stop`` (:attr:`Vary.values`).
 
@@ -122,7 +127,9 @@ def grid_axis(start: float, stop: float, n: int) -> np.ndarray:
     decimals of the two), value ``i`` is the rational ``(A (n - 1) + i (B - A)) / (D (n - 1))``;
     where numerator and denominator are integers below 2**53 (every grid a user types), one
     IEEE division rounds it correctly. Otherwise (numbers of 16 or more significant digits) the
-    value is computed in floating point, as ``numpy.linspace`` does.
+    same rational is rounded by :class:`fractions.Fraction`, on axes of at most
+    :data:`EXACT_AXIS_POINTS` values; a longer such axis is spaced in floating point, as
+    ``numpy.linspace`` does.
 
     >>> grid_axis(2.4, -0.6, 61)[[6, 48, 60]].tolist()
     [2.1, 0.0, -0.6]
@@ -134,11 +141,12 @@ def grid_axis(start: float, stop: float, n: int) -> np.ndarray:
     a, b = Fraction(repr(float(start))), Fraction(repr(float(stop)))
     den = math.lcm(a.denominator, b.denominator)
     A, B, D = int(a * den), int(b * den), den * (n - 1)
-    big = 2**53
-    if D < big and max(abs(A * (n - 1)), abs(B * (n - 1))) < big:
+    if max(D, abs(A * (n - 1)), abs(B * (n - 1))) < 2**53:
         i = np.arange(n, dtype=np.int64)
         num = A * (n - 1) + i * (B - A)  # exact in int64, and as a double (|num| < 2**53)
         out = num.astype(float) / float(D)
+    elif n <= EXACT_AXIS_POINTS:  # long decimals: the same rationals, rounded by Python's Fraction
+        out = np.array([float(Fraction(A * (n - 1) + i * (B - A), D)) for i in range(n)])
     else:
         out = np.linspace(start, stop, n)
     out[0], out[-1] = start, stop
@@ -263,6 +271,13 @@ class Sweep:
             self.idx.append(names.index(v.joint))
         base = analyze_assembly(self.asm, self.weights, tol=tol)
         self.base = base
+        from .singular import generic_dimensions
+
+        #: The number of eigenvalues of each index at a regular configuration next to the
+        #: file's (:func:`manipcli.singular.generic_dimensions`): a point with fewer lost some.
+        self.generic = generic_dimensions(
+            self.structure, self.layout, self.weights, tol, self.structure.q0, self.structure.p0
+        )
         dof = base.mobility["dof"]
         N = base.bases["N"][: len(names)]  # joint rows of the motions (q_a first, then q_p)
         order = [int(j) for j in np.nonzero(self.structure.actuated)[0]] + [
@@ -721,8 +736,12 @@ class Sweep:
 
     def analyze_points(self, Q: np.ndarray, P: np.ndarray) -> StackedAnalysis:
         """The stacked analysis of closed configurations (no principal directions)."""
+        from .singular import mark_lost
+
         J_a, J_p, G, offset = self.constraint_of(Q, P)
-        return analyze_stack(J_a, J_p, G, self.layout, self.weights, offset=offset, tol=self.tol, directions=False)
+        stacked = analyze_stack(J_a, J_p, G, self.layout, self.weights, offset=offset, tol=self.tol, directions=False)
+        mark_lost(stacked, self.structure, self.layout, self.weights, self.tol, Q, P, self.generic)
+        return stacked
 
     def measure_points(self, Q: np.ndarray, P: np.ndarray) -> PolytopeMeasures:
         """The measures of the capacity polytopes of :attr:`limits` at closed configurations
@@ -784,7 +803,7 @@ class Sweep:
 
         try:
             for rows, Q, P in self._chunks(progress, executor):
-                args = (kind, fmt, self.structure, self.layout, self.weights, self.tol, Q, P, rows, self.limits)
+                args = (kind, fmt, self.structure, self.layout, self.weights, self.tol, Q, P, rows, self.limits, self.generic)
                 if executor is None:
                     yield from done(analyse_and_format(*args))
                     continue
@@ -845,7 +864,13 @@ INFINITE_TEXT = "inf"
 no token for it): ``float("inf")``, numpy and pandas read it back as infinity."""
 
 
-def summaries(lam: np.ndarray, zero: int = 0, infinite: int = 0) -> dict[str, np.ndarray]:
+def summaries(
+    lam: np.ndarray,
+    zero: int = 0,
+    infinite: int = 0,
+    lost_zero: int | np.ndarray = 0,
+    lost_infinite: int | np.ndarray = 0,
+) -> dict[str, np.ndarray]:
     """The statistics of one index over a stack of points: ``min``, ``max``, ``isotropy``, ``volume``.
 
     The index has ``n = m + infinite`` eigenvalues ``lambda_i`` at each point: the ``m`` finite
@@ -880,6 +905,8 @@ def summaries(lam: np.ndarray, zero: int = 0, infinite: int = 0) -> dict[str, np
         (one point) or :attr:`manipcli.analysis.IndexStack.eigenvalues` (a stack).
     zero, infinite : int
         How many of ``lam`` are zero, and how many infinite eigenvalues the index has besides.
+    lost_zero, lost_infinite : int or array of shape (k,)
+        Directions lost at each point that went to 0 and to infinity (default none).
 
     Returns
     -------
@@ -899,6 +926,13 @@ def summaries(lam: np.ndarray, zero: int = 0, infinite: int = 0) -> dict[str, np
     >>> s = summaries(np.array([4.0, 1.0]), infinite=1)
     >>> [float(s[k]) for k in SUMMARY]
     [1.0, inf, 0.0, inf]
+
+    One eigenvalue at a singularity where the regular configurations have two, the lost one
+    gone to infinity (the five-bar's kinematic index at its parallel singularity):
+
+    >>> s = summaries(np.array([[0.8324]]), lost_infinite=1)
+    >>> [float(s[k][0]) for k in SUMMARY]
+    [0.8324, inf, 0.0, inf]
     """
     lam = np.asarray(lam, dtype=float)
     if lam.ndim not in (1, 2):
@@ -907,31 +941,32 @@ def summaries(lam: np.ndarray, zero: int = 0, infinite: int = 0) -> dict[str, np
     k, m = stack.shape
     if not 0 <= zero <= m or infinite < 0:
         raise ValueError(f"{zero} zero and {infinite} infinite eigenvalues do not fit {m} finite ones")
-    if m + infinite == 0:
-        nan = np.full(k, np.nan)
-        out = dict.fromkeys(SUMMARY, nan)
-    else:
-        if zero:
-            stack = stack.copy()
-            stack[:, m - zero :] = 0.0
-        lo = stack[:, -1] if m else np.full(k, np.inf)
-        hi = np.full(k, np.inf) if infinite else stack[:, 0]
-        with np.errstate(over="ignore"):
-            finite_volume = np.sqrt(stack).prod(axis=1)
-        if zero and infinite:
-            volume = np.full(k, np.nan)
-        elif infinite:
-            volume = np.full(k, np.inf)
-        else:
-            volume = finite_volume
-        if zero or (infinite and m):
-            isotropy = np.zeros(k)
-        elif infinite:
-            isotropy = np.full(k, np.nan)  # every semi-axis infinite
-        else:
-            with np.errstate(divide="ignore", invalid="ignore"):
-                isotropy = np.sqrt(lo / hi)
-        out = {"min": lo, "max": hi, "isotropy": isotropy, "volume": volume}
+    lz = np.broadcast_to(np.asarray(lost_zero, dtype=int), (k,))
+    li = np.broadcast_to(np.asarray(lost_infinite, dtype=int), (k,))
+    if (lz < 0).any() or (li < 0).any():
+        raise ValueError("the counts of lost directions must be 0 or more")
+    if zero:
+        stack = stack.copy()
+        stack[:, m - zero :] = 0.0
+    n_zero, n_inf, n_finite = zero + lz, infinite + li, m + lz  # per point, every eigenvalue counted
+    with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
+        own_lo = stack[:, -1] if m else np.full(k, np.inf)
+        own_hi = stack[:, 0] if m else np.full(k, np.nan)
+        finite_volume = np.sqrt(stack).prod(axis=1)
+        ratio = np.sqrt(own_lo / own_hi)
+    lo = np.where(n_finite == 0, np.inf, np.where(n_zero > 0, 0.0, own_lo))
+    hi = np.where(n_inf > 0, np.inf, np.where(m > 0, own_hi, 0.0))
+    isotropy = np.where(
+        (n_finite == 0) & (n_inf > 0), np.nan, np.where((n_zero > 0) | (n_inf > 0), 0.0, ratio)
+    )
+    volume = np.where(
+        (n_zero > 0) & (n_inf > 0), np.nan, np.where(n_inf > 0, np.inf, np.where(n_zero > 0, 0.0, finite_volume))
+    )
+    out = {"min": lo, "max": hi, "isotropy": isotropy, "volume": volume}
+    none = (n_finite + n_inf) == 0  # no ellipsoid at all
+    if none.any():
+        out = {key: np.where(none, np.nan, v) for key, v in out.items()}
+    out = {key: np.asarray(v, dtype=float) for key, v in out.items()}
     if lam.ndim == 1:
         return {key: v[0] for key, v in out.items()}
     return out
@@ -1140,7 +1175,7 @@ def _group_csv(fmt: RowFormat, g: Group, rows: Rows, k: int, measures: PolytopeM
     ]
     for name in INDEX_NAMES:
         ix = g.indices[name]
-        stats = summaries(ix.eigenvalues, ix.zero, ix.infinite)
+        stats = summaries(ix.eigenvalues, ix.zero, ix.infinite, *g.lost_counts(name))
         cells += _summary_blocks(np.column_stack([stats[key] for key in SUMMARY]))
         cells.append(itertools.repeat(f"{ix.zero},{ix.infinite}"))
         cells.append(number_cells(ix.eigenvalues, ";"))
@@ -1165,7 +1200,7 @@ def _group_json(fmt: RowFormat, g: Group, rows: Rows, k: int, measures: Polytope
     columns: dict[str, tuple[list[tuple[Any, ...]], int, int, list[list[float]]]] = {}
     for name in INDEX_NAMES:
         ix = g.indices[name]
-        by_key = summaries(ix.eigenvalues, ix.zero, ix.infinite)
+        by_key = summaries(ix.eigenvalues, ix.zero, ix.infinite, *g.lost_counts(name))
         stats = _summary_values(np.column_stack([by_key[key] for key in SUMMARY]))  # "inf", null
         columns[name] = (stats, ix.zero, ix.infinite, ix.eigenvalues.tolist())
     mobility = {key: g.mobility[key].tolist() for key in fmt.mobility_keys}
@@ -1239,14 +1274,20 @@ def analyse_and_format(
     P: np.ndarray,
     rows: Rows,
     limits: dict[str, tuple[np.ndarray, np.ndarray]] | None = None,
+    generic: dict[str, int] | None = None,
 ) -> list[str]:
     """A chunk's rows (in a worker process with ``--jobs``): assemble and analyse the closed
-    points (joint variables ``Q``, reference points ``P``), measure their capacity polytopes
-    of ``limits`` (:func:`polytope_measures`), then format every row."""
+    points (joint variables ``Q``, reference points ``P``), count the directions lost where an
+    index has fewer eigenvalues than its ``generic`` number (:func:`manipcli.singular.mark_lost`),
+    measure their capacity polytopes of ``limits`` (:func:`polytope_measures`), then format
+    every row."""
+    from .singular import mark_lost
+
     stacked = measures = None
     if len(Q):
         J_a, J_p, G, offset = constraint_at(structure, Q, P)
         stacked = analyze_stack(J_a, J_p, G, layout, weights, offset=offset, tol=tol, directions=False)
+        mark_lost(stacked, structure, layout, weights, tol, Q, P, generic or {})
         if limits:
             measures = polytope_measures(layout, limits, J_a, J_p, G, P - offset, P, tol=tol)
     return chunk_lines(kind, fmt, rows, stacked, measures)
@@ -1260,12 +1301,17 @@ def analyse_chunk(
     Q: np.ndarray,
     P: np.ndarray,
     limits: dict[str, tuple[np.ndarray, np.ndarray]] | None = None,
+    generic: dict[str, int] | None = None,
 ) -> tuple[StackedAnalysis, PolytopeMeasures | None]:
-    """The stacked analysis of closed points (joint variables ``Q``, reference points ``P``)
-    and, with ``limits``, the measures of their capacity polytopes: a chunk of
+    """The stacked analysis of closed points (joint variables ``Q``, reference points ``P``),
+    the directions lost where an index has fewer eigenvalues than its ``generic`` number, and,
+    with ``limits``, the measures of their capacity polytopes: a chunk of
     :func:`manipcli.sweep_grid` (in a worker process with ``jobs``)."""
+    from .singular import mark_lost
+
     J_a, J_p, G, offset = constraint_at(structure, Q, P)
     stacked = analyze_stack(J_a, J_p, G, layout, weights, offset=offset, tol=tol, directions=False)
+    mark_lost(stacked, structure, layout, weights, tol, Q, P, generic or {})
     measures = polytope_measures(layout, limits, J_a, J_p, G, P - offset, P, tol=tol) if limits else None
     return stacked, measures
 

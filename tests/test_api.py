@@ -307,13 +307,15 @@ def test_sweep_grid_holds_the_rows_of_manip_sweep(vary):
 def test_sweep_grid_pads_eigenvalues_where_an_index_loses_a_dimension():
     """The five-bar at its serial singularity and past it: the kinematic index has one
     eigenvalue there and two beyond; the arrays pad the missing one with NaN, ``dimension``
-    counts them, and the statistics are those of the point's own eigenvalues."""
+    counts them, and the statistics count the lost direction as the zero it went to (the
+    isotropy is 0 there, as next to it: it read 1.0, the smaller ellipsoid's)."""
     s = manipcli.sweep_grid(SPECS / "fivebar_a_serial_singularity.yaml", {"j1": (0.587204, 0.587204, 1), "j5": (0.694395, 0.894395, 3)})
     ix = s["kinematic"]
     assert s.ok.all() and ix.eigenvalues.shape == (1, 3, 2)
     assert np.isnan(ix.eigenvalues[0, 0, 1]) and not np.isnan(ix.eigenvalues[0, 1:]).any()
     assert ix.dimension.tolist() == [[1.0, 2.0, 2.0]]
-    assert ix.isotropy[0, 0] == 1.0 and ix.isotropy[0, 1] < 0.05
+    assert ix.isotropy[0, 0] == 0.0 and ix.volume[0, 0] == 0.0 and ix.min[0, 0] == 0.0 and 0 < ix.isotropy[0, 1] < 0.05
+    assert ix.max[0, 0] == ix.eigenvalues[0, 0, 0] and ix.zero[0, 0] == 0  # the analysis's own eigenvalue
     assert s.mobility["actuated_passive_coordinated"].tolist() == [[1.0, 0.0, 0.0]]
     assert s["kinematic_active"].volume[0, 0] == 0.0  # its zero eigenvalue
 

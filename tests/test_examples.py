@@ -155,10 +155,15 @@ def test_every_example_against_a_hand_assembly_by_brute_force(path):
 
 @pytest.mark.parametrize("path", SPEC_FILES, ids=lambda p: p.stem)
 def test_every_example_warns_only_when_hyperstatic(path):
+    """Only the hyperstatic examples warn, and the two singular five-bars (the directions their
+    indices lost there, counted in the statistics)."""
     r = analyze(path.stem)
     if path.stem in HYPERSTATIC:
         assert r.statics["hyperstatic"] > 0
         assert len(r.warnings) == 1 and "hyperstatic" in r.warnings[0]
+    elif path.stem.endswith("_singularity"):
+        assert r.statics["hyperstatic"] == 0
+        assert len(r.warnings) == 1 and r.warnings[0].startswith("a singular configuration")
     else:
         assert r.statics["hyperstatic"] == 0
         assert r.warnings == []

@@ -816,7 +816,8 @@ def test_varied_values_are_written_as_the_grid_gives_them_in_the_files_units():
 
 @pytest.mark.parametrize(
     "start, stop, n",
-    [("2.4", "-0.6", 61), ("0.3", "0.9", 100), ("-1", "1", 201), ("0.1", "0.7", 7), ("10", "30", 3), ("1e-3", "2e-3", 11)],
+    [("2.4", "-0.6", 61), ("0.3", "0.9", 100), ("-1", "1", 201), ("0.1", "0.7", 7), ("10", "30", 3), ("1e-3", "2e-3", 11),
+     ("3.041592653589793", "3.241592653589793", 21)],
 )
 def test_grid_values_are_the_decimals_of_the_step(start, stop, n):
     """Each grid value is the exact rational start + i (stop - start) / (n - 1), start and stop
@@ -831,7 +832,8 @@ def test_grid_values_are_the_decimals_of_the_step(start, stop, n):
     assert values.tolist() == exact
     step = (b - a) / (n - 1)
     if step.denominator in (1, 2, 4, 5, 10, 20, 25, 50, 100, 1000, 10000):  # a decimal step
-        assert all(len(repr(v)) <= 8 for v in values.tolist()), values
+        width = max(len(repr(float(start))), len(repr(float(stop))))
+        assert all(len(repr(v)) <= width + 1 for v in values.tolist()), values
 
 
 def test_the_docs_one_joint_sweep_writes_its_decimals():
@@ -1153,3 +1155,82 @@ def test_a_redundant_pair_of_arms_needs_joints_named_to_solve(tmp_path):
     # fewer joints solved than needed: still refused, naming the rest
     few = runner.invoke(app, ["sweep", str(path), "--vary", "aq1=0.30:0.40:3", "--solve", "bq1,bq2"])
     assert few.exit_code == 2 and "--solve bq3,bq4,bq5,bq6" in few.stderr
+
+
+# --- singular configurations: the directions an index loses --------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("spec", "joint", "lost"),
+    [
+        # limb B folds through theta4 = pi: the kinematic index's lost direction goes to 0
+        ("fivebar_a_serial_singularity.yaml", "j4", {"kinematic": "0", "active_force": "inf"}),
+        # the object and the link j3-j4 line up at theta3 = pi: the kinematic one goes to infinity
+        ("fivebar_a_parallel_singularity.yaml", "j3", {"kinematic": "inf", "force_worst_optimized": "0"}),
+    ],
+)
+def test_isotropy_falls_continuously_to_zero_through_each_singularity(spec, joint, lost):
+    """A sweep of a passive joint through pi (j1 held, j5 solved) crosses the five-bar's serial
+    and its parallel singularity at its middle point, the file's own configuration: there an
+    index has one eigenvalue instead of two, and its isotropy is 0 (it read 1.0, a sphere), the
+    limit of the points on either side, whose isotropy falls linearly to it (the linear
+    extrapolation of the two nearest on each side lands within 10 % of their spacing of 0);
+    its volume is 0 or infinite as it tends to on both sides."""
+    s = manipcli.sweep_grid(SPECS / spec, {joint: (3.041592653589793, 3.241592653589793, 21)}, solve=["j5"])
+    assert s.ok.all() and s.values[0][10] == np.pi
+    for name, where in lost.items():
+        ix = s[name]
+        assert ix.dimension[10] == ix.dimension[0] - 1 == 1
+        iso, vol = ix.isotropy, ix.volume
+        assert iso[10] == 0.0 and float(ix.max[10] if where == "inf" else ix.min[10]) == (np.inf if where == "inf" else 0.0)
+        left, right = iso[:10], iso[11:][::-1]  # each side, toward the singularity
+        for side in (left, right):
+            assert (np.diff(side[-5:]) < 0).all()  # falling toward it
+            assert abs(2 * side[-1] - side[-2]) < 0.1 * (side[-2] - side[-1])
+        if where == "inf":
+            assert vol[10] == np.inf and vol[9] > 4 * vol[5] and vol[11] > 4 * vol[15]
+        else:
+            assert vol[10] == 0.0 and vol[9] < 0.25 * vol[5] and vol[11] < 0.25 * vol[15]
+    assert "singular configuration" in " ".join(s.warnings[10]) and set(s.warnings) == {10}
+
+
+def test_analyze_csv_ranks_a_singular_five_bar_last():
+    """``manip analyze --format csv``: the kinematic isotropy of the five-bar at its parallel
+    and serial singularities is 0 (the parallel one read 1.0, above the regular pose's 0.21),
+    with a warning saying which directions were lost; the regular pose keeps its 0.2116."""
+    out = CliRunner().invoke(app, ["analyze", str(FIVEBAR), str(SPECS / "fivebar_a_parallel_singularity.yaml"),
+                                   str(SPECS / "fivebar_a_serial_singularity.yaml"), "--format", "csv"])
+    assert out.exit_code == 0, out.output
+    rows = {r["name"]: r for r in csv.DictReader(io.StringIO(out.stdout))}
+    assert float(rows["fivebar-a"]["kinematic.isotropy"]) == pytest.approx(np.sqrt(0.6 / 13.4), rel=1e-4)
+    parallel, serial = rows["fivebar-a-parallel-singularity"], rows["fivebar-a-serial-singularity"]
+    assert (parallel["kinematic.isotropy"], parallel["kinematic.volume"], parallel["kinematic.max"]) == ("0.0", "inf", "inf")
+    assert (serial["kinematic.isotropy"], serial["kinematic.volume"], serial["kinematic.min"]) == ("0.0", "0.0", "0.0")
+    assert parallel["kinematic.eigenvalues"] == "0.8323989576145864"[: len(parallel["kinematic.eigenvalues"])]
+    assert out.stderr.count("singular configuration") == 2 and "kinematic 1 against 2 (1 to infinity)" in out.stderr
+
+
+def test_isotropy_is_invcondition_through_a_wrist_singularity():
+    """The PUMA 560 swept through its wrist singularity (q5 = 0, the axes of q4 and q6 line
+    up): at every row the kinematic isotropy is sigma_min(J) / sigma_max(J) and the volume
+    sqrt(det(J J^T)) of the arm's Jacobian J = G^-T J_a at p, computed here by numpy; at q5 = 0
+    both are 0, as the Robotics Toolbox's ``invcondition`` and Yoshikawa's w give (the index
+    had 5 eigenvalues there, and read 0.04)."""
+    import yaml
+
+    path = SPECS / "puma560_standard_rad.yaml"
+    mech = yaml.safe_load(path.read_text())
+    vary = ["q5=-0.1:0.1:11"]
+    sw = Sweep(manipcli.load(path), [Vary.parse(v) for v in vary])
+    rows = _sweep_rows(path, vary)
+    assert {r["status"] for r in rows} == {"ok"} and rows[5]["q5"] == "0.0"
+    for row in rows:
+        q = np.array([float(row[n]) for n in sw.structure.joint_names])
+        p = np.array([float(row[f"object.{a}"]) for a in "xyz"])
+        asm = manipcli.matrices(_at(mech, sw, q, p))
+        J = np.linalg.solve(asm.G.T, asm.J_a)
+        sigma = np.linalg.svd(J, compute_uv=False)
+        assert float(row["kinematic.isotropy"]) == pytest.approx(sigma.min() / sigma.max(), rel=1e-9, abs=1e-12)
+        assert float(row["kinematic.volume"]) == pytest.approx(np.prod(sigma), rel=1e-9, abs=1e-12)  # sqrt det(J J^T)
+    assert rows[5]["kinematic.isotropy"] == "0.0" and rows[5]["kinematic.volume"] == "0.0"
+    assert rows[5]["kinematic.eigenvalues"].count(";") == 4  # five eigenvalues at the singularity itself
