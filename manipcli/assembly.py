@@ -278,3 +278,13 @@ def assemble(kin: Kinematics) -> Assembly:
         contact_force_labels=[f"{c}.f{a}" for c in names for a in lin] + [f"{c}.m{a}" for c in names for a in ang],
         row_labels=rows,
     )
+
+
+def constraint_at(structure: Structure, Q: np.ndarray, P: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """``J_a``, ``J_p`` and ``G`` of closed configurations (joint variables ``Q``, reference
+    points ``P``), ``G`` written about each configuration's centroid, and ``P`` minus it."""
+    frames = structure.frames(Q)
+    centre, _ = internal_reference(structure, frames)
+    con = constraint(structure, frames, centre)
+    act = structure.actuated
+    return con.J[:, :, act], con.J[:, :, ~act], con.G, P - centre

@@ -28,7 +28,9 @@ from typing import NamedTuple
 import numpy as np
 
 from .analysis import INDEX_NAMES, Layout, StackedAnalysis, analyze_stack
+from .assembly import constraint_at
 from .closure import BILATERAL, STATUS_OK, Closure
+from .errors import AnalysisError
 from .kinematics import Structure
 from .model import WeightMatrices
 
@@ -123,14 +125,15 @@ def lost_at(
     """The directions each index lost at the closed configuration ``Q``, ``P`` (its index
     ``here``: name to ``(eigenvalues, zero, infinite)``), against regular ones nearby; empty
     where those could not be closed."""
-    from .sweep import constraint_at
-
-    moved = nearby(structure, Q, P, layout.length_scale)
-    if moved is None:
+    try:
+        moved = nearby(structure, Q, P, layout.length_scale)
+        if moved is None:
+            return {}
+        Qs, Ps = moved
+        J_a, J_p, G, offset = constraint_at(structure, Qs, Ps)
+        stacked = analyze_stack(J_a, J_p, G, layout, weights, offset=offset, tol=tol, directions=False)
+    except (np.linalg.LinAlgError, AnalysisError):  # no regular configuration to compare with
         return {}
-    Qs, Ps = moved
-    J_a, J_p, G, offset = constraint_at(structure, Qs, Ps)
-    stacked = analyze_stack(J_a, J_p, G, layout, weights, offset=offset, tol=tol, directions=False)
     out = {}
     for name in INDEX_NAMES:
         lost = classify(here[name], _index_of(stacked, 0, name), _index_of(stacked, 1, name))
@@ -145,14 +148,15 @@ def generic_dimensions(
     """The number of eigenvalues (finite and infinite) of each index at the regular
     configuration nearest ``Q``, ``P`` of :func:`nearby` (the larger step); empty where it
     could not be closed."""
-    from .sweep import constraint_at
-
-    moved = nearby(structure, Q, P, layout.length_scale)
-    if moved is None:
+    try:
+        moved = nearby(structure, Q, P, layout.length_scale)
+        if moved is None:
+            return {}
+        Qs, Ps = moved
+        J_a, J_p, G, offset = constraint_at(structure, Qs[-1:], Ps[-1:])
+        stacked = analyze_stack(J_a, J_p, G, layout, weights, offset=offset, tol=tol, directions=False)
+    except (np.linalg.LinAlgError, AnalysisError):
         return {}
-    Qs, Ps = moved
-    J_a, J_p, G, offset = constraint_at(structure, Qs[-1:], Ps[-1:])
-    stacked = analyze_stack(J_a, J_p, G, layout, weights, offset=offset, tol=tol, directions=False)
     out = {}
     for name in INDEX_NAMES:
         lam, _, infinite = _index_of(stacked, 0, name)

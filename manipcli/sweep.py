@@ -35,7 +35,7 @@ from .analysis import (
     moved_reference,
     one_blas_thread,
 )
-from .assembly import Assembly, assemble, constraint, internal_reference
+from .assembly import Assembly, assemble, constraint_at
 from .closure import (
     STATUS_OK,
     STATUS_OTHER_MODE,
@@ -1251,16 +1251,6 @@ def close_block(closure: Closure, init: State, iterations: int) -> Solved:
         sol.state.Q[again], sol.state.P[again], sol.state.R[again] = retry.state.Q, retry.state.P, retry.state.R
         sol.residual[again], sol.status[again], sol.mode[again] = retry.residual, retry.status, retry.mode
     return sol
-
-
-def constraint_at(structure: Structure, Q: np.ndarray, P: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """``J_a``, ``J_p`` and ``G`` of closed configurations (joint variables ``Q``, reference
-    points ``P``), ``G`` written about each configuration's centroid, and ``P`` minus it."""
-    frames = structure.frames(Q)
-    centre, _ = internal_reference(structure, frames)
-    con = constraint(structure, frames, centre)
-    act = structure.actuated
-    return con.J[:, :, act], con.J[:, :, ~act], con.G, P - centre
 
 
 def analyse_and_format(
