@@ -386,6 +386,8 @@ class SweepResult:
     warnings : the analysis's warnings by flat grid index, where there are some (and why a
         polytope could not be computed at a point).
     notes : what the closure found that a user should hear of (a grid out of reach).
+    held : the actuated joints held at the file's values (not varied, not in ``solve``).
+    solved : the actuated joints of ``solve``, solved by the closure.
     """
 
     name: str
@@ -403,6 +405,8 @@ class SweepResult:
     polytopes: dict[str, PolytopeGrid] = field(default_factory=dict)
     warnings: dict[int, list[str]] = field(default_factory=dict)
     notes: list[str] = field(default_factory=list)
+    held: list[str] = field(default_factory=list)
+    solved: list[str] = field(default_factory=list)
 
     @property
     def shape(self) -> tuple[int, ...]:
@@ -640,6 +644,8 @@ def _sweep_arrays(
         },
         warnings=warnings,
         notes=list(sw.notes),
+        held=list(sw.held),
+        solved=list(sw.solved),
     )
 
 

@@ -1442,6 +1442,8 @@ def header_dict(sweep: Sweep) -> dict[str, Any]:
         "angle_unit": sweep.mech.angle_unit,
         **unit_key(sweep.mech.length_unit),
         "vary": [{"joint": v.joint, "start": v.start, "stop": v.stop, "n": v.n} for v in sweep.vary],
+        "held": list(sweep.held),
+        "solved": list(sweep.solved),
         "tol": sweep.tol,
     }
 

@@ -1146,8 +1146,11 @@ def test_a_redundant_pair_of_arms_needs_joints_named_to_solve(tmp_path):
             assert float(r[j]) == pytest.approx(file_values[j], abs=1e-12)
         assert float(r["residual"]) < 1e-10
     assert len({r["bq1"] for r in rows}) == 3  # arm b follows the box
+    head = json.loads(runner.invoke(app, ["sweep", str(path), "--vary", "aq1=0.30:0.40:3", "--solve", ",".join(solve),
+                                          "-f", "json"]).stdout)
+    assert head["held"] == ["aq2", "aq3", "aq4", "aq5", "aq6"] and head["solved"] == solve
     grid = manipcli.sweep_grid(path, {"aq1": (0.30, 0.40, 3)}, solve=solve)
-    assert grid.ok.all()
+    assert grid.ok.all() and grid.held == ["aq2", "aq3", "aq4", "aq5", "aq6"] and grid.solved == solve
     # the closed configuration is that of Configuration.at, and it closes: arm b's flange on the box
     at = manipcli.load(path).at({"aq1": 0.35}, solve=solve)
     assert_allclose(at.joint_values["bq1"], grid.q[1, grid.joints.index("bq1")], atol=1e-9)
