@@ -27,7 +27,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .analysis import INDEX_NAMES, Layout, StackedAnalysis, analyze_stack
+from .analysis import INDEX_NAMES, Layout, StackedAnalysis, analyze_stack, one_blas_thread
 from .assembly import constraint_at
 from .closure import BILATERAL, STATUS_OK, Closure
 from .errors import AnalysisError
@@ -70,7 +70,8 @@ def nearby(structure: Structure, Q: np.ndarray, P: np.ndarray, length_scale: flo
         return None  # a contact that rolls or slides: its configuration does not follow from the joints
     here = structure._replace(q0=np.array(Q, dtype=float), p0=np.array(P, dtype=float))
     closure = Closure(here, np.ones(len(Q), dtype=bool), length_scale=length_scale)
-    sol = closure.solve(closure.initial(Qs), max_iter=100)
+    with one_blas_thread():  # small matrices, as in every closure
+        sol = closure.solve(closure.initial(Qs), max_iter=100)
     if not all(s == STATUS_OK for s in sol.status):
         return None
     return sol.state.Q, sol.state.P

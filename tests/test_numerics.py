@@ -103,7 +103,10 @@ def test_fivebar_serial_singularity():
     w = -float(v2 @ e) / float(perp(j3 - j2) @ e)
     v_p = v2 + w * perp(0.5 * (j3 - j2))
     assert r["kinematic"].eigenvalues == pytest.approx([v_p @ v_p + w * w], rel=1e-9)
-    assert r.analysis.margin > 1e6 and not r.warnings  # exact: the decision is clear
+    # exact: the decision is clear; the one warning says the kinematic index lost a direction
+    # that went to 0 (as eps^2 approaching it, test_eigenvalues_approaching_a_singularity)
+    assert r.analysis.margin > 1e6 and len(r.warnings) == 1 and "singular configuration" in r.warnings[0]
+    assert r.analysis.lost["kinematic"] == (1, 0)
 
 
 def test_fivebar_parallel_singularity():
@@ -125,7 +128,9 @@ def test_fivebar_parallel_singularity():
     assert r["kinematic_passive"].infinite == 1
     assert r["active_force"].zero == 1
     assert len(r["kinematic"].eigenvalues) == 1
-    assert r.analysis.margin > 1e6 and not r.warnings
+    # the lost kinematic direction went to infinity (as 1/eps^2 approaching it)
+    assert r.analysis.margin > 1e6 and len(r.warnings) == 1 and "singular configuration" in r.warnings[0]
+    assert r.analysis.lost["kinematic"] == (0, 1)
 
 
 @pytest.mark.parametrize("build", [serial, parallel], ids=["serial", "parallel"])
@@ -232,7 +237,9 @@ def test_stewart_at_fichters_singularity():
     assert len(r["kinematic"].eigenvalues) == 5
     assert r["kinematic_passive"].infinite == 1
     assert r["active_force"].zero == 1
-    assert not r.warnings
+    # the sixth kinematic eigenvalue is lost here; next to it, it grows as 1/delta^2 (below)
+    assert len(r.warnings) == 1 and "kinematic 5 against 6 (1 to infinity)" in r.warnings[0]
+    assert r.analysis.lost["kinematic"] == (0, 1)
 
 
 def test_stewart_near_fichters_singularity():

@@ -685,12 +685,16 @@ def test_sweep_titles_name_the_mechanism(written_sweeps):
 
 def test_a_json_sweep_names_its_varied_joints(written_sweeps):
     """The header's ``vary`` says which joints were varied: taken at its word (here altered to
-    name j1, which the values alone would not pick, as the closure solved it)."""
+    name j3, which the values alone would not pick, as the closure solved it, not in order; the
+    actuated j1 is held, constant, and the point where the chain opens is left out, so that j3
+    has a value at every point)."""
     doc = json.loads(written_sweeps["one", "json"].read_text())
     assert [v["joint"] for v in doc["vary"]] == ["j5"]
     assert plot_sweep(read_sweep(io.StringIO(json.dumps(doc)))).axes[0].get_xlabel() == "j5"
-    doc["vary"][0]["joint"] = "j1"
-    assert plot_sweep(read_sweep(io.StringIO(json.dumps(doc)))).axes[0].get_xlabel() == "j1"
+    doc["points"] = [p for p in doc["points"] if p["status"] == "ok"]
+    assert plot_sweep(read_sweep(io.StringIO(json.dumps(doc)))).axes[0].get_xlabel() == "j5"
+    doc["vary"][0]["joint"] = "j3"
+    assert plot_sweep(read_sweep(io.StringIO(json.dumps(doc)))).axes[0].get_xlabel() == "j3"
 
 
 def test_sweep_axes_carry_units(written_sweeps):
