@@ -17,6 +17,7 @@ import math
 import re
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
+from fractions import Fraction
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -34,7 +35,7 @@ from .analysis import (
     moved_reference,
     one_blas_thread,
 )
-from .assembly import Assembly, assemble, constraint, internal_reference
+from .assembly import Assembly, assemble, constraint_at
 from .closure import (
     STATUS_OK,
     STATUS_OTHER_MODE,
@@ -44,6 +45,7 @@ from .closure import (
     State,
     exp_rotation,
     log_rotation,
+    require_bilateral,
 )
 from .errors import AnalysisError
 from .kinematics import Structure
@@ -105,7 +107,50 @@ class Vary:
 
     @property
     def values(self) -> np.ndarray:
-        return np.linspace(self.start, self.stop, self.n)
+        """The ``n`` values, ``start + i (stop - start) / (n - 1)``: each the exact decimal
+        value of that formula (``start`` and ``stop`` read as the decimals they print as, the
+        shortest that read back the same double: what the user wrote), rounded once to the
+        nearest double, so that a decimal step gives decimals (``2.4:-0.6:61`` gives 2.1 and 0,
+        not 2.0999999999999996 and -4.4e-16); ``start`` and ``stop`` themselves are the ends."""
+        return grid_axis(self.start, self.stop, self.n)
+
+
+EXACT_AXIS_POINTS = 20_000
+"""The longest axis whose values of 16 or more significant digits are rounded exactly (a
+fraction each, some 10 microseconds a value); a longer one is spaced in floating point."""
+
+
+def grid_axis(start: float, stop: float, n: int) -> np.ndarray:
+    """``n`` values from ``start`` to ``stop`` (:attr:`Vary.values`).
+
+    With ``start = A / D`` and ``stop = B / D`` exactly (``D`` the power of ten of the more
+    decimals of the two), value ``i`` is the rational ``(A (n - 1) + i (B - A)) / (D (n - 1))``;
+    where numerator and denominator are integers below 2**53 (every grid a user types), one
+    IEEE division rounds it correctly. Otherwise (numbers of 16 or more significant digits) the
+    same rational is rounded by :class:`fractions.Fraction`, on axes of at most
+    :data:`EXACT_AXIS_POINTS` values; a longer such axis is spaced in floating point, as
+    ``numpy.linspace`` does.
+
+    >>> grid_axis(2.4, -0.6, 61)[[6, 48, 60]].tolist()
+    [2.1, 0.0, -0.6]
+    >>> grid_axis(0.0, 1.0, 4).tolist() == [0.0, 1 / 3, 2 / 3, 1.0]
+    True
+    """
+    if n == 1:
+        return np.array([float(start)])
+    a, b = Fraction(repr(float(start))), Fraction(repr(float(stop)))
+    den = math.lcm(a.denominator, b.denominator)
+    A, B, D = int(a * den), int(b * den), den * (n - 1)
+    if max(D, abs(A * (n - 1)), abs(B * (n - 1))) < 2**53:
+        i = np.arange(n, dtype=np.int64)
+        num = A * (n - 1) + i * (B - A)  # exact in int64, and as a double (|num| < 2**53)
+        out = num.astype(float) / float(D)
+    elif n <= EXACT_AXIS_POINTS:  # long decimals: the same rationals, rounded by Python's Fraction
+        out = np.array([float(Fraction(A * (n - 1) + i * (B - A), D)) for i in range(n)])
+    else:
+        out = np.linspace(start, stop, n)
+    out[0], out[-1] = start, stop
+    return out
 
 
 def grid_points(vary: list[Vary]) -> int:
@@ -149,9 +194,14 @@ def _closed_at(grid: _Grid, flat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 class Sweep:
     """A grid over ``vary`` for a loaded mechanism, ready to run.
 
+    The actuated joints that ``vary`` does not name are held at the file's values, unless
+    ``solve`` names them: the closure solves the passive joints, the actuated joints of
+    ``solve`` and the object's pose (docs/sweeps.md, "What is held").
+
     Raises :class:`~manipcli.errors.AnalysisError` when a joint is unknown or repeated, when
     more joints are varied than the mechanism's mobility allows or they cannot be varied
-    independently, or when a contact is not bilateral.
+    independently, when the joints held (varied, and actuated not solved) cannot all be held
+    (:class:`VaryError`, naming ``solve_option``), or when a contact is not bilateral.
     """
 
     #: Gauss-Newton iterations for a point started from closed neighbours (from their
@@ -172,12 +222,16 @@ class Sweep:
         tol: float = DEFAULT_TOL,
         chunk: int | None = None,
         independence_tol: float = 1e-8,
+        solve: Iterable[str] = (),
+        solve_option: str = "solve",
         polytopes: bool = False,
     ):
         """``chunk``: points per chunk (default :attr:`chunk_points`, or
         :attr:`polytope_chunk_points` where the rows carry polytopes);
-        ``independence_tol``: the varied joints' rows of the motions at the file's
+        ``independence_tol``: the held joints' rows of the motions at the file's
         configuration (an orthonormal basis) must have singular values above it;
+        ``solve``: actuated joints solved by the closure instead of held; ``solve_option``:
+        how the messages name that choice (``--solve`` on the command line);
         ``polytopes``: measure the capacity polytopes of the file's limits at every point."""
         try:
             check_grid(vary)
@@ -215,6 +269,13 @@ class Sweep:
             self.idx.append(names.index(v.joint))
         base = analyze_assembly(self.asm, self.weights, tol=tol)
         self.base = base
+        from .singular import generic_dimensions
+
+        #: The number of eigenvalues of each index at a regular configuration next to the
+        #: file's (:func:`manipcli.singular.generic_dimensions`): a point with fewer lost some.
+        self.generic = generic_dimensions(
+            self.structure, self.layout, self.weights, tol, self.structure.q0, self.structure.p0
+        )
         dof = base.mobility["dof"]
         N = base.bases["N"][: len(names)]  # joint rows of the motions (q_a first, then q_p)
         order = [int(j) for j in np.nonzero(self.structure.actuated)[0]] + [
@@ -231,14 +292,79 @@ class Sweep:
                 "the joints " + ", ".join(v.joint for v in vary) + " cannot be varied independently "
                 "at the file's configuration (their motions are coupled by the closure)"
             )
+        #: The actuated joints solved by the closure (``solve``), file order.
+        self.solved = self._solved(list(solve), solve_option)
         free = np.ones(len(names), dtype=bool)
         free[self.idx] = False
+        held_actuated = [
+            j for j in range(len(names)) if self.structure.actuated[j] and j not in self.idx and names[j] not in self.solved
+        ]
+        free[held_actuated] = False
+        #: The actuated joints held at the file's values (not varied, not solved), file order.
+        self.held = [names[j] for j in held_actuated]
+        require_bilateral(self.structure)  # before the joints: a closure is impossible anyway
+        self._check_held(N, order, held_actuated, dof, independence_tol, solve_option)
         self.closure = Closure(self.structure, free, length_scale=self.asm.length_scale)
         #: The file's assembly mode (the sign of the closure Jacobian's determinant; 0: unknown).
         self.mode = int(self.closure.mode(self.closure.initial(self.structure.q0[None]))[0])
         self.shape = tuple(v.n for v in vary)
+        #: Each axis's values as ``--vary`` spaces them (file units, :attr:`Vary.values`).
+        self.axis_values = [v.values for v in vary]
         self.size = int(np.prod(self.shape)) if self.shape else 1
         self.scale = np.array([self.mech.angle_scale if not self.structure.prismatic[j] else 1.0 for j in self.idx])
+
+    def _solved(self, solve: list[str], option: str) -> list[str]:
+        """The joints of ``solve`` in file order, checked: each an actuated joint, not varied,
+        named once (:class:`VaryError`, naming ``option``)."""
+        names = self.structure.joint_names
+        varied = {v.joint for v in self.vary}
+        seen: set[str] = set()
+        for name in solve:
+            if name not in names:
+                raise VaryError(f"{option}: no joint named {name!r} (joints: {', '.join(names)})")
+            if name in seen:
+                raise VaryError(f"{option}: the joint {name!r} is named twice")
+            if name in varied:
+                raise VaryError(f"{option}: the joint {name!r} is varied; it cannot be solved as well")
+            if not self.structure.actuated[names.index(name)]:
+                raise VaryError(
+                    f"{option}: the joint {name!r} is passive; the closure solves every passive joint "
+                    "already: name actuated joints only"
+                )
+            seen.add(name)
+        return [n for n in names if n in seen]
+
+    def _check_held(
+        self, N: np.ndarray, order: list[int], held: list[int], dof: int, tol: float, option: str
+    ) -> None:
+        """The varied and the held joints together must be free to take any values near the
+        file's (their rows of the motion basis ``N`` independent: at most ``dof`` of them):
+        otherwise the closure has fewer unknowns than its constraints need, and cannot close.
+        The message names ``option`` and a choice of actuated joints to solve that fits."""
+        if not held:
+            return
+        fixed = self.idx + held
+        if len(fixed) <= dof and np.linalg.matrix_rank(N[[order.index(j) for j in fixed]], tol=tol) == len(fixed):
+            return
+        names = self.structure.joint_names
+        keep: list[int] = list(self.idx)  # greedy: the held joints that fit, in file order
+        for j in held:
+            trial = keep + [j]
+            if len(trial) <= dof and np.linalg.matrix_rank(N[[order.index(i) for i in trial]], tol=tol) == len(trial):
+                keep = trial
+        release = [names[j] for j in held if j not in keep]
+        varied = ", ".join(v.joint for v in self.vary) or "none"
+        count = f"{len(fixed)} joints held (varied: {varied}; actuated, at the file's values: {', '.join(names[j] for j in held)})"
+        if len(fixed) > dof:
+            why = f"{count}, but the mechanism has {dof} degree(s) of freedom at the file's configuration"
+        else:
+            why = f"{count}, but the closure couples their motions at the file's configuration"
+        joined = ",".join(release)
+        hint = f"{option} {joined}" if option.startswith("-") else f"{option}={release!r}"
+        raise VaryError(
+            f"{why}: the chains cannot close with all of them fixed; name actuated joints to be solved "
+            f"as well with {option} (e.g. {hint})"
+        )
 
     # --- closure ------------------------------------------------------------------------------
 
@@ -249,7 +375,7 @@ class Sweep:
     def grid_file_values(self, flat: np.ndarray) -> np.ndarray:
         """Varied joint values of flat grid indices as ``--vary`` gives them (the file's units)."""
         sub = np.unravel_index(flat, self.shape) if self.shape else ()
-        cols = [self.vary[a].values[sub[a]] for a in range(len(self.vary))]
+        cols = [self.axis_values[a][sub[a]] for a in range(len(self.vary))]
         return np.stack(cols, axis=1) if cols else np.zeros((len(flat), 0))
 
     def close(
@@ -258,8 +384,22 @@ class Sweep:
         """Close every grid point by continuation; returns the states, residuals and statuses
         (on one BLAS thread, as the analysis: the stacked solves are small). With an
         ``executor`` (a process pool), the blocks of each large layer are closed in parallel."""
+        if progress is None:
+            with one_blas_thread():
+                return self._close(None, executor)
+        told = [0]
+        tell = progress
+
+        def count(k: int) -> None:  # never past the grid's size: the repair pass re-tries points
+            k = min(int(k), self.size - told[0])
+            if k > 0:
+                told[0] += k
+                tell(k)
+
         with one_blas_thread():
-            return self._close(progress, executor)
+            out = self._close(count, executor)
+        count(self.size - told[0])  # every point has its status now: the bar ends at its total
+        return out
 
     def _close(self, progress: Callable[[int], None] | None, pool: Any = None) -> tuple[State, np.ndarray, np.ndarray]:
         n = self.size
@@ -594,8 +734,12 @@ class Sweep:
 
     def analyze_points(self, Q: np.ndarray, P: np.ndarray) -> StackedAnalysis:
         """The stacked analysis of closed configurations (no principal directions)."""
+        from .singular import mark_lost
+
         J_a, J_p, G, offset = self.constraint_of(Q, P)
-        return analyze_stack(J_a, J_p, G, self.layout, self.weights, offset=offset, tol=self.tol, directions=False)
+        stacked = analyze_stack(J_a, J_p, G, self.layout, self.weights, offset=offset, tol=self.tol, directions=False)
+        mark_lost(stacked, self.structure, self.layout, self.weights, self.tol, Q, P, self.generic)
+        return stacked
 
     def measure_points(self, Q: np.ndarray, P: np.ndarray) -> PolytopeMeasures:
         """The measures of the capacity polytopes of :attr:`limits` at closed configurations
@@ -690,7 +834,7 @@ class Sweep:
 
         try:
             for rows, Q, P in self._chunks(progress, executor):
-                args = (kind, fmt, self.structure, self.layout, self.weights, self.tol, Q, P, rows, self.limits)
+                args = (kind, fmt, self.structure, self.layout, self.weights, self.tol, Q, P, rows, self.limits, self.generic)
                 if executor is None:
                     yield from done(analyse_and_format(*args))
                     continue
@@ -751,7 +895,13 @@ INFINITE_TEXT = "inf"
 no token for it): ``float("inf")``, numpy and pandas read it back as infinity."""
 
 
-def summaries(lam: np.ndarray, zero: int = 0, infinite: int = 0) -> dict[str, np.ndarray]:
+def summaries(
+    lam: np.ndarray,
+    zero: int = 0,
+    infinite: int = 0,
+    lost_zero: int | np.ndarray = 0,
+    lost_infinite: int | np.ndarray = 0,
+) -> dict[str, np.ndarray]:
     """The statistics of one index over a stack of points: ``min``, ``max``, ``isotropy``, ``volume``.
 
     The index has ``n = m + infinite`` eigenvalues ``lambda_i`` at each point: the ``m`` finite
@@ -786,6 +936,8 @@ def summaries(lam: np.ndarray, zero: int = 0, infinite: int = 0) -> dict[str, np
         (one point) or :attr:`manipcli.analysis.IndexStack.eigenvalues` (a stack).
     zero, infinite : int
         How many of ``lam`` are zero, and how many infinite eigenvalues the index has besides.
+    lost_zero, lost_infinite : int or array of shape (k,)
+        Directions lost at each point that went to 0 and to infinity (default none).
 
     Returns
     -------
@@ -805,6 +957,13 @@ def summaries(lam: np.ndarray, zero: int = 0, infinite: int = 0) -> dict[str, np
     >>> s = summaries(np.array([4.0, 1.0]), infinite=1)
     >>> [float(s[k]) for k in SUMMARY]
     [1.0, inf, 0.0, inf]
+
+    One eigenvalue at a singularity where the regular configurations have two, the lost one
+    gone to infinity (the five-bar's kinematic index at its parallel singularity):
+
+    >>> s = summaries(np.array([[0.8324]]), lost_infinite=1)
+    >>> [float(s[k][0]) for k in SUMMARY]
+    [0.8324, inf, 0.0, inf]
     """
     lam = np.asarray(lam, dtype=float)
     if lam.ndim not in (1, 2):
@@ -813,31 +972,32 @@ def summaries(lam: np.ndarray, zero: int = 0, infinite: int = 0) -> dict[str, np
     k, m = stack.shape
     if not 0 <= zero <= m or infinite < 0:
         raise ValueError(f"{zero} zero and {infinite} infinite eigenvalues do not fit {m} finite ones")
-    if m + infinite == 0:
-        nan = np.full(k, np.nan)
-        out = dict.fromkeys(SUMMARY, nan)
-    else:
-        if zero:
-            stack = stack.copy()
-            stack[:, m - zero :] = 0.0
-        lo = stack[:, -1] if m else np.full(k, np.inf)
-        hi = np.full(k, np.inf) if infinite else stack[:, 0]
-        with np.errstate(over="ignore"):
-            finite_volume = np.sqrt(stack).prod(axis=1)
-        if zero and infinite:
-            volume = np.full(k, np.nan)
-        elif infinite:
-            volume = np.full(k, np.inf)
-        else:
-            volume = finite_volume
-        if zero or (infinite and m):
-            isotropy = np.zeros(k)
-        elif infinite:
-            isotropy = np.full(k, np.nan)  # every semi-axis infinite
-        else:
-            with np.errstate(divide="ignore", invalid="ignore"):
-                isotropy = np.sqrt(lo / hi)
-        out = {"min": lo, "max": hi, "isotropy": isotropy, "volume": volume}
+    lz = np.broadcast_to(np.asarray(lost_zero, dtype=int), (k,))
+    li = np.broadcast_to(np.asarray(lost_infinite, dtype=int), (k,))
+    if (lz < 0).any() or (li < 0).any():
+        raise ValueError("the counts of lost directions must be 0 or more")
+    if zero:
+        stack = stack.copy()
+        stack[:, m - zero :] = 0.0
+    n_zero, n_inf, n_finite = zero + lz, infinite + li, m + lz  # per point, every eigenvalue counted
+    with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
+        own_lo = stack[:, -1] if m else np.full(k, np.inf)
+        own_hi = stack[:, 0] if m else np.full(k, np.nan)
+        finite_volume = np.sqrt(stack).prod(axis=1)
+        ratio = np.sqrt(own_lo / own_hi)
+    lo = np.where(n_finite == 0, np.inf, np.where(n_zero > 0, 0.0, own_lo))
+    hi = np.where(n_inf > 0, np.inf, np.where(m > 0, own_hi, 0.0))
+    isotropy = np.where(
+        (n_finite == 0) & (n_inf > 0), np.nan, np.where((n_zero > 0) | (n_inf > 0), 0.0, ratio)
+    )
+    volume = np.where(
+        (n_zero > 0) & (n_inf > 0), np.nan, np.where(n_inf > 0, np.inf, np.where(n_zero > 0, 0.0, finite_volume))
+    )
+    out = {"min": lo, "max": hi, "isotropy": isotropy, "volume": volume}
+    none = (n_finite + n_inf) == 0  # no ellipsoid at all
+    if none.any():
+        out = {key: np.where(none, np.nan, v) for key, v in out.items()}
+    out = {key: np.asarray(v, dtype=float) for key, v in out.items()}
     if lam.ndim == 1:
         return {key: v[0] for key, v in out.items()}
     return out
@@ -1046,7 +1206,7 @@ def _group_csv(fmt: RowFormat, g: Group, rows: Rows, k: int, measures: PolytopeM
     ]
     for name in INDEX_NAMES:
         ix = g.indices[name]
-        stats = summaries(ix.eigenvalues, ix.zero, ix.infinite)
+        stats = summaries(ix.eigenvalues, ix.zero, ix.infinite, *g.lost_counts(name))
         cells += _summary_blocks(np.column_stack([stats[key] for key in SUMMARY]))
         cells.append(itertools.repeat(f"{ix.zero},{ix.infinite}"))
         cells.append(number_cells(ix.eigenvalues, ";"))
@@ -1071,7 +1231,7 @@ def _group_json(fmt: RowFormat, g: Group, rows: Rows, k: int, measures: Polytope
     columns: dict[str, tuple[list[tuple[Any, ...]], int, int, list[list[float]]]] = {}
     for name in INDEX_NAMES:
         ix = g.indices[name]
-        by_key = summaries(ix.eigenvalues, ix.zero, ix.infinite)
+        by_key = summaries(ix.eigenvalues, ix.zero, ix.infinite, *g.lost_counts(name))
         stats = _summary_values(np.column_stack([by_key[key] for key in SUMMARY]))  # "inf", null
         columns[name] = (stats, ix.zero, ix.infinite, ix.eigenvalues.tolist())
     mobility = {key: g.mobility[key].tolist() for key in fmt.mobility_keys}
@@ -1124,16 +1284,6 @@ def close_block(closure: Closure, init: State, iterations: int) -> Solved:
     return sol
 
 
-def constraint_at(structure: Structure, Q: np.ndarray, P: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """``J_a``, ``J_p`` and ``G`` of closed configurations (joint variables ``Q``, reference
-    points ``P``), ``G`` written about each configuration's centroid, and ``P`` minus it."""
-    frames = structure.frames(Q)
-    centre, _ = internal_reference(structure, frames)
-    con = constraint(structure, frames, centre)
-    act = structure.actuated
-    return con.J[:, :, act], con.J[:, :, ~act], con.G, P - centre
-
-
 def analyse_and_format(
     kind: str,
     fmt: RowFormat,
@@ -1145,17 +1295,57 @@ def analyse_and_format(
     P: np.ndarray,
     rows: Rows,
     limits: dict[str, tuple[np.ndarray, np.ndarray]] | None = None,
+    generic: dict[str, int] | None = None,
 ) -> list[str]:
     """A chunk's rows (in a worker process with ``--jobs``): assemble and analyse the closed
-    points (joint variables ``Q``, reference points ``P``), measure their capacity polytopes
-    of ``limits`` (:func:`polytope_measures`), then format every row."""
+    points (joint variables ``Q``, reference points ``P``), count the directions lost where an
+    index has fewer eigenvalues than its ``generic`` number (:func:`manipcli.singular.mark_lost`),
+    measure their capacity polytopes of ``limits`` (:func:`polytope_measures`), then format
+    every row."""
+    from .singular import mark_lost
+
     stacked = measures = None
     if len(Q):
         J_a, J_p, G, offset = constraint_at(structure, Q, P)
         stacked = analyze_stack(J_a, J_p, G, layout, weights, offset=offset, tol=tol, directions=False)
+        mark_lost(stacked, structure, layout, weights, tol, Q, P, generic or {})
         if limits:
             measures = measured_polytopes(layout, limits, J_a, J_p, G, P - offset, P, tol=tol)
     return chunk_lines(kind, fmt, rows, stacked, measures)
+
+
+def analyse_chunk(
+    structure: Structure,
+    layout: Layout,
+    weights: WeightMatrices,
+    tol: float,
+    Q: np.ndarray,
+    P: np.ndarray,
+    limits: dict[str, tuple[np.ndarray, np.ndarray]] | None = None,
+    generic: dict[str, int] | None = None,
+) -> tuple[StackedAnalysis, PolytopeMeasures | None]:
+    """The stacked analysis of closed points (joint variables ``Q``, reference points ``P``),
+    the directions lost where an index has fewer eigenvalues than its ``generic`` number, and,
+    with ``limits``, the measures of their capacity polytopes: a chunk of
+    :func:`manipcli.sweep_grid` (in a worker process with ``jobs``)."""
+    from .singular import mark_lost
+
+    J_a, J_p, G, offset = constraint_at(structure, Q, P)
+    stacked = analyze_stack(J_a, J_p, G, layout, weights, offset=offset, tol=tol, directions=False)
+    mark_lost(stacked, structure, layout, weights, tol, Q, P, generic or {})
+    measures = measured_polytopes(layout, limits, J_a, J_p, G, P - offset, P, tol=tol) if limits else None
+    return stacked, measures
+
+
+def available_cpus() -> int:
+    """The CPUs this process may run on (its affinity where the system tells it, else the
+    machine's count; at least 1): the most workers :func:`manipcli.sweep_grid` starts."""
+    import os
+
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):
+        return max(1, os.cpu_count() or 1)
 
 
 POLYTOPE_MEASURES = ("volume", "radius_translation", "radius_rotation", "unbounded")
@@ -1326,6 +1516,8 @@ def header_dict(sweep: Sweep) -> dict[str, Any]:
         "angle_unit": sweep.mech.angle_unit,
         **unit_key(sweep.mech.length_unit),
         "vary": [{"joint": v.joint, "start": v.start, "stop": v.stop, "n": v.n} for v in sweep.vary],
+        "held": list(sweep.held),
+        "solved": list(sweep.solved),
         "tol": sweep.tol,
     }
 

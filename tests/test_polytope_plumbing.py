@@ -280,10 +280,12 @@ def test_the_sweep_of_the_issue_over_two_pandas_goes_to_its_end():
     """The issue's ``manip sweep specs/dual_panda_box.yaml --vary l_panda_joint1=-0.1:0.1:3
     --polytopes`` stopped at a point whose hull qhull refused: that point (-0.1) and the file's
     (0) give exit 0 and their rows, and at each point each polytope has its measures or the
-    row's warnings say why it has none."""
+    row's warnings say why it has none. (The right arm's joints 2-7 are solved, since the
+    actuated joints not varied are held.)"""
     pytest.importorskip("yourdfpy")
     out = subprocess.run([sys.executable, "-m", "manipcli", "sweep", str(SPECS / "dual_panda_box.yaml"),
-                          "--vary", "l_panda_joint1=-0.1:0:2", "--polytopes", "-f", "jsonl"],
+                          "--vary", "l_panda_joint1=-0.1:0:2", "--polytopes", "-f", "jsonl",
+                          "--solve", ",".join(f"r_panda_joint{k}" for k in range(2, 8))],
                          capture_output=True, text=True, timeout=900)
     assert out.returncode == 0, out.stderr
     rows = [json.loads(line) for line in out.stdout.splitlines()]
