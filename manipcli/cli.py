@@ -381,7 +381,15 @@ def sweep(
         SweepFormat, typer.Option("--format", "-f", metavar="FORMAT", help="csv, json or jsonl.")
     ] = SweepFormat.csv,
     tol: Annotated[float, typer.Option(metavar="T", help="Relative tolerance of the rank decisions.")] = DEFAULT_TOL,
-    jobs: Annotated[int, typer.Option("--jobs", "-j", metavar="N", help="Processes for the analysis (1 or more).")] = 1,
+    jobs: Annotated[
+        int,
+        typer.Option(
+            "--jobs",
+            "-j",
+            metavar="N",
+            help="Processes for the analysis, 1 to 256 (no more start than the CPUs it may use and the chunks of the grid).",
+        ),
+    ] = 1,
     output: OUTPUT = None,
     plot: Annotated[
         Path | None, typer.Option("--plot", metavar="IMAGE", help="Also draw a map of the sweep (.png, .svg, .pdf).")
@@ -397,11 +405,13 @@ def sweep(
     from .api import load
     from .output import open_output
     from .result import for_stream, output_encoding
-    from .sweep import Sweep, Vary, VaryError, check_grid, sweep_text
+    from .sweep import MAX_JOBS, Sweep, Vary, VaryError, check_grid, sweep_text, worker_count
 
     _check_tol(tol)
     if jobs < 1:
         fail_usage("--jobs", str(jobs), "must be at least 1")
+    if jobs > MAX_JOBS:
+        fail_usage("--jobs", str(jobs), f"at most {MAX_JOBS} (and no more workers start than the CPUs the sweep may use)")
     specs = []
     for text in vary:
         try:
@@ -433,8 +443,12 @@ def sweep(
     progress, advance, analysed = _progress(sw.size)
     kind = "csv" if format is SweepFormat.csv else "json"
     try:
-        # workers that end with this process, even killed (a killed sweep leaves nothing running)
-        executor = start_workers(jobs) if jobs > 1 else None
+        # workers that end with this process, even killed (a killed sweep leaves nothing running),
+        # started with the stop signals held: one that comes meanwhile acts once they are all up
+        workers = worker_count(jobs, sw)
+        if workers > 1:
+            with _stop_signals_held():
+                executor = start_workers(workers)
         with contextlib.ExitStack() as stack:
             # the rows are kept in a temporary file only when a map is drawn from them
             tee = stack.enter_context(tempfile.TemporaryFile("w+", encoding="utf-8")) if plot else None
@@ -462,8 +476,10 @@ def sweep(
         raise typer.Exit(1) from None
     finally:
         if executor is not None:
-            # the chunks not started are cancelled (an error, a signal); the running ones end
-            executor.shutdown(wait=True, cancel_futures=True)
+            # the chunks not started are cancelled (an error, a signal); the running ones end (a
+            # stop signal meanwhile acts once they have)
+            with _stop_signals_held():
+                executor.shutdown(wait=True, cancel_futures=True)
 
 
 def _check_varied(names: list[str], texts: list[str], specs: list[Any], shown: str) -> None:
@@ -800,6 +816,46 @@ def _catch_stop_signals() -> dict[int, Any]:
         previous[signum] = old
         signal.signal(signum, _on_stop_signal)
     return previous
+
+
+def _stop_signals_held() -> AbstractContextManager[None]:
+    """Hold ``SIGINT`` and the :data:`_STOP_SIGNALS` during a ``with`` block (processes being
+    started or joined): one that comes meanwhile is acted on as the block ends, where its
+    exception unwinds the caller, not inside ``os.fork``'s hooks, where Python drops it.
+
+    Two holds: the signals are blocked in this thread (processes forked meanwhile start with
+    them blocked, see :func:`manipcli.sweep.start_workers`), and their Python handlers only
+    note them (another thread may still receive one, and Python runs handlers in this one)."""
+    import contextlib
+    import signal
+    import threading
+    from collections.abc import Iterator
+
+    @contextlib.contextmanager
+    def held() -> Iterator[None]:
+        if threading.current_thread() is not threading.main_thread():
+            yield
+            return
+        signums = [getattr(signal, n) for n in ("SIGINT", *_STOP_SIGNALS) if hasattr(signal, n)]
+        came: list[int] = []
+        handlers = {}
+        for signum in signums:
+            handler = signal.getsignal(signum)
+            if callable(handler):  # not where it is ignored or left to the system
+                handlers[signum] = handler
+                signal.signal(signum, lambda n, frame: came.append(n))
+        mask = signal.pthread_sigmask(signal.SIG_BLOCK, signums) if hasattr(signal, "pthread_sigmask") else None
+        try:
+            yield
+        finally:
+            for signum, handler in handlers.items():
+                signal.signal(signum, handler)
+            if mask is not None:
+                signal.pthread_sigmask(signal.SIG_SETMASK, mask)  # a pending one now runs its own handler
+            if came and came[0] in handlers:
+                handlers[came[0]](came[0], None)
+
+    return held()
 
 
 def _restore_signals(previous: dict[int, Any]) -> None:

@@ -1312,6 +1312,33 @@ def sweep_text(format: str, sweep: Sweep, lines: Iterable[str]) -> Iterator[str]
 #: Seconds between two looks of a worker process at its parent.
 PARENT_POLL = 0.25
 
+MAX_JOBS = 256
+"""Largest ``--jobs`` accepted (a usage error beyond). Within it a sweep starts at most
+:func:`worker_count` workers: no more than the CPUs it may run on and the chunks it has."""
+
+
+def usable_cpus() -> int:
+    """The CPUs this process may run on (its affinity mask where the system has one)."""
+    import os
+
+    counter = getattr(os, "process_cpu_count", None)  # Python 3.13
+    if counter is not None:
+        return max(1, counter() or 1)
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):
+        return max(1, os.cpu_count() or 1)
+
+
+def worker_count(jobs: int, sweep: Sweep) -> int:
+    """The worker processes a sweep uses for ``--jobs jobs``: no more than its chunks of work
+    (each closure block of :attr:`Sweep.block` points is within a chunk's points or fewer), nor
+    than :func:`usable_cpus`; 1 means none (the work is done in this process)."""
+    if not 1 <= jobs <= MAX_JOBS:
+        raise ValueError(f"--jobs is {jobs}: it must be from 1 to {MAX_JOBS}")
+    chunks = -(-sweep.size // max(1, min(sweep.chunk, sweep.block)))
+    return max(1, min(jobs, usable_cpus(), chunks))
+
 
 def start_workers(jobs: int) -> Any:
     """A process pool of ``jobs`` workers for :meth:`Sweep.lines` that end with their parent.
@@ -1321,19 +1348,27 @@ def start_workers(jobs: int) -> Any:
     parent is gone, even killed with ``SIGKILL``: on Linux the kernel kills it with the parent
     (``prctl(PR_SET_PDEATHSIG)``), and everywhere a thread watches the parent's process id.
     Call it from the thread that keeps the pool: Linux ties that signal to the thread that
-    started the worker.
+    started the worker; and hold the stop signals while it runs (``pthread_sigmask``): each
+    worker starts with them blocked, and unblocks them once its own handlers are set.
     """
     import multiprocessing
     import os
     from concurrent.futures import ProcessPoolExecutor
 
+    if not 1 <= jobs <= MAX_JOBS:
+        raise ValueError(f"{jobs} workers asked for: from 1 to {MAX_JOBS}")
     context = multiprocessing.get_context()
-    return ProcessPoolExecutor(
+    pool = ProcessPoolExecutor(
         max_workers=jobs,
         mp_context=context,
         initializer=_worker_start,
         initargs=(os.getpid(), context.get_start_method()),
     )
+    # the workers are started here, all at once (one task each), not at the first chunk: the
+    # caller holds the stop signals meanwhile (a signal met inside os.fork's hooks is lost)
+    for _ in range(jobs):
+        pool.submit(os.getpid)
+    return pool
 
 
 def _worker_start(parent: int, start_method: str) -> None:
@@ -1346,6 +1381,9 @@ def _worker_start(parent: int, start_method: str) -> None:
     if hasattr(signal, "SIGHUP"):
         signal.signal(signal.SIGHUP, signal.SIG_IGN)  # so does a hang-up of the terminal
     signal.signal(signal.SIGTERM, signal.SIG_DFL)  # not the parent's handler, inherited by fork
+    if hasattr(signal, "pthread_sigmask"):  # held by the parent while it started the workers
+        held = [s for s in (signal.SIGINT, signal.SIGTERM, getattr(signal, "SIGHUP", None)) if s is not None]
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, held)
     _die_with_parent()
     ppid = os.getppid()
     if (start_method == "fork" and ppid != parent) or not _alive(parent):
