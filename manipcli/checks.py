@@ -373,7 +373,11 @@ def _joint_keys(
             if every:
                 problems.append(Problem(where, f"unknown joint {leader!r} (joints that move on their own: {names})"))
         elif lead.mimic is not None or lead is j:
-            problems.append(Problem(where, f"{leader!r} follows a joint itself; a mimic joint follows a joint that moves on its own"))
+            from .urdf import mimic_cycle
+
+            cycle = mimic_cycle(j.name, {n: m.mimic.joint for n, m in motions.items() if m.mimic is not None})
+            why = f"the mimic joints form a cycle ({' -> '.join(cycle)})" if cycle else f"{leader!r} follows a joint itself"
+            problems.append(Problem(where, f"{why}; a mimic joint follows a joint that moves on its own"))
         elif lead.type != j.type:
             problems.append(Problem(where, f"a {j.type} joint cannot follow the {lead.type} joint {leader!r}"))
     elif j.mimic is None and "actuated" not in given and known.value((*path, "actuated")):

@@ -299,16 +299,42 @@ def import_urdf(
     ] = None,
     prefix: Annotated[str, typer.Option("--prefix", metavar="TEXT", help="Put in front of every joint's name.")] = "",
     angle_unit: Annotated[AngleUnit, typer.Option("--angle-unit", metavar="UNIT", help="rad or deg: the unit of the mechanism file.")] = AngleUnit.rad,
+    package_path: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--package-path", metavar="DIR",
+            help="A directory of ROS packages for $(find PKG), package:// and a xacro file's includes (repeatable; "
+            "besides ROS_PACKAGE_PATH and AMENT_PREFIX_PATH).",
+        ),
+    ] = None,
+    xacro_arg: Annotated[
+        list[str] | None, typer.Option("--xacro-arg", metavar="NAME=VALUE", help="The value of a xacro file's $(arg NAME) (repeatable).")
+    ] = None,
+    xacro_env: Annotated[
+        list[str] | None,
+        typer.Option("--xacro-env", metavar="NAME", help="An environment variable a xacro file may read with $(env) or $(optenv) (repeatable)."),
+    ] = None,
     output: OUTPUT = None,
 ) -> None:
     """Print a chain of a URDF file as a limb of `convention: urdf`, to paste under `limbs:`."""
     import math
 
-    from .urdf import limb_yaml, read_chain
+    from .urdf import XacroOptions, limb_yaml, read_chain, urdf_target
 
     scale = math.pi / 180.0 if angle_unit is AngleUnit.deg else 1.0
+    args = {}
+    for text in xacro_arg or []:
+        key, eq, value = text.partition("=")
+        if not eq or not key.strip():
+            fail_usage("--xacro-arg", text, "is not NAME=VALUE")
+        args[key.strip()] = value
+    for variable in xacro_env or []:
+        if not variable or "=" in variable:
+            fail_usage("--xacro-env", variable, "is not the name of an environment variable")
+    options = XacroOptions(package_path=tuple(Path(p) for p in package_path or []), args=args, env=tuple(xacro_env or []))
     try:
-        chain = read_chain(Path(file), base_link, tip_link, prefix=prefix, angle_scale=scale)
+        target = urdf_target(file, "", options)
+        chain = read_chain(target, base_link, tip_link, prefix=prefix, angle_scale=scale, xacro=options)
     except ManipError as exc:
         _echo(f"{exc}", err=True)
         raise typer.Exit(1) from None

@@ -154,6 +154,14 @@ class UrdfSource(_Strict):
     base_link: str = Field(min_length=1, description="the link at the limb's base (placed by `base`)")
     tip_link: str = Field(min_length=1, description="the last link of the limb")
     prefix: str = Field("", description="put in front of the joint names (two limbs from one file)")
+    package_path: list[Annotated[str, Field(min_length=1)]] = Field(
+        [], description="directories of ROS packages (relative to the mechanism file) for $(find PKG), package:// "
+        "and the includes of a xacro file, besides ROS_PACKAGE_PATH and AMENT_PREFIX_PATH"
+    )
+    xacro_args: dict[str, str | float | bool] = Field({}, description="values of a xacro file's $(arg NAME)")
+    xacro_env: list[Annotated[str, Field(min_length=1)]] = Field(
+        [], description="environment variables a xacro file may read ($(env NAME), $(optenv NAME))"
+    )
 
 
 class Limb(_Strict):

@@ -11,12 +11,14 @@ link ``k - 1``'s frame times ``Origin_k`` times the joint's motion (a rotation b
 
 from __future__ import annotations
 
+import contextlib
 import io
 import math
 import numbers
+import os
 import shlex
-from collections.abc import Iterable, Mapping
-from dataclasses import dataclass
+from collections.abc import Iterable, Iterator, Mapping
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -34,6 +36,13 @@ NUMBERS = {  # the number attributes of a <joint>'s elements, with how many numb
     "mimic": {"multiplier": 1, "offset": 1},
 }
 EXTRA = "urdf"  # the optional dependencies of URDF files (pyproject.toml)
+
+MAX_URDF_BYTES = 10_000_000
+"""Largest URDF text read: a URDF file, each file a xacro file reads, and a xacro file's
+expansion (the stored results are capped alike, :data:`manipcli.output.MAX_READ_BYTES`)."""
+MAX_XACRO_MACRO_CALLS = 100_000
+"""Most macro calls in the expansion of one xacro file (a macro calling another twice, thirty
+deep, would make a billion elements)."""
 
 
 class UrdfError(ManipError):
@@ -83,23 +92,274 @@ def _some(names: Iterable[str], at_most: int = 10) -> str:
     return shown + (f", ... ({len(names)} in all)" if len(names) > at_most else "") if names else "none"
 
 
-def _xml(path: Path) -> tuple[bytes, bool]:
-    """The URDF text of a file (a ``.xacro`` file expanded), and whether its lines are the file's."""
-    if path.suffix.lower() != ".xacro":
+@dataclass(frozen=True)
+class XacroOptions:
+    """What a ``.xacro`` file may read beyond its own directory tree (a file from the internet is
+    as common as one's own, so by default nothing else): ``package_path``, directories of ROS
+    packages (each a package, or holding packages) where ``$(find PKG)`` and ``package://PKG``
+    look, besides ``ROS_PACKAGE_PATH`` and ``AMENT_PREFIX_PATH``, and whose trees its includes
+    may read; ``args``, the values of ``$(arg NAME)``; ``env``, the environment variables that
+    ``$(env NAME)`` and ``$(optenv NAME)`` may read."""
+
+    package_path: tuple[Path, ...] = ()
+    args: Mapping[str, str] = field(default_factory=dict)
+    env: tuple[str, ...] = ()
+
+
+#: How a message names each option: the key under a limb's ``urdf:``, and import-urdf's option.
+_OPTION = {
+    "package_path": "`package_path: [DIR]` under the limb's `urdf:` (manip import-urdf: --package-path DIR)",
+    "args": "`xacro_args: {{{name}: VALUE}}` under the limb's `urdf:` (manip import-urdf: --xacro-arg {name}=VALUE)",
+    "env": "`xacro_env: [{name}]` under the limb's `urdf:` (manip import-urdf: --xacro-env {name})",
+}
+
+
+class _Refused(Exception):
+    """What a xacro file may not do (read outside its places, the environment), or an expansion too large."""
+
+
+def _read_capped(path: Path) -> bytes:
+    """The bytes of a URDF file, refused past :data:`MAX_URDF_BYTES` (before it is read)."""
+    try:
+        with open(path, "rb") as f:
+            size = os.fstat(f.fileno()).st_size
+            if size > MAX_URDF_BYTES:
+                raise UrdfError(path, f"is {_mb(size)}: a URDF file may have at most {_mb(MAX_URDF_BYTES)}")
+            data = f.read(MAX_URDF_BYTES + 1)
+    except OSError as e:
+        raise UrdfError(path, f"cannot be read: {e.strerror or e}") from None
+    if len(data) > MAX_URDF_BYTES:  # a file that grew, or a device
+        raise UrdfError(path, f"is larger than {_mb(MAX_URDF_BYTES)}: a URDF file may have at most that")
+    return data
+
+
+def _mb(n: int) -> str:
+    return f"{n:,} bytes" if n < 100_000 else f"{n / 1e6:.1f} MB ({n:,} bytes)"
+
+
+def _packages(options: XacroOptions) -> list[Path]:
+    """The directories where packages are looked for: the option's, then ``ROS_PACKAGE_PATH``'s,
+    then each ``AMENT_PREFIX_PATH`` prefix's ``share``."""
+    found = [Path(p) for p in options.package_path]
+    found += [Path(p) for p in os.environ.get("ROS_PACKAGE_PATH", "").split(os.pathsep) if p]
+    found += [Path(p) / "share" for p in os.environ.get("AMENT_PREFIX_PATH", "").split(os.pathsep) if p]
+    return found
+
+
+def _package_name(directory: Path) -> str | None:
+    """The ``<name>`` of the ``package.xml`` of a directory (None: none there)."""
+    try:
+        text = (directory / "package.xml").read_text(encoding="utf-8", errors="replace")[:100_000]
+    except OSError:
+        return None
+    import re
+
+    m = re.search(r"<name>\s*([^<\s]+)\s*</name>", text)
+    return m.group(1) if m else directory.name
+
+
+def find_package(name: str, options: XacroOptions) -> Path | None:
+    """The directory of the ROS package ``name`` in the package paths: a directory of the path
+    that is the package (its ``package.xml`` names it), or a directory below one, at most three
+    levels down, that is (packages are not looked into)."""
+    for root in _packages(options):
+        if _package_name(root) == name:
+            return root
+        level, seen = [root], 0
+        for _ in range(3):
+            below = []
+            for d in level:
+                try:
+                    entries = sorted(e for e in d.iterdir() if e.is_dir() and not e.name.startswith("."))
+                except OSError:
+                    continue
+                for e in entries:
+                    seen += 1
+                    if seen > 10_000:
+                        break
+                    found = _package_name(e)
+                    if found == name:
+                        return e
+                    if found is None:
+                        below.append(e)
+            level = below
+    return None
+
+
+def _no_package(name: str, options: XacroOptions) -> str:
+    where = ", ".join(str(p) for p in _packages(options)) or "none given"
+    return (
+        f"no package {name!r} in the package paths ({where}): name the directory that holds it with "
+        f"{_OPTION['package_path']}, ROS_PACKAGE_PATH or AMENT_PREFIX_PATH"
+    )
+
+
+def urdf_target(file: str, directory: str, options: XacroOptions) -> Path:
+    """The path of a URDF file named in a mechanism file: relative to ``directory`` (the
+    mechanism file's), absolute, or ``package://PKG/PATH`` in the package paths."""
+    if file.startswith("package://"):
+        name, _, inner = file[len("package://") :].partition("/")
+        found = find_package(name, options)
+        if found is None:
+            raise UrdfError(file, _no_package(name, options))
+        return found / inner
+    return Path(file if os.path.isabs(file) else os.path.join(directory, file))
+
+
+def _inside(target: str, roots: list[str]) -> bool:
+    real = os.path.realpath(target)
+    return any(real == r or real.startswith(r.rstrip(os.sep) + os.sep) for r in roots)
+
+
+@contextlib.contextmanager
+def _xacro_sandbox(xacro: Any, path: Path, options: XacroOptions) -> Iterator[None]:
+    """xacro as it may run on a file of unknown origin: its files (includes, ``load_yaml``) only
+    inside the file's directory tree and the package paths, each at most :data:`MAX_URDF_BYTES`;
+    ``$(find)`` and ``package://`` through the package paths; ``$(env)`` and ``$(optenv)`` only
+    of the variables allowed; ``$(arg)`` only of those given or defaulted; at most
+    :data:`MAX_XACRO_MACRO_CALLS` macro calls. xacro keeps its state in its modules: they are
+    patched for the expansion and restored after."""
+    from xacro import substitution_args as subst
+
+    roots = [os.path.realpath(path.parent)] + [os.path.realpath(p) for p in _packages(options)]
+    allowed_env = set(options.env)
+    calls = [0]
+
+    def package_file(spec: str) -> str:
+        rest = spec[spec.index("package://") + len("package://") :]
+        name, _, inner = rest.partition("/")
+        found = find_package(name, options)
+        if found is None:
+            raise _Refused(f"package://{rest}: {_no_package(name, options)}")
+        roots.append(os.path.realpath(found))  # a package's tree, wherever a link in the path leads
+        return str(found / inner)
+
+    def guarded_open(file: Any, mode: str = "r", *args: Any, **kwargs: Any) -> Any:
+        name = os.fspath(file)
+        if "package://" in name:
+            name = package_file(name)
+        shown = name.removeprefix(os.curdir + os.sep)
+        if not _inside(name, roots):
+            where = ", ".join(roots)
+            raise _Refused(
+                f"{shown} is outside the file's directory and the package paths ({where}): a xacro file "
+                f"reads files only there (name the directory of another with {_OPTION['package_path']})"
+            )
+        if "r" not in mode or any(c in mode for c in "wax+"):
+            raise _Refused(f"{shown}: a xacro file may not write files")
+        f = open(name, mode, *args, **kwargs)  # noqa: SIM115 (the caller closes it)
         try:
-            return path.read_bytes(), True
-        except OSError as e:
-            raise UrdfError(path, f"cannot be read: {e.strerror or e}") from None
+            size = os.fstat(f.fileno()).st_size
+        except OSError:
+            size = 0
+        if size > MAX_URDF_BYTES:
+            f.close()
+            raise _Refused(f"{shown} is {_mb(size)}: a file a xacro file reads may have at most {_mb(MAX_URDF_BYTES)}")
+        return f
+
+    def env(name: str, default: str | None = None, *, optional: bool = False) -> str:
+        command = "optenv" if optional else "env"
+        if name not in allowed_env:
+            raise _Refused(
+                f"$({command} {name}) reads the environment variable {name}: a xacro file may read only "
+                f"those allowed; allow it with {_OPTION['env'].format(name=name)}"
+            )
+        if optional:
+            return os.environ.get(name, default or "")
+        if name not in os.environ:
+            raise _Refused(f"$(env {name}): the environment variable {name} is not set")
+        return os.environ[name]
+
+    def optenv(name: str, default: str = "") -> str:
+        return env(name, default, optional=True)
+
+    def find(name: str) -> str:
+        found = find_package(name, options)
+        if found is None:
+            raise _Refused(f"$(find {name}): {_no_package(name, options)}")
+        roots.append(os.path.realpath(found))
+        return str(found)
+
+    def arg(name: str, args: Mapping[str, Any]) -> Any:
+        if name not in args:
+            raise _Refused(
+                f"$(arg {name}) has no value: give it with {_OPTION['args'].format(name=name)}, or a "
+                f"default in the file (<xacro:arg name='{name}' default='...'/>)"
+            )
+        return args[name]
+
+    original_call = xacro.handle_macro_call
+
+    def counted_call(*args: Any, **kwargs: Any) -> Any:
+        calls[0] += 1
+        if calls[0] > MAX_XACRO_MACRO_CALLS:
+            raise _Refused(f"its expansion makes more than {MAX_XACRO_MACRO_CALLS:,} macro calls")
+        return original_call(*args, **kwargs)
+
+    saved_eval = {k: subst._eval_dict[k] for k in ("env", "optenv", "find")}
+    patches = [
+        (xacro, "open", guarded_open),
+        (xacro, "handle_macro_call", counted_call),
+        (subst, "_eval_env", env),
+        (subst, "_eval_optenv", optenv),
+        (subst, "_eval_find", find),
+        (subst, "_eval_arg", arg),
+    ]
+    saved = [(module, attr, module.__dict__.get(attr, _MISSING)) for module, attr, _ in patches]
+    try:
+        for module, attr, value in patches:
+            setattr(module, attr, value)
+        subst._eval_dict.update(env=env, optenv=optenv, find=find)
+        yield
+    finally:
+        for module, attr, value in saved:
+            if value is _MISSING:
+                delattr(module, attr)
+            else:
+                setattr(module, attr, value)
+        subst._eval_dict.update(saved_eval)
+
+
+_MISSING = object()
+
+
+def _refusal(exc: BaseException | None, depth: int = 0) -> _Refused | None:
+    """The :class:`_Refused` that ``exc`` is or wraps (xacro wraps errors in ``XacroException.exc``)."""
+    if exc is None or depth > 20:
+        return None
+    if isinstance(exc, _Refused):
+        return exc
+    for inner in (getattr(exc, "exc", None), exc.__cause__, exc.__context__):
+        if isinstance(inner, BaseException):
+            found = _refusal(inner, depth + 1)
+            if found is not None:
+                return found
+    return None
+
+
+def _xml(path: Path, options: XacroOptions | None = None) -> tuple[bytes, bool]:
+    """The URDF text of a file (a ``.xacro`` file expanded, see :class:`XacroOptions`), and
+    whether its lines are the file's."""
+    if path.suffix.lower() != ".xacro":
+        return _read_capped(path), True
     try:
         import xacro
     except ImportError:
         urdf = path.name[: -len(".xacro")] + ("" if path.name.endswith(".urdf.xacro") else ".urdf")
         hint = f"{install_hint(EXTRA, 'xacro')}); or expand it first: xacro {shlex.quote(str(path))} > {shlex.quote(urdf)}"
         raise UrdfError(path, f"expanding a .xacro file needs the package xacro ({hint}") from None
+    options = options or XacroOptions()
+    _read_capped(path)  # readable, and not too large
     try:
-        return xacro.process_file(str(path)).toxml().encode("utf-8"), False
+        with _xacro_sandbox(xacro, path, options):
+            text = xacro.process_file(str(path), mappings={k: str(v) for k, v in options.args.items()}).toxml()
     except Exception as e:  # xacro raises many kinds; each is a fault of the file
-        raise UrdfError(path, f"xacro cannot expand it: {e}") from None
+        refused = _refusal(e)
+        raise UrdfError(path, f"xacro cannot expand it: {refused if refused is not None else e}") from None
+    data = text.encode("utf-8")
+    if len(data) > MAX_URDF_BYTES:
+        raise UrdfError(path, f"its expansion by xacro is {_mb(len(data))}: a URDF may have at most {_mb(MAX_URDF_BYTES)}")
+    return data, False
 
 
 def _check_joints(path: Path, root: Any, lines: bool) -> dict[str, Any]:
@@ -133,14 +393,14 @@ def _check_joints(path: Path, root: Any, lines: bool) -> dict[str, Any]:
     return elements
 
 
-def _load(path: Path) -> tuple[Any, dict[str, Any], bool]:
+def _load(path: Path, options: XacroOptions | None = None) -> tuple[Any, dict[str, Any], bool]:
     """The yourdfpy model of a file (no meshes, no scene graph), its ``<joint>`` elements, whether lines are the file's."""
     try:
         import yourdfpy
         from lxml import etree
     except ImportError:
         raise UrdfError(path, f"reading URDF files needs the package yourdfpy: {install_hint(EXTRA, 'yourdfpy')}") from None
-    data, lines = _xml(path)
+    data, lines = _xml(path, options)
     try:  # yourdfpy would read a file that is not well-formed XML in lxml's recovery mode
         root = etree.fromstring(data)
     except etree.XMLSyntaxError as e:
@@ -210,6 +470,7 @@ def read_chain(
     passive: Iterable[str] = (),
     prefix: str = "",
     angle_scale: float = 1.0,
+    xacro: XacroOptions | None = None,
 ) -> UrdfChain:
     """The joints of a URDF file from ``base_link`` to ``tip_link`` (fixed ones too), in the file's units.
 
@@ -224,6 +485,7 @@ def read_chain(
     prefix : put in front of each joint's name and of the leader named by ``mimic``.
     angle_scale : radians per angle unit of the mechanism file: URDF's radians (``rpy``, revolute
         limits and mimic offsets) are divided by it; ``theta`` is ``q``'s value as it is.
+    xacro : what a ``.xacro`` file may read beyond its own directory tree (default: nothing).
 
     Raises
     ------
@@ -231,7 +493,7 @@ def read_chain(
         cannot be part of a limb, or ``q`` or ``passive`` name a joint that takes no value.
     """
     path = Path(path)
-    model, elements, lines = _load(path)
+    model, elements, lines = _load(path, xacro)
     chain = _walk(path, model, base_link, tip_link)
 
     def fault(j: Any, message: str) -> UrdfError:
@@ -249,7 +511,7 @@ def read_chain(
         leader = None if j.mimic is None else model.joint_map.get(j.mimic.joint)
         if j.mimic is not None and (leader is None or leader.mimic is not None or leader.type not in MOVING):
             why = "is not a joint of the file" if leader is None else f"is a {leader.type} joint"
-            why = f"mimics {leader.mimic.joint!r} itself" if leader and leader.mimic else why
+            why = _mimic_leader(model, j, leader) if leader and leader.mimic else why
             raise fault(j, f"<mimic joint>: {j.mimic.joint!r} {why}")
         leaders.append(leader)
     valued = [j.name for j in chain if j.type != "fixed" and j.mimic is None]
@@ -271,6 +533,31 @@ def read_chain(
         for j, leader in zip(chain, leaders, strict=True)
     ]
     return UrdfChain(path, base_link, tip_link, joints, [base_link] + [j.child for j in chain])
+
+
+def mimic_cycle(start: str, leader_of: Mapping[str, str]) -> list[str] | None:
+    """The cycle of mimic joints that following ``leader_of`` from ``start`` runs into, as
+    ``[a, b, ..., a]`` (None: the chain of leaders ends)."""
+    seen = [start]
+    name = leader_of.get(start)
+    while name is not None and name not in seen and len(seen) < 100_000:
+        seen.append(name)
+        name = leader_of.get(name)
+    if name is None or name not in seen:
+        return None
+    return [*seen[seen.index(name) :], name]
+
+
+def _mimic_leader(model: Any, j: Any, leader: Any) -> str:
+    """Why ``j`` cannot mimic ``leader``, a mimic joint itself: the cycle they are in, if any."""
+    leader_of = {k.name: k.mimic.joint for k in model.robot.joints if k.mimic is not None}
+    cycle = mimic_cycle(j.name, leader_of)
+    if cycle is None:
+        return f"mimics {leader.mimic.joint!r} itself"
+    return (
+        f"mimics {leader.mimic.joint!r}: the mimic joints form a cycle ({' -> '.join(cycle)}), "
+        "none of them moves on its own"
+    )
 
 
 def _joint(

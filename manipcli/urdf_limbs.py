@@ -63,13 +63,18 @@ def _limb(mech: Mechanism, i: int, limb: Limb, file: str, known: Known) -> tuple
     ]
     if problems or not known.whole((*path, "urdf")) or not known.value(("angle_unit",)):
         return problems, None
-    from .urdf import UrdfError, read_chain  # the URDF reader's libraries are loaded only when needed
+    from .urdf import UrdfError, XacroOptions, read_chain, urdf_target  # loaded only when needed
 
     source = limb.urdf
     where = os.path.dirname(file) if file not in ("<stdin>", "<string>", "<dict>") else ""
-    target = source.file if os.path.isabs(source.file) else os.path.join(where, source.file)
+    options = XacroOptions(
+        package_path=tuple(pathlib.Path(p if os.path.isabs(p) else os.path.join(where, p)) for p in source.package_path),
+        args={k: str(v).lower() if isinstance(v, bool) else str(v) for k, v in source.xacro_args.items()},
+        env=tuple(source.xacro_env),
+    )
     try:
-        chain = read_chain(pathlib.Path(target), source.base_link, source.tip_link, prefix=source.prefix, angle_scale=mech.angle_scale)
+        target = urdf_target(source.file, where, options)
+        chain = read_chain(target, source.base_link, source.tip_link, prefix=source.prefix, angle_scale=mech.angle_scale, xacro=options)
     except UrdfError as exc:
         return [Problem((*path, "urdf"), str(exc))], None
     joints = [dict(j) for j in chain.joints]

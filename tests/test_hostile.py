@@ -306,3 +306,286 @@ def test_sigterm_a_moment_after_the_workers_start(tmp_path):
             assert rc == 128 + signal.SIGTERM, (delay, err)
             assert not target.exists() and temp_files(tmp_path) == []
             assert wait_for(lambda: not in_session(run.proc.pid), 5), (delay, in_session(run.proc.pid))
+
+
+# --- 2. what a xacro file may read --------------------------------------------------------------
+
+SECRET = "SECRET-TOKEN-123"
+API_KEY = "KEY-VALUE-987"
+XACRO_NS = 'xmlns:xacro="http://www.ros.org/wiki/xacro"'
+ARM_BODY = """\
+  <link name="base"/>
+  <link name="l1"/>
+  <joint name="j1" type="revolute">
+    <parent link="base"/>
+    <child link="l1"/>
+    <axis xyz="0 0 1"/>
+    <origin xyz="0 0 0.5"/>
+  </joint>
+"""
+
+
+def xacro_file(directory: Path, inner: str, name: str = "arm.urdf.xacro") -> Path:
+    path = directory / name
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(f'<?xml version="1.0"?>\n<robot name="arm" {XACRO_NS}>\n{inner}{ARM_BODY}</robot>\n', encoding="utf-8")
+    return path
+
+
+@pytest.fixture
+def tree(tmp_path):
+    """``tmp_path/robot`` holds the xacro files; ``tmp_path/secret.xml`` is outside its tree; a
+    package ``mypkg`` is in ``tmp_path/ws/src``."""
+    pytest.importorskip("xacro")
+    pytest.importorskip("yourdfpy")
+    (tmp_path / "secret.xml").write_text(f'<robot {XACRO_NS}><link name="{SECRET}"/></robot>\n', encoding="utf-8")
+    (tmp_path / "secret.yaml").write_text(f"name: {SECRET}\n", encoding="utf-8")
+    pkg = tmp_path / "ws" / "src" / "mypkg"
+    (pkg / "urdf").mkdir(parents=True)
+    (pkg / "package.xml").write_text("<package format='3'><name>mypkg</name></package>\n", encoding="utf-8")
+    (pkg / "urdf" / "part.xacro").write_text(f'<robot {XACRO_NS}><link name="from_pkg"/></robot>\n', encoding="utf-8")
+    (tmp_path / "robot").mkdir()
+    return tmp_path
+
+
+def urdf_message(path: Path, tip: str = "nope", **kwargs) -> str:
+    from manipcli.urdf import UrdfError, read_chain
+
+    with pytest.raises(UrdfError) as info:
+        read_chain(path, "base", tip, **kwargs)
+    return str(info.value)
+
+
+def links(path: Path, **kwargs) -> set[str]:
+    """The links of the expansion, as the message of a missing tip link lists them."""
+    text = urdf_message(path, **kwargs)
+    assert "link 'nope' is not in the file (links: " in text, text
+    return set(text.split("(links: ", 1)[1].rstrip(")").split(", "))
+
+
+@pytest.mark.parametrize(
+    "include",
+    [
+        "{root}/secret.xml",  # absolute
+        "../secret.xml",  # relative, out of the tree
+        "link.xml",  # a link in the tree to a file outside it
+        "sub/../../secret.xml",
+        "../*.xml",  # a pattern
+    ],
+)
+def test_an_include_outside_the_file_s_tree_is_refused(tree, include):
+    (tree / "robot" / "link.xml").symlink_to(tree / "secret.xml")
+    path = xacro_file(tree / "robot", f'  <xacro:include filename="{include.format(root=tree)}"/>\n')
+    text = urdf_message(path)
+    assert SECRET not in text
+    assert "is outside the file's directory and the package paths" in text
+    assert "`package_path: [DIR]` under the limb's `urdf:` (manip import-urdf: --package-path DIR)" in text
+
+
+def test_an_include_inside_the_tree_is_read(tree):
+    (tree / "robot" / "parts").mkdir()
+    (tree / "robot" / "parts" / "p.xacro").write_text(f'<robot {XACRO_NS}><link name="inside"/></robot>\n')
+    path = xacro_file(tree / "robot", '  <xacro:include filename="parts/p.xacro"/>\n')
+    assert "inside" in links(path)
+
+
+def test_load_yaml_outside_the_tree_is_refused(tree):
+    path = xacro_file(tree / "robot", '  <xacro:property name="p" value="${xacro.load_yaml(\'../secret.yaml\')}"/>\n'
+                      '  <link name="${p[\'name\']}"/>\n')
+    text = urdf_message(path)
+    assert SECRET not in text and "secret.yaml is outside the file's directory" in text
+
+
+@pytest.mark.parametrize(
+    "use",
+    ["$(env MY_API_KEY)", "$(optenv MY_API_KEY)", "$(optenv MY_API_KEY fallback)"],
+)
+def test_the_environment_is_read_only_where_allowed(tree, monkeypatch, use):
+    from manipcli.urdf import XacroOptions
+
+    monkeypatch.setenv("MY_API_KEY", API_KEY)
+    path = xacro_file(tree / "robot", f'  <link name="n{use}"/>\n')
+    text = urdf_message(path)
+    assert API_KEY not in text
+    assert "reads the environment variable MY_API_KEY: a xacro file may read only those allowed; allow it with " \
+        "`xacro_env: [MY_API_KEY]` under the limb's `urdf:` (manip import-urdf: --xacro-env MY_API_KEY)" in text
+    assert API_KEY not in urdf_message(path, xacro=XacroOptions(env=("OTHER",)))
+    assert f"n{API_KEY}" in links(path, xacro=XacroOptions(env=("MY_API_KEY",)))
+
+
+def test_an_arg_needs_a_value_or_a_default(tree):
+    from manipcli.urdf import XacroOptions
+
+    path = xacro_file(tree / "robot", '  <link name="a_$(arg side)"/>\n')
+    assert urdf_message(path).endswith(
+        "xacro cannot expand it: $(arg side) has no value: give it with `xacro_args: {side: VALUE}` under the "
+        "limb's `urdf:` (manip import-urdf: --xacro-arg side=VALUE), or a default in the file "
+        "(<xacro:arg name='side' default='...'/>)"
+    )
+    assert "a_left" in links(path, xacro=XacroOptions(args={"side": "left"}))
+    defaulted = xacro_file(tree / "robot", '  <xacro:arg name="side" default="right"/>\n  <link name="a_$(arg side)"/>\n', "d.xacro")
+    assert "a_right" in links(defaulted)
+
+
+@pytest.mark.parametrize("how", ["option", "ROS_PACKAGE_PATH", "AMENT_PREFIX_PATH", "none"])
+@pytest.mark.parametrize("spec", ["$(find mypkg)/urdf/part.xacro", "package://mypkg/urdf/part.xacro"])
+def test_packages_are_found_in_the_paths_given(tree, monkeypatch, how, spec):
+    from manipcli.urdf import XacroOptions
+
+    monkeypatch.delenv("ROS_PACKAGE_PATH", raising=False)
+    monkeypatch.delenv("AMENT_PREFIX_PATH", raising=False)
+    options = XacroOptions()
+    if how == "option":
+        options = XacroOptions(package_path=(tree / "ws",))
+    elif how == "ROS_PACKAGE_PATH":
+        monkeypatch.setenv("ROS_PACKAGE_PATH", str(tree / "ws" / "src"))
+    elif how == "AMENT_PREFIX_PATH":
+        share = tree / "install" / "share"
+        share.mkdir(parents=True)
+        (share / "mypkg").symlink_to(tree / "ws" / "src" / "mypkg")
+        monkeypatch.setenv("AMENT_PREFIX_PATH", str(tree / "install"))
+    path = xacro_file(tree / "robot", f'  <xacro:include filename="{spec}"/>\n')
+    if how == "none":
+        text = urdf_message(path, xacro=options)
+        assert "no package 'mypkg' in the package paths (none given): name the directory that holds it with " \
+            "`package_path: [DIR]` under the limb's `urdf:` (manip import-urdf: --package-path DIR), " \
+            "ROS_PACKAGE_PATH or AMENT_PREFIX_PATH" in text
+        assert "ament_index_python" not in text
+    else:
+        assert "from_pkg" in links(path, xacro=options)
+
+
+def test_a_macro_bomb_is_stopped(tree, monkeypatch):
+    import manipcli.urdf
+
+    monkeypatch.setattr(manipcli.urdf, "MAX_XACRO_MACRO_CALLS", 1000)
+    macros = '  <xacro:macro name="m0"><link name="x"/></xacro:macro>\n'
+    for k in range(1, 16):
+        macros += f'  <xacro:macro name="m{k}"><xacro:m{k - 1}/><xacro:m{k - 1}/></xacro:macro>\n'
+    path = xacro_file(tree / "robot", macros + "  <xacro:m15/>\n")
+    assert urdf_message(path).endswith("xacro cannot expand it: its expansion makes more than 1,000 macro calls")
+
+
+def _run(args: list[str], cwd: Path, **env: str) -> subprocess.CompletedProcess[str]:
+    full = {**_env(), **env}
+    return subprocess.run(manip(*args), cwd=cwd, env=full, capture_output=True, text=True, timeout=TIMEOUT, check=False)
+
+
+MECHANISM = """\
+name: arm
+object: {{position: [0, 0, 0.5]}}
+limbs:
+  - name: a
+    urdf: {{file: {file}, base_link: base, tip_link: {tip}{extra}}}
+contacts:
+  - {{name: c, limb: a, link: l1, type: revolute, axis: [0, 0, 1]}}
+"""
+
+
+def test_nothing_secret_in_any_output_of_the_commands(tree):
+    robot = tree / "robot"
+    path = xacro_file(robot, f'  <xacro:include filename="{tree}/secret.xml"/>\n  <link name="k$(env MY_API_KEY)"/>\n')
+    (robot / "m.yaml").write_text(MECHANISM.format(file=path.name, tip="nope", extra=""), encoding="utf-8")
+    runs = [
+        _run(["import-urdf", str(path), "--base-link", "base", "--tip-link", "nope"], robot, MY_API_KEY=API_KEY),
+        _run(["validate", "m.yaml"], robot, MY_API_KEY=API_KEY),
+        _run(["analyze", "m.yaml", "-f", "json"], robot, MY_API_KEY=API_KEY),
+    ]
+    for out in runs:
+        assert out.returncode == 1, out.stderr
+        assert SECRET not in out.stdout + out.stderr and API_KEY not in out.stdout + out.stderr
+        assert "is outside the file's directory" in out.stderr and "Traceback" not in out.stderr
+
+
+def test_the_options_of_the_mechanism_file_and_of_import_urdf(tree):
+    robot = tree / "robot"
+    body = '  <xacro:include filename="$(find mypkg)/urdf/part.xacro"/>\n  <link name="k_$(env MY_API_KEY)_$(arg side)"/>\n'
+    path = xacro_file(robot, body)
+    extra = ", package_path: [../ws/src], xacro_args: {side: left}, xacro_env: [MY_API_KEY]"
+    (robot / "m.yaml").write_text(MECHANISM.format(file=path.name, tip="l1", extra=extra), encoding="utf-8")
+    out = _run(["analyze", "m.yaml", "-f", "json"], robot, MY_API_KEY="v1")
+    assert out.returncode == 0, out.stderr
+    (robot / "bad.yaml").write_text(MECHANISM.format(file=path.name, tip="nope", extra=extra), encoding="utf-8")
+    out = _run(["validate", "bad.yaml"], robot, MY_API_KEY="v1")
+    assert out.returncode == 1 and "k_v1_left" in out.stderr and "from_pkg" in out.stderr, out.stderr
+    (robot / "pkg.yaml").write_text(
+        MECHANISM.format(file="package://mypkg/urdf/../../../../robot/arm.urdf.xacro", tip="l1", extra=extra), encoding="utf-8"
+    )
+    out = _run(["validate", "pkg.yaml"], robot, MY_API_KEY="v1")
+    assert out.returncode == 0, out.stderr
+    args = ["import-urdf", str(path), "--base-link", "base", "--tip-link", "l1", "--package-path", str(tree / "ws"),
+            "--xacro-arg", "side=left", "--xacro-env", "MY_API_KEY"]
+    out = _run(args, robot, MY_API_KEY="v1")
+    assert out.returncode == 0 and "- name: arm\n" in out.stdout, repr(out.stdout)
+    out = _run(args[:-2], robot, MY_API_KEY="v1")
+    assert out.returncode == 1 and "v1" not in out.stderr and "--xacro-env MY_API_KEY" in out.stderr
+
+
+# --- 3. sizes of URDF files ---------------------------------------------------------------------
+
+
+def test_a_urdf_file_past_the_cap_is_refused_with_its_size(tmp_path):
+    pytest.importorskip("yourdfpy")
+    path = tmp_path / "big.urdf"
+    with open(path, "w") as f:
+        f.write(f'<?xml version="1.0"?>\n<robot name="r">\n{ARM_BODY}')
+        f.write("<!--" + "x" * 10_500_000 + "-->\n</robot>\n")
+    size = path.stat().st_size
+    assert urdf_message(path, "l1") == (
+        f"{path}: is {size / 1e6:.1f} MB ({size:,} bytes): a URDF file may have at most 10.0 MB (10,000,000 bytes)"
+    )
+
+
+def test_a_xacro_expansion_past_the_cap_is_refused_with_its_size(tree, monkeypatch):
+    import manipcli.urdf
+
+    monkeypatch.setattr(manipcli.urdf, "MAX_URDF_BYTES", 1500)
+    loop = '  <xacro:macro name="many" params="n"><link name="x${n}"/>' \
+        '<xacro:if value="${n > 0}"><xacro:many n="${n - 1}"/></xacro:if></xacro:macro>\n  <xacro:many n="100"/>\n'
+    path = xacro_file(tree / "robot", loop)
+    text = urdf_message(path, "l1")
+    assert "its expansion by xacro is " in text and " bytes: a URDF may have at most 1,500 bytes" in text
+
+
+# --- 5. smaller ones ----------------------------------------------------------------------------
+
+MIMIC_CYCLE = """\
+name: cycle
+object: {position: [0, 0, 1]}
+limbs:
+  - name: a
+    convention: urdf
+    joints:
+      - {name: j0, type: revolute, actuated: true, axis: [0, 0, 1], theta: 0}
+      - {name: j1, type: revolute, axis: [0, 0, 1], mimic: {joint: j2}}
+      - {name: j2, type: revolute, axis: [0, 0, 1], mimic: {joint: j1}, origin: {xyz: [0, 0, 1]}}
+contacts:
+  - {name: c, limb: a, type: complete}
+"""
+
+
+def test_mimic_joints_that_mimic_each_other_are_named_as_a_cycle(tmp_path):
+    import manipcli
+    from manipcli.errors import InputError
+
+    with pytest.raises(InputError) as info:
+        manipcli.load_text(MIMIC_CYCLE, "m.yaml")
+    text = "\n".join(p.format() for p in info.value.problems)
+    assert "limbs[0].joints[1].mimic.joint: the mimic joints form a cycle (j1 -> j2 -> j1); a mimic joint follows a joint that moves on its own" in text
+    assert "limbs[0].joints[2].mimic.joint: the mimic joints form a cycle (j2 -> j1 -> j2)" in text
+    pytest.importorskip("yourdfpy")
+    from manipcli.urdf import UrdfError, read_chain
+
+    path = tmp_path / "m.urdf"
+    joint = '<joint name="{n}" type="revolute"><parent link="{p}"/><child link="{c}"/><axis xyz="0 0 1"/>{m}</joint>'
+    path.write_text(
+        '<robot name="r"><link name="base"/><link name="l1"/><link name="l2"/>'
+        + joint.format(n="j1", p="base", c="l1", m='<mimic joint="j2"/>')
+        + joint.format(n="j2", p="l1", c="l2", m='<mimic joint="j1"/>')
+        + "</robot>"
+    )
+    with pytest.raises(UrdfError) as err:
+        read_chain(path, "base", "l2")
+    assert str(err.value).endswith(
+        "<joint name='j1'>: <mimic joint>: 'j2' mimics 'j1': the mimic joints form a cycle (j1 -> j2 -> j1), none of them moves on its own"
+    )

@@ -392,7 +392,7 @@ def test_numbers_that_are_not_finite_anywhere_in_the_file(tmp_path, extra, axis,
         ("", "0 0 0", "<axis xyz>: is zero, not a direction"),
         ('    <mimic joint="nobody"/>\n', "0 0 1", "<mimic joint>: 'nobody' is not a joint of the file"),
         ('    <mimic joint="j0"/>\n', "0 0 1", "<mimic joint>: 'j0' is a fixed joint"),
-        ('    <mimic joint="j2"/>\n', "0 0 1", "<mimic joint>: 'j2' mimics 'j1' itself"),
+        ('    <mimic joint="j2"/>\n', "0 0 1", "<mimic joint>: 'j2' mimics 'j1': the mimic joints form a cycle (j1 -> j2 -> j1), none of them moves on its own"),
     ],
 )
 def test_joints_on_the_chain_that_cannot_be_joints_of_a_limb(tmp_path, extra, axis, said):
