@@ -84,6 +84,34 @@ def _write(text: str, output: Path | None) -> None:
         _fail(exc, str(output))
 
 
+def _path_of(flag: str) -> Callable[[str], Path]:
+    """The parser of an option naming a file to write: a path; an empty name is a usage error
+    (``Path('')`` would be ``.``, the working directory)."""
+
+    def parse(value: str) -> Path:
+        if value == "":
+            fail_usage(flag, "''", "the name is empty")
+        return Path(value)
+
+    return parse
+
+
+output_path = _path_of("--output")
+
+
+def _not_an_input(output: "Path | str | None", inputs: "list[str]", flag: str = "--output") -> None:
+    """A usage error when ``output`` is one of ``inputs`` (the same file, also through a link):
+    writing it would replace an input with the command's output."""
+    from .output import same_file
+
+    if output is None or str(output) == "-":
+        return
+    for file in inputs:
+        if file != "-" and same_file(output, file):
+            shown = f"the input {file}" if str(output) == file else f"the input {file} (the same file)"
+            fail_usage(flag, str(output), f"is {shown}; write the output to another file")
+
+
 def analyze_each(files: list[str], tol: float) -> "tuple[list[Result], bool]":
     """Analyse every file, reporting each one's problems and warnings on standard error: the
     results of the valid files, and whether any failed."""
@@ -155,7 +183,9 @@ TOL = Annotated[
 ]
 OUTPUT = Annotated[
     Path | None,
-    typer.Option("--output", "-o", metavar="OUT", help="Write to this file (atomically); - is standard output."),
+    typer.Option(
+        "--output", "-o", metavar="OUT", parser=output_path, help="Write to this file (atomically); - is standard output."
+    ),
 ]
 
 
@@ -190,6 +220,7 @@ def analyze(
     and the exit status is then 1. With -o, a bad file means nothing is written.
     """
     _check_tol(tol)
+    _not_an_input(output, files)
     to_file = output is not None and str(output) != "-"
     results, failed = analyze_each(files, tol)
     if failed and to_file:  # -o writes the whole batch or nothing
@@ -269,6 +300,7 @@ def matrices(
     from .api import matrices as assemble
     from .result import dumps, matrices_dict
 
+    _not_an_input(output, [file])
     try:
         loaded = load(file)
         asm = assemble(loaded)
@@ -322,6 +354,7 @@ def import_urdf(
     from .urdf import XacroOptions, limb_yaml, read_chain, urdf_target
 
     scale = math.pi / 180.0 if angle_unit is AngleUnit.deg else 1.0
+    _not_an_input(output, [file])
     args = {}
     for text in xacro_arg or []:
         key, eq, value = text.partition("=")
@@ -418,7 +451,8 @@ def sweep(
     ] = 1,
     output: OUTPUT = None,
     plot: Annotated[
-        Path | None, typer.Option("--plot", metavar="IMAGE", help="Also draw a map of the sweep (.png, .svg, .pdf).")
+        Path | None,
+        typer.Option("--plot", metavar="IMAGE", parser=_path_of("--plot"), help="Also draw a map of the sweep (.png, .svg, .pdf)."),
     ] = None,
     plot_value: Annotated[
         str, typer.Option("--plot-value", metavar="COLUMN", help="Column to map with --plot.")
@@ -429,7 +463,7 @@ def sweep(
     import tempfile
 
     from .api import load
-    from .output import open_output
+    from .output import open_output, same_file
     from .result import for_stream, output_encoding
     from .sweep import MAX_JOBS, Sweep, Vary, VaryError, check_grid, sweep_text, worker_count
 
@@ -448,6 +482,10 @@ def sweep(
         check_grid(specs)
     except ValueError as exc:
         fail_usage("--vary", None, str(exc))
+    _not_an_input(output, [file])
+    _not_an_input(plot, [file], "--plot")
+    if plot is not None and output is not None and str(output) != "-" and (plot == output or same_file(plot, output)):
+        fail_usage("--plot", str(plot), "is the file of --output too; write the map to another file")
     shown = _shown(file)
     try:
         loaded = load(file)
@@ -584,7 +622,9 @@ class Part(StrEnum):
 
 IMAGE = Annotated[
     Path,
-    typer.Option("--output", "-o", metavar="IMAGE", help="Image to write: .png, .svg or .pdf.", show_default=False),
+    typer.Option(
+        "--output", "-o", metavar="IMAGE", parser=output_path, help="Image to write: .png, .svg or .pdf.", show_default=False
+    ),
 ]
 SIZE = Annotated[
     str | None, typer.Option(metavar="W,H", help="Figure size: width and height in inches.", show_default=False)
@@ -676,6 +716,7 @@ def plot(
     from .picture import parse_ellipses, parse_scales
 
     _image(output, dpi)
+    _not_an_input(output, files)
     figsize = _parsed(parse_size, size, "--size")
     names = _parsed(parse_ellipses, ellipse, "--ellipse")
     scales = _parsed(parse_scales, scale, "--scale")
@@ -731,6 +772,7 @@ def plot_sweep(
     from .figure import parse_size
 
     _image(output, dpi)
+    _not_an_input(output, [str(sweep)])
     figsize = _parsed(parse_size, size, "--size")
     if workspace and (x is not None or y is not None):
         fail_usage("--workspace", None, "places points by position; it takes no --x or --y")

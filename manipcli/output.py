@@ -296,6 +296,16 @@ def _replace(shown: str, binary: bool, mode: int | None) -> Iterator[IO[Any]]:
                 os.unlink(tmp)
 
 
+def same_file(a: str | os.PathLike[str], b: str | os.PathLike[str]) -> bool:
+    """Whether ``a`` and ``b`` are one existing regular file (the same device and inode, links
+    followed); special files (``/dev/stdout``, a terminal) are never the same as an input."""
+    try:
+        sa, sb = os.stat(a), os.stat(b)
+    except (OSError, ValueError):
+        return False
+    return stat.S_ISREG(sa.st_mode) and (sa.st_dev, sa.st_ino) == (sb.st_dev, sb.st_ino)
+
+
 def write_output(text: str, path: str | os.PathLike[str] | None) -> None:
     """Write ``text`` whole to ``path`` (``None`` or ``-``: standard output)."""
     with open_output(path) as fh:

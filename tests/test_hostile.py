@@ -589,3 +589,70 @@ def test_mimic_joints_that_mimic_each_other_are_named_as_a_cycle(tmp_path):
     assert str(err.value).endswith(
         "<joint name='j1'>: <mimic joint>: 'j2' mimics 'j1': the mimic joints form a cycle (j1 -> j2 -> j1), none of them moves on its own"
     )
+
+
+# --- 4. -o onto an input ------------------------------------------------------------------------
+
+
+def _cli(args: list[str], cwd: Path) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(manip(*args), cwd=cwd, env=_env(), capture_output=True, text=True, timeout=TIMEOUT, check=False)
+
+
+@pytest.mark.parametrize(
+    ("args", "flag", "target"),
+    [
+        (["analyze", "in.yaml", "-f", "json", "-o", "{out}"], "--output", "in.yaml"),
+        (["analyze", "specs/fivebar_b.yaml", "in.yaml", "-o", "{out}"], "--output", "in.yaml"),
+        (["matrices", "in.yaml", "-o", "{out}"], "--output", "in.yaml"),
+        (["sweep", "in.yaml", "--vary", "j1=0.5:0.6:3", "-o", "{out}"], "--output", "in.yaml"),
+        (["sweep", "in.yaml", "--vary", "j1=0.5:0.6:3", "-o", "rows.csv", "--plot", "{out}"], "--plot", "in.yaml"),
+        (["plot", "in.yaml", "-o", "{out}"], "--output", "picture.png"),
+        (["plot-sweep", "rows.csv", "-o", "{out}"], "--output", "picture.png"),
+    ],
+)
+@pytest.mark.parametrize("through", ["itself", "a link", "another name"])
+def test_an_output_that_is_an_input_is_refused(tmp_path, args, flag, target, through):
+    (tmp_path / "specs").mkdir()
+    for name in ("fivebar_a.yaml", "fivebar_b.yaml"):
+        (tmp_path / "specs" / name).write_bytes((ROOT / "specs" / name).read_bytes())
+    (tmp_path / "in.yaml").write_bytes((ROOT / FIVEBAR).read_bytes())
+    out = _cli(["sweep", "in.yaml", "--vary", "j1=0.5:0.6:3", "--vary", "j5=2.3:2.4:3", "-o", "rows.csv"], tmp_path)
+    assert out.returncode == 0, out.stderr
+    if target == "picture.png":  # the image is the input: a file read as a mechanism or a sweep
+        (tmp_path / "picture.png").write_bytes((tmp_path / ("rows.csv" if "plot-sweep" in args else "in.yaml")).read_bytes())
+        args = [("picture.png" if a in ("in.yaml", "rows.csv") else a) for a in args]
+    name = {"itself": target, "a link": "link" + Path(target).suffix, "another name": f"sub/../{target}"}[through]
+    (tmp_path / "sub").mkdir()
+    if through == "a link":
+        (tmp_path / name).symlink_to(tmp_path / target)
+    before = (tmp_path / target).read_bytes()
+    out = _cli([a.replace("{out}", name) for a in args], tmp_path)
+    assert out.returncode == 2, out.stderr
+    same = "" if name == target else " (the same file)"
+    assert out.stderr.splitlines()[0].endswith(f"error: {flag} {name}: is the input {target}{same}; write the output to another file")
+    assert (tmp_path / target).read_bytes() == before
+
+
+def test_the_map_of_a_sweep_is_not_its_rows(tmp_path):
+    out = _cli(["sweep", str(ROOT / FIVEBAR), "--vary", "j1=0.5:0.6:3", "-o", "r.png", "--plot", "r.png"], tmp_path)
+    assert out.returncode == 2
+    assert "error: --plot r.png: is the file of --output too; write the map to another file" in out.stderr
+
+
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["analyze", FIVEBAR, "-o", ""],
+        ["matrices", FIVEBAR, "-o", ""],
+        ["schema", "-o", ""],
+        ["sweep", FIVEBAR, "--vary", "j1=0.5:0.6:3", "-o", ""],
+        ["sweep", FIVEBAR, "--vary", "j1=0.5:0.6:3", "--plot", ""],
+        ["plot", FIVEBAR, "-o", ""],
+        ["plot-sweep", "x.csv", "-o", ""],
+    ],
+)
+def test_an_empty_output_name_is_said_to_be_empty(args):
+    out = _cli(args, ROOT)
+    assert out.returncode == 2, out.stderr
+    flag = "--plot" if "--plot" in args else "--output"
+    assert out.stderr.splitlines()[0] == f"manip {args[0]}: error: {flag} '': the name is empty"
