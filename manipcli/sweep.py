@@ -1286,12 +1286,9 @@ def sweep_text(format: str, sweep: Sweep, lines: Iterable[str]) -> Iterator[str]
     if format not in SWEEP_FORMATS:
         raise ValueError(f"unknown sweep format {format!r}")
     if format == "csv":
-        import csv
-        import io
+        from .batch import csv_line
 
-        header = io.StringIO()
-        csv.writer(header, lineterminator="\n").writerow(columns(row_format(sweep)))
-        yield header.getvalue()
+        yield csv_line(columns(row_format(sweep))) + "\n"
         for line in lines:
             yield line + "\n"
     elif format == "jsonl":

@@ -656,3 +656,30 @@ def test_an_empty_output_name_is_said_to_be_empty(args):
     assert out.returncode == 2, out.stderr
     flag = "--plot" if "--plot" in args else "--output"
     assert out.stderr.splitlines()[0] == f"manip {args[0]}: error: {flag} '': the name is empty"
+
+
+@pytest.mark.parametrize("name", ["five\rbar", "five\nbar", "five,bar", 'five"bar', "five\r\n,\"bar", "plain"])
+def test_every_csv_field_reads_back_as_written(tmp_path, name):
+    import csv
+    import io
+
+    import yaml
+
+    from manipcli.batch import csv_text
+    from manipcli.sweep import Sweep, Vary, sweep_text
+
+    import manipcli
+
+    data = yaml.safe_load((ROOT / FIVEBAR).read_text())
+    data["name"] = name
+    data["limbs"][0]["joints"][0]["name"] = name  # a joint's name is a column of the sweep
+    text = yaml.safe_dump(data)
+    path = tmp_path / "m.yaml"
+    path.write_text(text, encoding="utf-8")
+    results = [manipcli.analyze(str(path)), manipcli.analyze(str(ROOT / FIVEBAR))]
+    rows = list(csv.reader(io.StringIO(csv_text(results), newline="")))
+    assert len(rows) == 3 and rows[1][1] == name and len(rows[1]) == len(rows[0]) == len(rows[2])
+    sw = Sweep(manipcli.load(str(path)), [Vary.parse("j5=2.3:2.4:3")])
+    table = "".join(sweep_text("csv", sw, sw.lines("csv")))
+    rows = list(csv.reader(io.StringIO(table, newline="")))
+    assert len(rows) == 4 and rows[0][1] == name and all(len(r) == len(rows[0]) for r in rows)
