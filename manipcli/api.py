@@ -553,7 +553,8 @@ def _vary_list(vary: VarySpec) -> list[Any]:
             if isinstance(count, bool) or not isinstance(count, (int, np.integer)):
                 raise ValueError(f"{joint!r}: n must be a whole number, not {count!r}")
             if not 1 <= int(count) <= MAX_POINTS:
-                raise ValueError(f"{joint!r}: n is {count}; it must be from 1 to {MAX_POINTS:,}")
+                shown = str(count) if abs(int(count)) < 10**20 else "too large"
+                raise ValueError(f"{joint!r}: n is {shown}; it must be from 1 to {MAX_POINTS:,}")
             out.append(Vary(str(joint), a, b, int(count)))
     else:
         for text in vary:

@@ -291,7 +291,9 @@ def _reference_problems(mech: Mechanism, known: Known) -> list[Problem]:
             continue
         i, limb = found
         counted = known.value(("limbs", i, "joints"))
-        if isinstance(c.link, str) and counted and known.value(("contacts", c_idx, "link")) and limb.link_index(c.link) is None:
+        # a named link is looked for only among joints all read (a rejected joint may be its `child`)
+        named = counted and known.whole(("limbs", i, "joints"))
+        if isinstance(c.link, str) and named and known.value(("contacts", c_idx, "link")) and limb.link_index(c.link) is None:
             links = [n for n in limb.link_names if n is not None]
             has = f"its links: {', '.join(repr(n) for n in links)}" if links else (
                 "its links have no names (a `child` of a joint names one); give the link's index "

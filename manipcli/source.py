@@ -399,6 +399,10 @@ class _Builder:
             except yaml.constructor.ConstructorError:
                 self._stop(node, path, f"the tag {_tag(node.tag)} is not supported; remove it")
             except (yaml.YAMLError, ValueError, OverflowError) as exc:
+                digits = sum(c.isdigit() for c in str(node.value))
+                if isinstance(exc, ValueError) and digits > sys.get_int_max_str_digits() > 0:
+                    # Python's limit of int(): its message would tell to call sys.set_int_max_str_digits()
+                    self._stop(node, path, f"the number is too long: {digits:,} digits (at most {sys.get_int_max_str_digits():,})")
                 reason = str(exc).split("\n")[0]
                 self._stop(node, path, f"cannot read the value {node.value!r} as {_tag(node.tag)}: {reason}")
         if node.tag not in _STANDARD_TAGS:

@@ -55,6 +55,9 @@ SWEEP_FORMAT = "manipcli.sweep/2"
 """The format of a sweep's JSON; 2: the statistics take every eigenvalue (``inf`` where one is
 infinite, 0 where one is zero) and ``isotropy`` is the ratio of the semi-axes (:func:`summaries`)."""
 _VARY = re.compile(r"^\s*([^=\s]+)\s*=\s*([^:]+):([^:]+):([^:]+)\s*$")
+_NUMBER = re.compile(r"[+-]?(?:(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?|inf|infinity|nan)", re.IGNORECASE)
+"""A number of ``--vary`` (``inf`` and ``nan`` are read, then refused as not finite)."""
+_COUNT = re.compile(r"\+?[0-9]+")
 
 MAX_POINTS = 1_000_000
 """Largest grid swept: every point's closed configuration is held until its rows are written
@@ -85,18 +88,19 @@ class Vary:
         if not m:
             raise ValueError(f"{text!r} is not JOINT=START:STOP:N")
         joint, a, b, n = m.groups()
-        try:
-            start, stop = float(a), float(b)
-        except ValueError:
-            raise ValueError(f"{text!r}: START and STOP must be numbers") from None
+        # ASCII digits only: float() and int() also read "1_0" as 10 and Arabic-Indic digits
+        if not (_NUMBER.fullmatch(a.strip()) and _NUMBER.fullmatch(b.strip())):
+            raise ValueError(f"{text!r}: START and STOP must be numbers (digits 0-9, a point, an exponent)")
+        start, stop = float(a), float(b)
         if not (math.isfinite(start) and math.isfinite(stop)):
             raise ValueError(f"{text!r}: START and STOP must be finite")
         if max(abs(start), abs(stop)) > MAX_VALUE:
             raise ValueError(f"{text!r}: START and STOP must lie within ±{MAX_VALUE:g}")
-        try:
-            count = int(n)
-        except ValueError:
-            raise ValueError(f"{text!r}: N must be a whole number") from None
+        if not _COUNT.fullmatch(n.strip()):
+            raise ValueError(f"{text!r}: N must be a whole number (digits 0-9)")
+        if len(n.strip().lstrip("+0")) > 100:  # not converted: int() refuses more than 4,300 digits
+            raise ValueError(f"{text!r}: N has {len(n.strip())} digits; a sweep has at most {MAX_POINTS:,} points")
+        count = int(n)
         if count < 1:
             raise ValueError(f"{text!r}: N must be at least 1")
         if count > MAX_POINTS:

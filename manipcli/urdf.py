@@ -405,7 +405,7 @@ def _load(path: Path, options: XacroOptions | None = None) -> tuple[Any, dict[st
         root = etree.fromstring(data)
     except etree.XMLSyntaxError as e:
         line, col = e.position if lines else (0, 0)
-        raise UrdfError(path, f"not well-formed XML: {e.msg}", line, col) from None
+        raise UrdfError(path, f"not well-formed XML: {_entity_message(e.msg, data)}", line, col) from None
     if root.tag != "robot":
         raise UrdfError(
             path, f"the top element is <{root.tag}>, not <robot>", root.sourceline if lines else 0
@@ -423,6 +423,23 @@ def _load(path: Path, options: XacroOptions | None = None) -> tuple[Any, dict[st
     except Exception as e:  # yourdfpy raises what its parsing meets (KeyError, ValueError, ...)
         raise UrdfError(path, f"cannot be read as URDF: {type(e).__name__}: {e}") from None
     return model, elements, lines
+
+
+def _entity_message(message: str, data: bytes) -> str:
+    """lxml's message, or for an entity the file declares as external (``SYSTEM`` or ``PUBLIC``,
+    which lxml calls "not defined"), that such entities are not expanded."""
+    import re
+
+    m = re.match(r"Entity '([^']+)' not defined", message)
+    if m is None:
+        return message
+    name = re.escape(m.group(1).encode())
+    if re.search(rb"<!ENTITY\s+(?:%\s+)?" + name + rb"\s+(?:SYSTEM|PUBLIC)\b", data):
+        return (
+            f"the entity &{m.group(1)}; is external (SYSTEM or PUBLIC): entities that name other files are not "
+            "expanded, a URDF file is read alone; write its text in place"
+        )
+    return message
 
 
 def _walk(path: Path, model: Any, base: str, tip: str) -> list[Any]:

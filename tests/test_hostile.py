@@ -683,3 +683,65 @@ def test_every_csv_field_reads_back_as_written(tmp_path, name):
     table = "".join(sweep_text("csv", sw, sw.lines("csv")))
     rows = list(csv.reader(io.StringIO(table, newline="")))
     assert len(rows) == 4 and rows[0][1] == name and all(len(r) == len(rows[0]) for r in rows)
+
+
+@pytest.mark.parametrize("digits", [4301, 5000, 100_000])
+def test_a_number_too_long_is_said_so_at_its_place(digits):
+    import manipcli
+    from manipcli.errors import InputError
+
+    text = (ROOT / FIVEBAR).read_text().replace("theta: 0.587204", "theta: " + "1" * digits, 1)
+    with pytest.raises(InputError) as info:
+        manipcli.load_text(text, "m.yaml")
+    (problem,) = info.value.problems
+    assert problem.format() == f"m.yaml:21:59: limbs[0].joints[0].theta: the number is too long: {digits:,} digits (at most 4,300)"
+
+
+def test_an_external_entity_is_said_not_to_be_expanded(tmp_path):
+    pytest.importorskip("yourdfpy")
+    secret = tmp_path / "secret.txt"
+    secret.write_text(SECRET)
+    path = tmp_path / "x.urdf"
+    path.write_text(
+        f'<?xml version="1.0"?>\n<!DOCTYPE robot [ <!ENTITY xxe SYSTEM "file://{secret}"> ]>\n'
+        f'<robot name="r"><link name="base"/><link name="&xxe;"/>{ARM_BODY}</robot>\n'
+    )
+    text = urdf_message(path, "l1")
+    assert SECRET not in text
+    assert text.startswith(f"{path}:3:") and text.endswith(
+        "not well-formed XML: the entity &xxe; is external (SYSTEM or PUBLIC): entities that name other files are "
+        "not expanded, a URDF file is read alone; write its text in place"
+    )
+
+
+@pytest.mark.parametrize(
+    ("text", "why"),
+    [
+        ("j1=1_0:2:3", "START and STOP must be numbers (digits 0-9, a point, an exponent)"),
+        ("j1=0:1_0:3", "START and STOP must be numbers (digits 0-9, a point, an exponent)"),
+        ("j1=\u0660:1:3", "START and STOP must be numbers (digits 0-9, a point, an exponent)"),  # Arabic-Indic zero
+        ("j1=0:\uff11:3", "START and STOP must be numbers (digits 0-9, a point, an exponent)"),  # fullwidth one
+        ("j1=0:1:\u0663", "N must be a whole number (digits 0-9)"),
+        ("j1=0:1:1_0", "N must be a whole number (digits 0-9)"),
+        ("j1=0:1:" + "1" * 5000, "N has 5000 digits; a sweep has at most 1,000,000 points"),
+    ],
+)
+def test_vary_takes_plain_ascii_numbers_on_the_command_line_and_in_the_api(text, why):
+    import manipcli
+    from manipcli.sweep import Vary
+
+    with pytest.raises(ValueError) as info:
+        Vary.parse(text)
+    assert str(info.value) == f"{text!r}: {why}"
+    with pytest.raises(ValueError) as info:
+        manipcli.sweep_grid(str(ROOT / FIVEBAR), [text])
+    assert str(info.value) == f"{text!r}: {why}"
+    out = _cli(["sweep", FIVEBAR, "--vary", text], ROOT)
+    assert out.returncode == 2 and out.stderr.splitlines()[0] == f"manip sweep: error: --vary {text}: {why}"
+
+
+def test_vary_still_reads_every_plain_form():
+    from manipcli.sweep import Vary
+
+    assert Vary.parse("j1=.5:1e-1:+3") == Vary("j1", 0.5, 0.1, 3)
+    assert Vary.parse(" j1 = -2.:+3.25E+0:007 ") == Vary("j1", -2.0, 3.25, 7)
