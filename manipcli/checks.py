@@ -292,8 +292,8 @@ def _reference_problems(mech: Mechanism, known: Known) -> list[Problem]:
         i, limb = found
         counted = known.value(("limbs", i, "joints"))
         # a named link is looked for only among joints all read (a rejected joint may be its `child`)
-        named = counted and known.whole(("limbs", i, "joints"))
-        if isinstance(c.link, str) and named and known.value(("contacts", c_idx, "link")) and limb.link_index(c.link) is None:
+        all_read = counted and known.whole(("limbs", i, "joints"))
+        if isinstance(c.link, str) and all_read and known.value(("contacts", c_idx, "link")) and limb.link_index(c.link) is None:
             links = [n for n in limb.link_names if n is not None]
             has = f"its links: {', '.join(repr(n) for n in links)}" if links else (
                 "its links have no names (a `child` of a joint names one); give the link's index "

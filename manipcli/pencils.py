@@ -150,6 +150,7 @@ def solve_pencil(
     A = 0.5 * (A + _T(A))
     D = 0.5 * (D + _T(D))
     eps = np.finfo(float).eps
+    task_form = num
     if infinite == 0:
         lam, X, cond = sym_pencil(A, D, vectors=directions)  # ascending; X^T D X = I
         # round-off can leave a positive form's eigenvalue at or below 0: hold it at the
@@ -167,22 +168,39 @@ def solve_pencil(
         if X is not None:
             finite_X, inf_X = X[:, :, ::-1], X[:, :, :0]
     else:
-        mu, X, cond = sym_pencil(D, A, vectors=directions)  # ascending; X^T A X = I; mu = 1/lambda
-        mu = np.maximum(mu, eps * np.abs(mu).max(axis=1, keepdims=True, initial=0.0))
-        if infinite < m:
-            top = mu[:, infinite:].max(axis=1)
-            for i in np.nonzero(mu[:, infinite - 1] > vanish_tol * top)[0].tolist():
+        # den vanishes on a subspace Z of the space (its dimension known: ``infinite``). The
+        # finite eigenvalues are those of num minimised over Z, against den, on a complement F
+        # of Z, where den is definite: solved as the pencils without infinite eigenvalues are,
+        # den whitened. (Swapping the pencil, den x = mu num x, whitens num instead, which is
+        # nearly singular near a stretched pose: the smallest eigenvalues then lost all their
+        # digits, while the index without the infinite ones kept them.)
+        _, _, Vt = np.linalg.svd(Ad, full_matrices=True)
+        right = _T(Vt)  # (b, m, m): right singular vectors of den on the space, largest first
+        F, Z = V @ right[:, :, : m - infinite], V @ right[:, :, m - infinite :]
+        num_f = num.minimised_over(Z, infinite)
+        Af, Df = num_f.M @ F, den.M @ F
+        A_f, D_f = _T(Af) @ Af, _T(Df) @ Df
+        A_f = 0.5 * (A_f + _T(A_f))
+        D_f = 0.5 * (D_f + _T(D_f))
+        if m > infinite:
+            lam, Xf, cond = sym_pencil(A_f, D_f, vectors=directions)  # ascending; Xf^T D_f Xf = I
+            lam = np.maximum(lam, eps * np.abs(lam).max(axis=1, keepdims=True, initial=0.0))[:, ::-1]
+        else:
+            lam, Xf, cond = np.zeros((b, 0)), np.zeros((b, 0, 0)), np.ones(b)
+        # the largest den / num on Z: 1 / (an eigenvalue imposed as infinite)
+        Nz, Dz = num.M @ Z, den.M @ Z
+        mu_z, Xz, _ = sym_pencil(_T(Dz) @ Dz, _T(Nz) @ Nz, vectors=directions)  # Xz^T num Xz = I
+        if m > infinite:
+            top = 1.0 / lam.min(axis=1)
+            for i in np.nonzero(mu_z[:, -1] > vanish_tol * top)[0].tolist():
                 warnings[i].append(
-                    f"{label}: an eigenvalue expected to be infinite is {1 / mu[i, infinite - 1]:.3g}; "
+                    f"{label}: an eigenvalue expected to be infinite is {1 / mu_z[i, -1]:.3g}; "
                     "a rank decision is close to the tolerance"
                 )
-        fin_mu = mu[:, infinite:]
-        with np.errstate(divide="ignore"):
-            lam = 1.0 / fin_mu
-        if X is not None:
-            inf_X = X[:, :, :infinite]
-            finite_X = X[:, :, infinite:] / np.sqrt(fin_mu)[:, None, :]  # rescaled to unit effort
-        # mu is ascending and positive, so lambda = 1/mu is already descending
+        if Xf is not None and Xz is not None:  # in the coordinates of V (orthonormal columns)
+            finite_X = right[:, :, : m - infinite] @ Xf[:, :, ::-1]
+            inf_X = right[:, :, m - infinite :] @ Xz
+            task_form = num_f  # an eigenvector is x + z, z minimising num over Z: num_f(x) is its num
 
     # Finite eigenvalues (not imposed zeros) more than 13 decades below the largest are at the
     # level of round-off: say so rather than print them as numbers.
@@ -195,16 +213,19 @@ def solve_pencil(
                 f"{big[i]:.3g}, smallest {free[i].min():.3g}): the smallest are at the level of round-off "
                 "(identity weights on lengths far from 1 mix units this way; weight the norms)"
             )
+    # the weights' own condition numbers bound the digits too (W = L L^T: cond W = cond(L)^2)
+    weights_cond = max(float(np.linalg.cond(f.L_inv_T)) ** 2 if f.L_inv_T.size else 1.0 for f in (num, den))
+    cond = np.maximum(cond, weights_cond)
     for i in np.nonzero(cond * eps > ill_conditioned)[0].tolist():
         warnings[i].append(
             f"{label}: the eigenproblem is ill-conditioned (condition number {cond[i]:.3g}); its "
             f"eigenvalues may keep only about {max(0, int(-np.log10(cond[i] * eps)))} "
-            "significant digits (a reference point far from the mechanism, or weights of very "
-            "different sizes, can cause this)"
+            "significant digits (a configuration near a singularity, a reference point far from the "
+            "mechanism, or weights of very different sizes can cause this)"
         )
-    if X is None:
+    if not directions:
         return Solution(lam, None, None, None)
-    task = num.vectors(V @ finite_X)
+    task = task_form.vectors(V @ finite_X)
     joint = den.vectors(V @ finite_X)
     task[lam == 0.0] = 0.0  # the imposed zeros: no performance, by the rank decisions
     sgn = sign_fix(task, joint)

@@ -37,9 +37,10 @@ NUMBERS = {  # the number attributes of a <joint>'s elements, with how many numb
 }
 EXTRA = "urdf"  # the optional dependencies of URDF files (pyproject.toml)
 
-MAX_URDF_BYTES = 10_000_000
+MAX_URDF_BYTES = 10 * 1024 * 1024
 """Largest URDF text read: a URDF file, each file a xacro file reads, and a xacro file's
-expansion (the stored results are capped alike, :data:`manipcli.output.MAX_READ_BYTES`)."""
+expansion (10 MiB, as a mechanism file, :data:`manipcli.source.MAX_BYTES`, and a stored result;
+a robot's kinematics takes a few hundred kilobytes at most: meshes are separate files)."""
 MAX_XACRO_MACRO_CALLS = 100_000
 """Most macro calls in the expansion of one xacro file (a macro calling another twice, thirty
 deep, would make a billion elements)."""

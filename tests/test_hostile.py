@@ -19,9 +19,9 @@ import time
 from pathlib import Path
 
 import pytest
+from test_faults import _env, _pids, _stat, manip, temp_files
 
 from conftest import ROOT
-from test_faults import _env, _pids, _stat, manip, temp_files
 
 FIVEBAR = "specs/fivebar_a.yaml"
 LONG_SWEEP = ["--vary", "j1=0.3:0.9:300", "--vary", "j5=2.1:2.7:300"]  # 90,000 points: seconds
@@ -77,7 +77,7 @@ class Bounded:
 
     def __init__(self, args: list[str], max_children: int, timeout: float = TIMEOUT):
         # files, not pipes: nobody reads a pipe while the run is watched
-        self.out, self.err = tempfile.TemporaryFile("w+"), tempfile.TemporaryFile("w+")
+        self.out, self.err = tempfile.TemporaryFile("w+"), tempfile.TemporaryFile("w+")  # noqa: SIM115 (closed in __exit__)
         self.proc = subprocess.Popen(
             manip(*args), cwd=ROOT, env=_env(), stdout=self.out, stderr=self.err,
             text=True, preexec_fn=_bounded_child, start_new_session=True,
@@ -294,7 +294,7 @@ def test_sigterm_a_moment_after_the_workers_start(tmp_path):
         with Bounded(["sweep", FIVEBAR, *LONG_SWEEP, "--jobs", "2", "-o", str(target)], max_children=4) as run:
             start = None
 
-            def later() -> bool:
+            def later(run: Bounded = run, delay: float = delay) -> bool:
                 nonlocal start
                 if start is None and (run.seen or handles(run.proc.pid, signal.SIGTERM) and delay == 0.0):
                     start = time.monotonic()
@@ -529,10 +529,10 @@ def test_a_urdf_file_past_the_cap_is_refused_with_its_size(tmp_path):
     path = tmp_path / "big.urdf"
     with open(path, "w") as f:
         f.write(f'<?xml version="1.0"?>\n<robot name="r">\n{ARM_BODY}')
-        f.write("<!--" + "x" * 10_500_000 + "-->\n</robot>\n")
+        f.write("<!--" + "x" * 11_000_000 + "-->\n</robot>\n")
     size = path.stat().st_size
     assert urdf_message(path, "l1") == (
-        f"{path}: is {size / 1e6:.1f} MB ({size:,} bytes): a URDF file may have at most 10.0 MB (10,000,000 bytes)"
+        f"{path}: is {size / 1e6:.1f} MB ({size:,} bytes): a URDF file may have at most 10.5 MB (10,485,760 bytes)"
     )
 
 
@@ -665,10 +665,9 @@ def test_every_csv_field_reads_back_as_written(tmp_path, name):
 
     import yaml
 
+    import manipcli
     from manipcli.batch import csv_text
     from manipcli.sweep import Sweep, Vary, sweep_text
-
-    import manipcli
 
     data = yaml.safe_load((ROOT / FIVEBAR).read_text())
     data["name"] = name
@@ -745,3 +744,44 @@ def test_vary_still_reads_every_plain_form():
 
     assert Vary.parse("j1=.5:1e-1:+3") == Vary("j1", 0.5, 0.1, 3)
     assert Vary.parse(" j1 = -2.:+3.25E+0:007 ") == Vary("j1", -2.0, 3.25, 7)
+
+
+STRETCHED = """\
+name: stretched
+object: {{position: [3, 0, 0]}}
+limbs:
+  - name: A
+    joints:
+      - {{name: j1, type: revolute, actuated: true, theta: 0, a: 1}}
+      - {{name: j2, type: revolute, actuated: true, theta: {theta!r}, a: 1}}
+      - {{name: j3, type: revolute, actuated: true, theta: 0, a: 1}}
+contacts:
+  - {{name: c, limb: A, type: point, frame: world, normal: [1, 0, 0]}}
+"""
+
+
+@pytest.mark.parametrize("theta", [1e-5, 1e-6, 3e-8, 1e-8])
+def test_kinematic_passive_near_a_stretched_pose_is_as_accurate_as_kinematic(theta):
+    """A spatial arm of three unit links, the middle joint ``theta`` from straight, pushing at
+    its tip with a frictionless point contact along the arm: the contact force ``n`` spans T, so
+    every kinematic index has the one finite eigenvalue ``|J_a^T n|^2 / |G n|^2`` (identity
+    weights), with five infinite ones for ``kinematic_passive`` (the
+    object's five free motions). ``J_a^T n`` by hand: each joint's ``(z x (tip - o_i)) . x``."""
+    import math
+
+    import manipcli
+
+    tip_y = math.sin(theta) * 2  # the tip, two unit links past the bent joint at (1, 0, 0)
+    o3_y = math.sin(theta)
+    Ja_n = [-tip_y, -tip_y, -(tip_y - o3_y)]
+    Gn = [1.0, 0, 0, 0, 0, -tip_y]  # the force n at the tip, as a wrench at p = (3, 0, 0): moment (tip - p) x n
+    closed = sum(v * v for v in Ja_n) / sum(v * v for v in Gn)
+    result = manipcli.load_text(STRETCHED.format(theta=theta), "m.yaml")
+    r = manipcli.analyze(result)
+    (kin,) = r["kinematic"].eigenvalues
+    (passive,) = r["kinematic_passive"].eigenvalues
+    assert r["kinematic_passive"].infinite == 5
+    assert kin == pytest.approx(closed, rel=1e-7)
+    assert passive == pytest.approx(closed, rel=1e-7)
+    assert passive == pytest.approx(kin, rel=1e-12)
+    assert not any("ill-conditioned" in w for w in r.warnings)
