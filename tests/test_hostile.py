@@ -401,12 +401,12 @@ def test_load_yaml_outside_the_tree_is_refused(tree):
     ["$(env MY_API_KEY)", "$(optenv MY_API_KEY)", "$(optenv MY_API_KEY fallback)"],
 )
 def test_the_environment_is_read_only_where_allowed(tree, monkeypatch, use):
-    from manipcli.urdf import XacroOptions
-
     monkeypatch.setenv("MY_API_KEY", API_KEY)
     path = xacro_file(tree / "robot", f'  <link name="n{use}"/>\n')
     text = urdf_message(path)
     assert API_KEY not in text
+    from manipcli.urdf import XacroOptions
+
     assert "reads the environment variable MY_API_KEY: a xacro file may read only those allowed; allow it with " \
         "`xacro_env: [MY_API_KEY]` under the limb's `urdf:` (manip import-urdf: --xacro-env MY_API_KEY)" in text
     assert API_KEY not in urdf_message(path, xacro=XacroOptions(env=("OTHER",)))
@@ -430,13 +430,13 @@ def test_an_arg_needs_a_value_or_a_default(tree):
 @pytest.mark.parametrize("how", ["option", "ROS_PACKAGE_PATH", "AMENT_PREFIX_PATH", "none"])
 @pytest.mark.parametrize("spec", ["$(find mypkg)/urdf/part.xacro", "package://mypkg/urdf/part.xacro"])
 def test_packages_are_found_in_the_paths_given(tree, monkeypatch, how, spec):
-    from manipcli.urdf import XacroOptions
-
     monkeypatch.delenv("ROS_PACKAGE_PATH", raising=False)
     monkeypatch.delenv("AMENT_PREFIX_PATH", raising=False)
-    options = XacroOptions()
+    options: dict = {}
     if how == "option":
-        options = XacroOptions(package_path=(tree / "ws",))
+        from manipcli.urdf import XacroOptions
+
+        options = {"xacro": XacroOptions(package_path=(tree / "ws",))}
     elif how == "ROS_PACKAGE_PATH":
         monkeypatch.setenv("ROS_PACKAGE_PATH", str(tree / "ws" / "src"))
     elif how == "AMENT_PREFIX_PATH":
@@ -446,13 +446,13 @@ def test_packages_are_found_in_the_paths_given(tree, monkeypatch, how, spec):
         monkeypatch.setenv("AMENT_PREFIX_PATH", str(tree / "install"))
     path = xacro_file(tree / "robot", f'  <xacro:include filename="{spec}"/>\n')
     if how == "none":
-        text = urdf_message(path, xacro=options)
+        text = urdf_message(path)
         assert "no package 'mypkg' in the package paths (none given): name the directory that holds it with " \
             "`package_path: [DIR]` under the limb's `urdf:` (manip import-urdf: --package-path DIR), " \
             "ROS_PACKAGE_PATH or AMENT_PREFIX_PATH" in text
         assert "ament_index_python" not in text
     else:
-        assert "from_pkg" in links(path, xacro=options)
+        assert "from_pkg" in links(path, **options)
 
 
 def test_a_macro_bomb_is_stopped(tree, monkeypatch):
