@@ -82,25 +82,10 @@ def header(rows: list[dict[str, str]]) -> list[str]:
     return [*seen, *last]
 
 
-_SPECIAL = frozenset(',"\r\n')
-
-
-def csv_cell(text: str) -> str:
-    """A CSV field: quoted (its quotes doubled) when it holds a comma, a quote, a carriage return
-    or a line feed. (Python's writer with ``lineterminator="\\n"`` leaves a bare ``\\r`` unquoted,
-    and readers then split the row there.)"""
-    if _SPECIAL.isdisjoint(text):
-        return text
-    return '"' + text.replace('"', '""') + '"'
-
-
-def csv_line(cells: Any) -> str:
-    """One CSV row (no line end) of ``cells``, each quoted where it must be (:func:`csv_cell`)."""
-    return ",".join(csv_cell(c) for c in cells)
-
-
 def csv_text(results: list[Result]) -> str:
     """The CSV of ``results``: a header, then one line per result."""
+    from .output import csv_line
+
     rows = [row(r) for r in results]
     columns = header(rows)
     lines = [csv_line(columns), *(csv_line(r.get(c, "") for c in columns) for r in rows)]

@@ -310,3 +310,20 @@ def write_output(text: str, path: str | os.PathLike[str] | None) -> None:
     """Write ``text`` whole to ``path`` (``None`` or ``-``: standard output)."""
     with open_output(path) as fh:
         fh.write(text)
+
+
+_SPECIAL = frozenset(',"\r\n')
+
+
+def csv_cell(text: str) -> str:
+    """A CSV field: quoted (its quotes doubled) when it holds a comma, a quote, a carriage return
+    or a line feed. (Python's writer with ``lineterminator="\\n"`` leaves a bare ``\\r`` unquoted,
+    and readers then split the row there.)"""
+    if _SPECIAL.isdisjoint(text):
+        return text
+    return '"' + text.replace('"', '""') + '"'
+
+
+def csv_line(cells: Any) -> str:
+    """One CSV row (no line end) of ``cells``, each quoted where it must be (:func:`csv_cell`)."""
+    return ",".join(csv_cell(c) for c in cells)

@@ -1290,7 +1290,7 @@ def sweep_text(format: str, sweep: Sweep, lines: Iterable[str]) -> Iterator[str]
     if format not in SWEEP_FORMATS:
         raise ValueError(f"unknown sweep format {format!r}")
     if format == "csv":
-        from .batch import csv_line
+        from .output import csv_line
 
         yield csv_line(columns(row_format(sweep))) + "\n"
         for line in lines:
