@@ -463,9 +463,10 @@ def sweep_grid(
         with the time left) on standard error, wherever it goes (a notebook shows them too); a
         callable is called as ``progress(stage, done, total)``, ``stage`` ``"closing"`` or
         ``"analysing"``, ``done`` the points finished so far, after each block of them.
-    jobs : processes closing and analysing the grid (``--jobs``), at most the CPUs this
-        process may use (:func:`manipcli.sweep.available_cpus`): a larger number is lowered
-        to it. The arrays are the same with any ``jobs``.
+    jobs : processes closing and analysing the grid (``--jobs``), from 1 to 256; no more
+        start than the CPUs this process may use (:func:`manipcli.sweep.usable_cpus`) and the
+        chunks of the grid (:func:`manipcli.sweep.worker_count`). The arrays are the same with
+        any ``jobs``.
     polytopes : also measure the capacity polytopes of the actuator limits at every closed
         point (:attr:`SweepResult.polytopes`); NaN, and a warning, where one cannot be computed.
 
@@ -515,10 +516,10 @@ def sweep_grid(
     >>> t.q[0, -1].tolist()
     [0.587204, nan, -0.6, nan, nan]
     """
-    from .sweep import Sweep, available_cpus, check_grid, start_workers
+    from .sweep import MAX_JOBS, Sweep, check_grid, start_workers, worker_count
 
-    if isinstance(jobs, bool) or not isinstance(jobs, (int, np.integer)) or jobs < 1:
-        raise ValueError(f"jobs must be a whole number, 1 or more, not {jobs!r}")
+    if isinstance(jobs, bool) or not isinstance(jobs, (int, np.integer)) or not 1 <= jobs <= MAX_JOBS:
+        raise ValueError(f"jobs must be a whole number from 1 to {MAX_JOBS}, not {jobs!r}")
     if progress is not None and not isinstance(progress, bool) and not callable(progress):
         raise TypeError(f"progress must be True, False, None or a callable, not {type(progress).__name__}")
     loaded = load(source)
@@ -527,7 +528,7 @@ def sweep_grid(
     sw = Sweep(loaded, specs, tol=tol, solve=[solve] if isinstance(solve, str) else list(solve), polytopes=polytopes)
     with contextlib.ExitStack() as stack:
         tell = _sweep_progress(stack, progress, sw.size)
-        workers = min(int(jobs), available_cpus())
+        workers = worker_count(int(jobs), sw)
         pool = None
         if workers > 1:
             pool = start_workers(workers)
@@ -678,7 +679,8 @@ def _vary_list(vary: VarySpec) -> list[Any]:
             if isinstance(count, bool) or not isinstance(count, (int, np.integer)):
                 raise ValueError(f"{joint!r}: n must be a whole number, not {count!r}")
             if not 1 <= int(count) <= MAX_POINTS:
-                raise ValueError(f"{joint!r}: n is {count}; it must be from 1 to {MAX_POINTS:,}")
+                shown = str(count) if abs(int(count)) < 10**20 else "too large"
+                raise ValueError(f"{joint!r}: n is {shown}; it must be from 1 to {MAX_POINTS:,}")
             out.append(Vary(str(joint), a, b, int(count)))
     else:
         for text in vary:

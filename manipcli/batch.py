@@ -111,12 +111,9 @@ def header(rows: list[dict[str, str]]) -> list[str]:
 
 def csv_text(results: list[Result]) -> str:
     """The CSV of ``results``: a header, then one line per result."""
-    import csv
-    import io
+    from .output import csv_line
 
     rows = [row(r) for r in results]
-    out = io.StringIO()
-    writer = csv.DictWriter(out, header(rows), restval="", lineterminator="\n")
-    writer.writeheader()
-    writer.writerows(rows)
-    return out.getvalue()
+    columns = header(rows)
+    lines = [csv_line(columns), *(csv_line(r.get(c, "") for c in columns) for r in rows)]
+    return "\n".join(lines) + "\n"

@@ -291,7 +291,9 @@ def _reference_problems(mech: Mechanism, known: Known) -> list[Problem]:
             continue
         i, limb = found
         counted = known.value(("limbs", i, "joints"))
-        if isinstance(c.link, str) and counted and known.value(("contacts", c_idx, "link")) and limb.link_index(c.link) is None:
+        # a named link is looked for only among joints all read (a rejected joint may be its `child`)
+        all_read = counted and known.whole(("limbs", i, "joints"))
+        if isinstance(c.link, str) and all_read and known.value(("contacts", c_idx, "link")) and limb.link_index(c.link) is None:
             links = [n for n in limb.link_names if n is not None]
             has = f"its links: {', '.join(repr(n) for n in links)}" if links else (
                 "its links have no names (a `child` of a joint names one); give the link's index "
@@ -373,7 +375,11 @@ def _joint_keys(
             if every:
                 problems.append(Problem(where, f"unknown joint {leader!r} (joints that move on their own: {names})"))
         elif lead.mimic is not None or lead is j:
-            problems.append(Problem(where, f"{leader!r} follows a joint itself; a mimic joint follows a joint that moves on its own"))
+            from .urdf import mimic_cycle
+
+            cycle = mimic_cycle(j.name, {n: m.mimic.joint for n, m in motions.items() if m.mimic is not None})
+            why = f"the mimic joints form a cycle ({' -> '.join(cycle)})" if cycle else f"{leader!r} follows a joint itself"
+            problems.append(Problem(where, f"{why}; a mimic joint follows a joint that moves on its own"))
         elif lead.type != j.type:
             problems.append(Problem(where, f"a {j.type} joint cannot follow the {lead.type} joint {leader!r}"))
     elif j.mimic is None and "actuated" not in given and known.value((*path, "actuated")):

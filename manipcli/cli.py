@@ -84,6 +84,34 @@ def _write(text: str, output: Path | None) -> None:
         _fail(exc, str(output))
 
 
+def _path_of(flag: str) -> Callable[[str], Path]:
+    """The parser of an option naming a file to write: a path; an empty name is a usage error
+    (``Path('')`` would be ``.``, the working directory)."""
+
+    def parse(value: str) -> Path:
+        if value == "":
+            fail_usage(flag, "''", "the name is empty")
+        return Path(value)
+
+    return parse
+
+
+output_path = _path_of("--output")
+
+
+def _not_an_input(output: "Path | str | None", inputs: "list[str]", flag: str = "--output") -> None:
+    """A usage error when ``output`` is one of ``inputs`` (the same file, also through a link):
+    writing it would replace an input with the command's output."""
+    from .output import same_file
+
+    if output is None or str(output) == "-":
+        return
+    for file in inputs:
+        if file != "-" and same_file(output, file):
+            shown = f"the input {file}" if str(output) == file else f"the input {file} (the same file)"
+            fail_usage(flag, str(output), f"is {shown}; write the output to another file")
+
+
 def analyze_each(files: list[str], tol: float, *, polytopes: bool = False) -> "tuple[list[Result], bool]":
     """Analyse every file, reporting each one's problems and warnings on standard error: the
     results of the valid files, and whether any failed. With ``polytopes``, each result's
@@ -249,7 +277,9 @@ TOL = Annotated[
 ]
 OUTPUT = Annotated[
     Path | None,
-    typer.Option("--output", "-o", metavar="OUT", help="Write to this file (atomically); - is standard output."),
+    typer.Option(
+        "--output", "-o", metavar="OUT", parser=output_path, help="Write to this file (atomically); - is standard output."
+    ),
 ]
 POLYTOPES = Annotated[
     bool,
@@ -292,6 +322,7 @@ def analyze(
     and the exit status is then 1. With -o, a bad file means nothing is written.
     """
     _check_tol(tol)
+    _not_an_input(output, files)
     to_file = output is not None and str(output) != "-"
     results, failed = analyze_each(files, tol, polytopes=polytopes)
     if failed and to_file:  # -o writes the whole batch or nothing
@@ -371,6 +402,7 @@ def matrices(
     from .api import matrices as assemble
     from .result import dumps, matrices_dict
 
+    _not_an_input(output, [file])
     try:
         loaded = load(file)
         asm = assemble(loaded)
@@ -401,16 +433,43 @@ def import_urdf(
     ] = None,
     prefix: Annotated[str, typer.Option("--prefix", metavar="TEXT", help="Put in front of every joint's name.")] = "",
     angle_unit: Annotated[AngleUnit, typer.Option("--angle-unit", metavar="UNIT", help="rad or deg: the unit of the mechanism file.")] = AngleUnit.rad,
+    package_path: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--package-path", metavar="DIR",
+            help="A directory of ROS packages for $(find PKG), package:// and a xacro file's includes (repeatable; "
+            "besides ROS_PACKAGE_PATH and AMENT_PREFIX_PATH).",
+        ),
+    ] = None,
+    xacro_arg: Annotated[
+        list[str] | None, typer.Option("--xacro-arg", metavar="NAME=VALUE", help="The value of a xacro file's $(arg NAME) (repeatable).")
+    ] = None,
+    xacro_env: Annotated[
+        list[str] | None,
+        typer.Option("--xacro-env", metavar="NAME", help="An environment variable a xacro file may read with $(env) or $(optenv) (repeatable)."),
+    ] = None,
     output: OUTPUT = None,
 ) -> None:
     """Print a chain of a URDF file as a limb of `convention: urdf`, to paste under `limbs:`."""
     import math
 
-    from .urdf import limb_yaml, read_chain
+    from .urdf import XacroOptions, limb_yaml, read_chain, urdf_target
 
     scale = math.pi / 180.0 if angle_unit is AngleUnit.deg else 1.0
+    _not_an_input(output, [file])
+    args = {}
+    for text in xacro_arg or []:
+        key, eq, value = text.partition("=")
+        if not eq or not key.strip():
+            fail_usage("--xacro-arg", text, "is not NAME=VALUE")
+        args[key.strip()] = value
+    for variable in xacro_env or []:
+        if not variable or "=" in variable:
+            fail_usage("--xacro-env", variable, "is not the name of an environment variable")
+    options = XacroOptions(package_path=tuple(Path(p) for p in package_path or []), args=args, env=tuple(xacro_env or []))
     try:
-        chain = read_chain(Path(file), base_link, tip_link, prefix=prefix, angle_scale=scale)
+        target = urdf_target(file, "", options)
+        chain = read_chain(target, base_link, tip_link, prefix=prefix, angle_scale=scale, xacro=options)
     except ManipError as exc:
         _echo(f"{exc}", err=True)
         raise typer.Exit(1) from None
@@ -491,10 +550,19 @@ def sweep(
         ),
     ] = None,
     tol: Annotated[float, typer.Option(metavar="T", help="Relative tolerance of the rank decisions.")] = DEFAULT_TOL,
-    jobs: Annotated[int, typer.Option("--jobs", "-j", metavar="N", help="Processes for the analysis (1 or more).")] = 1,
+    jobs: Annotated[
+        int,
+        typer.Option(
+            "--jobs",
+            "-j",
+            metavar="N",
+            help="Processes for the analysis, 1 to 256 (no more start than the CPUs it may use and the chunks of the grid).",
+        ),
+    ] = 1,
     output: OUTPUT = None,
     plot: Annotated[
-        Path | None, typer.Option("--plot", metavar="IMAGE", help="Also draw a map of the sweep (.png, .svg, .pdf).")
+        Path | None,
+        typer.Option("--plot", metavar="IMAGE", parser=_path_of("--plot"), help="Also draw a map of the sweep (.png, .svg, .pdf)."),
     ] = None,
     plot_value: Annotated[
         str, typer.Option("--plot-value", metavar="COLUMN", help="Column to map with --plot.")
@@ -509,13 +577,15 @@ def sweep(
     import tempfile
 
     from .api import load
-    from .output import open_output
+    from .output import open_output, same_file
     from .result import for_stream, output_encoding
-    from .sweep import Sweep, Vary, VaryError, check_grid, sweep_text
+    from .sweep import MAX_JOBS, Sweep, Vary, VaryError, check_grid, sweep_text, worker_count
 
     _check_tol(tol)
     if jobs < 1:
         fail_usage("--jobs", str(jobs), "must be at least 1")
+    if jobs > MAX_JOBS:
+        fail_usage("--jobs", str(jobs), f"at most {MAX_JOBS} (and no more workers start than the CPUs the sweep may use)")
     specs = []
     for text in vary:
         try:
@@ -526,6 +596,10 @@ def sweep(
         check_grid(specs)
     except ValueError as exc:
         fail_usage("--vary", None, str(exc))
+    _not_an_input(output, [file])
+    _not_an_input(plot, [file], "--plot")
+    if plot is not None and output is not None and str(output) != "-" and (plot == output or same_file(plot, output)):
+        fail_usage("--plot", str(plot), "is the file of --output too; write the map to another file")
     shown = _shown(file)
     try:
         loaded = load(file)
@@ -550,8 +624,12 @@ def sweep(
     progress, advance, analysed = _progress(sw.size)
     kind = "csv" if format is SweepFormat.csv else "json"
     try:
-        # workers that end with this process, even killed (a killed sweep leaves nothing running)
-        executor = start_workers(jobs) if jobs > 1 else None
+        # workers that end with this process, even killed (a killed sweep leaves nothing running),
+        # started with the stop signals held: one that comes meanwhile acts once they are all up
+        workers = worker_count(jobs, sw)
+        if workers > 1:
+            with _stop_signals_held():
+                executor = start_workers(workers)
         with contextlib.ExitStack() as stack:
             # the rows are kept in a temporary file only when a map is drawn from them
             tee = stack.enter_context(tempfile.TemporaryFile("w+", encoding="utf-8")) if plot else None
@@ -579,8 +657,10 @@ def sweep(
         raise typer.Exit(1) from None
     finally:
         if executor is not None:
-            # the chunks not started are cancelled (an error, a signal); the running ones end
-            executor.shutdown(wait=True, cancel_futures=True)
+            # the chunks not started are cancelled (an error, a signal); the running ones end (a
+            # stop signal meanwhile acts once they have)
+            with _stop_signals_held():
+                executor.shutdown(wait=True, cancel_futures=True)
 
 
 def _check_varied(names: list[str], texts: list[str], specs: list[Any], shown: str) -> None:
@@ -619,7 +699,9 @@ class Part(StrEnum):
 
 IMAGE = Annotated[
     Path,
-    typer.Option("--output", "-o", metavar="IMAGE", help="Image to write: .png, .svg or .pdf.", show_default=False),
+    typer.Option(
+        "--output", "-o", metavar="IMAGE", parser=output_path, help="Image to write: .png, .svg or .pdf.", show_default=False
+    ),
 ]
 SIZE = Annotated[
     str | None, typer.Option(metavar="W,H", help="Figure size: width and height in inches.", show_default=False)
@@ -714,6 +796,7 @@ def plot(
     from .picture import parse_ellipses, parse_scales
 
     _image(output, dpi)
+    _not_an_input(output, files)
     figsize = _parsed(parse_size, size, "--size")
     names = _parsed(parse_ellipses, ellipse, "--ellipse")
     scales = _parsed(parse_scales, scale, "--scale")
@@ -772,6 +855,7 @@ def plot_sweep(
     from .figure import parse_size
 
     _image(output, dpi)
+    _not_an_input(output, [str(sweep)])
     figsize = _parsed(parse_size, size, "--size")
     if workspace and (x is not None or y is not None):
         fail_usage("--workspace", None, "places points by position; it takes no --x or --y")
@@ -883,6 +967,46 @@ def _catch_stop_signals() -> dict[int, Any]:
         previous[signum] = old
         signal.signal(signum, _on_stop_signal)
     return previous
+
+
+def _stop_signals_held() -> AbstractContextManager[None]:
+    """Hold ``SIGINT`` and the :data:`_STOP_SIGNALS` during a ``with`` block (processes being
+    started or joined): one that comes meanwhile is acted on as the block ends, where its
+    exception unwinds the caller, not inside ``os.fork``'s hooks, where Python drops it.
+
+    Two holds: the signals are blocked in this thread (processes forked meanwhile start with
+    them blocked, see :func:`manipcli.sweep.start_workers`), and their Python handlers only
+    note them (another thread may still receive one, and Python runs handlers in this one)."""
+    import contextlib
+    import signal
+    import threading
+    from collections.abc import Iterator
+
+    @contextlib.contextmanager
+    def held() -> Iterator[None]:
+        if threading.current_thread() is not threading.main_thread():
+            yield
+            return
+        signums = [getattr(signal, n) for n in ("SIGINT", *_STOP_SIGNALS) if hasattr(signal, n)]
+        came: list[int] = []
+        handlers = {}
+        for signum in signums:
+            handler = signal.getsignal(signum)
+            if callable(handler):  # not where it is ignored or left to the system
+                handlers[signum] = handler
+                signal.signal(signum, lambda n, frame: came.append(n))
+        mask = signal.pthread_sigmask(signal.SIG_BLOCK, signums) if hasattr(signal, "pthread_sigmask") else None
+        try:
+            yield
+        finally:
+            for signum, handler in handlers.items():
+                signal.signal(signum, handler)
+            if mask is not None:
+                signal.pthread_sigmask(signal.SIG_SETMASK, mask)  # a pending one now runs its own handler
+            if came and came[0] in handlers:
+                handlers[came[0]](came[0], None)
+
+    return held()
 
 
 def _restore_signals(previous: dict[int, Any]) -> None:

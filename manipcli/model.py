@@ -160,6 +160,14 @@ class UrdfSource(_Strict):
         description="false: the URDF's <limit> values (position, velocity, effort) are not read; "
         "the limb's velocity_limit and torque_limit may still give some",
     )
+    package_path: list[Annotated[str, Field(min_length=1)]] = Field(
+        [], description="directories of ROS packages (relative to the mechanism file) for $(find PKG), package:// "
+        "and the includes of a xacro file, besides ROS_PACKAGE_PATH and AMENT_PREFIX_PATH"
+    )
+    xacro_args: dict[str, str | float | bool] = Field({}, description="values of a xacro file's $(arg NAME)")
+    xacro_env: list[Annotated[str, Field(min_length=1)]] = Field(
+        [], description="environment variables a xacro file may read ($(env NAME), $(optenv NAME))"
+    )
 
 
 def _limit_value(value: Any, handler: ValidatorFunctionWrapHandler) -> Any:

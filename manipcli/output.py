@@ -268,15 +268,19 @@ def _close_quietly(fh: IO[Any]) -> None:
 
 
 def _replace(shown: str, binary: bool, mode: int | None) -> Iterator[IO[Any]]:
-    """Write a temporary file beside the target, then rename it onto the target."""
-    try:
-        target = Path(shown).resolve()
-        remove_leftovers(target.parent)
-        fd, tmp = tempfile.mkstemp(prefix=f"{TEMP_PREFIX}{os.getpid()}-", dir=target.parent)
-    except (OSError, RuntimeError) as exc:  # RuntimeError: a symbolic link loop
-        raise _failure(shown, exc) from None
+    """Write a temporary file beside the target, then rename it onto the target.
+
+    The temporary file is made inside the ``try`` whose ``finally`` removes it, so that a stop
+    signal (its handler raises) arriving just as it is made leaves nothing behind."""
+    tmp: str | None = None
     committed = False
     try:
+        try:
+            target = Path(shown).resolve()
+            remove_leftovers(target.parent)
+            fd, tmp = tempfile.mkstemp(prefix=f"{TEMP_PREFIX}{os.getpid()}-", dir=target.parent)
+        except (OSError, RuntimeError) as exc:  # RuntimeError: a symbolic link loop
+            raise _failure(shown, exc) from None
         kwargs: dict[str, Any] = {} if binary else {"encoding": "utf-8", "newline": ""}
         fh = os.fdopen(fd, "wb" if binary else "w", **kwargs)
         try:
@@ -291,12 +295,39 @@ def _replace(shown: str, binary: bool, mode: int | None) -> Iterator[IO[Any]]:
     except OSError as exc:
         raise _failure(shown, exc) from None
     finally:
-        if not committed:
+        if not committed and tmp is not None:
             with contextlib.suppress(OSError):
                 os.unlink(tmp)
+
+
+def same_file(a: str | os.PathLike[str], b: str | os.PathLike[str]) -> bool:
+    """Whether ``a`` and ``b`` are one existing regular file (the same device and inode, links
+    followed); special files (``/dev/stdout``, a terminal) are never the same as an input."""
+    try:
+        sa, sb = os.stat(a), os.stat(b)
+    except (OSError, ValueError):
+        return False
+    return stat.S_ISREG(sa.st_mode) and (sa.st_dev, sa.st_ino) == (sb.st_dev, sb.st_ino)
 
 
 def write_output(text: str, path: str | os.PathLike[str] | None) -> None:
     """Write ``text`` whole to ``path`` (``None`` or ``-``: standard output)."""
     with open_output(path) as fh:
         fh.write(text)
+
+
+_SPECIAL = frozenset(',"\r\n')
+
+
+def csv_cell(text: str) -> str:
+    """A CSV field: quoted (its quotes doubled) when it holds a comma, a quote, a carriage return
+    or a line feed. (Python's writer with ``lineterminator="\\n"`` leaves a bare ``\\r`` unquoted,
+    and readers then split the row there.)"""
+    if _SPECIAL.isdisjoint(text):
+        return text
+    return '"' + text.replace('"', '""') + '"'
+
+
+def csv_line(cells: Any) -> str:
+    """One CSV row (no line end) of ``cells``, each quoted where it must be (:func:`csv_cell`)."""
+    return ",".join(csv_cell(c) for c in cells)

@@ -57,6 +57,9 @@ SWEEP_FORMAT = "manipcli.sweep/2"
 """The format of a sweep's JSON; 2: the statistics take every eigenvalue (``inf`` where one is
 infinite, 0 where one is zero) and ``isotropy`` is the ratio of the semi-axes (:func:`summaries`)."""
 _VARY = re.compile(r"^\s*([^=\s]+)\s*=\s*([^:]+):([^:]+):([^:]+)\s*$")
+_NUMBER = re.compile(r"[+-]?(?:(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?|inf|infinity|nan)", re.IGNORECASE)
+"""A number of ``--vary`` (``inf`` and ``nan`` are read, then refused as not finite)."""
+_COUNT = re.compile(r"\+?[0-9]+")
 
 MAX_POINTS = 1_000_000
 """Largest grid swept: every point's closed configuration is held until its rows are written
@@ -87,18 +90,19 @@ class Vary:
         if not m:
             raise ValueError(f"{text!r} is not JOINT=START:STOP:N")
         joint, a, b, n = m.groups()
-        try:
-            start, stop = float(a), float(b)
-        except ValueError:
-            raise ValueError(f"{text!r}: START and STOP must be numbers") from None
+        # ASCII digits only: float() and int() also read "1_0" as 10 and Arabic-Indic digits
+        if not (_NUMBER.fullmatch(a.strip()) and _NUMBER.fullmatch(b.strip())):
+            raise ValueError(f"{text!r}: START and STOP must be numbers (digits 0-9, a point, an exponent)")
+        start, stop = float(a), float(b)
         if not (math.isfinite(start) and math.isfinite(stop)):
             raise ValueError(f"{text!r}: START and STOP must be finite")
         if max(abs(start), abs(stop)) > MAX_VALUE:
             raise ValueError(f"{text!r}: START and STOP must lie within ±{MAX_VALUE:g}")
-        try:
-            count = int(n)
-        except ValueError:
-            raise ValueError(f"{text!r}: N must be a whole number") from None
+        if not _COUNT.fullmatch(n.strip()):
+            raise ValueError(f"{text!r}: N must be a whole number (digits 0-9)")
+        if len(n.strip().lstrip("+0")) > 100:  # not converted: int() refuses more than 4,300 digits
+            raise ValueError(f"{text!r}: N has {len(n.strip())} digits; a sweep has at most {MAX_POINTS:,} points")
+        count = int(n)
         if count < 1:
             raise ValueError(f"{text!r}: N must be at least 1")
         if count > MAX_POINTS:
@@ -1337,17 +1341,6 @@ def analyse_chunk(
     return stacked, measures
 
 
-def available_cpus() -> int:
-    """The CPUs this process may run on (its affinity where the system tells it, else the
-    machine's count; at least 1): the most workers :func:`manipcli.sweep_grid` starts."""
-    import os
-
-    try:
-        return max(1, len(os.sched_getaffinity(0)))
-    except (AttributeError, OSError):
-        return max(1, os.cpu_count() or 1)
-
-
 POLYTOPE_MEASURES = ("volume", "radius_translation", "radius_rotation", "unbounded")
 """The measures of a capacity polytope in each row of a sweep whose file gives its limits, in
 column order: the volume of its bounded part in that part's own dimension (an area where it is
@@ -1552,12 +1545,9 @@ def sweep_text(format: str, sweep: Sweep, lines: Iterable[str]) -> Iterator[str]
     if format not in SWEEP_FORMATS:
         raise ValueError(f"unknown sweep format {format!r}")
     if format == "csv":
-        import csv
-        import io
+        from .output import csv_line
 
-        header = io.StringIO()
-        csv.writer(header, lineterminator="\n").writerow(columns(row_format(sweep)))
-        yield header.getvalue()
+        yield csv_line(columns(row_format(sweep))) + "\n"
         for line in lines:
             yield line + "\n"
     elif format == "jsonl":
@@ -1578,6 +1568,33 @@ def sweep_text(format: str, sweep: Sweep, lines: Iterable[str]) -> Iterator[str]
 #: Seconds between two looks of a worker process at its parent.
 PARENT_POLL = 0.25
 
+MAX_JOBS = 256
+"""Largest ``--jobs`` accepted (a usage error beyond). Within it a sweep starts at most
+:func:`worker_count` workers: no more than the CPUs it may run on and the chunks it has."""
+
+
+def usable_cpus() -> int:
+    """The CPUs this process may run on (its affinity mask where the system has one)."""
+    import os
+
+    counter = getattr(os, "process_cpu_count", None)  # Python 3.13
+    if counter is not None:
+        return max(1, counter() or 1)
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):
+        return max(1, os.cpu_count() or 1)
+
+
+def worker_count(jobs: int, sweep: Sweep) -> int:
+    """The worker processes a sweep uses for ``--jobs jobs``: no more than its chunks of work
+    (each closure block of :attr:`Sweep.block` points is within a chunk's points or fewer), nor
+    than :func:`usable_cpus`; 1 means none (the work is done in this process)."""
+    if not 1 <= jobs <= MAX_JOBS:
+        raise ValueError(f"--jobs is {jobs}: it must be from 1 to {MAX_JOBS}")
+    chunks = -(-sweep.size // max(1, min(sweep.chunk, sweep.block)))
+    return max(1, min(jobs, usable_cpus(), chunks))
+
 
 def start_workers(jobs: int) -> Any:
     """A process pool of ``jobs`` workers for :meth:`Sweep.lines` that end with their parent.
@@ -1587,19 +1604,27 @@ def start_workers(jobs: int) -> Any:
     parent is gone, even killed with ``SIGKILL``: on Linux the kernel kills it with the parent
     (``prctl(PR_SET_PDEATHSIG)``), and everywhere a thread watches the parent's process id.
     Call it from the thread that keeps the pool: Linux ties that signal to the thread that
-    started the worker.
+    started the worker; and hold the stop signals while it runs (``pthread_sigmask``): each
+    worker starts with them blocked, and unblocks them once its own handlers are set.
     """
     import multiprocessing
     import os
     from concurrent.futures import ProcessPoolExecutor
 
+    if not 1 <= jobs <= MAX_JOBS:
+        raise ValueError(f"{jobs} workers asked for: from 1 to {MAX_JOBS}")
     context = multiprocessing.get_context()
-    return ProcessPoolExecutor(
+    pool = ProcessPoolExecutor(
         max_workers=jobs,
         mp_context=context,
         initializer=_worker_start,
         initargs=(os.getpid(), context.get_start_method()),
     )
+    # the workers are started here, all at once (one task each), not at the first chunk: the
+    # caller holds the stop signals meanwhile (a signal met inside os.fork's hooks is lost)
+    for _ in range(jobs):
+        pool.submit(os.getpid)
+    return pool
 
 
 def _worker_start(parent: int, start_method: str) -> None:
@@ -1612,6 +1637,9 @@ def _worker_start(parent: int, start_method: str) -> None:
     if hasattr(signal, "SIGHUP"):
         signal.signal(signal.SIGHUP, signal.SIG_IGN)  # so does a hang-up of the terminal
     signal.signal(signal.SIGTERM, signal.SIG_DFL)  # not the parent's handler, inherited by fork
+    if hasattr(signal, "pthread_sigmask"):  # held by the parent while it started the workers
+        held = [s for s in (signal.SIGINT, signal.SIGTERM, getattr(signal, "SIGHUP", None)) if s is not None]
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, held)
     _die_with_parent()
     ppid = os.getppid()
     if (start_method == "fork" and ppid != parent) or not _alive(parent):

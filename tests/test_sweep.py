@@ -610,7 +610,7 @@ def test_sweep_grid_progress_and_jobs():
     """``sweep_grid(progress=f)`` calls ``f(stage, done, total)`` with ``done`` rising to the
     total for "closing" and "analysing"; ``jobs=2`` gives the same arrays as one process;
     ``jobs`` above the CPUs available is lowered to them, below 1 refused."""
-    from manipcli.sweep import available_cpus
+    from manipcli.sweep import usable_cpus
 
     calls: list[tuple[str, int, int]] = []
     vary = {"j1": (0.3, 0.9, 30), "j5": (2.1, 2.7, 30)}
@@ -622,9 +622,10 @@ def test_sweep_grid_progress_and_jobs():
     assert_allclose(two.q, one.q, rtol=0, atol=0, equal_nan=True)
     assert_allclose(two["kinematic"].eigenvalues, one["kinematic"].eigenvalues, rtol=0, atol=0, equal_nan=True)
     assert (two.status == one.status).all()
-    assert available_cpus() >= 1
-    with pytest.raises(ValueError, match="jobs"):
-        manipcli.sweep_grid(FIVEBAR, vary, jobs=0)
+    assert usable_cpus() >= 1
+    for bad in (0, 257):
+        with pytest.raises(ValueError, match="jobs"):
+            manipcli.sweep_grid(FIVEBAR, vary, jobs=bad)
 
 
 # --- statistics ---------------------------------------------------------------------------------
