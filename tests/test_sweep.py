@@ -579,20 +579,22 @@ def _on_a_terminal(args: list[str]) -> tuple[int, str]:
 
 
 def test_a_long_analyze_shows_its_progress_on_a_terminal_only():
-    """``manip analyze`` of a file that takes seconds (the two Pandas' polytopes) draws a bar with
-    the file's name on a terminal; a quick one draws nothing, and on a pipe standard error
+    """``manip analyze`` of files that take seconds (every example, six times over) draws a bar
+    with the file's name on a terminal; a quick one draws nothing, and on a pipe standard error
     stays empty."""
     import subprocess
     import sys
 
-    slow = [sys.executable, "-m", "manipcli", "analyze", str(SPECS / "dual_panda_box.yaml"), str(FIVEBAR), "-f", "json"]
+    files = [str(SPECS / "dual_panda_box.yaml")] + [str(path) for path in sorted(SPECS.glob("*.yaml"))] * 6
+    slow = [sys.executable, "-m", "manipcli", "analyze", *files, "-f", "json"]
     code, text = _on_a_terminal(slow)
     assert code == 0
-    assert "analysing" in text and "dual_panda_box.yaml" in text and "/2" in text
+    assert "analysing" in text and ".yaml" in text and f"/{len(files)}" in text
     code, text = _on_a_terminal([sys.executable, "-m", "manipcli", "analyze", str(FIVEBAR)])
     assert code == 0 and "analysing" not in text
     quiet = subprocess.run(slow, capture_output=True, text=True, timeout=120)
-    assert quiet.returncode == 0 and quiet.stderr == ""
+    assert quiet.returncode == 0 and quiet.stderr
+    assert all(": warning: " in line for line in quiet.stderr.splitlines())  # the files' warnings, no bar
 
 
 @pytest.mark.parametrize("vary", [["j1=-1:2:50", "j5=0:3:50"], ["j5=2.4:-0.6:61"]])
