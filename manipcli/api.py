@@ -337,8 +337,8 @@ class SweepResult:
     joints : every joint's name, in file order.
     varied : the varied joints, one per axis of the grid.
     values : per axis, the varied joint's values (file units), shape (n_i,).
-    status : shape ``shape``, str: ``ok``, ``unreachable``, ``no_convergence`` or ``other_mode``
-        (``docs/sweeps.md``).
+    status : shape ``shape``, str: ``ok``, ``beyond_limits``, ``unreachable``, ``no_convergence``
+        or ``other_mode`` (``docs/sweeps.md``).
     residual : largest dimensionless residual of the closure (NaN where none was tried).
     q : every joint variable after closure, shape ``shape + (len(joints),)``, file units; where
         a point did not close, only the varied joints have a value (the others are NaN).
@@ -378,8 +378,9 @@ class SweepResult:
 
     @property
     def ok(self) -> np.ndarray:
-        """Where the chains closed (status ``ok``): the points analysed."""
-        return np.asarray(self.status == "ok")
+        """Where the chains closed (status ``ok``, or ``beyond_limits`` where a joint lies
+        outside its ``position_limit``): the points analysed."""
+        return np.isin(self.status, ("ok", "beyond_limits"))
 
     def __getitem__(self, name: str) -> IndexGrid:
         return self.indices[name]
@@ -463,6 +464,7 @@ def sweep_grid(source: Source, vary: VarySpec, *, tol: float = DEFAULT_TOL) -> S
     q = state.Q / _file_unit(st)
     q[~closed] = np.nan
     q[:, sw.idx] = sw.grid_file_values(np.arange(n))  # as the grid gives them, as the CSV rows
+    status = sw.beyond_limits(q, status)  # closed and analysed, outside a joint's position_limit
     place = state.P[:, :k].copy()
     place[~closed] = np.nan
     margin = np.full(n, np.nan)

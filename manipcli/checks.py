@@ -525,3 +525,39 @@ def angle_warnings(mech: Mechanism, *, max_angle: float = 2 * math.pi, rtol: flo
         for path, value in angles
         if abs(value) > max_angle * (1 + rtol)
     ]
+
+
+def limit_warnings(mech: Mechanism, written: Mechanism | None = None) -> list[Problem]:
+    """What a joint's limits make doubtful, in file units: a joint value outside its
+    ``position_limit`` (a configuration the joint cannot take), and, in ``written`` (the file as
+    written, before its URDF limbs were read: their limits are the URDF's), a
+    ``velocity_limit`` or ``torque_limit`` on a passive joint, which no polytope uses (only
+    actuators' limits bound them), so that a joint wrongly marked passive shows."""
+    problems = []
+    for i, k, j in mech.joints:
+        if j.position_limit is None or j.type == "fixed" or j.mimic is not None:
+            continue
+        key, value = ("theta", j.theta) if j.type == "revolute" else ("d", j.d)
+        lower, upper = j.position_limit
+        slack = 1e-12 * max(1.0, abs(lower), abs(upper))
+        if not lower - slack <= value <= upper + slack:
+            unit = f" {mech.angle_unit}" if j.type == "revolute" else ""
+            problems.append(
+                Problem(
+                    ("limbs", i, "joints", k, key),
+                    f"{value:.10g}{unit} is outside the joint's position_limit [{lower:.10g}, {upper:.10g}]: "
+                    "a configuration the joint cannot take (the analysis is done there all the same)",
+                )
+            )
+    for i, k, j in (written or mech).joints:
+        if j.actuated is False:
+            problems += [
+                Problem(
+                    ("limbs", i, "joints", k, key),
+                    f"a passive joint (actuated: false) has no actuator, and its {key} is not used (only "
+                    "actuated joints' limits bound the polytopes): if the joint is driven, write `actuated: true`",
+                )
+                for key in ("velocity_limit", "torque_limit")
+                if getattr(j, key) is not None
+            ]
+    return problems

@@ -547,7 +547,7 @@ IMAGE = Annotated[
 SIZE = Annotated[
     str | None, typer.Option(metavar="W,H", help="Figure size: width and height in inches.", show_default=False)
 ]
-DPI = Annotated[float, typer.Option(metavar="DPI", help="Pixels per inch of a PNG.")]
+DPI = Annotated[float, typer.Option(metavar="DPI", help="Pixels per inch of a PNG. (default: 150)", show_default=False)]
 
 
 def _parsed(parse: Callable[[Any], Any], value: Any, flag: str) -> Any:

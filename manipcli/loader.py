@@ -26,7 +26,7 @@ from typing import TYPE_CHECKING, Any, NamedTuple
 from pydantic_core import ValidationError
 
 from . import urdf_limbs
-from .checks import Known, angle_warnings, semantic_problems
+from .checks import Known, angle_warnings, limit_warnings, semantic_problems
 from .errors import InputError, Path, Problem
 from .kinematics import Kinematics, forward_kinematics
 from .model import Mechanism
@@ -108,7 +108,10 @@ def load_source(src: Source) -> Loaded:
     if planar_problems:
         planar_problems = _in_urdf_limbs(written, mech, planar_problems)
         raise InputError(_in_file_order([src.problem(p.path, p.message) for p in planar_problems]))
-    warnings = [src.problem(p.path, p.message) for p in _in_urdf_limbs(written, mech, angle_warnings(mech))]
+    doubts = angle_warnings(mech)
+    said = {w.path for w in doubts}  # an angle in degrees is out of its limit too: said once
+    doubts += [w for w in limit_warnings(mech, written) if w.path not in said]
+    warnings = [src.problem(p.path, p.message) for p in _in_urdf_limbs(written, mech, doubts)]
     return Loaded(mech, src, kin, tuple(sorted(warnings, key=lambda p: (p.line, p.col))))
 
 
@@ -116,16 +119,38 @@ def _in_urdf_limbs(written: Mechanism, read: Mechanism, problems: list[Problem])
     """The problems of joints that a limb read from a URDF file holds (``read``), located at its
     ``urdf`` key in the file (``written``) and naming the joint: the file does not list them."""
     out = []
+    duplicates: dict[int, list[int]] = {}  # limb -> where in `out` its duplicate names are, and how many
     for p in problems:
         if len(p.path) >= 4 and p.path[0] == "limbs" and p.path[2] == "joints" and isinstance(p.path[1], int):
             source = written.limbs[p.path[1]].urdf
             joints = read.limbs[p.path[1]].joints
             if source is not None and isinstance(p.path[3], int) and p.path[3] < len(joints):
+                if "duplicate joint name" in p.message and p.path[4:] == ("name",):
+                    if p.path[1] in duplicates:  # one line per limb: a prefix names all its joints
+                        duplicates[p.path[1]][1] += 1
+                        continue
+                    duplicates[p.path[1]] = [len(out), 0]
                 detail = "".join(f".{k}" for k in p.path[4:])
-                hint = " (limbs read from one URDF file need a `urdf.prefix` each)" if "duplicate joint name" in p.message else ""
-                p = Problem(("limbs", p.path[1], "urdf"), f"joint {joints[p.path[3]].name!r}{detail} of {source.file}: {p.message}{hint}")
+                q_key = _in_q(written.limbs[p.path[1]], joints[p.path[3]].name, p.path[4:])
+                if q_key is not None:  # a value the file gives in `q`: located there, in the file's words
+                    p = Problem(("limbs", p.path[1], "q", q_key), p.message)
+                else:
+                    p = Problem(("limbs", p.path[1], "urdf"), f"joint {joints[p.path[3]].name!r}{detail} of {source.file}: {p.message}")
         out.append(p)
+    for at, more in duplicates.values():
+        also = f"; {more} more of its joint names are used already too" if more else ""
+        out[at] = out[at]._replace(message=f"{out[at].message}{also} (limbs read from one URDF file need a `urdf.prefix` each)")
     return out
+
+
+def _in_q(limb: Any, name: str, detail: Path) -> str | None:
+    """The key of ``limb.q`` that gave the joint ``name`` (its URDF name after a prefix) the
+    value that ``detail`` (``theta``, ``d``) names, if the file gave it there."""
+    source = limb.urdf
+    if source is None or detail not in (("theta",), ("d",)) or not limb.q or not name.startswith(source.prefix):
+        return None
+    own = name[len(source.prefix):]
+    return own if own in limb.q else None
 
 
 def _planarity_of_sound_parts(mech: Mechanism, doubtful: list[Path]) -> list[Problem]:
@@ -199,11 +224,34 @@ def _pydantic_problem(src: Source, err: Any) -> Problem:
     if kind == "extra_forbidden":
         allowed = _allowed_keys(path[:-1])
         key = str(path[-1])
+        comma = _decimal_comma(src.data, path)
+        if comma is not None:
+            return src.problem(path, comma, key=True)
         close = difflib.get_close_matches(key, allowed, n=1, cutoff=0.6)
         guess = f"; did you mean {close[0]!r}?" if close else ""
         hint = f" (allowed here: {', '.join(allowed)})" if allowed else ""
         return src.problem(path, f"unknown key {key!r}{guess}{hint}", key=True)
     return src.problem(path, _message(err))
+
+
+def _decimal_comma(data: Any, path: Path) -> str | None:
+    """Why a key of digits with no value follows a whole number in a flow mapping
+    (``{a: 1,092033}``): YAML splits a decimal comma into two keys. None when it does not."""
+    key = path[-1] if path else None
+    parent: Any = data
+    for part in path[:-1]:
+        parent = parent[part]
+    if not (isinstance(key, str) and key.isdigit() and isinstance(parent, dict) and parent.get(key) is None):
+        return None
+    names = list(parent)
+    before = names[names.index(key) - 1] if names.index(key) > 0 else None
+    value = parent.get(before) if before is not None else None
+    if not isinstance(value, int) or isinstance(value, bool):
+        return None
+    return (
+        f"YAML read `{before}: {value},{key}` as the number {value} and a key {key!r}: a decimal comma? "
+        f"write {value}.{key} (YAML numbers take a decimal point)"
+    )
 
 
 def _message(err: Any) -> str:
@@ -218,6 +266,8 @@ def _message(err: Any) -> str:
     if kind in ("float_type", "float_parsing"):
         if isinstance(value, int) and not isinstance(value, bool):
             return f"must be a finite number, got an integer too large for a float ({_short(value)})"
+        if isinstance(value, str) and re.fullmatch(r"[+-]?\d+,\d+", value.strip()):
+            return f"must be a number, got {got}: a decimal comma? write {value.strip().replace(',', '.')} (YAML numbers take a decimal point)"
         return f"must be a number, got {got}"
     if kind == "finite_number":
         return f"must be a finite number, got {got}"

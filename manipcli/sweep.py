@@ -52,6 +52,12 @@ from .model import WeightMatrices
 from .result import POLYTOPES, polytope_limits
 
 SWEEP_FORMAT = "manipcli.sweep/2"
+
+#: The status of a closed point where a joint lies outside its ``position_limit``: analysed, its
+#: numbers written, but a configuration the mechanism cannot take.
+STATUS_BEYOND_LIMITS = "beyond_limits"
+#: The statuses of the points that are analysed (closed on the file's assembly mode).
+ANALYSED = (STATUS_OK, STATUS_BEYOND_LIMITS)
 """The format of a sweep's JSON; 2: the statistics take every eigenvalue (``inf`` where one is
 infinite, 0 where one is zero) and ``isotropy`` is the ratio of the semi-axes (:func:`summaries`)."""
 _VARY = re.compile(r"^\s*([^=\s]+)\s*=\s*([^:]+):([^:]+):([^:]+)\s*$")
@@ -247,6 +253,22 @@ class Sweep:
     def grid_values(self, flat: np.ndarray) -> np.ndarray:
         """Varied joint variables (radians / lengths) of flat grid indices, shape (k, n_vary)."""
         return self.grid_file_values(flat) * self.scale
+
+    def beyond_limits(self, joints: np.ndarray, status: np.ndarray) -> np.ndarray:
+        """``status`` with :data:`STATUS_BEYOND_LIMITS` at the closed points (``ok``) where a
+        joint value (``joints``, (k, q) in the file's units) lies outside its ``position_limit``."""
+        limited = {j.name: j.position_limit for _, _, j in self.mech.joints if j.position_limit is not None}
+        out = np.asarray(status).copy()
+        if not limited:
+            return out
+        names = self.structure.joint_names
+        lower = np.array([limited.get(n, (-np.inf, np.inf))[0] for n in names])
+        upper = np.array([limited.get(n, (-np.inf, np.inf))[1] for n in names])
+        slack = 1e-12 * np.maximum(1.0, np.maximum(np.abs(np.where(np.isfinite(lower), lower, 0)), np.abs(np.where(np.isfinite(upper), upper, 0))))
+        with np.errstate(invalid="ignore"):
+            outside = ((joints < lower - slack) | (joints > upper + slack)).any(axis=1)
+        out[(out == STATUS_OK) & outside] = STATUS_BEYOND_LIMITS
+        return out
 
     def grid_file_values(self, flat: np.ndarray) -> np.ndarray:
         """Varied joint values of flat grid indices as ``--vary`` gives them (the file's units)."""
@@ -619,7 +641,7 @@ class Sweep:
             # the varied joints as the grid gives them, in the file's units: no round trip through
             # radians (20 deg would come back as 19.999999999999996)
             joints[:, self.idx] = self.grid_file_values(np.arange(start, sl.stop))
-            rows = Rows(np.arange(start, sl.stop), joints, status[sl], residual[sl], state.P[sl])
+            rows = Rows(np.arange(start, sl.stop), joints, self.beyond_limits(joints, status[sl]), residual[sl], state.P[sl])
             yield rows, state.Q[ok], state.P[ok]
 
     def points(self, progress: Callable[[int], None] | None = None) -> Iterator[Point]:
@@ -628,7 +650,7 @@ class Sweep:
             analysed = iter(self.analyze_points(Q, P) if len(Q) else [])
             for i in range(len(rows.point)):
                 info = rows.info(i)
-                analysis = next(analysed) if info.status == STATUS_OK else None
+                analysis = next(analysed) if info.status in ANALYSED else None
                 yield Point(info.index, info.joints, info.status, info.residual, info.object_point, analysis)
 
     def lines(
@@ -966,7 +988,7 @@ def chunk_lines(
     n_empty = 1 + len(fmt.mobility_keys) + len(fmt.statics_keys) + (len(SUMMARY) + 3) * len(INDEX_NAMES)
     n_empty += len(POLYTOPE_MEASURES) * len(fmt.polytopes)
     lines: list[str] = [""] * len(rows.point)
-    closed = rows.status == STATUS_OK
+    closed = np.isin(rows.status, ANALYSED)
     for pos in np.nonzero(~closed)[0].tolist():
         head = _open_head(fmt, rows.info(pos), k)
         if kind == "csv":
@@ -1008,7 +1030,7 @@ def _group_csv(fmt: RowFormat, g: Group, rows: Rows, k: int, measures: PolytopeM
     cells: list[Iterable[str]] = [
         [str(i) for i in rows.point.tolist()],
         number_cells(rows.joints),
-        itertools.repeat("ok"),
+        [str(x) for x in rows.status.tolist()],  # ok, or beyond_limits
         number_cells(np.column_stack([rows.residual, rows.object_point[:, :k]])),
         number_cells(g.margins.astype(float).reshape(n, 1)),
         number_cells(dims.astype(np.int64)),
@@ -1051,7 +1073,7 @@ def _group_json(fmt: RowFormat, g: Group, rows: Rows, k: int, measures: Polytope
         out: dict[str, Any] = {
             "point": index,
             "joints": dict(zip(fmt.joint_names, joints[r], strict=True)),
-            "status": STATUS_OK,
+            "status": str(rows.status[r]),  # ok, or beyond_limits
             "residual": residuals[r],
             "object": places[r],
             "margin": margins[r],  # null where infinite

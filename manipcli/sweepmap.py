@@ -20,15 +20,17 @@ if TYPE_CHECKING:  # pragma: no cover - typing only
 
     from .model import Mechanism
 
-STATUSES = ("ok", "unreachable", "no_convergence", "other_mode")
+STATUSES = ("ok", "unreachable", "no_convergence", "other_mode", "beyond_limits")
 SWEEP_STATS = ("min", "max", "isotropy", "volume", "zero", "infinite", "radius_translation", "radius_rotation", "unbounded")
 
 SWEEP_SIZE = (6.0, 4.8)  # inches of `plot_sweep`
-STATUS_COLORS = {"unreachable": "#c4c4c4", "no_convergence": "#5a5a5a", "other_mode": "#e8a33d"}
+STATUS_COLORS = {"unreachable": "#c4c4c4", "no_convergence": "#5a5a5a", "other_mode": "#e8a33d", "beyond_limits": "#b39ddb"}
 VALUE_COLORS = {"infinite": "#d81b60", "zero": "#7fb3d5"}
 """Closed points whose value the colour scale cannot show: infinite (an infinite eigenvalue: the
 sweep writes ``inf``), and zero on a logarithmic scale."""
-WORKSPACE_STATUS_COLORS = {"unreachable": "#7f7f7f", "no_convergence": "#000000", "other_mode": "#c05000"}
+WORKSPACE_STATUS_COLORS = {
+    "unreachable": "#7f7f7f", "no_convergence": "#000000", "other_mode": "#c05000", "beyond_limits": "#6a3d9a",
+}
 
 
 @dataclass(frozen=True)

@@ -11,6 +11,7 @@ link ``k - 1``'s frame times ``Origin_k`` times the joint's motion (a rotation b
 
 from __future__ import annotations
 
+import difflib
 import io
 import math
 import numbers
@@ -169,7 +170,10 @@ def _walk(path: Path, model: Any, base: str, tip: str) -> list[Any]:
     """The yourdfpy joints from ``base`` down to ``tip``."""
     for name in (base, tip):
         if name not in model.link_map:
-            raise UrdfError(path, f"link {name!r} is not in the file (links: {_some(model.link_map)})")
+            close = difflib.get_close_matches(name, list(model.link_map), n=1, cutoff=0.6)
+            guess = f"; did you mean {close[0]!r}?" if close else ""
+            every = ", ".join(model.link_map) or "none"  # all of them: the one meant may be any
+            raise UrdfError(path, f"link {name!r} is not in the file{guess} (links: {every})")
     above: dict[str, list[Any]] = {}
     for j in model.robot.joints:
         above.setdefault(j.child, []).append(j)

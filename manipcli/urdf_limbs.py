@@ -43,7 +43,24 @@ def expand(mech: Mechanism, file: str, known: Known) -> tuple[Mechanism, list[Pr
         limbs.append(Limb.model_validate(written))
     if not any(lb.urdf for lb in mech.limbs) and not unread:
         return mech, problems, unread
-    return mech.model_copy(update={"limbs": limbs}), problems, unread
+    update: dict[str, Any] = {"limbs": limbs}
+    first = next((i for i, lb in enumerate(mech.limbs) if lb.urdf is not None), None)
+    if first is not None and known.value(("length_unit",)):
+        if mech.length_unit is None:
+            update["length_unit"] = METRES  # URDF's unit, so every output says it
+        elif mech.length_unit != METRES:
+            problems.append(
+                Problem(
+                    ("length_unit",),
+                    f"{mech.length_unit!r}: limbs read from URDF files (limbs[{first}]) are in metres, and so "
+                    f"is every length of this file: write `length_unit: {METRES}` or leave it out",
+                )
+            )
+    return mech.model_copy(update=update), problems, unread
+
+
+METRES = "m"
+"""The length unit of URDF files, and so of a mechanism file with URDF limbs."""
 
 
 def _limb(mech: Mechanism, i: int, limb: Limb, file: str, known: Known) -> tuple[list[Problem], list[dict[str, Any]] | None]:

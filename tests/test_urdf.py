@@ -408,8 +408,11 @@ def test_an_unknown_link_lists_the_file_s_links(tmp_path):
         f"{ARM}: link 'hand' is not in the file (links: base, l1, l2, l2_mount, l3, tool, camera)"
     )
     many = write(tmp_path, "", " ".join(f"l{i}" for i in range(14)))
-    assert message(many, "l0", "hand").endswith(
-        "(links: l0, l1, l2, l3, l4, l5, l6, l7, l8, l9, ... (14 in all))"
+    assert message(many, "l0", "hand").endswith(  # every link: the one meant may be any of them
+        "(links: " + ", ".join(f"l{i}" for i in range(14)) + ")"
+    )
+    assert message(ARM, "base", "toll") == (
+        f"{ARM}: link 'toll' is not in the file; did you mean 'tool'? (links: base, l1, l2, l2_mount, l3, tool, camera)"
     )
 
 

@@ -105,8 +105,9 @@ def test_two_limbs_of_one_urdf_need_a_prefix_each(here):
     with pytest.raises(InputError) as err:
         manipcli.load_text(two, "m.yaml")
     messages = [p.message for p in err.value.problems]
-    # seven moving joints and two fixed ones
-    assert len(messages) == 9 and all("urdf.prefix" in m and "duplicate joint name" in m for m in messages), messages
+    # seven moving joints and two fixed ones, in one problem
+    assert len(messages) == 1 and "urdf.prefix" in messages[0] and "duplicate joint name" in messages[0], messages
+    assert "8 more of its joint names are used already too" in messages[0]
     assert {p.dotted for p in err.value.problems} == {"limbs[1].urdf"}
     fixed = two.replace("tip_link: panda_hand}\ncontacts", "tip_link: panda_hand, prefix: b_}\ncontacts")
     assert manipcli.load_text(fixed).kinematics.structure.joint_names[7] == "b_panda_joint1"

@@ -1,0 +1,213 @@
+"""What a user meets with a real robot's file: the length unit of URDF limbs, values in `q`,
+joint limits, misspelt links, a decimal comma, the help's defaults."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import shutil
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+import manipcli
+from manipcli.cli import app
+from manipcli.errors import InputError
+
+from conftest import SPECS
+
+runner = CliRunner()
+FIVEBAR = (SPECS / "fivebar_a.yaml").read_text(encoding="utf-8")
+TWO_ARMS = (SPECS / "dual_panda_box.yaml").read_text(encoding="utf-8")
+
+
+def edit(text: str, old: str, new: str, count: int = 1) -> str:
+    assert text.count(old) == count, old
+    return text.replace(old, new)
+
+
+@pytest.fixture
+def panda(tmp_path, monkeypatch):
+    """A working directory with the Panda's URDF where the two-arm example finds it."""
+    pytest.importorskip("yourdfpy", reason="reading URDF files needs yourdfpy (the extra urdf)")
+    (tmp_path / "urdf").mkdir()
+    shutil.copy(SPECS / "urdf" / "panda_arm.urdf", tmp_path / "urdf" / "panda_arm.urdf")
+    monkeypatch.chdir(tmp_path)
+    return tmp_path
+
+
+def problems(text: str, file: str = "m.yaml") -> list[str]:
+    with pytest.raises(InputError) as err:
+        manipcli.load_text(text, file)
+    return [p.format() for p in err.value.problems]
+
+
+def warnings(text: str) -> list[str]:
+    from manipcli.loader import format_warning
+
+    return [format_warning(w) for w in manipcli.load_text(text, "m.yaml").warnings]
+
+
+def line_col(text: str, needle: str, nth: int = 0) -> str:
+    """``LINE:COL`` of the ``nth`` occurrence of ``needle`` in ``text`` (1-based)."""
+    at = -1
+    for _ in range(nth + 1):
+        at = text.index(needle, at + 1)
+    line = text.count("\n", 0, at) + 1
+    return f"{line}:{at - (text.rfind(chr(10), 0, at) + 1) + 1}"
+
+
+# --- item 3: URDF limbs are in metres ---------------------------------------------------------
+
+
+def test_a_file_with_urdf_limbs_is_labelled_in_metres_without_saying_so(panda):
+    result = manipcli.analyze(manipcli.load_text(TWO_ARMS, "two.yaml"))
+    assert result.mechanism.length_unit == "m"
+    assert result.to_dict()["length_unit"] == "m"
+
+
+def test_a_file_with_urdf_limbs_in_another_unit_is_refused_at_the_unit(panda):
+    text = edit(TWO_ARMS, "name: dual-panda-box\n", "name: dual-panda-box\nlength_unit: mm\n")
+    assert problems(text) == [
+        f"m.yaml:{line_col(text, 'mm')}: length_unit: 'mm': limbs read from URDF files (limbs[0]) are in "
+        "metres, and so is every length of this file: write `length_unit: m` or leave it out"
+    ]
+    manipcli.load_text(edit(text, "length_unit: mm", "length_unit: m"))  # metres said: fine
+
+
+# --- item 5: a value of `q` is located in `q` ---------------------------------------------------
+
+
+def test_a_degree_value_in_q_is_warned_of_at_that_value(panda):
+    text = edit(TWO_ARMS, "panda_joint4: -2.2", "panda_joint4: -126", count=2)
+    assert warnings(text) == [
+        f"m.yaml:{line_col(text, '-126', k)}: limbs[{k}].q.panda_joint4: warning: -126 rad is more than a "
+        "full turn (2π): if the angles of this file are in degrees, write `angle_unit: deg`"
+        for k in (0, 1)
+    ]
+
+
+# --- item 6: position limits ----------------------------------------------------------------
+
+
+def test_a_joint_value_outside_its_urdf_position_limit_is_warned_of_in_q(panda):
+    text = edit(TWO_ARMS, "{panda_joint2: -0.3,", "{panda_joint1: 4.0, panda_joint2: -0.3,", count=2)
+    said = warnings(text)
+    assert said[0] == (
+        f"m.yaml:{line_col(text, '4.0')}: limbs[0].q.panda_joint1: warning: 4 rad is outside the joint's "
+        "position_limit [-2.8973, 2.8973]: a configuration the joint cannot take (the analysis is done there "
+        "all the same)"
+    )
+    assert len(said) == 2 and said[1].startswith(f"m.yaml:{line_col(text, '4.0', 1)}: limbs[1].q.panda_joint1:")
+    out = runner.invoke(app, ["analyze", "-", "--format", "json"], input=text)
+    assert out.exit_code == 0
+    assert any("outside the joint's position_limit" in w for w in json.loads(out.stdout)["warnings"])
+
+
+def test_a_urdf_joint_left_at_zero_outside_its_limit_is_warned_of_at_the_urdf_key(panda):
+    text = edit(TWO_ARMS, "panda_joint4: -2.2, ", "", count=2)  # the Panda's joint 4 lies in [-3.0718, -0.0698]
+    said = warnings(text)
+    assert len(said) == 2
+    assert said[0].startswith(f"m.yaml:{line_col(text, '{file')}: limbs[0].urdf: warning: joint 'l_panda_joint4'.theta")
+    assert "0 rad is outside the joint's position_limit [-3.0718, -0.0698]" in said[0]
+
+
+def test_a_hand_written_position_limit_is_checked_in_the_file_s_units():
+    text = edit(FIVEBAR, "theta: 0.587204, a: 1.092033}", "theta: 0.587204, a: 1.092033, position_limit: [0.6, 0.8]}")
+    assert warnings(text) == [
+        f"m.yaml:{line_col(text, '0.587204')}: limbs[0].joints[0].theta: warning: 0.587204 rad is outside the "
+        "joint's position_limit [0.6, 0.8]: a configuration the joint cannot take (the analysis is done there "
+        "all the same)"
+    ]
+    deg = edit(text, "position_limit: [0.6, 0.8]", "position_limit: [30, 40]")
+    deg = edit(deg, "angle_unit: rad", "angle_unit: deg")
+    assert len(warnings(deg)) == 1  # 0.587204 deg is not in [30, 40] deg
+    assert warnings(edit(text, "[0.6, 0.8]", "[0.5, 0.8]")) == []
+
+
+def test_a_sweep_marks_the_points_beyond_a_position_limit_and_keeps_their_numbers(tmp_path):
+    limited = edit(FIVEBAR, "theta: 0.587204, a: 1.092033}", "theta: 0.587204, a: 1.092033, position_limit: [0.4, 0.8]}")
+    (tmp_path / "l.yaml").write_text(limited, encoding="utf-8")
+    (tmp_path / "f.yaml").write_text(FIVEBAR, encoding="utf-8")
+    vary = ["--vary", "j1=0.3:0.9:7"]
+    rows = {}
+    for name in ("l", "f"):
+        out = runner.invoke(app, ["sweep", str(tmp_path / f"{name}.yaml"), *vary])
+        assert out.exit_code == 0, out.output
+        rows[name] = list(csv.DictReader(io.StringIO(out.stdout)))
+    assert [r["status"] for r in rows["l"]] == ["beyond_limits", "ok", "ok", "ok", "ok", "ok", "beyond_limits"]
+    assert [r["status"] for r in rows["f"]] == ["ok"] * 7
+    for a, b in zip(rows["l"], rows["f"], strict=True):  # every number as without the limit
+        assert {k: v for k, v in a.items() if k != "status"} == {k: v for k, v in b.items() if k != "status"}
+    jsonl = runner.invoke(app, ["sweep", str(tmp_path / "l.yaml"), *vary, "-f", "jsonl"]).stdout.splitlines()
+    assert [json.loads(line)["status"] for line in jsonl][:2] == ["beyond_limits", "ok"]
+    s = manipcli.sweep_grid(str(tmp_path / "l.yaml"), {"j1": (0.3, 0.9, 7)})
+    assert s.status.tolist() == [r["status"] for r in rows["l"]]
+    assert s.ok.all() and np.isfinite(s["kinematic"].isotropy).all()
+
+
+# --- item 15: actuator limits on a passive joint ---------------------------------------------
+
+
+def test_an_actuator_limit_on_a_passive_joint_is_warned_of_at_the_limit():
+    text = edit(FIVEBAR, "actuated: false, theta: -0.444875, a: 0}", "actuated: false, theta: -0.444875, a: 0, torque_limit: 2}")
+    assert warnings(text) == [
+        f"m.yaml:{line_col(text, '2}')}: limbs[0].joints[1].torque_limit: warning: a passive joint (actuated: "
+        "false) has no actuator, and its torque_limit is not used (only actuated joints' limits bound the "
+        "polytopes): if the joint is driven, write `actuated: true`"
+    ]
+
+
+def test_the_urdf_s_limits_of_joints_named_passive_are_not_warned_of(panda):
+    text = edit(TWO_ARMS, "prefix: l_}", "prefix: l_}\n    passive: [panda_joint7]")
+    assert warnings(text) == []
+
+
+# --- item 16: a misspelt link, a prefix used twice ----------------------------------------------
+
+
+def test_a_misspelt_tip_link_gets_a_guess_and_every_link(panda):
+    text = edit(TWO_ARMS, "tip_link: panda_hand, prefix: l_", "tip_link: panda_hnd, prefix: l_")
+    (said,) = problems(text)
+    assert said.endswith(
+        "link 'panda_hnd' is not in the file; did you mean 'panda_hand'? (links: panda_link0, panda_link1, "
+        "panda_link2, panda_link3, panda_link4, panda_link5, panda_link6, panda_link7, panda_link8, panda_hand, "
+        "panda_leftfinger, panda_rightfinger)"
+    )
+
+
+def test_a_prefix_used_twice_is_one_problem(panda):
+    text = edit(TWO_ARMS, "prefix: r_", "prefix: l_")
+    (said,) = problems(text)
+    assert said.startswith(f"m.yaml:{line_col(text, '{file', 1)}: limbs[1].urdf: joint 'l_panda_joint1'.name")
+    assert "8 more of its joint names are used already too" in said and "need a `urdf.prefix` each" in said
+
+
+# --- item 17: a decimal comma, the default of --dpi ---------------------------------------------
+
+
+def test_a_decimal_comma_is_said_to_be_one():
+    flow = edit(FIVEBAR, "a: 1.092033}", "a: 1,092033}")
+    assert problems(flow) == [
+        f"m.yaml:{line_col(flow, '092033')}: limbs[0].joints[0].092033: YAML read `a: 1,092033` as the number 1 "
+        "and a key '092033': a decimal comma? write 1.092033 (YAML numbers take a decimal point)"
+    ]
+    block = edit(FIVEBAR, "{name: j5, type: revolute, actuated: true, theta: 2.399493, a: 1.362410}",
+                 "name: j5\n        type: revolute\n        actuated: true\n        theta: 2.399493\n        a: 1,362410")
+    block = edit(block, "      - name: j5", "      - name: j5")
+    (said,) = problems(block)
+    assert said.endswith("must be a number, got the text '1,362410': a decimal comma? write 1.362410 (YAML numbers take a decimal point)")
+
+
+def test_a_key_of_digits_after_a_text_value_is_still_an_unknown_key():
+    text = edit(FIVEBAR, "a: 1.092033}", "a: 1.092033, 7: 1}")
+    (said,) = problems(text)
+    assert "unknown key '7'" in said
+
+
+@pytest.mark.parametrize("command", ["plot", "plot-sweep"])
+def test_the_default_dpi_reads_as_a_whole_number(command):
+    out = runner.invoke(app, [command, "--help"], env={"COLUMNS": "200"})
+    assert "(default: 150)" in out.stdout and "150.0" not in out.stdout
