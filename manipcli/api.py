@@ -40,6 +40,12 @@ class Configuration(Loaded):
 
     __slots__ = ()
 
+    def __repr__(self) -> str:
+        """One line: the mechanism, its file and its joint values (the first eight)."""
+        values = list(self.joint_values.items())
+        shown = ", ".join(f"{n}={v:.10g}" for n, v in values[:8]) + (f", ... ({len(values)} joints)" if len(values) > 8 else "")
+        return f"<Configuration {self.mechanism.name!r} from {self.file}: {shown}>"
+
     @property
     def joint_values(self) -> dict[str, float]:
         """Every joint variable by name, in file order and in the file's units (``angle_unit``

@@ -532,6 +532,27 @@ def matrix_table(title: str, block: dict, zero: np.ndarray | None = None, glyphs
     return _pin(table)
 
 
+def _column_parts(table: Table, width: int | None) -> list[tuple[int, int]]:
+    """The ranges ``[a, b)`` of a matrix table's data columns (its first column is the row
+    labels) that are drawn together so that each drawing fits ``width``: all of them when the
+    table fits or ``width`` is None, else as many whole columns as fit beside the labels (at
+    least one)."""
+    n = len(table.columns) - 1
+    if width is None or table_widths(table)[0] <= width:
+        return [(0, n)]
+    widths = [2 + max(cell_len(_plain(c)) for c in [col.header, *col.cells]) for col in table.columns]
+    room = width - 2 - widths[0]  # the outer rules and the labels
+    parts, a, used = [], 0, 0
+    for j in range(n):
+        w = widths[j + 1] + 1  # its cells and the rule before it
+        if j > a and used + w > room:
+            parts.append((a, j))
+            a, used = j, 0
+        used += w
+    parts.append((a, n))
+    return parts
+
+
 def render_matrices(
     data: dict,
     width: int | None = None,
@@ -540,8 +561,9 @@ def render_matrices(
     tol: float = DEFAULT_TOL,
     encoding: str | None = None,
 ) -> str:
-    """Every assembled matrix of ``manip matrices``, as text (matrices never wrap: ``width``
-    changes only the closing explanation). ``zero`` (:func:`manipcli.result.round_off` at
+    """Every assembled matrix of ``manip matrices``, as text: a matrix wider than ``width`` is
+    drawn in blocks of whole columns, one under the other, each titled with its columns
+    (``J~, columns 1-9 of 24``); no cell is cut or wrapped. ``zero`` (:func:`manipcli.result.round_off` at
     the rank tolerance ``tol``) marks the entries printed as 0; for a stream of ``encoding``."""
     g = Glyphs.of(encoding)
     unit = data.get("length_unit")
@@ -551,7 +573,13 @@ def render_matrices(
         if not block["rows"] or not block["cols"]:
             lines.append(f"{title}: empty ({len(block['rows'])}x{len(block['cols'])})")
             continue
-        lines += table_lines(matrix_table(title, block, None if zero is None else zero[key], g), width)
+        mask = None if zero is None else np.asarray(zero[key])
+        parts = _column_parts(matrix_table(title, block, mask, g), width)
+        n = len(block["cols"])
+        for a, b in parts:  # a matrix wider than the output: in blocks of whole columns, in order
+            part = {**block, "cols": block["cols"][a:b], "data": [row[a:b] for row in block["data"]]}
+            shown = title if len(parts) == 1 else f"{title}, columns {a + 1}-{b} of {n}"
+            lines += table_lines(matrix_table(shown, part, None if mask is None else mask[:, a:b], g), width)
     if zero is not None:
         note = (
             f"0: an entry zero to the rank tolerance, at most {tol:g} × the largest singular value of its "

@@ -109,6 +109,16 @@ class Result:
     def __getitem__(self, name: str) -> Index:
         return self.analysis.indices[name]
 
+    def __repr__(self) -> str:
+        """One line: the mechanism, its file, its mobility and the kinematic eigenvalues (the whole
+        model is in ``mechanism``, the numbers in ``to_dict()``)."""
+        kin = self.analysis.indices["kinematic"]
+        lam = ", ".join(f"{v:.4g}" for v in kin.eigenvalues[:6]) + (", ..." if len(kin.eigenvalues) > 6 else "")
+        inf = f" +{kin.infinite} inf" if kin.infinite else ""
+        said = len(self.file_warnings) + len(self.warnings)
+        warned = f", {said} warning{'s' if said != 1 else ''}" if said else ""
+        return f"<Result {self.mechanism.name!r} from {self.file}: dof {self.mobility['dof']}, kinematic λ [{lam}]{inf}{warned}>"
+
     @functools.cached_property
     def polytopes(self) -> dict[str, Polytope | list[str]]:
         """Each capacity polytope (:mod:`manipcli.polytope`) the file's limits allow, or the

@@ -211,3 +211,61 @@ def test_a_key_of_digits_after_a_text_value_is_still_an_unknown_key():
 def test_the_default_dpi_reads_as_a_whole_number(command):
     out = runner.invoke(app, [command, "--help"], env={"COLUMNS": "200"})
     assert "(default: 150)" in out.stdout and "150.0" not in out.stdout
+
+
+# --- item 14: short reprs -------------------------------------------------------------------------
+
+
+def test_a_configuration_and_a_result_have_a_one_line_repr():
+    m = manipcli.load(str(SPECS / "fivebar_a.yaml"))
+    assert repr(m) == (
+        f"<Configuration 'fivebar-a' from {SPECS / 'fivebar_a.yaml'}: j1=0.587204, j2=-0.444875, j5=2.399493, "
+        "j4=-2.506863, j3=3.391292>"
+    )
+    r = manipcli.analyze(m)
+    lam = r["kinematic"].eigenvalues
+    assert repr(r) == f"<Result 'fivebar-a' from {SPECS / 'fivebar_a.yaml'}: dof 2, kinematic λ [{lam[0]:.4g}, {lam[1]:.4g}]>"
+    assert repr(m.at({"j1": 0.7, "j5": 2.3})).count("\n") == 0
+    passive = manipcli.analyze(str(SPECS / "two_finger_frictionless.yaml"))
+    assert len(repr(passive)) < 200 and "\n" not in repr(passive)
+
+
+def test_a_long_configuration_s_repr_shows_eight_joints_and_the_count(panda):
+    m = manipcli.load_text(TWO_ARMS, "two.yaml")
+    text = repr(m)
+    assert text.startswith("<Configuration 'dual-panda-box' from two.yaml: l_panda_joint1=0, l_panda_joint2=-0.3,")
+    assert text.endswith("r_panda_joint1=0, ... (14 joints)>") and len(text) < 300
+
+
+# --- item 13: wide matrices -----------------------------------------------------------------------
+
+
+def test_a_wide_matrix_is_drawn_in_blocks_of_whole_columns_that_fit(panda):
+    (panda / "two.yaml").write_text(TWO_ARMS, encoding="utf-8")
+    out = runner.invoke(app, ["matrices", "two.yaml"])
+    assert out.exit_code == 0
+    lines = out.stdout.splitlines()
+    assert max(len(line) for line in lines) <= 120  # conftest's COLUMNS
+    data = json.loads(runner.invoke(app, ["matrices", "two.yaml", "-f", "json"]).stdout)
+    # J~ (12 x 14): its blocks, read back, give every column once, in order, with its entries
+    titles = [k for k, line in enumerate(lines) if line.startswith("J~ (") and "columns" in line]
+    assert len(titles) > 1
+    cols, entries = [], {}
+    for k in titles:
+        header = [c.strip() for c in lines[k + 2].strip("┃").split("┃")][1:]
+        cols += header
+        for row in lines[k + 4 : k + 4 + len(data["J_tilde"]["rows"])]:
+            cells = [c.strip() for c in row.strip("│").split("│")]
+            for c, v in zip(header, cells[1:], strict=True):
+                entries[(cells[0], c)] = v
+    assert cols == data["J_tilde"]["cols"]
+    assert "columns 1-" in lines[titles[0]] and all(lines[k].endswith(" of 14") for k in titles)
+    J = np.array(data["J_tilde"]["data"])
+    for i, r in enumerate(data["J_tilde"]["rows"]):
+        for j, c in enumerate(cols):
+            assert entries[(r, c)] == "0" or abs(float(entries[(r, c)]) - J[i, j]) <= 1e-3 * abs(J[i, j])
+
+
+def test_a_matrix_that_fits_is_one_table():
+    out = runner.invoke(app, ["matrices", str(SPECS / "fivebar_a.yaml")])
+    assert out.exit_code == 0 and " of " not in out.stdout.split("0: an entry")[0]  # no "columns 1-4 of 5"

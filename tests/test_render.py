@@ -222,7 +222,8 @@ def test_render_tables(spec):
     assert not any(line != line.rstrip() for line in text.splitlines())
     (dims, eigen), other = read_tables(text)
     assert dims.title == f"{r.name}: subspace dimensions"
-    assert eigen.title == f"{r.name}: manipulability eigenvalues"
+    unit = r.mechanism.length_unit  # only the examples with URDF limbs have one: m
+    assert eigen.title == f"{r.name}: manipulability eigenvalues" + ("" if unit is None else f" (lengths in {unit})")
     assert (dims.header, eigen.header) == (DIMENSION_HEADERS, EIGENVALUE_HEADERS)
     assert all(cell_len(line) <= 80 for line in other)  # the explanations wrap
     decisions, margin = summary(text)
@@ -230,7 +231,7 @@ def test_render_tables(spec):
     assert_allclose(float(decisions[2]), r.analysis.scale, rtol=5e-4)
     assert_allclose(float(decisions[3]), r.analysis.tol * r.analysis.scale, rtol=5e-4)
     assert_allclose(float(decisions[4]), r.assembly.length_scale, rtol=5e-4)
-    assert decisions[5] is None  # no length unit named
+    assert decisions[5] == (None if unit is None else f" {unit}")  # the length unit, where there is one
     assert margin[1] == margin[2]
     assert_allclose(float(margin[1]), r.analysis.margin, rtol=5e-3)
     assert paragraphs(read_tables(render_tables(r, None))[1])[-2:] == [decisions[0], margin[0]]
@@ -398,7 +399,22 @@ def test_render_matrices(spec):
         assert_allclose(values, want, rtol=5e-4, atol=0)
         assert np.array_equal(values == 0, want == 0)
     assert next(drawn, None) is None and other[1:] == empty
-    assert render_matrices(data, 30) == text  # matrices never wrap
+    # narrower than a matrix: in blocks of whole columns, which give the matrix back in order
+    narrow, _ = read_tables(render_matrices(data, 30))
+    for key in MATRIX_KEYS:
+        block = data[key]
+        parts = [t for t in narrow if t.title.startswith(MATRIX_TITLES[key])]
+        if not block["rows"] or not block["cols"]:
+            assert parts == []
+            continue
+        n = len(block["cols"])
+        if len(parts) > 1:
+            assert [t.title for t in parts][0] == f"{MATRIX_TITLES[key]}, columns 1-{len(parts[0].header) - 1} of {n}"
+        assert sum((t.header[1:] for t in parts), []) == block["cols"]
+        for t in parts:
+            assert [row[0] for row in t.body] == block["rows"] and t.sections == 0
+        values = np.hstack([np.array([[float(c) for c in row[1:]] for row in t.body]) for t in parts])
+        assert_allclose(values, np.array(block["data"], dtype=float), rtol=5e-4, atol=0)
 
 
 def test_render_matrices_reports_empty_blocks():

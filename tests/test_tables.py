@@ -382,9 +382,11 @@ def test_the_length_unit_is_echoed_in_the_json_only_when_given():
 
 
 def test_stored_results_keep_matching(tmp_path):
-    """No stored result has the key (no example names its unit), so none changes; a result
-    stored with a unit is checked against it, and a unit added later is a difference."""
-    assert not any("length_unit" in json.loads(p.read_text()) for p in GOLDEN.glob("*.json"))
+    """No stored result has the key (no example names its unit) but those of the examples with
+    URDF limbs, which are in metres; a result stored with a unit is checked against it, and a unit
+    added later is a difference."""
+    units = {p.stem: json.loads(p.read_text()).get("length_unit") for p in GOLDEN.glob("*.json")}
+    assert {k: u for k, u in units.items() if u is not None} == {"dual_panda_box": "m", "panda_gripper_mimic": "m"}
     stored = json.loads((GOLDEN / "fivebar_a.json").read_text())
     assert compare(stored, result(FIVEBAR).to_dict()) == []
     now = manipcli.analyze(with_unit(FIVEBAR, "m")).to_dict()
