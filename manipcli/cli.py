@@ -389,6 +389,9 @@ def sweep(
     plot_value: Annotated[
         str, typer.Option("--plot-value", metavar="COLUMN", help="Column to map with --plot.")
     ] = "kinematic.isotropy",
+    plot_log: Annotated[
+        bool, typer.Option("--plot-log", "--log", help="Logarithmic colour scale of the --plot map.")
+    ] = False,
 ) -> None:
     """Analyse a grid of configurations: closes the chains at every point, then analyses it."""
     import contextlib
@@ -452,7 +455,8 @@ def sweep(
 
                 tee.seek(0)
                 rows = read_sweep(tee, name=str(plot))
-                save_figure(draw(rows, value=plot_value, name=sw.mech.name, units=sweep_units(sw.mech)), plot)
+                fig = draw(rows, value=plot_value, name=sw.mech.name, units=sweep_units(sw.mech), log=plot_log)
+                save_figure(fig, plot)
         for note in sw.notes:
             _echo(f"{shown}: warning: {note}", err=True)
     except ManipError as exc:
@@ -684,11 +688,22 @@ def plot_sweep(
     ] = None,
     size: SIZE = None,
     dpi: DPI = 150.0,
+    at: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--at", metavar="JOINT=VALUE",
+            help="Draw only the points where a varied joint has this value (repeatable): a slice of a "
+            "sweep over more joints than the axes.",
+            show_default=False,
+        ),
+    ] = None,
 ) -> None:
     """Heat map of one scalar of a sweep over two varied joints or the workspace; unreachable points in grey."""
     from .figure import parse_size
+    from .sweepmap import AxisChoiceError, parse_at
 
     _image(output, dpi)
+    held = _parsed(parse_at, at, "--at")
     figsize = _parsed(parse_size, size, "--size")
     if workspace and (x is not None or y is not None):
         fail_usage("--workspace", None, "places points by position; it takes no --x or --y")
@@ -713,10 +728,14 @@ def plot_sweep(
     _need_matplotlib("plot-sweep")
     try:
         name = table.name or sweep.name
-        fig = draw(table, value=value, x=x, y=y, workspace=workspace, log=log, size=figsize, title=title, name=name)
+        fig = draw(
+            table, value=value, x=x, y=y, workspace=workspace, log=log, size=figsize, title=title, name=name, at=held
+        )
         save_figure(fig, output, dpi=dpi)
     except FileError as exc:
         _fail(exc, str(sweep))
+    except AxisChoiceError as exc:  # the axes or slice chosen (or not): the user's choice, exit 2
+        fail_usage(exc.flag, exc.value, str(exc))
     except ManipError as exc:
         fail(exc)
 

@@ -222,6 +222,56 @@ def _cell(v: Any) -> float:
         return math.nan
 
 
+class AxisChoiceError(PlotError):
+    """The axes asked for (or not named) do not make a map of the sweep: a matter of the options
+    (``flag``, with ``value`` as given), not of the file."""
+
+    def __init__(self, flag: str, value: str | None, message: str):
+        super().__init__(message)
+        self.flag, self.value = flag, value
+
+
+def parse_at(texts: Iterable[str] | None) -> dict[str, float]:
+    """``--at JOINT=VALUE`` options as ``{joint: value}``; ``ValueError`` names a bad one."""
+    out: dict[str, float] = {}
+    for text in texts or []:
+        joint, eq, number = text.partition("=")
+        joint = joint.strip()
+        try:
+            value = float(number)
+        except ValueError:
+            value = math.nan
+        if not eq or not joint or not math.isfinite(value):
+            raise ValueError(f"{text}: not JOINT=VALUE (a joint of the sweep and a number, such as l2=1.15)")
+        if joint in out:
+            raise ValueError(f"{text}: {joint} is held twice")
+        out[joint] = value
+    return out
+
+
+def _held(sw: _Sweep, at: Mapping[str, float]) -> _Sweep:
+    """The points of ``sw`` where each joint of ``at`` has its value (to 1e-9 of the joint's
+    range, so that a value typed as ``--vary`` spaced it matches)."""
+    keep = np.ones(len(sw.status), dtype=bool)
+    for joint, value in at.items():
+        shown = f"{joint}={value:g}"
+        if joint not in sw.joints:
+            raise AxisChoiceError("--at", shown, f"not a joint of the sweep (joints: {', '.join(sw.joints)})")
+        col = sw.column(joint)
+        finite = col[np.isfinite(col)]
+        span = float(finite.max() - finite.min()) if len(finite) else 0.0
+        here = np.abs(col - value) <= 1e-9 * max(span, abs(value), 1e-300)
+        if not (keep & here).any():
+            values = ", ".join(f"{v:g}" for v in np.unique(finite)[:12]) + (", ..." if len(np.unique(finite)) > 12 else "")
+            raise AxisChoiceError("--at", shown, f"no point of the sweep has {joint} = {value:g} (its values: {values})")
+        keep &= here
+    idx = np.nonzero(keep)[0]
+    return _Sweep(
+        sw.columns, sw.joints, [sw.status[i] for i in idx], {c: v[idx] for c, v in sw.data.items()}, sw.texts,
+        tuple(j for j in sw.declared if j not in at),
+    )
+
+
 @dataclass(frozen=True)
 class _Sweep:
     columns: list[str]
@@ -285,6 +335,7 @@ def plot_sweep(
     name: str | None = None,
     units: Mapping[str, str] | None = None,
     cmap: str = "viridis",
+    at: Mapping[str, float] | None = None,
 ) -> Figure:
     """A heat map of one scalar of a sweep over two varied joints, or over the workspace.
 
@@ -307,6 +358,8 @@ def plot_sweep(
     units : the unit of a column, by column name (``{"j1": "deg", "object.x": "m"}``), written
         on its axis as ``j1 [deg]`` (see :func:`sweep_units`); ``object.x`` and ``object.y``
         default to the length unit that the file holds.
+    at : joints held at a value, ``{"l2": 1.15}``: only the points where they have it are drawn
+        (a slice of a sweep over more joints than the axes); the default title says so.
 
     Returns
     -------
@@ -320,6 +373,8 @@ def plot_sweep(
     from matplotlib.patches import Patch
 
     sw, sweep = _sweep_table(rows_or_path)
+    if at:
+        sw = _held(sw, at)
     if name is None and sweep is not None:
         name = sweep.name
     if name is None and isinstance(rows_or_path, (str, os.PathLike)):
@@ -330,6 +385,8 @@ def plot_sweep(
             unit_of.setdefault(c, sweep.length_unit)
     if title is None:
         title = f"{name}: {value}" if name else value
+        if at:
+            title += " at " + ", ".join(f"{j}={v:g}" for j, v in at.items())
     if value not in sw.data or value in ("point",) or value in sw.joints:
         stats = [c for c in sw.columns if "." in c and c.rsplit(".", 1)[1] in SWEEP_STATS]
         raise PlotError(f"no column {value!r} in the sweep; choose one of: {', '.join(stats) or 'none'}")
@@ -363,8 +420,10 @@ def plot_sweep(
                     raise PlotError(f"the sweep has no {c!r} column: cannot draw the workspace")
             px, py = sw.column("object.x"), sw.column("object.y")
             placed = np.isfinite(px) & np.isfinite(py)
+            filled = _workspace_fill(ax, sw, px, py, z, good & placed, cmap, norm)
+            size = _marker_size(int((good & placed).sum())) * (0.15 if filled else 1.0)  # points on the fill
             art = ax.scatter(px[good & placed], py[good & placed], c=z[good & placed], cmap=cmap, norm=norm,
-                             s=_marker_size(int((good & placed).sum())), marker="s", linewidths=0)
+                             s=size, marker="s", linewidths=0)
             art.set_gid("value")
             novalue = ok & ~good & placed & ~np.logical_or.reduce(list(special.values()))
             if novalue.any():
@@ -516,9 +575,15 @@ def _grid_axes(sw: _Sweep, x: str | None, y: str | None) -> tuple[str, str]:
         varied = varied_joints(sw)
         if len(varied) != 2:
             found = f"varies {len(varied)} joint(s) ({', '.join(varied)})" if varied else "is no grid of joints"
-            raise PlotError(
-                f"the sweep {found}: name the joints of the horizontal and the vertical axis, or map "
-                "the workspace instead"
+            hold = (
+                f", and hold the other{'s' if len(varied) > 3 else ''} with --at JOINT=VALUE ({varied[2]}=...)"
+                if len(varied) > 2 else ""
+            )
+            raise AxisChoiceError(
+                "--x",
+                None,
+                f"the sweep {found}: name the joints of the horizontal and the vertical axis (--x, --y){hold}, "
+                "or map the workspace instead (--workspace)",
             )
         x, y = varied
     for name in (x, y):
@@ -533,11 +598,61 @@ def _grid_axes(sw: _Sweep, x: str | None, y: str | None) -> tuple[str, str]:
     if len(np.unique(pairs, axis=0)) != len(pairs):
         others = [j for j in varied_joints(sw) if j not in (x, y)]
         also = f"the sweep also varies {', '.join(others)}; " if others else ""
-        raise PlotError(
+        hold = f"hold {others[0]} at one of its values (--at {others[0]}=VALUE), or " if others else ""
+        raise AxisChoiceError(
+            "--at",
+            None,
             f"several points share the same ({x}, {y}): {also}a heat map needs one point per cell "
-            "(map the workspace instead)"
+            f"({hold}map the workspace instead)",
         )
     return x, y
+
+
+def workspace_cells(sw: _Sweep, usable: np.ndarray) -> np.ndarray:
+    """The triangles (rows of three point indices) that fill the workspace map of a sweep over
+    two joints: each grid cell whose four corners are ``usable`` gives two, so that the map is
+    the image of the joint grid's cells, its holes and concave edges kept (empty for a sweep
+    that is no grid of two joints)."""
+    varied = varied_joints(sw)
+    if len(varied) != 2:
+        return np.zeros((0, 3), dtype=int)
+    xv, yv = sw.column(varied[0]), sw.column(varied[1])
+    if not (np.isfinite(xv).all() and np.isfinite(yv).all()):
+        return np.zeros((0, 3), dtype=int)
+    xs, ys = np.unique(xv), np.unique(yv)
+    at = np.full((len(xs), len(ys)), -1)
+    at[np.searchsorted(xs, xv), np.searchsorted(ys, yv)] = np.arange(len(xv))
+    a, b, c, d = at[:-1, :-1].ravel(), at[1:, :-1].ravel(), at[1:, 1:].ravel(), at[:-1, 1:].ravel()
+    corners = np.stack([a, b, c, d], axis=1)
+    whole = (corners >= 0).all(axis=1)
+    whole[whole] = usable[corners[whole]].all(axis=1)
+    cells = corners[whole]
+    return np.concatenate([cells[:, [0, 1, 2]], cells[:, [0, 2, 3]]]) if len(cells) else np.zeros((0, 3), dtype=int)
+
+
+def _workspace_fill(ax, sw: _Sweep, px, py, z, usable, cmap, norm) -> bool:
+    """Fill the workspace map between the points (:func:`workspace_cells`), the colour
+    interpolated across each cell; gid ``value-fill``. A triangle with a side more than four
+    times the median side is left out: a jump of the reference point between two neighbouring
+    grid points (across a singularity, or onto another branch) is no area reached. Whether
+    anything was filled."""
+    from matplotlib.tri import Triangulation
+
+    cells = workspace_cells(sw, usable)
+    if len(cells):
+        sides = np.stack(
+            [np.hypot(px[cells[:, i]] - px[cells[:, j]], py[cells[:, i]] - py[cells[:, j]]) for i, j in ((0, 1), (1, 2), (2, 0))],
+            axis=1,
+        ).max(axis=1)
+        cells = cells[sides <= 4 * np.median(sides)]
+    if not len(cells):
+        return False
+    used = np.unique(cells)
+    index = np.full(len(px), -1)
+    index[used] = np.arange(len(used))
+    tri = Triangulation(px[used], py[used], index[cells])
+    ax.tripcolor(tri, z[used], cmap=cmap, norm=norm, shading="gouraud", gid="value-fill", zorder=0.5)
+    return True
 
 
 def _edges(v: np.ndarray) -> np.ndarray:

@@ -546,9 +546,11 @@ def test_sweep_errors_are_messages(tmp_path, runner, sweep_csv, args, message):
 def test_a_sweep_of_three_joints_needs_axes(tmp_path, runner):
     path = write_sweep(tmp_path / "three.csv", sweep_rows(joints=("j1", "j5", "j4"), layers=2))
     out = runner.invoke(app, ["plot-sweep", str(path), "-o", str(tmp_path / "x.png")])
-    assert out.exit_code == 1 and "varies 3 joint(s) (j1, j5, j4)" in out.stderr, out.output
+    # the axes are the user's choice: a usage error (2), which says how to slice
+    assert out.exit_code == 2 and "varies 3 joint(s) (j1, j5, j4)" in out.stderr, out.output
+    assert "--at JOINT=VALUE" in out.stderr
     out = runner.invoke(app, ["plot-sweep", str(path), "-o", str(tmp_path / "x.png"), "--x", "j1", "--y", "j5"])
-    assert out.exit_code == 1 and "several points share the same (j1, j5): the sweep also varies j4" in out.stderr
+    assert out.exit_code == 2 and "several points share the same (j1, j5): the sweep also varies j4" in out.stderr
     out = runner.invoke(app, ["plot-sweep", str(path), "-o", str(tmp_path / "x.png"), "--workspace"])
     assert out.exit_code == 0, out.output
     path = write_sweep(tmp_path / "flat.csv", sweep_rows(joints=("j1", "j5", "j4")))  # j4 constant

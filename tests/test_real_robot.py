@@ -269,3 +269,114 @@ def test_a_wide_matrix_is_drawn_in_blocks_of_whole_columns_that_fit(panda):
 def test_a_matrix_that_fits_is_one_table():
     out = runner.invoke(app, ["matrices", str(SPECS / "fivebar_a.yaml")])
     assert out.exit_code == 0 and " of " not in out.stdout.split("0: an entry")[0]  # no "columns 1-4 of 5"
+
+
+# --- item 12: a sweep over three joints, sliced --------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def three_joint_sweep(tmp_path_factory):
+    """The Stewart platform over three legs (4 x 3 x 2 points), and the two sweeps of two legs
+    at each value of the third, as ``manip sweep`` writes them."""
+    where = tmp_path_factory.mktemp("three")
+    grid = ["--vary", "l1=1.10:1.20:4", "--vary", "l4=1.10:1.20:3"]
+    out = {}
+    for name, extra in (("all", ["--vary", "l2=1.10:1.20:2"]), ("low", ["--vary", "l2=1.10:1.10:1"])):
+        path = where / f"{name}.csv"
+        done = runner.invoke(app, ["sweep", str(SPECS / "stewart.yaml"), *grid, *extra, "-o", str(path)])
+        assert done.exit_code == 0, done.output
+        out[name] = path
+    return out
+
+
+def test_a_sweep_over_three_joints_without_a_slice_is_a_usage_error(three_joint_sweep, tmp_path):
+    pytest.importorskip("matplotlib")
+    out = runner.invoke(app, ["plot-sweep", str(three_joint_sweep["all"]), "-o", str(tmp_path / "x.png")])
+    assert out.exit_code == 2 and out.stderr.startswith("manip plot-sweep: error: --x: the sweep varies 3 joint(s)")
+    assert "--at JOINT=VALUE" in out.stderr and not (tmp_path / "x.png").exists()
+    out = runner.invoke(app, ["plot-sweep", str(three_joint_sweep["all"]), "-o", str(tmp_path / "x.png"), "--at", "l2=1.13"])
+    assert out.exit_code == 2 and "--at l2=1.13: no point of the sweep has l2 = 1.13 (its values: 1.1, 1.2)" in out.stderr
+    out = runner.invoke(app, ["plot-sweep", str(three_joint_sweep["all"]), "-o", str(tmp_path / "x.png"), "--at", "l2"])
+    assert out.exit_code == 2 and "not JOINT=VALUE" in out.stderr
+
+
+def test_a_slice_at_a_value_of_the_third_joint_is_the_map_of_that_two_joint_sweep(three_joint_sweep, tmp_path):
+    pytest.importorskip("matplotlib")
+    from manipcli.sweepmap import plot_sweep
+
+    out = runner.invoke(app, ["plot-sweep", str(three_joint_sweep["all"]), "-o", str(tmp_path / "x.png"), "--at", "l2=1.1"])
+    assert out.exit_code == 0, out.output
+    sliced = plot_sweep(three_joint_sweep["all"], at={"l2": 1.1}, value="kinematic.min").axes[0]
+    alone = plot_sweep(three_joint_sweep["low"], value="kinematic.min").axes[0]
+    (a,) = [c for c in sliced.get_children() if c.get_gid() == "value"]
+    (b,) = [c for c in alone.get_children() if c.get_gid() == "value"]
+    assert a.get_array().shape == (3, 4) and np.array_equal(a.get_array(), b.get_array())
+    assert (sliced.get_xlabel(), sliced.get_ylabel()) == ("l1", "l4")
+    assert sliced.get_title() == "all.csv: kinematic.min at l2=1.1"
+
+
+# --- item 11: the workspace filled, --log of sweep --plot -------------------------------------------
+
+
+def test_the_workspace_of_a_grid_is_filled_cell_by_cell(tmp_path):
+    pytest.importorskip("matplotlib")
+    from manipcli.sweepmap import _sweep_table, plot_sweep, workspace_cells
+
+    path = tmp_path / "ws.csv"
+    done = runner.invoke(app, ["sweep", str(SPECS / "fivebar_a.yaml"), "--vary", "j1=0.5:0.7:30", "--vary", "j5=2.3:2.5:30", "-o", str(path)])
+    assert done.exit_code == 0
+    with open(path, encoding="utf-8") as fh:
+        rows = list(csv.DictReader(fh))
+    assert all(r["status"] == "ok" for r in rows)
+    sw, _ = _sweep_table(path)
+    cells = workspace_cells(sw, np.ones(len(rows), dtype=bool))
+    assert len(cells) == 2 * 29 * 29  # two triangles a grid cell
+    ax = plot_sweep(path, workspace=True).axes[0]
+    (fill,) = [c for c in ax.get_children() if c.get_gid() == "value-fill"]
+    tri = fill._triangulation
+    # the filled area is the image of the grid cells: each cell's quadrilateral of reference
+    # points, split along its diagonal from its first corner, computed here from the rows
+    x = np.array([float(r["object.x"]) for r in rows]).reshape(30, 30)
+    y = np.array([float(r["object.y"]) for r in rows]).reshape(30, 30)
+    quads = 0.0
+    for i in range(29):
+        for j in range(29):
+            px = [x[i, j], x[i + 1, j], x[i + 1, j + 1], x[i, j + 1]]
+            py = [y[i, j], y[i + 1, j], y[i + 1, j + 1], y[i, j + 1]]
+            for u, v in ((1, 2), (2, 3)):
+                quads += 0.5 * abs((px[u] - px[0]) * (py[v] - py[0]) - (px[v] - px[0]) * (py[u] - py[0]))
+    t = tri.triangles
+    area = 0.5 * np.abs(
+        (tri.x[t[:, 1]] - tri.x[t[:, 0]]) * (tri.y[t[:, 2]] - tri.y[t[:, 0]])
+        - (tri.x[t[:, 2]] - tri.x[t[:, 0]]) * (tri.y[t[:, 1]] - tri.y[t[:, 0]])
+    ).sum()
+    assert len(t) == 2 * 29 * 29 and area == pytest.approx(quads, rel=1e-9)
+    hull = (x.max() - x.min()) * (y.max() - y.min())
+    assert area > 0.3 * hull  # filled, not a scatter of points
+
+
+def test_sweep_plot_takes_a_logarithmic_scale(tmp_path):
+    pytest.importorskip("matplotlib")
+    import matplotlib.colors
+
+    from manipcli import sweepmap
+
+    seen = []
+    real = sweepmap.plot_sweep
+
+    def spy(*args, **kwargs):
+        fig = real(*args, **kwargs)
+        seen.append(fig)
+        return fig
+
+    sweepmap.plot_sweep = spy
+    try:
+        for flag in ("--plot-log", "--log"):
+            out = runner.invoke(app, ["sweep", str(SPECS / "fivebar_a.yaml"), "--vary", "j1=0.3:0.9:4", "--vary", "j5=2.1:2.7:3",
+                                      "-o", str(tmp_path / "s.csv"), "--plot", str(tmp_path / "m.png"), "--plot-value", "kinematic.min", flag])
+            assert out.exit_code == 0, out.output
+    finally:
+        sweepmap.plot_sweep = real
+    for fig in seen:
+        (art,) = [c for c in fig.axes[0].get_children() if c.get_gid() == "value"]
+        assert isinstance(art.norm, matplotlib.colors.LogNorm)
