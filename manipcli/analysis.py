@@ -427,6 +427,64 @@ def _analyze(
     return groups
 
 
+NEAR_SINGULAR = 1e-4
+"""A configuration is taken to be near a singularity when a rank decision keeps a singular value
+below this fraction of its matrix's scale (lengths in units of the mechanism's size, so that the
+file's units and weights do not enter): the pencils' Gram matrices are then conditioned worse
+than 1e8, which is where their warnings start."""
+
+
+class _Near(NamedTuple):
+    """The rank decision of a point that kept its smallest singular value, relative to scale."""
+
+    relative: float  # the kept singular value over the matrix's scale
+    label: str
+    kept: float
+    threshold: float
+
+
+def _nearest_singularity(decided: list[Decided], idx: np.ndarray, k: int, tol: float) -> list[_Near | None]:
+    """For each of the ``k`` points, the decision nearest to dropping a rank (None: none kept a
+    singular value)."""
+    out: list[_Near | None] = [None] * k
+    for dc in decided:
+        if dc.s.shape[1] == 0:
+            continue
+        rows = np.arange(k) if len(dc.rank) == k else idx
+        r = dc.rank[rows]
+        kept = np.where(r > 0, dc.s[rows, np.maximum(r - 1, 0)], np.inf)
+        thr = dc.threshold[rows]
+        rel = kept * tol / thr
+        for j in np.nonzero(np.isfinite(rel))[0].tolist():
+            best = out[j]
+            if best is None or rel[j] < best.relative:
+                out[j] = _Near(float(rel[j]), dc.label, float(kept[j]), float(thr[j]))
+    return out
+
+
+def _one_cause(near: _Near | None, texts: list[tuple[str, str]], margins: dict[str, str], said: list[str]) -> list[str]:
+    """The warnings of a point's eigenproblems (``texts``: index name and warning), or, when the
+    configuration is near a singularity (:data:`NEAR_SINGULAR`), one warning that names that
+    cause with the singular value that shows it, in place of them; the margin warning of the same
+    decision (moved out of ``said``) opens it. Identity weights are then not the cause."""
+    if near is None or near.relative >= NEAR_SINGULAR:
+        return [text for _, text in texts]
+    names = list(dict.fromkeys(name for name, _ in texts))
+    first = ""
+    if near.label in margins and margins[near.label] in said:  # one warning about that decision
+        said.remove(margins[near.label])
+        first = margins[near.label] + "; "
+    return [
+        f"{first}the configuration is close to a singularity: {near.label} keeps a singular value of "
+        f"{near.kept:.3g}, {near.relative:.2g} of its scale"
+        + ("" if first else f" ({near.kept / near.threshold:.3g} times the rank threshold {near.threshold:.3g})")
+        + f", so the eigenproblems of {', '.join(names)} are nearly "
+        "singular too (their eigenvalues span many decades, the smallest or the largest keep few "
+        "digits); weights do not cause this: move away from the singularity, or, if the singular "
+        "configuration was meant, write it exactly (angles rounded to 6 digits leave it about 1e-7 off)"
+    ]
+
+
 def _join(A: np.ndarray, B: np.ndarray) -> np.ndarray:
     """The columns of two stacks of bases side by side (one of them itself when the other has none)."""
     if not B.shape[2]:
@@ -512,15 +570,19 @@ def _analyze_group(
                 "configuration is within the tolerance of a singularity; try another tolerance"
             )
     all_decided = [*decided, dec_ov] if dec_ov is not None else decided
+    margin_said: dict[int, dict[str, str]] = defaultdict(dict)  # point -> decision label -> its warning
     for dc in all_decided:
         dm = dc.margins()
         dm = dm if len(dm) == k else dm[idx]
         for j in np.nonzero(dm < warn_margin)[0]:
             gi = j if len(dc.rank) == k else idx[j]
-            warnings[j].append(
+            text = (
                 f"rank of {dc.label} decided as {int(dc.rank[gi])} with margin {dm[j]:.3g} "
                 f"(threshold {float(dc.threshold[gi]):.3g}): the result may change with another tolerance"
             )
+            warnings[j].append(text)
+            margin_said[int(j)][dc.label] = text
+    near = _nearest_singularity(all_decided, idx, k, tol)
     if hyp:
         for w in warnings:
             w.append(
@@ -571,6 +633,7 @@ def _analyze_group(
     # are solved once; their warnings are the first one's, named for each.
     solved: dict[str, Solution] = {}
     done: dict[tuple[int, ...], tuple[str, dict[int, list[str]]]] = {}
+    pencil_said: dict[int, list[tuple[str, str]]] = defaultdict(list)  # point -> (index, warning)
     for name, (V, num, den, zero, inf) in pencils.items():
         key = (id(V), id(num.M), id(num.L_inv_T), id(den.M), id(den.L_inv_T), zero, inf)
         if key in done:
@@ -582,7 +645,9 @@ def _analyze_group(
             first = name
             done[key] = (name, said)
         for i, texts in said.items():
-            warnings[i].extend(name + text[len(first) :] for text in texts)
+            pencil_said[i].extend((name, name + text[len(first) :]) for text in texts)
+    for i, texts in pencil_said.items():
+        warnings[i].extend(_one_cause(near[i], texts, margin_said.get(i, {}), warnings[i]))
     mobility = {key_: np.full(k, val) for key_, val in base_mobility.items()}
     mobility["all_coordinated"] = coord - x21 - x23 + overlap + np.zeros(k, dtype=int)
     mobility["actuated_object_coordinated"] = np.full(k, x23)

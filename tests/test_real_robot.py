@@ -380,3 +380,77 @@ def test_sweep_plot_takes_a_logarithmic_scale(tmp_path):
     for fig in seen:
         (art,) = [c for c in fig.axes[0].get_children() if c.get_gid() == "value"]
         assert isinstance(art.norm, matplotlib.colors.LogNorm)
+
+
+# --- item 7: a near-singular configuration is said to be one, once ---------------------------------
+
+
+def rounded_parallel_singularity() -> str:
+    """The five-bar's parallel singularity with its angles rounded to 6 digits, as a user copies
+    them: about 1e-7 off the singularity."""
+    text = (SPECS / "fivebar_a_parallel_singularity.yaml").read_text(encoding="utf-8")
+    for exact, six in (("0.12528133362806726", "0.125281"), ("2.527368922491623", "2.527369"),
+                       ("-1.687087588863556", "-1.687088"), ("3.141592653589793", "3.141593")):
+        text = edit(text, exact, six)
+    return text
+
+
+NEAR_CONCURRENT = """\
+name: three-finger-frictionless
+planar: true
+angle_unit: deg
+object: {position: [0, 0.341481]}
+limbs:
+  - name: left
+    base: {position: [-0.3, 0]}
+    joints:
+      - {name: l1, type: revolute, actuated: true, theta: 75, a: 0.25}
+      - {name: l2, type: revolute, actuated: true, theta: -45, a: 0.2}
+  - name: right
+    base: {position: [0.3, 0]}
+    joints:
+      - {name: r1, type: revolute, actuated: true, theta: 105, a: 0.25}
+      - {name: r2, type: revolute, actuated: true, theta: 45, a: 0.2}
+  - name: bottom
+    base: {position: [OFFSET, 0]}
+    joints:
+      - {name: b1, type: revolute, actuated: true, theta: 90, a: 0.1}
+      - {name: b2, type: revolute, actuated: true, theta: 0, a: 0.1}
+contacts:
+  - {name: cL, limb: left, type: point, normal: [1, 0.5], frame: world}
+  - {name: cR, limb: right, type: point, normal: [-1, 0.5], frame: world}
+  - {name: cB, limb: bottom, type: point, normal: [0, 1], frame: world}
+"""
+
+
+def test_a_rounded_singular_five_bar_gets_one_warning_with_the_singular_value():
+    r = manipcli.analyze(manipcli.load_text(rounded_parallel_singularity()))
+    (warning,) = r.warnings
+    assert warning.startswith("rank of [J_p -G^T] decided as 6 with margin 2.04 (threshold 2.61e-09)")
+    assert "close to a singularity: [J_p -G^T] keeps a singular value of 5.33e-09, 2e-09 of its scale" in warning
+    assert "identity weights" not in warning and "weights do not cause this" in warning
+    # the number is that of the rank decision, read independently from the JSON
+    (d,) = [d for d in r.to_dict()["rank"]["decisions"] if d["matrix"] == "[J_p -G^T]"]
+    assert f"{d['smallest_kept']:.3g}" == "5.33e-09"
+
+
+def test_near_concurrent_normals_of_a_frictionless_grasp_get_one_warning():
+    r = manipcli.analyze(manipcli.load_text(NEAR_CONCURRENT.replace("OFFSET", "0.000001")))
+    (warning,) = r.warnings
+    assert warning.startswith("the configuration is close to a singularity: G^T keeps a singular value of")
+    assert "times the rank threshold" in warning and "kinematic" in warning
+    # the singular value is G's own: the normals' lines miss one point by 1e-6, so the moment
+    # arm of the third contact about the meeting point of the other two is 1e-6
+    G = r.assembly.G
+    s = np.linalg.svd(G, compute_uv=False)
+    assert s.min() < 1e-5 * s.max()
+    far = manipcli.analyze(manipcli.load_text(NEAR_CONCURRENT.replace("OFFSET", "0.05")))
+    assert far.warnings == []
+
+
+def test_units_far_from_one_still_blame_the_weights():
+    """A five-bar in nanometres written as metres: a regular configuration, its rank decisions
+    clear (they are dimensionless), and the eigenvalues' spread is the units' doing."""
+    r = manipcli.analyze(str(SPECS.parent / "tests" / "fuzz_corpus" / "fivebar-nanometres.yaml"))
+    assert r.warnings and all("identity weights" in w for w in r.warnings if "span more than" in w)
+    assert not any("close to a singularity" in w for w in r.warnings)
