@@ -632,13 +632,30 @@ def plot(
             "torque_limit) with the kinematic and active_force ellipses, on their scales.",
         ),
     ] = False,
+    own_scales: Annotated[
+        bool,
+        typer.Option(
+            "--own-scales/--shared-scales",
+            help="Give each panel its own limits and ellipse scales (a small mechanism beside a large one); "
+            "default: shared by all panels.",
+        ),
+    ] = False,
+    view: Annotated[
+        str | None,
+        typer.Option(
+            metavar="ELEV,AZIM",
+            help="Camera of the 3D panels, elevation and azimuth in degrees. (default: 30,-60)",
+            show_default=False,
+        ),
+    ] = None,
 ) -> None:
     """Draw planar or spatial mechanisms with their manipulability ellipses, side by side on shared scales."""
     from .figure import parse_size
-    from .picture import parse_ellipses, parse_scales
+    from .picture import parse_ellipses, parse_scales, parse_view
 
     _image(output, dpi)
     figsize = _parsed(parse_size, size, "--size")
+    camera = _parsed(parse_view, view, "--view")
     names = _parsed(parse_ellipses, ellipse, "--ellipse")
     scales = _parsed(parse_scales, scale, "--scale")
     _check_tol(tol)
@@ -659,7 +676,7 @@ def plot(
     try:
         fig = plot_mechanisms(
             results, ellipses=names, scale=scales, part=part.value, labels=labels, semi_axes=axes, info=info,
-            size=figsize, polytope=polytope,
+            size=figsize, polytope=polytope, own_scales=own_scales, view=camera,
         )
         save_figure(fig, output, dpi=dpi)
     except FileError as exc:

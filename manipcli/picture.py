@@ -282,7 +282,8 @@ def _resolve_scales(
 ) -> dict[str, float]:
     """One length scale per index name, shared by all panels: the given one, else a nice number
     that makes the largest drawn semi-axis, or the farthest vertex from ``p`` of the polytope drawn
-    with the index (``reach``, per panel), at most ``AUTO_FRACTION`` of the mechanisms' size."""
+    with the index (``reach``, per panel), at most ``AUTO_FRACTION`` of the mechanisms' size,
+    over every index of its kind (:data:`KIND_OF`) that has no given scale."""
     given: dict[str, float] = {}
     if isinstance(scale, Mapping):
         given = {str(k): float(v) for k, v in scale.items()}
@@ -295,14 +296,25 @@ def _resolve_scales(
         if not (math.isfinite(s) and s > 0):
             raise PlotError(f"the scale of {n} must be a positive number, got {s}")
     out: dict[str, float] = {}
+    auto = [n for n in names if n not in given]
     for n in names:
         if n in given:
             out[n] = given[n]
             continue
-        biggest = max((float(g[n].semi_axes.max(initial=0.0)) for g in geoms if n in g), default=0.0)
-        biggest = max([biggest, *(far[n] for far in reach if n in far)])
+        # one automatic scale for the indices of one kind (twists, or wrenches), so that equal
+        # ellipses of two indices (active and passive force, often) are drawn equal
+        kin = [m for m in auto if KIND_OF[m] == KIND_OF[n]]
+        biggest = max((float(g[m].semi_axes.max(initial=0.0)) for g in geoms for m in kin if m in g), default=0.0)
+        biggest = max([biggest, *(far[m] for far in reach for m in kin if m in far)])
         out[n] = nice_scale(AUTO_FRACTION * extent / biggest) if biggest > 0 else 1.0
     return out
+
+
+KIND_OF = {
+    "kinematic": "twist", "kinematic_active": "twist", "kinematic_passive": "twist",
+    "active_force": "wrench", "passive_force": "wrench", "force_worst_optimized": "wrench",
+}
+"""What the task vectors of each index are: the automatic scale is one per kind."""
 
 
 @dataclass(frozen=True)
@@ -396,8 +408,13 @@ def _polytope_line(kind: str, sh: _Shape) -> str:
     if poly.dimension < 0:
         return f"{kind} polytope: empty (the actuator limits cannot all hold)"
     n = len(poly.vertices)
-    text = f"{kind} polytope: {n} vert{'ex' if n == 1 else 'ices'}, {poly.dimension}-D volume {_format_value(poly.volume)}"
+    measure = MEASURE_NAMES.get(poly.dimension, f"{poly.dimension}-D volume")
+    text = f"{kind} polytope: {n} vert{'ex' if n == 1 else 'ices'}, {measure} {_format_value(poly.volume)}"
     return text + (", unbounded" if pg is not None and pg.unbounded.size else "")
+
+
+MEASURE_NAMES = {1: "length", 2: "area", 3: "volume"}
+"""What a polytope's measure is called in its own dimension (a 2-D polytope's is an area)."""
 
 
 def _eigen_line(ix: Index) -> str:
@@ -429,6 +446,8 @@ def plot_mechanisms(
     size: tuple[float, float] | None = None,
     tol: float | None = None,
     polytope: bool = False,
+    own_scales: bool = False,
+    view: tuple[float, float] | None = None,
 ) -> Figure:
     """The mechanisms side by side with their manipulability ellipses, on shared scales.
 
@@ -451,6 +470,11 @@ def plot_mechanisms(
         projection as the ellipses: the velocity polytope with the ``kinematic`` ellipse, the force
         polytope with the ``active_force`` one, each in its ellipse's colour and on its scale; an
         index not drawn, or a file without the limits, draws none.
+    own_scales : give each panel its own limits and its own automatic scales (a small mechanism
+        beside a large one is then not a dot); each panel's info then names its scales, and the
+        legend none.
+    view : the elevation and azimuth (degrees) of the 3D panels' camera (matplotlib's
+        ``view_init``); default matplotlib's (30, -60).
 
     Returns
     -------
@@ -499,42 +523,51 @@ def plot_mechanisms(
             raise PlotError(f"{r.file}: {exc}") from None
         geoms.append({n: ellipse_geometry(r[n], P) for n in names})
         shapes.append(_polytopes(r, names, P) if polytope else {})
-    extent = max(sc.extent() for sc in scenes)
     reach = [{nm: sh.reach for nm, sh in shape.items() if sh.geometry is not None} for shape in shapes]
-    scales = _resolve_scales(scale, names, geoms, extent, reach)
+    if own_scales:  # each panel by itself
+        panel_scales = [
+            _resolve_scales(scale, names, [g], sc.extent(), [far]) for sc, g, far in zip(scenes, geoms, reach, strict=True)
+        ]
+    else:
+        shared = _resolve_scales(scale, names, geoms, max(sc.extent() for sc in scenes), reach)
+        panel_scales = [shared] * len(scenes)
+    scales = panel_scales[0]
 
-    # Shared limits, per dimension: every mechanism, every scaled ellipse's bounding box and
-    # every scaled polytope's vertices.
-    limits: dict[int, tuple[np.ndarray, np.ndarray]] = {}
-    for sc, g, shape in zip(scenes, geoms, shapes, strict=True):
+    # Limits, per dimension shared by the panels (or each panel's own): every mechanism, every
+    # scaled ellipse's bounding box and every scaled polytope's vertices.
+    limits: dict[int | tuple[int, int], tuple[np.ndarray, np.ndarray]] = {}
+    for i, (sc, g, shape) in enumerate(zip(scenes, geoms, shapes, strict=True)):
+        sca = panel_scales[i]
         pts = [sc.points()]
         for nm, eg in g.items():
-            semi = scales[nm] * np.sqrt(np.maximum(np.diag(eg.shape), 0.0))  # half the bounding box
+            semi = sca[nm] * np.sqrt(np.maximum(np.diag(eg.shape), 0.0))  # half the bounding box
             if semi.size == sc.dim:
                 pts += [(sc.p + semi)[None], (sc.p - semi)[None]]
         for nm, sh in shape.items():
             if sh.geometry is not None:
-                pts.append(sc.p + scales[nm] * sh.geometry.vertices)
+                pts.append(sc.p + sca[nm] * sh.geometry.vertices)
         pts_all = np.vstack(pts)
         lo, hi = pts_all.min(axis=0), pts_all.max(axis=0)
         if sc.dim == 2:  # the ground symbols hang below the bases
             lo = np.minimum(lo, np.min(sc.bases, axis=0) - [0.0, 0.07 * sc.extent()])
-        if sc.dim in limits:
-            lo, hi = np.minimum(lo, limits[sc.dim][0]), np.maximum(hi, limits[sc.dim][1])
-        limits[sc.dim] = (lo, hi)
-    for dim, (lo, hi) in limits.items():
+        key: int | tuple[int, int] = (sc.dim, i) if own_scales else sc.dim
+        if key in limits:
+            lo, hi = np.minimum(lo, limits[key][0]), np.maximum(hi, limits[key][1])
+        limits[key] = (lo, hi)
+    for key, (lo, hi) in limits.items():
         centre, half = 0.5 * (lo + hi), 0.5 * float((hi - lo).max())
         half = 1.1 * half if half > 0 else 1.0
-        limits[dim] = (centre - half, centre + half)
+        limits[key] = (centre - half, centre + half)
 
     unit = {"translation": "", "rotation": " (rotational part)"}[part]
     drawn = {nm for shape in shapes for nm, sh in shape.items() if sh.geometry is not None and sh.geometry.dimension >= 0}
     handles: list[Any] = []
     for nm in names:
+        times = "" if own_scales else f" ×{scales[nm]:g}"  # each panel's own: in its info
         handles.append(Line2D([], [], **{k: v for k, v in STYLE[nm].items() if k != "zorder"},
-                              label=f"{nm}{unit} ×{scales[nm]:g}"))
+                              label=f"{nm}{unit}{times}"))
         if nm in drawn:  # its polytope, on the same scale, beside it
-            handles.append(Patch(**_polytope_style(nm), label=f"{POLYTOPE_OF[nm]} polytope{unit} ×{scales[nm]:g}"))
+            handles.append(Patch(**_polytope_style(nm), label=f"{POLYTOPE_OF[nm]} polytope{unit}{times}"))
     kinds = set()  # (revolute, frozenset of actuated) of the joints drawn at one point
     for sc in scenes:
         for group in _joint_groups(sc):
@@ -581,8 +614,11 @@ def plot_mechanisms(
         band = legend.get_window_extent(renderer).height / fig.dpi  # inches
         left, right = min(0.6 / W, 0.3), 1 - min(0.2 / W, 0.1)
         panel = (right - left) * W / (n + 0.25 * (n - 1))  # inches, as subplots_adjust(wspace=0.25) spaces them
-        texts = [_info_text(sc, g, shape, names, part, INFO_FONT, 72.0 * (panel + 0.2), renderer) if info else ""
-                 for sc, g, shape in zip(scenes, geoms, shapes, strict=True)]
+        texts = [
+            _info_text(sc, g, shape, names, part, INFO_FONT, 72.0 * (panel + 0.2), renderer,
+                       sca if own_scales else None) if info else ""
+            for sc, g, shape, sca in zip(scenes, geoms, shapes, panel_scales, strict=True)
+        ]
         info_h = max((_text_height(fig, t, INFO_FONT, renderer) for t in texts if t), default=0.0)  # points
         above = (TITLE_FONT * 1.4 + (info_h + 2 * INFO_GAP if info_h else 0.0) + 8.0) / 72.0  # inches
         fig.subplots_adjust(
@@ -590,16 +626,19 @@ def plot_mechanisms(
             bottom=min((band + 0.55) / H, 0.6), wspace=0.25,
         )
         for i, (sc, g, shape) in enumerate(zip(scenes, geoms, shapes, strict=True)):
-            lo, hi = limits[sc.dim]
+            lo, hi = limits[(sc.dim, i) if own_scales else sc.dim]
+            sca = panel_scales[i]
             if sc.dim == 2:
                 ax = fig.add_subplot(1, n, i + 1)
-                _draw_planar(ax, sc, g, scales, lo, hi, labels, semi_axes)
+                _draw_planar(ax, sc, g, sca, lo, hi, labels, semi_axes)
             else:
                 ax = fig.add_subplot(1, n, i + 1, projection="3d")
-                _draw_spatial(ax, sc, g, scales, lo, hi, labels, semi_axes)
+                if view is not None:
+                    ax.view_init(elev=view[0], azim=view[1])
+                _draw_spatial(ax, sc, g, sca, lo, hi, labels, semi_axes)
             for nm, sh in shape.items():
                 if sh.geometry is not None:
-                    _draw_polytope(ax, sc, POLYTOPE_OF[nm], nm, sh.geometry, scales[nm], lo, hi)
+                    _draw_polytope(ax, sc, POLYTOPE_OF[nm], nm, sh.geometry, sca[nm], lo, hi)
             for axis, name in zip(("x", "y", "z")[: sc.dim], ("x", "y", "z"), strict=False):
                 getattr(ax, f"set_{axis}label")(length_label(name, sc.result.mechanism.length_unit))
             gap = info_h + 2 * INFO_GAP if info_h else 6.0
@@ -633,9 +672,13 @@ def length_label(axis: str, unit: str | None) -> str:
     return f"{axis} [{unit}]" if unit else f"{axis} (file's unit)"
 
 
-def _info_text(sc: _Scene, g, shape, names: Sequence[str], part: str, font: float, width: float, renderer) -> str:
+def _info_text(
+    sc: _Scene, g, shape, names: Sequence[str], part: str, font: float, width: float, renderer,
+    scales: Mapping[str, float] | None = None,
+) -> str:
     """The eigenvalues of the drawn indices, one index a line, then a line for each polytope
-    (:func:`_polytope_line`), wrapped after a comma into lines at most ``width`` points wide."""
+    (:func:`_polytope_line`), and, with the panel's own ``scales``, a line of them; wrapped
+    after a comma into lines at most ``width`` points wide."""
     lines = []
     entries = []
     for nm in names:
@@ -645,6 +688,8 @@ def _info_text(sc: _Scene, g, shape, names: Sequence[str], part: str, font: floa
         )
         entries.append(f"{nm}: λ = {_eigen_line(sc.result[nm])}{note}")
     entries += [_polytope_line(POLYTOPE_OF[nm], shape[nm]) for nm in names if nm in shape]
+    if scales is not None and names:
+        entries.append("scales: " + ", ".join(f"{nm} ×{scales[nm]:g}" for nm in names))
     for entry in entries:
         words = entry.split(", ")
         line = words[0]
@@ -1019,6 +1064,20 @@ def parse_scales(values: list[str] | None) -> dict[str, float] | None:
     return {name: per.get(name, common) for name in INDEX_NAMES}
 
 
+def parse_view(text: str | None) -> tuple[float, float] | None:
+    """The camera of the 3D panels, ``ELEV,AZIM`` in degrees (elevation in [-90, 90]); ``None``
+    stays ``None``. Raises :class:`ValueError` with a message otherwise."""
+    if text is None:
+        return None
+    try:
+        elev, azim = (float(v) for v in text.split(","))
+    except ValueError:
+        raise ValueError(f"expected ELEVATION,AZIMUTH in degrees, such as 30,-60, got {text!r}") from None
+    if not (math.isfinite(elev) and math.isfinite(azim) and -90 <= elev <= 90):
+        raise ValueError(f"the elevation must be between -90 and 90 degrees and the azimuth a number, got {text!r}")
+    return elev, azim
+
+
 __all__ = [
     "DEFAULT_ELLIPSES",
     "PARTS",
@@ -1029,6 +1088,7 @@ __all__ = [
     "nice_scale",
     "parse_ellipses",
     "parse_scales",
+    "parse_view",
     "plot_mechanisms",
     "polytope_geometry",
     "projection",

@@ -1246,8 +1246,8 @@ def test_unbounded_directions_of_a_grasp_are_dotted_lines():
     assert (min(ys), max(ys)) == pytest.approx(ax.get_ylim())  # across the panel
     assert not gids(ax, "unbounded:force")
     text = info_text(ax)
-    assert "velocity polytope: 2 vertices, 1-D volume 1.39, unbounded" in text
-    assert "force polytope: 2 vertices, 1-D volume 5.86" in text and "5.86, unbounded" not in text
+    assert "velocity polytope: 2 vertices, length 1.39, unbounded" in text
+    assert "force polytope: 2 vertices, length 5.86" in text and "5.86, unbounded" not in text
     assert "unbounded direction" in legend_texts(fig)
 
 
@@ -1258,10 +1258,11 @@ def test_the_info_box_gives_each_polytopes_vertices_and_volume():
     data = json.loads(r.to_json())
     for kind in ("velocity", "force"):
         poly = data[f"{kind}_polytope"]
-        line = f"{kind} polytope: {len(poly['vertices'])} vertices, {poly['dimension']}-D volume {poly['volume']:.3g}"
+        measure = {1: "length", 2: "area", 3: "volume"}.get(poly["dimension"], f"{poly['dimension']}-D volume")
+        line = f"{kind} polytope: {len(poly['vertices'])} vertices, {measure} {poly['volume']:.3g}"
         assert line in text
     assert text.index("kinematic: λ") < text.index("velocity polytope") < text.index("force polytope")
-    assert "force polytope: 10 vertices, 2-D volume 136, unbounded" in text
+    assert "force polytope: 10 vertices, area 136, unbounded" in text
 
 
 def test_nothing_is_drawn_without_limits_or_without_the_index():

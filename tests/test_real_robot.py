@@ -454,3 +454,71 @@ def test_units_far_from_one_still_blame_the_weights():
     r = manipcli.analyze(str(SPECS.parent / "tests" / "fuzz_corpus" / "fivebar-nanometres.yaml"))
     assert r.warnings and all("identity weights" in w for w in r.warnings if "span more than" in w)
     assert not any("close to a singularity" in w for w in r.warnings)
+
+
+# --- item 11: pictures ------------------------------------------------------------------------------
+
+
+def legend(fig) -> list[str]:
+    return [t.get_text() for t in fig.legends[0].get_texts()]
+
+
+def test_equal_force_ellipses_get_one_scale_beside_a_polytope():
+    """The Stewart platform's active and passive force ellipses are the same (no passive joint
+    moves the platform on its own); its force polytope sets the scale of active_force, and
+    passive_force takes the same one."""
+    pytest.importorskip("matplotlib")
+    from manipcli.picture import plot_mechanisms
+
+    r = manipcli.analyze(str(SPECS / "stewart_limits.yaml"))
+    assert np.allclose(r["active_force"].eigenvalues, r["passive_force"].eigenvalues)
+    fig = plot_mechanisms([r], polytope=True)
+    scale = {t.split(" ×")[0]: float(t.split(" ×")[1]) for t in legend(fig) if " ×" in t}
+    assert scale["active_force"] == scale["passive_force"] == scale["force polytope"]
+    ax = fig.axes[0]
+    curves = {nm: [c for c in ax.get_children() if (c.get_gid() or "").startswith(f"ellipse:{nm}:")] for nm in ("active_force", "passive_force")}
+    for a, b in zip(curves["active_force"], curves["passive_force"], strict=True):
+        assert np.allclose(np.array(a.get_data_3d()), np.array(b.get_data_3d()))  # drawn the same
+
+
+def test_own_scales_give_each_panel_its_limits_and_scales(tmp_path):
+    pytest.importorskip("matplotlib")
+    from manipcli.picture import nice_scale, plot_mechanisms
+
+    big, small = str(SPECS / "fivebar_a.yaml"), str(SPECS / "two_finger_frictionless.yaml")
+    shared = plot_mechanisms([big, small])
+    own = plot_mechanisms([big, small], own_scales=True)
+    assert shared.axes[0].get_xlim() == shared.axes[1].get_xlim()
+    width = [np.diff(ax.get_xlim())[0] for ax in own.axes]
+    assert width[1] < 0.3 * width[0]  # the small grasp fills its panel
+    assert all(" ×" not in t for t in legend(own))  # no one scale for the figure
+    info = [c.get_text() for c in own.axes[1].texts if c.get_gid() == "eigenvalues"][0]
+    r = manipcli.analyze(small)
+    from manipcli.picture import AUTO_FRACTION, _scene, ellipse_geometry, projection
+
+    biggest = max(float(ellipse_geometry(r[n], projection(3)).semi_axes.max()) for n in ("active_force", "passive_force"))
+    s = nice_scale(AUTO_FRACTION * _scene(r).extent() / biggest)
+    assert f"active_force ×{s:g}, passive_force ×{s:g}" in info.replace("\n    ", " ")
+    out = runner.invoke(app, ["plot", big, small, "--own-scales", "-o", str(tmp_path / "o.png")])
+    assert out.exit_code == 0, out.output
+
+
+def test_the_view_of_a_3d_panel_can_be_set(tmp_path):
+    pytest.importorskip("matplotlib")
+    from manipcli.picture import plot_mechanisms
+
+    ax = plot_mechanisms([str(SPECS / "stewart.yaml")], view=(60, 20)).axes[0]
+    assert (ax.elev, ax.azim) == (60, 20)
+    out = runner.invoke(app, ["plot", str(SPECS / "stewart.yaml"), "--view", "10,-100", "-o", str(tmp_path / "v.png")])
+    assert out.exit_code == 0, out.output
+    out = runner.invoke(app, ["plot", str(SPECS / "stewart.yaml"), "--view", "high", "-o", str(tmp_path / "w.png")])
+    assert out.exit_code == 2 and "--view" in out.stderr and not (tmp_path / "w.png").exists()
+
+
+def test_a_flat_polytope_s_measure_is_an_area():
+    pytest.importorskip("matplotlib")
+    from manipcli.picture import plot_mechanisms
+
+    ax = plot_mechanisms([str(SPECS / "fivebar_a_limits.yaml")], polytope=True).axes[0]
+    (info,) = [c.get_text() for c in ax.texts if c.get_gid() == "eigenvalues"]
+    assert "velocity polytope: 4 vertices, area 11.3" in info and "2-D volume" not in info
