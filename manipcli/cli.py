@@ -390,7 +390,7 @@ def sweep(
         str, typer.Option("--plot-value", metavar="COLUMN", help="Column to map with --plot.")
     ] = "kinematic.isotropy",
     plot_log: Annotated[
-        bool, typer.Option("--plot-log", "--log", help="Logarithmic colour scale of the --plot map.")
+        bool, typer.Option("--log", help="Logarithmic colour scale of the --plot map.")
     ] = False,
 ) -> None:
     """Analyse a grid of configurations: closes the chains at every point, then analyses it."""

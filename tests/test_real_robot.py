@@ -371,7 +371,7 @@ def test_sweep_plot_takes_a_logarithmic_scale(tmp_path):
 
     sweepmap.plot_sweep = spy
     try:
-        for flag in ("--plot-log", "--log"):
+        for flag in ("--log",):
             out = runner.invoke(app, ["sweep", str(SPECS / "fivebar_a.yaml"), "--vary", "j1=0.3:0.9:4", "--vary", "j5=2.1:2.7:3",
                                       "-o", str(tmp_path / "s.csv"), "--plot", str(tmp_path / "m.png"), "--plot-value", "kinematic.min", flag])
             assert out.exit_code == 0, out.output
