@@ -632,15 +632,27 @@ def check(
     return Check(result.file, os.fspath(golden), diffs)
 
 
+def example_files(specs: Path) -> list[Path]:
+    """The example mechanism files of ``specs``: ``specs/*.yaml``, then those of its folders
+    (``specs/urdf/*.yaml``, which need the extra ``urdf``), each name once."""
+    files = sorted(specs.glob("*.yaml")) + sorted(specs.glob("*/*.yaml"))
+    stems = [f.stem for f in files]
+    twice = sorted({s for s in stems if stems.count(s) > 1})
+    if twice:
+        raise ValueError(f"example names must be unique (their stored results are named by them): {', '.join(twice)}")
+    return files
+
+
 def regenerate(specs: Path, golden: Path) -> list[Path]:
-    """Analyse every ``specs/*.yaml`` and write ``golden/<stem>.json``; returns the files written."""
+    """Analyse every example of ``specs`` (:func:`example_files`) and write
+    ``golden/<stem>.json``; returns the files written."""
     from .api import analyze
     from .output import write_output
     from .result import dumps
 
     golden.mkdir(parents=True, exist_ok=True)
     written = []
-    for spec in sorted(specs.glob("*.yaml")):
+    for spec in example_files(specs):
         result = analyze(spec)
         target = golden / f"{spec.stem}.json"
         write_output(dumps(result.to_dict()) + "\n", target)

@@ -61,6 +61,8 @@ HERE = Path(__file__).resolve().parent
 if str(HERE) not in sys.path:  # run as a script: make `mechanisms` importable
     sys.path.insert(0, str(HERE))
 
+from manipcli.golden import example_files  # noqa: E402
+
 import mechanisms as M  # noqa: E402
 
 SPECS = HERE.parent / "specs"
@@ -110,7 +112,7 @@ def _seed_mechanisms(all_specs: bool) -> dict[str, Any]:
     campaign of the test suite draws the same cases whatever else ``specs/`` holds), and with
     ``all_specs`` every example in ``specs/`` as well."""
     seeds: dict[str, Any] = {}
-    for path in sorted(SPECS.glob("*.yaml") if all_specs else (SPECS / f"fivebar_{c}.yaml" for c in "abc")):
+    for path in (example_files(SPECS) if all_specs else (SPECS / f"fivebar_{c}.yaml" for c in "abc")):
         seeds[path.stem] = yaml.safe_load(path.read_text(encoding="utf-8"))
     seeds["stewart"] = M.stewart()
     seeds["pusher"] = M.pusher()

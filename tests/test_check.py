@@ -26,7 +26,7 @@ from manipcli.golden import Difference, compare, read_stored
 from manipcli.result import dumps
 from manipcli.source import parse
 
-from conftest import GOLDEN, ROOT, SPECS
+from conftest import GOLDEN, ROOT, SPECS, spec_file
 
 SPEC = "specs/fivebar_a.yaml"
 GOLDEN_TEXT = (GOLDEN / "fivebar_a.json").read_text(encoding="utf-8")
@@ -399,7 +399,7 @@ def test_a_hostile_golden_file_in_a_real_process(tmp_path, content, message):
 
 @pytest.mark.parametrize("path", sorted(GOLDEN.glob("*.json")), ids=lambda p: p.stem)
 def test_every_golden_file_passes_check_unchanged(path):
-    out = check(path, spec=f"specs/{path.stem}.yaml")
+    out = check(path, spec=spec_file(path.stem).relative_to(ROOT).as_posix())
     assert out.exit_code == 0, out.output
     assert "matches" in out.stdout
 
@@ -421,7 +421,7 @@ def regenerated(tmp_path_factory) -> Path:
 def test_every_result_written_today_passes_check(regenerated, stem):
     """The same as above, independent of whether golden/ has been regenerated after a change of
     the analysis: what the tool writes, its check accepts."""
-    out = check(regenerated / f"{stem}.json", spec=f"specs/{stem}.yaml")
+    out = check(regenerated / f"{stem}.json", spec=spec_file(stem).relative_to(ROOT).as_posix())
     assert out.exit_code == 0, out.output
 
 

@@ -19,7 +19,7 @@ import manipcli.analysis
 from manipcli.cli import app
 from manipcli.golden import compare
 
-from conftest import GOLDEN, ROOT, SPECS
+from conftest import GOLDEN, ROOT, SPECS, spec_file
 
 FIVEBAR_A = str(SPECS / "fivebar_a.yaml")
 INTERFACE_KEYS = {
@@ -226,7 +226,7 @@ def test_schema_describes_every_field(runner):
 
 @pytest.mark.parametrize("golden", sorted(GOLDEN.glob("*.json")), ids=lambda p: p.stem)
 def test_check_passes_on_every_golden_file(runner, golden):
-    spec = SPECS / f"{golden.stem}.yaml"
+    spec = spec_file(golden.stem)
     out = runner.invoke(app, ["check", str(spec), "--golden", str(golden)])
     assert out.exit_code == 0, out.output
 

@@ -31,10 +31,9 @@ from manipcli.golden import compare
 
 import mechanisms as M
 import test_bruteforce as BF
-from conftest import ROOT, SPECS
+from conftest import ROOT, SPEC_FILES, SPECS, spec_file
 from test_invariance import assert_same_analysis  # same dimensions, eigenvalues to 1e-9
 
-SPEC_FILES = sorted(SPECS.glob("*.yaml"))
 EXAMPLES_MD = ROOT / "docs" / "examples.md"
 HYPERSTATIC = {"hyperstatic_parallelogram", "cam_flat_follower"}
 RTOL = 1e-9
@@ -42,11 +41,11 @@ RTOL = 1e-9
 
 def spec(stem: str) -> M.Mech:
     """The file as plain data, limbs read from URDF files as their joints (``mechanisms.read_spec``)."""
-    return M.read_spec(SPECS / f"{stem}.yaml")
+    return M.read_spec(spec_file(stem))
 
 
 def analyze(source):
-    return manipcli.analyze(SPECS / f"{source}.yaml" if isinstance(source, str) else source)
+    return manipcli.analyze(spec_file(source) if isinstance(source, str) else source)
 
 
 def contact_point(mech: M.Mech, name: str) -> np.ndarray:
@@ -175,7 +174,7 @@ def test_every_example_opens_with_a_comment_block_and_is_in_the_docs(path):
         head.append(line)
     assert len(head) >= 6, "a comment block saying what is modelled and what the numbers mean"
     assert lines[len(head) :][0].startswith("name:")
-    assert f"](../specs/{path.name})" in EXAMPLES_MD.read_text(encoding="utf-8")
+    assert f"](../{path.relative_to(SPECS.parent).as_posix()})" in EXAMPLES_MD.read_text(encoding="utf-8")
 
 
 def test_the_examples_cover_every_contact_type_and_joint_model():

@@ -10,9 +10,7 @@ import pytest
 import manipcli
 from manipcli.golden import DEFAULT_ATOL, DEFAULT_RTOL, compare, is_result
 
-from conftest import GOLDEN, SPECS
-
-SPEC_FILES = sorted(SPECS.glob("*.yaml"))
+from conftest import GOLDEN, SPEC_FILES, SPECS
 
 
 def test_every_spec_has_a_golden_file_and_back():

@@ -19,7 +19,7 @@ from manipcli.loader import format_warning, load_data, load_text
 from manipcli.source import decode, parse
 
 import mechanisms as M
-from conftest import SPECS
+from conftest import SPEC_FILES, SPECS
 
 FIVEBAR = (SPECS / "fivebar_a.yaml").read_text(encoding="utf-8")
 
@@ -177,7 +177,7 @@ def test_a_byte_order_mark_is_dropped():
 
 
 def test_the_shipped_examples_all_load():
-    for path in sorted(SPECS.glob("*.yaml")):
+    for path in SPEC_FILES:
         assert manipcli.load(path).mechanism.name
 
 
@@ -665,7 +665,7 @@ def test_a_rejected_value_hides_only_the_checks_that_need_it(edits, expected):
 
 
 def _valid_seeds() -> dict[str, dict]:
-    seeds = {path.stem: M.spec_data(path) for path in sorted(SPECS.glob("*.yaml"))}
+    seeds = {path.stem: M.spec_data(path) for path in SPEC_FILES}
     seeds["stewart"] = M.stewart()
     seeds["two_fingers"] = M.two_finger_point_grasp(passive_tip=True)
     seeds["pusher"] = M.pusher()

@@ -25,7 +25,7 @@ from typer.testing import CliRunner
 import manipcli
 from manipcli.cli import app
 
-from conftest import ROOT, SPECS
+from conftest import ROOT, SPEC_FILES, SPECS
 from mechanisms import stewart, two_finger_point_grasp
 
 pytest.importorskip("matplotlib")
@@ -236,7 +236,7 @@ def test_the_readme_picture_is_the_tools_output():
 
 # --- what the picture shows, read from its artists ------------------------------------------
 
-ALL_SPECS = sorted(SPECS.glob("*.yaml"))
+ALL_SPECS = SPEC_FILES
 
 
 def drawn(fig):

@@ -20,7 +20,7 @@ from conftest import SPECS
 
 runner = CliRunner()
 FIVEBAR = (SPECS / "fivebar_a.yaml").read_text(encoding="utf-8")
-TWO_ARMS = (SPECS / "dual_panda_box.yaml").read_text(encoding="utf-8")
+TWO_ARMS = (SPECS / "urdf" / "dual_panda_box.yaml").read_text(encoding="utf-8")
 
 
 def edit(text: str, old: str, new: str, count: int = 1) -> str:
@@ -32,8 +32,7 @@ def edit(text: str, old: str, new: str, count: int = 1) -> str:
 def panda(tmp_path, monkeypatch):
     """A working directory with the Panda's URDF where the two-arm example finds it."""
     pytest.importorskip("yourdfpy", reason="reading URDF files needs yourdfpy (the extra urdf)")
-    (tmp_path / "urdf").mkdir()
-    shutil.copy(SPECS / "urdf" / "panda_arm.urdf", tmp_path / "urdf" / "panda_arm.urdf")
+    shutil.copy(SPECS / "urdf" / "panda_arm.urdf", tmp_path / "panda_arm.urdf")
     monkeypatch.chdir(tmp_path)
     return tmp_path
 

@@ -46,9 +46,8 @@ from manipcli.render import (
 )
 from manipcli.result import matrices_dict
 
-from conftest import ROOT, SPECS
+from conftest import ROOT, SPEC_FILES, SPECS
 
-SPEC_FILES = sorted(SPECS.glob("*.yaml"))
 MATRIX_KEYS = ("J_tilde", "G_tilde", "H", "J_a", "J_p", "G")
 DIMENSION_ROWS = MOBILITY_ROWS + STATICS_ROWS
 DIMENSION_HEADERS = ["subspace", "dim", "paper", "meaning"]

@@ -41,10 +41,9 @@ from manipcli.result import MATRIX_KEYS, dumps, matrices_dict, output_encoding, 
 
 import fuzz_campaign as FZ
 import mechanisms
-from conftest import GOLDEN, ROOT, SPECS
+from conftest import GOLDEN, ROOT, SPEC_FILES, SPECS
 from test_render import ASCII_BOX, Renamed, matrix_data, paragraphs, read_tables, result
 
-SPEC_FILES = sorted(SPECS.glob("*.yaml"))
 FIVEBAR = SPECS / "fivebar_a.yaml"
 STEWART = SPECS / "stewart.yaml"
 KINEMATIC = ("kinematic", "kinematic_active", "kinematic_passive")

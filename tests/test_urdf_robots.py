@@ -149,7 +149,7 @@ def test_the_kinematic_eigenvalues_of_one_arm_multiply_to_yoshikawas_measure():
 
 
 def test_a_limb_printed_by_import_urdf_gives_the_same_results(tmp_path):
-    text = (SPECS / "dual_panda_box.yaml").read_text(encoding="utf-8")
+    text = (SPECS / "urdf" / "dual_panda_box.yaml").read_text(encoding="utf-8")
     mech = yaml.safe_load(text)
     for limb in mech["limbs"]:
         out = subprocess.run(
@@ -165,13 +165,13 @@ def test_a_limb_printed_by_import_urdf_gives_the_same_results(tmp_path):
         limb.clear()
         limb.update({**printed, "base": yaml.safe_load(text)["limbs"][mech["limbs"].index(limb)]["base"]})
     by_hand = manipcli.analyze(mech)
-    assert_same_analysis(manipcli.analyze(SPECS / "dual_panda_box.yaml"), by_hand)
+    assert_same_analysis(manipcli.analyze(SPECS / "urdf" / "dual_panda_box.yaml"), by_hand)
 
 
 def test_two_urdf_arms_are_invariant_under_a_rigid_motion_of_the_world():
-    mech = yaml.safe_load((SPECS / "dual_panda_box.yaml").read_text(encoding="utf-8"))
+    mech = yaml.safe_load((SPECS / "urdf" / "dual_panda_box.yaml").read_text(encoding="utf-8"))
     for limb in mech["limbs"]:
-        limb["urdf"]["file"] = str(SPECS / limb["urdf"]["file"])
+        limb["urdf"]["file"] = str(SPECS / "urdf" / limb["urdf"]["file"])
     rng = np.random.default_rng(3)
     before = manipcli.analyze(mech)
     for _ in range(3):
@@ -185,10 +185,10 @@ def test_the_gripper_by_hand_and_against_pinocchio():
     column of panda_finger_joint1. By hand (the spec's comment): J is (6, 1) with the left pad's
     rows the hand's +y and the right pad's its -y; the box may spin about the line through the
     pads (dof 1 = indeterminacy 1) and the squeeze is the one internal force."""
-    r = manipcli.analyze(SPECS / "panda_gripper_mimic.yaml")
+    r = manipcli.analyze(SPECS / "urdf" / "panda_gripper_mimic.yaml")
     assert (r.mobility["dof"], r.mobility["indeterminacy"], r.mobility["coordinated"]) == (1, 1, 0)
     assert (r.statics["internal_forces"], r.statics["structural"], r.statics["hyperstatic"]) == (1, 5, 0)
-    asm = manipcli.matrices(SPECS / "panda_gripper_mimic.yaml")
+    asm = manipcli.matrices(SPECS / "urdf" / "panda_gripper_mimic.yaml")
     # rows: the three force rows of each pad, in contact order (the hand frame is the world's)
     assert_allclose(asm.J[:, 0], [0, 1, 0, 0, -1, 0], atol=1e-12)
     point = np.array([0.0, 0.0, 0.045])

@@ -1,6 +1,6 @@
 # Two Panda arms holding a box, their limbs read from a URDF file.
 #
-# Each arm is the chain panda_link0 -> panda_hand of urdf/panda_arm.urdf (seven revolute joints,
+# Each arm is the chain panda_link0 -> panda_hand of panda_arm.urdf (seven revolute joints,
 # then the fixed flange and hand joints), placed by `base` facing the other across the y axis,
 # both at q = (0, -0.3, 0, -2.2, 0, 1.9, 0.785) rad: the hands point down, 0.273 m apart. Each hand
 # holds the box rigidly (a 3D `complete` contact) between its fingertips, 0.1034 m along the hand's
@@ -20,11 +20,11 @@ object:
 limbs:
   - name: left
     base: {position: [0, 0.6, 0], rpy: [0, 0, -1.5707963267948966]}
-    urdf: {file: urdf/panda_arm.urdf, base_link: panda_link0, tip_link: panda_hand, prefix: l_}
+    urdf: {file: panda_arm.urdf, base_link: panda_link0, tip_link: panda_hand, prefix: l_}
     q: {panda_joint2: -0.3, panda_joint4: -2.2, panda_joint6: 1.9, panda_joint7: 0.785}
   - name: right
     base: {position: [0, -0.6, 0], rpy: [0, 0, 1.5707963267948966]}
-    urdf: {file: urdf/panda_arm.urdf, base_link: panda_link0, tip_link: panda_hand, prefix: r_}
+    urdf: {file: panda_arm.urdf, base_link: panda_link0, tip_link: panda_hand, prefix: r_}
     q: {panda_joint2: -0.3, panda_joint4: -2.2, panda_joint6: 1.9, panda_joint7: 0.785}
 contacts:
   - {name: left_grip, limb: left, link: panda_hand, type: complete, position: [0, 0, 0.1034]}

@@ -1,6 +1,6 @@
 # The Panda's parallel gripper holding a box: two fingers read from a URDF file, one a mimic joint.
 #
-# The hand of urdf/panda_arm.urdf, fixed in the world (its frame is the world's), gives two
+# The hand of panda_arm.urdf, fixed in the world (its frame is the world's), gives two
 # limbs: panda_hand -> panda_leftfinger (panda_finger_joint1, prismatic along +y, actuated) and
 # panda_hand -> panda_rightfinger (panda_finger_joint2, along -y), which the URDF makes follow the
 # first (`<mimic joint="panda_finger_joint1">`): one actuator closes both fingers. Each finger,
@@ -19,10 +19,10 @@ object:
   position: [0, 0, 0.1034]
 limbs:
   - name: left
-    urdf: {file: urdf/panda_arm.urdf, base_link: panda_hand, tip_link: panda_leftfinger}
+    urdf: {file: panda_arm.urdf, base_link: panda_hand, tip_link: panda_leftfinger}
     q: {panda_finger_joint1: 0.02}
   - name: right
-    urdf: {file: urdf/panda_arm.urdf, base_link: panda_hand, tip_link: panda_rightfinger}
+    urdf: {file: panda_arm.urdf, base_link: panda_hand, tip_link: panda_rightfinger}
 contacts:
   - {name: left_pad, limb: left, link: panda_leftfinger, type: hard_finger, position: [0, 0, 0.045], normal: [0, -1, 0]}
   - {name: right_pad, limb: right, link: panda_rightfinger, type: hard_finger, position: [0, 0, 0.045], normal: [0, 1, 0]}
