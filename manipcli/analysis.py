@@ -646,8 +646,8 @@ def _analyze_group(
             done[key] = (name, said)
         for i, texts in said.items():
             pencil_said[i].extend((name, name + text[len(first) :]) for text in texts)
-    for i, texts in pencil_said.items():
-        warnings[i].extend(_one_cause(near[i], texts, margin_said.get(i, {}), warnings[i]))
+    for i, pairs in pencil_said.items():
+        warnings[i].extend(_one_cause(near[i], pairs, margin_said.get(i, {}), warnings[i]))
     mobility = {key_: np.full(k, val) for key_, val in base_mobility.items()}
     mobility["all_coordinated"] = coord - x21 - x23 + overlap + np.zeros(k, dtype=int)
     mobility["actuated_object_coordinated"] = np.full(k, x23)

@@ -118,24 +118,25 @@ def load_source(src: Source) -> Loaded:
 def _in_urdf_limbs(written: Mechanism, read: Mechanism, problems: list[Problem]) -> list[Problem]:
     """The problems of joints that a limb read from a URDF file holds (``read``), located at its
     ``urdf`` key in the file (``written``) and naming the joint: the file does not list them."""
-    out = []
+    out: list[Problem] = []
     duplicates: dict[int, list[int]] = {}  # limb -> where in `out` its duplicate names are, and how many
     for p in problems:
         if len(p.path) >= 4 and p.path[0] == "limbs" and p.path[2] == "joints" and isinstance(p.path[1], int):
             source = written.limbs[p.path[1]].urdf
             joints = read.limbs[p.path[1]].joints
-            if source is not None and isinstance(p.path[3], int) and p.path[3] < len(joints):
+            k = p.path[3]
+            if source is not None and isinstance(k, int) and k < len(joints):
                 if "duplicate joint name" in p.message and p.path[4:] == ("name",):
                     if p.path[1] in duplicates:  # one line per limb: a prefix names all its joints
                         duplicates[p.path[1]][1] += 1
                         continue
                     duplicates[p.path[1]] = [len(out), 0]
                 detail = "".join(f".{k}" for k in p.path[4:])
-                q_key = _in_q(written.limbs[p.path[1]], joints[p.path[3]].name, p.path[4:])
+                q_key = _in_q(written.limbs[p.path[1]], joints[k].name, p.path[4:])
                 if q_key is not None:  # a value the file gives in `q`: located there, in the file's words
                     p = Problem(("limbs", p.path[1], "q", q_key), p.message)
                 else:
-                    p = Problem(("limbs", p.path[1], "urdf"), f"joint {joints[p.path[3]].name!r}{detail} of {source.file}: {p.message}")
+                    p = Problem(("limbs", p.path[1], "urdf"), f"joint {joints[k].name!r}{detail} of {source.file}: {p.message}")
         out.append(p)
     for at, more in duplicates.values():
         also = f"; {more} more of its joint names are used already too" if more else ""

@@ -421,9 +421,9 @@ def plot_sweep(
             px, py = sw.column("object.x"), sw.column("object.y")
             placed = np.isfinite(px) & np.isfinite(py)
             filled = _workspace_fill(ax, sw, px, py, z, good & placed, cmap, norm)
-            size = _marker_size(int((good & placed).sum())) * (0.15 if filled else 1.0)  # points on the fill
+            dot = _marker_size(int((good & placed).sum())) * (0.15 if filled else 1.0)  # points on the fill
             art = ax.scatter(px[good & placed], py[good & placed], c=z[good & placed], cmap=cmap, norm=norm,
-                             s=size, marker="s", linewidths=0)
+                             s=dot, marker="s", linewidths=0)
             art.set_gid("value")
             novalue = ok & ~good & placed & ~np.logical_or.reduce(list(special.values()))
             if novalue.any():
@@ -624,8 +624,8 @@ def workspace_cells(sw: _Sweep, usable: np.ndarray) -> np.ndarray:
     at[np.searchsorted(xs, xv), np.searchsorted(ys, yv)] = np.arange(len(xv))
     a, b, c, d = at[:-1, :-1].ravel(), at[1:, :-1].ravel(), at[1:, 1:].ravel(), at[:-1, 1:].ravel()
     corners = np.stack([a, b, c, d], axis=1)
-    whole = (corners >= 0).all(axis=1)
-    whole[whole] = usable[corners[whole]].all(axis=1)
+    whole = np.asarray((corners >= 0).all(axis=1))
+    whole[whole] = np.asarray(usable)[corners[whole]].all(axis=1)
     cells = corners[whole]
     return np.concatenate([cells[:, [0, 1, 2]], cells[:, [0, 2, 3]]]) if len(cells) else np.zeros((0, 3), dtype=int)
 
