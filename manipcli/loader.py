@@ -131,7 +131,7 @@ def _in_urdf_limbs(written: Mechanism, read: Mechanism, problems: list[Problem])
                         duplicates[p.path[1]][1] += 1
                         continue
                     duplicates[p.path[1]] = [len(out), 0]
-                detail = "".join(f".{k}" for k in p.path[4:])
+                detail = "".join(f".{part}" for part in p.path[4:])
                 q_key = _in_q(written.limbs[p.path[1]], joints[k].name, p.path[4:])
                 if q_key is not None:  # a value the file gives in `q`: located there, in the file's words
                     p = Problem(("limbs", p.path[1], "q", q_key), p.message)
