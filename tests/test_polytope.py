@@ -30,6 +30,7 @@ from manipcli import polytope
 from manipcli.errors import AnalysisError
 
 import mechanisms as M
+from conftest import spec_file
 
 with warnings.catch_warnings():  # pycapacity imports numpy.matlib
     warnings.simplefilter("ignore", PendingDeprecationWarning)
@@ -430,7 +431,7 @@ def test_every_stored_polytope_is_the_optimum_of_the_definitions_lp(golden, kind
     import json
 
     stored = json.loads(golden.read_text())[f"{kind}_polytope"]
-    mech = M.read_spec(M.SPECS / f"{golden.stem}.yaml")
+    mech = M.read_spec(spec_file(golden.stem))
     lo, hi = stored_limits(mech, "velocity_limit" if kind == "velocity" else "torque_limit")
     V, U = np.array(stored["vertices"]), np.array(stored["unbounded"]).reshape(-1, len(stored["task_labels"]))
     rng = np.random.default_rng(sum(map(ord, golden.stem)))
