@@ -571,6 +571,9 @@ def sweep(
         bool,
         typer.Option("--polytopes", help="Also measure the velocity and force polytopes of the actuator limits at every point."),
     ] = False,
+    plot_log: Annotated[
+        bool, typer.Option("--log", help="Logarithmic colour scale of the --plot map.")
+    ] = False,
 ) -> None:
     """Analyse a grid of configurations: closes the chains at every point, then analyses it."""
     import contextlib
@@ -647,7 +650,8 @@ def sweep(
 
                 tee.seek(0)
                 rows = read_sweep(tee, name=str(plot))
-                save_figure(draw(rows, value=plot_value, name=sw.mech.name, units=sweep_units(sw.mech)), plot)
+                fig = draw(rows, value=plot_value, name=sw.mech.name, units=sweep_units(sw.mech), log=plot_log)
+                save_figure(fig, plot)
         for note in sw.notes:
             _echo(f"{shown}: warning: {note}", err=True)
     except ManipError as exc:
@@ -706,7 +710,7 @@ IMAGE = Annotated[
 SIZE = Annotated[
     str | None, typer.Option(metavar="W,H", help="Figure size: width and height in inches.", show_default=False)
 ]
-DPI = Annotated[float, typer.Option(metavar="DPI", help="Pixels per inch of a PNG.")]
+DPI = Annotated[float, typer.Option(metavar="DPI", help="Pixels per inch of a PNG. (default: 150)", show_default=False)]
 
 
 def _parsed(parse: Callable[[Any], Any], value: Any, flag: str) -> Any:
@@ -790,14 +794,31 @@ def plot(
     polytope: Annotated[
         bool | None, typer.Option("--polytope/--no-polytope", hidden=True, help="Deprecated: --polytopes.")
     ] = None,
+    own_scales: Annotated[
+        bool,
+        typer.Option(
+            "--own-scales/--shared-scales",
+            help="Give each panel its own limits and ellipse scales (a small mechanism beside a large one); "
+            "default: shared by all panels.",
+        ),
+    ] = False,
+    view: Annotated[
+        str | None,
+        typer.Option(
+            metavar="ELEV,AZIM",
+            help="Camera of the 3D panels, elevation and azimuth in degrees. (default: 30,-60)",
+            show_default=False,
+        ),
+    ] = None,
 ) -> None:
     """Draw planar or spatial mechanisms with their manipulability ellipses, side by side on shared scales."""
     from .figure import parse_size
-    from .picture import parse_ellipses, parse_scales
+    from .picture import parse_ellipses, parse_scales, parse_view
 
     _image(output, dpi)
     _not_an_input(output, files)
     figsize = _parsed(parse_size, size, "--size")
+    camera = _parsed(parse_view, view, "--view")
     names = _parsed(parse_ellipses, ellipse, "--ellipse")
     scales = _parsed(parse_scales, scale, "--scale")
     _check_tol(tol)
@@ -821,7 +842,7 @@ def plot(
     try:
         fig = plot_mechanisms(
             results, ellipses=names, scale=scales, part=part.value, labels=labels, semi_axes=axes, info=info,
-            size=figsize, polytope=polytopes,
+            size=figsize, polytope=polytopes, own_scales=own_scales, view=camera,
         )
         save_figure(fig, output, dpi=dpi)
     except FileError as exc:
@@ -850,12 +871,23 @@ def plot_sweep(
     ] = None,
     size: SIZE = None,
     dpi: DPI = 150.0,
+    at: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--at", metavar="JOINT=VALUE",
+            help="Draw only the points where a varied joint has this value (repeatable): a slice of a "
+            "sweep over more joints than the axes.",
+            show_default=False,
+        ),
+    ] = None,
 ) -> None:
     """Heat map of one scalar of a sweep over two varied joints or the workspace; unreachable points in grey."""
     from .figure import parse_size
+    from .sweepmap import AxisChoiceError, parse_at
 
     _image(output, dpi)
     _not_an_input(output, [str(sweep)])
+    held = _parsed(parse_at, at, "--at")
     figsize = _parsed(parse_size, size, "--size")
     if workspace and (x is not None or y is not None):
         fail_usage("--workspace", None, "places points by position; it takes no --x or --y")
@@ -880,10 +912,14 @@ def plot_sweep(
     _need_matplotlib("plot-sweep")
     try:
         name = table.name or sweep.name
-        fig = draw(table, value=value, x=x, y=y, workspace=workspace, log=log, size=figsize, title=title, name=name)
+        fig = draw(
+            table, value=value, x=x, y=y, workspace=workspace, log=log, size=figsize, title=title, name=name, at=held
+        )
         save_figure(fig, output, dpi=dpi)
     except FileError as exc:
         _fail(exc, str(sweep))
+    except AxisChoiceError as exc:  # the axes or slice chosen (or not): the user's choice, exit 2
+        fail_usage(exc.flag, exc.value, str(exc))
     except ManipError as exc:
         fail(exc)
 

@@ -634,18 +634,29 @@ def check(
     return Check(result.file, os.fspath(golden), diffs)
 
 
+def example_files(specs: Path) -> list[Path]:
+    """The example mechanism files of ``specs``: ``specs/*.yaml``, then those of its folders
+    (``specs/urdf/*.yaml``, which need the extra ``urdf``), each name once."""
+    files = sorted(specs.glob("*.yaml")) + sorted(specs.glob("*/*.yaml"))
+    stems = [f.stem for f in files]
+    twice = sorted({s for s in stems if stems.count(s) > 1})
+    if twice:
+        raise ValueError(f"example names must be unique (their stored results are named by them): {', '.join(twice)}")
+    return files
+
+
 def regenerate(specs: Path, golden: Path) -> list[Path]:
-    """Analyse every ``specs/*.yaml`` and write ``golden/<stem>.json``; returns the files written.
-    The capacity polytopes are part of the result of a file that gives an actuator limit
-    (``velocity_limit`` or ``torque_limit``, its own or its URDF's), as ``--polytopes`` would
-    give them, and not of the others."""
+    """Analyse every example of ``specs`` (:func:`example_files`) and write
+    ``golden/<stem>.json``; returns the files written. The capacity polytopes are part of the
+    result of a file that gives an actuator limit (``velocity_limit`` or ``torque_limit``, its
+    own or its URDF's), as ``--polytopes`` would give them, and not of the others."""
     from .api import analyze, load
     from .output import write_output
     from .result import dumps, has_limits
 
     golden.mkdir(parents=True, exist_ok=True)
     written = []
-    for spec in sorted(specs.glob("*.yaml")):
+    for spec in example_files(specs):
         loaded = load(spec)
         result = analyze(loaded, polytopes=has_limits(loaded.mechanism))
         target = golden / f"{spec.stem}.json"

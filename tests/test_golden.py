@@ -11,9 +11,7 @@ import manipcli
 from manipcli.golden import DEFAULT_ATOL, DEFAULT_RTOL, compare, is_result
 from manipcli.result import POLYTOPES, has_limits
 
-from conftest import GOLDEN, SPECS
-
-SPEC_FILES = sorted(SPECS.glob("*.yaml"))
+from conftest import GOLDEN, SPEC_FILES, SPECS
 
 
 def test_every_spec_has_a_golden_file_and_back():

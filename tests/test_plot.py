@@ -25,7 +25,7 @@ from typer.testing import CliRunner
 import manipcli
 from manipcli.cli import app
 
-from conftest import ROOT, SPECS
+from conftest import ROOT, SPEC_FILES, SPECS
 from mechanisms import stewart, two_finger_point_grasp
 
 pytest.importorskip("matplotlib")
@@ -236,7 +236,7 @@ def test_the_readme_picture_is_the_tools_output():
 
 # --- what the picture shows, read from its artists ------------------------------------------
 
-ALL_SPECS = sorted(SPECS.glob("*.yaml"))
+ALL_SPECS = SPEC_FILES
 
 
 def drawn(fig):
@@ -546,9 +546,11 @@ def test_sweep_errors_are_messages(tmp_path, runner, sweep_csv, args, message):
 def test_a_sweep_of_three_joints_needs_axes(tmp_path, runner):
     path = write_sweep(tmp_path / "three.csv", sweep_rows(joints=("j1", "j5", "j4"), layers=2))
     out = runner.invoke(app, ["plot-sweep", str(path), "-o", str(tmp_path / "x.png")])
-    assert out.exit_code == 1 and "varies 3 joint(s) (j1, j5, j4)" in out.stderr, out.output
+    # the axes are the user's choice: a usage error (2), which says how to slice
+    assert out.exit_code == 2 and "varies 3 joint(s) (j1, j5, j4)" in out.stderr, out.output
+    assert "--at JOINT=VALUE" in out.stderr
     out = runner.invoke(app, ["plot-sweep", str(path), "-o", str(tmp_path / "x.png"), "--x", "j1", "--y", "j5"])
-    assert out.exit_code == 1 and "several points share the same (j1, j5): the sweep also varies j4" in out.stderr
+    assert out.exit_code == 2 and "several points share the same (j1, j5): the sweep also varies j4" in out.stderr
     out = runner.invoke(app, ["plot-sweep", str(path), "-o", str(tmp_path / "x.png"), "--workspace"])
     assert out.exit_code == 0, out.output
     path = write_sweep(tmp_path / "flat.csv", sweep_rows(joints=("j1", "j5", "j4")))  # j4 constant
@@ -1248,8 +1250,8 @@ def test_unbounded_directions_of_a_grasp_are_dotted_lines():
     assert (min(ys), max(ys)) == pytest.approx(ax.get_ylim())  # across the panel
     assert not gids(ax, "unbounded:force")
     text = info_text(ax)
-    assert "velocity polytope: 2 vertices, 1-D volume 1.39, unbounded" in text
-    assert "force polytope: 2 vertices, 1-D volume 5.86" in text and "5.86, unbounded" not in text
+    assert "velocity polytope: 2 vertices, length 1.39, unbounded" in text
+    assert "force polytope: 2 vertices, length 5.86" in text and "5.86, unbounded" not in text
     assert "unbounded direction" in legend_texts(fig)
 
 
@@ -1260,10 +1262,11 @@ def test_the_info_box_gives_each_polytopes_vertices_and_volume():
     data = json.loads(r.to_json())
     for kind in ("velocity", "force"):
         poly = data[f"{kind}_polytope"]
-        line = f"{kind} polytope: {len(poly['vertices'])} vertices, {poly['dimension']}-D volume {poly['volume']:.3g}"
+        measure = {1: "length", 2: "area", 3: "volume"}.get(poly["dimension"], f"{poly['dimension']}-D volume")
+        line = f"{kind} polytope: {len(poly['vertices'])} vertices, {measure} {poly['volume']:.3g}"
         assert line in text
     assert text.index("kinematic: λ") < text.index("velocity polytope") < text.index("force polytope")
-    assert "force polytope: 10 vertices, 2-D volume 136, unbounded" in text
+    assert "force polytope: 10 vertices, area 136, unbounded" in text
 
 
 def test_nothing_is_drawn_without_limits_or_without_the_index():

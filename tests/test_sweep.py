@@ -585,7 +585,7 @@ def test_a_long_analyze_shows_its_progress_on_a_terminal_only():
     import subprocess
     import sys
 
-    files = [str(SPECS / "dual_panda_box.yaml")] + [str(path) for path in sorted(SPECS.glob("*.yaml"))] * 6
+    files = [str(SPECS / "urdf" / "dual_panda_box.yaml")] + [str(path) for path in sorted(SPECS.glob("*.yaml"))] * 6
     slow = [sys.executable, "-m", "manipcli", "analyze", *files, "-f", "json"]
     code, text = _on_a_terminal(slow)
     assert code == 0
