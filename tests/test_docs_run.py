@@ -66,7 +66,7 @@ def test_the_examples_are_found():
     assert readme[0][1].startswith("python3 -m venv .venv && .venv/bin/pip install . ")
     assert ("sh", "manip validate specs/*.yaml # silent when valid; every problem of every file otherwise") in readme
     plots = examples((ROOT / "docs" / "plots.md").read_text(encoding="utf-8"))
-    assert any(c.startswith("manip plot specs/fivebar_a_limits.yaml") and "--polytope -o fivebar_polytopes.png" in c for _, c in plots)
+    assert any(c.startswith("manip plot specs/fivebar_a_limits.yaml") and "--polytopes -o fivebar_polytopes.png" in c for _, c in plots)
     assert sum(kind == "python" for kind, _ in readme) == 1
     every = [c for doc in DOCS for c in examples((ROOT / doc).read_text(encoding="utf-8"))]
     assert len(every) > 30
