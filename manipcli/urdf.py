@@ -45,6 +45,12 @@ a robot's kinematics takes a few hundred kilobytes at most: meshes are separate 
 MAX_XACRO_MACRO_CALLS = 100_000
 """Most macro calls in the expansion of one xacro file (a macro calling another twice, thirty
 deep, would make a billion elements)."""
+MAX_XACRO_SECONDS = 30.0
+"""Longest expansion of one xacro file, in seconds of wall-clock time. The expansion runs in a
+process of its own (:func:`_expand_apart`), so that one expression (``${9**9**9}``) that would
+compute for ever, or fill the memory, is stopped: xacro evaluates ``${...}`` as Python."""
+MAX_XACRO_MEMORY = 2 * 1024**3
+"""Most memory (address space, bytes) of the process that expands a xacro file (2 GiB)."""
 
 
 class UrdfError(ManipError):
@@ -350,18 +356,114 @@ def _xml(path: Path, options: XacroOptions | None = None) -> tuple[bytes, bool]:
         urdf = path.name[: -len(".xacro")] + ("" if path.name.endswith(".urdf.xacro") else ".urdf")
         hint = f"{install_hint(EXTRA, 'xacro')}); or expand it first: xacro {shlex.quote(str(path))} > {shlex.quote(urdf)}"
         raise UrdfError(path, f"expanding a .xacro file needs the package xacro ({hint}") from None
+    del xacro  # found; it is imported again in the process that expands the file
     options = options or XacroOptions()
     _read_capped(path)  # readable, and not too large
-    try:
-        with _xacro_sandbox(xacro, path, options):
-            text = xacro.process_file(str(path), mappings={k: str(v) for k, v in options.args.items()}).toxml()
-    except Exception as e:  # xacro raises many kinds; each is a fault of the file
-        refused = _refusal(e)
-        raise UrdfError(path, f"xacro cannot expand it: {refused if refused is not None else e}") from None
-    data = text.encode("utf-8")
+    data = _expand_apart(path, options).encode("utf-8")
     if len(data) > MAX_URDF_BYTES:
         raise UrdfError(path, f"its expansion by xacro is {_mb(len(data))}: a URDF may have at most {_mb(MAX_URDF_BYTES)}")
     return data, False
+
+
+def _expand_here(path: Path, options: XacroOptions) -> str:
+    """The expansion of a xacro file in this process, in its sandbox (:func:`_xacro_sandbox`);
+    raises :class:`UrdfError` for a fault of the file."""
+    import xacro
+
+    try:
+        with _xacro_sandbox(xacro, path, options):
+            return str(xacro.process_file(str(path), mappings={k: str(v) for k, v in options.args.items()}).toxml())
+    except Exception as e:  # xacro raises many kinds; each is a fault of the file
+        if _wraps(e, MemoryError):  # xacro wraps what an expression raised
+            raise UrdfError(path, f"xacro cannot expand it: its expansion needs more than {_mb(MAX_XACRO_MEMORY)} of memory") from None
+        refused = _refusal(e)
+        raise UrdfError(path, f"xacro cannot expand it: {refused if refused is not None else e}") from None
+
+
+def _wraps(exc: BaseException | None, kind: type[BaseException], depth: int = 0) -> bool:
+    """Whether ``exc`` is, or wraps (xacro's ``.exc``, a cause, a context), a ``kind``."""
+    if exc is None or depth > 10:
+        return False
+    if isinstance(exc, kind):
+        return True
+    inner = [getattr(exc, "exc", None), exc.__cause__, exc.__context__]
+    return any(_wraps(e, kind, depth + 1) for e in inner if isinstance(e, BaseException))
+
+
+def _expand_apart(path: Path, options: XacroOptions) -> str:
+    """The expansion of a xacro file (:func:`_expand_here`) in a child process, stopped past
+    :data:`MAX_XACRO_SECONDS` and limited to :data:`MAX_XACRO_MEMORY`: xacro evaluates every
+    ``${...}`` as Python, and one expression can compute for ever or fill the memory. The
+    child reads the request (the file, the options, the limits of this module) as JSON on
+    standard input and writes the expansion or the fault as JSON; it ends with this process
+    (an interruption here kills it)."""
+    import json
+    import subprocess
+    import sys
+
+    request = {
+        "path": str(path),
+        "package_path": [str(p) for p in options.package_path],
+        "args": {k: str(v) for k, v in options.args.items()},
+        "env": list(options.env),
+        "limits": {
+            "MAX_URDF_BYTES": MAX_URDF_BYTES,
+            "MAX_XACRO_MACRO_CALLS": MAX_XACRO_MACRO_CALLS,
+            "MAX_XACRO_MEMORY": MAX_XACRO_MEMORY,
+        },
+        "memory": MAX_XACRO_MEMORY,
+    }
+    env = {**os.environ, "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+    try:
+        done = subprocess.run(
+            [sys.executable, "-c", "from manipcli.urdf import _expansion_child; _expansion_child()"],
+            input=json.dumps(request), capture_output=True, text=True, encoding="utf-8",
+            timeout=MAX_XACRO_SECONDS, env=env, check=False,
+        )
+    except subprocess.TimeoutExpired:
+        raise UrdfError(path, f"xacro cannot expand it within {MAX_XACRO_SECONDS:g} s (an expression that "
+                        "computes for ever, such as ${9**9**9}?): expand it first with xacro and read the URDF") from None
+    try:
+        answer = json.loads(done.stdout)
+    except ValueError:
+        answer = None
+    if not isinstance(answer, dict) or not ("urdf" in answer or "error" in answer):
+        if done.returncode < 0 or "MemoryError" in done.stderr:
+            reason = f"its expansion needs more than {_mb(MAX_XACRO_MEMORY)} of memory"
+        else:
+            reason = "the process that expands it failed"
+        raise UrdfError(path, f"xacro cannot expand it: {reason}")
+    if "error" in answer:
+        raise UrdfError(path, str(answer["error"]))
+    return str(answer["urdf"])
+
+
+def _expansion_child() -> None:
+    """The child process of :func:`_expand_apart`: the request from standard input, the
+    expansion (``{"urdf": text}``) or the fault (``{"error": message}``) to standard output."""
+    import json
+    import resource
+    import sys
+
+    request = json.loads(sys.stdin.read())
+    memory = int(request["memory"])
+    with contextlib.suppress(ValueError, OSError):
+        resource.setrlimit(resource.RLIMIT_AS, (memory, memory))
+    module = sys.modules[__name__]
+    for name, value in request["limits"].items():
+        setattr(module, name, int(value))
+    options = XacroOptions(
+        package_path=tuple(Path(p) for p in request["package_path"]),
+        args=dict(request["args"]),
+        env=tuple(request["env"]),
+    )
+    try:
+        out: dict[str, str] = {"urdf": _expand_here(Path(request["path"]), options)}
+    except UrdfError as exc:
+        out = {"error": exc.message}
+    except MemoryError:
+        out = {"error": f"xacro cannot expand it: its expansion needs more than {_mb(memory)} of memory"}
+    sys.stdout.write(json.dumps(out))
 
 
 def _check_joints(path: Path, root: Any, lines: bool) -> dict[str, Any]:

@@ -466,6 +466,45 @@ def test_a_macro_bomb_is_stopped(tree, monkeypatch):
     assert urdf_message(path).endswith("xacro cannot expand it: its expansion makes more than 1,000 macro calls")
 
 
+def test_an_expression_that_computes_for_ever_is_stopped(tree, monkeypatch):
+    """xacro evaluates ``${...}`` as Python: ``${9**9**9}`` computes for hours in one step,
+    which no check between steps can stop. The expansion runs in a process of its own,
+    stopped past the time limit (here lowered to 3 s), with a message that says so."""
+    import time
+
+    import manipcli.urdf
+
+    monkeypatch.setattr(manipcli.urdf, "MAX_XACRO_SECONDS", 3.0)
+    path = xacro_file(tree / "robot", '  <xacro:property name="big" value="${9**9**9}"/>\n  <link name="l${big}"/>\n')
+    start = time.monotonic()
+    text = urdf_message(path)
+    assert time.monotonic() - start < 20
+    assert "xacro cannot expand it within 3 s" in text, text
+
+
+def test_an_expression_that_fills_the_memory_is_stopped(tree, monkeypatch):
+    """``${'x' * 10**11}`` asks for 100 GB: the expanding process has a memory limit (here
+    lowered to 1 GiB), and the message says the expansion needs more."""
+    import manipcli.urdf
+
+    monkeypatch.setattr(manipcli.urdf, "MAX_XACRO_MEMORY", 1024**3)
+    path = xacro_file(tree / "robot", '  <link name="l${len(\'x\' * 10**11)}"/>\n')
+    text = urdf_message(path)
+    assert text.endswith("xacro cannot expand it: its expansion needs more than 1073.7 MB (1,073,741,824 bytes) of memory"), text
+
+
+def test_the_limits_of_this_process_reach_the_expanding_one(tree, monkeypatch):
+    """The expansion in its own process keeps the limits as set here (a lowered macro-call
+    limit is obeyed there), and an ordinary file expands as before."""
+    import manipcli.urdf
+
+    path = xacro_file(tree / "robot", '  <link name="plain"/>\n')
+    assert "plain" in links(path)
+    monkeypatch.setattr(manipcli.urdf, "MAX_XACRO_MACRO_CALLS", 1)
+    macros = '  <xacro:macro name="m"><link name="x"/></xacro:macro>\n  <xacro:m/>\n  <xacro:m/>\n'
+    assert urdf_message(xacro_file(tree / "robot", macros, "m.xacro")).endswith("more than 1 macro calls")
+
+
 def _run(args: list[str], cwd: Path, **env: str) -> subprocess.CompletedProcess[str]:
     full = {**_env(), **env}
     return subprocess.run(manip(*args), cwd=cwd, env=full, capture_output=True, text=True, timeout=TIMEOUT, check=False)
