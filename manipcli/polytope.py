@@ -7,18 +7,36 @@ with ``x`` the coordinates of an equilibrium contact force ``t`` in a basis of `
 (``B`` the actuator torques ``tau_a = -J_a^T t``, ``A`` the wrench ``w = G t``). Motions with
 ``B x = 0`` cost no actuator effort, so ``P`` is unbounded along ``A ker B``; the rest, its
 projection on the complement of those directions, is a bounded polytope of its own dimension.
-scipy does the geometry (``linprog``, ``HalfspaceIntersection``, ``ConvexHull``); it is imported
-when a polytope is computed.
+
+The algorithm follows the structure (``docs/polytopes.md``, "Algorithms and limits"):
+
+- ``B`` of full row rank: a zonotope, its facets by hyperplane shifting from the subsets of its
+  generators, its vertices from the facets' sign patterns, its volume from the determinants of
+  the full subsets (:func:`_zonotope`), exact and without the ``2^k`` corners of the box;
+- ``B`` coupled but the map ``x -> A x`` one-to-one on the limited coordinates: the halfspaces
+  are the limits themselves, the vertices their intersection (``method="halfspaces"``);
+- otherwise a projection. Limbs that share only the object split it exactly: the velocity
+  polytope is the intersection of the limbs' (``"intersection"``), the force polytope their
+  Minkowski sum (a zonotope when every limb's is one, else an exact hull grown from support
+  points, ``"minkowski sum"``). A single coupled limb falls back to the vertices of the limited
+  set (``"vertex enumeration"``).
+
+The work of each stage is estimated before it starts (:data:`MAX_WORK`); past the limit the
+polytope is refused with :class:`PolytopeNotComputed`. scipy does the geometry (``linprog``,
+``HalfspaceIntersection``, ``ConvexHull``); it is imported when a polytope is computed, and its
+failures become :class:`PolytopeNotComputed` with a reason in words.
 
 References
 ----------
 A. Bicchi, D. Prattichizzo, ICRA 1998, eqs. (2) and (12); ``docs/conventions.md`` for the signs.
+P. McMullen, The maximum numbers of faces of a convex polytope, Mathematika 17 (1970).
 """
 
 from __future__ import annotations
 
 import itertools
 import math
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -26,6 +44,28 @@ import numpy as np
 from .assembly import Assembly, skew
 from .errors import AnalysisError
 from .subspaces import decide
+
+MAX_WORK = 2_000_000
+"""The default limit of the estimated work of one polytope (``max_work=None``), in units of
+:func:`estimate` (about a microsecond to a few of them each): past it the polytope is refused."""
+
+CHUNK = 4096
+"""Subsets of generators per vectorised step: each numpy call stays well below 0.5 s, so that a
+signal handler (Ctrl-C, SIGTERM) acts between them, and ``progress`` is called after each."""
+
+SAMPLES = 20000
+"""Random directions whose support points start the hull of a Minkowski sum (:func:`_support_hull`)."""
+
+PARALLEL = 1e-9
+"""Two generators of a zonotope are parallel (merged into one) when the sine of their angle is at
+most this; a generator lies in a facet when the cosine of its angle with the normal is at most
+this; a subset of generators spans no hyperplane when its smallest singular value (unit columns)
+is at most this."""
+
+
+class PolytopeNotComputed(AnalysisError):
+    """A polytope refused (its estimated work beyond the limit) or whose geometry failed; the
+    message is one line in words, for a user."""
 
 
 @dataclass(frozen=True)
@@ -44,6 +84,13 @@ class Polytope:
     ``P``'s span (a flat polytope: a planar hard finger exerts no moment ``mz``, and a radius
     measured within the span alone would call the moment unlimited). ``notes`` says in words which
     degenerate cases occurred.
+
+    ``approximation`` is None when the polytope is exact (every algorithm here is: the vertices
+    are points of ``P`` and every halfspace supports it, to rounding); otherwise it would bound
+    the Hausdorff distance, in task units (Euclidean norm of the task coordinates), between the
+    reported and the true bounded part. ``method`` names the algorithm that computed it:
+    ``"zonotope"``, ``"halfspaces"``, ``"intersection"``, ``"minkowski sum"`` or ``"vertex
+    enumeration"`` (``docs/polytopes.md``).
     """
 
     vertices: np.ndarray
@@ -53,9 +100,73 @@ class Polytope:
     volume: float
     inscribed_radius: dict[str, float]
     notes: list[str]
+    approximation: float | None = None
+    method: str = "vertex enumeration"
 
 
-def image_polytope(A, B, lo, hi, *, tol: float = 1e-9, translational: int | None = None) -> Polytope:
+Progress = Callable[[int, int], None]
+
+
+class _Budget:
+    """The limit of work and the progress callback of one polytope."""
+
+    def __init__(self, max_work: int | None, progress: Progress | None):
+        self.limit = MAX_WORK if max_work is None else int(max_work)
+        if self.limit < 1:
+            raise AnalysisError(f"max_work must be a positive number of work units, got {max_work}")
+        self.progress = progress
+        self.done = 0
+        self.total = 0
+
+    def claim(self, work: int, what: str) -> None:
+        """Accept the estimated ``work`` of the next stage, or refuse the polytope."""
+        if work > self.limit:
+            raise PolytopeNotComputed(
+                f"{what}: estimated work {work:,} exceeds the limit {self.limit:,} "
+                "(raise it with max_work, or see docs/polytopes.md)"
+            )
+        self.total += work
+
+    def tick(self, work: int) -> None:
+        self.done = min(self.done + int(work), self.total)
+        if self.progress is not None:
+            self.progress(self.done, max(self.total, 1))
+
+
+def estimate(kind: str, n: int, e: int) -> int:
+    """The work units of a stage, estimated before it starts: for ``"zonotope"`` with ``n``
+    merged generators spanning ``e`` dimensions, the ``(e-1)``-subsets (each with up to ``2^e``
+    vertex sign patterns) and the ``e``-subsets of the volume; for ``"halfspaces"`` with ``n``
+    halfspaces in ``e`` dimensions, McMullen's upper bound on the number of vertices; for
+    ``"sum"``, ``n`` is the product of the parts' vertex counts (a bound on the sum's)."""
+    if kind == "zonotope":
+        return math.comb(n, max(e - 1, 0)) * (1 + 2**e) + math.comb(n, e) + n
+    if kind == "halfspaces":
+        return max_vertices(n, e) + n
+    return n
+
+
+def max_vertices(m: int, e: int) -> int:
+    """McMullen's upper bound: the most vertices of an ``e``-polytope with ``m`` facets."""
+    if e <= 0:
+        return 1
+    if e == 1:
+        return 2
+    up, down = (e + 1) // 2, e // 2
+    return math.comb(max(m - up, 0), down) + math.comb(max(m - down - 1, 0), up - 1)
+
+
+def image_polytope(
+    A,
+    B,
+    lo,
+    hi,
+    *,
+    tol: float = 1e-9,
+    translational: int | None = None,
+    max_work: int | None = None,
+    progress: Progress | None = None,
+) -> Polytope:
     """The polytope ``{A x : lo <= B x <= hi}``.
 
     Parameters
@@ -65,15 +176,23 @@ def image_polytope(A, B, lo, hi, *, tol: float = 1e-9, translational: int | None
     tol : relative tolerance of the rank decisions (of ``B``, of ``A ker B``, of the affine span of
         the vertices): singular values at or below ``tol * max(1, sigma_max)`` count as zero.
     translational : how many leading task components are translations (default 2 of 3, 3 of 6).
+    max_work : the limit of the estimated work (:func:`estimate`), :data:`MAX_WORK` by default.
+    progress : called with ``(done, total)`` work units as the work goes on.
+
+    Raises
+    ------
+    PolytopeNotComputed
+        When the estimated work exceeds ``max_work``, or the geometry fails numerically.
 
     Notes
     -----
     With ``B = U S V^T`` of rank ``r``, ``x = V_r z + K w``: ``P`` is unbounded along ``A K`` and its
-    bounded part is the image of ``Z = {z : lo <= U_r S_r z <= hi}`` under ``(I - Q Q^T) A V_r``
-    (``Q`` orthonormal on ``A K``). With ``r = k`` the vertices of ``Z`` are the images of the box's;
-    otherwise ``Z`` is the intersection of halfspaces about its Chebyshev centre (``linprog``), in
-    the affine span of ``Z`` when it is flat. The hull is taken in the coordinates of the affine
-    span of the image (dimensions 0 and 1 by hand), so that a flat polytope has its own volume.
+    bounded part is the image of ``Z = {z : lo <= U_r S_r z <= hi}`` under ``C = (I - Q Q^T) A V_r``
+    (``Q`` orthonormal on ``A K``). With ``r = k`` it is the zonotope ``C (U_r S_r)^-1 [lo, hi]``;
+    with ``C`` one-to-one, the image of the halfspaces of ``Z``, whose vertices are found about
+    its Chebyshev centre (``linprog``), in the affine span of ``Z`` when it is flat; otherwise
+    the image of the vertices of ``Z``. The hull is taken in the coordinates of the affine span
+    of the image (dimensions 0 and 1 by hand), so that a flat polytope has its own volume.
 
     Examples
     --------
@@ -81,25 +200,36 @@ def image_polytope(A, B, lo, hi, *, tol: float = 1e-9, translational: int | None
     with ``|x + y| <= 1`` too, a hexagon (its corners ``(1, 1)`` and ``(-1, -1)`` cut, area 3):
 
     >>> P = image_polytope([[1.0, 0.0], [0.0, 2.0]], np.eye(2), -1.0, 1.0)
-    >>> P.dimension, P.volume, P.inscribed_radius, len(P.vertices)
-    (2, 8.0, {'all': 1.0}, 4)
+    >>> P.dimension, P.volume, P.inscribed_radius, len(P.vertices), P.method
+    (2, 8.0, {'all': 1.0}, 4, 'zonotope')
     >>> P = image_polytope(np.eye(2), [[1, 0], [0, 1], [1, 1]], -1.0, [1.0, 1.0, 1.0])
-    >>> len(P.vertices), round(P.volume, 12), P.notes
-    (6, 3.0, ['the components of B x are coupled (rank 2 of 3)'])
+    >>> len(P.vertices), round(P.volume, 12), P.notes, P.method
+    (6, 3.0, ['the components of B x are coupled (rank 2 of 3)'], 'halfspaces')
     """
     A, B = np.atleast_2d(np.asarray(A, dtype=float)), np.atleast_2d(np.asarray(B, dtype=float))
     if A.ndim != 2 or B.ndim != 2 or B.shape[1] != A.shape[1]:
         raise AnalysisError(f"A and B need as many columns, got shapes {A.shape} and {B.shape}")
     lo_, hi_ = _limits(lo, hi, B.shape[0], "lo", "hi")
-    return _image(A, B, lo_, hi_, tol, translational, ("the image of ker B", "the components of B x"))
+    words = ("the image of ker B", "the components of B x")
+    return _image(A, B, lo_, hi_, tol, translational, words, _Budget(max_work, progress))
 
 
-def velocity_polytope(asm: Assembly, qd_min, qd_max, *, tol: float = 1e-9) -> Polytope:
+def velocity_polytope(
+    asm: Assembly,
+    qd_min,
+    qd_max,
+    *,
+    tol: float = 1e-9,
+    max_work: int | None = None,
+    progress: Progress | None = None,
+) -> Polytope:
     """The object twists ``u`` at ``p`` reachable with actuated rates in ``[qd_min, qd_max]``.
 
     ``V = {u : J_a q_a' + J_p q_p' = G^T u, qd_min <= q_a' <= qd_max}`` (eq. 2): ``image_polytope``
     with ``x`` in a basis of ``N = ker [J_a J_p -G^T]``, ``B`` its rows ``q_a'``, ``A`` its rows ``u``.
     It is unbounded along the indeterminate twists (object motions with the actuators locked).
+    Where the actuated rates are coupled and the map not one-to-one, the limbs (the blocks of
+    ``J`` that share no joint) are taken apart: ``V`` is the intersection of each limb's.
 
     Parameters
     ----------
@@ -109,13 +239,19 @@ def velocity_polytope(asm: Assembly, qd_min, qd_max, *, tol: float = 1e-9) -> Po
     tol : rank tolerance. ``N`` is decided as the analysis decides it: on the constraint about
         the mechanism's centroid, lengths in units of its size, ``tol`` relative to
         ``max(1, sigma_max)``; the twists are then moved to ``p``.
+    max_work, progress : as for :func:`image_polytope`.
 
     Returns
     -------
     Polytope
         In the twist components of ``asm.twist_labels`` (``vx, vy, wz`` or ``vx .. wz``).
+
+    Raises
+    ------
+    PolytopeNotComputed
+        When the estimated work exceeds ``max_work``, or the geometry fails numerically.
     """
-    Ja, Jp, _, dec, D = _dimensionless(asm, tol)
+    Ja, Jp, GT, dec, D = _dimensionless(asm, tol)
     N = dec.ker(np.zeros(1, dtype=int), int(dec.rank[0]))[0]
     r = (asm.reference_point - asm.centre) / asm.length_scale
     move = np.eye(asm.d)  # v_p = v_c + w x r in the dimensionless variables
@@ -125,12 +261,32 @@ def velocity_polytope(asm: Assembly, qd_min, qd_max, *, tol: float = 1e-9) -> Po
         move[:3, 3:] = -skew(r[None])[0]
     q = Ja.shape[1] + Jp.shape[1]
     lo, hi = _limits(qd_min, qd_max, Ja.shape[1], "qd_min", "qd_max")
+    lo, hi = lo / D["qa"], hi / D["qa"]
     A = D["u"][:, None] * (move @ N[q:])
     words = ("indeterminate twists (object motions with the actuators locked)", "the actuated rates")
-    return _image(A, N[: Ja.shape[1]], lo / D["qa"], hi / D["qa"], tol, 2 if asm.planar else 3, words)
+    translational = 2 if asm.planar else 3
+
+    def limbs() -> Iterator[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
+        for rows, act, pas in _blocks(Ja, Jp)[0]:
+            M = np.concatenate([Ja[rows][:, act], Jp[rows][:, pas], -GT[rows]], axis=1)
+            dec_i = decide(M[None], dec.threshold, "[J_a J_p -G^T] of a limb")
+            N_i = dec_i.ker(np.zeros(1, dtype=int), int(dec_i.rank[0]))[0]
+            yield D["u"][:, None] * (move @ N_i[len(act) + len(pas) :]), N_i[: len(act)], lo[act], hi[act]
+
+    split = ("intersection", limbs) if len(_blocks(Ja, Jp)[0]) > 1 else None
+    budget = _Budget(max_work, progress)
+    return _image(A, N[: Ja.shape[1]], lo, hi, tol, translational, words, budget, split)
 
 
-def force_polytope(asm: Assembly, tau_min, tau_max, *, tol: float = 1e-9) -> Polytope:
+def force_polytope(
+    asm: Assembly,
+    tau_min,
+    tau_max,
+    *,
+    tol: float = 1e-9,
+    max_work: int | None = None,
+    progress: Progress | None = None,
+) -> Polytope:
     """The object wrenches ``w`` about ``p`` the actuators balance within ``[tau_min, tau_max]``.
 
     ``W = {w = G t : J_p^T t = 0, tau_min <= tau_a <= tau_max}`` with ``tau_a = -J_a^T t``, the sign
@@ -138,7 +294,9 @@ def force_polytope(asm: Assembly, tau_min, tau_max, *, tol: float = 1e-9) -> Pol
     exert to balance the contact forces ``t``, ``w`` the wrench the contacts exert on the object.
     The passive joints are unloaded (``t`` in ``T = ker J_p^T``); ``W`` is unbounded along the
     structural wrenches ``G ker J^T`` (borne with no actuator torque). For a serial arm with ``p``
-    at its tip, ``W = {w : -J^T w in [tau_min, tau_max]}`` with ``J`` its task Jacobian.
+    at its tip, ``W = {w : -J^T w in [tau_min, tau_max]}`` with ``J`` its task Jacobian. Where
+    the torques are coupled and the map not one-to-one, the limbs (the blocks of ``J`` that
+    share no joint) are taken apart: ``W`` is the Minkowski sum of each limb's.
 
     Parameters
     ----------
@@ -146,19 +304,42 @@ def force_polytope(asm: Assembly, tau_min, tau_max, *, tol: float = 1e-9) -> Pol
     tau_min, tau_max : limits of the actuator torques in file order, shape (q_a,) or scalars
         (force times length for revolute, force for prismatic joints).
     tol : rank tolerance; ``T`` is decided as in the analysis (:func:`velocity_polytope`).
+    max_work, progress : as for :func:`image_polytope`.
 
     Returns
     -------
     Polytope
         In the wrench components of ``asm.wrench_labels`` (``fx, fy, mz`` or ``fx .. mz``).
+
+    Raises
+    ------
+    PolytopeNotComputed
+        When the estimated work exceeds ``max_work``, or the geometry fails numerically.
     """
     Ja, Jp, _, dec, D = _dimensionless(asm, tol)
     dec_p = decide(Jp[None], dec.threshold, "J_p")
     T = dec_p.coker(np.zeros(1, dtype=int), int(dec_p.rank[0]))[0]  # t_nd; t = R t_nd
     lo, hi = _limits(tau_min, tau_max, Ja.shape[1], "tau_min", "tau_max")
+    lo, hi = lo * D["qa"], hi * D["qa"]
     A = asm.G @ (D["t"][:, None] * T)
     words = ("structural wrenches (borne with no actuator torque)", "the actuator torques")
-    return _image(A, -Ja.T @ T, lo * D["qa"], hi * D["qa"], tol, 2 if asm.planar else 3, words)
+    blocks, idle = _blocks(Ja, Jp)
+
+    def limbs() -> Iterator[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
+        for rows, act, pas in blocks:
+            if len(pas):
+                dec_i = decide(Jp[rows][:, pas][None], dec.threshold, "J_p of a limb")
+                T_i = dec_i.coker(np.zeros(1, dtype=int), int(dec_i.rank[0]))[0]
+            else:
+                T_i = np.eye(len(rows))
+            A_i = asm.G[:, rows] @ (D["t"][rows][:, None] * T_i)
+            yield A_i, -Ja[rows][:, act].T @ T_i, lo[act], hi[act]
+        for j in idle:  # an actuator that bears no contact force: its torque is 0
+            yield np.zeros((asm.d, 0)), np.zeros((1, 0)), lo[[j]], hi[[j]]
+
+    split = ("minkowski sum", limbs) if len(blocks) + len(idle) > 1 else None
+    budget = _Budget(max_work, progress)
+    return _image(A, -Ja.T @ T, lo, hi, tol, 2 if asm.planar else 3, words, budget, split)
 
 
 def support(P: Polytope, c, *, tol: float = 1e-9) -> float:
@@ -190,6 +371,43 @@ def _dimensionless(asm: Assembly, tol: float):
     return Ja, Jp, GT, dec, {"u": Du, "qa": Dq[asm.actuated], "t": R}
 
 
+def _blocks(Ja: np.ndarray, Jp: np.ndarray) -> tuple[list[tuple[np.ndarray, np.ndarray, np.ndarray]], list[int]]:
+    """The limbs of a constraint: the connected components of the rows of ``[J_a J_p]`` joined
+    by the joints (columns) they share, each as ``(rows, actuated columns, passive columns)``;
+    rows with no joint form one more block; and the actuated columns that touch no row."""
+    J = np.concatenate([Ja, Jp], axis=1) != 0.0
+    t, q = J.shape
+    parent = list(range(t + q))
+
+    def find(i: int) -> int:
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        return i
+
+    for i, j in zip(*np.nonzero(J), strict=True):
+        a, b = find(int(i)), find(t + int(j))
+        if a != b:
+            parent[a] = b
+    na = Ja.shape[1]
+    used = J.any(axis=0)
+    roots: dict[int, tuple[list[int], list[int], list[int]]] = {}
+    lone: list[int] = []
+    for i in range(t):
+        if not J[i].any():
+            lone.append(i)
+        else:
+            roots.setdefault(find(i), ([], [], []))[0].append(i)
+    for j in range(q):
+        if used[j]:
+            group = roots[find(t + j)]
+            (group[1] if j < na else group[2]).append(j if j < na else j - na)
+    out = [(np.array(r_), np.array(a_, dtype=int), np.array(p_, dtype=int)) for r_, a_, p_ in roots.values()]
+    if lone:
+        out.append((np.array(lone), np.zeros(0, dtype=int), np.zeros(0, dtype=int)))
+    return out, [j for j in range(na) if not used[j]]
+
+
 def _limits(lo, hi, k: int, low: str, high: str) -> tuple[np.ndarray, np.ndarray]:
     try:
         lo_, hi_ = (np.broadcast_to(np.asarray(v, dtype=float), (k,)) for v in (lo, hi))
@@ -208,37 +426,565 @@ def _groups(d: int, translational: int | None) -> dict[str, np.ndarray]:
     return {"translation": np.arange(n_t), "rotation": np.arange(n_t, d)}
 
 
-def _image(A, B, lo, hi, tol: float, translational: int | None, words: tuple[str, str]) -> Polytope:
-    d, k = A.shape[0], B.shape[0]
-    notes: list[str] = []
-    U_B, s_B, Vt_B = np.linalg.svd(B, full_matrices=True)
+@dataclass
+class _Form:
+    """``{A x : lo <= B x <= hi}`` taken apart: ``B = U S V^T`` of rank ``r``, ``Q`` orthonormal
+    on the unbounded directions ``A ker B``, ``BV = U_r S_r`` and ``C = (I - Q Q^T) A V_r``."""
+
+    r: int
+    Q: np.ndarray
+    BV: np.ndarray
+    C: np.ndarray
+    lo: np.ndarray
+    hi: np.ndarray
+
+    def zonotope(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """With ``r = k``: the centre and the generators (columns) of ``c + G [-1, 1]^k``."""
+        k = len(self.lo)
+        if self.r != k or k == 0:
+            return None
+        M = np.linalg.solve(self.BV.T, self.C.T).T  # C BV^-1
+        return M @ (0.5 * (self.lo + self.hi)), M * (0.5 * (self.hi - self.lo))
+
+
+def _form(A: np.ndarray, B: np.ndarray, lo: np.ndarray, hi: np.ndarray, tol: float) -> _Form:
+    k = B.shape[0]
+    if k == 0 or B.shape[1] == 0:
+        U_B, s_B, Vt_B = np.zeros((k, k)), np.zeros(0), np.eye(B.shape[1])
+        if k and B.shape[1] == 0:
+            U_B = np.eye(k)
+    else:
+        U_B, s_B, Vt_B = np.linalg.svd(B, full_matrices=True)
     r = int(np.sum(s_B > tol * max(1.0, s_B[0] if s_B.size else 0.0)))
     thr_A = tol * max(1.0, np.linalg.norm(A, 2) if A.size else 0.0)
-    Q, s_K, _ = np.linalg.svd(A @ Vt_B[r:].T, full_matrices=False)
-    Q = Q[:, : int(np.sum(s_K > thr_A))]
-    BV = U_B[:, :r] * s_B[:r]  # B V_r, full column rank
-    if r == k and k:
-        box = np.array(list(itertools.product(*zip(lo, hi, strict=True))))
-        Z: np.ndarray | None = np.linalg.solve(BV, box.T).T
+    if A.size and Vt_B.shape[0] > r:
+        Q, s_K, _ = np.linalg.svd(A @ Vt_B[r:].T, full_matrices=False)
+        Q = Q[:, : int(np.sum(s_K > thr_A))]
     else:
-        if r < k:
-            notes.append(f"{words[1]} are {'held at 0' if r == 0 else 'coupled'} (rank {r} of {k})")
-        Z = _halfspace_vertices(np.vstack([BV, -BV]), np.concatenate([hi, -lo]), tol, notes)
-    if Z is None:
-        notes.append(f"empty: {words[1]} cannot all lie within their limits")
-        radii = dict.fromkeys(_groups(d, translational), 0.0)
-        return Polytope(np.zeros((0, d)), np.zeros((0, d + 1)), np.zeros((0, d)), -1, 0.0, radii, notes)
+        Q = np.zeros((A.shape[0], 0))
+    C = (A - Q @ (Q.T @ A)) @ Vt_B[:r].T
+    return _Form(r, Q, U_B[:, :r] * s_B[:r], C, lo, hi)
+
+
+def _image(
+    A: np.ndarray,
+    B: np.ndarray,
+    lo: np.ndarray,
+    hi: np.ndarray,
+    tol: float,
+    translational: int | None,
+    words: tuple[str, str],
+    budget: _Budget,
+    split: tuple[str, Callable[[], Iterator[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]]] | None = None,
+) -> Polytope:
+    """``{A x : lo <= B x <= hi}`` by the algorithm its structure allows (module docstring);
+    ``split`` gives the limbs (each ``(A_i, B_i, lo_i, hi_i)``) and how they combine."""
+    d, k = A.shape[0], B.shape[0]
+    notes: list[str] = []
+    f = _form(A, B, lo, hi, tol)
+    r, Q = f.r, f.Q
+    zono = f.zonotope()
+    if zono is not None:
+        if Q.shape[1]:
+            notes.append(_unbounded_note(Q, words))
+        return _zonotope(*zono, Q, tol, translational, notes, budget)
+    if r < k:
+        notes.append(f"{words[1]} are {'held at 0' if r == 0 else 'coupled'} (rank {r} of {k})")
+    thr_A = tol * max(1.0, np.linalg.norm(A, 2) if A.size else 0.0)
+    s_C = np.linalg.svd(f.C, compute_uv=False) if f.C.size else np.zeros(0)
+    one_to_one = int(np.sum(s_C > thr_A)) == r
+    Y: np.ndarray | None
+    if one_to_one or split is None:
+        H, b = np.vstack([f.BV, -f.BV]), np.concatenate([hi, -lo])
+        what = "the limits' vertices" if one_to_one else "the vertices of the limited set before its projection"
+        budget.claim(estimate("halfspaces", len(b), r), what)
+        Z = _halfspace_vertices(H, b, tol, notes)
+        budget.tick(estimate("halfspaces", len(b), r))
+        Y = None if Z is None else Z @ f.C.T
+        method = "halfspaces" if one_to_one else "vertex enumeration"
+    else:
+        method, limbs = split
+        Y = _intersection(limbs(), Q, tol, budget) if method == "intersection" else None
+        if method != "intersection":
+            return _sum(limbs(), Q, tol, translational, words, notes, budget)
+    if Y is None:
+        return _empty(d, translational, notes, words)
     if Q.shape[1]:
-        notes.insert(0, f"unbounded along {Q.shape[1]} direction{'s' if Q.shape[1] > 1 else ''}: {words[0]}")
-    Y = Z @ ((A - Q @ (Q.T @ A)) @ Vt_B[:r].T).T
-    return _hull(Y, Q, tol, translational, notes)
+        notes.insert(0, _unbounded_note(Q, words))
+    return _hull(Y, Q, tol, translational, notes, method, budget)
+
+
+def _unbounded_note(Q: np.ndarray, words: tuple[str, str]) -> str:
+    return f"unbounded along {Q.shape[1]} direction{'s' if Q.shape[1] > 1 else ''}: {words[0]}"
+
+
+def _empty(d: int, translational: int | None, notes: list[str], words: tuple[str, str]) -> Polytope:
+    notes.append(f"empty: {words[1]} cannot all lie within their limits")
+    radii = dict.fromkeys(_groups(d, translational), 0.0)
+    return Polytope(np.zeros((0, d)), np.zeros((0, d + 1)), np.zeros((0, d)), -1, 0.0, radii, notes)
+
+
+def _complement(Q: np.ndarray, tol: float = 1e-9) -> np.ndarray:
+    """An orthonormal basis (d, d - u) of the orthogonal complement of the columns of ``Q``."""
+    d = Q.shape[0]
+    if not Q.shape[1]:
+        return np.eye(d)
+    U, s, _ = np.linalg.svd(Q, full_matrices=True)
+    return U[:, int(np.sum(s > tol * max(1.0, s[0]))) :]
+
+
+def _span(P: Polytope, tol: float) -> tuple[np.ndarray, np.ndarray]:
+    """The centroid of the vertices of ``P`` and an orthonormal basis of their affine span."""
+    c = P.vertices.mean(axis=0)
+    if P.dimension <= 0:
+        return c, np.zeros((len(c), 0))
+    _, _, Vt = np.linalg.svd(P.vertices - c, full_matrices=False)
+    return c, Vt[: P.dimension].T
+
+
+# --- zonotopes -------------------------------------------------------------------------------
+
+
+def _merge(X: np.ndarray, tol: float) -> np.ndarray:
+    """The generators (columns of ``X``) of the zonotope ``X [-1, 1]^n`` without the zero ones
+    (at most ``tol`` times the longest) and with the parallel ones (sine of their angle at most
+    :data:`PARALLEL`) merged into one, of the summed length: the same zonotope."""
+    L = np.linalg.norm(X, axis=0)
+    keep = L > tol * max(1.0, float(L.max(initial=0.0)))
+    X, L = X[:, keep], L[keep]
+    if X.shape[1] <= 1:
+        return X
+    U = X / L
+    first = np.argmax(np.abs(U), axis=0)
+    U = U * np.sign(U[first, np.arange(U.shape[1])])
+    dots = U.T @ U  # (n, n)
+    # the sine of each angle, from the rejection (accurate for small angles, unlike 1 - cos^2)
+    sine = np.linalg.norm(U[:, :, None] - U[:, None, :] * dots[None], axis=0)
+    group = np.full(U.shape[1], -1)
+    out: list[np.ndarray] = []
+    for i in range(U.shape[1]):
+        if group[i] >= 0:
+            continue
+        members = np.nonzero((group < 0) & (sine[:, i] <= PARALLEL))[0]
+        group[members] = len(out)
+        out.append(U[:, i] * float(L[members].sum()))
+    return np.array(out).T
+
+
+def _subsets(n: int, size: int) -> Iterator[np.ndarray]:
+    """The ``size``-subsets of ``range(n)`` in chunks of at most :data:`CHUNK`, shape (c, size)."""
+    it = itertools.combinations(range(n), size)
+    while True:
+        chunk = list(itertools.islice(it, CHUNK))
+        if not chunk:
+            return
+        yield np.array(chunk, dtype=np.intp).reshape(len(chunk), size)
+
+
+def _unique_rows(S: np.ndarray) -> np.ndarray:
+    """The distinct sign rows of ``S`` (entries -1, 0, 1), in order of first occurrence."""
+    if len(S) <= 1:
+        return S
+    key = np.packbits(np.c_[S > 0, S < 0], axis=1)
+    key = np.ascontiguousarray(key).view(np.dtype((np.void, key.shape[1]))).ravel()
+    _, first = np.unique(key, return_index=True)
+    return S[np.sort(first)]
+
+
+def _zonotope_faces(X: np.ndarray, budget: _Budget) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The vertices and facets of the zonotope ``X [-1, 1]^n`` (``X`` (e, n): merged generators
+    spanning ``R^e``): the sign patterns ``S`` (v, n) of its vertices ``X s``, and its facets
+    ``a . y <= b`` as unit normals (f, e) and offsets (f,).
+
+    Hyperplane shifting: each ``(e-1)``-subset of generators that spans a hyperplane gives a
+    normal ``a`` (both signs); the generators in that hyperplane (``a . x_i = 0``) span the
+    facet, a zonotope of one dimension less, shifted by ``sum sign(a . x_i) x_i`` over the others,
+    and ``b = sum |a . x_i|``. Subsets of one hyperplane give one facet (by its set of generators).
+    The facet's vertices are those of the lower zonotope: every sign pattern of its generators
+    when there are ``e - 1`` of them (a parallelotope), else found the same way, one dimension
+    down. A vertex lies on several facets; its sign pattern is its one name."""
+    e, n = X.shape
+    if e == 1:
+        s = np.sign(X[0]).astype(np.int8)
+        return np.array([s, -s]), np.array([[1.0], [-1.0]]), np.full(2, float(np.abs(X).sum()))
+    U = X / np.linalg.norm(X, axis=0)
+    masks: list[np.ndarray] = []
+    normals: list[np.ndarray] = []
+    per = 1 + 2**e
+    for idx in _subsets(n, e - 1):
+        Us, s, _ = np.linalg.svd(np.swapaxes(U[:, idx], 0, 1), full_matrices=True)  # (c, e, e-1)
+        a, smin = Us[:, :, -1], s[:, -1]
+        ok = smin > PARALLEL
+        a, smin, idx_ok = a[ok], smin[ok], idx[ok]
+        mask = np.abs(a @ U) <= PARALLEL + 1e-15 / smin[:, None]
+        mask[np.arange(len(a))[:, None], idx_ok] = True
+        masks.append(mask)
+        normals.append(a)
+        budget.tick(len(idx) * per)
+    mask = np.concatenate(masks) if masks else np.zeros((0, n), dtype=bool)
+    a = np.concatenate(normals) if normals else np.zeros((0, e))
+    if len(mask):
+        key = np.packbits(mask, axis=1)
+        key = np.ascontiguousarray(key).view(np.dtype((np.void, key.shape[1]))).ravel()
+        _, first = np.unique(key, return_index=True)
+        first = np.sort(first)
+        mask, a = mask[first], a[first]
+    proj = a @ X  # (f, n)
+    sigma = np.where(mask, 0, np.sign(proj)).astype(np.int8)
+    offset = np.where(mask, 0.0, np.abs(proj)).sum(axis=1)
+    count = mask.sum(axis=1)
+    rows: list[np.ndarray] = []
+    general = np.nonzero(count == e - 1)[0]
+    if len(general):
+        corners = np.array(list(itertools.product((-1, 1), repeat=e - 1)), dtype=np.int8)
+        pos = np.nonzero(mask[general])[1].reshape(len(general), e - 1)
+        S = np.repeat(sigma[general], len(corners), axis=0)
+        S[np.arange(len(S))[:, None], np.repeat(pos, len(corners), axis=0)] = np.tile(corners, (len(general), 1))
+        rows.append(S)
+    for i in np.nonzero(count > e - 1)[0]:
+        members = np.nonzero(mask[i])[0]
+        W = np.linalg.svd(a[i][None], full_matrices=True)[2][1:].T  # (e, e-1): the hyperplane
+        sub = _zonotope_faces(W.T @ X[:, members], budget)[0]
+        S = np.repeat(sigma[i][None], len(sub), axis=0)
+        S[:, members] = sub
+        rows.append(S)
+    S = np.concatenate(rows) if rows else np.zeros((0, n), dtype=np.int8)
+    S = _unique_rows(np.concatenate([S, -S]))
+    return S, np.concatenate([a, -a]), np.concatenate([offset, offset])
+
+
+def _zonotope_volume(X: np.ndarray, budget: _Budget) -> float:
+    """The volume of ``X [-1, 1]^n`` in ``R^e``: ``2^e`` times the sum of ``|det|`` over the
+    ``e``-subsets of generators (the parallelotopes of a tiling of the zonotope)."""
+    e, n = X.shape
+    total = 0.0
+    for idx in _subsets(n, e):
+        total += float(np.abs(np.linalg.det(np.swapaxes(X[:, idx], 0, 1))).sum())
+        budget.tick(len(idx))
+    return total * 2.0**e
+
+
+def _zonotope(
+    c: np.ndarray,
+    G: np.ndarray,
+    Q: np.ndarray,
+    tol: float,
+    translational: int | None,
+    notes: list[str],
+    budget: _Budget,
+    method: str = "zonotope",
+) -> Polytope:
+    """The polytope ``c + G [-1, 1]^n`` (``G`` (d, n), orthogonal to ``Q``), exactly, in the
+    coordinates of its own span: see :func:`_zonotope_faces` and :func:`_zonotope_volume`."""
+    d = len(c)
+    if G.size:
+        Ug, s, _ = np.linalg.svd(G, full_matrices=False)
+        e = int(np.sum(s > tol * max(1.0, s[0])))
+        scale = float(s[0])
+    else:
+        e, scale, Ug = 0, 0.0, np.zeros((d, 0))
+    V = Ug[:, :e]
+    X = _merge(V.T @ G, tol)
+    n = X.shape[1]
+    work = estimate("zonotope", n, e)
+    budget.claim(work, f"the zonotope of {n} generators in {e} dimensions")
+    if e == 0:
+        vertices, hs, volume = c[None], np.zeros((0, d + 1)), 0.0
+    elif e == 1:
+        half, v = float(np.abs(X).sum()), V[:, 0]
+        vertices, volume = np.array([c - half * v, c + half * v]), 2.0 * half
+        hs = np.array([np.r_[v, v @ c + half], np.r_[-v, -(v @ c) + half]])
+    else:
+        S, a, b = _zonotope_faces(X, budget)
+        vertices = c + (S @ X.T) @ V.T
+        A = a @ V.T
+        hs = np.c_[A, A @ c + b]
+        volume = _zonotope_volume(X, budget)
+    budget.tick(n)
+    return _finish(vertices, hs, volume, e, V, c, tol * max(1.0, scale), Q, tol, translational, notes, method)
+
+
+# --- limbs taken apart -----------------------------------------------------------------------
+
+Limbs = Iterator[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]
+
+
+def _intersection(limbs: Limbs, Q: np.ndarray, tol: float, budget: _Budget) -> np.ndarray | None:
+    """The vertices (n, d) of the bounded part of the intersection of the limbs' polytopes
+    ``{A_i x : lo_i <= B_i x <= hi_i}`` (each unbounded along ``Q`` at least), or None when it is
+    empty: each limb's halfspaces and the equations of its affine span, then their vertices in
+    the complement of ``Q``."""
+    d = Q.shape[0]
+    Qp = _complement(Q)
+    Hs, bs, Es, es = [], [], [], []
+    for A_i, B_i, lo_i, hi_i in limbs:
+        P_i = _image(A_i, B_i, lo_i, hi_i, tol, None, ("", ""), budget)
+        if P_i.dimension < 0:
+            return None
+        c_i, V_i = _span(P_i, tol)
+        Hs.append(P_i.halfspaces[:, :d] @ Qp)
+        bs.append(P_i.halfspaces[:, d])
+        W = _complement(np.c_[V_i, P_i.unbounded.T])
+        Es.append(W.T @ Qp)
+        es.append(W.T @ c_i)
+    H, b = np.concatenate(Hs), np.concatenate(bs)
+    E, e = np.concatenate(Es), np.concatenate(es)
+    y0, Ny = np.zeros(Qp.shape[1]), np.eye(Qp.shape[1])
+    if len(E):
+        U, s, Vt = np.linalg.svd(E, full_matrices=True)
+        rk = int(np.sum(s > tol * max(1.0, s[0] if s.size else 0.0)))
+        y0 = Vt[:rk].T @ ((U[:, :rk].T @ e) / s[:rk])
+        scale = max(1.0, float(np.abs(e).max(initial=0.0)), float(np.abs(b).max(initial=0.0)))
+        if np.abs(E @ y0 - e).max(initial=0.0) > max(tol, 1e-7) * scale:
+            return None
+        Ny = Vt[rk:].T
+    work = estimate("halfspaces", len(b), Ny.shape[1])
+    budget.claim(work, f"the intersection of {len(b)} halfspaces of the limbs in {Ny.shape[1]} dimensions")
+    W_v = _halfspace_vertices(H @ Ny, b - H @ y0, tol, [])
+    budget.tick(work)
+    return None if W_v is None else (y0 + W_v @ Ny.T) @ Qp.T
+
+
+def _sum(
+    limbs: Limbs,
+    Q: np.ndarray,
+    tol: float,
+    translational: int | None,
+    words: tuple[str, str],
+    notes: list[str],
+    budget: _Budget,
+) -> Polytope:
+    """The bounded part of the Minkowski sum of the limbs' polytopes, on the complement of
+    ``Q``: a zonotope when every limb's is one, else the exact hull grown from support points
+    (:func:`_support_hull`)."""
+    d = Q.shape[0]
+    P = np.eye(d) - Q @ Q.T
+    centre, gens, parts = np.zeros(d), [np.zeros((d, 0))], []
+    for A_i, B_i, lo_i, hi_i in limbs:
+        z = _form(A_i, B_i, lo_i, hi_i, tol).zonotope()
+        if z is not None:
+            centre, gens = centre + P @ z[0], [*gens, P @ z[1]]
+            continue
+        P_i = _image(A_i, B_i, lo_i, hi_i, tol, None, words, budget)
+        if P_i.dimension < 0:
+            return _empty(d, translational, notes, words)
+        parts.append(P_i)
+    if Q.shape[1]:
+        notes.insert(0, _unbounded_note(Q, words))
+    G = np.concatenate(gens, axis=1)
+    if not parts:
+        return _zonotope(centre, G, Q, tol, translational, notes, budget)
+    if G.shape[1]:
+        parts.append(_zonotope(centre, G, np.zeros((d, 0)), tol, None, [], budget))
+        centre, G = np.zeros(d), np.zeros((d, 0))
+    parts = [_projected(P_i, P) for P_i in parts]
+    if len(parts) == 2:
+        pair = _sum_of_two(parts[0], parts[1], Q, tol, translational, notes, budget)
+        if pair is not None:
+            return pair
+    return _support_hull(centre, G, [P_i.vertices for P_i in parts], Q, tol, translational, notes, budget)
+
+
+def _projected(P_i: Polytope, P: np.ndarray) -> Polytope:
+    """``P_i`` projected by ``P`` (orthogonal, onto the complement of directions along which
+    ``P_i`` is unbounded): its vertices and halfspace normals."""
+    hs = np.c_[P_i.halfspaces[:, :-1] @ P, P_i.halfspaces[:, -1]]
+    return Polytope(P_i.vertices @ P, hs, P_i.unbounded, P_i.dimension, P_i.volume, P_i.inscribed_radius, [])
+
+
+def _sum_of_two(
+    P1: Polytope,
+    P2: Polytope,
+    Q: np.ndarray,
+    tol: float,
+    translational: int | None,
+    notes: list[str],
+    budget: _Budget,
+) -> Polytope | None:
+    """``P1 + P2`` exactly, from its facet normals: a facet of the sum is the sum of a face of
+    each whose normal cones meet in a ray, so its normal spans the intersection of the spans
+    of the normals of the two faces. It is found among the 1-dimensional intersections
+    ``span(S1) & span(S2)`` of independent sets of facet normals (and normals of the flat
+    directions) of each, with ``|S1| + |S2| <= e + 1``; each such line gives two supporting
+    halfspaces (the support of the sum), their intersection is the sum, and those holding an
+    ``(e-1)``-dimensional set of its vertices are its facets. The volume is summed over the
+    facets (pyramids from the centre). None when the sets are too many (:func:`_support_hull`
+    then)."""
+    d = P1.vertices.shape[1]
+    c = P1.vertices.mean(axis=0) + P2.vertices.mean(axis=0)
+    D = np.concatenate([(P1.vertices - P1.vertices.mean(axis=0)).T, (P2.vertices - P2.vertices.mean(axis=0)).T], axis=1)
+    Ud, s, _ = np.linalg.svd(D, full_matrices=False)
+    scale = float(s[0]) if s.size else 0.0
+    e = int(np.sum(s > tol * max(1.0, scale)))
+    if e < 2:
+        return None
+    V = Ud[:, :e]
+    lines = [_normal_lines(P_i, V, tol) for P_i in (P1, P2)]
+    sets = [_independent_sets(L, e) for L in lines]
+    pairs = sum(len(a) * len(b) for i, a in sets[0].items() for j, b in sets[1].items() if i + j <= e + 1)
+    work = 3 * pairs
+    if pairs > MAX_PAIRS:
+        return None
+    budget.claim(work, f"the sum of two limbs' polytopes in {e} dimensions")
+    normals = [np.eye(e)]
+    for a, S1 in sets[0].items():
+        for b, S2 in sets[1].items():
+            if a + b > e + 1:
+                continue
+            for at in range(0, len(S1) * len(S2), CHUNK):
+                i1, i2 = np.divmod(np.arange(at, min(at + CHUNK, len(S1) * len(S2))), len(S2))
+                M = np.concatenate([lines[0][S1[i1]], lines[1][S2[i2]]], axis=1)  # (c, a + b, e)
+                Um, sm, _ = np.linalg.svd(M, full_matrices=True)
+                thr = PARALLEL
+                rank = np.sum(sm > thr, axis=1)
+                ok = rank == a + b - 1
+                n = np.einsum("ci,cie->ce", Um[ok, :a, -1], lines[0][S1[i1[ok]]])
+                normals.append(n / np.linalg.norm(n, axis=1)[:, None])
+                budget.tick(len(i1))
+    Nn = np.concatenate(normals)
+    Nn *= np.sign(Nn[np.arange(len(Nn)), np.argmax(np.abs(Nn), axis=1)])[:, None]
+    Nn = _distinct(Nn, 1e-10)
+    Nn = np.concatenate([Nn, -Nn])
+    X1, X2 = (P1.vertices - P1.vertices.mean(axis=0)) @ V, (P2.vertices - P2.vertices.mean(axis=0)) @ V
+    h = np.empty(len(Nn))
+    for at in range(0, len(Nn), CHUNK):
+        blk = Nn[at : at + CHUNK]
+        h[at : at + CHUNK] = (X1 @ blk.T).max(axis=0) + (X2 @ blk.T).max(axis=0)
+    thr = tol * max(1.0, scale)
+    if h.min() <= thr:  # c in the span's interior: the centroids' sum is; only rounding
+        return None
+    X = _distinct(_intersect(Nn, h, np.zeros(e)), thr)
+    slack = h[:, None] - Nn @ X.T  # (f, v)
+    on = slack <= 1e-9 * max(1.0, scale)
+    facets = []
+    volume = 0.0
+    for f in np.nonzero(on.sum(axis=1) >= e)[0]:
+        pts = X[on[f]]
+        W = np.linalg.svd(Nn[f][None], full_matrices=True)[2][1:].T
+        Z = (pts - pts.mean(axis=0)) @ W
+        if e - 1 == 1:
+            area = float(Z.max() - Z.min())
+        else:
+            sz = np.linalg.svd(Z, compute_uv=False)
+            if sz[-1] <= thr:
+                continue
+            area = float(_convex_hull(Z).volume)
+        if area <= thr ** (e - 1):
+            continue
+        facets.append(f)
+        volume += h[f] * area / e
+    A = Nn[facets] @ V.T
+    hs = np.c_[A, A @ c + h[facets]]
+    return _finish(c + X @ V.T, hs, volume, e, V, c, thr, Q, tol, translational, notes, "minkowski sum")
+
+
+MAX_PAIRS = 500_000
+"""The most pairs of normal sets :func:`_sum_of_two` takes; past it the sum is grown from
+support points (:func:`_support_hull`)."""
+
+
+def _normal_lines(P_i: Polytope, V: np.ndarray, tol: float) -> np.ndarray:
+    """The distinct lines (unit rows, one sign) of the facet normals of ``P_i`` and of the
+    directions of the span ``V`` in which it is flat, in the coordinates of ``V``."""
+    e = V.shape[1]
+    a = P_i.halfspaces[:, :-1] @ V
+    a = a[np.linalg.norm(a, axis=1) > PARALLEL]
+    c, S = _span(P_i, tol)
+    flat = _complement(V.T @ S) if S.shape[1] else np.eye(e)
+    L = np.concatenate([a / np.linalg.norm(a, axis=1)[:, None], flat.T]) if len(a) or flat.size else np.zeros((0, e))
+    L = L * np.sign(L[np.arange(len(L)), np.argmax(np.abs(L), axis=1)])[:, None]
+    return _distinct(L, 1e-10)
+
+
+def _independent_sets(L: np.ndarray, e: int) -> dict[int, np.ndarray]:
+    """The linearly independent sets of rows of ``L``, by size 1..e, as index arrays (c, size)."""
+    out: dict[int, np.ndarray] = {}
+    for size in range(1, min(e, len(L)) + 1):
+        keep = []
+        for idx in _subsets(len(L), size):
+            sm = np.linalg.svd(L[idx], compute_uv=False)
+            keep.append(idx[sm[:, -1] > PARALLEL])
+        out[size] = np.concatenate(keep) if keep else np.zeros((0, size), dtype=np.intp)
+    return out
+
+
+def _support_hull(
+    c0: np.ndarray,
+    G: np.ndarray,
+    vsets: list[np.ndarray],
+    Q: np.ndarray,
+    tol: float,
+    translational: int | None,
+    notes: list[str],
+    budget: _Budget,
+) -> Polytope:
+    """The polytope ``c0 + G [-1, 1]^n + conv(vsets[0]) + conv(vsets[1]) + ...``, exactly, from its
+    support points: start from those in the coordinate directions and a few more, take their
+    hull, and add the support point of every facet that does not support the sum, until each
+    one does (then the hull is the sum: it lies inside, and the sum inside its facets)."""
+    d = len(c0)
+    spread = [G] + [(V - V.mean(axis=0)).T for V in vsets]
+    D = np.concatenate(spread, axis=1)
+    Ud, s, _ = np.linalg.svd(D, full_matrices=False)
+    scale = float(s[0]) if s.size else 0.0
+    e = int(np.sum(s > tol * max(1.0, scale)))
+    V = Ud[:, :e]
+    c = c0 + sum((Vs.mean(axis=0) for Vs in vsets), np.zeros(d))
+    G = G[:, np.linalg.norm(G, axis=0) > 0.0]
+    bound = math.prod([len(Vs) for Vs in vsets]) * (max_vertices(2 * G.shape[1], e) if G.shape[1] else 1)
+    budget.claim(estimate("sum", bound, e), f"the Minkowski sum of {len(vsets) + (G.shape[1] > 0)} limbs' polytopes in {e} dimensions")
+
+    def points(Nrm: np.ndarray) -> np.ndarray:  # support points (f, e) in the span coordinates
+        out = np.empty((len(Nrm), e))
+        for at in range(0, len(Nrm), CHUNK):
+            Dd = Nrm[at : at + CHUNK] @ V.T  # (c, d)
+            p = c0 + np.sign(Dd @ G) @ G.T
+            for Vs in vsets:
+                p = p + Vs[np.argmax(Dd @ Vs.T, axis=1)]
+            out[at : at + CHUNK] = (p - c) @ V
+        return out
+
+    if e <= 1:
+        X = points(np.array([[1.0], [-1.0]]))[:, :e] if e else np.zeros((1, 0))
+        return _hull(c + X @ V.T, Q, tol, translational, notes, "minkowski sum", budget)
+    # many directions first (cheap: one product each), so that the hulls below are few
+    rng = np.random.default_rng(0)
+    start = np.vstack([np.eye(e), -np.eye(e), rng.normal(size=(min(SAMPLES, 40 * max(bound, 1)), e))])
+    X = _distinct(points(start / np.linalg.norm(start, axis=1)[:, None]), tol * max(1.0, scale))
+    eps = 1e-9 * max(1.0, scale)
+    while True:
+        hull = _convex_hull(X)
+        eq = hull.equations
+        out = np.einsum("ij,ij->i", points(eq[:, :e]), eq[:, :e]) + eq[:, e] > eps
+        budget.tick(len(X))
+        if not out.any():
+            break
+        new = _distinct(points(eq[out, :e]), tol * max(1.0, scale))
+        # a point already taken (a sliver facet's normal, off by rounding) is not added twice
+        far = np.ones(len(new), dtype=bool)
+        for at in range(0, len(new), 256):
+            gap = np.linalg.norm(new[at : at + 256, None, :] - X[None, :, :], axis=2).min(axis=1)
+            far[at : at + 256] = gap > eps
+        if not far.any():
+            break
+        if len(X) + int(far.sum()) > bound + 2 * e:
+            raise PolytopeNotComputed(f"the Minkowski sum of the limbs' polytopes did not close after {len(X):,} support points")
+        X = np.vstack([X, new[far]])
+    Y = c + X[hull.vertices] @ V.T
+    eq = _distinct(eq, tol * max(1.0, float(np.abs(X).max())))
+    A = eq[:, :e] @ V.T
+    hs = np.c_[A, A @ c - eq[:, e]]
+    thr = tol * max(1.0, scale)
+    return _finish(Y, hs, float(hull.volume), e, V, c, thr, Q, tol, translational, notes, "minkowski sum")
+
+
+# --- halfspaces and hulls --------------------------------------------------------------------
 
 
 def _halfspace_vertices(H: np.ndarray, b: np.ndarray, tol: float, notes: list[str]) -> np.ndarray | None:
     """Vertices (n, r) of ``{z : H z <= b}`` (bounded), or None when it is empty; a flat one in its
     affine span, found by linear programs (its dimension goes into ``notes``)."""
     from scipy.optimize import linprog
-    from scipy.spatial import HalfspaceIntersection
 
     r = H.shape[1]
     nrm = np.linalg.norm(H, axis=1)
@@ -258,10 +1004,11 @@ def _halfspace_vertices(H: np.ndarray, b: np.ndarray, tol: float, notes: list[st
             notes.append("the limits meet in a single point")
             return np.array([[0.5 * (low + up)]])
         return np.array([[low], [up]])
+
     def lp(c: np.ndarray, A_ub: np.ndarray, bounds: list) -> np.ndarray | None:
         res = linprog(c, A_ub=A_ub, b_ub=b, bounds=bounds, method="highs")
         if res.status not in (0, 2):
-            raise AnalysisError(f"the polytope's linear program failed: {res.message}")
+            raise PolytopeNotComputed(f"a linear program of the polytope failed ({_first_line(res.message)})")
         return res.x if res.status == 0 else None
 
     cheb = lp(np.r_[np.zeros(r), -1.0], np.c_[H, np.ones(len(b))], [(None, None)] * r + [(0.0, None)])
@@ -269,13 +1016,14 @@ def _halfspace_vertices(H: np.ndarray, b: np.ndarray, tol: float, notes: list[st
         return None
     z0, rho = cheb[:r], cheb[r]
     if rho > thr:
-        return _distinct(HalfspaceIntersection(np.c_[H, -b], z0).intersections, thr)
+        return _distinct(_intersect(H, b, z0), thr)
     D = np.zeros((r, 0))  # the affine span z0 + span D: directions along which the set extends
     while D.shape[1] < r:
         C = np.linalg.svd(np.eye(r) - D @ D.T)[0][:, : r - D.shape[1]]
         for e in C.T:
             lo_z, hi_z = (lp(s * e, H, [(None, None)] * r) for s in (1, -1))
-            assert lo_z is not None and hi_z is not None  # the set holds z0
+            if lo_z is None or hi_z is None:  # the set holds z0: only numerical trouble
+                raise PolytopeNotComputed("a linear program of the polytope found no point in a nonempty set")
             if abs(e @ (hi_z - lo_z)) > thr:
                 v = (hi_z - lo_z) - D @ (D.T @ (hi_z - lo_z))
                 D = np.c_[D, v / np.linalg.norm(v)]
@@ -283,10 +1031,45 @@ def _halfspace_vertices(H: np.ndarray, b: np.ndarray, tol: float, notes: list[st
         else:
             break
     if D.shape[1] == r:
-        return _distinct(HalfspaceIntersection(np.c_[H, -b], z0).intersections, thr)
+        return _distinct(_intersect(H, b, z0), thr)
     notes.append(f"the limits meet in a {D.shape[1]}-dimensional set only (of {r} dimensions)")
     W = _halfspace_vertices(H @ D, b - H @ z0, tol, [])
     return None if W is None else z0 + W @ D.T
+
+
+def _first_line(message: object) -> str:
+    return str(message).strip().splitlines()[0][:120] if str(message).strip() else "no message"
+
+
+QHULL_RETRIES = (None, "Qbb Qc Qz Qx Q12", "QbB Qc Qz Qx Q12")
+"""The options qhull is tried with in turn (None: scipy's default); ``Q12`` accepts the wide
+merges of degenerate input (qhull's QH6271) that are not errors of the result. Joggling
+(``QJ``) is never used: it would move the points."""
+
+
+def _intersect(H: np.ndarray, b: np.ndarray, z0: np.ndarray) -> np.ndarray:
+    """The vertices of ``{z : H z <= b}`` about an interior point ``z0`` (qhull's halfspace
+    intersection), or PolytopeNotComputed when qhull cannot take them."""
+    from scipy.spatial import HalfspaceIntersection, QhullError
+
+    for options in QHULL_RETRIES:
+        try:
+            return HalfspaceIntersection(np.c_[H, -b], z0, qhull_options=options).intersections
+        except (QhullError, ValueError):
+            continue
+    raise PolytopeNotComputed(f"qhull could not intersect {len(b)} halfspaces in {H.shape[1]} dimensions")
+
+
+def _convex_hull(X: np.ndarray):
+    """scipy's ConvexHull of the points ``X`` (full-dimensional), or PolytopeNotComputed."""
+    from scipy.spatial import ConvexHull, QhullError
+
+    for options in QHULL_RETRIES:
+        try:
+            return ConvexHull(X, qhull_options=options)
+        except (QhullError, ValueError):
+            continue
+    raise PolytopeNotComputed(f"qhull could not take the hull of {len(X)} points in {X.shape[1]} dimensions")
 
 
 def _distinct(X: np.ndarray, thr: float) -> np.ndarray:
@@ -298,10 +1081,16 @@ def _distinct(X: np.ndarray, thr: float) -> np.ndarray:
     return X[np.sort(first)]
 
 
-def _hull(Y: np.ndarray, Q: np.ndarray, tol: float, translational: int | None, notes: list[str]) -> Polytope:
+def _hull(
+    Y: np.ndarray,
+    Q: np.ndarray,
+    tol: float,
+    translational: int | None,
+    notes: list[str],
+    method: str = "vertex enumeration",
+    budget: _Budget | None = None,
+) -> Polytope:
     """The polytope of the points ``Y`` (n, d), orthogonal to ``Q`` (d, u), in their affine span."""
-    from scipy.spatial import ConvexHull
-
     d = Y.shape[1]
     c = Y.mean(axis=0)
     _, s, Vt = np.linalg.svd(Y - c, full_matrices=False)
@@ -317,11 +1106,31 @@ def _hull(Y: np.ndarray, Q: np.ndarray, tol: float, translational: int | None, n
         vertices, volume = Y[[i, j]], float(hi - lo)
         hs = np.array([np.r_[v, v @ c + hi], np.r_[-v, -(v @ c) - lo]])
     else:
-        hull = ConvexHull(X)
+        hull = _convex_hull(X)
         vertices, volume = Y[hull.vertices], float(hull.volume)
         eq = _distinct(hull.equations, tol * max(1.0, float(np.abs(X).max())))
         a = eq[:, :k] @ V.T
         hs = np.c_[a, a @ c - eq[:, k]]
+    return _finish(vertices, hs, volume, k, V, c, thr, Q, tol, translational, notes, method)
+
+
+def _finish(
+    vertices: np.ndarray,
+    hs: np.ndarray,
+    volume: float,
+    k: int,
+    V: np.ndarray,
+    c: np.ndarray,
+    thr: float,
+    Q: np.ndarray,
+    tol: float,
+    translational: int | None,
+    notes: list[str],
+    method: str,
+) -> Polytope:
+    """The polytope of its vertices and facets, with its radii and notes: ``k`` the dimension of
+    its affine span ``c + span V``, ``thr`` the tolerance of distances to that span."""
+    d = len(c)
     if k < d - Q.shape[1]:
         shape = {0: " (a point)", 1: " (a segment)"}.get(k, "")
         notes.append(f"flat: {k}-dimensional{shape} in a {d - Q.shape[1]}-dimensional subspace")
@@ -350,4 +1159,4 @@ def _hull(Y: np.ndarray, Q: np.ndarray, tol: float, translational: int | None, n
         notes.append("0 is outside the polytope: inscribed radius 0")
     elif b_min <= b_thr:
         notes.append("0 is on the boundary of the polytope: inscribed radius 0")
-    return Polytope(vertices, hs, Q.T.copy(), k, volume, radii, notes)
+    return Polytope(vertices, hs, Q.T.copy(), k, volume, radii, notes, None, method)
