@@ -493,6 +493,7 @@ def _image(
     thr_A = tol * max(1.0, np.linalg.norm(A, 2) if A.size else 0.0)
     s_C = np.linalg.svd(f.C, compute_uv=False) if f.C.size else np.zeros(0)
     one_to_one = int(np.sum(s_C > thr_A)) == r
+    full: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None
     Y: np.ndarray | None
     if one_to_one or split is None:
         H, b = np.vstack([f.BV, -f.BV]), np.concatenate([hi, -lo])
@@ -502,16 +503,88 @@ def _image(
         budget.tick(estimate("halfspaces", len(b), r))
         Y = None if Z is None else Z @ f.C.T
         method = "halfspaces" if one_to_one else "vertex enumeration"
+        if one_to_one and Z is not None and r >= 2 and _rank(Z, tol) == r:
+            # orthonormal coordinates of the image: y = U_C (S W^T z), facets among the limits
+            U_C, s_C, Wt = np.linalg.svd(f.C, full_matrices=False)
+            T = s_C[:, None] * Wt
+            full = (H @ np.linalg.inv(T), b, Z @ T.T, np.zeros(d), U_C)
     else:
         method, limbs = split
-        Y = _intersection(limbs(), Q, tol, budget) if method == "intersection" else None
         if method != "intersection":
             return _sum(limbs(), Q, tol, translational, words, notes, budget)
+        inter = _intersection(limbs(), Q, tol, budget)
+        Y = inter if not isinstance(inter, tuple) else inter[3] + inter[2] @ inter[4].T
+        full = inter if isinstance(inter, tuple) else None
     if Y is None:
         return _empty(d, translational, notes, words)
     if Q.shape[1]:
         notes.insert(0, _unbounded_note(Q, words))
+    if full is not None:
+        return _from_halfspaces(*full, Q, tol, translational, notes, method)
     return _hull(Y, Q, tol, translational, notes, method, budget)
+
+
+def _rank(X: np.ndarray, tol: float) -> int:
+    """The dimension of the affine span of the rows of ``X``."""
+    if len(X) <= 1:
+        return 0
+    s = np.linalg.svd(X - X.mean(axis=0), compute_uv=False)
+    return int(np.sum(s > tol * max(1.0, s[0])))
+
+
+def _from_halfspaces(
+    H: np.ndarray,
+    h: np.ndarray,
+    X: np.ndarray,
+    c0: np.ndarray,
+    Vb: np.ndarray,
+    Q: np.ndarray,
+    tol: float,
+    translational: int | None,
+    notes: list[str],
+    method: str,
+) -> Polytope:
+    """The polytope ``{c0 + Vb x : H x <= h}`` (full-dimensional in ``x``, ``Vb`` orthonormal)
+    with its vertices ``X``: its facets are the halfspaces holding an ``(e-1)``-dimensional set
+    of vertices (one per set), its volume the sum of the pyramids on them."""
+    e = H.shape[1]
+    nrm = np.linalg.norm(H, axis=1)
+    keep = nrm > 0.0
+    H, h = H[keep] / nrm[keep, None], h[keep] / nrm[keep]
+    scale = max(1.0, float(np.abs(X).max(initial=0.0)))
+    on = (h[:, None] - H @ X.T) <= 1e-9 * scale
+    cand = np.nonzero(on.sum(axis=1) >= e)[0]
+    key = np.packbits(on[cand], axis=1)
+    _, first = np.unique(np.ascontiguousarray(key).view(np.dtype((np.void, key.shape[1]))).ravel(), return_index=True)
+    x0 = X.mean(axis=0)
+    facets, volume = [], 0.0
+    for f in cand[np.sort(first)]:
+        area = _facet_area(X[on[f]], H[f], tol * scale)
+        if area is None:
+            continue
+        facets.append(f)
+        volume += (h[f] - H[f] @ x0) * area / e
+    A = H[facets] @ Vb.T
+    hs = np.c_[A, A @ c0 + h[facets]]
+    vertices = c0 + X @ Vb.T
+    return _finish(vertices, hs, float(volume), e, Vb, c0 + x0 @ Vb.T, tol * scale, Q, tol, translational, notes, method)
+
+
+def _facet_area(pts: np.ndarray, n: np.ndarray, thr: float) -> float | None:
+    """The ``(e-1)``-volume of the convex hull of ``pts``, points of the hyperplane of unit normal
+    ``n``, or None when they span less than it (the halfspace is no facet)."""
+    e = len(n)
+    W = np.linalg.svd(n[None], full_matrices=True)[2][1:].T
+    Z = (pts - pts.mean(axis=0)) @ W
+    s = np.linalg.svd(Z, compute_uv=False)
+    if len(s) < e - 1 or s[e - 2] <= thr:
+        return None
+    if e == 2:
+        return float(Z.max() - Z.min())
+    if e == 3:  # a polygon: its points in angular order about their centroid (all are vertices)
+        ring = Z[np.argsort(np.arctan2(Z[:, 1], Z[:, 0]))]
+        return 0.5 * abs(float(np.sum(ring[:, 0] * np.roll(ring[:, 1], -1) - np.roll(ring[:, 0], -1) * ring[:, 1])))
+    return float(_convex_hull(Z).volume)
 
 
 def _unbounded_note(Q: np.ndarray, words: tuple[str, str]) -> str:
@@ -709,11 +782,12 @@ def _zonotope(
 Limbs = Iterator[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]
 
 
-def _intersection(limbs: Limbs, Q: np.ndarray, tol: float, budget: _Budget) -> np.ndarray | None:
+def _intersection(limbs: Limbs, Q: np.ndarray, tol: float, budget: _Budget):
     """The vertices (n, d) of the bounded part of the intersection of the limbs' polytopes
     ``{A_i x : lo_i <= B_i x <= hi_i}`` (each unbounded along ``Q`` at least), or None when it is
     empty: each limb's halfspaces and the equations of its affine span, then their vertices in
-    the complement of ``Q``."""
+    the complement of ``Q``. Where they are full-dimensional in the space the equations leave,
+    ``(H, h, X, c0, Vb)`` instead, for :func:`_from_halfspaces`."""
     d = Q.shape[0]
     Qp = _complement(Q)
     Hs, bs, Es, es = [], [], [], []
@@ -742,7 +816,11 @@ def _intersection(limbs: Limbs, Q: np.ndarray, tol: float, budget: _Budget) -> n
     budget.claim(work, f"the intersection of {len(b)} halfspaces of the limbs in {Ny.shape[1]} dimensions")
     W_v = _halfspace_vertices(H @ Ny, b - H @ y0, tol, [])
     budget.tick(work)
-    return None if W_v is None else (y0 + W_v @ Ny.T) @ Qp.T
+    if W_v is None:
+        return None
+    if Ny.shape[1] >= 2 and _rank(W_v, tol) == Ny.shape[1]:
+        return H @ Ny, b - H @ y0, W_v, Qp @ y0, Qp @ Ny
+    return (y0 + W_v @ Ny.T) @ Qp.T
 
 
 def _sum(
@@ -853,30 +931,34 @@ def _sum_of_two(
     thr = tol * max(1.0, scale)
     if h.min() <= thr:  # c in the span's interior: the centroids' sum is; only rounding
         return None
+    # the candidates whose face (the sum of the two limbs' faces) is (e-1)-dimensional: the
+    # scatter of the faces' vertices about their centroids has rank e - 1
+    keep = np.zeros(len(Nn), dtype=bool)
+    for at in range(0, len(Nn), CHUNK):
+        blk = Nn[at : at + CHUNK]
+        S = np.zeros((len(blk), e, e))
+        count = np.zeros(len(blk))
+        for Xi in (X1, X2):
+            vals = blk @ Xi.T  # (c, v)
+            act = (vals >= vals.max(axis=1)[:, None] - 1e-9 * max(1.0, scale)).astype(float)
+            cnt = act.sum(axis=1)
+            m = act @ Xi / cnt[:, None]
+            S += (act @ np.einsum("vi,vj->vij", Xi, Xi).reshape(len(Xi), e * e)).reshape(-1, e, e)
+            S -= cnt[:, None, None] * np.einsum("ci,cj->cij", m, m)
+            count += cnt
+        lam = np.linalg.eigvalsh(S)
+        keep[at : at + CHUNK] = lam[:, 1] > 1e-13 * count * max(1.0, scale) ** 2
+        budget.tick(len(blk))
+    Nn, h = Nn[keep], h[keep]
+    budget.claim(FACET_WORK * len(Nn), f"the sum of two limbs' polytopes, {len(Nn):,} facets or fewer in {e} dimensions")
     X = _distinct(_intersect(Nn, h, np.zeros(e)), thr)
-    slack = h[:, None] - Nn @ X.T  # (f, v)
-    on = slack <= 1e-9 * max(1.0, scale)
-    facets = []
-    volume = 0.0
-    for f in np.nonzero(on.sum(axis=1) >= e)[0]:
-        pts = X[on[f]]
-        W = np.linalg.svd(Nn[f][None], full_matrices=True)[2][1:].T
-        Z = (pts - pts.mean(axis=0)) @ W
-        if e - 1 == 1:
-            area = float(Z.max() - Z.min())
-        else:
-            sz = np.linalg.svd(Z, compute_uv=False)
-            if sz[-1] <= thr:
-                continue
-            area = float(_convex_hull(Z).volume)
-        if area <= thr ** (e - 1):
-            continue
-        facets.append(f)
-        volume += h[f] * area / e
-    A = Nn[facets] @ V.T
-    hs = np.c_[A, A @ c + h[facets]]
-    return _finish(c + X @ V.T, hs, volume, e, V, c, thr, Q, tol, translational, notes, "minkowski sum")
+    budget.tick(FACET_WORK * len(Nn))
+    return _from_halfspaces(Nn, h, X, c, V, Q, tol, translational, notes, "minkowski sum")
 
+
+FACET_WORK = 10_000
+"""The work units of one facet of a sum of two limbs' polytopes (its vertices' intersection and
+its area by a hull of one dimension less): the measured cost, per facet, of a few milliseconds."""
 
 MAX_PAIRS = 500_000
 """The most pairs of normal sets :func:`_sum_of_two` takes; past it the sum is grown from
@@ -1041,7 +1123,7 @@ def _first_line(message: object) -> str:
     return str(message).strip().splitlines()[0][:120] if str(message).strip() else "no message"
 
 
-QHULL_RETRIES = (None, "Qbb Qc Qz Qx Q12", "QbB Qc Qz Qx Q12")
+QHULL_RETRIES = (None, "Qx Q12", "Qs Qx Q12")
 """The options qhull is tried with in turn (None: scipy's default); ``Q12`` accepts the wide
 merges of degenerate input (qhull's QH6271) that are not errors of the result. Joggling
 (``QJ``) is never used: it would move the points."""
