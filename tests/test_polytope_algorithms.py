@@ -1,0 +1,240 @@
+"""The polytope algorithms on real robots and degenerate input (``manipcli.polytope``).
+
+References written here without the module: the linear program of each definition on the
+assembled constraint (``asm.J_a``, ``asm.J_p``, ``asm.G``, whose correctness tests/test_urdf_robots.py
+checks against Pinocchio), the hull of every corner of the box (brute force, for zonotopes of
+few generators), and pycapacity's polytopes of a serial seven-joint arm. The mechanisms are those
+of the issue: two mirror-symmetric UR5s welded to a box (stretched, bent), Talos' and Baxter's
+arms, HyQ on its feet, two eight-joint and three six-joint arms, a 48-actuator hand and
+``specs/dual_panda_box.yaml``.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+import time
+import warnings
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+from scipy.optimize import linprog
+from scipy.spatial import ConvexHull
+
+import manipcli
+from manipcli import polytope
+from manipcli.result import polytope_limits
+
+import capacity_mechanisms as CM
+import mechanisms as M
+from conftest import SPECS
+
+with warnings.catch_warnings():  # pycapacity imports numpy.matlib
+    warnings.simplefilter("ignore", PendingDeprecationWarning)
+    pyc = pytest.importorskip("pycapacity.robot")
+
+
+def asm_lp(asm, kind: str, lo, hi, c, *, presolve: bool = True) -> tuple[int, float]:
+    """``max c . u`` over ``{u : J_a q_a + J_p q_p = G^T u, lo <= q_a <= hi}`` or ``max c . w`` over
+    ``{w = G t : J_p^T t = 0, lo <= -J_a^T t <= hi}``: linprog's status and optimum."""
+    Ja, Jp, G = asm.J_a, asm.J_p, asm.G
+    t, na, npas, d = Ja.shape[0], Ja.shape[1], Jp.shape[1], G.shape[0]
+    free = (None, None)
+    opts = {"presolve": presolve}
+    if kind == "velocity":
+        A_eq = np.hstack([Ja, Jp, -G.T])
+        bounds = list(zip(lo, hi, strict=True)) + [free] * (npas + d)
+        res = linprog(np.r_[np.zeros(na + npas), -np.asarray(c)], A_eq=A_eq, b_eq=np.zeros(t), bounds=bounds,
+                      method="highs", options=opts)
+    else:
+        tau = -Ja.T
+        res = linprog(-(G.T @ np.asarray(c)), A_ub=np.vstack([tau, -tau]), b_ub=np.r_[hi, -np.asarray(lo)],
+                      A_eq=Jp.T if npas else None, b_eq=np.zeros(npas) if npas else None, bounds=[free] * t,
+                      method="highs", options=opts)
+    return res.status, (-res.fun if res.status == 0 else math.nan)
+
+
+def check_against_lp(asm, P: polytope.Polytope, kind: str, lo, hi, rng, n: int = 8) -> None:
+    d = asm.d
+    scale = max(1.0, float(np.abs(P.vertices).max()))
+    rows = rng.permutation(len(P.halfspaces))[:400]  # a sample of the facets (there can be thousands)
+    slack = P.halfspaces[rows, -1][None, :] - P.vertices @ P.halfspaces[rows, :d].T
+    assert (slack >= -1e-8 * scale).all()
+    assert ((np.abs(slack) <= 1e-7 * scale).sum(axis=0) >= max(P.dimension, 1)).all()  # each a facet
+    assert_allclose(P.unbounded @ P.unbounded.T, np.eye(len(P.unbounded)), atol=1e-10)
+    assert P.approximation is None
+    for _ in range(n if len(P.unbounded) < d else 0):
+        c = rng.normal(size=d)
+        c -= P.unbounded.T @ (P.unbounded @ c)
+        c /= np.linalg.norm(c)
+        status, value = asm_lp(asm, kind, lo, hi, c)
+        assert status == 0
+        assert polytope.support(P, c) == pytest.approx(value, rel=1e-6, abs=1e-7 * scale)
+    for e in P.unbounded:
+        assert asm_lp(asm, kind, lo, hi, e, presolve=False)[0] == 3
+
+
+MECHANISMS = {**CM.all_mechanisms(), "dual_panda_box": M.spec_data(SPECS / "dual_panda_box.yaml")}
+REFUSED = {  # the two-limb sums with thousands of facets: refused at the default limit
+    ("talos_arms", "force"), ("baxter_arms", "force"), ("two_8_joint_arms", "force"),
+}
+
+
+@pytest.mark.parametrize("kind", ["velocity", "force"])
+@pytest.mark.parametrize("name", list(MECHANISMS))
+def test_real_robots_polytopes_are_the_linear_programs_of_the_definitions(name, kind):
+    mech = MECHANISMS[name]
+    if mech is None:
+        pytest.skip("example-robot-data does not have this robot")
+    loaded = manipcli.load(mech) if name != "dual_panda_box" else manipcli.load(SPECS / "dual_panda_box.yaml")
+    asm = manipcli.matrices(loaded)
+    lo, hi = polytope_limits(loaded.mechanism)[f"{kind}_polytope"]
+    build = polytope.velocity_polytope if kind == "velocity" else polytope.force_polytope
+    if (name, kind) in REFUSED:
+        with pytest.raises(polytope.PolytopeNotComputed, match=r"estimated work [\d,]+ exceeds the limit 2,000,000 "
+                           r"\(raise it with max_work"):
+            build(asm, lo, hi)
+        return
+    P = build(asm, lo, hi)
+    assert P.method in {"zonotope", "halfspaces", "intersection", "minkowski sum"}
+    check_against_lp(asm, P, kind, lo, hi, np.random.default_rng(sum(map(ord, name + kind))))
+
+
+def test_mirror_symmetric_ur5s_with_random_limits():
+    """The stretched pose (singular, symmetric): random limits, one of them excluding 0."""
+    mech = CM.ur5_mirror("stretched")
+    if mech is None:
+        pytest.skip("example-robot-data has no UR5")
+    asm = manipcli.matrices(manipcli.load(mech))
+    rng = np.random.default_rng(3)
+    for kind, build in (("velocity", polytope.velocity_polytope), ("force", polytope.force_polytope)):
+        lo, hi = -rng.uniform(0.3, 2.0, 12), rng.uniform(0.3, 2.0, 12)
+        lo[0], hi[0] = 0.2, 0.9
+        P = build(asm, lo, hi)
+        check_against_lp(asm, P, kind, lo, hi, rng)
+
+
+def test_the_48_actuator_hand_is_refused_quickly_or_within_its_limit():
+    mech = CM.hand(16)
+    loaded = manipcli.load(mech)
+    asm = manipcli.matrices(loaded)
+    limits = polytope_limits(loaded.mechanism)
+    t0 = time.process_time()
+    with pytest.raises(polytope.PolytopeNotComputed) as err:
+        polytope.force_polytope(asm, *limits["force_polytope"])
+    assert time.process_time() - t0 < 5.0  # refused before the work, not after it
+    message = str(err.value)
+    assert "zonotope of 48 generators in 6 dimensions" in message and "\n" not in message
+    assert "exceeds the limit 2,000,000" in message and "max_work" in message
+    V = polytope.velocity_polytope(asm, *limits["velocity_polytope"])  # 96 halfspaces in 6 dimensions
+    check_against_lp(asm, V, "velocity", *limits["velocity_polytope"], np.random.default_rng(1), n=4)
+
+
+# --- zonotopes against the hull of every corner --------------------------------------------------
+
+
+def corners_hull(G: np.ndarray, lo, hi):
+    """Every corner of the box mapped by ``G`` (d, k), and the hull in their affine span."""
+    box = np.array(list(itertools.product(*zip(lo, hi, strict=True))))
+    Y = box @ G.T
+    c = Y.mean(axis=0)
+    U, s, _ = np.linalg.svd((Y - c).T, full_matrices=False)
+    k = int(np.sum(s > 1e-9 * max(1.0, s[0])))
+    X = (Y - c) @ U[:, :k]
+    hull = ConvexHull(X, qhull_options="Qx Q12") if k >= 2 else None
+    return Y, hull, k, X
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_zonotopes_with_parallel_repeated_zero_and_flat_generators_are_the_hull_of_the_corners(seed):
+    rng = np.random.default_rng(seed)
+    d = [3, 4, 6, 3, 6, 5, 4, 6][seed]
+    e = d if seed % 2 == 0 else d - 1  # even seeds full, odd seeds flat in their span
+    base = rng.normal(size=(d, e)) @ rng.normal(size=(e, 6))
+    G = np.c_[base, base[:, 0] * -2.5, base[:, 1], np.zeros(d)]  # parallel, repeated, zero generators
+    k = G.shape[1]
+    lo, hi = -rng.uniform(0.2, 1.5, k), rng.uniform(0.2, 1.5, k)
+    P = polytope.image_polytope(G, np.eye(k), lo, hi)
+    assert P.method == "zonotope" and P.dimension == e
+    Y, hull, kk, X = corners_hull(G, lo, hi)
+    assert kk == e
+    scale = np.abs(Y).max()
+    # every reported vertex is a corner's image, and extreme: no convex combination of the others
+    assert np.linalg.norm(P.vertices[:, None] - Y[None], axis=2).min(axis=1).max() <= 1e-9 * scale
+    n = len(P.vertices)
+    for i in range(n):
+        others = np.delete(P.vertices, i, axis=0)
+        res = linprog(np.zeros(n - 1), A_eq=np.vstack([others.T, np.ones(n - 1)]), b_eq=np.r_[P.vertices[i], 1.0],
+                      bounds=[(0, None)] * (n - 1), method="highs")
+        assert res.status == 2
+    # every corner's image within the halfspaces, and the same volume and support as their hull
+    assert (Y @ P.halfspaces[:, :d].T <= P.halfspaces[:, -1] + 1e-9 * scale).all()
+    assert P.volume == pytest.approx(hull.volume, rel=1e-9)
+    for c in rng.normal(size=(20, d)):
+        assert polytope.support(P, c) == pytest.approx(float((Y @ c).max()), rel=1e-10, abs=1e-12)
+
+
+def test_a_zonotope_of_one_generator_or_none():
+    P = polytope.image_polytope([[1.0, 2.0], [2.0, 4.0], [0.0, 0.0]], np.eye(2), [-1.0, 0.0], [1.0, 0.5])
+    assert P.dimension == 1 and P.volume == pytest.approx(2 * math.sqrt(5) + 0.5 * math.sqrt(20))
+    P = polytope.image_polytope(np.zeros((3, 2)), np.eye(2), -1.0, 1.0)
+    assert P.dimension == 0 and len(P.vertices) == 1 and P.volume == 0.0
+
+
+# --- a serial seven-joint arm against pycapacity ---------------------------------------------------
+
+
+def seven_joint_arm(rng) -> tuple[dict, np.ndarray]:
+    from test_polytope import task_jacobian
+
+    while True:
+        limb = CM.dh_arm("q", 7, rng, {"position": [0.0, 0.0, 0.0]})
+        tip = M.chain({}, limb)[0][-1][:3, 3]
+        mech = M.plain({"name": "7r", "object": {"position": tip}, "limbs": [limb],
+                        "contacts": [{"name": "weld", "limb": "q", "type": "complete"}]})
+        J = task_jacobian(mech)
+        if np.linalg.cond(J) < 1e3:
+            return mech, J
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_a_serial_seven_joint_arm_has_pycapacitys_vertex_sets(seed):
+    from test_polytope import same_points
+
+    rng = np.random.default_rng(seed)
+    mech, J = seven_joint_arm(rng)
+    asm = manipcli.matrices(mech)
+    lo, hi = -rng.uniform(0.3, 2.0, 7), rng.uniform(0.3, 2.0, 7)
+    V = polytope.velocity_polytope(asm, lo, hi)
+    assert V.method == "zonotope"
+    same_points(V.vertices, pyc.velocity_polytope(J, hi, lo).vertices.T)
+    W = polytope.force_polytope(asm, lo, hi)
+    assert W.method == "halfspaces"
+    same_points(W.vertices, pyc.force_polytope(J, -lo, -hi).vertices.T, rtol=1e-6)
+
+
+# --- the limit of work, progress -----------------------------------------------------------------
+
+
+def test_max_work_refuses_before_the_work_and_progress_counts_up():
+    rng = np.random.default_rng(0)
+    G = rng.normal(size=(6, 14))
+    seen: list[tuple[int, int]] = []
+    P = polytope.image_polytope(G, np.eye(14), -1.0, 1.0, progress=lambda done, total: seen.append((done, total)))
+    work = polytope.estimate("zonotope", 14, 6)
+    assert seen and seen[-1] == (work, work)
+    assert all(a[0] <= b[0] for a, b in itertools.pairwise(seen)) and all(d <= t for d, t in seen)
+    with pytest.raises(polytope.PolytopeNotComputed, match=f"estimated work {work:,} exceeds the limit {work - 1:,}"):
+        polytope.image_polytope(G, np.eye(14), -1.0, 1.0, max_work=work - 1)
+    Q = polytope.image_polytope(G, np.eye(14), -1.0, 1.0, max_work=work)
+    assert_allclose(Q.volume, P.volume)
+    with pytest.raises(manipcli.errors.AnalysisError, match="max_work"):
+        polytope.image_polytope(G, np.eye(14), -1.0, 1.0, max_work=0)
+
+
+def test_the_vertex_bound_is_mcmullens():
+    # the known closed forms: a polygon m vertices, a 3-polytope 2m - 4, a 4-polytope m (m - 3) / 2
+    for m in range(5, 12):
+        assert polytope.max_vertices(m, 2) == m and polytope.max_vertices(m, 3) == 2 * m - 4
+        assert polytope.max_vertices(m, 4) == m * (m - 3) // 2
