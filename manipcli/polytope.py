@@ -1242,3 +1242,164 @@ def _finish(
     elif b_min <= b_thr:
         notes.append("0 is on the boundary of the polytope: inscribed radius 0")
     return Polytope(vertices, hs, Q.T.copy(), k, volume, radii, notes, None, method)
+
+
+# --- the measures of many small polytopes at once (sweeps) ------------------------------------
+
+
+def stack_measures(
+    kind: str,
+    layout,
+    J: np.ndarray,
+    G_p: np.ndarray,
+    G_c: np.ndarray,
+    offset: np.ndarray,
+    lo: np.ndarray,
+    hi: np.ndarray,
+    *,
+    tol: float = 1e-9,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The measures ``(volume, radius of translations, radius of rotations, unbounded count)`` of
+    the velocity (``kind="velocity"``) or force polytope at every point of a stack, computed
+    together for the points where the polytope is a zonotope spanning at most 3 dimensions, as
+    :func:`velocity_polytope` and :func:`force_polytope` would give them; NaN elsewhere.
+
+    Parameters
+    ----------
+    layout : the :class:`~manipcli.analysis.Layout` of the stack (joints, rows, length scale).
+    J : (b, t, q); ``G_p``, ``G_c`` : (b, d, t), the grasp matrices about ``p`` and about the
+        centroid; ``offset`` : (b, 3), ``p`` minus the centroid.
+    lo, hi : the actuated joints' limits (q_a,), in the analysis's units.
+
+    Returns
+    -------
+    values (b, 4), and done (b,): where the values were computed here (the others need the
+    polytope one point at a time).
+    """
+    b, t, _ = J.shape
+    d = G_p.shape[1]
+    act = np.asarray(layout.actuated)
+    ell, s_t = layout.length_scale, 2 if layout.planar else 3
+    Du = np.where(np.arange(d) < s_t, ell, 1.0)
+    Dq = np.where(layout.prismatic, ell, 1.0)
+    R = np.where(np.arange(t) < layout.n_force_rows, 1.0 / ell, 1.0)
+    Ja = R[:, None] * J[:, :, act] * Dq[act]
+    Jp = R[:, None] * J[:, :, ~act] * Dq[~act]
+    GT = R[:, None] * np.swapaxes(G_c, 1, 2) * Du
+    values = np.full((b, 4), np.nan)
+    done = np.zeros(b, dtype=bool)
+    if not b:
+        return values, done
+    dec = decide(np.concatenate([Ja, Jp, -GT], axis=2), None, "[J_a J_p -G^T]", tol=tol)
+    na, q = Ja.shape[2], Ja.shape[2] + Jp.shape[2]
+    if kind == "velocity":
+        lo_, hi_ = lo / Dq[act], hi / Dq[act]
+        r = offset / ell
+        move = np.broadcast_to(np.eye(d), (b, d, d)).copy()
+        if layout.planar:
+            move[:, 0, 2], move[:, 1, 2] = -r[:, 1], r[:, 0]
+        else:
+            move[:, :3, 3:] = -skew(r)
+        groups = [(np.nonzero(dec.rank == rk)[0], int(rk)) for rk in np.unique(dec.rank)]
+        parts = []
+        for idx, rk in groups:
+            N = dec.ker(idx, rk)
+            parts.append((idx, Du[:, None] * (move[idx] @ N[:, q:]), N[:, :na]))
+    else:
+        lo_, hi_ = lo * Dq[act], hi * Dq[act]
+        dec_p = decide(Jp, dec.threshold, "J_p")
+        parts = []
+        for rk in np.unique(dec_p.rank):
+            idx = np.nonzero(dec_p.rank == rk)[0]
+            T = dec_p.coker(idx, int(rk))
+            parts.append((idx, G_p[idx] @ (R[:, None] * T), -np.swapaxes(Ja[idx], 1, 2) @ T))
+    groups_t = _groups(d, s_t)
+    for idx, A, B in parts:
+        k, m = B.shape[1], B.shape[2]
+        if k == 0 or m < k:
+            continue
+        U_B, s_B, Vt_B = np.linalg.svd(B, full_matrices=True)
+        full = np.sum(s_B > tol * np.maximum(1.0, s_B[:, :1]), axis=1) == k
+        thr_A = tol * np.maximum(1.0, np.linalg.norm(A, 2, axis=(1, 2)))
+        K = np.swapaxes(Vt_B[:, k:], 1, 2)  # (p, m, m - k)
+        if m > k:
+            Uq, s_q, _ = np.linalg.svd(A @ K, full_matrices=False)
+            u = np.sum(s_q > thr_A[:, None], axis=1)
+        else:
+            Uq, u = np.zeros((len(idx), d, 0)), np.zeros(len(idx), dtype=int)
+        for uu in np.unique(u[full]):
+            sel = np.nonzero(full & (u == uu))[0]
+            Q = Uq[sel, :, :uu]
+            A_s = A[sel] - Q @ (np.swapaxes(Q, 1, 2) @ A[sel])
+            C = A_s @ np.swapaxes(Vt_B[sel, :k], 1, 2)  # (p, d, k)
+            M = C @ np.swapaxes(U_B[sel] / s_B[sel][:, None, :], 1, 2)  # C S^-1 U^T
+            centre = M @ (0.5 * (lo_ + hi_))
+            gens = M * (0.5 * (hi_ - lo_))
+            vals, ok = _zonotope_measures(centre, gens, Q, tol, groups_t)
+            values[idx[sel[ok]]] = np.c_[vals[ok], np.full(int(ok.sum()), uu)]
+            done[idx[sel[ok]]] = True
+    return values, done
+
+
+def _zonotope_measures(c: np.ndarray, G: np.ndarray, Q: np.ndarray, tol: float, groups: dict[str, np.ndarray]):
+    """Volume and radii (p, 3) of the zonotopes ``c + G [-1, 1]^n`` (p, d, n) orthogonal to ``Q``
+    (p, d, u), as :func:`_zonotope` and :func:`_finish` compute them, where they span at most 3
+    dimensions (``ok``)."""
+    p, d, n = G.shape
+    out = np.full((p, 3), np.nan)
+    ok = np.zeros(p, dtype=bool)
+    Ug, s, _ = np.linalg.svd(G, full_matrices=False)
+    scale = s[:, 0] if s.shape[1] else np.zeros(p)
+    e_all = np.sum(s > tol * np.maximum(1.0, scale)[:, None], axis=1)
+    for e in np.unique(e_all):
+        if e > 3:
+            continue
+        sel = np.nonzero(e_all == e)[0]
+        V = Ug[sel, :, :e]
+        X = np.swapaxes(V, 1, 2) @ G[sel]  # (s, e, n)
+        L = np.linalg.norm(X, axis=1)
+        X = np.where(L[:, None, :] > tol * np.maximum(1.0, L.max(axis=1))[:, None, None], X, 0.0)
+        if e == 0:
+            vol = np.zeros(len(sel))
+            a = np.zeros((len(sel), 0, 0))
+        elif e == 1:
+            vol = 2.0 * np.abs(X[:, 0]).sum(axis=1)
+            a = np.broadcast_to(np.array([[1.0], [-1.0]]), (len(sel), 2, 1))
+        else:
+            subs = np.array(list(itertools.combinations(range(n), int(e))), dtype=np.intp)
+            vol = np.abs(np.linalg.det(np.moveaxis(X[:, :, subs], 2, 1))).sum(axis=1) * 2.0**e
+            if e == 2:
+                a = np.stack([-X[:, 1], X[:, 0]], axis=2)  # (s, n, 2): normal to each generator
+            else:
+                pairs = np.array(list(itertools.combinations(range(n), 2)), dtype=np.intp)
+                a = np.cross(np.swapaxes(X[:, :, pairs[:, 0]], 1, 2), np.swapaxes(X[:, :, pairs[:, 1]], 1, 2))
+            na = np.linalg.norm(a, axis=2)
+            Ln = np.linalg.norm(X, axis=1)
+            ref = Ln.max(axis=1)[:, None] ** (e - 1)
+            a = np.where((na > PARALLEL * ref)[:, :, None], a / np.where(na > 0, na, 1.0)[:, :, None], np.nan)
+            a = np.concatenate([a, -a], axis=1)
+        # facets a . y <= b in span coordinates (about the centre), then in task coordinates
+        b_rel = np.abs(a @ X).sum(axis=2) if e else np.zeros((len(sel), 0))
+        A_task = a @ np.swapaxes(V, 1, 2)  # (s, f, d)
+        cs = c[sel]
+        b_task = np.einsum("sfd,sd->sf", A_task, cs) + b_rel
+        thr = tol * np.maximum(1.0, scale[sel])
+        off_span = np.linalg.norm(cs - np.einsum("sde,se->sd", V, np.einsum("sde,sd->se", V, cs)), axis=1) > thr
+        valid = ~np.isnan(b_task)
+        b_min = np.where(valid, b_task, np.inf).min(axis=1, initial=np.inf)
+        b_thr = tol * np.maximum(1.0, np.where(valid, np.abs(b_task), 0.0).max(axis=1, initial=0.0))
+        radii = np.full((len(sel), 2), np.nan)
+        for col, (_name, gidx) in enumerate(groups.items()):
+            E = np.eye(d)[:, gidx]
+            Qs = Q[sel]
+            inQ = np.linalg.norm(E - Qs @ (np.swapaxes(Qs, 1, 2) @ E), axis=(1, 2)) <= math.sqrt(tol)
+            rest = E - V @ (np.swapaxes(V, 1, 2) @ E) - Qs @ (np.swapaxes(Qs, 1, 2) @ E)
+            outside = np.linalg.norm(rest, axis=(1, 2)) > math.sqrt(tol)
+            g = np.linalg.norm(A_task[:, :, gidx], axis=2)
+            good = valid & (g > math.sqrt(tol))
+            ratio = np.where(good, b_task / np.where(good, g, 1.0), np.inf).min(axis=1, initial=np.inf)
+            radius = np.where(inQ, np.inf, np.where(outside, 0.0, ratio))
+            radii[:, col] = np.where(off_span | (b_min <= b_thr), 0.0, radius)
+        out[sel] = np.c_[vol, radii]
+        ok[sel] = True
+    return out, ok

@@ -1210,7 +1210,7 @@ def polytope_measures(
     PolytopeMeasures
         NaN, and a note saying why, where a polytope could not be computed.
     """
-    from .polytope import force_polytope, velocity_polytope
+    from .polytope import force_polytope, stack_measures, velocity_polytope
 
     b, t, _ = J_a.shape
     J = np.empty((b, t, len(layout.actuated)))
@@ -1220,9 +1220,18 @@ def polytope_measures(
     values = {name: np.full((b, len(POLYTOPE_MEASURES)), np.nan) for name in limits}
     notes: list[list[str]] = [[] for _ in range(b)]
     with one_blas_thread():
-        for i in range(b):
+        # the points whose polytope is a small zonotope, all at once; the others one at a time
+        rest: dict[str, np.ndarray] = {}
+        for name, (lo, hi) in limits.items():
+            kind = "velocity" if name == "velocity_polytope" else "force"
+            stacked, done = stack_measures(kind, layout, J, G_p, G, P - centre, lo, hi, tol=tol)
+            values[name][done] = stacked[done]
+            rest[name] = ~done
+        for i in np.nonzero(np.logical_or.reduce(list(rest.values())))[0] if rest else []:
             asm = point_assembly(layout, J[i], G_p[i], G[i], centre[i], P[i])
             for name, (lo, hi) in limits.items():
+                if not rest[name][i]:
+                    continue
                 build = velocity_polytope if name == "velocity_polytope" else force_polytope
                 try:
                     poly = build(asm, lo, hi, tol=tol)

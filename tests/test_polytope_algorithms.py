@@ -238,3 +238,40 @@ def test_the_vertex_bound_is_mcmullens():
     for m in range(5, 12):
         assert polytope.max_vertices(m, 2) == m and polytope.max_vertices(m, 3) == 2 * m - 4
         assert polytope.max_vertices(m, 4) == m * (m - 3) // 2
+
+
+# --- the measures of a sweep, all points at once ---------------------------------------------------
+
+
+def test_the_stacked_measures_are_those_of_the_polytopes_one_at_a_time():
+    """``stack_measures`` (the sweeps' path for small zonotopes) against ``velocity_polytope`` and
+    ``force_polytope`` point by point, on mechanisms with passive joints and random limits (some
+    excluding 0); the points it leaves (coupled actuators, zonotopes of more than 3 dimensions)
+    are marked, and there the sweep calls the polytope functions."""
+    from manipcli.analysis import Layout
+
+    rng = np.random.default_rng(4)
+    cases = [M.fivebar(c) for c in "abc"] + [M.planar_2r(1.1, 0.7, 0.35, 1.3), M.two_finger_point_grasp(passive_tip=True),
+                                            M.parallelogram(3), M.stewart()] + M.random_mechanism_set(14, seed=11)
+    computed = 0
+    for mech in cases:
+        asm = manipcli.matrices(mech)
+        k = int(asm.actuated.sum())
+        J = np.empty((asm.t, len(asm.actuated)))
+        J[:, asm.actuated], J[:, ~asm.actuated] = asm.J_a, asm.J_p
+        for kind, build in (("velocity", polytope.velocity_polytope), ("force", polytope.force_polytope)):
+            lo, hi = -rng.uniform(0.3, 2.0, k), rng.uniform(0.3, 2.0, k)
+            if rng.random() < 0.3:
+                lo[0], hi[0] = 0.1, 0.9
+            values, done = polytope.stack_measures(kind, Layout.of(asm), J[None], asm.G[None], asm.G_centre[None],
+                                                   (asm.reference_point - asm.centre)[None], lo, hi)
+            P = build(asm, lo, hi)
+            if not done[0]:
+                assert P.method != "zonotope" or P.dimension > 3
+                continue
+            computed += 1
+            assert P.method == "zonotope"
+            expected = [P.volume, P.inscribed_radius.get("translation", math.nan),
+                        P.inscribed_radius.get("rotation", math.nan), len(P.unbounded)]
+            assert_allclose(values[0], expected, rtol=1e-9, atol=1e-12)
+    assert computed >= 15

@@ -903,7 +903,13 @@ def test_a_polytope_that_cannot_be_computed_leaves_its_cells_empty(monkeypatch):
     def failing(*args, **kwargs):
         raise AnalysisError("the polytope's linear program failed: for the test")
 
+    def none_at_once(kind, layout, J, *args, **kwargs):  # every point through force_polytope
+        values, done = stack(kind, layout, J, *args, **kwargs)
+        return values, done & (kind == "velocity")
+
+    stack = manipcli.polytope.stack_measures
     monkeypatch.setattr(manipcli.polytope, "force_polytope", failing)
+    monkeypatch.setattr(manipcli.polytope, "stack_measures", none_at_once)
     vary = ["j1=0.5:0.6:2"]
     (row, _) = _sweep_rows(LIMITS, vary)
     assert row["status"] == "ok" and [row[f"force_polytope.{k}"] for k in MEASURES] == [""] * 4
