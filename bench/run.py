@@ -433,6 +433,9 @@ def main() -> int:
         "the closed joint values of the grid are held.",
         "",
     ]
+    import polytopes  # the capacity polytopes' section (bench/polytopes.py)
+
+    lines += polytopes.section(quick, polytopes.BEFORE)
     args.output.write_text("\n".join(lines), encoding="utf-8")
     print("\n".join(lines))
     return 0

@@ -554,8 +554,7 @@ def _from_halfspaces(
     scale = max(1.0, float(np.abs(X).max(initial=0.0)))
     on = (h[:, None] - H @ X.T) <= 1e-9 * scale
     cand = np.nonzero(on.sum(axis=1) >= e)[0]
-    key = np.packbits(on[cand], axis=1)
-    _, first = np.unique(np.ascontiguousarray(key).view(np.dtype((np.void, key.shape[1]))).ravel(), return_index=True)
+    _, first = np.unique(_row_keys(on[cand]), return_index=True)
     x0 = X.mean(axis=0)
     facets, volume = [], 0.0
     for f in cand[np.sort(first)]:
@@ -623,7 +622,7 @@ def _merge(X: np.ndarray, tol: float) -> np.ndarray:
     (at most ``tol`` times the longest) and with the parallel ones (sine of their angle at most
     :data:`PARALLEL`) merged into one, of the summed length: the same zonotope."""
     L = np.linalg.norm(X, axis=0)
-    keep = L > tol * max(1.0, float(L.max(initial=0.0)))
+    keep = tol * max(1.0, float(L.max(initial=0.0))) < L
     X, L = X[:, keep], L[keep]
     if X.shape[1] <= 1:
         return X
@@ -658,10 +657,14 @@ def _unique_rows(S: np.ndarray) -> np.ndarray:
     """The distinct sign rows of ``S`` (entries -1, 0, 1), in order of first occurrence."""
     if len(S) <= 1:
         return S
-    key = np.packbits(np.c_[S > 0, S < 0], axis=1)
-    key = np.ascontiguousarray(key).view(np.dtype((np.void, key.shape[1]))).ravel()
-    _, first = np.unique(key, return_index=True)
+    _, first = np.unique(_row_keys(np.c_[S > 0, S < 0]), return_index=True)
     return S[np.sort(first)]
+
+
+def _row_keys(mask: np.ndarray) -> np.ndarray:
+    """One hashable, sortable value per row of a boolean matrix (its bits packed)."""
+    packed = np.ascontiguousarray(np.packbits(mask, axis=1))
+    return packed.view(np.dtype((np.void, packed.shape[1]))).ravel()
 
 
 def _zonotope_faces(X: np.ndarray, budget: _Budget) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -697,9 +700,7 @@ def _zonotope_faces(X: np.ndarray, budget: _Budget) -> tuple[np.ndarray, np.ndar
     mask = np.concatenate(masks) if masks else np.zeros((0, n), dtype=bool)
     a = np.concatenate(normals) if normals else np.zeros((0, e))
     if len(mask):
-        key = np.packbits(mask, axis=1)
-        key = np.ascontiguousarray(key).view(np.dtype((np.void, key.shape[1]))).ravel()
-        _, first = np.unique(key, return_index=True)
+        _, first = np.unique(_row_keys(mask), return_index=True)
         first = np.sort(first)
         mask, a = mask[first], a[first]
     proj = a @ X  # (f, n)
@@ -855,8 +856,11 @@ def _sum(
     if G.shape[1]:
         parts.append(_zonotope(centre, G, np.zeros((d, 0)), tol, None, [], budget))
         centre, G = np.zeros(d), np.zeros((d, 0))
+    # the facet normals of a part are those of its projection only where its span is
+    # orthogonal to Q (else the sum is grown from support points, which needs none)
+    square = all(np.linalg.norm(Q.T @ _span(P_i, tol)[1]) <= math.sqrt(tol) for P_i in parts)
     parts = [_projected(P_i, P) for P_i in parts]
-    if len(parts) == 2:
+    if len(parts) == 2 and square:
         pair = _sum_of_two(parts[0], parts[1], Q, tol, translational, notes, budget)
         if pair is not None:
             return pair
@@ -888,7 +892,6 @@ def _sum_of_two(
     ``(e-1)``-dimensional set of its vertices are its facets. The volume is summed over the
     facets (pyramids from the centre). None when the sets are too many (:func:`_support_hull`
     then)."""
-    d = P1.vertices.shape[1]
     c = P1.vertices.mean(axis=0) + P2.vertices.mean(axis=0)
     D = np.concatenate([(P1.vertices - P1.vertices.mean(axis=0)).T, (P2.vertices - P2.vertices.mean(axis=0)).T], axis=1)
     Ud, s, _ = np.linalg.svd(D, full_matrices=False)
@@ -1086,6 +1089,9 @@ def _halfspace_vertices(H: np.ndarray, b: np.ndarray, tol: float, notes: list[st
             notes.append("the limits meet in a single point")
             return np.array([[0.5 * (low + up)]])
         return np.array([[low], [up]])
+
+    if (b > thr).all():  # 0 inside, clear of every halfspace: no centre to look for
+        return _distinct(_intersect(H, b, np.zeros(r)), thr)
 
     def lp(c: np.ndarray, A_ub: np.ndarray, bounds: list) -> np.ndarray | None:
         res = linprog(c, A_ub=A_ub, b_ub=b, bounds=bounds, method="highs")

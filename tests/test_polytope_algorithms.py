@@ -169,7 +169,7 @@ def test_zonotopes_with_parallel_repeated_zero_and_flat_generators_are_the_hull_
                       bounds=[(0, None)] * (n - 1), method="highs")
         assert res.status == 2
     # every corner's image within the halfspaces, and the same volume and support as their hull
-    assert (Y @ P.halfspaces[:, :d].T <= P.halfspaces[:, -1] + 1e-9 * scale).all()
+    assert (P.halfspaces[:, -1] + 1e-9 * scale - Y @ P.halfspaces[:, :d].T >= 0).all()
     assert P.volume == pytest.approx(hull.volume, rel=1e-9)
     for c in rng.normal(size=(20, d)):
         assert polytope.support(P, c) == pytest.approx(float((Y @ c).max()), rel=1e-10, abs=1e-12)
