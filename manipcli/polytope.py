@@ -117,6 +117,7 @@ class _Budget:
         self.progress = progress
         self.done = 0
         self.total = 0
+        self.pending = 0  # units of the current stage left to the facets (_from_halfspaces)
 
     def claim(self, work: int, what: str) -> None:
         """Accept the estimated ``work`` of the next stage, or refuse the polytope."""
@@ -131,6 +132,16 @@ class _Budget:
         self.done = min(self.done + int(work), self.total)
         if self.progress is not None:
             self.progress(self.done, max(self.total, 1))
+
+    def half(self, work: int) -> None:
+        """Count half of a stage's ``work`` done, and leave the rest to its facets."""
+        self.tick(work // 2)
+        self.pending = work - work // 2
+
+    def finish(self) -> None:
+        """The last report: everything claimed is done."""
+        self.pending = 0
+        self.tick(self.total)
 
 
 def estimate(kind: str, n: int, e: int) -> int:
@@ -211,7 +222,10 @@ def image_polytope(
         raise AnalysisError(f"A and B need as many columns, got shapes {A.shape} and {B.shape}")
     lo_, hi_ = _limits(lo, hi, B.shape[0], "lo", "hi")
     words = ("the image of ker B", "the components of B x")
-    return _image(A, B, lo_, hi_, tol, translational, words, _Budget(max_work, progress))
+    budget = _Budget(max_work, progress)
+    out = _image(A, B, lo_, hi_, tol, translational, words, budget)
+    budget.finish()
+    return out
 
 
 def velocity_polytope(
@@ -275,7 +289,9 @@ def velocity_polytope(
 
     split = ("intersection", limbs) if len(_blocks(Ja, Jp)[0]) > 1 else None
     budget = _Budget(max_work, progress)
-    return _image(A, N[: Ja.shape[1]], lo, hi, tol, translational, words, budget, split)
+    out = _image(A, N[: Ja.shape[1]], lo, hi, tol, translational, words, budget, split)
+    budget.finish()
+    return out
 
 
 def force_polytope(
@@ -339,7 +355,9 @@ def force_polytope(
 
     split = ("minkowski sum", limbs) if len(blocks) + len(idle) > 1 else None
     budget = _Budget(max_work, progress)
-    return _image(A, -Ja.T @ T, lo, hi, tol, 2 if asm.planar else 3, words, budget, split)
+    out = _image(A, -Ja.T @ T, lo, hi, tol, 2 if asm.planar else 3, words, budget, split)
+    budget.finish()
+    return out
 
 
 def support(P: Polytope, c, *, tol: float = 1e-9) -> float:
@@ -500,7 +518,7 @@ def _image(
         what = "the limits' vertices" if one_to_one else "the vertices of the limited set before its projection"
         budget.claim(estimate("halfspaces", len(b), r), what)
         Z = _halfspace_vertices(H, b, tol, notes)
-        budget.tick(estimate("halfspaces", len(b), r))
+        budget.half(estimate("halfspaces", len(b), r))
         Y = None if Z is None else Z @ f.C.T
         method = "halfspaces" if one_to_one else "vertex enumeration"
         if one_to_one and Z is not None and r >= 2 and _rank(Z, tol) == r:
@@ -520,7 +538,7 @@ def _image(
     if Q.shape[1]:
         notes.insert(0, _unbounded_note(Q, words))
     if full is not None:
-        return _from_halfspaces(*full, Q, tol, translational, notes, method)
+        return _from_halfspaces(*full, Q, tol, translational, notes, method, budget)
     return _hull(Y, Q, tol, translational, notes, method, budget)
 
 
@@ -543,6 +561,7 @@ def _from_halfspaces(
     translational: int | None,
     notes: list[str],
     method: str,
+    budget: _Budget | None = None,
 ) -> Polytope:
     """The polytope ``{c0 + Vb x : H x <= h}`` (full-dimensional in ``x``, ``Vb`` orthonormal)
     with its vertices ``X``: its facets are the halfspaces holding an ``(e-1)``-dimensional set
@@ -557,7 +576,10 @@ def _from_halfspaces(
     _, first = np.unique(_row_keys(on[cand]), return_index=True)
     x0 = X.mean(axis=0)
     facets, volume = [], 0.0
+    share = budget.pending // max(1, len(first)) if budget is not None else 0
     for f in cand[np.sort(first)]:
+        if budget is not None:
+            budget.tick(share)
         area = _facet_area(X[on[f]], H[f], tol * scale)
         if area is None:
             continue
@@ -816,7 +838,7 @@ def _intersection(limbs: Limbs, Q: np.ndarray, tol: float, budget: _Budget):
     work = estimate("halfspaces", len(b), Ny.shape[1])
     budget.claim(work, f"the intersection of {len(b)} halfspaces of the limbs in {Ny.shape[1]} dimensions")
     W_v = _halfspace_vertices(H @ Ny, b - H @ y0, tol, [])
-    budget.tick(work)
+    budget.half(work)
     if W_v is None:
         return None
     if Ny.shape[1] >= 2 and _rank(W_v, tol) == Ny.shape[1]:
@@ -955,8 +977,8 @@ def _sum_of_two(
     Nn, h = Nn[keep], h[keep]
     budget.claim(FACET_WORK * len(Nn), f"the sum of two limbs' polytopes, {len(Nn):,} facets or fewer in {e} dimensions")
     X = _distinct(_intersect(Nn, h, np.zeros(e)), thr)
-    budget.tick(FACET_WORK * len(Nn))
-    return _from_halfspaces(Nn, h, X, c, V, Q, tol, translational, notes, "minkowski sum")
+    budget.half(FACET_WORK * len(Nn))
+    return _from_halfspaces(Nn, h, X, c, V, Q, tol, translational, notes, "minkowski sum", budget)
 
 
 FACET_WORK = 10_000

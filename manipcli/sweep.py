@@ -1193,8 +1193,9 @@ def polytope_measures(
     tol: float = DEFAULT_TOL,
 ) -> PolytopeMeasures:
     """The measures (:data:`POLYTOPE_MEASURES`) of each capacity polytope of ``limits`` at every
-    point of a stack, one point at a time (:func:`manipcli.polytope.velocity_polytope`,
-    :func:`~manipcli.polytope.force_polytope`).
+    point of a stack: all at once where the polytope is a zonotope of at most 3 dimensions
+    (:func:`manipcli.polytope.stack_measures`), one point at a time elsewhere
+    (:func:`manipcli.polytope.velocity_polytope`, :func:`~manipcli.polytope.force_polytope`).
 
     Parameters
     ----------

@@ -275,3 +275,14 @@ def test_the_stacked_measures_are_those_of_the_polytopes_one_at_a_time():
                         P.inscribed_radius.get("rotation", math.nan), len(P.unbounded)]
             assert_allclose(values[0], expected, rtol=1e-9, atol=1e-12)
     assert computed >= 15
+
+
+def test_progress_of_an_intersection_and_a_sum_counts_up_to_its_total():
+    loaded = manipcli.load(SPECS / "dual_panda_box.yaml")
+    asm = manipcli.matrices(loaded)
+    limits = polytope_limits(loaded.mechanism)
+    for kind, build in (("velocity", polytope.velocity_polytope), ("force", polytope.force_polytope)):
+        seen: list[tuple[int, int]] = []
+        build(asm, *limits[f"{kind}_polytope"], progress=lambda done, total, seen=seen: seen.append((done, total)))
+        assert len(seen) > 10 and seen[-1][0] == seen[-1][1] > 0
+        assert all(a[0] <= b[0] for a, b in itertools.pairwise(seen)) and all(d <= t for d, t in seen)
