@@ -512,6 +512,7 @@ def _image(
     s_C = np.linalg.svd(f.C, compute_uv=False) if f.C.size else np.zeros(0)
     one_to_one = int(np.sum(s_C > thr_A)) == r
     full: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None
+    known_volume: float | None = None
     Y: np.ndarray | None
     if one_to_one or split is None:
         H, b = np.vstack([f.BV, -f.BV]), np.concatenate([hi, -lo])
@@ -526,6 +527,10 @@ def _image(
             U_C, s_C, Wt = np.linalg.svd(f.C, full_matrices=False)
             T = s_C[:, None] * Wt
             full = (H @ np.linalg.inv(T), b, Z @ T.T, np.zeros(d), U_C)
+            if k == r + 1:  # one coupling: the volume of a section of the box, in closed form
+                section = _section_volume(f.BV, lo, hi)
+                if section is not None:
+                    known_volume = section * float(np.prod(s_C))
     else:
         method, limbs = split
         if method != "intersection":
@@ -538,7 +543,7 @@ def _image(
     if Q.shape[1]:
         notes.insert(0, _unbounded_note(Q, words))
     if full is not None:
-        return _from_halfspaces(*full, Q, tol, translational, notes, method, budget)
+        return _from_halfspaces(*full, Q, tol, translational, notes, method, budget, known_volume)
     return _hull(Y, Q, tol, translational, notes, method, budget)
 
 
@@ -562,6 +567,7 @@ def _from_halfspaces(
     notes: list[str],
     method: str,
     budget: _Budget | None = None,
+    known_volume: float | None = None,
 ) -> Polytope:
     """The polytope ``{c0 + Vb x : H x <= h}`` (full-dimensional in ``x``, ``Vb`` orthonormal)
     with its vertices ``X``: its facets are the halfspaces holding an ``(e-1)``-dimensional set
@@ -580,32 +586,73 @@ def _from_halfspaces(
     for f in cand[np.sort(first)]:
         if budget is not None:
             budget.tick(share)
-        area = _facet_area(X[on[f]], H[f], tol * scale)
+        area = _facet_area(X[on[f]], H[f], tol * scale, known_volume is None)
         if area is None:
             continue
         facets.append(f)
         volume += (h[f] - H[f] @ x0) * area / e
+    if known_volume is not None:
+        volume = known_volume
     A = H[facets] @ Vb.T
     hs = np.c_[A, A @ c0 + h[facets]]
     vertices = c0 + X @ Vb.T
     return _finish(vertices, hs, float(volume), e, Vb, c0 + x0 @ Vb.T, tol * scale, Q, tol, translational, notes, method)
 
 
-def _facet_area(pts: np.ndarray, n: np.ndarray, thr: float) -> float | None:
+def _facet_area(pts: np.ndarray, n: np.ndarray, thr: float, measure: bool = True) -> float | None:
     """The ``(e-1)``-volume of the convex hull of ``pts``, points of the hyperplane of unit normal
-    ``n``, or None when they span less than it (the halfspace is no facet)."""
+    ``n``, or None when they span less than it (the halfspace is no facet); 0 without
+    ``measure`` (only the test)."""
     e = len(n)
-    W = np.linalg.svd(n[None], full_matrices=True)[2][1:].T
+    # an orthonormal basis of the hyperplane: the columns but the first of the Householder
+    # reflection that maps n to an axis
+    v = n.copy()
+    v[0] += math.copysign(1.0, n[0]) * float(np.linalg.norm(n))
+    W = (np.eye(e) - (2.0 / float(v @ v)) * np.outer(v, v))[:, 1:]
     Z = (pts - pts.mean(axis=0)) @ W
     s = np.linalg.svd(Z, compute_uv=False)
     if len(s) < e - 1 or s[e - 2] <= thr:
         return None
+    if not measure:
+        return 0.0
     if e == 2:
         return float(Z.max() - Z.min())
     if e == 3:  # a polygon: its points in angular order about their centroid (all are vertices)
         ring = Z[np.argsort(np.arctan2(Z[:, 1], Z[:, 0]))]
         return 0.5 * abs(float(np.sum(ring[:, 0] * np.roll(ring[:, 1], -1) - np.roll(ring[:, 0], -1) * ring[:, 1])))
     return float(_convex_hull(Z).volume)
+
+
+def _section_volume(BV: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> float | None:
+    """The volume of ``Z = {z : lo <= BV z <= hi}`` for ``BV`` (r + 1, r) of full column rank, in
+    closed form, or None where that form loses precision.
+
+    ``BV Z`` is the section of the box by the hyperplane ``nu . y = 0`` (``nu`` the unit normal
+    of the range of ``BV``), so ``vol Z = vol(box) p(0) / sqrt(det(BV^T BV))`` with ``p`` the
+    density of ``nu . y`` for ``y`` uniform in the box: a sum of independent uniform variables,
+    whose density is the box spline ``sum_S (-1)^|S| (t - a - w_S)_+^(m-1) / ((m-1)! prod w)``
+    over the subsets ``S`` of the ``m`` terms of widths ``w > 0``. The alternating sum is kept
+    only where it cancels less than a factor 1e6 (at most 1e-10 relative error)."""
+    U, s, _ = np.linalg.svd(BV, full_matrices=True)
+    nu = U[:, -1]
+    width = hi - lo
+    if (width <= 0).any():
+        return None
+    w = np.abs(nu) * width
+    live = w > 1e-12 * w.max()
+    m = int(live.sum())
+    if m < 2 or m > 16:
+        return None
+    a = float(np.minimum(nu * lo, nu * hi)[live].sum())
+    wl = w[live]
+    S = np.array(list(itertools.product((0, 1), repeat=m)), dtype=float)  # (2^m, m)
+    shift = -a - S @ wl
+    terms = np.where(shift > 0, shift, 0.0) ** (m - 1) * (-1.0) ** S.sum(axis=1)
+    total, biggest = float(terms.sum()), float(np.abs(terms).max())
+    if not biggest or abs(total) < 1e-6 * biggest:
+        return None
+    density = total / (math.factorial(m - 1) * float(np.prod(wl)))
+    return float(np.prod(width)) * density / float(np.prod(s))
 
 
 def _unbounded_note(Q: np.ndarray, words: tuple[str, str]) -> str:

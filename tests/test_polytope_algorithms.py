@@ -286,3 +286,19 @@ def test_progress_of_an_intersection_and_a_sum_counts_up_to_its_total():
         build(asm, *limits[f"{kind}_polytope"], progress=lambda done, total, seen=seen: seen.append((done, total)))
         assert len(seen) > 10 and seen[-1][0] == seen[-1][1] > 0
         assert all(a[0] <= b[0] for a, b in itertools.pairwise(seen)) and all(d <= t for d, t in seen)
+
+
+def test_the_closed_form_volume_of_one_coupling_is_the_hulls():
+    """``k = r + 1`` limits on an ``r``-dimensional set (a redundant serial arm's force polytope):
+    the section of the box in closed form against the hull of the vertices."""
+    rng = np.random.default_rng(1)
+    for _ in range(60):
+        e = int(rng.integers(2, 7))
+        B = rng.normal(size=(e + 1, e)) @ np.diag(rng.uniform(0.2, 3.0, e))
+        lo, hi = -rng.uniform(0.2, 2.0, e + 1), rng.uniform(0.2, 2.0, e + 1)
+        if rng.random() < 0.3:
+            lo[0], hi[0] = 0.1, 1.5
+        A = rng.normal(size=(e, e))
+        P = polytope.image_polytope(A, B, lo, hi)
+        assert P.method == "halfspaces"
+        assert P.volume == pytest.approx(ConvexHull(P.vertices).volume, rel=1e-9)
