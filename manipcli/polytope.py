@@ -1198,34 +1198,43 @@ def _first_line(message: object) -> str:
     return str(message).strip().splitlines()[0][:120] if str(message).strip() else "no message"
 
 
-QHULL_RETRIES = (None, "Qx Q12", "Qs Qx Q12")
-"""The options qhull is tried with in turn (None: scipy's default); ``Q12`` accepts the wide
-merges of degenerate input (qhull's QH6271) that are not errors of the result. Joggling
-(``QJ``) is never used: it would move the points."""
+QHULL_RETRIES = (None, "Qs Qx", "Qs Qx Q12", "Qx Q12")
+"""The options qhull is tried with in turn (None: scipy's default): ``Qs`` (the initial simplex
+from all points) avoids most failures of degenerate input (qhull's QH6271), ``Q12`` accepts
+wide merges; each result is checked (every point within every facet) before it is kept.
+Joggling (``QJ``) is never used: it would move the points."""
 
 
 def _intersect(H: np.ndarray, b: np.ndarray, z0: np.ndarray) -> np.ndarray:
     """The vertices of ``{z : H z <= b}`` about an interior point ``z0`` (qhull's halfspace
-    intersection), or PolytopeNotComputed when qhull cannot take them."""
+    intersection), or PolytopeNotComputed when qhull cannot take them. A result is kept only
+    if every vertex satisfies every halfspace (a wide merge that moved one is tried again)."""
     from scipy.spatial import HalfspaceIntersection, QhullError
 
+    slack = 1e-9 * max(1.0, float(np.abs(b).max(initial=0.0)))
     for options in QHULL_RETRIES:
         try:
-            return HalfspaceIntersection(np.c_[H, -b], z0, qhull_options=options).intersections
+            X = HalfspaceIntersection(np.c_[H, -b], z0, qhull_options=options).intersections
         except (QhullError, ValueError):
             continue
+        if np.isfinite(X).all() and (X @ H.T - b).max(initial=0.0) <= slack * max(1.0, float(np.abs(X).max(initial=0.0))):
+            return X
     raise PolytopeNotComputed(f"qhull could not intersect {len(b)} halfspaces in {H.shape[1]} dimensions")
 
 
 def _convex_hull(X: np.ndarray):
-    """scipy's ConvexHull of the points ``X`` (full-dimensional), or PolytopeNotComputed."""
+    """scipy's ConvexHull of the points ``X`` (full-dimensional), or PolytopeNotComputed. A hull
+    is kept only if every point lies within every facet (a wide merge can leave some out)."""
     from scipy.spatial import ConvexHull, QhullError
 
+    tol = 1e-9 * max(1.0, float(np.abs(X).max(initial=0.0)))
     for options in QHULL_RETRIES:
         try:
-            return ConvexHull(X, qhull_options=options)
+            hull = ConvexHull(X, qhull_options=options)
         except (QhullError, ValueError):
             continue
+        if (X @ hull.equations[:, :-1].T + hull.equations[:, -1]).max(initial=0.0) <= tol:
+            return hull
     raise PolytopeNotComputed(f"qhull could not take the hull of {len(X)} points in {X.shape[1]} dimensions")
 
 

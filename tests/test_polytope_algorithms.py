@@ -129,6 +129,8 @@ def test_the_48_actuator_hand_is_refused_quickly_or_within_its_limit():
     assert "exceeds the limit 2,000,000" in message and "max_work" in message
     V = polytope.velocity_polytope(asm, *limits["velocity_polytope"])  # 96 halfspaces in 6 dimensions
     check_against_lp(asm, V, "velocity", *limits["velocity_polytope"], np.random.default_rng(1), n=4)
+    # the volume summed over the facets (some of whose hulls qhull takes only with Qs) is the hull's
+    assert V.dimension == 6 and V.volume == pytest.approx(ConvexHull(V.vertices, qhull_options="Qs Qx").volume, rel=1e-9)
 
 
 # --- zonotopes against the hull of every corner --------------------------------------------------
