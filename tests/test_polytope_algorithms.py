@@ -130,7 +130,10 @@ def test_the_48_actuator_hand_is_refused_quickly_or_within_its_limit():
     V = polytope.velocity_polytope(asm, *limits["velocity_polytope"])  # 96 halfspaces in 6 dimensions
     check_against_lp(asm, V, "velocity", *limits["velocity_polytope"], np.random.default_rng(1), n=4)
     # the volume summed over the facets (some of whose hulls qhull takes only with Qs) is the hull's
-    assert V.dimension == 6 and V.volume == pytest.approx(ConvexHull(V.vertices, qhull_options="Qs Qx").volume, rel=1e-9)
+    X = V.vertices - V.vertices.mean(axis=0)
+    hull = ConvexHull(X, qhull_options="Qx Q12")
+    assert (X @ hull.equations[:, :-1].T + hull.equations[:, -1]).max() <= 1e-9  # a sound hull
+    assert V.dimension == 6 and V.volume == pytest.approx(hull.volume, rel=1e-9)
 
 
 # --- zonotopes against the hull of every corner --------------------------------------------------
