@@ -184,7 +184,10 @@ def section(quick: bool = False, before: str | None = BEFORE) -> list[str]:
     """The markdown lines of the polytope section of docs/performance.md."""
     from run import before_tree, drop_tree
 
+    import os
+
     runs = 1 if quick else 3
+    load_before = os.getloadavg()[0]
     rows = polytope_rows(runs)
     arm = serial_arm(5 if not quick else 2)
     hand = hand_process()
@@ -195,6 +198,7 @@ def section(quick: bool = False, before: str | None = BEFORE) -> list[str]:
     finally:
         drop_tree(tree)
     ratio = f"{now_rate / then[0]:.1f}×" if then else "n/a"
+    load_after = os.getloadavg()[0]
     then_text = f"{then[0]:,.0f} ({then[1]:.1f} s)" if then else "n/a (revision not available)"
     return [
         HEADING,
@@ -203,6 +207,8 @@ def section(quick: bool = False, before: str | None = BEFORE) -> list[str]:
         f"{runs} calls of `velocity_polytope` / `force_polytope` on the assembled constraint, with the",
         "limits of the files (URDF `<limit>`s, or the DH arms' own). \"Refused\" is the default",
         "`max_work` at work: the estimate made before the work, in the message a user sees.",
+        f"Load average (1 min) at the start and the end: {load_before:.2f}, {load_after:.2f} (on a shared",
+        "machine the times vary by a factor of up to 3 between runs).",
         "",
         *rows,
         "",
