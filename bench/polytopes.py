@@ -182,9 +182,9 @@ def sweep_rate(tree: Path | None, runs: int) -> tuple[float, float]:
 
 def section(quick: bool = False, before: str | None = BEFORE) -> list[str]:
     """The markdown lines of the polytope section of docs/performance.md."""
-    from run import before_tree, drop_tree
-
     import os
+
+    from run import before_tree, drop_tree
 
     runs = 1 if quick else 3
     load_before = os.getloadavg()[0]
