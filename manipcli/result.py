@@ -299,13 +299,10 @@ def polytope_dict(poly: Polytope, labels: list[str]) -> dict[str, Any]:
         "volume": float(poly.volume),
         "notes": list(poly.notes),
     }
-    # how it was computed, where the polytope says: exact, or within a distance bound
-    if hasattr(poly, "approximation"):
-        approximation = getattr(poly, "approximation")  # noqa: B009 - a field of newer polytopes only
-        out["exact"] = approximation is None
-        out["approximation"] = None if approximation is None else float(approximation)
-    if hasattr(poly, "method"):
-        out["method"] = str(getattr(poly, "method"))  # noqa: B009
+    # how it was computed: exact, or within a distance bound (docs/polytopes.md, "Algorithms")
+    out["exact"] = poly.approximation is None
+    out["approximation"] = None if poly.approximation is None else float(poly.approximation)
+    out["method"] = str(poly.method)
     return out
 
 
