@@ -99,6 +99,13 @@ def _path_of(flag: str) -> Callable[[str], Path]:
 output_path = _path_of("--output")
 
 
+def _read_for_limbs() -> list[str]:
+    """The URDF and xacro files read so far for ``urdf:`` limbs (inputs too, though not named on
+    the command line); none when no such limb was read (the module is not even imported)."""
+    urdf = sys.modules.get("manipcli.urdf")
+    return [] if urdf is None else urdf.files_read()
+
+
 def _not_an_input(output: "Path | str | None", inputs: "list[str]", flag: str = "--output") -> None:
     """A usage error when ``output`` is one of ``inputs`` (the same file, also through a link):
     writing it would replace an input with the command's output."""
@@ -325,6 +332,7 @@ def analyze(
     _not_an_input(output, files)
     to_file = output is not None and str(output) != "-"
     results, failed = analyze_each(files, tol, polytopes=polytopes)
+    _not_an_input(output, _read_for_limbs())
     if failed and to_file:  # -o writes the whole batch or nothing
         raise typer.Exit(1)
     if results:
@@ -408,6 +416,7 @@ def matrices(
         asm = assemble(loaded)
     except ManipError as exc:
         _fail(exc, _shown(file))
+    _not_an_input(output, _read_for_limbs())
     _file_warnings(loaded.warnings)
     data = matrices_dict(asm, loaded.mechanism.name, loaded.file, loaded.mechanism.length_unit)
     from .result import output_encoding
@@ -608,6 +617,8 @@ def sweep(
         loaded = load(file)
     except ManipError as exc:
         _fail(exc, shown)
+    _not_an_input(output, _read_for_limbs())
+    _not_an_input(plot, _read_for_limbs(), "--plot")
     _file_warnings(loaded.warnings)
     _check_varied(loaded.kinematics.structure.joint_names, vary, specs, shown)
     solved = [name.strip() for text in solve or [] for name in text.split(",") if name.strip()]
@@ -830,6 +841,7 @@ def plot(
     from .picture import plot_mechanisms
 
     results = analyze_all(files, tol, polytopes)
+    _not_an_input(output, _read_for_limbs())
     if part is Part.rotation:
         planar = [r.file for r in results if r.mechanism.planar]
         if planar:

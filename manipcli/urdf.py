@@ -126,10 +126,20 @@ class _Refused(Exception):
     """What a xacro file may not do (read outside its places, the environment), or an expansion too large."""
 
 
+_FILES_READ: list[str] = []  # every URDF or xacro file this process has opened (files_read)
+
+
+def files_read() -> list[str]:
+    """The URDF and xacro files this process has read for limbs (the mechanism files' own
+    inputs: an output may not replace one, :mod:`manipcli.cli`)."""
+    return list(_FILES_READ)
+
+
 def _read_capped(path: Path) -> bytes:
     """The bytes of a URDF file, refused past :data:`MAX_URDF_BYTES` (before it is read)."""
     try:
         with open(path, "rb") as f:
+            _FILES_READ.append(str(path))
             size = os.fstat(f.fileno()).st_size
             if size > MAX_URDF_BYTES:
                 raise UrdfError(path, f"is {_mb(size)}: a URDF file may have at most {_mb(MAX_URDF_BYTES)}")

@@ -672,6 +672,21 @@ def test_an_output_that_is_an_input_is_refused(tmp_path, args, flag, target, thr
     assert (tmp_path / target).read_bytes() == before
 
 
+@pytest.mark.parametrize("command", [["analyze", "-f", "json"], ["matrices"]])
+def test_an_output_onto_a_urdf_file_the_mechanism_reads_is_refused(tmp_path, command):
+    """A URDF file that a ``urdf:`` limb reads is an input too, though the command line does
+    not name it: ``-o`` onto it is refused, and it is left as it was."""
+    pytest.importorskip("yourdfpy")
+    (tmp_path / "urdf").mkdir()
+    for name in ("panda_gripper_mimic.yaml", "panda_arm.urdf"):
+        (tmp_path / "urdf" / name).write_bytes((ROOT / "specs" / "urdf" / name).read_bytes())
+    before = (tmp_path / "urdf" / "panda_arm.urdf").read_bytes()
+    out = _cli([command[0], "urdf/panda_gripper_mimic.yaml", *command[1:], "-o", "urdf/panda_arm.urdf"], tmp_path)
+    assert out.returncode == 2, out.stderr
+    assert "error: --output urdf/panda_arm.urdf: is the input " in out.stderr and "write the output to another file" in out.stderr
+    assert (tmp_path / "urdf" / "panda_arm.urdf").read_bytes() == before
+
+
 def test_the_map_of_a_sweep_is_not_its_rows(tmp_path):
     out = _cli(["sweep", str(ROOT / FIVEBAR), "--vary", "j1=0.5:0.6:3", "-o", "r.png", "--plot", "r.png"], tmp_path)
     assert out.returncode == 2
