@@ -4,9 +4,10 @@ Grid points are closed in breadth-first layers from the grid point nearest the f
 configuration, each point starting from an already closed neighbour. Closed points are then
 assembled and analysed in chunks, in grid order, on the stacked pipeline
 (:func:`manipcli.assembly.constraint`, :func:`manipcli.analysis.analyze_stack`), and each row
-is written as soon as its chunk is done, so memory stays bounded by the chunk size. Where the
-file gives actuator limits, the capacity polytopes of each closed point are measured too, one
-point at a time (:func:`polytope_measures`). One writer, :func:`chunk_lines`, turns a chunk's
+is written as soon as its chunk is done, so memory stays bounded by the chunk size. With
+``--polytopes`` and actuator limits in the file, the capacity polytopes of each closed point are
+measured too (:func:`polytope_measures`): a chunk's small zonotopes together, the others one
+point at a time. One writer, :func:`chunk_lines`, turns a chunk's
 stacked results into rows of every format.
 """
 
