@@ -29,6 +29,7 @@ quietly.
 
 from __future__ import annotations
 
+import atexit
 import contextlib
 import errno
 import os
@@ -51,6 +52,21 @@ _LEFTOVER = re.compile(re.escape(TEMP_PREFIX) + r"([1-9][0-9]{0,9})-[A-Za-z0-9_]
 
 STDOUT = "<stdout>"
 """How standard output is named in messages."""
+
+_LIVE: dict[str, int] = {}
+"""The temporary files of this process not yet renamed or removed, with the process that made
+each: what :func:`_remove_live` takes away when the process exits (a stop signal whose exception
+came where no ``finally`` of the writer could run, such as between a ``with`` statement's
+``__enter__`` and its block)."""
+
+
+@atexit.register
+def _remove_live() -> None:
+    for path, pid in list(_LIVE.items()):
+        if pid == os.getpid():  # not a forked worker's copy of the parent's list
+            with contextlib.suppress(OSError):
+                os.unlink(path)
+        _LIVE.pop(path, None)
 
 
 def umask_mode() -> int:
@@ -279,6 +295,7 @@ def _replace(shown: str, binary: bool, mode: int | None) -> Iterator[IO[Any]]:
             target = Path(shown).resolve()
             remove_leftovers(target.parent)
             fd, tmp = tempfile.mkstemp(prefix=f"{TEMP_PREFIX}{os.getpid()}-", dir=target.parent)
+            _LIVE[tmp] = os.getpid()
         except (OSError, RuntimeError) as exc:  # RuntimeError: a symbolic link loop
             raise _failure(shown, exc) from None
         kwargs: dict[str, Any] = {} if binary else {"encoding": "utf-8", "newline": ""}
@@ -298,6 +315,8 @@ def _replace(shown: str, binary: bool, mode: int | None) -> Iterator[IO[Any]]:
         if not committed and tmp is not None:
             with contextlib.suppress(OSError):
                 os.unlink(tmp)
+        if tmp is not None:
+            _LIVE.pop(tmp, None)
 
 
 def same_file(a: str | os.PathLike[str], b: str | os.PathLike[str]) -> bool:

@@ -272,7 +272,9 @@ def test_the_progress_reaches_a_polytope_function_that_takes_it(monkeypatch):
     monkeypatch.setattr(manipcli.polytope, "velocity_polytope", reporting)
     r = manipcli.analyze(FIVEBAR, polytopes=True)
     polys = r.computed_polytopes(progress=lambda *a: calls.append(a))
-    assert calls == [("velocity_polytope", 1, 2)] and set(polys) == {"velocity_polytope", "force_polytope"}
+    assert [c for c in calls if c[0] == "velocity_polytope"] == [("velocity_polytope", 1, 2)]
+    force = [c for c in calls if c[0] == "force_polytope"]  # the real function reports, up to its total
+    assert force and force[-1][1] == force[-1][2] and set(polys) == {"velocity_polytope", "force_polytope"}
     assert r.polytopes is polys and "polytope" in render_tables(r, 80)
 
 

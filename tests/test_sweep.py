@@ -1071,17 +1071,26 @@ def test_a_plot_of_a_json_sweep_reads_the_polytope_columns(tmp_path):
 
 def _failing_at(monkeypatch, name: str, where: list[float] | None, exc: BaseException) -> None:
     """Make ``manipcli.polytope.<name>`` raise ``exc`` where the reference point of the
-    mechanism is ``where`` (x, y; None: everywhere), and compute the polytope elsewhere."""
+    mechanism is ``where`` (x, y; None: everywhere), and compute the polytope elsewhere. The
+    sweep's measures of small zonotopes all at once (``stack_measures``) are left to that
+    function for this polytope, point by point."""
     import manipcli.polytope
 
     real = getattr(manipcli.polytope, name)
+    stack = manipcli.polytope.stack_measures
+    kind = "velocity" if name == "velocity_polytope" else "force"
 
     def flaky(asm, *args, **kwargs):
         if where is None or np.allclose(asm.reference_point[:2], where, atol=1e-9):
             raise exc
         return real(asm, *args, **kwargs)
 
+    def not_at_once(k, *args, **kwargs):
+        values, done = stack(k, *args, **kwargs)
+        return values, done & (k != kind)
+
     monkeypatch.setattr(manipcli.polytope, name, flaky)
+    monkeypatch.setattr(manipcli.polytope, "stack_measures", not_at_once)
 
 
 def test_a_point_whose_polytope_raises_anything_gets_empty_cells_and_the_sweep_goes_on(monkeypatch):
@@ -1100,13 +1109,18 @@ def test_a_point_whose_polytope_raises_anything_gets_empty_cells_and_the_sweep_g
     assert out.exit_code == 0, out.output
     rows = list(csv.DictReader(io.StringIO(out.stdout)))
     assert len(rows) == 5 and all(r["status"] == "ok" for r in rows)
+    def same(a: dict, b: dict) -> bool:  # the one-point measures may differ from the stacked ones in round-off
+        return a.keys() == b.keys() and all(
+            a[k] == b[k] or (_cell_value(a[k]) == pytest.approx(_cell_value(b[k]), rel=1e-12, abs=1e-15)) for k in a
+        )
+
     for i, (row, good) in enumerate(zip(rows, want, strict=True)):
         if i == 2:
             assert [row[f"velocity_polytope.{k}"] for k in MEASURES] == [""] * 4
-            assert {k: v for k, v in row.items() if not k.startswith("velocity_polytope.")} == {
-                k: v for k, v in good.items() if not k.startswith("velocity_polytope.")}
+            assert same({k: v for k, v in row.items() if not k.startswith("velocity_polytope.")},
+                        {k: v for k, v in good.items() if not k.startswith("velocity_polytope.")})
         else:
-            assert row == good
+            assert same(row, good), (row, good)
     assert "velocity_polytope not computed at 1 closed point, its cells left empty (the first, point 2" in out.stderr
     assert "QH6271" not in out.output and "bug" not in out.output
     with monkeypatch.context() as m:
