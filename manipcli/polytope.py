@@ -957,10 +957,13 @@ def _sum_of_two(
     of the normals of the two faces. It is found among the 1-dimensional intersections
     ``span(S1) & span(S2)`` of independent sets of facet normals (and normals of the flat
     directions) of each, with ``|S1| + |S2| <= e + 1``; each such line gives two supporting
-    halfspaces (the support of the sum), their intersection is the sum, and those holding an
-    ``(e-1)``-dimensional set of its vertices are its facets. The volume is summed over the
-    facets (pyramids from the centre). None when the sets are too many (:func:`_support_hull`
-    then)."""
+    halfspaces (the support of the sum), their intersection is the sum, and those whose face
+    (the sum of the limbs' faces in that direction) is ``(e-1)``-dimensional are its facets.
+    The vertices are the sums of a vertex of each that lie on facets spanning the space
+    (:func:`_pair_vertices`). The volume is summed over the facets (pyramids from the centre);
+    a facet's area is the product of its two faces' measures where it is their direct sum
+    (the generic case), else that of the hull of its vertices. None when the sets are too
+    many (:func:`_support_hull` then)."""
     c = P1.vertices.mean(axis=0) + P2.vertices.mean(axis=0)
     D = np.concatenate([(P1.vertices - P1.vertices.mean(axis=0)).T, (P2.vertices - P2.vertices.mean(axis=0)).T], axis=1)
     Ud, s, _ = np.linalg.svd(D, full_matrices=False)
@@ -1022,15 +1025,116 @@ def _sum_of_two(
         keep[at : at + CHUNK] = lam[:, 1] > 1e-13 * count * max(1.0, scale) ** 2
         budget.tick(len(blk))
     Nn, h = Nn[keep], h[keep]
-    budget.claim(FACET_WORK * len(Nn), f"the sum of two limbs' polytopes, {len(Nn):,} facets or fewer in {e} dimensions")
-    X = _distinct(_intersect(Nn, h, np.zeros(e)), thr)
-    budget.half(FACET_WORK * len(Nn))
-    return _from_halfspaces(Nn, h, X, c, V, Q, tol, translational, notes, "minkowski sum", budget)
+    unit = max(1, len(Nn) // PAIR_FACETS)
+    work = len(X1) * len(X2) * unit + FACET_WORK * len(Nn)
+    budget.claim(work, f"the sum of two limbs' polytopes, {len(Nn):,} facets in {e} dimensions")
+    eps = 1e-9 * max(1.0, scale)
+    T1, T2 = _faces(Nn, X1, eps), _faces(Nn, X2, eps)
+    X, on = _pair_vertices(Nn, X1, X2, T1, T2, budget, unit)
+    x0 = X.mean(axis=0)
+    volume = 0.0
+    faces1: dict[bytes, tuple[np.ndarray, float]] = {}
+    faces2: dict[bytes, tuple[np.ndarray, float]] = {}
+    for f in range(len(Nn)):
+        if f % 256 == 0:
+            budget.tick(256 * FACET_WORK)
+        U1, v1 = _face_measure(X1, T1[f], faces1, thr)
+        U2, v2 = _face_measure(X2, T2[f], faces2, thr)
+        area: float | None = None
+        if U1.shape[1] + U2.shape[1] == e - 1:  # the facet is the direct sum of the two faces
+            M = np.concatenate([U1, U2], axis=1)
+            gram = float(np.linalg.det(M.T @ M)) if M.shape[1] else 1.0
+            if gram > PARALLEL:
+                area = v1 * v2 * math.sqrt(gram)
+        if area is None:  # the faces' spans meet: the hull of the sum's vertices on the facet
+            area = _facet_area(X[on[:, f]], Nn[f], thr)
+            if area is None:
+                raise PolytopeNotComputed(f"a facet of the sum of two limbs' polytopes in {e} dimensions is degenerate")
+        volume += (h[f] - Nn[f] @ x0) * area / e
+    A = Nn @ V.T
+    hs = np.c_[A, A @ c + h]
+    return _finish(c + X @ V.T, hs, float(volume), e, V, c + x0 @ V.T, thr, Q, tol, translational, notes, "minkowski sum")
 
 
-FACET_WORK = 10_000
-"""The work units of one facet of a sum of two limbs' polytopes (its vertices' intersection and
-its area by a hull of one dimension less): the measured cost, per facet, of a few milliseconds."""
+def _faces(N: np.ndarray, X: np.ndarray, eps: float) -> np.ndarray:
+    """``T[f, v]``: the point ``X[v]`` maximises ``N[f] . x`` over the rows of ``X`` (to ``eps``),
+    that is, it is a vertex of the face of ``conv X`` in the direction ``N[f]``."""
+    T = np.empty((len(N), len(X)), dtype=bool)
+    for at in range(0, len(N), CHUNK):
+        vals = N[at : at + CHUNK] @ X.T
+        T[at : at + CHUNK] = vals >= vals.max(axis=1)[:, None] - eps
+    return T
+
+
+def _pair_vertices(
+    N: np.ndarray, X1: np.ndarray, X2: np.ndarray, T1: np.ndarray, T2: np.ndarray, budget: _Budget, unit: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """The vertices of ``conv X1 + conv X2`` whose facets are the unit normals ``N`` (every one of
+    them), and ``on[v, f]``: vertex ``v`` lies on facet ``f``. A vertex of the sum is a sum of a
+    vertex of each (``X1[i] + X2[j]``); such a sum lies on facet ``f`` exactly when ``X1[i]`` and
+    ``X2[j]`` both lie on the limbs' faces in that direction (the support of a sum is the sum of
+    the supports), and it is a vertex exactly when the normals of the facets it lies on span the
+    space. Their Gram matrix ``sum n n^T`` is summed over those facets for every pair at once."""
+    e = N.shape[1]
+    iu = np.triu_indices(e)
+    F1, F2 = T1.astype(float), T2.astype(float)
+    count = F1.T @ F2  # (V1, V2): the facets each pair lies on
+    points, incid = [], []
+    step = max(1, PAIR_BLOCK // max(1, len(X2)))
+    for at in range(0, len(X1), step):
+        rows = slice(at, min(at + step, len(X1)))
+        gram = np.empty((rows.stop - at, len(X2), e, e))
+        for a, b in zip(*iu):
+            gram[:, :, a, b] = gram[:, :, b, a] = (F1[:, rows] * (N[:, a] * N[:, b])[:, None]).T @ F2
+        lam = np.linalg.eigvalsh(gram)[:, :, 0]
+        ii, jj = np.nonzero((count[rows] >= e - 0.5) & (lam > VERTEX_SPAN))
+        ii += at
+        points.append(X1[ii] + X2[jj])
+        incid.append(T1[:, ii].T & T2[:, jj].T)
+        budget.tick((rows.stop - at) * len(X2) * unit)
+    X = np.concatenate(points) if points else np.zeros((0, e))
+    on = np.concatenate(incid) if incid else np.zeros((0, len(N)), dtype=bool)
+    return X, on
+
+
+def _face_measure(X: np.ndarray, row: np.ndarray, cache: dict[bytes, tuple[np.ndarray, float]], thr: float) -> tuple[np.ndarray, float]:
+    """An orthonormal basis (e, a) of the span of the face ``X[row]`` of a limb's polytope and its
+    ``a``-dimensional volume (1 for a vertex), cached by the face."""
+    key = np.packbits(row).tobytes()
+    if key not in cache:
+        P = X[row]
+        Z = P - P.mean(axis=0)
+        _, s, Vt = np.linalg.svd(Z, full_matrices=False)
+        a = int(np.sum(s > thr))
+        U = Vt[:a].T
+        Y = Z @ U
+        if a == 0:
+            vol = 1.0
+        elif a == 1:
+            vol = float(Y.max() - Y.min())
+        elif a == 2:  # a polygon: its vertices in angular order about their centroid
+            ring = Y[np.argsort(np.arctan2(Y[:, 1], Y[:, 0]))]
+            vol = 0.5 * abs(float(np.sum(ring[:, 0] * np.roll(ring[:, 1], -1) - np.roll(ring[:, 0], -1) * ring[:, 1])))
+        else:
+            vol = float(_convex_hull(Y).volume)
+        cache[key] = (U, vol)
+    return cache[key]
+
+
+PAIR_BLOCK = 65_536
+"""Pairs of limbs' vertices tested together by :func:`_pair_vertices` (a few MB of Gram matrices)."""
+
+VERTEX_SPAN = 1e-12
+"""A sum of two limbs' vertices is a vertex of their sum when the smallest eigenvalue of the Gram
+matrix of the unit normals of the facets it lies on exceeds this (they span the space)."""
+
+FACET_WORK = 200
+"""The work units of one facet of a sum of two limbs' polytopes (its area from the measures of
+the two limbs' faces it is the sum of): the measured cost, per facet, of about 0.2 ms."""
+
+PAIR_FACETS = 400
+"""A pair of limbs' vertices tested against ``PAIR_FACETS`` facets is one work unit (the Gram
+matrices of :func:`_pair_vertices`: about a microsecond)."""
 
 MAX_PAIRS = 500_000
 """The most pairs of normal sets :func:`_sum_of_two` takes; past it the sum is grown from

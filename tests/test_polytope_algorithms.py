@@ -62,6 +62,11 @@ def check_against_lp(asm, P: polytope.Polytope, kind: str, lo, hi, rng, n: int =
     slack = P.halfspaces[rows, -1][None, :] - P.vertices @ P.halfspaces[rows, :d].T
     assert (slack >= -1e-8 * scale).all()
     assert ((np.abs(slack) <= 1e-7 * scale).sum(axis=0) >= max(P.dimension, 1)).all()  # each a facet
+    if P.method == "minkowski sum":  # each vertex is one: the facets it lies on span the space
+        A = P.halfspaces[:, :d] / np.linalg.norm(P.halfspaces[:, :d], axis=1)[:, None]
+        on = np.abs(P.halfspaces[:, -1][None, :] - P.vertices @ P.halfspaces[:, :d].T) <= 1e-7 * scale
+        for v in range(0, len(P.vertices), max(1, len(P.vertices) // 300)):
+            assert np.linalg.matrix_rank(A[on[v]], tol=1e-6) == P.dimension
     assert_allclose(P.unbounded @ P.unbounded.T, np.eye(len(P.unbounded)), atol=1e-10)
     assert P.approximation is None
     for _ in range(n if len(P.unbounded) < d else 0):
@@ -76,9 +81,6 @@ def check_against_lp(asm, P: polytope.Polytope, kind: str, lo, hi, rng, n: int =
 
 
 MECHANISMS = {**CM.all_mechanisms(), "dual_panda_box": M.spec_data(SPECS / "urdf" / "dual_panda_box.yaml")}
-REFUSED = {  # the two-limb sums with thousands of facets: refused at the default limit
-    ("talos_arms", "force"), ("baxter_arms", "force"), ("two_8_joint_arms", "force"),
-}
 
 
 @pytest.mark.parametrize("kind", ["velocity", "force"])
@@ -91,11 +93,6 @@ def test_real_robots_polytopes_are_the_linear_programs_of_the_definitions(name, 
     asm = manipcli.matrices(loaded)
     lo, hi = polytope_limits(loaded.mechanism)[f"{kind}_polytope"]
     build = polytope.velocity_polytope if kind == "velocity" else polytope.force_polytope
-    if (name, kind) in REFUSED:
-        with pytest.raises(polytope.PolytopeNotComputed, match=r"estimated work [\d,]+ exceeds the limit 2,000,000 "
-                           r"\(raise it with max_work"):
-            build(asm, lo, hi)
-        return
     P = build(asm, lo, hi)
     assert P.method in {"zonotope", "halfspaces", "intersection", "minkowski sum"}
     check_against_lp(asm, P, kind, lo, hi, np.random.default_rng(sum(map(ord, name + kind))))
@@ -307,3 +304,61 @@ def test_the_closed_form_volume_of_one_coupling_is_the_hulls():
         P = polytope.image_polytope(A, B, lo, hi)
         assert P.method == "halfspaces"
         assert P.volume == pytest.approx(ConvexHull(P.vertices).volume, rel=1e-9)
+
+
+# --- the sum of two limbs' polytopes, against the hull of all sums of their vertices -----------
+
+
+def _cloud(rng, n: int, e: int) -> np.ndarray:
+    return rng.normal(size=(n, e))
+
+
+def _cut_box(e: int) -> np.ndarray:
+    """The corners of the unit box with one corner cut off (not a zonotope; parallel facets)."""
+    corners = np.array(list(itertools.product((0.0, 1.0), repeat=e)))
+    keep = corners[corners.sum(axis=1) < e]
+    cut = np.array([np.where(np.arange(e) == i, 0.6, 1.0) for i in range(e)])
+    return np.vstack([keep, cut])
+
+
+def _cross(e: int, r: float = 0.7) -> np.ndarray:
+    return np.vstack([r * np.eye(e), -r * np.eye(e)])
+
+
+@pytest.mark.parametrize("case", ["clouds", "clouds_5d", "box_and_cross", "box_and_box", "mirror"])
+def test_the_sum_of_two_polytopes_is_the_hull_of_the_sums_of_their_vertices(case):
+    """``_sum_of_two`` (facets from the limbs' normals, vertices from pairs, areas from the limbs'
+    faces) against brute force: qhull's hull of every sum of a vertex of each, its vertices,
+    facets and volume. Clouds are generic (every facet a direct sum of two faces); boxes and
+    crosses have parallel faces (facets whose faces' spans meet); the mirror case sums a polytope
+    and its reflection."""
+    rng = np.random.default_rng(sum(map(ord, case)))
+    e = 5 if case == "clouds_5d" else 4
+    if case == "clouds":
+        Y1, Y2 = _cloud(rng, 7, e), _cloud(rng, 6, e)
+    elif case == "clouds_5d":
+        Y1, Y2 = _cloud(rng, 7, e), _cloud(rng, 7, e)
+    elif case == "box_and_cross":
+        Y1, Y2 = _cut_box(e) - 0.5, _cross(e)
+    elif case == "box_and_box":
+        Y1, Y2 = _cut_box(e) - 0.5, 0.5 * (_cut_box(e) - 0.5) @ np.diag([1.0, 2.0, 1.0, 0.5])
+    else:
+        Y1 = _cloud(rng, 7, e)
+        Y2 = Y1 * np.r_[-1.0, np.ones(e - 1)]
+    none = np.zeros((e, 0))
+    P1, P2 = (polytope._hull(Y, none, 1e-9, None, []) for Y in (Y1, Y2))
+    S = polytope._sum_of_two(P1, P2, none, 1e-9, None, [], polytope._Budget(10**9, None))
+    assert S is not None and S.method == "minkowski sum" and S.dimension == e
+    pairs = (Y1[:, None, :] + Y2[None, :, :]).reshape(-1, e)
+    hull = ConvexHull(pairs)
+    X = pairs[hull.vertices]
+    dist = np.linalg.norm(S.vertices[:, None] - X[None], axis=2)
+    assert len(S.vertices) == len(X)
+    assert dist.min(axis=0).max() < 1e-9 and dist.min(axis=1).max() < 1e-9
+    assert S.volume == pytest.approx(hull.volume, rel=1e-9)
+    # the facets: the distinct planes of qhull's (triangulated) facets
+    eq = np.round(hull.equations / np.linalg.norm(hull.equations[:, :e], axis=1)[:, None], 8)
+    assert len(S.halfspaces) == len(np.unique(eq, axis=0))
+    # every halfspace supports the sum: its offset is the largest value over the pair sums
+    a = S.halfspaces[:, :e]
+    assert_allclose((pairs @ a.T).max(axis=0), S.halfspaces[:, e], atol=1e-9)
