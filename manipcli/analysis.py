@@ -22,8 +22,10 @@ from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 
+from . import registry
 from .assembly import Assembly
 from .errors import AnalysisError
+from .notices import Notice
 from .pencils import Form, Solution, sign_fix, solve_pencil
 from .subspaces import Decided, RankDecision, complement, decide, embed, orth
 
@@ -37,15 +39,9 @@ MIN_TOL = float(np.finfo(float).eps)
 WARN_MARGIN = 100.0
 """A rank decision whose singular values clear the threshold by less than this factor is warned of."""
 
-INDEX_NAMES = (
-    "kinematic",
-    "active_force",
-    "passive_force",
-    "kinematic_active",
-    "kinematic_passive",
-    "force_worst_optimized",
-)
-KINEMATIC_INDICES = ("kinematic", "kinematic_active", "kinematic_passive")
+# The indices this module computes, as the registry of analyses lists them (:mod:`manipcli.registry`).
+INDEX_NAMES = registry.INDEX_NAMES
+KINEMATIC_INDICES = registry.KINEMATIC_INDICES
 
 _EMPTY = np.zeros((0, 0))
 
@@ -477,26 +473,25 @@ def _nearest_singularity(decided: list[Decided], idx: np.ndarray, k: int, tol: f
     return out
 
 
-def _one_cause(near: _Near | None, texts: list[tuple[str, str]], margins: dict[str, str], said: list[str]) -> list[str]:
-    """The warnings of a point's eigenproblems (``texts``: index name and warning), or, when the
+def _one_cause(near: _Near | None, said: list[Notice], margins: dict[str, Notice], point: list[Notice]) -> list[Notice]:
+    """The warnings of a point's eigenproblems (``said``, each about its index), or, when the
     configuration is near a singularity (:data:`NEAR_SINGULAR`), one warning that names that
     cause with the singular value that shows it, in place of them; the margin warning of the same
-    decision (moved out of ``said``) opens it. Identity weights are then not the cause."""
+    decision (moved out of the point's warnings ``point``) opens it. Identity weights are then
+    not the cause."""
     if near is None or near.relative >= NEAR_SINGULAR:
-        return [text for _, text in texts]
-    names = list(dict.fromkeys(name for name, _ in texts))
-    first = ""
-    if near.label in margins and margins[near.label] in said:  # one warning about that decision
-        said.remove(margins[near.label])
-        first = margins[near.label] + "; "
+        return said
+    names = list(dict.fromkeys(w.index for w in said))
+    decision = margins.get(near.label)
+    if decision is not None and decision in point:  # one warning about that decision
+        point.remove(decision)
+    else:
+        decision = None
     return [
-        f"{first}the configuration is close to a singularity: {near.label} keeps a singular value of "
-        f"{near.kept:.3g}, {near.relative:.2g} of its scale"
-        + ("" if first else f" ({near.kept / near.threshold:.3g} times the rank threshold {near.threshold:.3g})")
-        + f", so the eigenproblems of {', '.join(names)} are nearly "
-        "singular too (their eigenvalues span many decades, the smallest or the largest keep few "
-        "digits); weights do not cause this: move away from the singularity, or, if the singular "
-        "configuration was meant, write it exactly (angles rounded to 6 digits leave it about 1e-7 off)"
+        Notice(
+            "near_singularity", decision=decision, matrix=near.label, kept=near.kept,
+            relative=near.relative, threshold=near.threshold, indices=tuple(names),
+        )
     ]
 
 
@@ -567,7 +562,7 @@ def _analyze_group(
     dim_Th, dim_Ts = T_h.shape[2], T_s.shape[2]
     statics = {"internal_forces": ker_G.shape[2], "equilibrium_internal": dim_Th, "structural": dim_Ts, "hyperstatic": hyp}
 
-    warnings: list[list[str]] = [[] for _ in range(k)]
+    warnings: list[list[Notice]] = [[] for _ in range(k)]
     base_mobility = {
         "dof": dof,
         "redundancy": red,
@@ -580,30 +575,23 @@ def _analyze_group(
     }
     if min(base_mobility.values()) < 0 or min(x23, int(overlap.min(initial=0))) < 0:
         for w in warnings:
-            w.append(
-                "the rank decisions disagree with each other (a negative dimension): the "
-                "configuration is within the tolerance of a singularity; try another tolerance"
-            )
+            w.append(Notice("negative_dimension"))
     all_decided = [*decided, dec_ov] if dec_ov is not None else decided
-    margin_said: dict[int, dict[str, str]] = defaultdict(dict)  # point -> decision label -> its warning
+    margin_said: dict[int, dict[str, Notice]] = defaultdict(dict)  # point -> decision label -> its warning
     for dc in all_decided:
         dm = dc.margins()
         dm = dm if len(dm) == k else dm[idx]
         for j in np.nonzero(dm < warn_margin)[0]:
             gi = j if len(dc.rank) == k else idx[j]
-            text = (
-                f"rank of {dc.label} decided as {int(dc.rank[gi])} with margin {dm[j]:.3g} "
-                f"(threshold {float(dc.threshold[gi]):.3g}): the result may change with another tolerance"
+            said = Notice(
+                "rank_margin", matrix=dc.label, rank=int(dc.rank[gi]), margin=float(dm[j]), threshold=float(dc.threshold[gi])
             )
-            warnings[j].append(text)
-            margin_said[int(j)][dc.label] = text
+            warnings[j].append(said)
+            margin_said[int(j)][dc.label] = said
     near = _nearest_singularity(all_decided, idx, k, tol)
     if hyp:
         for w in warnings:
-            w.append(
-                f"the system is hyperstatic: {hyp} contact force combination(s) load neither the "
-                "object nor any joint; they are excluded from the force indices"
-            )
+            w.append(Notice("hyperstatic", count=hyp))
 
     # --- kinematic indices on quotients of N ------------------------------------------------
     eye = np.eye(nx)
@@ -645,10 +633,10 @@ def _analyze_group(
         "force_worst_optimized": (V_17, wrench_min, torque_min, 0, 0),
     }
     # Indices that are the same pencil (no redundancy, no indeterminacy, ...: the same arrays)
-    # are solved once; their warnings are the first one's, named for each.
+    # are solved once; their warnings are the first one's, said of each.
     solved: dict[str, Solution] = {}
-    done: dict[tuple[int, ...], tuple[str, dict[int, list[str]]]] = {}
-    pencil_said: dict[int, list[tuple[str, str]]] = defaultdict(list)  # point -> (index, warning)
+    done: dict[tuple[int, ...], tuple[str, dict[int, list[Notice]]]] = {}
+    pencil_said: dict[int, list[Notice]] = defaultdict(list)  # point -> its eigenproblems' warnings
     for name, (V, num, den, zero, inf) in pencils.items():
         key = (id(V), id(num.M), id(num.L_inv_T), id(den.M), id(den.L_inv_T), zero, inf)
         if key in done:
@@ -657,10 +645,9 @@ def _analyze_group(
         else:
             said = defaultdict(list)  # point -> its warnings about this pencil
             solved[name] = solve_pencil(V, num, den, zero, inf, said, name, directions=directions)
-            first = name
             done[key] = (name, said)
-        for i, texts in said.items():
-            pencil_said[i].extend((name, name + text[len(first) :]) for text in texts)
+        for i, notices in said.items():
+            pencil_said[i].extend(w.renamed(name) for w in notices)
     for i, pairs in pencil_said.items():
         warnings[i].extend(_one_cause(near[i], pairs, margin_said.get(i, {}), warnings[i]))
     mobility = {key_: np.full(k, val) for key_, val in base_mobility.items()}

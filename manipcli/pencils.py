@@ -21,6 +21,7 @@ from typing import NamedTuple
 import numpy as np
 
 from .errors import AnalysisError
+from .notices import Notice
 from .subspaces import eigh_small, eigvalsh_small, orth
 
 
@@ -116,7 +117,7 @@ def solve_pencil(
     den: Form,
     zero: int,
     infinite: int,
-    warnings: MutableMapping[int, list[str]] | list[list[str]],
+    warnings: MutableMapping[int, list[Notice]] | list[list[Notice]],
     label: str,
     *,
     directions: bool = True,
@@ -130,7 +131,8 @@ def solve_pencil(
     space, known from the rank decisions; they are imposed, not re-decided. A singular
     denominator is handled by swapping the pencil (``den x = mu num x``, ``lambda = 1/mu``).
 
-    Warnings are appended to ``warnings[i]`` for point ``i`` when an eigenvalue imposed as zero
+    Warnings (:class:`~manipcli.notices.Notice`, about the index ``label``) are appended to
+    ``warnings[i]`` for point ``i`` when an eigenvalue imposed as zero
     (infinite) is above ``vanish_tol`` times the largest (below ``1/vanish_tol`` times the
     smallest), when the finite eigenvalues span more than ``1/span`` (the smallest are then at
     the level of round-off), and when the definite form's condition number times the machine
@@ -159,10 +161,7 @@ def solve_pencil(
         if 0 < zero < m:
             top = lam[:, zero:].max(axis=1)
             for i in np.nonzero(lam[:, zero - 1] > vanish_tol * top)[0].tolist():
-                warnings[i].append(
-                    f"{label}: an eigenvalue expected to vanish is {lam[i, zero - 1]:.3g} "
-                    f"(largest {top[i]:.3g}); a rank decision is close to the tolerance"
-                )
+                warnings[i].append(Notice("not_zero", index=label, value=float(lam[i, zero - 1]), largest=float(top[i])))
         lam[:, :zero] = 0.0
         lam = lam[:, ::-1]
         if X is not None:
@@ -193,10 +192,7 @@ def solve_pencil(
         if m > infinite:
             top = 1.0 / lam.min(axis=1)
             for i in np.nonzero(mu_z[:, -1] > vanish_tol * top)[0].tolist():
-                warnings[i].append(
-                    f"{label}: an eigenvalue expected to be infinite is {1 / mu_z[i, -1]:.3g}; "
-                    "a rank decision is close to the tolerance"
-                )
+                warnings[i].append(Notice("not_infinite", index=label, value=float(1 / mu_z[i, -1])))
         if Xf is not None and Xz is not None:  # in the coordinates of V (orthonormal columns)
             finite_X = right[:, :, : m - infinite] @ Xf[:, :, ::-1]
             inf_X = right[:, :, m - infinite :] @ Xz
@@ -209,19 +205,17 @@ def solve_pencil(
         big = free.max(axis=1)
         for i in np.nonzero(free.min(axis=1) <= span * big)[0].tolist():
             warnings[i].append(
-                f"{label}: its eigenvalues span more than {int(-np.log10(span))} decades (largest "
-                f"{big[i]:.3g}, smallest {free[i].min():.3g}): the smallest are at the level of round-off "
-                "(identity weights on lengths far from 1 mix units this way; weight the norms)"
+                Notice(
+                    "wide_span", index=label, decades=int(-np.log10(span)),
+                    largest=float(big[i]), smallest=float(free[i].min()),
+                )
             )
     # the weights' own condition numbers bound the digits too (W = L L^T: cond W = cond(L)^2)
     weights_cond = max(float(np.linalg.cond(f.L_inv_T)) ** 2 if f.L_inv_T.size else 1.0 for f in (num, den))
     cond = np.maximum(cond, weights_cond)
     for i in np.nonzero(cond * eps > ill_conditioned)[0].tolist():
         warnings[i].append(
-            f"{label}: the eigenproblem is ill-conditioned (condition number {cond[i]:.3g}); its "
-            f"eigenvalues may keep only about {max(0, int(-np.log10(cond[i] * eps)))} "
-            "significant digits (a configuration near a singularity, a reference point far from the "
-            "mechanism, or weights of very different sizes can cause this)"
+            Notice("ill_conditioned", index=label, condition=float(cond[i]), digits=max(0, int(-np.log10(cond[i] * eps))))
         )
     if not directions:
         return Solution(lam, None, None, None)

@@ -13,10 +13,12 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import orjson
 
-from .analysis import DEFAULT_TOL, INDEX_NAMES, Analysis, Index, Layout
+from . import registry
+from .analysis import DEFAULT_TOL, Analysis, Index, Layout
 from .assembly import Assembly
 from .errors import ManipError, Problem
 from .kinematics import Kinematics
+from .notices import Notice
 
 if TYPE_CHECKING:  # pragma: no cover
     from .model import Mechanism
@@ -24,18 +26,11 @@ if TYPE_CHECKING:  # pragma: no cover
 
 FORMAT = "manipcli.analysis/1"
 
-# Where each index lives: (task space, joint space) of its principal directions.
-SPACES = {
-    "kinematic": ("twist", "velocity"),
-    "kinematic_active": ("twist", "velocity"),
-    "kinematic_passive": ("twist", "velocity"),
-    "active_force": ("wrench", "torque"),
-    "passive_force": ("wrench", "torque"),
-    "force_worst_optimized": ("wrench", "torque"),
-}
+# Derived from the registry of analyses (:mod:`manipcli.registry`), for the modules that import them here.
+SPACES = registry.SPACES
+"""Where each index lives: (task space, joint space) of its principal directions."""
 
-
-POLYTOPES = {"velocity_polytope": "velocity_limit", "force_polytope": "torque_limit"}
+POLYTOPES = registry.POLYTOPE_LIMITS
 """The capacity polytopes, each with the actuator limit it needs on every actuated joint."""
 
 
@@ -70,14 +65,9 @@ class NotComputed:
     warn: bool = True
 
 
-def missing_limits_reason(key: str, missing: list[str]) -> str:
-    """Why a polytope needing the limit ``key`` is not computed: the actuated joints ``missing``
-    lack it (none listed: no joint of the file has it)."""
-    if not missing:
-        return f"no actuated joint has a {key}"
-    joints = ", ".join(repr(n) for n in missing)
-    many = len(missing) > 1
-    return f"the actuated joint{'s' if many else ''} {joints} {'have' if many else 'has'} no {key}"
+missing_limits_reason = registry.missing_limit_reason
+"""Why a polytope needing the limit ``key`` is not computed: the actuated joints ``missing``
+lack it (none listed: no joint of the file has it); :func:`manipcli.registry.missing_limit_reason`."""
 
 
 def not_computed_reason(exc: BaseException) -> str:
@@ -114,18 +104,18 @@ def polytope_limits(mech: Mechanism) -> dict[str, tuple[np.ndarray, np.ndarray] 
     (:func:`actuator_limits`) when every actuated joint has the one it needs; else the actuated
     joints that lack it (empty: the file gives no limit of that kind)."""
     out: dict[str, tuple[np.ndarray, np.ndarray] | list[str]] = {}
-    for name, key in POLYTOPES.items():
-        limits = actuator_limits(mech, key)
-        if isinstance(limits, list) and not any(getattr(j, key) is not None for _, _, j in mech.joints):
+    for entry in registry.POLYTOPES:
+        limits = actuator_limits(mech, entry.limit)
+        if isinstance(limits, list) and not any(getattr(j, entry.limit) is not None for _, _, j in mech.joints):
             limits = []
-        out[name] = limits
+        out[entry.name] = limits
     return out
 
 
 def has_limits(mech: Mechanism) -> bool:
     """Whether some joint of the mechanism has an actuator limit (``velocity_limit`` or
     ``torque_limit``)."""
-    return any(getattr(j, key) is not None for _, _, j in mech.joints for key in POLYTOPES.values())
+    return any(getattr(j, e.limit) is not None for _, _, j in mech.joints for e in registry.POLYTOPES)
 
 
 @dataclass(frozen=True)
@@ -169,7 +159,7 @@ class Result:
         """The analysis's warnings, then one for each polytope asked for and not computed (but
         for the file's lack of any limit of its kind, which its key says)."""
         return list(self.analysis.warnings) + [
-            f"{name}: not computed: {poly.reason}"
+            Notice("not_computed", polytope=name, reason=poly.reason)
             for name, poly in self.polytopes.items()
             if isinstance(poly, NotComputed) and poly.warn
         ]
@@ -212,14 +202,13 @@ class Result:
         stop signal) is not caught."""
         if not self.polytopes_asked:
             return {}
-        from . import polytope
-
         out: dict[str, Polytope | NotComputed] = {}
         for name, limits in polytope_limits(self.mechanism).items():
+            entry = registry.polytope(name)
             if isinstance(limits, list):
-                out[name] = NotComputed(missing_limits_reason(POLYTOPES[name], limits), warn=bool(limits))
+                out[name] = NotComputed(entry.missing_reason(limits), warn=bool(limits))
                 continue
-            build = polytope.velocity_polytope if name == "velocity_polytope" else polytope.force_polytope
+            build = entry.build
             extra: dict[str, Any] = {}
             if progress is not None and _takes_progress(build):
                 extra["progress"] = functools.partial(progress, name)
@@ -249,14 +238,13 @@ class Result:
             "mobility": dict(an.mobility),
             "statics": dict(an.statics),
         }
-        for name in INDEX_NAMES:
-            out[name] = index_dict(an.indices[name], asm, name, directions)
+        for entry in registry.INDICES:
+            out[entry.name] = index_dict(an.indices[entry.name], asm, entry.name, directions)
         for name, poly in self.polytopes.items():
             if isinstance(poly, NotComputed):
                 out[name] = {"not_computed": poly.reason}
             else:
-                labels = asm.twist_labels if name == "velocity_polytope" else asm.wrench_labels
-                out[name] = polytope_dict(poly, labels)
+                out[name] = polytope_dict(poly, registry.polytope(name).task_labels(asm))
         out["rank"] = {
             "tol": an.tol,
             "length_scale": asm.length_scale,
@@ -336,8 +324,7 @@ def index_dict(ix: Index, asm: Assembly, name: str, directions: bool) -> dict[st
         "semi_axes": [float(v) for v in ix.semi_axes],
     }
     if directions:
-        task_space, joint_space = SPACES[name]
-        out["task_labels"] = asm.twist_labels if task_space == "twist" else asm.wrench_labels
+        out["task_labels"] = registry.index(name).task_labels(asm)
         out["joint_labels"] = asm.actuated_names
         out["directions"] = [
             {"eigenvalue": float(lam), "task": clean(ix.task[k]), "joint": clean(ix.joint[k])}

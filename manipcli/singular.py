@@ -33,6 +33,7 @@ from .closure import BILATERAL, STATUS_OK, Closure
 from .errors import AnalysisError
 from .kinematics import Structure
 from .model import WeightMatrices
+from .notices import Notice
 
 STEPS = (1e-4, 1e-3)
 """The two distances (radians, or lengths of the mechanism) of the regular configurations
@@ -165,19 +166,12 @@ def generic_dimensions(
     return out
 
 
-def lost_words(lost: Mapping[str, tuple[Lost, int]]) -> str:
+def lost_words(lost: Mapping[str, tuple[Lost, int]]) -> Notice:
     """One warning for the indices that lost directions at a configuration: index name to
     what it lost and how many eigenvalues it has here."""
-    parts = []
-    for name, (what, here) in lost.items():
-        went = " and ".join(
-            f"{count} to {where}" for count, where in ((what.zero, "0"), (what.infinite, "infinity")) if count
-        )
-        parts.append(f"{name} {here} against {here + what.total} ({went})")
-    return (
-        "a singular configuration: indices have fewer eigenvalues here than at the regular "
-        f"configurations nearby: {'; '.join(parts)}; their min, max, isotropy and volume count each "
-        "lost direction as the eigenvalue it went to (0 or infinity)"
+    return Notice(
+        "lost_directions",
+        indices=tuple((name, int(here), int(what.zero), int(what.infinite)) for name, (what, here) in lost.items()),
     )
 
 
