@@ -13,6 +13,7 @@ __all__ = [
     "SweepResult",
     "__version__",
     "analyze",
+    "analyze_matrices",
     "load",
     "load_text",
     "matrices",
@@ -24,6 +25,7 @@ __all__ = [
 # the Python API is ``sweep_grid``: ``manipcli.sweep`` is the module of ``manip sweep``.
 _HOME = {
     "analyze": "api",
+    "analyze_matrices": "api",
     "load": "api",
     "load_text": "api",
     "matrices": "api",
@@ -37,7 +39,7 @@ _HOME = {
 }
 
 if _typing.TYPE_CHECKING:  # pragma: no cover
-    from .api import Configuration, SweepResult, analyze, load, load_text, matrices, sweep_grid
+    from .api import Configuration, SweepResult, analyze, analyze_matrices, load, load_text, matrices, sweep_grid
     from .errors import AnalysisError, InputError, ManipError
     from .model import Mechanism
 

@@ -90,6 +90,10 @@ class Analysis:
     #: nearby, ``(to zero, to infinity)`` (:mod:`manipcli.singular`); only the indices that lost some.
     lost: dict[str, tuple[int, int]] = field(default_factory=dict)
 
+    def __getitem__(self, name: str) -> Index:
+        """The index ``name`` (``analysis["kinematic"]``), as :class:`~manipcli.result.Result` gives it."""
+        return self.indices[name]
+
 
 class IndexStack(NamedTuple):
     """One index over a group of ``k`` points: eigenvalues (k, m), descending; the number of

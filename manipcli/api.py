@@ -16,14 +16,15 @@ from dataclasses import dataclass, field
 from typing import Any, TypeAlias
 
 import numpy as np
+from numpy.typing import ArrayLike
 
-from .analysis import DEFAULT_TOL, INDEX_NAMES, analyze_assembly
+from .analysis import DEFAULT_TOL, INDEX_NAMES, Analysis
 from .assembly import Assembly, assemble
 from .errors import AnalysisError
 from .kinematics import Kinematics, Structure
 from .loader import Loaded, load_data, load_file
 from .loader import load_text as _load_text
-from .model import Mechanism
+from .model import Mechanism, WeightMatrices, weight_matrix
 from .result import Result
 
 #: What :func:`load`, :func:`analyze`, :func:`matrices` and :func:`sweep_grid` accept.
@@ -285,6 +286,148 @@ def matrices(source: Source) -> Assembly:
     return assemble(load(source).kinematics)
 
 
+WeightInput: TypeAlias = float | Sequence[float] | Sequence[Sequence[float]] | np.ndarray | None
+"""A weight as the mechanism file gives it: a positive number, the diagonal, or a full matrix."""
+
+
+def analyze_matrices(
+    J_a: ArrayLike,
+    J_p: ArrayLike,
+    G: ArrayLike,
+    *,
+    Wu: WeightInput = None,
+    Wq: WeightInput = None,
+    Ww: WeightInput = None,
+    Wtau: WeightInput = None,
+    tol: float = DEFAULT_TOL,
+    length_scale: float = 1.0,
+    force_rows: int | None = None,
+    prismatic: Sequence[bool] | np.ndarray | None = None,
+    offset: ArrayLike | None = None,
+) -> Analysis:
+    """The analysis of a mechanism given by its matrices: mobility and statics dimensions,
+    the six indices, the rank decisions and the bases, without a mechanism file.
+
+    This is what :func:`analyze` computes from the file's matrices (it calls this function),
+    for matrices that come from elsewhere (another kinematics library, a paper). The result is
+    :attr:`Result.analysis <manipcli.result.Result.analysis>` of the file-level call: its
+    ``mobility``, ``statics``, ``indices`` (``an["kinematic"]`` as ``result["kinematic"]``),
+    ``warnings``, ``decisions`` and ``bases``.
+
+    Parameters
+    ----------
+    J_a, J_p : the constraint ``J = [J_a J_p]`` of the actuated and passive joints, shapes
+        (t, q_a) and (t, q_p) (a dimension may be 0: ``np.zeros((t, 0))``), as ``manip
+        matrices`` writes them; the constraint is ``J_a qd_a + J_p qd_p = G^T u``.
+    G : the grasp matrix, shape (d, t), ``d`` 3 (planar: ``u = [vx, vy, wz]``) or 6 (spatial:
+        ``[v; w]``), contact forces to the object wrench about the reference point ``p``.
+    Wu, Wq, Ww, Wtau : the weights of the norms of twists, joint rates, wrenches and torques
+        (default identity), each a positive number, the list of a diagonal, or a symmetric
+        positive definite matrix (d x d or q_a x q_a), checked as in a mechanism file.
+    tol : relative tolerance of the rank decisions (``--tol``): singular values at or below
+        ``tol * max(1, sigma_max)`` of the dimensionless constraint count as zero.
+    length_scale : the mechanism's length ``l``: ranks are decided with lengths in units of it
+        (default 1, the matrices as given; :func:`analyze` passes the distance from the
+        mechanism's centroid to its farthest joint or contact, so that no decision depends on
+        the file's unit of length). With ``l != 1``, ``force_rows`` and ``prismatic`` say which
+        rows and joints carry lengths.
+    force_rows : how many of the first rows of ``J`` (and columns of ``G``) are force rows
+        (linear velocity components); needed when ``length_scale`` is not 1.
+    prismatic : per column of ``[J_a J_p]``, whether the joint is prismatic (default none).
+    offset : ``p - c``, shape (3,) or (2,), when ``G`` is written about a point ``c`` other than
+        the reference point ``p`` (default 0): ranks are decided about ``c`` and the results
+        expressed at ``p`` (:func:`analyze` decides them about the mechanism's centroid).
+
+    Returns
+    -------
+    Analysis
+        :class:`~manipcli.analysis.Analysis`; ``analysis["kinematic"].eigenvalues`` and so on.
+
+    Raises
+    ------
+    ValueError
+        Matrices of inconsistent shapes or with non-finite entries, a weight of the wrong size or
+        not symmetric positive definite, a tolerance out of range.
+
+    Examples
+    --------
+    A planar 2R arm (links 1 and 1) welded to the object at its tip, ``p`` at the tip, elbow
+    at 90 degrees: ``u = J qd`` with the rows ``vx, vy, wz`` of its Jacobian, ``G = I``:
+
+    >>> J = np.array([[-1.0, -1.0], [1.0, 0.0], [1.0, 1.0]])
+    >>> an = analyze_matrices(J, np.zeros((3, 0)), np.eye(3))
+    >>> an.mobility["dof"], [round(float(v), 4) for v in an["kinematic"].eigenvalues]
+    (2, [4.5616, 0.4384])
+
+    The eigenvalues are those of ``J^T J = [[3, 2], [2, 2]]``, ``(5 ± sqrt(17)) / 2``.
+    """
+    from .analysis import Layout, analyze_stack
+
+    Ja, Jp, Gm = (_matrix(M, name) for M, name in ((J_a, "J_a"), (J_p, "J_p"), (G, "G")))
+    t, q_a = Ja.shape
+    q_p, d = Jp.shape[1], Gm.shape[0]
+    if Jp.shape[0] != t or Gm.shape[1] != t:
+        raise ValueError(
+            f"J_a {Ja.shape}, J_p {Jp.shape} and G {Gm.shape} do not fit: J_a and J_p need t rows "
+            "and G t columns (one per constraint component)"
+        )
+    if d not in (3, 6):
+        raise ValueError(f"G has {d} rows: 3 for a planar mechanism (vx, vy, wz), 6 for a spatial one")
+    ell = _finite(length_scale, "length_scale")
+    if ell <= 0:
+        raise ValueError(f"length_scale must be positive, not {ell:g}")
+    if force_rows is None:
+        if ell != 1.0:
+            raise ValueError("with a length_scale other than 1, give force_rows (the rows of J that are linear velocities)")
+        force_rows = t
+    if isinstance(force_rows, bool) or not isinstance(force_rows, (int, np.integer)) or not 0 <= force_rows <= t:
+        raise ValueError(f"force_rows must be a whole number from 0 to {t}, not {force_rows!r}")
+    mask = np.zeros(q_a + q_p, dtype=bool) if prismatic is None else np.asarray(prismatic, dtype=bool).reshape(-1)
+    if mask.shape != (q_a + q_p,):
+        raise ValueError(f"prismatic needs one entry per column of [J_a J_p] ({q_a + q_p}), got {mask.size}")
+    r = np.zeros(3)
+    if offset is not None:
+        o = np.asarray(offset, dtype=float).reshape(-1)
+        if o.shape not in ((2,), (3,)) or not np.isfinite(o).all():
+            raise ValueError(f"offset must be 2 or 3 finite numbers, not {np.asarray(offset).tolist()!r}")
+        r[: o.size] = o
+    weights = WeightMatrices(
+        _weight(Wu, "Wu", d), _weight(Wq, "Wq", q_a), _weight(Ww, "Ww", d), _weight(Wtau, "Wtau", q_a)
+    )
+    layout = Layout(d == 3, np.arange(q_a + q_p) < q_a, mask, int(force_rows), ell)
+    stacked = analyze_stack(
+        Ja[None], Jp[None], Gm[None], layout, weights, offset=r[None], tol=tol, details=True
+    )
+    return stacked[0]
+
+
+def _matrix(M: ArrayLike, name: str) -> np.ndarray:
+    A = np.asarray(M, dtype=float)
+    if A.ndim != 2:
+        raise ValueError(f"{name} must be a matrix (2 dimensions), not of shape {A.shape}")
+    if not np.isfinite(A).all():
+        raise ValueError(f"{name} has entries that are not finite numbers")
+    return A
+
+
+def _weight(spec: WeightInput, name: str, size: int) -> np.ndarray:
+    """A weight of the matrix-level API as a matrix, checked as the mechanism file's are."""
+    from .checks import _weight_problems
+
+    if spec is None:
+        return np.eye(size)
+    W = np.asarray(spec, dtype=float)
+    if W.ndim > 2 or (W.ndim == 2 and W.shape[0] != W.shape[1]) or not np.isfinite(W).all():
+        raise ValueError(f"{name}: a weight is a positive number, a diagonal or a square matrix of finite numbers")
+    if W.ndim == 2 and not (W - np.diag(np.diag(W))).any():
+        W = np.diag(W)  # a diagonal matrix is checked as its diagonal, as the file's diagonal weights are
+    value: Any = float(W) if W.ndim == 0 else W.tolist()
+    problems = _weight_problems(value, (name,), size)
+    if problems:
+        raise ValueError(f"{name}: {problems[0].message}")
+    return weight_matrix(value, size)
+
+
 def analyze(source: Source, *, tol: float = DEFAULT_TOL, polytopes: bool = False) -> Result:
     """Analyse a mechanism (a path, a dict, a :class:`~manipcli.model.Mechanism`, or what
     :func:`load` or :meth:`Configuration.at` returned).
@@ -309,7 +452,13 @@ def analyze(source: Source, *, tol: float = DEFAULT_TOL, polytopes: bool = False
     mech = loaded.mechanism
     asm = assemble(loaded.kinematics)
     weights = mech.weight_matrices()
-    an = analyze_assembly(asm, weights, tol=tol)
+    # the one path: the matrices' analysis, its ranks decided about the mechanism's centroid
+    an = analyze_matrices(
+        asm.J_a, asm.J_p, asm.G_centre, Wu=weights.W_u, Wq=weights.W_q, Ww=weights.W_w, Wtau=weights.W_tau,
+        tol=tol, length_scale=asm.length_scale, force_rows=asm.n_force_rows,
+        prismatic=np.concatenate([asm.prismatic[asm.actuated], asm.prismatic[~asm.actuated]]),
+        offset=asm.reference_point - asm.centre,
+    )
     # the directions lost at a singular configuration, against the regular ones nearby
     st = loaded.kinematics.structure
     here = {name: (np.asarray(ix.eigenvalues, dtype=float), ix.zero, ix.infinite) for name, ix in an.indices.items()}
@@ -706,6 +855,7 @@ __all__ = [
     "PolytopeGrid",
     "SweepResult",
     "analyze",
+    "analyze_matrices",
     "load",
     "load_text",
     "matrices",
