@@ -109,7 +109,7 @@ class IndexStack(NamedTuple):
 
 
 @dataclass
-class Group:
+class RankGroup:
     """The points of a stack that share their rank decisions, analysed together.
 
     ``idx`` (k,) indexes the stack; every other array has one row per point of the group.
@@ -158,6 +158,11 @@ class Group:
         )
 
 
+Group = RankGroup
+"""The former name of :class:`RankGroup` (it collided with the command line's ``usage.Group``),
+kept for the modules that still import it."""
+
+
 @dataclass
 class StackedAnalysis:
     """The analysis of a stack of ``b`` configurations: item ``i`` is the :class:`Analysis` of
@@ -165,7 +170,7 @@ class StackedAnalysis:
 
     tol: float
     size: int
-    groups: list[Group]
+    groups: list[RankGroup]
 
     def __post_init__(self) -> None:
         self._where = np.zeros((self.size, 2), dtype=int)
@@ -392,7 +397,7 @@ def _analyze(
     warn_margin: float,
     details: bool,
     directions: bool,
-) -> list[Group]:
+) -> list[RankGroup]:
     """The analysis of dimensionless stacked matrices with weight matrices ``W`` (at the
     reference point), by group; ``A`` and ``B`` move twists and wrenches to it."""
     GT = _T(G)
@@ -525,7 +530,7 @@ def _analyze_group(
     scale: np.ndarray,
     details: bool,
     directions: bool,
-) -> Group:
+) -> RankGroup:
     """Every point of ``idx`` shares the ranks ``key``: one stacked computation serves them all."""
     k = len(idx)
     q_a, d = J_a.shape[2], G.shape[1]
@@ -658,7 +663,7 @@ def _analyze_group(
     mobility["all_coordinated"] = coord - x21 - x23 + overlap + np.zeros(k, dtype=int)
     mobility["actuated_object_coordinated"] = np.full(k, x23)
     mobility["coordinated_overlap"] = np.asarray(overlap) + np.zeros(k, dtype=int)
-    group = Group(
+    group = RankGroup(
         idx,
         mobility,
         statics,

@@ -27,8 +27,9 @@ from .loader import load_text as _load_text
 from .model import Mechanism, WeightMatrices, weight_matrix
 from .result import Result
 
-#: What :func:`load`, :func:`analyze`, :func:`matrices` and :func:`sweep_grid` accept.
-Source: TypeAlias = str | os.PathLike[str] | dict[str, Any] | Mechanism | Loaded
+#: What :func:`load`, :func:`analyze`, :func:`matrices` and :func:`sweep_grid` accept (a name
+#: apart from :class:`manipcli.source.Source`, the parsed text of a file).
+MechanismSource: TypeAlias = str | os.PathLike[str] | dict[str, Any] | Mechanism | Loaded
 
 
 class Configuration(Loaded):
@@ -251,7 +252,7 @@ def _moved_model(mech: Mechanism, old: Structure, new: Structure, given: Mapping
     return Mechanism.model_validate(data)
 
 
-def load(source: Source) -> Configuration:
+def load(source: MechanismSource) -> Configuration:
     """A validated mechanism from a file path (``-``: standard input), a dict or a
     :class:`~manipcli.model.Mechanism`.
 
@@ -281,7 +282,7 @@ def load_text(text: str, file: str = "<string>") -> Configuration:
     return Configuration(*_load_text(text, file))
 
 
-def matrices(source: Source) -> Assembly:
+def matrices(source: MechanismSource) -> Assembly:
     """The assembled ``J~, G~, H, J, G`` (with ``J_a``, ``J_p``) of a mechanism."""
     return assemble(load(source).kinematics)
 
@@ -428,7 +429,7 @@ def _weight(spec: WeightInput, name: str, size: int) -> np.ndarray:
     return weight_matrix(value, size)
 
 
-def analyze(source: Source, *, tol: float = DEFAULT_TOL, polytopes: bool = False) -> Result:
+def analyze(source: MechanismSource, *, tol: float = DEFAULT_TOL, polytopes: bool = False) -> Result:
     """Analyse a mechanism (a path, a dict, a :class:`~manipcli.model.Mechanism`, or what
     :func:`load` or :meth:`Configuration.at` returned).
 
@@ -590,7 +591,7 @@ VarySpec: TypeAlias = Mapping[str, Sequence[float]] | Iterable[str]
 
 
 def sweep_grid(
-    source: Source,
+    source: MechanismSource,
     vary: VarySpec,
     *,
     tol: float = DEFAULT_TOL,

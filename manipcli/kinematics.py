@@ -219,8 +219,6 @@ class Structure(NamedTuple):
     q0: np.ndarray  # joint variables of the file (theta in radians, or d), shape (q,)
     p0: np.ndarray  # reference point of the file, shape (3,)
     joint_names: list[str]
-    joint_limb: np.ndarray  # limb of each joint, shape (q,)
-    joint_index: np.ndarray  # 0-based position of each joint in its limb, shape (q,)
     actuated: np.ndarray  # boolean mask over the joints, shape (q,)
     prismatic: np.ndarray  # boolean mask over the joints, shape (q,)
     moves: np.ndarray  # (n_contacts, m): motion e moves contact i
@@ -334,7 +332,6 @@ class Structure(NamedTuple):
         q0 = np.array([value(j, j.theta, j.d) for _, _, j in leaders], dtype=float)
         shell = cls(
             mech.planar, limbs, [], q0, as3(mech.object.position), [j.name for _, _, j in leaders],
-            np.array([i for i, _, _ in leaders], dtype=int), np.array([k for _, k, _ in leaders], dtype=int),
             np.array([bool(j.actuated) for _, _, j in leaders], dtype=bool),
             np.array([j.type == "prismatic" for _, _, j in leaders], dtype=bool),
             np.zeros((0, len(moving)), dtype=bool), s, motions,

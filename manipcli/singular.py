@@ -185,7 +185,7 @@ def mark_lost(
     P: np.ndarray,
     generic: Mapping[str, int],
 ) -> None:
-    """Fill :attr:`~manipcli.analysis.Group.lost` of the points of ``stacked`` (closed
+    """Fill :attr:`~manipcli.analysis.RankGroup.lost` of the points of ``stacked`` (closed
     configurations ``Q``, ``P``) where an index has fewer eigenvalues than the ``generic``
     number (:func:`generic_dimensions`), with a warning at each; the other points (nearly all
     of a sweep) are left as they are, at no cost."""
