@@ -39,7 +39,16 @@ _HOME = {
 }
 
 if _typing.TYPE_CHECKING:  # pragma: no cover
-    from .api import Configuration, SweepResult, analyze, analyze_matrices, load, load_text, matrices, sweep_grid
+    from .api import (
+        Configuration,
+        SweepResult,
+        analyze,
+        analyze_matrices,
+        load,
+        load_text,
+        matrices,
+        sweep_grid,
+    )
     from .errors import AnalysisError, InputError, ManipError
     from .model import Mechanism
 

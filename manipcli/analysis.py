@@ -121,7 +121,7 @@ class RankGroup:
     indices: dict[str, IndexStack]
     margins: np.ndarray  # (k,)
     scale: np.ndarray  # (k,)
-    warnings: list[list[str]]
+    warnings: list[list[Notice]]
     decisions: list[list[RankDecision]] = field(default_factory=list)  # per point, with details
     bases: dict[str, np.ndarray] = field(default_factory=dict)  # (k, n, m) each, with details
     #: Per index, the directions lost at each point (k,) to zero and to infinity, where some
@@ -490,7 +490,7 @@ def _one_cause(near: _Near | None, said: list[Notice], margins: dict[str, Notice
     not the cause."""
     if near is None or near.relative >= NEAR_SINGULAR:
         return said
-    names = list(dict.fromkeys(w.index for w in said))
+    names = list(dict.fromkeys(w.about for w in said))
     decision = margins.get(near.label)
     if decision is not None and decision in point:  # one warning about that decision
         point.remove(decision)
@@ -592,11 +592,11 @@ def _analyze_group(
         dm = dm if len(dm) == k else dm[idx]
         for j in np.nonzero(dm < warn_margin)[0]:
             gi = j if len(dc.rank) == k else idx[j]
-            said = Notice(
+            notice = Notice(
                 "rank_margin", matrix=dc.label, rank=int(dc.rank[gi]), margin=float(dm[j]), threshold=float(dc.threshold[gi])
             )
-            warnings[j].append(said)
-            margin_said[int(j)][dc.label] = said
+            warnings[j].append(notice)
+            margin_said[int(j)][dc.label] = notice
     near = _nearest_singularity(all_decided, idx, k, tol)
     if hyp:
         for w in warnings:

@@ -141,14 +141,14 @@ class Notice(str):
         return (_rebuild, (self.code, dict(self.data)))
 
     @property
-    def index(self) -> str | None:
+    def about(self) -> str | None:
         """The index the warning is about, for an eigenproblem's warning (else None)."""
         value = self.data.get("index")
         return value if isinstance(value, str) else None
 
     def renamed(self, index: str) -> Notice:
         """The same warning about the index ``index`` (an eigenproblem several indices share)."""
-        return self if self.index == index else Notice(self.code, **{**self.data, "index": index})
+        return self if self.about == index else Notice(self.code, **{**self.data, "index": index})
 
     def as_dict(self) -> dict[str, Any]:
         """The warning as data: ``{"code": ..., **numbers}`` (a notice it holds, as its text)."""

@@ -117,7 +117,7 @@ def test_a_notice_is_its_text_and_travels_as_its_data():
     assert type(back) is Notice and back == w and back.code == "not_zero" and dict(back.data) == dict(w.data)
     other = w.renamed("kinematic_active")
     assert other == "kinematic_active" + w[len("kinematic"):]
-    assert other.index == "kinematic_active" and other.data["value"] == w.data["value"]
+    assert other.about == "kinematic_active" and other.data["value"] == w.data["value"]
     assert w.as_dict() == {"code": "not_zero", "index": "kinematic", "value": 1.23456e-5, "largest": 2.5}
     import orjson
 
@@ -155,11 +155,11 @@ def test_an_eigenproblem_shared_by_indices_warns_of_each_under_its_name():
     J = np.array([[-1.0, -1.0], [1.0, 0.0], [1.0, 1.0]])
     an = manipcli.analyze_matrices(J, np.zeros((3, 0)), np.eye(3), Wq=[1.0, 1e9])
     said = [w for w in an.warnings if w.code == "ill_conditioned"]
-    assert [w.index for w in said] == ["kinematic", "kinematic_active", "kinematic_passive"]
+    assert [w.about for w in said] == ["kinematic", "kinematic_active", "kinematic_passive"]
     first = said[0]
     assert first.data["condition"] >= 1e9 and first.data["digits"] == 6
     for w in said[1:]:
         assert {k: v for k, v in w.data.items() if k != "index"} == {k: v for k, v in first.data.items() if k != "index"}
-        assert w == w.index + first[len("kinematic"):]
+        assert w == w.about + first[len("kinematic"):]
     # the force indices use Ww and Wtau (identity): no warning
-    assert not [w for w in an.warnings if w.index in registry.FORCE_INDICES]
+    assert not [w for w in an.warnings if w.about in registry.FORCE_INDICES]
