@@ -350,11 +350,13 @@ def _analysis_text(
     """The output of ``manip analyze``; a JSON list when ``several`` files were named (whatever
     number of them is valid), else one object. ``joint``: the table's principal axes also in
     actuator space."""
-    from .result import for_stream, output_encoding
+    from .result import for_stream
+    from .terminal import output_encoding
 
     encoding = output_encoding(to_file=to_file)
     if format is Format.table:
-        from .render import output_width, render_tables
+        from .render import render_tables
+        from .terminal import output_width
 
         width = output_width(to_file=to_file)
         return "".join(render_tables(r, width, directions=directions, joint=joint, encoding=encoding) for r in results)
@@ -419,14 +421,15 @@ def matrices(
     _not_an_input(output, _read_for_limbs())
     _file_warnings(loaded.warnings)
     data = matrices_dict(asm, loaded.mechanism.name, loaded.file, loaded.mechanism.length_unit)
-    from .result import output_encoding
+    from .terminal import output_encoding
 
     to_file = output is not None and str(output) != "-"
     if format is MatrixFormat.json:
         _write(dumps(data, encoding=output_encoding(to_file)) + "\n", output)
         return
-    from .render import output_width, render_matrices
+    from .render import render_matrices
     from .result import round_off
+    from .terminal import output_width
 
     text = render_matrices(data, output_width(to_file), zero=round_off(asm), encoding=output_encoding(to_file))
     _write(text, output)
@@ -590,8 +593,9 @@ def sweep(
 
     from .api import load
     from .output import open_output, same_file
-    from .result import for_stream, output_encoding
+    from .result import for_stream
     from .sweep import MAX_JOBS, Sweep, Vary, VaryError, check_grid, sweep_text, worker_count
+    from .terminal import output_encoding
 
     _check_tol(tol)
     if jobs < 1:

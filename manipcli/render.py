@@ -26,8 +26,6 @@ from __future__ import annotations
 import codecs
 import io
 import math
-import os
-import sys
 import textwrap
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -255,22 +253,6 @@ def prose_lines(paragraphs: list[str], width: int | None = None) -> list[str]:
             text, max(width, 20), subsequent_indent="  ", break_long_words=False, break_on_hyphens=False
         ) or [""]
     return lines
-
-
-def output_width(to_file: bool = False) -> int:
-    """The width to draw at: 120 in a file; on standard output ``$COLUMNS``, else the
-    terminal's width, else 80."""
-    if to_file:
-        return 120
-    columns = os.environ.get("COLUMNS", "")
-    if columns.isdigit() and int(columns) > 0:
-        return int(columns)
-    if sys.stdout.isatty():
-        try:
-            return os.get_terminal_size(sys.stdout.fileno()).columns
-        except OSError:
-            pass
-    return 80
 
 
 # --- the tables of manip analyze ----------------------------------------------------------------

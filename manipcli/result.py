@@ -5,7 +5,6 @@ from __future__ import annotations
 import functools
 import inspect
 import math
-import sys
 from collections.abc import Callable
 from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING, Any
@@ -391,14 +390,6 @@ def dumps(data: Any, indent: int | None = 2, encoding: str | None = None) -> str
     text = orjson.dumps(data, option=option).decode()
     text = text.replace("\u2028", "\\u2028").replace("\u2029", "\\u2029")
     return text if encoding is None else escape_unencodable(text, encoding)
-
-
-def output_encoding(to_file: bool = False) -> str:
-    """The encoding an output is written in: UTF-8 to a file (``-o``), else that of standard
-    output (a console's code page, ``PYTHONIOENCODING``)."""
-    if to_file:
-        return "utf-8"
-    return getattr(sys.stdout, "encoding", None) or "utf-8"
 
 
 def for_stream(text: str, encoding: str, *, json: bool) -> str:

@@ -31,7 +31,7 @@ from numpy.testing import assert_allclose
 from rich.cells import cell_len
 
 import manipcli
-from manipcli import render
+from manipcli import terminal
 from manipcli.render import (
     INDEX_TITLES,
     MATRIX_TITLES,
@@ -40,11 +40,11 @@ from manipcli.render import (
     dimension_table,
     eigenvalue_table,
     matrix_table,
-    output_width,
     render_matrices,
     render_tables,
 )
 from manipcli.result import matrices_dict
+from manipcli.terminal import output_width
 
 from conftest import ROOT, SPEC_FILES, SPECS
 
@@ -621,7 +621,7 @@ def test_output_width_takes_columns(monkeypatch):
     assert output_width() == 57
     monkeypatch.setattr(sys, "stdout", _Tty())
     monkeypatch.setattr(
-        render.os, "get_terminal_size", lambda fd: pytest.fail("COLUMNS set: no terminal asked")
+        terminal.os, "get_terminal_size", lambda fd: pytest.fail("COLUMNS set: no terminal asked")
     )
     assert output_width() == 57
 
@@ -646,11 +646,11 @@ def test_output_width_of_a_pipe_is_80(monkeypatch):
 def test_output_width_of_a_terminal(monkeypatch):
     monkeypatch.delenv("COLUMNS")
     monkeypatch.setattr(sys, "stdout", _Tty())
-    monkeypatch.setattr(render.os, "get_terminal_size", lambda fd: render.os.terminal_size((99, 30)))
+    monkeypatch.setattr(terminal.os, "get_terminal_size", lambda fd: terminal.os.terminal_size((99, 30)))
     assert output_width() == 99
 
     def no_terminal(fd):
         raise OSError(25, "Inappropriate ioctl for device")
 
-    monkeypatch.setattr(render.os, "get_terminal_size", no_terminal)
+    monkeypatch.setattr(terminal.os, "get_terminal_size", no_terminal)
     assert output_width() == 80

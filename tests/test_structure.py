@@ -1,7 +1,15 @@
-"""The package's structure: no import circles, and each command imports what it needs when it runs.
+"""The package's structure: no import circles, each command imports what it needs when it runs, and
+the pictures and the command line stay behind their boundaries.
 
 Imports are read from the source with ``ast`` (module-level and inside functions alike), so a
 circle that only closes at run time is found too.
+
+The boundaries: matplotlib is imported only by the picture modules (:data:`PICTURE_MODULES`);
+typer and rich's console and progress only by the command-line modules
+(:data:`COMMAND_LINE_MODULES`; ``render`` draws rich tables into a string at the width it is
+given); the terminal (``$COLUMNS``, ``isatty``, the encoding of standard output, its size) is
+probed only by the modules that face it (:data:`TERMINAL_MODULES`), which pass what they find
+to the library as arguments.
 """
 
 from __future__ import annotations
@@ -84,6 +92,132 @@ def test_kinematics_does_not_reach_up_into_the_loader_or_the_command_line():
 
     for low in ("kinematics", "selectors", "assembly", "subspaces", "pencils", "analysis", "closure"):
         assert not below(low) & {"loader", "source", "cli", "api", "sweep", "render"}, low
+
+
+PICTURE_MODULES = {"picture", "figure", "sweepmap"}
+"""The modules that draw: the only ones that import matplotlib."""
+
+TERMINAL_MODULES = {"cli", "usage", "progress", "terminal"}
+"""The command-line modules that face the terminal: the only ones that probe it."""
+
+COMMAND_LINE_MODULES = TERMINAL_MODULES | {"render"}
+"""The modules that may import typer and rich (``render``: rich tables drawn into a string)."""
+
+RICH_OF_THE_COMMAND_LINE = ("rich.console", "rich.progress", "rich.live")
+"""The parts of rich that write to a terminal: only :data:`TERMINAL_MODULES` import them, and
+``render`` (its console writes into a string)."""
+
+
+def modules() -> dict[str, ast.Module]:
+    """Every module of the package (subpackages too, as ``sweep.grid``), parsed."""
+    found = {}
+    for path in sorted(PACKAGE.rglob("*.py")):
+        name = ".".join(path.relative_to(PACKAGE).with_suffix("").parts)
+        found[name.removesuffix(".__init__")] = ast.parse(path.read_text(encoding="utf-8"))
+    return found
+
+
+def outside_imports(tree: ast.Module) -> set[str]:
+    """The modules from outside the package that ``tree`` imports, anywhere in it, in full
+    (``matplotlib.figure``), ``from x import y`` giving ``x`` and ``x.y``."""
+    found: set[str] = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            found.update(a.name for a in node.names)
+        elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+            found.add(node.module)
+            found.update(f"{node.module}.{a.name}" for a in node.names)
+    return found
+
+
+def _is_std_stream(node: ast.AST) -> bool:
+    """``sys.stdout``, ``sys.stderr``, ``sys.stdin`` (also ``sys.__stdout__`` ...)."""
+    return isinstance(node, ast.Attribute) and node.attr.strip("_") in ("stdout", "stderr", "stdin")
+
+
+TERMINAL_VARIABLES = ("COLUMNS", "LINES", "TERM")
+
+
+def terminal_probes(tree: ast.Module) -> list[str]:
+    """Where ``tree`` looks at the terminal: ``isatty``, the terminal size, ``$COLUMNS`` (or
+    ``$LINES``, ``$TERM``) read in any way, the encoding of a standard stream."""
+    found = []
+    for node in ast.walk(tree):
+        where = f"line {getattr(node, 'lineno', '?')}"
+        if isinstance(node, ast.Attribute) and node.attr in ("isatty", "get_terminal_size"):
+            found.append(f"{where}: {node.attr}")
+        elif isinstance(node, ast.Name) and node.id in ("isatty", "get_terminal_size"):
+            found.append(f"{where}: {node.id}")
+        elif isinstance(node, ast.Attribute) and node.attr == "encoding" and _is_std_stream(node.value):
+            found.append(f"{where}: the encoding of a standard stream")
+        elif (
+            isinstance(node, ast.Call)
+            and isinstance(node.func, ast.Name)
+            and node.func.id == "getattr"
+            and node.args
+            and _is_std_stream(node.args[0])
+        ):
+            found.append(f"{where}: getattr of a standard stream")
+        elif isinstance(node, ast.Constant) and node.value in TERMINAL_VARIABLES:
+            found.append(f"{where}: ${node.value}")
+    return found
+
+
+def _top(name: str) -> str:
+    return name.split(".")[0]
+
+
+def boundary_violations(parsed: dict[str, ast.Module]) -> list[str]:
+    """Every import or probe of a module that its side of the boundaries does not allow."""
+    found = []
+    for name, tree in parsed.items():
+        top = _top(name)
+        imported = outside_imports(tree)
+        if top not in PICTURE_MODULES:
+            found += [f"{name}: imports {m}" for m in sorted(imported) if _top(m) == "matplotlib"]
+        if top not in COMMAND_LINE_MODULES:
+            found += [f"{name}: imports {m}" for m in sorted(imported) if _top(m) in ("typer", "click", "rich")]
+        if top not in TERMINAL_MODULES | {"render"}:
+            found += [f"{name}: imports {m}" for m in sorted(imported) if m.startswith(RICH_OF_THE_COMMAND_LINE)]
+        if top not in TERMINAL_MODULES:
+            found += [f"{name}: {probe}" for probe in terminal_probes(tree)]
+    return found
+
+
+def test_pictures_and_the_command_line_stay_behind_their_boundaries():
+    assert boundary_violations(modules()) == []
+
+
+@pytest.mark.parametrize(
+    "code",
+    [
+        "import matplotlib",
+        "from matplotlib.figure import Figure",
+        "def f():\n    import matplotlib.pyplot as plt",
+        "import typer",
+        "from rich.console import Console",
+        "import os\nwidth = os.environ['COLUMNS']",
+        "import os\nwidth = os.environ.get('COLUMNS', '80')",
+        "import os\nwidth = os.getenv('COLUMNS')",
+        "import sys\nshown = sys.stdout.isatty()",
+        "import os, sys\nsize = os.get_terminal_size(sys.stdout.fileno())",
+        "import shutil\nsize = shutil.get_terminal_size()",
+        "import sys\nencoding = sys.stdout.encoding",
+        "import sys\nencoding = getattr(sys.stdout, 'encoding', None)",
+    ],
+)
+def test_the_boundary_check_finds_a_crossing(code):
+    """Each crossing, put into a data module, is found (the check can fail)."""
+    assert boundary_violations({"analysis": ast.parse(code)}) != []
+
+
+def test_the_boundary_check_lets_each_side_do_its_own_work():
+    drawing = ast.parse("import matplotlib\nfrom matplotlib.patches import Ellipse")
+    terminal = ast.parse("import os, sys\nimport typer\nfrom rich.console import Console\nw = os.environ.get('COLUMNS')\nt = sys.stdout.isatty()")
+    tables = ast.parse("from rich.console import Console\nfrom rich.table import Table")
+    writer = ast.parse("import sys\nsys.stdout.write('x')\nclass Null:\n    def isatty(self): return False\n")
+    assert boundary_violations({"picture": drawing, "cli": terminal, "render": tables, "output": writer}) == []
+    assert boundary_violations({"render": ast.parse("import sys\nsys.stdout.isatty()")}) != []
 
 
 def loaded_by(code: str) -> set[str]:

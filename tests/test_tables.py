@@ -37,7 +37,8 @@ from manipcli.render import (
     render_tables,
     to_ascii,
 )
-from manipcli.result import MATRIX_KEYS, dumps, matrices_dict, output_encoding, round_off
+from manipcli.result import MATRIX_KEYS, dumps, matrices_dict, round_off
+from manipcli.terminal import output_encoding
 
 import fuzz_campaign as FZ
 import mechanisms
