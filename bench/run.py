@@ -123,9 +123,14 @@ COLD = {
 }
 
 
+COLD_TARGET = 2.0
+"""``manip analyze specs/fivebar_a.yaml`` takes at most this many times the bare imports."""
+
+
 def cold_start(runs: int) -> dict[str, float]:
-    """Median wall times of cold processes, interleaved: the commands of :data:`COLD` and the
-    bare imports ``python -c 'import numpy, pydantic, yaml'``."""
+    """Best wall times of cold processes (the least disturbed of ``runs``), interleaved: the
+    commands of :data:`COLD` and the bare imports ``python -c 'import numpy, pydantic, yaml'``,
+    one of each in turn, so that the machine's load falls on all of them alike."""
     cmds = {name: [*_manip(), *args] for name, args in COLD.items()}
     cmds["bare"] = [sys.executable, "-c", "import numpy, pydantic, yaml"]
     times: dict[str, list[float]] = {k: [] for k in cmds}
@@ -137,7 +142,63 @@ def cold_start(runs: int) -> dict[str, float]:
             t0 = time.perf_counter()
             subprocess.run(cmd, capture_output=True, check=True, env=env, cwd=ROOT)
             times[name].append(time.perf_counter() - t0)
-    return {name: statistics.median(t) for name, t in times.items()}
+    return {name: min(t) for name, t in times.items()}
+
+
+def help_imports_numpy() -> bool:
+    """Whether ``manip --help`` loads numpy (it should not: the help is words only)."""
+    code = "import sys\nfrom manipcli.cli import main\ntry:\n    main(['--help'])\nexcept SystemExit:\n    pass\nprint('numpy' in sys.modules, file=sys.stderr)"
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=ROOT, env=_env())
+    return res.stderr.strip().splitlines()[-1] == "True"
+
+
+def cold_section(cold_runs: int) -> list[str]:
+    """The section "Cold start of one analysis" of docs/performance.md, measured now."""
+    cold = cold_start(cold_runs)
+    bare = cold["bare"]
+    costs = import_costs(cold_runs)
+    ratio = cold["table"] / bare
+    numpy_in_help = help_imports_numpy()
+    return [
+        "## Cold start of one analysis",
+        "",
+        "| command | best wall time (s) | ratio to the bare imports |",
+        "|---|---|---|",
+        f"| `manip analyze specs/fivebar_a.yaml` | {cold['table']:.3f} | **{ratio:.2f}×** |",
+        f"| `manip analyze specs/fivebar_a.yaml --format json` | {cold['json']:.3f} | {cold['json'] / bare:.2f}× |",
+        f"| `manip validate specs/fivebar_a.yaml` | {cold['validate']:.3f} | {cold['validate'] / bare:.2f}× |",
+        f"| `manip --help` | {cold['help']:.3f} | {cold['help'] / bare:.2f}× |",
+        f"| `python -c 'import numpy, pydantic, yaml'` | {bare:.3f} | 1.00× |",
+        "",
+        "| target | measured | met |",
+        "|---|---|---|",
+        f"| `manip analyze specs/fivebar_a.yaml` at most {COLD_TARGET:.1f}× the bare imports | {ratio:.2f}× | {_met(ratio <= COLD_TARGET)} |",
+        f"| `manip --help` imports no numpy | {'imports numpy' if numpy_in_help else 'no numpy'} | {_met(not numpy_in_help)} |",
+        "",
+        f"Best of {cold_runs} runs each, interleaved (one of each command in turn), bytecode caches",
+        "written, `manip` being the installed console script. Every command takes one path: typer",
+        "parses the call, Pydantic's models validate the file, rich draws the tables. The bare",
+        "`import pydantic` loads none of Pydantic's machinery (its names are imported on first",
+        "use), which the first model of the mechanism file builds.",
+        "",
+        "What the imports of a cold `manip analyze` cost (median over the same runs, `-X importtime`,",
+        "time spent in each package's own modules):",
+        "",
+        "| package | ms |",
+        "|---|---|",
+        *[f"| {name} | {ms:.1f} |" for name, ms in costs],
+        "",
+    ]
+
+
+def rewrite_cold_section(path: Path, cold_runs: int) -> None:
+    """Measure the cold start alone and replace its section of ``path`` (``--cold-only``)."""
+    text = path.read_text(encoding="utf-8")
+    head, _, rest = text.partition("## Cold start of one analysis\n")
+    _, _, tail = rest.partition("\n## ")
+    if not tail:
+        raise SystemExit(f"{path}: no section 'Cold start of one analysis' followed by another")
+    path.write_text(head + "\n".join(cold_section(cold_runs)) + "\n## " + tail, encoding="utf-8")
 
 
 def import_costs(runs: int) -> list[tuple[str, float]]:
@@ -267,8 +328,12 @@ def main() -> int:
     ap.add_argument("--quick", action="store_true", help="smaller grids (a smoke run)")
     ap.add_argument("--output", type=Path, default=ROOT / "docs" / "performance.md")
     ap.add_argument("--before", default=BEFORE, help="revision measured as 'before' ('' to skip)")
+    ap.add_argument("--cold-only", action="store_true", help="measure the cold start alone and rewrite its section")
     args = ap.parse_args()
     quick = args.quick
+    if args.cold_only:
+        rewrite_cold_section(args.output, 3 if quick else 15)
+        return 0
     n5, n5y, n_st, n_puma, runs, cold_runs, mem_axis = (
         (40, 20, 8, 500, 1, 3, 50) if quick else (300, 100, 40, 10_000, 3, 15, 317)
     )
@@ -301,9 +366,7 @@ def main() -> int:
         pin_us = None
 
     # --- the rest -------------------------------------------------------------------------------
-    cold = cold_start(cold_runs)
-    bare = cold["bare"]
-    costs = import_costs(cold_runs)
+    cold_lines = cold_section(cold_runs)
     scaling = hand_scaling([2, 4, 6, 8, 10, 16], 256)
     h1, h2 = hand_threads(16, 1, 20 if not quick else 3), hand_threads(16, 2, 20 if not quick else 3)
     big = largest_seconds(1 if quick else 3)
@@ -391,27 +454,7 @@ def main() -> int:
         "manipcli's figure is the whole analysis (six indices, every dimension and rank margin);",
         "the yardstick's and Pinocchio's compute the kinematic and force ellipsoids of one arm only.",
         "",
-        "## Cold start of one analysis",
-        "",
-        "| command | median wall time (s) | ratio to the bare imports |",
-        "|---|---|---|",
-        f"| `manip analyze specs/fivebar_a.yaml` | {cold['table']:.3f} | **{cold['table'] / bare:.2f}×** |",
-        f"| `manip analyze specs/fivebar_a.yaml --format json` | {cold['json']:.3f} | {cold['json'] / bare:.2f}× |",
-        f"| `manip validate specs/fivebar_a.yaml` | {cold['validate']:.3f} | {cold['validate'] / bare:.2f}× |",
-        f"| `manip --help` | {cold['help']:.3f} | {cold['help'] / bare:.2f}× |",
-        f"| `python -c 'import numpy, pydantic, yaml'` | {bare:.3f} | 1.00× |",
-        "",
-        f"Median of {cold_runs} runs each, interleaved, bytecode caches written, `manip` being the",
-        "installed console script. Every command takes one path: typer parses the call, Pydantic's",
-        "models validate the file, rich draws the tables.",
-        "",
-        "What the imports of a cold `manip analyze` cost (median over the same runs, `-X importtime`,",
-        "time spent in each package's own modules):",
-        "",
-        "| package | ms |",
-        "|---|---|",
-        *[f"| {name} | {ms:.1f} |" for name, ms in costs],
-        "",
+        *cold_lines,
         "## Growth with the number of fingers (spatial hand, soft-finger contacts)",
         "",
         "| fingers | joints | constraint rows | one analysis, cold API call (ms) | batched, per configuration (µs) |",

@@ -23,6 +23,8 @@ from typing import TYPE_CHECKING, Any, NamedTuple
 import numpy as np
 
 from .assembly import Assembly
+from .defaults import DEFAULT_TOL, MIN_TOL
+from .defaults import INDEX_NAMES as INDEX_NAMES  # the indices' names are known without numpy (the help)
 from .errors import AnalysisError
 from .pencils import Form, Solution, sign_fix, solve_pencil
 from .subspaces import Decided, RankDecision, complement, decide, embed, orth
@@ -30,21 +32,9 @@ from .subspaces import Decided, RankDecision, complement, decide, embed, orth
 if TYPE_CHECKING:  # pragma: no cover
     from .model import WeightMatrices
 
-DEFAULT_TOL = 1e-9
-"""Default relative tolerance of every rank decision."""
-MIN_TOL = float(np.finfo(float).eps)
-"""The smallest tolerance: singular values are not known more closely than the machine precision."""
 WARN_MARGIN = 100.0
 """A rank decision whose singular values clear the threshold by less than this factor is warned of."""
 
-INDEX_NAMES = (
-    "kinematic",
-    "active_force",
-    "passive_force",
-    "kinematic_active",
-    "kinematic_passive",
-    "force_worst_optimized",
-)
 KINEMATIC_INDICES = ("kinematic", "kinematic_active", "kinematic_passive")
 
 _EMPTY = np.zeros((0, 0))

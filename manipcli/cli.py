@@ -20,9 +20,8 @@ from typing import TYPE_CHECKING, Annotated, Any, NoReturn
 import typer
 
 from . import __version__
-from .analysis import DEFAULT_TOL, INDEX_NAMES, MIN_TOL
+from .defaults import DEFAULT_ATOL, DEFAULT_RTOL, DEFAULT_TOL, INDEX_NAMES, MIN_TOL
 from .errors import FileError, InputError, ManipError
-from .golden import DEFAULT_ATOL, DEFAULT_RTOL
 from .usage import HELP_OPTIONS, PROG, Command, Group, fail_usage, say
 
 if TYPE_CHECKING:  # pragma: no cover

@@ -33,13 +33,12 @@ from pathlib import Path
 from typing import Any
 
 from .analysis import INDEX_NAMES, MIN_TOL
+from .defaults import DEFAULT_ATOL, DEFAULT_RTOL
 from .errors import FileError, InputError, Problem
 from .errors import Path as KeyPath
 from .result import FORMAT
 from .source import clip, decode, printable, tidy
 
-DEFAULT_RTOL = 1e-7
-DEFAULT_ATOL = 1e-10
 # Keys whose values are not results but diagnostics of round-off: compared by presence only.
 UNCOMPARED = {"file", "margin"}
 RUN_TOLERANCE = ("rank.tol", "rank.threshold")

@@ -36,7 +36,6 @@ import os
 import re
 import stat
 import sys
-import tempfile
 from collections.abc import Iterator
 from pathlib import Path
 from typing import IO, Any
@@ -294,6 +293,8 @@ def _replace(shown: str, binary: bool, mode: int | None) -> Iterator[IO[Any]]:
         try:
             target = Path(shown).resolve()
             remove_leftovers(target.parent)
+            import tempfile  # only for a file output: the command's path to standard output skips it
+
             fd, tmp = tempfile.mkstemp(prefix=f"{TEMP_PREFIX}{os.getpid()}-", dir=target.parent)
             _LIVE[tmp] = os.getpid()
         except (OSError, RuntimeError) as exc:  # RuntimeError: a symbolic link loop

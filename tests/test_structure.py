@@ -249,3 +249,35 @@ def test_a_command_imports_what_it_needs_when_it_runs(args, absent):
     modules = loaded_by(code)
     assert "manipcli.api" in modules  # the command ran
     assert not {m.split(".")[0] for m in modules} & absent
+
+
+@pytest.mark.parametrize("args", [["--help"], ["analyze", "--help"], ["sweep", "--help"], ["plot", "--help"], ["check", "--help"]])
+def test_the_help_imports_no_numpy(args):
+    """The help is words only: no numpy, no analysis, no Pydantic model (the defaults it shows
+    come from :mod:`manipcli.defaults`)."""
+    code = (
+        "import contextlib, io\n"
+        "from manipcli.cli import main\n"
+        "with contextlib.redirect_stdout(io.StringIO()) as out:\n"
+        "    try:\n"
+        f"        main({args!r})\n"
+        "    except SystemExit:\n"
+        "        pass\n"
+        "assert 'Usage' in out.getvalue() or 'usage' in out.getvalue(), out.getvalue()"
+    )
+    modules = loaded_by(code)
+    assert "manipcli.cli" in modules
+    assert not {m.split(".")[0] for m in modules} & {"numpy", "scipy", "matplotlib"}
+    assert "manipcli.analysis" not in modules and "manipcli.model" not in modules
+
+
+def test_the_defaults_the_help_shows_are_those_the_library_uses():
+    import numpy as np
+
+    from manipcli import analysis, defaults, golden
+
+    assert defaults.MIN_TOL == float(np.finfo(float).eps)
+    assert (analysis.DEFAULT_TOL, analysis.MIN_TOL, analysis.INDEX_NAMES) == (
+        defaults.DEFAULT_TOL, defaults.MIN_TOL, defaults.INDEX_NAMES
+    )
+    assert (golden.DEFAULT_RTOL, golden.DEFAULT_ATOL) == (defaults.DEFAULT_RTOL, defaults.DEFAULT_ATOL)
