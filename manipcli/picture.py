@@ -499,27 +499,77 @@ def plot_mechanisms(
         side whose ``length_unit`` differ (they would share one scale).
     """
     mpl = require_matplotlib()
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
-    from matplotlib.lines import Line2D
-    from matplotlib.patches import Patch
-    from mpl_toolkits.mplot3d import Axes3D  # registers the 3d projection
+    from mpl_toolkits.mplot3d import Axes3D  # noqa: F401  (registers the 3d projection)
 
     results = [_as_result(s, tol) for s in sources]
+    names = _checked(results, ellipses)
+    scenes = [_scene(r) for r in results]
+    geoms, shapes = _panel_geometry(results, names, part, polytope)
+    panel_scales = _panel_scales(scale, names, scenes, geoms, shapes, own_scales)
+    limits = _limits(scenes, geoms, shapes, panel_scales, own_scales)
+    handles = _legend_handles(names, panel_scales[0], scenes, geoms, shapes, part, own_scales)
+
+    # A fixed layout (margins in inches), not constrained layout: equal-aspect panels, above each
+    # its title and the eigenvalues (outside the drawing), the legend in its own band at the
+    # bottom, as many columns as fit.
+    n = len(scenes)
+    W, H = size if size is not None else (PANEL_SIZE[0] * n, PANEL_SIZE[1])
+    with mpl.rc_context({"svg.hashsalt": "manipcli", "font.size": 9}):
+        fig = Figure(figsize=(W, H))
+        renderer = FigureCanvasAgg(fig).get_renderer()  # to measure text; saving picks its own backend
+        band = _place_legend(fig, handles, renderer, H)
+        left, right = min(0.6 / W, 0.3), 1 - min(0.2 / W, 0.1)
+        panel = (right - left) * W / (n + 0.25 * (n - 1))  # inches, as subplots_adjust(wspace=0.25) spaces them
+        texts = [
+            _info_text(sc, g, shape, names, part, INFO_FONT, 72.0 * (panel + 0.2), renderer,
+                       sca if own_scales else None) if info else ""
+            for sc, g, shape, sca in zip(scenes, geoms, shapes, panel_scales, strict=True)
+        ]
+        info_h = max((_text_height(fig, t, INFO_FONT, renderer) for t in texts if t), default=0.0)  # points
+        above = (TITLE_FONT * 1.4 + (info_h + 2 * INFO_GAP if info_h else 0.0) + 8.0) / 72.0  # inches
+        fig.subplots_adjust(
+            left=left, right=right, top=1 - min(above / H, 0.45),
+            bottom=min((band + 0.55) / H, 0.6), wspace=0.25,
+        )
+        for i, (sc, g, shape) in enumerate(zip(scenes, geoms, shapes, strict=True)):
+            lo, hi = limits[(sc.dim, i) if own_scales else sc.dim]
+            ax = _draw_panel(fig, i, n, sc, g, shape, panel_scales[i], lo, hi, labels, semi_axes, view)
+            gap = info_h + 2 * INFO_GAP if info_h else 6.0
+            ax.set_title(sc.result.name, fontsize=TITLE_FONT, fontweight="bold", pad=gap)
+            if texts[i]:
+                _write_info(fig, ax, texts[i], renderer, W)
+        if labels:
+            _place_labels(fig, renderer)
+    return fig
+
+
+def _checked(results: list[Result], ellipses: Sequence[str]) -> list[str]:
+    """The names of the indices to draw, once each, after checking them and that the mechanisms
+    can share one scale (one ``length_unit``)."""
     if not results:
         raise PlotError("no mechanism to draw")
     names = list(dict.fromkeys(ellipses))
     for nm in names:
         if nm not in INDEX_NAMES:
             raise PlotError(f"unknown index {nm!r}: choose among {', '.join(INDEX_NAMES)}")
-    scenes = [_scene(r) for r in results]
     units = sorted({u for r in results if (u := r.mechanism.length_unit) is not None})
     if len(units) > 1:
         raise PlotError(
             f"the mechanisms' lengths are in different units ({', '.join(units)}): panels side by side share "
             "one scale, draw them apart"
         )
+    return names
+
+
+def _panel_geometry(
+    results: list[Result], names: list[str], part: str, polytope: bool
+) -> tuple[list[dict[str, EllipseGeometry]], list[dict[str, _Shape]]]:
+    """Per panel, each drawn index's ellipse in the projection of ``part``, and the polytope drawn
+    with an index (none without ``polytope``)."""
     geoms: list[dict[str, EllipseGeometry]] = []
-    shapes: list[dict[str, _Shape]] = []  # per panel, the polytope drawn with an index
+    shapes: list[dict[str, _Shape]] = []
     for r in results:
         try:
             P = projection(r.assembly.d, part)
@@ -527,18 +577,37 @@ def plot_mechanisms(
             raise PlotError(f"{r.file}: {exc}") from None
         geoms.append({n: ellipse_geometry(r[n], P) for n in names})
         shapes.append(_polytopes(r, names, P) if polytope else {})
+    return geoms, shapes
+
+
+def _panel_scales(
+    scale: float | Mapping[str, float] | None,
+    names: list[str],
+    scenes: list[_Scene],
+    geoms: list[dict[str, EllipseGeometry]],
+    shapes: list[dict[str, _Shape]],
+    own_scales: bool,
+) -> list[dict[str, float]]:
+    """Each panel's scales: shared by all panels, or with ``own_scales`` each panel's own."""
     reach = [{nm: sh.reach for nm, sh in shape.items() if sh.geometry is not None} for shape in shapes]
     if own_scales:  # each panel by itself
-        panel_scales = [
+        return [
             _resolve_scales(scale, names, [g], sc.extent(), [far]) for sc, g, far in zip(scenes, geoms, reach, strict=True)
         ]
-    else:
-        shared = _resolve_scales(scale, names, geoms, max(sc.extent() for sc in scenes), reach)
-        panel_scales = [shared] * len(scenes)
-    scales = panel_scales[0]
+    shared = _resolve_scales(scale, names, geoms, max(sc.extent() for sc in scenes), reach)
+    return [shared] * len(scenes)
 
-    # Limits, per dimension shared by the panels (or each panel's own): every mechanism, every
-    # scaled ellipse's bounding box and every scaled polytope's vertices.
+
+def _limits(
+    scenes: list[_Scene],
+    geoms: list[dict[str, EllipseGeometry]],
+    shapes: list[dict[str, _Shape]],
+    panel_scales: list[dict[str, float]],
+    own_scales: bool,
+) -> dict[int | tuple[int, int], tuple[np.ndarray, np.ndarray]]:
+    """The limits of the axes, per dimension shared by the panels (with ``own_scales`` each
+    panel's own, keyed ``(dim, panel)``): every mechanism, every scaled ellipse's bounding box
+    and every scaled polytope's vertices, in a cube 10 % larger than what they span."""
     limits: dict[int | tuple[int, int], tuple[np.ndarray, np.ndarray]] = {}
     for i, (sc, g, shape) in enumerate(zip(scenes, geoms, shapes, strict=True)):
         sca = panel_scales[i]
@@ -562,6 +631,23 @@ def plot_mechanisms(
         centre, half = 0.5 * (lo + hi), 0.5 * float((hi - lo).max())
         half = 1.1 * half if half > 0 else 1.0
         limits[key] = (centre - half, centre + half)
+    return limits
+
+
+def _legend_handles(
+    names: list[str],
+    scales: dict[str, float],
+    scenes: list[_Scene],
+    geoms: list[dict[str, EllipseGeometry]],
+    shapes: list[dict[str, _Shape]],
+    part: str,
+    own_scales: bool,
+) -> list[Any]:
+    """The legend's entries: each index (with its scale unless each panel has its own) and its
+    polytope, the kinds of joints drawn, the contacts, ``p``, and the infinite or unbounded
+    directions when there are any."""
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
 
     unit = {"translation": "", "rotation": " (rotational part)"}[part]
     drawn = {nm for shape in shapes for nm, sh in shape.items() if sh.geometry is not None and sh.geometry.dimension >= 0}
@@ -594,76 +680,71 @@ def plot_mechanisms(
         what_dir = {(True, False): "infinite", (False, True): "unbounded", (True, True): "infinite or unbounded"}
         handles.append(Line2D([], [], color="black", ls=(0, (1, 2)), lw=1,
                               label=f"{what_dir[infinite, unbounded]} direction"))
+    return handles
 
-    # A fixed layout (margins in inches), not constrained layout: equal-aspect panels, above each
-    # its title and the eigenvalues (outside the drawing), the legend in its own band at the
-    # bottom, as many columns as fit.
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+def _place_legend(fig: Figure, handles: list[Any], renderer: Any, H: float) -> float:
+    """The legend in its band at the bottom, in as many columns as fit the figure's width; the
+    band's height in inches."""
+    legend = None
+    for ncol in range(len(handles), 0, -1):
+        if legend is not None:
+            legend.remove()
+        legend = fig.legend(handles=handles, loc="lower center", bbox_to_anchor=(0.5, 0.04 / H), ncol=ncol,
+                            fontsize=8, frameon=False, columnspacing=1.2)
+        if legend.get_window_extent(renderer).width <= 0.98 * fig.bbox.width:
+            break
+    assert legend is not None
+    return float(legend.get_window_extent(renderer).height / fig.dpi)
+
+
+def _draw_panel(
+    fig: Figure,
+    i: int,
+    n: int,
+    sc: _Scene,
+    g: dict[str, EllipseGeometry],
+    shape: dict[str, _Shape],
+    sca: dict[str, float],
+    lo: np.ndarray,
+    hi: np.ndarray,
+    labels: bool,
+    semi_axes: bool,
+    view: tuple[float, float] | None,
+) -> Any:
+    """Panel ``i`` of ``n``: the mechanism, its ellipses and polytopes, its axes' labels; its axes."""
+    if sc.dim == 2:
+        ax = fig.add_subplot(1, n, i + 1)
+        _draw_planar(ax, sc, g, sca, lo, hi, labels, semi_axes)
+    else:
+        ax = fig.add_subplot(1, n, i + 1, projection="3d")
+        if view is not None:
+            ax.view_init(elev=view[0], azim=view[1])
+        _draw_spatial(ax, sc, g, sca, lo, hi, labels, semi_axes)
+    for nm, sh in shape.items():
+        if sh.geometry is not None:
+            _draw_polytope(ax, sc, POLYTOPE_OF[nm], nm, sh.geometry, sca[nm], lo, hi)
+    for axis, name in zip(("x", "y", "z")[: sc.dim], ("x", "y", "z"), strict=False):
+        getattr(ax, f"set_{axis}label")(length_label(name, sc.result.mechanism.length_unit))
+    return ax
+
+
+def _write_info(fig: Figure, ax: Any, text: str, renderer: Any, W: float) -> None:
+    """The eigenvalues above the drawing, at the left of the panel (the axes' box, shrunk to the
+    data's aspect, may be narrower than the text), INFO_GAP points above the axes' top."""
     from matplotlib.transforms import blended_transform_factory, offset_copy
+    from mpl_toolkits.mplot3d import Axes3D
 
-    n = len(scenes)
-    W, H = size if size is not None else (PANEL_SIZE[0] * n, PANEL_SIZE[1])
-    with mpl.rc_context({"svg.hashsalt": "manipcli", "font.size": 9}):
-        fig = Figure(figsize=(W, H))
-        renderer = FigureCanvasAgg(fig).get_renderer()  # to measure text; saving picks its own backend
-        legend = None
-        for ncol in range(len(handles), 0, -1):
-            if legend is not None:
-                legend.remove()
-            legend = fig.legend(handles=handles, loc="lower center", bbox_to_anchor=(0.5, 0.04 / H), ncol=ncol,
-                                fontsize=8, frameon=False, columnspacing=1.2)
-            if legend.get_window_extent(renderer).width <= 0.98 * fig.bbox.width:
-                break
-        assert legend is not None
-        band = legend.get_window_extent(renderer).height / fig.dpi  # inches
-        left, right = min(0.6 / W, 0.3), 1 - min(0.2 / W, 0.1)
-        panel = (right - left) * W / (n + 0.25 * (n - 1))  # inches, as subplots_adjust(wspace=0.25) spaces them
-        texts = [
-            _info_text(sc, g, shape, names, part, INFO_FONT, 72.0 * (panel + 0.2), renderer,
-                       sca if own_scales else None) if info else ""
-            for sc, g, shape, sca in zip(scenes, geoms, shapes, panel_scales, strict=True)
-        ]
-        info_h = max((_text_height(fig, t, INFO_FONT, renderer) for t in texts if t), default=0.0)  # points
-        above = (TITLE_FONT * 1.4 + (info_h + 2 * INFO_GAP if info_h else 0.0) + 8.0) / 72.0  # inches
-        fig.subplots_adjust(
-            left=left, right=right, top=1 - min(above / H, 0.45),
-            bottom=min((band + 0.55) / H, 0.6), wspace=0.25,
-        )
-        for i, (sc, g, shape) in enumerate(zip(scenes, geoms, shapes, strict=True)):
-            lo, hi = limits[(sc.dim, i) if own_scales else sc.dim]
-            sca = panel_scales[i]
-            if sc.dim == 2:
-                ax = fig.add_subplot(1, n, i + 1)
-                _draw_planar(ax, sc, g, sca, lo, hi, labels, semi_axes)
-            else:
-                ax = fig.add_subplot(1, n, i + 1, projection="3d")
-                if view is not None:
-                    ax.view_init(elev=view[0], azim=view[1])
-                _draw_spatial(ax, sc, g, sca, lo, hi, labels, semi_axes)
-            for nm, sh in shape.items():
-                if sh.geometry is not None:
-                    _draw_polytope(ax, sc, POLYTOPE_OF[nm], nm, sh.geometry, sca[nm], lo, hi)
-            for axis, name in zip(("x", "y", "z")[: sc.dim], ("x", "y", "z"), strict=False):
-                getattr(ax, f"set_{axis}label")(length_label(name, sc.result.mechanism.length_unit))
-            gap = info_h + 2 * INFO_GAP if info_h else 6.0
-            ax.set_title(sc.result.name, fontsize=TITLE_FONT, fontweight="bold", pad=gap)
-            if texts[i]:
-                # above the drawing, at the left of the panel (the axes' box, shrunk to the data's
-                # aspect, may be narrower than the text), INFO_GAP points above the axes' top
-                ax.apply_aspect()
-                box = ax.get_position()
-                wide = max(_text_width(line, INFO_FONT, renderer) for line in texts[i].split("\n")) > 72.0 * box.width * W
-                spec = ax.get_subplotspec()
-                x0 = spec.get_position(fig).x0 if wide and spec is not None else box.x0
-                where = offset_copy(blended_transform_factory(fig.transFigure, ax.transAxes), fig=fig, y=INFO_GAP,
-                                    units="points")
-                write = ax.text2D if isinstance(ax, Axes3D) else ax.text
-                write(x0, 1.0, texts[i], transform=where, fontsize=INFO_FONT, va="bottom", ha="left",
-                      linespacing=1.25, clip_on=False, gid="eigenvalues")
-        if labels:
-            _place_labels(fig, renderer)
-    return fig
-
+    ax.apply_aspect()
+    box = ax.get_position()
+    wide = max(_text_width(line, INFO_FONT, renderer) for line in text.split("\n")) > 72.0 * box.width * W
+    spec = ax.get_subplotspec()
+    x0 = spec.get_position(fig).x0 if wide and spec is not None else box.x0
+    where = offset_copy(blended_transform_factory(fig.transFigure, ax.transAxes), fig=fig, y=INFO_GAP,
+                        units="points")
+    write = ax.text2D if isinstance(ax, Axes3D) else ax.text
+    write(x0, 1.0, text, transform=where, fontsize=INFO_FONT, va="bottom", ha="left",
+          linespacing=1.25, clip_on=False, gid="eigenvalues")
 
 TITLE_FONT = 11.0  # points, the mechanism's name above each panel
 INFO_FONT = 7.0  # points, the eigenvalues between the title and the drawing
