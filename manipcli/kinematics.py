@@ -155,7 +155,7 @@ class Motions(NamedTuple):
     @property
     def followers(self) -> bool:
         """Whether some motion follows another joint's variable (a mimic joint)."""
-        return len(np.unique(self.variable)) < len(self.variable)
+        return len(set(self.variable.tolist())) < len(self.variable)  # not np.unique: it imports numpy.ma
 
     def matrix(self, q: int) -> np.ndarray:
         """``M`` (m, q): the motions' rates are ``M q'``."""

@@ -276,8 +276,37 @@ def test_the_defaults_the_help_shows_are_those_the_library_uses():
 
     from manipcli import analysis, defaults, golden
 
-    assert defaults.MIN_TOL == float(np.finfo(float).eps)
+    assert float(np.finfo(float).eps) == defaults.MIN_TOL
     assert (analysis.DEFAULT_TOL, analysis.MIN_TOL, analysis.INDEX_NAMES) == (
         defaults.DEFAULT_TOL, defaults.MIN_TOL, defaults.INDEX_NAMES
     )
     assert (golden.DEFAULT_RTOL, golden.DEFAULT_ATOL) == (defaults.DEFAULT_RTOL, defaults.DEFAULT_ATOL)
+
+
+def test_the_analysis_of_a_file_loads_neither_numpy_random_nor_numpy_ma():
+    """Each costs a cold ``manip analyze`` about a tenth of its start (see docs/performance.md)."""
+    root = PACKAGE.parent
+    code = (
+        f"import os; os.chdir({str(root)!r})\n"
+        "import contextlib, io\n"
+        "from manipcli.cli import main\n"
+        "with contextlib.redirect_stdout(io.StringIO()):\n"
+        "    try:\n"
+        "        main(['analyze', 'specs/fivebar_a.yaml'])\n"
+        "    except SystemExit:\n"
+        "        pass"
+    )
+    modules = loaded_by(code)
+    assert "manipcli.singular" in modules  # the singular configuration was compared with nearby ones
+    assert not modules & {"numpy.random", "numpy.ma"}
+
+
+@pytest.mark.parametrize("n", [1, 2, 5, 36, 64, 65, 100])
+def test_the_fixed_direction_is_the_generators(n):
+    """The stored draws of :mod:`manipcli.singular` are numpy's, for every length."""
+    import numpy as np
+
+    from manipcli import singular
+
+    v = np.random.default_rng(singular._SEED).standard_normal(n)
+    assert np.array_equal(singular._direction(n), v / np.linalg.norm(v))
