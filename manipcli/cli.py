@@ -22,14 +22,14 @@ import typer
 from . import __version__
 from .defaults import DEFAULT_ATOL, DEFAULT_RTOL, DEFAULT_TOL, INDEX_NAMES, MIN_TOL
 from .errors import FileError, InputError, ManipError
-from .usage import HELP_OPTIONS, PROG, Command, Group, fail_usage, say
+from .usage import HELP_OPTIONS, PROG, Command, CommandGroup, fail_usage, say
 
 if TYPE_CHECKING:  # pragma: no cover
     from .errors import Problem
     from .result import Result
 
 app = typer.Typer(
-    cls=Group,
+    cls=CommandGroup,
     context_settings={"help_option_names": HELP_OPTIONS},
     no_args_is_help=True,
     pretty_exceptions_enable=False,
@@ -360,7 +360,7 @@ def _analysis_text(
         width = output_width(to_file=to_file)
         return "".join(render_tables(r, width, directions=directions, joint=joint, encoding=encoding) for r in results)
     if format is Format.csv:
-        from .batch import csv_text
+        from .files_csv import csv_text
 
         return for_stream(csv_text(results), encoding, json=False)
     from .result import dumps
@@ -836,24 +836,14 @@ def plot(
     names = _parsed(parse_ellipses, ellipse, "--ellipse")
     scales = _parsed(parse_scales, scale, "--scale")
     _check_tol(tol)
-    if polytope is not None:  # the spelling of an earlier version
-        say(f"{PROG} plot: warning: --{'' if polytope else 'no-'}polytope is deprecated: use --{'' if polytope else 'no-'}polytopes")
-        polytopes = polytope
+    polytopes = _polytopes_flag(polytopes, polytope)
     _need_matplotlib("plot")
     from .figure import save_figure
     from .picture import plot_mechanisms
 
     results = analyze_all(files, tol, polytopes)
     _not_an_input(output, _read_for_limbs())
-    if part is Part.rotation:
-        planar = [r.file for r in results if r.mechanism.planar]
-        if planar:
-            fail_usage(
-                "--part",
-                part.value,
-                f"{planar[0]} is planar: the rotational part of a planar twist or wrench is a single "
-                "number (wz or mz); draw --part translation",
-            )
+    _check_part(part, results)
     try:
         fig = plot_mechanisms(
             results, ellipses=names, scale=scales, part=part.value, labels=labels, semi_axes=axes, info=info,
@@ -865,6 +855,28 @@ def plot(
     except ManipError as exc:
         _echo(f"{PROG} plot: error: {exc}", err=True)
         raise typer.Exit(1) from None
+
+
+def _polytopes_flag(polytopes: bool, polytope: bool | None) -> bool:
+    """``--polytopes``, or the deprecated ``--polytope`` of an earlier version (with a warning)."""
+    if polytope is None:
+        return polytopes
+    say(f"{PROG} plot: warning: --{'' if polytope else 'no-'}polytope is deprecated: use --{'' if polytope else 'no-'}polytopes")
+    return polytope
+
+
+def _check_part(part: Part, results: "list[Result]") -> None:
+    """``--part rotation`` is a usage error for a planar mechanism (its rotation is one number)."""
+    if part is not Part.rotation:
+        return
+    planar = [r.file for r in results if r.mechanism.planar]
+    if planar:
+        fail_usage(
+            "--part",
+            part.value,
+            f"{planar[0]} is planar: the rotational part of a planar twist or wrench is a single "
+            "number (wz or mz); draw --part translation",
+        )
 
 
 @app.command("plot-sweep", cls=Command)
@@ -904,12 +916,7 @@ def plot_sweep(
     _not_an_input(output, [str(sweep)])
     held = _parsed(parse_at, at, "--at")
     figsize = _parsed(parse_size, size, "--size")
-    if workspace and (x is not None or y is not None):
-        fail_usage("--workspace", None, "places points by position; it takes no --x or --y")
-    if (x is None) != (y is None):
-        fail_usage("--x" if x is not None else "--y", None, "name the joints of both axes (--x and --y), or of neither")
-    if x is not None and x == y:
-        fail_usage("--y", y, "the horizontal and the vertical axis name the same joint")
+    _check_axes(workspace, x, y)
     from .figure import save_figure
     from .sweepmap import plot_sweep as draw
     from .sweepmap import read_sweep
@@ -937,6 +944,16 @@ def plot_sweep(
         fail_usage(exc.flag, exc.value, str(exc))
     except ManipError as exc:
         fail(exc)
+
+
+def _check_axes(workspace: bool, x: str | None, y: str | None) -> None:
+    """The axes of ``manip plot-sweep``: the workspace, or both joints (two), or neither."""
+    if workspace and (x is not None or y is not None):
+        fail_usage("--workspace", None, "places points by position; it takes no --x or --y")
+    if (x is None) != (y is None):
+        fail_usage("--x" if x is not None else "--y", None, "name the joints of both axes (--x and --y), or of neither")
+    if x is not None and x == y:
+        fail_usage("--y", y, "the horizontal and the vertical axis name the same joint")
 
 
 def _check_sweep_columns(header: list[str], sweep: Path, value: str, x: str | None, y: str | None) -> None:

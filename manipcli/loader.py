@@ -2,13 +2,13 @@
 
 Every problem found is reported at once, in file order: the reader's (duplicate keys), Pydantic's
 (types, unknown and missing keys), the checks across keys of
-:func:`~manipcli.checks.semantic_problems`, and the planarity of the joint axes. When Pydantic
+:func:`~manipcli.semantics.semantic_problems`, and the planarity of the joint axes. When Pydantic
 rejects values, each is replaced (by its default, or by a placeholder where the key is required)
 and the checks across keys run on the rest of the file, leaving out only what would use a replaced
 value; planarity is checked on the limbs and contacts that have no problem of their own.
 
 A file that loads may still carry warnings (:attr:`Loaded.warnings`): angles of a file in radians
-that are more than a full turn (:func:`~manipcli.checks.angle_warnings`).
+that are more than a full turn (:func:`~manipcli.semantics.angle_warnings`).
 """
 
 from __future__ import annotations
@@ -26,11 +26,11 @@ from typing import TYPE_CHECKING, Any, NamedTuple
 from pydantic_core import ValidationError
 
 from . import urdf_limbs
-from .checks import Known, angle_warnings, limit_warnings, semantic_problems
 from .errors import InputError, Path, Problem
 from .kinematics import Kinematics, forward_kinematics
 from .model import Mechanism
-from .source import Source, parse, read_text, tidy
+from .semantics import Known, angle_warnings, limit_warnings, semantic_problems
+from .source import ParsedFile, parse, read_text, tidy
 
 if TYPE_CHECKING:  # pragma: no cover
     from pydantic import BaseModel
@@ -45,7 +45,7 @@ class Loaded(NamedTuple):
     """
 
     mechanism: Mechanism
-    source: Source
+    source: ParsedFile
     kinematics: Kinematics
     warnings: tuple[Problem, ...] = ()
 
@@ -75,10 +75,10 @@ def load_data(data: dict[str, Any], file: str = "<dict>") -> Loaded:
 
     Problems carry the key path but no position (line and column 0).
     """
-    return load_source(Source(file, data))
+    return load_source(ParsedFile(file, data))
 
 
-def load_source(src: Source) -> Loaded:
+def load_source(src: ParsedFile) -> Loaded:
     """Validate parsed data: Pydantic first, then the checks across keys, then planarity."""
     problems = list(src.problems)
     if not isinstance(src.data, dict):
@@ -211,7 +211,7 @@ def _file_path(data: Any, loc: tuple[Any, ...], *, keep_last: bool = False) -> P
     return tuple(path)
 
 
-def _pydantic_problem(src: Source, err: Any) -> Problem:
+def _pydantic_problem(src: ParsedFile, err: Any) -> Problem:
     loc = tuple(err["loc"])
     kind = err["type"]
     if kind in ("missing", "extra_forbidden", "invalid_key"):

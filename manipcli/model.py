@@ -1,6 +1,6 @@
 """The mechanism file as Pydantic models: every key, its type, default and description.
 
-The checks that span several keys are in :mod:`manipcli.checks`.
+The checks that span several keys are in :mod:`manipcli.semantics`.
 """
 
 from __future__ import annotations

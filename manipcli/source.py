@@ -5,7 +5,7 @@ files over :data:`MAX_BYTES`, text that is not UTF-8, YAML syntax errors (tabs u
 are named as such), several documents, merge keys, tags, keys that are not plain names, nesting
 deeper than :data:`MAX_DEPTH`, and aliases that expand beyond :data:`MAX_NODES` nodes ("billion
 laughs") or contain themselves. Duplicate keys do not stop the reading: they are collected in
-:attr:`Source.problems` so that they are reported with the problems found later.
+:attr:`ParsedFile.problems` so that they are reported with the problems found later.
 
 Numbers follow YAML 1.2 rather than PyYAML's YAML 1.1: ``1e-3`` is a float, ``010`` and ``1:30``
 are not numbers (YAML 1.1 reads them as 8 and 90), and ``=`` is plain text.
@@ -79,7 +79,7 @@ _Loader.add_implicit_resolver(
 
 
 @dataclass
-class Source:
+class ParsedFile:
     """A parsed file: its display name, its data, and the 1-based position of each key path.
 
     ``problems`` holds what was wrong but did not stop the reading (duplicate keys).
@@ -213,7 +213,7 @@ def tidy(
     return out
 
 
-def parse(text: str, file: str, *, max_nodes: int | None = None, max_depth: int | None = None) -> Source:
+def parse(text: str, file: str, *, max_nodes: int | None = None, max_depth: int | None = None) -> ParsedFile:
     """YAML text to plain data with positions; every failure is an :class:`InputError`.
 
     ``max_nodes`` and ``max_depth`` default to :data:`MAX_NODES` and :data:`MAX_DEPTH`.
@@ -224,7 +224,7 @@ def parse(text: str, file: str, *, max_nodes: int | None = None, max_depth: int 
         raise InputError(tidy(exc.problems)) from None
 
 
-def _parse(text: str, file: str, *, max_nodes: int | None, max_depth: int | None) -> Source:
+def _parse(text: str, file: str, *, max_nodes: int | None, max_depth: int | None) -> ParsedFile:
     if all(not ln.strip() or ln.lstrip().startswith("#") for ln in text.splitlines()):
         what = "has only comments" if text.strip() else "is empty"
         raise InputError([Problem((), f"the file {what}: expected a mapping with name, object, limbs, contacts", file, 1, 1)])
@@ -239,7 +239,7 @@ def _parse(text: str, file: str, *, max_nodes: int | None, max_depth: int | None
         raise InputError([Problem((), "YAML error: the document is nested too deeply", file, 1, 1)]) from None
     if node is None:
         raise InputError([Problem((), "the file holds no YAML document", file, 1, 1)])
-    src = Source(file, None)
+    src = ParsedFile(file, None)
     builder = _Builder(src)
     builder.check_size(node, MAX_NODES if max_nodes is None else max_nodes, MAX_DEPTH if max_depth is None else max_depth)
     src.data = builder.build(node, ())
@@ -333,7 +333,7 @@ def _mark(node: yaml.Node) -> tuple[int, int]:
 class _Builder:
     """Walks composed YAML nodes into dicts, lists and scalars, recording positions."""
 
-    def __init__(self, src: Source):
+    def __init__(self, src: ParsedFile):
         self.src = src
         self.constructor = yaml.constructor.SafeConstructor()
 

@@ -18,9 +18,9 @@ import os
 import pathlib
 from typing import Any
 
-from .checks import Known
 from .errors import Path, Problem
 from .model import Limb, Mechanism
+from .semantics import Known
 
 
 def expand(mech: Mechanism, file: str, known: Known) -> tuple[Mechanism, list[Problem], list[Path]]:

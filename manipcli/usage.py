@@ -14,7 +14,7 @@ The help lists each option with a metavariable (``--tol T``) and flags with none
 the Python types typer shows (``<float>``, ``<bool>``, ``<list[str]>``), and the usage line
 reads ``manip analyze [OPTIONS] FILE...``.
 
-:class:`Group` and :class:`Command` are the typer classes of the application; they rely on the
+:class:`CommandGroup` and :class:`Command` are the typer classes of the application; they rely on the
 vendored click of typer (``typer._click``), which typer does not re-export.
 """
 
@@ -292,7 +292,7 @@ def _takes(command: TyperCommand) -> str:
     return ""
 
 
-class Group(TyperGroup):
+class CommandGroup(TyperGroup):
     """``manip`` itself: its commands, usage errors in the module's form, ``manip`` as its name."""
 
     def get_params(self, ctx: Context) -> list[Any]:

@@ -449,7 +449,7 @@ def test_csv_of_different_kinds_shares_one_header(runner, tmp_path):
 
 
 def test_csv_header_is_the_union_of_the_columns():
-    from manipcli import batch
+    from manipcli import files_csv as batch
 
     rows = [{"file": "a", "name": "x", "mobility.dof": "1"}, {"file": "b", "name": "y", "length_unit": "mm"}]
     assert batch.header(rows)[:4] == ["file", "name", "mobility.dof", "length_unit"]

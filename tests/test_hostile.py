@@ -720,7 +720,7 @@ def test_every_csv_field_reads_back_as_written(tmp_path, name):
     import yaml
 
     import manipcli
-    from manipcli.batch import csv_text
+    from manipcli.files_csv import csv_text
     from manipcli.sweep import Sweep, Vary, sweep_text
 
     data = yaml.safe_load((ROOT / FIVEBAR).read_text())

@@ -1,4 +1,5 @@
-"""The checks of a mechanism that span several keys: names, references, sizes, directions.
+"""The semantics of a mechanism file beyond each key's type: the checks that span several keys (names,
+references, sizes, directions), and the warnings about angles and limits.
 
 They run after Pydantic has checked each key on its own, on a mechanism in which the values it
 rejected have been replaced (:class:`Known` says which); each check that would use a replaced
