@@ -24,6 +24,7 @@ import numpy as np
 
 from . import registry
 from .assembly import Assembly
+from .defaults import DEFAULT_TOL, MIN_TOL
 from .errors import AnalysisError
 from .notices import Notice
 from .pencils import Form, Solution, sign_fix, solve_pencil
@@ -32,10 +33,6 @@ from .subspaces import Decided, RankDecision, complement, decide, embed, orth
 if TYPE_CHECKING:  # pragma: no cover
     from .model import WeightMatrices
 
-DEFAULT_TOL = 1e-9
-"""Default relative tolerance of every rank decision."""
-MIN_TOL = float(np.finfo(float).eps)
-"""The smallest tolerance: singular values are not known more closely than the machine precision."""
 WARN_MARGIN = 100.0
 """A rank decision whose singular values clear the threshold by less than this factor is warned of."""
 

@@ -413,7 +413,7 @@ def _matrix(M: ArrayLike, name: str) -> np.ndarray:
 
 def _weight(spec: WeightInput, name: str, size: int) -> np.ndarray:
     """A weight of the matrix-level API as a matrix, checked as the mechanism file's are."""
-    from .checks import _weight_problems
+    from .semantics import _weight_problems
 
     if spec is None:
         return np.eye(size)

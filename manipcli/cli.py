@@ -20,17 +20,16 @@ from typing import TYPE_CHECKING, Annotated, Any, NoReturn
 import typer
 
 from . import __version__
-from .analysis import DEFAULT_TOL, INDEX_NAMES, MIN_TOL
+from .defaults import DEFAULT_ATOL, DEFAULT_RTOL, DEFAULT_TOL, INDEX_NAMES, MIN_TOL
 from .errors import FileError, InputError, ManipError
-from .golden import DEFAULT_ATOL, DEFAULT_RTOL
-from .usage import HELP_OPTIONS, PROG, Command, Group, fail_usage, say
+from .usage import HELP_OPTIONS, PROG, Command, CommandGroup, fail_usage, say
 
 if TYPE_CHECKING:  # pragma: no cover
     from .errors import Problem
     from .result import Result
 
 app = typer.Typer(
-    cls=Group,
+    cls=CommandGroup,
     context_settings={"help_option_names": HELP_OPTIONS},
     no_args_is_help=True,
     pretty_exceptions_enable=False,
@@ -350,16 +349,18 @@ def _analysis_text(
     """The output of ``manip analyze``; a JSON list when ``several`` files were named (whatever
     number of them is valid), else one object. ``joint``: the table's principal axes also in
     actuator space."""
-    from .result import for_stream, output_encoding
+    from .result import for_stream
+    from .terminal import output_encoding
 
     encoding = output_encoding(to_file=to_file)
     if format is Format.table:
-        from .render import output_width, render_tables
+        from .render import render_tables
+        from .terminal import output_width
 
         width = output_width(to_file=to_file)
         return "".join(render_tables(r, width, directions=directions, joint=joint, encoding=encoding) for r in results)
     if format is Format.csv:
-        from .batch import csv_text
+        from .files_csv import csv_text
 
         return for_stream(csv_text(results), encoding, json=False)
     from .result import dumps
@@ -419,14 +420,15 @@ def matrices(
     _not_an_input(output, _read_for_limbs())
     _file_warnings(loaded.warnings)
     data = matrices_dict(asm, loaded.mechanism.name, loaded.file, loaded.mechanism.length_unit)
-    from .result import output_encoding
+    from .terminal import output_encoding
 
     to_file = output is not None and str(output) != "-"
     if format is MatrixFormat.json:
         _write(dumps(data, encoding=output_encoding(to_file)) + "\n", output)
         return
-    from .render import output_width, render_matrices
+    from .render import render_matrices
     from .result import round_off
+    from .terminal import output_width
 
     text = render_matrices(data, output_width(to_file), zero=round_off(asm), encoding=output_encoding(to_file))
     _write(text, output)
@@ -590,8 +592,9 @@ def sweep(
 
     from .api import load
     from .output import open_output, same_file
-    from .result import for_stream, output_encoding
+    from .result import for_stream
     from .sweep import MAX_JOBS, Sweep, Vary, VaryError, check_grid, sweep_text, worker_count
+    from .terminal import output_encoding
 
     _check_tol(tol)
     if jobs < 1:
@@ -833,24 +836,14 @@ def plot(
     names = _parsed(parse_ellipses, ellipse, "--ellipse")
     scales = _parsed(parse_scales, scale, "--scale")
     _check_tol(tol)
-    if polytope is not None:  # the spelling of an earlier version
-        say(f"{PROG} plot: warning: --{'' if polytope else 'no-'}polytope is deprecated: use --{'' if polytope else 'no-'}polytopes")
-        polytopes = polytope
+    polytopes = _polytopes_flag(polytopes, polytope)
     _need_matplotlib("plot")
     from .figure import save_figure
     from .picture import plot_mechanisms
 
     results = analyze_all(files, tol, polytopes)
     _not_an_input(output, _read_for_limbs())
-    if part is Part.rotation:
-        planar = [r.file for r in results if r.mechanism.planar]
-        if planar:
-            fail_usage(
-                "--part",
-                part.value,
-                f"{planar[0]} is planar: the rotational part of a planar twist or wrench is a single "
-                "number (wz or mz); draw --part translation",
-            )
+    _check_part(part, results)
     try:
         fig = plot_mechanisms(
             results, ellipses=names, scale=scales, part=part.value, labels=labels, semi_axes=axes, info=info,
@@ -862,6 +855,28 @@ def plot(
     except ManipError as exc:
         _echo(f"{PROG} plot: error: {exc}", err=True)
         raise typer.Exit(1) from None
+
+
+def _polytopes_flag(polytopes: bool, polytope: bool | None) -> bool:
+    """``--polytopes``, or the deprecated ``--polytope`` of an earlier version (with a warning)."""
+    if polytope is None:
+        return polytopes
+    say(f"{PROG} plot: warning: --{'' if polytope else 'no-'}polytope is deprecated: use --{'' if polytope else 'no-'}polytopes")
+    return polytope
+
+
+def _check_part(part: Part, results: "list[Result]") -> None:
+    """``--part rotation`` is a usage error for a planar mechanism (its rotation is one number)."""
+    if part is not Part.rotation:
+        return
+    planar = [r.file for r in results if r.mechanism.planar]
+    if planar:
+        fail_usage(
+            "--part",
+            part.value,
+            f"{planar[0]} is planar: the rotational part of a planar twist or wrench is a single "
+            "number (wz or mz); draw --part translation",
+        )
 
 
 @app.command("plot-sweep", cls=Command)
@@ -901,12 +916,7 @@ def plot_sweep(
     _not_an_input(output, [str(sweep)])
     held = _parsed(parse_at, at, "--at")
     figsize = _parsed(parse_size, size, "--size")
-    if workspace and (x is not None or y is not None):
-        fail_usage("--workspace", None, "places points by position; it takes no --x or --y")
-    if (x is None) != (y is None):
-        fail_usage("--x" if x is not None else "--y", None, "name the joints of both axes (--x and --y), or of neither")
-    if x is not None and x == y:
-        fail_usage("--y", y, "the horizontal and the vertical axis name the same joint")
+    _check_axes(workspace, x, y)
     from .figure import save_figure
     from .sweepmap import plot_sweep as draw
     from .sweepmap import read_sweep
@@ -934,6 +944,16 @@ def plot_sweep(
         fail_usage(exc.flag, exc.value, str(exc))
     except ManipError as exc:
         fail(exc)
+
+
+def _check_axes(workspace: bool, x: str | None, y: str | None) -> None:
+    """The axes of ``manip plot-sweep``: the workspace, or both joints (two), or neither."""
+    if workspace and (x is not None or y is not None):
+        fail_usage("--workspace", None, "places points by position; it takes no --x or --y")
+    if (x is None) != (y is None):
+        fail_usage("--x" if x is not None else "--y", None, "name the joints of both axes (--x and --y), or of neither")
+    if x is not None and x == y:
+        fail_usage("--y", y, "the horizontal and the vertical axis name the same joint")
 
 
 def _check_sweep_columns(header: list[str], sweep: Path, value: str, x: str | None, y: str | None) -> None:
