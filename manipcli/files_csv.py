@@ -23,6 +23,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from . import registry
 from .analysis import INDEX_NAMES
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -32,7 +33,7 @@ if TYPE_CHECKING:  # pragma: no cover
 GROUPS = ("sizes", "mobility", "statics")
 """The objects of the JSON result whose integers are columns, as ``GROUP.KEY``."""
 
-INDEX_COLUMNS = ("zero", "infinite", "eigenvalues")
+INDEX_COLUMNS = registry.INDEX_COUNTS
 """The columns of an index after its statistics, as in the sweep CSV."""
 
 

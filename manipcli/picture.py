@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from . import registry
 from .analysis import INDEX_NAMES, Index
 from .figure import PlotError, require_matplotlib
 from .result import canonical_basis
@@ -34,16 +35,9 @@ PARTS = ("translation", "rotation")
 PANEL_SIZE = (4.5, 4.8)  # inches per panel of `plot_mechanisms`
 AUTO_FRACTION = 0.4  # auto scale: the largest semi-axis is at most this fraction of the mechanism's size
 
-# Colour and line style of each index; passive force wide and light, so that an active force
-# ellipse drawn dashed on top of it (they often coincide) stays visible.
-STYLE: dict[str, dict[str, Any]] = {
-    "kinematic": {"color": "#1f62b4", "linestyle": "-", "linewidth": 1.8, "zorder": 6},
-    "active_force": {"color": "#c8102e", "linestyle": (0, (5, 2.5)), "linewidth": 1.6, "zorder": 7},
-    "passive_force": {"color": "#35a047", "linestyle": "-", "linewidth": 3.2, "alpha": 0.55, "zorder": 5},
-    "kinematic_active": {"color": "#7b4fa8", "linestyle": "-.", "linewidth": 1.6, "zorder": 6},
-    "kinematic_passive": {"color": "#8c5a3c", "linestyle": (0, (1, 1.5)), "linewidth": 1.8, "zorder": 6},
-    "force_worst_optimized": {"color": "#e07b00", "linestyle": (0, (6, 2, 1, 2)), "linewidth": 1.6, "zorder": 7},
-}
+# Colour and line style of each index (the registry's; passive force wide and light, so that an
+# active force ellipse drawn dashed on top of it, as they often coincide, stays visible).
+STYLE: dict[str, dict[str, Any]] = registry.STYLE
 
 
 # --- geometry of the drawn ellipses (numpy only) ----------------------------------------------
@@ -117,7 +111,7 @@ def ellipse_geometry(ix: Index, P: np.ndarray, *, tol: float = 1e-9) -> EllipseG
 # The capacity polytope drawn for an index: the velocity polytope with the kinematic ellipse, the
 # force polytope with the active force ellipse (the same unit effort: one unit of each actuator's
 # limit where the weights are W_q = diag(1/qd_max^2), W_tau = diag(1/tau_max^2)).
-POLYTOPE_OF = {"kinematic": "velocity", "active_force": "force"}
+POLYTOPE_OF = registry.POLYTOPE_OF
 
 
 @dataclass(frozen=True)

@@ -1084,7 +1084,7 @@ def _pair_vertices(
     for at in range(0, len(X1), step):
         rows = slice(at, min(at + step, len(X1)))
         gram = np.empty((rows.stop - at, len(X2), e, e))
-        for a, b in zip(*iu):
+        for a, b in zip(*iu, strict=True):
             gram[:, :, a, b] = gram[:, :, b, a] = (F1[:, rows] * (N[:, a] * N[:, b])[:, None]).T @ F2
         lam = np.linalg.eigvalsh(gram)[:, :, 0]
         ii, jj = np.nonzero((count[rows] >= e - 0.5) & (lam > VERTEX_SPAN))

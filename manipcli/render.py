@@ -38,6 +38,7 @@ from rich.console import Console
 from rich.table import Table
 from rich.text import Text
 
+from . import registry
 from .analysis import DEFAULT_TOL, INDEX_NAMES, KINEMATIC_INDICES
 from .result import MATRIX_KEYS, Result, clean, escaping_for
 from .source import printable
@@ -60,16 +61,9 @@ STATICS_ROWS = [
     ("structural", "ker Jᵀ", "load no joint (Γ_s)"),
     ("hyperstatic", "ker G ∩ ker Jᵀ", "load nothing: hyperstatic if > 0"),
 ]
-INDEX_TITLES = {
-    "kinematic": ("kinematic", "(9)"),
-    "active_force": ("active_force", "(15)"),
-    "passive_force": ("passive_force", "(16)"),
-    "kinematic_active": ("kinematic_active", "R_ak"),
-    "kinematic_passive": ("kinematic_passive", "R_pk"),
-    "force_worst_optimized": ("force_worst_optimized", "(17)"),
-}
+INDEX_TITLES = registry.INDEX_TITLES  # each index: its title, its name in the paper
 EIGENVALUE_HEADERS = ("index", "paper", "λ", "√λ (semi-axis)", "note")
-FORCE_INDICES = tuple(name for name in INDEX_NAMES if name not in KINEMATIC_INDICES)
+FORCE_INDICES = registry.FORCE_INDICES
 MATRIX_TITLES = {
     "J_tilde": "J~ (contact frame velocities per joint)",
     "G_tilde": "G~ (object wrench per contact force)",

@@ -53,8 +53,9 @@ def test_each_index_has_its_spaces_and_its_directions_live_there():
 
 
 def test_the_names_the_output_modules_keep_agree_with_the_registry():
-    """render.py, picture.py, files_csv.py and sweep.py still hold copies; they must not drift."""
-    from manipcli import analysis, files_csv as batch, render, result, sweep
+    """The names render.py, picture.py, files_csv.py and sweep.py use are the registry's."""
+    from manipcli import analysis, render, result, sweep
+    from manipcli import files_csv as batch
 
     assert analysis.INDEX_NAMES == registry.INDEX_NAMES
     assert analysis.KINEMATIC_INDICES == registry.KINEMATIC_INDICES
