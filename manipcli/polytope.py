@@ -34,6 +34,7 @@ P. McMullen, The maximum numbers of faces of a convex polytope, Mathematika 17 (
 
 from __future__ import annotations
 
+import functools
 import itertools
 import math
 from collections.abc import Callable, Iterator
@@ -509,7 +510,7 @@ def _image(
     if r < k:
         notes.append(f"{words[1]} are {'held at 0' if r == 0 else 'coupled'} (rank {r} of {k})")
     thr_A = tol * max(1.0, np.linalg.norm(A, 2) if A.size else 0.0)
-    s_C = np.linalg.svd(f.C, compute_uv=False) if f.C.size else np.zeros(0)
+    U_C, s_C, Wt = np.linalg.svd(f.C, full_matrices=False) if f.C.size else (None, np.zeros(0), None)
     one_to_one = int(np.sum(s_C > thr_A)) == r
     full: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None
     known_volume: float | None = None
@@ -518,13 +519,15 @@ def _image(
         H, b = np.vstack([f.BV, -f.BV]), np.concatenate([hi, -lo])
         what = "the limits' vertices" if one_to_one else "the vertices of the limited set before its projection"
         budget.claim(estimate("halfspaces", len(b), r), what)
-        Z = _halfspace_vertices(H, b, tol, notes)
+        Z = _one_coupling_vertices(f.BV, lo, hi, tol) if k == r + 1 else None
+        if Z is None:
+            Z = _halfspace_vertices(H, b, tol, notes)
         budget.half(estimate("halfspaces", len(b), r))
         Y = None if Z is None else Z @ f.C.T
         method = "halfspaces" if one_to_one else "vertex enumeration"
         if one_to_one and Z is not None and r >= 2 and _rank(Z, tol) == r:
             # orthonormal coordinates of the image: y = U_C (S W^T z), facets among the limits
-            U_C, s_C, Wt = np.linalg.svd(f.C, full_matrices=False)
+            assert U_C is not None and Wt is not None
             T = s_C[:, None] * Wt
             full = (H @ np.linalg.inv(T), b, Z @ T.T, np.zeros(d), U_C)
             if k == r + 1:  # one coupling: the volume of a section of the box, in closed form
@@ -581,22 +584,51 @@ def _from_halfspaces(
     cand = np.nonzero(on.sum(axis=1) >= e)[0]
     _, first = np.unique(_row_keys(on[cand]), return_index=True)
     x0 = X.mean(axis=0)
-    facets, volume = [], 0.0
-    share = budget.pending // max(1, len(first)) if budget is not None else 0
-    for f in cand[np.sort(first)]:
-        if budget is not None:
-            budget.tick(share)
-        area = _facet_area(X[on[f]], H[f], tol * scale, known_volume is None)
-        if area is None:
-            continue
-        facets.append(f)
-        volume += (h[f] - H[f] @ x0) * area / e
-    if known_volume is not None:
-        volume = known_volume
+    rows = cand[np.sort(first)]
+    if budget is not None:
+        budget.tick(budget.pending // max(1, len(first)) * len(rows))
+    facets = rows[_facet_rows(X, on[rows], H[rows], tol * scale)]
+    # from 4 dimensions on the facets' areas come from the face lattice (_face_areas), else
+    # (or past its memory bound) from a hull of each facet
+    areas: np.ndarray | None = None
+    if known_volume is None and e >= 4:
+        areas = _face_areas(X, on[facets], tol * scale)
+    if known_volume is None and areas is None:
+        areas = np.array([_facet_area(X[on[f]], H[f], tol * scale) or 0.0 for f in facets])
+    volume = known_volume if areas is None else float(np.sum((h[facets] - H[facets] @ x0) * areas)) / e
     A = H[facets] @ Vb.T
     hs = np.c_[A, A @ c0 + h[facets]]
     vertices = c0 + X @ Vb.T
     return _finish(vertices, hs, float(volume), e, Vb, c0 + x0 @ Vb.T, tol * scale, Q, tol, translational, notes, method)
+
+
+def _facet_rows(X: np.ndarray, on: np.ndarray, H: np.ndarray, thr: float) -> np.ndarray:
+    """Which rows of ``on`` (vertex sets, each on the hyperplane of the unit normal in the same
+    row of ``H``) span an ``(e-1)``-dimensional set: the ``(e-1)``-th singular value of the
+    centred vertices, projected on the hyperplane, above ``thr`` (as :func:`_facet_area` decides).
+    The sets are taken by chunks of similar size, padded with zero rows (no singular value
+    changes)."""
+    e = X.shape[1]
+    out = np.zeros(len(on), dtype=bool)
+    if e < 2 or not len(on):
+        return out
+    size = on.sum(axis=1)
+    order = np.argsort(size, kind="stable")
+    order = order[size[order] >= e - 1]
+    step = max(1, min(256, CHUNK * 64 // max(1, int(size.max()) * e)))
+    for at in range(0, len(order), step):
+        sel = order[at : at + step]
+        width = int(size[sel].max())
+        D = np.zeros((len(sel), width, e))
+        rows, cols = np.nonzero(on[sel])
+        first = np.r_[0, np.cumsum(size[sel])[:-1]]
+        D[rows, np.arange(len(rows)) - first[rows]] = X[cols]
+        D[rows, np.arange(len(rows)) - first[rows]] -= (D.sum(axis=1) / size[sel][:, None])[rows]
+        n = H[sel]
+        D -= np.einsum("kpe,ke->kp", D, n)[:, :, None] * n[:, None, :]
+        sv = np.linalg.svd(D, compute_uv=False)
+        out[sel] = sv[:, e - 2] > thr
+    return out
 
 
 def _facet_area(pts: np.ndarray, n: np.ndarray, thr: float, measure: bool = True) -> float | None:
@@ -623,6 +655,155 @@ def _facet_area(pts: np.ndarray, n: np.ndarray, thr: float, measure: bool = True
     return float(_convex_hull(Z).volume)
 
 
+LATTICE_ENTRIES = 20_000_000
+"""The most (face, vertex) entries :func:`_face_areas` holds on one level of the face lattice
+(about 16 bytes each); past it the facets' areas come from a hull of each (:func:`_facet_area`)."""
+
+
+def _face_areas(X: np.ndarray, on: np.ndarray, thr: float) -> np.ndarray | None:
+    """The ``(e-1)``-volumes of the facets of the ``e``-polytope with vertices ``X`` (n, e),
+    the facets given by their vertices (``on`` (f, n), boolean), from its face lattice; None
+    past :data:`LATTICE_ENTRIES`.
+
+    A ``j``-face ``F`` is the union of the pyramids from its first vertex ``v`` (the lowest
+    index) on its facets that do not hold ``v`` (a pulling triangulation):
+    ``vol_j(F) = sum_R dist(v, aff R) vol_(j-1)(R) / j``, down to the edges' lengths. The
+    facets ``R`` of ``F`` are the vertex sets ``F & G`` (``G`` a facet of the polytope) of
+    dimension ``j - 1``: each such set is a face of ``F`` of that dimension, and every facet
+    of ``F`` is one of them. Dimensions are decided from the singular values of the centred
+    vertices (above ``thr``), as for the facets (:func:`_facet_area`). A set is kept once per
+    face that holds it and measured once: sets are grouped by a random 64-bit sum of their
+    vertices, and every member of a group is checked equal to its first (None otherwise)."""
+    from scipy.sparse import csr_matrix
+
+    n, e = X.shape
+    F = csr_matrix(on.astype(np.int32))  # (f, n): the facets' vertices, sorted
+    F.sort_indices()
+    G = F.T.tocsr()
+    w = np.random.default_rng(0).integers(0, 2**63, size=n, dtype=np.uint64)
+    M = F  # the faces of the current level (dimension j), as rows of vertices
+    levels: list[tuple[np.ndarray, np.ndarray, np.ndarray, int]] = []
+    length = np.zeros(0)
+    for j in range(e - 1, 1, -1):
+        size = np.diff(M.indptr)
+        cnt = (M @ G).tocoo()
+        apex = M.indices[M.indptr[:-1]]
+        pick = (cnt.data >= j) & (cnt.data < size[cnt.row]) & ~on[cnt.col, apex[cnt.row]]
+        par, fac = cnt.row[pick].astype(np.int64), cnt.col[pick].astype(np.int64)
+        if int(cnt.data[pick].sum()) > LATTICE_ENTRIES:
+            return None
+        C = M[par].multiply(F[fac]).tocsr()  # each face's intersection with each facet
+        C.sort_indices()
+        sizes = np.diff(C.indptr)
+        if not len(par):
+            return None
+        keys = np.add.reduceat(w[C.indices], C.indptr[:-1])  # modulo 2^64
+        _, rep, inv = np.unique(keys, return_index=True, return_inverse=True)
+        inv = inv.ravel()
+        if (sizes[rep[inv]] != sizes).any():
+            return None  # two sets with equal sums (about one chance in 2^64 / pairs^2)
+        shift = np.repeat(C.indptr[rep[inv]] - C.indptr[:-1], sizes)
+        if (C.indices[np.arange(len(C.indices)) + shift] != C.indices).any():
+            return None
+        K = len(rep)
+        pair = np.unique(par * K + inv)  # each set once per face
+        par, child = pair // K, pair % K
+        kids = C[rep]
+        rank, null, mean, length = _face_spans(X, kids, j - 1, thr)
+        good = rank == j - 1
+        keep = np.nonzero(good)[0]
+        renum = np.full(K, -1, dtype=np.int64)
+        renum[keep] = np.arange(len(keep))
+        ok = good[child]
+        par, child = par[ok], child[ok]
+        dist = np.linalg.norm(np.einsum("kie,ke->ki", null[child], X[apex[par]] - mean[child]), axis=1)
+        levels.append((par, renum[child], dist, M.shape[0]))
+        M, length = kids[keep], length[keep]
+    vol = length
+    for j, (par, child, dist, count) in zip(range(2, e), reversed(levels), strict=True):
+        vol = np.bincount(par, weights=dist * vol[child], minlength=count) / j
+    return vol
+
+
+def _face_spans(X: np.ndarray, M, dim: int, thr: float):
+    """For each row of vertices of the sparse ``M``: the dimension of its affine span, an
+    orthonormal basis (rows) of the complement of the directions of a ``dim``-dimensional
+    span, its centroid, and (for ``dim = 1``) its length along its first principal direction."""
+    k, e = M.shape[0], X.shape[1]
+    rank = np.zeros(k, dtype=np.int64)
+    null = np.zeros((k, e - dim, e))
+    mean = np.zeros((k, e))
+    length = np.zeros(k)
+    size = np.diff(M.indptr)
+    for s in np.unique(size):
+        sel_all = np.nonzero(size == s)[0]
+        for at in range(0, len(sel_all), CHUNK):
+            sel = sel_all[at : at + CHUNK]
+            P = X[M.indices[M.indptr[sel][:, None] + np.arange(s)]]
+            m = P.mean(axis=1)
+            D = P - m[:, None]
+            if s < e:  # zero rows: the same singular values, and a whole basis
+                D = np.concatenate([D, np.zeros((len(sel), e - s, e))], axis=1)
+            _, sv, Vt = np.linalg.svd(D, full_matrices=False)
+            rank[sel] = (sv > thr).sum(axis=1)
+            null[sel] = Vt[:, dim:]
+            mean[sel] = m
+            if dim == 1:
+                proj = np.einsum("kpe,ke->kp", P - m[:, None], Vt[:, 0])
+                length[sel] = proj.max(axis=1) - proj.min(axis=1)
+    return rank, null, mean, length
+
+
+ONE_COUPLING_RANK = 12
+"""The largest rank ``r`` whose ``(r + 1) 2^r`` candidate vertices :func:`_one_coupling_vertices`
+enumerates (53,248 at 12); above it the vertices come from qhull."""
+
+
+def _one_coupling_vertices(BV: np.ndarray, lo: np.ndarray, hi: np.ndarray, tol: float) -> np.ndarray | None:
+    """The vertices of ``Z = {z : lo <= BV z <= hi}`` for ``BV`` (r + 1, r), directly, or None
+    (then qhull takes them) when ``Z`` is not full-dimensional, a range is a point or ``r`` is
+    outside ``[2, ONE_COUPLING_RANK]``.
+
+    A vertex makes ``r`` independent rows of ``BV z`` reach a limit, so it is, for some row
+    ``i`` left out (the others independent), the solution with the others at a corner of their
+    limits that keeps row ``i`` within its own (to ``tol``): ``(r + 1) 2^r`` candidates, no
+    interior point needed. Repeats (a vertex on more limits) are dropped as qhull's are."""
+    k, r = BV.shape
+    if k != r + 1 or not 2 <= r <= ONE_COUPLING_RANK or not (hi > lo).all():
+        return None
+    nrm = np.linalg.norm(BV, axis=1)
+    if (nrm <= 0.0).any():
+        return None
+    scale = max(1.0, float(np.abs(np.r_[lo, hi] / np.r_[nrm, nrm]).max()))
+    thr = tol * scale
+    bits = _corners(r).astype(bool)  # (2^r, r)
+    rest = np.array([np.delete(np.arange(k), i) for i in range(k)])  # (k, r): the rows kept
+    Bi = BV[rest]  # (k, r, r)
+    s = np.linalg.svd(Bi, compute_uv=False)
+    use = np.nonzero(s[:, -1] > PARALLEL * s[:, 0])[0]
+    if not len(use):
+        return None
+    Y = np.where(bits[None], hi[rest[use]][:, None, :], lo[rest[use]][:, None, :])  # the corners
+    Z = np.linalg.solve(Bi[use], np.swapaxes(Y, 1, 2))  # (u, r, 2^r)
+    row = np.einsum("ur,urc->uc", BV[use] / nrm[use, None], Z)
+    ok = (row <= (hi[use] / nrm[use])[:, None] + thr) & (row >= (lo[use] / nrm[use])[:, None] - thr)
+    found = np.swapaxes(Z, 1, 2)[ok]
+    # a vertex on r limits is found once; one on more (its left-out row at a limit too) again
+    near = (row >= (hi[use] / nrm[use])[:, None] - thr) | (row <= (lo[use] / nrm[use])[:, None] + thr)
+    Z = _distinct(found, thr) if (near & ok).any() else found
+    if len(Z) <= r or _rank(Z, tol) < r:
+        return None
+    return Z
+
+
+@functools.lru_cache(maxsize=32)
+def _corners(m: int) -> np.ndarray:
+    """The ``2^m`` corners of the unit cube ``{0, 1}^m``, as rows (float; read only)."""
+    S = np.array(list(itertools.product((0, 1), repeat=m)), dtype=float).reshape(2**m, m)
+    S.flags.writeable = False
+    return S
+
+
 def _section_volume(BV: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> float | None:
     """The volume of ``Z = {z : lo <= BV z <= hi}`` for ``BV`` (r + 1, r) of full column rank, in
     closed form, or None where that form loses precision.
@@ -645,7 +826,7 @@ def _section_volume(BV: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> float | N
         return None
     a = float(np.minimum(nu * lo, nu * hi)[live].sum())
     wl = w[live]
-    S = np.array(list(itertools.product((0, 1), repeat=m)), dtype=float)  # (2^m, m)
+    S = _corners(m)  # (2^m, m)
     shift = -a - S @ wl
     terms = np.where(shift > 0, shift, 0.0) ** (m - 1) * (-1.0) ** S.sum(axis=1)
     total, biggest = float(terms.sum()), float(np.abs(terms).max())
