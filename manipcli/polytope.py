@@ -456,6 +456,9 @@ class _Form:
     C: np.ndarray
     lo: np.ndarray
     hi: np.ndarray
+    thr_A: float = 0.0  # the tolerance of ranks of maps of A: tol * max(1, |A|_2)
+    nu: np.ndarray | None = None  # with k = r + 1: the unit normal of the range of B (U's last column)
+    cond: float = math.inf  # the condition number of BV
 
     def zonotope(self) -> tuple[np.ndarray, np.ndarray] | None:
         """With ``r = k``: the centre and the generators (columns) of ``c + G [-1, 1]^k``."""
@@ -482,7 +485,9 @@ def _form(A: np.ndarray, B: np.ndarray, lo: np.ndarray, hi: np.ndarray, tol: flo
     else:
         Q = np.zeros((A.shape[0], 0))
     C = (A - Q @ (Q.T @ A)) @ Vt_B[:r].T
-    return _Form(r, Q, U_B[:, :r] * s_B[:r], C, lo, hi)
+    nu = U_B[:, r] if k == r + 1 and U_B.shape[1] == k else None
+    cond = float(s_B[0] / s_B[r - 1]) if r else math.inf
+    return _Form(r, Q, U_B[:, :r] * s_B[:r], C, lo, hi, thr_A, nu, cond)
 
 
 def _image(
@@ -509,7 +514,7 @@ def _image(
         return _zonotope(*zono, Q, tol, translational, notes, budget)
     if r < k:
         notes.append(f"{words[1]} are {'held at 0' if r == 0 else 'coupled'} (rank {r} of {k})")
-    thr_A = tol * max(1.0, np.linalg.norm(A, 2) if A.size else 0.0)
+    thr_A = f.thr_A
     U_C, s_C, Wt = np.linalg.svd(f.C, full_matrices=False) if f.C.size else (None, np.zeros(0), None)
     one_to_one = int(np.sum(s_C > thr_A)) == r
     full: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None
@@ -519,13 +524,14 @@ def _image(
         H, b = np.vstack([f.BV, -f.BV]), np.concatenate([hi, -lo])
         what = "the limits' vertices" if one_to_one else "the vertices of the limited set before its projection"
         budget.claim(estimate("halfspaces", len(b), r), what)
-        Z = _one_coupling_vertices(f.BV, lo, hi, tol) if k == r + 1 else None
+        Z = _one_coupling_vertices(f, tol) if k == r + 1 else None
+        direct = Z is not None
         if Z is None:
             Z = _halfspace_vertices(H, b, tol, notes)
         budget.half(estimate("halfspaces", len(b), r))
         Y = None if Z is None else Z @ f.C.T
         method = "halfspaces" if one_to_one else "vertex enumeration"
-        if one_to_one and Z is not None and r >= 2 and _rank(Z, tol) == r:
+        if one_to_one and Z is not None and r >= 2 and (direct or _rank(Z, tol) == r):
             # orthonormal coordinates of the image: y = U_C (S W^T z), facets among the limits
             assert U_C is not None and Wt is not None
             T = s_C[:, None] * Wt
@@ -585,9 +591,11 @@ def _from_halfspaces(
     _, first = np.unique(_row_keys(on[cand]), return_index=True)
     x0 = X.mean(axis=0)
     rows = cand[np.sort(first)]
-    if budget is not None:
-        budget.tick(budget.pending // max(1, len(first)) * len(rows))
     facets = rows[_facet_rows(X, on[rows], H[rows], tol * scale)]
+    if budget is not None:  # progress: one report per candidate facet, as they are tested
+        share = budget.pending // max(1, len(rows))
+        for _ in rows:
+            budget.tick(share)
     # from 4 dimensions on the facets' areas come from the face lattice (_face_areas), else
     # (or past its memory bound) from a hull of each facet
     areas: np.ndarray | None = None
@@ -619,15 +627,22 @@ def _facet_rows(X: np.ndarray, on: np.ndarray, H: np.ndarray, thr: float) -> np.
     for at in range(0, len(order), step):
         sel = order[at : at + step]
         width = int(size[sel].max())
-        D = np.zeros((len(sel), width, e))
-        rows, cols = np.nonzero(on[sel])
-        first = np.r_[0, np.cumsum(size[sel])[:-1]]
-        D[rows, np.arange(len(rows)) - first[rows]] = X[cols]
-        D[rows, np.arange(len(rows)) - first[rows]] -= (D.sum(axis=1) / size[sel][:, None])[rows]
+        valid = np.arange(width) < size[sel][:, None]  # (c, width): the places of vertices
+        idx = np.zeros((len(sel), width), dtype=np.intp)
+        idx[valid] = np.nonzero(on[sel])[1]
+        P = X[idx]
+        m = (valid[:, None, :].astype(float) @ P)[:, 0] / size[sel][:, None]
+        D = np.where(valid[:, :, None], P - m[:, None, :], 0.0)
         n = H[sel]
-        D -= np.einsum("kpe,ke->kp", D, n)[:, :, None] * n[:, None, :]
-        sv = np.linalg.svd(D, compute_uv=False)
-        out[sel] = sv[:, e - 2] > thr
+        D -= (D @ n[:, :, None]) * n[:, None, :]
+        # clear cases from the Gram matrix (its eigenvalues to about eps |D|^2), the others
+        # from the singular values
+        lam = np.linalg.eigvalsh(np.swapaxes(D, 1, 2) @ D)
+        clear = lam[:, 1] > np.maximum(1e-10 * lam[:, -1], 1e6 * thr * thr)
+        out[sel[clear]] = True
+        if not clear.all():
+            sv = np.linalg.svd(D[~clear], compute_uv=False)
+            out[sel[~clear]] = sv[:, e - 2] > thr
     return out
 
 
@@ -716,7 +731,7 @@ def _face_areas(X: np.ndarray, on: np.ndarray, thr: float) -> np.ndarray | None:
         renum[keep] = np.arange(len(keep))
         ok = good[child]
         par, child = par[ok], child[ok]
-        dist = np.linalg.norm(np.einsum("kie,ke->ki", null[child], X[apex[par]] - mean[child]), axis=1)
+        dist = np.linalg.norm((null[child] @ (X[apex[par]] - mean[child])[:, :, None])[:, :, 0], axis=1)
         levels.append((par, renum[child], dist, M.shape[0]))
         M, length = kids[keep], length[keep]
     vol = length
@@ -749,7 +764,7 @@ def _face_spans(X: np.ndarray, M, dim: int, thr: float):
             null[sel] = Vt[:, dim:]
             mean[sel] = m
             if dim == 1:
-                proj = np.einsum("kpe,ke->kp", P - m[:, None], Vt[:, 0])
+                proj = ((P - m[:, None]) @ Vt[:, 0, :, None])[:, :, 0]
                 length[sel] = proj.max(axis=1) - proj.min(axis=1)
     return rank, null, mean, length
 
@@ -759,37 +774,37 @@ ONE_COUPLING_RANK = 12
 enumerates (53,248 at 12); above it the vertices come from qhull."""
 
 
-def _one_coupling_vertices(BV: np.ndarray, lo: np.ndarray, hi: np.ndarray, tol: float) -> np.ndarray | None:
+def _one_coupling_vertices(f: _Form, tol: float) -> np.ndarray | None:
     """The vertices of ``Z = {z : lo <= BV z <= hi}`` for ``BV`` (r + 1, r), directly, or None
-    (then qhull takes them) when ``Z`` is not full-dimensional, a range is a point or ``r`` is
-    outside ``[2, ONE_COUPLING_RANK]``.
+    (then qhull takes them) when ``Z`` is not full-dimensional, a range is a point, ``r`` is
+    outside ``[2, ONE_COUPLING_RANK]`` or a system below would be ill-conditioned.
 
     A vertex makes ``r`` independent rows of ``BV z`` reach a limit, so it is, for some row
     ``i`` left out (the others independent), the solution with the others at a corner of their
     limits that keeps row ``i`` within its own (to ``tol``): ``(r + 1) 2^r`` candidates, no
-    interior point needed. Repeats (a vertex on more limits) are dropped as qhull's are."""
+    interior point needed. Repeats (a vertex on more limits) are dropped as qhull's are. The
+    rows but ``i`` are independent unless ``nu_i = 0`` (``nu`` the unit normal of the range of
+    ``BV``: the smallest singular value of ``U_r`` without row ``i`` is ``|nu_i|``); every
+    system is solved, so the direct way is taken only where all are well-conditioned."""
+    BV, lo, hi, nu = f.BV, f.lo, f.hi, f.nu
     k, r = BV.shape
-    if k != r + 1 or not 2 <= r <= ONE_COUPLING_RANK or not (hi > lo).all():
+    if nu is None or k != r + 1 or not 2 <= r <= ONE_COUPLING_RANK or not (hi > lo).all():
+        return None
+    if float(np.abs(nu).min()) <= 1e-8 * f.cond:
         return None
     nrm = np.linalg.norm(BV, axis=1)
-    if (nrm <= 0.0).any():
-        return None
     scale = max(1.0, float(np.abs(np.r_[lo, hi] / np.r_[nrm, nrm]).max()))
     thr = tol * scale
     bits = _corners(r).astype(bool)  # (2^r, r)
     rest = np.array([np.delete(np.arange(k), i) for i in range(k)])  # (k, r): the rows kept
-    Bi = BV[rest]  # (k, r, r)
-    s = np.linalg.svd(Bi, compute_uv=False)
-    use = np.nonzero(s[:, -1] > PARALLEL * s[:, 0])[0]
-    if not len(use):
-        return None
-    Y = np.where(bits[None], hi[rest[use]][:, None, :], lo[rest[use]][:, None, :])  # the corners
-    Z = np.linalg.solve(Bi[use], np.swapaxes(Y, 1, 2))  # (u, r, 2^r)
-    row = np.einsum("ur,urc->uc", BV[use] / nrm[use, None], Z)
-    ok = (row <= (hi[use] / nrm[use])[:, None] + thr) & (row >= (lo[use] / nrm[use])[:, None] - thr)
+    Y = np.where(bits[None], hi[rest][:, None, :], lo[rest][:, None, :])  # the corners
+    Z = np.linalg.solve(BV[rest], np.swapaxes(Y, 1, 2))  # (k, r, 2^r)
+    row = ((BV / nrm[:, None])[:, None, :] @ Z)[:, 0]
+    top, bottom = (hi / nrm)[:, None], (lo / nrm)[:, None]
+    ok = (row <= top + thr) & (row >= bottom - thr)
     found = np.swapaxes(Z, 1, 2)[ok]
     # a vertex on r limits is found once; one on more (its left-out row at a limit too) again
-    near = (row >= (hi[use] / nrm[use])[:, None] - thr) | (row <= (lo[use] / nrm[use])[:, None] + thr)
+    near = (row >= top - thr) | (row <= bottom + thr)
     Z = _distinct(found, thr) if (near & ok).any() else found
     if len(Z) <= r or _rank(Z, tol) < r:
         return None
