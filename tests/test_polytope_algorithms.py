@@ -307,3 +307,161 @@ def test_the_closed_form_volume_of_one_coupling_is_the_hulls():
         P = polytope.image_polytope(A, B, lo, hi)
         assert P.method == "halfspaces"
         assert P.volume == pytest.approx(ConvexHull(P.vertices).volume, rel=1e-9)
+
+
+def halfspace_polytope(H: np.ndarray, h: np.ndarray):
+    """``{x : H x <= h}`` (0 inside) by scipy's halfspace intersection, on its own: its vertices
+    without repeats, and the hull of them."""
+    from scipy.spatial import HalfspaceIntersection
+
+    X = HalfspaceIntersection(np.c_[H, -h], np.zeros(H.shape[1])).intersections
+    X = X[np.unique(np.round(X, 9), axis=0, return_index=True)[1]]
+    return X, ConvexHull(X)
+
+
+def from_halfspaces(H: np.ndarray, h: np.ndarray, X: np.ndarray) -> polytope.Polytope:
+    e = H.shape[1]
+    return polytope._from_halfspaces(H, h, X, np.zeros(e), np.eye(e), np.zeros((e, 0)), 1e-9, None, [], "halfspaces")
+
+
+@pytest.mark.parametrize("e", [4, 5, 6])
+def test_the_face_lattice_volume_is_the_hulls_for_random_halfspaces(e):
+    """Random halfspaces about 0 and a box (simple polytopes): the volume and every facet's area
+    from the face lattice against qhull's hull of the vertices and of each facet."""
+    rng = np.random.default_rng(e)
+    for _ in range(4):
+        m = int(rng.integers(2 * e, 4 * e))
+        H = rng.normal(size=(m, e))
+        H /= np.linalg.norm(H, axis=1)[:, None]
+        H = np.vstack([H, np.eye(e), -np.eye(e)])  # and a box, so that it is bounded
+        h = np.r_[rng.uniform(0.5, 1.5, m), rng.uniform(1.0, 3.0, 2 * e)]
+        X, hull = halfspace_polytope(H, h)
+        P = from_halfspaces(H, h, X)
+        assert P.volume == pytest.approx(hull.volume, rel=1e-9)
+        on = (h[:, None] - H @ X.T) <= 1e-9
+        facets = np.nonzero(on.sum(axis=1) >= e)[0]
+        areas = polytope._face_areas(X, on[facets], 1e-9)
+        assert areas is not None
+        expected = [polytope._facet_area(X[on[f]], H[f], 1e-9) or 0.0 for f in facets]
+        assert_allclose(areas, expected, rtol=1e-9, atol=1e-12)
+
+
+@pytest.mark.parametrize("e", [4, 5, 6])
+def test_the_face_lattice_volume_of_a_cube_cut_through_its_corners_is_2_to_the_e(e):
+    """``[-1, 1]^e`` with ``|x_i + x_j| <= 2`` for every pair: those planes hold 2-codimensional
+    faces only, and every corner lies on all of them (far from simple); the volume is ``2^e``,
+    the facets are the cube's ``2e``."""
+    pairs = [np.eye(e)[i] + np.eye(e)[j] for i, j in itertools.combinations(range(e), 2)]
+    H = np.vstack([np.eye(e), -np.eye(e), pairs, -np.array(pairs)])
+    h = np.r_[np.ones(2 * e), 2.0 * np.ones(2 * len(pairs))]
+    X = np.array(list(itertools.product((-1.0, 1.0), repeat=e)))
+    P = from_halfspaces(H, h, X)
+    assert P.volume == pytest.approx(2.0**e, rel=1e-12)
+    assert len(P.halfspaces) == 2 * e
+
+
+def test_the_face_lattice_volume_is_that_of_a_hull_per_facet_on_two_arms(monkeypatch):
+    """The intersection of two 7-joint arms' velocity polytopes (6 dimensions, vertices on many
+    facets): the face lattice against the hull of each facet (the lattice's memory bound at 0),
+    and the hull of all vertices."""
+    loaded = manipcli.load(SPECS / "urdf" / "dual_panda_box.yaml")
+    asm = manipcli.matrices(loaded)
+    lo, hi = polytope_limits(loaded.mechanism)["velocity_polytope"]
+    P = polytope.velocity_polytope(asm, lo, hi)
+    assert P.method == "intersection" and P.dimension == 6
+    monkeypatch.setattr(polytope, "LATTICE_ENTRIES", 0)
+    Q = polytope.velocity_polytope(asm, lo, hi)
+    assert P.volume == pytest.approx(Q.volume, rel=1e-9)
+    assert_allclose(P.vertices, Q.vertices, rtol=0, atol=0)
+    assert_allclose(P.halfspaces, Q.halfspaces, rtol=0, atol=0)
+    assert P.volume == pytest.approx(ConvexHull(P.vertices, qhull_options="Qt Q12").volume, rel=1e-6)
+
+
+def test_the_volume_of_two_8_joint_arms_velocity_polytope_by_monte_carlo():
+    """The largest lattice of the benchmarks (4,332 vertices, 158 facets, where qhull's hull of
+    all the vertices fails): the fraction of uniform points of the bounding box in both arms'
+    polytopes, each the hull of the 2^8 corners of its box mapped by its Jacobian (brute force,
+    from the assembled constraint), within 5 standard deviations of the volume (the estimate's
+    standard deviation is about 1%)."""
+    mech = CM.all_mechanisms()["two_8_joint_arms"]
+    loaded = manipcli.load(mech)
+    asm = manipcli.matrices(loaded)
+    lo, hi = polytope_limits(loaded.mechanism)["velocity_polytope"]
+    P = polytope.velocity_polytope(asm, lo, hi)
+    assert P.dimension == asm.d and not len(P.unbounded) and asm.J_p.shape[1] == 0
+    tests = []  # each arm: J_i q_i = G_i^T u with q_i within its box, as facets of the hull in u
+    for cols in (np.arange(8), np.arange(8, 16)):
+        rows = np.nonzero(np.abs(asm.J_a[:, cols]).sum(axis=1) > 0)[0]
+        assert len(rows) == 6
+        corners = np.array(list(itertools.product(*zip(lo[cols], hi[cols], strict=True))))
+        hull = ConvexHull(corners @ asm.J_a[np.ix_(rows, cols)].T)
+        eq = hull.equations[np.unique(np.round(hull.equations, 9), axis=0, return_index=True)[1]]
+        tests.append((eq[:, :-1] @ asm.G[:, rows].T, eq[:, -1]))
+    c = P.vertices.mean(axis=0)  # the bounding box along the vertices' principal axes
+    Vt = np.linalg.svd(P.vertices - c)[2]
+    Y = (P.vertices - c) @ Vt.T
+    low, high = Y.min(axis=0), Y.max(axis=0)
+    rng = np.random.default_rng(8)
+    n, inside = 400_000, 0
+    for _ in range(8):
+        U = c + rng.uniform(low, high, size=(n // 8, asm.d)) @ Vt
+        ok = np.ones(len(U), dtype=bool)
+        for A, b in tests:
+            ok &= (U @ A.T + b <= 1e-12).all(axis=1)
+        inside += int(ok.sum())
+    p = inside / n
+    box = float(np.prod(high - low))
+    assert 0.01 < p < 0.99
+    assert abs(box * p - P.volume) <= 5 * box * math.sqrt(p * (1 - p) / n)
+
+
+def test_one_couplings_vertices_are_qhulls_and_the_linear_programs():
+    """``k = r + 1`` limits (a redundant arm's force polytope): the vertices enumerated directly
+    against qhull's halfspace intersection, and the support against linprog, with random limits
+    (some excluding 0) and with a section through corners of the box (vertices on ``k`` limits)."""
+    rng = np.random.default_rng(22)
+    cases = []
+    for _ in range(30):
+        r = int(rng.integers(2, 8))
+        B = rng.normal(size=(r + 1, r))
+        lo, hi = -rng.uniform(0.2, 2.0, r + 1), rng.uniform(0.2, 2.0, r + 1)
+        if rng.random() < 0.3:
+            lo[0], hi[0] = 0.1, 1.5
+        cases.append((B, lo, hi))
+    for r in (3, 5):  # nu = (1, ..., 1): the corners with as many +1 as -1 lie on the section
+        nu = np.ones(r + 1) / math.sqrt(r + 1)
+        basis = np.linalg.svd(np.eye(r + 1) - np.outer(nu, nu))[0][:, :r]
+        cases.append((basis @ rng.normal(size=(r, r)), -np.ones(r + 1), np.ones(r + 1)))
+    for B, lo, hi in cases:
+        r = B.shape[1]
+        f = polytope._form(np.eye(r), B, lo, hi, 1e-9)
+        Z = polytope._one_coupling_vertices(f, 1e-9)
+        H, b = np.vstack([f.BV, -f.BV]), np.r_[hi, -lo]
+        ref = polytope._halfspace_vertices(H, b, 1e-9, [])
+        assert Z is not None and ref is not None
+        assert len(Z) == len(ref)
+        dist = np.linalg.norm(Z[:, None] - ref[None], axis=2)
+        assert dist.min(axis=1).max() <= 1e-9 and dist.min(axis=0).max() <= 1e-9
+        for _ in range(5):
+            c = rng.normal(size=r)
+            res = linprog(-c, A_ub=H, b_ub=b, bounds=[(None, None)] * r, method="highs")
+            assert res.status == 0
+            assert float(np.max(Z @ c)) == pytest.approx(-res.fun, rel=1e-7, abs=1e-9)
+
+
+def test_one_coupling_falls_back_to_qhull_where_its_systems_are_ill_conditioned():
+    """A limited quantity almost uncoupled from the others (``nu_i`` about 1e-12): no direct
+    enumeration; the polytope is still computed (by qhull) and equals the linear programs."""
+    rng = np.random.default_rng(5)
+    nu = np.r_[1e-12, rng.normal(size=4)]  # the normal of the range of B: row 0 almost free
+    nu /= np.linalg.norm(nu)
+    basis = np.linalg.svd(np.eye(5) - np.outer(nu, nu))[0][:, :4] @ rng.normal(size=(4, 4))
+    lo, hi = -np.ones(5), np.ones(5)
+    f = polytope._form(np.eye(4), basis, lo, hi, 1e-9)
+    assert polytope._one_coupling_vertices(f, 1e-9) is None
+    P = polytope.image_polytope(np.eye(4), basis, lo, hi)
+    H, b = np.vstack([basis, -basis]), np.r_[hi, -lo]
+    for _ in range(5):
+        c = rng.normal(size=4)
+        res = linprog(-c, A_ub=H, b_ub=b, bounds=[(None, None)] * 4, method="highs")
+        assert polytope.support(P, c) == pytest.approx(-res.fun, rel=1e-7)
