@@ -603,11 +603,15 @@ def _from_halfspaces(
         areas = _face_areas(X, on[facets], tol * scale)
     if known_volume is None and areas is None:
         areas = np.array([_facet_area(X[on[f]], H[f], tol * scale) or 0.0 for f in facets])
-    volume = known_volume if areas is None else float(np.sum((h[facets] - H[facets] @ x0) * areas)) / e
+    if areas is not None:
+        volume = float(np.sum((h[facets] - H[facets] @ x0) * areas)) / e
+    else:
+        assert known_volume is not None
+        volume = known_volume
     A = H[facets] @ Vb.T
     hs = np.c_[A, A @ c0 + h[facets]]
     vertices = c0 + X @ Vb.T
-    return _finish(vertices, hs, float(volume), e, Vb, c0 + x0 @ Vb.T, tol * scale, Q, tol, translational, notes, method)
+    return _finish(vertices, hs, volume, e, Vb, c0 + x0 @ Vb.T, tol * scale, Q, tol, translational, notes, method)
 
 
 def _facet_rows(X: np.ndarray, on: np.ndarray, H: np.ndarray, thr: float) -> np.ndarray:
@@ -695,7 +699,7 @@ def _face_areas(X: np.ndarray, on: np.ndarray, thr: float) -> np.ndarray | None:
     F = csr_matrix(on.astype(np.int32))  # (f, n): the facets' vertices, sorted
     F.sort_indices()
     G = F.T.tocsr()
-    w = np.random.default_rng(0).integers(0, 2**63, size=n, dtype=np.uint64)
+    w = np.asarray(np.random.default_rng(0).integers(0, 2**63, size=n, dtype=np.uint64))
     M = F  # the faces of the current level (dimension j), as rows of vertices
     levels: list[tuple[np.ndarray, np.ndarray, np.ndarray, int]] = []
     length = np.zeros(0)
