@@ -689,11 +689,12 @@ def _face_areas(X: np.ndarray, on: np.ndarray, thr: float) -> np.ndarray | None:
     ``vol_j(F) = sum_R dist(v, aff R) vol_(j-1)(R) / j``, down to the edges' lengths. The
     facets ``R`` of ``F`` are the vertex sets ``F & G`` (``G`` a facet of the polytope) of
     dimension ``j - 1``: each such set is a face of ``F`` of that dimension, and every facet
-    of ``F`` is one of them. Dimensions are decided from the singular values of the centred
-    vertices (above ``thr``), as for the facets (:func:`_facet_area`). A set is kept once per
+    of ``F`` is one of them (of at most ``j - 1`` dimensions, a face of ``F`` and of ``G``: it is
+    one when its ``(j-1)``-th singular value, centred, is above ``thr``, as the facets are
+    decided, :func:`_facet_area`; :func:`_face_spans`). A set is kept once per
     face that holds it and measured once: sets are grouped by a random 64-bit sum of their
     vertices, and every member of a group is checked equal to its first (None otherwise)."""
-    from scipy.sparse import csr_matrix
+    from scipy.sparse import csr_matrix, vstack
 
     n, e = X.shape
     F = csr_matrix(on.astype(np.int32))  # (f, n): the facets' vertices, sorted
@@ -711,11 +712,13 @@ def _face_areas(X: np.ndarray, on: np.ndarray, thr: float) -> np.ndarray | None:
         par, fac = cnt.row[pick].astype(np.int64), cnt.col[pick].astype(np.int64)
         if int(cnt.data[pick].sum()) > LATTICE_ENTRIES:
             return None
-        C = M[par].multiply(F[fac]).tocsr()  # each face's intersection with each facet
-        C.sort_indices()
-        sizes = np.diff(C.indptr)
         if not len(par):
             return None
+        # each face's intersection with each facet, by chunks (the rows gathered stay small)
+        parts = [M[par[at : at + CHUNK]].multiply(F[fac[at : at + CHUNK]]).tocsr() for at in range(0, len(par), CHUNK)]
+        C = parts[0] if len(parts) == 1 else vstack(parts, format="csr")
+        C.sort_indices()
+        sizes = np.diff(C.indptr)
         keys = np.add.reduceat(w[C.indices], C.indptr[:-1])  # modulo 2^64
         _, rep, inv = np.unique(keys, return_index=True, return_inverse=True)
         inv = inv.ravel()
@@ -728,14 +731,15 @@ def _face_areas(X: np.ndarray, on: np.ndarray, thr: float) -> np.ndarray | None:
         pair = np.unique(par * K + inv)  # each set once per face
         par, child = pair // K, pair % K
         kids = C[rep]
-        rank, null, mean, length = _face_spans(X, kids, j - 1, thr)
-        good = rank == j - 1
+        good, span, mean, length = _face_spans(X, kids, j - 1, thr)
         keep = np.nonzero(good)[0]
         renum = np.full(K, -1, dtype=np.int64)
         renum[keep] = np.arange(len(keep))
         ok = good[child]
         par, child = par[ok], child[ok]
-        dist = np.linalg.norm((null[child] @ (X[apex[par]] - mean[child])[:, :, None])[:, :, 0], axis=1)
+        w_ = X[apex[par]] - mean[child]  # from the face's centroid to the apex, then off its span
+        w_ -= (np.swapaxes(span[child], 1, 2) @ (span[child] @ w_[:, :, None]))[:, :, 0]
+        dist = np.linalg.norm(w_, axis=1)
         levels.append((par, renum[child], dist, M.shape[0]))
         M, length = kids[keep], length[keep]
     vol = length
@@ -745,12 +749,16 @@ def _face_areas(X: np.ndarray, on: np.ndarray, thr: float) -> np.ndarray | None:
 
 
 def _face_spans(X: np.ndarray, M, dim: int, thr: float):
-    """For each row of vertices of the sparse ``M``: the dimension of its affine span, an
-    orthonormal basis (rows) of the complement of the directions of a ``dim``-dimensional
-    span, its centroid, and (for ``dim = 1``) its length along its first principal direction."""
+    """For each row of vertices of the sparse ``M`` (a face of a ``(dim + 1)``-face and of a
+    hyperplane, so of at most ``dim`` dimensions): whether it spans ``dim`` dimensions (its
+    ``dim``-th singular value, centred, above ``thr``), its ``dim`` principal directions (rows,
+    orthonormal), its centroid, and (for ``dim = 1``) its length along its direction. A segment
+    of two points is measured directly; otherwise the eigenvectors of the Gram matrix give them
+    where its eigenvalues are well apart (the ``dim``-th above 1e-4 of the largest: the basis
+    then to about 1e-12), the singular value decomposition elsewhere."""
     k, e = M.shape[0], X.shape[1]
-    rank = np.zeros(k, dtype=np.int64)
-    null = np.zeros((k, e - dim, e))
+    full = np.zeros(k, dtype=bool)
+    span = np.zeros((k, dim, e))
     mean = np.zeros((k, e))
     length = np.zeros(k)
     size = np.diff(M.indptr)
@@ -761,16 +769,30 @@ def _face_spans(X: np.ndarray, M, dim: int, thr: float):
             P = X[M.indices[M.indptr[sel][:, None] + np.arange(s)]]
             m = P.mean(axis=1)
             D = P - m[:, None]
-            if s < e:  # zero rows: the same singular values, and a whole basis
-                D = np.concatenate([D, np.zeros((len(sel), e - s, e))], axis=1)
-            _, sv, Vt = np.linalg.svd(D, full_matrices=False)
-            rank[sel] = (sv > thr).sum(axis=1)
-            null[sel] = Vt[:, dim:]
+            if dim == 1 and s == 2:  # an edge: its singular value is |d| / sqrt(2)
+                d = P[:, 1] - P[:, 0]
+                size_d = np.linalg.norm(d, axis=1)
+                full[sel] = size_d / math.sqrt(2.0) > thr
+                span[sel, 0] = d / np.where(size_d > 0, size_d, 1.0)[:, None]
+                mean[sel], length[sel] = m, size_d
+                continue
+            lam, vec = np.linalg.eigh(np.swapaxes(D, 1, 2) @ D)  # ascending
+            clear = (lam[:, e - dim] > 1e-4 * lam[:, -1]) & (lam[:, e - dim] > 1e6 * thr * thr)
+            full[sel] = clear
+            basis = np.swapaxes(vec[:, :, ::-1], 1, 2)  # rows: the principal directions first
+            if not clear.all():
+                Dn = D[~clear]
+                if s < e:  # zero rows: the same singular values, and a whole basis
+                    Dn = np.concatenate([Dn, np.zeros((len(Dn), e - s, e))], axis=1)
+                _, sv, Vt = np.linalg.svd(Dn, full_matrices=False)
+                full[sel[~clear]] = sv[:, dim - 1] > thr
+                basis[~clear] = Vt
+            span[sel] = basis[:, :dim]
             mean[sel] = m
             if dim == 1:
-                proj = ((P - m[:, None]) @ Vt[:, 0, :, None])[:, :, 0]
+                proj = (D @ basis[:, 0, :, None])[:, :, 0]
                 length[sel] = proj.max(axis=1) - proj.min(axis=1)
-    return rank, null, mean, length
+    return full, span, mean, length
 
 
 ONE_COUPLING_RANK = 12
