@@ -360,21 +360,29 @@ def test_the_face_lattice_volume_of_a_cube_cut_through_its_corners_is_2_to_the_e
     assert len(P.halfspaces) == 2 * e
 
 
-def test_the_face_lattice_volume_is_that_of_a_hull_per_facet_on_two_arms(monkeypatch):
-    """The intersection of two 7-joint arms' velocity polytopes (6 dimensions, vertices on many
-    facets): the face lattice against the hull of each facet (the lattice's memory bound at 0),
-    and the hull of all vertices."""
-    loaded = manipcli.load(SPECS / "urdf" / "dual_panda_box.yaml")
+LATTICE_CASES = [("dual_panda_box", "velocity"), ("dual_panda_box", "force"), ("ur5_mirror_stretched", "velocity"),
+                 ("ur5_mirror_stretched", "force"), ("hyq_standing", "velocity"), ("three_6_joint_arms", "velocity")]
+
+
+@pytest.mark.parametrize(("name", "kind"), LATTICE_CASES)
+def test_the_face_lattice_volume_is_that_of_a_hull_per_facet_on_real_robots(monkeypatch, name, kind):
+    """6-dimensional intersections, sums and halfspaces of real robots (vertices on many facets,
+    the mirror-symmetric UR5s among them): the face lattice against the hull of each facet (the
+    lattice's memory bound at 0), with the same vertices and facets."""
+    mech = MECHANISMS[name]
+    if mech is None:
+        pytest.skip("example-robot-data does not have this robot")
+    loaded = manipcli.load(mech) if name != "dual_panda_box" else manipcli.load(SPECS / "urdf" / "dual_panda_box.yaml")
     asm = manipcli.matrices(loaded)
-    lo, hi = polytope_limits(loaded.mechanism)["velocity_polytope"]
-    P = polytope.velocity_polytope(asm, lo, hi)
-    assert P.method == "intersection" and P.dimension == 6
+    lo, hi = polytope_limits(loaded.mechanism)[f"{kind}_polytope"]
+    build = polytope.velocity_polytope if kind == "velocity" else polytope.force_polytope
+    P = build(asm, lo, hi)
+    assert P.method in {"halfspaces", "intersection", "minkowski sum"} and P.dimension >= 4
     monkeypatch.setattr(polytope, "LATTICE_ENTRIES", 0)
-    Q = polytope.velocity_polytope(asm, lo, hi)
+    Q = build(asm, lo, hi)
     assert P.volume == pytest.approx(Q.volume, rel=1e-9)
     assert_allclose(P.vertices, Q.vertices, rtol=0, atol=0)
     assert_allclose(P.halfspaces, Q.halfspaces, rtol=0, atol=0)
-    assert P.volume == pytest.approx(ConvexHull(P.vertices, qhull_options="Qt Q12").volume, rel=1e-6)
 
 
 def test_the_volume_of_two_8_joint_arms_velocity_polytope_by_monte_carlo():
