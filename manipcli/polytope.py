@@ -1253,6 +1253,11 @@ def _sum_of_two(
     eps = 1e-9 * max(1.0, scale)
     T1, T2 = _faces(Nn, X1, eps), _faces(Nn, X2, eps)
     X, on = _pair_vertices(Nn, X1, X2, T1, T2, budget, unit)
+    # one normal per facet: two candidates a rounding apart (split by the grid of _distinct)
+    # hold the same vertices
+    _, first = np.unique(_row_keys(on.T), return_index=True)
+    one = np.sort(first)
+    Nn, h, T1, T2, on = Nn[one], h[one], T1[one], T2[one], on[:, one]
     x0 = X.mean(axis=0)
     volume = 0.0
     faces1: dict[bytes, tuple[np.ndarray, float]] = {}

@@ -62,6 +62,8 @@ def check_against_lp(asm, P: polytope.Polytope, kind: str, lo, hi, rng, n: int =
     slack = P.halfspaces[rows, -1][None, :] - P.vertices @ P.halfspaces[rows, :d].T
     assert (slack >= -1e-8 * scale).all()
     assert ((np.abs(slack) <= 1e-7 * scale).sum(axis=0) >= max(P.dimension, 1)).all()  # each a facet
+    on_all = np.abs(P.halfspaces[:, -1][None, :] - P.vertices @ P.halfspaces[:, :d].T) <= 1e-7 * scale
+    assert len(np.unique(np.packbits(on_all.T, axis=1), axis=0)) == len(P.halfspaces)  # each facet once
     if P.method == "minkowski sum":  # each vertex is one: the facets it lies on span the space
         A = P.halfspaces[:, :d] / np.linalg.norm(P.halfspaces[:, :d], axis=1)[:, None]
         on = np.abs(P.halfspaces[:, -1][None, :] - P.vertices @ P.halfspaces[:, :d].T) <= 1e-7 * scale
