@@ -129,7 +129,6 @@ class Configuration(Loaded):
         True
         """
         from .closure import STATUS_OK, Closure
-        from .sweep import Sweep, Vary
 
         st = self.kinematics.structure
         names = st.joint_names
@@ -172,8 +171,7 @@ class Configuration(Loaded):
                 )
             Q_new, P_new = sol.state.Q[0], sol.state.P[0]
         else:
-            sweep = Sweep(self, [Vary(k, v, v, 1) for k, v in given.items()], solve=solve)
-            state, residual, status = sweep.close()
+            state, status = _continued(self, given, solve)
             if status[0] != STATUS_OK:
                 why = _WHY.get(str(status[0]), f"the closure ended with status {status[0]}")
                 raise AnalysisError(f"the mechanism cannot be moved to {shown}: {why}")
@@ -187,6 +185,24 @@ class Configuration(Loaded):
         moved = st._replace(q0=np.array(Q, dtype=float), p0=np.array(P, dtype=float))
         kin = Kinematics(moved, moved.frames(moved.q0[None]), moved.p0)
         return Configuration(_moved_model(self.mechanism, st, moved, given), self.source, kin)
+
+
+def _continued(conf: Configuration, given: Mapping[str, float], solve: list[str]) -> tuple[Any, np.ndarray]:
+    """The closure of ``conf`` moved to the joint values ``given`` (file units) by continuation
+    from its configuration (:class:`~manipcli.sweep.continuation.Continuation`, a grid of one
+    point), the joints checked as a sweep checks them: its state and status."""
+    from .sweep.continuation import Continuation
+    from .sweep.grid import Vary, choose_joints, motions, varied_indices
+
+    vary = [Vary(k, v, v, 1) for k, v in given.items()]
+    st = conf.kinematics.structure
+    asm = assemble(conf.kinematics)
+    idx = varied_indices(st.joint_names, vary)
+    _, N, dof = motions(asm, conf.mechanism.weight_matrices(), DEFAULT_TOL)
+    choice = choose_joints(st, vary, N, dof, solve=solve)
+    scale = np.array([conf.mechanism.angle_scale if not st.prismatic[j] else 1.0 for j in idx])
+    state, _, status = Continuation(st, vary, idx, choice.free, asm.length_scale, scale).close()
+    return state, status
 
 
 _WHY = {
@@ -523,14 +539,14 @@ def sweep_grid(
     >>> t.q[0, -1].tolist()
     [0.587204, nan, -0.6, nan, nan]
     """
-    from .sweep import MAX_JOBS, Sweep, check_grid, start_workers, worker_count
+    from .sweep import MAX_JOBS, Sweep, check_grid, start_workers, vary_list, worker_count
 
     if isinstance(jobs, bool) or not isinstance(jobs, (int, np.integer)) or not 1 <= jobs <= MAX_JOBS:
         raise ValueError(f"jobs must be a whole number from 1 to {MAX_JOBS}, not {jobs!r}")
     if progress is not None and not isinstance(progress, bool) and not callable(progress):
         raise TypeError(f"progress must be True, False, None or a callable, not {type(progress).__name__}")
     loaded = load(source)
-    specs = _vary_list(vary)
+    specs = vary_list(vary)
     check_grid(specs)
     sw = Sweep(loaded, specs, tol=tol, solve=[solve] if isinstance(solve, str) else list(solve), polytopes=polytopes)
     with contextlib.ExitStack() as stack:
@@ -574,7 +590,7 @@ def _sweep_arrays(
 ) -> SweepResult:
     """Close and analyse the grid of ``sw`` (in the workers of ``pool`` where there is one)."""
     from .closure import STATUS_OK
-    from .sweep import POLYTOPE_MEASURES, SUMMARY, analyse_chunk, summaries
+    from .sweep import POLYTOPE_MEASURES, SUMMARY, summaries
 
     st = sw.structure
     state, residual, status = sw.close(tell.get("closing"), pool)
@@ -597,12 +613,12 @@ def _sweep_arrays(
     measures = {name: np.full((n, len(POLYTOPE_MEASURES)), np.nan) for name in sw.limits}
     ok_points = np.nonzero(closed)[0]
     chunks = [ok_points[start : start + sw.chunk] for start in range(0, len(ok_points), sw.chunk)]
-    args = (st, sw.layout, sw.weights, sw.tol)
+    evaluate = sw.evaluator.analyse  # a chunk's evaluation, as the command's rows have it
     if pool is not None:
-        futures = [pool.submit(analyse_chunk, *args, state.Q[c], state.P[c], sw.limits, sw.generic) for c in chunks]
+        futures = [pool.submit(evaluate, state.Q[c], state.P[c]) for c in chunks]
         results = (f.result() for f in futures)
     else:
-        results = (analyse_chunk(*args, state.Q[c], state.P[c], sw.limits, sw.generic) for c in chunks)
+        results = (evaluate(state.Q[c], state.P[c]) for c in chunks)
     analysing = tell.get("analysing")
     if analysing and n > len(ok_points):
         analysing(n - len(ok_points))  # the points not closed: nothing to analyse
@@ -667,37 +683,6 @@ def _sweep_arrays(
         held=list(sw.held),
         solved=list(sw.solved),
     )
-
-
-def _vary_list(vary: VarySpec) -> list[Any]:
-    """The :class:`~manipcli.sweep.Vary` of each varied joint, checked as ``--vary`` is."""
-    from .sweep import MAX_POINTS, MAX_VALUE, Vary
-
-    if isinstance(vary, str):
-        vary = [vary]
-    out = []
-    if isinstance(vary, Mapping):
-        for joint, spec in vary.items():
-            if isinstance(spec, str) or not isinstance(spec, Sequence) or len(spec) != 3:
-                raise ValueError(f"{joint!r}: give (start, stop, n), not {spec!r}")
-            start, stop, count = spec
-            a, b = (_finite(x, f"{joint!r}: start and stop") for x in (start, stop))
-            if max(abs(a), abs(b)) > MAX_VALUE:
-                raise ValueError(f"{joint!r}: start and stop must lie within ±{MAX_VALUE:g}")
-            if isinstance(count, bool) or not isinstance(count, (int, np.integer)):
-                raise ValueError(f"{joint!r}: n must be a whole number, not {count!r}")
-            if not 1 <= int(count) <= MAX_POINTS:
-                shown = str(count) if abs(int(count)) < 10**20 else "too large"
-                raise ValueError(f"{joint!r}: n is {shown}; it must be from 1 to {MAX_POINTS:,}")
-            out.append(Vary(str(joint), a, b, int(count)))
-    else:
-        for text in vary:
-            if not isinstance(text, str):
-                raise TypeError(f"vary: give {{joint: (start, stop, n)}} or strings JOINT=START:STOP:N, not {text!r}")
-            out.append(Vary.parse(text))
-    if not out:
-        raise ValueError("vary names no joint: give at least one")
-    return out
 
 
 __all__ = [

@@ -591,7 +591,7 @@ def sweep(
     from .api import load
     from .output import open_output, same_file
     from .result import for_stream, output_encoding
-    from .sweep import MAX_JOBS, Sweep, Vary, VaryError, check_grid, sweep_text, worker_count
+    from .sweep import MAX_JOBS, Sweep, Vary, VaryError, check_grid, sweep_text, varied_indices, worker_count
 
     _check_tol(tol)
     if jobs < 1:
@@ -620,7 +620,10 @@ def sweep(
     _not_an_input(output, _read_for_limbs())
     _not_an_input(plot, _read_for_limbs(), "--plot")
     _file_warnings(loaded.warnings)
-    _check_varied(loaded.kinematics.structure.joint_names, vary, specs, shown)
+    try:
+        varied_indices(loaded.kinematics.structure.joint_names, specs, place=f"in {shown}")
+    except VaryError as exc:  # a joint the mechanism does not have, or one varied twice
+        fail_usage("--vary", vary[exc.vary] if exc.vary is not None else None, str(exc))
     solved = [name.strip() for text in solve or [] for name in text.split(",") if name.strip()]
     try:
         sw = Sweep(loaded, specs, tol=tol, solve=solved, solve_option="--solve", polytopes=polytopes)
@@ -676,17 +679,6 @@ def sweep(
             # stop signal meanwhile acts once they have)
             with _stop_signals_held():
                 executor.shutdown(wait=True, cancel_futures=True)
-
-
-def _check_varied(names: list[str], texts: list[str], specs: list[Any], shown: str) -> None:
-    """Each ``--vary`` names a joint of the mechanism, and no joint twice (usage errors)."""
-    seen: set[str] = set()
-    for text, spec in zip(texts, specs, strict=True):
-        if spec.joint not in names:
-            fail_usage("--vary", text, f"no joint named {spec.joint!r} in {shown} (joints: {', '.join(names)})")
-        if spec.joint in seen:
-            fail_usage("--vary", text, f"the joint {spec.joint!r} is varied twice")
-        seen.add(spec.joint)
 
 
 def _progress(
@@ -908,8 +900,8 @@ def plot_sweep(
     if x is not None and x == y:
         fail_usage("--y", y, "the horizontal and the vertical axis name the same joint")
     from .figure import save_figure
+    from .sweep.rows import column_problem, read_sweep
     from .sweepmap import plot_sweep as draw
-    from .sweepmap import read_sweep
 
     def fail(exc: ManipError) -> NoReturn:
         _echo(f"{sweep}: error: {str(exc).removeprefix(f'{sweep}: ')}", err=True)
@@ -919,8 +911,9 @@ def plot_sweep(
         table = read_sweep(sweep)  # once, in whichever format manip sweep wrote it
     except ManipError as exc:
         fail(exc)
-    if table.rows:
-        _check_sweep_columns(list(table.rows[0]), sweep, value, x, y)
+    problem = column_problem(list(table.rows[0]), value, x, y, str(sweep)) if table.rows else None
+    if problem is not None:
+        fail_usage(*problem)
     _need_matplotlib("plot-sweep")
     try:
         name = table.name or sweep.name
@@ -934,20 +927,6 @@ def plot_sweep(
         fail_usage(exc.flag, exc.value, str(exc))
     except ManipError as exc:
         fail(exc)
-
-
-def _check_sweep_columns(header: list[str], sweep: Path, value: str, x: str | None, y: str | None) -> None:
-    """``--value``, ``--x`` and ``--y`` name columns of the sweep (``header``: its columns, as
-    :func:`~manipcli.sweepmap.read_sweep` gives them for every format): usage errors."""
-    from .sweepmap import SWEEP_STATS
-
-    joints = header[header.index("point") + 1 : header.index("status")]
-    if value not in header or value == "point" or value in joints:
-        stats = [c for c in header if "." in c and c.rsplit(".", 1)[1] in SWEEP_STATS]
-        fail_usage("--value", value, f"no such column in {sweep}; choose one of: {', '.join(stats) or 'none'}")
-    for flag, name in (("--x", x), ("--y", y)):
-        if name is not None and name not in joints:
-            fail_usage(flag, name, f"not a joint of {sweep} (joints: {', '.join(joints)})")
 
 
 # --- entry point -------------------------------------------------------------------------------

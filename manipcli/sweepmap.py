@@ -2,26 +2,22 @@
 
 from __future__ import annotations
 
-import csv
 import math
 import os
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
-from typing import IO, TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from .figure import PlotError, require_matplotlib
-from .result import POLYTOPES
+from .sweep.rows import _OBJECT, STATUSES, SWEEP_STATS, SweepFile, read_sweep
 
 if TYPE_CHECKING:  # pragma: no cover - typing only
     from matplotlib.artist import Artist
     from matplotlib.figure import Figure
 
     from .model import Mechanism
-
-STATUSES = ("ok", "unreachable", "no_convergence", "other_mode", "beyond_limits")
-SWEEP_STATS = ("min", "max", "isotropy", "volume", "zero", "infinite", "radius_translation", "radius_rotation", "unbounded")
 
 SWEEP_SIZE = (6.0, 4.8)  # inches of `plot_sweep`
 STATUS_COLORS = {"unreachable": "#c4c4c4", "no_convergence": "#5a5a5a", "other_mode": "#e8a33d", "beyond_limits": "#b39ddb"}
@@ -31,181 +27,6 @@ sweep writes ``inf``), and zero on a logarithmic scale."""
 WORKSPACE_STATUS_COLORS = {
     "unreachable": "#7f7f7f", "no_convergence": "#000000", "other_mode": "#c05000", "beyond_limits": "#6a3d9a",
 }
-
-
-@dataclass(frozen=True)
-class SweepFile:
-    """A sweep as ``manip sweep`` writes it, in any of its formats, as rows of the CSV's columns.
-
-    ``rows`` map each column (``point``, the joints, ``status``, ``residual``, ``object.x``, ...,
-    ``<index>.<stat>``) to a cell: a string as read from a CSV file, or a number or ``None``
-    (empty) from JSON, whose ``<index>.eigenvalues`` are joined by ``;`` as in the CSV.
-    ``format`` is ``csv``, ``json`` or ``jsonl``; ``header`` the JSON document's fields other
-    than its points (``name``, ``file``, ``vary``, ...; empty for the other formats).
-    """
-
-    rows: list[dict[str, Any]]
-    format: str
-    header: dict[str, Any]
-
-    @property
-    def name(self) -> str | None:
-        """The mechanism's name, where the file holds it (the JSON document's header)."""
-        name = self.header.get("name")
-        return name if isinstance(name, str) and name.strip() else None
-
-    @property
-    def length_unit(self) -> str | None:
-        """The mechanism's length unit, where the file holds it (the JSON document's header)."""
-        unit = self.header.get("length_unit")
-        return unit if isinstance(unit, str) and unit.strip() else None
-
-
-def read_sweep(source: str | os.PathLike[str] | IO[str], *, name: str | None = None) -> SweepFile:
-    """A sweep written by ``manip sweep``, CSV (``--format csv``), a JSON document (``json``) or
-    JSON lines (``jsonl``), told apart by the content (the file's name may end in anything).
-
-    ``source`` is a path or an open text file; ``name`` names it in messages (default: the path).
-    Raises :class:`~manipcli.figure.PlotError` for a file that cannot be read or is no sweep.
-    """
-    if name is not None:
-        where = name
-    elif isinstance(source, (str, os.PathLike)):
-        where = os.fspath(source)  # a Path's .name would be its last component only
-    else:
-        where = str(getattr(source, "name", "<stream>"))
-    try:
-        if isinstance(source, (str, os.PathLike)):
-            with open(source, encoding="utf-8", newline="") as fh:
-                text = fh.read()
-        else:
-            text = source.read()
-    except OSError as exc:
-        raise PlotError(f"{where}: cannot read the sweep: {exc.strerror or exc}") from None
-    except UnicodeDecodeError as exc:
-        raise PlotError(f"{where}: not a sweep of manip sweep: not UTF-8 text ({exc.reason})") from None
-    text = text.removeprefix("\ufeff")
-    sweep = _read_json(text, where) if text.lstrip().startswith("{") else _read_csv(text, where)
-    header = list(sweep.rows[0]) if sweep.rows else []
-    for column in ("point", "status"):
-        if sweep.rows and column not in header:
-            raise PlotError(f"{where}: not a sweep of manip sweep (no {column!r} column)")
-    return sweep
-
-
-def _read_csv(text: str, where: str) -> SweepFile:
-    import io
-
-    try:
-        reader = csv.DictReader(io.StringIO(text, newline=""))
-        rows = list(reader)
-        header = reader.fieldnames or []
-    except csv.Error as exc:
-        raise PlotError(f"{where}: not a CSV file ({exc})") from None
-    for column in ("point", "status"):
-        if column not in header:
-            raise PlotError(f"{where}: not a sweep of manip sweep (no {column!r} column)")
-    return SweepFile(rows, "csv", {})
-
-
-def _read_json(text: str, where: str) -> SweepFile:
-    """A JSON document ``{"format": "manipcli.sweep/1", ..., "points": [...]}`` or JSON lines,
-    one point per line."""
-    import orjson
-
-    first, _, _ = text.lstrip().partition("\n")
-    try:
-        head = orjson.loads(first)
-    except orjson.JSONDecodeError:
-        head = None
-    if isinstance(head, dict) and "points" not in head:  # JSON lines: every line an object
-        points: list[Any] = []
-        for number, line in enumerate(text.splitlines(), start=1):
-            if not line.strip():
-                continue
-            try:
-                points.append(orjson.loads(line))
-            except orjson.JSONDecodeError as exc:
-                raise PlotError(f"{where}: line {number}: not a JSON object of a sweep ({exc})") from None
-        header: dict[str, Any] = {}
-        fmt = "jsonl"
-    else:
-        try:
-            doc = orjson.loads(text)
-        except orjson.JSONDecodeError as exc:
-            raise PlotError(f"{where}: not a JSON document of a sweep ({exc})") from None
-        if not isinstance(doc, dict) or not isinstance(doc.get("points"), list):
-            raise PlotError(f"{where}: not a sweep of manip sweep (no list of 'points')")
-        points = doc["points"]
-        header = {k: v for k, v in doc.items() if k != "points"}
-        fmt = "json"
-    rows = []
-    for k, point in enumerate(points):
-        if not isinstance(point, dict):
-            raise PlotError(f"{where}: point {k}: not a JSON object of a sweep")
-        for key in ("point", "status"):
-            if key not in point:
-                raise PlotError(f"{where}: point {k}: not a sweep of manip sweep (no {key!r})")
-        rows.append(_flat_point(point))
-    _fill_columns(rows)
-    return SweepFile(rows, fmt, header)
-
-
-_OBJECT = ("object.x", "object.y", "object.z")
-
-
-def _flat_point(point: Mapping[str, Any]) -> dict[str, Any]:
-    """One JSON point of a sweep as a row of the CSV's columns (see :class:`SweepFile`)."""
-    row: dict[str, Any] = {"point": point["point"]}
-    joints = point.get("joints")
-    if isinstance(joints, Mapping):
-        row |= {str(k): v for k, v in joints.items()}
-    row["status"] = point["status"]
-    row["residual"] = point.get("residual")
-    place = point.get("object")
-    if isinstance(place, list):
-        row |= dict(zip(_OBJECT, place, strict=False))
-    else:
-        row |= dict.fromkeys(_OBJECT[:2])
-    if "margin" in point:
-        row["margin"] = point["margin"]
-    for group in ("mobility", "statics"):
-        values = point.get(group)
-        if isinstance(values, Mapping):
-            row |= {f"{group}.{k}": v for k, v in values.items()}
-    indices = point.get("indices")
-    if isinstance(indices, Mapping):
-        for ix, stats in indices.items():
-            if not isinstance(stats, Mapping):
-                continue
-            for stat, v in stats.items():
-                if v == "inf":  # strict JSON's infinite statistic (docs/sweeps.md)
-                    v = math.inf
-                elif isinstance(v, list):
-                    v = ";".join(repr(float(x)) if isinstance(x, (int, float)) else str(x) for x in v)
-                row[f"{ix}.{stat}"] = v
-    for name in POLYTOPES:  # a capacity polytope's measures, where the file gives its limits
-        measures = point.get(name)
-        if isinstance(measures, Mapping):
-            row |= {f"{name}.{k}": math.inf if v == "inf" else v for k, v in measures.items()}
-    return row
-
-
-def _fill_columns(rows: list[dict[str, Any]]) -> None:
-    """Give every row the columns of all (in their first order, the joints before ``status``),
-    empty where a row has none: the points that did not close have no analysis in JSON."""
-    joints: dict[str, None] = {}
-    rest: dict[str, None] = {}
-    for row in rows:
-        keys = list(row)
-        i = keys.index("status")
-        joints |= dict.fromkeys(keys[1:i])
-        rest |= dict.fromkeys(keys[i + 1 :])
-    # the head as in the CSV; a spatial sweep's points that closed give the third coordinate
-    head = ["residual", *(c for c in _OBJECT if c in rest)]
-    order = ["point", *joints, "status", *head, *(c for c in rest if c not in head)]
-    for k, row in enumerate(rows):
-        rows[k] = {c: row.get(c) for c in order}
 
 
 def _cell(v: Any) -> float:

@@ -386,7 +386,7 @@ def test_a_killed_sweep_leaves_no_worker_and_its_leftover_goes_next_time(tmp_pat
 def test_workers_notice_a_killed_parent_without_the_kernel_s_help(tmp_path):
     """The watch of the parent alone (PR_SET_PDEATHSIG switched off) ends the workers too."""
     code = (
-        "import sys, manipcli.sweep as s; s._die_with_parent = lambda: None; "
+        "import sys, manipcli.sweep.workers as s; s._die_with_parent = lambda: None; "
         "from manipcli.cli import main; main(sys.argv[1:])"
     )
     proc, workers = start_sweep(tmp_path, "2", [sys.executable, "-c", code])

@@ -205,11 +205,11 @@ class _Pool:
 def test_no_more_workers_than_the_chunks_and_the_cpus(monkeypatch, capsys, vary, jobs, cpus, made):
     import concurrent.futures
 
-    import manipcli.sweep
+    import manipcli.sweep.workers
     from manipcli.cli import main
 
     monkeypatch.setattr(concurrent.futures, "ProcessPoolExecutor", _Pool)
-    monkeypatch.setattr(manipcli.sweep, "usable_cpus", lambda: cpus, raising=False)
+    monkeypatch.setattr(manipcli.sweep.workers, "usable_cpus", lambda: cpus, raising=False)
     monkeypatch.setattr(os, "sched_getaffinity", lambda pid: set(range(cpus)), raising=False)
     _Pool.made = []
     args = ["sweep", str(ROOT / FIVEBAR), *(a for v in vary for a in ("--vary", v)), "--jobs", jobs]

@@ -1,0 +1,579 @@
+"""The row format of a sweep, its writer and its reader side by side.
+
+A row per grid point: ``point``, every joint, ``status``, ``residual``, the reference point,
+then the analysis (:func:`columns`); a CSV line or a JSON object each (:func:`chunk_lines`),
+a chunk at a time, every cell of a rank group formatted together; the document of each
+``--format`` (:func:`sweep_text`). :func:`read_sweep` reads any of them back as rows of the
+CSV's columns, and :func:`column_problem` checks the columns a command names against them.
+"""
+
+from __future__ import annotations
+
+import csv
+import itertools
+import math
+import os
+from collections.abc import Iterable, Iterator, Mapping
+from dataclasses import dataclass
+from typing import IO, TYPE_CHECKING, Any, NamedTuple
+
+import numpy as np
+import orjson
+
+from ..analysis import INDEX_NAMES, Analysis, Group, StackedAnalysis
+from ..closure import STATUS_OK
+from ..figure import PlotError
+from ..result import POLYTOPES
+from .polytopes import POLYTOPE_MEASURES, PolytopeMeasures
+from .statistics import SUMMARY, summaries, summary_json, summary_text
+
+if TYPE_CHECKING:  # pragma: no cover - typing only
+    from .run import Sweep
+
+SWEEP_FORMAT = "manipcli.sweep/2"
+"""The format of a sweep's JSON; 2: the statistics take every eigenvalue (``inf`` where one is
+infinite, 0 where one is zero) and ``isotropy`` is the ratio of the semi-axes (:func:`summaries`)."""
+
+#: The status of a closed point where a joint lies outside its ``position_limit``: analysed, its
+#: numbers written, but a configuration the mechanism cannot take.
+STATUS_BEYOND_LIMITS = "beyond_limits"
+#: The statuses of the points that are analysed (closed on the file's assembly mode).
+ANALYSED = (STATUS_OK, STATUS_BEYOND_LIMITS)
+
+
+@dataclass(frozen=True)
+class PointInfo:
+    """What a sweep knows of a grid point before its analysis."""
+
+    index: int
+    joints: np.ndarray  # all joint variables, file units
+    status: str
+    residual: float
+    object_point: np.ndarray  # (3,)
+
+
+@dataclass(frozen=True)
+class Point(PointInfo):
+    """One row of a sweep: the grid point with its analysis (``None`` where it did not close)."""
+
+    analysis: Analysis | None
+
+
+class Rows(NamedTuple):
+    """What a sweep knows of the points of a chunk before their analysis, as arrays (k points)."""
+
+    point: np.ndarray  # (k,) int: grid indices
+    joints: np.ndarray  # (k, q): all joint variables, file units
+    status: np.ndarray  # (k,) str
+    residual: np.ndarray  # (k,)
+    object_point: np.ndarray  # (k, 3)
+
+    def info(self, i: int) -> PointInfo:
+        """Point ``i`` of the chunk."""
+        return PointInfo(int(self.point[i]), self.joints[i], str(self.status[i]), float(self.residual[i]), self.object_point[i])
+
+    def take(self, idx: np.ndarray) -> Rows:
+        return Rows(self.point[idx], self.joints[idx], self.status[idx], self.residual[idx], self.object_point[idx])
+
+
+
+@dataclass(frozen=True)
+class RowFormat:
+    """What formatting a row needs to know (small, so that worker processes receive it cheaply)."""
+
+    joint_names: list[str]
+    planar: bool
+    mobility_keys: list[str]
+    statics_keys: list[str]
+    varied: tuple[int, ...] = ()  # indices of the varied joints among joint_names
+    polytopes: tuple[str, ...] = ()  # the capacity polytopes measured at each point
+
+
+def row_format(sweep: Sweep) -> RowFormat:
+    return RowFormat(
+        list(sweep.structure.joint_names),
+        sweep.mech.planar,
+        list(sweep.base.mobility),
+        list(sweep.base.statics),
+        tuple(sweep.idx),
+        tuple(sweep.limits),
+    )
+
+
+def columns(fmt: RowFormat) -> list[str]:
+    """CSV header of a sweep."""
+    cols = ["point", *fmt.joint_names, "status", "residual", "object.x", "object.y"]
+    if not fmt.planar:
+        cols.append("object.z")
+    cols.append("margin")
+    cols += [f"mobility.{k}" for k in fmt.mobility_keys]
+    cols += [f"statics.{k}" for k in fmt.statics_keys]
+    for name in INDEX_NAMES:
+        cols += [f"{name}.{k}" for k in (*SUMMARY, "zero", "infinite", "eigenvalues")]
+    for name in fmt.polytopes:
+        cols += [f"{name}.{k}" for k in POLYTOPE_MEASURES]
+    return cols
+
+
+def _constant(col: np.ndarray) -> bool:
+    """Whether every entry of ``col`` is the same number, or NaN."""
+    return bool((col == col[0]).all() or np.isnan(col).all())
+
+
+def _summary_blocks(S: np.ndarray) -> list[Iterable[str]]:
+    """The statistics ``S`` (k, len(SUMMARY)) of a rank group as CSV cells
+    (:func:`summary_text`): blocks of cells, each block one cell or more of every row, in column
+    order. Within a rank group the counts of zero and infinite eigenvalues are fixed, so a
+    column is either numbers, formatted together (:func:`number_cells`), or one value
+    throughout (``inf``, 0, undefined), repeated."""
+    k, m = S.shape
+    if k == 0:
+        return [[]]
+    if np.isfinite(S).all():
+        return [number_cells(S)]
+    blocks: list[Iterable[str]] = []
+    j = 0
+    while j < m:
+        if _constant(S[:, j]):
+            run = [summary_text(float(S[0, j]))]
+            j += 1
+            while j < m and _constant(S[:, j]):
+                run.append(summary_text(float(S[0, j])))
+                j += 1
+            blocks.append(itertools.repeat(",".join(run), k))
+        else:
+            start = j
+            while j < m and not _constant(S[:, j]):
+                j += 1
+            part = S[:, start:j]
+            if np.isfinite(part).all():
+                blocks.append(number_cells(part))
+            else:  # a number too large for a float product, say
+                blocks.append([",".join(summary_text(x) for x in row) for row in part.tolist()])
+    return blocks
+
+
+def _summary_values(S: np.ndarray) -> list[tuple[Any, ...]]:
+    """Each row of statistics ``S`` (k, len(SUMMARY)) as JSON values (:func:`summary_json`),
+    converted a column at a time."""
+    cols: list[list[Any]] = []
+    for col in S.T:
+        if np.isfinite(col).all():
+            cols.append(col.tolist())
+        elif _constant(col):
+            cols.append([summary_json(float(col[0]))] * len(col))
+        else:
+            cols.append([summary_json(x) for x in col.tolist()])
+    return list(zip(*cols, strict=True))
+
+
+def _head(info: PointInfo, k: int) -> dict[str, Any]:
+    return {
+        "point": info.index,
+        "joints": info.joints.tolist(),
+        "status": info.status,
+        "residual": info.residual if math.isfinite(info.residual) else None,
+        "object": info.object_point[:k].tolist(),
+    }
+
+
+def _named_joints(fmt: RowFormat, head: dict[str, Any]) -> dict[str, Any]:
+    """The head of a JSON row, its joint values keyed by joint name."""
+    return {**head, "joints": dict(zip(fmt.joint_names, head["joints"], strict=True))}
+
+
+def _open_head(fmt: RowFormat, info: PointInfo, k: int) -> dict[str, Any]:
+    """The head of a point that did not close: its grid values and residual, but not the
+    closure's last iterate (the other joints and the object are unknown there)."""
+    head = _head(info, k)
+    head["joints"] = [v if j in fmt.varied else None for j, v in enumerate(head["joints"])]
+    head["object"] = None
+    return head
+
+
+def _cell(x: float | None) -> str:
+    """One number as :func:`number_cells` writes it."""
+    return "" if x is None or not math.isfinite(x) else orjson.dumps(x).decode()
+
+
+def _csv_head(head: dict[str, Any], k: int) -> str:
+    place = head["object"] if head["object"] is not None else [None] * k
+    cells = [str(head["point"]), *map(_cell, head["joints"]), head["status"], _cell(head["residual"]), *map(_cell, place)]
+    return ",".join(cells)
+
+
+def chunk_lines(
+    kind: str, fmt: RowFormat, rows: Rows, stacked: StackedAnalysis | None, measures: PolytopeMeasures | None = None
+) -> list[str]:
+    """The rows of a chunk, in its order: ``csv`` lines or compact JSON objects (no newline).
+
+    ``stacked`` is the analysis of the chunk's closed points, in order, and ``measures`` their
+    capacity polytopes' (one per name of ``fmt.polytopes``). Every cell is computed once per
+    rank group, as columns; a point that did not close has its analysis cells empty.
+    """
+    from ..result import dumps
+
+    k = 2 if fmt.planar else 3
+    n_empty = 1 + len(fmt.mobility_keys) + len(fmt.statics_keys) + (len(SUMMARY) + 3) * len(INDEX_NAMES)
+    n_empty += len(POLYTOPE_MEASURES) * len(fmt.polytopes)
+    lines: list[str] = [""] * len(rows.point)
+    closed = np.isin(rows.status, ANALYSED)
+    for pos in np.nonzero(~closed)[0].tolist():
+        head = _open_head(fmt, rows.info(pos), k)
+        if kind == "csv":
+            lines[pos] = _csv_head(head, k) + "," * n_empty
+        else:
+            lines[pos] = dumps(_named_joints(fmt, head), indent=None)
+    ok_pos = np.nonzero(closed)[0]
+    if measures is None:  # none measured: the polytopes' cells are empty
+        measures = PolytopeMeasures.unknown(fmt.polytopes, len(ok_pos))
+    for g in stacked.groups if stacked is not None else []:
+        where = ok_pos[g.idx]
+        write = _group_csv if kind == "csv" else _group_json
+        for p, line in zip(where.tolist(), write(fmt, g, rows.take(where), k, measures.take(g.idx)), strict=True):
+            lines[p] = line
+    return lines
+
+
+def number_cells(M: np.ndarray, sep: str = ",") -> list[str]:
+    """Each row of ``M`` (k, m) as its numbers in their shortest round-trip form (orjson, in C),
+    separated by ``sep``; a non-finite number gives an empty cell."""
+    k, m = M.shape
+    if m == 0 or k == 0:
+        return [""] * k
+    text = orjson.dumps(np.ascontiguousarray(M), option=orjson.OPT_SERIALIZE_NUMPY).decode()[2:-2]
+    if "null" in text:
+        text = text.replace("null", "")
+    if sep == ",":
+        return text.split("],[")
+    return text.replace("],[", "\n").replace(",", sep).split("\n")
+
+
+def _group_csv(fmt: RowFormat, g: Group, rows: Rows, k: int, measures: PolytopeMeasures) -> list[str]:
+    """CSV rows of one rank group: every block of cells is formatted for the whole group at
+    once (:func:`number_cells`), then each row is one join."""
+    n = len(rows.point)
+    dims = np.column_stack(
+        [g.mobility[key] for key in fmt.mobility_keys] + [np.full(n, g.statics[key]) for key in fmt.statics_keys]
+    )
+    cells: list[Iterable[str]] = [
+        [str(i) for i in rows.point.tolist()],
+        number_cells(rows.joints),
+        [str(x) for x in rows.status.tolist()],  # ok, or beyond_limits
+        number_cells(np.column_stack([rows.residual, rows.object_point[:, :k]])),
+        number_cells(g.margins.astype(float).reshape(n, 1)),
+        number_cells(dims.astype(np.int64)),
+    ]
+    for name in INDEX_NAMES:
+        ix = g.indices[name]
+        stats = summaries(ix.eigenvalues, ix.zero, ix.infinite, *g.lost_counts(name))
+        cells += _summary_blocks(np.column_stack([stats[key] for key in SUMMARY]))
+        cells.append(itertools.repeat(f"{ix.zero},{ix.infinite}"))
+        cells.append(number_cells(ix.eigenvalues, ";"))
+    for name in fmt.polytopes:
+        cells += _polytope_cells(measures.values[name])
+    return [",".join(row) for row in zip(*cells, strict=False)]  # the constant cells repeat
+
+
+def _polytope_cells(M: np.ndarray) -> list[Iterable[str]]:
+    """The measures ``M`` (k, len(POLYTOPE_MEASURES)) of a polytope as CSV cells: the three
+    numbers as the statistics are written (``inf``; empty where not computed), the count of
+    unbounded directions as a whole number."""
+    count = M[:, -1]
+    counts = ["" if math.isnan(c) else str(int(c)) for c in count.tolist()]
+    return [*_summary_blocks(M[:, :-1]), counts]
+
+
+def _group_json(fmt: RowFormat, g: Group, rows: Rows, k: int, measures: PolytopeMeasures) -> list[str]:
+    """Compact JSON objects of one rank group's points."""
+    from ..result import dumps
+
+    columns: dict[str, tuple[list[tuple[Any, ...]], int, int, list[list[float]]]] = {}
+    for name in INDEX_NAMES:
+        ix = g.indices[name]
+        by_key = summaries(ix.eigenvalues, ix.zero, ix.infinite, *g.lost_counts(name))
+        stats = _summary_values(np.column_stack([by_key[key] for key in SUMMARY]))  # "inf", null
+        columns[name] = (stats, ix.zero, ix.infinite, ix.eigenvalues.tolist())
+    mobility = {key: g.mobility[key].tolist() for key in fmt.mobility_keys}
+    joints, residuals, places = rows.joints.tolist(), rows.residual.tolist(), rows.object_point[:, :k].tolist()
+    margins = g.margins.tolist()
+    lines = []
+    for r, index in enumerate(rows.point.tolist()):
+        out: dict[str, Any] = {
+            "point": index,
+            "joints": dict(zip(fmt.joint_names, joints[r], strict=True)),
+            "status": str(rows.status[r]),  # ok, or beyond_limits
+            "residual": residuals[r],
+            "object": places[r],
+            "margin": margins[r],  # null where infinite
+        }
+        out["mobility"] = {key: mobility[key][r] for key in fmt.mobility_keys}
+        out["statics"] = {key: g.statics[key] for key in fmt.statics_keys}
+        indices = {}
+        for name, (stats, zero, infinite, lam) in columns.items():
+            indices[name] = {**dict(zip(SUMMARY, stats[r], strict=True)), "zero": zero, "infinite": infinite, "eigenvalues": lam[r]}
+        out["indices"] = indices
+        for name in fmt.polytopes:
+            out[name] = _polytope_json(measures.values[name][r])
+        said = list(g.warnings[r]) + measures.notes[r]
+        if said:
+            out["warnings"] = said
+        lines.append(dumps(out, indent=None))
+    return lines
+
+
+def _polytope_json(m: np.ndarray) -> dict[str, Any]:
+    """The measures of a polytope at one point as JSON values: the numbers as the statistics
+    are (``"inf"``; ``null`` where not computed), the count of unbounded directions a whole number."""
+    out: dict[str, Any] = {key: summary_json(float(x)) for key, x in zip(POLYTOPE_MEASURES[:-1], m[:-1].tolist(), strict=True)}
+    out[POLYTOPE_MEASURES[-1]] = None if math.isnan(m[-1]) else int(m[-1])
+    return out
+
+
+
+def header_dict(sweep: Sweep) -> dict[str, Any]:
+    """The head of a JSON sweep: what was swept, with the file's units (``length_unit`` only
+    where the file names one, as ``manip analyze`` writes it)."""
+    from ..result import unit_key
+
+    return {
+        "format": SWEEP_FORMAT,
+        "name": sweep.mech.name,
+        "file": sweep.loaded.file,
+        "planar": sweep.mech.planar,
+        "angle_unit": sweep.mech.angle_unit,
+        **unit_key(sweep.mech.length_unit),
+        "vary": [{"joint": v.joint, "start": v.start, "stop": v.stop, "n": v.n} for v in sweep.vary],
+        "held": list(sweep.held),
+        "solved": list(sweep.solved),
+        "tol": sweep.tol,
+    }
+
+
+
+SWEEP_FORMATS = ("csv", "json", "jsonl")
+
+
+def sweep_text(format: str, sweep: Sweep, lines: Iterable[str]) -> Iterator[str]:
+    """The text of a sweep in ``format`` (``csv``: a header and a row per point; ``jsonl``: an
+    object per point; ``json``: one object, the sweep's header with its points), piece by piece.
+
+    ``lines`` are the rows of :meth:`Sweep.lines`, made with kind ``csv`` for ``csv`` and
+    ``json`` otherwise.
+    """
+    if format not in SWEEP_FORMATS:
+        raise ValueError(f"unknown sweep format {format!r}")
+    if format == "csv":
+        from ..output import csv_line
+
+        yield csv_line(columns(row_format(sweep))) + "\n"
+        for line in lines:
+            yield line + "\n"
+    elif format == "jsonl":
+        for line in lines:
+            yield line + "\n"
+    else:
+        from ..result import dumps
+
+        head = dumps(header_dict(sweep), indent=None)
+        yield head[:-1] + ', "points": [\n'
+        for k, line in enumerate(lines):
+            yield ("" if k == 0 else ",\n") + line
+        yield "\n]}\n"
+
+
+
+# --- the reader ---------------------------------------------------------------------------------
+
+STATUSES = ("ok", "unreachable", "no_convergence", "other_mode", "beyond_limits")
+SWEEP_STATS = ("min", "max", "isotropy", "volume", "zero", "infinite", "radius_translation", "radius_rotation", "unbounded")
+
+
+@dataclass(frozen=True)
+class SweepFile:
+    """A sweep as ``manip sweep`` writes it, in any of its formats, as rows of the CSV's columns.
+
+    ``rows`` map each column (``point``, the joints, ``status``, ``residual``, ``object.x``, ...,
+    ``<index>.<stat>``) to a cell: a string as read from a CSV file, or a number or ``None``
+    (empty) from JSON, whose ``<index>.eigenvalues`` are joined by ``;`` as in the CSV.
+    ``format`` is ``csv``, ``json`` or ``jsonl``; ``header`` the JSON document's fields other
+    than its points (``name``, ``file``, ``vary``, ...; empty for the other formats).
+    """
+
+    rows: list[dict[str, Any]]
+    format: str
+    header: dict[str, Any]
+
+    @property
+    def name(self) -> str | None:
+        """The mechanism's name, where the file holds it (the JSON document's header)."""
+        name = self.header.get("name")
+        return name if isinstance(name, str) and name.strip() else None
+
+    @property
+    def length_unit(self) -> str | None:
+        """The mechanism's length unit, where the file holds it (the JSON document's header)."""
+        unit = self.header.get("length_unit")
+        return unit if isinstance(unit, str) and unit.strip() else None
+
+
+def read_sweep(source: str | os.PathLike[str] | IO[str], *, name: str | None = None) -> SweepFile:
+    """A sweep written by ``manip sweep``, CSV (``--format csv``), a JSON document (``json``) or
+    JSON lines (``jsonl``), told apart by the content (the file's name may end in anything).
+
+    ``source`` is a path or an open text file; ``name`` names it in messages (default: the path).
+    Raises :class:`~manipcli.figure.PlotError` for a file that cannot be read or is no sweep.
+    """
+    if name is not None:
+        where = name
+    elif isinstance(source, (str, os.PathLike)):
+        where = os.fspath(source)  # a Path's .name would be its last component only
+    else:
+        where = str(getattr(source, "name", "<stream>"))
+    try:
+        if isinstance(source, (str, os.PathLike)):
+            with open(source, encoding="utf-8", newline="") as fh:
+                text = fh.read()
+        else:
+            text = source.read()
+    except OSError as exc:
+        raise PlotError(f"{where}: cannot read the sweep: {exc.strerror or exc}") from None
+    except UnicodeDecodeError as exc:
+        raise PlotError(f"{where}: not a sweep of manip sweep: not UTF-8 text ({exc.reason})") from None
+    text = text.removeprefix("\ufeff")
+    sweep = _read_json(text, where) if text.lstrip().startswith("{") else _read_csv(text, where)
+    header = list(sweep.rows[0]) if sweep.rows else []
+    for column in ("point", "status"):
+        if sweep.rows and column not in header:
+            raise PlotError(f"{where}: not a sweep of manip sweep (no {column!r} column)")
+    return sweep
+
+
+def _read_csv(text: str, where: str) -> SweepFile:
+    import io
+
+    try:
+        reader = csv.DictReader(io.StringIO(text, newline=""))
+        rows = list(reader)
+        header = reader.fieldnames or []
+    except csv.Error as exc:
+        raise PlotError(f"{where}: not a CSV file ({exc})") from None
+    for column in ("point", "status"):
+        if column not in header:
+            raise PlotError(f"{where}: not a sweep of manip sweep (no {column!r} column)")
+    return SweepFile(rows, "csv", {})
+
+
+def _read_json(text: str, where: str) -> SweepFile:
+    """A JSON document ``{"format": "manipcli.sweep/1", ..., "points": [...]}`` or JSON lines,
+    one point per line."""
+    import orjson
+
+    first, _, _ = text.lstrip().partition("\n")
+    try:
+        head = orjson.loads(first)
+    except orjson.JSONDecodeError:
+        head = None
+    if isinstance(head, dict) and "points" not in head:  # JSON lines: every line an object
+        points: list[Any] = []
+        for number, line in enumerate(text.splitlines(), start=1):
+            if not line.strip():
+                continue
+            try:
+                points.append(orjson.loads(line))
+            except orjson.JSONDecodeError as exc:
+                raise PlotError(f"{where}: line {number}: not a JSON object of a sweep ({exc})") from None
+        header: dict[str, Any] = {}
+        fmt = "jsonl"
+    else:
+        try:
+            doc = orjson.loads(text)
+        except orjson.JSONDecodeError as exc:
+            raise PlotError(f"{where}: not a JSON document of a sweep ({exc})") from None
+        if not isinstance(doc, dict) or not isinstance(doc.get("points"), list):
+            raise PlotError(f"{where}: not a sweep of manip sweep (no list of 'points')")
+        points = doc["points"]
+        header = {k: v for k, v in doc.items() if k != "points"}
+        fmt = "json"
+    rows = []
+    for k, point in enumerate(points):
+        if not isinstance(point, dict):
+            raise PlotError(f"{where}: point {k}: not a JSON object of a sweep")
+        for key in ("point", "status"):
+            if key not in point:
+                raise PlotError(f"{where}: point {k}: not a sweep of manip sweep (no {key!r})")
+        rows.append(_flat_point(point))
+    _fill_columns(rows)
+    return SweepFile(rows, fmt, header)
+
+
+_OBJECT = ("object.x", "object.y", "object.z")
+
+
+def _flat_point(point: Mapping[str, Any]) -> dict[str, Any]:
+    """One JSON point of a sweep as a row of the CSV's columns (see :class:`SweepFile`)."""
+    row: dict[str, Any] = {"point": point["point"]}
+    joints = point.get("joints")
+    if isinstance(joints, Mapping):
+        row |= {str(k): v for k, v in joints.items()}
+    row["status"] = point["status"]
+    row["residual"] = point.get("residual")
+    place = point.get("object")
+    if isinstance(place, list):
+        row |= dict(zip(_OBJECT, place, strict=False))
+    else:
+        row |= dict.fromkeys(_OBJECT[:2])
+    if "margin" in point:
+        row["margin"] = point["margin"]
+    for group in ("mobility", "statics"):
+        values = point.get(group)
+        if isinstance(values, Mapping):
+            row |= {f"{group}.{k}": v for k, v in values.items()}
+    indices = point.get("indices")
+    if isinstance(indices, Mapping):
+        for ix, stats in indices.items():
+            if not isinstance(stats, Mapping):
+                continue
+            for stat, v in stats.items():
+                if v == "inf":  # strict JSON's infinite statistic (docs/sweeps.md)
+                    v = math.inf
+                elif isinstance(v, list):
+                    v = ";".join(repr(float(x)) if isinstance(x, (int, float)) else str(x) for x in v)
+                row[f"{ix}.{stat}"] = v
+    for name in POLYTOPES:  # a capacity polytope's measures, where the file gives its limits
+        measures = point.get(name)
+        if isinstance(measures, Mapping):
+            row |= {f"{name}.{k}": math.inf if v == "inf" else v for k, v in measures.items()}
+    return row
+
+
+def _fill_columns(rows: list[dict[str, Any]]) -> None:
+    """Give every row the columns of all (in their first order, the joints before ``status``),
+    empty where a row has none: the points that did not close have no analysis in JSON."""
+    joints: dict[str, None] = {}
+    rest: dict[str, None] = {}
+    for row in rows:
+        keys = list(row)
+        i = keys.index("status")
+        joints |= dict.fromkeys(keys[1:i])
+        rest |= dict.fromkeys(keys[i + 1 :])
+    # the head as in the CSV; a spatial sweep's points that closed give the third coordinate
+    head = ["residual", *(c for c in _OBJECT if c in rest)]
+    order = ["point", *joints, "status", *head, *(c for c in rest if c not in head)]
+    for k, row in enumerate(rows):
+        rows[k] = {c: row.get(c) for c in order}
+
+
+
+def column_problem(header: list[str], value: str, x: str | None, y: str | None, where: str) -> tuple[str, str, str] | None:
+    """Whether ``value``, ``x`` and ``y`` name columns of a sweep (``header``: its columns, as
+    :func:`read_sweep` gives them for every format; ``where``: the sweep's name in messages):
+    ``None``, or the option at fault (``--value``, ``--x``, ``--y``), what it said, and why."""
+    joints = header[header.index("point") + 1 : header.index("status")]
+    if value not in header or value == "point" or value in joints:
+        stats = [c for c in header if "." in c and c.rsplit(".", 1)[1] in SWEEP_STATS]
+        return "--value", value, f"no such column in {where}; choose one of: {', '.join(stats) or 'none'}"
+    for flag, name in (("--x", x), ("--y", y)):
+        if name is not None and name not in joints:
+            return flag, name, f"not a joint of {where} (joints: {', '.join(joints)})"
+    return None

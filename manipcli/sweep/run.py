@@ -1,0 +1,283 @@
+"""A sweep ready to run: the grid and the joints checked, closed by continuation, its chunks
+evaluated (in worker processes with ``--jobs``) and streamed out as rows in grid order."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable, Iterator
+from typing import Any
+
+import numpy as np
+import orjson
+
+from ..analysis import DEFAULT_TOL, Layout, StackedAnalysis
+from ..assembly import assemble, constraint_at
+from ..closure import STATUS_OK, State
+from ..errors import AnalysisError
+from ..loader import Loaded
+from ..result import POLYTOPES, missing_limits_reason, polytope_limits
+from .chunk import ChunkEvaluator
+from .continuation import Continuation
+from .grid import Vary, check_grid, choose_joints, motions, varied_indices
+from .rows import ANALYSED, STATUS_BEYOND_LIMITS, Point, Rows, columns, row_format
+
+
+class Sweep:
+    """A grid over ``vary`` for a loaded mechanism, ready to run.
+
+    The actuated joints that ``vary`` does not name are held at the file's values, unless
+    ``solve`` names them: the closure solves the passive joints, the actuated joints of
+    ``solve`` and the object's pose (docs/sweeps.md, "What is held").
+
+    Raises :class:`~manipcli.errors.AnalysisError` when a joint is unknown or repeated, when
+    more joints are varied than the mechanism's mobility allows or they cannot be varied
+    independently, when the joints held (varied, and actuated not solved) cannot all be held
+    (:class:`VaryError`, naming ``solve_option``), or when a contact is not bilateral.
+    """
+
+
+    #: Gauss-Newton iterations per point, seed steps, points closed together: those of the
+    #: closure (:class:`~manipcli.sweep.continuation.Continuation`).
+    layer_iterations = Continuation.layer_iterations
+    seed_step = Continuation.seed_step
+    seed_steps = Continuation.seed_steps
+    block = Continuation.block
+
+    #: Points analysed per chunk (stacked; the rows are written a chunk at a time) ...
+    chunk_points = 2048
+    #: ... and where the rows carry capacity polytopes, measured a point at a time (a few
+    #: milliseconds each): smaller chunks share them out among the workers of ``--jobs``.
+    polytope_chunk_points = 256
+
+    def __init__(
+        self,
+        loaded: Loaded,
+        vary: list[Vary],
+        *,
+        tol: float = DEFAULT_TOL,
+        chunk: int | None = None,
+        independence_tol: float = 1e-8,
+        solve: Iterable[str] = (),
+        solve_option: str = "solve",
+        polytopes: bool = False,
+    ):
+        """``chunk``: points per chunk (default :attr:`chunk_points`, or
+        :attr:`polytope_chunk_points` where the rows carry polytopes);
+        ``independence_tol``: the held joints' rows of the motions at the file's
+        configuration (an orthonormal basis) must have singular values above it;
+        ``solve``: actuated joints solved by the closure instead of held; ``solve_option``:
+        how the messages name that choice (``--solve`` on the command line);
+        ``polytopes``: measure the capacity polytopes of the file's limits at every point."""
+        try:
+            check_grid(vary)
+        except ValueError as exc:
+            raise AnalysisError(str(exc)) from None
+        self.loaded = loaded
+        self.mech = loaded.mechanism
+        self.vary = vary
+        #: What a run found that a user should hear of (a target that cannot be reached).
+        self.notes: list[str] = []
+        self.tol = tol
+        #: The actuator limits ``(lower, upper)`` of each capacity polytope that every row
+        #: carries, when they are asked for: those whose limit every actuated joint has (as
+        #: :attr:`Result.polytopes`).
+        self.limits: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+        for name, limits in polytope_limits(self.mech).items() if polytopes else ():
+            if not isinstance(limits, list):
+                self.limits[name] = limits
+            else:  # the limits of the kind missing on some joints, or on all: say so
+                self.notes.append(f"{missing_limits_reason(POLYTOPES[name], limits)}: the rows have no {name} columns")
+        if chunk is None:
+            chunk = self.polytope_chunk_points if self.limits else self.chunk_points
+        self.chunk = chunk
+        self.structure = loaded.kinematics.structure
+        self.asm = assemble(loaded.kinematics)
+        self.layout = Layout.of(self.asm)
+        self.weights = self.mech.weight_matrices()
+        names = self.structure.joint_names
+        self.idx: list[int] = varied_indices(names, vary)
+        base, N, dof = motions(self.asm, self.weights, tol)
+        #: The mobility and statics dimensions at the file's configuration (their keys are the
+        #: rows' columns).
+        self.base = base
+        from ..singular import generic_dimensions
+
+        #: The number of eigenvalues of each index at a regular configuration next to the
+        #: file's (:func:`manipcli.singular.generic_dimensions`): a point with fewer lost some.
+        self.generic = generic_dimensions(
+            self.structure, self.layout, self.weights, tol, self.structure.q0, self.structure.p0
+        )
+        choice = choose_joints(
+            self.structure, vary, N, dof,
+            solve=solve, option=solve_option, independence_tol=independence_tol,
+        )
+        #: The actuated joints solved by the closure (``solve``), file order.
+        self.solved = choice.solved
+        #: The actuated joints held at the file's values (not varied, not solved), file order.
+        self.held = choice.held
+        self.scale = np.array([self.mech.angle_scale if not self.structure.prismatic[j] else 1.0 for j in self.idx])
+        #: The closure of the grid (it adds its notes to :attr:`notes`).
+        self.continuation = Continuation(
+            self.structure, vary, self.idx, choice.free, self.asm.length_scale, self.scale, self.notes
+        )
+        self.closure = self.continuation.closure
+        #: The file's assembly mode (the sign of the closure Jacobian's determinant; 0: unknown).
+        self.mode = self.continuation.mode
+        self.shape = self.continuation.shape
+        #: Each axis's values as ``--vary`` spaces them (file units, :attr:`Vary.values`).
+        self.axis_values = self.continuation.axis_values
+        self.size = self.continuation.size
+        #: The evaluation of a chunk, the same in this process and in the workers.
+        self.evaluator = ChunkEvaluator(self.structure, self.layout, self.weights, tol, self.limits, self.generic)
+
+    # --- closure ------------------------------------------------------------------------------
+
+    def grid_values(self, flat: np.ndarray) -> np.ndarray:
+        """Varied joint variables (radians / lengths) of flat grid indices, shape (k, n_vary)."""
+        return self.continuation.grid_values(flat)
+
+    def grid_file_values(self, flat: np.ndarray) -> np.ndarray:
+        """Varied joint values of flat grid indices as ``--vary`` gives them (the file's units)."""
+        return self.continuation.grid_file_values(flat)
+
+    def close(
+        self, progress: Callable[[int], None] | None = None, executor: Any = None
+    ) -> tuple[State, np.ndarray, np.ndarray]:
+        """Close every grid point by continuation (:meth:`Continuation.close
+        <manipcli.sweep.continuation.Continuation.close>`); returns the states, residuals and
+        statuses. With an ``executor`` (a process pool), the blocks of each large layer are
+        closed in parallel."""
+        return self.continuation.close(progress, executor)
+
+    def beyond_limits(self, joints: np.ndarray, status: np.ndarray) -> np.ndarray:
+        """``status`` with :data:`STATUS_BEYOND_LIMITS` at the closed points (``ok``) where a
+        joint value (``joints``, (k, q) in the file's units) lies outside its ``position_limit``."""
+        limited = {j.name: j.position_limit for _, _, j in self.mech.joints if j.position_limit is not None}
+        out = np.asarray(status).copy()
+        if not limited:
+            return out
+        names = self.structure.joint_names
+        lower = np.array([limited.get(n, (-np.inf, np.inf))[0] for n in names])
+        upper = np.array([limited.get(n, (-np.inf, np.inf))[1] for n in names])
+        slack = 1e-12 * np.maximum(1.0, np.maximum(np.abs(np.where(np.isfinite(lower), lower, 0)), np.abs(np.where(np.isfinite(upper), upper, 0))))
+        with np.errstate(invalid="ignore"):
+            outside = ((joints < lower - slack) | (joints > upper + slack)).any(axis=1)
+        out[(out == STATUS_OK) & outside] = STATUS_BEYOND_LIMITS
+        return out
+
+
+    # --- analysis ---------------------------------------------------------------------------------
+
+    def constraint_of(self, Q: np.ndarray, P: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """:func:`constraint_at` of this sweep's mechanism."""
+        return constraint_at(self.structure, Q, P)
+
+    def analyze_points(self, Q: np.ndarray, P: np.ndarray) -> StackedAnalysis:
+        """The stacked analysis of closed configurations (no principal directions), as a chunk's
+        (:meth:`ChunkEvaluator.analyse <manipcli.sweep.chunk.ChunkEvaluator.analyse>`)."""
+        return self.evaluator.analyse(Q, P)[0]
+
+    def watched(self, lines: Iterable[str], kind: str) -> Iterator[str]:
+        """The rows ``lines`` of :meth:`lines` (``csv`` or ``json``), passed on as they are;
+        where they carry polytopes, the closed points at which one was not computed (empty
+        cells) are counted, and :attr:`notes` then says so, once per polytope."""
+        if not self.limits:
+            yield from lines
+            return
+        names = list(self.limits)
+        missed: dict[str, list[Any]] = {name: [0, None, ""] for name in names}  # count, first point, its reason
+        cols = columns(row_format(self))
+        status, volume = cols.index("status"), {name: cols.index(f"{name}.volume") for name in names}
+        for line in lines:
+            yield line
+            if kind == "csv":
+                cells = line.split(",")
+                if cells[status] == STATUS_OK:
+                    for name in names:
+                        if cells[volume[name]] == "":
+                            _count(missed[name], int(cells[0]), "")
+            elif '"warnings"' in line:
+                row = orjson.loads(line)
+                for said in row.get("warnings", []):
+                    for name in names:
+                        if said.startswith(f"{name}: not computed: "):
+                            _count(missed[name], row["point"], said.removeprefix(f"{name}: not computed: "))
+        for name, (count, first, reason) in missed.items():
+            if count:
+                why = f": {reason}" if reason else "; the rows of --format jsonl say why"
+                self.notes.append(
+                    f"{name} not computed at {count} closed point{'s' if count > 1 else ''}, its cells left "
+                    f"empty (the first, point {first}{why})"
+                )
+
+    def _chunks(
+        self, progress: Callable[[int], None] | None, executor: Any = None
+    ) -> Iterator[tuple[Rows, np.ndarray, np.ndarray]]:
+        """Close the grid, then yield per chunk: what is known of its points, and the closed ones'
+        joint variables and reference points."""
+        state, residual, status = self.close(progress, executor)
+        unit = np.where(self.structure.prismatic, 1.0, self.mech.angle_scale)
+        for start in range(0, self.size, self.chunk):
+            sl = slice(start, min(start + self.chunk, self.size))
+            ok = np.nonzero(status[sl] == STATUS_OK)[0] + start
+            joints = state.Q[sl] / unit
+            # the varied joints as the grid gives them, in the file's units: no round trip through
+            # radians (20 deg would come back as 19.999999999999996)
+            joints[:, self.idx] = self.grid_file_values(np.arange(start, sl.stop))
+            rows = Rows(np.arange(start, sl.stop), joints, self.beyond_limits(joints, status[sl]), residual[sl], state.P[sl])
+            yield rows, state.Q[ok], state.P[ok]
+
+    def points(self, progress: Callable[[int], None] | None = None) -> Iterator[Point]:
+        """Every grid point in grid order, with its analysis (``None`` where not closed)."""
+        for rows, Q, P in self._chunks(progress):
+            analysed = iter(self.evaluator.analyse(Q, P)[0] if len(Q) else [])
+            for i in range(len(rows.point)):
+                info = rows.info(i)
+                analysis = next(analysed) if info.status in ANALYSED else None
+                yield Point(info.index, info.joints, info.status, info.residual, info.object_point, analysis)
+
+    def lines(
+        self,
+        kind: str,
+        progress: Callable[[int], None] | None = None,
+        executor: Any = None,
+        analysed: Callable[[int], None] | None = None,
+    ) -> Iterator[str]:
+        """Every grid point as a text line (``csv`` or ``json``), in grid order.
+
+        ``progress`` is told how many points each step of the closure closed, ``analysed`` how
+        many rows each chunk gave, as they are made.
+
+        With an ``executor`` (a process pool, e.g. :func:`start_workers`), chunks are analysed
+        and formatted in parallel, a few ahead of the one being written. When the lines are not
+        all read (an error, an interruption: the generator is closed), the chunks not started
+        yet are cancelled.
+        """
+        fmt = row_format(self)
+        pending: list[Any] = []
+        window = 2 * max(1, getattr(executor, "_max_workers", 1))
+
+        def done(rows: list[str]) -> list[str]:
+            if analysed:
+                analysed(len(rows))
+            return rows
+
+        try:
+            for rows, Q, P in self._chunks(progress, executor):
+                if executor is None:
+                    yield from done(self.evaluator.lines(kind, fmt, rows, Q, P))
+                    continue
+                pending.append(executor.submit(self.evaluator.lines, kind, fmt, rows, Q, P))
+                if len(pending) >= window:
+                    yield from done(pending.pop(0).result())
+            while pending:
+                yield from done(pending.pop(0).result())
+        finally:
+            for fut in pending:
+                fut.cancel()
+
+
+def _count(missed: list[Any], point: int, reason: str) -> None:
+    """Count a point at which a polytope was not computed (:meth:`Sweep.watched`)."""
+    if not missed[0]:
+        missed[1], missed[2] = point, reason
+    missed[0] += 1

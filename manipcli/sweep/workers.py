@@ -1,0 +1,130 @@
+"""The worker processes of a sweep with ``--jobs``: how many, and how they end with their parent
+(``prctl(PR_SET_PDEATHSIG)``, a watch thread) and leave the stop signals to it."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:  # pragma: no cover - typing only
+    from .run import Sweep
+
+#: Seconds between two looks of a worker process at its parent.
+PARENT_POLL = 0.25
+
+MAX_JOBS = 256
+"""Largest ``--jobs`` accepted (a usage error beyond). Within it a sweep starts at most
+:func:`worker_count` workers: no more than the CPUs it may run on and the chunks it has."""
+
+
+def usable_cpus() -> int:
+    """The CPUs this process may run on (its affinity mask where the system has one)."""
+    import os
+
+    counter = getattr(os, "process_cpu_count", None)  # Python 3.13
+    if counter is not None:
+        return max(1, counter() or 1)
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):
+        return max(1, os.cpu_count() or 1)
+
+
+def worker_count(jobs: int, sweep: Sweep) -> int:
+    """The worker processes a sweep uses for ``--jobs jobs``: no more than its chunks of work
+    (each closure block of :attr:`Sweep.block` points is within a chunk's points or fewer), nor
+    than :func:`usable_cpus`; 1 means none (the work is done in this process)."""
+    if not 1 <= jobs <= MAX_JOBS:
+        raise ValueError(f"--jobs is {jobs}: it must be from 1 to {MAX_JOBS}")
+    chunks = -(-sweep.size // max(1, min(sweep.chunk, sweep.block)))
+    return max(1, min(jobs, usable_cpus(), chunks))
+
+
+def start_workers(jobs: int) -> Any:
+    """A process pool of ``jobs`` workers for :meth:`Sweep.lines` that end with their parent.
+
+    Each worker (:func:`_worker_start`) leaves ``SIGINT`` and ``SIGHUP`` to its parent (which
+    cancels the pending chunks and shuts the pool down), and exits by itself as soon as the
+    parent is gone, even killed with ``SIGKILL``: on Linux the kernel kills it with the parent
+    (``prctl(PR_SET_PDEATHSIG)``), and everywhere a thread watches the parent's process id.
+    Call it from the thread that keeps the pool: Linux ties that signal to the thread that
+    started the worker; and hold the stop signals while it runs (``pthread_sigmask``): each
+    worker starts with them blocked, and unblocks them once its own handlers are set.
+    """
+    import multiprocessing
+    import os
+    from concurrent.futures import ProcessPoolExecutor
+
+    if not 1 <= jobs <= MAX_JOBS:
+        raise ValueError(f"{jobs} workers asked for: from 1 to {MAX_JOBS}")
+    context = multiprocessing.get_context()
+    pool = ProcessPoolExecutor(
+        max_workers=jobs,
+        mp_context=context,
+        initializer=_worker_start,
+        initargs=(os.getpid(), context.get_start_method()),
+    )
+    # the workers are started here, all at once (one task each), not at the first chunk: the
+    # caller holds the stop signals meanwhile (a signal met inside os.fork's hooks is lost)
+    for _ in range(jobs):
+        pool.submit(os.getpid)
+    return pool
+
+
+def _worker_start(parent: int, start_method: str) -> None:
+    """Initializer of a worker process: its signals, then the watch of its parent."""
+    import os
+    import signal
+    import threading
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C reaches the whole group: the parent decides
+    if hasattr(signal, "SIGHUP"):
+        signal.signal(signal.SIGHUP, signal.SIG_IGN)  # so does a hang-up of the terminal
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)  # not the parent's handler, inherited by fork
+    if hasattr(signal, "pthread_sigmask"):  # held by the parent while it started the workers
+        held = [s for s in (signal.SIGINT, signal.SIGTERM, getattr(signal, "SIGHUP", None)) if s is not None]
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, held)
+    _die_with_parent()
+    ppid = os.getppid()
+    if (start_method == "fork" and ppid != parent) or not _alive(parent):
+        os._exit(1)  # the parent died before this worker started
+    threading.Thread(target=_watch_parent, args=(parent, ppid), name="manip-parent-watch", daemon=True).start()
+
+
+def _die_with_parent() -> None:
+    """Linux: ask the kernel for ``SIGKILL`` when the parent dies (``prctl(PR_SET_PDEATHSIG)``)."""
+    import signal
+    import sys
+
+    if not sys.platform.startswith("linux"):
+        return
+    try:
+        import ctypes
+
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, int(signal.SIGKILL), 0, 0, 0)  # 1: PR_SET_PDEATHSIG
+    except (OSError, AttributeError, ValueError):  # no libc, no prctl: the watch thread is enough
+        pass
+
+
+def _alive(pid: int) -> bool:
+    """Whether the process ``pid`` exists."""
+    import os
+
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except OSError:  # EPERM: it exists
+        return True
+    return True
+
+
+def _watch_parent(parent: int, ppid: int) -> None:
+    """Exit the worker at once (no clean-up: nobody waits for its results) when its parent is gone."""
+    import os
+    import time
+
+    while True:
+        time.sleep(PARENT_POLL)
+        if os.getppid() != ppid or not _alive(parent):
+            os._exit(1)
