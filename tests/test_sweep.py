@@ -1335,3 +1335,66 @@ def test_isotropy_is_invcondition_through_a_wrist_singularity():
         assert float(row["kinematic.volume"]) == pytest.approx(np.prod(sigma), rel=1e-9, abs=1e-12)  # sqrt det(J J^T)
     assert rows[5]["kinematic.isotropy"] == "0.0" and rows[5]["kinematic.volume"] == "0.0"
     assert rows[5]["kinematic.eigenvalues"].count(";") == 4  # five eigenvalues at the singularity itself
+
+
+# --- one evaluation of a chunk -------------------------------------------------------------------
+
+
+def _number(cell: str) -> float:
+    """A CSV cell as a number: empty is NaN, ``inf`` infinity (the shortest round-trip text
+    reads back the very double written)."""
+    return float(cell) if cell else np.nan
+
+
+def test_the_command_its_workers_and_sweep_grid_give_the_same_rows():
+    """One grid three ways: ``manip sweep`` in its own process, the same with ``--jobs 2`` (two
+    chunks of polytope rows, so two worker processes evaluate them), and ``manipcli.sweep_grid``.
+    The two commands write the same bytes; every cell of their rows is the number of the
+    arrays (exactly: each cell is the shortest text of its double), for the closed points and
+    the others."""
+    import subprocess
+    import sys
+
+    from manipcli.sweep import usable_cpus
+
+    if usable_cpus() < 2:
+        pytest.skip("one CPU to run on: --jobs 2 starts no worker")
+    vary = ["j1=0.0:1.5:20", "j5=1.5:3.0:15"]  # 300 points: two chunks of rows with polytopes
+    args = [sys.executable, "-m", "manipcli", "sweep", str(LIMITS), *(a for v in vary for a in ("--vary", v)), "--polytopes"]
+    one = subprocess.run(args, capture_output=True, text=True, timeout=600)
+    two = subprocess.run([*args, "--jobs", "2"], capture_output=True, text=True, timeout=600)
+    assert one.returncode == 0 and two.returncode == 0, one.stderr + two.stderr
+    assert two.stdout == one.stdout and two.stderr == one.stderr
+    rows = list(csv.DictReader(io.StringIO(one.stdout)))
+    grid = manipcli.sweep_grid(LIMITS, vary, polytopes=True)
+    assert len(rows) == grid.status.size == 300
+    flat = {key: np.asarray(v).reshape(300, *np.shape(v)[2:]) for key, v in (("q", grid.q), ("object", grid.object))}
+    statuses = grid.status.reshape(-1)
+    assert {"ok", "unreachable"} <= set(statuses.tolist())  # the grid crosses the hole
+    for i, row in enumerate(rows):
+        assert int(row["point"]) == i and row["status"] == statuses[i]
+        closed = row["status"] == "ok"
+        joints = [_number(row[n]) for n in grid.joints]
+        assert_allclose(joints, flat["q"][i], rtol=0, atol=0, equal_nan=True)
+        assert_allclose(_number(row["residual"]), grid.residual.reshape(-1)[i], rtol=0, atol=0, equal_nan=True)
+        place = [_number(row["object.x"]), _number(row["object.y"])]
+        assert_allclose(place, flat["object"][i], rtol=0, atol=0, equal_nan=True)
+        margin = grid.margin.reshape(-1)[i]
+        assert _number(row["margin"]) == margin if np.isfinite(margin) else row["margin"] == ""
+        for group, values in (("mobility", grid.mobility), ("statics", grid.statics)):
+            for key, v in values.items():
+                assert_allclose(_number(row[f"{group}.{key}"]), v.reshape(-1)[i], rtol=0, atol=0, equal_nan=True)
+        for name in INDEX_NAMES:
+            ix = grid[name]
+            for key in ("min", "max", "isotropy", "volume", "zero", "infinite"):
+                want = getattr(ix, key).reshape(-1)[i]
+                assert_allclose(_number(row[f"{name}.{key}"]), want, rtol=0, atol=0, equal_nan=True, err_msg=f"{name}.{key} at {i}")
+            lam = ix.eigenvalues.reshape(300, -1)[i]
+            cells = row[f"{name}.eigenvalues"]
+            got = [float(x) for x in cells.split(";")] if cells else []
+            assert got == lam[~np.isnan(lam)].tolist() if closed else cells == ""
+        for name, poly in grid.polytopes.items():
+            for key in MEASURES:
+                want = getattr(poly, key).reshape(-1)[i]
+                assert_allclose(_number(row[f"{name}.{key}"]), want, rtol=0, atol=0, equal_nan=True, err_msg=f"{name}.{key} at {i}")
+    assert set(grid.polytopes) == {"velocity_polytope", "force_polytope"}
