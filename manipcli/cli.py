@@ -585,29 +585,16 @@ def sweep(
     ] = False,
 ) -> None:
     """Analyse a grid of configurations: closes the chains at every point, then analyses it."""
-    import contextlib
-    import tempfile
-
     from .api import load
-    from .output import open_output, same_file
-    from .result import for_stream, output_encoding
-    from .sweep import MAX_JOBS, Sweep, Vary, VaryError, check_grid, sweep_text, varied_indices, worker_count
+    from .output import same_file
+    from .sweep import MAX_JOBS
 
     _check_tol(tol)
     if jobs < 1:
         fail_usage("--jobs", str(jobs), "must be at least 1")
     if jobs > MAX_JOBS:
         fail_usage("--jobs", str(jobs), f"at most {MAX_JOBS} (and no more workers start than the CPUs the sweep may use)")
-    specs = []
-    for text in vary:
-        try:
-            specs.append(Vary.parse(text))
-        except ValueError as exc:  # its message starts with the text: "'j1=0:1' is not ..."
-            fail_usage("--vary", text, str(exc).removeprefix(f"{text!r}: ").removeprefix(f"{text!r} is "))
-    try:
-        check_grid(specs)
-    except ValueError as exc:
-        fail_usage("--vary", None, str(exc))
+    specs = _sweep_grid_of(vary)
     _not_an_input(output, [file])
     _not_an_input(plot, [file], "--plot")
     if plot is not None and output is not None and str(output) != "-" and (plot == output or same_file(plot, output)):
@@ -620,22 +607,68 @@ def sweep(
     _not_an_input(output, _read_for_limbs())
     _not_an_input(plot, _read_for_limbs(), "--plot")
     _file_warnings(loaded.warnings)
+    solved = [name.strip() for text in solve or [] for name in text.split(",") if name.strip()]
+    sw = _sweep_of(loaded, vary, specs, solved, tol, polytopes, shown)
+    _run_sweep(sw, format, jobs, output, plot, plot_value, plot_log, shown)
+
+
+def _sweep_grid_of(texts: list[str]) -> list[Any]:
+    """The :class:`~manipcli.sweep.Vary` of each ``--vary``, the grid bounded (usage errors)."""
+    from .sweep import Vary, check_grid
+
+    specs = []
+    for text in texts:
+        try:
+            specs.append(Vary.parse(text))
+        except ValueError as exc:  # its message starts with the text: "'j1=0:1' is not ..."
+            fail_usage("--vary", text, str(exc).removeprefix(f"{text!r}: ").removeprefix(f"{text!r} is "))
+    try:
+        check_grid(specs)
+    except ValueError as exc:
+        fail_usage("--vary", None, str(exc))
+    return specs
+
+
+def _sweep_of(
+    loaded: Any, texts: list[str], specs: list[Any], solved: list[str], tol: float, polytopes: bool, shown: str
+) -> Any:
+    """The :class:`~manipcli.sweep.Sweep` of ``manip sweep``: a choice of joints that does not
+    fit the mechanism is a usage error (of ``--vary`` or ``--solve``), a fault of the file an error."""
+    from .sweep import Sweep, VaryError, varied_indices
+
     try:
         varied_indices(loaded.kinematics.structure.joint_names, specs, place=f"in {shown}")
     except VaryError as exc:  # a joint the mechanism does not have, or one varied twice
-        fail_usage("--vary", vary[exc.vary] if exc.vary is not None else None, str(exc))
-    solved = [name.strip() for text in solve or [] for name in text.split(",") if name.strip()]
+        fail_usage("--vary", texts[exc.vary] if exc.vary is not None else None, str(exc))
     try:
-        sw = Sweep(loaded, specs, tol=tol, solve=solved, solve_option="--solve", polytopes=polytopes)
+        return Sweep(loaded, specs, tol=tol, solve=solved, solve_option="--solve", polytopes=polytopes)
     except VaryError as exc:  # the choice of joints does not fit the mechanism
         said = str(exc)
         flag = "--solve" if said.startswith("--solve: ") else "--vary"
         fail_usage(flag, None, f"{said.removeprefix('--solve: ')} ({shown})")
     except ManipError as exc:
         _fail(exc, shown)
+
+
+def _run_sweep(
+    sw: Any,
+    format: SweepFormat,
+    jobs: int,
+    output: Path | None,
+    plot: Path | None,
+    plot_value: str,
+    plot_log: bool,
+    shown: str,
+) -> None:
+    """Run ``sw`` (in ``jobs`` workers at most) and write its rows to ``output``, its map to
+    ``plot``, its notes to standard error; the workers end with it, whatever happens."""
+    import contextlib
+    import tempfile
     from concurrent.futures.process import BrokenProcessPool
 
-    from .sweep import start_workers
+    from .output import open_output
+    from .result import for_stream, output_encoding
+    from .sweep import start_workers, sweep_text, worker_count
 
     executor = None
     progress, advance, analysed = _progress(sw.size)
@@ -659,8 +692,9 @@ def sweep(
                         tee.write(piece)
             if plot is not None and tee is not None:
                 from .figure import save_figure
+                from .sweep import read_sweep
                 from .sweepmap import plot_sweep as draw
-                from .sweepmap import read_sweep, sweep_units
+                from .sweepmap import sweep_units
 
                 tee.seek(0)
                 rows = read_sweep(tee, name=str(plot))

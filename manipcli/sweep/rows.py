@@ -22,7 +22,6 @@ import orjson
 
 from ..analysis import INDEX_NAMES, Analysis, Group, StackedAnalysis
 from ..closure import STATUS_OK
-from ..figure import PlotError
 from ..result import POLYTOPES
 from .polytopes import POLYTOPE_MEASURES, PolytopeMeasures
 from .statistics import SUMMARY, summaries, summary_json, summary_text
@@ -417,6 +416,14 @@ class SweepFile:
         return unit if isinstance(unit, str) and unit.strip() else None
 
 
+def _unreadable(message: str) -> Exception:
+    """The error of a sweep that cannot be read (:class:`~manipcli.figure.PlotError`: the reader
+    serves the maps of a sweep; imported here, so that writing a sweep does not load it)."""
+    from ..figure import PlotError
+
+    return PlotError(message)
+
+
 def read_sweep(source: str | os.PathLike[str] | IO[str], *, name: str | None = None) -> SweepFile:
     """A sweep written by ``manip sweep``, CSV (``--format csv``), a JSON document (``json``) or
     JSON lines (``jsonl``), told apart by the content (the file's name may end in anything).
@@ -437,15 +444,15 @@ def read_sweep(source: str | os.PathLike[str] | IO[str], *, name: str | None = N
         else:
             text = source.read()
     except OSError as exc:
-        raise PlotError(f"{where}: cannot read the sweep: {exc.strerror or exc}") from None
+        raise _unreadable(f"{where}: cannot read the sweep: {exc.strerror or exc}") from None
     except UnicodeDecodeError as exc:
-        raise PlotError(f"{where}: not a sweep of manip sweep: not UTF-8 text ({exc.reason})") from None
+        raise _unreadable(f"{where}: not a sweep of manip sweep: not UTF-8 text ({exc.reason})") from None
     text = text.removeprefix("\ufeff")
     sweep = _read_json(text, where) if text.lstrip().startswith("{") else _read_csv(text, where)
     header = list(sweep.rows[0]) if sweep.rows else []
     for column in ("point", "status"):
         if sweep.rows and column not in header:
-            raise PlotError(f"{where}: not a sweep of manip sweep (no {column!r} column)")
+            raise _unreadable(f"{where}: not a sweep of manip sweep (no {column!r} column)")
     return sweep
 
 
@@ -457,10 +464,10 @@ def _read_csv(text: str, where: str) -> SweepFile:
         rows = list(reader)
         header = reader.fieldnames or []
     except csv.Error as exc:
-        raise PlotError(f"{where}: not a CSV file ({exc})") from None
+        raise _unreadable(f"{where}: not a CSV file ({exc})") from None
     for column in ("point", "status"):
         if column not in header:
-            raise PlotError(f"{where}: not a sweep of manip sweep (no {column!r} column)")
+            raise _unreadable(f"{where}: not a sweep of manip sweep (no {column!r} column)")
     return SweepFile(rows, "csv", {})
 
 
@@ -482,26 +489,26 @@ def _read_json(text: str, where: str) -> SweepFile:
             try:
                 points.append(orjson.loads(line))
             except orjson.JSONDecodeError as exc:
-                raise PlotError(f"{where}: line {number}: not a JSON object of a sweep ({exc})") from None
+                raise _unreadable(f"{where}: line {number}: not a JSON object of a sweep ({exc})") from None
         header: dict[str, Any] = {}
         fmt = "jsonl"
     else:
         try:
             doc = orjson.loads(text)
         except orjson.JSONDecodeError as exc:
-            raise PlotError(f"{where}: not a JSON document of a sweep ({exc})") from None
+            raise _unreadable(f"{where}: not a JSON document of a sweep ({exc})") from None
         if not isinstance(doc, dict) or not isinstance(doc.get("points"), list):
-            raise PlotError(f"{where}: not a sweep of manip sweep (no list of 'points')")
+            raise _unreadable(f"{where}: not a sweep of manip sweep (no list of 'points')")
         points = doc["points"]
         header = {k: v for k, v in doc.items() if k != "points"}
         fmt = "json"
     rows = []
     for k, point in enumerate(points):
         if not isinstance(point, dict):
-            raise PlotError(f"{where}: point {k}: not a JSON object of a sweep")
+            raise _unreadable(f"{where}: point {k}: not a JSON object of a sweep")
         for key in ("point", "status"):
             if key not in point:
-                raise PlotError(f"{where}: point {k}: not a sweep of manip sweep (no {key!r})")
+                raise _unreadable(f"{where}: point {k}: not a sweep of manip sweep (no {key!r})")
         rows.append(_flat_point(point))
     _fill_columns(rows)
     return SweepFile(rows, fmt, header)
