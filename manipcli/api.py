@@ -199,7 +199,7 @@ def _continued(conf: Configuration, given: Mapping[str, float], solve: list[str]
     asm = assemble(conf.kinematics)
     idx = varied_indices(st.joint_names, vary)
     _, N, dof = motions(asm, conf.mechanism.weight_matrices(), DEFAULT_TOL)
-    choice = choose_joints(st, vary, N, dof, solve=solve)
+    choice = choose_joints(st, vary, idx, N, dof, solve=solve)
     scale = np.array([conf.mechanism.angle_scale if not st.prismatic[j] else 1.0 for j in idx])
     state, _, status = Continuation(st, vary, idx, choice.free, asm.length_scale, scale).close()
     return state, status

@@ -205,6 +205,7 @@ class JointChoice:
 def choose_joints(
     structure: Any,
     vary: Sequence[Vary],
+    idx: list[int],
     N: np.ndarray,
     dof: int,
     *,
@@ -213,9 +214,10 @@ def choose_joints(
     independence_tol: float = 1e-8,
 ) -> JointChoice:
     """Check the joints to vary, hold and solve against the mechanism (``structure``) at the
-    file's configuration, where ``N`` is an orthonormal basis of the motions (joint rows: the
+    file's configuration (``idx``: the varied joints' positions, :func:`varied_indices`), where
+    ``N`` is an orthonormal basis of the motions (joint rows: the
     actuated joints first, then the passive ones) and ``dof`` its dimension: :class:`VaryError`
-    when a joint is unknown or varied twice, when more joints are varied than ``dof`` or they
+    when more joints are varied than ``dof`` or they
     cannot be varied independently (the rows of ``N`` of the varied joints have a singular value
     at or below ``independence_tol``), when a joint of ``solve`` is not an actuated joint left
     free, or when the varied and the held joints cannot all be fixed (the message names
@@ -224,7 +226,6 @@ def choose_joints(
     from ..closure import require_bilateral
 
     names = structure.joint_names
-    idx = varied_indices(names, vary)
     order = [int(j) for j in np.nonzero(structure.actuated)[0]] + [int(j) for j in np.nonzero(~structure.actuated)[0]]
     rows = [order.index(j) for j in idx]
     if len(idx) > dof:

@@ -107,7 +107,7 @@ class Sweep:
             self.structure, self.layout, self.weights, tol, self.structure.q0, self.structure.p0
         )
         choice = choose_joints(
-            self.structure, vary, N, dof,
+            self.structure, vary, self.idx, N, dof,
             solve=solve, option=solve_option, independence_tol=independence_tol,
         )
         #: The actuated joints solved by the closure (``solve``), file order.
