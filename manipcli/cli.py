@@ -587,30 +587,16 @@ def sweep(
     ] = False,
 ) -> None:
     """Analyse a grid of configurations: closes the chains at every point, then analyses it."""
-    import contextlib
-    import tempfile
-
     from .api import load
-    from .output import open_output, same_file
-    from .result import for_stream
-    from .sweep import MAX_JOBS, Sweep, Vary, VaryError, check_grid, sweep_text, worker_count
-    from .terminal import output_encoding
+    from .output import same_file
+    from .sweep import MAX_JOBS
 
     _check_tol(tol)
     if jobs < 1:
         fail_usage("--jobs", str(jobs), "must be at least 1")
     if jobs > MAX_JOBS:
         fail_usage("--jobs", str(jobs), f"at most {MAX_JOBS} (and no more workers start than the CPUs the sweep may use)")
-    specs = []
-    for text in vary:
-        try:
-            specs.append(Vary.parse(text))
-        except ValueError as exc:  # its message starts with the text: "'j1=0:1' is not ..."
-            fail_usage("--vary", text, str(exc).removeprefix(f"{text!r}: ").removeprefix(f"{text!r} is "))
-    try:
-        check_grid(specs)
-    except ValueError as exc:
-        fail_usage("--vary", None, str(exc))
+    specs = _sweep_grid_of(vary)
     _not_an_input(output, [file])
     _not_an_input(plot, [file], "--plot")
     if plot is not None and output is not None and str(output) != "-" and (plot == output or same_file(plot, output)):
@@ -623,19 +609,69 @@ def sweep(
     _not_an_input(output, _read_for_limbs())
     _not_an_input(plot, _read_for_limbs(), "--plot")
     _file_warnings(loaded.warnings)
-    _check_varied(loaded.kinematics.structure.joint_names, vary, specs, shown)
     solved = [name.strip() for text in solve or [] for name in text.split(",") if name.strip()]
+    sw = _sweep_of(loaded, vary, specs, solved, tol, polytopes, shown)
+    _run_sweep(sw, format, jobs, output, plot, plot_value, plot_log, shown)
+
+
+def _sweep_grid_of(texts: list[str]) -> list[Any]:
+    """The :class:`~manipcli.sweep.Vary` of each ``--vary``, the grid bounded (usage errors)."""
+    from .sweep import Vary, check_grid
+
+    specs = []
+    for text in texts:
+        try:
+            specs.append(Vary.parse(text))
+        except ValueError as exc:  # its message starts with the text: "'j1=0:1' is not ..."
+            fail_usage("--vary", text, str(exc).removeprefix(f"{text!r}: ").removeprefix(f"{text!r} is "))
     try:
-        sw = Sweep(loaded, specs, tol=tol, solve=solved, solve_option="--solve", polytopes=polytopes)
+        check_grid(specs)
+    except ValueError as exc:
+        fail_usage("--vary", None, str(exc))
+    return specs
+
+
+def _sweep_of(
+    loaded: Any, texts: list[str], specs: list[Any], solved: list[str], tol: float, polytopes: bool, shown: str
+) -> Any:
+    """The :class:`~manipcli.sweep.Sweep` of ``manip sweep``: a choice of joints that does not
+    fit the mechanism is a usage error (of ``--vary`` or ``--solve``), a fault of the file an error."""
+    from .sweep import Sweep, VaryError, varied_indices
+
+    try:
+        varied_indices(loaded.kinematics.structure.joint_names, specs, place=f"in {shown}")
+    except VaryError as exc:  # a joint the mechanism does not have, or one varied twice
+        fail_usage("--vary", texts[exc.vary] if exc.vary is not None else None, str(exc))
+    try:
+        return Sweep(loaded, specs, tol=tol, solve=solved, solve_option="--solve", polytopes=polytopes)
     except VaryError as exc:  # the choice of joints does not fit the mechanism
         said = str(exc)
         flag = "--solve" if said.startswith("--solve: ") else "--vary"
         fail_usage(flag, None, f"{said.removeprefix('--solve: ')} ({shown})")
     except ManipError as exc:
         _fail(exc, shown)
+
+
+def _run_sweep(
+    sw: Any,
+    format: SweepFormat,
+    jobs: int,
+    output: Path | None,
+    plot: Path | None,
+    plot_value: str,
+    plot_log: bool,
+    shown: str,
+) -> None:
+    """Run ``sw`` (in ``jobs`` workers at most) and write its rows to ``output``, its map to
+    ``plot``, its notes to standard error; the workers end with it, whatever happens."""
+    import contextlib
+    import tempfile
     from concurrent.futures.process import BrokenProcessPool
 
-    from .sweep import start_workers
+    from .output import open_output
+    from .result import for_stream
+    from .sweep import start_workers, sweep_text, worker_count
+    from .terminal import output_encoding
 
     executor = None
     progress, advance, analysed = _progress(sw.size)
@@ -659,8 +695,9 @@ def sweep(
                         tee.write(piece)
             if plot is not None and tee is not None:
                 from .figure import save_figure
+                from .sweep import read_sweep
                 from .sweepmap import plot_sweep as draw
-                from .sweepmap import read_sweep, sweep_units
+                from .sweepmap import sweep_units
 
                 tee.seek(0)
                 rows = read_sweep(tee, name=str(plot))
@@ -679,17 +716,6 @@ def sweep(
             # stop signal meanwhile acts once they have)
             with _stop_signals_held():
                 executor.shutdown(wait=True, cancel_futures=True)
-
-
-def _check_varied(names: list[str], texts: list[str], specs: list[Any], shown: str) -> None:
-    """Each ``--vary`` names a joint of the mechanism, and no joint twice (usage errors)."""
-    seen: set[str] = set()
-    for text, spec in zip(texts, specs, strict=True):
-        if spec.joint not in names:
-            fail_usage("--vary", text, f"no joint named {spec.joint!r} in {shown} (joints: {', '.join(names)})")
-        if spec.joint in seen:
-            fail_usage("--vary", text, f"the joint {spec.joint!r} is varied twice")
-        seen.add(spec.joint)
 
 
 def _progress(
@@ -918,8 +944,8 @@ def plot_sweep(
     figsize = _parsed(parse_size, size, "--size")
     _check_axes(workspace, x, y)
     from .figure import save_figure
+    from .sweep.rows import column_problem, read_sweep
     from .sweepmap import plot_sweep as draw
-    from .sweepmap import read_sweep
 
     def fail(exc: ManipError) -> NoReturn:
         _echo(f"{sweep}: error: {str(exc).removeprefix(f'{sweep}: ')}", err=True)
@@ -929,8 +955,9 @@ def plot_sweep(
         table = read_sweep(sweep)  # once, in whichever format manip sweep wrote it
     except ManipError as exc:
         fail(exc)
-    if table.rows:
-        _check_sweep_columns(list(table.rows[0]), sweep, value, x, y)
+    problem = column_problem(list(table.rows[0]), value, x, y, str(sweep)) if table.rows else None
+    if problem is not None:
+        fail_usage(*problem)
     _need_matplotlib("plot-sweep")
     try:
         name = table.name or sweep.name
@@ -954,20 +981,6 @@ def _check_axes(workspace: bool, x: str | None, y: str | None) -> None:
         fail_usage("--x" if x is not None else "--y", None, "name the joints of both axes (--x and --y), or of neither")
     if x is not None and x == y:
         fail_usage("--y", y, "the horizontal and the vertical axis name the same joint")
-
-
-def _check_sweep_columns(header: list[str], sweep: Path, value: str, x: str | None, y: str | None) -> None:
-    """``--value``, ``--x`` and ``--y`` name columns of the sweep (``header``: its columns, as
-    :func:`~manipcli.sweepmap.read_sweep` gives them for every format): usage errors."""
-    from .sweepmap import SWEEP_STATS
-
-    joints = header[header.index("point") + 1 : header.index("status")]
-    if value not in header or value == "point" or value in joints:
-        stats = [c for c in header if "." in c and c.rsplit(".", 1)[1] in SWEEP_STATS]
-        fail_usage("--value", value, f"no such column in {sweep}; choose one of: {', '.join(stats) or 'none'}")
-    for flag, name in (("--x", x), ("--y", y)):
-        if name is not None and name not in joints:
-            fail_usage(flag, name, f"not a joint of {sweep} (joints: {', '.join(joints)})")
 
 
 # --- entry point -------------------------------------------------------------------------------
