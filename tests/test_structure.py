@@ -24,12 +24,20 @@ import pytest
 PACKAGE = Path(__file__).resolve().parent.parent / "manipcli"
 
 
+def _top_level() -> set[str]:
+    """The package's modules and subpackages (``sweep``), by their names under ``manipcli``."""
+    return {p.stem for p in PACKAGE.glob("*.py")} | {p.parent.name for p in PACKAGE.glob("*/__init__.py")}
+
+
 def imports_of(path: Path) -> set[str]:
-    """The package modules that a module imports, anywhere in it (``from . import x`` included)."""
+    """The package modules that a module imports, anywhere in it (``from . import x`` included);
+    a module of a subpackage imports the package's modules by ``from ..x``, and its siblings
+    count as the subpackage itself."""
     tree = ast.parse(path.read_text(encoding="utf-8"))
+    top = 1 if path.parent == PACKAGE else 2  # the import level that names the package's modules
     found: set[str] = set()
     for node in ast.walk(tree):
-        if isinstance(node, ast.ImportFrom) and node.level == 1:
+        if isinstance(node, ast.ImportFrom) and node.level == top:
             if node.module:
                 found.add(node.module.split(".")[0])
             else:
@@ -38,13 +46,24 @@ def imports_of(path: Path) -> set[str]:
             found.add(node.module.split(".")[1])
         elif isinstance(node, ast.Import):
             found.update(a.name.split(".")[1] for a in node.names if a.name.startswith("manipcli."))
-    modules = {p.stem for p in PACKAGE.glob("*.py")}
-    return {m for m in found if m in modules and m != path.stem}
+    own = path.stem if path.parent == PACKAGE else path.parent.name
+    return {m for m in found if m in _top_level() and m != own}
 
 
 def graph() -> dict[str, set[str]]:
-    # __init__ names its submodules only to import them lazily; __main__ is the entry point
-    return {p.stem: imports_of(p) for p in PACKAGE.glob("*.py") if p.stem not in ("__init__", "__main__")}
+    """The import graph of the package's modules; a subpackage (``sweep/``) is one node, the
+    union of its modules' imports. ``__init__`` names its submodules only to import them
+    lazily; ``__main__`` is the entry point."""
+    edges = {p.stem: imports_of(p) for p in PACKAGE.glob("*.py") if p.stem not in ("__init__", "__main__")}
+    for init in PACKAGE.glob("*/__init__.py"):
+        edges[init.parent.name] = set().union(*(imports_of(p) for p in init.parent.glob("*.py")))
+    return edges
+
+
+def test_a_subpackage_is_one_node_of_the_graph():
+    edges = graph()
+    assert "sweep" in edges and {"analysis", "closure"} <= edges["sweep"]
+    assert "sweep" not in edges["sweep"]
 
 
 def cycles(edges: dict[str, set[str]]) -> list[list[str]]:
