@@ -9,12 +9,13 @@ from typing import NamedTuple
 
 import numpy as np
 
+from .. import registry
 from ..analysis import DEFAULT_TOL, Layout, moved_reference, one_blas_thread
 from ..assembly import Assembly
 from ..errors import AnalysisError
 from ..result import not_computed_reason
 
-POLYTOPE_MEASURES = ("volume", "radius_translation", "radius_rotation", "unbounded")
+POLYTOPE_MEASURES = registry.POLYTOPE_MEASURES
 """The measures of a capacity polytope in each row of a sweep whose file gives its limits, in
 column order: the volume of its bounded part in that part's own dimension (an area where it is
 flat in 2 dimensions), its inscribed radii of pure translations and of pure rotations (``inf``
@@ -98,7 +99,7 @@ def polytope_measures(
     PolytopeMeasures
         NaN, and a note saying why, where a polytope could not be computed.
     """
-    from ..polytope import force_polytope, stack_measures, velocity_polytope
+    from ..polytope import stack_measures
 
     b, t, _ = J_a.shape
     J = np.empty((b, t, len(layout.actuated)))
@@ -111,8 +112,7 @@ def polytope_measures(
         # the points whose polytope is a small zonotope, all at once; the others one at a time
         rest: dict[str, np.ndarray] = {}
         for name, (lo, hi) in limits.items():
-            kind = "velocity" if name == "velocity_polytope" else "force"
-            stacked, done = stack_measures(kind, layout, J, G_p, G, P - centre, lo, hi, tol=tol)
+            stacked, done = stack_measures(registry.polytope(name).kind, layout, J, G_p, G, P - centre, lo, hi, tol=tol)
             values[name][done] = stacked[done]
             rest[name] = ~done
         for i in np.nonzero(np.logical_or.reduce(list(rest.values())))[0] if rest else []:
@@ -120,9 +120,8 @@ def polytope_measures(
             for name, (lo, hi) in limits.items():
                 if not rest[name][i]:
                     continue
-                build = velocity_polytope if name == "velocity_polytope" else force_polytope
                 try:
-                    poly = build(asm, lo, hi, tol=tol)
+                    poly = registry.polytope(name).build(asm, lo, hi, tol=tol)
                 except AnalysisError as exc:
                     notes[i].append(f"{name}: not computed: {exc}")
                     continue

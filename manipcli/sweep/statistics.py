@@ -8,7 +8,9 @@ import math
 import numpy as np
 import orjson
 
-SUMMARY = ("min", "max", "isotropy", "volume")
+from .. import registry
+
+SUMMARY = registry.INDEX_STATISTICS
 """The statistics of an index in every row of a sweep, in column order; :func:`summaries`
 defines them."""
 
