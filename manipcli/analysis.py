@@ -568,7 +568,6 @@ def _analyze_group(
     dim_Th, dim_Ts = T_h.shape[2], T_s.shape[2]
     statics = {"internal_forces": ker_G.shape[2], "equilibrium_internal": dim_Th, "structural": dim_Ts, "hyperstatic": hyp}
 
-    warnings: list[list[Notice]] = [[] for _ in range(k)]
     base_mobility = {
         "dof": dof,
         "redundancy": red,
@@ -579,25 +578,10 @@ def _analyze_group(
         "passive_object_indeterminate": indet - pf - of,
         "actuated_passive_coordinated": x21,
     }
-    if min(base_mobility.values()) < 0 or min(x23, int(overlap.min(initial=0))) < 0:
-        for w in warnings:
-            w.append(Notice("negative_dimension"))
+    negative = min(base_mobility.values()) < 0 or min(x23, int(overlap.min(initial=0))) < 0
     all_decided = [*decided, dec_ov] if dec_ov is not None else decided
-    margin_said: dict[int, dict[str, Notice]] = defaultdict(dict)  # point -> decision label -> its warning
-    for dc in all_decided:
-        dm = dc.margins()
-        dm = dm if len(dm) == k else dm[idx]
-        for j in np.nonzero(dm < warn_margin)[0]:
-            gi = j if len(dc.rank) == k else idx[j]
-            notice = Notice(
-                "rank_margin", matrix=dc.label, rank=int(dc.rank[gi]), margin=float(dm[j]), threshold=float(dc.threshold[gi])
-            )
-            warnings[j].append(notice)
-            margin_said[int(j)][dc.label] = notice
+    warnings, margin_said = _rank_warnings(all_decided, idx, warn_margin, negative, hyp)
     near = _nearest_singularity(all_decided, idx, k, tol)
-    if hyp:
-        for w in warnings:
-            w.append(Notice("hyperstatic", count=hyp))
 
     # --- kinematic indices on quotients of N ------------------------------------------------
     eye = np.eye(nx)
@@ -638,22 +622,7 @@ def _analyze_group(
         # eq. (17): both minimisations, on T / (T_h + T_s)
         "force_worst_optimized": (V_17, wrench_min, torque_min, 0, 0),
     }
-    # Indices that are the same pencil (no redundancy, no indeterminacy, ...: the same arrays)
-    # are solved once; their warnings are the first one's, said of each.
-    solved: dict[str, Solution] = {}
-    done: dict[tuple[int, ...], tuple[str, dict[int, list[Notice]]]] = {}
-    pencil_said: dict[int, list[Notice]] = defaultdict(list)  # point -> its eigenproblems' warnings
-    for name, (V, num, den, zero, inf) in pencils.items():
-        key = (id(V), id(num.M), id(num.L_inv_T), id(den.M), id(den.L_inv_T), zero, inf)
-        if key in done:
-            first, said = done[key]
-            solved[name] = solved[first]
-        else:
-            said = defaultdict(list)  # point -> its warnings about this pencil
-            solved[name] = solve_pencil(V, num, den, zero, inf, said, name, directions=directions)
-            done[key] = (name, said)
-        for i, notices in said.items():
-            pencil_said[i].extend(w.renamed(name) for w in notices)
+    solved, pencil_said = _solve_pencils(pencils, directions)
     for i, pairs in pencil_said.items():
         warnings[i].extend(_one_cause(near[i], pairs, margin_said.get(i, {}), warnings[i]))
     mobility = {key_: np.full(k, val) for key_, val in base_mobility.items()}
@@ -691,3 +660,56 @@ def _analyze_group(
             "hyperstatic": hyper_basis,
         }
     return group
+
+
+def _rank_warnings(
+    decided: list[Decided], idx: np.ndarray, warn_margin: float, negative: bool, hyperstatic: int
+) -> tuple[list[list[Notice]], dict[int, dict[str, Notice]]]:
+    """The warnings of each point of a group about its rank decisions: a negative dimension
+    (only numerical trouble), each decision whose margin is below ``warn_margin``, and the
+    hyperstatic internal forces; and, per point, the margin warning of each decision (by its
+    label), which the eigenproblems' warnings may name as their cause."""
+    k = len(idx)
+    warnings: list[list[Notice]] = [[] for _ in range(k)]
+    if negative:
+        for w in warnings:
+            w.append(Notice("negative_dimension"))
+    margin_said: dict[int, dict[str, Notice]] = defaultdict(dict)  # point -> decision label -> its warning
+    for dc in decided:
+        dm = dc.margins()
+        dm = dm if len(dm) == k else dm[idx]
+        for j in np.nonzero(dm < warn_margin)[0]:
+            gi = j if len(dc.rank) == k else idx[j]
+            notice = Notice(
+                "rank_margin", matrix=dc.label, rank=int(dc.rank[gi]), margin=float(dm[j]), threshold=float(dc.threshold[gi])
+            )
+            warnings[j].append(notice)
+            margin_said[int(j)][dc.label] = notice
+    if hyperstatic:
+        for w in warnings:
+            w.append(Notice("hyperstatic", count=hyperstatic))
+    return warnings, margin_said
+
+
+def _solve_pencils(
+    pencils: dict[str, tuple[np.ndarray, Form, Form, int, int]], directions: bool
+) -> tuple[dict[str, Solution], dict[int, list[Notice]]]:
+    """Each index's pencil ``(space, numerator, denominator, zero, infinite)`` solved, and each
+    point's warnings about them. Indices that are the same pencil (no redundancy, no
+    indeterminacy, ...: the same arrays) are solved once; their warnings are the first one's,
+    said of each."""
+    solved: dict[str, Solution] = {}
+    done: dict[tuple[int, ...], tuple[str, dict[int, list[Notice]]]] = {}
+    pencil_said: dict[int, list[Notice]] = defaultdict(list)  # point -> its eigenproblems' warnings
+    for name, (V, num, den, zero, inf) in pencils.items():
+        key = (id(V), id(num.M), id(num.L_inv_T), id(den.M), id(den.L_inv_T), zero, inf)
+        if key in done:
+            first, said = done[key]
+            solved[name] = solved[first]
+        else:
+            said = defaultdict(list)  # point -> its warnings about this pencil
+            solved[name] = solve_pencil(V, num, den, zero, inf, said, name, directions=directions)
+            done[key] = (name, said)
+        for i, notices in said.items():
+            pencil_said[i].extend(w.renamed(name) for w in notices)
+    return solved, pencil_said
