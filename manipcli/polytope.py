@@ -39,6 +39,7 @@ import itertools
 import math
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -229,8 +230,101 @@ def image_polytope(
     return out
 
 
+class Constraint(NamedTuple):
+    """What the capacity polytopes read of a mechanism at one configuration: plain matrices and
+    the layout of their rows and columns (the analysis's, :class:`manipcli.analysis.Layout`).
+    :meth:`of` takes them from an assembled constraint, :meth:`from_matrices` from matrices a
+    user has from elsewhere (as pycapacity's functions take a Jacobian)."""
+
+    J_a: np.ndarray
+    """(t, q_a): constraint velocities per actuated joint rate."""
+    J_p: np.ndarray
+    """(t, q_p): constraint velocities per passive joint rate."""
+    G: np.ndarray
+    """(d, t): object wrench about the reference point ``p`` per constraint force."""
+    G_centre: np.ndarray
+    """(d, t): the same about the point ``c`` on which rank decisions are made (the centroid)."""
+    offset: np.ndarray
+    """(3,): ``p - c``."""
+    planar: bool
+    prismatic_a: np.ndarray
+    """(q_a,) bool: which actuated joints are prismatic (their rates are lengths per second)."""
+    prismatic_p: np.ndarray
+    """(q_p,) bool: which passive joints are prismatic."""
+    n_force_rows: int
+    """The first rows of ``J`` are linear velocities (forces), the rest angular ones (moments)."""
+    length_scale: float
+    """The length that makes the rank decisions dimensionless (the mechanism's size)."""
+
+    @property
+    def d(self) -> int:
+        return int(self.G.shape[0])
+
+    @property
+    def t(self) -> int:
+        return int(self.G.shape[1])
+
+    @classmethod
+    def of(cls, asm: Assembly) -> Constraint:
+        """The constraint of an assembly (:func:`manipcli.matrices`)."""
+        return cls(asm.J_a, asm.J_p, asm.G, asm.G_centre, np.asarray(asm.reference_point - asm.centre, dtype=float),
+                   asm.planar, asm.prismatic[asm.actuated], asm.prismatic[~asm.actuated], asm.n_force_rows,
+                   asm.length_scale)
+
+    @classmethod
+    def from_matrices(
+        cls,
+        J_a,
+        J_p,
+        G,
+        *,
+        prismatic=None,
+        length_scale: float = 1.0,
+        force_rows: int | None = None,
+        offset=None,
+    ) -> Constraint:
+        """A constraint from plain matrices: ``J_a`` (t, q_a), ``J_p`` (t, q_p, possibly no
+        columns) and ``G`` (3 or 6, t), with the meanings of :func:`manipcli.analyze_matrices`:
+        ``G`` about the point ``c`` of the rank decisions, ``offset`` from ``c`` to the reference
+        point ``p`` of the polytopes (none: ``p = c``), ``prismatic`` a flag per column of
+        ``[J_a J_p]``, ``length_scale`` the length of the dimensionless rank decisions (with
+        ``force_rows``, the rows of ``J`` that are linear velocities, when it is not 1)."""
+        Ja, Jp, Gc = (np.array(M, dtype=float, ndmin=2) for M in (J_a, J_p, G))
+        t = Gc.shape[1]
+        if Ja.shape[0] != t or Jp.shape[0] != t or Gc.shape[0] not in (3, 6):
+            raise ValueError(f"J_a {Ja.shape}, J_p {Jp.shape} and G {Gc.shape} do not fit: J_a and J_p need t rows, "
+                             "G 3 or 6 rows and t columns")
+        if not (np.isfinite(Ja).all() and np.isfinite(Jp).all() and np.isfinite(Gc).all()):
+            raise ValueError("J_a, J_p and G must be finite")
+        ell = float(length_scale)
+        if not (math.isfinite(ell) and ell > 0):
+            raise ValueError(f"length_scale must be a positive number, not {length_scale!r}")
+        if force_rows is None and ell != 1.0:
+            raise ValueError("with a length_scale other than 1, give force_rows (the rows of J that are linear velocities)")
+        rows = t if force_rows is None else int(force_rows)
+        if not 0 <= rows <= t:
+            raise ValueError(f"force_rows must be from 0 to {t}, not {force_rows!r}")
+        q_a = Ja.shape[1]
+        mask = np.zeros(q_a + Jp.shape[1], dtype=bool) if prismatic is None else np.asarray(prismatic, dtype=bool).reshape(-1)
+        if mask.shape != (q_a + Jp.shape[1],):
+            raise ValueError(f"prismatic needs one entry per column of [J_a J_p] ({q_a + Jp.shape[1]}), got {mask.size}")
+        r = np.zeros(3)
+        if offset is not None:
+            o = np.asarray(offset, dtype=float).reshape(-1)
+            if o.shape not in ((2,), (3,)) or not np.isfinite(o).all():
+                raise ValueError(f"offset must be 2 or 3 finite numbers, not {np.asarray(offset).tolist()!r}")
+            r[: o.size] = o
+        planar = Gc.shape[0] == 3
+        B = np.eye(Gc.shape[0])  # m_p = m_c - r x f
+        if planar:
+            B[2, 0], B[2, 1] = r[1], -r[0]
+        else:
+            B[3:, :3] = -skew(r[None])[0]
+        return cls(Ja, Jp, B @ Gc, Gc, r, planar, mask[:q_a], mask[q_a:], rows, ell)
+
+
 def velocity_polytope(
-    asm: Assembly,
+    asm: Assembly | Constraint,
     qd_min,
     qd_max,
     *,
@@ -248,7 +342,8 @@ def velocity_polytope(
 
     Parameters
     ----------
-    asm : the assembled constraint (:func:`manipcli.matrices`).
+    asm : the assembled constraint (:func:`manipcli.matrices`), or a :class:`Constraint` of
+        plain matrices.
     qd_min, qd_max : limits of the actuated joints' rates in file order, shape (q_a,) or scalars
         (rad/s for revolute, length/s for prismatic joints); a range need not contain 0.
     tol : rank tolerance. ``N`` is decided as the analysis decides it: on the constraint about
@@ -266,11 +361,12 @@ def velocity_polytope(
     PolytopeNotComputed
         When the estimated work exceeds ``max_work``, or the geometry fails numerically.
     """
-    Ja, Jp, GT, dec, D = _dimensionless(asm, tol)
+    c = asm if isinstance(asm, Constraint) else Constraint.of(asm)
+    Ja, Jp, GT, dec, D = _dimensionless(c, tol)
     N = dec.ker(np.zeros(1, dtype=int), int(dec.rank[0]))[0]
-    r = (asm.reference_point - asm.centre) / asm.length_scale
-    move = np.eye(asm.d)  # v_p = v_c + w x r in the dimensionless variables
-    if asm.planar:
+    r = c.offset / c.length_scale
+    move = np.eye(c.d)  # v_p = v_c + w x r in the dimensionless variables
+    if c.planar:
         move[0, 2], move[1, 2] = -r[1], r[0]
     else:
         move[:3, 3:] = -skew(r[None])[0]
@@ -279,7 +375,7 @@ def velocity_polytope(
     lo, hi = lo / D["qa"], hi / D["qa"]
     A = D["u"][:, None] * (move @ N[q:])
     words = ("indeterminate twists (object motions with the actuators locked)", "the actuated rates")
-    translational = 2 if asm.planar else 3
+    translational = 2 if c.planar else 3
 
     def limbs() -> Iterator[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
         for rows, act, pas in _blocks(Ja, Jp)[0]:
@@ -296,7 +392,7 @@ def velocity_polytope(
 
 
 def force_polytope(
-    asm: Assembly,
+    asm: Assembly | Constraint,
     tau_min,
     tau_max,
     *,
@@ -317,7 +413,8 @@ def force_polytope(
 
     Parameters
     ----------
-    asm : the assembled constraint (:func:`manipcli.matrices`).
+    asm : the assembled constraint (:func:`manipcli.matrices`), or a :class:`Constraint` of
+        plain matrices.
     tau_min, tau_max : limits of the actuator torques in file order, shape (q_a,) or scalars
         (force times length for revolute, force for prismatic joints).
     tol : rank tolerance; ``T`` is decided as in the analysis (:func:`velocity_polytope`).
@@ -333,12 +430,13 @@ def force_polytope(
     PolytopeNotComputed
         When the estimated work exceeds ``max_work``, or the geometry fails numerically.
     """
-    Ja, Jp, _, dec, D = _dimensionless(asm, tol)
+    c = asm if isinstance(asm, Constraint) else Constraint.of(asm)
+    Ja, Jp, _, dec, D = _dimensionless(c, tol)
     dec_p = decide(Jp[None], dec.threshold, "J_p")
     T = dec_p.coker(np.zeros(1, dtype=int), int(dec_p.rank[0]))[0]  # t_nd; t = R t_nd
     lo, hi = _limits(tau_min, tau_max, Ja.shape[1], "tau_min", "tau_max")
     lo, hi = lo * D["qa"], hi * D["qa"]
-    A = asm.G @ (D["t"][:, None] * T)
+    A = c.G @ (D["t"][:, None] * T)
     words = ("structural wrenches (borne with no actuator torque)", "the actuator torques")
     blocks, idle = _blocks(Ja, Jp)
 
@@ -349,14 +447,14 @@ def force_polytope(
                 T_i = dec_i.coker(np.zeros(1, dtype=int), int(dec_i.rank[0]))[0]
             else:
                 T_i = np.eye(len(rows))
-            A_i = asm.G[:, rows] @ (D["t"][rows][:, None] * T_i)
+            A_i = c.G[:, rows] @ (D["t"][rows][:, None] * T_i)
             yield A_i, -Ja[rows][:, act].T @ T_i, lo[act], hi[act]
         for j in idle:  # an actuator that bears no contact force: its torque is 0
-            yield np.zeros((asm.d, 0)), np.zeros((1, 0)), lo[[j]], hi[[j]]
+            yield np.zeros((c.d, 0)), np.zeros((1, 0)), lo[[j]], hi[[j]]
 
     split = ("minkowski sum", limbs) if len(blocks) + len(idle) > 1 else None
     budget = _Budget(max_work, progress)
-    out = _image(A, -Ja.T @ T, lo, hi, tol, 2 if asm.planar else 3, words, budget, split)
+    out = _image(A, -Ja.T @ T, lo, hi, tol, 2 if c.planar else 3, words, budget, split)
     budget.finish()
     return out
 
@@ -375,19 +473,19 @@ def support(P: Polytope, c, *, tol: float = 1e-9) -> float:
 # --- the computation -------------------------------------------------------------------------
 
 
-def _dimensionless(asm: Assembly, tol: float):
+def _dimensionless(c: Constraint, tol: float):
     """``J_a``, ``J_p``, ``G_c^T`` in the analysis's dimensionless variables (lengths in units of
     the mechanism's size, ``G`` about its centroid), the decision of ``[J_a J_p -G_c^T]`` and the
     scale factors ``u = Du u_nd``, ``q_a = Dqa q_nd``, ``t = R t_nd`` as ``D["u"], D["qa"], D["t"]``."""
-    ell, s = asm.length_scale, 2 if asm.planar else 3
-    Du = np.where(np.arange(asm.d) < s, ell, 1.0)
-    Dq = np.where(asm.prismatic, ell, 1.0)
-    R = np.where(np.arange(asm.t) < asm.n_force_rows, 1.0 / ell, 1.0)
-    Ja = R[:, None] * asm.J_a * Dq[asm.actuated]
-    Jp = R[:, None] * asm.J_p * Dq[~asm.actuated]
-    GT = R[:, None] * asm.G_centre.T * Du
+    ell, s = c.length_scale, 2 if c.planar else 3
+    Du = np.where(np.arange(c.d) < s, ell, 1.0)
+    Dqa, Dqp = np.where(c.prismatic_a, ell, 1.0), np.where(c.prismatic_p, ell, 1.0)
+    R = np.where(np.arange(c.t) < c.n_force_rows, 1.0 / ell, 1.0)
+    Ja = R[:, None] * c.J_a * Dqa
+    Jp = R[:, None] * c.J_p * Dqp
+    GT = R[:, None] * c.G_centre.T * Du
     dec = decide(np.concatenate([Ja, Jp, -GT], axis=1)[None], None, "[J_a J_p -G^T]", tol=tol)
-    return Ja, Jp, GT, dec, {"u": Du, "qa": Dq[asm.actuated], "t": R}
+    return Ja, Jp, GT, dec, {"u": Du, "qa": Dqa, "t": R}
 
 
 def _blocks(Ja: np.ndarray, Jp: np.ndarray) -> tuple[list[tuple[np.ndarray, np.ndarray, np.ndarray]], list[int]]:

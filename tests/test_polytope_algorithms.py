@@ -529,3 +529,49 @@ def test_one_coupling_falls_back_to_qhull_where_its_systems_are_ill_conditioned(
         c = rng.normal(size=4)
         res = linprog(-c, A_ub=H, b_ub=b, bounds=[(None, None)] * 4, method="highs")
         assert polytope.support(P, c) == pytest.approx(-res.fun, rel=1e-7)
+
+
+# --- the polytopes of plain matrices ---------------------------------------------------------------
+
+
+@pytest.mark.parametrize("spec", ["fivebar_a_limits", "stewart_limits", "two_finger_limits"])
+def test_the_polytopes_of_plain_matrices_are_those_of_the_file(spec):
+    """``Constraint.from_matrices`` on a file's matrices (about its centroid, with its offset,
+    prismatic joints, force rows and size) gives the polytopes of the assembly itself."""
+    loaded = manipcli.load(SPECS / f"{spec}.yaml")
+    asm = manipcli.matrices(loaded)
+    limits = polytope_limits(loaded.mechanism)
+    prismatic = np.r_[asm.prismatic[asm.actuated], asm.prismatic[~asm.actuated]]
+    plain = polytope.Constraint.from_matrices(asm.J_a, asm.J_p, asm.G_centre, prismatic=prismatic,
+                                              length_scale=asm.length_scale, force_rows=asm.n_force_rows,
+                                              offset=asm.reference_point - asm.centre)
+    assert_allclose(plain.G, asm.G, atol=1e-12)
+    for kind, build in (("velocity", polytope.velocity_polytope), ("force", polytope.force_polytope)):
+        P, Q = build(asm, *limits[f"{kind}_polytope"]), build(plain, *limits[f"{kind}_polytope"])
+        assert_allclose(Q.vertices, P.vertices, atol=1e-12)
+        assert_allclose(Q.halfspaces, P.halfspaces, atol=1e-12)
+        assert Q.volume == pytest.approx(P.volume, rel=1e-12) and Q.method == P.method
+
+
+def test_a_serial_arms_jacobian_gives_pycapacitys_polytopes():
+    """A task Jacobian alone (``G = I``, no passive joints): pycapacity's velocity and force
+    polytopes of the same Jacobian, vertex for vertex."""
+    rng = np.random.default_rng(7)
+    J = rng.normal(size=(6, 7))
+    lo, hi = -rng.uniform(0.5, 2.0, 7), rng.uniform(0.5, 2.0, 7)
+    arm = polytope.Constraint.from_matrices(J, np.zeros((6, 0)), np.eye(6))
+    V, W = polytope.velocity_polytope(arm, lo, hi), polytope.force_polytope(arm, lo, hi)
+    for ours, theirs, rtol in ((V, pyc.velocity_polytope(J, hi, lo), 1e-9), (W, pyc.force_polytope(J, -lo, -hi), 1e-6)):
+        X, Y = ours.vertices, theirs.vertices.T
+        dist = np.linalg.norm(X[:, None] - Y[None], axis=2)
+        scale = max(1.0, float(np.abs(Y).max()))
+        assert len(X) == len(Y) and dist.min(axis=0).max() <= rtol * scale and dist.min(axis=1).max() <= rtol * scale
+
+
+def test_plain_matrices_that_do_not_fit_are_refused_in_words():
+    with pytest.raises(ValueError, match="do not fit"):
+        polytope.Constraint.from_matrices(np.ones((3, 2)), np.zeros((2, 0)), np.eye(3))
+    with pytest.raises(ValueError, match="force_rows"):
+        polytope.Constraint.from_matrices(np.ones((3, 2)), np.zeros((3, 0)), np.eye(3), length_scale=2.0)
+    with pytest.raises(ValueError, match="finite"):
+        polytope.Constraint.from_matrices(np.full((3, 2), np.nan), np.zeros((3, 0)), np.eye(3))

@@ -1069,11 +1069,11 @@ def test_a_plot_of_a_json_sweep_reads_the_polytope_columns(tmp_path):
         )
 
 
-def _failing_at(monkeypatch, name: str, where: list[float] | None, exc: BaseException) -> None:
-    """Make ``manipcli.polytope.<name>`` raise ``exc`` where the reference point of the
-    mechanism is ``where`` (x, y; None: everywhere), and compute the polytope elsewhere. The
-    sweep's measures of small zonotopes all at once (``stack_measures``) are left to that
-    function for this polytope, point by point."""
+def _failing_at(monkeypatch, name: str, where: np.ndarray | None, exc: BaseException) -> None:
+    """Make ``manipcli.polytope.<name>`` raise ``exc`` at the configuration whose ``J_a`` is
+    ``where`` (None: everywhere), and compute the polytope elsewhere. The sweep's measures of
+    small zonotopes all at once (``stack_measures``) are left to that function for this
+    polytope, point by point."""
     import manipcli.polytope
 
     real = getattr(manipcli.polytope, name)
@@ -1081,7 +1081,7 @@ def _failing_at(monkeypatch, name: str, where: list[float] | None, exc: BaseExce
     kind = "velocity" if name == "velocity_polytope" else "force"
 
     def flaky(asm, *args, **kwargs):
-        if where is None or np.allclose(asm.reference_point[:2], where, atol=1e-9):
+        if where is None or np.allclose(asm.J_a, where, rtol=1e-9, atol=1e-12):
             raise exc
         return real(asm, *args, **kwargs)
 
@@ -1102,7 +1102,8 @@ def test_a_point_whose_polytope_raises_anything_gets_empty_cells_and_the_sweep_g
 
     vary = ["j1=0.5:0.7:5"]
     want = _sweep_rows(LIMITS, vary, "csv", "--polytopes")
-    third = [float(want[2]["object.x"]), float(want[2]["object.y"])]
+    conf = manipcli.load(LIMITS)
+    third = manipcli.matrices(conf.at({j: float(want[2][j]) for j in conf.kinematics.structure.joint_names})).J_a
     with monkeypatch.context() as m:
         _failing_at(m, "velocity_polytope", third, QhullError("QH6271 qhull precision error: a dump of 90 lines"))
         out = CliRunner().invoke(app, ["sweep", str(LIMITS), "--vary", vary[0], "--polytopes"])

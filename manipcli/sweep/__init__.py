@@ -48,7 +48,6 @@ from .polytopes import (
     POLYTOPE_MEASURES,
     PolytopeMeasures,
     measured_polytopes,
-    point_assembly,
     polytope_measures,
 )
 from .rows import (
@@ -117,7 +116,6 @@ __all__ = [
     "header_dict",
     "measured_polytopes",
     "number_cells",
-    "point_assembly",
     "polytope_measures",
     "read_sweep",
     "row_format",

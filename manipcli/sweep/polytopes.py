@@ -11,7 +11,6 @@ import numpy as np
 
 from .. import registry
 from ..analysis import DEFAULT_TOL, Layout, moved_reference, one_blas_thread
-from ..assembly import Assembly
 from ..errors import AnalysisError
 from ..result import not_computed_reason
 
@@ -36,37 +35,6 @@ class PolytopeMeasures(NamedTuple):
     def unknown(cls, names: Iterable[str], k: int) -> PolytopeMeasures:
         """No measure of the polytopes ``names`` at ``k`` points (NaN)."""
         return cls({name: np.full((k, len(POLYTOPE_MEASURES)), np.nan) for name in names}, [[] for _ in range(k)])
-
-
-def point_assembly(layout: Layout, J: np.ndarray, G: np.ndarray, G_centre: np.ndarray, centre: np.ndarray, p: np.ndarray) -> Assembly:
-    """The :class:`~manipcli.assembly.Assembly` of one configuration of a stack, with what the
-    polytopes read: ``J`` (t, q), ``G`` about ``p`` and about the centroid ``centre``, and the
-    characteristic length of ``layout`` (the sweep's, on which its rank decisions are made).
-    The contact-frame matrices ``J~``, ``G~`` and ``H``, which a sweep does not assemble, have
-    no columns, and there are no labels."""
-    t, q = J.shape
-    d = G.shape[0]
-    return Assembly(
-        planar=layout.planar,
-        J_tilde=np.zeros((0, q)),
-        G_tilde=np.zeros((d, 0)),
-        H=np.zeros((t, 0)),
-        J=J,
-        G=G,
-        actuated=layout.actuated,
-        prismatic=layout.prismatic,
-        n_force_rows=layout.n_force_rows,
-        length_scale=layout.length_scale,
-        centre=centre,
-        G_centre=G_centre,
-        reference_point=p,
-        joint_names=[],
-        twist_labels=[],
-        wrench_labels=[],
-        velocity_labels=[],
-        contact_force_labels=[],
-        row_labels=[],
-    )
 
 
 def polytope_measures(
@@ -99,7 +67,7 @@ def polytope_measures(
     PolytopeMeasures
         NaN, and a note saying why, where a polytope could not be computed.
     """
-    from ..polytope import stack_measures
+    from ..polytope import Constraint, stack_measures
 
     b, t, _ = J_a.shape
     J = np.empty((b, t, len(layout.actuated)))
@@ -116,7 +84,9 @@ def polytope_measures(
             values[name][done] = stacked[done]
             rest[name] = ~done
         for i in np.nonzero(np.logical_or.reduce(list(rest.values())))[0] if rest else []:
-            asm = point_assembly(layout, J[i], G_p[i], G[i], centre[i], P[i])
+            act = layout.actuated
+            asm = Constraint(J[i][:, act], J[i][:, ~act], G_p[i], G[i], P[i] - centre[i], layout.planar,
+                             layout.prismatic[act], layout.prismatic[~act], layout.n_force_rows, layout.length_scale)
             for name, (lo, hi) in limits.items():
                 if not rest[name][i]:
                     continue
