@@ -59,6 +59,13 @@ came where no ``finally`` of the writer could run, such as between a ``with`` st
 ``__enter__`` and its block)."""
 
 
+_LIVE_DIRS: dict[str, int] = {}
+"""The folders this process has made temporary files in, with the process: at exit, any of its
+temporary files left there goes too. A folder is noted before the file is made, so that a stop
+signal that comes between mkstemp's making the file and :data:`_LIVE`'s noting it leaves
+nothing behind either."""
+
+
 @atexit.register
 def _remove_live() -> None:
     for path, pid in list(_LIVE.items()):
@@ -66,6 +73,14 @@ def _remove_live() -> None:
             with contextlib.suppress(OSError):
                 os.unlink(path)
         _LIVE.pop(path, None)
+    for folder, pid in list(_LIVE_DIRS.items()):
+        if pid == os.getpid():
+            with contextlib.suppress(OSError):
+                for name in os.listdir(folder):
+                    if name.startswith(f"{TEMP_PREFIX}{pid}-"):
+                        with contextlib.suppress(OSError):
+                            os.unlink(os.path.join(folder, name))
+        _LIVE_DIRS.pop(folder, None)
 
 
 def umask_mode() -> int:
@@ -295,6 +310,7 @@ def _replace(shown: str, binary: bool, mode: int | None) -> Iterator[IO[Any]]:
             remove_leftovers(target.parent)
             import tempfile  # only for a file output: the command's path to standard output skips it
 
+            _LIVE_DIRS[str(target.parent)] = os.getpid()
             fd, tmp = tempfile.mkstemp(prefix=f"{TEMP_PREFIX}{os.getpid()}-", dir=target.parent)
             _LIVE[tmp] = os.getpid()
         except (OSError, RuntimeError) as exc:  # RuntimeError: a symbolic link loop

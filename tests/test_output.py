@@ -155,3 +155,20 @@ def test_a_link_to_a_pipe_is_written_through(tmp_path):
     assert out.exit_code == 0, out.output
     assert got and got[0].startswith(b"{") and b'"fivebar-a"' in got[0]
     assert link.is_symlink() and stat.S_ISFIFO(fifo.stat().st_mode) and leftovers(tmp_path) == []
+
+
+def test_at_exit_the_temporary_files_of_this_process_go_in_every_folder_it_wrote_to(tmp_path):
+    """A stop signal can come after mkstemp made the file and before the writer noted it: the
+    folder was noted first, so at exit every temporary file of this process there is removed,
+    and another process's is left alone."""
+    from manipcli import output
+
+    mine = tmp_path / f"{output.TEMP_PREFIX}{os.getpid()}-abc"
+    theirs = tmp_path / f"{output.TEMP_PREFIX}{os.getpid() + 1}-abc"
+    kept = tmp_path / "out.csv"
+    for p in (mine, theirs, kept):
+        p.write_text("x")
+    output._LIVE_DIRS[str(tmp_path)] = os.getpid()
+    output._remove_live()
+    assert not mine.exists() and theirs.exists() and kept.exists()
+    assert str(tmp_path) not in output._LIVE_DIRS
