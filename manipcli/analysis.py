@@ -26,6 +26,9 @@ from . import registry
 from .assembly import Assembly
 from .defaults import DEFAULT_TOL, MIN_TOL
 from .errors import AnalysisError
+from .layout import Layout as Layout
+from .layout import matrices_layout as matrices_layout
+from .layout import moved_reference as moved_reference
 from .notices import Notice
 from .pencils import Form, Solution, sign_fix, solve_pencil
 from .subspaces import Decided, RankDecision, complement, decide, embed, orth
@@ -188,31 +191,6 @@ class StackedAnalysis:
         return (self[i] for i in range(self.size))
 
 
-class Layout(NamedTuple):
-    """What the analysis needs to know about the rows and columns of ``J`` and ``G``."""
-
-    planar: bool
-    actuated: np.ndarray  # boolean mask over the joints
-    prismatic: np.ndarray  # boolean mask over the joints
-    n_force_rows: int
-    length_scale: float
-
-    @classmethod
-    def of(cls, asm: Assembly) -> Layout:
-        return cls(asm.planar, asm.actuated, asm.prismatic, asm.n_force_rows, asm.length_scale)
-
-    def dimensionless(self, d: int, t: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The analysis's dimensionless variables, lengths in units of ``length_scale``: the
-        factors ``Du`` (d,), ``Dq`` (joints,) and ``R`` (t,) of ``u = Du u_nd``, ``q = Dq q_nd``
-        and ``t = R t_nd`` (wrenches and torques dually, so that power is unchanged)."""
-        ell = self.length_scale
-        s = 2 if self.planar else 3
-        Du = np.where(np.arange(d) < s, ell, 1.0)
-        Dq = np.where(self.prismatic, ell, 1.0)
-        R = np.where(np.arange(t) < self.n_force_rows, 1.0 / ell, 1.0)
-        return Du, Dq, R
-
-
 _blas: Any = None
 
 
@@ -258,27 +236,6 @@ def analyze_assembly(
         asm.J_a[None], asm.J_p[None], asm.G_centre[None], Layout.of(asm), weights,
         offset=(asm.reference_point - asm.centre)[None], tol=tol, warn_margin=warn_margin, details=True,
     )[0]
-
-
-def moved_reference(offset: np.ndarray, planar: bool) -> tuple[np.ndarray, np.ndarray]:
-    """The maps that move twists and wrenches from a point ``c`` to ``p = c + r``, for a stack
-    of offsets ``r`` (b, 3): ``u_p = A u_c`` (``v_p = v_c + w x r``) and ``w_p = B w_c``
-    (``m_p = m_c - r x f``), with ``B = A^-T`` so that power is unchanged; shapes (b, d, d)."""
-    b = offset.shape[0]
-    if planar:
-        A = np.broadcast_to(np.eye(3), (b, 3, 3)).copy()
-        A[:, 0, 2], A[:, 1, 2] = -offset[:, 1], offset[:, 0]
-        B = np.broadcast_to(np.eye(3), (b, 3, 3)).copy()
-        B[:, 2, 0], B[:, 2, 1] = offset[:, 1], -offset[:, 0]
-        return A, B
-    S = np.zeros((b, 3, 3))
-    S[:, 0, 1], S[:, 0, 2], S[:, 1, 0] = -offset[:, 2], offset[:, 1], offset[:, 2]
-    S[:, 1, 2], S[:, 2, 0], S[:, 2, 1] = -offset[:, 0], -offset[:, 1], offset[:, 0]
-    A = np.broadcast_to(np.eye(6), (b, 6, 6)).copy()
-    A[:, :3, 3:] = -S
-    B = np.broadcast_to(np.eye(6), (b, 6, 6)).copy()
-    B[:, 3:, :3] = -S
-    return A, B
 
 
 def analyze_stack(

@@ -378,53 +378,19 @@ def analyze_matrices(
 
     The eigenvalues are those of ``J^T J = [[3, 2], [2, 2]]``, ``(5 ± sqrt(17)) / 2``.
     """
-    from .analysis import Layout, analyze_stack
+    from .analysis import analyze_stack, matrices_layout
 
-    Ja, Jp, Gm = (_matrix(M, name) for M, name in ((J_a, "J_a"), (J_p, "J_p"), (G, "G")))
-    t, q_a = Ja.shape
-    q_p, d = Jp.shape[1], Gm.shape[0]
-    if Jp.shape[0] != t or Gm.shape[1] != t:
-        raise ValueError(
-            f"J_a {Ja.shape}, J_p {Jp.shape} and G {Gm.shape} do not fit: J_a and J_p need t rows "
-            "and G t columns (one per constraint component)"
-        )
-    if d not in (3, 6):
-        raise ValueError(f"G has {d} rows: 3 for a planar mechanism (vx, vy, wz), 6 for a spatial one")
-    ell = _finite(length_scale, "length_scale")
-    if ell <= 0:
-        raise ValueError(f"length_scale must be positive, not {ell:g}")
-    if force_rows is None:
-        if ell != 1.0:
-            raise ValueError("with a length_scale other than 1, give force_rows (the rows of J that are linear velocities)")
-        force_rows = t
-    if isinstance(force_rows, bool) or not isinstance(force_rows, (int, np.integer)) or not 0 <= force_rows <= t:
-        raise ValueError(f"force_rows must be a whole number from 0 to {t}, not {force_rows!r}")
-    mask = np.zeros(q_a + q_p, dtype=bool) if prismatic is None else np.asarray(prismatic, dtype=bool).reshape(-1)
-    if mask.shape != (q_a + q_p,):
-        raise ValueError(f"prismatic needs one entry per column of [J_a J_p] ({q_a + q_p}), got {mask.size}")
-    r = np.zeros(3)
-    if offset is not None:
-        o = np.asarray(offset, dtype=float).reshape(-1)
-        if o.shape not in ((2,), (3,)) or not np.isfinite(o).all():
-            raise ValueError(f"offset must be 2 or 3 finite numbers, not {np.asarray(offset).tolist()!r}")
-        r[: o.size] = o
+    Ja, Jp, Gm, layout, r = matrices_layout(
+        J_a, J_p, G, length_scale=length_scale, force_rows=force_rows, prismatic=prismatic, offset=offset
+    )
+    d, q_a = Gm.shape[0], Ja.shape[1]
     weights = WeightMatrices(
         _weight(Wu, "Wu", d), _weight(Wq, "Wq", q_a), _weight(Ww, "Ww", d), _weight(Wtau, "Wtau", q_a)
     )
-    layout = Layout(d == 3, np.arange(q_a + q_p) < q_a, mask, int(force_rows), ell)
     stacked = analyze_stack(
         Ja[None], Jp[None], Gm[None], layout, weights, offset=r[None], tol=tol, details=True
     )
     return stacked[0]
-
-
-def _matrix(M: ArrayLike, name: str) -> np.ndarray:
-    A = np.asarray(M, dtype=float)
-    if A.ndim != 2:
-        raise ValueError(f"{name} must be a matrix (2 dimensions), not of shape {A.shape}")
-    if not np.isfinite(A).all():
-        raise ValueError(f"{name} has entries that are not finite numbers")
-    return A
 
 
 def _weight(spec: WeightInput, name: str, size: int) -> np.ndarray:

@@ -43,8 +43,9 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .assembly import Assembly, skew
+from .assembly import Assembly
 from .errors import AnalysisError
+from .layout import Layout, matrices_layout, moved_reference
 from .subspaces import decide
 
 MAX_WORK = 2_000_000
@@ -232,7 +233,7 @@ def image_polytope(
 
 class Constraint(NamedTuple):
     """What the capacity polytopes read of a mechanism at one configuration: plain matrices and
-    the layout of their rows and columns (the analysis's, :class:`manipcli.analysis.Layout`).
+    the layout of their rows and columns (the analysis's :class:`~manipcli.analysis.Layout`).
     :meth:`of` takes them from an assembled constraint, :meth:`from_matrices` from matrices a
     user has from elsewhere (as pycapacity's functions take a Jacobian)."""
 
@@ -246,81 +247,35 @@ class Constraint(NamedTuple):
     """(d, t): the same about the point ``c`` on which rank decisions are made (the centroid)."""
     offset: np.ndarray
     """(3,): ``p - c``."""
-    planar: bool
-    prismatic_a: np.ndarray
-    """(q_a,) bool: which actuated joints are prismatic (their rates are lengths per second)."""
-    prismatic_p: np.ndarray
-    """(q_p,) bool: which passive joints are prismatic."""
-    n_force_rows: int
-    """The first rows of ``J`` are linear velocities (forces), the rest angular ones (moments)."""
-    length_scale: float
-    """The length that makes the rank decisions dimensionless (the mechanism's size)."""
+    layout: Layout
+    """Planar or spatial, which joints are actuated and prismatic, the force rows, the length
+    of the dimensionless rank decisions."""
 
     @property
     def d(self) -> int:
         return int(self.G.shape[0])
 
     @property
-    def t(self) -> int:
-        return int(self.G.shape[1])
+    def planar(self) -> bool:
+        return bool(self.layout.planar)
 
     @classmethod
     def of(cls, asm: Assembly) -> Constraint:
         """The constraint of an assembly (:func:`manipcli.matrices`)."""
         return cls(asm.J_a, asm.J_p, asm.G, asm.G_centre, np.asarray(asm.reference_point - asm.centre, dtype=float),
-                   asm.planar, asm.prismatic[asm.actuated], asm.prismatic[~asm.actuated], asm.n_force_rows,
-                   asm.length_scale)
+                   Layout.of(asm))
 
     @classmethod
-    def from_matrices(
-        cls,
-        J_a,
-        J_p,
-        G,
-        *,
-        prismatic=None,
-        length_scale: float = 1.0,
-        force_rows: int | None = None,
-        offset=None,
-    ) -> Constraint:
-        """A constraint from plain matrices: ``J_a`` (t, q_a), ``J_p`` (t, q_p, possibly no
-        columns) and ``G`` (3 or 6, t), with the meanings of :func:`manipcli.analyze_matrices`:
-        ``G`` about the point ``c`` of the rank decisions, ``offset`` from ``c`` to the reference
-        point ``p`` of the polytopes (none: ``p = c``), ``prismatic`` a flag per column of
-        ``[J_a J_p]``, ``length_scale`` the length of the dimensionless rank decisions (with
-        ``force_rows``, the rows of ``J`` that are linear velocities, when it is not 1)."""
-        Ja, Jp, Gc = (np.array(M, dtype=float, ndmin=2) for M in (J_a, J_p, G))
-        t = Gc.shape[1]
-        if Ja.shape[0] != t or Jp.shape[0] != t or Gc.shape[0] not in (3, 6):
-            raise ValueError(f"J_a {Ja.shape}, J_p {Jp.shape} and G {Gc.shape} do not fit: J_a and J_p need t rows, "
-                             "G 3 or 6 rows and t columns")
-        if not (np.isfinite(Ja).all() and np.isfinite(Jp).all() and np.isfinite(Gc).all()):
-            raise ValueError("J_a, J_p and G must be finite")
-        ell = float(length_scale)
-        if not (math.isfinite(ell) and ell > 0):
-            raise ValueError(f"length_scale must be a positive number, not {length_scale!r}")
-        if force_rows is None and ell != 1.0:
-            raise ValueError("with a length_scale other than 1, give force_rows (the rows of J that are linear velocities)")
-        rows = t if force_rows is None else int(force_rows)
-        if not 0 <= rows <= t:
-            raise ValueError(f"force_rows must be from 0 to {t}, not {force_rows!r}")
-        q_a = Ja.shape[1]
-        mask = np.zeros(q_a + Jp.shape[1], dtype=bool) if prismatic is None else np.asarray(prismatic, dtype=bool).reshape(-1)
-        if mask.shape != (q_a + Jp.shape[1],):
-            raise ValueError(f"prismatic needs one entry per column of [J_a J_p] ({q_a + Jp.shape[1]}), got {mask.size}")
-        r = np.zeros(3)
-        if offset is not None:
-            o = np.asarray(offset, dtype=float).reshape(-1)
-            if o.shape not in ((2,), (3,)) or not np.isfinite(o).all():
-                raise ValueError(f"offset must be 2 or 3 finite numbers, not {np.asarray(offset).tolist()!r}")
-            r[: o.size] = o
-        planar = Gc.shape[0] == 3
-        B = np.eye(Gc.shape[0])  # m_p = m_c - r x f
-        if planar:
-            B[2, 0], B[2, 1] = r[1], -r[0]
-        else:
-            B[3:, :3] = -skew(r[None])[0]
-        return cls(Ja, Jp, B @ Gc, Gc, r, planar, mask[:q_a], mask[q_a:], rows, ell)
+    def from_matrices(cls, J_a, J_p, G, *, prismatic=None, length_scale: float = 1.0, force_rows: int | None = None,
+                      offset=None) -> Constraint:
+        """A constraint from plain matrices, checked as :func:`manipcli.analyze_matrices` checks
+        them (:func:`~manipcli.analysis.matrices_layout`): ``G`` about the point ``c`` of the
+        rank decisions, ``offset`` from ``c`` to the reference point ``p`` of the polytopes
+        (none: ``p = c``)."""
+        Ja, Jp, Gc, layout, r = matrices_layout(J_a, J_p, G, length_scale=length_scale, force_rows=force_rows,
+                                                prismatic=prismatic, offset=offset)
+        _, move = moved_reference(r[None], layout.planar)  # m_p = m_c - r x f
+        return cls(Ja, Jp, move[0] @ Gc, Gc, r, layout)
 
 
 def velocity_polytope(
@@ -364,12 +319,8 @@ def velocity_polytope(
     c = asm if isinstance(asm, Constraint) else Constraint.of(asm)
     Ja, Jp, GT, dec, D = _dimensionless(c, tol)
     N = dec.ker(np.zeros(1, dtype=int), int(dec.rank[0]))[0]
-    r = c.offset / c.length_scale
-    move = np.eye(c.d)  # v_p = v_c + w x r in the dimensionless variables
-    if c.planar:
-        move[0, 2], move[1, 2] = -r[1], r[0]
-    else:
-        move[:3, 3:] = -skew(r[None])[0]
+    r = c.offset / c.layout.length_scale
+    move = moved_reference(r[None], c.planar)[0][0]  # v_p = v_c + w x r in the dimensionless variables
     q = Ja.shape[1] + Jp.shape[1]
     lo, hi = _limits(qd_min, qd_max, Ja.shape[1], "qd_min", "qd_max")
     lo, hi = lo / D["qa"], hi / D["qa"]
@@ -475,17 +426,16 @@ def support(P: Polytope, c, *, tol: float = 1e-9) -> float:
 
 def _dimensionless(c: Constraint, tol: float):
     """``J_a``, ``J_p``, ``G_c^T`` in the analysis's dimensionless variables (lengths in units of
-    the mechanism's size, ``G`` about its centroid), the decision of ``[J_a J_p -G_c^T]`` and the
-    scale factors ``u = Du u_nd``, ``q_a = Dqa q_nd``, ``t = R t_nd`` as ``D["u"], D["qa"], D["t"]``."""
-    ell, s = c.length_scale, 2 if c.planar else 3
-    Du = np.where(np.arange(c.d) < s, ell, 1.0)
-    Dqa, Dqp = np.where(c.prismatic_a, ell, 1.0), np.where(c.prismatic_p, ell, 1.0)
-    R = np.where(np.arange(c.t) < c.n_force_rows, 1.0 / ell, 1.0)
-    Ja = R[:, None] * c.J_a * Dqa
-    Jp = R[:, None] * c.J_p * Dqp
+    the mechanism's size, ``G`` about its centroid, :meth:`~manipcli.analysis.Layout.dimensionless`),
+    the decision of ``[J_a J_p -G_c^T]`` and the scale factors ``u = Du u_nd``, ``q_a = Dqa q_nd``,
+    ``t = R t_nd`` as ``D["u"], D["qa"], D["t"]``."""
+    act = c.layout.actuated
+    Du, Dq, R = c.layout.dimensionless(c.d, c.G.shape[1])
+    Ja = R[:, None] * c.J_a * Dq[act]
+    Jp = R[:, None] * c.J_p * Dq[~act]
     GT = R[:, None] * c.G_centre.T * Du
     dec = decide(np.concatenate([Ja, Jp, -GT], axis=1)[None], None, "[J_a J_p -G^T]", tol=tol)
-    return Ja, Jp, GT, dec, {"u": Du, "qa": Dqa, "t": R}
+    return Ja, Jp, GT, dec, {"u": Du, "qa": Dq[act], "t": R}
 
 
 def _blocks(Ja: np.ndarray, Jp: np.ndarray) -> tuple[list[tuple[np.ndarray, np.ndarray, np.ndarray]], list[int]]:
@@ -1792,10 +1742,7 @@ def stack_measures(
     b, t, _ = J.shape
     d = G_p.shape[1]
     act = np.asarray(layout.actuated)
-    ell, s_t = layout.length_scale, 2 if layout.planar else 3
-    Du = np.where(np.arange(d) < s_t, ell, 1.0)
-    Dq = np.where(layout.prismatic, ell, 1.0)
-    R = np.where(np.arange(t) < layout.n_force_rows, 1.0 / ell, 1.0)
+    Du, Dq, R = layout.dimensionless(d, t)
     Ja = R[:, None] * J[:, :, act] * Dq[act]
     Jp = R[:, None] * J[:, :, ~act] * Dq[~act]
     GT = R[:, None] * np.swapaxes(G_c, 1, 2) * Du
@@ -1807,12 +1754,8 @@ def stack_measures(
     na, q = Ja.shape[2], Ja.shape[2] + Jp.shape[2]
     if kind == "velocity":
         lo_, hi_ = lo / Dq[act], hi / Dq[act]
-        r = offset / ell
-        move = np.broadcast_to(np.eye(d), (b, d, d)).copy()
-        if layout.planar:
-            move[:, 0, 2], move[:, 1, 2] = -r[:, 1], r[:, 0]
-        else:
-            move[:, :3, 3:] = -skew(r)
+        r = offset / layout.length_scale
+        move = moved_reference(r, layout.planar)[0]  # v_p = v_c + w x r
         groups = [(np.nonzero(dec.rank == rk)[0], int(rk)) for rk in np.unique(dec.rank)]
         parts = []
         for idx, rk in groups:
@@ -1826,7 +1769,7 @@ def stack_measures(
             idx = np.nonzero(dec_p.rank == rk)[0]
             T = dec_p.coker(idx, int(rk))
             parts.append((idx, G_p[idx] @ (R[:, None] * T), -np.swapaxes(Ja[idx], 1, 2) @ T))
-    groups_t = _groups(d, s_t)
+    groups_t = _groups(d, 2 if layout.planar else 3)
     for idx, A, B in parts:
         k, m = B.shape[1], B.shape[2]
         if k == 0 or m < k:

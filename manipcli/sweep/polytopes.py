@@ -84,9 +84,7 @@ def polytope_measures(
             values[name][done] = stacked[done]
             rest[name] = ~done
         for i in np.nonzero(np.logical_or.reduce(list(rest.values())))[0] if rest else []:
-            act = layout.actuated
-            asm = Constraint(J[i][:, act], J[i][:, ~act], G_p[i], G[i], P[i] - centre[i], layout.planar,
-                             layout.prismatic[act], layout.prismatic[~act], layout.n_force_rows, layout.length_scale)
+            asm = Constraint(J[i][:, layout.actuated], J[i][:, ~layout.actuated], G_p[i], G[i], P[i] - centre[i], layout)
             for name, (lo, hi) in limits.items():
                 if not rest[name][i]:
                     continue
