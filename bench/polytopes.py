@@ -94,22 +94,12 @@ def polytope_rows(runs: int) -> list[str]:
 
 def serial_arm(runs: int) -> list[str]:
     """A seven-joint arm welded to the object at its tip: ours against pycapacity's."""
-    import mechanisms as M
-
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", PendingDeprecationWarning)
         import pycapacity.robot as pyc
-    from test_polytope import task_jacobian
 
     rng = np.random.default_rng(0)
-    while True:
-        limb = CM.dh_arm("q", 7, rng, {"position": [0.0, 0.0, 0.0]})
-        tip = M.chain({}, limb)[0][-1][:3, 3]
-        mech = M.plain({"name": "7r", "object": {"position": tip}, "limbs": [limb],
-                        "contacts": [{"name": "weld", "limb": "q", "type": "complete"}]})
-        J = task_jacobian(mech)
-        if np.linalg.cond(J) < 1e3:
-            break
+    mech, J = CM.seven_joint_arm(rng)
     asm = manipcli.matrices(mech)
     lo, hi = -rng.uniform(0.5, 2.0, 7), rng.uniform(0.5, 2.0, 7)
     tv, V = best(lambda: polytope.velocity_polytope(asm, lo, hi), runs)

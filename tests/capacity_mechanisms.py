@@ -164,3 +164,20 @@ def all_mechanisms() -> dict[str, dict | None]:
         "two_8_joint_arms": dh_arms(2, 8, seed=1),
         "three_6_joint_arms": dh_arms(3, 6, seed=2),
     }
+
+
+def seven_joint_arm(rng) -> tuple[dict, np.ndarray]:
+    """A well-conditioned serial seven-joint DH arm welded to the object at its tip, and its task
+    Jacobian (at the tip, computed apart from the package: tests/test_polytope.py)."""
+    from test_polytope import task_jacobian
+
+    import mechanisms as M
+
+    while True:
+        limb = dh_arm("q", 7, rng, {"position": [0.0, 0.0, 0.0]})
+        tip = M.chain({}, limb)[0][-1][:3, 3]
+        mech = M.plain({"name": "7r", "object": {"position": tip}, "limbs": [limb],
+                        "contacts": [{"name": "weld", "limb": "q", "type": "complete"}]})
+        J = task_jacobian(mech)
+        if np.linalg.cond(J) < 1e3:
+            return mech, J

@@ -85,16 +85,22 @@ def check_against_lp(asm, P: polytope.Polytope, kind: str, lo, hi, rng, n: int =
 MECHANISMS = {**CM.all_mechanisms(), "dual_panda_box": M.spec_data(SPECS / "urdf" / "dual_panda_box.yaml")}
 
 
-@pytest.mark.parametrize("kind", ["velocity", "force"])
-@pytest.mark.parametrize("name", list(MECHANISMS))
-def test_real_robots_polytopes_are_the_linear_programs_of_the_definitions(name, kind):
+def robot(name: str, kind: str):
+    """The assembled constraint of the mechanism ``name``, its limits of ``kind`` and the
+    function of that polytope (skipped when example-robot-data lacks the robot)."""
     mech = MECHANISMS[name]
     if mech is None:
         pytest.skip("example-robot-data does not have this robot")
     loaded = manipcli.load(mech) if name != "dual_panda_box" else manipcli.load(SPECS / "urdf" / "dual_panda_box.yaml")
-    asm = manipcli.matrices(loaded)
     lo, hi = polytope_limits(loaded.mechanism)[f"{kind}_polytope"]
     build = polytope.velocity_polytope if kind == "velocity" else polytope.force_polytope
+    return manipcli.matrices(loaded), lo, hi, build
+
+
+@pytest.mark.parametrize("kind", ["velocity", "force"])
+@pytest.mark.parametrize("name", list(MECHANISMS))
+def test_real_robots_polytopes_are_the_linear_programs_of_the_definitions(name, kind):
+    asm, lo, hi, build = robot(name, kind)
     P = build(asm, lo, hi)
     assert P.method in {"zonotope", "halfspaces", "intersection", "minkowski sum"}
     check_against_lp(asm, P, kind, lo, hi, np.random.default_rng(sum(map(ord, name + kind))))
@@ -189,25 +195,12 @@ def test_a_zonotope_of_one_generator_or_none():
 # --- a serial seven-joint arm against pycapacity ---------------------------------------------------
 
 
-def seven_joint_arm(rng) -> tuple[dict, np.ndarray]:
-    from test_polytope import task_jacobian
-
-    while True:
-        limb = CM.dh_arm("q", 7, rng, {"position": [0.0, 0.0, 0.0]})
-        tip = M.chain({}, limb)[0][-1][:3, 3]
-        mech = M.plain({"name": "7r", "object": {"position": tip}, "limbs": [limb],
-                        "contacts": [{"name": "weld", "limb": "q", "type": "complete"}]})
-        J = task_jacobian(mech)
-        if np.linalg.cond(J) < 1e3:
-            return mech, J
-
-
 @pytest.mark.parametrize("seed", range(3))
 def test_a_serial_seven_joint_arm_has_pycapacitys_vertex_sets(seed):
     from test_polytope import same_points
 
     rng = np.random.default_rng(seed)
-    mech, J = seven_joint_arm(rng)
+    mech, J = CM.seven_joint_arm(rng)
     asm = manipcli.matrices(mech)
     lo, hi = -rng.uniform(0.3, 2.0, 7), rng.uniform(0.3, 2.0, 7)
     V = polytope.velocity_polytope(asm, lo, hi)
@@ -425,13 +418,7 @@ def test_the_face_lattice_volume_is_that_of_a_hull_per_facet_on_real_robots(monk
     """6-dimensional intersections, sums and halfspaces of real robots (vertices on many facets,
     the mirror-symmetric UR5s among them): the face lattice against the hull of each facet (the
     lattice's memory bound at 0), with the same vertices and facets."""
-    mech = MECHANISMS[name]
-    if mech is None:
-        pytest.skip("example-robot-data does not have this robot")
-    loaded = manipcli.load(mech) if name != "dual_panda_box" else manipcli.load(SPECS / "urdf" / "dual_panda_box.yaml")
-    asm = manipcli.matrices(loaded)
-    lo, hi = polytope_limits(loaded.mechanism)[f"{kind}_polytope"]
-    build = polytope.velocity_polytope if kind == "velocity" else polytope.force_polytope
+    asm, lo, hi, build = robot(name, kind)
     P = build(asm, lo, hi)
     assert P.method in {"halfspaces", "intersection", "minkowski sum"} and P.dimension >= 4
     monkeypatch.setattr(polytope, "LATTICE_ENTRIES", 0)
