@@ -127,12 +127,19 @@ COLD_TARGET = 2.0
 """``manip analyze specs/fivebar_a.yaml`` takes at most this many times the bare imports."""
 
 
+FLOOR = "import numpy, yaml, typer, manipcli.model"
+"""What every command pays before any work of its own: the stack's imports and the Pydantic
+models of the mechanism file built (their machinery is loaded on first use, not by the bare
+``import pydantic``)."""
+
+
 def cold_start(runs: int) -> dict[str, float]:
     """Best wall times of cold processes (the least disturbed of ``runs``), interleaved: the
     commands of :data:`COLD` and the bare imports ``python -c 'import numpy, pydantic, yaml'``,
     one of each in turn, so that the machine's load falls on all of them alike."""
     cmds = {name: [*_manip(), *args] for name, args in COLD.items()}
     cmds["bare"] = [sys.executable, "-c", "import numpy, pydantic, yaml"]
+    cmds["floor"] = [sys.executable, "-c", FLOOR]
     times: dict[str, list[float]] = {k: [] for k in cmds}
     env = _env()
     for cmd in cmds.values():  # write the bytecode caches
@@ -168,6 +175,7 @@ def cold_section(cold_runs: int) -> list[str]:
         f"| `manip analyze specs/fivebar_a.yaml --format json` | {cold['json']:.3f} | {cold['json'] / bare:.2f}× |",
         f"| `manip validate specs/fivebar_a.yaml` | {cold['validate']:.3f} | {cold['validate'] / bare:.2f}× |",
         f"| `manip --help` | {cold['help']:.3f} | {cold['help'] / bare:.2f}× |",
+        f"| `python -c '{FLOOR}'` (the floor) | {cold['floor']:.3f} | {cold['floor'] / bare:.2f}× |",
         f"| `python -c 'import numpy, pydantic, yaml'` | {bare:.3f} | 1.00× |",
         "",
         "| target | measured | met |",
@@ -179,7 +187,9 @@ def cold_section(cold_runs: int) -> list[str]:
         "written, `manip` being the installed console script. Every command takes one path: typer",
         "parses the call, Pydantic's models validate the file, rich draws the tables. The bare",
         "`import pydantic` loads none of Pydantic's machinery (its names are imported on first",
-        "use), which the first model of the mechanism file builds.",
+        "use), which the first model of the mechanism file builds: the floor's row, which does",
+        "nothing but import the stack and build those models, is what any command of this stack",
+        "pays before its own work (typer also builds Pydantic type adapters for its options).",
         "",
         "What the imports of a cold `manip analyze` cost (median over the same runs, `-X importtime`,",
         "time spent in each package's own modules):",
