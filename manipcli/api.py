@@ -25,6 +25,7 @@ from .kinematics import Kinematics, Structure
 from .loader import Loaded, load_data, load_file
 from .loader import load_text as _load_text
 from .model import Mechanism, WeightMatrices, weight_matrix
+from .poses import Poses, poses_of
 from .result import Result
 
 #: What :func:`load`, :func:`analyze`, :func:`matrices` and :func:`sweep_grid` accept (a name
@@ -48,6 +49,20 @@ class Configuration(Loaded):
         values = list(self.joint_values.items())
         shown = ", ".join(f"{n}={v:.10g}" for n, v in values[:8]) + (f", ... ({len(values)} joints)" if len(values) > 8 else "")
         return f"<Configuration {self.mechanism.name!r} from {self.file}: {shown}>"
+
+    @property
+    def poses(self) -> Poses:
+        """Where each contact, link and joint is in the world at this configuration
+        (:class:`~manipcli.poses.Poses`; lengths in the file's unit).
+
+        >>> from manipcli import load
+        >>> conf = load("specs/fivebar_a.yaml")
+        >>> [round(float(v), 4) for v in conf.poses.contact("cA").position]
+        [0.9091, 0.605, 0.0]
+        >>> [round(float(v), 4) for v in conf.poses.limb("B").joints[1].origin]
+        [0.9958, 0.9208, 0.0]
+        """
+        return poses_of(self.mechanism, self.kinematics)
 
     @property
     def joint_values(self) -> dict[str, float]:
@@ -411,13 +426,15 @@ def _weight(spec: WeightInput, name: str, size: int) -> np.ndarray:
     return weight_matrix(value, size)
 
 
-def analyze(source: MechanismSource, *, tol: float = DEFAULT_TOL, polytopes: bool = False) -> Result:
+def analyze(source: MechanismSource, *, tol: float = DEFAULT_TOL, polytopes: bool = False, poses: bool = False) -> Result:
     """Analyse a mechanism (a path, a dict, a :class:`~manipcli.model.Mechanism`, or what
     :func:`load` or :meth:`Configuration.at` returned).
 
     ``polytopes``: also the capacity polytopes of the actuator limits
     (:attr:`~manipcli.result.Result.polytopes`, computed when first used); one that cannot
     be computed is a :class:`~manipcli.result.NotComputed` with the reason, and a warning.
+    ``poses``: the JSON (:meth:`~manipcli.result.Result.to_dict`) also carries the key ``poses``
+    (:attr:`~manipcli.result.Result.poses`, there in any case).
 
     Examples
     --------
@@ -449,7 +466,7 @@ def analyze(source: MechanismSource, *, tol: float = DEFAULT_TOL, polytopes: boo
     if lost:
         an.lost.update({name: (what.zero, what.infinite) for name, what in lost.items()})
         an.warnings.append(lost_words({name: (what, len(here[name][0]) + here[name][2]) for name, what in lost.items()}))
-    return Result(mech, loaded.file, loaded.kinematics, asm, an, loaded.warnings, polytopes_asked=polytopes)
+    return Result(mech, loaded.file, loaded.kinematics, asm, an, loaded.warnings, polytopes_asked=polytopes, poses_asked=poses)
 
 
 # --- sweeps -------------------------------------------------------------------------------------

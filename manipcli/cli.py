@@ -320,6 +320,10 @@ def analyze(
         ),
     ] = False,
     polytopes: POLYTOPES = False,
+    poses: Annotated[
+        bool,
+        typer.Option("--poses", help="Also each contact's point and frame, each limb's link frames and joint axes, in the world."),
+    ] = False,
     output: OUTPUT = None,
 ) -> None:
     """Mobility dimensions and manipulability eigenvalues of each mechanism file.
@@ -331,6 +335,7 @@ def analyze(
     _not_an_input(output, files)
     to_file = output is not None and str(output) != "-"
     results, failed = analyze_each(files, tol, polytopes=polytopes)
+    results = [r.with_poses(poses) for r in results]
     _not_an_input(output, _read_for_limbs())
     if failed and to_file:  # -o writes the whole batch or nothing
         raise typer.Exit(1)
@@ -432,6 +437,48 @@ def matrices(
 
     text = render_matrices(data, output_width(to_file), zero=round_off(asm), encoding=output_encoding(to_file))
     _write(text, output)
+
+
+@app.command(cls=Command)
+def fk(
+    file: FILE,
+    format: Annotated[
+        MatrixFormat, typer.Option("--format", "-f", metavar="FORMAT", help="table or json.")
+    ] = MatrixFormat.table,
+    output: OUTPUT = None,
+) -> None:
+    """Forward kinematics: where each contact is, with its frame, and each limb's joint axes, in the world.
+
+    The table ends with the contacts' centroid, written as the file's `object: {position: ...}`.
+    """
+    from .api import load
+    from .result import dumps, unit_key
+    from .terminal import output_encoding
+
+    _not_an_input(output, [file])
+    try:
+        loaded = load(file)
+    except ManipError as exc:
+        _fail(exc, _shown(file))
+    _not_an_input(output, _read_for_limbs())
+    _file_warnings(loaded.warnings)
+    poses, mech = loaded.poses, loaded.mechanism
+    to_file = output is not None and str(output) != "-"
+    if format is MatrixFormat.json:
+        from .poses import FORMAT
+        from .result import sanitize
+
+        data = {"format": FORMAT, "name": mech.name, "file": loaded.file, "planar": mech.planar, **unit_key(mech.length_unit)}
+        data.update(poses.to_dict())
+        data["centroid"] = [float(x) for x in poses.centroid]
+        _write(dumps(sanitize(data), encoding=output_encoding(to_file)) + "\n", output)
+        return
+    from .render import Glyphs, pose_lines
+    from .terminal import output_width
+
+    encoding = output_encoding(to_file)
+    lines = pose_lines(poses, mech.name, mech.length_unit, output_width(to_file), Glyphs.of(encoding))
+    _write("".join(line + "\n" for line in lines), output)
 
 
 @app.command("import-urdf", cls=Command)

@@ -617,7 +617,8 @@ def check(
     :data:`RUN_TOLERANCE` are then compared by presence only (the ranks, eigenvalues and scale
     it decides are compared as ever).
     Principal directions are compared when the stored result has them, and the capacity
-    polytopes are computed when it has one of their keys (:data:`~manipcli.result.POLYTOPES`).
+    polytopes are computed when it has one of their keys (:data:`~manipcli.result.POLYTOPES`),
+    and the poses (``poses``, of ``manip analyze --poses``) are compared when it has them.
     """
     from .analysis import DEFAULT_TOL
     from .api import analyze
@@ -626,7 +627,7 @@ def check(
     stored = read_stored(golden)
     stored_tol = stored.get("rank", {}).get("tol")
     use_tol = tol if tol is not None else float(stored_tol) if stored_tol is not None else DEFAULT_TOL
-    result = analyze(file, tol=use_tol, polytopes=any(name in stored for name in POLYTOPES))
+    result = analyze(file, tol=use_tol, polytopes=any(name in stored for name in POLYTOPES), poses="poses" in stored)
     with_directions = any(isinstance(v, dict) and "directions" in v for v in stored.values())
     ignore = RUN_TOLERANCE if tol is not None else ()
     diffs = compare(stored, result.to_dict(with_directions), rtol=rtol, atol=atol, ignore=ignore)

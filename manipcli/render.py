@@ -40,6 +40,7 @@ from rich.text import Text
 
 from . import registry
 from .analysis import DEFAULT_TOL, INDEX_NAMES, KINEMATIC_INDICES
+from .poses import Poses
 from .result import MATRIX_KEYS, Result, clean, escaping_for
 from .source import printable
 
@@ -481,8 +482,66 @@ def render_tables(
         for kinematic in (True, False):
             lines += table_lines(axes_table(result, kinematic, joint, g), width)
         lines += prose_lines(axes_lines(joint, g), width)
+    if result.poses_asked:
+        lines += pose_lines(result.poses, result.name, result.mechanism.length_unit, width, g)
     lines += prose_lines(rank_lines(result, g), width)
     return "".join(line + "\n" for line in lines)
+
+
+# --- the poses (manip analyze --poses, manip fk) ------------------------------------------------------
+
+
+def _vec(v: np.ndarray | None, glyphs: Glyphs) -> str:
+    """A vector as ``[x, y, z]`` (6 significant digits), or a dash."""
+    if v is None:
+        return glyphs.own("–")
+    return "[" + ", ".join("0" if abs(float(x)) < 5e-16 else _num(float(x)) for x in v) + "]"
+
+
+def contact_pose_table(poses: Poses, name: str, unit: str | None, glyphs: Glyphs = UNICODE) -> Table:
+    """Each contact's point and frame axes in the world (a dash: an axis the contact's rows do
+    not use)."""
+    g = glyphs
+    table = _new_table(f"{g.given(name)}: contact poses in the world{_lengths(unit, g)}", g)
+    for header in ("contact", "type", "limb", "link", "position", "z (normal/axis)", "x (tangent)", "y = z × x"):
+        _add_column(table, g.own(header))
+    for c in poses.contacts:
+        link = str(c.link) if c.link_name is None else f"{g.given(c.link_name)} ({c.link})"
+        _add_row(table, g.given(c.name), c.type, g.given(c.limb), link, *(_vec(v, g) for v in (c.position, c.z, c.x, c.y)))
+    return _pin(table)
+
+
+def joint_pose_table(poses: Poses, name: str, unit: str | None, glyphs: Glyphs = UNICODE) -> Table:
+    """Each limb's moving joints in the world, in the limb's order, and each limb's last link."""
+    g = glyphs
+    table = _new_table(f"{g.given(name)}: joint axes in the world{_lengths(unit, g)}", g)
+    for header in ("limb", "joint", "type", "actuated", "origin", "axis"):
+        _add_column(table, header)
+    for pos, limb in enumerate(poses.limbs):
+        if pos:
+            table.add_section()
+        for k, j in enumerate(limb.joints):
+            _add_row(table, g.given(limb.name) if k == 0 else "", g.given(j.name), j.type, "yes" if j.actuated else "no",
+                     _vec(j.origin, g), _vec(j.axis, g))
+        tip = limb.tip
+        _add_row(table, g.given(limb.name) if not limb.joints else "", f"(tip: link {tip.link})", "", "", _vec(tip.position, g), "")
+    return _pin(table)
+
+
+def pose_lines(poses: Poses, name: str, unit: str | None, width: int | None, glyphs: Glyphs = UNICODE) -> list[str]:
+    """The poses' tables, and the line to paste into the file to put the object's reference
+    point at the contacts' centroid."""
+    lines = table_lines(contact_pose_table(poses, name, unit, glyphs), width)
+    lines += table_lines(joint_pose_table(poses, name, unit, glyphs), width)
+
+    def exact(v: np.ndarray) -> str:  # ten digits, to paste into the file
+        return "[" + ", ".join("0" if abs(float(x)) < 5e-16 else f"{float(x):.10g}" for x in v) + "]"
+
+    said = (
+        f"object.position is {exact(poses.object_position)}; the contacts' centroid is {exact(poses.centroid)}: "
+        f"`object: {{position: {exact(poses.centroid)}}}` puts the reference point there."
+    )
+    return lines + prose_lines([glyphs.own(said)], width)
 
 
 # --- the tables of manip matrices ---------------------------------------------------------------

@@ -18,6 +18,7 @@ from .assembly import Assembly
 from .errors import ManipError, Problem
 from .kinematics import Kinematics
 from .notices import Notice
+from .poses import Poses, poses_of
 
 if TYPE_CHECKING:  # pragma: no cover
     from .model import Mechanism
@@ -126,7 +127,8 @@ class Result:
     JSON's ``warnings`` lists both, the file's first.
 
     ``polytopes_asked``: whether the capacity polytopes are part of the result
-    (:attr:`polytopes`); they are computed when first used.
+    (:attr:`polytopes`); they are computed when first used. ``poses_asked``: whether the JSON
+    carries the key ``poses`` (:attr:`poses`, which the result has in any case).
     """
 
     mechanism: Mechanism
@@ -136,6 +138,7 @@ class Result:
     analysis: Analysis
     file_warnings: tuple[Problem, ...] = ()
     polytopes_asked: bool = False
+    poses_asked: bool = False
 
     @property
     def name(self) -> str:
@@ -194,6 +197,21 @@ class Result:
         """This result with the capacity polytopes asked for (or not); the analysis is shared."""
         return self if asked == self.polytopes_asked else replace(self, polytopes_asked=asked)
 
+    @functools.cached_property
+    def poses(self) -> Poses:
+        """Where each contact, link and joint is in the world (:class:`~manipcli.poses.Poses`).
+
+        >>> from manipcli import analyze
+        >>> r = analyze("specs/fivebar_a.yaml")
+        >>> [round(float(v), 4) for v in r.poses.contact("cB").position]
+        [2.2039, 0.7906, 0.0]
+        """
+        return poses_of(self.mechanism, self.kinematics)
+
+    def with_poses(self, asked: bool = True) -> Result:
+        """This result with the poses in its JSON (or not); the analysis is shared."""
+        return self if asked == self.poses_asked else replace(self, poses_asked=asked)
+
     def _compute_polytopes(self, progress: PolytopeProgress | None) -> dict[str, Polytope | NotComputed]:
         """The polytopes of the file's limits. Whatever goes wrong in the computation of one
         (an error of its geometry, a refusal of its work, memory) makes it :class:`NotComputed`
@@ -244,6 +262,8 @@ class Result:
                 out[name] = {"not_computed": poly.reason}
             else:
                 out[name] = polytope_dict(poly, registry.polytope(name).task_labels(asm))
+        if self.poses_asked:
+            out["poses"] = self.poses.to_dict()
         out["rank"] = {
             "tol": an.tol,
             "length_scale": asm.length_scale,
