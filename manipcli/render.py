@@ -538,10 +538,10 @@ def pose_lines(poses: Poses, name: str, unit: str | None, width: int | None, gly
         return "[" + ", ".join("0" if abs(float(x)) < 5e-16 else f"{float(x):.10g}" for x in v) + "]"
 
     said = (
-        f"object.position is {exact(poses.object_position)}; the contacts' centroid is {exact(poses.centroid)}: "
-        f"`object: {{position: {exact(poses.centroid)}}}` puts the reference point there."
+        f"object.position is {exact(poses.object_position)}; the contacts' centroid is {exact(poses.centroid)}. "
+        "To put the reference point there, write in the file:"
     )
-    return lines + prose_lines([glyphs.own(said)], width)
+    return lines + prose_lines([glyphs.own(said)], width) + [f"  object: {{position: {exact(poses.centroid)}}}"]
 
 
 # --- the tables of manip matrices ---------------------------------------------------------------
