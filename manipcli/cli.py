@@ -486,6 +486,14 @@ def import_urdf(
     file: Annotated[str, typer.Argument(metavar="URDF", help="A URDF file (or a .xacro file, with xacro installed).")],
     base_link: Annotated[str, typer.Option("--base-link", metavar="LINK", help="The link at the limb's base.")],
     tip_link: Annotated[str, typer.Option("--tip-link", metavar="LINK", help="The last link of the limb.")],
+    through: Annotated[
+        str | None,
+        typer.Option(
+            "--through", metavar="LINK",
+            help="The link both hang from, for a chain up from the base link to it and down to the tip link.",
+            show_default=False,
+        ),
+    ] = None,
     name: Annotated[
         str | None, typer.Option("--name", metavar="NAME", help="The limb's name. (default: the URDF file's name)", show_default=False)
     ] = None,
@@ -527,7 +535,7 @@ def import_urdf(
     options = XacroOptions(package_path=tuple(Path(p) for p in package_path or []), args=args, env=tuple(xacro_env or []))
     try:
         target = urdf_target(file, "", options)
-        chain = read_chain(target, base_link, tip_link, prefix=prefix, angle_scale=scale, xacro=options)
+        chain = read_chain(target, base_link, tip_link, prefix=prefix, angle_scale=scale, xacro=options, through=through)
     except ManipError as exc:
         _echo(f"{exc}", err=True)
         raise typer.Exit(1) from None

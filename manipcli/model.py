@@ -153,7 +153,13 @@ class UrdfSource(_Strict):
 
     file: str = Field(min_length=1, description="the URDF (or xacro) file, relative to the mechanism file")
     base_link: str = Field(min_length=1, description="the link at the limb's base (placed by `base`)")
-    tip_link: str = Field(min_length=1, description="the last link of the limb")
+    tip_link: str = Field(min_length=1, description="the last link of the limb (above base_link too: the joints are walked up, inverted)")
+    through: str | None = Field(
+        None,
+        min_length=1,
+        description="the link where the chain turns, when base_link and tip_link hang from it on different branches "
+        "(two arms of one torso read as one limb): up from base_link to it, then down to tip_link",
+    )
     prefix: str = Field("", description="put in front of the joint names (two limbs from one file)")
     limits: bool = Field(
         True,

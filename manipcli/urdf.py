@@ -70,7 +70,7 @@ class UrdfChain:
     base_link: str
     tip_link: str
     joints: list[dict[str, Any]]
-    links: list[str]
+    links: list[str | None]  # None: the frame of a joint walked up, between its child and parent
 
 
 def rpy_from_matrix(R: np.ndarray) -> tuple[float, float, float]:
@@ -556,20 +556,29 @@ def _entity_message(message: str, data: bytes) -> str:
     return message
 
 
-def _walk(path: Path, model: Any, base: str, tip: str) -> list[Any]:
-    """The yourdfpy joints from ``base`` down to ``tip``."""
-    for name in (base, tip):
+def _walk(path: Path, model: Any, base: str, tip: str, through: str | None = None) -> list[tuple[Any, bool]]:
+    """The yourdfpy joints from ``base`` to ``tip``, each with whether it is walked up (from its
+    child to its parent, so inverted) rather than down.
+
+    The path between two links of a tree is unique: up from ``base`` to the lowest link both hang
+    from, then down to ``tip``. When it goes both up and down (``base`` and ``tip`` on different
+    branches), ``through`` must name the link where it turns, so that a wrong link name does not
+    read a limb through a torso silently; when given, it must be that link in any case.
+    """
+    for name in (base, tip) + ((through,) if through is not None else ()):
         if name not in model.link_map:
             close = difflib.get_close_matches(name, list(model.link_map), n=1, cutoff=0.6)
             guess = f"; did you mean {close[0]!r}?" if close else ""
             every = ", ".join(model.link_map) or "none"  # all of them: the one meant may be any
-            raise UrdfError(path, f"link {name!r} is not in the file{guess} (links: {every})")
+            what = "through: link" if name == through and name not in (base, tip) else "link"
+            raise UrdfError(path, f"{what} {name!r} is not in the file{guess} (links: {every})")
     above: dict[str, list[Any]] = {}
     for j in model.robot.joints:
         above.setdefault(j.child, []).append(j)
 
-    def up(link: str) -> list[Any]:  # the joints from link up to the root, nearest first
+    def up(link: str) -> tuple[list[Any], list[str]]:  # the joints from link up to the root, nearest first, and the links
         joints: list[Any] = []
+        links = [link]
         while link in above:
             if len(above[link]) > 1:
                 names = _some(j.name for j in above[link])
@@ -578,21 +587,39 @@ def _walk(path: Path, model: Any, base: str, tip: str) -> list[Any]:
                 )
             joints.append(above[link][0])
             link = joints[-1].parent
-            if any(j.child == link for j in joints):
+            if link in links:
                 raise UrdfError(path, f"the joints above link {link!r} form a loop: a URDF is a tree")
-        return joints
+            links.append(link)
+        return joints, links
 
-    chain = up(tip) if base != tip else []
-    for k, j in enumerate(chain):
-        if j.parent == base:
-            return chain[k::-1]
-    if base == tip:
-        return []
-    no = f"no chain of joints leads from link {base!r} to link {tip!r}"
-    if any(j.parent == tip for j in up(base)):
-        raise UrdfError(path, f"{no}: {tip!r} is above {base!r} (swap base_link and tip_link)")
-    top = f"the joints above {tip!r} end at link {chain[-1].parent!r}" if chain else f"{tip!r} has no parent"
-    raise UrdfError(path, f"{no}: {top}, and {base!r} is not on the way")
+    from_base, base_links = up(base)
+    from_tip, tip_links = up(tip)
+    at_tip = {link: k for k, link in enumerate(tip_links)}
+    turn = next((link for link in base_links if link in at_tip), None)
+    if turn is None:
+        def top(links: list[str]) -> str:
+            return f"{links[0]!r} is a root" if len(links) == 1 else f"{links[0]!r} hangs from the root {links[-1]!r}"
+
+        raise UrdfError(
+            path,
+            f"no chain of joints leads from link {base!r} to link {tip!r}: they are in different trees "
+            f"({top(base_links)}, {top(tip_links)})",
+        )
+    ups = from_base[: base_links.index(turn)]
+    downs = from_tip[: at_tip[turn]][::-1]
+    if ups and downs and through is None:
+        raise UrdfError(
+            path,
+            f"no chain of joints leads down from link {base!r} to link {tip!r}: they hang from link {turn!r} on "
+            f"different branches; write `through: {turn}` to read the limb up from {base!r} to {turn!r} and down "
+            f"to {tip!r}",
+        )
+    if through is not None and through != turn:
+        raise UrdfError(
+            path,
+            f"through: the chain from link {base!r} to link {tip!r} turns at link {turn!r}, not at {through!r}",
+        )
+    return [(j, True) for j in ups] + [(j, False) for j in downs]
 
 
 def read_chain(
@@ -605,6 +632,7 @@ def read_chain(
     prefix: str = "",
     angle_scale: float = 1.0,
     xacro: XacroOptions | None = None,
+    through: str | None = None,
 ) -> UrdfChain:
     """The joints of a URDF file from ``base_link`` to ``tip_link`` (fixed ones too), in the file's units.
 
@@ -620,6 +648,14 @@ def read_chain(
     angle_scale : radians per angle unit of the mechanism file: URDF's radians (``rpy``, revolute
         limits and mimic offsets) are divided by it; ``theta`` is ``q``'s value as it is.
     xacro : what a ``.xacro`` file may read beyond its own directory tree (default: nothing).
+    through : the link where a chain that goes up from ``base_link`` and then down to
+        ``tip_link`` turns (their lowest common ancestor); needed for such a chain only.
+
+    A joint walked up, from its child link to its parent (``tip_link`` above ``base_link``, or
+    the part of a chain up to ``through``), is inverted: a joint of the same name and value at
+    the child's origin, its axis negated (the URDF's value keeps its meaning: the child turned by
+    ``+v`` about the axis relative to the parent), then a fixed joint ``NAME.inverse_origin``
+    whose origin is the inverse of the URDF's, its child the parent link.
 
     Raises
     ------
@@ -628,7 +664,8 @@ def read_chain(
     """
     path = Path(path)
     model, elements, lines = _load(path, xacro)
-    chain = _walk(path, model, base_link, tip_link)
+    walked = _walk(path, model, base_link, tip_link, through)
+    chain = [j for j, _ in walked]
 
     def fault(j: Any, message: str) -> UrdfError:
         return UrdfError(
@@ -662,11 +699,48 @@ def read_chain(
     for name, value in q.items():
         if not isinstance(value, numbers.Real) or isinstance(value, bool) or not math.isfinite(value):
             raise UrdfError(path, f"q: joint {name!r}: {value!r} is not a finite number")
-    joints = [
-        _joint(j, leader, prefix, angle_scale, q.get(j.name, 0.0), j.name not in passive)
-        for j, leader in zip(chain, leaders, strict=True)
-    ]
-    return UrdfChain(path, base_link, tip_link, joints, [base_link] + [j.child for j in chain])
+    joints: list[dict[str, Any]] = []
+    for (j, inverted), leader in zip(walked, leaders, strict=True):
+        joint = _joint(j, leader, prefix, angle_scale, q.get(j.name, 0.0), j.name not in passive)
+        if inverted:
+            taken = f"{j.name}{INVERSE_ORIGIN}"
+            if taken in model.joint_map:
+                raise fault(j, f"cannot be walked up: the name {taken!r} of its inverted origin is a joint of the file")
+            joints += _inverted(joint, j.parent, angle_scale)
+        else:
+            joints.append(joint)
+    links = [base_link] + [j.get("child") for j in joints]
+    return UrdfChain(path, base_link, tip_link, joints, links)
+
+
+INVERSE_ORIGIN = ".inverse_origin"
+"""The end of the name of the fixed joint that follows a joint walked up (:func:`read_chain`)."""
+
+
+def _inverted(joint: dict[str, Any], parent: str, angle_scale: float) -> list[dict[str, Any]]:
+    """A joint of the ``convention: urdf`` form (:func:`_joint`) walked from its child to its
+    ``parent``: ``T_child_parent = M(v)^-1 O^-1 = M_{-axis}(v) O^-1``, a moving joint at the
+    child's origin (its axis negated, nothing else changed) then a fixed joint (origin ``O^-1``).
+    A fixed joint is the fixed one alone."""
+    from .kinematics import origin_transform
+
+    o = joint["origin"]
+    T = np.linalg.inv(origin_transform(o["xyz"], o["rpy"], angle_scale))
+    back = {
+        "name": joint["name"] + INVERSE_ORIGIN,
+        "type": "fixed",
+        "origin": {
+            "xyz": [_number(x) for x in T[:3, 3]],
+            "rpy": [_number(a / angle_scale) for a in rpy_from_matrix(T[:3, :3])],
+        },
+        "child": parent,
+    }
+    if joint["type"] == "fixed":
+        return [{**back, "name": joint["name"]}]
+    moving = {k: v for k, v in joint.items() if k != "child"}
+    moving["origin"] = {"xyz": [0.0, 0.0, 0.0], "rpy": [0.0, 0.0, 0.0]}
+    moving["axis"] = [_number(-a) for a in joint["axis"]]
+    return [moving, back]
 
 
 def mimic_cycle(start: str, leader_of: Mapping[str, str]) -> list[str] | None:

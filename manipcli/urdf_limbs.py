@@ -100,7 +100,7 @@ def _limb(mech: Mechanism, i: int, limb: Limb, file: str, known: Known) -> tuple
     )
     try:
         target = urdf_target(source.file, where, options)
-        chain = read_chain(target, source.base_link, source.tip_link, prefix=source.prefix, angle_scale=mech.angle_scale, xacro=options)
+        chain = read_chain(target, source.base_link, source.tip_link, prefix=source.prefix, angle_scale=mech.angle_scale, xacro=options, through=source.through)
     except UrdfError as exc:
         return [Problem((*path, "urdf"), str(exc))], None
     joints = [dict(j) for j in chain.joints]

@@ -419,16 +419,24 @@ def test_an_unknown_link_lists_the_file_s_links(tmp_path):
 def test_links_of_different_trees_have_no_chain():
     path = DATA / "disconnected.urdf"
     assert message(path, "base", "l2") == (
-        f"{path}: no chain of joints leads from link 'base' to link 'l2': the joints above 'l2' end at "
-        "link 'island', and 'base' is not on the way"
+        f"{path}: no chain of joints leads from link 'base' to link 'l2': they are in different trees "
+        "('base' is a root, 'l2' hangs from the root 'island')"
     )
-    assert "'base' has no parent, and" in message(path, "island", "base")
+    assert "('island' is a root, 'base' is a root)" in message(path, "island", "base")
 
 
-def test_a_tip_above_the_base_says_to_swap_them():
-    assert message(ARM, "l3", "l1") == (
-        f"{ARM}: no chain of joints leads from link 'l3' to link 'l1': 'l1' is above 'l3' (swap base_link and tip_link)"
-    )
+def test_a_tip_above_the_base_is_walked_up():
+    """Each joint walked up is the same joint at its child's origin, its axis negated, then a
+    fixed joint whose origin is the inverse of the URDF's (tests/test_urdf_reverse.py checks the
+    Jacobians against Pinocchio's)."""
+    down, up = read_chain(ARM, "l1", "l3"), read_chain(ARM, "l3", "l1")
+    moving = [j["name"] for j in down.joints if j["type"] != "fixed"]
+    assert [j["name"] for j in up.joints if j["type"] != "fixed"] == moving[::-1]
+    assert up.links[0] == "l3" and up.links[-1] == "l1"
+    for j in up.joints:
+        if j["type"] != "fixed":
+            (same,) = [k for k in down.joints if k["name"] == j["name"]]
+            assert j["axis"] == [-a + 0.0 for a in same["axis"]] and j["origin"] == {"xyz": [0.0] * 3, "rpy": [0.0] * 3}
 
 
 def test_a_floating_joint_on_the_chain_is_refused():
