@@ -23,6 +23,10 @@ if TYPE_CHECKING:  # pragma: no cover
 FORMAT = "manipcli.poses/1"
 """The ``format`` of the JSON of ``manip fk``."""
 
+_USES_Z = ("point", "soft_finger", "line", "line_friction", "planar", "revolute", "prismatic")
+"""The contact types whose rows use ``z`` (a normal or an axis); the others use the world's axes."""
+_TANGENT = ("line", "line_friction")
+"""The contact types whose rows, in a spatial file, use the tangent ``x`` (and ``y = z × x``)."""
 _COMPLETED = ("planar", "revolute", "prismatic")
 """The contact types whose rows, in a spatial file, use the two directions normal to ``z``
 (the analysis chooses them, :func:`~manipcli.selectors.normal_pairs`)."""
@@ -179,11 +183,13 @@ def poses_of(mech: Mechanism, kin: Kinematics) -> Poses:
     st, f = kin.structure, kin.frames
     contacts = []
     for i, (c, spec) in enumerate(zip(mech.contacts, st.contacts, strict=True)):
-        z = None if spec.z is None else f.z[0, i].copy()
-        x = None if spec.x is None else f.x[0, i].copy()
-        if x is None and z is not None and not mech.planar and spec.type in _COMPLETED:
-            xa, _ = normal_pairs(z[None])
-            x = xa[0]
+        z = f.z[0, i].copy() if spec.z is not None and spec.type in _USES_Z else None
+        x = None
+        if z is not None and not mech.planar:  # a planar file's rows use z alone
+            if spec.type in _TANGENT and spec.x is not None:
+                x = f.x[0, i].copy()
+            elif spec.type in _COMPLETED:
+                x = normal_pairs(z[None])[0][0]
         y = None if x is None or z is None else np.cross(z, x)
         limb = mech.limbs[spec.limb]
         contacts.append(

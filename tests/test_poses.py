@@ -87,6 +87,19 @@ def test_contact_frames_as_the_analysis_uses_them():
     assert_allclose(frame.T @ frame, np.eye(3), atol=1e-15)
     assert np.linalg.det(frame) == pytest.approx(1.0)
     assert pt.z is not None and pt.x is None and pt.y is None
+    # the rows of H are these axes: the planar contact's fn, mx, my; the line contact's my, mn
+    asm = manipcli.matrices(mech)
+
+    def row(label: str, contact: str, part: str) -> np.ndarray:
+        cols = [k for k, c in enumerate(asm.contact_force_labels) if c.startswith(f"{contact}.{part}")]
+        return asm.H[asm.row_labels.index(label), cols]
+
+    assert_allclose(row("plane.fn", "plane", "f"), plane.z, atol=1e-15)
+    assert_allclose(row("plane.mx", "plane", "m"), plane.x, atol=1e-15)
+    assert_allclose(row("plane.my", "plane", "m"), plane.y, atol=1e-15)
+    assert_allclose(row("line.my", "line", "m"), line.y, atol=1e-15)
+    assert_allclose(row("line.mn", "line", "m"), line.z, atol=1e-15)
+    assert_allclose(row("pt.fn", "pt", "f"), pt.z, atol=1e-15)
     assert_allclose(pt.z, R @ (np.array([1, 1, 0]) / np.sqrt(2)), atol=1e-15)
 
 
