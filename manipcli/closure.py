@@ -14,10 +14,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .assembly import constraint
 from .errors import AnalysisError
-from .kinematics import Frames, Structure
-from .selectors import selector_rows
+from .kinematics import Structure
+from .pointwise import Chains, Entry, Rot, Vec, add, constants, cross, dot, matmul, matmul_t, matvec, mul, stack, sub, take
+from .selectors import selector_labels
 
 BILATERAL = ("complete", "revolute", "prismatic", "spherical")
 STATUS_OK, STATUS_UNREACHABLE, STATUS_NO_CONVERGENCE = "ok", "unreachable", "no_convergence"
@@ -71,14 +71,6 @@ class Solved:
     # final state, or one Gauss-Newton step before it where that step closed the chain
 
 
-def _take_frames(frames: Frames, idx: np.ndarray) -> Frames:
-    """The frames of the configurations ``idx`` of a stack."""
-    return Frames(
-        [links[idx] for links in frames.links], frames.origins[idx], frames.axes[idx], frames.points[idx],
-        frames.z[idx], frames.x[idx],
-    )
-
-
 def require_bilateral(structure: Structure) -> None:
     """Raise :class:`AnalysisError` when a contact is not bilateral (its relative pose is not
     fixed, so the closure cannot keep it)."""
@@ -94,6 +86,11 @@ def require_bilateral(structure: Structure) -> None:
 
 class Closure:
     """The closure constraints of a mechanism, with the joints in ``free`` as unknowns.
+
+    The residual, its Jacobian and the Gauss-Newton steps are evaluated entry by entry over the
+    points of a stack (:mod:`manipcli.pointwise`): each entry of a frame, of the Jacobian and of
+    the small normal equations is one array over the points (or a constant), so that the work
+    per point is that of the mechanism's own entries, with no per-matrix call to LAPACK or BLAS.
 
     Parameters
     ----------
@@ -120,6 +117,7 @@ class Closure:
         self.free = np.asarray(free, dtype=bool)
         self.ell = float(length_scale)
         self.tol, self.ok_tol, self.max_iter = tol, ok_tol, max_iter
+        self.chains = Chains(structure)
         links, _, _ = structure.link_frames(structure.q0[None])
         # Each contact's frame on the object, in the object frame (origin p0, orientation I).
         self.c_obj = []  # contact point minus p0, object frame
@@ -135,143 +133,298 @@ class Closure:
         self.col_scale = np.concatenate(
             [np.where(structure.prismatic[self.free], self.ell, 1.0), np.where(np.arange(s + (1 if self.planar else 3)) < s, self.ell, 1.0)]
         )
+        n_force = sum(len(selector_labels(c.type, self.planar)[0]) for c in structure.contacts)
+        n_rows = n_force + sum(len(selector_labels(c.type, self.planar)[1]) for c in structure.contacts)
+        self.row_scale = np.where(np.arange(n_rows) < n_force, 1.0 / self.ell, 1.0)
+        # the same, entry by entry
+        self._c_obj = [constants(c) for c in self.c_obj]
+        self._R_obj = [constants(R) for R in self.R_obj]
+        self._z = [None if c.z is None else constants(c.z) for c in structure.contacts]
+        mo = structure.motions
+        # per unknown joint, the motions it drives and their multipliers (a mimic joint follows its leader)
+        self._columns = [
+            [(e, float(mo.multiplier[e])) for e in range(len(mo.variable)) if mo.variable[e] == v] for v in np.nonzero(self.free)[0]
+        ]
+        self._revolute = [not bool(p) for p in mo.prismatic]
+        self._scales = [float(x) for x in self.col_scale]
+        self._twist = (list(range(s)), [2] if self.planar else [0, 1, 2])  # the object's linear and angular axes
 
     def initial(self, Q: np.ndarray) -> State:
         """The file's object pose for each row of ``Q``."""
         b = Q.shape[0]
         return State(Q.copy(), np.broadcast_to(self.structure.p0, (b, 3)).copy(), np.broadcast_to(np.eye(3), (b, 3, 3)).copy())
 
-    def _evaluate(self, st: State, jacobian: bool) -> tuple[np.ndarray, np.ndarray | None]:
-        """The scaled residuals (b, rows) of a stack and, with ``jacobian``, their Jacobians."""
-        frames, r, Zo = self._residual(st)
-        return r, self._jacobian(st.P, frames, Zo) if jacobian else None
+    # --- a stack entry by entry: joint variables (q, b), reference points (3, b), orientations (9 entries)
 
-    def _residual(self, st: State) -> tuple[Frames, np.ndarray, np.ndarray]:
-        """The frames of a stack, its scaled residuals (b, rows), and the object's side of each
-        contact's direction (what the Jacobian selects with)."""
-        ch = self.structure
-        frames = ch.frames(st.Q)
-        links, C, Z, X = frames.links, frames.points, frames.z, frames.x
-        b = st.Q.shape[0]
-        fr, mr, Zo = [], [], np.zeros_like(Z)
-        for i, c in enumerate(ch.contacts):
-            T = links[c.limb][:, c.link]
-            c_o = st.P + st.R @ self.c_obj[i]
-            R_l = T[:, :3, :3]
-            R_o = st.R @ self.R_obj[i]
-            e_p = C[:, i] - c_o
-            e_r = log_rotation(R_l @ np.swapaxes(R_o, 1, 2))
-            zo = R_o @ c.z if c.z is not None else np.zeros((b, 3))
-            Zo[:, i] = zo
-            FS, MS = selector_rows(c.type, self.planar, zo, X[:, i])
-            if self.planar:
-                fr.append(FS @ e_p[:, :2, None])
-                mr.append(MS @ e_r[:, 2:, None])
+    def _entries(self, st: State) -> tuple[np.ndarray, np.ndarray, Rot]:
+        """A state as entries over its points. A planar closure turns the object about z only,
+        so the other entries of its orientation are the constants of that rotation."""
+        Q, P, R = st.Q.T.copy(), st.P.T.copy(), st.R
+        if self.planar:
+            return Q, P, [R[:, 0, 0].copy(), R[:, 0, 1].copy(), 0.0, R[:, 1, 0].copy(), R[:, 1, 1].copy(), 0.0, 0.0, 0.0, 1.0]
+        return Q, P, [R[:, i, j].copy() for i in range(3) for j in range(3)]
+
+    def _evaluate(self, Q: np.ndarray, P: np.ndarray, R: Rot, jacobian: bool = True) -> tuple[np.ndarray, list[list[Entry]]]:
+        """The scaled residuals (rows, b) of a stack and, with ``jacobian``, the entries of their
+        Jacobians on the unknowns (rows of entries), ``[J -G^T]`` of the analysis restricted to the
+        unknowns: per contact the velocity ``z_j x (c - o_j)`` (revolute) or ``z_j`` (prismatic)
+        of its point and ``z_j`` of its frame, and the object's twist about ``p``; the rows are
+        the contact's selector rows (Tables 1-2), taken with the object's side of its axis."""
+        b = Q.shape[1]
+        pf = self.chains.evaluate(Q)
+        Pv: Vec = [P[0], P[1], P[2]]
+        rows: list[tuple[bool, int, Vec]] = []  # force row?, contact, selector (world)
+        force, moment = [], []
+        for i, c in enumerate(self.structure.contacts):
+            R_o = matmul(R, self._R_obj[i])
+            c_o = [add(p, x) for p, x in zip(Pv, matvec(R, self._c_obj[i]), strict=True)]
+            e_p = [sub(x, y) for x, y in zip(pf.points[i], c_o, strict=True)]
+            e_r = _log(matmul_t(pf.link_rotations[i], R_o))
+            zo = None if self._z[i] is None else matvec(R_o, self._z[i])
+            fs, ms = self._selectors(c.type, zo)
+            for sel in fs:
+                rows.append((True, i, sel))
+                force.append(dot(sel, e_p))
+            for sel in ms:
+                moment.append(dot(sel, e_r))
+            rows += [(False, i, sel) for sel in ms]
+        rows = [r for r in rows if r[0]] + [r for r in rows if not r[0]]
+        r = stack(force + moment, b) * self.row_scale[:, None] if rows else np.zeros((0, b))
+        if not jacobian:
+            return r, []
+        lin, ang = self._twist
+        A = []
+        for (is_force, i, sel), rs in zip(rows, self.row_scale.tolist(), strict=True):
+            C = pf.points[i]
+            row: list[Entry] = []
+            for motions in self._columns:
+                terms = []
+                for e, mult in motions:
+                    if not self.structure.moves[i, e]:
+                        continue
+                    z = pf.axes[e]
+                    if is_force:
+                        v = cross(z, [sub(x, o) for x, o in zip(C, pf.origins[e], strict=True)]) if self._revolute[e] else z
+                        terms.append(mul(mult, dot(sel, v)))
+                    elif self._revolute[e]:
+                        terms.append(mul(mult, dot(sel, z)))
+                row.append(add(*terms))
+            if is_force:
+                rho = [sub(x, p) for x, p in zip(C, Pv, strict=True)]
+                row += [-sel[k] if type(sel[k]) is float else -sel[k] for k in lin]  # type: ignore[operator]
+                row += [dot(sel, cross(rho, [1.0 if a == k else 0.0 for a in range(3)])) for k in ang]
             else:
-                fr.append(FS @ e_p[:, :, None])
-                mr.append(MS @ e_r[:, :, None])
-        r = np.concatenate(fr + mr, axis=1)[:, :, 0] if ch.contacts else np.zeros((b, 0))
-        n_force = sum(f.shape[1] for f in fr)
-        self._row_scale = np.where(np.arange(r.shape[1]) < n_force, 1.0 / self.ell, 1.0)
-        return frames, r * self._row_scale, Zo
+                row += [0.0 for _ in lin]
+                row += [-sel[k] for k in ang]  # type: ignore[operator]
+            A.append([mul(mul(x, rs), cs) for x, cs in zip(row, self._scales, strict=True)])
+        return r, A
 
-    def _jacobian(self, P: np.ndarray, frames: Frames, Zo: np.ndarray) -> np.ndarray:
-        """The scaled Jacobians of the residuals on the unknowns, ``[J -G^T]`` restricted to them."""
-        con = constraint(self.structure, frames, P, z=Zo)
-        A = np.concatenate([con.J[:, :, self.free], -np.swapaxes(con.G, 1, 2)], axis=2)
-        return self._row_scale[None, :, None] * A * self.col_scale[None, None, :]
+    def _selectors(self, kind: str, zo: Vec | None) -> tuple[list[Vec], list[Vec]]:
+        """The force and moment selector rows of a bilateral contact as world vectors
+        (:func:`~manipcli.selectors.selector_rows`, entry by entry)."""
+        ex, ey, ez = [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]
+        if self.planar:
+            if kind == "prismatic":
+                assert zo is not None
+                norm = np.maximum(np.sqrt(add(mul(zo[0], zo[0]), mul(zo[1], zo[1]))), 1e-300)
+                return [[-zo[1] / norm, zo[0] / norm, 0.0]], [ez]  # type: ignore[operator]
+            return [ex, ey], ([ez] if kind == "complete" else [])
+        if kind in ("revolute", "prismatic"):
+            assert zo is not None
+            pair = _normal_pair(zo)
+            return ([ex, ey, ez], pair) if kind == "revolute" else (pair, [ex, ey, ez])
+        return [ex, ey, ez], ([ex, ey, ez] if kind == "complete" else [])
+
+    def _advance(self, Q: np.ndarray, P: np.ndarray, R: Rot, dx: np.ndarray) -> tuple[np.ndarray, np.ndarray, Rot]:
+        """The state moved by the scaled step ``dx`` (unknowns, b): the joints added to, the
+        reference point moved, the object turned by ``exp(w)`` on the left."""
+        dx = dx * self.col_scale[:, None]
+        nf = int(self.free.sum())
+        Q = Q.copy()
+        Q[self.free] += dx[:nf]
+        P = P.copy()
+        w: Vec
+        if self.planar:
+            P[:2] += dx[nf : nf + 2]
+            w = [0.0, 0.0, dx[nf + 2]]
+        else:
+            P += dx[nf : nf + 3]
+            w = [dx[nf + 3], dx[nf + 4], dx[nf + 5]]
+        return Q, P, matmul(_exp(w), R)
 
     def mode(self, st: State) -> np.ndarray:
         """The assembly mode of each configuration of a stack, as the sign (+1 or -1) of the
         determinant of the closure's Jacobian on the unknowns, where it is square; 0 where it is
         not square or is singular (the mode cannot be told there). Two configurations on one
         continuous branch between singularities have the same sign."""
-        _, A = self._evaluate(st, True)
-        assert A is not None
-        return self._mode_of(A)
-
-    @staticmethod
-    def _mode_of(A: np.ndarray) -> np.ndarray:
-        """:meth:`mode` from the closure's Jacobians ``A`` (b, rows, cols)."""
-        b, rows, cols = A.shape
-        if rows != cols or rows == 0:
-            return np.zeros(b, dtype=int)
-        sign, logdet = np.linalg.slogdet(A)
-        return np.where(np.isfinite(logdet), sign, 0.0).astype(int)
-
-    def _step(self, st: State, dx: np.ndarray) -> State:
-        dx = dx * self.col_scale
-        nf = int(self.free.sum())
-        Q = st.Q.copy()
-        Q[:, self.free] += dx[:, :nf]
-        if self.planar:
-            P = st.P + np.concatenate([dx[:, nf : nf + 2], np.zeros((len(Q), 1))], axis=1)
-            w = np.zeros((len(Q), 3))
-            w[:, 2] = dx[:, nf + 2]
-        else:
-            P = st.P + dx[:, nf : nf + 3]
-            w = dx[:, nf + 3 : nf + 6]
-        return State(Q, P, exp_rotation(w) @ st.R)
+        Q, P, R = self._entries(st)
+        _, A = self._evaluate(Q, P, R)
+        return _mode_of(A, Q.shape[1])
 
     def solve(self, st: State, max_iter: int | None = None) -> Solved:
         """Close every configuration of the stack, starting from ``st`` (changed in place)."""
         b = st.Q.shape[0]
         limit = self.max_iter if max_iter is None else max_iter
-        frames, r, Zo = self._residual(st)
-        A = self._jacobian(st.P, frames, Zo)
-        res = np.abs(r).max(axis=1, initial=0.0)
-        mu = np.full(b, 1e-12)
-        active = res > self.tol
-        iters = np.zeros(b, dtype=int)
-        stalled = np.zeros(b, dtype=bool)
-        for _ in range(limit):
-            idx = np.nonzero(active)[0]
-            if len(idx) == 0:
-                break
-            Ai, ri = A[idx], r[idx]
-            AAt = Ai @ np.swapaxes(Ai, 1, 2)
-            m = AAt.shape[1]
-            lhs = AAt + (mu[idx, None, None] * (1.0 + np.trace(AAt, axis1=1, axis2=2)[:, None, None])) * np.eye(m)
-            try:
-                y = np.linalg.solve(lhs, ri[:, :, None])
-            except np.linalg.LinAlgError:
-                y = np.linalg.lstsq(lhs[0], ri[0], rcond=None)[0][None, :, None] if len(idx) == 1 else np.stack(
-                    [np.linalg.lstsq(L_, r_, rcond=None)[0] for L_, r_ in zip(lhs, ri, strict=True)]
-                )[:, :, None]
-            dx = -(np.swapaxes(Ai, 1, 2) @ y)[:, :, 0]
-            trial = self._step(st.take(idx), dx)
-            frames, r_new, Zo = self._residual(trial)
-            res_new = np.abs(r_new).max(axis=1, initial=0.0)
-            better = res_new < res[idx]
-            # The Jacobian where the next step needs it: not where the step was refused, nor
-            # where it closed the chain (the mode is then read one step before the solution).
-            need = np.nonzero(better & (res_new > self.tol))[0]
-            if len(need) == len(idx):
-                A[idx] = self._jacobian(trial.P, frames, Zo)
-            elif len(need):
-                A[idx[need]] = self._jacobian(trial.P[need], _take_frames(frames, need), Zo[need])
-            acc = idx[better]
-            st.Q[acc], st.P[acc], st.R[acc] = trial.Q[better], trial.P[better], trial.R[better]
-            r[acc], res[acc] = r_new[better], res_new[better]
-            iters[idx] += 1
-            mu[acc] = np.maximum(mu[acc] * 0.1, 1e-15)
-            rej = idx[~better]
-            mu[rej] *= 100.0
-            stalled[rej] = mu[rej] > 1e4
-            # A stationary point of |r|^2 that is not a solution: no step can close the chain.
-            far = idx[res[idx] > self.ok_tol]
-            if len(far):
-                g = np.linalg.norm(np.einsum("bij,bi->bj", A[far], r[far]), axis=1)
-                size = np.linalg.norm(A[far], axis=(1, 2)) * np.linalg.norm(r[far], axis=1)
-                stalled[far] |= g <= 1e-7 * size
-            active = (res > self.tol) & ~stalled
-        status = np.where(res <= self.ok_tol, STATUS_OK, STATUS_NO_CONVERGENCE).astype(object)
-        # A least-squares minimum that is not a solution: the configuration is out of reach.
-        bad = np.nonzero(res > self.ok_tol)[0]
-        if len(bad):
-            g = np.linalg.norm((np.swapaxes(A[bad], 1, 2) @ r[bad][:, :, None])[:, :, 0], axis=1)
-            scale = np.linalg.norm(A[bad], axis=(1, 2)) * np.linalg.norm(r[bad], axis=1)
-            # stationary, stalled, or still far from closing after the iterations: out of reach
-            out = (g <= 1e-6 * np.maximum(scale, 1e-300)) | stalled[bad] | (res[bad] > 1e-6)
-            status[bad[out]] = STATUS_UNREACHABLE
-        return Solved(st, res, status, iters, self._mode_of(A))
+        Q, P, R = self._entries(st)
+        with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+            r, A = self._evaluate(Q, P, R)
+            A = [[e if type(e) is float else np.array(e, copy=True) for e in row] for row in A]  # owned: updated in place
+            res = np.abs(r).max(axis=0, initial=0.0)
+            mu = np.full(b, 1e-12)
+            active = res > self.tol
+            iters = np.zeros(b, dtype=int)
+            stalled = np.zeros(b, dtype=bool)
+            for _ in range(limit):
+                idx = np.nonzero(active)[0]
+                if len(idx) == 0:
+                    break
+                whole = len(idx) == b
+                Ai = A if whole else [[take(e, idx) for e in row] for row in A]
+                dx = _step(Ai, r if whole else r[:, idx], mu[idx], len(idx))
+                Rn = R if whole else [take(e, idx) for e in R]
+                tQ, tP, tR = self._advance(Q[:, idx], P[:, idx], Rn, dx)
+                r_new, A_new = self._evaluate(tQ, tP, tR)
+                res_new = np.abs(r_new).max(axis=0, initial=0.0)
+                better = res_new < res[idx]
+                # The Jacobian where the next step needs it: not where the step was refused, nor
+                # where it closed the chain (the mode is then read one step before the solution).
+                need = np.nonzero(better & (res_new > self.tol))[0]
+                if len(need):
+                    at = idx[need]
+                    for row, new in zip(A, A_new, strict=True):
+                        for e, x in zip(row, new, strict=True):
+                            if type(e) is not float:
+                                e[at] = x[need]
+                acc = idx[better]
+                Q[:, acc], P[:, acc] = tQ[:, better], tP[:, better]
+                for e, x in zip(R, tR, strict=True):
+                    if type(e) is not float:
+                        e[acc] = x[better]
+                r[:, acc], res[acc] = r_new[:, better], res_new[better]
+                iters[idx] += 1
+                mu[acc] = np.maximum(mu[acc] * 0.1, 1e-15)
+                rej = idx[~better]
+                mu[rej] *= 100.0
+                stalled[rej] = mu[rej] > 1e4
+                # A stationary point of |r|^2 that is not a solution: no step can close the chain.
+                far = idx[res[idx] > self.ok_tol]
+                if len(far):
+                    g, size = _gradient(A, r, far)
+                    stalled[far] |= g <= 1e-7 * size
+                active = (res > self.tol) & ~stalled
+            status = np.where(res <= self.ok_tol, STATUS_OK, STATUS_NO_CONVERGENCE).astype(object)
+            # A least-squares minimum that is not a solution: the configuration is out of reach.
+            bad = np.nonzero(res > self.ok_tol)[0]
+            if len(bad):
+                g, scale = _gradient(A, r, bad)
+                # stationary, stalled, or still far from closing after the iterations: out of reach
+                out = (g <= 1e-6 * np.maximum(scale, 1e-300)) | stalled[bad] | (res[bad] > 1e-6)
+                status[bad[out]] = STATUS_UNREACHABLE
+            mode = _mode_of(A, b)
+        st.Q[...], st.P[...] = Q.T, P.T
+        for k, e in enumerate(R):
+            st.R[:, k // 3, k % 3] = e
+        return Solved(st, res, status, iters, mode)
+
+
+def _log(M: Rot) -> Vec:
+    """Rotation vector of the rotation ``M``, entry by entry (as :func:`log_rotation`)."""
+    skew = [mul(0.5, sub(M[7], M[5])), mul(0.5, sub(M[2], M[6])), mul(0.5, sub(M[3], M[1]))]
+    sin = np.sqrt(dot(skew, skew))
+    cos = 0.5 * (add(M[0], M[4], M[8]) - 1.0)
+    angle = np.arctan2(sin, cos)
+    factor = np.where(sin > 1e-12, angle / sin, 1.0 + sin**2 / 6.0)
+    return [mul(x, factor) for x in skew]
+
+
+def _exp(w: Vec) -> Rot:
+    """Rotation of the rotation vector ``w``, entry by entry (as :func:`exp_rotation`)."""
+    angle = np.sqrt(dot(w, w))
+    a = np.where(angle > 1e-12, np.sin(angle) / angle, 1.0 - angle**2 / 6.0)
+    b = np.where(angle > 1e-12, (1.0 - np.cos(angle)) / angle**2, 0.5 - angle**2 / 24.0)
+    K: Rot = [0.0, -w[2], w[1], w[2], 0.0, -w[0], -w[1], w[0], 0.0]  # type: ignore[operator]
+    K = [0.0 if type(k) is float else k for k in K]
+    KK = matmul(K, K)
+    return [add(1.0 if i % 4 == 0 else 0.0, mul(a, K[i]), mul(b, KK[i])) for i in range(9)]
+
+
+def _normal_pair(z: Vec) -> list[Vec]:
+    """Unit ``x, y`` with ``(x, y, z)`` right-handed and orthonormal
+    (:func:`~manipcli.selectors.normal_pairs`, entry by entry)."""
+    zx, zy, zz = (np.asarray(c, dtype=float) for c in z)
+    ax, ay, az = np.abs(zx), np.abs(zy), np.abs(zz)
+    first = (ax <= ay) & (ax <= az)
+    second = ~first & (ay <= az)
+    # e_k x z for the axis e_k along the smallest component of z
+    x = [
+        np.where(first, 0.0, np.where(second, zz, -zy)),
+        np.where(first, -zz, np.where(second, 0.0, zx)),
+        np.where(first, zy, np.where(second, -zx, 0.0)),
+    ]
+    norm = np.sqrt(x[0] ** 2 + x[1] ** 2 + x[2] ** 2)
+    x = [c / norm for c in x]
+    return [list(x), cross(list(z), list(x))]
+
+
+def _step(A: list[list[Entry]], r: np.ndarray, mu: np.ndarray, b: int) -> np.ndarray:
+    """The damped minimum-norm Gauss-Newton step ``-A^T (A A^T + mu (1 + tr A A^T) I)^-1 r``
+    (unknowns, b), entry by entry: the normal equations are solved by Cholesky's method (they
+    are symmetric and positive definite); a point where they are not numerically gets NaN, which
+    no residual accepts, and its damping grows."""
+    m = len(A)
+    if m == 0:
+        return np.zeros((len(A[0]) if A else 0, b))
+    n = len(A[0])
+    N = [[add(*(mul(A[i][k], A[j][k]) for k in range(n))) if j >= i else 0.0 for j in range(m)] for i in range(m)]
+    lam = mu * (1.0 + add(*(N[i][i] for i in range(m))))
+    L: list[list[Entry]] = [[0.0] * m for _ in range(m)]
+    inv: list[Entry] = [0.0] * m
+    for j in range(m):
+        L[j][j] = np.sqrt(sub(add(N[j][j], lam), add(*(mul(L[j][k], L[j][k]) for k in range(j)))))
+        inv[j] = 1.0 / L[j][j]
+        for i in range(j + 1, m):
+            L[i][j] = mul(sub(N[j][i], add(*(mul(L[i][k], L[j][k]) for k in range(j)))), inv[j])
+    y: list[Entry] = []
+    for i in range(m):
+        y.append(mul(sub(r[i], add(*(mul(L[i][k], y[k]) for k in range(i)))), inv[i]))
+    for i in reversed(range(m)):
+        y[i] = mul(sub(y[i], add(*(mul(L[k][i], y[k]) for k in range(i + 1, m)))), inv[i])
+    return -stack([add(*(mul(A[i][k], y[i]) for i in range(m))) for k in range(n)], b)
+
+
+def _gradient(A: list[list[Entry]], r: np.ndarray, at: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``|A^T r|`` and ``|A|_F |r|`` at the points ``at``."""
+    k = len(at)
+    rows = [[take(e, at) for e in row] for row in A]
+    ra = r[:, at]
+    n = len(A[0]) if A else 0
+    g = stack([add(*(mul(rows[i][j], ra[i]) for i in range(len(rows)))) for j in range(n)], k)
+    frob = np.sqrt(add(*(mul(e, e) for row in rows for e in row)) + np.zeros(k))
+    return np.sqrt((g**2).sum(axis=0)), frob * np.sqrt((ra**2).sum(axis=0))
+
+
+def _mode_of(A: list[list[Entry]], b: int) -> np.ndarray:
+    """:meth:`Closure.mode` from the entries of the closure's Jacobians: the sign of the
+    determinant by Gaussian elimination with partial pivoting, on every point at once."""
+    rows = len(A)
+    if rows == 0 or rows != len(A[0]):
+        return np.zeros(b, dtype=int)
+    M = np.empty((rows, rows, b))
+    for i, row in enumerate(A):
+        for j, e in enumerate(row):
+            M[i, j] = e
+    sign = np.ones(b)
+    cols = np.arange(b)
+    for k in range(rows):
+        p = k + np.argmax(np.abs(M[k:, k]), axis=0)
+        swap = p != k
+        if swap.any():
+            top = M[k].copy()
+            M[k] = M[p, :, cols].T
+            M[p, :, cols] = top.T
+            sign[swap] = -sign[swap]
+        pivot = M[k, k]
+        sign = sign * np.sign(pivot)
+        if k + 1 < rows:
+            M[k + 1 :] -= (M[k + 1 :, k] / pivot)[:, None, :] * M[k][None]
+    return np.where(np.isfinite(sign), sign, 0.0).astype(int)
