@@ -146,6 +146,11 @@ class Closure:
             [(e, float(mo.multiplier[e])) for e in range(len(mo.variable)) if mo.variable[e] == v] for v in np.nonzero(self.free)[0]
         ]
         self._revolute = [not bool(p) for p in mo.prismatic]
+        # per contact, the unknowns' columns and the motions of them that move it
+        self._moving = [
+            [(col, e, mult) for col, motions in enumerate(self._columns) for e, mult in motions if structure.moves[i, e]]
+            for i in range(len(structure.contacts))
+        ]
         self._scales = [float(x) for x in self.col_scale]
         self._twist = (list(range(s)), [2] if self.planar else [0, 1, 2])  # the object's linear and angular axes
 
@@ -193,30 +198,35 @@ class Closure:
         if not jacobian:
             return r, []
         lin, ang = self._twist
+        n = len(self._scales)
+        nf = len(self._columns)
         A = []
+        speed: dict[tuple[int, int], Vec] = {}  # per (contact, motion): the velocity of the contact point
+        turn: dict[int, list[Vec]] = {}  # per contact: rho x e_k for the object's angular axes k
         for (is_force, i, sel), rs in zip(rows, self.row_scale.tolist(), strict=True):
             C = pf.points[i]
-            row: list[Entry] = []
-            for motions in self._columns:
-                terms = []
-                for e, mult in motions:
-                    if not self.structure.moves[i, e]:
-                        continue
-                    z = pf.axes[e]
-                    if is_force:
-                        v = cross(z, [sub(x, o) for x, o in zip(C, pf.origins[e], strict=True)]) if self._revolute[e] else z
-                        terms.append(mul(mult, dot(sel, v)))
-                    elif self._revolute[e]:
-                        terms.append(mul(mult, dot(sel, z)))
-                row.append(add(*terms))
+            row: list[Entry] = [0.0] * n
+            for col, e, mult in self._moving[i]:
+                z = pf.axes[e]
+                if is_force:
+                    if (i, e) not in speed:
+                        speed[i, e] = cross(z, [sub(x, o) for x, o in zip(C, pf.origins[e], strict=True)]) if self._revolute[e] else z
+                    row[col] = add(row[col], mul(mult, dot(sel, speed[i, e])))
+                elif self._revolute[e]:
+                    row[col] = add(row[col], mul(mult, dot(sel, z)))
             if is_force:
-                rho = [sub(x, p) for x, p in zip(C, Pv, strict=True)]
-                row += [-sel[k] if type(sel[k]) is float else -sel[k] for k in lin]  # type: ignore[operator]
-                row += [dot(sel, cross(rho, [1.0 if a == k else 0.0 for a in range(3)])) for k in ang]
+                if i not in turn:
+                    rx, ry, rz = (sub(x, p) for x, p in zip(C, Pv, strict=True))
+                    by_axis = {0: [0.0, rz, -ry], 1: [-rz, 0.0, rx], 2: [ry, -rx, 0.0]}  # type: ignore[operator]
+                    turn[i] = [by_axis[k] for k in ang]
+                for a, k in enumerate(lin):
+                    row[nf + a] = mul(-1.0, sel[k])
+                for a, v in enumerate(turn[i]):
+                    row[nf + len(lin) + a] = dot(sel, v)
             else:
-                row += [0.0 for _ in lin]
-                row += [-sel[k] for k in ang]  # type: ignore[operator]
-            A.append([mul(mul(x, rs), cs) for x, cs in zip(row, self._scales, strict=True)])
+                for a, k in enumerate(ang):
+                    row[nf + len(lin) + a] = mul(-1.0, sel[k])
+            A.append([x if type(x) is float and x == 0.0 else mul(x, rs * cs) for x, cs in zip(row, self._scales, strict=True)])
         return r, A
 
     def _selectors(self, kind: str, zo: Vec | None) -> tuple[list[Vec], list[Vec]]:
@@ -258,8 +268,9 @@ class Closure:
         not square or is singular (the mode cannot be told there). Two configurations on one
         continuous branch between singularities have the same sign."""
         Q, P, R = self._entries(st)
-        _, A = self._evaluate(Q, P, R)
-        return _mode_of(A, Q.shape[1])
+        with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+            _, A = self._evaluate(Q, P, R)
+            return _mode_of(A, Q.shape[1])
 
     def solve(self, st: State, max_iter: int | None = None) -> Solved:
         """Close every configuration of the stack, starting from ``st`` (changed in place)."""
@@ -375,6 +386,8 @@ def _step(A: list[list[Entry]], r: np.ndarray, mu: np.ndarray, b: int) -> np.nda
     if m == 0:
         return np.zeros((len(A[0]) if A else 0, b))
     n = len(A[0])
+    if m * m * n > _ENTRYWISE:
+        return _dense_step(A, r, mu, b)
     N = [[add(*(mul(A[i][k], A[j][k]) for k in range(n))) if j >= i else 0.0 for j in range(m)] for i in range(m)]
     lam = mu * (1.0 + add(*(N[i][i] for i in range(m))))
     L: list[list[Entry]] = [[0.0] * m for _ in range(m)]
@@ -390,6 +403,31 @@ def _step(A: list[list[Entry]], r: np.ndarray, mu: np.ndarray, b: int) -> np.nda
     for i in reversed(range(m)):
         y[i] = mul(sub(y[i], add(*(mul(L[k][i], y[k]) for k in range(i + 1, m)))), inv[i])
     return -stack([add(*(mul(A[i][k], y[i]) for i in range(m))) for k in range(n)], b)
+
+
+#: The size ``m^2 n`` of the normal equations of ``m`` rows and ``n`` unknowns above which the
+#: step is solved matrix by matrix (LAPACK) rather than entry by entry: the Python work of the
+#: elimination grows as ``m^2 n``, LAPACK's per matrix slowly (measured: the five-bar's
+#: 6 x 6, 216, is 3x faster entry by entry; the Stewart platform's 18 x 24, 7776, 4x slower).
+_ENTRYWISE = 512
+
+
+def _dense_step(A: list[list[Entry]], r: np.ndarray, mu: np.ndarray, b: int) -> np.ndarray:
+    """:func:`_step` solved matrix by matrix, for normal equations too large to be eliminated
+    entry by entry quickly (a singular matrix falls back to least squares)."""
+    Ad = np.empty((b, len(A), len(A[0])))
+    for i, row in enumerate(A):
+        for k, e in enumerate(row):
+            Ad[:, i, k] = e
+    AAt = Ad @ np.swapaxes(Ad, 1, 2)
+    m = AAt.shape[1]
+    lhs = AAt + (mu[:, None, None] * (1.0 + np.trace(AAt, axis1=1, axis2=2)[:, None, None])) * np.eye(m)
+    rt = np.ascontiguousarray(r.T)
+    try:
+        y = np.linalg.solve(lhs, rt[:, :, None])
+    except np.linalg.LinAlgError:
+        y = np.stack([np.linalg.lstsq(L_, r_, rcond=None)[0] for L_, r_ in zip(lhs, rt, strict=True)])[:, :, None]
+    return -(np.swapaxes(Ad, 1, 2) @ y)[:, :, 0].T
 
 
 def _gradient(A: list[list[Entry]], r: np.ndarray, at: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
