@@ -282,8 +282,14 @@ def assemble(kin: Kinematics) -> Assembly:
 
 def constraint_at(structure: Structure, Q: np.ndarray, P: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """``J_a``, ``J_p`` and ``G`` of closed configurations (joint variables ``Q``, reference
-    points ``P``), ``G`` written about each configuration's centroid, and ``P`` minus it."""
-    frames = structure.frames(Q)
+    points ``P``), ``G`` written about each configuration's centroid, and ``P`` minus it.
+
+    The frames are evaluated entry by entry (:class:`manipcli.pointwise.Chains`, as the closure
+    evaluates them), not as stacked 4x4 transforms: only the joints' and contacts' frames are
+    needed, not every link's."""
+    from .pointwise import Chains
+
+    frames = Frames([], *Chains(structure).frames(Q))
     centre, _ = internal_reference(structure, frames)
     con = constraint(structure, frames, centre)
     act = structure.actuated

@@ -16,7 +16,7 @@ import numpy as np
 
 from .errors import AnalysisError
 from .kinematics import Structure
-from .pointwise import Chains, Entry, Rot, Vec, add, constants, cross, dot, matmul, matmul_t, matvec, mul, stack, sub, take
+from .pointwise import Chains, Entry, Rot, Vec, add, const, cross, dot, matmul, matmul_t, matvec, mul, pick, stack, sub, take
 from .selectors import selector_labels
 
 BILATERAL = ("complete", "revolute", "prismatic", "spherical")
@@ -136,23 +136,51 @@ class Closure:
         n_force = sum(len(selector_labels(c.type, self.planar)[0]) for c in structure.contacts)
         n_rows = n_force + sum(len(selector_labels(c.type, self.planar)[1]) for c in structure.contacts)
         self.row_scale = np.where(np.arange(n_rows) < n_force, 1.0 / self.ell, 1.0)
-        # the same, entry by entry
-        self._c_obj = [constants(c) for c in self.c_obj]
-        self._R_obj = [constants(R) for R in self.R_obj]
-        self._z = [None if c.z is None else constants(c.z) for c in structure.contacts]
+        self._n_force = n_force
+        # the same, entry by entry: the contacts grouped as their limbs are (the same link of limbs
+        # evaluated together, of the same type), each group's rows and the unknowns' columns
         mo = structure.motions
-        # per unknown joint, the motions it drives and their multipliers (a mimic joint follows its leader)
-        self._columns = [
-            [(e, float(mo.multiplier[e])) for e in range(len(mo.variable)) if mo.variable[e] == v] for v in np.nonzero(self.free)[0]
-        ]
         self._revolute = [not bool(p) for p in mo.prismatic]
-        # per contact, the unknowns' columns and the motions of them that move it
-        self._moving = [
-            [(col, e, mult) for col, motions in enumerate(self._columns) for e, mult in motions if structure.moves[i, e]]
-            for i in range(len(structure.contacts))
-        ]
-        self._scales = [float(x) for x in self.col_scale]
+        col_of = {int(v): col for col, v in enumerate(np.nonzero(self.free)[0])}
+        self._nf = len(col_of)
+        f_start = np.cumsum([0] + [len(selector_labels(c.type, self.planar)[0]) for c in structure.contacts])
+        m_start = n_force + np.cumsum([0] + [len(selector_labels(c.type, self.planar)[1]) for c in structure.contacts])
+        groups: dict[tuple[object, ...], list[int]] = {}
+        for i, c in enumerate(structure.contacts):
+            groups.setdefault((self.chains.place[c.limb][0], c.link, c.type, c.z is None), []).append(i)
+        self._groups = []
+        for (g, link, kind, _), members in groups.items():
+            rows = np.array([self.chains.place[structure.contacts[i].limb][1] for i in members])
+            cs = [structure.contacts[i] for i in members]
+            nf_rows, nm_rows = (len(x) for x in selector_labels(kind, self.planar))
+            f_rows = [np.array([f_start[i] + k for i in members]) for k in range(nf_rows)]
+            m_rows = [np.array([m_start[i] + k for i in members]) for k in range(nm_rows)]
+            slots = []
+            motions = self.chains.groups[g][5]  # (n, L)
+            for j in range(link):
+                es = motions[j][rows]
+                if es[0] < 0:
+                    continue  # a fixed joint
+                cols = np.array([col_of.get(int(mo.variable[e]), -1) for e in es])
+                valid = cols >= 0
+                if valid.any():
+                    slots.append((j, bool(self._revolute[es[0]]), valid, cols, const(mo.multiplier[es])))
+            identity = np.array_equal(rows, np.arange(len(self.chains.groups[g][0])))
+            if len(members) == 1:  # one row each: plain indices
+                f_rows, m_rows = [int(x[0]) for x in f_rows], [int(x[0]) for x in m_rows]  # type: ignore[misc]
+                slots = [(j, rev, valid, int(cols[0]), mult) for j, rev, valid, cols, mult in slots]  # type: ignore[misc]
+            self._groups.append(
+                (
+                    g, link, kind, None if identity else rows, f_rows, m_rows, slots,
+                    [const([c.point[a] for c in cs]) for a in range(3)],
+                    None if cs[0].z is None else [const([c.z[a] for c in cs]) for a in range(3)],  # type: ignore[index]
+                    [const([self.c_obj[i][a] for i in members]) for a in range(3)],
+                    [const([self.R_obj[i][a // 3, a % 3] for i in members]) for a in range(9)],
+                )
+            )
+        self._scale2d = self.row_scale[:, None] * self.col_scale[None, :]
         self._twist = (list(range(s)), [2] if self.planar else [0, 1, 2])  # the object's linear and angular axes
+        self._nz: np.ndarray | None = None  # the Jacobian's entries that are not zero by structure
 
     def initial(self, Q: np.ndarray) -> State:
         """The file's object pose for each row of ``Q``."""
@@ -169,64 +197,63 @@ class Closure:
             return Q, P, [R[:, 0, 0].copy(), R[:, 0, 1].copy(), 0.0, R[:, 1, 0].copy(), R[:, 1, 1].copy(), 0.0, 0.0, 0.0, 1.0]
         return Q, P, [R[:, i, j].copy() for i in range(3) for j in range(3)]
 
-    def _evaluate(self, Q: np.ndarray, P: np.ndarray, R: Rot, jacobian: bool = True) -> tuple[np.ndarray, list[list[Entry]]]:
-        """The scaled residuals (rows, b) of a stack and, with ``jacobian``, the entries of their
-        Jacobians on the unknowns (rows of entries), ``[J -G^T]`` of the analysis restricted to the
+    def _evaluate(self, Q: np.ndarray, P: np.ndarray, R: Rot, jacobian: bool = True) -> tuple[np.ndarray, np.ndarray]:
+        """The scaled residuals (rows, b) of a stack and, with ``jacobian``, their Jacobians on
+        the unknowns (rows, unknowns, b), ``[J -G^T]`` of the analysis restricted to the
         unknowns: per contact the velocity ``z_j x (c - o_j)`` (revolute) or ``z_j`` (prismatic)
         of its point and ``z_j`` of its frame, and the object's twist about ``p``; the rows are
         the contact's selector rows (Tables 1-2), taken with the object's side of its axis."""
         b = Q.shape[1]
-        pf = self.chains.evaluate(Q)
+        frames = self.chains.evaluate(Q)
         Pv: Vec = [P[0], P[1], P[2]]
-        rows: list[tuple[bool, int, Vec]] = []  # force row?, contact, selector (world)
-        force, moment = [], []
-        for i, c in enumerate(self.structure.contacts):
-            R_o = matmul(R, self._R_obj[i])
-            c_o = [add(p, x) for p, x in zip(Pv, matvec(R, self._c_obj[i]), strict=True)]
-            e_p = [sub(x, y) for x, y in zip(pf.points[i], c_o, strict=True)]
-            e_r = _log(matmul_t(pf.link_rotations[i], R_o))
-            zo = None if self._z[i] is None else matvec(R_o, self._z[i])
-            fs, ms = self._selectors(c.type, zo)
-            for sel in fs:
-                rows.append((True, i, sel))
-                force.append(dot(sel, e_p))
-            for sel in ms:
-                moment.append(dot(sel, e_r))
-            rows += [(False, i, sel) for sel in ms]
-        rows = [r for r in rows if r[0]] + [r for r in rows if not r[0]]
-        r = stack(force + moment, b) * self.row_scale[:, None] if rows else np.zeros((0, b))
-        if not jacobian:
-            return r, []
+        m, n = len(self.row_scale), len(self.col_scale)
+        r = np.empty((m, b))
+        A = np.zeros((m, n, b) if jacobian else (0, 0, 0))
+        nz = np.zeros((m, n), dtype=bool)
         lin, ang = self._twist
-        n = len(self._scales)
-        nf = len(self._columns)
-        A = []
-        speed: dict[tuple[int, int], Vec] = {}  # per (contact, motion): the velocity of the contact point
-        turn: dict[int, list[Vec]] = {}  # per contact: rho x e_k for the object's angular axes k
-        for (is_force, i, sel), rs in zip(rows, self.row_scale.tolist(), strict=True):
-            C = pf.points[i]
-            row: list[Entry] = [0.0] * n
-            for col, e, mult in self._moving[i]:
-                z = pf.axes[e]
-                if is_force:
-                    if (i, e) not in speed:
-                        speed[i, e] = cross(z, [sub(x, o) for x, o in zip(C, pf.origins[e], strict=True)]) if self._revolute[e] else z
-                    row[col] = add(row[col], mul(mult, dot(sel, speed[i, e])))
-                elif self._revolute[e]:
-                    row[col] = add(row[col], mul(mult, dot(sel, z)))
-            if is_force:
-                if i not in turn:
-                    rx, ry, rz = (sub(x, p) for x, p in zip(C, Pv, strict=True))
-                    by_axis = {0: [0.0, rz, -ry], 1: [-rz, 0.0, rx], 2: [ry, -rx, 0.0]}  # type: ignore[operator]
-                    turn[i] = [by_axis[k] for k in ang]
-                for a, k in enumerate(lin):
-                    row[nf + a] = mul(-1.0, sel[k])
-                for a, v in enumerate(turn[i]):
-                    row[nf + len(lin) + a] = dot(sel, v)
-            else:
-                for a, k in enumerate(ang):
-                    row[nf + len(lin) + a] = mul(-1.0, sel[k])
-            A.append([x if type(x) is float and x == 0.0 else mul(x, rs * cs) for x, cs in zip(row, self._scales, strict=True)])
+        nf = self._nf
+        for g, link, kind, rows, f_rows, m_rows, slots, point, z_link, c_obj, R_obj in self._groups:
+            gf = frames[g]
+            Rl = [pick(x, rows) for x in gf.rotations[link]] if rows is not None else gf.rotations[link]
+            C = [add(x, y) for x, y in zip(gf.positions[link] if rows is None else (pick(x, rows) for x in gf.positions[link]), matvec(Rl, point), strict=True)]
+            R_o = matmul(R, R_obj)
+            c_o = [add(p, x) for p, x in zip(Pv, matvec(R, c_obj), strict=True)]
+            e_p = [sub(x, y) for x, y in zip(C, c_o, strict=True)]
+            e_r = _log(matmul_t(Rl, R_o))
+            fs, ms = self._selectors(kind, None if z_link is None else matvec(R_o, z_link))
+            for at, sel in zip(f_rows + m_rows, fs + ms, strict=True):
+                value = dot(sel, e_p if type(at) is int and at < self._n_force or type(at) is not int and at[0] < self._n_force else e_r)
+                r[at] = value[0] if type(at) is int and type(value) is not float and np.ndim(value) == 2 else value
+            if not jacobian:
+                continue
+            k = 1 if type((f_rows + m_rows)[0]) is int else len((f_rows + m_rows)[0])
+            for j, revolute, valid, cols, mult in slots:
+                z = gf.axes[j] if rows is None else [pick(x, rows) for x in gf.axes[j]]
+                if revolute:
+                    o = gf.origins[j] if rows is None else [pick(x, rows) for x in gf.origins[j]]
+                    v = cross(z, [sub(x, y) for x, y in zip(C, o, strict=True)])
+                else:
+                    v = z
+                for at, sel in zip(f_rows, fs, strict=True):
+                    _scatter(A, nz, at, cols, mul(mult, dot(sel, v)), valid, k, b)
+                if revolute:
+                    for at, sel in zip(m_rows, ms, strict=True):
+                        _scatter(A, nz, at, cols, mul(mult, dot(sel, z)), valid, k, b)
+            rx, ry, rz = (sub(x, p) for x, p in zip(C, Pv, strict=True))
+            turn = {0: [0.0, rz, -ry], 1: [-rz, 0.0, rx], 2: [ry, -rx, 0.0]}  # rho x e_k  # type: ignore[operator]
+            for at, sel in zip(f_rows, fs, strict=True):
+                for a, axis in enumerate(lin):
+                    _put(A, nz, at, nf + a, mul(-1.0, sel[axis]))
+                for a, axis in enumerate(ang):
+                    _put(A, nz, at, nf + len(lin) + a, dot(sel, turn[axis]))
+            for at, sel in zip(m_rows, ms, strict=True):
+                for a, axis in enumerate(ang):
+                    _put(A, nz, at, nf + len(lin) + a, mul(-1.0, sel[axis]))
+        r *= self.row_scale[:, None]
+        if jacobian:
+            A *= self._scale2d[:, :, None]
+            if self._nz is None:
+                self._nz = nz
         return r, A
 
     def _selectors(self, kind: str, zo: Vec | None) -> tuple[list[Vec], list[Vec]]:
@@ -262,6 +289,17 @@ class Closure:
             w = [dx[nf + 3], dx[nf + 4], dx[nf + 5]]
         return Q, P, matmul(_exp(w), R)
 
+    def _step(self, A: np.ndarray, r: np.ndarray, mu: np.ndarray) -> np.ndarray:
+        """The damped Gauss-Newton step (unknowns, b) of Jacobians ``A`` and residuals ``r``."""
+        m, n, b = A.shape
+        if m == 0:
+            return np.zeros((n, b))
+        if m * m * n > _ENTRYWISE:
+            return _dense_step(A, r, mu)
+        assert self._nz is not None
+        rows = [[A[i, k] if self._nz[i, k] else 0.0 for k in range(n)] for i in range(m)]
+        return _step(rows, r, mu, b)
+
     def mode(self, st: State) -> np.ndarray:
         """The assembly mode of each configuration of a stack, as the sign (+1 or -1) of the
         determinant of the closure's Jacobian on the unknowns, where it is square; 0 where it is
@@ -270,7 +308,7 @@ class Closure:
         Q, P, R = self._entries(st)
         with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
             _, A = self._evaluate(Q, P, R)
-            return _mode_of(A, Q.shape[1])
+            return _mode_of(A)
 
     def solve(self, st: State, max_iter: int | None = None) -> Solved:
         """Close every configuration of the stack, starting from ``st`` (changed in place)."""
@@ -279,7 +317,6 @@ class Closure:
         Q, P, R = self._entries(st)
         with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
             r, A = self._evaluate(Q, P, R)
-            A = [[e if type(e) is float else np.array(e, copy=True) for e in row] for row in A]  # owned: updated in place
             res = np.abs(r).max(axis=0, initial=0.0)
             mu = np.full(b, 1e-12)
             active = res > self.tol
@@ -290,8 +327,7 @@ class Closure:
                 if len(idx) == 0:
                     break
                 whole = len(idx) == b
-                Ai = A if whole else [[take(e, idx) for e in row] for row in A]
-                dx = _step(Ai, r if whole else r[:, idx], mu[idx], len(idx))
+                dx = self._step(A if whole else A[:, :, idx], r if whole else r[:, idx], mu[idx])
                 Rn = R if whole else [take(e, idx) for e in R]
                 tQ, tP, tR = self._advance(Q[:, idx], P[:, idx], Rn, dx)
                 r_new, A_new = self._evaluate(tQ, tP, tR)
@@ -301,11 +337,7 @@ class Closure:
                 # where it closed the chain (the mode is then read one step before the solution).
                 need = np.nonzero(better & (res_new > self.tol))[0]
                 if len(need):
-                    at = idx[need]
-                    for row, new in zip(A, A_new, strict=True):
-                        for e, x in zip(row, new, strict=True):
-                            if type(e) is not float:
-                                e[at] = x[need]
+                    A[:, :, idx[need]] = A_new[:, :, need]
                 acc = idx[better]
                 Q[:, acc], P[:, acc] = tQ[:, better], tP[:, better]
                 for e, x in zip(R, tR, strict=True):
@@ -331,11 +363,30 @@ class Closure:
                 # stationary, stalled, or still far from closing after the iterations: out of reach
                 out = (g <= 1e-6 * np.maximum(scale, 1e-300)) | stalled[bad] | (res[bad] > 1e-6)
                 status[bad[out]] = STATUS_UNREACHABLE
-            mode = _mode_of(A, b)
+            mode = _mode_of(A)
         st.Q[...], st.P[...] = Q.T, P.T
         for k, e in enumerate(R):
             st.R[:, k // 3, k % 3] = e
         return Solved(st, res, status, iters, mode)
+
+
+def _scatter(A: np.ndarray, nz: np.ndarray, rows: np.ndarray, cols: np.ndarray, value: Entry, valid: np.ndarray, k: int, b: int) -> None:
+    """Add a group's entry (one row per member, ``valid`` the members with a column) to ``A``."""
+    if type(value) is float and value == 0.0:
+        return
+    if type(rows) is int:  # one member
+        A[rows, cols] += value[0] if type(value) is not float and np.ndim(value) == 2 else value  # type: ignore[index]
+        nz[rows, cols] = True
+    else:
+        A[rows[valid], cols[valid]] += np.broadcast_to(value, (k, b))[valid]
+        nz[rows[valid], cols[valid]] = True
+
+
+def _put(A: np.ndarray, nz: np.ndarray, rows: np.ndarray, col: int, value: Entry) -> None:
+    if type(value) is float and value == 0.0:
+        return
+    A[rows, col] = value[0] if type(rows) is int and type(value) is not float and np.ndim(value) == 2 else value  # type: ignore[index]
+    nz[rows, col] = True
 
 
 def _log(M: Rot) -> Vec:
@@ -379,15 +430,11 @@ def _normal_pair(z: Vec) -> list[Vec]:
 
 def _step(A: list[list[Entry]], r: np.ndarray, mu: np.ndarray, b: int) -> np.ndarray:
     """The damped minimum-norm Gauss-Newton step ``-A^T (A A^T + mu (1 + tr A A^T) I)^-1 r``
-    (unknowns, b), entry by entry: the normal equations are solved by Cholesky's method (they
-    are symmetric and positive definite); a point where they are not numerically gets NaN, which
-    no residual accepts, and its damping grows."""
-    m = len(A)
-    if m == 0:
-        return np.zeros((len(A[0]) if A else 0, b))
-    n = len(A[0])
-    if m * m * n > _ENTRYWISE:
-        return _dense_step(A, r, mu, b)
+    (unknowns, b), entry by entry (``A`` as rows of entries, 0.0 where zero by structure): the
+    normal equations are solved by Cholesky's method (they are symmetric and positive
+    definite); a point where they are not numerically gets NaN, which no residual accepts, and
+    its damping grows."""
+    m, n = len(A), len(A[0])
     N = [[add(*(mul(A[i][k], A[j][k]) for k in range(n))) if j >= i else 0.0 for j in range(m)] for i in range(m)]
     lam = mu * (1.0 + add(*(N[i][i] for i in range(m))))
     L: list[list[Entry]] = [[0.0] * m for _ in range(m)]
@@ -408,17 +455,15 @@ def _step(A: list[list[Entry]], r: np.ndarray, mu: np.ndarray, b: int) -> np.nda
 #: The size ``m^2 n`` of the normal equations of ``m`` rows and ``n`` unknowns above which the
 #: step is solved matrix by matrix (LAPACK) rather than entry by entry: the Python work of the
 #: elimination grows as ``m^2 n``, LAPACK's per matrix slowly (measured: the five-bar's
-#: 6 x 6, 216, is 3x faster entry by entry; the Stewart platform's 18 x 24, 7776, 4x slower).
+#: 6 x 6, 216, is faster entry by entry; the Stewart platform's 18 x 24, 7776, matrix by matrix).
 _ENTRYWISE = 512
 
 
-def _dense_step(A: list[list[Entry]], r: np.ndarray, mu: np.ndarray, b: int) -> np.ndarray:
-    """:func:`_step` solved matrix by matrix, for normal equations too large to be eliminated
-    entry by entry quickly (a singular matrix falls back to least squares)."""
-    Ad = np.empty((b, len(A), len(A[0])))
-    for i, row in enumerate(A):
-        for k, e in enumerate(row):
-            Ad[:, i, k] = e
+def _dense_step(A: np.ndarray, r: np.ndarray, mu: np.ndarray) -> np.ndarray:
+    """:func:`_step` solved matrix by matrix (``A`` (rows, unknowns, b)), for normal equations
+    too large to be eliminated entry by entry quickly (a singular matrix falls back to least
+    squares)."""
+    Ad = np.ascontiguousarray(A.transpose(2, 0, 1))
     AAt = Ad @ np.swapaxes(Ad, 1, 2)
     m = AAt.shape[1]
     lhs = AAt + (mu[:, None, None] * (1.0 + np.trace(AAt, axis1=1, axis2=2)[:, None, None])) * np.eye(m)
@@ -430,37 +475,30 @@ def _dense_step(A: list[list[Entry]], r: np.ndarray, mu: np.ndarray, b: int) -> 
     return -(np.swapaxes(Ad, 1, 2) @ y)[:, :, 0].T
 
 
-def _gradient(A: list[list[Entry]], r: np.ndarray, at: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _gradient(A: np.ndarray, r: np.ndarray, at: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """``|A^T r|`` and ``|A|_F |r|`` at the points ``at``."""
-    k = len(at)
-    rows = [[take(e, at) for e in row] for row in A]
-    ra = r[:, at]
-    n = len(A[0]) if A else 0
-    g = stack([add(*(mul(rows[i][j], ra[i]) for i in range(len(rows)))) for j in range(n)], k)
-    frob = np.sqrt(add(*(mul(e, e) for row in rows for e in row)) + np.zeros(k))
-    return np.sqrt((g**2).sum(axis=0)), frob * np.sqrt((ra**2).sum(axis=0))
+    Aa, ra = A[:, :, at], r[:, at]
+    g = np.einsum("ikb,ib->kb", Aa, ra)
+    return np.sqrt((g**2).sum(axis=0)), np.sqrt((Aa**2).sum(axis=(0, 1))) * np.sqrt((ra**2).sum(axis=0))
 
 
-def _mode_of(A: list[list[Entry]], b: int) -> np.ndarray:
-    """:meth:`Closure.mode` from the entries of the closure's Jacobians: the sign of the
+def _mode_of(A: np.ndarray) -> np.ndarray:
+    """:meth:`Closure.mode` from the closure's Jacobians (rows, unknowns, b): the sign of the
     determinant by Gaussian elimination with partial pivoting, on every point at once."""
-    rows = len(A)
-    if rows == 0 or rows != len(A[0]):
+    rows, cols, b = A.shape
+    if rows == 0 or rows != cols:
         return np.zeros(b, dtype=int)
-    M = np.empty((rows, rows, b))
-    for i, row in enumerate(A):
-        for j, e in enumerate(row):
-            M[i, j] = e
+    M = A.copy()
     sign = np.ones(b)
-    cols = np.arange(b)
     for k in range(rows):
-        p = k + np.argmax(np.abs(M[k:, k]), axis=0)
-        swap = p != k
-        if swap.any():
-            top = M[k].copy()
-            M[k] = M[p, :, cols].T
-            M[p, :, cols] = top.T
-            sign[swap] = -sign[swap]
+        # the pivot: the largest entry of the column on or below the diagonal (the first of equal ones)
+        for i in range(k + 1, rows):
+            swap = np.abs(M[i, k]) > np.abs(M[k, k])
+            if swap.any():
+                top = np.where(swap, M[i], M[k])
+                M[i] = np.where(swap, M[k], M[i])
+                M[k] = top
+                sign = np.where(swap, -sign, sign)
         pivot = M[k, k]
         sign = sign * np.sign(pivot)
         if k + 1 < rows:

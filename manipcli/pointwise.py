@@ -150,40 +150,39 @@ def axis_rotation(u: list[float], c: Entry, s: Entry) -> Rot:
     return [add(c if i == j else 0.0, mul(s, K[3 * i + j]), mul(omc, u[i] * u[j])) for i in range(3) for j in range(3)]
 
 
-class PointFrames(NamedTuple):
-    """Frames of a stack of ``b`` points, entry by entry: per limb its links' rotations and
-    positions (links 0..n), the origins and axes of the moving joints (in the order of
-    :class:`~manipcli.kinematics.Motions`), and per contact its point, its link's rotation and its
-    ``z`` and ``x`` directions (``None`` where the contact has none)."""
+def const(values: object) -> Entry:
+    """Constants of the members of a group: one float when they are all equal, else a column
+    ``(L, 1)`` that broadcasts against entries ``(L, b)``."""
+    v = np.asarray(values, dtype=float).ravel()
+    return float(v[0]) if np.all(v == v[0]) else v[:, None]
 
-    b: int
-    rotations: list[list[Rot]]
-    positions: list[list[Vec]]
+
+def pick(e: Entry, rows: np.ndarray) -> Entry:
+    """The rows ``rows`` of a group's entry (a float stays itself)."""
+    return e if type(e) is float else e[rows]  # type: ignore[index]
+
+
+def _zero(v: list[Entry]) -> bool:
+    return all(type(x) is float and x == 0.0 for x in v)
+
+
+class GroupFrames(NamedTuple):
+    """Frames of one group of limbs (the same convention and joints: the legs of a platform),
+    entry by entry, each entry ``(L, b)`` over the group's ``L`` limbs and ``b`` points (or a
+    constant): per link 0..n its rotation and position, per joint its origin and axis."""
+
+    members: list[int]  # the limbs, in the order of the rows of the entries
+    motions: np.ndarray  # (n, L): each joint's motion (Structure.motions), -1 for a fixed joint
+    rotations: list[Rot]
+    positions: list[Vec]
     origins: list[Vec]
     axes: list[Vec]
-    points: list[Vec]
-    link_rotations: list[Rot]
-    z: list[Vec | None]
-    x: list[Vec | None]
-
-    def arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """Origins and axes (b, m, 3), contact points, z and x (b, n, 3) (0 where a contact has
-        no such direction), as :class:`~manipcli.kinematics.Frames` has them."""
-        b = self.b
-
-        def block(vectors: list[Vec | None]) -> np.ndarray:
-            out = np.zeros((b, len(vectors), 3))
-            for k, v in enumerate(vectors):
-                if v is not None:
-                    for a in range(3):
-                        out[:, k, a] = v[a]
-            return out
-
-        return block(list(self.origins)), block(list(self.axes)), block(list(self.points)), block(self.z), block(self.x)
 
 
 class Chains:
-    """A structure's chains, constants folded into Python floats, evaluated entry by entry."""
+    """A structure's chains, constants folded into Python floats, evaluated entry by entry; the
+    limbs of the same convention and joints (fixed and prismatic at the same places) are
+    evaluated together, their entries stacked ``(L, b)``."""
 
     def __init__(self, structure: Structure):
         self.structure = structure
@@ -191,25 +190,37 @@ class Chains:
         self.followers = mo.followers
         self.variable, self.multiplier, self.offset = mo.variable, mo.multiplier, mo.offset
         self.m = len(mo.variable)
-        self.limbs = []
-        for limb in structure.limbs:
+        groups: dict[tuple[object, ...], list[int]] = {}
+        for i, limb in enumerate(structure.limbs):
+            key = (limb.convention, len(limb.joints), tuple(bool(k < 0) for k in limb.joints), tuple(bool(r) for r in limb.revolute))
+            groups.setdefault(key, []).append(i)
+        self.groups = []
+        #: per limb: its group and its row in the group's entries
+        self.place: dict[int, tuple[int, int]] = {}
+        for g, members in enumerate(groups.values()):
+            limbs = [structure.limbs[i] for i in members]
+            for row, i in enumerate(members):
+                self.place[i] = (g, row)
+            n = len(limbs[0].joints)
             joints = []
-            for k in range(len(limb.joints)):
-                e = int(limb.joints[k])
-                theta, d, a, alpha = (float(x) for x in limb.const[k])
+            for k in range(n):
+                c = np.array([lb.const[k] for lb in limbs])  # (L, 4)
+                alpha = c[:, 3]
                 joints.append(
                     (
-                        e,
-                        bool(limb.revolute[k]),
-                        theta, d, a, float(np.cos(alpha)), float(np.sin(alpha)),
-                        constants(limb.origin[k][:3, :3]), constants(limb.origin[k][:3, 3]), constants(limb.axis[k]),
+                        np.array([int(lb.joints[k]) for lb in limbs]),
+                        bool(limbs[0].revolute[k]),
+                        const(np.cos(c[:, 0])), const(np.sin(c[:, 0])), const(c[:, 1]), const(c[:, 2]),
+                        const(np.cos(alpha)), const(np.sin(alpha)),
+                        [const([lb.origin[k][a // 3, a % 3] for lb in limbs]) for a in range(9)],
+                        [const([lb.origin[k][a, 3] for lb in limbs]) for a in range(3)],
+                        [const([lb.axis[k][a] for lb in limbs]) for a in range(3)],
                     )
                 )
-            self.limbs.append((limb.convention, constants(limb.base[:3, :3]), constants(limb.base[:3, 3]), joints))
-        self.contacts = [
-            (c.limb, c.link, constants(c.point), None if c.z is None else constants(c.z), None if c.x is None else constants(c.x))
-            for c in structure.contacts
-        ]
+            base_R = [const([lb.base[a // 3, a % 3] for lb in limbs]) for a in range(9)]
+            base_t = [const([lb.base[a, 3] for lb in limbs]) for a in range(3)]
+            motions = np.array([j[0] for j in joints], dtype=int).reshape(n, len(members))
+            self.groups.append((members, limbs[0].convention, base_R, base_t, joints, motions))
 
     def motion_values(self, Q: np.ndarray) -> np.ndarray:
         """The moving joints' values (m, b) at joint variables ``Q`` (q, b)."""
@@ -217,61 +228,84 @@ class Chains:
             return Q
         return Q[self.variable] * self.multiplier[:, None] + self.offset[:, None]
 
-    def evaluate(self, Q: np.ndarray) -> PointFrames:
-        """Every frame at joint variables ``Q``, shape ``(q, b)`` (one column per point)."""
+    def evaluate(self, Q: np.ndarray) -> list[GroupFrames]:
+        """Every frame at joint variables ``Q``, shape ``(q, b)`` (one column per point), per
+        group of limbs."""
         V = self.motion_values(Q)
-        b = Q.shape[1]
-        origins: list[Vec] = [[0.0, 0.0, 0.0]] * self.m
-        axes: list[Vec] = [[0.0, 0.0, 0.0]] * self.m
-        rotations, positions = [], []
-        for convention, R0, t0, joints in self.limbs:
+        out = []
+        for members, convention, R0, t0, joints, motions in self.groups:
             R: Rot = list(R0)
             t: Vec = list(t0)
-            Rs, ts = [R], [t]
-            for e, revolute, theta, d, a, ca, sa, Ro, to, u in joints:
-                v = V[e] if e >= 0 else 0.0
+            Rs, ts, origins, axes = [R], [t], [], []
+            for e, revolute, cth, sth, d, a, ca, sa, Ro, to, u in joints:
+                fixed = e[0] < 0
+                v: Entry = 0.0 if fixed else V[e]
                 if convention == "urdf":
-                    if any(to):
+                    if not _zero(to):
                         t = [add(x, y) for x, y in zip(t, matvec(R, to), strict=True)]
                     R = matmul(R, Ro)
-                    if e >= 0:
-                        origins[e], axes[e] = t, matvec(R, u)
+                    origins.append(t)
+                    axes.append(matvec(R, u))
+                    if not fixed:
                         if revolute:
                             R = matmul(R, axis_rotation(u, np.cos(v), np.sin(v)))
                         else:
-                            t = _moved(t, axes[e], v)
+                            t = _moved(t, axes[-1], v)
                 elif convention == "modified":
-                    R = _turn_x(R, ca, sa)
+                    R = _turn_x(R, ca, sa)  # type: ignore[arg-type]
                     t = _moved(t, column(R, 0), a)
                     if revolute:
                         R = _turn_z(R, np.cos(v), np.sin(v))
                         t = _moved(t, column(R, 2), d)
                     else:
-                        R = _turn_z(R, float(np.cos(theta)), float(np.sin(theta)))
+                        R = _turn_z(R, cth, sth)
                         t = _moved(t, column(R, 2), v)
-                    if e >= 0:
-                        origins[e], axes[e] = t, column(R, 2)
+                    origins.append(t)
+                    axes.append(column(R, 2))
                 else:  # standard
-                    if e >= 0:
-                        origins[e], axes[e] = t, column(R, 2)
+                    origins.append(t)
+                    axes.append(column(R, 2))
                     z = column(R, 2)
                     if revolute:
                         R = _turn_z(R, np.cos(v), np.sin(v))
                         t = _moved(t, z, d)
                     else:
-                        R = _turn_z(R, float(np.cos(theta)), float(np.sin(theta)))
+                        R = _turn_z(R, cth, sth)
                         t = _moved(t, z, v)
                     t = _moved(t, column(R, 0), a)
-                    R = _turn_x(R, ca, sa)
+                    R = _turn_x(R, ca, sa)  # type: ignore[arg-type]
                 Rs.append(R)
                 ts.append(t)
-            rotations.append(Rs)
-            positions.append(ts)
-        points, link_rot, zs, xs = [], [], [], []
-        for limb, link, point, z, x in self.contacts:
-            R, t = rotations[limb][link], positions[limb][link]
-            points.append([add(p, q) for p, q in zip(t, matvec(R, point), strict=True)])
-            link_rot.append(R)
-            zs.append(None if z is None else matvec(R, z))
-            xs.append(None if x is None else matvec(R, x))
-        return PointFrames(b, rotations, positions, origins, axes, points, link_rot, zs, xs)
+            out.append(GroupFrames(members, motions, Rs, ts, origins, axes))
+        return out
+
+    def frames(self, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Joint origins and axes (b, m, 3), contact points, z and x (b, n, 3) (0 where a
+        contact has no such direction) at joint variables ``Q`` (b, q), as
+        :meth:`~manipcli.kinematics.Structure.frames` gives them."""
+        b = Q.shape[0]
+        groups = self.evaluate(np.ascontiguousarray(Q.T))
+        st = self.structure
+        O, X3 = np.zeros((b, self.m, 3)), np.zeros((b, self.m, 3))
+        for gf in groups:
+            for k in range(gf.motions.shape[0]):
+                for row, e in enumerate(gf.motions[k]):
+                    if e >= 0:
+                        for a in range(3):
+                            O[:, e, a] = pick(gf.origins[k][a], row)
+                            X3[:, e, a] = pick(gf.axes[k][a], row)
+        n = len(st.contacts)
+        C, Z, X = np.zeros((b, n, 3)), np.zeros((b, n, 3)), np.zeros((b, n, 3))
+        for i, c in enumerate(st.contacts):
+            g, row = self.place[c.limb]
+            R = [pick(x, row) for x in groups[g].rotations[c.link]]
+            t = [pick(x, row) for x in groups[g].positions[c.link]]
+            for a, v in enumerate(add(x, y) for x, y in zip(t, matvec(R, constants(c.point)), strict=True)):
+                C[:, i, a] = v
+            if c.z is not None:
+                for a, v in enumerate(matvec(R, constants(c.z))):
+                    Z[:, i, a] = v
+            if c.x is not None:
+                for a, v in enumerate(matvec(R, constants(c.x))):
+                    X[:, i, a] = v
+        return O, X3, C, Z, X
