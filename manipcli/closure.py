@@ -395,15 +395,17 @@ def _log(M: Rot) -> Vec:
     sin = np.sqrt(dot(skew, skew))
     cos = 0.5 * (add(M[0], M[4], M[8]) - 1.0)
     angle = np.arctan2(sin, cos)
-    factor = np.where(sin > 1e-12, angle / sin, 1.0 + sin**2 / 6.0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        factor = np.where(sin > 1e-12, angle / sin, 1.0 + sin**2 / 6.0)
     return [mul(x, factor) for x in skew]
 
 
 def _exp(w: Vec) -> Rot:
     """Rotation of the rotation vector ``w``, entry by entry (as :func:`exp_rotation`)."""
     angle = np.sqrt(dot(w, w))
-    a = np.where(angle > 1e-12, np.sin(angle) / angle, 1.0 - angle**2 / 6.0)
-    b = np.where(angle > 1e-12, (1.0 - np.cos(angle)) / angle**2, 0.5 - angle**2 / 24.0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        a = np.where(angle > 1e-12, np.sin(angle) / angle, 1.0 - angle**2 / 6.0)
+        b = np.where(angle > 1e-12, (1.0 - np.cos(angle)) / angle**2, 0.5 - angle**2 / 24.0)
     K: Rot = [0.0, -w[2], w[1], w[2], 0.0, -w[0], -w[1], w[0], 0.0]  # type: ignore[operator]
     K = [0.0 if type(k) is float else k for k in K]
     KK = matmul(K, K)
