@@ -37,15 +37,26 @@ def log_rotation(R: np.ndarray) -> np.ndarray:
 
 
 def exp_rotation(w: np.ndarray) -> np.ndarray:
-    """Rotation matrices of rotation vectors (b, 3) -> (b, 3, 3) (Rodrigues)."""
-    angle = np.linalg.norm(w, axis=1)
-    K = np.zeros((w.shape[0], 3, 3))
-    K[:, 0, 1], K[:, 0, 2], K[:, 1, 0] = -w[:, 2], w[:, 1], w[:, 2]
-    K[:, 1, 2], K[:, 2, 0], K[:, 2, 1] = -w[:, 0], -w[:, 1], w[:, 0]
+    """Rotation matrices of rotation vectors (b, 3) -> (b, 3, 3) (Rodrigues:
+    ``I + a K + b K^2 = (1 - b |w|^2) I + a K + b w w^T``)."""
+    th2 = np.einsum("bi,bi->b", w, w)
+    angle = np.sqrt(th2)
     with np.errstate(invalid="ignore", divide="ignore"):
-        a = np.where(angle > 1e-12, np.sin(angle) / angle, 1.0 - angle**2 / 6.0)
-        b = np.where(angle > 1e-12, (1.0 - np.cos(angle)) / angle**2, 0.5 - angle**2 / 24.0)
-    return np.eye(3) + a[:, None, None] * K + b[:, None, None] * (K @ K)
+        a = np.where(angle > 1e-12, np.sin(angle) / angle, 1.0 - th2 / 6.0)
+        b = np.where(angle > 1e-12, (1.0 - np.cos(angle)) / th2, 0.5 - th2 / 24.0)
+    R = b[:, None, None] * (w[:, :, None] * w[:, None, :])
+    diag = 1.0 - b * th2
+    aw = a[:, None] * w
+    R[:, 0, 0] += diag
+    R[:, 1, 1] += diag
+    R[:, 2, 2] += diag
+    R[:, 0, 1] -= aw[:, 2]
+    R[:, 0, 2] += aw[:, 1]
+    R[:, 1, 0] += aw[:, 2]
+    R[:, 1, 2] -= aw[:, 0]
+    R[:, 2, 0] -= aw[:, 1]
+    R[:, 2, 1] += aw[:, 0]
+    return R
 
 
 @dataclass
@@ -169,9 +180,10 @@ class Closure:
             if len(members) == 1:  # one row each: plain indices
                 f_rows, m_rows = [int(x[0]) for x in f_rows], [int(x[0]) for x in m_rows]  # type: ignore[misc]
                 slots = [(j, rev, valid, int(cols[0]), mult) for j, rev, valid, cols, mult in slots]  # type: ignore[misc]
+            picked = None if identity else int(rows[0]) if len(members) == 1 else rows
             self._groups.append(
                 (
-                    g, link, kind, None if identity else rows, f_rows, m_rows, slots,
+                    g, link, kind, picked, f_rows, m_rows, slots,
                     [const([c.point[a] for c in cs]) for a in range(3)],
                     None if cs[0].z is None else [const([c.z[a] for c in cs]) for a in range(3)],  # type: ignore[index]
                     [const([self.c_obj[i][a] for i in members]) for a in range(3)],
@@ -294,7 +306,7 @@ class Closure:
         m, n, b = A.shape
         if m == 0:
             return np.zeros((n, b))
-        if m * m * n > _ENTRYWISE:
+        if m * m * n > _ENTRYWISE or b < _ENTRYWISE_POINTS:
             return _dense_step(A, r, mu)
         assert self._nz is not None
         rows = [[A[i, k] if self._nz[i, k] else 0.0 for k in range(n)] for i in range(m)]
@@ -336,14 +348,19 @@ class Closure:
                 # The Jacobian where the next step needs it: not where the step was refused, nor
                 # where it closed the chain (the mode is then read one step before the solution).
                 need = np.nonzero(better & (res_new > self.tol))[0]
-                if len(need):
+                if whole and len(need) == b:
+                    A = A_new
+                elif len(need):
                     A[:, :, idx[need]] = A_new[:, :, need]
                 acc = idx[better]
-                Q[:, acc], P[:, acc] = tQ[:, better], tP[:, better]
-                for e, x in zip(R, tR, strict=True):
-                    if type(e) is not float:
-                        e[acc] = x[better]
-                r[:, acc], res[acc] = r_new[:, better], res_new[better]
+                if whole and len(acc) == b:  # every step taken: the trial is the state
+                    Q, P, R, r, res = tQ, tP, tR, r_new, res_new
+                else:
+                    Q[:, acc], P[:, acc] = tQ[:, better], tP[:, better]
+                    for e, x in zip(R, tR, strict=True):
+                        if type(e) is not float:
+                            e[acc] = x[better]
+                    r[:, acc], res[acc] = r_new[:, better], res_new[better]
                 iters[idx] += 1
                 mu[acc] = np.maximum(mu[acc] * 0.1, 1e-15)
                 rej = idx[~better]
@@ -459,6 +476,10 @@ def _step(A: list[list[Entry]], r: np.ndarray, mu: np.ndarray, b: int) -> np.nda
 #: elimination grows as ``m^2 n``, LAPACK's per matrix slowly (measured: the five-bar's
 #: 6 x 6, 216, is faster entry by entry; the Stewart platform's 18 x 24, 7776, matrix by matrix).
 _ENTRYWISE = 512
+#: Below this many points the step is solved matrix by matrix too: entry by entry, the Python
+#: work per operation is then most of the cost (measured on the five-bar: 280 us entry by entry
+#: against 50 us matrix by matrix at 16 points, 545 us against 1,900 us at 2,048).
+_ENTRYWISE_POINTS = 384
 
 
 def _dense_step(A: np.ndarray, r: np.ndarray, mu: np.ndarray) -> np.ndarray:
@@ -490,6 +511,9 @@ def _mode_of(A: np.ndarray) -> np.ndarray:
     rows, cols, b = A.shape
     if rows == 0 or rows != cols:
         return np.zeros(b, dtype=int)
+    if b < 1024:  # few points: matrix by matrix is cheaper (LU with partial pivoting, LAPACK)
+        sign, logdet = np.linalg.slogdet(A.transpose(2, 0, 1))
+        return np.where(np.isfinite(logdet), sign, 0.0).astype(int)
     M = A.copy()
     sign = np.ones(b)
     for k in range(rows):

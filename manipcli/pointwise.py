@@ -157,9 +157,14 @@ def const(values: object) -> Entry:
     return float(v[0]) if np.all(v == v[0]) else v[:, None]
 
 
-def pick(e: Entry, rows: np.ndarray) -> Entry:
-    """The rows ``rows`` of a group's entry (a float stays itself)."""
-    return e if type(e) is float else e[rows]  # type: ignore[index]
+def pick(e: Entry, rows: np.ndarray | int) -> Entry:
+    """The rows ``rows`` of a group's entry (a float stays itself, one row of a column of
+    constants is a float)."""
+    if type(e) is float or e.ndim == 1:  # type: ignore[union-attr]
+        return e  # a constant, or an entry of a group of one limb
+    if type(rows) is int and e.shape[1] == 1:  # type: ignore[union-attr]
+        return float(e[rows, 0])  # type: ignore[index]
+    return e[rows]  # type: ignore[index]
 
 
 def _zero(v: list[Entry]) -> bool:
@@ -168,8 +173,9 @@ def _zero(v: list[Entry]) -> bool:
 
 class GroupFrames(NamedTuple):
     """Frames of one group of limbs (the same convention and joints: the legs of a platform),
-    entry by entry, each entry ``(L, b)`` over the group's ``L`` limbs and ``b`` points (or a
-    constant): per link 0..n its rotation and position, per joint its origin and axis."""
+    entry by entry, each entry ``(L, b)`` over the group's ``L`` limbs and ``b`` points, ``(b,)``
+    in a group of one limb (or a constant, ``(L, 1)`` where the limbs' differ): per link 0..n
+    its rotation and position, per joint its origin and axis."""
 
     members: list[int]  # the limbs, in the order of the rows of the entries
     motions: np.ndarray  # (n, L): each joint's motion (Structure.motions), -1 for a fixed joint
@@ -239,7 +245,7 @@ class Chains:
             Rs, ts, origins, axes = [R], [t], [], []
             for e, revolute, cth, sth, d, a, ca, sa, Ro, to, u in joints:
                 fixed = e[0] < 0
-                v: Entry = 0.0 if fixed else V[e]
+                v: Entry = 0.0 if fixed else V[e[0]] if len(e) == 1 else V[e]  # one limb: entries (b,)
                 if convention == "urdf":
                     if not _zero(to):
                         t = [add(x, y) for x, y in zip(t, matvec(R, to), strict=True)]

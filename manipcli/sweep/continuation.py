@@ -89,6 +89,11 @@ class Continuation:
         self.scale = scale
         self.notes: list[str] = [] if notes is None else notes
         self.closure = Closure(structure, free, length_scale=length_scale)
+        #: Points closed together here: larger blocks where the closure's Jacobian is small
+        #: (each operation of the closure is one over a block's points: the fewer blocks, the
+        #: less Python per point), up to about 8 MB per array of Jacobians.
+        size = max(1, len(self.closure.row_scale) * len(self.closure.col_scale))
+        self.block = max(Continuation.block, min(4 * Continuation.block, 2**20 // size))
         #: The file's assembly mode (the sign of the closure Jacobian's determinant; 0: unknown).
         self.mode = int(self.closure.mode(self.closure.initial(structure.q0[None]))[0])
         self.shape = tuple(v.n for v in self.vary)
@@ -380,8 +385,8 @@ class Continuation:
             stride *= 2
         return stride
 
-    #: Points closed together at most (bounds the memory of the stacked solve, and is the
-    #: step of the progress bar).
+    #: Points closed together at least (bounds the memory of the stacked solve, and is the
+    #: step of the progress bar); each continuation's :attr:`block` may be larger.
     block = 2048
 
     def _solve_layer(self, grid: _Grid, pts, near, far, weight, progress=None) -> None:
@@ -406,15 +411,16 @@ class Continuation:
         (-1: none), an interpolation (0.5) or a linear extrapolation (-0.5) of the closed
         configurations, with the varied joints at the point's values."""
         source = grid.state.take(near)
-        init = source.take(np.arange(len(near)))
+        init = State(source.Q.copy(), source.P.copy(), source.R.copy())
         two = np.nonzero(far >= 0)[0]
         if len(two):
             other = grid.state.take(far[two])
             w = weight[two]
             init.Q[two] += w[:, None] * (other.Q - init.Q[two])
             init.P[two] += w[:, None] * (other.P - init.P[two])
-            turn = log_rotation(np.swapaxes(init.R[two], 1, 2) @ other.R)
-            init.R[two] = init.R[two] @ exp_rotation(w[:, None] * turn)
+            here = init.R[two]
+            turn = log_rotation(np.swapaxes(here, 1, 2) @ other.R)
+            init.R[two] = here @ exp_rotation(w[:, None] * turn)
         init.Q[:, self.idx] = grid.values[pts]
         return init, source
 
