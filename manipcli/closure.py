@@ -16,7 +16,24 @@ import numpy as np
 
 from .errors import AnalysisError
 from .kinematics import Structure
-from .pointwise import Chains, Entry, Rot, Vec, add, const, cross, dot, matmul, matmul_t, matvec, mul, pick, stack, sub, take
+from .pointwise import (
+    Chains,
+    Entry,
+    Rot,
+    Vec,
+    add,
+    const,
+    cross,
+    dot,
+    matmul,
+    matmul_t,
+    matvec,
+    mul,
+    pick,
+    stack,
+    sub,
+    take,
+)
 from .selectors import selector_labels
 
 BILATERAL = ("complete", "revolute", "prismatic", "spherical")
@@ -156,7 +173,7 @@ class Closure:
         self._nf = len(col_of)
         f_start = np.cumsum([0] + [len(selector_labels(c.type, self.planar)[0]) for c in structure.contacts])
         m_start = n_force + np.cumsum([0] + [len(selector_labels(c.type, self.planar)[1]) for c in structure.contacts])
-        groups: dict[tuple[object, ...], list[int]] = {}
+        groups: dict[tuple[int, int, str, bool], list[int]] = {}
         for i, c in enumerate(structure.contacts):
             groups.setdefault((self.chains.place[c.limb][0], c.link, c.type, c.z is None), []).append(i)
         self._groups = []
@@ -271,7 +288,9 @@ class Closure:
     def _selectors(self, kind: str, zo: Vec | None) -> tuple[list[Vec], list[Vec]]:
         """The force and moment selector rows of a bilateral contact as world vectors
         (:func:`~manipcli.selectors.selector_rows`, entry by entry)."""
-        ex, ey, ez = [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]
+        ex: Vec = [1.0, 0.0, 0.0]
+        ey: Vec = [0.0, 1.0, 0.0]
+        ez: Vec = [0.0, 0.0, 1.0]
         if self.planar:
             if kind == "prismatic":
                 assert zo is not None
@@ -359,7 +378,7 @@ class Closure:
                     Q[:, acc], P[:, acc] = tQ[:, better], tP[:, better]
                     for e, x in zip(R, tR, strict=True):
                         if type(e) is not float:
-                            e[acc] = x[better]
+                            e[acc] = x[better]  # type: ignore[index]
                     r[:, acc], res[acc] = r_new[:, better], res_new[better]
                 iters[idx] += 1
                 mu[acc] = np.maximum(mu[acc] * 0.1, 1e-15)

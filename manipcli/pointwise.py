@@ -17,13 +17,13 @@ every link frame, the joint origins and axes and the contacts' frames (:class:`P
 
 from __future__ import annotations
 
-from typing import NamedTuple, Union
+from typing import NamedTuple
 
 import numpy as np
 
 from .kinematics import Structure
 
-Entry = Union[float, np.ndarray]
+Entry = float | np.ndarray
 Vec = list[Entry]
 Rot = list[Entry]
 
@@ -142,12 +142,12 @@ def _moved(t: Vec, direction: Vec, amount: Entry) -> Vec:
     return [add(x, mul(u, amount)) for x, u in zip(t, direction, strict=True)]
 
 
-def axis_rotation(u: list[float], c: Entry, s: Entry) -> Rot:
+def axis_rotation(u: Vec, c: Entry, s: Entry) -> Rot:
     """The rotation about the constant unit axis ``u`` with cosine ``c`` and sine ``s``:
     ``c I + s K + (1 - c) u u^T`` (Rodrigues), ``K`` the cross-product matrix of ``u``."""
     omc = sub(1.0, c)
-    K = [0.0, -u[2], u[1], u[2], 0.0, -u[0], -u[1], u[0], 0.0]
-    return [add(c if i == j else 0.0, mul(s, K[3 * i + j]), mul(omc, u[i] * u[j])) for i in range(3) for j in range(3)]
+    K: Rot = [0.0, mul(-1.0, u[2]), u[1], u[2], 0.0, mul(-1.0, u[0]), mul(-1.0, u[1]), u[0], 0.0]
+    return [add(c if i == j else 0.0, mul(s, K[3 * i + j]), mul(omc, mul(u[i], u[j]))) for i in range(3) for j in range(3)]
 
 
 def const(values: object) -> Entry:
@@ -292,14 +292,14 @@ class Chains:
         b = Q.shape[0]
         groups = self.evaluate(np.ascontiguousarray(Q.T))
         st = self.structure
-        O, X3 = np.zeros((b, self.m, 3)), np.zeros((b, self.m, 3))
+        origins, axes = np.zeros((b, self.m, 3)), np.zeros((b, self.m, 3))
         for gf in groups:
             for k in range(gf.motions.shape[0]):
                 for row, e in enumerate(gf.motions[k]):
                     if e >= 0:
                         for a in range(3):
-                            O[:, e, a] = pick(gf.origins[k][a], row)
-                            X3[:, e, a] = pick(gf.axes[k][a], row)
+                            origins[:, e, a] = pick(gf.origins[k][a], row)
+                            axes[:, e, a] = pick(gf.axes[k][a], row)
         n = len(st.contacts)
         C, Z, X = np.zeros((b, n, 3)), np.zeros((b, n, 3)), np.zeros((b, n, 3))
         for i, c in enumerate(st.contacts):
@@ -314,4 +314,4 @@ class Chains:
             if c.x is not None:
                 for a, v in enumerate(matvec(R, constants(c.x))):
                     X[:, i, a] = v
-        return O, X3, C, Z, X
+        return origins, axes, C, Z, X

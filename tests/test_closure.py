@@ -69,8 +69,8 @@ def test_the_frames_entry_by_entry_are_the_stacked_4x4_frames(name, mech):
     Q = st.q0[None] + rng.uniform(-1.0, 1.0, (6, len(st.q0)))
     ref = st.frames(Q)
     chains = Chains(st)
-    O, X3, C, Z, X = chains.frames(Q)
-    for got, want in ((O, ref.origins), (X3, ref.axes), (C, ref.points), (Z, ref.z), (X, ref.x)):
+    origins, axes, C, Z, X = chains.frames(Q)
+    for got, want in ((origins, ref.origins), (axes, ref.axes), (C, ref.points), (Z, ref.z), (X, ref.x)):
         assert_allclose(got, want, atol=1e-13)
     groups = chains.evaluate(Q.T.copy())
     for i, links in enumerate(ref.links):
