@@ -228,19 +228,19 @@ class Closure:
 
     def _evaluate(self, Q: np.ndarray, P: np.ndarray, R: Rot, jacobian: bool = True) -> tuple[np.ndarray, np.ndarray]:
         """The scaled residuals (rows, b) of a stack and, with ``jacobian``, their Jacobians on
-        the unknowns (rows, unknowns, b), ``[J -G^T]`` of the analysis restricted to the
-        unknowns: per contact the velocity ``z_j x (c - o_j)`` (revolute) or ``z_j`` (prismatic)
-        of its point and ``z_j`` of its frame, and the object's twist about ``p``; the rows are
-        the contact's selector rows (Tables 1-2), taken with the object's side of its axis."""
+        the unknowns (rows, unknowns, b) (:meth:`_residual`, :meth:`_jacobian`)."""
+        r, ctx = self._residual(Q, P, R)
+        return r, self._jacobian(ctx) if jacobian else np.zeros((0, 0, 0))
+
+    def _residual(self, Q: np.ndarray, P: np.ndarray, R: Rot) -> tuple[np.ndarray, tuple]:
+        """The scaled residuals (rows, b) of a stack, and what its Jacobian needs of the frames
+        (for :meth:`_jacobian`): the residual of contact ``i`` is its selector rows (Tables
+        1-2), taken with the object's side of its axis, applied to its relative displacement."""
         b = Q.shape[1]
         frames = self.chains.evaluate(Q)
         Pv: Vec = [P[0], P[1], P[2]]
-        m, n = len(self.row_scale), len(self.col_scale)
-        r = np.empty((m, b))
-        A = np.zeros((m, n, b) if jacobian else (0, 0, 0))
-        nz = np.zeros((m, n), dtype=bool)
-        lin, ang = self._twist
-        nf = self._nf
+        r = np.empty((len(self.row_scale), b))
+        parts = []
         for g, link, kind, rows, f_rows, m_rows, slots, point, z_link, c_obj, R_obj in self._groups:
             gf = frames[g]
             Rl = [pick(x, rows) for x in gf.rotations[link]] if rows is not None else gf.rotations[link]
@@ -253,37 +253,55 @@ class Closure:
             for at, sel in zip(f_rows + m_rows, fs + ms, strict=True):
                 value = dot(sel, e_p if type(at) is int and at < self._n_force or type(at) is not int and at[0] < self._n_force else e_r)
                 r[at] = value[0] if type(at) is int and type(value) is not float and np.ndim(value) == 2 else value
-            if not jacobian:
-                continue
+            joints = [
+                (
+                    gf.axes[j] if rows is None else [pick(x, rows) for x in gf.axes[j]],
+                    None if not revolute else gf.origins[j] if rows is None else [pick(x, rows) for x in gf.origins[j]],
+                )
+                for j, revolute, _, _, _ in slots
+            ]
+            parts.append((C, fs, ms, joints))
+        r *= self.row_scale[:, None]
+        return r, (b, Pv, parts)
+
+    def _jacobian(self, ctx: tuple, at: np.ndarray | None = None) -> np.ndarray:
+        """The scaled Jacobians (rows, unknowns, b) of the residuals of :meth:`_residual` (its
+        ``ctx``), at its points ``at`` (default all): ``[J -G^T]`` of the analysis restricted to
+        the unknowns, per contact the velocity ``z_j x (c - o_j)`` (revolute) or ``z_j``
+        (prismatic) of its point and ``z_j`` of its frame, and the object's twist about ``p``."""
+        b, Pv, parts = ctx
+        if at is not None:
+            parts = _subset(parts, at, b)
+            Pv = _subset(Pv, at, b)
+            b = len(at)
+        m, n = len(self.row_scale), len(self.col_scale)
+        A = np.zeros((m, n, b))
+        nz = np.zeros((m, n), dtype=bool)
+        lin, ang = self._twist
+        nf = self._nf
+        for (_, _, _, _, f_rows, m_rows, slots, *_), (C, fs, ms, joints) in zip(self._groups, parts, strict=True):
             k = 1 if type((f_rows + m_rows)[0]) is int else len((f_rows + m_rows)[0])
-            for j, revolute, valid, cols, mult in slots:
-                z = gf.axes[j] if rows is None else [pick(x, rows) for x in gf.axes[j]]
+            for (_, revolute, valid, cols, mult), (z, o) in zip(slots, joints, strict=True):
+                v = cross(z, [sub(x, y) for x, y in zip(C, o, strict=True)]) if revolute else z
+                for at_rows, sel in zip(f_rows, fs, strict=True):
+                    _scatter(A, nz, at_rows, cols, mul(mult, dot(sel, v)), valid, k, b)
                 if revolute:
-                    o = gf.origins[j] if rows is None else [pick(x, rows) for x in gf.origins[j]]
-                    v = cross(z, [sub(x, y) for x, y in zip(C, o, strict=True)])
-                else:
-                    v = z
-                for at, sel in zip(f_rows, fs, strict=True):
-                    _scatter(A, nz, at, cols, mul(mult, dot(sel, v)), valid, k, b)
-                if revolute:
-                    for at, sel in zip(m_rows, ms, strict=True):
-                        _scatter(A, nz, at, cols, mul(mult, dot(sel, z)), valid, k, b)
+                    for at_rows, sel in zip(m_rows, ms, strict=True):
+                        _scatter(A, nz, at_rows, cols, mul(mult, dot(sel, z)), valid, k, b)
             rx, ry, rz = (sub(x, p) for x, p in zip(C, Pv, strict=True))
             turn = {0: [0.0, rz, -ry], 1: [-rz, 0.0, rx], 2: [ry, -rx, 0.0]}  # rho x e_k  # type: ignore[operator]
-            for at, sel in zip(f_rows, fs, strict=True):
+            for at_rows, sel in zip(f_rows, fs, strict=True):
                 for a, axis in enumerate(lin):
-                    _put(A, nz, at, nf + a, mul(-1.0, sel[axis]))
+                    _put(A, nz, at_rows, nf + a, mul(-1.0, sel[axis]))
                 for a, axis in enumerate(ang):
-                    _put(A, nz, at, nf + len(lin) + a, dot(sel, turn[axis]))
-            for at, sel in zip(m_rows, ms, strict=True):
+                    _put(A, nz, at_rows, nf + len(lin) + a, dot(sel, turn[axis]))
+            for at_rows, sel in zip(m_rows, ms, strict=True):
                 for a, axis in enumerate(ang):
-                    _put(A, nz, at, nf + len(lin) + a, mul(-1.0, sel[axis]))
-        r *= self.row_scale[:, None]
-        if jacobian:
-            A *= self._scale2d[:, :, None]
-            if self._nz is None:
-                self._nz = nz
-        return r, A
+                    _put(A, nz, at_rows, nf + len(lin) + a, mul(-1.0, sel[axis]))
+        A *= self._scale2d[:, :, None]
+        if self._nz is None:
+            self._nz = nz
+        return A
 
     def _selectors(self, kind: str, zo: Vec | None) -> tuple[list[Vec], list[Vec]]:
         """The force and moment selector rows of a bilateral contact as world vectors
@@ -361,16 +379,18 @@ class Closure:
                 dx = self._step(A if whole else A[:, :, idx], r if whole else r[:, idx], mu[idx])
                 Rn = R if whole else [take(e, idx) for e in R]
                 tQ, tP, tR = self._advance(Q[:, idx], P[:, idx], Rn, dx)
-                r_new, A_new = self._evaluate(tQ, tP, tR)
+                r_new, ctx = self._residual(tQ, tP, tR)
                 res_new = np.abs(r_new).max(axis=0, initial=0.0)
                 better = res_new < res[idx]
                 # The Jacobian where the next step needs it: not where the step was refused, nor
                 # where it closed the chain (the mode is then read one step before the solution).
                 need = np.nonzero(better & (res_new > self.tol))[0]
                 if whole and len(need) == b:
-                    A = A_new
+                    A = self._jacobian(ctx)
+                elif len(need) == len(idx):
+                    A[:, :, idx] = self._jacobian(ctx)
                 elif len(need):
-                    A[:, :, idx[need]] = A_new[:, :, need]
+                    A[:, :, idx[need]] = self._jacobian(ctx, need)
                 acc = idx[better]
                 if whole and len(acc) == b:  # every step taken: the trial is the state
                     Q, P, R, r, res = tQ, tP, tR, r_new, res_new
@@ -404,6 +424,19 @@ class Closure:
         for k, e in enumerate(R):
             st.R[:, k // 3, k % 3] = e
         return Solved(st, res, status, iters, mode)
+
+
+def _subset(tree: object, at: np.ndarray, b: int) -> object:
+    """The entries of nested lists and tuples at the points ``at`` of ``b`` (a constant, or a
+    column of constants ``(L, 1)``, stays itself)."""
+    if isinstance(tree, (list, tuple)):
+        return type(tree)(_subset(x, at, b) for x in tree)
+    if tree is None or type(tree) is float:
+        return tree
+    e = np.asarray(tree)
+    if e.ndim == 1:
+        return e[at]
+    return e if e.shape[1] == 1 and b != 1 else e[:, at]
 
 
 def _scatter(A: np.ndarray, nz: np.ndarray, rows: np.ndarray, cols: np.ndarray, value: Entry, valid: np.ndarray, k: int, b: int) -> None:
