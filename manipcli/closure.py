@@ -118,7 +118,9 @@ class Closure:
     The residual, its Jacobian and the Gauss-Newton steps are evaluated entry by entry over the
     points of a stack (:mod:`manipcli.pointwise`): each entry of a frame, of the Jacobian and of
     the small normal equations is one array over the points (or a constant), so that the work
-    per point is that of the mechanism's own entries, with no per-matrix call to LAPACK or BLAS.
+    per point is that of the mechanism's own entries, with no per-matrix call to LAPACK or BLAS;
+    only where the normal equations are large (a Stewart platform's 18 x 24) or the points few
+    (a few hundred) are they solved matrix by matrix (:func:`_dense_step`).
 
     Parameters
     ----------
