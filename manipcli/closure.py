@@ -14,10 +14,27 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .assembly import constraint
 from .errors import AnalysisError
-from .kinematics import Frames, Structure
-from .selectors import selector_rows
+from .kinematics import Structure
+from .pointwise import (
+    Chains,
+    Entry,
+    Rot,
+    Vec,
+    add,
+    const,
+    cross,
+    dot,
+    matmul,
+    matmul_t,
+    matvec,
+    mul,
+    pick,
+    stack,
+    sub,
+    take,
+)
+from .selectors import selector_labels
 
 BILATERAL = ("complete", "revolute", "prismatic", "spherical")
 STATUS_OK, STATUS_UNREACHABLE, STATUS_NO_CONVERGENCE = "ok", "unreachable", "no_convergence"
@@ -37,15 +54,26 @@ def log_rotation(R: np.ndarray) -> np.ndarray:
 
 
 def exp_rotation(w: np.ndarray) -> np.ndarray:
-    """Rotation matrices of rotation vectors (b, 3) -> (b, 3, 3) (Rodrigues)."""
-    angle = np.linalg.norm(w, axis=1)
-    K = np.zeros((w.shape[0], 3, 3))
-    K[:, 0, 1], K[:, 0, 2], K[:, 1, 0] = -w[:, 2], w[:, 1], w[:, 2]
-    K[:, 1, 2], K[:, 2, 0], K[:, 2, 1] = -w[:, 0], -w[:, 1], w[:, 0]
+    """Rotation matrices of rotation vectors (b, 3) -> (b, 3, 3) (Rodrigues:
+    ``I + a K + b K^2 = (1 - b |w|^2) I + a K + b w w^T``)."""
+    th2 = np.einsum("bi,bi->b", w, w)
+    angle = np.sqrt(th2)
     with np.errstate(invalid="ignore", divide="ignore"):
-        a = np.where(angle > 1e-12, np.sin(angle) / angle, 1.0 - angle**2 / 6.0)
-        b = np.where(angle > 1e-12, (1.0 - np.cos(angle)) / angle**2, 0.5 - angle**2 / 24.0)
-    return np.eye(3) + a[:, None, None] * K + b[:, None, None] * (K @ K)
+        a = np.where(angle > 1e-12, np.sin(angle) / angle, 1.0 - th2 / 6.0)
+        b = np.where(angle > 1e-12, (1.0 - np.cos(angle)) / th2, 0.5 - th2 / 24.0)
+    R = b[:, None, None] * (w[:, :, None] * w[:, None, :])
+    diag = 1.0 - b * th2
+    aw = a[:, None] * w
+    R[:, 0, 0] += diag
+    R[:, 1, 1] += diag
+    R[:, 2, 2] += diag
+    R[:, 0, 1] -= aw[:, 2]
+    R[:, 0, 2] += aw[:, 1]
+    R[:, 1, 0] += aw[:, 2]
+    R[:, 1, 2] -= aw[:, 0]
+    R[:, 2, 0] -= aw[:, 1]
+    R[:, 2, 1] += aw[:, 0]
+    return R
 
 
 @dataclass
@@ -71,14 +99,6 @@ class Solved:
     # final state, or one Gauss-Newton step before it where that step closed the chain
 
 
-def _take_frames(frames: Frames, idx: np.ndarray) -> Frames:
-    """The frames of the configurations ``idx`` of a stack."""
-    return Frames(
-        [links[idx] for links in frames.links], frames.origins[idx], frames.axes[idx], frames.points[idx],
-        frames.z[idx], frames.x[idx],
-    )
-
-
 def require_bilateral(structure: Structure) -> None:
     """Raise :class:`AnalysisError` when a contact is not bilateral (its relative pose is not
     fixed, so the closure cannot keep it)."""
@@ -94,6 +114,13 @@ def require_bilateral(structure: Structure) -> None:
 
 class Closure:
     """The closure constraints of a mechanism, with the joints in ``free`` as unknowns.
+
+    The residual, its Jacobian and the Gauss-Newton steps are evaluated entry by entry over the
+    points of a stack (:mod:`manipcli.pointwise`): each entry of a frame, of the Jacobian and of
+    the small normal equations is one array over the points (or a constant), so that the work
+    per point is that of the mechanism's own entries, with no per-matrix call to LAPACK or BLAS;
+    only where the normal equations are large (a Stewart platform's 18 x 24) or the points few
+    (a few hundred) are they solved matrix by matrix (:func:`_dense_step`).
 
     Parameters
     ----------
@@ -120,6 +147,7 @@ class Closure:
         self.free = np.asarray(free, dtype=bool)
         self.ell = float(length_scale)
         self.tol, self.ok_tol, self.max_iter = tol, ok_tol, max_iter
+        self.chains = Chains(structure)
         links, _, _ = structure.link_frames(structure.q0[None])
         # Each contact's frame on the object, in the object frame (origin p0, orientation I).
         self.c_obj = []  # contact point minus p0, object frame
@@ -135,143 +163,424 @@ class Closure:
         self.col_scale = np.concatenate(
             [np.where(structure.prismatic[self.free], self.ell, 1.0), np.where(np.arange(s + (1 if self.planar else 3)) < s, self.ell, 1.0)]
         )
+        n_force = sum(len(selector_labels(c.type, self.planar)[0]) for c in structure.contacts)
+        n_rows = n_force + sum(len(selector_labels(c.type, self.planar)[1]) for c in structure.contacts)
+        self.row_scale = np.where(np.arange(n_rows) < n_force, 1.0 / self.ell, 1.0)
+        self._n_force = n_force
+        # the same, entry by entry: the contacts grouped as their limbs are (the same link of limbs
+        # evaluated together, of the same type), each group's rows and the unknowns' columns
+        mo = structure.motions
+        self._revolute = [not bool(p) for p in mo.prismatic]
+        col_of = {int(v): col for col, v in enumerate(np.nonzero(self.free)[0])}
+        self._nf = len(col_of)
+        f_start = np.cumsum([0] + [len(selector_labels(c.type, self.planar)[0]) for c in structure.contacts])
+        m_start = n_force + np.cumsum([0] + [len(selector_labels(c.type, self.planar)[1]) for c in structure.contacts])
+        groups: dict[tuple[int, int, str, bool], list[int]] = {}
+        for i, c in enumerate(structure.contacts):
+            groups.setdefault((self.chains.place[c.limb][0], c.link, c.type, c.z is None), []).append(i)
+        self._groups = []
+        for (g, link, kind, _), members in groups.items():
+            rows = np.array([self.chains.place[structure.contacts[i].limb][1] for i in members])
+            cs = [structure.contacts[i] for i in members]
+            nf_rows, nm_rows = (len(x) for x in selector_labels(kind, self.planar))
+            f_rows = [np.array([f_start[i] + k for i in members]) for k in range(nf_rows)]
+            m_rows = [np.array([m_start[i] + k for i in members]) for k in range(nm_rows)]
+            slots = []
+            motions = self.chains.groups[g][5]  # (n, L)
+            for j in range(link):
+                es = motions[j][rows]
+                if es[0] < 0:
+                    continue  # a fixed joint
+                cols = np.array([col_of.get(int(mo.variable[e]), -1) for e in es])
+                valid = cols >= 0
+                if valid.any():
+                    slots.append((j, bool(self._revolute[es[0]]), valid, cols, const(mo.multiplier[es])))
+            identity = np.array_equal(rows, np.arange(len(self.chains.groups[g][0])))
+            if len(members) == 1:  # one row each: plain indices
+                f_rows, m_rows = [int(x[0]) for x in f_rows], [int(x[0]) for x in m_rows]  # type: ignore[misc]
+                slots = [(j, rev, valid, int(cols[0]), mult) for j, rev, valid, cols, mult in slots]  # type: ignore[misc]
+            picked = None if identity else int(rows[0]) if len(members) == 1 else rows
+            self._groups.append(
+                (
+                    g, link, kind, picked, f_rows, m_rows, slots,
+                    [const([c.point[a] for c in cs]) for a in range(3)],
+                    None if cs[0].z is None else [const([c.z[a] for c in cs]) for a in range(3)],  # type: ignore[index]
+                    [const([self.c_obj[i][a] for i in members]) for a in range(3)],
+                    [const([self.R_obj[i][a // 3, a % 3] for i in members]) for a in range(9)],
+                )
+            )
+        self._scale2d = self.row_scale[:, None] * self.col_scale[None, :]
+        self._twist = (list(range(s)), [2] if self.planar else [0, 1, 2])  # the object's linear and angular axes
+        self._nz: np.ndarray | None = None  # the Jacobian's entries that are not zero by structure
 
     def initial(self, Q: np.ndarray) -> State:
         """The file's object pose for each row of ``Q``."""
         b = Q.shape[0]
         return State(Q.copy(), np.broadcast_to(self.structure.p0, (b, 3)).copy(), np.broadcast_to(np.eye(3), (b, 3, 3)).copy())
 
-    def _evaluate(self, st: State, jacobian: bool) -> tuple[np.ndarray, np.ndarray | None]:
-        """The scaled residuals (b, rows) of a stack and, with ``jacobian``, their Jacobians."""
-        frames, r, Zo = self._residual(st)
-        return r, self._jacobian(st.P, frames, Zo) if jacobian else None
+    # --- a stack entry by entry: joint variables (q, b), reference points (3, b), orientations (9 entries)
 
-    def _residual(self, st: State) -> tuple[Frames, np.ndarray, np.ndarray]:
-        """The frames of a stack, its scaled residuals (b, rows), and the object's side of each
-        contact's direction (what the Jacobian selects with)."""
-        ch = self.structure
-        frames = ch.frames(st.Q)
-        links, C, Z, X = frames.links, frames.points, frames.z, frames.x
-        b = st.Q.shape[0]
-        fr, mr, Zo = [], [], np.zeros_like(Z)
-        for i, c in enumerate(ch.contacts):
-            T = links[c.limb][:, c.link]
-            c_o = st.P + st.R @ self.c_obj[i]
-            R_l = T[:, :3, :3]
-            R_o = st.R @ self.R_obj[i]
-            e_p = C[:, i] - c_o
-            e_r = log_rotation(R_l @ np.swapaxes(R_o, 1, 2))
-            zo = R_o @ c.z if c.z is not None else np.zeros((b, 3))
-            Zo[:, i] = zo
-            FS, MS = selector_rows(c.type, self.planar, zo, X[:, i])
-            if self.planar:
-                fr.append(FS @ e_p[:, :2, None])
-                mr.append(MS @ e_r[:, 2:, None])
-            else:
-                fr.append(FS @ e_p[:, :, None])
-                mr.append(MS @ e_r[:, :, None])
-        r = np.concatenate(fr + mr, axis=1)[:, :, 0] if ch.contacts else np.zeros((b, 0))
-        n_force = sum(f.shape[1] for f in fr)
-        self._row_scale = np.where(np.arange(r.shape[1]) < n_force, 1.0 / self.ell, 1.0)
-        return frames, r * self._row_scale, Zo
+    def _entries(self, st: State) -> tuple[np.ndarray, np.ndarray, Rot]:
+        """A state as entries over its points. A planar closure turns the object about z only,
+        so the other entries of its orientation are the constants of that rotation."""
+        Q, P, R = st.Q.T.copy(), st.P.T.copy(), st.R
+        if self.planar:
+            return Q, P, [R[:, 0, 0].copy(), R[:, 0, 1].copy(), 0.0, R[:, 1, 0].copy(), R[:, 1, 1].copy(), 0.0, 0.0, 0.0, 1.0]
+        return Q, P, [R[:, i, j].copy() for i in range(3) for j in range(3)]
 
-    def _jacobian(self, P: np.ndarray, frames: Frames, Zo: np.ndarray) -> np.ndarray:
-        """The scaled Jacobians of the residuals on the unknowns, ``[J -G^T]`` restricted to them."""
-        con = constraint(self.structure, frames, P, z=Zo)
-        A = np.concatenate([con.J[:, :, self.free], -np.swapaxes(con.G, 1, 2)], axis=2)
-        return self._row_scale[None, :, None] * A * self.col_scale[None, None, :]
+    def _evaluate(self, Q: np.ndarray, P: np.ndarray, R: Rot, jacobian: bool = True) -> tuple[np.ndarray, np.ndarray]:
+        """The scaled residuals (rows, b) of a stack and, with ``jacobian``, their Jacobians on
+        the unknowns (rows, unknowns, b) (:meth:`_residual`, :meth:`_jacobian`)."""
+        r, ctx = self._residual(Q, P, R)
+        return r, self._jacobian(ctx) if jacobian else np.zeros((0, 0, 0))
+
+    def _residual(self, Q: np.ndarray, P: np.ndarray, R: Rot) -> tuple[np.ndarray, tuple]:
+        """The scaled residuals (rows, b) of a stack, and what its Jacobian needs of the frames
+        (for :meth:`_jacobian`): the residual of contact ``i`` is its selector rows (Tables
+        1-2), taken with the object's side of its axis, applied to its relative displacement."""
+        b = Q.shape[1]
+        frames = self.chains.evaluate(Q)
+        Pv: Vec = [P[0], P[1], P[2]]
+        r = np.empty((len(self.row_scale), b))
+        parts = []
+        for g, link, kind, rows, f_rows, m_rows, slots, point, z_link, c_obj, R_obj in self._groups:
+            gf = frames[g]
+            Rl = [pick(x, rows) for x in gf.rotations[link]] if rows is not None else gf.rotations[link]
+            C = [add(x, y) for x, y in zip(gf.positions[link] if rows is None else (pick(x, rows) for x in gf.positions[link]), matvec(Rl, point), strict=True)]
+            R_o = matmul(R, R_obj)
+            c_o = [add(p, x) for p, x in zip(Pv, matvec(R, c_obj), strict=True)]
+            e_p = [sub(x, y) for x, y in zip(C, c_o, strict=True)]
+            e_r = _log(matmul_t(Rl, R_o))
+            fs, ms = self._selectors(kind, None if z_link is None else matvec(R_o, z_link))
+            for at, sel in zip(f_rows + m_rows, fs + ms, strict=True):
+                value = dot(sel, e_p if type(at) is int and at < self._n_force or type(at) is not int and at[0] < self._n_force else e_r)
+                r[at] = value[0] if type(at) is int and type(value) is not float and np.ndim(value) == 2 else value
+            joints = [
+                (
+                    gf.axes[j] if rows is None else [pick(x, rows) for x in gf.axes[j]],
+                    None if not revolute else gf.origins[j] if rows is None else [pick(x, rows) for x in gf.origins[j]],
+                )
+                for j, revolute, _, _, _ in slots
+            ]
+            parts.append((C, fs, ms, joints))
+        r *= self.row_scale[:, None]
+        return r, (b, Pv, parts)
+
+    def _jacobian(self, ctx: tuple, at: np.ndarray | None = None) -> np.ndarray:
+        """The scaled Jacobians (rows, unknowns, b) of the residuals of :meth:`_residual` (its
+        ``ctx``), at its points ``at`` (default all): ``[J -G^T]`` of the analysis restricted to
+        the unknowns, per contact the velocity ``z_j x (c - o_j)`` (revolute) or ``z_j``
+        (prismatic) of its point and ``z_j`` of its frame, and the object's twist about ``p``."""
+        b, Pv, parts = ctx
+        if at is not None:
+            parts = _subset(parts, at, b)
+            Pv = _subset(Pv, at, b)
+            b = len(at)
+        m, n = len(self.row_scale), len(self.col_scale)
+        A = np.zeros((m, n, b))
+        nz = np.zeros((m, n), dtype=bool)
+        lin, ang = self._twist
+        nf = self._nf
+        for (_, _, _, _, f_rows, m_rows, slots, *_), (C, fs, ms, joints) in zip(self._groups, parts, strict=True):
+            k = 1 if type((f_rows + m_rows)[0]) is int else len((f_rows + m_rows)[0])
+            for (_, revolute, valid, cols, mult), (z, o) in zip(slots, joints, strict=True):
+                v = cross(z, [sub(x, y) for x, y in zip(C, o, strict=True)]) if revolute else z
+                for at_rows, sel in zip(f_rows, fs, strict=True):
+                    _scatter(A, nz, at_rows, cols, mul(mult, dot(sel, v)), valid, k, b)
+                if revolute:
+                    for at_rows, sel in zip(m_rows, ms, strict=True):
+                        _scatter(A, nz, at_rows, cols, mul(mult, dot(sel, z)), valid, k, b)
+            rx, ry, rz = (sub(x, p) for x, p in zip(C, Pv, strict=True))
+            turn = {0: [0.0, rz, -ry], 1: [-rz, 0.0, rx], 2: [ry, -rx, 0.0]}  # rho x e_k  # type: ignore[operator]
+            for at_rows, sel in zip(f_rows, fs, strict=True):
+                for a, axis in enumerate(lin):
+                    _put(A, nz, at_rows, nf + a, mul(-1.0, sel[axis]))
+                for a, axis in enumerate(ang):
+                    _put(A, nz, at_rows, nf + len(lin) + a, dot(sel, turn[axis]))
+            for at_rows, sel in zip(m_rows, ms, strict=True):
+                for a, axis in enumerate(ang):
+                    _put(A, nz, at_rows, nf + len(lin) + a, mul(-1.0, sel[axis]))
+        A *= self._scale2d[:, :, None]
+        if self._nz is None:
+            self._nz = nz
+        return A
+
+    def _selectors(self, kind: str, zo: Vec | None) -> tuple[list[Vec], list[Vec]]:
+        """The force and moment selector rows of a bilateral contact as world vectors
+        (:func:`~manipcli.selectors.selector_rows`, entry by entry)."""
+        ex: Vec = [1.0, 0.0, 0.0]
+        ey: Vec = [0.0, 1.0, 0.0]
+        ez: Vec = [0.0, 0.0, 1.0]
+        if self.planar:
+            if kind == "prismatic":
+                assert zo is not None
+                norm = np.maximum(np.sqrt(add(mul(zo[0], zo[0]), mul(zo[1], zo[1]))), 1e-300)
+                return [[-zo[1] / norm, zo[0] / norm, 0.0]], [ez]  # type: ignore[operator]
+            return [ex, ey], ([ez] if kind == "complete" else [])
+        if kind in ("revolute", "prismatic"):
+            assert zo is not None
+            pair = _normal_pair(zo)
+            return ([ex, ey, ez], pair) if kind == "revolute" else (pair, [ex, ey, ez])
+        return [ex, ey, ez], ([ex, ey, ez] if kind == "complete" else [])
+
+    def _advance(self, Q: np.ndarray, P: np.ndarray, R: Rot, dx: np.ndarray) -> tuple[np.ndarray, np.ndarray, Rot]:
+        """The state moved by the scaled step ``dx`` (unknowns, b): the joints added to, the
+        reference point moved, the object turned by ``exp(w)`` on the left."""
+        dx = dx * self.col_scale[:, None]
+        nf = int(self.free.sum())
+        Q = Q.copy()
+        Q[self.free] += dx[:nf]
+        P = P.copy()
+        w: Vec
+        if self.planar:
+            P[:2] += dx[nf : nf + 2]
+            w = [0.0, 0.0, dx[nf + 2]]
+        else:
+            P += dx[nf : nf + 3]
+            w = [dx[nf + 3], dx[nf + 4], dx[nf + 5]]
+        return Q, P, matmul(_exp(w), R)
+
+    def _step(self, A: np.ndarray, r: np.ndarray, mu: np.ndarray) -> np.ndarray:
+        """The damped Gauss-Newton step (unknowns, b) of Jacobians ``A`` and residuals ``r``."""
+        m, n, b = A.shape
+        if m == 0:
+            return np.zeros((n, b))
+        if m * m * n > _ENTRYWISE or b < _ENTRYWISE_POINTS:
+            return _dense_step(A, r, mu)
+        assert self._nz is not None
+        rows = [[A[i, k] if self._nz[i, k] else 0.0 for k in range(n)] for i in range(m)]
+        return _step(rows, r, mu, b)
 
     def mode(self, st: State) -> np.ndarray:
         """The assembly mode of each configuration of a stack, as the sign (+1 or -1) of the
         determinant of the closure's Jacobian on the unknowns, where it is square; 0 where it is
         not square or is singular (the mode cannot be told there). Two configurations on one
         continuous branch between singularities have the same sign."""
-        _, A = self._evaluate(st, True)
-        assert A is not None
-        return self._mode_of(A)
-
-    @staticmethod
-    def _mode_of(A: np.ndarray) -> np.ndarray:
-        """:meth:`mode` from the closure's Jacobians ``A`` (b, rows, cols)."""
-        b, rows, cols = A.shape
-        if rows != cols or rows == 0:
-            return np.zeros(b, dtype=int)
-        sign, logdet = np.linalg.slogdet(A)
-        return np.where(np.isfinite(logdet), sign, 0.0).astype(int)
-
-    def _step(self, st: State, dx: np.ndarray) -> State:
-        dx = dx * self.col_scale
-        nf = int(self.free.sum())
-        Q = st.Q.copy()
-        Q[:, self.free] += dx[:, :nf]
-        if self.planar:
-            P = st.P + np.concatenate([dx[:, nf : nf + 2], np.zeros((len(Q), 1))], axis=1)
-            w = np.zeros((len(Q), 3))
-            w[:, 2] = dx[:, nf + 2]
-        else:
-            P = st.P + dx[:, nf : nf + 3]
-            w = dx[:, nf + 3 : nf + 6]
-        return State(Q, P, exp_rotation(w) @ st.R)
+        Q, P, R = self._entries(st)
+        with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+            _, A = self._evaluate(Q, P, R)
+            return _mode_of(A)
 
     def solve(self, st: State, max_iter: int | None = None) -> Solved:
         """Close every configuration of the stack, starting from ``st`` (changed in place)."""
         b = st.Q.shape[0]
         limit = self.max_iter if max_iter is None else max_iter
-        frames, r, Zo = self._residual(st)
-        A = self._jacobian(st.P, frames, Zo)
-        res = np.abs(r).max(axis=1, initial=0.0)
-        mu = np.full(b, 1e-12)
-        active = res > self.tol
-        iters = np.zeros(b, dtype=int)
-        stalled = np.zeros(b, dtype=bool)
-        for _ in range(limit):
-            idx = np.nonzero(active)[0]
-            if len(idx) == 0:
-                break
-            Ai, ri = A[idx], r[idx]
-            AAt = Ai @ np.swapaxes(Ai, 1, 2)
-            m = AAt.shape[1]
-            lhs = AAt + (mu[idx, None, None] * (1.0 + np.trace(AAt, axis1=1, axis2=2)[:, None, None])) * np.eye(m)
-            try:
-                y = np.linalg.solve(lhs, ri[:, :, None])
-            except np.linalg.LinAlgError:
-                y = np.linalg.lstsq(lhs[0], ri[0], rcond=None)[0][None, :, None] if len(idx) == 1 else np.stack(
-                    [np.linalg.lstsq(L_, r_, rcond=None)[0] for L_, r_ in zip(lhs, ri, strict=True)]
-                )[:, :, None]
-            dx = -(np.swapaxes(Ai, 1, 2) @ y)[:, :, 0]
-            trial = self._step(st.take(idx), dx)
-            frames, r_new, Zo = self._residual(trial)
-            res_new = np.abs(r_new).max(axis=1, initial=0.0)
-            better = res_new < res[idx]
-            # The Jacobian where the next step needs it: not where the step was refused, nor
-            # where it closed the chain (the mode is then read one step before the solution).
-            need = np.nonzero(better & (res_new > self.tol))[0]
-            if len(need) == len(idx):
-                A[idx] = self._jacobian(trial.P, frames, Zo)
-            elif len(need):
-                A[idx[need]] = self._jacobian(trial.P[need], _take_frames(frames, need), Zo[need])
-            acc = idx[better]
-            st.Q[acc], st.P[acc], st.R[acc] = trial.Q[better], trial.P[better], trial.R[better]
-            r[acc], res[acc] = r_new[better], res_new[better]
-            iters[idx] += 1
-            mu[acc] = np.maximum(mu[acc] * 0.1, 1e-15)
-            rej = idx[~better]
-            mu[rej] *= 100.0
-            stalled[rej] = mu[rej] > 1e4
-            # A stationary point of |r|^2 that is not a solution: no step can close the chain.
-            far = idx[res[idx] > self.ok_tol]
-            if len(far):
-                g = np.linalg.norm(np.einsum("bij,bi->bj", A[far], r[far]), axis=1)
-                size = np.linalg.norm(A[far], axis=(1, 2)) * np.linalg.norm(r[far], axis=1)
-                stalled[far] |= g <= 1e-7 * size
-            active = (res > self.tol) & ~stalled
-        status = np.where(res <= self.ok_tol, STATUS_OK, STATUS_NO_CONVERGENCE).astype(object)
-        # A least-squares minimum that is not a solution: the configuration is out of reach.
-        bad = np.nonzero(res > self.ok_tol)[0]
-        if len(bad):
-            g = np.linalg.norm((np.swapaxes(A[bad], 1, 2) @ r[bad][:, :, None])[:, :, 0], axis=1)
-            scale = np.linalg.norm(A[bad], axis=(1, 2)) * np.linalg.norm(r[bad], axis=1)
-            # stationary, stalled, or still far from closing after the iterations: out of reach
-            out = (g <= 1e-6 * np.maximum(scale, 1e-300)) | stalled[bad] | (res[bad] > 1e-6)
-            status[bad[out]] = STATUS_UNREACHABLE
-        return Solved(st, res, status, iters, self._mode_of(A))
+        Q, P, R = self._entries(st)
+        with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+            r, A = self._evaluate(Q, P, R)
+            res = np.abs(r).max(axis=0, initial=0.0)
+            mu = np.full(b, 1e-12)
+            active = res > self.tol
+            iters = np.zeros(b, dtype=int)
+            stalled = np.zeros(b, dtype=bool)
+            for _ in range(limit):
+                idx = np.nonzero(active)[0]
+                if len(idx) == 0:
+                    break
+                whole = len(idx) == b
+                dx = self._step(A if whole else A[:, :, idx], r if whole else r[:, idx], mu[idx])
+                Rn = R if whole else [take(e, idx) for e in R]
+                tQ, tP, tR = self._advance(Q[:, idx], P[:, idx], Rn, dx)
+                r_new, ctx = self._residual(tQ, tP, tR)
+                res_new = np.abs(r_new).max(axis=0, initial=0.0)
+                better = res_new < res[idx]
+                # The Jacobian where the next step needs it: not where the step was refused, nor
+                # where it closed the chain (the mode is then read one step before the solution).
+                need = np.nonzero(better & (res_new > self.tol))[0]
+                if whole and len(need) == b:
+                    A = self._jacobian(ctx)
+                elif len(need) == len(idx):
+                    A[:, :, idx] = self._jacobian(ctx)
+                elif len(need):
+                    A[:, :, idx[need]] = self._jacobian(ctx, need)
+                acc = idx[better]
+                if whole and len(acc) == b:  # every step taken: the trial is the state
+                    Q, P, R, r, res = tQ, tP, tR, r_new, res_new
+                else:
+                    Q[:, acc], P[:, acc] = tQ[:, better], tP[:, better]
+                    for e, x in zip(R, tR, strict=True):
+                        if type(e) is not float:
+                            e[acc] = x[better]  # type: ignore[index]
+                    r[:, acc], res[acc] = r_new[:, better], res_new[better]
+                iters[idx] += 1
+                mu[acc] = np.maximum(mu[acc] * 0.1, 1e-15)
+                rej = idx[~better]
+                mu[rej] *= 100.0
+                stalled[rej] = mu[rej] > 1e4
+                # A stationary point of |r|^2 that is not a solution: no step can close the chain.
+                far = idx[res[idx] > self.ok_tol]
+                if len(far):
+                    g, size = _gradient(A, r, far)
+                    stalled[far] |= g <= 1e-7 * size
+                active = (res > self.tol) & ~stalled
+            status = np.where(res <= self.ok_tol, STATUS_OK, STATUS_NO_CONVERGENCE).astype(object)
+            # A least-squares minimum that is not a solution: the configuration is out of reach.
+            bad = np.nonzero(res > self.ok_tol)[0]
+            if len(bad):
+                g, scale = _gradient(A, r, bad)
+                # stationary, stalled, or still far from closing after the iterations: out of reach
+                out = (g <= 1e-6 * np.maximum(scale, 1e-300)) | stalled[bad] | (res[bad] > 1e-6)
+                status[bad[out]] = STATUS_UNREACHABLE
+            mode = _mode_of(A)
+        st.Q[...], st.P[...] = Q.T, P.T
+        for k, e in enumerate(R):
+            st.R[:, k // 3, k % 3] = e
+        return Solved(st, res, status, iters, mode)
+
+
+def _subset(tree: object, at: np.ndarray, b: int) -> object:
+    """The entries of nested lists and tuples at the points ``at`` of ``b`` (a constant, or a
+    column of constants ``(L, 1)``, stays itself)."""
+    if isinstance(tree, (list, tuple)):
+        return type(tree)(_subset(x, at, b) for x in tree)
+    if tree is None or type(tree) is float:
+        return tree
+    e = np.asarray(tree)
+    if e.ndim == 1:
+        return e[at]
+    return e if e.shape[1] == 1 and b != 1 else e[:, at]
+
+
+def _scatter(A: np.ndarray, nz: np.ndarray, rows: np.ndarray, cols: np.ndarray, value: Entry, valid: np.ndarray, k: int, b: int) -> None:
+    """Add a group's entry (one row per member, ``valid`` the members with a column) to ``A``."""
+    if type(value) is float and value == 0.0:
+        return
+    if type(rows) is int:  # one member
+        A[rows, cols] += value[0] if type(value) is not float and np.ndim(value) == 2 else value  # type: ignore[index]
+        nz[rows, cols] = True
+    else:
+        A[rows[valid], cols[valid]] += np.broadcast_to(value, (k, b))[valid]
+        nz[rows[valid], cols[valid]] = True
+
+
+def _put(A: np.ndarray, nz: np.ndarray, rows: np.ndarray, col: int, value: Entry) -> None:
+    if type(value) is float and value == 0.0:
+        return
+    A[rows, col] = value[0] if type(rows) is int and type(value) is not float and np.ndim(value) == 2 else value  # type: ignore[index]
+    nz[rows, col] = True
+
+
+def _log(M: Rot) -> Vec:
+    """Rotation vector of the rotation ``M``, entry by entry (as :func:`log_rotation`)."""
+    skew = [mul(0.5, sub(M[7], M[5])), mul(0.5, sub(M[2], M[6])), mul(0.5, sub(M[3], M[1]))]
+    sin = np.sqrt(dot(skew, skew))
+    cos = 0.5 * (add(M[0], M[4], M[8]) - 1.0)
+    angle = np.arctan2(sin, cos)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        factor = np.where(sin > 1e-12, angle / sin, 1.0 + sin**2 / 6.0)
+    return [mul(x, factor) for x in skew]
+
+
+def _exp(w: Vec) -> Rot:
+    """Rotation of the rotation vector ``w``, entry by entry (as :func:`exp_rotation`)."""
+    angle = np.sqrt(dot(w, w))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        a = np.where(angle > 1e-12, np.sin(angle) / angle, 1.0 - angle**2 / 6.0)
+        b = np.where(angle > 1e-12, (1.0 - np.cos(angle)) / angle**2, 0.5 - angle**2 / 24.0)
+    K: Rot = [0.0, -w[2], w[1], w[2], 0.0, -w[0], -w[1], w[0], 0.0]  # type: ignore[operator]
+    K = [0.0 if type(k) is float else k for k in K]
+    KK = matmul(K, K)
+    return [add(1.0 if i % 4 == 0 else 0.0, mul(a, K[i]), mul(b, KK[i])) for i in range(9)]
+
+
+def _normal_pair(z: Vec) -> list[Vec]:
+    """Unit ``x, y`` with ``(x, y, z)`` right-handed and orthonormal
+    (:func:`~manipcli.selectors.normal_pairs`, entry by entry)."""
+    zx, zy, zz = (np.asarray(c, dtype=float) for c in z)
+    ax, ay, az = np.abs(zx), np.abs(zy), np.abs(zz)
+    first = (ax <= ay) & (ax <= az)
+    second = ~first & (ay <= az)
+    # e_k x z for the axis e_k along the smallest component of z
+    x = [
+        np.where(first, 0.0, np.where(second, zz, -zy)),
+        np.where(first, -zz, np.where(second, 0.0, zx)),
+        np.where(first, zy, np.where(second, -zx, 0.0)),
+    ]
+    norm = np.sqrt(x[0] ** 2 + x[1] ** 2 + x[2] ** 2)
+    x = [c / norm for c in x]
+    return [list(x), cross(list(z), list(x))]
+
+
+def _step(A: list[list[Entry]], r: np.ndarray, mu: np.ndarray, b: int) -> np.ndarray:
+    """The damped minimum-norm Gauss-Newton step ``-A^T (A A^T + mu (1 + tr A A^T) I)^-1 r``
+    (unknowns, b), entry by entry (``A`` as rows of entries, 0.0 where zero by structure): the
+    normal equations are solved by Cholesky's method (they are symmetric and positive
+    definite); a point where they are not numerically gets NaN, which no residual accepts, and
+    its damping grows."""
+    m, n = len(A), len(A[0])
+    N = [[add(*(mul(A[i][k], A[j][k]) for k in range(n))) if j >= i else 0.0 for j in range(m)] for i in range(m)]
+    lam = mu * (1.0 + add(*(N[i][i] for i in range(m))))
+    L: list[list[Entry]] = [[0.0] * m for _ in range(m)]
+    inv: list[Entry] = [0.0] * m
+    for j in range(m):
+        L[j][j] = np.sqrt(sub(add(N[j][j], lam), add(*(mul(L[j][k], L[j][k]) for k in range(j)))))
+        inv[j] = 1.0 / L[j][j]
+        for i in range(j + 1, m):
+            L[i][j] = mul(sub(N[j][i], add(*(mul(L[i][k], L[j][k]) for k in range(j)))), inv[j])
+    y: list[Entry] = []
+    for i in range(m):
+        y.append(mul(sub(r[i], add(*(mul(L[i][k], y[k]) for k in range(i)))), inv[i]))
+    for i in reversed(range(m)):
+        y[i] = mul(sub(y[i], add(*(mul(L[k][i], y[k]) for k in range(i + 1, m)))), inv[i])
+    return -stack([add(*(mul(A[i][k], y[i]) for i in range(m))) for k in range(n)], b)
+
+
+#: The size ``m^2 n`` of the normal equations of ``m`` rows and ``n`` unknowns above which the
+#: step is solved matrix by matrix (LAPACK) rather than entry by entry: the Python work of the
+#: elimination grows as ``m^2 n``, LAPACK's per matrix slowly (measured: the five-bar's
+#: 6 x 6, 216, is faster entry by entry; the Stewart platform's 18 x 24, 7776, matrix by matrix).
+_ENTRYWISE = 512
+#: Below this many points the step is solved matrix by matrix too: entry by entry, the Python
+#: work per operation is then most of the cost (measured on the five-bar: 280 us entry by entry
+#: against 50 us matrix by matrix at 16 points, 545 us against 1,900 us at 2,048).
+_ENTRYWISE_POINTS = 384
+
+
+def _dense_step(A: np.ndarray, r: np.ndarray, mu: np.ndarray) -> np.ndarray:
+    """:func:`_step` solved matrix by matrix (``A`` (rows, unknowns, b)), for normal equations
+    too large to be eliminated entry by entry quickly (a singular matrix falls back to least
+    squares)."""
+    Ad = np.ascontiguousarray(A.transpose(2, 0, 1))
+    AAt = Ad @ np.swapaxes(Ad, 1, 2)
+    m = AAt.shape[1]
+    lhs = AAt + (mu[:, None, None] * (1.0 + np.trace(AAt, axis1=1, axis2=2)[:, None, None])) * np.eye(m)
+    rt = np.ascontiguousarray(r.T)
+    try:
+        y = np.linalg.solve(lhs, rt[:, :, None])
+    except np.linalg.LinAlgError:
+        y = np.stack([np.linalg.lstsq(L_, r_, rcond=None)[0] for L_, r_ in zip(lhs, rt, strict=True)])[:, :, None]
+    return -(np.swapaxes(Ad, 1, 2) @ y)[:, :, 0].T
+
+
+def _gradient(A: np.ndarray, r: np.ndarray, at: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``|A^T r|`` and ``|A|_F |r|`` at the points ``at``."""
+    Aa, ra = A[:, :, at], r[:, at]
+    g = np.einsum("ikb,ib->kb", Aa, ra)
+    return np.sqrt((g**2).sum(axis=0)), np.sqrt((Aa**2).sum(axis=(0, 1))) * np.sqrt((ra**2).sum(axis=0))
+
+
+def _mode_of(A: np.ndarray) -> np.ndarray:
+    """:meth:`Closure.mode` from the closure's Jacobians (rows, unknowns, b): the sign of the
+    determinant by Gaussian elimination with partial pivoting, on every point at once."""
+    rows, cols, b = A.shape
+    if rows == 0 or rows != cols:
+        return np.zeros(b, dtype=int)
+    if b < 1024:  # few points: matrix by matrix is cheaper (LU with partial pivoting, LAPACK)
+        sign, logdet = np.linalg.slogdet(A.transpose(2, 0, 1))
+        return np.where(np.isfinite(logdet), sign, 0.0).astype(int)
+    M = A.copy()
+    sign = np.ones(b)
+    for k in range(rows):
+        # the pivot: the largest entry of the column on or below the diagonal (the first of equal ones)
+        for i in range(k + 1, rows):
+            swap = np.abs(M[i, k]) > np.abs(M[k, k])
+            if swap.any():
+                top = np.where(swap, M[i], M[k])
+                M[i] = np.where(swap, M[k], M[i])
+                M[k] = top
+                sign = np.where(swap, -sign, sign)
+        pivot = M[k, k]
+        sign = sign * np.sign(pivot)
+        if k + 1 < rows:
+            M[k + 1 :] -= (M[k + 1 :, k] / pivot)[:, None, :] * M[k][None]
+    return np.where(np.isfinite(sign), sign, 0.0).astype(int)
