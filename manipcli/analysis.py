@@ -387,18 +387,45 @@ def _analyze(
         codes, inverse = code[:1], np.zeros(len(code), dtype=int)
     else:
         codes, inverse = np.unique(code, return_inverse=True)
+    stack = _Stack(decided, J_a, G, A, B, L, L_inv_T, margins, scale, tol, warn_margin, details, directions)
     groups = []
     for g in range(len(codes)):
         idx = np.nonzero(inverse == g)[0]
-        key = ranks[idx[0]]
-        groups.append(
-            _analyze_group(
-                idx, tuple(int(r) for r in key), decided, J_a[idx], G[idx], A[idx], B[idx], L, L_inv_T,
-                tol=tol, warn_margin=warn_margin, margins=margins[idx], scale=scale[idx],
-                details=details, directions=directions,
-            )
-        )
+        groups.append(_analyze_group(stack, idx, tuple(int(r) for r in ranks[idx[0]])))
     return groups
+
+
+class _Stack(NamedTuple):
+    """What every group of a stack is analysed from: the seven rank decisions (in the order of
+    :func:`_analyze`), the dimensionless ``J_a`` and ``G``, the maps ``A_ref``, ``B_ref`` of twists
+    and wrenches to the reference point, the weights' Cholesky factors ``L`` and their
+    ``L^{-T}``, and per point the smallest margin of the decisions and the constraint's scale
+    (arrays over the whole stack, a group takes its rows); and the options."""
+
+    decided: list[Decided]
+    J_a: np.ndarray
+    G: np.ndarray
+    A_ref: np.ndarray
+    B_ref: np.ndarray
+    L: dict[str, np.ndarray]
+    L_inv_T: dict[str, np.ndarray]
+    margins: np.ndarray
+    scale: np.ndarray
+    tol: float
+    warn_margin: float
+    details: bool
+    directions: bool
+
+
+class Pencil(NamedTuple):
+    """One index's eigenproblem: ``num(x) = lambda den(x)`` on ``span space``, with ``zero`` and
+    ``infinite`` eigenvalues known from the rank decisions (:func:`manipcli.pencils.solve_pencil`)."""
+
+    space: np.ndarray
+    num: Form
+    den: Form
+    zero: int
+    infinite: int
 
 
 NEAR_SINGULAR = 1e-4
@@ -417,10 +444,28 @@ class _Near(NamedTuple):
     threshold: float
 
 
-def _nearest_singularity(decided: list[Decided], idx: np.ndarray, k: int, tol: float) -> list[_Near | None]:
-    """For each of the ``k`` points, the decision nearest to dropping a rank (None: none kept a
-    singular value)."""
-    out: list[_Near | None] = [None] * k
+class _Nearest(NamedTuple):
+    """For each point of a group, the rank decision nearest to dropping a rank, as arrays:
+    ``relative`` (k,) its kept singular value over the matrix's scale (inf: no decision kept
+    one), ``which`` (k,) its position among the decisions, ``kept`` and ``threshold`` (k,)."""
+
+    relative: np.ndarray
+    which: np.ndarray
+    kept: np.ndarray
+    threshold: np.ndarray
+    labels: tuple[str, ...]
+
+    def at(self, j: int) -> _Near | None:
+        """The nearest decision of point ``j`` (None: none kept a singular value)."""
+        if not np.isfinite(self.relative[j]):
+            return None
+        return _Near(float(self.relative[j]), self.labels[int(self.which[j])], float(self.kept[j]), float(self.threshold[j]))
+
+
+def _nearest_singularity(decided: list[Decided], idx: np.ndarray, k: int, tol: float) -> _Nearest:
+    """For each of the ``k`` points, the decision nearest to dropping a rank: the smallest
+    kept singular value relative to its threshold, the first decision on a tie."""
+    rels, kepts, thrs, labels = [], [], [], []
     for dc in decided:
         if dc.s.shape[1] == 0:
             continue
@@ -429,11 +474,17 @@ def _nearest_singularity(decided: list[Decided], idx: np.ndarray, k: int, tol: f
         kept = np.where(r > 0, dc.s[rows, np.maximum(r - 1, 0)], np.inf)
         thr = dc.threshold[rows]
         rel = kept * tol / thr
-        for j in np.nonzero(np.isfinite(rel))[0].tolist():
-            best = out[j]
-            if best is None or rel[j] < best.relative:
-                out[j] = _Near(float(rel[j]), dc.label, float(kept[j]), float(thr[j]))
-    return out
+        rels.append(np.where(np.isfinite(rel), rel, np.inf))
+        kepts.append(kept)
+        thrs.append(thr)
+        labels.append(dc.label)
+    if not rels:
+        inf = np.full(k, np.inf)
+        return _Nearest(inf, np.zeros(k, dtype=int), inf, inf, ())
+    rel_all = np.stack(rels)  # (decisions, k)
+    which = np.argmin(rel_all, axis=0)  # the first of equal ones
+    cols = np.arange(k)
+    return _Nearest(rel_all[which, cols], which, np.stack(kepts)[which, cols], np.stack(thrs)[which, cols], tuple(labels))
 
 
 def _one_cause(near: _Near | None, said: list[Notice], margins: dict[str, Notice], point: list[Notice]) -> list[Notice]:
@@ -467,25 +518,13 @@ def _join(A: np.ndarray, B: np.ndarray) -> np.ndarray:
     return np.concatenate([A, B], axis=2)
 
 
-def _analyze_group(
-    idx: np.ndarray,
-    key: tuple[int, ...],
-    decided: list[Decided],
-    J_a: np.ndarray,
-    G: np.ndarray,
-    A_ref: np.ndarray,
-    B_ref: np.ndarray,
-    L: dict[str, np.ndarray],
-    L_inv_T: dict[str, np.ndarray],
-    *,
-    tol: float,
-    warn_margin: float,
-    margins: np.ndarray,
-    scale: np.ndarray,
-    details: bool,
-    directions: bool,
-) -> RankGroup:
-    """Every point of ``idx`` shares the ranks ``key``: one stacked computation serves them all."""
+def _analyze_group(stack: _Stack, idx: np.ndarray, key: tuple[int, ...]) -> RankGroup:
+    """Every point of ``idx`` (of ``stack``) shares the ranks ``key``: one stacked computation
+    serves them all."""
+    decided, L, L_inv_T = stack.decided, stack.L, stack.L_inv_T
+    tol, details, directions = stack.tol, stack.details, stack.directions
+    J_a, G, A_ref, B_ref = stack.J_a[idx], stack.G[idx], stack.A_ref[idx], stack.B_ref[idx]
+    margins, scale = stack.margins[idx], stack.scale[idx]
     k = len(idx)
     q_a, d = J_a.shape[2], G.shape[1]
     dec_C, dec_Ja, dec_Jp, dec_GT, dec_i, dec_u, dec_au = decided
@@ -537,7 +576,7 @@ def _analyze_group(
     }
     negative = min(base_mobility.values()) < 0 or min(x23, int(overlap.min(initial=0))) < 0
     all_decided = [*decided, dec_ov] if dec_ov is not None else decided
-    warnings, margin_said = _rank_warnings(all_decided, idx, warn_margin, negative, hyp)
+    warnings, margin_said = _rank_warnings(all_decided, idx, stack.warn_margin, negative, hyp)
     near = _nearest_singularity(all_decided, idx, k, tol)
 
     # --- kinematic indices on quotients of N ------------------------------------------------
@@ -551,37 +590,43 @@ def _analyze_group(
     effort = Form(L["Wq"].T @ S_a, L_inv_T["Wq"])
     speed_min = speed.minimised_over(K_a, indet - pf)  # worst case over the indeterminacy
     effort_min = effort.minimised_over(K_u, ku - pf)  # optimal over the redundancy
-    V_kin = complement(N, _join(K_a, K_u), indet + ku - pf)
+    # K_a n K_u is the passive-free motions (dimension pf): where the object locked adds no
+    # motion beyond them (ku = pf), K_u lies in K_a and N / (K_a + K_u) is N / K_a; where the
+    # actuators locked add none (indet = pf), K_a lies in K_u. The quotients are then the same
+    # array, and the pencils on them, equal by these dimensions, are solved once.
     V_ak = complement(N, K_a, indet)
-    V_pk = complement(N, K_u, ku)
+    V_pk = V_ak if ku == pf == indet else complement(N, K_u, ku)
+    V_kin = V_ak if ku == pf else V_pk if indet == pf else complement(N, _join(K_a, K_u), indet + ku - pf)
 
     # --- force indices on quotients of T = ker J_p^T ----------------------------------------
     wrench = Form(L["Ww"].T @ (B_ref @ G), L_inv_T["Ww"])
     torque = Form(L["Wtau"].T @ (-_T(J_a)), L_inv_T["Wtau"])
     wrench_min = wrench.minimised_over(T_s, dim_Ts - hyp)
     torque_min = torque.minimised_over(T_h, dim_Th - hyp)
+    # T_h n T_s is the hyperstatic forces (dimension hyp): where T_h is no more (dim T_h = hyp)
+    # it lies in T_s, T / (T_h + T_s) is T / T_s and eq. (17) is the active force index (its
+    # torque minimised over nothing); where T_s is no more, eq. (17) is the passive one.
     V_act = complement(T, T_s, dim_Ts)
-    V_pas = complement(T, T_h, dim_Th)
-    V_17 = complement(T, _join(T_h, T_s), dim_Th + dim_Ts - hyp)
+    V_pas = V_act if dim_Th == hyp == dim_Ts else complement(T, T_h, dim_Th)
+    V_17 = V_act if dim_Th == hyp else V_pas if dim_Ts == hyp else complement(T, _join(T_h, T_s), dim_Th + dim_Ts - hyp)
 
-    # name: (space, numerator, denominator, zero eigenvalues, infinite eigenvalues)
     pencils = {
         # eq. (9): min over K_a of |u|_Wu^2 / min over K_u of |q_a|_Wq^2 on N / (K_a + K_u)
-        "kinematic": (V_kin, speed_min, effort_min, 0, 0),
+        "kinematic": Pencil(V_kin, speed_min, effort_min, 0, 0),
         # eqs. (14)-(15): min over T_s of |w|_Ww^2 / |tau_a|_Wtau^2 on T / T_s
-        "active_force": (V_act, wrench_min, torque, dim_Th - hyp, 0),
+        "active_force": Pencil(V_act, wrench_min, torque, dim_Th - hyp, 0),
         # eq. (16): |w|_Ww^2 / min over T_h of |tau_a|_Wtau^2 on T / T_h
-        "passive_force": (V_pas, wrench, torque_min, 0, dim_Ts - hyp),
+        "passive_force": Pencil(V_pas, wrench, torque_min, 0, dim_Ts - hyp),
         # section 4.3, R_ak: no optimisation over the redundancy, on N / K_a
-        "kinematic_active": (V_ak, speed_min, effort, ku - pf, 0),
+        "kinematic_active": Pencil(V_ak, speed_min, effort, ku - pf, 0),
         # section 4.3, R_pk: no worst case over the indeterminacy, on N / K_u
-        "kinematic_passive": (V_pk, speed, effort_min, 0, indet - pf),
+        "kinematic_passive": Pencil(V_pk, speed, effort_min, 0, indet - pf),
         # eq. (17): both minimisations, on T / (T_h + T_s)
-        "force_worst_optimized": (V_17, wrench_min, torque_min, 0, 0),
+        "force_worst_optimized": Pencil(V_17, wrench_min, torque_min, 0, 0),
     }
     solved, pencil_said = _solve_pencils(pencils, directions)
     for i, pairs in pencil_said.items():
-        warnings[i].extend(_one_cause(near[i], pairs, margin_said.get(i, {}), warnings[i]))
+        warnings[i].extend(_one_cause(near.at(i), pairs, margin_said.get(i, {}), warnings[i]))
     mobility = {key_: np.full(k, val) for key_, val in base_mobility.items()}
     mobility["all_coordinated"] = coord - x21 - x23 + overlap + np.zeros(k, dtype=int)
     mobility["actuated_object_coordinated"] = np.full(k, x23)
@@ -591,7 +636,7 @@ def _analyze_group(
         mobility,
         statics,
         {
-            name: IndexStack(sol.eigenvalues, pencils[name][3], pencils[name][4], sol.task, sol.joint, sol.infinite_task)
+            name: IndexStack(sol.eigenvalues, pencils[name].zero, pencils[name].infinite, sol.task, sol.joint, sol.infinite_task)
             for name, sol in solved.items()
         },
         margins,
@@ -649,12 +694,11 @@ def _rank_warnings(
 
 
 def _solve_pencils(
-    pencils: dict[str, tuple[np.ndarray, Form, Form, int, int]], directions: bool
+    pencils: dict[str, Pencil], directions: bool
 ) -> tuple[dict[str, Solution], dict[int, list[Notice]]]:
-    """Each index's pencil ``(space, numerator, denominator, zero, infinite)`` solved, and each
-    point's warnings about them. Indices that are the same pencil (no redundancy, no
-    indeterminacy, ...: the same arrays) are solved once; their warnings are the first one's,
-    said of each."""
+    """Each index's :class:`Pencil` solved, and each point's warnings about them. Indices that
+    are the same pencil (no redundancy, no indeterminacy, ...: the same arrays) are solved once;
+    their warnings are the first one's, said of each."""
     solved: dict[str, Solution] = {}
     done: dict[tuple[int, ...], tuple[str, dict[int, list[Notice]]]] = {}
     pencil_said: dict[int, list[Notice]] = defaultdict(list)  # point -> its eigenproblems' warnings
