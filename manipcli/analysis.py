@@ -580,14 +580,16 @@ def _analyze_group(stack: _Stack, idx: np.ndarray, key: tuple[int, ...]) -> Rank
     near = _nearest_singularity(all_decided, idx, k, tol)
 
     # --- kinematic indices on quotients of N ------------------------------------------------
-    eye = np.eye(nx)
-    S_a = np.broadcast_to(eye[:q_a], (k, q_a, nx))
-    S_u = np.broadcast_to(eye[q_a + q_p :], (k, d, nx))
     K_a = embed(M_i, nx, q_a)  # actuators locked
     K_u = embed(M_u, nx, 0)  # object locked
     # the norms are those at the reference point: u_p = A_ref u, w_p = B_ref w
-    speed = Form(L["Wu"].T @ A_ref @ S_u, L_inv_T["Wu"])
-    effort = Form(L["Wq"].T @ S_a, L_inv_T["Wq"])
+    # (the selectors S_u, S_a of u and q_a in [q_a; q_p; u] as placements, not products)
+    speed_M = np.zeros((k, d, nx))
+    speed_M[:, :, q_a + q_p :] = L["Wu"].T @ A_ref  # L_u^T A_ref S_u
+    effort_M = np.zeros((q_a, nx))
+    effort_M[:, :q_a] = L["Wq"].T  # L_q^T S_a, the same at every point
+    speed = Form(speed_M, L_inv_T["Wu"])
+    effort = Form(np.broadcast_to(effort_M, (k, q_a, nx)), L_inv_T["Wq"])
     speed_min = speed.minimised_over(K_a, indet - pf)  # worst case over the indeterminacy
     effort_min = effort.minimised_over(K_u, ku - pf)  # optimal over the redundancy
     # K_a n K_u is the passive-free motions (dimension pf): where the object locked adds no

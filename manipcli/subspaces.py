@@ -109,7 +109,16 @@ class Decided:
         return RankDecision(self.label, r, float(self.threshold[i]), kept, dropped)
 
     def margins(self) -> np.ndarray:
-        """:meth:`RankDecision.margin` of every point, shape (b,)."""
+        """:meth:`RankDecision.margin` of every point, shape (b,) (computed once: the analysis
+        reads them for the smallest margin and for the warnings; not to be written to)."""
+        cached = self.__dict__.get("_margins")
+        if cached is not None:
+            return cached
+        out = self._margins()
+        self.__dict__["_margins"] = out
+        return out
+
+    def _margins(self) -> np.ndarray:
         b = len(self.rank)
         out = np.full(b, np.inf)
         n = self.s.shape[1]

@@ -162,6 +162,8 @@ def test_every_sweep_point_equals_the_analysis_of_its_configuration(loaded):
     [
         ("fivebar_a.yaml", [Vary("j1", 0.3, 0.9, 12), Vary("j5", 2.1, 2.7, 11)]),
         ("stewart.yaml", [Vary("l1", 1.10, 1.20, 5), Vary("l4", 1.10, 1.20, 4)]),
+        # hyperstatic: T_h is the hyperstatic forces, eq. (17) the active force index's pencil
+        ("hyperstatic_parallelogram.yaml", [Vary("j1", 40, 80, 9)]),
     ],
 )
 def test_the_csv_rows_equal_analyze_of_each_point_to_1e_12(spec, vary):
