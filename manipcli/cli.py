@@ -11,7 +11,7 @@ small mechanism.
 
 import os
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from contextlib import AbstractContextManager
 from enum import StrEnum
 from pathlib import Path
@@ -538,6 +538,7 @@ class SweepFormat(StrEnum):
     csv = "csv"
     json = "json"
     jsonl = "jsonl"
+    parquet = "parquet"
 
 
 @app.command(cls=Command)
@@ -550,7 +551,8 @@ def sweep(
         ),
     ],
     format: Annotated[
-        SweepFormat, typer.Option("--format", "-f", metavar="FORMAT", help="csv, json or jsonl.")
+        SweepFormat,
+        typer.Option("--format", "-f", metavar="FORMAT", help="csv, json, jsonl or parquet (the extra manipcli[parquet])."),
     ] = SweepFormat.csv,
     solve: Annotated[
         list[str] | None,
@@ -592,6 +594,8 @@ def sweep(
     from .sweep import MAX_JOBS
 
     _check_tol(tol)
+    if format is SweepFormat.parquet:
+        _check_binary_output(output)
     if jobs < 1:
         fail_usage("--jobs", str(jobs), "must be at least 1")
     if jobs > MAX_JOBS:
@@ -612,6 +616,52 @@ def sweep(
     solved = [name.strip() for text in solve or [] for name in text.split(",") if name.strip()]
     sw = _sweep_of(loaded, vary, specs, solved, tol, polytopes, shown)
     _run_sweep(sw, format, jobs, output, plot, plot_value, plot_log, shown)
+
+
+def _check_binary_output(output: Path | None) -> None:
+    """``--format parquet``: pyarrow installed, and the output not a terminal (binary there is
+    of no use and can upset it); a pipe, a file or a device other than a terminal is fine."""
+    from .sweep.rows import require_pyarrow
+
+    try:
+        require_pyarrow()
+    except ManipError as exc:
+        _echo(f"{PROG} sweep: error: {exc}", err=True)
+        raise typer.Exit(1) from None
+    if output is None or str(output) == "-":
+        terminal = _isatty(sys.stdout)
+    else:
+        try:
+            terminal = not output.is_file() and output.exists() and _path_is_terminal(output)
+        except OSError:
+            terminal = False  # open_output says what is wrong with it
+    if terminal:
+        _echo(
+            f"{PROG} sweep: error: --format parquet is binary and the output is a terminal; "
+            "write it to a file (-o FILE.parquet) or a pipe",
+            err=True,
+        )
+        raise typer.Exit(1)
+
+
+def _isatty(stream: Any) -> bool:
+    try:
+        return bool(stream is not None and stream.isatty())
+    except (AttributeError, ValueError, OSError):
+        return False
+
+
+def _path_is_terminal(path: Path) -> bool:
+    """Whether ``path`` (an existing special file: ``/dev/tty``, ``/dev/stdout``) is a terminal."""
+    import stat
+
+    if not stat.S_ISCHR(os.stat(path).st_mode):
+        return False
+    fd = os.open(path, os.O_WRONLY | os.O_NOCTTY | os.O_NONBLOCK)
+    try:
+        return os.isatty(fd)
+    finally:
+        os.close(fd)
 
 
 def _sweep_grid_of(texts: list[str]) -> list[Any]:
@@ -670,12 +720,12 @@ def _run_sweep(
 
     from .output import open_output
     from .result import for_stream
-    from .sweep import start_workers, sweep_text, worker_count
+    from .sweep import start_workers, sweep_pieces, worker_count
     from .terminal import output_encoding
 
     executor = None
     progress, advance, analysed = _progress(sw.size)
-    kind = "csv" if format is SweepFormat.csv else "json"
+    kind = format.value if format in (SweepFormat.csv, SweepFormat.parquet) else "json"
     try:
         # workers that end with this process, even killed (a killed sweep leaves nothing running),
         # started with the stop signals held: one that comes meanwhile acts once they are all up
@@ -685,14 +735,21 @@ def _run_sweep(
                 executor = start_workers(workers)
         with contextlib.ExitStack() as stack:
             # the rows are kept in a temporary file only when a map is drawn from them
-            tee = stack.enter_context(tempfile.TemporaryFile("w+", encoding="utf-8")) if plot else None
-            with progress, open_output(output) as out:
-                lines = sw.watched(sw.lines(kind, progress=advance, executor=executor, analysed=analysed), kind)
-                encoding = output_encoding(to_file=output is not None and str(output) != "-")
-                for piece in sweep_text(format.value, sw, lines):
-                    out.write(for_stream(piece, encoding, json=kind == "json"))
-                    if tee is not None:
-                        tee.write(piece)
+            binary = kind == "parquet"
+            tee: Any = None
+            if plot:
+                kwargs: dict[str, Any] = {"mode": "w+b"} if binary else {"mode": "w+", "encoding": "utf-8"}
+                tee = stack.enter_context(tempfile.TemporaryFile(**kwargs))
+            with progress, open_output(output, binary=binary) as out:
+                chunks = sw.watched(sw.chunk_rows(kind, progress=advance, executor=executor, analysed=analysed), kind)
+                if binary:
+                    _write_parquet(sw, chunks, [out] if tee is None else [out, tee])
+                else:
+                    encoding = output_encoding(to_file=output is not None and str(output) != "-")
+                    for piece in sweep_pieces(format.value, sw, chunks):  # a write per chunk
+                        out.write(for_stream(piece, encoding, json=kind == "json"))
+                        if tee is not None:
+                            tee.write(piece)
             if plot is not None and tee is not None:
                 from .figure import save_figure
                 from .sweep import read_sweep
@@ -716,6 +773,25 @@ def _run_sweep(
             # stop signal meanwhile acts once they have)
             with _stop_signals_held():
                 executor.shutdown(wait=True, cancel_futures=True)
+
+
+def _write_parquet(sw: Any, chunks: Iterable[Any], streams: list[Any]) -> None:
+    """The chunks of ``sw`` as a Parquet file to each of ``streams``, its footer with the
+    sweep's notes; after a failure, no footer is written."""
+    from .sweep.rows import ParquetRows, header_dict, row_format
+
+    fmt, header = row_format(sw), header_dict(sw)
+    writers = [ParquetRows(stream, fmt, header) for stream in streams]
+    try:
+        for chunk in chunks:
+            for writer in writers:
+                writer.write(chunk)
+        for writer in writers:
+            writer.close(sw.notes)
+    except BaseException:
+        for writer in writers:
+            writer.abandon()
+        raise
 
 
 def _progress(
@@ -907,7 +983,7 @@ def _check_part(part: Part, results: "list[Result]") -> None:
 
 @app.command("plot-sweep", cls=Command)
 def plot_sweep(
-    sweep: Annotated[Path, typer.Argument(metavar="SWEEP", help="A sweep written by manip sweep (CSV, JSON or JSON lines).")],
+    sweep: Annotated[Path, typer.Argument(metavar="SWEEP", help="A sweep written by manip sweep (CSV, JSON, JSON lines or Parquet).")],
     output: IMAGE,
     value: Annotated[
         str,

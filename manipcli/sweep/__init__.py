@@ -69,6 +69,7 @@ from .rows import (
     number_cells,
     read_sweep,
     row_format,
+    sweep_pieces,
     sweep_text,
 )
 from .rows import _polytope_cells as _polytope_cells
@@ -121,6 +122,7 @@ __all__ = [
     "row_format",
     "start_workers",
     "summaries",
+    "sweep_pieces",
     "sweep_text",
     "summary_json",
     "summary_text",

@@ -330,6 +330,197 @@ def _polytope_json(m: np.ndarray) -> dict[str, Any]:
 
 
 
+# --- the rows as columns (``--format parquet``) ---------------------------------------------------
+
+#: The kind of each column of a sweep in a Parquet file: ``int`` where the CSV writes whole
+#: numbers, ``float`` (float64) where it writes other numbers (``inf`` an infinity), ``string``
+#: for ``status``, ``list`` for an index's ``eigenvalues`` (a list of float64, the CSV's cell
+#: joined by ``;``); any of them null where the CSV's cell is empty.
+INT_STATS = ("zero", "infinite", "unbounded")
+
+
+def column_kinds(fmt: RowFormat) -> dict[str, str]:
+    """The kind (``int``, ``float``, ``string``, ``list``) of each column of :func:`columns` in
+    a Parquet file, in column order: every joint a float, the others by :func:`column_kind`."""
+    joints = set(fmt.joint_names)
+    return {c: "float" if c in joints else column_kind(c) for c in columns(fmt)}
+
+
+def column_kind(column: str) -> str:
+    """The kind of a column of :func:`columns` other than a joint in a Parquet file."""
+    if column == "point":
+        return "int"
+    if column == "status":
+        return "string"
+    group, _, stat = column.rpartition(".")
+    if group in ("mobility", "statics") or stat in INT_STATS:
+        return "int"
+    if stat == "eigenvalues":
+        return "list"
+    return "float"
+
+
+class ChunkColumns(NamedTuple):
+    """The rows of a chunk as columns (:func:`chunk_columns`): each column of :func:`columns`
+    an array over the chunk's points, NaN where the CSV's cell is empty (a whole number held
+    as a float, exactly), ``status`` strings, and each ``eigenvalues`` column as ``(offsets,
+    values, valid)``: row ``i``'s numbers are ``values[offsets[i]:offsets[i + 1]]``, none
+    where ``valid[i]`` is false."""
+
+    n: int
+    values: dict[str, Any]
+
+
+def chunk_columns(
+    fmt: RowFormat, rows: Rows, stacked: StackedAnalysis | None, measures: PolytopeMeasures | None = None
+) -> ChunkColumns:
+    """The rows of a chunk (:func:`chunk_lines`) as columns, the same numbers as the CSV's
+    cells: each rank group's arrays are put at its points' places, nothing is formatted."""
+    n, k = len(rows.point), 2 if fmt.planar else 3
+    closed = np.isin(rows.status, ANALYSED)
+    out: dict[str, Any] = {"point": rows.point.astype(float)}
+    joints = np.where(np.isfinite(rows.joints), rows.joints, np.nan)
+    held = np.ones(len(fmt.joint_names), dtype=bool)
+    held[list(fmt.varied)] = False
+    joints[np.ix_(~closed, held)] = np.nan  # a point that did not close: its grid values only
+    out |= {name: joints[:, j] for j, name in enumerate(fmt.joint_names)}
+    out["status"] = rows.status.astype(str)
+    out["residual"] = np.where(np.isfinite(rows.residual), rows.residual, np.nan)
+    place = np.where(np.isfinite(rows.object_point[:, :k]) & closed[:, None], rows.object_point[:, :k], np.nan)
+    out |= {c: place[:, i] for i, c in enumerate(_OBJECT[:k])}
+    cols = columns(fmt)
+    rest = cols[cols.index("margin") :]
+    out |= {c: np.full(n, np.nan) for c in rest if column_kind(c) != "list"}
+    ok_pos = np.nonzero(closed)[0]
+    if measures is None:
+        measures = PolytopeMeasures.unknown(fmt.polytopes, len(ok_pos))
+    lists: dict[str, list[tuple[np.ndarray, np.ndarray]]] = {name: [] for name in INDEX_NAMES}
+    for g in stacked.groups if stacked is not None else []:
+        where = ok_pos[g.idx]
+        out["margin"][where] = np.where(np.isfinite(g.margins), g.margins, np.nan)
+        for key in fmt.mobility_keys:
+            out[f"mobility.{key}"][where] = g.mobility[key]
+        for key in fmt.statics_keys:
+            out[f"statics.{key}"][where] = g.statics[key]
+        for name in INDEX_NAMES:
+            ix = g.indices[name]
+            stats = summaries(ix.eigenvalues, ix.zero, ix.infinite, *g.lost_counts(name))
+            for key in SUMMARY:
+                out[f"{name}.{key}"][where] = stats[key]  # NaN: undefined (empty), inf kept
+            out[f"{name}.zero"][where] = ix.zero
+            out[f"{name}.infinite"][where] = ix.infinite
+            lists[name].append((where, ix.eigenvalues))
+        part = measures.take(g.idx)
+        for name in fmt.polytopes:
+            for j, key in enumerate(POLYTOPE_MEASURES):
+                out[f"{name}.{key}"][where] = part.values[name][:, j]
+    for name, parts in lists.items():
+        lengths = np.zeros(n, dtype=np.int64)
+        for where, lam in parts:
+            lengths[where] = lam.shape[1]
+        offsets = np.concatenate([[0], np.cumsum(lengths)])
+        values = np.empty(int(offsets[-1]))
+        for where, lam in parts:
+            values[offsets[where][:, None] + np.arange(lam.shape[1])] = lam
+        out[f"{name}.eigenvalues"] = (offsets, values, closed)
+    return ChunkColumns(n, {c: out[c] for c in cols})
+
+
+def require_pyarrow(purpose: str = "--format parquet") -> tuple[Any, Any]:
+    """The modules ``pyarrow`` and ``pyarrow.parquet``, or a :class:`~manipcli.errors.ManipError`
+    saying that ``purpose`` needs them and how to install the extra ``parquet``."""
+    try:
+        import pyarrow
+        import pyarrow.parquet
+    except ImportError:
+        from ..errors import ManipError
+        from ..extras import install_hint
+
+        raise ManipError(
+            f"{purpose} needs pyarrow, which is not installed: {install_hint('parquet', 'pyarrow')}"
+        ) from None
+    return pyarrow, pyarrow.parquet
+
+
+#: The key of a Parquet sweep's key-value metadata that holds the header of the JSON document
+#: (:func:`header_dict`: name, file, units, the varied, held and solved joints, tol), as JSON ...
+PARQUET_HEADER = "manipcli.sweep"
+#: ... and the key of what the run found that a user should hear of (the warnings of standard
+#: error, a JSON list of strings), written with the file's footer.
+PARQUET_NOTES = "manipcli.notes"
+
+
+def parquet_schema(fmt: RowFormat, header: Mapping[str, Any] | None = None) -> Any:
+    """The Arrow schema of a sweep's Parquet file: :func:`columns` with their :func:`column_kind`."""
+    pa, _ = require_pyarrow()
+    types = {"int": pa.int64(), "float": pa.float64(), "string": pa.string(), "list": pa.list_(pa.float64())}
+    meta = {PARQUET_HEADER: orjson.dumps(dict(header)).decode()} if header is not None else None
+    return pa.schema([pa.field(c, types[kind]) for c, kind in column_kinds(fmt).items()], metadata=meta)
+
+
+class ParquetRows:
+    """A sweep's rows written to a binary stream as a Parquet file (zstd), chunk by chunk
+    (:meth:`write`), a row group every :attr:`row_group` rows at most: the memory held is
+    that of one row group, whatever the size of the grid. :meth:`close` writes the footer."""
+
+    #: Rows per row group (about 30 MB of columns for the five-bar before compression).
+    row_group = 65536
+
+    def __init__(self, stream: IO[bytes], fmt: RowFormat, header: Mapping[str, Any]):
+        self._pa, pq = require_pyarrow()
+        self.schema = parquet_schema(fmt, header)
+        self._kinds = column_kinds(fmt)
+        self._writer = pq.ParquetWriter(stream, self.schema, compression="zstd")
+        self._pending: list[Any] = []
+        self._count = 0
+
+    def write(self, chunk: ChunkColumns) -> None:
+        """Add a chunk's rows (:func:`chunk_columns`)."""
+        if chunk.n == 0:
+            return
+        self._pending.append(self._batch(chunk))
+        self._count += chunk.n
+        if self._count >= self.row_group:
+            self._flush()
+
+    def _batch(self, chunk: ChunkColumns) -> Any:
+        pa = self._pa
+        arrays = []
+        for field in self.schema:
+            v = chunk.values[field.name]
+            kind = self._kinds[field.name]
+            if kind == "list":
+                offsets, values, valid = v
+                arrays.append(
+                    pa.ListArray.from_arrays(pa.array(offsets, pa.int32()), pa.array(values, pa.float64()), mask=pa.array(~valid))
+                )
+            elif kind == "string":
+                arrays.append(pa.array(v, pa.string()))
+            else:
+                null = np.isnan(v)
+                data = v.astype(np.int64) if kind == "int" and not null.any() else v
+                if kind == "int" and null.any():
+                    data = np.where(null, 0, v).astype(np.int64)
+                arrays.append(pa.array(data, field.type, mask=null if null.any() else None))
+        return pa.RecordBatch.from_arrays(arrays, schema=self.schema)
+
+    def _flush(self) -> None:
+        if self._pending:
+            self._writer.write_table(self._pa.Table.from_batches(self._pending, schema=self.schema), row_group_size=self._count)
+        self._pending, self._count = [], 0
+
+    def close(self, notes: Iterable[str] = ()) -> None:
+        """Write what is pending and the footer, with ``notes`` (:data:`PARQUET_NOTES`)."""
+        self._flush()
+        self._writer.add_key_value_metadata({PARQUET_NOTES: orjson.dumps(list(notes)).decode()})
+        self._writer.close()
+
+    def abandon(self) -> None:
+        """Drop the file unfinished (an error: its stream is discarded), writing no footer."""
+        self._pending = []
+        self._writer.is_open = False  # its finaliser would otherwise write the footer
+
+
 def header_dict(sweep: Sweep) -> dict[str, Any]:
     """The head of a JSON sweep: what was swept, with the file's units (``length_unit`` only
     where the file names one, as ``manip analyze`` writes it)."""
@@ -351,6 +542,7 @@ def header_dict(sweep: Sweep) -> dict[str, Any]:
 
 
 SWEEP_FORMATS = ("csv", "json", "jsonl")
+"""The text formats of a sweep (:func:`sweep_text`); ``parquet`` is binary (:class:`ParquetRows`)."""
 
 
 def sweep_text(format: str, sweep: Sweep, lines: Iterable[str]) -> Iterator[str]:
@@ -360,24 +552,33 @@ def sweep_text(format: str, sweep: Sweep, lines: Iterable[str]) -> Iterator[str]
     ``lines`` are the rows of :meth:`Sweep.lines`, made with kind ``csv`` for ``csv`` and
     ``json`` otherwise.
     """
+    return sweep_pieces(format, sweep, ([line] for line in lines))
+
+
+def sweep_pieces(format: str, sweep: Sweep, chunks: Iterable[list[str]]) -> Iterator[str]:
+    """The text of :func:`sweep_text`, one piece per chunk of rows (:meth:`Sweep.chunk_rows`),
+    so that a chunk is one write: the same characters, in fewer pieces."""
     if format not in SWEEP_FORMATS:
         raise ValueError(f"unknown sweep format {format!r}")
     if format == "csv":
         from ..output import csv_line
 
         yield csv_line(columns(row_format(sweep))) + "\n"
-        for line in lines:
-            yield line + "\n"
-    elif format == "jsonl":
-        for line in lines:
-            yield line + "\n"
-    else:
+    elif format == "json":
         from ..result import dumps
 
         head = dumps(header_dict(sweep), indent=None)
         yield head[:-1] + ', "points": [\n'
-        for k, line in enumerate(lines):
-            yield ("" if k == 0 else ",\n") + line
+    first = True
+    for lines in chunks:
+        if not lines:
+            continue
+        if format == "json":
+            yield ("" if first else ",\n") + ",\n".join(lines)
+        else:
+            yield "\n".join(lines) + "\n"
+        first = False
+    if format == "json":
         yield "\n]}\n"
 
 
@@ -394,9 +595,10 @@ class SweepFile:
 
     ``rows`` map each column (``point``, the joints, ``status``, ``residual``, ``object.x``, ...,
     ``<index>.<stat>``) to a cell: a string as read from a CSV file, or a number or ``None``
-    (empty) from JSON, whose ``<index>.eigenvalues`` are joined by ``;`` as in the CSV.
-    ``format`` is ``csv``, ``json`` or ``jsonl``; ``header`` the JSON document's fields other
-    than its points (``name``, ``file``, ``vary``, ...; empty for the other formats).
+    (empty) from JSON or Parquet, whose ``<index>.eigenvalues`` are joined by ``;`` as in the CSV.
+    ``format`` is ``csv``, ``json``, ``jsonl`` or ``parquet``; ``header`` the JSON document's
+    fields other than its points (``name``, ``file``, ``vary``, ...), or a Parquet file's
+    (:data:`PARQUET_HEADER`, with ``notes``); empty for the other formats.
     """
 
     rows: list[dict[str, Any]]
@@ -424,11 +626,12 @@ def _unreadable(message: str) -> Exception:
     return PlotError(message)
 
 
-def read_sweep(source: str | os.PathLike[str] | IO[str], *, name: str | None = None) -> SweepFile:
-    """A sweep written by ``manip sweep``, CSV (``--format csv``), a JSON document (``json``) or
-    JSON lines (``jsonl``), told apart by the content (the file's name may end in anything).
+def read_sweep(source: str | os.PathLike[str] | IO[str] | IO[bytes], *, name: str | None = None) -> SweepFile:
+    """A sweep written by ``manip sweep``, CSV (``--format csv``), a JSON document (``json``),
+    JSON lines (``jsonl``) or Parquet (``parquet``, with pyarrow), told apart by the content (the
+    file's name may end in anything).
 
-    ``source`` is a path or an open text file; ``name`` names it in messages (default: the path).
+    ``source`` is a path or an open file (text, or binary); ``name`` names it in messages (default: the path).
     Raises :class:`~manipcli.figure.PlotError` for a file that cannot be read or is no sweep.
     """
     if name is not None:
@@ -439,10 +642,15 @@ def read_sweep(source: str | os.PathLike[str] | IO[str], *, name: str | None = N
         where = str(getattr(source, "name", "<stream>"))
     try:
         if isinstance(source, (str, os.PathLike)):
-            with open(source, encoding="utf-8", newline="") as fh:
-                text = fh.read()
+            with open(source, "rb") as fh:
+                data: str | bytes = fh.read()
         else:
-            text = source.read()
+            data = source.read()
+        if isinstance(data, bytes):
+            if data.startswith(PARQUET_MAGIC):
+                return _read_parquet(data, where)
+            data = data.decode("utf-8")
+        text = data
     except OSError as exc:
         raise _unreadable(f"{where}: cannot read the sweep: {exc.strerror or exc}") from None
     except UnicodeDecodeError as exc:
@@ -454,6 +662,53 @@ def read_sweep(source: str | os.PathLike[str] | IO[str], *, name: str | None = N
         if sweep.rows and column not in header:
             raise _unreadable(f"{where}: not a sweep of manip sweep (no {column!r} column)")
     return sweep
+
+
+PARQUET_MAGIC = b"PAR1"
+"""The first bytes of a Parquet file (and its last)."""
+
+
+def _read_parquet(data: bytes, where: str) -> SweepFile:
+    """A Parquet sweep (:class:`ParquetRows`) as rows of the CSV's columns: numbers, ``None``
+    where null, each ``eigenvalues`` list joined by ``;`` as in the CSV, and its header from the
+    key-value metadata (:data:`PARQUET_HEADER`, with the notes under ``notes``)."""
+    from ..errors import ManipError
+
+    try:
+        pa, pq = require_pyarrow("reading a Parquet sweep")
+    except ManipError as exc:
+        raise _unreadable(f"{where}: {exc}") from None
+    try:
+        parquet = pq.ParquetFile(pa.BufferReader(data))
+        table = parquet.read()
+        meta = parquet.metadata.metadata or {}
+    except (pa.ArrowException, OSError, ValueError) as exc:
+        raise _unreadable(f"{where}: not a Parquet file of a sweep ({exc})") from None
+    header: dict[str, Any] = {}
+    for key, name in ((PARQUET_HEADER, None), (PARQUET_NOTES, "notes")):
+        text = meta.get(key.encode())
+        if text is None:
+            continue
+        try:
+            value = orjson.loads(text)
+        except orjson.JSONDecodeError:
+            raise _unreadable(f"{where}: the Parquet metadata {key!r} is not JSON") from None
+        if name is None and isinstance(value, dict):
+            header |= value
+        elif name is not None:
+            header[name] = value
+    names = table.column_names
+    for column in ("point", "status"):
+        if column not in names:
+            raise _unreadable(f"{where}: not a sweep of manip sweep (no {column!r} column)")
+    cells = []
+    for name in names:
+        values = table.column(name).to_pylist()
+        if pa.types.is_list(table.schema.field(name).type):
+            values = [None if v is None else ";".join(repr(float(x)) for x in v) for v in values]
+        cells.append(values)
+    rows = [dict(zip(names, row, strict=True)) for row in zip(*cells, strict=True)]
+    return SweepFile(rows, "parquet", header)
 
 
 def _read_csv(text: str, where: str) -> SweepFile:

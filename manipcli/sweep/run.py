@@ -18,7 +18,17 @@ from ..result import POLYTOPES, missing_limits_reason, polytope_limits
 from .chunk import ChunkEvaluator
 from .continuation import Continuation
 from .grid import Vary, check_grid, choose_joints, motions, varied_indices
-from .rows import ANALYSED, STATUS_BEYOND_LIMITS, Point, Rows, columns, row_format
+from .rows import (
+    ANALYSED,
+    STATUS_BEYOND_LIMITS,
+    ChunkColumns,
+    Point,
+    RowFormat,
+    Rows,
+    chunk_columns,
+    columns,
+    row_format,
+)
 
 
 class Sweep:
@@ -176,31 +186,38 @@ class Sweep:
         (:meth:`ChunkEvaluator.analyse <manipcli.sweep.chunk.ChunkEvaluator.analyse>`)."""
         return self.evaluator.analyse(Q, P)[0]
 
-    def watched(self, lines: Iterable[str], kind: str) -> Iterator[str]:
-        """The rows ``lines`` of :meth:`lines` (``csv`` or ``json``), passed on as they are;
-        where they carry polytopes, the closed points at which one was not computed (empty
-        cells) are counted, and :attr:`notes` then says so, once per polytope."""
+    def watched(self, chunks: Iterable[Any], kind: str) -> Iterator[Any]:
+        """The chunks of rows of :meth:`chunk_rows` (``csv``, ``json`` or ``parquet``), passed
+        on as they are; where they carry polytopes, the closed points at which one was not
+        computed (empty cells) are counted, and :attr:`notes` then says so, once per polytope."""
         if not self.limits:
-            yield from lines
+            yield from chunks
             return
         names = list(self.limits)
         missed: dict[str, list[Any]] = {name: [0, None, ""] for name in names}  # count, first point, its reason
         cols = columns(row_format(self))
         status, volume = cols.index("status"), {name: cols.index(f"{name}.volume") for name in names}
-        for line in lines:
-            yield line
-            if kind == "csv":
-                cells = line.split(",")
-                if cells[status] == STATUS_OK:
-                    for name in names:
-                        if cells[volume[name]] == "":
-                            _count(missed[name], int(cells[0]), "")
-            elif '"warnings"' in line:
-                row = orjson.loads(line)
-                for said in row.get("warnings", []):
-                    for name in names:
-                        if said.startswith(f"{name}: not computed: "):
-                            _count(missed[name], row["point"], said.removeprefix(f"{name}: not computed: "))
+        for chunk in chunks:
+            yield chunk
+            if kind == "parquet":
+                ok = chunk.values["status"] == STATUS_OK
+                for name in names:
+                    for point in chunk.values["point"][ok & np.isnan(chunk.values[f"{name}.volume"])].tolist():
+                        _count(missed[name], int(point), "")
+                continue
+            for line in chunk:
+                if kind == "csv":
+                    cells = line.split(",")
+                    if cells[status] == STATUS_OK:
+                        for name in names:
+                            if cells[volume[name]] == "":
+                                _count(missed[name], int(cells[0]), "")
+                elif '"warnings"' in line:
+                    row = orjson.loads(line)
+                    for said in row.get("warnings", []):
+                        for name in names:
+                            if said.startswith(f"{name}: not computed: "):
+                                _count(missed[name], row["point"], said.removeprefix(f"{name}: not computed: "))
         for name, (count, first, reason) in missed.items():
             if count:
                 why = f": {reason}" if reason else "; the rows of --format jsonl say why"
@@ -242,38 +259,64 @@ class Sweep:
         executor: Any = None,
         analysed: Callable[[int], None] | None = None,
     ) -> Iterator[str]:
-        """Every grid point as a text line (``csv`` or ``json``), in grid order.
+        """Every grid point as a text line (``csv`` or ``json``), in grid order: the lines of
+        :meth:`chunk_rows`, one by one."""
+        for chunk in self.chunk_rows(kind, progress, executor, analysed):
+            yield from chunk
+
+    def chunk_rows(
+        self,
+        kind: str,
+        progress: Callable[[int], None] | None = None,
+        executor: Any = None,
+        analysed: Callable[[int], None] | None = None,
+    ) -> Iterator[Any]:
+        """Every chunk of the grid's points, in grid order: its rows as text lines (``csv`` or
+        ``json``, a list of str) or as columns (``parquet``, :class:`~manipcli.sweep.rows.ChunkColumns`).
 
         ``progress`` is told how many points each step of the closure closed, ``analysed`` how
         many rows each chunk gave, as they are made.
 
         With an ``executor`` (a process pool, e.g. :func:`start_workers`), chunks are analysed
-        and formatted in parallel, a few ahead of the one being written. When the lines are not
-        all read (an error, an interruption: the generator is closed), the chunks not started
+        and formatted in parallel, a few ahead of the one being written. When the chunks are
+        not all read (an error, an interruption: the generator is closed), those not started
         yet are cancelled.
         """
         fmt = row_format(self)
         pending: list[Any] = []
         window = 2 * max(1, getattr(executor, "_max_workers", 1))
+        work: Callable[..., Any] = self.evaluator.lines
+        args: tuple[Any, ...] = (kind, fmt)
+        if kind == "parquet":
+            work, args = _chunk_columns, (self.evaluator, fmt)
 
-        def done(rows: list[str]) -> list[str]:
+        def done(rows: Any) -> Any:
             if analysed:
-                analysed(len(rows))
+                analysed(rows.n if isinstance(rows, ChunkColumns) else len(rows))
             return rows
 
         try:
             for rows, Q, P in self._chunks(progress, executor):
                 if executor is None:
-                    yield from done(self.evaluator.lines(kind, fmt, rows, Q, P))
+                    yield done(work(*args, rows, Q, P))
                     continue
-                pending.append(executor.submit(self.evaluator.lines, kind, fmt, rows, Q, P))
+                pending.append(executor.submit(work, *args, rows, Q, P))
                 if len(pending) >= window:
-                    yield from done(pending.pop(0).result())
+                    yield done(pending.pop(0).result())
             while pending:
-                yield from done(pending.pop(0).result())
+                yield done(pending.pop(0).result())
         finally:
             for fut in pending:
                 fut.cancel()
+
+
+def _chunk_columns(evaluator: ChunkEvaluator, fmt: RowFormat, rows: Rows, Q: np.ndarray, P: np.ndarray) -> ChunkColumns:
+    """A chunk's rows as columns (:func:`~manipcli.sweep.rows.chunk_columns`), evaluated as
+    :meth:`ChunkEvaluator.lines` evaluates them for the text formats (in a worker with ``--jobs``)."""
+    stacked = measures = None
+    if len(Q):
+        stacked, measures = evaluator.analyse(Q, P)
+    return chunk_columns(fmt, rows, stacked, measures)
 
 
 def _count(missed: list[Any], point: int, reason: str) -> None:
