@@ -552,7 +552,7 @@ def sweep(
     ],
     format: Annotated[
         SweepFormat,
-        typer.Option("--format", "-f", metavar="FORMAT", help="csv, json, jsonl or parquet (the extra manipcli[parquet])."),
+        typer.Option("--format", "-f", metavar="FORMAT", help="csv, json, jsonl or parquet (needs pyarrow: the extra parquet)."),
     ] = SweepFormat.csv,
     solve: Annotated[
         list[str] | None,

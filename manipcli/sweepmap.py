@@ -189,13 +189,59 @@ def plot_sweep(
     with gid ``status`` (cell values 1 unreachable, 2 no_convergence).
     """
     mpl = require_matplotlib()
-    from matplotlib.colors import LogNorm, Normalize
     from matplotlib.figure import Figure
-    from matplotlib.patches import Patch
 
     sw, sweep = _sweep_table(rows_or_path)
     if at:
         sw = _held(sw, at)
+    title, unit_of = _labels(rows_or_path, sweep, value, name, units, title, at)
+    z = _value_column(sw, value)
+    status = np.array(sw.status)
+    marks = _value_marks(z, status, value, log)
+    norm = _colour_norm(z, marks.good, log)
+
+    with mpl.rc_context({"svg.hashsalt": "manipcli", "font.size": 9}):
+        fig = Figure(figsize=size or SWEEP_SIZE, layout="constrained")
+        ax = fig.add_subplot(1, 1, 1)
+        counts = {s: int((status == s).sum()) for s in STATUSES}
+        if workspace:
+            art, legend = _draw_workspace(ax, sw, z, status, marks, cmap, norm, unit_of)
+            counts = dict.fromkeys(STATUSES, 0)  # the legend already lists those drawn
+        else:
+            varied = varied_joints(sw) if x is None and y is None else []
+            if len(varied) == 1:
+                _draw_curve(fig, ax, sw, varied[0], z, status, marks, value, log, unit_of, counts, title)
+                return fig
+            art, legend = _draw_joint_grid(ax, sw, x, y, z, status, marks, cmap, norm, unit_of)
+        _finish(fig, ax, art, value, _status_legend(counts) + legend, title)
+    return fig
+
+
+@dataclass(frozen=True)
+class _Marks:
+    """Which points of a map show the value on the colour scale (``good``), which have a colour
+    of their own (``special``: ``infinite``, and ``zero`` on a logarithmic scale), and which
+    are closed (``ok``)."""
+
+    ok: np.ndarray
+    good: np.ndarray
+    special: dict[str, np.ndarray]
+
+    def novalue(self) -> np.ndarray:
+        """The closed points with no value to show (an undefined statistic: an empty cell)."""
+        return self.ok & ~self.good & ~np.logical_or.reduce(list(self.special.values()))
+
+
+def _labels(
+    rows_or_path: Any,
+    sweep: SweepFile | None,
+    value: str,
+    name: str | None,
+    units: Mapping[str, str] | None,
+    title: str | None,
+    at: Mapping[str, float] | None,
+) -> tuple[str, dict[str, str]]:
+    """The title of a map of ``value`` and the units of its axes (:func:`plot_sweep`)."""
     if name is None and sweep is not None:
         name = sweep.name
     if name is None and isinstance(rows_or_path, (str, os.PathLike)):
@@ -208,13 +254,23 @@ def plot_sweep(
         title = f"{name}: {value}" if name else value
         if at:
             title += " at " + ", ".join(f"{j}={v:g}" for j, v in at.items())
+    return title, unit_of
+
+
+def _value_column(sw: _Sweep, value: str) -> np.ndarray:
+    """The numbers of column ``value``, or :class:`PlotError` where it is no column to map."""
     if value not in sw.data or value in ("point",) or value in sw.joints:
         stats = [c for c in sw.columns if "." in c and c.rsplit(".", 1)[1] in SWEEP_STATS]
         raise PlotError(f"no column {value!r} in the sweep; choose one of: {', '.join(stats) or 'none'}")
     z = sw.column(value)
     if np.isnan(z).all() and sw.texts[value]:
         raise PlotError(f"the column {value!r} holds no numbers; choose a scalar such as {value.split('.')[0]}.min")
-    status = np.array(sw.status)
+    return z
+
+
+def _value_marks(z: np.ndarray, status: np.ndarray, value: str, log: bool) -> _Marks:
+    """The :class:`_Marks` of the values ``z``; :class:`PlotError` where no closed point has a
+    value on the scale but some an infinite one."""
     ok = status == "ok"
     good = ok & np.isfinite(z)
     special = {"infinite": ok & np.isinf(z)}  # drawn in colours of their own, not on the scale
@@ -226,77 +282,102 @@ def plot_sweep(
             f"every value of {value!r} is infinite or not a number at the closed points (an eigenvalue is "
             f"infinite there); choose another, such as {value.split('.')[0]}.min"
         )
+    return _Marks(ok, good, special)
+
+
+def _colour_norm(z: np.ndarray, good: np.ndarray, log: bool) -> Any:
+    """The colour scale of the values shown (a range of one value widened a little)."""
+    from matplotlib.colors import LogNorm, Normalize
+
     norm_cls = LogNorm if log else Normalize
     zmin, zmax = (float(z[good].min()), float(z[good].max())) if good.any() else (1.0, 10.0 if log else 1.0)
-    norm = norm_cls(vmin=zmin, vmax=zmax if zmax > zmin else zmin * (1 + 1e-9) + 1e-12)
+    return norm_cls(vmin=zmin, vmax=zmax if zmax > zmin else zmin * (1 + 1e-9) + 1e-12)
 
-    with mpl.rc_context({"svg.hashsalt": "manipcli", "font.size": 9}):
-        fig = Figure(figsize=size or SWEEP_SIZE, layout="constrained")
-        ax = fig.add_subplot(1, 1, 1)
-        legend: list[Artist] = []
-        counts = {s: int((status == s).sum()) for s in STATUSES}
-        if workspace:
-            for c in ("object.x", "object.y"):
-                if c not in sw.data:
-                    raise PlotError(f"the sweep has no {c!r} column: cannot draw the workspace")
-            px, py = sw.column("object.x"), sw.column("object.y")
-            placed = np.isfinite(px) & np.isfinite(py)
-            filled = _workspace_fill(ax, sw, px, py, z, good & placed, cmap, norm)
-            dot = _marker_size(int((good & placed).sum())) * (0.15 if filled else 1.0)  # points on the fill
-            art = ax.scatter(px[good & placed], py[good & placed], c=z[good & placed], cmap=cmap, norm=norm,
-                             s=dot, marker="s", linewidths=0)
-            art.set_gid("value")
-            novalue = ok & ~good & placed & ~np.logical_or.reduce(list(special.values()))
-            if novalue.any():
-                ax.scatter(px[novalue], py[novalue], facecolors="none", edgecolors="black", s=12, linewidths=0.6)
-                legend.append(Patch(facecolor="white", edgecolor="black", label=f"ok, no value ({int(novalue.sum())})"))
-            for kind, m in special.items():
-                if (m & placed).any():
-                    ax.scatter(px[m & placed], py[m & placed], color=VALUE_COLORS[kind], marker="s",
-                               s=_marker_size(int((good & placed).sum())), linewidths=0, gid=kind)
-            legend += _value_legend(special)
-            from matplotlib.lines import Line2D
 
-            for s_name, color in WORKSPACE_STATUS_COLORS.items():
-                m = (status == s_name) & placed
-                if m.any():
-                    ax.scatter(px[m], py[m], marker="x", color=color, s=28, linewidths=1.4, gid=f"status:{s_name}")
-                    legend.append(Line2D([], [], marker="x", ls="none", color=color, mew=1.4,
-                                         label=f"{s_name.replace('_', ' ')} ({int(m.sum())})"))
-            counts = dict.fromkeys(STATUSES, 0)  # the legend already lists those drawn
-            unplaced = {s: int(((status == s) & ~placed).sum()) for s in STATUS_COLORS}
-            note = ", ".join(f"{v} {k.replace('_', ' ')}" for k, v in unplaced.items() if v)
-            if note:
-                ax.text(0.01, 0.99, f"not shown (no position): {note}", transform=ax.transAxes, va="top",
-                        fontsize=7)
-            ax.set_aspect("equal", adjustable="datalim")
-            ax.set_xlabel(axis_label("object.x", unit_of))
-            ax.set_ylabel(axis_label("object.y", unit_of))
-        else:
-            varied = varied_joints(sw) if x is None and y is None else []
-            if len(varied) == 1:
-                art = _sweep_curve(ax, sw, varied[0], z, good, status, value, log, special)
-                ax.set_xlabel(axis_label(varied[0], unit_of))
-                ax.set_title(title, fontsize=10)
-                curve_legend = _status_legend(counts) + _value_legend(special)
-                if curve_legend:
-                    fig.legend(handles=curve_legend, loc="outside lower center", ncol=3, fontsize=8, frameon=False)
-                return fig
-            xs_name, ys_name = _grid_axes(sw, x, y)
-            art = _sweep_grid(ax, sw, xs_name, ys_name, z, good, status, cmap, norm, special)
-            legend += _value_legend(special)
-            novalue = ok & ~good & ~np.logical_or.reduce(list(special.values()))
-            if novalue.any():
-                legend.append(Patch(facecolor="white", edgecolor="black", label=f"ok, no value ({int(novalue.sum())})"))
-            ax.set_xlabel(axis_label(xs_name, unit_of))
-            ax.set_ylabel(axis_label(ys_name, unit_of))
-        cb = fig.colorbar(art, ax=ax)
-        cb.set_label(value)
-        legend = _status_legend(counts) + legend
-        if legend:
-            fig.legend(handles=legend, loc="outside lower center", ncol=3, fontsize=8, frameon=False)
-        ax.set_title(title, fontsize=10)
-    return fig
+def _draw_workspace(
+    ax: Any, sw: _Sweep, z: np.ndarray, status: np.ndarray, marks: _Marks, cmap: str, norm: Any, unit_of: Mapping[str, str]
+) -> tuple[Any, list[Artist]]:
+    """The points at their reference point's position (``--workspace``): the value's artist
+    and the legend's entries (the failed points with a position included)."""
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    good, special = marks.good, marks.special
+    legend: list[Artist] = []
+    for c in ("object.x", "object.y"):
+        if c not in sw.data:
+            raise PlotError(f"the sweep has no {c!r} column: cannot draw the workspace")
+    px, py = sw.column("object.x"), sw.column("object.y")
+    placed = np.isfinite(px) & np.isfinite(py)
+    filled = _workspace_fill(ax, sw, px, py, z, good & placed, cmap, norm)
+    dot = _marker_size(int((good & placed).sum())) * (0.15 if filled else 1.0)  # points on the fill
+    art = ax.scatter(px[good & placed], py[good & placed], c=z[good & placed], cmap=cmap, norm=norm,
+                     s=dot, marker="s", linewidths=0)
+    art.set_gid("value")
+    novalue = marks.novalue() & placed
+    if novalue.any():
+        ax.scatter(px[novalue], py[novalue], facecolors="none", edgecolors="black", s=12, linewidths=0.6)
+        legend.append(Patch(facecolor="white", edgecolor="black", label=f"ok, no value ({int(novalue.sum())})"))
+    for kind, m in special.items():
+        if (m & placed).any():
+            ax.scatter(px[m & placed], py[m & placed], color=VALUE_COLORS[kind], marker="s",
+                       s=_marker_size(int((good & placed).sum())), linewidths=0, gid=kind)
+    legend += _value_legend(special)
+    for s_name, color in WORKSPACE_STATUS_COLORS.items():
+        m = (status == s_name) & placed
+        if m.any():
+            ax.scatter(px[m], py[m], marker="x", color=color, s=28, linewidths=1.4, gid=f"status:{s_name}")
+            legend.append(Line2D([], [], marker="x", ls="none", color=color, mew=1.4,
+                                 label=f"{s_name.replace('_', ' ')} ({int(m.sum())})"))
+    unplaced = {s: int(((status == s) & ~placed).sum()) for s in STATUS_COLORS}
+    note = ", ".join(f"{v} {k.replace('_', ' ')}" for k, v in unplaced.items() if v)
+    if note:
+        ax.text(0.01, 0.99, f"not shown (no position): {note}", transform=ax.transAxes, va="top",
+                fontsize=7)
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel(axis_label("object.x", unit_of))
+    ax.set_ylabel(axis_label("object.y", unit_of))
+    return art, legend
+
+
+def _draw_joint_grid(
+    ax: Any, sw: _Sweep, x: str | None, y: str | None, z: np.ndarray, status: np.ndarray, marks: _Marks,
+    cmap: str, norm: Any, unit_of: Mapping[str, str],
+) -> tuple[Any, list[Artist]]:
+    """A cell per point over two varied joints: the value's artist and the legend's entries."""
+    from matplotlib.patches import Patch
+
+    xs_name, ys_name = _grid_axes(sw, x, y)
+    art = _sweep_grid(ax, sw, xs_name, ys_name, z, marks.good, status, cmap, norm, marks.special)
+    legend = _value_legend(marks.special)
+    novalue = marks.novalue()
+    if novalue.any():
+        legend.append(Patch(facecolor="white", edgecolor="black", label=f"ok, no value ({int(novalue.sum())})"))
+    ax.set_xlabel(axis_label(xs_name, unit_of))
+    ax.set_ylabel(axis_label(ys_name, unit_of))
+    return art, legend
+
+
+def _draw_curve(
+    fig: Figure, ax: Any, sw: _Sweep, joint: str, z: np.ndarray, status: np.ndarray, marks: _Marks, value: str,
+    log: bool, unit_of: Mapping[str, str], counts: dict[str, int], title: str,
+) -> None:
+    """The value over the one varied joint, with its title and legend (no colour bar)."""
+    _sweep_curve(ax, sw, joint, z, marks.good, status, value, log, marks.special)
+    ax.set_xlabel(axis_label(joint, unit_of))
+    ax.set_title(title, fontsize=10)
+    curve_legend = _status_legend(counts) + _value_legend(marks.special)
+    if curve_legend:
+        fig.legend(handles=curve_legend, loc="outside lower center", ncol=3, fontsize=8, frameon=False)
+
+
+def _finish(fig: Figure, ax: Any, art: Any, value: str, legend: list[Artist], title: str) -> None:
+    """The colour bar of the value, the legend under the map, the title."""
+    cb = fig.colorbar(art, ax=ax)
+    cb.set_label(value)
+    if legend:
+        fig.legend(handles=legend, loc="outside lower center", ncol=3, fontsize=8, frameon=False)
+    ax.set_title(title, fontsize=10)
 
 
 def axis_label(column: str, units: Mapping[str, str]) -> str:

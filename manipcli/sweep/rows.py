@@ -259,8 +259,7 @@ def _group_csv(fmt: RowFormat, g: Group, rows: Rows, k: int, measures: PolytopeM
         [str(i) for i in rows.point.tolist()],
         number_cells(rows.joints),
         [str(x) for x in rows.status.tolist()],  # ok, or beyond_limits
-        number_cells(np.column_stack([rows.residual, rows.object_point[:, :k]])),
-        number_cells(g.margins.astype(float).reshape(n, 1)),
+        number_cells(np.column_stack([rows.residual, rows.object_point[:, :k], g.margins.astype(float)])),
         number_cells(dims.astype(np.int64)),
     ]
     for name in INDEX_NAMES:
@@ -470,7 +469,10 @@ class ParquetRows:
         self._pa, pq = require_pyarrow()
         self.schema = parquet_schema(fmt, header)
         self._kinds = column_kinds(fmt)
-        self._writer = pq.ParquetWriter(stream, self.schema, compression="zstd")
+        # dictionary encoding where it pays (a few distinct values: the statuses, the counts);
+        # on the other numbers it would cost more than the rest of the writing, for no gain
+        coded = [c for c, kind in self._kinds.items() if kind in ("string", "int") and c != "point"]
+        self._writer = pq.ParquetWriter(stream, self.schema, compression="zstd", use_dictionary=coded)
         self._pending: list[Any] = []
         self._count = 0
 
