@@ -55,7 +55,7 @@ def output_phase(n: int, repeat: int, folder: str) -> dict[str, float]:
         stacked, measures = sw.evaluator.analyse(Q, P) if len(Q) else (None, None)
         chunks.append((rows, stacked, measures))
     best = {"csv": float("inf"), "parquet": float("inf")}
-    for _ in range(repeat):
+    for _ in range(repeat):  # interleaved
         start = time.perf_counter()
         with open(os.path.join(folder, "phase.csv"), "w", encoding="utf-8", newline="") as fh:
             for piece in sweep_pieces("csv", sw, (chunk_lines("csv", fmt, *c) for c in chunks)):
@@ -79,12 +79,13 @@ def main() -> None:
     points = args.n * args.n
     print(f"five-bar {args.n}x{args.n} ({points:,} points), one process, best of {args.repeat}; load {os.getloadavg()[0]:.2f}")
     with tempfile.TemporaryDirectory() as folder:
-        whole = {}
+        whole = {"csv": float("inf"), "parquet": float("inf")}
         sizes = {}
-        for fmt in ("csv", "parquet"):
-            target = os.path.join(folder, f"sweep.{fmt}")
-            whole[fmt] = min(whole_command(args.n, fmt, target) for _ in range(args.repeat))
-            sizes[fmt] = os.path.getsize(target)
+        for _ in range(args.repeat):  # interleaved, so that a change of the machine's load meets both
+            for fmt in ("csv", "parquet"):
+                target = os.path.join(folder, f"sweep.{fmt}")
+                whole[fmt] = min(whole[fmt], whole_command(args.n, fmt, target))
+                sizes[fmt] = os.path.getsize(target)
         phase = output_phase(args.n, args.repeat, folder)
     for fmt in ("csv", "parquet"):
         print(

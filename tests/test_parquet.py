@@ -350,3 +350,48 @@ def test_text_formats_are_one_write_per_chunk(monkeypatch):
         pieces = list(sweep_pieces(fmt, sw, sw.chunk_rows(kind)))
         assert "".join(pieces) == "".join(sweep_text(fmt, sw, sw.lines(kind)))
         assert len(pieces) == 5 + (fmt != "jsonl") + (fmt == "json")  # 30 points in chunks of 7
+
+
+def test_a_polytope_not_computed_is_null_and_noted(monkeypatch, tmp_path):
+    """A point whose velocity polytope fails: its cells null, the warning of standard error
+    that the CSV sweep gives, and the same words in the file's notes."""
+    import json
+
+    from scipy.spatial import QhullError
+
+    import manipcli
+    from manipcli.sweep import read_sweep
+
+    from test_sweep import _failing_at
+
+    spec, vary = SPECS / "fivebar_a_limits.yaml", "j1=0.5:0.7:5"
+    conf = manipcli.load(spec)
+    runner = CliRunner()
+    assert runner.invoke(app, ["sweep", str(spec), "--vary", vary, "-o", str(tmp_path / "good.csv")]).exit_code == 0
+    third = read_sweep(tmp_path / "good.csv").rows[2]
+    J_a = manipcli.matrices(conf.at({j: float(third[j]) for j in conf.kinematics.structure.joint_names})).J_a
+    said = {}
+    with monkeypatch.context() as m:
+        _failing_at(m, "velocity_polytope", J_a, QhullError("QH6271 qhull precision error"))
+        for fmt in ("csv", "parquet"):
+            out = runner.invoke(app, ["sweep", str(spec), "--vary", vary, "--polytopes", "-f", fmt, "-o", str(tmp_path / f"s.{fmt}")])
+            assert out.exit_code == 0, out.output
+            said[fmt] = out.stderr
+    assert said["csv"] == said["parquet"]
+    assert "velocity_polytope not computed at 1 closed point, its cells left empty (the first, point 2" in said["parquet"]
+    table = pq.read_table(tmp_path / "s.parquet")
+    assert [v is None for v in table.column("velocity_polytope.volume").to_pylist()] == [False, False, True, False, False]
+    assert table.column("force_polytope.volume").null_count == 0
+    notes = json.loads(pq.ParquetFile(tmp_path / "s.parquet").metadata.metadata[b"manipcli.notes"])
+    assert len(notes) == 1 and notes[0] in said["parquet"]
+
+
+def test_parquet_with_workers_is_the_same_file(monkeypatch, tmp_path):
+    """With ``--jobs 2`` the chunks' columns come from the worker processes: the same table."""
+    monkeypatch.setattr("manipcli.sweep.run.Sweep.chunk_points", 16)
+    runner = CliRunner()
+    args = ["sweep", str(SPECS / "fivebar_a.yaml"), "--vary", "j1=-1:2.5:8", "--vary", "j5=1.5:3.5:7", "-f", "parquet"]
+    for jobs in ("1", "2"):
+        out = runner.invoke(app, [*args, "--jobs", jobs, "-o", str(tmp_path / f"j{jobs}.parquet")])
+        assert out.exit_code == 0, out.output
+    assert pq.read_table(tmp_path / "j2.parquet").equals(pq.read_table(tmp_path / "j1.parquet"))
