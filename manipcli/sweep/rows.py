@@ -644,7 +644,13 @@ def read_sweep(source: str | os.PathLike[str] | IO[str] | IO[bytes], *, name: st
         where = str(getattr(source, "name", "<stream>"))
     try:
         if isinstance(source, (str, os.PathLike)):
-            with open(source, "rb") as fh:
+            with open(source, "rb") as raw:
+                binary = raw.read(len(PARQUET_MAGIC))
+                if binary == PARQUET_MAGIC:
+                    binary += raw.read()
+            if binary.startswith(PARQUET_MAGIC):
+                return _read_parquet(binary, where)
+            with open(source, encoding="utf-8", newline="") as fh:  # text: read once, as text
                 data: str | bytes = fh.read()
         else:
             data = source.read()
