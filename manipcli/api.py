@@ -13,7 +13,7 @@ import math
 import os
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any, TypeAlias
+from typing import TYPE_CHECKING, Any, TypeAlias
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -25,8 +25,10 @@ from .kinematics import Kinematics, Structure
 from .loader import Loaded, load_data, load_file
 from .loader import load_text as _load_text
 from .model import Mechanism, WeightMatrices, weight_matrix
-from .poses import Poses, poses_of
 from .result import Result
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .poses import Poses
 
 #: What :func:`load`, :func:`analyze`, :func:`matrices` and :func:`sweep_grid` accept (a name
 #: apart from :class:`manipcli.source.Source`, the parsed text of a file).
@@ -62,6 +64,8 @@ class Configuration(Loaded):
         >>> [round(float(v), 4) for v in conf.poses.limb("B").joints[1].origin]
         [0.9958, 0.9208, 0.0]
         """
+        from .poses import poses_of  # on first use: most configurations never show their poses
+
         return poses_of(self.mechanism, self.kinematics)
 
     @property

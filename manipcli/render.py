@@ -29,7 +29,7 @@ import math
 import textwrap
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 from rich import box
@@ -40,9 +40,11 @@ from rich.text import Text
 
 from . import registry
 from .analysis import DEFAULT_TOL, INDEX_NAMES, KINEMATIC_INDICES
-from .poses import Poses
 from .result import MATRIX_KEYS, Result, clean, escaping_for
 from .source import printable
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .poses import Poses
 
 MOBILITY_ROWS = [
     ("dof", "dim N", "all rigid-body motions"),

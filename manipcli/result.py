@@ -18,11 +18,11 @@ from .assembly import Assembly
 from .errors import ManipError, Problem
 from .kinematics import Kinematics
 from .notices import Notice
-from .poses import Poses, poses_of
 
 if TYPE_CHECKING:  # pragma: no cover
     from .model import Mechanism
     from .polytope import Polytope
+    from .poses import Poses
 
 FORMAT = "manipcli.analysis/1"
 
@@ -206,6 +206,8 @@ class Result:
         >>> [round(float(v), 4) for v in r.poses.contact("cB").position]
         [2.2039, 0.7906, 0.0]
         """
+        from .poses import poses_of  # on first use: most results never show their poses
+
         return poses_of(self.mechanism, self.kinematics)
 
     def with_poses(self, asked: bool = True) -> Result:
