@@ -33,23 +33,28 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "tests"))
 sys.path.insert(0, str(ROOT / "bench"))
 
+import sweep_output  # noqa: E402
 import yardstick  # noqa: E402
 
 import manipcli  # noqa: E402
 from manipcli.analysis import Layout, analyze_stack  # noqa: E402
 from manipcli.assembly import constraint, internal_reference  # noqa: E402
 
-BEFORE = "a0af93a"
-"""The revision before the speed-ups of the sweep issue: the "before" of its targets."""
+BEFORE = "aface31"
+"""The revision before the sweep-speed issue (structure of arrays, no repeated work, Parquet):
+the "before" of its targets."""
 
 
-def command_rate(args: list[str], points: int, runs: int, tree: Path | None = None) -> tuple[float, float]:
+def command_rate(
+    args: list[str], points: int, runs: int, tree: Path | None = None, suffix: str = "csv"
+) -> tuple[float, float]:
     """Points per second and wall time of the whole command ``manip sweep ARGS`` (start-up
-    included), the best of ``runs`` (noise only ever slows a run down), its CSV written to a file
-    in a temporary directory (never to a device); with ``tree``, the manipcli of that checkout."""
+    included), the best of ``runs`` (noise only ever slows a run down), its rows written to a
+    file ``sweep.SUFFIX`` in a temporary directory (never to a device); with ``tree``, the
+    manipcli of that checkout."""
     walls = []
     with tempfile.TemporaryDirectory() as tmp:
-        out = Path(tmp) / "sweep.csv"
+        out = Path(tmp) / f"sweep.{suffix}"
         for _ in range(runs):
             t0 = time.perf_counter()
             subprocess.run([*_manip(tree), "sweep", *args, "-o", str(out)], check=True, cwd=ROOT, env=_env(), capture_output=True)
@@ -354,14 +359,20 @@ def main() -> int:
     stew = ["specs/stewart.yaml", "--vary", f"l1=1.10:1.20:{n_st}", "--vary", f"l4=1.10:1.20:{n_st}"]
     rate5, wall5 = command_rate(five, n5 * n5, runs)
     rate5j, wall5j = command_rate([*five, "--jobs", "2"], n5 * n5, runs)
+    rate5q, wall5q = command_rate([*five, "--format", "parquet"], n5 * n5, runs, suffix="parquet")
+    with tempfile.TemporaryDirectory() as folder:
+        phase = {fmt: 1e6 * t / (n5 * n5) for fmt, t in sweep_output.output_phase(n5, runs, folder).items()}
     rate_st, _ = command_rate(stew, n_st * n_st, runs)
     rate_stj, _ = command_rate([*stew, "--jobs", "2"], n_st * n_st, runs)
     now = stacked(None, quick)
     tree = before_tree(args.before) if args.before else None
+    b5 = b5j = b_st = math.nan
+    then: dict[str, float] = {}
     try:
         if tree is not None:
             b5, _ = command_rate(five, n5 * n5, runs, tree)
             b5j, _ = command_rate([*five, "--jobs", "2"], n5 * n5, runs, tree)
+            b_st, _ = command_rate(stew, n_st * n_st, runs, tree)
             then = stacked(tree, quick)
     finally:
         drop_tree(tree)
@@ -387,8 +398,9 @@ def main() -> int:
         return f"{a / b:.1f}×" if b and math.isfinite(b) else "n/a"
 
     has_before = tree is not None
-    st_now, st_then = now["stewart_rate"], then["stewart_rate"] if has_before else math.nan
-    puma_now, puma_then = now["puma_us"], then["puma_us"] if has_before else math.nan
+    st_now, st_then = now["stewart_rate"], then.get("stewart_rate", math.nan)
+    puma_now, puma_then = now["puma_us"], then.get("puma_us", math.nan)
+    close_now, close_then = now["fivebar_closure_us"], then.get("fivebar_closure_us", math.nan)
     lines = [
         "# Performance",
         "",
@@ -408,26 +420,31 @@ def main() -> int:
         "  the six indices, so the ratios favour it. tests/test_yardstick.py holds it to manipcli's",
         "  numbers.",
         "",
-        "## Targets of the sweep issue",
+        "## Targets of the sweep-speed issue",
         "",
-        "The issue's figures were measured on a faster machine than this one; each target is also",
-        "shown as the speed-up it asks for against the same run's \"before\".",
+        "Structure of arrays, no repeated work, Parquet; no compiled kernels. Every ratio is of",
+        "figures of this one run.",
         "",
-        "| target | measured | before | speed-up (asked) | to the yardstick | met |",
-        "|---|---|---|---|---|---|",
-        f"| five-bar {n5}×{n5}, CSV, one process: 25,000 points/s (from 9,000) | {rate5:,.0f} points/s "
-        f"| {b5 if has_before else math.nan:,.0f} | {x(rate5, b5 if has_before else math.nan)} (2.8×) | {x(rate5, y5['rate'])} "
-        f"| {_met(rate5 >= 25_000)} |",
-        f"| the same with `--jobs 2`: 45,000 points/s (from 12,000) | {rate5j:,.0f} points/s "
-        f"| {b5j if has_before else math.nan:,.0f} | {x(rate5j, b5j if has_before else math.nan)} (3.75×) | {x(rate5j, y5['rate'])} "
-        f"| {_met(rate5j >= 45_000)} |",
-        f"| Stewart platform, {n_st}×{n_st}: 3× the points/s before | {st_now:,.0f} points/s | {st_then:,.0f} "
-        f"| {x(st_now, st_then)} (3×) | {x(st_now, yst['rate'])} | {_met(has_before and st_now >= 3 * st_then)} |",
-        f"| PUMA 560, per configuration: at most 50 µs (from 148) | {puma_now:.0f} µs | {puma_then:.0f} µs "
-        f"| {x(puma_then, puma_now)} (3.0×) | {x(ypuma, puma_now)} | {_met(puma_now <= 50)} |",
-        "| sweep eigenvalues equal `manip analyze` of the same configuration to 1e-12 | tests/test_sweep.py "
-        "(CSV rows of a five-bar and a Stewart sweep) | | | | yes |",
-        f"| 16-finger hand as fast with two BLAS threads as with one | {h2:.1f} ms and {h1:.1f} ms | | | "
+        "| target | measured | before | ratio | met |",
+        "|---|---|---|---|---|",
+        f"| five-bar {n5}×{n5}, CSV, whole command, one process: at least 1.45× before | {rate5:,.0f} points/s "
+        f"| {b5:,.0f} | {x(rate5, b5)} | {_met(rate5 >= 1.45 * b5)} |",
+        f"| the same: at least 7× the yardstick | {rate5:,.0f} points/s | yardstick {y5['rate']:,.0f} "
+        f"| {x(rate5, y5['rate'])} | {_met(rate5 >= 7 * y5['rate'])} |",
+        f"| `--jobs 2`: at least 1.6× one process | {rate5j:,.0f} points/s | one process {rate5:,.0f} "
+        f"| {x(rate5j, rate5)} | {_met(rate5j >= 1.6 * rate5)} |",
+        f"| closure phase (five-bar {n5}×{n5}): at most 5 µs a point | {close_now:.1f} µs | {close_then:.1f} µs "
+        f"| {x(close_then, close_now)} | {_met(close_now <= 5)} |",
+        f"| the same grid to Parquet: at least 1.5× faster than to CSV (formatting and writing the analysed rows) "
+        f"| {phase['parquet']:.1f} µs a point | CSV {phase['csv']:.1f} µs | {x(phase['csv'], phase['parquet'])} "
+        f"| {_met(phase['csv'] >= 1.5 * phase['parquet'])} |",
+        f"| the same, the whole command | {rate5q:,.0f} points/s ({wall5q:.1f} s) "
+        f"| CSV {rate5:,.0f} | {x(rate5q, rate5)} | {_met(rate5q >= 1.5 * rate5)} |",
+        f"| Stewart platform {n_st}×{n_st}, whole command: at least 2× before | {rate_st:,.0f} points/s "
+        f"| {b_st:,.0f} | {x(rate_st, b_st)} | {_met(rate_st >= 2 * b_st)} |",
+        "| sweep rows equal `manip analyze` of the same configuration to 1e-12 | tests/test_sweep.py "
+        "(CSV rows of a five-bar and a Stewart sweep) | | | yes |",
+        f"| 16-finger hand as fast with two BLAS threads as with one | {h2:.1f} ms and {h1:.1f} ms | | "
         f"| {_met(h2 <= 1.1 * h1)} |",
         "",
         "## Sweep throughput (the whole `manip sweep` command)",

@@ -2,7 +2,7 @@
 
 Run by ``bench/run.py`` with ``PYTHONPATH`` pointing at the tree to measure: the current one, and
 a revision checked out beside it (the figures "before" of the targets), so both are measured in
-the same run on the same machine. It uses only what both have: ``Sweep`` (its ``lines`` and
+the same run on the same machine. It uses only what both have: ``Sweep`` (its ``lines``, ``close`` and
 ``constraint_of``) and ``analyze_stack``.
 """
 
@@ -42,6 +42,24 @@ def stewart_rate(n: int, runs: int = 5) -> float:
     return count / min(walls)
 
 
+def fivebar_closure_us(n: int, runs: int = 3) -> float:
+    """Microseconds per grid point of the closure phase alone (``Sweep.close``: the coarse
+    lattice, the refinement, the repair) of the five-bar of specs/ over the bench's n x n grid of
+    its actuated joints (the best of ``runs``)."""
+    import manipcli
+    from manipcli.sweep import Sweep, Vary
+
+    loaded = manipcli.load(HERE / "specs" / "fivebar_a.yaml")
+    vary = [Vary("j1", 0.3, 0.9, n), Vary("j5", 2.1, 2.7, n)]
+    walls = []
+    for _ in range(runs):
+        sweep = Sweep(loaded, vary)
+        t0 = time.perf_counter()
+        sweep.close()
+        walls.append(time.perf_counter() - t0)
+    return min(walls) / (n * n) * 1e6
+
+
 def puma_us(n: int, runs: int = 5) -> float:
     """Microseconds per configuration of the PUMA 560 of specs/: kinematics, assembly and the full
     analysis (six indices, no directions) of a stack of ``n`` random configurations (the best
@@ -68,7 +86,11 @@ def puma_us(n: int, runs: int = 5) -> float:
 
 def main() -> int:
     quick = "--quick" in sys.argv
-    out = {"stewart_rate": stewart_rate(10 if quick else 40), "puma_us": puma_us(500 if quick else 10_000)}
+    out = {
+        "stewart_rate": stewart_rate(10 if quick else 40),
+        "puma_us": puma_us(500 if quick else 10_000),
+        "fivebar_closure_us": fivebar_closure_us(40 if quick else 300),
+    }
     print(json.dumps(out))
     return 0
 
