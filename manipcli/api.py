@@ -9,7 +9,6 @@ as ``manip sweep`` does, and returns numpy arrays (:class:`SweepResult`).
 from __future__ import annotations
 
 import contextlib
-import math
 import os
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -150,6 +149,7 @@ class Configuration(Loaded):
         True
         """
         from .closure import STATUS_OK, Closure
+        from .sweep.grid import finite_number
 
         st = self.kinematics.structure
         names = st.joint_names
@@ -158,7 +158,7 @@ class Configuration(Loaded):
             unknown = [k for k in q if k not in names]
             if unknown:
                 raise AnalysisError(f"no joint named {unknown[0]!r} (joints: {', '.join(names)})")
-            given = {str(k): _finite(v, f"the value of {k!r}") for k, v in q.items()}
+            given = {str(k): finite_number(v, f"the value of {k!r}") for k, v in q.items()}
             fixed = np.array([n in given for n in names], dtype=bool)
             Q = st.q0.copy()
             for name, v in given.items():
@@ -237,15 +237,6 @@ _WHY = {
 def _file_unit(st: Structure) -> np.ndarray:
     """Radians (or lengths) per file unit of each joint variable."""
     return np.where(st.prismatic, 1.0, st.angle_scale)
-
-
-def _finite(v: Any, what: str) -> float:
-    if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)):
-        raise TypeError(f"{what} must be a number, not {type(v).__name__}")
-    x = float(v)
-    if not math.isfinite(x):
-        raise ValueError(f"{what} must be finite, not {x}")
-    return x
 
 
 def _moved_model(mech: Mechanism, old: Structure, new: Structure, given: Mapping[str, float]) -> Mechanism:

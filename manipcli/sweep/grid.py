@@ -136,7 +136,7 @@ def check_grid(vary: list[Vary]) -> None:
 
 
 
-def _number(v: Any, what: str) -> float:
+def finite_number(v: Any, what: str) -> float:
     """``v`` as a finite float (``TypeError`` for what is not a number, ``ValueError`` if not finite)."""
     if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)):
         raise TypeError(f"{what} must be a number, not {type(v).__name__}")
@@ -158,7 +158,7 @@ def vary_list(vary: Mapping[str, Sequence[float]] | Iterable[str]) -> list[Vary]
             if isinstance(spec, str) or not isinstance(spec, Sequence) or len(spec) != 3:
                 raise ValueError(f"{joint!r}: give (start, stop, n), not {spec!r}")
             start, stop, count = spec
-            a, b = (_number(x, f"{joint!r}: start and stop") for x in (start, stop))
+            a, b = (finite_number(x, f"{joint!r}: start and stop") for x in (start, stop))
             if max(abs(a), abs(b)) > MAX_VALUE:
                 raise ValueError(f"{joint!r}: start and stop must lie within ±{MAX_VALUE:g}")
             if isinstance(count, bool) or not isinstance(count, (int, np.integer)):
