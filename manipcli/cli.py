@@ -164,6 +164,22 @@ def _file_progress(files: list[str]) -> tuple[AbstractContextManager[Any], Calla
     return file_bar(len(files), first=_shown(files[0]) if files else "")
 
 
+def _load_one(file: str, output: "Path | str | None") -> Any:
+    """The mechanism ``file`` loaded for a command that writes ``output``: a usage error when
+    ``output`` is the file or a URDF it reads, the file's errors reported (exit 1), its warnings
+    said."""
+    from .api import load
+
+    _not_an_input(output, [file])
+    try:
+        loaded = load(file)
+    except ManipError as exc:
+        _fail(exc, _shown(file))
+    _not_an_input(output, _read_for_limbs())
+    _file_warnings(loaded.warnings)
+    return loaded
+
+
 def _file_warnings(warnings: "tuple[Problem, ...]") -> None:
     """A file's own warnings on standard error, each at its place: ``FILE:LINE:COL: key: warning: ...``."""
     from .loader import format_warning
@@ -412,18 +428,14 @@ def matrices(
     output: OUTPUT = None,
 ) -> None:
     """The assembled J~, G~, H, J_a, J_p and G, with row and column labels."""
-    from .api import load
     from .api import matrices as assemble
     from .result import dumps, matrices_dict
 
-    _not_an_input(output, [file])
+    loaded = _load_one(file, output)
     try:
-        loaded = load(file)
         asm = assemble(loaded)
     except ManipError as exc:
         _fail(exc, _shown(file))
-    _not_an_input(output, _read_for_limbs())
-    _file_warnings(loaded.warnings)
     data = matrices_dict(asm, loaded.mechanism.name, loaded.file, loaded.mechanism.length_unit)
     from .terminal import output_encoding
 
@@ -451,17 +463,10 @@ def fk(
 
     The table ends with the contacts' centroid, written as the file's `object: {position: ...}`.
     """
-    from .api import load
     from .result import dumps, unit_key
     from .terminal import output_encoding
 
-    _not_an_input(output, [file])
-    try:
-        loaded = load(file)
-    except ManipError as exc:
-        _fail(exc, _shown(file))
-    _not_an_input(output, _read_for_limbs())
-    _file_warnings(loaded.warnings)
+    loaded = _load_one(file, output)
     poses, mech = loaded.poses, loaded.mechanism
     to_file = output is not None and str(output) != "-"
     if format is MatrixFormat.json:
