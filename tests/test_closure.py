@@ -4,24 +4,20 @@ its own residual, and ``manip analyze`` of the configurations a sweep closes."""
 
 from __future__ import annotations
 
-import copy
-import csv
-import io
-
 import numpy as np
 import pytest
 import yaml
 from numpy.testing import assert_allclose
 
 import manipcli
-from manipcli.analysis import INDEX_NAMES
 from manipcli.assembly import constraint, constraint_at, internal_reference
 from manipcli.closure import STATUS_OK, Closure
 from manipcli.pointwise import Chains, pick
-from manipcli.sweep import Sweep, Vary, sweep_text
+from manipcli.sweep import Sweep, Vary
 
 import mechanisms as M
 from conftest import SPECS
+from sweep_rows import assert_csv_rows_equal_analyze
 
 
 def _arm_pair(spec: str, kind_b: str, link: int | str = 6) -> dict:
@@ -166,18 +162,6 @@ def test_the_jacobian_is_the_analysis_constraint_at_any_configuration(name, mech
     assert_allclose(np.moveaxis(A, 2, 0), want, atol=1e-12)
 
 
-def _at(mech: dict, names: list[str], q: np.ndarray, p: np.ndarray) -> dict:
-    """``mech`` with its joint variables set to ``q`` (file units) and its reference point to ``p``."""
-    out = copy.deepcopy(mech)
-    for limb in out["limbs"]:
-        for joint in limb["joints"]:
-            if joint["type"] == "fixed":
-                continue
-            joint["d" if joint["type"] == "prismatic" else "theta"] = float(q[names.index(joint["name"])])
-    out["object"]["position"] = [float(x) for x in p[: len(out["object"]["position"])]]
-    return out
-
-
 @pytest.mark.parametrize(
     "spec, vary, solve",
     [
@@ -205,23 +189,5 @@ def test_the_csv_rows_of_prismatic_modified_and_urdf_chains_equal_analyze(tmp_pa
         scale = 1.0 if st.prismatic[j] else 1.0 / loaded.mechanism.angle_scale
         q = st.q0[j] * scale
         vary = [Vary(st.joint_names[j], q - 0.1 * abs(scale), q + 0.1 * abs(scale), 7)]
-    names = st.joint_names
-    solve_names = [n for n in names if solve and n.startswith(solve)]
-    sw = Sweep(loaded, vary, solve=solve_names)
-    rows = list(csv.DictReader(io.StringIO("".join(sweep_text("csv", sw, sw.lines("csv"))))))
-    closed = [row for row in rows if row["status"] == "ok"]
-    assert len(closed) >= 0.8 * len(rows)
-    k = 2 if st.planar else 3
-    for row in closed:
-        q = np.array([float(row[n]) for n in names])
-        p = np.array([float(row[f"object.{a}"]) for a in "xyz"[:k]])
-        ref = manipcli.analyze(_at(mech, names, q, p))
-        for key, value in ref.mobility.items():
-            assert int(row[f"mobility.{key}"]) == value
-        for name in INDEX_NAMES:
-            lam = np.array([float(x) for x in row[f"{name}.eigenvalues"].split(";") if x])
-            want = ref[name].eigenvalues
-            assert lam.shape == want.shape, (name, row["point"])
-            if want.size:
-                assert np.max(np.abs(lam - want)) <= 1e-12 * np.max(np.abs(want)), (name, row["point"])
-            assert int(row[f"{name}.infinite"]) == ref[name].infinite
+    solve_names = [n for n in st.joint_names if solve and n.startswith(solve)]
+    assert_csv_rows_equal_analyze(mech, Sweep(loaded, vary, solve=solve_names))

@@ -17,9 +17,10 @@ from manipcli.assembly import constraint
 from manipcli.cli import app
 from manipcli.closure import Closure
 from manipcli.errors import AnalysisError
-from manipcli.sweep import Sweep, Vary, sweep_text
+from manipcli.sweep import Sweep, Vary
 
 from conftest import SPECS
+from sweep_rows import assert_csv_rows_equal_analyze, at_configuration
 
 FIVEBAR = SPECS / "fivebar_a.yaml"
 # The five-bar's geometry (math.md): ground pivots, link lengths, the object j2-j3 and p.
@@ -125,18 +126,8 @@ def test_sweep_at_the_file_configuration_gives_the_numbers_of_analyze(loaded):
 
 
 def _at(mech: dict, sw: Sweep, q: np.ndarray, p: np.ndarray) -> dict:
-    """The mechanism file ``mech`` with its joint variables set to ``q`` (file units) and its
-    reference point to ``p``: the configuration of a sweep point, written as a file."""
-    import copy
-
-    out = copy.deepcopy(mech)
-    names = sw.structure.joint_names
-    for limb in out["limbs"]:
-        for joint in limb["joints"]:
-            key = "d" if joint["type"] == "prismatic" else "theta"
-            joint[key] = float(q[names.index(joint["name"])])
-    out["object"]["position"] = [float(x) for x in p[: len(out["object"]["position"])]]
-    return out
+    """The mechanism file ``mech`` at the configuration of a point of ``sw``."""
+    return at_configuration(mech, sw.structure.joint_names, q, p)
 
 
 def test_every_sweep_point_equals_the_analysis_of_its_configuration(loaded):
@@ -175,25 +166,7 @@ def test_the_csv_rows_equal_analyze_of_each_point_to_1e_12(spec, vary):
     path = SPECS / spec
     sw = Sweep(manipcli.load(path), vary)
     mech = yaml.safe_load(path.read_text())
-    text = "".join(sweep_text("csv", sw, sw.lines("csv")))
-    rows = list(csv.DictReader(io.StringIO(text)))
-    names = sw.structure.joint_names
-    k = 2 if sw.mech.planar else 3
-    closed = [row for row in rows if row["status"] == "ok"]
-    assert len(closed) >= 0.8 * len(rows)
-    for row in closed:
-        q = np.array([float(row[n]) for n in names])
-        p = np.array([float(row[f"object.{a}"]) for a in "xyz"[:k]])
-        ref = manipcli.analyze(_at(mech, sw, q, p))
-        for key, value in ref.mobility.items():
-            assert int(row[f"mobility.{key}"]) == value
-        for name in INDEX_NAMES:
-            lam = np.array([float(x) for x in row[f"{name}.eigenvalues"].split(";") if x])
-            want = ref[name].eigenvalues
-            assert lam.shape == want.shape
-            if want.size:
-                assert np.max(np.abs(lam - want)) <= 1e-12 * np.max(np.abs(want)), (name, row["point"])
-            assert int(row[f"{name}.infinite"]) == ref[name].infinite
+    assert_csv_rows_equal_analyze(mech, sw)
 
 
 def test_a_stack_assembles_as_its_configurations_one_by_one():
