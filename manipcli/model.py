@@ -141,6 +141,13 @@ class Joint(_Strict):
         None, description="actuator torque (force, prismatic) limit: a positive number or [min, max]"
     )
 
+    # compliance (docs/compliance.md)
+    stiffness: float | None = Field(
+        None,
+        description="compliance: an actuated joint's servo stiffness (absent: rigid), a passive joint's spring "
+        "(absent: free); N·length/rad (revolute, per the file's angle unit) or N/length (prismatic)",
+    )
+
     @field_validator("velocity_limit", "torque_limit", mode="wrap")
     @classmethod
     def _one_limit_message(cls, value: Any, handler: ValidatorFunctionWrapHandler) -> Any:
@@ -251,6 +258,28 @@ class Contact(_Strict):
     normal: Vector | None = Field(None, description="contact normal z_i")
     tangent: Vector | None = Field(None, description="contact tangent x_i (the line of a line)")
     axis: Vector | None = Field(None, description="joint axis z_i of a revolute or prismatic contact")
+    # compliance (docs/compliance.md)
+    stiffness: WeightSpec | None = Field(
+        None,
+        description="compliance: the contact's stiffness over its constrained components (in the order of its rows "
+        "in `manip matrices`): a positive number, a list (one per component) or a symmetric positive definite "
+        "matrix; absent: rigid",
+    )
+    preload: list[float] | None = Field(
+        None,
+        description="compliance: the force (and moment) the limb applies to the object here, one number per "
+        "constrained component, in the order of its rows in `manip matrices`",
+    )
+
+    @field_validator("stiffness", mode="wrap")
+    @classmethod
+    def _one_stiffness_message(cls, value: Any, handler: ValidatorFunctionWrapHandler) -> Any:
+        """One message for a bad stiffness, in place of the errors of every branch of the union."""
+        return _one_message(
+            value, handler, "stiffness",
+            "a stiffness is a positive number, a list of positive numbers (one per constrained component) "
+            "or a symmetric positive definite matrix (list of rows)",
+        )
 
     @field_validator("link", mode="wrap")
     @classmethod
@@ -272,8 +301,11 @@ class Weights(_Strict):
     )
     Ww: WeightSpec | None = Field(None, description="object wrench weight, d x d")
     Wtau: WeightSpec | None = Field(None, description="actuated joint torque weight, q_a x q_a")
+    Wt: WeightSpec | None = Field(
+        None, description="contact force weight, t x t, in the order of the rows of `manip matrices` (the internal_force index)"
+    )
 
-    @field_validator("Wu", "Wq", "Ww", "Wtau", mode="wrap")
+    @field_validator("Wu", "Wq", "Ww", "Wtau", "Wt", mode="wrap")
     @classmethod
     def _one_weight_message(cls, value: Any, handler: ValidatorFunctionWrapHandler) -> Any:
         """One message for a bad weight, in place of the errors of every branch of the union."""

@@ -98,6 +98,53 @@ def _not_computed(d: Mapping[str, Any]) -> str:
     return f"{d['polytope']}: not computed: {d['reason']}"
 
 
+# --- compliance (manipcli.compliance) ---------------------------------------------------------
+
+
+def _compliance_unstable(d: Mapping[str, Any]) -> str:
+    return (
+        f"compliance: the preload makes {d['count']} principal stiffness(es) negative: the grasp "
+        "is unstable in those directions (a small wrench there is not resisted but amplified)"
+    )
+
+
+def _setpoint_locked(d: Mapping[str, Any]) -> str:
+    return (
+        f"compliance: the set-point of the rigid actuated joint {d['joint']!r} cannot change without "
+        "breaking a rigid contact (a rigid loop): its column of the set-point maps is zero"
+    )
+
+
+def _setpoint_free(d: Mapping[str, Any]) -> str:
+    return (
+        "compliance: a set-point change moves a free direction of the mechanism (zero stiffness): "
+        "the set-point maps give the part of least norm"
+    )
+
+
+def _rigid_hyperstatic(d: Mapping[str, Any]) -> str:
+    return (
+        f"compliance: the rigid contacts and actuators hold {d['count']} force combination(s) that no "
+        "stiffness determines: the set-point maps give the forces of least norm in them"
+    )
+
+
+def _preload_passive(d: Mapping[str, Any]) -> str:
+    return (
+        f"compliance: the preload loads the free passive joint(s) {', '.join(repr(j) for j in d['joints'])}: "
+        "it is not in equilibrium with them (give them a spring, or a preload with J_p^T t0 = 0)"
+    )
+
+
+_COMPLIANCE_TEMPLATES = {
+    "compliance_unstable": _compliance_unstable,  # a negative principal stiffness (preload)
+    "setpoint_locked": _setpoint_locked,  # a rigid actuator inside a rigid loop
+    "setpoint_free": _setpoint_free,  # a set-point change excites a free mode
+    "rigid_hyperstatic": _rigid_hyperstatic,  # forces of rigid parts no stiffness determines
+    "preload_passive": _preload_passive,  # J_p^T t0 != 0 on a free passive joint
+}
+
+
 TEMPLATES: Mapping[str, Callable[[Mapping[str, Any]], str]] = MappingProxyType(
     {
         # a rank decision whose singular values clear the threshold by less than the warning margin
@@ -119,6 +166,7 @@ TEMPLATES: Mapping[str, Callable[[Mapping[str, Any]], str]] = MappingProxyType(
         "lost_directions": _lost_directions,
         # a capacity polytope asked for and not computed
         "not_computed": _not_computed,
+        **_COMPLIANCE_TEMPLATES,
     }
 )
 """Each warning's code and its one template (the data it reads: see each function)."""

@@ -20,6 +20,7 @@ from .kinematics import Kinematics
 from .notices import Notice
 
 if TYPE_CHECKING:  # pragma: no cover
+    from .compliance import Compliance
     from .model import Mechanism
     from .polytope import Polytope
     from .poses import Poses
@@ -164,7 +165,17 @@ class Result:
             Notice("not_computed", polytope=name, reason=poly.reason)
             for name, poly in self.polytopes.items()
             if isinstance(poly, NotComputed) and poly.warn
-        ]
+        ] + (list(self.compliance.warnings) if self.compliance is not None else [])
+
+    @functools.cached_property
+    def compliance(self) -> Compliance | None:
+        """The compliance analysis (:mod:`manipcli.compliance`) when the file gives some
+        stiffness, else None (and the JSON has no key ``compliance``)."""
+        from .compliance import compliance_of, has_stiffness
+
+        if not has_stiffness(self.mechanism):
+            return None
+        return compliance_of(self.mechanism, self.kinematics, self.assembly, self.analysis.tol)
 
     def __getitem__(self, name: str) -> Index:
         return self.analysis.indices[name]
@@ -264,6 +275,10 @@ class Result:
                 out[name] = {"not_computed": poly.reason}
             else:
                 out[name] = polytope_dict(poly, registry.polytope(name).task_labels(asm))
+        if self.compliance is not None:  # only when the file gives some stiffness
+            from .compliance import compliance_dict
+
+            out["compliance"] = compliance_dict(self.compliance, asm, directions)
         if self.poses_asked:
             out["poses"] = self.poses.to_dict()
         out["rank"] = {

@@ -505,6 +505,54 @@ def semantic_problems(
     for key, size in sizes.items():
         if known.whole(("weights", key)):
             problems += _weight_problems(getattr(mech.weights, key), ("weights", key), size, tol=zero_tol)
+    problems += _compliance_problems(mech, known, planar, zero_tol)
+    return problems
+
+
+# --- compliance (manipcli.compliance): stiffness, preload, Wt ---------------------------------
+
+
+def _compliance_problems(mech: Mechanism, known: Known, planar: bool | None, zero_tol: float) -> list[Problem]:
+    """The stiffnesses and preloads: a contact's sizes (its constrained components), symmetric
+    positive definite matrices, joints' stiffnesses not negative and only on joint variables."""
+    from .selectors import selector_labels
+
+    problems: list[Problem] = []
+    rows: list[int | None] = []
+    for c_idx, c in enumerate(mech.contacts):
+        path: Path = ("contacts", c_idx)
+        size = None
+        if planar is not None and known.value(path) and known.value((*path, "type")):
+            f, m = selector_labels(c.type, planar)
+            size = len(f) + len(m)
+        rows.append(size)
+        if not known.value(path):
+            continue
+        if c.stiffness is not None and known.whole((*path, "stiffness")):
+            problems += [
+                Problem(p.path, p.message.replace("weight", "stiffness"))
+                for p in _weight_problems(c.stiffness, (*path, "stiffness"), size, tol=zero_tol)
+            ]
+        if c.preload is not None and known.whole((*path, "preload")) and size is not None and len(c.preload) != size:
+            problems.append(
+                Problem(
+                    (*path, "preload"),
+                    f"a {c.type!r} contact has {size} constrained component(s) "
+                    f"({', '.join(sum(selector_labels(c.type, bool(planar)), []))}), so its preload has {size} "
+                    f"number(s), got {len(c.preload)}",
+                )
+            )
+    for i, k, j in mech.joints:
+        path = ("limbs", i, "joints", k, "stiffness")
+        if j.stiffness is None or not known.value(path):
+            continue
+        if j.stiffness < 0:
+            problems.append(Problem(path, f"a joint's stiffness must be positive or 0 (free), got {j.stiffness:g}"))
+        elif j.type == "fixed" or j.mimic is not None:
+            problems.append(Problem(path, "only a joint with a variable of its own has a stiffness (not a fixed or mimic joint)"))
+    if mech.weights.Wt is not None and known.whole(("weights", "Wt")):
+        t = None if any(r is None for r in rows) else sum(r for r in rows if r is not None)
+        problems += _weight_problems(mech.weights.Wt, ("weights", "Wt"), t, tol=zero_tol)
     return problems
 
 
