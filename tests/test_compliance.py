@@ -1,0 +1,386 @@
+"""Compliance (manipcli.compliance) against formulas written here afresh: Gosselin's stiffness of a
+Stewart platform, SynGrasp's grasp stiffness, series springs, a nonlinear equilibrium solved by
+scipy, the internal-force index of a two-finger grasp; the rigid analysis's subspaces; bad input."""
+
+from __future__ import annotations
+
+import copy
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import yaml
+from scipy import optimize
+
+import manipcli
+from manipcli import analyze
+
+from conftest import SPECS
+
+
+def spec(name: str) -> dict:
+    return yaml.safe_load((SPECS / name).read_text(encoding="utf-8"))
+
+
+def run(data: dict):
+    return analyze(manipcli.load(data))
+
+
+def two_finger(kc=None, kq=None, contact="hard_finger", preload=None) -> dict:
+    """The two 2R fingers of two_finger_frictionless.yaml, with stiffness and preload."""
+    m = spec("two_finger_frictionless.yaml")
+    for c in m["contacts"]:
+        c["type"] = contact
+        if kc is not None:
+            c["stiffness"] = kc
+    for limb in m["limbs"]:
+        for j in limb["joints"]:
+            if kq is not None:
+                j["stiffness"] = kq[j["name"]] if isinstance(kq, dict) else kq
+    if preload is not None:
+        for c, t0 in zip(m["contacts"], preload):
+            c["preload"] = t0
+    return m
+
+
+KQ = {"l1": 3.0, "l2": 2.0, "r1": 4.0, "r2": 1.5}  # N m / rad; the file is in degrees
+
+
+def joint_stiffness_rad(kq: dict) -> np.ndarray:
+    return np.diag([kq[n] * 180 / math.pi for n in ("l1", "l2", "r1", "r2")])
+
+
+def test_syngrasp_formula_fingers_without_passive_joints():
+    r = run(two_finger(kc=[800.0, 500.0], kq=KQ))
+    asm = r.assembly
+    J, G = asm.J, asm.G
+    Kc = np.diag([800.0, 500.0, 800.0, 500.0])
+    Kq = joint_stiffness_rad(KQ)
+    # SynGrasp (Prattichizzo et al. 2013): K = G (Kc^-1 + J Kq^-1 J^T)^-1 G^T
+    K = G @ np.linalg.inv(np.linalg.inv(Kc) + J @ np.linalg.inv(Kq) @ J.T) @ G.T
+    C = np.array(r.to_dict()["compliance"]["object_compliance"]["matrix"])
+    np.testing.assert_allclose(C, np.linalg.inv(K), rtol=1e-9, atol=1e-12 * np.abs(C).max())
+    assert r.compliance.symmetric
+    np.testing.assert_allclose(C, C.T, atol=1e-12 * np.abs(C).max())
+    k = np.sort(np.linalg.eigvalsh(0.5 * (K + K.T)))[::-1]
+    np.testing.assert_allclose(r.compliance.stiffnesses, k, rtol=1e-9)
+
+
+def test_rigid_joints_give_G_Kc_Gt():
+    r = run(two_finger(kc=[[900.0, 100.0], [100.0, 400.0]]))
+    G = r.assembly.G
+    Kc = np.zeros((4, 4))
+    rows = r.compliance  # the contact rows: cL.fx, cL.fy? ordered forces of every contact
+    labels = r.assembly.row_labels
+    blk = np.array([[900.0, 100.0], [100.0, 400.0]])
+    for c in ("cL", "cR"):
+        idx = [k for k, lb in enumerate(labels) if lb.startswith(c + ".")]
+        Kc[np.ix_(idx, idx)] = blk
+    K = G @ Kc @ G.T
+    np.testing.assert_allclose(rows.C, np.linalg.inv(K), rtol=1e-9, atol=1e-12 * np.abs(rows.C).max())
+    assert r.to_dict()["compliance"]["object_compliance"]["rigid"] == 0
+
+
+def test_series_springs_prismatic_two_finger():
+    kc, kq = 100.0, 250.0
+    m = {
+        "name": "prismatic pair", "planar": True, "object": {"position": [0, 0]},
+        "limbs": [
+            {"name": "L", "base": {"position": [-2, 0]}, "convention": "urdf",
+             "joints": [{"name": "l1", "type": "prismatic", "actuated": True, "axis": [1, 0, 0], "d": 1, "stiffness": kq}]},
+            {"name": "R", "base": {"position": [2, 0]}, "convention": "urdf",
+             "joints": [{"name": "r1", "type": "prismatic", "actuated": True, "axis": [-1, 0, 0], "d": 1, "stiffness": kq}]},
+        ],
+        "contacts": [
+            {"name": "cL", "limb": "L", "type": "point", "normal": [1, 0], "frame": "world", "stiffness": kc},
+            {"name": "cR", "limb": "R", "type": "point", "normal": [-1, 0], "frame": "world", "stiffness": kc},
+        ],
+    }
+    c = run(m).to_dict()["compliance"]
+    oc = c["object_compliance"]
+    assert oc["stiffnesses"] == pytest.approx([2 * kc * kq / (kc + kq)], rel=1e-12)
+    assert oc["free"] == 2 and oc["rigid"] == 0  # y and the spin: frictionless points
+    ci = c["controllable_internal_forces"]
+    assert ci["dimension"] == 1
+    # a unit set-point step of one finger: the object moves half of it, each chain takes half
+    ks = kc * kq / (kc + kq)
+    assert ci["force_map"][0][0] == pytest.approx(ks / 2)
+    assert ci["motion_map"][0] == pytest.approx([0.5, -0.5])
+    # both set-points moved together move the object rigidly, no force changes
+    (v,) = ci["rigid_setpoints"]
+    assert abs(v[0] + v[1]) < 1e-12
+
+
+def stewart_gosselin(k: float):
+    m = spec("stewart.yaml")
+    for limb in m["limbs"]:
+        for j in limb["joints"]:
+            if j["type"] == "prismatic":
+                j["stiffness"] = k
+    r = run(m)
+    p = np.array(m["object"]["position"], float)
+    rows = []
+    for limb, c in zip(m["limbs"], m["contacts"]):
+        b = np.array(limb["base"]["position"], float)
+        a = np.asarray(r.poses.contact(c["name"]).position)
+        n = (a - b) / np.linalg.norm(a - b)
+        rows.append(np.concatenate([n, np.cross(a - p, n)]))  # the leg's unit line (Plücker) coordinates
+    Jl = np.array(rows)
+    return r, k * Jl.T @ Jl
+
+
+def test_stewart_platform_gosselin():
+    r, K = stewart_gosselin(2.0e4)
+    C = r.compliance.C
+    np.testing.assert_allclose(C @ K, np.eye(6), atol=1e-7)
+    np.testing.assert_allclose(np.sort(r.compliance.stiffnesses), np.sort(np.linalg.eigvalsh(K)), rtol=1e-8)
+    assert r.to_dict()["compliance"]["controllable_internal_forces"]["dimension"] == 0
+
+
+def test_stewart_rigid_motion_of_the_whole_mechanism():
+    """Moved and turned as a whole, the compliance is the same in the moved task coordinates."""
+    r0, _ = stewart_gosselin(1.0e3)
+    m = spec("stewart.yaml")
+    ang = 0.4
+    Rz = np.array([[math.cos(ang), -math.sin(ang), 0], [math.sin(ang), math.cos(ang), 0], [0, 0, 1]])
+    shift = np.array([0.3, -0.2, 0.5])
+    for limb in m["limbs"]:
+        b = np.array(limb["base"]["position"], float)
+        limb["base"] = {"position": (Rz @ b + shift).tolist(), "rpy": [0, 0, math.degrees(ang)]}
+        for j in limb["joints"]:
+            if j["type"] == "prismatic":
+                j["stiffness"] = 1.0e3
+    m["object"]["position"] = (Rz @ np.array(m["object"]["position"], float) + shift).tolist()
+    r1 = run(m)
+    T = np.zeros((6, 6))
+    T[:3, :3] = T[3:, 3:] = Rz
+    np.testing.assert_allclose(r1.compliance.C, T @ r0.compliance.C @ T.T, atol=1e-9 * np.abs(r0.compliance.C).max())
+
+
+def test_zero_preload_is_symmetric_and_equal_to_no_preload():
+    a = run(two_finger(kc=700.0, kq=KQ))
+    b = run(two_finger(kc=700.0, kq=KQ, preload=[[0.0, 0.0], [0.0, 0.0]]))
+    np.testing.assert_allclose(a.compliance.C, b.compliance.C, rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(a.compliance.C, a.compliance.C.T, atol=1e-14)
+
+
+# --- preload: the nonlinear mechanism, written here, solved by scipy ---------------------------
+
+
+def cross2(a, b) -> float:
+    return float(a[0] * b[1] - a[1] * b[0])
+
+
+def _rot2(a: float) -> np.ndarray:
+    return np.array([[math.cos(a), -math.sin(a)], [math.sin(a), math.cos(a)]])
+
+
+def test_preload_against_finite_differences_of_the_nonlinear_equilibrium():
+    kc = 1000.0
+    t0 = [[5.0, 1.0], [-5.0, 1.0]]  # a squeeze and a weight of 2 N held
+    m = two_finger(kc=kc, kq=KQ, preload=t0)
+    r = run(m)
+    C_pkg = r.compliance.C
+    assert not r.compliance.symmetric  # not assumed symmetric: its symmetry is not imposed
+    C_bare = run(two_finger(kc=kc, kq=KQ)).compliance.C
+    assert np.abs(C_pkg - C_bare).max() > 0.05 * np.abs(C_bare).max()  # the preload matters here
+
+    deg = math.pi / 180
+    fingers = []
+    for limb in m["limbs"]:
+        base = np.array(limb["base"]["position"], float)
+        th = np.array([j["theta"] * deg for j in limb["joints"]])
+        links = np.array([j["a"] for j in limb["joints"]])
+        fingers.append((base, th, links))
+    q0 = np.concatenate([f[1] for f in fingers])
+    p0 = np.array(m["object"]["position"], float)
+
+    def tip(base, th, links):
+        phi = np.cumsum(th)
+        return base + links[0] * np.array([math.cos(phi[0]), math.sin(phi[0])]) + links[1] * np.array([math.cos(phi[1]), math.sin(phi[1])])
+
+    def joint_origins(base, th, links):
+        phi = np.cumsum(th)
+        return [base, base + links[0] * np.array([math.cos(phi[0]), math.sin(phi[0])])]
+
+    c0 = [tip(*f) for f in fingers]
+    F0 = [np.array(t, float) for t in t0]
+    Kq = joint_stiffness_rad(KQ)
+
+    def perp(v):
+        return np.array([-v[1], v[0]])
+
+    def jac_at(base, th, links, c):  # columns z x (c - o_j), revolute about z
+        return np.array([perp(c - o) for o in joint_origins(base, th, links)]).T
+
+    tau0 = np.concatenate([jac_at(*f, c) .T @ F for f, c, F in zip(fingers, c0, F0)])
+    w0 = -(F0[0] + F0[1])  # the constant load the preload holds (its moment is zero here)
+    assert abs(cross2(c0[0] - p0, F0[0]) + cross2(c0[1] - p0, F0[1])) < 1e-9
+
+    def residual(z, dw):
+        q, u = z[:4], z[4:]
+        p = p0 + u[:2]
+        Ru = _rot2(u[2])
+        out_tau, force, moment = [], np.zeros(2), 0.0
+        for i, (base, _, links) in enumerate(fingers):
+            th = q[2 * i : 2 * i + 2]
+            cL = tip(base, th, links)
+            cO = p + Ru @ (c0[i] - p0)  # the object's contact point moves with the object
+            Rl = _rot2(th.sum() - q0[2 * i : 2 * i + 2].sum())  # the force turns with the fingertip link
+            delta = Rl.T @ (cL - cO)  # the spring's deflection along the rows (turned with the link)
+            t = F0[i] + kc * delta
+            F = Rl @ t  # the force the finger applies to the object, at cO
+            out_tau.append(jac_at(base, th, links, cO).T @ F)
+            force += F
+            moment += cross2(cO - p, F)
+        tau = np.concatenate(out_tau)
+        tau_act = tau0 + Kq @ (q0 - q)  # servos with the set-points at q0
+        return np.concatenate([tau - tau_act, force + w0[:2] + dw[:2], [moment + w0[2] + dw[2]]])
+
+    z0 = np.concatenate([q0, np.zeros(3)])
+    w0 = np.array([w0[0], w0[1], 0.0])
+    assert np.abs(residual(z0, np.zeros(3))).max() < 1e-9
+    eps = 1e-3
+    C_fd = np.zeros((3, 3))
+    for k in range(3):
+        sols = []
+        for sgn in (1, -1):
+            dw = np.zeros(3)
+            dw[k] = sgn * eps
+            sol = optimize.root(residual, z0, args=(dw,), method="hybr", tol=1e-13)
+            assert np.abs(residual(sol.x, dw)).max() < 1e-11, sol.message
+            sols.append(sol.x[4:])
+        C_fd[:, k] = (sols[0] - sols[1]) / (2 * eps)
+    np.testing.assert_allclose(C_pkg, C_fd, rtol=1e-5, atol=1e-6 * np.abs(C_fd).max())
+
+
+# --- the rigid analysis's subspaces ----------------------------------------------------------
+
+
+def test_free_directions_are_the_infinite_eigenvalues_of_kinematic_passive():
+    r = run(two_finger(kc=500.0, kq=KQ, contact="point"))
+    d = r.to_dict(directions=True)
+    kp = d["kinematic_passive"]
+    oc = d["compliance"]["object_compliance"]
+    assert oc["free"] == kp["infinite"] == 2
+    A = np.array(oc["free_directions"]).T
+    B = np.array([v["task"] for v in kp["infinite_directions"]]).T
+    B = np.linalg.qr(B)[0]
+    np.testing.assert_allclose(A @ A.T, B @ B.T, atol=1e-9)  # the same subspace
+
+
+@pytest.mark.parametrize("name", ["fivebar_a.yaml", "three_finger_soft.yaml", "hyperstatic_parallelogram.yaml", "stewart.yaml"])
+def test_controllable_internal_forces_count(name):
+    """All contacts and actuators compliant, passive joints free, no preload: the set-points
+    control the internal forces with the passive joints unloaded but the hyperstatic ones."""
+    m = spec(name)
+    for c in m["contacts"]:
+        c["stiffness"] = 300.0
+    for limb in m["limbs"]:
+        for j in limb.get("joints", []):
+            if j.get("actuated"):
+                j["stiffness"] = 40.0
+    r = run(m)
+    st = r.statics
+    assert r.compliance.dimension == st["equilibrium_internal"] - st["hyperstatic"]
+    G, Jp = r.assembly.G, r.assembly.J_p
+    F = r.compliance.force_map
+    np.testing.assert_allclose(G @ F, 0, atol=1e-8 * max(1, np.abs(F).max()))
+    np.testing.assert_allclose(Jp.T @ F, 0, atol=1e-8 * max(1, np.abs(F).max()))
+
+
+def test_internal_force_index_two_finger_frictionless():
+    r = run(two_finger(kc=500.0, contact="point"))
+    J = r.assembly.J
+    a1 = J[0]  # n_1^T J_1 = (J_1^T n_1)^T
+    a2 = J[1]
+    lam = r.compliance.internal_force.eigenvalues
+    assert lam == pytest.approx([2 / (a1 @ a1 + a2 @ a2)], rel=1e-12)
+    ix = r.to_dict()["compliance"]["internal_force"]
+    assert ix["infinite"] == 0 and len(ix["eigenvalues"]) == 1
+
+
+def test_internal_force_index_weights_and_hyperstatic():
+    m = spec("hyperstatic_parallelogram.yaml")
+    m["contacts"][0]["stiffness"] = 100.0
+    r = run(m)
+    ix = r.compliance.internal_force
+    assert ix.infinite == r.statics["hyperstatic"] > 0
+    m["weights"] = {"Wt": 4.0}
+    r4 = run(m)
+    np.testing.assert_allclose(r4.compliance.internal_force.eigenvalues, 4 * ix.eigenvalues, rtol=1e-12)
+
+
+def test_reordering_the_limbs_changes_nothing():
+    m = two_finger(kc=[800.0, 300.0], kq=KQ, preload=[[5.0, 1.0], [-5.0, 1.0]])
+    a = run(m)
+    m2 = copy.deepcopy(m)
+    m2["limbs"].reverse()
+    m2["contacts"].reverse()
+    b = run(m2)
+    np.testing.assert_allclose(a.compliance.C, b.compliance.C, rtol=1e-7, atol=1e-12)
+    np.testing.assert_allclose(a.compliance.stiffnesses, b.compliance.stiffnesses, rtol=1e-7)
+    assert a.compliance.dimension == b.compliance.dimension
+
+
+def test_without_stiffness_no_key():
+    d = analyze(SPECS / "two_finger_frictionless.yaml").to_dict()
+    assert "compliance" not in d
+
+
+def test_passive_spring_underactuated():
+    """A finger of two joints, the distal one passive with a spring: free without it."""
+    m = {
+        "name": "underactuated", "planar": True, "object": {"position": [0.3, 0.0]},
+        "limbs": [{"name": "f", "joints": [
+            {"name": "j1", "type": "revolute", "actuated": True, "theta": 0.2, "a": 0.2, "stiffness": 10.0},
+            {"name": "j2", "type": "revolute", "actuated": False, "theta": -0.4, "a": 0.1, "stiffness": 2.0},
+        ]}],
+        "contacts": [{"name": "c", "limb": "f", "type": "hard_finger", "stiffness": 1000.0}],
+    }
+    r = run(m)
+    J, G = r.assembly.J, r.assembly.G
+    Kq = np.diag([10.0, 2.0])
+    K = G @ np.linalg.inv(np.linalg.inv(1000.0 * np.eye(2)) + J @ np.linalg.inv(Kq) @ J.T) @ G.T  # 2 x 2 of rank 2 in 3
+    oc = r.to_dict()["compliance"]["object_compliance"]
+    assert oc["free"] == 1  # the spin about the contact point
+    ev = np.sort(np.linalg.eigvalsh(K))[::-1]
+    assert oc["stiffnesses"] == pytest.approx(list(ev[:2]), rel=1e-8)
+    del m["limbs"][0]["joints"][1]["stiffness"]
+    assert run(m).to_dict()["compliance"]["object_compliance"]["free"] == 2
+
+
+# --- bad input -----------------------------------------------------------------------------
+
+BAD = [
+    ("{name: cL, limb: left, type: point, normal: [1, 0], frame: world}",
+     "{name: cL, limb: left, type: point, normal: [1, 0], frame: world, stiffness: -3}", "stiffness must be positive"),
+    ("{name: cL, limb: left, type: point, normal: [1, 0], frame: world}",
+     "{name: cL, limb: left, type: hard_finger, normal: [1, 0], frame: world, stiffness: [1, 2, 3]}", "expected 2"),
+    ("{name: cL, limb: left, type: point, normal: [1, 0], frame: world}",
+     "{name: cL, limb: left, type: hard_finger, frame: world, stiffness: [[1, 2], [2, 1]]}", "positive definite"),
+    ("{name: cL, limb: left, type: point, normal: [1, 0], frame: world}",
+     "{name: cL, limb: left, type: point, normal: [1, 0], frame: world, preload: [1, 2]}", "preload has 1 number"),
+    ("{name: l1, type: revolute, actuated: true, theta: 75, a: 0.25}",
+     "{name: l1, type: revolute, actuated: true, theta: 75, a: 0.25, stiffness: -1}", "positive or 0"),
+    ("{name: l1, type: revolute, actuated: true, theta: 75, a: 0.25}",
+     "{name: l1, type: revolute, actuated: true, theta: 75, a: 0.25, stiffness: [1, 2]}", "stiffness"),
+]
+
+
+@pytest.mark.parametrize("old,new,message", BAD)
+def test_bad_input(tmp_path, old, new, message):
+    text = (SPECS / "two_finger_frictionless.yaml").read_text(encoding="utf-8")
+    assert text.count(old) == 1
+    f = tmp_path / "bad.yaml"
+    f.write_text(text.replace(old, new), encoding="utf-8")
+    proc = subprocess.run([sys.executable, "-m", "manipcli", "analyze", str(f), "--format", "json"], capture_output=True, text=True)
+    assert proc.returncode == 1, proc.stderr
+    assert proc.stdout == ""
+    assert "Traceback" not in proc.stderr
+    line = proc.stderr.strip().splitlines()[0]
+    assert line.startswith(f"{f}:") and message in line, line
+    row = text.replace(old, new).splitlines().index(next(ln for ln in text.replace(old, new).splitlines() if new in ln)) + 1
+    assert line.split(":")[1] == str(row)
