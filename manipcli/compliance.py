@@ -259,8 +259,12 @@ def analyze_compliance(
     Dqa = Dx[:qa]
     F_nd = force_map / R[:, None] * Dqa[None, :]
     f_thr = tol * max(1.0, float(np.linalg.norm(F_nd, 2)) if F_nd.size else 0.0)
-    controllable = _range(F_nd, f_thr) * R[:, None]
-    controllable = _orth_cols(controllable)
+    # the internal forces among them: range(F) ∩ ker G (all of range(F) without preload, where
+    # G dt = 0 for every set-point change; with preload G dt = -d(G t0) x need not vanish)
+    Bf = _range(F_nd, f_thr)
+    G_nd = G * Du[:, None] * R[None, :]
+    inside = Bf @ _null(G_nd @ Bf, tol, Bf.shape[1]) if Bf.size else Bf
+    controllable = _orth_cols(inside * R[:, None])
     setp_nd = _null(F_nd, tol, qa) if F_nd.size else np.eye(qa)
     rigid_setpoints = _orth_cols(setp_nd * Dqa[:, None])
     rigid_motions = motion_map @ rigid_setpoints
