@@ -25,7 +25,9 @@ if TYPE_CHECKING:  # pragma: no cover
 
 TWIST, WRENCH = "twist", "wrench"
 """The task spaces: object twists (``vx, vy, wz`` or ``vx .. wz``) and object wrenches."""
-JOINT_SPACE = {TWIST: "velocity", WRENCH: "torque"}
+CONTACT_FORCE = "contact_force"
+"""The space of contact forces (the rows of ``H``: ``cA.fn``, ...), of the compliance's ``internal_force``."""
+JOINT_SPACE = {TWIST: "velocity", WRENCH: "torque", CONTACT_FORCE: "torque"}
 """The joint space that goes with each task space: actuated joint rates, actuator torques."""
 
 
@@ -108,6 +110,8 @@ def task_labels(asm: Assembly, task: str) -> list[str]:
         return list(asm.twist_labels)
     if task == WRENCH:
         return list(asm.wrench_labels)
+    if task == CONTACT_FORCE:
+        return list(asm.row_labels)
     raise ValueError(f"unknown task space {task!r}")
 
 
@@ -176,9 +180,23 @@ class AnalysisEntry:
         return [f"{p.name}.{c}" for p in self.parts for c in self.columns]
 
 
+# --- compliance (manipcli.compliance): computed when the file gives some stiffness -----------
+
+COMPLIANCE_INDICES: tuple[IndexEntry, ...] = (
+    IndexEntry(
+        "internal_force", "λ_t", CONTACT_FORCE,
+        {"color": "#5a5a5a", "linestyle": (0, (3, 1.5)), "linewidth": 1.6, "zorder": 6},
+    ),
+)
+"""The compliance's eigen-index: contact forces per actuator torque over the internal forces."""
+COMPLIANCE_MEASURES = ("stiffness_min", "stiffness_max", "free", "rigid", "controllable_internal_forces")
+"""The compliance's own columns in a sweep's rows, ``compliance.<measure>``: the smallest and
+largest principal stiffness, the free and rigid directions, the controllable internal forces."""
+
 ANALYSES: tuple[AnalysisEntry, ...] = (
     AnalysisEntry("indices", "manipcli.analysis", INDICES, (*INDEX_STATISTICS, *INDEX_COUNTS)),
     AnalysisEntry("polytopes", "manipcli.polytope", POLYTOPES, POLYTOPE_MEASURES, on_request=True),
+    AnalysisEntry("compliance", "manipcli.compliance", COMPLIANCE_INDICES, (*INDEX_STATISTICS, *INDEX_COUNTS), on_request=True),
 )
 """Every analysis, in the order of the outputs."""
 

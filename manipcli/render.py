@@ -480,6 +480,10 @@ def render_tables(
     lines = table_lines(dimension_table(result, g), width) + table_lines(eigenvalue_table(result, g), width)
     lines += prose_lines(unit_lines(result, g), width)
     lines += prose_lines(polytope_lines(result, g), width)
+    if result.compliance is not None:  # only when the file gives some stiffness
+        from .compliance import compliance_lines
+
+        lines += prose_lines([g.own(x) for x in compliance_lines(result.compliance, result.assembly, directions)], width)
     if directions or joint:
         for kinematic in (True, False):
             lines += table_lines(axes_table(result, kinematic, joint, g), width)

@@ -72,7 +72,8 @@ def test_the_names_the_output_modules_keep_agree_with_the_registry():
 
 
 def test_the_sweep_columns_of_each_analysis():
-    indices, polytopes = registry.ANALYSES
+    indices, polytopes, compliance = registry.ANALYSES[:3]
+    assert compliance.on_request and compliance.column_names()[0] == "internal_force.min"
     assert indices.column_names()[:7] == [f"kinematic.{c}" for c in ("min", "max", "isotropy", "volume", "zero", "infinite", "eigenvalues")]
     assert polytopes.on_request and not indices.on_request
     assert polytopes.column_names()[-1] == "force_polytope.unbounded"
@@ -139,6 +140,12 @@ def test_every_code_formats():
         "near_singularity": {"decision": margin, "matrix": "J_a", "kept": 1e-8, "relative": 1e-8, "threshold": 1e-9, "indices": ("kinematic",)},
         "lost_directions": {"indices": (("kinematic", 1, 1, 0),)},
         "not_computed": {"polytope": "velocity_polytope", "reason": "no actuated joint has a velocity_limit"},
+        # compliance
+        "compliance_unstable": {"count": 1},
+        "setpoint_locked": {"joint": "j1"},
+        "setpoint_free": {},
+        "rigid_hyperstatic": {"count": 1},
+        "preload_passive": {"joints": ["j2"]},
     }
     assert set(samples) == set(TEMPLATES)
     for code, data in samples.items():
