@@ -236,12 +236,12 @@ def analyze_compliance(
         else:
             f[k] = springs.actuated[k] * Dx[k]  # K_a dr, as a dimensionless generalised force
         x_p = np.linalg.lstsq(Cons, rhs, rcond=None)[0] if Cons.shape[0] else np.zeros(n + d)
-        if Cons.shape[0] and np.linalg.norm(Cons @ x_p - rhs) > 1e-8 * max(1.0, np.linalg.norm(rhs)):
+        if Cons.shape[0] and np.linalg.norm(Cons @ x_p - rhs) > 1e-8 * max(1.0, float(np.linalg.norm(rhs))):
             notices.append(Notice("setpoint_locked", joint=k))
             continue
         b = Z.T @ (f - K_nd @ x_p)
         y = np.linalg.lstsq(Kr, b, rcond=None)[0] if Kr.size else np.zeros(0)
-        if Kr.size and np.linalg.norm(Kr @ y - b) > 1e-8 * max(np.linalg.norm(b), k_thr):
+        if Kr.size and np.linalg.norm(Kr @ y - b) > 1e-8 * max(float(np.linalg.norm(b)), k_thr):
             undetermined = True
         x = x_p + Z @ y
         dt = np.zeros(t)
@@ -298,7 +298,6 @@ def internal_force_index(
     unloaded, ``T_h = ker G ∩ ker J_p^T``; the hyperstatic ones (``J_a^T t = 0`` too) are its
     infinite eigenvalues. Solved as ``D x = mu N x`` (``N`` definite), ``lambda = 1/mu``."""
     t, qa = J_a.shape
-    d = G.shape[0]
     M_nd = np.vstack([G * Du[:, None] * R[None, :], J_p.T * Dq_p[:, None] * R[None, :]])  # w_nd = Du w, tau_nd = Dq tau
     B = _null(M_nd, tol, t) * R[:, None]  # physical basis of T_h
     h = B.shape[1]
@@ -466,15 +465,14 @@ def compliance_of(mech: Mechanism, kin: Kinematics, asm: Assembly, tol: float) -
     W_t = weight_matrix(mech.weights.Wt, asm.t)
     W_tau = mech.weight_matrices().W_tau
     out = analyze_compliance(asm.J_a, asm.J_p, asm.G, springs, geometric=Kg, W_t=W_t, W_tau=W_tau, tol=tol, Dx=Dx, R=R)
-    if t0 is not None:
-        if asm.J_p.size:
-            free = [k for k, v in enumerate(springs.passive) if v is None]
-            tau_p = asm.J_p.T @ t0
-            scale = max(float(np.abs(t0).max()), np.finfo(float).tiny) * asm.length_scale
-            bad = [asm.passive_names[k] for k in free if abs(tau_p[k]) > 1e-9 * scale]
-            if bad:
-                out.warnings.append(Notice("preload_passive", joints=bad))
-    named = []
+    if t0 is not None and asm.J_p.size:
+        free = [k for k, v in enumerate(springs.passive) if v is None]
+        tau_p = asm.J_p.T @ t0
+        scale = max(float(np.abs(t0).max()), np.finfo(float).tiny) * asm.length_scale
+        bad = [asm.passive_names[k] for k in free if abs(tau_p[k]) > 1e-9 * scale]
+        if bad:
+            out.warnings.append(Notice("preload_passive", joints=bad))
+    named: list[str] = []
     for w in out.warnings:
         if isinstance(w, Notice) and w.code == "setpoint_locked":
             named.append(Notice("setpoint_locked", joint=asm.actuated_names[w.data["joint"]]))

@@ -40,7 +40,7 @@ def two_finger(kc=None, kq=None, contact="hard_finger", preload=None) -> dict:
             if kq is not None:
                 j["stiffness"] = kq[j["name"]] if isinstance(kq, dict) else kq
     if preload is not None:
-        for c, t0 in zip(m["contacts"], preload):
+        for c, t0 in zip(m["contacts"], preload, strict=True):
             c["preload"] = t0
     return m
 
@@ -122,7 +122,7 @@ def stewart_gosselin(k: float):
     r = run(m)
     p = np.array(m["object"]["position"], float)
     rows = []
-    for limb, c in zip(m["limbs"], m["contacts"]):
+    for limb, c in zip(m["limbs"], m["contacts"], strict=True):
         b = np.array(limb["base"]["position"], float)
         a = np.asarray(r.poses.contact(c["name"]).position)
         n = (a - b) / np.linalg.norm(a - b)
@@ -215,7 +215,7 @@ def test_preload_against_finite_differences_of_the_nonlinear_equilibrium():
     def jac_at(base, th, links, c):  # columns z x (c - o_j), revolute about z
         return np.array([perp(c - o) for o in joint_origins(base, th, links)]).T
 
-    tau0 = np.concatenate([jac_at(*f, c) .T @ F for f, c, F in zip(fingers, c0, F0)])
+    tau0 = np.concatenate([jac_at(*f, c).T @ F for f, c, F in zip(fingers, c0, F0, strict=True)])
     w0 = -(F0[0] + F0[1])  # the constant load the preload holds (its moment is zero here)
     assert abs(cross2(c0[0] - p0, F0[0]) + cross2(c0[1] - p0, F0[1])) < 1e-9
 
