@@ -482,64 +482,6 @@ def compliance_of(mech: Mechanism, kin: Kinematics, asm: Assembly, tol: float) -
     return out
 
 
-def compliance_dict(c: Compliance, asm: Assembly, directions: bool = False) -> dict[str, Any]:
-    """The JSON of the compliance (key ``compliance`` of ``manip analyze``)."""
-    from .result import canonical_basis, clean
-
-    twist, wrench, rows, act = list(asm.twist_labels), list(asm.wrench_labels), list(asm.row_labels), asm.actuated_names
-
-    def basis(M: np.ndarray) -> list[list[float]]:  # rows: one orthonormal basis per subspace
-        return [clean(v) for v in canonical_basis(M)] if M.size else []
-
-    ix = c.internal_force
-    internal = {
-        "eigenvalues": [float(v) for v in ix.eigenvalues],
-        "zero": ix.zero,
-        "infinite": ix.infinite,
-        "semi_axes": [float(v) for v in ix.semi_axes],
-    }
-    if directions:
-        internal.update(
-            task_labels=rows,
-            joint_labels=act,
-            directions=[
-                {"eigenvalue": float(lam), "task": clean(ix.task[k]), "joint": clean(ix.joint[k])}
-                for k, lam in enumerate(ix.eigenvalues)
-            ],
-            infinite_directions=[{"task": clean(v)} for v in ix.infinite_task],
-        )
-
-    obj: dict[str, Any] = {
-        "task_labels": twist,
-        "wrench_labels": wrench,
-        "matrix": [clean(r, 1e-13) for r in c.C],
-        "symmetric": c.symmetric,
-        "stiffnesses": [float(v) for v in c.stiffnesses],
-        "free": int(c.free_directions.shape[0]),
-        "rigid": int(c.rigid_directions.shape[0]),
-    }
-    if directions:
-        obj["directions"] = [{"stiffness": float(k), "task": clean(v)} for k, v in zip(c.stiffnesses, c.directions, strict=True)]
-        obj["free_directions"] = basis(c.free_directions)
-        obj["rigid_directions"] = basis(c.rigid_directions)
-    controllable = {
-        "dimension": c.dimension,
-        "force_labels": rows,
-        "setpoint_labels": act,
-        "basis": basis(c.controllable.T),
-        "force_map": [clean(r, 1e-13) for r in c.force_map],
-        "motion_map": [clean(r, 1e-13) for r in c.motion_map],
-        "rigid_setpoints": basis(c.rigid_setpoints.T),
-        "rigid_motions": [clean(v) for v in c.rigid_motions.T],
-    }
-    return {
-        "preload": c.preloaded,
-        "object_compliance": obj,
-        "controllable_internal_forces": controllable,
-        "internal_force": internal,
-    }
-
-
 def compliance_lines(c: Compliance, asm: Assembly, directions: bool = False) -> list[str]:
     """The compliance in words, for the tables of ``manip analyze`` (plain text: the caller
     wraps it and chooses the glyphs)."""

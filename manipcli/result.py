@@ -276,8 +276,6 @@ class Result:
             else:
                 out[name] = polytope_dict(poly, registry.polytope(name).task_labels(asm))
         if self.compliance is not None:  # only when the file gives some stiffness
-            from .compliance import compliance_dict
-
             out["compliance"] = compliance_dict(self.compliance, asm, directions)
         if self.poses_asked:
             out["poses"] = self.poses.to_dict()
@@ -457,6 +455,66 @@ def escape_unencodable(text: str, encoding: str) -> str:
             return "".join(f"\\u{units[k]:02x}{units[k + 1]:02x}" for k in range(0, len(units), 2))
 
     return "".join(shown(c) for c in text)
+
+
+# --- compliance (manipcli.compliance): the key `compliance` ----------------------------------
+
+def compliance_dict(c: Compliance, asm: Assembly, directions: bool = False) -> dict[str, Any]:
+    """The JSON of the compliance (:mod:`manipcli.compliance`, key ``compliance`` of ``manip
+    analyze``, present when the file gives some stiffness; ``docs/compliance.md``)."""
+    twist, wrench, act = list(asm.twist_labels), list(asm.wrench_labels), asm.actuated_names
+    rows = registry.COMPLIANCE_INDICES[0].task_labels(asm)  # internal_force: over contact forces
+
+    def basis(M: np.ndarray) -> list[list[float]]:  # rows: one orthonormal basis per subspace
+        return [clean(v) for v in canonical_basis(M)] if M.size else []
+
+    ix = c.internal_force
+    internal = {
+        "eigenvalues": [float(v) for v in ix.eigenvalues],
+        "zero": ix.zero,
+        "infinite": ix.infinite,
+        "semi_axes": [float(v) for v in ix.semi_axes],
+    }
+    if directions:
+        internal.update(
+            task_labels=rows,
+            joint_labels=act,
+            directions=[
+                {"eigenvalue": float(lam), "task": clean(ix.task[k]), "joint": clean(ix.joint[k])}
+                for k, lam in enumerate(ix.eigenvalues)
+            ],
+            infinite_directions=[{"task": clean(v)} for v in ix.infinite_task],
+        )
+
+    obj: dict[str, Any] = {
+        "task_labels": twist,
+        "wrench_labels": wrench,
+        "matrix": [clean(r, 1e-13) for r in c.C],
+        "symmetric": c.symmetric,
+        "stiffnesses": [float(v) for v in c.stiffnesses],
+        "free": int(c.free_directions.shape[0]),
+        "rigid": int(c.rigid_directions.shape[0]),
+    }
+    if directions:
+        obj["directions"] = [{"stiffness": float(k), "task": clean(v)} for k, v in zip(c.stiffnesses, c.directions, strict=True)]
+        obj["free_directions"] = basis(c.free_directions)
+        obj["rigid_directions"] = basis(c.rigid_directions)
+    controllable = {
+        "dimension": c.dimension,
+        "force_labels": rows,
+        "setpoint_labels": act,
+        "basis": basis(c.controllable.T),
+        "force_map": [clean(r, 1e-13) for r in c.force_map],
+        "motion_map": [clean(r, 1e-13) for r in c.motion_map],
+        "rigid_setpoints": basis(c.rigid_setpoints.T),
+        "rigid_motions": [clean(v) for v in c.rigid_motions.T],
+    }
+    return {
+        "preload": c.preloaded,
+        "object_compliance": obj,
+        "controllable_internal_forces": controllable,
+        "internal_force": internal,
+    }
 
 
 MATRICES_FORMAT = "manipcli.matrices/1"
