@@ -24,6 +24,7 @@ analysis's dimensionless variables (:meth:`manipcli.layout.Layout.dimensionless`
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
@@ -383,9 +384,12 @@ def _rotation(w: np.ndarray) -> np.ndarray:
     return np.eye(3) + np.sin(a) * K + (1 - np.cos(a)) * K @ K
 
 
-def preload_loads(kin: Kinematics, asm: Assembly, t0: np.ndarray, q: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def preload_loads(
+    kin: Kinematics, asm: Assembly, t0: np.ndarray, q: np.ndarray, u: np.ndarray, q0: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray]:
     """The joint torques ``J^T t0`` (every joint variable) and the object wrench ``G t0`` of the
-    preload when the joints are at ``q0 + q`` and the object at ``u`` from the configuration.
+    preload when the joints are at ``q0 + q`` and the object at ``u`` from the configuration
+    (``q0``: its joint variables, default the file's).
 
     The model of the preload (``docs/compliance.md``, "Preload"): each contact's force and moment
     ``H^T t0`` keep their directions in the link the contact is attached to (they turn with it),
@@ -399,7 +403,7 @@ def preload_loads(kin: Kinematics, asm: Assembly, t0: np.ndarray, q: np.ndarray,
     s, ca = (2, 1) if st.planar else (3, 3)
     nc = len(st.contacts)
     f0 = asm.H.T @ t0  # world forces (all contacts) then moments
-    fr = st.frames((st.q0 + q)[None])
+    fr = st.frames(((st.q0 if q0 is None else q0) + q)[None])
     lin = np.zeros(3)
     rot = np.zeros(3)
     if st.planar:
@@ -425,7 +429,9 @@ def preload_loads(kin: Kinematics, asm: Assembly, t0: np.ndarray, q: np.ndarray,
     return con.J_tilde[0].T @ f, con.G_tilde[0] @ f
 
 
-def geometric_stiffness(kin: Kinematics, asm: Assembly, t0: np.ndarray, *, step: float = FD_STEP) -> np.ndarray:
+def geometric_stiffness(
+    kin: Kinematics, asm: Assembly, t0: np.ndarray, *, step: float = FD_STEP, q0: np.ndarray | None = None
+) -> np.ndarray:
     """``Kg`` ((q_a + q_p + d) square, order ``[q_a, q_p, u]``): the derivatives of the preload's
     joint torques (rows of the joints) and of minus its object wrench (rows of ``u``) with respect
     to the joints and the object's pose, by central differences of :func:`preload_loads` (step
@@ -443,44 +449,88 @@ def geometric_stiffness(kin: Kinematics, asm: Assembly, t0: np.ndarray, *, step:
         dq, du = np.zeros(nq), np.zeros(d)
         h = hq[k] if k < nq else hu[k - nq]
         (dq if k < nq else du)[k if k < nq else k - nq] = h
-        tp, wp = preload_loads(kin, asm, t0, dq, du)
-        tm, wm = preload_loads(kin, asm, t0, -dq, -du)
+        tp, wp = preload_loads(kin, asm, t0, dq, du, q0)
+        tm, wm = preload_loads(kin, asm, t0, -dq, -du, q0)
         cols.append(np.concatenate([tp - tm, -(wp - wm)]) / (2 * h))
     Kfull = np.array(cols).T  # rows [tau (joint order); -w], columns [q (joint order); u]
     order = np.concatenate([np.flatnonzero(st.actuated), np.flatnonzero(~st.actuated), nq + np.arange(d)])
     return Kfull[np.ix_(order, order)]
 
 
+@dataclass(frozen=True)
+class ComplianceInputs:
+    """What the compliance of a file needs at any configuration: its springs (the rows of each
+    contact do not change with the configuration), its preload and weights; small and
+    picklable, for the sweep's chunks (:class:`manipcli.sweep.chunk.ChunkEvaluator`)."""
+
+    springs: Springs
+    preload: np.ndarray | None
+    W_t: np.ndarray
+    W_tau: np.ndarray
+    tol: float
+
+    @classmethod
+    def of(cls, mech: Mechanism, asm: Assembly, tol: float) -> ComplianceInputs:
+        from .model import weight_matrix
+
+        return cls(springs_of(mech, asm), preload_of(mech, asm), weight_matrix(mech.weights.Wt, asm.t), mech.weight_matrices().W_tau, tol)
+
+    def analyse(self, kin: Kinematics, asm: Assembly, q0: np.ndarray | None = None) -> Compliance:
+        """The compliance of one configuration (:func:`analyze_compliance`), its warnings named
+        (``q0``: its joint variables, default the file's)."""
+        from .layout import Layout
+
+        springs, t0 = self.springs, self.preload
+        Kg = None if t0 is None else geometric_stiffness(kin, asm, t0, q0=q0)
+        Du, Dq, R = Layout.of(asm).dimensionless(asm.d, asm.t)
+        Dx = np.concatenate([Dq[asm.actuated], Dq[~asm.actuated], Du])
+        out = analyze_compliance(
+            asm.J_a, asm.J_p, asm.G, springs, geometric=Kg, W_t=self.W_t, W_tau=self.W_tau, tol=self.tol, Dx=Dx, R=R
+        )
+        if t0 is not None and asm.J_p.size:
+            free = [k for k, v in enumerate(springs.passive) if v is None]
+            tau_p = asm.J_p.T @ t0
+            scale = max(float(np.abs(t0).max()), np.finfo(float).tiny) * asm.length_scale
+            bad = [asm.passive_names[k] for k in free if abs(tau_p[k]) > 1e-9 * scale]
+            if bad:
+                out.warnings.append(Notice("preload_passive", joints=bad))
+        named: list[str] = []
+        for w in out.warnings:
+            if isinstance(w, Notice) and w.code == "setpoint_locked":
+                named.append(Notice("setpoint_locked", joint=asm.actuated_names[w.data["joint"]]))
+            else:
+                named.append(w)
+        out.warnings = named
+        return out
+
+    def at(self, structure: Any, q: np.ndarray, p: np.ndarray) -> Compliance:
+        """The compliance at the closed configuration of joint variables ``q`` and reference point ``p``."""
+        from .assembly import assemble
+        from .kinematics import Kinematics
+
+        q = np.asarray(q, float)
+        kin = Kinematics(structure, structure.frames(q[None]), np.asarray(p, float))
+        return self.analyse(kin, assemble(kin), q0=q)
+
+
 def compliance_of(mech: Mechanism, kin: Kinematics, asm: Assembly, tol: float) -> Compliance:
     """The compliance of a validated file's configuration (:func:`analyze_compliance` with the
     file's springs, preload and weights ``Wt``, ``Wtau``)."""
-    from .layout import Layout
-    from .model import weight_matrix
+    return ComplianceInputs.of(mech, asm, tol).analyse(kin, asm)
 
-    springs = springs_of(mech, asm)
-    t0 = preload_of(mech, asm)
-    Kg = None if t0 is None else geometric_stiffness(kin, asm, t0)
-    Du, Dq, R = Layout.of(asm).dimensionless(asm.d, asm.t)
-    Dx = np.concatenate([Dq[asm.actuated], Dq[~asm.actuated], Du])
-    W_t = weight_matrix(mech.weights.Wt, asm.t)
-    W_tau = mech.weight_matrices().W_tau
-    out = analyze_compliance(asm.J_a, asm.J_p, asm.G, springs, geometric=Kg, W_t=W_t, W_tau=W_tau, tol=tol, Dx=Dx, R=R)
-    if t0 is not None and asm.J_p.size:
-        free = [k for k, v in enumerate(springs.passive) if v is None]
-        tau_p = asm.J_p.T @ t0
-        scale = max(float(np.abs(t0).max()), np.finfo(float).tiny) * asm.length_scale
-        bad = [asm.passive_names[k] for k in free if abs(tau_p[k]) > 1e-9 * scale]
-        if bad:
-            out.warnings.append(Notice("preload_passive", joints=bad))
-    named: list[str] = []
-    for w in out.warnings:
-        if isinstance(w, Notice) and w.code == "setpoint_locked":
-            named.append(Notice("setpoint_locked", joint=asm.actuated_names[w.data["joint"]]))
-        else:
-            named.append(w)
-    out.warnings = named
-    return out
 
+MEASURES = ("stiffness_min", "stiffness_max", "free", "rigid", "controllable_internal_forces")
+"""The measures of the compliance in a sweep's rows (:data:`manipcli.registry.COMPLIANCE_MEASURES`)."""
+
+
+def measures(c: Compliance) -> tuple[float, float, int, int, int]:
+    """A sweep row's measures of a compliance (:data:`MEASURES`): the smallest and largest
+    principal stiffness (NaN where there is none), the free and rigid directions, the
+    controllable internal forces."""
+    k = c.stiffnesses
+    lo = float(k.min()) if k.size else math.nan
+    hi = float(k.max()) if k.size else math.nan
+    return lo, hi, int(c.free_directions.shape[0]), int(c.rigid_directions.shape[0]), c.dimension
 
 def compliance_lines(c: Compliance, asm: Assembly, directions: bool = False) -> list[str]:
     """The compliance in words, for the tables of ``manip analyze`` (plain text: the caller

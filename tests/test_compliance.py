@@ -384,3 +384,91 @@ def test_bad_input(tmp_path, old, new, message):
     assert line.startswith(f"{f}:") and message in line, line
     row = text.replace(old, new).splitlines().index(next(ln for ln in text.replace(old, new).splitlines() if new in ln)) + 1
     assert line.split(":")[1] == str(row)
+
+
+# --- sweeps: the compliance's columns ------------------------------------------------------
+
+
+def fivebar_compliant(preload: bool) -> dict:
+    m = spec("fivebar_a.yaml")
+    m["contacts"][0]["stiffness"] = [2000.0, 1500.0, 80.0]
+    m["contacts"][1]["stiffness"] = 1000.0
+    for limb in m["limbs"]:
+        for j in limb["joints"]:
+            if j["actuated"]:
+                j["stiffness"] = 50.0
+    if preload:
+        m["contacts"][0]["preload"] = [1.0, -2.0, 0.1]
+    return m
+
+
+@pytest.mark.parametrize("preload", [False, True])
+def test_sweep_rows_equal_analyze(preload):
+    import csv
+    import io
+
+    from manipcli.compliance import measures
+    from manipcli.sweep import Sweep, Vary, sweep_text
+
+    from sweep_rows import at_configuration
+
+    m = fivebar_compliant(preload)
+    conf = manipcli.load(m)
+    sw = Sweep(conf, [Vary("j1", 0.45, 0.75, 4)])
+    rows = list(csv.DictReader(io.StringIO("".join(sweep_text("csv", sw, sw.lines("csv"))))))
+    names = sw.structure.joint_names
+    assert all(r["status"] == "ok" for r in rows)
+    for row in rows:
+        q = np.array([float(row[n]) for n in names])
+        p = np.array([float(row[f"object.{a}"]) for a in "xy"])
+        ref = run(at_configuration(m, names, q, p)).compliance
+        lo, hi, free, rigid, dim = measures(ref)
+        rel = 1e-9 if preload else 1e-12
+        assert float(row["compliance.stiffness_min"]) == pytest.approx(lo, rel=rel)
+        assert float(row["compliance.stiffness_max"]) == pytest.approx(hi, rel=rel)
+        assert (int(row["compliance.free"]), int(row["compliance.rigid"])) == (free, rigid)
+        assert int(row["compliance.controllable_internal_forces"]) == dim
+        lam = np.array([float(x) for x in row["internal_force.eigenvalues"].split(";") if x])
+        np.testing.assert_allclose(lam, ref.internal_force.eigenvalues, rtol=1e-12)
+    # JSON rows carry the same, under their own keys
+    line = next(iter(sw.lines("jsonl")))
+    import json
+
+    first = json.loads(line)
+    assert set(first["compliance"]) == {"stiffness_min", "stiffness_max", "free", "rigid", "controllable_internal_forces"}
+    assert "internal_force" in first
+
+
+def test_sweep_without_stiffness_has_no_compliance_columns():
+    from manipcli.sweep import Sweep, Vary
+    from manipcli.sweep.rows import columns, row_format
+
+    sw = Sweep(manipcli.load(SPECS / "fivebar_a.yaml"), [Vary("j1", 0.45, 0.75, 2)])
+    assert not any(c.startswith(("compliance.", "internal_force.")) for c in columns(row_format(sw)))
+
+
+def test_sweep_parquet_has_the_compliance_columns(tmp_path):
+    pytest.importorskip("pyarrow")
+    from manipcli.sweep import read_sweep
+
+    f = tmp_path / "m.yaml"
+    f.write_text(yaml.safe_dump(fivebar_compliant(False)), encoding="utf-8")
+    out = tmp_path / "s.parquet"
+    proc = subprocess.run(
+        [sys.executable, "-m", "manipcli", "sweep", str(f), "--vary", "j1=0.45:0.75:3", "--format", "parquet", "-o", str(out)],
+        capture_output=True, text=True,
+    )
+    assert proc.returncode == 0, proc.stderr
+    rows = read_sweep(str(out))
+    text = subprocess.run(
+        [sys.executable, "-m", "manipcli", "sweep", str(f), "--vary", "j1=0.45:0.75:3"], capture_output=True, text=True
+    ).stdout
+    import csv
+    import io
+
+    csv_rows = list(csv.DictReader(io.StringIO(text)))
+    assert len(csv_rows) == len(rows.rows) == 3
+    for a, b in zip(rows.rows, csv_rows, strict=True):
+        for key in ("compliance.stiffness_min", "compliance.stiffness_max"):
+            assert float(a[key]) == float(b[key])
+        assert int(a["compliance.controllable_internal_forces"]) == int(b["compliance.controllable_internal_forces"])

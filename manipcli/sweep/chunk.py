@@ -15,6 +15,7 @@ import numpy as np
 
 from ..analysis import Layout, StackedAnalysis, analyze_stack
 from ..assembly import constraint_at
+from ..compliance import Compliance, ComplianceInputs
 from ..kinematics import Structure
 from ..model import WeightMatrices
 from .polytopes import PolytopeMeasures, measured_polytopes
@@ -37,6 +38,15 @@ class ChunkEvaluator:
     tol: float
     limits: dict[str, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)
     generic: dict[str, int] = field(default_factory=dict)
+    #: the compliance's inputs, where the file gives some stiffness (its columns: docs/compliance.md)
+    compliance: ComplianceInputs | None = None
+
+    def compliances(self, Q: np.ndarray, P: np.ndarray) -> list[Compliance] | None:
+        """The compliance of each closed point (joint variables ``Q``, reference points ``P``),
+        point by point; None without :attr:`compliance`."""
+        if self.compliance is None:
+            return None
+        return [self.compliance.at(self.structure, q, p) for q, p in zip(Q, P, strict=True)]
 
     def analyse(self, Q: np.ndarray, P: np.ndarray) -> tuple[StackedAnalysis, PolytopeMeasures | None]:
         """The stacked analysis (no principal directions) of closed points (joint variables
@@ -60,4 +70,4 @@ class ChunkEvaluator:
         stacked = measures = None
         if len(Q):
             stacked, measures = self.analyse(Q, P)
-        return chunk_lines(kind, fmt, rows, stacked, measures)
+        return chunk_lines(kind, fmt, rows, stacked, measures, compliance=self.compliances(Q, P))

@@ -86,6 +86,7 @@ class RowFormat:
     statics_keys: list[str]
     varied: tuple[int, ...] = ()  # indices of the varied joints among joint_names
     polytopes: tuple[str, ...] = ()  # the capacity polytopes measured at each point
+    compliance: bool = False  # the compliance's columns (the file gives some stiffness)
 
 
 def row_format(sweep: Sweep) -> RowFormat:
@@ -96,6 +97,7 @@ def row_format(sweep: Sweep) -> RowFormat:
         list(sweep.base.statics),
         tuple(sweep.idx),
         tuple(sweep.limits),
+        sweep.evaluator.compliance is not None,
     )
 
 
@@ -111,7 +113,47 @@ def columns(fmt: RowFormat) -> list[str]:
         cols += [f"{name}.{k}" for k in (*SUMMARY, "zero", "infinite", "eigenvalues")]
     for name in fmt.polytopes:
         cols += [f"{name}.{k}" for k in POLYTOPE_MEASURES]
+    if fmt.compliance:
+        cols += compliance_columns()
     return cols
+
+
+# --- compliance (manipcli.compliance): its columns, where the file gives some stiffness --------
+
+
+def compliance_columns() -> list[str]:
+    """The compliance's columns: its index's (``internal_force.min`` ...) then its measures
+    (``compliance.stiffness_min`` ...), from the registry."""
+    from ..registry import COMPLIANCE_INDICES, COMPLIANCE_MEASURES
+
+    cols = [f"{e.name}.{k}" for e in COMPLIANCE_INDICES for k in (*SUMMARY, "zero", "infinite", "eigenvalues")]
+    return cols + [f"compliance.{k}" for k in COMPLIANCE_MEASURES]
+
+
+def _compliance_values(c: Any) -> tuple[list[float], int, int, list[float], tuple[float, float, int, int, int]]:
+    """One point's compliance as the sweep writes it: the internal_force index's statistics,
+    zero and infinite counts and eigenvalues, and the measures (:func:`manipcli.compliance.measures`)."""
+    from ..compliance import measures
+
+    ix = c.internal_force
+    by_key = summaries(ix.eigenvalues[None], ix.zero, ix.infinite)
+    return [float(by_key[k][0]) for k in SUMMARY], ix.zero, ix.infinite, ix.eigenvalues.tolist(), measures(c)
+
+
+def _compliance_csv(c: Any) -> str:
+    stats, zero, infinite, lam, m = _compliance_values(c)
+    cells = [summary_text(x) for x in stats] + [str(zero), str(infinite), ";".join(_cell(x) for x in lam)]
+    cells += [summary_text(m[0]), summary_text(m[1]), *(str(v) for v in m[2:])]
+    return ",".join(cells)
+
+
+def _compliance_json(c: Any) -> dict[str, Any]:
+    from ..registry import COMPLIANCE_MEASURES
+
+    stats, zero, infinite, lam, m = _compliance_values(c)
+    index = {**{k: summary_json(x) for k, x in zip(SUMMARY, stats, strict=True)}, "zero": zero, "infinite": infinite, "eigenvalues": lam}
+    own = {k: (summary_json(v) if isinstance(v, float) else v) for k, v in zip(COMPLIANCE_MEASURES, m, strict=True)}
+    return {"internal_force": index, "compliance": own}
 
 
 def _constant(col: np.ndarray) -> bool:
@@ -202,7 +244,8 @@ def _csv_head(head: dict[str, Any], k: int) -> str:
 
 
 def chunk_lines(
-    kind: str, fmt: RowFormat, rows: Rows, stacked: StackedAnalysis | None, measures: PolytopeMeasures | None = None
+    kind: str, fmt: RowFormat, rows: Rows, stacked: StackedAnalysis | None, measures: PolytopeMeasures | None = None,
+    *, compliance: list[Any] | None = None,
 ) -> list[str]:
     """The rows of a chunk, in its order: ``csv`` lines or compact JSON objects (no newline).
 
@@ -215,6 +258,7 @@ def chunk_lines(
     k = 2 if fmt.planar else 3
     n_empty = 1 + len(fmt.mobility_keys) + len(fmt.statics_keys) + (len(SUMMARY) + 3) * len(INDEX_NAMES)
     n_empty += len(POLYTOPE_MEASURES) * len(fmt.polytopes)
+    n_empty += len(compliance_columns()) if fmt.compliance else 0
     lines: list[str] = [""] * len(rows.point)
     closed = np.isin(rows.status, ANALYSED)
     for pos in np.nonzero(~closed)[0].tolist():
@@ -231,7 +275,24 @@ def chunk_lines(
         write = _group_csv if kind == "csv" else _group_json
         for p, line in zip(where.tolist(), write(fmt, g, rows.take(where), k, measures.take(g.idx)), strict=True):
             lines[p] = line
+        if fmt.compliance and compliance is not None:  # the compliance's cells, point by point
+            for p, i in zip(where.tolist(), g.idx.tolist(), strict=True):
+                lines[p] = _with_compliance(kind, lines[p], compliance[i])
     return lines
+
+
+def _with_compliance(kind: str, line: str, c: Any) -> str:
+    """A closed point's row with its compliance: CSV cells at the end, JSON keys before ``warnings``."""
+    if kind == "csv":
+        return line + "," + _compliance_csv(c)
+    from ..result import dumps
+
+    row = orjson.loads(line)
+    said = row.pop("warnings", None)
+    row.update(_compliance_json(c))
+    if c.warnings or said:
+        row["warnings"] = list(said or []) + list(c.warnings)
+    return dumps(row, indent=None)
 
 
 def number_cells(M: np.ndarray, sep: str = ",") -> list[str]:
@@ -371,7 +432,8 @@ class ChunkColumns(NamedTuple):
 
 
 def chunk_columns(
-    fmt: RowFormat, rows: Rows, stacked: StackedAnalysis | None, measures: PolytopeMeasures | None = None
+    fmt: RowFormat, rows: Rows, stacked: StackedAnalysis | None, measures: PolytopeMeasures | None = None,
+    *, compliance: list[Any] | None = None,
 ) -> ChunkColumns:
     """The rows of a chunk (:func:`chunk_lines`) as columns, the same numbers as the CSV's
     cells: each rank group's arrays are put at its points' places, nothing is formatted."""
@@ -394,6 +456,8 @@ def chunk_columns(
     if measures is None:
         measures = PolytopeMeasures.unknown(fmt.polytopes, len(ok_pos))
     lists: dict[str, list[tuple[np.ndarray, np.ndarray]]] = {name: [] for name in INDEX_NAMES}
+    if fmt.compliance:
+        lists["internal_force"] = []
     for g in stacked.groups if stacked is not None else []:
         where = ok_pos[g.idx]
         out["margin"][where] = np.where(np.isfinite(g.margins), g.margins, np.nan)
@@ -413,6 +477,17 @@ def chunk_columns(
         for name in fmt.polytopes:
             for j, key in enumerate(POLYTOPE_MEASURES):
                 out[f"{name}.{key}"][where] = part.values[name][:, j]
+        if fmt.compliance and compliance is not None:  # point by point: its eigenvalues' count varies
+            from ..registry import COMPLIANCE_MEASURES
+
+            for p, i in zip(where.tolist(), g.idx.tolist(), strict=True):
+                c_stats, c_zero, c_inf, c_lam, c_measures = _compliance_values(compliance[i])
+                for c_key, c_x in zip(SUMMARY, c_stats, strict=True):
+                    out[f"internal_force.{c_key}"][p] = c_x
+                out["internal_force.zero"][p], out["internal_force.infinite"][p] = c_zero, c_inf
+                lists["internal_force"].append((np.array([p]), np.array([c_lam], dtype=float).reshape(1, len(c_lam))))
+                for c_key, c_v in zip(COMPLIANCE_MEASURES, c_measures, strict=True):
+                    out[f"compliance.{c_key}"][p] = c_v
     for name, parts in lists.items():
         lengths = np.zeros(n, dtype=np.int64)
         for where, lam in parts:

@@ -137,7 +137,7 @@ class Sweep:
         self.axis_values = self.continuation.axis_values
         self.size = self.continuation.size
         #: The evaluation of a chunk, the same in this process and in the workers.
-        self.evaluator = ChunkEvaluator(self.structure, self.layout, self.weights, tol, self.limits, self.generic)
+        self.evaluator = ChunkEvaluator(self.structure, self.layout, self.weights, tol, self.limits, self.generic, _compliance(self.mech, self.asm, tol))
 
     # --- closure ------------------------------------------------------------------------------
 
@@ -316,7 +316,14 @@ def _chunk_columns(evaluator: ChunkEvaluator, fmt: RowFormat, rows: Rows, Q: np.
     stacked = measures = None
     if len(Q):
         stacked, measures = evaluator.analyse(Q, P)
-    return chunk_columns(fmt, rows, stacked, measures)
+    return chunk_columns(fmt, rows, stacked, measures, compliance=evaluator.compliances(Q, P))
+
+
+def _compliance(mech: Any, asm: Any, tol: float) -> Any:
+    """The compliance's inputs where the file gives some stiffness (its sweep columns), else None."""
+    from ..compliance import ComplianceInputs, has_stiffness
+
+    return ComplianceInputs.of(mech, asm, tol) if has_stiffness(mech) else None
 
 
 def _count(missed: list[Any], point: int, reason: str) -> None:
