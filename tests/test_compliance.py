@@ -472,3 +472,21 @@ def test_sweep_parquet_has_the_compliance_columns(tmp_path):
         for key in ("compliance.stiffness_min", "compliance.stiffness_max"):
             assert float(a[key]) == float(b[key])
         assert int(a["compliance.controllable_internal_forces"]) == int(b["compliance.controllable_internal_forces"])
+
+
+def test_bad_wt_and_stiffness_on_a_mimic_joint():
+    m = two_finger(kc=100.0)
+    m["weights"] = {"Wt": [1.0, 2.0, 3.0]}
+    with pytest.raises(manipcli.ManipError, match="expected 4"):  # t = 4: two hard fingers
+        manipcli.load(m)
+    m["weights"] = {"Wt": [[1.0, 2.0, 0, 0], [0.0, 1.0, 0, 0], [0, 0, 1.0, 0], [0, 0, 0, 1.0]]}
+    with pytest.raises(manipcli.ManipError, match="symmetric"):
+        manipcli.load(m)
+    m = two_finger(kc=100.0)
+    m["contacts"][0]["stiffness"] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
+    with pytest.raises(manipcli.ManipError, match="3x3, expected 2x2"):
+        manipcli.load(m)
+    m = two_finger(kc=100.0)
+    m["contacts"][0]["stiffness"] = float("nan")
+    with pytest.raises(manipcli.ManipError, match="finite"):
+        manipcli.load(m)
