@@ -490,3 +490,25 @@ def test_bad_wt_and_stiffness_on_a_mimic_joint():
     m["contacts"][0]["stiffness"] = float("nan")
     with pytest.raises(manipcli.ManipError, match="finite"):
         manipcli.load(m)
+
+
+def test_rigid_contacts_servoed_actuators_fivebar():
+    """A closed chain with rigid welds and compliant servos: du = M dq_a on its two degrees of
+    freedom, dq_a = K_a^-1 tau and tau = M^T dw, so C = M K_a^-1 M^T; the structural wrench is rigid."""
+    m = spec("fivebar_a.yaml")
+    ka = {"j1": 30.0, "j5": 70.0}
+    for limb in m["limbs"]:
+        for j in limb["joints"]:
+            if j["name"] in ka:
+                j["stiffness"] = ka[j["name"]]
+    r = run(m)
+    asm = r.assembly
+    A = np.hstack([asm.J_a, asm.J_p, -asm.G.T])
+    _, s, Vt = np.linalg.svd(A)
+    N = Vt[int(np.sum(s > 1e-9 * s[0])):].T  # rigid-body motions [dq_a; dq_p; du]
+    qa = asm.J_a.shape[1]
+    M = N[-3:] @ np.linalg.inv(N[:qa])
+    C = M @ np.diag([1 / ka[n] for n in asm.actuated_names]) @ M.T
+    np.testing.assert_allclose(r.compliance.C, C, rtol=1e-9, atol=1e-12 * np.abs(C).max())
+    d = r.to_dict()["compliance"]["object_compliance"]
+    assert d["rigid"] == 1 and d["free"] == 0 and len(d["stiffnesses"]) == 2
