@@ -190,22 +190,41 @@ class Configuration(Loaded):
                     f"the joint values ({shown}) do not close the chains: the contacts hold only to a "
                     f"residual of {sol.residual[0]:.3g} (status {sol.status[0]})"
                 )
-            Q_new, P_new = sol.state.Q[0], sol.state.P[0]
+            Q_new, P_new, R_new = sol.state.Q[0], sol.state.P[0], sol.state.R[0]
         else:
             state, status = _continued(self, given, solve)
             if status[0] != STATUS_OK:
                 why = _WHY.get(str(status[0]), f"the closure ended with status {status[0]}")
                 raise AnalysisError(f"the mechanism cannot be moved to {shown}: {why}")
-            Q_new, P_new = state.Q[0], state.P[0]
-        return self._moved(Q_new, P_new, given)
+            Q_new, P_new, R_new = state.Q[0], state.P[0], state.R[0]
+        return self._moved(Q_new, P_new, given, R_new)
 
-    def _moved(self, Q: np.ndarray, P: np.ndarray, given: Mapping[str, float]) -> Configuration:
+    def _moved(self, Q: np.ndarray, P: np.ndarray, given: Mapping[str, float], R: np.ndarray | None = None) -> Configuration:
         """This mechanism at the closed configuration ``Q`` (radians, lengths), reference point
-        ``P``; the joints in ``given`` at those values (file units)."""
+        ``P``, the object turned by ``R`` from its orientation here; the joints in ``given`` at
+        those values (file units). A sticking contact keeps its point on its link, its normal
+        and tangent turned with the object."""
         st = self.kinematics.structure
         moved = st._replace(q0=np.array(Q, dtype=float), p0=np.array(P, dtype=float))
+        turns: dict[int, np.ndarray] = {}
+        if R is not None:
+            from .closure import STICKING
+
+            before, _, _ = st.link_frames(st.q0[None])
+            after, _, _ = moved.link_frames(moved.q0[None])
+            contacts = list(moved.contacts)
+            for i, c in enumerate(contacts):
+                if c.type not in STICKING:
+                    continue
+                # the direction in the link frame that the object carries: link' <- world <- object <- link
+                turn = after[c.limb][0, c.link][:3, :3].T @ R @ before[c.limb][0, c.link][:3, :3]
+                turns[i] = turn
+                contacts[i] = c._replace(
+                    z=None if c.z is None else turn @ c.z, x=None if c.x is None else turn @ c.x
+                )
+            moved = moved._replace(contacts=contacts)
         kin = Kinematics(moved, moved.frames(moved.q0[None]), moved.p0)
-        return Configuration(_moved_model(self.mechanism, st, moved, given), self.source, kin)
+        return Configuration(_moved_model(self.mechanism, st, moved, given, turns), self.source, kin)
 
 
 def _continued(conf: Configuration, given: Mapping[str, float], solve: list[str]) -> tuple[Any, np.ndarray]:
@@ -239,10 +258,15 @@ def _file_unit(st: Structure) -> np.ndarray:
     return np.where(st.prismatic, 1.0, st.angle_scale)
 
 
-def _moved_model(mech: Mechanism, old: Structure, new: Structure, given: Mapping[str, float]) -> Mechanism:
+def _moved_model(
+    mech: Mechanism, old: Structure, new: Structure, given: Mapping[str, float], turns: Mapping[int, np.ndarray] | None = None
+) -> Mechanism:
     """The mechanism file's model at the configuration of ``new``: each joint's variable (those
     in ``given`` as given, in file units), the reference point, and the contact data given in
-    the world moved rigidly with its link."""
+    the world moved rigidly with its link; the normal and tangent of a sticking contact
+    (``turns``: its index -> the turn of its directions in its link's frame) carried by the
+    object instead."""
+    turns = turns or {}
     data = mech.model_dump(exclude_unset=True)
     where = {name: j for j, name in enumerate(new.joint_names)}
     for limb in data["limbs"]:
@@ -259,21 +283,27 @@ def _moved_model(mech: Mechanism, old: Structure, new: Structure, given: Mapping
                 joint["theta"] = float(new.q0[j] / new.angle_scale)
     n = len(data["object"]["position"])
     data["object"]["position"] = [float(x) for x in new.p0[:n]]
-    if any(c.get("frame") == "world" for c in data["contacts"]):
+    if turns or any(c.get("frame") == "world" for c in data["contacts"]):
         before, _, _ = old.link_frames(old.q0[None])
         after, _, _ = new.link_frames(new.q0[None])
-        for contact, spec in zip(data["contacts"], new.contacts, strict=True):
-            if contact.get("frame") != "world":
+        for i, (contact, spec) in enumerate(zip(data["contacts"], new.contacts, strict=True)):
+            world = contact.get("frame") == "world"
+            if not world and i not in turns:
                 continue
             T0, T1 = before[spec.limb][0, spec.link], after[spec.limb][0, spec.link]
             turn = T1[:3, :3] @ T0[:3, :3].T
             for key in ("position", "normal", "tangent", "axis"):
                 v = contact.get(key)
-                if v is None:
+                if v is None or (key == "position" and not world):
                     continue
                 w = np.zeros(3)
                 w[: len(v)] = v
-                w = turn @ (w - T0[:3, 3]) + T1[:3, 3] if key == "position" else turn @ w
+                if key == "position":
+                    w = turn @ (w - T0[:3, 3]) + T1[:3, 3]
+                elif i in turns and key in ("normal", "tangent"):  # carried by the object
+                    w = (T1[:3, :3] @ turns[i] @ T0[:3, :3].T @ w) if world else turns[i] @ w
+                else:
+                    w = turn @ w
                 contact[key] = [float(x) for x in w[: len(v)]]
     return Mechanism.model_validate(data)
 
@@ -727,7 +757,7 @@ def _sweep_arrays(
     k = 2 if st.planar else 3
     q = state.Q / _file_unit(st)
     q[~closed] = np.nan
-    q[:, sw.idx] = sw.grid_file_values(np.arange(n))  # as the grid gives them, as the CSV rows
+    q[:, sw.idx] = sw.grid_file_values(np.arange(n))[:, sw.continuation.joint_axes]  # as the grid gives them, as the CSV rows
     status = sw.beyond_limits(q, status)  # closed and analysed, outside a joint's position_limit
     place = state.P[:, :k].copy()
     place[~closed] = np.nan
@@ -743,10 +773,10 @@ def _sweep_arrays(
     chunks = [ok_points[start : start + sw.chunk] for start in range(0, len(ok_points), sw.chunk)]
     evaluate = sw.evaluator.analyse  # a chunk's evaluation, as the command's rows have it
     if pool is not None:
-        futures = [pool.submit(evaluate, state.Q[c], state.P[c]) for c in chunks]
+        futures = [pool.submit(evaluate, state.Q[c], state.P[c], state.R[c] if sw.carries else None) for c in chunks]
         results = (f.result() for f in futures)
     else:
-        results = (evaluate(state.Q[c], state.P[c]) for c in chunks)
+        results = (evaluate(state.Q[c], state.P[c], state.R[c] if sw.carries else None) for c in chunks)
     analysing = tell.get("analysing")
     if analysing and n > len(ok_points):
         analysing(n - len(ok_points))  # the points not closed: nothing to analyse

@@ -280,16 +280,27 @@ def assemble(kin: Kinematics) -> Assembly:
     )
 
 
-def constraint_at(structure: Structure, Q: np.ndarray, P: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def constraint_at(
+    structure: Structure, Q: np.ndarray, P: np.ndarray, R: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """``J_a``, ``J_p`` and ``G`` of closed configurations (joint variables ``Q``, reference
     points ``P``), ``G`` written about each configuration's centroid, and ``P`` minus it.
 
     The frames are evaluated entry by entry (:class:`manipcli.pointwise.Chains`, as the closure
     evaluates them), not as stacked 4x4 transforms: only the joints' and contacts' frames are
-    needed, not every link's."""
+    needed, not every link's. ``R`` (b, 3, 3): the object's orientations relative to the
+    file's, by which the frames of the sticking contacts are carried
+    (:func:`manipcli.closure.carried_frames`); without it they turn with their links (the
+    same at the file's configuration)."""
     from .pointwise import Chains
 
     frames = Frames([], *Chains(structure).frames(Q))
+    if R is not None:
+        from .closure import carried_frames
+
+        idx, Z, X = carried_frames(structure, R)
+        if idx:
+            frames.z[:, idx], frames.x[:, idx] = Z, X
     centre, _ = internal_reference(structure, frames)
     con = constraint(structure, frames, centre)
     act = structure.actuated

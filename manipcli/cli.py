@@ -607,7 +607,8 @@ def sweep(
     vary: Annotated[
         list[str],
         typer.Option(
-            "--vary", metavar="JOINT=START:STOP:N", help="A joint to vary (file's angle unit); repeat for a grid."
+            "--vary", metavar="JOINT=START:STOP:N",
+            help="A joint to vary (file's angle unit), or the object's pose (object.x|y|z|rx|ry|rz: the joints are solved); repeat for a grid."
         ),
     ],
     format: Annotated[
@@ -748,10 +749,11 @@ def _sweep_of(
     fit the mechanism is a usage error (of ``--vary`` or ``--solve``), a fault of the file an error."""
     from .sweep import Sweep, VaryError, varied_indices
 
+    joint_axes = [a for a, v in enumerate(specs) if not v.joint.startswith("object.")]  # object.*: a task-space sweep
     try:
-        varied_indices(loaded.kinematics.structure.joint_names, specs, place=f"in {shown}")
+        varied_indices(loaded.kinematics.structure.joint_names, [specs[a] for a in joint_axes], place=f"in {shown}")
     except VaryError as exc:  # a joint the mechanism does not have, or one varied twice
-        fail_usage("--vary", texts[exc.vary] if exc.vary is not None else None, str(exc))
+        fail_usage("--vary", texts[joint_axes[exc.vary]] if exc.vary is not None else None, str(exc))
     try:
         return Sweep(loaded, specs, tol=tol, solve=solved, solve_option="--solve", polytopes=polytopes)
     except VaryError as exc:  # the choice of joints does not fit the mechanism

@@ -1,7 +1,9 @@
-"""Closing the chains: the joints and object pose that satisfy every bilateral contact.
+"""Closing the chains: the joints and object pose that satisfy every contact.
 
 From the file's configuration the relative pose of each bilateral contact (``complete``,
-``revolute``, ``prismatic``, ``spherical``) is kept fixed. For new values of some joints, a damped
+``revolute``, ``prismatic``, ``spherical``) is kept fixed; a contact of the other types
+(:data:`STICKING`) is closed as sticking: the components of the relative displacement that
+its type constrains, taken along its frame carried by the object, are kept at zero. For new values of some joints, a damped
 Gauss-Newton (Levenberg-Marquardt) iteration on stacks of configurations solves the other joints
 and the object pose. The residual of contact ``i`` is its selector rows (Tables 1-2) applied to
 the relative displacement ``[c_link - c_object; log(R_link R_object^T)]``, so the Jacobian of
@@ -37,6 +39,11 @@ from .pointwise import (
 from .selectors import selector_labels
 
 BILATERAL = ("complete", "revolute", "prismatic", "spherical")
+STICKING = ("point", "hard_finger", "soft_finger", "line", "line_friction", "planar")
+"""Contact types closed as sticking: the limb's contact point stays at the same material point
+of the limb, its constrained components (the rows of ``H``) along the contact frame carried by
+the object are kept; the components the type leaves free (a point contact's slide in the
+tangent plane, a finger's turn) are left to the minimum-norm step (``docs/sweeps.md``)."""
 STATUS_OK, STATUS_UNREACHABLE, STATUS_NO_CONVERGENCE = "ok", "unreachable", "no_convergence"
 STATUS_OTHER_MODE = "other_mode"
 """Closed, but only on another assembly mode than the file's (from every neighbour tried)."""
@@ -100,16 +107,46 @@ class Solved:
 
 
 def require_bilateral(structure: Structure) -> None:
-    """Raise :class:`AnalysisError` when a contact is not bilateral (its relative pose is not
-    fixed, so the closure cannot keep it)."""
-    others = sorted({c.type for c in structure.contacts} - set(BILATERAL))
+    """Raise :class:`AnalysisError` when a contact cannot be closed: one of a type that is
+    neither bilateral nor sticking, or a sticking contact without the frame its rows need (a
+    normal; a line's tangent too), so that the closure cannot tell what it keeps."""
+    known = set(BILATERAL) | set(STICKING)
+    others = [c for c in structure.contacts if c.type not in known]
     if others:
-        names = [c.name for c in structure.contacts if c.type not in BILATERAL]
         raise AnalysisError(
-            "closure needs bilateral contacts (complete, revolute, prismatic, spherical); "
-            f"contacts {', '.join(map(repr, names))} are of type {', '.join(others)}, whose relative "
-            "pose changes as the mechanism moves"
+            f"the closure cannot keep contact {others[0].name!r} of type {others[0].type!r}: it closes "
+            "the bilateral types (complete, revolute, prismatic, spherical) and, as sticking, "
+            "point, hard_finger, soft_finger, line, line_friction and planar"
         )
+    for c in structure.contacts:
+        needs_x = c.type in ("line", "line_friction") and not structure.planar
+        if c.type in STICKING and (c.z is None or (needs_x and c.x is None)):
+            what = "a normal and a tangent" if needs_x else "a normal"
+            raise AnalysisError(
+                f"the closure cannot keep contact {c.name!r} ({c.type}) as sticking: it has no "
+                f"{what}, along which its constrained components are taken; give it {what}, or "
+                "make it spherical (the point kept, every turn free)"
+            )
+
+
+def carried_frames(structure: Structure, R: np.ndarray) -> tuple[list[int], np.ndarray, np.ndarray]:
+    """The sticking contacts (their indices) and their normals and tangents (b, k, 3) in the
+    world with the object turned by ``R`` (b, 3, 3) from the file's orientation: the contact
+    frame is carried by the object (0 where a contact has no such direction)."""
+    idx = [i for i, c in enumerate(structure.contacts) if c.type in STICKING]
+    b = R.shape[0]
+    Z, X = np.zeros((b, len(idx), 3)), np.zeros((b, len(idx), 3))
+    if not idx:
+        return idx, Z, X
+    links, _, _ = structure.link_frames(structure.q0[None])
+    for k, i in enumerate(idx):
+        c = structure.contacts[i]
+        R0 = links[c.limb][0, c.link][:3, :3]
+        if c.z is not None:
+            Z[:, k] = R @ (R0 @ c.z)
+        if c.x is not None:
+            X[:, k] = R @ (R0 @ c.x)
+    return idx, Z, X
 
 
 class Closure:
@@ -141,6 +178,7 @@ class Closure:
         tol: float = 1e-13,
         ok_tol: float = 1e-10,
         max_iter: int = 60,
+        free_object: np.ndarray | None = None,
     ):
         require_bilateral(structure)
         self.structure = structure
@@ -177,9 +215,9 @@ class Closure:
         m_start = n_force + np.cumsum([0] + [len(selector_labels(c.type, self.planar)[1]) for c in structure.contacts])
         groups: dict[tuple[int, int, str, bool], list[int]] = {}
         for i, c in enumerate(structure.contacts):
-            groups.setdefault((self.chains.place[c.limb][0], c.link, c.type, c.z is None), []).append(i)
+            groups.setdefault((self.chains.place[c.limb][0], c.link, c.type, c.z is None, c.x is None), []).append(i)
         self._groups = []
-        for (g, link, kind, _), members in groups.items():
+        for (g, link, kind, _, _), members in groups.items():
             rows = np.array([self.chains.place[structure.contacts[i].limb][1] for i in members])
             cs = [structure.contacts[i] for i in members]
             nf_rows, nm_rows = (len(x) for x in selector_labels(kind, self.planar))
@@ -207,11 +245,19 @@ class Closure:
                     None if cs[0].z is None else [const([c.z[a] for c in cs]) for a in range(3)],  # type: ignore[index]
                     [const([self.c_obj[i][a] for i in members]) for a in range(3)],
                     [const([self.R_obj[i][a // 3, a % 3] for i in members]) for a in range(9)],
+                    None if cs[0].x is None else [const([c.x[a] for c in cs]) for a in range(3)],  # type: ignore[index]
                 )
             )
         self._scale2d = self.row_scale[:, None] * self.col_scale[None, :]
         self._twist = (list(range(s)), [2] if self.planar else [0, 1, 2])  # the object's linear and angular axes
         self._nz: np.ndarray | None = None  # the Jacobian's entries that are not zero by structure
+        #: The object's pose components solved for (x, y, z, then the rotation's; planar: x, y,
+        #: rz); those not free are held where the state puts them (a task-space sweep).
+        n_obj = len(self.col_scale) - self._nf
+        self.free_object = np.ones(n_obj, dtype=bool) if free_object is None else np.asarray(free_object, dtype=bool)
+        self._keep: np.ndarray | None = None
+        if not self.free_object.all():
+            self._keep = np.concatenate([np.arange(self._nf), self._nf + np.nonzero(self.free_object)[0]])
 
     def initial(self, Q: np.ndarray) -> State:
         """The file's object pose for each row of ``Q``."""
@@ -243,7 +289,7 @@ class Closure:
         Pv: Vec = [P[0], P[1], P[2]]
         r = np.empty((len(self.row_scale), b))
         parts = []
-        for g, link, kind, rows, f_rows, m_rows, slots, point, z_link, c_obj, R_obj in self._groups:
+        for g, link, kind, rows, f_rows, m_rows, slots, point, z_link, c_obj, R_obj, x_link in self._groups:
             gf = frames[g]
             Rl = [pick(x, rows) for x in gf.rotations[link]] if rows is not None else gf.rotations[link]
             C = [add(x, y) for x, y in zip(gf.positions[link] if rows is None else (pick(x, rows) for x in gf.positions[link]), matvec(Rl, point), strict=True)]
@@ -251,7 +297,11 @@ class Closure:
             c_o = [add(p, x) for p, x in zip(Pv, matvec(R, c_obj), strict=True)]
             e_p = [sub(x, y) for x, y in zip(C, c_o, strict=True)]
             e_r = _log(matmul_t(Rl, R_o))
-            fs, ms = self._selectors(kind, None if z_link is None else matvec(R_o, z_link))
+            fs, ms = self._selectors(
+                kind,
+                None if z_link is None else matvec(R_o, z_link),
+                None if x_link is None or kind not in STICKING else matvec(R_o, x_link),
+            )
             for at, sel in zip(f_rows + m_rows, fs + ms, strict=True):
                 value = dot(sel, e_p if type(at) is int and at < self._n_force or type(at) is not int and at[0] < self._n_force else e_r)
                 r[at] = value[0] if type(at) is int and type(value) is not float and np.ndim(value) == 2 else value
@@ -301,16 +351,21 @@ class Closure:
                 for a, axis in enumerate(ang):
                     _put(A, nz, at_rows, nf + len(lin) + a, mul(-1.0, sel[axis]))
         A *= self._scale2d[:, :, None]
+        if self._keep is not None:  # the object's held components are no unknowns
+            A, nz = A[:, self._keep], nz[:, self._keep]
         if self._nz is None:
             self._nz = nz
         return A
 
-    def _selectors(self, kind: str, zo: Vec | None) -> tuple[list[Vec], list[Vec]]:
-        """The force and moment selector rows of a bilateral contact as world vectors
-        (:func:`~manipcli.selectors.selector_rows`, entry by entry)."""
+    def _selectors(self, kind: str, zo: Vec | None, xo: Vec | None = None) -> tuple[list[Vec], list[Vec]]:
+        """The force and moment selector rows of a contact as world vectors
+        (:func:`~manipcli.selectors.selector_rows`, entry by entry), ``zo`` and ``xo`` its
+        normal (or axis) and tangent carried by the object."""
         ex: Vec = [1.0, 0.0, 0.0]
         ey: Vec = [0.0, 1.0, 0.0]
         ez: Vec = [0.0, 0.0, 1.0]
+        if kind in STICKING:
+            return _sticking_selectors(kind, self.planar, zo, xo)
         if self.planar:
             if kind == "prismatic":
                 assert zo is not None
@@ -326,6 +381,10 @@ class Closure:
     def _advance(self, Q: np.ndarray, P: np.ndarray, R: Rot, dx: np.ndarray) -> tuple[np.ndarray, np.ndarray, Rot]:
         """The state moved by the scaled step ``dx`` (unknowns, b): the joints added to, the
         reference point moved, the object turned by ``exp(w)`` on the left."""
+        if self._keep is not None:
+            whole = np.zeros((len(self.col_scale), dx.shape[1]))
+            whole[self._keep] = dx
+            dx = whole
         dx = dx * self.col_scale[:, None]
         nf = int(self.free.sum())
         Q = Q.copy()
@@ -426,6 +485,32 @@ class Closure:
         for k, e in enumerate(R):
             st.R[:, k // 3, k % 3] = e
         return Solved(st, res, status, iters, mode)
+
+
+def _sticking_selectors(kind: str, planar: bool, zo: Vec | None, xo: Vec | None) -> tuple[list[Vec], list[Vec]]:
+    """:meth:`Closure._selectors` of a sticking contact (its rows as
+    :func:`~manipcli.selectors.selector_rows` has them, entry by entry)."""
+    ex: Vec = [1.0, 0.0, 0.0]
+    ey: Vec = [0.0, 1.0, 0.0]
+    ez: Vec = [0.0, 0.0, 1.0]
+    assert zo is not None
+    if planar:
+        norm = np.maximum(np.sqrt(add(mul(zo[0], zo[0]), mul(zo[1], zo[1]))), 1e-300)
+        zn: Vec = [zo[0] / norm, zo[1] / norm, 0.0]  # type: ignore[operator]
+        force = [zn] if kind in ("point", "line", "planar") else [ex, ey]
+        return force, ([ez] if kind in ("line", "planar", "line_friction") else [])
+    full = [ex, ey, ez]
+    if kind == "point":
+        return [zo], []
+    if kind == "hard_finger":
+        return full, []
+    if kind == "soft_finger":
+        return full, [zo]
+    if kind in ("line", "line_friction"):
+        assert xo is not None
+        across = cross(zo, xo)
+        return ([zo], [across]) if kind == "line" else (full, [across, zo])
+    return [zo], _normal_pair(zo)  # planar
 
 
 def _subset(tree: object, at: np.ndarray, b: int) -> object:

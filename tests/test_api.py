@@ -246,11 +246,14 @@ def test_at_refuses_what_it_cannot_do(fivebar, q, error, message):
         fivebar.at(q)
 
 
-def test_at_needs_bilateral_contacts():
+def test_at_closes_point_contacts_as_sticking():
+    # once refused: the point contacts are closed as sticking, each fingertip kept on its face
+    # of the box (the face's normal carried by the box, tests/test_grasp_sweep.py)
     m = manipcli.load(SPECS / "two_finger_frictionless.yaml")
-    joint = next(iter(m.joint_values))
-    with pytest.raises(AnalysisError, match="bilateral"):
-        m.at({joint: m.joint_values[joint] + 0.01})
+    moved = m.at({"l1": 77.0}, solve=["r1"])
+    assert moved.joint_values["l1"] == 77.0 and moved.joint_values["l2"] == -45.0
+    n_left, n_right = (moved.poses.contact(c).z for c in ("cL", "cR"))
+    assert np.allclose(n_left, -n_right, atol=1e-12)  # the faces stay parallel: one box
 
 
 # --- sweep_grid(): a sweep as arrays --------------------------------------------------------------

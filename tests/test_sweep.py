@@ -249,12 +249,16 @@ def test_sweep_command_errors():
     assert out.exit_code == 2 and "no joint" in out.stderr and "Traceback" not in out.output
 
 
-def test_sweep_refuses_unilateral_contacts(tmp_path):
+def test_sweep_closes_point_contacts_as_sticking(tmp_path):
+    # once refused (the relative pose of a point contact is not fixed): now closed as sticking,
+    # the file's own point first (tests/test_grasp_sweep.py checks the model itself)
     import mechanisms as M
 
     L = manipcli.load(M.two_finger_point_grasp())
-    with pytest.raises(AnalysisError, match="bilateral"):
-        Sweep(L, [Vary(L.mechanism.limbs[0].joints[0].name, 0, 0.1, 2)])
+    joint = L.mechanism.limbs[0].joints[0]
+    sw = Sweep(L, [Vary(joint.name, joint.theta, joint.theta, 1)], solve=[j.name for j in L.mechanism.limbs[1].joints])
+    _, residual, status = sw.close()
+    assert status.tolist() == ["ok"] and residual[0] < 1e-12
 
 
 def test_grid_status_matches_the_closed_form_workspace(loaded):

@@ -38,15 +38,18 @@ class ChunkEvaluator:
     limits: dict[str, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)
     generic: dict[str, int] = field(default_factory=dict)
 
-    def analyse(self, Q: np.ndarray, P: np.ndarray) -> tuple[StackedAnalysis, PolytopeMeasures | None]:
+    def analyse(
+        self, Q: np.ndarray, P: np.ndarray, R: np.ndarray | None = None
+    ) -> tuple[StackedAnalysis, PolytopeMeasures | None]:
         """The stacked analysis (no principal directions) of closed points (joint variables
         ``Q``, reference points ``P``), its lost directions marked
         (:func:`manipcli.singular.mark_lost`), and, where there are :attr:`limits`, the
         measures of their capacity polytopes (:func:`~manipcli.sweep.polytopes.measured_polytopes`);
-        the matrices are assembled once for both."""
+        the matrices are assembled once for both. ``R``: the object's orientations relative to
+        the file's, which carry the frames of sticking contacts (:func:`constraint_at`)."""
         from ..singular import mark_lost
 
-        J_a, J_p, G, offset = constraint_at(self.structure, Q, P)
+        J_a, J_p, G, offset = constraint_at(self.structure, Q, P, R)
         stacked = analyze_stack(J_a, J_p, G, self.layout, self.weights, offset=offset, tol=self.tol, directions=False)
         mark_lost(stacked, self.structure, self.layout, self.weights, self.tol, Q, P, self.generic)
         measures = None
@@ -54,10 +57,10 @@ class ChunkEvaluator:
             measures = measured_polytopes(self.layout, self.limits, J_a, J_p, G, P - offset, P, tol=self.tol)
         return stacked, measures
 
-    def lines(self, kind: str, fmt: RowFormat, rows: Rows, Q: np.ndarray, P: np.ndarray) -> list[str]:
+    def lines(self, kind: str, fmt: RowFormat, rows: Rows, Q: np.ndarray, P: np.ndarray, R: np.ndarray | None = None) -> list[str]:
         """A chunk's rows, ``csv`` or ``json`` (:func:`~manipcli.sweep.rows.chunk_lines`):
         ``rows`` what is known of every point of the chunk, ``Q``, ``P`` its closed points'."""
         stacked = measures = None
         if len(Q):
-            stacked, measures = self.analyse(Q, P)
+            stacked, measures = self.analyse(Q, P, R)
         return chunk_lines(kind, fmt, rows, stacked, measures)

@@ -32,6 +32,7 @@ from ..closure import (
 )
 from ..kinematics import Structure
 from .grid import Vary
+from .task import rotation
 
 
 @dataclass
@@ -81,6 +82,8 @@ class Continuation:
         length_scale: float,
         scale: np.ndarray,
         notes: list[str] | None = None,
+        objects: Sequence[tuple[int, int]] = (),
+        free_object: np.ndarray | None = None,
     ):
         self.structure = structure
         self.vary = list(vary)
@@ -88,7 +91,23 @@ class Continuation:
         self.length_scale = length_scale
         self.scale = scale
         self.notes: list[str] = [] if notes is None else notes
-        self.closure = Closure(structure, free, length_scale=length_scale)
+        # The axes of the grid: the varied joints (``idx``, in the order of ``vary``) and the
+        # object's components (``objects``: (axis, component of manipcli.sweep.task.components)).
+        taken = {a for a, _ in objects}
+        self.joint_axes = [a for a in range(len(self.vary)) if a not in taken]
+        n_trans = 2 if structure.planar else 3
+        self._trans = [(a, c) for a, c in objects if c < n_trans]
+        self._rot = [(a, 2 if structure.planar else c - 3) for a, c in objects if c >= n_trans]
+        start = np.zeros(len(self.vary))
+        length = np.zeros(len(self.vary), dtype=bool)
+        turn = np.zeros(len(self.vary), dtype=bool)  # a revolute joint: its angle wraps
+        start[self.joint_axes] = structure.q0[self.idx]
+        length[self.joint_axes] = structure.prismatic[self.idx]
+        turn[self.joint_axes] = ~structure.prismatic[self.idx]
+        for a, c in self._trans:
+            start[a], length[a] = structure.p0[c], True
+        self._start, self._length, self._turn = start, length, turn
+        self.closure = Closure(structure, free, length_scale=length_scale, free_object=free_object)
         #: Points closed together here: larger blocks where the closure's Jacobian is small
         #: (each operation of the closure is one over a block's points: the fewer blocks, the
         #: less Python per point), up to about 8 MB per array of Jacobians.
@@ -145,7 +164,10 @@ class Continuation:
             self.grid_values(np.arange(n)),
             pool,
         )
-        grid.state.Q[:, self.idx] = grid.values  # a point never reached still shows its grid values
+        grid.state.Q[:, self.idx] = grid.values[:, self.joint_axes]  # a point never reached still shows its grid values
+        grid.state.P[:] = self.structure.p0
+        grid.state.R[:] = np.eye(3)
+        self.place(grid.state, grid.values)
         seed, st, sol = self._seed(grid.values)
         grid.store(np.array([seed]), sol)
         if progress:
@@ -330,15 +352,15 @@ class Continuation:
         target itself. A step that does not close stops the continuation: the point is then
         out of reach from the file's configuration, and :attr:`notes` says so.
         """
-        q0 = self.structure.q0[self.idx]
-        unit = np.where(self.structure.prismatic[self.idx], self.length_scale, 1.0)
+        q0 = self._start
+        unit = np.where(self._length, self.length_scale, 1.0)
         with np.errstate(over="ignore", invalid="ignore"):
             distance = np.abs((values - q0) / unit)
-        distance = np.where(self.structure.prismatic[self.idx], distance, np.abs(_wrapped(values - q0)))
+        distance = np.where(self._turn, np.abs(_wrapped(values - q0)), distance)
         seed = int(np.argmin(np.linalg.norm(distance, axis=1)))
         target = values[seed]
         span = target - q0
-        span = np.where(self.structure.prismatic[self.idx], span, _wrapped(span))
+        span = np.where(self._turn, _wrapped(span), span)
         steps = int(np.clip(np.ceil(np.abs(span / unit).max(initial=0) / self.seed_step), 1, self.seed_steps))
         stops = [q0 + span * (k / steps) for k in range(1, steps + 1)]
         if np.any(span != target - q0):  # a revolute joint went to an equivalent angle
@@ -346,7 +368,7 @@ class Continuation:
         st = self.closure.initial(self.structure.q0[None])
         sol = None
         for stop in stops:
-            st.Q[0, self.idx] = stop
+            self.place(st, np.asarray(stop)[None])
             sol = self.closure.solve(st)
             st = sol.state
             if sol.status[0] != STATUS_OK:
@@ -376,7 +398,7 @@ class Continuation:
         v = self.vary[axis]
         if v.n < 3:
             return 1
-        unit = self.length_scale if self.structure.prismatic[self.idx[axis]] else 1.0
+        unit = self.length_scale if self._length[axis] else 1.0
         step = abs(v.stop - v.start) / (v.n - 1) * abs(self.scale[axis]) / unit
         if not step > 0:
             return 1
@@ -421,8 +443,21 @@ class Continuation:
             here = init.R[two]
             turn = log_rotation(np.swapaxes(here, 1, 2) @ other.R)
             init.R[two] = here @ exp_rotation(w[:, None] * turn)
-        init.Q[:, self.idx] = grid.values[pts]
+        self.place(init, grid.values[pts])
         return init, source
+
+    def place(self, st: State, values: np.ndarray) -> None:
+        """Put the grid's values (k, n_vary; radians / lengths) into the states ``st`` (k
+        points): the varied joints, and the object's varied components (its held ones stay
+        where the state has them: the file's)."""
+        st.Q[:, self.idx] = values[:, self.joint_axes]
+        for a, c in self._trans:
+            st.P[:, c] = values[:, a]
+        if self._rot:
+            angles = np.zeros((3, len(values)))
+            for a, which in self._rot:
+                angles[which] = values[:, a]
+            st.R[...] = rotation(angles[0], angles[1], angles[2])
 
     def _solve_near(self, grid: _Grid, pts, near, far, weight) -> Solved:
         """Close ``pts`` in this process from where :meth:`_starts` puts them (see

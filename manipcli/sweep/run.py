@@ -11,13 +11,14 @@ import orjson
 
 from ..analysis import DEFAULT_TOL, Layout, StackedAnalysis
 from ..assembly import assemble, constraint_at
-from ..closure import STATUS_OK, State
+from ..closure import STATUS_OK, STICKING, State
 from ..errors import AnalysisError
 from ..loader import Loaded
 from ..result import POLYTOPES, missing_limits_reason, polytope_limits
 from .chunk import ChunkEvaluator
 from .continuation import Continuation
-from .grid import Vary, check_grid, choose_joints, motions, varied_indices
+from .grid import Vary, VaryError, check_grid, choose_joints, motions, varied_indices
+from .task import fit_fixed, is_object, object_choice, object_rows
 from .rows import (
     ANALYSED,
     STATUS_BEYOND_LIMITS,
@@ -104,7 +105,14 @@ class Sweep:
         self.layout = Layout.of(self.asm)
         self.weights = self.mech.weight_matrices()
         names = self.structure.joint_names
-        self.idx: list[int] = varied_indices(names, vary)
+        solve = [solve] if isinstance(solve, str) else list(solve)
+        #: The object's components varied and solved (a task-space sweep, :mod:`.task`).
+        self.objects = object_choice(vary, solve, self.mech.planar, solve_option)
+        joint_axes = [a for a, v in enumerate(vary) if not is_object(v.joint)]
+        try:
+            self.idx: list[int] = varied_indices(names, [vary[a] for a in joint_axes])
+        except VaryError as exc:
+            raise VaryError(str(exc), None if exc.vary is None else joint_axes[exc.vary]) from None
         base, N, dof = motions(self.asm, self.weights, tol)
         #: The mobility and statics dimensions at the file's configuration (their keys are the
         #: rows' columns).
@@ -116,20 +124,37 @@ class Sweep:
         self.generic = generic_dimensions(
             self.structure, self.layout, self.weights, tol, self.structure.q0, self.structure.p0
         )
+        joint_vary = [vary[a] for a in joint_axes]
+        joint_solve = [name for name in solve if not is_object(name)]
+        if self.objects.varied:  # the object's pose fixes the joints: every one not varied is solved
+            self.objects = fit_fixed(
+                vary, self.idx, N, object_rows(base, self.asm, self.mech.planar), self.objects, dof,
+                self.mech.planar, independence_tol,
+            )
+            joint_solve = [n for n in names if self.structure.actuated[names.index(n)] and n not in {v.joint for v in joint_vary}]
         choice = choose_joints(
-            self.structure, vary, self.idx, N, dof,
-            solve=solve, option=solve_option, independence_tol=independence_tol,
+            self.structure, joint_vary, self.idx, N, dof,
+            solve=joint_solve, option=solve_option, independence_tol=independence_tol,
         )
         #: The actuated joints solved by the closure (``solve``), file order.
         self.solved = choice.solved
         #: The actuated joints held at the file's values (not varied, not solved), file order.
         self.held = choice.held
-        self.scale = np.array([self.mech.angle_scale if not self.structure.prismatic[j] else 1.0 for j in self.idx])
+        self.scale = np.ones(len(vary))
+        self.scale[joint_axes] = [self.mech.angle_scale if not self.structure.prismatic[j] else 1.0 for j in self.idx]
+        n_trans = 2 if self.mech.planar else 3
+        for a, c in self.objects.axes:
+            if c >= n_trans:
+                self.scale[a] = self.mech.angle_scale
         #: The closure of the grid (it adds its notes to :attr:`notes`).
         self.continuation = Continuation(
-            self.structure, vary, self.idx, choice.free, self.asm.length_scale, self.scale, self.notes
+            self.structure, vary, self.idx, choice.free, self.asm.length_scale, self.scale, self.notes,
+            objects=self.objects.axes, free_object=self.objects.free if self.objects.varied else None,
         )
         self.closure = self.continuation.closure
+        #: Whether a contact's frame is carried by the object (a sticking contact): the rows'
+        #: analysis then needs the object's orientation at each point.
+        self.carries = any(c.type in STICKING for c in self.structure.contacts)
         #: The file's assembly mode (the sign of the closure Jacobian's determinant; 0: unknown).
         self.mode = self.continuation.mode
         self.shape = self.continuation.shape
@@ -177,14 +202,16 @@ class Sweep:
 
     # --- analysis ---------------------------------------------------------------------------------
 
-    def constraint_of(self, Q: np.ndarray, P: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    def constraint_of(
+        self, Q: np.ndarray, P: np.ndarray, R: np.ndarray | None = None
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """:func:`constraint_at` of this sweep's mechanism."""
-        return constraint_at(self.structure, Q, P)
+        return constraint_at(self.structure, Q, P, R)
 
-    def analyze_points(self, Q: np.ndarray, P: np.ndarray) -> StackedAnalysis:
+    def analyze_points(self, Q: np.ndarray, P: np.ndarray, R: np.ndarray | None = None) -> StackedAnalysis:
         """The stacked analysis of closed configurations (no principal directions), as a chunk's
         (:meth:`ChunkEvaluator.analyse <manipcli.sweep.chunk.ChunkEvaluator.analyse>`)."""
-        return self.evaluator.analyse(Q, P)[0]
+        return self.evaluator.analyse(Q, P, R)[0]
 
     def watched(self, chunks: Iterable[Any], kind: str) -> Iterator[Any]:
         """The chunks of rows of :meth:`chunk_rows` (``csv``, ``json`` or ``parquet``), passed
@@ -228,9 +255,10 @@ class Sweep:
 
     def _chunks(
         self, progress: Callable[[int], None] | None, executor: Any = None
-    ) -> Iterator[tuple[Rows, np.ndarray, np.ndarray]]:
+    ) -> Iterator[tuple[Rows, np.ndarray, np.ndarray, np.ndarray | None]]:
         """Close the grid, then yield per chunk: what is known of its points, and the closed ones'
-        joint variables and reference points."""
+        joint variables, reference points and (where a sticking contact's frame turns with the
+        object) object orientations."""
         state, residual, status = self.close(progress, executor)
         unit = np.where(self.structure.prismatic, 1.0, self.mech.angle_scale)
         for start in range(0, self.size, self.chunk):
@@ -239,14 +267,15 @@ class Sweep:
             joints = state.Q[sl] / unit
             # the varied joints as the grid gives them, in the file's units: no round trip through
             # radians (20 deg would come back as 19.999999999999996)
-            joints[:, self.idx] = self.grid_file_values(np.arange(start, sl.stop))
+            values = self.grid_file_values(np.arange(start, sl.stop))
+            joints[:, self.idx] = values[:, self.continuation.joint_axes]
             rows = Rows(np.arange(start, sl.stop), joints, self.beyond_limits(joints, status[sl]), residual[sl], state.P[sl])
-            yield rows, state.Q[ok], state.P[ok]
+            yield rows, state.Q[ok], state.P[ok], state.R[ok] if self.carries else None
 
     def points(self, progress: Callable[[int], None] | None = None) -> Iterator[Point]:
         """Every grid point in grid order, with its analysis (``None`` where not closed)."""
-        for rows, Q, P in self._chunks(progress):
-            analysed = iter(self.evaluator.analyse(Q, P)[0] if len(Q) else [])
+        for rows, Q, P, R in self._chunks(progress):
+            analysed = iter(self.evaluator.analyse(Q, P, R)[0] if len(Q) else [])
             for i in range(len(rows.point)):
                 info = rows.info(i)
                 analysis = next(analysed) if info.status in ANALYSED else None
@@ -296,11 +325,11 @@ class Sweep:
             return rows
 
         try:
-            for rows, Q, P in self._chunks(progress, executor):
+            for rows, Q, P, R in self._chunks(progress, executor):
                 if executor is None:
-                    yield done(work(*args, rows, Q, P))
+                    yield done(work(*args, rows, Q, P, R))
                     continue
-                pending.append(executor.submit(work, *args, rows, Q, P))
+                pending.append(executor.submit(work, *args, rows, Q, P, R))
                 if len(pending) >= window:
                     yield done(pending.pop(0).result())
             while pending:
@@ -310,12 +339,14 @@ class Sweep:
                 fut.cancel()
 
 
-def _chunk_columns(evaluator: ChunkEvaluator, fmt: RowFormat, rows: Rows, Q: np.ndarray, P: np.ndarray) -> ChunkColumns:
+def _chunk_columns(
+    evaluator: ChunkEvaluator, fmt: RowFormat, rows: Rows, Q: np.ndarray, P: np.ndarray, R: np.ndarray | None = None
+) -> ChunkColumns:
     """A chunk's rows as columns (:func:`~manipcli.sweep.rows.chunk_columns`), evaluated as
     :meth:`ChunkEvaluator.lines` evaluates them for the text formats (in a worker with ``--jobs``)."""
     stacked = measures = None
     if len(Q):
-        stacked, measures = evaluator.analyse(Q, P)
+        stacked, measures = evaluator.analyse(Q, P, R)
     return chunk_columns(fmt, rows, stacked, measures)
 
 
