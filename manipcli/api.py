@@ -109,15 +109,17 @@ class Configuration(Loaded):
         Configuration
             The same mechanism at the new configuration: its joint variables set, the
             reference point ``object.position`` carried with the object (as in a sweep), the
-            contact data given in the world (``frame: world``) carried with their links.
+            contact data given in the world (``frame: world``) carried with their links; a
+            sticking contact (point, fingers, lines, planes) keeps its point on its link, its
+            normal and tangent turned with the object (``docs/sweeps.md``).
 
         Raises
         ------
         AnalysisError
             When a joint is unknown, when more joints are named than can move independently,
             when the joints named and held cannot all be fixed (the message says what to
-            name in ``solve``), when a contact is not bilateral (its relative pose is not fixed, so the object's
-            pose does not follow from the joints), or when the chains cannot be closed there.
+            name in ``solve``), when a contact cannot be closed (a sticking contact without
+            its normal), or when the chains cannot be closed there.
         ValueError, TypeError
             When ``q`` is not a mapping of numbers or a vector of one finite number per joint.
 

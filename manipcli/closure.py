@@ -123,7 +123,7 @@ def require_bilateral(structure: Structure) -> None:
         if c.type in STICKING and (c.z is None or (needs_x and c.x is None)):
             what = "a normal and a tangent" if needs_x else "a normal"
             raise AnalysisError(
-                f"the closure cannot keep contact {c.name!r} ({c.type}) as sticking: it has no "
+                f"the closure cannot keep contact {c.name!r} ({c.type}) as sticking: it lacks "
                 f"{what}, along which its constrained components are taken; give it {what}, or "
                 "make it spherical (the point kept, every turn free)"
             )
@@ -213,7 +213,7 @@ class Closure:
         self._nf = len(col_of)
         f_start = np.cumsum([0] + [len(selector_labels(c.type, self.planar)[0]) for c in structure.contacts])
         m_start = n_force + np.cumsum([0] + [len(selector_labels(c.type, self.planar)[1]) for c in structure.contacts])
-        groups: dict[tuple[int, int, str, bool], list[int]] = {}
+        groups: dict[tuple[int, int, str, bool, bool], list[int]] = {}
         for i, c in enumerate(structure.contacts):
             groups.setdefault((self.chains.place[c.limb][0], c.link, c.type, c.z is None, c.x is None), []).append(i)
         self._groups = []

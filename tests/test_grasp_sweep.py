@@ -408,6 +408,35 @@ def test_a_contact_without_its_frame_cannot_be_closed():
 
     st = manipcli.load(two_finger("point")).kinematics.structure
     broken = st._replace(contacts=[st.contacts[0]._replace(z=None), st.contacts[1]])
-    with pytest.raises(AnalysisError, match="contact 'cL' .point. as sticking: it has no a normal|contact 'cL'") as err:
+    with pytest.raises(AnalysisError, match="contact 'cL' .point. as sticking: it lacks a normal") as err:
         require_bilateral(broken)
     assert "spherical" in str(err.value)
+
+
+@pytest.mark.parametrize(("spec", "joint"), [("fivebar_a.yaml", "j1"), ("three_finger_hard.yaml", "f1_mcp")])
+def test_the_pose_rates_that_decide_what_is_held_are_the_object_s(spec, joint):
+    """The rows of ``N`` by which a task-space sweep decides which components it can hold give
+    the reference point's velocity: against the finite difference of ``Configuration.at``
+    along a motion of ``N`` that moves ``joint`` and no other actuated joint."""
+    from manipcli.assembly import assemble
+    from manipcli.sweep.grid import motions
+    from manipcli.sweep.task import object_rows
+
+    m = manipcli.load(SPECS / spec)
+    st = m.kinematics.structure
+    asm = assemble(m.kinematics)
+    base, _, _ = motions(asm, m.mechanism.weight_matrices(), 1e-9)
+    N = np.asarray(base.bases["N"])
+    order = [int(j) for j in np.nonzero(st.actuated)[0]] + [int(j) for j in np.nonzero(~st.actuated)[0]]
+    act = [i for i, j in enumerate(order) if st.actuated[j]]
+    target = np.zeros(len(act))
+    target[order.index(st.joint_names.index(joint))] = 1.0
+    c = np.linalg.lstsq(N[act], target, rcond=None)[0]
+    qdot = np.zeros(len(st.joint_names))
+    qdot[order] = N[: len(st.joint_names)] @ c
+    h = 1e-6
+    unit = np.where(st.prismatic, 1.0, st.angle_scale)
+    moved = m.at(list((st.q0 + h * qdot) / unit))
+    k = 2 if st.planar else 3
+    rate = (moved.kinematics.object_point - st.p0)[:k] / h
+    assert np.allclose((object_rows(base, asm, st.planar) @ c)[:k], rate, atol=1e-5 * max(1.0, np.abs(rate).max()))

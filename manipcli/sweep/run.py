@@ -18,7 +18,6 @@ from ..result import POLYTOPES, missing_limits_reason, polytope_limits
 from .chunk import ChunkEvaluator
 from .continuation import Continuation
 from .grid import Vary, VaryError, check_grid, choose_joints, motions, varied_indices
-from .task import fit_fixed, is_object, object_choice, object_rows
 from .rows import (
     ANALYSED,
     STATUS_BEYOND_LIMITS,
@@ -30,6 +29,7 @@ from .rows import (
     columns,
     row_format,
 )
+from .task import fit_fixed, is_object, object_choice, object_rows
 
 
 class Sweep:

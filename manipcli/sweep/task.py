@@ -14,6 +14,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -90,21 +91,14 @@ def object_choice(vary: Sequence[Vary], solve: Sequence[str], planar: bool, opti
     return ObjectChoice(axes, free, [PREFIX + names[i] for i in np.nonzero(free)[0]] if axes else [])
 
 
-def object_rows(base: object, asm: object, planar: bool) -> np.ndarray:
+def object_rows(base: Any, asm: Any, planar: bool) -> np.ndarray:
     """The rows of the motion basis ``N`` (one column per degree of freedom) that give the
     rates of the object's pose components (:func:`components`) at the file's configuration:
-    the reference point's velocity ``v_c + w x (p - c)`` (``c`` the centroid about which the
-    twist ``u`` is written) and the angular velocity (the rates of ``rx, ry, rz`` at the file's
-    orientation)."""
-    N = np.asarray(base.bases["N"])  # type: ignore[attr-defined]
-    q = len(asm.actuated)  # type: ignore[attr-defined]
-    u = N[q:]
-    r = np.asarray(asm.reference_point, dtype=float) - np.asarray(asm.centre, dtype=float)  # type: ignore[attr-defined]
-    if planar:
-        vx, vy, wz = u[0], u[1], u[2]
-        return np.stack([vx - wz * r[1], vy + wz * r[0], wz])
-    v, w = u[:3], u[3:6]
-    return np.vstack([v + np.cross(w.T, r).T, w])
+    its twist rows, the reference point's velocity and the angular velocity (the analysis
+    writes ``N``'s twist about the reference point; the rates of ``rx, ry, rz`` at the file's
+    orientation are the angular velocity's components)."""
+    N = np.asarray(base.bases["N"])
+    return N[len(asm.actuated) :]
 
 
 def fit_fixed(
