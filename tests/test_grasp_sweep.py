@@ -440,3 +440,20 @@ def test_the_pose_rates_that_decide_what_is_held_are_the_object_s(spec, joint):
     k = 2 if st.planar else 3
     rate = (moved.kinematics.object_point - st.p0)[:k] / h
     assert np.allclose((object_rows(base, asm, st.planar) @ c)[:k], rate, atol=1e-5 * max(1.0, np.abs(rate).max()))
+
+
+def test_a_point_out_of_reach_keeps_its_task_space_coordinates():
+    """As a joint sweep's varied joints, the varied coordinates of the object stay in the rows
+    of the points that did not close (here beyond the fingers' reach: see above), in every
+    format; the closure's last iterate does not."""
+    path = str(SPECS / "three_finger_hard.yaml")
+    args = ["sweep", path, "--vary", "object.z=0.052:0.06:3", "--vary", "object.rz=-10:-10:1"]
+    out = CliRunner().invoke(app, args)
+    rows = list(csv.DictReader(io.StringIO(out.stdout)))
+    assert [r["status"] for r in rows] == ["ok", "unreachable", "unreachable"]
+    assert [(r["object.x"], r["object.y"], r["object.z"], r["f1_mcp"]) for r in rows[1:]] == [("", "", "0.056", ""), ("", "", "0.06", "")]
+    out = CliRunner().invoke(app, [*args, "--format", "jsonl"])
+    import json
+
+    last = json.loads(out.stdout.splitlines()[-1])
+    assert last["object"] == [None, None, 0.06] and last["joints"]["f1_mcp"] is None

@@ -86,6 +86,7 @@ class RowFormat:
     statics_keys: list[str]
     varied: tuple[int, ...] = ()  # indices of the varied joints among joint_names
     polytopes: tuple[str, ...] = ()  # the capacity polytopes measured at each point
+    varied_object: tuple[int, ...] = ()  # the reference point's coordinates varied (0 x, 1 y, 2 z)
 
 
 def row_format(sweep: Sweep) -> RowFormat:
@@ -96,6 +97,7 @@ def row_format(sweep: Sweep) -> RowFormat:
         list(sweep.base.statics),
         tuple(sweep.idx),
         tuple(sweep.limits),
+        tuple(sorted(c for _, c in sweep.continuation._trans)),
     )
 
 
@@ -186,7 +188,8 @@ def _open_head(fmt: RowFormat, info: PointInfo, k: int) -> dict[str, Any]:
     closure's last iterate (the other joints and the object are unknown there)."""
     head = _head(info, k)
     head["joints"] = [v if j in fmt.varied else None for j, v in enumerate(head["joints"])]
-    head["object"] = None
+    # the coordinates of a task-space sweep's grid only
+    head["object"] = [v if a in fmt.varied_object else None for a, v in enumerate(head["object"])] if fmt.varied_object else None
     return head
 
 
@@ -385,7 +388,8 @@ def chunk_columns(
     out |= {name: joints[:, j] for j, name in enumerate(fmt.joint_names)}
     out["status"] = rows.status.astype(str)
     out["residual"] = np.where(np.isfinite(rows.residual), rows.residual, np.nan)
-    place = np.where(np.isfinite(rows.object_point[:, :k]) & closed[:, None], rows.object_point[:, :k], np.nan)
+    shown = closed[:, None] | np.isin(np.arange(k), fmt.varied_object)[None, :]  # a task-space grid's coordinates
+    place = np.where(np.isfinite(rows.object_point[:, :k]) & shown, rows.object_point[:, :k], np.nan)
     out |= {c: place[:, i] for i, c in enumerate(_OBJECT[:k])}
     cols = columns(fmt)
     rest = cols[cols.index("margin") :]
