@@ -620,7 +620,7 @@ def sweep(
         typer.Option(
             "--solve",
             metavar="JOINT[,JOINT...]",
-            help="Actuated joints the closure solves as well (the others not varied are held at the file's values).",
+            help="Actuated joints the closure solves as well (the others not varied are held at the file's values); object.* components in a task-space sweep.",
         ),
     ] = None,
     tol: Annotated[float, typer.Option(metavar="T", help="Relative tolerance of the rank decisions.")] = DEFAULT_TOL,

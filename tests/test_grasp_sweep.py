@@ -457,3 +457,21 @@ def test_a_point_out_of_reach_keeps_its_task_space_coordinates():
 
     last = json.loads(out.stdout.splitlines()[-1])
     assert last["object"] == [None, None, 0.06] and last["joints"]["f1_mcp"] is None
+
+
+def test_the_header_says_which_components_were_solved():
+    import json
+
+    from manipcli.sweep import read_sweep
+
+    out = CliRunner().invoke(app, ["sweep", str(SPECS / "fivebar_a.yaml"), "--vary", "object.x=1.5:1.5:1", "--vary", "object.y=0.7:0.7:1", "-f", "json"])
+    doc = json.loads(out.stdout)
+    assert doc["object_solved"] == ["object.rz"] and doc["held"] == [] and doc["solved"] == ["j1", "j5"]
+    plain = CliRunner().invoke(app, ["sweep", str(SPECS / "fivebar_a.yaml"), "--vary", "j1=0.5:0.6:2", "-f", "json"])
+    assert "object_solved" not in json.loads(plain.stdout)  # a joint sweep's header is as it was
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as d:
+        path = Path(d) / "s.json"
+        path.write_text(out.stdout)
+        assert len(list(read_sweep(path).rows)) == 1

@@ -532,7 +532,7 @@ def header_dict(sweep: Sweep) -> dict[str, Any]:
     where the file names one, as ``manip analyze`` writes it)."""
     from ..result import unit_key
 
-    return {
+    head = {
         "format": SWEEP_FORMAT,
         "name": sweep.mech.name,
         "file": sweep.loaded.file,
@@ -544,6 +544,9 @@ def header_dict(sweep: Sweep) -> dict[str, Any]:
         "solved": list(sweep.solved),
         "tol": sweep.tol,
     }
+    if sweep.objects.varied:  # a task-space sweep: the object's components it solved (the others fixed)
+        head["object_solved"] = list(sweep.objects.solved)
+    return head
 
 
 
