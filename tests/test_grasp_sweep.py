@@ -475,3 +475,29 @@ def test_the_header_says_which_components_were_solved():
         path = Path(d) / "s.json"
         path.write_text(out.stdout)
         assert len(list(read_sweep(path).rows)) == 1
+
+
+@pytest.mark.parametrize("frame", ["link", "world"])
+def test_the_moved_file_is_the_moved_mechanism(frame):
+    """``Configuration.at``'s model (``.mechanism``, what a user would save as a file) carries
+    the sticking contacts' normals as its kinematics do, for normals given in the fingertip's
+    frame (tests/mechanisms.two_finger_point_grasp) and in the world (three_finger_hard.yaml)."""
+    import mechanisms as M
+
+    if frame == "link":
+        m = manipcli.load(M.two_finger_point_grasp())
+        moved = m.at({"l1": 1.15}, solve=["r1"])
+    else:
+        m = manipcli.load(SPECS / "three_finger_hard.yaml")
+        moved = m.at({"f1_mcp": 61.0, "f1_pip": -48.0, "f1_abd": -64.0}, solve=["f2_abd", "f2_mcp", "f2_pip", "f3_abd", "f3_mcp", "f3_pip"])
+    again = manipcli.load(moved.mechanism)
+    # the contacts' world frames (the normal, whether the type's rows use it or not)
+    assert np.allclose(again.kinematics.frames.z, moved.kinematics.frames.z, atol=1e-12)
+    assert np.allclose(again.kinematics.frames.points, moved.kinematics.frames.points, atol=1e-12)
+    a, b = manipcli.analyze(again), manipcli.analyze(moved)
+    assert a.mobility == b.mobility
+    for name in INDEX_NAMES:
+        x, y = a[name].eigenvalues, b[name].eigenvalues
+        assert (x is None) == (y is None), name
+        if x is not None:
+            assert np.allclose(x, y, rtol=1e-10, atol=0), name

@@ -131,7 +131,8 @@ class Sweep:
                 vary, self.idx, N, object_rows(base, self.asm, self.mech.planar), self.objects, dof,
                 self.mech.planar, independence_tol,
             )
-            joint_solve = [n for n in names if self.structure.actuated[names.index(n)] and n not in {v.joint for v in joint_vary}]
+            rest = [n for n in names if self.structure.actuated[names.index(n)] and n not in {v.joint for v in joint_vary}]
+            joint_solve += [n for n in rest if n not in joint_solve]  # the ones named are checked as ever
         choice = choose_joints(
             self.structure, joint_vary, self.idx, N, dof,
             solve=joint_solve, option=solve_option, independence_tol=independence_tol,
