@@ -503,13 +503,22 @@ class ComplianceInputs:
         out.warnings = named
         return out
 
-    def at(self, structure: Any, q: np.ndarray, p: np.ndarray) -> Compliance:
-        """The compliance at the closed configuration of joint variables ``q`` and reference point ``p``."""
+    def at(self, structure: Any, q: np.ndarray, p: np.ndarray, R: np.ndarray | None = None) -> Compliance:
+        """The compliance at the closed configuration of joint variables ``q`` and reference
+        point ``p``; ``R`` (3, 3): the object's orientation relative to the file's, which carries
+        the frames of the sticking contacts (:func:`manipcli.closure.carried_frames`)."""
         from .assembly import assemble
         from .kinematics import Kinematics
 
         q = np.asarray(q, float)
-        kin = Kinematics(structure, structure.frames(q[None]), np.asarray(p, float))
+        frames = structure.frames(q[None])
+        if R is not None:
+            from .closure import carried_frames
+
+            idx, Z, X = carried_frames(structure, np.asarray(R, float)[None])
+            if idx:
+                frames.z[:, idx], frames.x[:, idx] = Z, X
+        kin = Kinematics(structure, frames, np.asarray(p, float))
         return self.analyse(kin, assemble(kin), q0=q)
 
 

@@ -512,3 +512,36 @@ def test_rigid_contacts_servoed_actuators_fivebar():
     np.testing.assert_allclose(r.compliance.C, C, rtol=1e-9, atol=1e-12 * np.abs(C).max())
     d = r.to_dict()["compliance"]["object_compliance"]
     assert d["rigid"] == 1 and d["free"] == 0 and len(d["stiffnesses"]) == 2
+
+
+@pytest.mark.parametrize("vary", ["object.x=-0.01:0.01:3", "object.y=0.33:0.35:3"])
+def test_grasp_sweep_rows_equal_analyze(vary):
+    """A grasp (hard fingers, closed as sticking) swept by its object: each row's compliance
+    equals manip analyze of the row's configuration (the object translated: no frame turns)."""
+    import csv
+    import io
+
+    from manipcli.compliance import measures
+    from manipcli.sweep import Sweep, Vary, sweep_text
+
+    from sweep_rows import at_configuration
+
+    m = spec("two_finger_compliant_preload.yaml")
+    name, grid = vary.split("=")
+    start, stop, n = grid.split(":")
+    sw = Sweep(manipcli.load(SPECS / "two_finger_compliant_preload.yaml"), [Vary(name, float(start), float(stop), int(n))])
+    rows = list(csv.DictReader(io.StringIO("".join(sweep_text("csv", sw, sw.lines("csv"))))))
+    names = sw.structure.joint_names
+    assert len(rows) == 3 and all(r["status"] == "ok" for r in rows)
+    moved = 0
+    for row in rows:
+        q = np.array([float(row[n]) for n in names])
+        p = np.array([float(row[f"object.{a}"]) for a in "xy"])
+        moved += not np.allclose(p, m["object"]["position"])
+        ref = run(at_configuration(m, names, q, p)).compliance
+        lo, hi, free, rigid, dim = measures(ref)
+        assert float(row["compliance.stiffness_min"]) == pytest.approx(lo, rel=1e-9)
+        assert float(row["compliance.stiffness_max"]) == pytest.approx(hi, rel=1e-9)
+        assert (int(row["compliance.free"]), int(row["compliance.rigid"])) == (free, rigid)
+        assert int(row["compliance.controllable_internal_forces"]) == dim
+    assert moved >= 2  # the rows are not all at the file's configuration

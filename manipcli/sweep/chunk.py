@@ -41,22 +41,27 @@ class ChunkEvaluator:
     #: the compliance's inputs, where the file gives some stiffness (its columns: docs/compliance.md)
     compliance: ComplianceInputs | None = None
 
-    def compliances(self, Q: np.ndarray, P: np.ndarray) -> list[Compliance] | None:
-        """The compliance of each closed point (joint variables ``Q``, reference points ``P``),
-        point by point; None without :attr:`compliance`."""
+    def compliances(self, Q: np.ndarray, P: np.ndarray, R: np.ndarray | None = None) -> list[Compliance] | None:
+        """The compliance of each closed point (joint variables ``Q``, reference points ``P``,
+        object orientations ``R`` relative to the file's, which carry the frames of sticking
+        contacts), point by point; None without :attr:`compliance`."""
         if self.compliance is None:
             return None
-        return [self.compliance.at(self.structure, q, p) for q, p in zip(Q, P, strict=True)]
+        turns = [None] * len(Q) if R is None else list(R)
+        return [self.compliance.at(self.structure, q, p, r) for q, p, r in zip(Q, P, turns, strict=True)]
 
-    def analyse(self, Q: np.ndarray, P: np.ndarray) -> tuple[StackedAnalysis, PolytopeMeasures | None]:
+    def analyse(
+        self, Q: np.ndarray, P: np.ndarray, R: np.ndarray | None = None
+    ) -> tuple[StackedAnalysis, PolytopeMeasures | None]:
         """The stacked analysis (no principal directions) of closed points (joint variables
         ``Q``, reference points ``P``), its lost directions marked
         (:func:`manipcli.singular.mark_lost`), and, where there are :attr:`limits`, the
         measures of their capacity polytopes (:func:`~manipcli.sweep.polytopes.measured_polytopes`);
-        the matrices are assembled once for both."""
+        the matrices are assembled once for both. ``R``: the object's orientations relative to
+        the file's, which carry the frames of sticking contacts (:func:`constraint_at`)."""
         from ..singular import mark_lost
 
-        J_a, J_p, G, offset = constraint_at(self.structure, Q, P)
+        J_a, J_p, G, offset = constraint_at(self.structure, Q, P, R)
         stacked = analyze_stack(J_a, J_p, G, self.layout, self.weights, offset=offset, tol=self.tol, directions=False)
         mark_lost(stacked, self.structure, self.layout, self.weights, self.tol, Q, P, self.generic)
         measures = None
@@ -64,10 +69,10 @@ class ChunkEvaluator:
             measures = measured_polytopes(self.layout, self.limits, J_a, J_p, G, P - offset, P, tol=self.tol)
         return stacked, measures
 
-    def lines(self, kind: str, fmt: RowFormat, rows: Rows, Q: np.ndarray, P: np.ndarray) -> list[str]:
+    def lines(self, kind: str, fmt: RowFormat, rows: Rows, Q: np.ndarray, P: np.ndarray, R: np.ndarray | None = None) -> list[str]:
         """A chunk's rows, ``csv`` or ``json`` (:func:`~manipcli.sweep.rows.chunk_lines`):
         ``rows`` what is known of every point of the chunk, ``Q``, ``P`` its closed points'."""
         stacked = measures = None
         if len(Q):
-            stacked, measures = self.analyse(Q, P)
-        return chunk_lines(kind, fmt, rows, stacked, measures, compliance=self.compliances(Q, P))
+            stacked, measures = self.analyse(Q, P, R)
+        return chunk_lines(kind, fmt, rows, stacked, measures, compliance=self.compliances(Q, P, R))

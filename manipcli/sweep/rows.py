@@ -87,6 +87,7 @@ class RowFormat:
     varied: tuple[int, ...] = ()  # indices of the varied joints among joint_names
     polytopes: tuple[str, ...] = ()  # the capacity polytopes measured at each point
     compliance: bool = False  # the compliance's columns (the file gives some stiffness)
+    varied_object: tuple[int, ...] = ()  # the reference point's coordinates varied (0 x, 1 y, 2 z)
 
 
 def row_format(sweep: Sweep) -> RowFormat:
@@ -98,6 +99,7 @@ def row_format(sweep: Sweep) -> RowFormat:
         tuple(sweep.idx),
         tuple(sweep.limits),
         sweep.evaluator.compliance is not None,
+        tuple(sorted(c for _, c in sweep.continuation._trans)),
     )
 
 
@@ -228,7 +230,8 @@ def _open_head(fmt: RowFormat, info: PointInfo, k: int) -> dict[str, Any]:
     closure's last iterate (the other joints and the object are unknown there)."""
     head = _head(info, k)
     head["joints"] = [v if j in fmt.varied else None for j, v in enumerate(head["joints"])]
-    head["object"] = None
+    # the coordinates of a task-space sweep's grid only
+    head["object"] = [v if a in fmt.varied_object else None for a, v in enumerate(head["object"])] if fmt.varied_object else None
     return head
 
 
@@ -447,7 +450,8 @@ def chunk_columns(
     out |= {name: joints[:, j] for j, name in enumerate(fmt.joint_names)}
     out["status"] = rows.status.astype(str)
     out["residual"] = np.where(np.isfinite(rows.residual), rows.residual, np.nan)
-    place = np.where(np.isfinite(rows.object_point[:, :k]) & closed[:, None], rows.object_point[:, :k], np.nan)
+    shown = closed[:, None] | np.isin(np.arange(k), fmt.varied_object)[None, :]  # a task-space grid's coordinates
+    place = np.where(np.isfinite(rows.object_point[:, :k]) & shown, rows.object_point[:, :k], np.nan)
     out |= {c: place[:, i] for i, c in enumerate(_OBJECT[:k])}
     cols = columns(fmt)
     rest = cols[cols.index("margin") :]
@@ -603,7 +607,7 @@ def header_dict(sweep: Sweep) -> dict[str, Any]:
     where the file names one, as ``manip analyze`` writes it)."""
     from ..result import unit_key
 
-    return {
+    head = {
         "format": SWEEP_FORMAT,
         "name": sweep.mech.name,
         "file": sweep.loaded.file,
@@ -615,6 +619,9 @@ def header_dict(sweep: Sweep) -> dict[str, Any]:
         "solved": list(sweep.solved),
         "tol": sweep.tol,
     }
+    if sweep.objects.varied:  # a task-space sweep: the object's components it solved (the others fixed)
+        head["object_solved"] = list(sweep.objects.solved)
+    return head
 
 
 
