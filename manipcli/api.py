@@ -9,6 +9,7 @@ as ``manip sweep`` does, and returns numpy arrays (:class:`SweepResult`).
 from __future__ import annotations
 
 import contextlib
+import math
 import os
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -421,7 +422,10 @@ def _weight(spec: WeightInput, name: str, size: int) -> np.ndarray:
     return weight_matrix(value, size)
 
 
-def analyze(source: MechanismSource, *, tol: float = DEFAULT_TOL, polytopes: bool = False, poses: bool = False) -> Result:
+def analyze(
+    source: MechanismSource, *, tol: float = DEFAULT_TOL, polytopes: bool = False, poses: bool = False,
+    cone_edges: int | None = None, torque_scale: float | None = None, load_wrench: Any = None,
+) -> Result:
     """Analyse a mechanism (a path, a dict, a :class:`~manipcli.model.Mechanism`, or what
     :func:`load` or :meth:`Configuration.at` returned).
 
@@ -430,6 +434,9 @@ def analyze(source: MechanismSource, *, tol: float = DEFAULT_TOL, polytopes: boo
     be computed is a :class:`~manipcli.result.NotComputed` with the reason, and a warning.
     ``poses``: the JSON (:meth:`~manipcli.result.Result.to_dict`) also carries the key ``poses``
     (:attr:`~manipcli.result.Result.poses`, there in any case).
+    ``cone_edges``, ``torque_scale``, ``load_wrench``: the friction analysis's options
+    (:attr:`~manipcli.result.Result.closure`, ``docs/closure.md``); ``load_wrench`` replaces the file's
+    ``object.load``.
 
     Examples
     --------
@@ -461,7 +468,31 @@ def analyze(source: MechanismSource, *, tol: float = DEFAULT_TOL, polytopes: boo
     if lost:
         an.lost.update({name: (what.zero, what.infinite) for name, what in lost.items()})
         an.warnings.append(lost_words({name: (what, len(here[name][0]) + here[name][2]) for name, what in lost.items()}))
-    return Result(mech, loaded.file, loaded.kinematics, asm, an, loaded.warnings, polytopes_asked=polytopes, poses_asked=poses)
+    closure_options = closure_options_of(cone_edges, torque_scale, load_wrench, asm.d)
+    return Result(mech, loaded.file, loaded.kinematics, asm, an, loaded.warnings, polytopes_asked=polytopes, poses_asked=poses,
+                  closure_options=closure_options)
+
+
+def closure_options_of(cone_edges: int | None, torque_scale: float | None, load: Any, d: int) -> tuple[tuple[str, Any], ...]:
+    """The friction analysis's options checked (``docs/closure.md``): a
+    :class:`~manipcli.friction.OptionError` (a :class:`ValueError`) in words."""
+    from .friction import MAX_CONE_EDGES, MIN_CONE_EDGES, OptionError
+
+    out: list[tuple[str, Any]] = []
+    if cone_edges is not None:
+        if isinstance(cone_edges, bool) or not isinstance(cone_edges, int) or not MIN_CONE_EDGES <= cone_edges <= MAX_CONE_EDGES:
+            raise OptionError("cone_edges", f"cone_edges must be a whole number from {MIN_CONE_EDGES} to {MAX_CONE_EDGES}, not {cone_edges!r}")
+        out.append(("cone_edges", cone_edges))
+    if torque_scale is not None:
+        if not (isinstance(torque_scale, (int, float)) and math.isfinite(torque_scale) and torque_scale > 0):
+            raise OptionError("torque_scale", f"torque_scale must be a positive length, not {torque_scale!r}")
+        out.append(("torque_scale", float(torque_scale)))
+    if load is not None:
+        w = np.asarray(load, dtype=float).ravel()
+        if w.size != d or not np.all(np.isfinite(w)):
+            raise OptionError("load", f"a load has {d} finite components (a wrench at p, task coordinates), not {np.asarray(load).size}")
+        out.append(("load", tuple(float(v) for v in w)))
+    return tuple(out)
 
 
 # --- sweeps -------------------------------------------------------------------------------------

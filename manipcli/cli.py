@@ -118,7 +118,9 @@ def _not_an_input(output: "Path | str | None", inputs: "list[str]", flag: str = 
             fail_usage(flag, str(output), f"is {shown}; write the output to another file")
 
 
-def analyze_each(files: list[str], tol: float, *, polytopes: bool = False) -> "tuple[list[Result], bool]":
+def analyze_each(
+    files: list[str], tol: float, *, polytopes: bool = False, closure: "dict[str, Any] | None" = None
+) -> "tuple[list[Result], bool]":
     """Analyse every file, reporting each one's problems and warnings on standard error: the
     results of the valid files, and whether any failed. With ``polytopes``, each result's
     capacity polytopes are computed here too (the output needs them), inside the progress.
@@ -130,6 +132,7 @@ def analyze_each(files: list[str], tol: float, *, polytopes: bool = False) -> "t
     import contextlib
 
     from .api import analyze as run
+    from .friction import OptionError
 
     results = []
     failed = False
@@ -137,7 +140,10 @@ def analyze_each(files: list[str], tol: float, *, polytopes: bool = False) -> "t
     with shown:
         for k, file in enumerate(files):
             try:
-                result = run(file, tol=tol, polytopes=polytopes)
+                try:
+                    result = run(file, tol=tol, polytopes=polytopes, **_closure_kwargs(closure))
+                except OptionError as exc:  # --load of the wrong size for this file
+                    fail_usage(f"--{exc.option.replace('_', '-')}", _shown(file), str(exc))
                 if polytopes:
                     _compute_polytopes(result)
             except ManipError as exc:
@@ -151,6 +157,32 @@ def analyze_each(files: list[str], tol: float, *, polytopes: bool = False) -> "t
                 _echo(f"{result.file}: warning: {message}", err=True)
             results.append(result)
     return results, failed
+
+
+def _closure_kwargs(closure: "dict[str, Any] | None") -> dict[str, Any]:
+    """The friction analysis's options of ``manip analyze`` (``--cone-edges``, ``--torque-scale``,
+    ``--load``) as keywords of :func:`manipcli.analyze`."""
+    if not closure:
+        return {}
+    out = {k: v for k, v in closure.items() if k != "load" and v is not None}
+    if closure.get("load") is not None:
+        out["load_wrench"] = closure["load"]
+    return out
+
+
+def _load_option(text: str | None) -> "list[float] | None":
+    """``--load fx,fy,mz`` (or six numbers) as numbers; a usage error otherwise."""
+    if text is None:
+        return None
+    import math
+
+    try:
+        values = [float(v) for v in text.replace(" ", "").split(",")]
+    except ValueError:
+        fail_usage("--load", text, "must be the wrench's numbers separated by commas (fx,fy,mz planar, fx,fy,fz,mx,my,mz spatial)")
+    if not all(math.isfinite(v) for v in values):
+        fail_usage("--load", text, "must be finite numbers")
+    return values
 
 
 def _file_progress(files: list[str]) -> tuple[AbstractContextManager[Any], Callable[[str], None]]:
@@ -341,6 +373,18 @@ def analyze(
         typer.Option("--poses", help="Also each contact's point and frame, each limb's link frames and joint axes, in the world."),
     ] = False,
     output: OUTPUT = None,
+    cone_edges: Annotated[
+        int | None,
+        typer.Option("--cone-edges", metavar="N", help="Edges of a spatial friction cone's pyramid (3 to 64; default 8; planar: 2)."),
+    ] = None,
+    torque_scale: Annotated[
+        float | None,
+        typer.Option("--torque-scale", metavar="L", help="The length that divides moments in epsilon (default: farthest contact from p)."),
+    ] = None,
+    load: Annotated[
+        str | None,
+        typer.Option("--load", metavar="W", help="An external wrench on the object at p, fx,fy,mz or fx,..,mz: can the contacts bear it?"),
+    ] = None,
 ) -> None:
     """Mobility dimensions and manipulability eigenvalues of each mechanism file.
 
@@ -350,7 +394,14 @@ def analyze(
     _check_tol(tol)
     _not_an_input(output, files)
     to_file = output is not None and str(output) != "-"
-    results, failed = analyze_each(files, tol, polytopes=polytopes)
+    from .friction import MAX_CONE_EDGES, MIN_CONE_EDGES
+
+    if cone_edges is not None and not MIN_CONE_EDGES <= cone_edges <= MAX_CONE_EDGES:
+        fail_usage("--cone-edges", str(cone_edges), f"must be a whole number from {MIN_CONE_EDGES} to {MAX_CONE_EDGES}")
+    if torque_scale is not None and not (torque_scale > 0 and torque_scale < float("inf")):
+        fail_usage("--torque-scale", f"{torque_scale:g}", "must be a positive length")
+    closure = {"cone_edges": cone_edges, "torque_scale": torque_scale, "load": _load_option(load)}
+    results, failed = analyze_each(files, tol, polytopes=polytopes, closure=closure)
     results = [r.with_poses(poses) for r in results]
     _not_an_input(output, _read_for_limbs())
     if failed and to_file:  # -o writes the whole batch or nothing

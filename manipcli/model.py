@@ -251,6 +251,15 @@ class Contact(_Strict):
     normal: Vector | None = Field(None, description="contact normal z_i")
     tangent: Vector | None = Field(None, description="contact tangent x_i (the line of a line)")
     axis: Vector | None = Field(None, description="joint axis z_i of a revolute or prismatic contact")
+    # friction (docs/closure.md): a contact with either key is unilateral, inside its cone
+    friction: float | None = Field(
+        None, description="Coulomb friction coefficient mu >= 0 (point, hard_finger, soft_finger): the contact "
+        "is unilateral, its tangential force at most mu times the normal one (normal into the object)"
+    )
+    torsional_friction: float | None = Field(
+        None, description="soft_finger, spatial: the torsional moment about the normal at most mu_t times the "
+        "normal force (a length; absent: free)"
+    )
 
     @field_validator("link", mode="wrap")
     @classmethod
@@ -287,6 +296,10 @@ class ObjectSpec(_Strict):
     """The reference member: the point about which its twist and wrench are taken."""
 
     position: Vector = Field(description="reference point p, world frame")
+    load: list[float] | None = Field(
+        None, description="an external wrench on the object at p, task coordinates (fx, fy, mz or fx .. mz): "
+        "the contacts' forces that bear it (docs/closure.md)"
+    )
 
 
 @dataclass(frozen=True)

@@ -464,6 +464,59 @@ def polytope_lines(result: Result, glyphs: Glyphs = UNICODE) -> list[str]:
     return [glyphs.own(line) for line in lines]
 
 
+def closure_table(result: Result, glyphs: Glyphs = UNICODE) -> Table | None:
+    """Friction and closure (:mod:`manipcli.friction`): force closure and its margin, the
+    mechanism's, epsilon, the hull's volume; with a load, each contact's force and friction
+    margin and the joint torques, or what fails. None when no contact has friction data."""
+    cl = result.closure
+    if cl is None:
+        return None
+    g = glyphs
+    unit = _lengths(result.mechanism.length_unit, g)
+    table = _new_table(f"{g.given(result.name)}: friction and closure{unit}", g)
+    for header in ("quantity", "value"):
+        _add_column(table, header)
+    _add_column(table, "meaning", wrap=True)
+
+    def yes(b: bool) -> str:
+        return "yes" if b else "no"
+
+    def opt(x: float | None) -> str:
+        return g.own("–") if x is None else _num(x)
+
+    _add_row(table, "force closure", yes(cl.force_closure), "some internal force lies strictly inside every friction cone, and the cones span every wrench")
+    _add_row(table, "margin", _num(cl.margin), "smallest cone-edge coordinate of the best internal force, the coordinates averaging 1 (1: even)")
+    _add_row(table, "mechanism force closure", yes(cl.mechanism_force_closure), "the same with the passive joints unloaded, within the torque limits")
+    _add_row(table, "mechanism margin", _num(cl.mechanism_margin), "its margin")
+    _add_row(table, "epsilon", opt(cl.epsilon), "Ferrari-Canny: radius of the largest ball about 0 in the hull of the edge wrenches")
+    _add_row(table, "gws volume", opt(cl.gws_volume), "volume of that hull (moments divided by the torque scale)")
+    _add_row(table, "torque scale", _num(cl.torque_scale), "the length that divides the moments")
+    _add_row(table, "cone edges", str(cl.cone_edges), "edges of each linearised cone")
+    for note in cl.notes:
+        _add_row(table, "note", "", g.own(note))
+    ld = cl.load
+    if ld is not None and cl.load_wrench is not None:
+        table.add_section()
+        wrench = ", ".join(_num(v) for v in cl.load_wrench)
+        if not ld.feasible:
+            _add_row(table, "load", "not borne", g.own(f"[{wrench}]: {ld.reason}"))
+        else:
+            assert ld.t is not None and ld.torques is not None
+            _add_row(table, "load", "borne", f"[{wrench}] on the object at p, balanced by the contacts' forces below")
+            rows: dict[str, list[int]] = {}
+            for k, label in enumerate(result.assembly.row_labels):
+                rows.setdefault(label.rpartition(".")[0], []).append(k)
+            for c in result.mechanism.contacts:
+                labels = [result.assembly.row_labels[k].rpartition(".")[2] for k in rows.get(c.name, [])]
+                force = ", ".join(f"{lb} {_num(float(ld.t[k]))}" for lb, k in zip(labels, rows.get(c.name, []), strict=True))
+                margin = ld.friction_margins.get(c.name)
+                extra = "" if margin is None else f"; friction margin {_num(margin)}"
+                _add_row(table, g.given(f"contact {c.name}"), "", g.given(force) + extra)
+            torques = ", ".join(f"{n} {_num(float(v))}" for n, v in zip(result.assembly.actuated_names, ld.torques, strict=True))
+            _add_row(table, "joint torques", "", g.given(torques) if torques else "none")
+    return _pin(table)
+
+
 def render_tables(
     result: Result,
     width: int | None = 80,
@@ -480,6 +533,9 @@ def render_tables(
     lines = table_lines(dimension_table(result, g), width) + table_lines(eigenvalue_table(result, g), width)
     lines += prose_lines(unit_lines(result, g), width)
     lines += prose_lines(polytope_lines(result, g), width)
+    closure = closure_table(result, g)
+    if closure is not None:
+        lines += table_lines(closure, width)
     if directions or joint:
         for kinematic in (True, False):
             lines += table_lines(axes_table(result, kinematic, joint, g), width)

@@ -139,6 +139,8 @@ class Result:
     file_warnings: tuple[Problem, ...] = ()
     polytopes_asked: bool = False
     poses_asked: bool = False
+    #: friction and closure (manipcli.friction): cone_edges, torque_scale, load, where given
+    closure_options: tuple[tuple[str, Any], ...] = ()
 
     @property
     def name(self) -> str:
@@ -214,6 +216,25 @@ class Result:
         """This result with the poses in its JSON (or not); the analysis is shared."""
         return self if asked == self.poses_asked else replace(self, poses_asked=asked)
 
+    @functools.cached_property
+    def closure(self) -> Any:
+        """Force closure, grasp quality and the load's balance (:mod:`manipcli.friction`), when
+        some contact has friction data; else None."""
+        from . import friction
+
+        if not friction.has_friction(self.mechanism):
+            return None
+        options = dict(self.closure_options)
+        load = options.get("load")
+        if load is None and self.mechanism.object.load is not None:
+            load = self.mechanism.object.load
+        limits = actuator_limits(self.mechanism, "torque_limit")
+        return friction.analyze_closure(
+            self.mechanism, self.kinematics, self.assembly, edges=int(options.get("cone_edges", friction.DEFAULT_CONE_EDGES)),
+            torque_scale=options.get("torque_scale"), load=None if load is None else np.asarray(load, dtype=float),
+            torque_limits=None if isinstance(limits, list) else limits,
+        )
+
     def _compute_polytopes(self, progress: PolytopeProgress | None) -> dict[str, Polytope | NotComputed]:
         """The polytopes of the file's limits. Whatever goes wrong in the computation of one
         (an error of its geometry, a refusal of its work, memory) makes it :class:`NotComputed`
@@ -264,6 +285,10 @@ class Result:
                 out[name] = {"not_computed": poly.reason}
             else:
                 out[name] = polytope_dict(poly, registry.polytope(name).task_labels(asm))
+        if self.closure is not None:
+            from .friction import closure_dict
+
+            out["closure"] = closure_dict(self.closure, self.mechanism, asm)
         if self.poses_asked:
             out["poses"] = self.poses.to_dict()
         out["rank"] = {

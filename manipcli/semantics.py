@@ -406,6 +406,43 @@ def _limit_problems(j: Any, path: Path, known: Known) -> list[Problem]:
     return problems
 
 
+def _friction_problems(mech: Mechanism, known: Known, planar: bool | None, d: int | None) -> list[Problem]:
+    """Friction data where it means something (``docs/closure.md``): ``friction`` on the contact
+    types with a friction cone (``point`` only 0: it is frictionless), non-negative;
+    ``torsional_friction`` on a spatial ``soft_finger``; a normal on a ``hard_finger`` with friction;
+    the object's ``load`` of ``d`` components."""
+    from .friction import FRICTION_TYPES
+
+    problems: list[Problem] = []
+    for c_idx, c in enumerate(mech.contacts):
+        path: Path = ("contacts", c_idx)
+        if not known.value(path) or not known.value((*path, "type")):
+            continue
+        for key in ("friction", "torsional_friction"):
+            value = getattr(c, key)
+            if value is None or not known.value((*path, key)):
+                continue
+            if value < 0:
+                problems.append(Problem((*path, key), f"{value:g}: a friction coefficient must be 0 or more"))
+            elif c.type not in FRICTION_TYPES:
+                problems.append(Problem(
+                    (*path, key), f"a {c.type!r} contact has no friction cone (friction is for "
+                    f"{', '.join(FRICTION_TYPES)}; a {c.type!r} contact transmits its rows both ways)"))
+            elif key == "friction" and c.type == "point" and value != 0:
+                problems.append(Problem((*path, key), f"{value:g}: a 'point' contact is frictionless (0); "
+                                        "a contact with friction is a 'hard_finger' (or 'soft_finger')"))
+            elif key == "torsional_friction" and (c.type != "soft_finger" or planar):
+                problems.append(Problem((*path, key), "torsional friction is for a 'soft_finger' contact of a spatial file "
+                                        "(a planar soft finger transmits no torsional moment)"))
+        if (c.friction is not None and c.type == "hard_finger" and known.value((*path, "friction"))
+                and not known.given((*path, "normal"), c.normal)):
+            problems.append(Problem(path, "a 'hard_finger' contact with friction needs `normal` (the contact normal z_i, into the object)"))
+    load = mech.object.load if known.value(("object",)) else None
+    if load is not None and d is not None and known.whole(("object", "load")) and len(load) != d:
+        problems.append(Problem(("object", "load"), f"a load has {d} components (a wrench at p, task coordinates), not {len(load)}"))
+    return problems
+
+
 def semantic_problems(
     mech: Mechanism,
     *,
@@ -496,6 +533,7 @@ def semantic_problems(
                 )
 
     d = None if planar is None else 3 if planar else 6
+    problems += _friction_problems(mech, known, planar, d)
     counted = known.value(("limbs",)) and all(known.value(("limbs", i, "joints")) for i in range(len(mech.limbs)))
     if counted and all(known.value(("limbs", i, "joints", k, "actuated")) for i, k, _ in mech.joints):
         q_a: int | None = sum(1 for _, _, j in mech.joints if j.actuated)
