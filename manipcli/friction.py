@@ -261,6 +261,9 @@ def grasp_quality(G: np.ndarray, cones: Cones, n_force_rows: int, torque_scale: 
     if span < d:
         return Quality(0.0, 0.0, span, (f"the edge wrenches span {span} of the {d} dimensions of the wrench space: epsilon is 0",))
     points = np.unique(np.round(W.T, 12), axis=0)
+    flat = _rank(points[1:] - points[0], tol) if len(points) > 1 else 0
+    if flat < d:  # spanning, but too few points for a body: the origin is on its boundary at best
+        return Quality(0.0, 0.0, span, (f"the hull of the {len(points)} edge wrenches is flat ({flat} of {d} dimensions): epsilon is 0",))
     if len(points) > MAX_HULL_POINTS:
         return Quality(None, None, span, (f"{len(points)} edge wrenches exceed the {MAX_HULL_POINTS} whose hull is taken",))
     try:
@@ -453,10 +456,9 @@ def contact_cones(mech: Any, kin: Any, asm: Any) -> list[ContactCone]:
     return out
 
 
-def has_friction(mech: Any) -> bool:
-    """Whether some contact of the mechanism has friction data (the JSON then has ``closure``)."""
-    return any(getattr(c, "friction", None) is not None or getattr(c, "torsional_friction", None) is not None
-               for c in mech.contacts)
+def has_friction(mech: Any, keys: tuple[str, ...] = ("friction", "torsional_friction")) -> bool:
+    """Whether some contact of the mechanism has friction data, one of ``keys`` (the JSON then has ``closure``)."""
+    return any(getattr(c, key, None) is not None for c in mech.contacts for key in keys)
 
 
 def default_torque_scale(asm: Any, cones: list[ContactCone]) -> float:

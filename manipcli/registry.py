@@ -151,6 +151,21 @@ POLYTOPES: tuple[PolytopeEntry, ...] = (
 )
 """The capacity polytopes, in the order of the JSON and the sweep's columns."""
 
+@dataclass(frozen=True)
+class ClosureEntry:
+    """The friction analysis (:mod:`manipcli.friction`): force closure, grasp quality and the
+    balance of a load. ``name`` is its JSON key (``closure``) and the prefix of its sweep
+    columns; ``on`` the contact keys whose presence on some contact makes it part of the result."""
+
+    name: str
+    on: tuple[str, ...]
+
+
+CLOSURE: tuple[ClosureEntry, ...] = (ClosureEntry("closure", ("friction", "torsional_friction")),)
+"""The friction analysis's one part, its key in the JSON (when some contact has friction data)."""
+CLOSURE_MEASURES = ("force_closure", "epsilon", "margin")
+"""Its columns in a sweep's rows (``closure.force_closure`` ...)."""
+
 INDEX_STATISTICS = ("min", "max", "isotropy", "volume")
 """The statistics of an index in each row of a sweep (:func:`manipcli.sweep.summaries`), in column order."""
 INDEX_COUNTS = ("zero", "infinite", "eigenvalues")
@@ -166,7 +181,7 @@ class AnalysisEntry:
 
     name: str
     module: str
-    parts: tuple[IndexEntry, ...] | tuple[PolytopeEntry, ...]
+    parts: tuple[IndexEntry, ...] | tuple[PolytopeEntry, ...] | tuple[ClosureEntry, ...]
     columns: tuple[str, ...]
     #: whether it is computed only when asked (``--polytopes``, ``polytopes=True``)
     on_request: bool = False
@@ -179,6 +194,8 @@ class AnalysisEntry:
 ANALYSES: tuple[AnalysisEntry, ...] = (
     AnalysisEntry("indices", "manipcli.analysis", INDICES, (*INDEX_STATISTICS, *INDEX_COUNTS)),
     AnalysisEntry("polytopes", "manipcli.polytope", POLYTOPES, POLYTOPE_MEASURES, on_request=True),
+    # friction and closure: when some contact has friction data (docs/closure.md)
+    AnalysisEntry("closure", "manipcli.friction", CLOSURE, CLOSURE_MEASURES, on_request=True),
 )
 """Every analysis, in the order of the outputs."""
 

@@ -222,7 +222,7 @@ class Result:
         some contact has friction data; else None."""
         from . import friction
 
-        if not friction.has_friction(self.mechanism):
+        if not friction.has_friction(self.mechanism, registry.CLOSURE[0].on):
             return None
         options = dict(self.closure_options)
         load = options.get("load")

@@ -72,7 +72,7 @@ def test_the_names_the_output_modules_keep_agree_with_the_registry():
 
 
 def test_the_sweep_columns_of_each_analysis():
-    indices, polytopes = registry.ANALYSES
+    indices, polytopes = registry.ANALYSES[:2]
     assert indices.column_names()[:7] == [f"kinematic.{c}" for c in ("min", "max", "isotropy", "volume", "zero", "infinite", "eigenvalues")]
     assert polytopes.on_request and not indices.on_request
     assert polytopes.column_names()[-1] == "force_polytope.unbounded"
@@ -164,3 +164,9 @@ def test_an_eigenproblem_shared_by_indices_warns_of_each_under_its_name():
         assert w == w.about + first[len("kinematic"):]
     # the force indices use Ww and Wtau (identity): no warning
     assert not [w for w in an.warnings if w.about in registry.FORCE_INDICES]
+
+
+def test_the_closure_analysis_has_its_entry_and_columns():
+    closure = next(a for a in registry.ANALYSES if a.name == "closure")
+    assert closure.module == "manipcli.friction" and closure.on_request
+    assert closure.column_names() == ["closure.force_closure", "closure.epsilon", "closure.margin"]
