@@ -411,7 +411,8 @@ def _diagnose(G, J_p, cones: Cones, w, A_t, torque_limits) -> Load:
     res = _lp(np.zeros(m + f), None, None, np.hstack([rows @ E, rows @ F]),
               np.concatenate([-w, np.zeros(J_p.shape[1])]), [(0, None)] * m + [(None, None)] * f)
     if res.status != 0:
-        return Load(False, failing="friction_cones", reason="no contact forces inside the friction cones balance it with the passive joints unloaded")
+        unloaded = " with the passive joints unloaded" if J_p.shape[1] else ""
+        return Load(False, failing="friction_cones", reason=f"no contact forces inside the friction cones balance it{unloaded}")
     return Load(False, failing="torque_limits", reason="the contact forces that bear it need torques beyond the actuators' limits")
 
 
