@@ -314,13 +314,13 @@ def friction_margin(c: ContactCone, t: np.ndarray, planar: bool, edges: int) -> 
     else:
         fn = float(f @ z)
         x, y = tangents(z)
-        ft = np.array([f @ x, f @ y])
+        tangential = np.array([f @ x, f @ y])
         if c.mu:
             a = 2 * np.pi * (np.arange(edges) + 0.5) / edges
             u = np.stack([np.cos(a), np.sin(a)], axis=1)
-            ratios = [float((u @ ft).max()) / (c.mu * math.cos(math.pi / edges))]
+            ratios = [float((u @ tangential).max()) / (c.mu * math.cos(math.pi / edges))]
         else:
-            ratios = [0.0 if np.linalg.norm(ft) == 0 else math.inf]
+            ratios = [0.0 if np.linalg.norm(tangential) == 0 else math.inf]
         if c.moment_rows and c.mu_t is not None:
             mn = abs(float(t[c.moment_rows[0]]))
             ratios.append(mn / c.mu_t if c.mu_t else (0.0 if mn == 0 else math.inf))
@@ -369,7 +369,7 @@ def bear_load(
     N = float(res.fun)
     x = res.x
     delta = 0.0
-    if m and N > tol * max(1.0, float(np.abs(w).max())):
+    if m and tol * max(1.0, float(np.abs(w).max())) < N:
         # the largest delta: maximise delta over (lam, s, delta)
         A2_eq = np.hstack([A_eq, np.zeros((A_eq.shape[0], 1))])
         A2_ub = np.vstack([
@@ -436,6 +436,8 @@ class Closure:
     notes: tuple[str, ...]
     load: Load | None = None
     load_wrench: np.ndarray | None = None
+    #: the linear programs that failed other than as infeasible: (which, solver's message)
+    trouble: tuple[tuple[str, str], ...] = ()
 
 
 def contact_cones(mech: Any, kin: Any, asm: Any) -> list[ContactCone]:
@@ -507,6 +509,8 @@ def analyze_closure(
     mfc = mrank == d and mech_lp.status == 0 and mech_lp.margin > MARGIN_TOL
     if fc and not mfc:
         notes.append("the grasp is force closure but its internal forces load the passive joints or exceed the torque limits")
+    trouble = tuple((what, lp.message) for what, lp in (("force closure", grasp), ("mechanism force closure", mech_lp))
+                    if lp.status not in (0, 2))
     quality = grasp_quality(asm.G, cones, asm.n_force_rows, ell, tol)
     notes += quality.notes
     out_load = None
@@ -515,7 +519,7 @@ def analyze_closure(
                              torque_limits=torque_limits, tol=tol)
     return Closure(fc, grasp.margin if rank == d else 0.0, mfc, mech_lp.margin if mrank == d else 0.0,
                    quality.epsilon, ell, 2 if asm.planar else edges, quality.volume, rank, d, tuple(notes),
-                   out_load, None if load is None else np.asarray(load, dtype=float))
+                   out_load, None if load is None else np.asarray(load, dtype=float), trouble)
 
 
 def closure_dict(cl: Closure, mech: Any, asm: Any) -> dict[str, Any]:

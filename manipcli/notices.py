@@ -98,6 +98,10 @@ def _not_computed(d: Mapping[str, Any]) -> str:
     return f"{d['polytope']}: not computed: {d['reason']}"
 
 
+def _closure_solver(d: Mapping[str, Any]) -> str:
+    return f"closure: the linear program of {d['problem']} did not solve ({d['message']}); its result counts as not holding"
+
+
 TEMPLATES: Mapping[str, Callable[[Mapping[str, Any]], str]] = MappingProxyType(
     {
         # a rank decision whose singular values clear the threshold by less than the warning margin
@@ -119,6 +123,8 @@ TEMPLATES: Mapping[str, Callable[[Mapping[str, Any]], str]] = MappingProxyType(
         "lost_directions": _lost_directions,
         # a capacity polytope asked for and not computed
         "not_computed": _not_computed,
+        # friction and closure (manipcli.friction): a linear program that failed other than infeasible
+        "closure_solver": _closure_solver,
     }
 )
 """Each warning's code and its one template (the data it reads: see each function)."""

@@ -166,7 +166,8 @@ class Result:
             Notice("not_computed", polytope=name, reason=poly.reason)
             for name, poly in self.polytopes.items()
             if isinstance(poly, NotComputed) and poly.warn
-        ]
+        ] + ([Notice("closure_solver", problem=what, message=message) for what, message in self.closure.trouble]
+             if self.closure is not None else [])
 
     def __getitem__(self, name: str) -> Index:
         return self.analysis.indices[name]

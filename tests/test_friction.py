@@ -21,7 +21,6 @@ import manipcli
 
 from conftest import ROOT, SPECS
 
-
 # --- mechanisms built here: the grasp depends only on the contacts' points and normals ---------
 
 
