@@ -139,6 +139,7 @@ def test_every_code_formats():
         "near_singularity": {"decision": margin, "matrix": "J_a", "kept": 1e-8, "relative": 1e-8, "threshold": 1e-9, "indices": ("kinematic",)},
         "lost_directions": {"indices": (("kinematic", 1, 1, 0),)},
         "not_computed": {"polytope": "velocity_polytope", "reason": "no actuated joint has a velocity_limit"},
+        "closure_solver": {"problem": "force closure", "message": "numerical difficulties"},
     }
     assert set(samples) == set(TEMPLATES)
     for code, data in samples.items():
