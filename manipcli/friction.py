@@ -15,10 +15,10 @@ radius ``mu`` (an inscribed pyramid: what holds with it holds with the exact con
   ``G t = 0`` lies strictly inside the cones. The margin is the largest ``delta`` with every
   edge coordinate ``>= delta`` when the coordinates average 1 (``sum lam = m``): 1 when the
   internal force loads every edge evenly, 0 on the boundary (:func:`closure_lp`).
-- Mechanism force closure: the same with the passive joints unloaded (``J_p^T t = 0``), the
-  rank taken on that subspace, and the actuator torques ``tau_a = -J_a^T t`` within the torque
-  limits (they matter only when a limit's range does not hold 0 inside it: an internal force
-  can be scaled down).
+- Mechanism force closure: force closure with an internal force strictly inside the cones that
+  also leaves the passive joints unloaded (``J_p^T t = 0``), its actuator torques ``tau_a =
+  -J_a^T t`` within the torque limits (they matter only when a limit's range does not hold 0
+  inside it: an internal force can be scaled down); the rank on that subspace is said in a note.
 - Ferrari-Canny epsilon: the radius of the largest ball about the origin inside the convex hull
   of the edge wrenches ``G e`` (moments divided by ``torque_scale``; a free row counts as the two
   edges +-1), and the hull's volume (:func:`grasp_quality`).
@@ -506,9 +506,14 @@ def analyze_closure(
         if np.any(lo >= 0) or np.any(hi <= 0):
             torque = (-J_a.T, lo, hi)
     mech_lp = closure_lp(Gs, cones, extra=extra, torque=torque) if (extra is not None or torque is not None) else grasp
-    mfc = mrank == d and mech_lp.status == 0 and mech_lp.margin > MARGIN_TOL
+    # the grasp's force closure, squeezed by what drives it (the issue's definition): the
+    # restricted rank is said, not required (the passive joints may leave wrenches unresisted)
+    mfc = fc and mech_lp.status == 0 and mech_lp.margin > MARGIN_TOL
     if fc and not mfc:
-        notes.append("the grasp is force closure but its internal forces load the passive joints or exceed the torque limits")
+        notes.append("the grasp is force closure but no squeeze inside the cones leaves the passive joints unloaded "
+                     "within the torque limits")
+    if mrank < rank:
+        notes.append(f"with the passive joints unloaded the contacts' forces span {mrank} of the {d} dimensions of the wrench space")
     trouble = tuple((what, lp.message) for what, lp in (("force closure", grasp), ("mechanism force closure", mech_lp))
                     if lp.status not in (0, 2))
     quality = grasp_quality(asm.G, cones, asm.n_force_rows, ell, tol)
@@ -517,7 +522,7 @@ def analyze_closure(
     if load is not None:
         out_load = bear_load(asm.G, J_a, J_p, cones, np.asarray(load, dtype=float), planar=asm.planar,
                              torque_limits=torque_limits, tol=tol)
-    return Closure(fc, grasp.margin if rank == d else 0.0, mfc, mech_lp.margin if mrank == d else 0.0,
+    return Closure(fc, grasp.margin if rank == d else 0.0, mfc, mech_lp.margin if rank == d else 0.0,
                    quality.epsilon, ell, 2 if asm.planar else edges, quality.volume, rank, d, tuple(notes),
                    out_load, None if load is None else np.asarray(load, dtype=float), trouble)
 

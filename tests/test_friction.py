@@ -437,3 +437,52 @@ def test_a_load_beyond_the_cones_is_not_borne_and_says_which_constraint_fails():
     assert not ld.feasible and ld.failing == "friction_cones"
     data = manipcli.analyze(one, load_wrench=[1.0, 0, 0]).to_dict()["closure"]["load"]
     assert data["feasible"] is False and data["contact_forces"] is None and "friction cones" in data["reason"]
+
+
+@pytest.mark.parametrize("tilt", [0.0, 0.3])
+def test_mechanism_force_closure_needs_the_squeeze_through_the_passive_joints(tilt):
+    # the antipodal disc held by two fingers whose distal joints are passive: the one internal
+    # force is the squeeze along the line through the contacts, and it leaves a passive joint
+    # unloaded only if that line passes through the joint's axis
+    pts, ns = disc([math.pi, 0.0], r=0.2)
+    mech = grasp(pts, ns, mu=0.5, passive=True)
+    for limb in mech["limbs"]:
+        limb["joints"][0]["theta"] = tilt
+    r = manipcli.analyze(mech)
+    joints = [j for name in ("L0", "L1") for j in r.poses.limb(name).joints if j.name.endswith("b")]
+    on_line = all(abs(float(j.origin[1])) < 1e-12 for j in joints)
+    assert on_line is (tilt == 0.0)
+    c = r.to_dict()["closure"]
+    assert c["force_closure"]
+    assert c["mechanism_force_closure"] is on_line
+    assert (c["mechanism_margin"] > 0) is on_line
+
+
+def test_a_load_beyond_the_torque_limits_is_not_borne_as_a_second_lp_with_the_limits_says():
+    path = SPECS / "quadruped_standing.yaml"
+    mech = yaml.safe_load(path.read_text())
+    M = manipcli.matrices(path)
+    for weight in (25.0, 60.0, 120.0):
+        w = np.array([0, 0, weight, 0, 0, 0])
+        ld = manipcli.analyze(path, load_wrench=w).closure.load
+        # the second LP: the least total normal force within the cones and the torque limits
+        lim = 2.5
+        t = M.G.shape[1]
+        faces = []
+        for i in range(4):
+            n = np.array([0.0, 0.0, -1.0])
+            x, y = own_tangents(n)
+            for a in 2 * math.pi * (np.arange(8) + 0.5) / 8:
+                row = np.zeros(t)
+                row[3 * i : 3 * i + 3] = -(0.6 * math.cos(math.pi / 8) * n - (math.cos(a) * x + math.sin(a) * y))
+                faces.append(row)
+        A_ub = np.vstack([np.array(faces), -M.J_a.T, M.J_a.T])
+        b_ub = np.r_[np.zeros(len(faces)), np.full(2 * M.J_a.shape[1], lim)]
+        cost = np.tile([0.0, 0.0, -1.0], 4)
+        res = linprog(cost, A_ub=A_ub, b_ub=b_ub, A_eq=M.G, b_eq=-w, bounds=[(None, None)] * t, method="highs")
+        assert ld.feasible is (res.status == 0), (weight, ld, res.status)
+        if ld.feasible:
+            assert np.abs(ld.torques).max() <= lim + 1e-9
+        else:
+            assert ld.failing == "torque_limits"
+    assert mech["limbs"][0]["joints"][0]["torque_limit"] == 2.5
