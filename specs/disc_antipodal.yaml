@@ -18,7 +18,6 @@
 name: disc-antipodal
 planar: true
 angle_unit: deg
-length_unit: m
 object:
   position: [0, 0.341481]
   load: [0, -1, 0]

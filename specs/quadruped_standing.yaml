@@ -19,7 +19,6 @@
 #   at the hips' abduction and 0.717 N m at the knees, are within the 2.5 N m limits. A lateral
 #   push beyond 0.6 x 25 = 15 N (manip analyze --load 16,0,25,0,0,0) is not borne: the cones fail.
 name: quadruped-standing
-length_unit: m
 object:
   position: [0, 0, 0.25]
   load: [0, 0, 25, 0, 0, 0]
