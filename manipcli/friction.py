@@ -32,7 +32,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -475,13 +475,18 @@ def default_torque_scale(asm: Any, cones: list[ContactCone]) -> float:
 def analyze_closure(
     mech: Any, kin: Any, asm: Any, *, edges: int = DEFAULT_CONE_EDGES, torque_scale: float | None = None,
     load: np.ndarray | None = None, torque_limits: tuple[np.ndarray, np.ndarray] | None = None, tol: float = 1e-9,
+    cc: list[ContactCone] | None = None,
 ) -> Closure:
     """Force closure, its margin, mechanism force closure, epsilon and the hull volume of one
-    configuration, and the balance of ``load`` (a wrench at ``p`` in task coordinates) if given."""
-    cc = contact_cones(mech, kin, asm)
-    cones = cone_edges(cc, asm.t, asm.planar, edges)
+    configuration, and the balance of ``load`` (a wrench at ``p`` in task coordinates) if given.
+
+    ``asm`` needs ``planar, G, J_a, J_p, n_force_rows, reference_point`` (an assembly, or
+    :class:`PlainConstraint`); ``cc`` the contacts' cones (default: :func:`contact_cones`)."""
+    if cc is None:
+        cc = contact_cones(mech, kin, asm)
+    cones = cone_edges(cc, asm.G.shape[1], asm.planar, edges)
     ell = default_torque_scale(asm, cc) if torque_scale is None else float(torque_scale)
-    d = asm.d
+    d = asm.G.shape[0]
     S = wrench_scale(d, ell)[:, None]
     Gs = S * asm.G  # moments in units of force (about p)
     notes: list[str] = []
@@ -565,3 +570,51 @@ def _zeroed(x: float, of: np.ndarray, rel: float = 1e-10) -> float:
     """``x``, or 0 when it is round-off against the largest entry of ``of``."""
     big = float(np.abs(of).max()) if of.size else 0.0
     return 0.0 if abs(x) <= rel * max(big, 1e-300) else x
+
+
+class PlainConstraint(NamedTuple):
+    """What :func:`analyze_closure` reads of an assembly, for a point of a sweep."""
+
+    planar: bool
+    G: np.ndarray  # (d, t), about the reference point
+    J_a: np.ndarray
+    J_p: np.ndarray
+    n_force_rows: int
+    reference_point: np.ndarray
+
+
+@dataclass(frozen=True)
+class SweepClosure:
+    """What a sweep needs to measure the closure at its points (small, picklable): the file's
+    contacts' cones (their points and normals replaced at each point), the edges, the torque
+    limits."""
+
+    cones: tuple[ContactCone, ...]
+    edges: int = DEFAULT_CONE_EDGES
+    torque_limits: tuple[np.ndarray, np.ndarray] | None = None
+
+    def measures(self, planar: bool, n_force_rows: int, Z: np.ndarray, points: np.ndarray, J_a: np.ndarray,
+                 J_p: np.ndarray, G_p: np.ndarray, P: np.ndarray, tol: float = 1e-9) -> np.ndarray:
+        """``(force_closure, epsilon, margin)`` at each point of a stack, shape (b, 3) (NaN where
+        it failed): the normals ``Z`` and points (b, n, 3), the matrices ``J_a, J_p`` and ``G_p``
+        (about the reference points ``P``)."""
+        from dataclasses import replace
+
+        out = np.full((len(P), 3), np.nan)
+        for i in range(len(P)):
+            cc = [replace(c, z=np.asarray(Z[i, k], dtype=float), point=np.asarray(points[i, k], dtype=float))
+                  for k, c in enumerate(self.cones)]
+            plain = PlainConstraint(planar, G_p[i], J_a[i], J_p[i], n_force_rows, np.asarray(P[i], dtype=float))
+            try:
+                cl = analyze_closure(None, None, plain, edges=self.edges, torque_limits=self.torque_limits, tol=tol, cc=cc)
+            except Exception:  # noqa: BLE001 - no point's closure stops a sweep; its cells stay empty
+                continue
+            out[i] = (1.0 if cl.force_closure else 0.0, np.nan if cl.epsilon is None else cl.epsilon, cl.margin)
+        return out
+
+
+def sweep_closure(mech: Any, kin: Any, asm: Any, torque_limits: tuple[np.ndarray, np.ndarray] | None) -> SweepClosure | None:
+    """The closure a sweep measures at its points, when some contact has friction data; else None."""
+    if not has_friction(mech):
+        return None
+    return SweepClosure(tuple(contact_cones(mech, kin, asm)), DEFAULT_CONE_EDGES, torque_limits)

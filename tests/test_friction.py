@@ -486,3 +486,37 @@ def test_a_load_beyond_the_torque_limits_is_not_borne_as_a_second_lp_with_the_li
         else:
             assert ld.failing == "torque_limits"
     assert mech["limbs"][0]["joints"][0]["torque_limit"] == 2.5
+
+
+def test_a_sweep_chunk_writes_the_closure_columns_as_analyze_computes_them():
+    # a sweep closes only bilateral contacts, so no sweep of a grasp with friction runs yet;
+    # the evaluation of a chunk and its rows are checked at the file's own configuration
+    from manipcli.api import load
+    from manipcli.assembly import assemble
+    from manipcli.friction import sweep_closure
+    from manipcli.layout import Layout
+    from manipcli.sweep.chunk import ChunkEvaluator
+    from manipcli.sweep.rows import RowFormat, Rows, chunk_columns, columns
+
+    for name in ("disc_antipodal", "three_finger_friction"):
+        loaded = load(SPECS / f"{name}.yaml")
+        st, asm = loaded.kinematics.structure, assemble(loaded.kinematics)
+        ev = ChunkEvaluator(st, Layout.of(asm), loaded.mechanism.weight_matrices(), 1e-9,
+                            friction=sweep_closure(loaded.mechanism, loaded.kinematics, asm, None))
+        ref = manipcli.analyze(SPECS / f"{name}.yaml").closure
+        mob = list(manipcli.analyze(SPECS / f"{name}.yaml").mobility)
+        stat = list(manipcli.analyze(SPECS / f"{name}.yaml").statics)
+        fmt = RowFormat(list(st.joint_names), asm.planar, mob, stat, (), (), True)
+        Q, P = st.q0[None], st.p0[None]
+        rows = Rows(np.array([0]), Q.copy(), np.array(["ok"]), np.array([0.0]), P.copy())
+        cols = columns(fmt)
+        assert cols[-3:] == ["closure.force_closure", "closure.epsilon", "closure.margin"]
+        cells = dict(zip(cols, ev.lines("csv", fmt, rows, Q, P)[0].split(","), strict=True))
+        assert cells["closure.force_closure"] == ("1" if ref.force_closure else "0")
+        assert float(cells["closure.epsilon"]) == pytest.approx(ref.epsilon, rel=1e-12)
+        assert float(cells["closure.margin"]) == pytest.approx(ref.margin, rel=1e-9, abs=1e-12)
+        line = ev.lines("json", fmt, rows, Q, P)[0]
+        assert '"closure":{"force_closure":true' in line
+        stacked, measures = ev.analyse(Q, P)
+        col = chunk_columns(fmt, rows, stacked, measures).values
+        assert col["closure.epsilon"][0] == pytest.approx(ref.epsilon, rel=1e-12)

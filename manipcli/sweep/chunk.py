@@ -15,6 +15,7 @@ import numpy as np
 
 from ..analysis import Layout, StackedAnalysis, analyze_stack
 from ..assembly import constraint_at
+from ..friction import SweepClosure
 from ..kinematics import Structure
 from ..model import WeightMatrices
 from .polytopes import PolytopeMeasures, measured_polytopes
@@ -37,6 +38,8 @@ class ChunkEvaluator:
     tol: float
     limits: dict[str, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)
     generic: dict[str, int] = field(default_factory=dict)
+    #: friction and closure (manipcli.friction): measured at every point when some contact has friction data
+    friction: SweepClosure | None = None
 
     def analyse(self, Q: np.ndarray, P: np.ndarray) -> tuple[StackedAnalysis, PolytopeMeasures | None]:
         """The stacked analysis (no principal directions) of closed points (joint variables
@@ -52,7 +55,25 @@ class ChunkEvaluator:
         measures = None
         if self.limits:
             measures = measured_polytopes(self.layout, self.limits, J_a, J_p, G, P - offset, P, tol=self.tol)
+        if self.friction is not None:
+            measures = self._with_closure(measures, Q, P, J_a, J_p, G, offset)
         return stacked, measures
+
+    def _with_closure(self, measures: PolytopeMeasures | None, Q, P, J_a, J_p, G, offset) -> PolytopeMeasures:
+        """The closure's measures (:data:`manipcli.registry.CLOSURE_MEASURES`) beside the
+        polytopes', under the key ``closure``."""
+        from ..analysis import moved_reference
+        from ..kinematics import Frames
+        from ..pointwise import Chains
+
+        assert self.friction is not None
+        frames = Frames([], *Chains(self.structure).frames(Q))
+        _, move = moved_reference(offset, self.layout.planar)
+        values = self.friction.measures(self.layout.planar, self.layout.n_force_rows, frames.z, frames.points,
+                                        J_a, J_p, move @ G, P, tol=self.tol)
+        if measures is None:
+            measures = PolytopeMeasures({}, [[] for _ in range(len(Q))])
+        return PolytopeMeasures({**measures.values, "closure": values}, measures.notes)
 
     def lines(self, kind: str, fmt: RowFormat, rows: Rows, Q: np.ndarray, P: np.ndarray) -> list[str]:
         """A chunk's rows, ``csv`` or ``json`` (:func:`~manipcli.sweep.rows.chunk_lines`):

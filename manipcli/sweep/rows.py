@@ -22,6 +22,7 @@ import orjson
 
 from ..analysis import INDEX_NAMES, Analysis, Group, StackedAnalysis
 from ..closure import STATUS_OK
+from ..registry import CLOSURE_MEASURES
 from ..result import POLYTOPES
 from .polytopes import POLYTOPE_MEASURES, PolytopeMeasures
 from .statistics import SUMMARY, summaries, summary_json, summary_text
@@ -86,6 +87,7 @@ class RowFormat:
     statics_keys: list[str]
     varied: tuple[int, ...] = ()  # indices of the varied joints among joint_names
     polytopes: tuple[str, ...] = ()  # the capacity polytopes measured at each point
+    closure: bool = False  # friction and closure measured at each point (some contact has friction data)
 
 
 def row_format(sweep: Sweep) -> RowFormat:
@@ -96,6 +98,7 @@ def row_format(sweep: Sweep) -> RowFormat:
         list(sweep.base.statics),
         tuple(sweep.idx),
         tuple(sweep.limits),
+        sweep.evaluator.friction is not None,
     )
 
 
@@ -111,7 +114,29 @@ def columns(fmt: RowFormat) -> list[str]:
         cols += [f"{name}.{k}" for k in (*SUMMARY, "zero", "infinite", "eigenvalues")]
     for name in fmt.polytopes:
         cols += [f"{name}.{k}" for k in POLYTOPE_MEASURES]
+    if fmt.closure:
+        cols += [f"closure.{k}" for k in CLOSURE_MEASURES]
     return cols
+
+
+def _closure_values(measures: PolytopeMeasures, k: int) -> np.ndarray:
+    """The closure's measures of ``k`` points (NaN where not measured), shape (k, 3)."""
+    values = measures.values.get("closure")
+    return np.full((k, len(CLOSURE_MEASURES)), np.nan) if values is None else values
+
+
+def _closure_cells(M: np.ndarray) -> list[Iterable[str]]:
+    """The closure's measures as CSV cells: force closure 1 or 0, epsilon and the margin as numbers."""
+    fc = ["" if math.isnan(x) else str(int(x)) for x in M[:, 0].tolist()]
+    return [fc, number_cells(M[:, 1:])]
+
+
+def _closure_json(m: np.ndarray) -> dict[str, Any]:
+    return {
+        "force_closure": None if math.isnan(m[0]) else bool(m[0]),
+        "epsilon": None if math.isnan(m[1]) else float(m[1]),
+        "margin": None if math.isnan(m[2]) else float(m[2]),
+    }
 
 
 def _constant(col: np.ndarray) -> bool:
@@ -214,7 +239,7 @@ def chunk_lines(
 
     k = 2 if fmt.planar else 3
     n_empty = 1 + len(fmt.mobility_keys) + len(fmt.statics_keys) + (len(SUMMARY) + 3) * len(INDEX_NAMES)
-    n_empty += len(POLYTOPE_MEASURES) * len(fmt.polytopes)
+    n_empty += len(POLYTOPE_MEASURES) * len(fmt.polytopes) + (len(CLOSURE_MEASURES) if fmt.closure else 0)
     lines: list[str] = [""] * len(rows.point)
     closed = np.isin(rows.status, ANALYSED)
     for pos in np.nonzero(~closed)[0].tolist():
@@ -270,6 +295,8 @@ def _group_csv(fmt: RowFormat, g: Group, rows: Rows, k: int, measures: PolytopeM
         cells.append(number_cells(ix.eigenvalues, ";"))
     for name in fmt.polytopes:
         cells += _polytope_cells(measures.values[name])
+    if fmt.closure:
+        cells += _closure_cells(_closure_values(measures, n))
     return [",".join(row) for row in zip(*cells, strict=False)]  # the constant cells repeat
 
 
@@ -313,6 +340,8 @@ def _group_json(fmt: RowFormat, g: Group, rows: Rows, k: int, measures: Polytope
         out["indices"] = indices
         for name in fmt.polytopes:
             out[name] = _polytope_json(measures.values[name][r])
+        if fmt.closure:
+            out["closure"] = _closure_json(_closure_values(measures, len(rows.point))[r])
         said = list(g.warnings[r]) + measures.notes[r]
         if said:
             out["warnings"] = said
@@ -352,7 +381,7 @@ def column_kind(column: str) -> str:
     if column == "status":
         return "string"
     group, _, stat = column.rpartition(".")
-    if group in ("mobility", "statics") or stat in INT_STATS:
+    if group in ("mobility", "statics") or stat in INT_STATS or column == "closure.force_closure":
         return "int"
     if stat == "eigenvalues":
         return "list"
@@ -413,6 +442,10 @@ def chunk_columns(
         for name in fmt.polytopes:
             for j, key in enumerate(POLYTOPE_MEASURES):
                 out[f"{name}.{key}"][where] = part.values[name][:, j]
+        if fmt.closure:
+            values = _closure_values(part, len(where))
+            for j, key in enumerate(CLOSURE_MEASURES):
+                out[f"closure.{key}"][where] = values[:, j]
     for name, parts in lists.items():
         lengths = np.zeros(n, dtype=np.int64)
         for where, lam in parts:

@@ -137,7 +137,13 @@ class Sweep:
         self.axis_values = self.continuation.axis_values
         self.size = self.continuation.size
         #: The evaluation of a chunk, the same in this process and in the workers.
-        self.evaluator = ChunkEvaluator(self.structure, self.layout, self.weights, tol, self.limits, self.generic)
+        # friction and closure (manipcli.friction): measured at every point when some contact has friction data
+        from ..friction import sweep_closure
+        from ..result import actuator_limits
+
+        torque = actuator_limits(self.mech, "torque_limit")
+        friction = sweep_closure(self.mech, loaded.kinematics, self.asm, None if isinstance(torque, list) else torque)
+        self.evaluator = ChunkEvaluator(self.structure, self.layout, self.weights, tol, self.limits, self.generic, friction)
 
     # --- closure ------------------------------------------------------------------------------
 
