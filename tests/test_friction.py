@@ -459,9 +459,13 @@ def test_mechanism_force_closure_needs_the_squeeze_through_the_passive_joints(ti
 
 
 def test_a_load_beyond_the_torque_limits_is_not_borne_as_a_second_lp_with_the_limits_says():
-    path = SPECS / "quadruped_standing.yaml"
-    mech = yaml.safe_load(path.read_text())
-    M = manipcli.matrices(path)
+    mech = yaml.safe_load((SPECS / "quadruped_standing.yaml").read_text())
+    for limb in mech["limbs"]:
+        for joint in limb["joints"]:
+            if joint["type"] == "revolute":
+                joint["torque_limit"] = 2.5
+    path = mech
+    M = manipcli.matrices(mech)
     for weight in (25.0, 60.0, 120.0):
         w = np.array([0, 0, weight, 0, 0, 0])
         ld = manipcli.analyze(path, load_wrench=w).closure.load
