@@ -533,13 +533,13 @@ def render_tables(
     lines = table_lines(dimension_table(result, g), width) + table_lines(eigenvalue_table(result, g), width)
     lines += prose_lines(unit_lines(result, g), width)
     lines += prose_lines(polytope_lines(result, g), width)
-    closure = closure_table(result, g)
-    if closure is not None:
-        lines += table_lines(closure, width)
     if directions or joint:
         for kinematic in (True, False):
             lines += table_lines(axes_table(result, kinematic, joint, g), width)
         lines += prose_lines(axes_lines(joint, g), width)
+    closure = closure_table(result, g)
+    if closure is not None:
+        lines += table_lines(closure, width)
     if result.poses_asked:
         lines += pose_lines(result.poses, result.name, result.mechanism.length_unit, width, g)
     lines += prose_lines(rank_lines(result, g), width)

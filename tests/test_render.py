@@ -180,7 +180,7 @@ def paragraphs(lines: list[str]) -> list[str]:
 
 def drawn_dimensions(r, width) -> Drawn:
     tables, other = read_tables(render_tables(r, width))
-    assert len(tables) == 2 and len(paragraphs(other)) >= 4
+    assert len(tables) == 2 + (r.closure is not None) and len(paragraphs(other)) >= 4  # the closure table, with friction data
     return tables[0]
 
 
@@ -219,7 +219,8 @@ def test_render_tables(spec):
     text = render_tables(r, 80)
     assert text.endswith("\n") and "\n\n" not in text
     assert not any(line != line.rstrip() for line in text.splitlines())
-    (dims, eigen), other = read_tables(text)
+    (dims, eigen, *closure), other = read_tables(text)  # the closure table, with friction data
+    assert [t.title for t in closure] == ([f"{r.name}: friction and closure"] if r.closure is not None else [])
     assert dims.title == f"{r.name}: subspace dimensions"
     unit = r.mechanism.length_unit  # only the examples with URDF limbs have one: m
     assert eigen.title == f"{r.name}: manipulability eigenvalues" + ("" if unit is None else f" (lengths in {unit})")
@@ -255,7 +256,7 @@ def test_render_tables_summary_of_another_tolerance_and_an_infinite_margin():
 @pytest.mark.parametrize("spec", SPEC_FILES, ids=lambda p: p.stem)
 def test_eigenvalue_table_numbers(spec):
     r = result(spec)
-    _, eigen = read_tables(render_tables(r, None))[0]
+    _, eigen, *_ = read_tables(render_tables(r, None))[0]
     rows = eigen.body
     assert [row[0] for row in rows if row[0]] == [title for title, _ in INDEX_TITLES.values()]
     for name, (title, eq) in INDEX_TITLES.items():

@@ -228,7 +228,7 @@ def test_non_utf8_standard_output_through_the_command_line(tmp_path, encoding):
 
 def axes_tables(r, joint: bool):
     tables, _ = read_tables(render_tables(r, None, directions=True, joint=joint))
-    assert len(tables) == 4
+    assert len(tables) == 4 + (r.closure is not None)  # the closure table last, with friction data
     return tables[2], tables[3]
 
 
