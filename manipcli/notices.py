@@ -143,6 +143,8 @@ _COMPLIANCE_TEMPLATES = {
     "rigid_hyperstatic": _rigid_hyperstatic,  # forces of rigid parts no stiffness determines
     "preload_passive": _preload_passive,  # J_p^T t0 != 0 on a free passive joint
 }
+def _closure_solver(d: Mapping[str, Any]) -> str:
+    return f"closure: the linear program of {d['problem']} did not solve ({d['message']}); its result counts as not holding"
 
 
 TEMPLATES: Mapping[str, Callable[[Mapping[str, Any]], str]] = MappingProxyType(
@@ -167,6 +169,8 @@ TEMPLATES: Mapping[str, Callable[[Mapping[str, Any]], str]] = MappingProxyType(
         # a capacity polytope asked for and not computed
         "not_computed": _not_computed,
         **_COMPLIANCE_TEMPLATES,
+        # friction and closure (manipcli.friction): a linear program that failed other than infeasible
+        "closure_solver": _closure_solver,
     }
 )
 """Each warning's code and its one template (the data it reads: see each function)."""

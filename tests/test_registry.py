@@ -72,8 +72,9 @@ def test_the_names_the_output_modules_keep_agree_with_the_registry():
 
 
 def test_the_sweep_columns_of_each_analysis():
-    indices, polytopes, compliance = registry.ANALYSES[:3]
+    indices, polytopes, compliance, closure = registry.ANALYSES[:4]
     assert compliance.on_request and compliance.column_names()[0] == "internal_force.min"
+    assert closure.on_request and closure.column_names() == ["closure.force_closure", "closure.epsilon", "closure.margin"]
     assert indices.column_names()[:7] == [f"kinematic.{c}" for c in ("min", "max", "isotropy", "volume", "zero", "infinite", "eigenvalues")]
     assert polytopes.on_request and not indices.on_request
     assert polytopes.column_names()[-1] == "force_polytope.unbounded"
@@ -146,6 +147,7 @@ def test_every_code_formats():
         "setpoint_free": {},
         "rigid_hyperstatic": {"count": 1},
         "preload_passive": {"joints": ["j2"]},
+        "closure_solver": {"problem": "force closure", "message": "numerical difficulties"},
     }
     assert set(samples) == set(TEMPLATES)
     for code, data in samples.items():
@@ -171,3 +173,9 @@ def test_an_eigenproblem_shared_by_indices_warns_of_each_under_its_name():
         assert w == w.about + first[len("kinematic"):]
     # the force indices use Ww and Wtau (identity): no warning
     assert not [w for w in an.warnings if w.about in registry.FORCE_INDICES]
+
+
+def test_the_closure_analysis_has_its_entry_and_columns():
+    closure = next(a for a in registry.ANALYSES if a.name == "closure")
+    assert closure.module == "manipcli.friction" and closure.on_request
+    assert closure.column_names() == ["closure.force_closure", "closure.epsilon", "closure.margin"]

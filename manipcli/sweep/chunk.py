@@ -16,6 +16,7 @@ import numpy as np
 from ..analysis import Layout, StackedAnalysis, analyze_stack
 from ..assembly import constraint_at
 from ..compliance import Compliance, ComplianceInputs
+from ..friction import SweepClosure
 from ..kinematics import Structure
 from ..model import WeightMatrices
 from .polytopes import PolytopeMeasures, measured_polytopes
@@ -40,6 +41,8 @@ class ChunkEvaluator:
     generic: dict[str, int] = field(default_factory=dict)
     #: the compliance's inputs, where the file gives some stiffness (its columns: docs/compliance.md)
     compliance: ComplianceInputs | None = None
+    #: friction and closure (manipcli.friction): measured at every point when some contact has friction data
+    friction: SweepClosure | None = None
 
     def compliances(self, Q: np.ndarray, P: np.ndarray, R: np.ndarray | None = None) -> list[Compliance] | None:
         """The compliance of each closed point (joint variables ``Q``, reference points ``P``,
@@ -67,7 +70,32 @@ class ChunkEvaluator:
         measures = None
         if self.limits:
             measures = measured_polytopes(self.layout, self.limits, J_a, J_p, G, P - offset, P, tol=self.tol)
+        if self.friction is not None:
+            measures = self._with_closure(measures, Q, P, R, J_a, J_p, G, offset)
         return stacked, measures
+
+    def _with_closure(self, measures: PolytopeMeasures | None, Q, P, R, J_a, J_p, G, offset) -> PolytopeMeasures:
+        """The closure's measures (:data:`manipcli.registry.CLOSURE_MEASURES`) beside the
+        polytopes', under the key ``closure``; the normals of the sticking contacts carried by
+        the object's orientations ``R`` (as :func:`constraint_at` carries them)."""
+        from ..analysis import moved_reference
+        from ..kinematics import Frames
+        from ..pointwise import Chains
+
+        assert self.friction is not None
+        frames = Frames([], *Chains(self.structure).frames(Q))
+        if R is not None:
+            from ..closure import carried_frames
+
+            idx, Z, X = carried_frames(self.structure, R)
+            if idx:
+                frames.z[:, idx], frames.x[:, idx] = Z, X
+        _, move = moved_reference(offset, self.layout.planar)
+        values = self.friction.measures(self.layout.planar, self.layout.n_force_rows, frames.z, frames.points,
+                                        J_a, J_p, move @ G, P, tol=self.tol)
+        if measures is None:
+            measures = PolytopeMeasures({}, [[] for _ in range(len(Q))])
+        return PolytopeMeasures({**measures.values, "closure": values}, measures.notes)
 
     def lines(self, kind: str, fmt: RowFormat, rows: Rows, Q: np.ndarray, P: np.ndarray, R: np.ndarray | None = None) -> list[str]:
         """A chunk's rows, ``csv`` or ``json`` (:func:`~manipcli.sweep.rows.chunk_lines`):
