@@ -605,11 +605,11 @@ class SweepFormat(StrEnum):
 def sweep(
     file: FILE,
     vary: Annotated[
-        list[str],
+        list[str] | None,
         typer.Option(
             "--vary", metavar="JOINT=START:STOP:N", help="A joint to vary (file's angle unit); repeat for a grid."
         ),
-    ],
+    ] = None,
     format: Annotated[
         SweepFormat,
         typer.Option("--format", "-f", metavar="FORMAT", help="csv, json, jsonl or parquet (needs pyarrow: the extra parquet)."),
@@ -647,6 +647,14 @@ def sweep(
     plot_log: Annotated[
         bool, typer.Option("--log", help="Logarithmic colour scale of the --plot map.")
     ] = False,
+    points: Annotated[
+        str | None,
+        typer.Option(
+            "--points",
+            metavar="FILE",
+            help="Listed configurations instead of a grid: CSV with a header of joint names, or JSON lines (- for standard input).",
+        ),
+    ] = None,
 ) -> None:
     """Analyse a grid of configurations: closes the chains at every point, then analyses it."""
     from .api import load
@@ -660,8 +668,14 @@ def sweep(
         fail_usage("--jobs", str(jobs), "must be at least 1")
     if jobs > MAX_JOBS:
         fail_usage("--jobs", str(jobs), f"at most {MAX_JOBS} (and no more workers start than the CPUs the sweep may use)")
-    specs = _sweep_grid_of(vary)
-    _not_an_input(output, [file])
+    if points is not None and vary:
+        fail_usage("--points", points, "give either --points or --vary, not both")
+    if points is None and not vary:
+        fail_usage("--vary", None, "give a joint to vary (JOINT=START:STOP:N) or --points FILE")
+    if points == "-" and file == "-":
+        fail_usage("--points", points, "the mechanism file is read from standard input already")
+    specs = _sweep_grid_of(vary or [])
+    _not_an_input(output, [file] + ([points] if points not in (None, "-") else []))
     _not_an_input(plot, [file], "--plot")
     if plot is not None and output is not None and str(output) != "-" and (plot == output or same_file(plot, output)):
         fail_usage("--plot", str(plot), "is the file of --output too; write the map to another file")
@@ -674,8 +688,30 @@ def sweep(
     _not_an_input(plot, _read_for_limbs(), "--plot")
     _file_warnings(loaded.warnings)
     solved = [name.strip() for text in solve or [] for name in text.split(",") if name.strip()]
-    sw = _sweep_of(loaded, vary, specs, solved, tol, polytopes, shown)
+    listed = _points_of(points, loaded) if points is not None else None
+    sw = _sweep_of(loaded, vary or [], specs, solved, tol, polytopes, shown, listed)
     _run_sweep(sw, format, jobs, output, plot, plot_value, plot_log, shown)
+
+
+def _points_of(points: str, loaded: Any) -> Any:
+    """The rows of ``--points`` (a file, or ``-``: standard input), read whole before any row is
+    closed; a problem is an error at its line and column (exit 1)."""
+    from .sweep.points import MAX_POINTS_BYTES, read_points
+
+    shown = _shown(points)
+    try:
+        if points == "-":
+            data = sys.stdin.buffer.read(MAX_POINTS_BYTES + 1)
+        else:
+            with open(points, "rb") as fh:
+                data = fh.read(MAX_POINTS_BYTES + 1)
+    except OSError as exc:
+        _echo(f"{shown}: error: cannot read the points file: {exc.strerror or exc}", err=True)
+        raise typer.Exit(1) from None
+    try:
+        return read_points(data, shown, loaded.kinematics.structure.joint_names)
+    except ManipError as exc:
+        _fail(exc, shown)
 
 
 def _check_binary_output(output: Path | None) -> None:
@@ -742,7 +778,14 @@ def _sweep_grid_of(texts: list[str]) -> list[Any]:
 
 
 def _sweep_of(
-    loaded: Any, texts: list[str], specs: list[Any], solved: list[str], tol: float, polytopes: bool, shown: str
+    loaded: Any,
+    texts: list[str],
+    specs: list[Any],
+    solved: list[str],
+    tol: float,
+    polytopes: bool,
+    shown: str,
+    points: Any = None,
 ) -> Any:
     """The :class:`~manipcli.sweep.Sweep` of ``manip sweep``: a choice of joints that does not
     fit the mechanism is a usage error (of ``--vary`` or ``--solve``), a fault of the file an error."""
@@ -753,10 +796,10 @@ def _sweep_of(
     except VaryError as exc:  # a joint the mechanism does not have, or one varied twice
         fail_usage("--vary", texts[exc.vary] if exc.vary is not None else None, str(exc))
     try:
-        return Sweep(loaded, specs, tol=tol, solve=solved, solve_option="--solve", polytopes=polytopes)
+        return Sweep(loaded, specs, tol=tol, solve=solved, solve_option="--solve", polytopes=polytopes, points=points)
     except VaryError as exc:  # the choice of joints does not fit the mechanism
         said = str(exc)
-        flag = "--solve" if said.startswith("--solve: ") else "--vary"
+        flag = "--solve" if said.startswith("--solve: ") else "--vary" if points is None else "--points"
         fail_usage(flag, None, f"{said.removeprefix('--solve: ')} ({shown})")
     except ManipError as exc:
         _fail(exc, shown)

@@ -535,12 +535,21 @@ def header_dict(sweep: Sweep) -> dict[str, Any]:
         "planar": sweep.mech.planar,
         "angle_unit": sweep.mech.angle_unit,
         **unit_key(sweep.mech.length_unit),
-        "vary": [{"joint": v.joint, "start": v.start, "stop": v.stop, "n": v.n} for v in sweep.vary],
+        **_swept(sweep),
         "held": list(sweep.held),
         "solved": list(sweep.solved),
         "tol": sweep.tol,
     }
 
+
+
+def _swept(sweep: Sweep) -> dict[str, Any]:
+    """What the head says was swept: the grid (``vary``), or the listed configurations
+    (``listed``: the points file, its joints, its number of rows)."""
+    points = getattr(sweep, "points", None)
+    if points is not None:
+        return {"listed": {"file": points.file, "joints": list(points.columns), "rows": len(points.values)}}
+    return {"vary": [{"joint": v.joint, "start": v.start, "stop": v.stop, "n": v.n} for v in sweep.vary]}
 
 
 SWEEP_FORMATS = ("csv", "json", "jsonl")

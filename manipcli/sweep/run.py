@@ -69,6 +69,7 @@ class Sweep:
         solve: Iterable[str] = (),
         solve_option: str = "solve",
         polytopes: bool = False,
+        points: Any = None,
     ):
         """``chunk``: points per chunk (default :attr:`chunk_points`, or
         :attr:`polytope_chunk_points` where the rows carry polytopes);
@@ -76,7 +77,13 @@ class Sweep:
         configuration (an orthonormal basis) must have singular values above it;
         ``solve``: actuated joints solved by the closure instead of held; ``solve_option``:
         how the messages name that choice (``--solve`` on the command line);
-        ``polytopes``: measure the capacity polytopes of the file's limits at every point."""
+        ``polytopes``: measure the capacity polytopes of the file's limits at every point;
+        ``points``: listed configurations (:class:`~manipcli.sweep.points.Points`) swept
+        instead of a grid (``vary`` is then ignored: the listed joints are the varied ones)."""
+        if points is not None:
+            vary = points.vary()
+        #: The listed configurations swept instead of a grid (``--points``), or None.
+        self.points = points
         try:
             check_grid(vary)
         except ValueError as exc:
@@ -126,9 +133,16 @@ class Sweep:
         self.held = choice.held
         self.scale = np.array([self.mech.angle_scale if not self.structure.prismatic[j] else 1.0 for j in self.idx])
         #: The closure of the grid (it adds its notes to :attr:`notes`).
-        self.continuation = Continuation(
-            self.structure, vary, self.idx, choice.free, self.asm.length_scale, self.scale, self.notes
-        )
+        if points is not None:
+            from .points import PointsContinuation
+
+            self.continuation: Continuation = PointsContinuation(
+                self.structure, points, self.idx, choice.free, self.asm.length_scale, self.scale, self.notes
+            )
+        else:
+            self.continuation = Continuation(
+                self.structure, vary, self.idx, choice.free, self.asm.length_scale, self.scale, self.notes
+            )
         self.closure = self.continuation.closure
         #: The file's assembly mode (the sign of the closure Jacobian's determinant; 0: unknown).
         self.mode = self.continuation.mode
