@@ -421,7 +421,9 @@ def _weight(spec: WeightInput, name: str, size: int) -> np.ndarray:
     return weight_matrix(value, size)
 
 
-def analyze(source: MechanismSource, *, tol: float = DEFAULT_TOL, polytopes: bool = False, poses: bool = False) -> Result:
+def analyze(
+    source: MechanismSource, *, tol: float = DEFAULT_TOL, polytopes: bool = False, poses: bool = False, task: str = "all"
+) -> Result:
     """Analyse a mechanism (a path, a dict, a :class:`~manipcli.model.Mechanism`, or what
     :func:`load` or :meth:`Configuration.at` returned).
 
@@ -430,6 +432,9 @@ def analyze(source: MechanismSource, *, tol: float = DEFAULT_TOL, polytopes: boo
     be computed is a :class:`~manipcli.result.NotComputed` with the reason, and a warning.
     ``poses``: the JSON (:meth:`~manipcli.result.Result.to_dict`) also carries the key ``poses``
     (:attr:`~manipcli.result.Result.poses`, there in any case).
+    ``task``: ``translation`` or ``rotation`` projects every index onto those task coordinates
+    (:mod:`manipcli.taskproj`; ``all``, the default, does not); the polytopes are then not
+    computed.
 
     Examples
     --------
@@ -454,6 +459,11 @@ def analyze(source: MechanismSource, *, tol: float = DEFAULT_TOL, polytopes: boo
         prismatic=np.concatenate([asm.prismatic[asm.actuated], asm.prismatic[~asm.actuated]]),
         offset=asm.reference_point - asm.centre,
     )
+    if task != "all":
+        an = _projected(an, asm, weights, tol, task)
+        if polytopes:
+            raise AnalysisError(f"the polytopes are not projected onto task coordinates: --task {task} goes without --polytopes")
+        return Result(mech, loaded.file, loaded.kinematics, asm, an, loaded.warnings, poses_asked=poses, task=task)
     # the directions lost at a singular configuration, against the regular ones nearby
     st = loaded.kinematics.structure
     here = {name: (np.asarray(ix.eigenvalues, dtype=float), ix.zero, ix.infinite) for name, ix in an.indices.items()}
@@ -462,6 +472,25 @@ def analyze(source: MechanismSource, *, tol: float = DEFAULT_TOL, polytopes: boo
         an.lost.update({name: (what.zero, what.infinite) for name, what in lost.items()})
         an.warnings.append(lost_words({name: (what, len(here[name][0]) + here[name][2]) for name, what in lost.items()}))
     return Result(mech, loaded.file, loaded.kinematics, asm, an, loaded.warnings, polytopes_asked=polytopes, poses_asked=poses)
+
+
+def _projected(an: Any, asm: Any, weights: Any, tol: float, task: str) -> Any:
+    """``an`` with its indices projected onto the task coordinates of ``task``
+    (:mod:`manipcli.taskproj`): those of the mechanism whose other object coordinates are extra
+    passive joints; its mobility and statics dimensions stay the mechanism's."""
+    import dataclasses
+
+    from .analysis import Layout, analyze_stack
+    from .taskproj import augmented
+
+    q_a = int(asm.actuated.sum())
+    prismatic = np.concatenate([asm.prismatic[asm.actuated], asm.prismatic[~asm.actuated]])
+    layout = Layout(asm.planar, np.arange(len(prismatic)) < q_a, prismatic, asm.n_force_rows, asm.length_scale)
+    offset = (asm.reference_point - asm.centre)[None]
+    J_p, wide = augmented(asm.J_a[None], asm.J_p[None], asm.G_centre[None], offset, layout, task)
+    proj = analyze_stack(asm.J_a[None], J_p, asm.G_centre[None], wide, weights, offset=offset, tol=tol, details=True)[0]
+    said = [w for w in proj.warnings if w not in an.warnings]
+    return dataclasses.replace(an, indices=proj.indices, warnings=[*an.warnings, *said])
 
 
 # --- sweeps -------------------------------------------------------------------------------------

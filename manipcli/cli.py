@@ -118,7 +118,7 @@ def _not_an_input(output: "Path | str | None", inputs: "list[str]", flag: str = 
             fail_usage(flag, str(output), f"is {shown}; write the output to another file")
 
 
-def analyze_each(files: list[str], tol: float, *, polytopes: bool = False) -> "tuple[list[Result], bool]":
+def analyze_each(files: list[str], tol: float, *, polytopes: bool = False, task: str = "all") -> "tuple[list[Result], bool]":
     """Analyse every file, reporting each one's problems and warnings on standard error: the
     results of the valid files, and whether any failed. With ``polytopes``, each result's
     capacity polytopes are computed here too (the output needs them), inside the progress.
@@ -137,7 +137,7 @@ def analyze_each(files: list[str], tol: float, *, polytopes: bool = False) -> "t
     with shown:
         for k, file in enumerate(files):
             try:
-                result = run(file, tol=tol, polytopes=polytopes)
+                result = run(file, tol=tol, polytopes=polytopes, task=task)
                 if polytopes:
                     _compute_polytopes(result)
             except ManipError as exc:
@@ -284,6 +284,12 @@ def _root(
 # --- analyze, validate, matrices, schema, check ------------------------------------------------
 
 
+class Task(StrEnum):
+    all = "all"
+    translation = "translation"
+    rotation = "rotation"
+
+
 class Format(StrEnum):
     table = "table"
     json = "json"
@@ -341,6 +347,10 @@ def analyze(
         typer.Option("--poses", help="Also each contact's point and frame, each limb's link frames and joint axes, in the world."),
     ] = False,
     output: OUTPUT = None,
+    task: Annotated[
+        Task,
+        typer.Option("--task", metavar="TASK", help="all; translation or rotation: each index projected onto those task coordinates."),
+    ] = Task.all,
 ) -> None:
     """Mobility dimensions and manipulability eigenvalues of each mechanism file.
 
@@ -348,9 +358,10 @@ def analyze(
     and the exit status is then 1. With -o, a bad file means nothing is written.
     """
     _check_tol(tol)
+    task_name = _task_of(task, polytopes)
     _not_an_input(output, files)
     to_file = output is not None and str(output) != "-"
-    results, failed = analyze_each(files, tol, polytopes=polytopes)
+    results, failed = analyze_each(files, tol, polytopes=polytopes, task=task_name)
     results = [r.with_poses(poses) for r in results]
     _not_an_input(output, _read_for_limbs())
     if failed and to_file:  # -o writes the whole batch or nothing
@@ -591,6 +602,14 @@ def check(
     typer.echo(f"{outcome.file}: matches {golden} (rtol {rtol:g}, atol {atol:g}{with_tol})")
 
 
+def _task_of(task: Task, polytopes: bool) -> str:
+    """The name of ``--task``; with ``--polytopes`` only ``all``."""
+    name = task.value
+    if name != "all" and polytopes:
+        fail_usage("--task", name, "the polytopes are not projected onto task coordinates: leave out --polytopes")
+    return name
+
+
 # --- sweep -------------------------------------------------------------------------------------
 
 
@@ -671,7 +690,9 @@ def sweep(
     if points is not None and vary:
         fail_usage("--points", points, "give either --points or --vary, not both")
     if points is None and not vary:
-        fail_usage("--vary", None, "give a joint to vary (JOINT=START:STOP:N) or --points FILE")
+        from .usage import UsageError, get_current_context
+
+        raise UsageError("--vary JOINT=START:STOP:N is required (or --points FILE)", get_current_context(silent=True))
     if points == "-" and file == "-":
         fail_usage("--points", points, "the mechanism file is read from standard input already")
     specs = _sweep_grid_of(vary or [])

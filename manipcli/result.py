@@ -139,6 +139,8 @@ class Result:
     file_warnings: tuple[Problem, ...] = ()
     polytopes_asked: bool = False
     poses_asked: bool = False
+    #: The task coordinates the indices are projected onto (``--task``; ``all``: none).
+    task: str = "all"
 
     @property
     def name(self) -> str:
@@ -257,6 +259,8 @@ class Result:
             "mobility": dict(an.mobility),
             "statics": dict(an.statics),
         }
+        if self.task != "all":
+            out["task"] = self.task
         for entry in registry.INDICES:
             out[entry.name] = index_dict(an.indices[entry.name], asm, entry.name, directions)
         for name, poly in self.polytopes.items():

@@ -172,4 +172,4 @@ def test_the_json_head_names_the_points_file(tmp_path):
 
 def test_a_grid_sweep_is_unchanged_by_the_points_code():
     sw = Sweep(manipcli.load(SPECS / "fivebar_a.yaml"), [Vary("j1", 0.3, 0.9, 3)])
-    assert sw.points is None
+    assert sw.listed is None

@@ -546,7 +546,7 @@ def header_dict(sweep: Sweep) -> dict[str, Any]:
 def _swept(sweep: Sweep) -> dict[str, Any]:
     """What the head says was swept: the grid (``vary``), or the listed configurations
     (``listed``: the points file, its joints, its number of rows)."""
-    points = getattr(sweep, "points", None)
+    points = getattr(sweep, "listed", None)
     if points is not None:
         return {"listed": {"file": points.file, "joints": list(points.columns), "rows": len(points.values)}}
     return {"vary": [{"joint": v.joint, "start": v.start, "stop": v.stop, "n": v.n} for v in sweep.vary]}

@@ -83,7 +83,7 @@ class Sweep:
         if points is not None:
             vary = points.vary()
         #: The listed configurations swept instead of a grid (``--points``), or None.
-        self.points = points
+        self.listed = points
         try:
             check_grid(vary)
         except ValueError as exc:
