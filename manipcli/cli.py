@@ -666,6 +666,10 @@ def sweep(
     plot_log: Annotated[
         bool, typer.Option("--log", help="Logarithmic colour scale of the --plot map.")
     ] = False,
+    task: Annotated[
+        Task,
+        typer.Option("--task", metavar="TASK", help="all; translation or rotation: each index projected onto those task coordinates."),
+    ] = Task.all,
     points: Annotated[
         str | None,
         typer.Option(
@@ -681,6 +685,7 @@ def sweep(
     from .sweep import MAX_JOBS
 
     _check_tol(tol)
+    task_name = _task_of(task, polytopes)
     if format is SweepFormat.parquet:
         _check_binary_output(output)
     if jobs < 1:
@@ -710,7 +715,7 @@ def sweep(
     _file_warnings(loaded.warnings)
     solved = [name.strip() for text in solve or [] for name in text.split(",") if name.strip()]
     listed = _points_of(points, loaded) if points is not None else None
-    sw = _sweep_of(loaded, vary or [], specs, solved, tol, polytopes, shown, listed)
+    sw = _sweep_of(loaded, vary or [], specs, solved, tol, polytopes, shown, listed, task_name)
     _run_sweep(sw, format, jobs, output, plot, plot_value, plot_log, shown)
 
 
@@ -807,6 +812,7 @@ def _sweep_of(
     polytopes: bool,
     shown: str,
     points: Any = None,
+    task: str = "all",
 ) -> Any:
     """The :class:`~manipcli.sweep.Sweep` of ``manip sweep``: a choice of joints that does not
     fit the mechanism is a usage error (of ``--vary`` or ``--solve``), a fault of the file an error."""
@@ -817,7 +823,7 @@ def _sweep_of(
     except VaryError as exc:  # a joint the mechanism does not have, or one varied twice
         fail_usage("--vary", texts[exc.vary] if exc.vary is not None else None, str(exc))
     try:
-        return Sweep(loaded, specs, tol=tol, solve=solved, solve_option="--solve", polytopes=polytopes, points=points)
+        return Sweep(loaded, specs, tol=tol, solve=solved, solve_option="--solve", polytopes=polytopes, points=points, task=task)
     except VaryError as exc:  # the choice of joints does not fit the mechanism
         said = str(exc)
         flag = "--solve" if said.startswith("--solve: ") else "--vary" if points is None else "--points"

@@ -70,3 +70,38 @@ def augmented(
         layout.length_scale,
     )
     return np.concatenate([J_p, cols], axis=2), out
+
+
+def projected_stack(J_a: np.ndarray, J_p: np.ndarray, G: np.ndarray, layout: Layout, weights, *, offset, tol: float, task: str):
+    """The stacked analysis of a sweep's chunk with its indices projected onto ``task``: the
+    mobility and statics dimensions, margins and warnings of the mechanism itself
+    (:func:`~manipcli.analysis.analyze_stack` of ``J_a``, ``J_p``, ``G``), the indices of the
+    mechanism whose free object coordinates are extra passive joints (:func:`augmented`); the
+    points grouped by both analyses' rank decisions."""
+    from .analysis import IndexStack, RankGroup, StackedAnalysis, analyze_stack
+
+    plain = analyze_stack(J_a, J_p, G, layout, weights, offset=offset, tol=tol, directions=False)
+    wide_p, wide = augmented(J_a, J_p, G, offset, layout, task)
+    proj = analyze_stack(J_a, wide_p, G, wide, weights, offset=offset, tol=tol, directions=False)
+    n = plain.size
+    groups = []
+    for gp in plain.groups:
+        at_p = np.full(n, -1)
+        at_p[gp.idx] = np.arange(len(gp.idx))
+        for gq in proj.groups:
+            common = gq.idx[at_p[gq.idx] >= 0]
+            if not len(common):
+                continue
+            at_q = np.full(n, -1)
+            at_q[gq.idx] = np.arange(len(gq.idx))
+            rp, rq = at_p[common], at_q[common]
+            groups.append(RankGroup(
+                common,
+                {key: v[rp] for key, v in gp.mobility.items()},
+                dict(gp.statics),
+                {name: IndexStack(ix.eigenvalues[rq], ix.zero, ix.infinite) for name, ix in gq.indices.items()},
+                gp.margins[rp],
+                gp.scale[rp],
+                [gp.warnings[int(r)] for r in rp],
+            ))
+    return StackedAnalysis(plain.tol, n, groups)

@@ -135,3 +135,49 @@ def test_the_command_line_option():
     assert bad.exit_code == 2
     both = runner.invoke(app, ["analyze", str(SPECS / "fivebar_a.yaml"), "--task", "rotation", "--polytopes"])
     assert both.exit_code == 2 and "polytopes" in both.stderr
+
+
+@pytest.mark.parametrize("task", ["translation", "rotation"])
+def test_sweep_rows_with_a_task_equal_analyze_with_it(task):
+    """Each row of ``manip sweep --task`` against ``manipcli.analyze(..., task=)`` of the row's
+    configuration, to 1e-10 of the largest eigenvalue (a projected force index of the five-bar
+    reaches 4e6 here, whose pencil is solved to some 1e-12 relative by either path: the
+    unprojected rows are held to 1e-12); the dimensions the mechanism's."""
+    import csv
+    import io
+
+    from manipcli.analysis import INDEX_NAMES
+    from manipcli.sweep import Sweep, Vary, sweep_text
+    from sweep_rows import at_configuration
+
+    path = SPECS / "fivebar_a.yaml"
+    mech = yaml.safe_load(path.read_text())
+    sw = Sweep(manipcli.load(path), [Vary("j1", 0.4, 0.8, 5), Vary("j5", 2.2, 2.5, 4)], task=task)
+    rows = list(csv.DictReader(io.StringIO("".join(sweep_text("csv", sw, sw.lines("csv"))))))
+    names = sw.structure.joint_names
+    assert sum(r["status"] == "ok" for r in rows) == 20
+    for row in rows:
+        q = np.array([float(row[n]) for n in names])
+        p = np.array([float(row["object.x"]), float(row["object.y"])])
+        ref = manipcli.analyze(at_configuration(mech, names, q, p), task=task)
+        for key, value in ref.mobility.items():
+            assert int(row[f"mobility.{key}"]) == value
+        for name in INDEX_NAMES:
+            lam = np.array([float(x) for x in row[f"{name}.eigenvalues"].split(";") if x])
+            want = ref[name].eigenvalues
+            assert lam.shape == want.shape
+            if want.size:
+                assert np.max(np.abs(lam - want)) <= 1e-10 * np.max(np.abs(want)), name
+    plain = Sweep(manipcli.load(path), [Vary("j1", 0.4, 0.8, 5)])
+    assert "".join(sweep_text("csv", plain, plain.lines("csv"))) == "".join(
+        sweep_text("csv", Sweep(manipcli.load(path), [Vary("j1", 0.4, 0.8, 5)], task="all"), plain.lines("csv"))
+    )
+
+
+def test_sweep_task_option_on_the_command_line():
+    runner = CliRunner()
+    out = runner.invoke(app, ["sweep", str(SPECS / "fivebar_a.yaml"), "--vary", "j1=0.5:0.6:2", "--task", "translation", "-f", "json"])
+    assert out.exit_code == 0, out.output
+    assert '"task":"translation"' in out.stdout
+    both = runner.invoke(app, ["sweep", str(SPECS / "fivebar_a_limits.yaml"), "--vary", "j1=0.5:0.6:2", "--task", "rotation", "--polytopes"])
+    assert both.exit_code == 2 and "polytopes" in both.stderr

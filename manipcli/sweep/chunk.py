@@ -37,6 +37,8 @@ class ChunkEvaluator:
     tol: float
     limits: dict[str, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)
     generic: dict[str, int] = field(default_factory=dict)
+    #: The task coordinates the indices are projected onto (``--task``; ``all``: none).
+    task: str = "all"
 
     def analyse(self, Q: np.ndarray, P: np.ndarray) -> tuple[StackedAnalysis, PolytopeMeasures | None]:
         """The stacked analysis (no principal directions) of closed points (joint variables
@@ -47,8 +49,13 @@ class ChunkEvaluator:
         from ..singular import mark_lost
 
         J_a, J_p, G, offset = constraint_at(self.structure, Q, P)
-        stacked = analyze_stack(J_a, J_p, G, self.layout, self.weights, offset=offset, tol=self.tol, directions=False)
-        mark_lost(stacked, self.structure, self.layout, self.weights, self.tol, Q, P, self.generic)
+        if self.task != "all":  # the indices projected (manipcli.taskproj); no lost directions counted
+            from ..taskproj import projected_stack
+
+            stacked = projected_stack(J_a, J_p, G, self.layout, self.weights, offset=offset, tol=self.tol, task=self.task)
+        else:
+            stacked = analyze_stack(J_a, J_p, G, self.layout, self.weights, offset=offset, tol=self.tol, directions=False)
+            mark_lost(stacked, self.structure, self.layout, self.weights, self.tol, Q, P, self.generic)
         measures = None
         if self.limits:
             measures = measured_polytopes(self.layout, self.limits, J_a, J_p, G, P - offset, P, tol=self.tol)

@@ -545,11 +545,14 @@ def header_dict(sweep: Sweep) -> dict[str, Any]:
 
 def _swept(sweep: Sweep) -> dict[str, Any]:
     """What the head says was swept: the grid (``vary``), or the listed configurations
-    (``listed``: the points file, its joints, its number of rows)."""
+    (``listed``: the points file, its joints, its number of rows); and ``task`` where the
+    indices are projected."""
     points = getattr(sweep, "listed", None)
+    task = getattr(sweep, "task", "all")
+    out: dict[str, Any] = {} if task == "all" else {"task": task}
     if points is not None:
-        return {"listed": {"file": points.file, "joints": list(points.columns), "rows": len(points.values)}}
-    return {"vary": [{"joint": v.joint, "start": v.start, "stop": v.stop, "n": v.n} for v in sweep.vary]}
+        return {"listed": {"file": points.file, "joints": list(points.columns), "rows": len(points.values)}, **out}
+    return {"vary": [{"joint": v.joint, "start": v.start, "stop": v.stop, "n": v.n} for v in sweep.vary], **out}
 
 
 SWEEP_FORMATS = ("csv", "json", "jsonl")

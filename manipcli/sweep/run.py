@@ -70,6 +70,7 @@ class Sweep:
         solve_option: str = "solve",
         polytopes: bool = False,
         points: Any = None,
+        task: str = "all",
     ):
         """``chunk``: points per chunk (default :attr:`chunk_points`, or
         :attr:`polytope_chunk_points` where the rows carry polytopes);
@@ -79,7 +80,19 @@ class Sweep:
         how the messages name that choice (``--solve`` on the command line);
         ``polytopes``: measure the capacity polytopes of the file's limits at every point;
         ``points``: listed configurations (:class:`~manipcli.sweep.points.Points`) swept
-        instead of a grid (``vary`` is then ignored: the listed joints are the varied ones)."""
+        instead of a grid (``vary`` is then ignored: the listed joints are the varied ones);
+        ``task``: the task coordinates the indices are projected onto (:mod:`manipcli.taskproj`;
+        ``all``: none), the polytopes then not measured."""
+        from ..taskproj import free_coordinates
+
+        try:
+            free_coordinates(True, task)
+        except ValueError as exc:
+            raise AnalysisError(str(exc)) from None
+        if task != "all" and polytopes:
+            raise AnalysisError("the polytopes are not projected onto task coordinates: a sweep with a task goes without them")
+        #: The task coordinates the indices are projected onto (``all``: none).
+        self.task = task
         if points is not None:
             vary = points.vary()
         #: The listed configurations swept instead of a grid (``--points``), or None.
@@ -151,7 +164,7 @@ class Sweep:
         self.axis_values = self.continuation.axis_values
         self.size = self.continuation.size
         #: The evaluation of a chunk, the same in this process and in the workers.
-        self.evaluator = ChunkEvaluator(self.structure, self.layout, self.weights, tol, self.limits, self.generic)
+        self.evaluator = ChunkEvaluator(self.structure, self.layout, self.weights, tol, self.limits, self.generic, task)
 
     # --- closure ------------------------------------------------------------------------------
 
