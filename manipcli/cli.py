@@ -1111,6 +1111,112 @@ def _check_part(part: Part, results: "list[Result]") -> None:
         )
 
 
+# --- design ------------------------------------------------------------------------------------
+
+
+class DesignFormat(StrEnum):
+    csv = "csv"
+    json = "json"
+    jsonl = "jsonl"
+
+
+@app.command(cls=Command)
+def design(
+    file: Annotated[str, typer.Argument(metavar="FILE", help="Mechanism file (DH limbs).")],
+    param: Annotated[
+        list[str],
+        typer.Option("--param", metavar="LIMB.JOINT.KEY=START:STOP:N", help="A design parameter (DH a, d, alpha, theta; or LIMB.base.x|y|z); repeat for a grid."),
+    ],
+    vary: Annotated[
+        list[str],
+        typer.Option("--vary", metavar="JOINT=START:STOP:N", help="The configurations of each design, as manip sweep's --vary."),
+    ],
+    format: Annotated[
+        DesignFormat, typer.Option("--format", "-f", metavar="FORMAT", help="csv, json or jsonl: a row per design.")
+    ] = DesignFormat.csv,
+    solve: Annotated[
+        list[str] | None,
+        typer.Option("--solve", metavar="JOINT[,JOINT...]", help="Actuated joints the closure solves as well."),
+    ] = None,
+    task: Annotated[
+        Task,
+        typer.Option("--task", metavar="TASK", help="all; translation or rotation: the kinematic index projected for the GCI."),
+    ] = Task.all,
+    threshold: Annotated[
+        float, typer.Option("--threshold", metavar="X", help="Good-conditioned: 1/kappa above X (0 to 1).")
+    ] = 0.5,
+    tol: TOL = DEFAULT_TOL,
+    scheduler: Annotated[
+        str | None,
+        typer.Option("--scheduler", metavar="ADDRESS", help="Run the designs on this dask.distributed scheduler (the extra dask)."),
+    ] = None,
+    output: OUTPUT = None,
+) -> None:
+    """Global indices of each design of a grid of design parameters: GCI, workspace, mean volumes."""
+    from .design import MAX_DESIGN_POINTS, ParamError, Param, check_params, design_rows
+
+    _check_tol(tol)
+    if not 0 <= threshold <= 1:
+        fail_usage("--threshold", str(threshold), "must be from 0 to 1")
+    if file == "-":
+        fail_usage("FILE", "-", "a design sweep reads its mechanism from a file")
+    params = []
+    for text in param:
+        try:
+            params.append(Param.parse(text))
+        except ParamError as exc:
+            fail_usage("--param", text, str(exc).removeprefix(f"{text!r}: ").removeprefix(f"{text!r} is "))
+    specs = _sweep_grid_of(vary)
+    import math as _math
+
+    points = _math.prod(v.n for v in specs)
+    try:
+        check_params(params, points)
+    except ParamError as exc:
+        fail_usage("--param", None, f"{exc} (MAX_DESIGN_POINTS = {MAX_DESIGN_POINTS:,})" if "configurations" in str(exc) else str(exc))
+    _not_an_input(output, [file])
+    from .api import load
+
+    try:
+        loaded = load(file)
+    except ManipError as exc:
+        _fail(exc, file)
+    _file_warnings(loaded.warnings)
+    import yaml
+
+    data = yaml.safe_load(Path(file).read_text(encoding="utf-8"))
+    solved = [name.strip() for text in solve or [] for name in text.split(",") if name.strip()]
+    _sweep_of(loaded, vary, specs, solved, tol, False, file, None, task.value)  # the choice of joints, checked once
+    try:
+        rows = design_rows(
+            data, file, params, specs, tol=tol, solve=solved, task=task.value, threshold=threshold, scheduler=scheduler
+        )
+    except ManipError as exc:
+        _fail(exc, file)
+    _write(_design_text(format.value, rows, params, specs, file, loaded.mechanism.name, task.value, threshold), output)
+    seen: set[str] = set()
+    for row in rows:
+        for note in row.notes:
+            if note not in seen:
+                seen.add(note)
+                _echo(f"{file}: warning: design {row.design}: {note}", err=True)
+
+
+def _design_text(format: str, rows: Any, params: Any, specs: Any, file: str, name: str, task: str, threshold: float) -> str:
+    """The rows of ``manip design`` as CSV, JSON lines or one JSON document."""
+    from .design import design_columns, design_header, row_csv, row_dict
+    from .output import csv_line
+    from .result import dumps
+
+    if format == "csv":
+        return csv_line(design_columns(params)) + "\n" + "".join(row_csv(r) + "\n" for r in rows)
+    if format == "jsonl":
+        return "".join(dumps(row_dict(r, params), indent=None).rstrip("\n") + "\n" for r in rows)
+    doc = design_header(file, name, params, specs, task, threshold)
+    doc["designs"] = [row_dict(r, params) for r in rows]
+    return dumps(doc).rstrip("\n") + "\n"
+
+
 @app.command("plot-sweep", cls=Command)
 def plot_sweep(
     sweep: Annotated[Path, typer.Argument(metavar="SWEEP", help="A sweep written by manip sweep (CSV, JSON, JSON lines or Parquet).")],

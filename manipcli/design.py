@@ -1,0 +1,396 @@
+"""Design sweeps (``manip design``): a grid of design parameters, a sweep of each design over
+its configurations, and one row of global indices per design.
+
+Each design is the mechanism file with some of its geometry changed (:class:`Param`: a DH key
+of a joint, a limb's base position); its configurations are the sweep's (``--vary``), closed
+and analysed as ``manip sweep`` does (:class:`manipcli.sweep.Sweep`). Over the closed points
+``W`` of a design (docs/design.md):
+
+- ``gci``: the global conditioning index of Gosselin and Angeles (ASME J. Mech. Des. 113(3),
+  1991), ``∫_W (1/κ) dW / ∫_W dW``, ``κ`` the condition number of the kinematic index
+  (``1/κ`` its ``isotropy``, σ_min/σ_max of its semi-axes; with ``--task``, of the projected
+  index);
+- ``workspace``: ``∫_W dW``, the workspace's area (volume, length) swept by the reference point;
+- ``<index>.mean_volume``: ``∫_W volume dW / ∫_W dW`` of each index;
+- ``good_fraction``: the share of ``∫_W dW`` where ``1/κ`` exceeds ``threshold``.
+
+``dW``: on a grid of joints, the task-space measure of each point's cell, ``|det ∂x/∂q|`` (for
+fewer joints than task coordinates, ``√det(JᵀJ)`` of ``J = ∂x/∂q``: the measure of the image)
+times the trapezoid weights of the grid in joint space, ``x`` the reference point's position,
+``∂x/∂q`` by central differences along the grid (one-sided at its edges); a point with a
+neighbour that did not close has no ``dW`` (it is left out). On a grid of the object's pose
+(``object.x``, ...), every closed point has the trapezoid weight of its cell in task space.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import re
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from .errors import AnalysisError, ManipError
+
+MAX_DESIGNS = 10_000
+"""Most designs of one ``manip design`` (the product of the ``--param`` grids)."""
+MAX_DESIGN_POINTS = 2_000_000
+"""Most configurations analysed by one ``manip design``: designs × points of the ``--vary`` grid."""
+
+DH_KEYS = ("a", "d", "alpha", "theta")
+BASE_KEYS = ("x", "y", "z")
+_PARAM = re.compile(r"^\s*([^=\s]+)\s*=\s*(.*)$")
+
+
+class ParamError(ValueError):
+    """A ``--param`` that cannot be used: its text and what is wrong."""
+
+
+@dataclass(frozen=True)
+class Param:
+    """One design parameter: ``limb``, ``joint`` (``None``: the limb's base), ``key`` (a DH key,
+    or ``x``/``y``/``z`` of the base position), ``values`` in the file's units (angles in its
+    ``angle_unit``)."""
+
+    text: str
+    limb: str
+    joint: str | None
+    key: str
+    values: np.ndarray
+
+    @property
+    def name(self) -> str:
+        return f"{self.limb}.{'base' if self.joint is None else self.joint}.{self.key}"
+
+    @classmethod
+    def parse(cls, text: str) -> Param:
+        """``LIMB.JOINT.KEY=START:STOP:N`` (``KEY`` one of a, d, alpha, theta) or
+        ``LIMB.base.x=START:STOP:N`` (x, y, z); ``ParamError`` otherwise."""
+        from .sweep.grid import Vary
+
+        m = _PARAM.match(text)
+        if not m:
+            raise ParamError(f"{text!r} is not LIMB.JOINT.KEY=START:STOP:N")
+        name, rest = m.groups()
+        parts = name.split(".")
+        if len(parts) != 3 or not all(parts):
+            raise ParamError(f"{text!r}: name LIMB.JOINT.KEY (e.g. A.j1.a) or LIMB.base.x")
+        try:
+            grid = Vary.parse(f"p={rest}")
+        except ValueError as exc:
+            said = str(exc).replace(repr(f"p={rest}"), repr(text))
+            if said == f"{text!r} is not JOINT=START:STOP:N":
+                said = f"{text!r} is not LIMB.JOINT.KEY=START:STOP:N"
+            raise ParamError(said) from None
+        limb, joint, key = parts
+        if joint == "base":
+            if key not in BASE_KEYS:
+                raise ParamError(f"{text!r}: a base's key is x, y or z (its position), not {key!r}")
+            return cls(text, limb, None, key, grid.values)
+        if key not in DH_KEYS:
+            raise ParamError(f"{text!r}: a joint's key is one of {', '.join(DH_KEYS)} (DH), not {key!r}")
+        return cls(text, limb, joint, key, grid.values)
+
+
+def check_params(params: Sequence[Param], points: int) -> int:
+    """The number of designs; ``ParamError`` past :data:`MAX_DESIGNS` or
+    :data:`MAX_DESIGN_POINTS`, or for a parameter named twice."""
+    seen: set[str] = set()
+    for p in params:
+        if p.name in seen:
+            raise ParamError(f"{p.text!r}: {p.name} is given twice")
+        seen.add(p.name)
+    designs = math.prod(len(p.values) for p in params)
+    if designs > MAX_DESIGNS:
+        raise ParamError(f"{designs:,} designs; a design sweep has at most {MAX_DESIGNS:,}")
+    if designs * points > MAX_DESIGN_POINTS:
+        raise ParamError(
+            f"{designs:,} designs of {points:,} points each ({designs * points:,} configurations); "
+            f"a design sweep analyses at most {MAX_DESIGN_POINTS:,}"
+        )
+    return designs
+
+
+def designed(data: dict[str, Any], params: Sequence[Param], values: Sequence[float]) -> dict[str, Any]:
+    """The mechanism data ``data`` (a mechanism file as YAML data) with each parameter set to
+    its value; ``AnalysisError`` for a limb or joint it does not have, a key that is the joint's
+    own variable, or a base given as a matrix. Where the file's reference point lies on a
+    contact's point, see :func:`follow_reference`."""
+    out = copy.deepcopy(data)
+    limbs = out.get("limbs") or []
+    for p, v in zip(params, values, strict=True):
+        limb = next((lb for lb in limbs if isinstance(lb, dict) and lb.get("name") == p.limb), None)
+        if limb is None:
+            names = ", ".join(str(lb.get("name")) for lb in limbs if isinstance(lb, dict))
+            raise AnalysisError(f"--param {p.text}: no limb named {p.limb!r} (limbs: {names})")
+        if "urdf" in limb or limb.get("convention") == "urdf":
+            raise AnalysisError(f"--param {p.text}: limb {p.limb!r} is a URDF-form limb; only DH limbs take parameters")
+        if p.joint is None:
+            base = limb.setdefault("base", {})
+            if "matrix" in base:
+                raise AnalysisError(f"--param {p.text}: limb {p.limb!r} gives its base as a matrix; give it a position")
+            pos = list(base.get("position", [0.0, 0.0, 0.0]))
+            pos += [0.0] * (3 - len(pos))
+            axis = BASE_KEYS.index(p.key)
+            if out.get("planar") and axis == 2 and v != 0:
+                raise AnalysisError(f"--param {p.text}: a planar mechanism's base has z = 0")
+            pos[axis] = float(v)
+            base["position"] = pos
+            continue
+        joint = next((j for j in limb.get("joints") or [] if isinstance(j, dict) and j.get("name") == p.joint), None)
+        if joint is None:
+            names = ", ".join(str(j.get("name")) for j in limb.get("joints") or [] if isinstance(j, dict))
+            raise AnalysisError(f"--param {p.text}: limb {p.limb!r} has no joint {p.joint!r} (joints: {names})")
+        variable = "d" if joint.get("type") == "prismatic" else "theta"
+        if p.key == variable:
+            raise AnalysisError(
+                f"--param {p.text}: {p.key} is the joint variable of {p.joint!r}; vary it with --vary"
+            )
+        joint[p.key] = float(v)
+    return out
+
+
+def follow_reference(data: dict[str, Any], designed_data: dict[str, Any]) -> dict[str, Any]:
+    """Where the file's reference point ``p`` lies on a contact's point (within 1e-9 of the
+    mechanism's size), ``p`` of the design on that contact's point of the design (a tip moved by a
+    longer link carries ``p`` along); otherwise ``p`` as the file gives it."""
+    from .api import load
+
+    base = load(data).poses
+    p = np.asarray(base.object_position, dtype=float)
+    size = max(1.0, max(float(np.linalg.norm(c.position)) for c in base.contacts))
+    on = next((c.name for c in base.contacts if np.linalg.norm(np.asarray(c.position) - p) <= 1e-9 * size), None)
+    if on is None:
+        return designed_data
+    moved = load(designed_data).poses.contact(on).position
+    out = copy.deepcopy(designed_data)
+    k = len(out["object"]["position"])
+    out["object"]["position"] = [float(x) for x in np.asarray(moved)[:k]]
+    return out
+
+
+@dataclass(frozen=True)
+class DesignRow:
+    """The global indices of one design."""
+
+    design: int
+    values: tuple[float, ...]
+    points: int
+    closed: int
+    gci: float
+    workspace: float
+    mean_volume: dict[str, float]
+    good_fraction: float
+    notes: tuple[str, ...] = ()
+
+
+def _trapezoid(values: np.ndarray) -> np.ndarray:
+    """The trapezoid weights of an axis's values (its cell widths, half at the ends)."""
+    if len(values) < 2:
+        return np.ones(len(values))
+    d = np.abs(np.diff(values))
+    w = np.zeros(len(values))
+    w[:-1] += d / 2
+    w[1:] += d / 2
+    return w
+
+
+def measure(res: Any, threshold: float, task_grid: bool) -> tuple[float, float, dict[str, float], float, int]:
+    """``(gci, workspace, mean volumes, good fraction, points measured)`` of a
+    :class:`manipcli.api.SweepResult` (definitions: the module's)."""
+    from .analysis import INDEX_NAMES
+
+    ok = np.asarray(res.ok, dtype=bool)
+    axes = [np.asarray(v, dtype=float) for v in res.values]
+    cell = np.ones(ok.shape)
+    for a, v in enumerate(axes):
+        shape = [1] * len(axes)
+        shape[a] = len(v)
+        cell = cell * _trapezoid(v).reshape(shape)
+    if task_grid:
+        element = np.where(ok, 1.0, np.nan)
+    else:
+        s = res.object.shape[-1]
+        X = np.where(ok[..., None], res.object, np.nan)
+        grads = []
+        for a, v in enumerate(axes):
+            if len(v) < 2:
+                raise AnalysisError(f"the joint {res.varied[a]!r} takes one value: a workspace needs two or more per varied joint")
+            grads.append(np.gradient(X, v, axis=a))
+        J = np.stack(grads, axis=-1)  # (..., s, n)
+        if J.shape[-1] > s:
+            raise AnalysisError(
+                f"{J.shape[-1]} joints varied for {s} task coordinates: a joint-space grid of a design "
+                "varies at most as many joints as the task has coordinates"
+            )
+        with np.errstate(invalid="ignore"):
+            element = np.sqrt(np.abs(np.linalg.det(np.swapaxes(J, -1, -2) @ J)))
+    dW = np.where(ok & np.isfinite(element), element * cell, 0.0)
+    area = float(dW.sum())
+    inv = np.asarray(res["kinematic"].isotropy, dtype=float)
+    # a point where the kinematic index has fewer eigenvalues than it has at most over the grid
+    # lost some at a singularity: 1/κ = 0 there
+    kin = res["kinematic"]
+    count = np.sum(~np.isnan(np.asarray(kin.eigenvalues, dtype=float)), axis=-1) + np.nan_to_num(np.asarray(kin.infinite, dtype=float)).astype(int)
+    if ok.any():
+        inv = np.where(ok & (count < count[ok].max()), 0.0, inv)
+    used = dW > 0
+    if not area > 0:
+        return math.nan, area, {name: math.nan for name in INDEX_NAMES}, math.nan, int(used.sum())
+    gci = float(np.sum(np.where(used, inv, 0.0) * dW) / area)
+    means = {}
+    for name in INDEX_NAMES:
+        vol = np.asarray(res[name].volume, dtype=float)
+        with np.errstate(invalid="ignore"):
+            means[name] = float(np.sum(np.where(used, vol, 0.0) * dW) / area) if np.isfinite(vol[used]).all() else math.inf
+    good = float(np.sum(np.where(used & (inv > threshold), dW, 0.0)) / area)
+    return gci, area, means, good, int(used.sum())
+
+
+def run_design(
+    data: dict[str, Any],
+    file: str,
+    params: Sequence[Param],
+    values: Sequence[float],
+    vary: Sequence[Any],
+    *,
+    design: int,
+    tol: float,
+    solve: Iterable[str],
+    task: str,
+    threshold: float,
+) -> DesignRow:
+    """One design: the mechanism changed (:func:`designed`, :func:`follow_reference`), swept over
+    ``vary`` (closed from the design's own file configuration), measured (:func:`measure`)."""
+    from .api import _sweep_arrays, load
+    from .sweep import Sweep
+
+    mech = follow_reference(data, designed(data, params, values))
+    loaded = load(mech)
+    sw = Sweep(loaded, list(vary), tol=tol, solve=list(solve), solve_option="--solve", task=task)
+    res = _sweep_arrays(sw, loaded, list(vary), {}, None)
+    task_grid = all(str(v.joint).startswith("object.") for v in vary)
+    gci, area, means, good, used = measure(res, threshold, task_grid)
+    return DesignRow(design, tuple(float(v) for v in values), sw.size, int(np.asarray(res.ok).sum()), gci, area, means, good, tuple(sw.notes))
+
+
+def design_values(params: Sequence[Param]) -> list[tuple[float, ...]]:
+    """Every design's parameter values, the last parameter fastest (C order)."""
+    import itertools
+
+    return [tuple(float(x) for x in combo) for combo in itertools.product(*(p.values for p in params))]
+
+
+def design_columns(params: Sequence[Param]) -> list[str]:
+    from .analysis import INDEX_NAMES
+
+    return [
+        "design", *(p.name for p in params), "points", "closed", "gci", "workspace",
+        *(f"{name}.mean_volume" for name in INDEX_NAMES), "good_fraction",
+    ]
+
+
+def _num(x: float) -> float | None:
+    return x if math.isfinite(x) else None
+
+
+def row_dict(row: DesignRow, params: Sequence[Param]) -> dict[str, Any]:
+    """One design as JSON-ready data (a non-finite number: ``null``; an infinite mean ``"inf"``
+    as in the sweep's statistics)."""
+    return {
+        "design": row.design,
+        "params": {p.name: v for p, v in zip(params, row.values, strict=True)},
+        "points": row.points,
+        "closed": row.closed,
+        "gci": _num(row.gci),
+        "workspace": _num(row.workspace),
+        "mean_volume": {k: ("inf" if v == math.inf else _num(v)) for k, v in row.mean_volume.items()},
+        "good_fraction": _num(row.good_fraction),
+    }
+
+
+def _cell(x: float) -> str:
+    if math.isnan(x):
+        return ""
+    if math.isinf(x):
+        return "inf" if x > 0 else "-inf"
+    return repr(float(x))
+
+
+def row_csv(row: DesignRow) -> str:
+    cells = [str(row.design), *(_cell(v) for v in row.values), str(row.points), str(row.closed), _cell(row.gci), _cell(row.workspace)]
+    cells += [_cell(v) for v in row.mean_volume.values()]
+    cells.append(_cell(row.good_fraction))
+    return ",".join(cells)
+
+
+def design_header(file: str, name: str, params: Sequence[Param], vary: Sequence[Any], task: str, threshold: float) -> dict[str, Any]:
+    return {
+        "format": DESIGN_FORMAT,
+        "name": name,
+        "file": file,
+        "params": [{"name": p.name, "values": [float(v) for v in p.values]} for p in params],
+        "vary": [{"joint": v.joint, "start": v.start, "stop": v.stop, "n": v.n} for v in vary],
+        "task": task,
+        "threshold": threshold,
+    }
+
+
+DESIGN_FORMAT = "manipcli.design/1"
+
+
+def design_rows(
+    data: dict[str, Any],
+    file: str,
+    params: Sequence[Param],
+    vary: Sequence[Any],
+    *,
+    tol: float,
+    solve: Iterable[str] = (),
+    task: str = "all",
+    threshold: float = 0.5,
+    scheduler: str | None = None,
+    progress: Callable[[int], None] | None = None,
+) -> list[DesignRow]:
+    """Every design's row, in design order (:func:`design_values`); on a dask.distributed
+    cluster at ``scheduler`` when one is given (the same rows: each design is computed by the
+    same code, wherever it runs)."""
+    combos = design_values(params)
+    solve = list(solve)
+    if scheduler is None:
+        rows = []
+        for k, values in enumerate(combos):
+            rows.append(run_design(data, file, params, values, vary, design=k, tol=tol, solve=solve, task=task, threshold=threshold))
+            if progress:
+                progress(1)
+        return rows
+    client = dask_client(scheduler)
+    try:
+        futures = [
+            client.submit(
+                run_design, data, file, params, values, vary,
+                design=k, tol=tol, solve=solve, task=task, threshold=threshold, pure=False,
+            )
+            for k, values in enumerate(combos)
+        ]
+        return list(client.gather(futures))
+    finally:
+        client.close()
+
+
+def dask_client(scheduler: str) -> Any:
+    """A ``distributed.Client`` of the scheduler at ``scheduler``; ``ManipError`` naming the extra
+    ``dask`` when distributed is not installed, or when the scheduler cannot be reached."""
+    try:
+        from distributed import Client
+    except ImportError:
+        raise ManipError(
+            "--scheduler needs dask.distributed: install the extra dask (pip install 'manipcli[dask]')"
+        ) from None
+    try:
+        return Client(scheduler, timeout=10)
+    except (OSError, TimeoutError, ValueError) as exc:
+        raise ManipError(f"--scheduler {scheduler}: cannot reach the scheduler ({exc})") from None

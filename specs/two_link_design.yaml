@@ -1,0 +1,17 @@
+# A planar two-link arm (l1 = 1, l2 = 0.7) holding the object rigidly at its tip, the reference
+# point p at the tip: the example of manip design (docs/design.md), whose global conditioning
+# index over l2 has the closed form of Gosselin and Angeles (1991):
+#   manip design specs/two_link_design.yaml --param A.j2.a=0.5:1:3 --task translation \
+#     --vary j1=0:6.283185307179586:33 --vary j2=0:3.141592653589793:65
+# p lies on the contact's point, so each design carries it along to its own tip.
+name: two-link
+planar: true
+object:
+  position: [1.7, 0.0]
+limbs:
+  - name: A
+    joints:
+      - {name: j1, type: revolute, actuated: true, theta: 0.0, a: 1.0}
+      - {name: j2, type: revolute, actuated: true, theta: 0.0, a: 0.7}
+contacts:
+  - {name: tip, limb: A, type: complete}

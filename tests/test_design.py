@@ -1,0 +1,143 @@
+"""``manip design``: global indices of a grid of designs, against a computation written apart
+from the package (scipy's quad of the two-link arm's closed form)."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+
+import numpy as np
+import pytest
+import yaml
+from scipy.integrate import quad
+from typer.testing import CliRunner
+
+from manipcli.cli import app
+from manipcli.design import MAX_DESIGNS, Param, ParamError, check_params, design_rows, designed
+from manipcli.sweep import Vary
+
+from conftest import SPECS
+
+runner = CliRunner()
+ARM = SPECS / "two_link_design.yaml"
+TURN, HALF = 2 * math.pi, math.pi
+
+
+def inverse_kappa(theta: float, l1: float, l2: float) -> float:
+    """1/κ of the arm's 2x2 translational Jacobian: κ + 1/κ = ‖J‖²_F / |det J|."""
+    s = math.sin(theta)
+    if s == 0:
+        return 0.0
+    c = (l1**2 + 2 * l2**2 + 2 * l1 * l2 * math.cos(theta)) / (l1 * l2 * abs(s))
+    return 2 / (c + math.sqrt(c * c - 4))  # the root of k + 1/k = c below 1
+
+
+def gci_closed_form(l1: float, l2: float) -> float:
+    """Gosselin and Angeles: ∫ (1/κ) dW / ∫ dW, dW = l1 l2 |sin θ2| dθ1 dθ2, one branch."""
+    return 0.5 * quad(lambda t: inverse_kappa(t, l1, l2) * math.sin(t), 0, math.pi, epsabs=1e-13)[0]
+
+
+def test_the_closed_form_is_the_issue_s_numbers():
+    assert gci_closed_form(1, 1) == pytest.approx(0.361095, abs=1e-6)
+    assert gci_closed_form(1, 1 / math.sqrt(2)) == pytest.approx(0.436043, abs=1e-6)
+    assert gci_closed_form(1, 0.5) == pytest.approx(0.361095, abs=1e-6)
+    # the maximum over l2 is at 1/sqrt(2)
+    near = [gci_closed_form(1, 1 / math.sqrt(2) * f) for f in (0.95, 1.0, 1.05)]
+    assert near[1] > near[0] and near[1] > near[2]
+
+
+def _rows(n1: int, n2: int, lengths: list[float]):
+    data = yaml.safe_load(ARM.read_text())
+    params = [Param("A.j2.a", "A", "j2", "a", np.array(lengths))]
+    vary = [Vary("j1", 0.0, TURN, n1), Vary("j2", 0.0, HALF, n2)]
+    return design_rows(data, str(ARM), params, vary, tol=1e-9, task="translation")
+
+
+def test_the_gci_and_the_workspace_converge_to_the_closed_form():
+    """On one branch (θ2 from 0 to π, θ1 a full turn), with l1 = 1. The package's dW is
+    |det ∂x/∂q| by central differences along the grid times the trapezoid weights, so its
+    error is O(h²) in the interior and O(h) in the edge cells, where |sin θ2| -> 0: on the
+    65 x 129 grid the GCI is within 1e-3 of the closed form and the workspace within 0.5 %
+    of 4π l1 l2 (the turn of θ1 by central differences of 64 steps: sin(h)/h = 0.9984), and
+    each error is smaller than on the 33 x 33 grid."""
+    lengths = [1.0, 1 / math.sqrt(2), 0.5]
+    want = [gci_closed_form(1, l2) for l2 in lengths]
+    coarse = _rows(33, 33, lengths)
+    fine = _rows(65, 129, lengths)
+    for l2, w, c, f in zip(lengths, want, coarse, fine, strict=True):
+        assert f.closed == f.points
+        assert abs(f.gci - w) < 1e-3, (l2, f.gci, w)
+        assert abs(f.gci - w) < abs(c.gci - w)
+        area = 4 * math.pi * l2
+        assert abs(f.workspace - area) < 5e-3 * area, (l2, f.workspace, area)
+        assert abs(f.workspace - area) < abs(c.workspace - area)
+    assert fine[1].gci > fine[0].gci and fine[1].gci > fine[2].gci  # 1/sqrt(2) the best
+
+
+def test_the_command_writes_a_row_per_design_in_each_format(tmp_path):
+    args = ["design", str(ARM), "--param", "A.j2.a=0.5:1:2", "--vary", "j1=0:6.283185307179586:9",
+            "--vary", "j2=0:3.141592653589793:9", "--task", "translation"]
+    out = runner.invoke(app, args)
+    assert out.exit_code == 0, out.output
+    rows = list(csv.DictReader(io.StringIO(out.stdout)))
+    assert [r["A.j2.a"] for r in rows] == ["0.5", "1.0"]
+    assert {"gci", "workspace", "good_fraction", "kinematic.mean_volume"} <= set(rows[0])
+    lines = runner.invoke(app, [*args, "-f", "jsonl"]).stdout.splitlines()
+    assert len(lines) == 2
+    one = json.loads(lines[1])
+    assert one["params"] == {"A.j2.a": 1.0} and one["gci"] == pytest.approx(float(rows[1]["gci"]), rel=1e-15)
+    doc = json.loads(runner.invoke(app, [*args, "-f", "json"]).stdout)
+    assert doc["format"] == "manipcli.design/1" and len(doc["designs"]) == 2 and doc["task"] == "translation"
+    # the good-conditioned fraction is the share of the workspace above the threshold: none above 1
+    top = list(csv.DictReader(io.StringIO(runner.invoke(app, [*args, "--threshold", "1"]).stdout)))
+    assert all(float(r["good_fraction"]) == 0 for r in top)
+
+
+@pytest.mark.parametrize(
+    "param, words",
+    [
+        ("A.j2=0:1:2", "name LIMB.JOINT.KEY"),
+        ("A.j2.b=0:1:2", "a joint's key is one of a, d, alpha, theta"),
+        ("A.base.w=0:1:2", "a base's key is x, y or z"),
+        ("A.j2.a=0:1", "not LIMB.JOINT.KEY=START:STOP:N"),
+        ("A.j2.a=0:x:2", "START and STOP must be numbers"),
+    ],
+)
+def test_bad_params_are_usage_errors(param, words):
+    out = runner.invoke(app, ["design", str(ARM), "--param", param, "--vary", "j2=0:3:5"])
+    assert out.exit_code == 2, out.output
+    assert words in out.stderr and "Traceback" not in out.stderr
+
+
+@pytest.mark.parametrize(
+    "param, words",
+    [
+        ("B.j2.a=0.5:1:2", "no limb named 'B'"),
+        ("A.j9.a=0.5:1:2", "has no joint 'j9'"),
+        ("A.j2.theta=0:1:2", "theta is the joint variable of 'j2'"),
+    ],
+)
+def test_params_that_do_not_fit_the_file_are_errors(param, words):
+    out = runner.invoke(app, ["design", str(ARM), "--param", param, "--vary", "j1=0:1:3", "--vary", "j2=0.5:1:3"])
+    assert out.exit_code == 1, out.output
+    assert words in out.stderr and "Traceback" not in out.stderr
+
+
+def test_the_work_is_bounded():
+    many = Param("A.j2.a", "A", "j2", "a", np.linspace(0.5, 1, MAX_DESIGNS + 1))
+    with pytest.raises(ParamError, match="designs"):
+        check_params([many], 1)
+    some = Param("A.j2.a", "A", "j2", "a", np.linspace(0.5, 1, 100))
+    with pytest.raises(ParamError, match="configurations"):
+        check_params([some], 30_000)
+    out = runner.invoke(app, ["design", str(ARM), "--param", "A.j2.a=0.5:1:100", "--vary", "j1=0:1:200", "--vary", "j2=0:1:200"])
+    assert out.exit_code == 2 and "at most" in out.stderr
+
+
+def test_a_base_parameter_moves_the_base():
+    data = yaml.safe_load(ARM.read_text())
+    out = designed(data, [Param("A.base.x", "A", None, "x", np.array([2.0]))], [2.0])
+    assert out["limbs"][0]["base"]["position"] == [2.0, 0.0, 0.0]
+    assert "base" not in data["limbs"][0]  # the file's data unchanged
