@@ -141,3 +141,33 @@ def test_a_base_parameter_moves_the_base():
     out = designed(data, [Param("A.base.x", "A", None, "x", np.array([2.0]))], [2.0])
     assert out["limbs"][0]["base"]["position"] == [2.0, 0.0, 0.0]
     assert "base" not in data["limbs"][0]  # the file's data unchanged
+
+
+def test_a_local_dask_cluster_gives_the_same_bytes_as_one_process():
+    distributed = pytest.importorskip("distributed", reason="the extra dask (distributed) is not installed")
+    args = ["design", str(ARM), "--param", "A.j2.a=0.5:1:2", "--vary", "j1=0:6.283185307179586:9",
+            "--vary", "j2=0:3.141592653589793:9", "--task", "translation"]
+    here = runner.invoke(app, args)
+    assert here.exit_code == 0, here.output
+    with distributed.LocalCluster(n_workers=2, processes=False, threads_per_worker=1, dashboard_address=None) as cluster:
+        there = runner.invoke(app, [*args, "--scheduler", cluster.scheduler_address])
+    assert there.exit_code == 0, there.output
+    assert there.stdout == here.stdout
+
+
+def test_an_unreachable_scheduler_is_an_error_not_a_traceback():
+    pytest.importorskip("distributed", reason="the extra dask (distributed) is not installed")
+    out = runner.invoke(app, ["design", str(ARM), "--param", "A.j2.a=0.5:1:2", "--vary", "j1=0:1:3",
+                              "--vary", "j2=0.5:1:3", "--scheduler", "tcp://127.0.0.1:9"])
+    assert out.exit_code == 1 and "--scheduler" in out.stderr and "Traceback" not in out.stderr
+
+
+def test_without_distributed_the_message_names_the_extra(monkeypatch):
+    import sys
+
+    from manipcli import ManipError
+    from manipcli.design import dask_client
+
+    monkeypatch.setitem(sys.modules, "distributed", None)
+    with pytest.raises(ManipError, match=r"manipcli\[dask\]"):
+        dask_client("tcp://127.0.0.1:8786")
