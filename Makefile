@@ -30,11 +30,14 @@ golden: $(STAMP)
 	$(PYTHON) -m manipcli.golden regenerate specs golden
 
 # Regenerate the pictures in docs/ with the tool itself (the README shows docs/fivebar_cases.png,
-# docs/plots.md docs/fivebar_polytopes.png).
+# docs/plots.md docs/fivebar_polytopes.png, docs/design.md the five-bar's atlas docs/fivebar_atlas.png).
 docs: $(STAMP)
 	$(VENV)/bin/manip plot specs/fivebar_a.yaml specs/fivebar_b.yaml specs/fivebar_c.yaml -o docs/fivebar_cases.png
 	$(VENV)/bin/manip plot specs/fivebar_a_limits.yaml specs/fivebar_b_limits.yaml specs/fivebar_c_limits.yaml \
 		-e kinematic,active_force --polytopes -o docs/fivebar_polytopes.png
+	$(VENV)/bin/manip design specs/fivebar_a.yaml --param A.j1.a=0.8:1.6:9 --param B.j5.a=1.0:1.8:9 \
+		--vary j1=-0.5:2.5:31 --vary j5=0.8:3.8:31 --task translation -o docs/fivebar_design.csv
+	$(VENV)/bin/manip plot-design docs/fivebar_design.csv -o docs/fivebar_atlas.png
 
 # Benchmarks: sweep throughput, cold start, growth with fingers, memory; writes docs/performance.md.
 bench: $(STAMP)

@@ -1153,7 +1153,7 @@ def design(
     output: OUTPUT = None,
 ) -> None:
     """Global indices of each design of a grid of design parameters: GCI, workspace, mean volumes."""
-    from .design import MAX_DESIGN_POINTS, ParamError, Param, check_params, design_rows
+    from .design import MAX_DESIGN_POINTS, Param, ParamError, check_params, design_rows
 
     _check_tol(tol)
     if not 0 <= threshold <= 1:
@@ -1215,6 +1215,42 @@ def _design_text(format: str, rows: Any, params: Any, specs: Any, file: str, nam
     doc = design_header(file, name, params, specs, task, threshold)
     doc["designs"] = [row_dict(r, params) for r in rows]
     return dumps(doc).rstrip("\n") + "\n"
+
+
+@app.command("plot-design", cls=Command)
+def plot_design(
+    table: Annotated[Path, typer.Argument(metavar="DESIGN", help="A file written by manip design (CSV, JSON or JSON lines).")],
+    output: Annotated[Path, typer.Option("--output", "-o", metavar="IMAGE", parser=_path_of("--output"), help="Image file (.png, .svg, .pdf).")],
+    value: Annotated[str, typer.Option("--value", metavar="COLUMN", help="The global index to map.")] = "gci",
+    x: Annotated[str | None, typer.Option("--x", metavar="PARAM", help="Design parameter across (default the first).")] = None,
+    y: Annotated[str | None, typer.Option("--y", metavar="PARAM", help="Design parameter up (default the second).")] = None,
+) -> None:
+    """Atlas of a design sweep: a global index over two design parameters, the best design marked."""
+    from .design import read_design
+    from .figure import PlotError, save_figure
+
+    _not_an_input(output, [str(table)])
+    try:
+        text = table.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        _echo(f"{table}: error: cannot read it ({exc})", err=True)
+        raise typer.Exit(1) from None
+    try:
+        rows = read_design(text, str(table))
+    except ManipError as exc:
+        _echo(str(exc) if str(exc).startswith(str(table)) else f"{table}: error: {exc}", err=True)
+        raise typer.Exit(1) from None
+    _need_matplotlib("plot-design")
+    from .designmap import plot_design as draw
+
+    try:
+        fig = draw(rows, value=value, x=x, y=y, name=rows.name)
+        save_figure(fig, output)
+    except PlotError as exc:
+        _echo(f"{table}: error: {exc}", err=True)
+        raise typer.Exit(1) from None
+    except ManipError as exc:
+        _fail(exc, str(output))
 
 
 @app.command("plot-sweep", cls=Command)

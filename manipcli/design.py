@@ -45,6 +45,11 @@ BASE_KEYS = ("x", "y", "z")
 _PARAM = re.compile(r"^\s*([^=\s]+)\s*=\s*(.*)$")
 
 
+class AssemblyError(AnalysisError):
+    """A design whose chains cannot close at the file's actuated joint values with the file's
+    object: its row has no closed point, and a note says why."""
+
+
 class ParamError(ValueError):
     """A ``--param`` that cannot be used: its text and what is wrong."""
 
@@ -117,8 +122,8 @@ def check_params(params: Sequence[Param], points: int) -> int:
 def designed(data: dict[str, Any], params: Sequence[Param], values: Sequence[float]) -> dict[str, Any]:
     """The mechanism data ``data`` (a mechanism file as YAML data) with each parameter set to
     its value; ``AnalysisError`` for a limb or joint it does not have, a key that is the joint's
-    own variable, or a base given as a matrix. Where the file's reference point lies on a
-    contact's point, see :func:`follow_reference`."""
+    own variable, or a base given as a matrix. The design is then assembled by
+    :func:`reassembled`."""
     out = copy.deepcopy(data)
     limbs = out.get("limbs") or []
     for p, v in zip(params, values, strict=True):
@@ -153,22 +158,91 @@ def designed(data: dict[str, Any], params: Sequence[Param], values: Sequence[flo
     return out
 
 
-def follow_reference(data: dict[str, Any], designed_data: dict[str, Any]) -> dict[str, Any]:
-    """Where the file's reference point ``p`` lies on a contact's point (within 1e-9 of the
-    mechanism's size), ``p`` of the design on that contact's point of the design (a tip moved by a
-    longer link carries ``p`` along); otherwise ``p`` as the file gives it."""
-    from .api import load
+class _Assembled:
+    """A designed structure seen by :class:`~manipcli.closure.Closure` with the object of
+    another (the original file's): its contacts' places on the object and its reference point
+    are the original's, everything else the design's."""
 
-    base = load(data).poses
-    p = np.asarray(base.object_position, dtype=float)
-    size = max(1.0, max(float(np.linalg.norm(c.position)) for c in base.contacts))
-    on = next((c.name for c in base.contacts if np.linalg.norm(np.asarray(c.position) - p) <= 1e-9 * size), None)
-    if on is None:
-        return designed_data
-    moved = load(designed_data).poses.contact(on).position
-    out = copy.deepcopy(designed_data)
+    def __init__(self, designed: Any, original: Any):
+        self._designed, self._original, self._first = designed, original, True
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._designed, name)
+
+    @property
+    def p0(self) -> np.ndarray:
+        return self._original.p0
+
+    @property
+    def q0(self) -> np.ndarray:
+        return self._designed.q0
+
+    def link_frames(self, Q: np.ndarray) -> Any:
+        if self._first:  # the object's geometry (Closure.__init__): the original file's
+            self._first = False
+            return self._original.link_frames(self._original.q0[None])
+        return self._designed.link_frames(Q)
+
+
+#: Steps of the parameters from the file's values to a design's (bounds the reassembly's work).
+ASSEMBLY_STEPS = 50
+
+
+def reassembled(data: dict[str, Any], params: Sequence[Param], values: Sequence[float]) -> dict[str, Any]:
+    """The design of ``values`` assembled at the file's actuated joint values with the file's
+    object: the passive joints and the object's pose solved (by continuation, the parameters
+    moved from the file's values to the design's in steps of at most 5 % of the mechanism's
+    length, or 0.05 rad), so that each contact keeps its place on the object and the
+    reference point its place on it; ``AnalysisError`` where the chains cannot close so."""
+    from .api import load
+    from .closure import STATUS_OK, Closure
+
+    designed(data, params, values)  # the parameters checked against the file first
+    original = load(data)
+    st0 = original.kinematics.structure
+    from .assembly import assemble
+
+    ell = assemble(original.kinematics).length_scale
+    start = []
+    for p in params:
+        limb = next(lb for lb in data["limbs"] if lb.get("name") == p.limb)
+        if p.joint is None:
+            pos = list((limb.get("base") or {}).get("position", [0.0, 0.0, 0.0])) + [0.0, 0.0, 0.0]
+            start.append(float(pos[BASE_KEYS.index(p.key)]))
+        else:
+            joint = next(j for j in limb["joints"] if j.get("name") == p.joint)
+            start.append(float(joint.get(p.key, 0.0)))
+    span = np.array(values, dtype=float) - np.array(start)
+    unit = np.array([ell if p.key not in ("alpha", "theta") else 1.0 / original.mechanism.angle_scale for p in params])
+    steps = int(np.clip(np.ceil(np.abs(span / unit).max(initial=0) / 0.05), 1, ASSEMBLY_STEPS))
+    free = ~st0.actuated
+    state = None
+    for k in range(1, steps + 1):
+        here = designed(data, params, list(np.array(start) + span * (k / steps)))
+        st = load(here).kinematics.structure
+        closure = Closure(_Assembled(st, st0), free, length_scale=ell)  # type: ignore[arg-type]
+        if state is None:
+            state = closure.initial(st0.q0[None])
+        sol = closure.solve(state)
+        if sol.status[0] != STATUS_OK:
+            shown = ", ".join(f"{p.name} = {v:g}" for p, v in zip(params, values, strict=True))
+            raise AssemblyError(
+                f"the design {shown} cannot be assembled at the file's actuated joint values with the file's "
+                "object (the chains do not close)"
+            )
+        state = sol.state
+    assert state is not None
+    out = designed(data, params, values)
+    names = st0.joint_names
+    unit_q = np.where(st0.prismatic, 1.0, st0.angle_scale)
+    for limb in out["limbs"]:
+        for joint in limb.get("joints") or []:
+            if joint.get("name") in names and joint.get("type") != "fixed":
+                i = names.index(joint["name"])
+                if not st0.actuated[i]:
+                    joint["d" if joint.get("type") == "prismatic" else "theta"] = float(state.Q[0, i] / unit_q[i])
     k = len(out["object"]["position"])
-    out["object"]["position"] = [float(x) for x in np.asarray(moved)[:k]]
+    out["object"]["position"] = [float(x) for x in state.P[0, :k]]
     return out
 
 
@@ -239,7 +313,7 @@ def measure(res: Any, threshold: float, task_grid: bool) -> tuple[float, float, 
         inv = np.where(ok & (count < count[ok].max()), 0.0, inv)
     used = dW > 0
     if not area > 0:
-        return math.nan, area, {name: math.nan for name in INDEX_NAMES}, math.nan, int(used.sum())
+        return math.nan, area, dict.fromkeys(INDEX_NAMES, math.nan), math.nan, int(used.sum())
     gci = float(np.sum(np.where(used, inv, 0.0) * dW) / area)
     means = {}
     for name in INDEX_NAMES:
@@ -263,12 +337,19 @@ def run_design(
     task: str,
     threshold: float,
 ) -> DesignRow:
-    """One design: the mechanism changed (:func:`designed`, :func:`follow_reference`), swept over
+    """One design: the mechanism changed and assembled (:func:`reassembled`), swept over
     ``vary`` (closed from the design's own file configuration), measured (:func:`measure`)."""
     from .api import _sweep_arrays, load
     from .sweep import Sweep
 
-    mech = follow_reference(data, designed(data, params, values))
+    try:
+        mech = reassembled(data, params, values)
+    except AssemblyError as exc:
+        from .analysis import INDEX_NAMES
+
+        points = math.prod(v.n for v in vary)
+        return DesignRow(design, tuple(float(v) for v in values), points, 0, math.nan, 0.0,
+                         dict.fromkeys(INDEX_NAMES, math.nan), math.nan, (str(exc),))
     loaded = load(mech)
     sw = Sweep(loaded, list(vary), tol=tol, solve=list(solve), solve_option="--solve", task=task)
     res = _sweep_arrays(sw, loaded, list(vary), {}, None)
@@ -360,6 +441,7 @@ def design_rows(
     same code, wherever it runs)."""
     combos = design_values(params)
     solve = list(solve)
+    designed(data, params, combos[0])  # a parameter that does not fit the file: an error before any work
     if scheduler is None:
         rows = []
         for k, values in enumerate(combos):
@@ -394,3 +476,70 @@ def dask_client(scheduler: str) -> Any:
         return Client(scheduler, timeout=10)
     except (OSError, TimeoutError, ValueError) as exc:
         raise ManipError(f"--scheduler {scheduler}: cannot reach the scheduler ({exc})") from None
+
+
+DESIGN_VALUES_FIXED = ("gci", "workspace", "good_fraction", "points", "closed")
+
+
+@dataclass(frozen=True)
+class DesignTable:
+    """A file written by ``manip design``, read back: the parameters' names and, per design,
+    its parameter values and its numbers (NaN where empty), by column name as in the CSV."""
+
+    params: list[str]
+    rows: list[dict[str, float]]
+    name: str | None = None
+
+
+def _float(v: Any) -> float:
+    if v is None or v == "":
+        return math.nan
+    try:
+        return float(v)
+    except (TypeError, ValueError):
+        return math.nan
+
+
+def read_design(text: str, where: str) -> DesignTable:
+    """The rows of a design file's text (CSV, JSON lines or a JSON document); ``ManipError``
+    naming ``where`` for what is not such a file."""
+    import csv
+    import io
+
+    import orjson
+
+    stripped = text.lstrip()
+    if not stripped:
+        raise ManipError(f"{where}: empty: not a file of manip design")
+    objs: list[dict[str, Any]] = []
+    name = None
+    if stripped.startswith("{"):
+        try:
+            doc = orjson.loads(stripped)
+            if isinstance(doc, dict) and "designs" in doc:
+                objs, name = list(doc["designs"]), doc.get("name")
+            else:
+                objs = [doc]
+        except orjson.JSONDecodeError:
+            try:
+                objs = [orjson.loads(line) for line in stripped.splitlines() if line.strip()]
+            except orjson.JSONDecodeError as exc:
+                raise ManipError(f"{where}: not JSON of manip design ({exc.msg})") from None
+        if not objs or not all(isinstance(o, dict) and isinstance(o.get("params"), dict) for o in objs):
+            raise ManipError(f"{where}: no designs (objects with params) in it")
+        params = list(objs[0]["params"])
+        rows = []
+        for o in objs:
+            row = {p: _float(o["params"].get(p)) for p in params}
+            for key in DESIGN_VALUES_FIXED:
+                row[key] = _float(o.get(key))
+            for index, v in (o.get("mean_volume") or {}).items():
+                row[f"{index}.mean_volume"] = math.inf if v == "inf" else _float(v)
+            rows.append(row)
+        return DesignTable(params, rows, name)
+    reader = csv.DictReader(io.StringIO(text))
+    header = list(reader.fieldnames or [])
+    if not header or header[0] != "design" or "points" not in header:
+        raise ManipError(f"{where}: not a CSV of manip design (its header starts with design, the parameters, points)")
+    params = header[1 : header.index("points")]
+    return DesignTable(params, [{k: _float(v) for k, v in r.items() if k != "design"} for r in reader], None)

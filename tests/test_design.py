@@ -7,6 +7,7 @@ import csv
 import io
 import json
 import math
+from typing import Any
 
 import numpy as np
 import pytest
@@ -171,3 +172,113 @@ def test_without_distributed_the_message_names_the_extra(monkeypatch):
     monkeypatch.setitem(sys.modules, "distributed", None)
     with pytest.raises(ManipError, match=r"manipcli\[dask\]"):
         dask_client("tcp://127.0.0.1:8786")
+
+
+# --- the five-bar, against its closed form --------------------------------------------------
+
+FB_BASE, FB_L4, FB_Q1, FB_Q5 = np.array([2.0, 0.0]), 1.215022, 0.587204, 2.399493
+
+
+def _e(a: float) -> np.ndarray:
+    return np.array([math.cos(a), math.sin(a)])
+
+
+# the file's assembly (math.md's lengths): the coupler j2-j3 and the reference point p on it
+FB_J2 = 1.092033 * _e(FB_Q1)
+FB_J3 = FB_BASE + 1.362410 * _e(FB_Q5) + FB_L4 * _e(FB_Q5 - 2.506863)
+FB_P = np.array([1.556485, 0.697793])
+FB_R2 = float(np.linalg.norm(FB_J3 - FB_J2))
+FB_A0 = math.atan2(*(FB_J3 - FB_J2)[::-1])
+_d0, _v0 = FB_BASE + 1.362410 * _e(FB_Q5) - FB_J2, FB_J3 - FB_J2
+FB_SIDE = float(np.sign(_d0[0] * _v0[1] - _d0[1] * _v0[0]))  # the file's assembly mode
+
+
+def five_bar_p(q1: float, q5: float, l1: float, l5: float) -> np.ndarray | None:
+    """p of the design (proximal links l1, l5; the coupler and the distal link the file's) by
+    two circles on the file's side of j2 -> j4; None where they do not meet."""
+    j2, j4 = l1 * _e(q1), FB_BASE + l5 * _e(q5)
+    d = j4 - j2
+    dist = float(np.linalg.norm(d))
+    if not abs(FB_R2 - FB_L4) < dist < FB_R2 + FB_L4:
+        return None
+    a = (FB_R2**2 - FB_L4**2 + dist**2) / (2 * dist)
+    h = math.sqrt(FB_R2**2 - a**2)
+    j3 = j2 + a * d / dist + FB_SIDE * h * np.array([-d[1], d[0]]) / dist
+    turn = math.atan2(*(j3 - j2)[::-1]) - FB_A0
+    c, s = math.cos(turn), math.sin(turn)
+    return j2 + np.array([[c, -s], [s, c]]) @ (FB_P - FB_J2)
+
+
+def five_bar_gci(l1: float, l5: float, g1: np.ndarray, g5: np.ndarray) -> tuple[float, float, int]:
+    """The GCI and workspace of the rule of docs/design.md, written apart: 1/κ by the SVD of
+    the closed form's Jacobian (central differences, h = 1e-7), dW by differences of p between
+    grid neighbours times the trapezoid weights; and the number of points that close."""
+    P = np.full((len(g1), len(g5), 2), np.nan)
+    inv = np.full((len(g1), len(g5)), np.nan)
+    h = 1e-7
+    for i, q1 in enumerate(g1):
+        for k, q5 in enumerate(g5):
+            p = five_bar_p(q1, q5, l1, l5)
+            if p is None:
+                continue
+            P[i, k] = p
+            near = [five_bar_p(q1 + a, q5 + b, l1, l5) for a, b in ((h, 0), (-h, 0), (0, h), (0, -h))]
+            if any(x is None for x in near):
+                continue
+            J = np.c_[(near[0] - near[1]) / (2 * h), (near[2] - near[3]) / (2 * h)]  # type: ignore[operator]
+            s = np.linalg.svd(J, compute_uv=False)
+            inv[i, k] = s[1] / s[0]
+
+    def along(axis: int, v: np.ndarray) -> np.ndarray:
+        out = np.full(P.shape, np.nan)
+        for m in range(P.shape[axis]):
+            lo, hi = max(m - 1, 0), min(m + 1, P.shape[axis] - 1)
+            idx: list[Any] = [slice(None)] * 3
+            idx[axis] = m
+            out[tuple(idx)] = (np.take(P, hi, axis=axis) - np.take(P, lo, axis=axis)) / (v[hi] - v[lo])
+        return out
+
+    def trap(v: np.ndarray) -> np.ndarray:
+        w = np.zeros(len(v))
+        w[:-1] += np.diff(v) / 2
+        w[1:] += np.diff(v) / 2
+        return w
+
+    a, b = along(0, g1), along(1, g5)
+    dW = np.abs(a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]) * trap(g1)[:, None] * trap(g5)[None, :]
+    use = np.isfinite(dW) & np.isfinite(inv) & (dW > 0)
+    return float(np.sum(inv[use] * dW[use]) / np.sum(dW[use])), float(np.sum(dW[use])), int(np.isfinite(P[..., 0]).sum())
+
+
+def test_the_five_bar_gci_equals_a_computation_from_its_closed_form():
+    """Two designs of the five-bar's proximal links (the package reassembles each at the file's
+    actuated angles with the file's coupler): the points closed are those where the two circles
+    meet, and the GCI and the workspace those of the same rule computed from the closed form."""
+    data = yaml.safe_load((SPECS / "fivebar_a.yaml").read_text())
+    n = 31
+    g1, g5 = np.linspace(-0.5, 2.5, n), np.linspace(0.8, 3.8, n)
+    params = [Param("A.j1.a", "A", "j1", "a", np.array([0.9, 1.3])), Param("B.j5.a", "B", "j5", "a", np.array([1.2, 1.6]))]
+    rows = design_rows(data, "fivebar_a.yaml", params, [Vary("j1", -0.5, 2.5, n), Vary("j5", 0.8, 3.8, n)], tol=1e-9, task="translation")
+    for row in (rows[0], rows[3]):  # (0.9, 1.2) and (1.3, 1.6)
+        gci, area, closed = five_bar_gci(*row.values, g1, g5)
+        assert row.closed == closed
+        assert row.gci == pytest.approx(gci, rel=1e-8)
+        assert row.workspace == pytest.approx(area, rel=1e-8)
+
+
+def test_the_atlas_of_the_docs_is_what_the_tool_computes():
+    """docs/fivebar_design.csv (written by make docs) against a fresh run of two of its designs,
+    numerically (rtol 1e-9: the rows are the tool's own, up to round-off of this machine)."""
+    path = SPECS.parent / "docs" / "fivebar_design.csv"
+    stored = list(csv.DictReader(io.StringIO(path.read_text())))
+    assert len(stored) == 81 and (SPECS.parent / "docs" / "fivebar_atlas.png").exists()
+    data = yaml.safe_load((SPECS / "fivebar_a.yaml").read_text())
+    for k in (40, 80):
+        want = stored[k]
+        params = [Param("A.j1.a", "A", "j1", "a", np.array([float(want["A.j1.a"])])),
+                  Param("B.j5.a", "B", "j5", "a", np.array([float(want["B.j5.a"])]))]
+        row = design_rows(data, "fivebar_a.yaml", params, [Vary("j1", -0.5, 2.5, 31), Vary("j5", 0.8, 3.8, 31)],
+                          tol=1e-9, task="translation")[0]
+        assert row.closed == int(want["closed"])
+        for key, got in (("gci", row.gci), ("workspace", row.workspace), ("good_fraction", row.good_fraction)):
+            assert got == pytest.approx(float(want[key]), rel=1e-9), key

@@ -113,7 +113,7 @@ def test_kinematics_does_not_reach_up_into_the_loader_or_the_command_line():
         assert not below(low) & {"loader", "source", "cli", "api", "sweep", "render"}, low
 
 
-PICTURE_MODULES = {"picture", "figure", "sweepmap"}
+PICTURE_MODULES = {"picture", "figure", "sweepmap", "designmap"}
 """The modules that draw: the only ones that import matplotlib."""
 
 TERMINAL_MODULES = {"cli", "usage", "progress", "terminal"}

@@ -148,6 +148,7 @@ def test_sweep_rows_with_a_task_equal_analyze_with_it(task):
 
     from manipcli.analysis import INDEX_NAMES
     from manipcli.sweep import Sweep, Vary, sweep_text
+
     from sweep_rows import at_configuration
 
     path = SPECS / "fivebar_a.yaml"

@@ -22,7 +22,7 @@ from ..closure import STATUS_OK, State
 from ..errors import InputError, Problem
 from ..kinematics import Structure
 from .continuation import Continuation, _wrapped
-from .grid import MAX_VALUE, Vary, _NUMBER
+from .grid import _NUMBER, MAX_VALUE, Vary
 
 MAX_POINT_ROWS = 100_000
 """Most rows of a points file (each closed one after the other, from the previous row)."""
