@@ -1125,7 +1125,7 @@ def design(
     file: Annotated[str, typer.Argument(metavar="FILE", help="Mechanism file (DH limbs).")],
     param: Annotated[
         list[str],
-        typer.Option("--param", metavar="LIMB.JOINT.KEY=START:STOP:N", help="A design parameter (DH a, d, alpha, theta; or LIMB.base.x|y|z); repeat for a grid."),
+        typer.Option("--param", metavar="NAME=START:STOP:N", help="A design parameter LIMB.JOINT.KEY (DH a, d, alpha, theta) or LIMB.base.x|y|z; repeat for a grid."),
     ],
     vary: Annotated[
         list[str],

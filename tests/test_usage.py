@@ -254,7 +254,7 @@ def test_completion_completes_commands_and_choices():
     assert done.returncode == 0 and done.stdout.split() == ["table", "json", "jsonl", "csv"]
     env.update(COMP_WORDS="manip pl", COMP_CWORD="1")
     done = subprocess.run([sys.executable, "-m", "manipcli"], capture_output=True, text=True, cwd=ROOT, env=env, check=False)
-    assert done.stdout.split() == ["plot", "plot-sweep"]
+    assert done.stdout.split() == ["plot", "plot-design", "plot-sweep"]
 
 
 def test_a_missing_matplotlib_is_said_by_the_command(monkeypatch, tmp_path):
