@@ -119,7 +119,7 @@ def _not_an_input(output: "Path | str | None", inputs: "list[str]", flag: str = 
 
 
 def analyze_each(
-    files: list[str], tol: float, *, polytopes: bool = False, closure: "dict[str, Any] | None" = None
+    files: list[str], tol: float, *, polytopes: bool = False, closure: "dict[str, Any] | None" = None, task: str = "all"
 ) -> "tuple[list[Result], bool]":
     """Analyse every file, reporting each one's problems and warnings on standard error: the
     results of the valid files, and whether any failed. With ``polytopes``, each result's
@@ -141,7 +141,7 @@ def analyze_each(
         for k, file in enumerate(files):
             try:
                 try:
-                    result = run(file, tol=tol, polytopes=polytopes, **_closure_kwargs(closure))
+                    result = run(file, tol=tol, polytopes=polytopes, task=task, **_closure_kwargs(closure))
                 except OptionError as exc:  # --load of the wrong size for this file
                     fail_usage(f"--{exc.option.replace('_', '-')}", _shown(file), str(exc))
                 if polytopes:
@@ -316,6 +316,12 @@ def _root(
 # --- analyze, validate, matrices, schema, check ------------------------------------------------
 
 
+class Task(StrEnum):
+    all = "all"
+    translation = "translation"
+    rotation = "rotation"
+
+
 class Format(StrEnum):
     table = "table"
     json = "json"
@@ -385,6 +391,10 @@ def analyze(
         str | None,
         typer.Option("--load", metavar="W", help="An external wrench on the object at p, fx,fy,mz or fx,..,mz: can the contacts bear it?"),
     ] = None,
+    task: Annotated[
+        Task,
+        typer.Option("--task", metavar="TASK", help="all; translation or rotation: each index projected onto those task coordinates."),
+    ] = Task.all,
 ) -> None:
     """Mobility dimensions and manipulability eigenvalues of each mechanism file.
 
@@ -392,6 +402,7 @@ def analyze(
     and the exit status is then 1. With -o, a bad file means nothing is written.
     """
     _check_tol(tol)
+    task_name = _task_of(task, polytopes)
     _not_an_input(output, files)
     to_file = output is not None and str(output) != "-"
     from .friction import MAX_CONE_EDGES, MIN_CONE_EDGES
@@ -401,7 +412,7 @@ def analyze(
     if torque_scale is not None and not (torque_scale > 0 and torque_scale < float("inf")):
         fail_usage("--torque-scale", f"{torque_scale:g}", "must be a positive length")
     closure = {"cone_edges": cone_edges, "torque_scale": torque_scale, "load": _load_option(load)}
-    results, failed = analyze_each(files, tol, polytopes=polytopes, closure=closure)
+    results, failed = analyze_each(files, tol, polytopes=polytopes, closure=closure, task=task_name)
     results = [r.with_poses(poses) for r in results]
     _not_an_input(output, _read_for_limbs())
     if failed and to_file:  # -o writes the whole batch or nothing
@@ -642,6 +653,14 @@ def check(
     typer.echo(f"{outcome.file}: matches {golden} (rtol {rtol:g}, atol {atol:g}{with_tol})")
 
 
+def _task_of(task: Task, polytopes: bool) -> str:
+    """The name of ``--task``; with ``--polytopes`` only ``all``."""
+    name = task.value
+    if name != "all" and polytopes:
+        fail_usage("--task", name, "the polytopes are not projected onto task coordinates: leave out --polytopes")
+    return name
+
+
 # --- sweep -------------------------------------------------------------------------------------
 
 
@@ -656,12 +675,12 @@ class SweepFormat(StrEnum):
 def sweep(
     file: FILE,
     vary: Annotated[
-        list[str],
+        list[str] | None,
         typer.Option(
             "--vary", metavar="JOINT=START:STOP:N",
             help="A joint to vary (file's angle unit), or the object's pose (object.x|y|z|rx|ry|rz: the joints are solved); repeat for a grid."
         ),
-    ],
+    ] = None,
     format: Annotated[
         SweepFormat,
         typer.Option("--format", "-f", metavar="FORMAT", help="csv, json, jsonl or parquet (needs pyarrow: the extra parquet)."),
@@ -699,6 +718,18 @@ def sweep(
     plot_log: Annotated[
         bool, typer.Option("--log", help="Logarithmic colour scale of the --plot map.")
     ] = False,
+    task: Annotated[
+        Task,
+        typer.Option("--task", metavar="TASK", help="all; translation or rotation: each index projected onto those task coordinates."),
+    ] = Task.all,
+    points: Annotated[
+        str | None,
+        typer.Option(
+            "--points",
+            metavar="FILE",
+            help="Listed configurations instead of a grid: CSV with a header of joint names, or JSON lines (- for standard input).",
+        ),
+    ] = None,
 ) -> None:
     """Analyse a grid of configurations: closes the chains at every point, then analyses it."""
     from .api import load
@@ -706,14 +737,23 @@ def sweep(
     from .sweep import MAX_JOBS
 
     _check_tol(tol)
+    task_name = _task_of(task, polytopes)
     if format is SweepFormat.parquet:
         _check_binary_output(output)
     if jobs < 1:
         fail_usage("--jobs", str(jobs), "must be at least 1")
     if jobs > MAX_JOBS:
         fail_usage("--jobs", str(jobs), f"at most {MAX_JOBS} (and no more workers start than the CPUs the sweep may use)")
-    specs = _sweep_grid_of(vary)
-    _not_an_input(output, [file])
+    if points is not None and vary:
+        fail_usage("--points", points, "give either --points or --vary, not both")
+    if points is None and not vary:
+        from .usage import UsageError, get_current_context
+
+        raise UsageError("--vary JOINT=START:STOP:N is required (or --points FILE)", get_current_context(silent=True))
+    if points == "-" and file == "-":
+        fail_usage("--points", points, "the mechanism file is read from standard input already")
+    specs = _sweep_grid_of(vary or [])
+    _not_an_input(output, [file] + ([points] if points not in (None, "-") else []))
     _not_an_input(plot, [file], "--plot")
     if plot is not None and output is not None and str(output) != "-" and (plot == output or same_file(plot, output)):
         fail_usage("--plot", str(plot), "is the file of --output too; write the map to another file")
@@ -726,8 +766,30 @@ def sweep(
     _not_an_input(plot, _read_for_limbs(), "--plot")
     _file_warnings(loaded.warnings)
     solved = [name.strip() for text in solve or [] for name in text.split(",") if name.strip()]
-    sw = _sweep_of(loaded, vary, specs, solved, tol, polytopes, shown)
+    listed = _points_of(points, loaded) if points is not None else None
+    sw = _sweep_of(loaded, vary or [], specs, solved, tol, polytopes, shown, listed, task_name)
     _run_sweep(sw, format, jobs, output, plot, plot_value, plot_log, shown)
+
+
+def _points_of(points: str, loaded: Any) -> Any:
+    """The rows of ``--points`` (a file, or ``-``: standard input), read whole before any row is
+    closed; a problem is an error at its line and column (exit 1)."""
+    from .sweep.points import MAX_POINTS_BYTES, read_points
+
+    shown = _shown(points)
+    try:
+        if points == "-":
+            data = sys.stdin.buffer.read(MAX_POINTS_BYTES + 1)
+        else:
+            with open(points, "rb") as fh:
+                data = fh.read(MAX_POINTS_BYTES + 1)
+    except OSError as exc:
+        _echo(f"{shown}: error: cannot read the points file: {exc.strerror or exc}", err=True)
+        raise typer.Exit(1) from None
+    try:
+        return read_points(data, shown, loaded.kinematics.structure.joint_names)
+    except ManipError as exc:
+        _fail(exc, shown)
 
 
 def _check_binary_output(output: Path | None) -> None:
@@ -794,7 +856,15 @@ def _sweep_grid_of(texts: list[str]) -> list[Any]:
 
 
 def _sweep_of(
-    loaded: Any, texts: list[str], specs: list[Any], solved: list[str], tol: float, polytopes: bool, shown: str
+    loaded: Any,
+    texts: list[str],
+    specs: list[Any],
+    solved: list[str],
+    tol: float,
+    polytopes: bool,
+    shown: str,
+    points: Any = None,
+    task: str = "all",
 ) -> Any:
     """The :class:`~manipcli.sweep.Sweep` of ``manip sweep``: a choice of joints that does not
     fit the mechanism is a usage error (of ``--vary`` or ``--solve``), a fault of the file an error."""
@@ -806,10 +876,10 @@ def _sweep_of(
     except VaryError as exc:  # a joint the mechanism does not have, or one varied twice
         fail_usage("--vary", texts[joint_axes[exc.vary]] if exc.vary is not None else None, str(exc))
     try:
-        return Sweep(loaded, specs, tol=tol, solve=solved, solve_option="--solve", polytopes=polytopes)
+        return Sweep(loaded, specs, tol=tol, solve=solved, solve_option="--solve", polytopes=polytopes, points=points, task=task)
     except VaryError as exc:  # the choice of joints does not fit the mechanism
         said = str(exc)
-        flag = "--solve" if said.startswith("--solve: ") else "--vary"
+        flag = "--solve" if said.startswith("--solve: ") else "--vary" if points is None else "--points"
         fail_usage(flag, None, f"{said.removeprefix('--solve: ')} ({shown})")
     except ManipError as exc:
         _fail(exc, shown)
@@ -1092,6 +1162,148 @@ def _check_part(part: Part, results: "list[Result]") -> None:
             f"{planar[0]} is planar: the rotational part of a planar twist or wrench is a single "
             "number (wz or mz); draw --part translation",
         )
+
+
+# --- design ------------------------------------------------------------------------------------
+
+
+class DesignFormat(StrEnum):
+    csv = "csv"
+    json = "json"
+    jsonl = "jsonl"
+
+
+@app.command(cls=Command)
+def design(
+    file: Annotated[str, typer.Argument(metavar="FILE", help="Mechanism file (DH limbs).")],
+    param: Annotated[
+        list[str],
+        typer.Option("--param", metavar="NAME=START:STOP:N", help="A design parameter LIMB.JOINT.KEY (DH a, d, alpha, theta) or LIMB.base.x|y|z; repeat for a grid."),
+    ],
+    vary: Annotated[
+        list[str],
+        typer.Option("--vary", metavar="JOINT=START:STOP:N", help="The configurations of each design, as manip sweep's --vary."),
+    ],
+    format: Annotated[
+        DesignFormat, typer.Option("--format", "-f", metavar="FORMAT", help="csv, json or jsonl: a row per design.")
+    ] = DesignFormat.csv,
+    solve: Annotated[
+        list[str] | None,
+        typer.Option("--solve", metavar="JOINT[,JOINT...]", help="Actuated joints the closure solves as well."),
+    ] = None,
+    task: Annotated[
+        Task,
+        typer.Option("--task", metavar="TASK", help="all; translation or rotation: the kinematic index projected for the GCI."),
+    ] = Task.all,
+    threshold: Annotated[
+        float, typer.Option("--threshold", metavar="X", help="Good-conditioned: 1/kappa above X (0 to 1).")
+    ] = 0.5,
+    tol: TOL = DEFAULT_TOL,
+    scheduler: Annotated[
+        str | None,
+        typer.Option("--scheduler", metavar="ADDRESS", help="Run the designs on this dask.distributed scheduler (the extra dask)."),
+    ] = None,
+    output: OUTPUT = None,
+) -> None:
+    """Global indices of each design of a grid of design parameters: GCI, workspace, mean volumes."""
+    from .design import MAX_DESIGN_POINTS, Param, ParamError, check_params, design_rows
+
+    _check_tol(tol)
+    if not 0 <= threshold <= 1:
+        fail_usage("--threshold", str(threshold), "must be from 0 to 1")
+    if file == "-":
+        fail_usage("FILE", "-", "a design sweep reads its mechanism from a file")
+    params = []
+    for text in param:
+        try:
+            params.append(Param.parse(text))
+        except ParamError as exc:
+            fail_usage("--param", text, str(exc).removeprefix(f"{text!r}: ").removeprefix(f"{text!r} is "))
+    specs = _sweep_grid_of(vary)
+    import math as _math
+
+    points = _math.prod(v.n for v in specs)
+    try:
+        check_params(params, points)
+    except ParamError as exc:
+        fail_usage("--param", None, f"{exc} (MAX_DESIGN_POINTS = {MAX_DESIGN_POINTS:,})" if "configurations" in str(exc) else str(exc))
+    _not_an_input(output, [file])
+    from .api import load
+
+    try:
+        loaded = load(file)
+    except ManipError as exc:
+        _fail(exc, file)
+    _file_warnings(loaded.warnings)
+    import yaml
+
+    data = yaml.safe_load(Path(file).read_text(encoding="utf-8"))
+    solved = [name.strip() for text in solve or [] for name in text.split(",") if name.strip()]
+    _sweep_of(loaded, vary, specs, solved, tol, False, file, None, task.value)  # the choice of joints, checked once
+    try:
+        rows = design_rows(
+            data, file, params, specs, tol=tol, solve=solved, task=task.value, threshold=threshold, scheduler=scheduler
+        )
+    except ManipError as exc:
+        _fail(exc, file)
+    _write(_design_text(format.value, rows, params, specs, file, loaded.mechanism.name, task.value, threshold), output)
+    seen: set[str] = set()
+    for row in rows:
+        for note in row.notes:
+            if note not in seen:
+                seen.add(note)
+                _echo(f"{file}: warning: design {row.design}: {note}", err=True)
+
+
+def _design_text(format: str, rows: Any, params: Any, specs: Any, file: str, name: str, task: str, threshold: float) -> str:
+    """The rows of ``manip design`` as CSV, JSON lines or one JSON document."""
+    from .design import design_columns, design_header, row_csv, row_dict
+    from .output import csv_line
+    from .result import dumps
+
+    if format == "csv":
+        return csv_line(design_columns(params)) + "\n" + "".join(row_csv(r) + "\n" for r in rows)
+    if format == "jsonl":
+        return "".join(dumps(row_dict(r, params), indent=None).rstrip("\n") + "\n" for r in rows)
+    doc = design_header(file, name, params, specs, task, threshold)
+    doc["designs"] = [row_dict(r, params) for r in rows]
+    return dumps(doc).rstrip("\n") + "\n"
+
+
+@app.command("plot-design", cls=Command)
+def plot_design(
+    table: Annotated[Path, typer.Argument(metavar="DESIGN", help="A file written by manip design (CSV, JSON or JSON lines).")],
+    output: Annotated[Path, typer.Option("--output", "-o", metavar="IMAGE", parser=_path_of("--output"), help="Image file (.png, .svg, .pdf).")],
+    value: Annotated[str, typer.Option("--value", metavar="COLUMN", help="The global index to map.")] = "gci",
+    x: Annotated[str | None, typer.Option("--x", metavar="PARAM", help="Design parameter across (default the first).")] = None,
+    y: Annotated[str | None, typer.Option("--y", metavar="PARAM", help="Design parameter up (default the second).")] = None,
+) -> None:
+    """Atlas of a design sweep: a global index over two design parameters, the best design marked."""
+    from .design import read_design
+    from .figure import PlotError, save_figure
+
+    _not_an_input(output, [str(table)])
+    try:
+        text = table.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        _echo(f"{table}: error: cannot read it ({exc})", err=True)
+        raise typer.Exit(1) from None
+    try:
+        rows = read_design(text, str(table))
+    except ManipError as exc:
+        _echo(str(exc) if str(exc).startswith(str(table)) else f"{table}: error: {exc}", err=True)
+        raise typer.Exit(1) from None
+    _need_matplotlib("plot-design")
+    from .designmap import plot_design as draw
+
+    try:
+        fig = draw(rows, value=value, x=x, y=y, name=rows.name)
+        save_figure(fig, output)
+    except PlotError as exc:
+        _echo(f"{table}: error: {exc}", err=True)
+        raise typer.Exit(1) from None
+    except ManipError as exc:
+        _fail(exc, str(output))
 
 
 @app.command("plot-sweep", cls=Command)

@@ -142,6 +142,8 @@ class Result:
     poses_asked: bool = False
     #: friction and closure (manipcli.friction): cone_edges, torque_scale, load, where given
     closure_options: tuple[tuple[str, Any], ...] = ()
+    #: The task coordinates the indices are projected onto (``--task``; ``all``: none).
+    task: str = "all"
 
     @property
     def name(self) -> str:
@@ -292,6 +294,8 @@ class Result:
             "mobility": dict(an.mobility),
             "statics": dict(an.statics),
         }
+        if self.task != "all":
+            out["task"] = self.task
         for entry in registry.INDICES:
             out[entry.name] = index_dict(an.indices[entry.name], asm, entry.name, directions)
         for name, poly in self.polytopes.items():

@@ -43,6 +43,8 @@ class ChunkEvaluator:
     compliance: ComplianceInputs | None = None
     #: friction and closure (manipcli.friction): measured at every point when some contact has friction data
     friction: SweepClosure | None = None
+    #: The task coordinates the indices are projected onto (``--task``; ``all``: none).
+    task: str = "all"
 
     def compliances(self, Q: np.ndarray, P: np.ndarray, R: np.ndarray | None = None) -> list[Compliance] | None:
         """The compliance of each closed point (joint variables ``Q``, reference points ``P``,
@@ -65,8 +67,13 @@ class ChunkEvaluator:
         from ..singular import mark_lost
 
         J_a, J_p, G, offset = constraint_at(self.structure, Q, P, R)
-        stacked = analyze_stack(J_a, J_p, G, self.layout, self.weights, offset=offset, tol=self.tol, directions=False)
-        mark_lost(stacked, self.structure, self.layout, self.weights, self.tol, Q, P, self.generic)
+        if self.task != "all":  # the indices projected (manipcli.taskproj); no lost directions counted
+            from ..taskproj import projected_stack
+
+            stacked = projected_stack(J_a, J_p, G, self.layout, self.weights, offset=offset, tol=self.tol, task=self.task)
+        else:
+            stacked = analyze_stack(J_a, J_p, G, self.layout, self.weights, offset=offset, tol=self.tol, directions=False)
+            mark_lost(stacked, self.structure, self.layout, self.weights, self.tol, Q, P, self.generic)
         measures = None
         if self.limits:
             measures = measured_polytopes(self.layout, self.limits, J_a, J_p, G, P - offset, P, tol=self.tol)

@@ -651,7 +651,7 @@ def header_dict(sweep: Sweep) -> dict[str, Any]:
         "planar": sweep.mech.planar,
         "angle_unit": sweep.mech.angle_unit,
         **unit_key(sweep.mech.length_unit),
-        "vary": [{"joint": v.joint, "start": v.start, "stop": v.stop, "n": v.n} for v in sweep.vary],
+        **_swept(sweep),
         "held": list(sweep.held),
         "solved": list(sweep.solved),
         "tol": sweep.tol,
@@ -660,6 +660,18 @@ def header_dict(sweep: Sweep) -> dict[str, Any]:
         head["object_solved"] = list(sweep.objects.solved)
     return head
 
+
+
+def _swept(sweep: Sweep) -> dict[str, Any]:
+    """What the head says was swept: the grid (``vary``), or the listed configurations
+    (``listed``: the points file, its joints, its number of rows); and ``task`` where the
+    indices are projected."""
+    points = getattr(sweep, "listed", None)
+    task = getattr(sweep, "task", "all")
+    out: dict[str, Any] = {} if task == "all" else {"task": task}
+    if points is not None:
+        return {"listed": {"file": points.file, "joints": list(points.columns), "rows": len(points.values)}, **out}
+    return {"vary": [{"joint": v.joint, "start": v.start, "stop": v.stop, "n": v.n} for v in sweep.vary], **out}
 
 
 SWEEP_FORMATS = ("csv", "json", "jsonl")

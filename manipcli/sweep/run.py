@@ -70,6 +70,8 @@ class Sweep:
         solve: Iterable[str] = (),
         solve_option: str = "solve",
         polytopes: bool = False,
+        points: Any = None,
+        task: str = "all",
     ):
         """``chunk``: points per chunk (default :attr:`chunk_points`, or
         :attr:`polytope_chunk_points` where the rows carry polytopes);
@@ -77,7 +79,25 @@ class Sweep:
         configuration (an orthonormal basis) must have singular values above it;
         ``solve``: actuated joints solved by the closure instead of held; ``solve_option``:
         how the messages name that choice (``--solve`` on the command line);
-        ``polytopes``: measure the capacity polytopes of the file's limits at every point."""
+        ``polytopes``: measure the capacity polytopes of the file's limits at every point;
+        ``points``: listed configurations (:class:`~manipcli.sweep.points.Points`) swept
+        instead of a grid (``vary`` is then ignored: the listed joints are the varied ones);
+        ``task``: the task coordinates the indices are projected onto (:mod:`manipcli.taskproj`;
+        ``all``: none), the polytopes then not measured."""
+        from ..taskproj import free_coordinates
+
+        try:
+            free_coordinates(True, task)
+        except ValueError as exc:
+            raise AnalysisError(str(exc)) from None
+        if task != "all" and polytopes:
+            raise AnalysisError("the polytopes are not projected onto task coordinates: a sweep with a task goes without them")
+        #: The task coordinates the indices are projected onto (``all``: none).
+        self.task = task
+        if points is not None:
+            vary = points.vary()
+        #: The listed configurations swept instead of a grid (``--points``), or None.
+        self.listed = points
         try:
             check_grid(vary)
         except ValueError as exc:
@@ -148,10 +168,17 @@ class Sweep:
             if c >= n_trans:
                 self.scale[a] = self.mech.angle_scale
         #: The closure of the grid (it adds its notes to :attr:`notes`).
-        self.continuation = Continuation(
-            self.structure, vary, self.idx, choice.free, self.asm.length_scale, self.scale, self.notes,
-            objects=self.objects.axes, free_object=self.objects.free if self.objects.varied else None,
-        )
+        if points is not None:
+            from .points import PointsContinuation
+
+            self.continuation: Continuation = PointsContinuation(
+                self.structure, points, self.idx, choice.free, self.asm.length_scale, self.scale, self.notes
+            )
+        else:
+            self.continuation = Continuation(
+                self.structure, vary, self.idx, choice.free, self.asm.length_scale, self.scale, self.notes,
+                objects=self.objects.axes, free_object=self.objects.free if self.objects.varied else None,
+            )
         self.closure = self.continuation.closure
         #: Whether a contact's frame is carried by the object (a sticking contact): the rows'
         #: analysis then needs the object's orientation at each point.
@@ -171,7 +198,7 @@ class Sweep:
         friction = sweep_closure(self.mech, loaded.kinematics, self.asm, None if isinstance(torque, list) else torque)
         self.evaluator = ChunkEvaluator(
             self.structure, self.layout, self.weights, tol, self.limits, self.generic,
-            compliance=_compliance(self.mech, self.asm, tol), friction=friction,
+            compliance=_compliance(self.mech, self.asm, tol), friction=friction, task=task,
         )
 
     # --- closure ------------------------------------------------------------------------------
