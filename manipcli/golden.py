@@ -17,7 +17,8 @@ run, in file order (the first :data:`MAX_PROBLEMS`, then a count of the others).
 and an integer too large for a float differs from every float instead of overflowing.
 
 ``python -m manipcli.golden regenerate SPECS_DIR GOLDEN_DIR`` rewrites ``GOLDEN_DIR/<stem>.json``
-for every ``SPECS_DIR/<stem>.yaml``; it is what ``make golden`` runs.
+for every ``SPECS_DIR/<stem>.yaml``, and the stored design sweeps of ``GOLDEN_DIR/designs``
+(:func:`regenerate_designs`); it is what ``make golden`` runs.
 """
 
 from __future__ import annotations
@@ -665,11 +666,76 @@ def regenerate(specs: Path, golden: Path) -> list[Path]:
     return written
 
 
+DESIGNS = "designs"
+"""The folder of ``GOLDEN_DIR`` that holds the stored design sweeps: ``<name>.args``, the
+arguments of a ``manip design`` run (one line, as a shell splits it, file paths relative to the
+folder above ``GOLDEN_DIR``), and ``<name>.json``, its output (``--format json``)."""
+DESIGN_TIMEOUT = 600.0
+"""Longest a stored design sweep may run when it is regenerated or checked, in seconds."""
+
+
+def design_goldens(golden: Path) -> list[tuple[Path, Path]]:
+    """The stored design sweeps of ``golden`` (:data:`DESIGNS`): pairs of their arguments and
+    their output, by name."""
+    return [(a, a.with_suffix(".json")) for a in sorted((golden / DESIGNS).glob("*.args"))]
+
+
+def design_output(args: Path, root: Path) -> dict[str, Any]:
+    """The JSON output of the ``manip design`` run that ``args`` holds, run from ``root`` (in a
+    process of its own, bounded by :data:`DESIGN_TIMEOUT`); a :class:`ValueError` saying why
+    when it fails."""
+    import shlex
+    import subprocess
+
+    argv = shlex.split(args.read_text(encoding="utf-8"), comments=True)
+    done = subprocess.run(
+        [sys.executable, "-m", "manipcli", "design", *argv, "--format", "json"],
+        cwd=root, capture_output=True, text=True, timeout=DESIGN_TIMEOUT, check=False,
+    )
+    if done.returncode != 0:
+        raise ValueError(f"{args}: manip design failed (exit {done.returncode}): {done.stderr.strip()}")
+    data: dict[str, Any] = json.loads(done.stdout)
+    return data
+
+
+def regenerate_designs(golden: Path, root: Path) -> list[Path]:
+    """Run every stored design sweep of ``golden`` again and write its output; returns the
+    files written."""
+    from .output import write_output
+
+    written = []
+    for args, target in design_goldens(golden):
+        write_output(json.dumps(design_output(args, root), indent=2) + "\n", target)
+        written.append(target)
+    return written
+
+
+def check_designs(
+    golden: Path, root: Path, *, rtol: float = DEFAULT_RTOL, atol: float = DEFAULT_ATOL
+) -> dict[str, list[Difference]]:
+    """Each stored design sweep of ``golden`` against a new run of its arguments, numerically
+    (:func:`compare`, the key ``file`` by presence): its name -> its differences."""
+    return {
+        args.stem: compare(read_stored_design(target), design_output(args, root), rtol=rtol, atol=atol)
+        for args, target in design_goldens(golden)
+    }
+
+
+def read_stored_design(path: Path) -> Any:
+    """A stored design sweep's JSON (a file this project writes; a missing or bad one is a
+    :class:`ValueError` that names it)."""
+    try:
+        return json.loads(_read_bytes(str(path)).decode("utf-8"))
+    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise ValueError(f"{path}: not a stored design sweep: {exc}") from None
+
+
 def _main(argv: list[str]) -> int:
     if len(argv) != 3 or argv[0] != "regenerate":
         print("usage: python -m manipcli.golden regenerate SPECS_DIR GOLDEN_DIR", file=sys.stderr)
         return 2
-    for path in regenerate(Path(argv[1]), Path(argv[2])):
+    golden = Path(argv[2])
+    for path in regenerate(Path(argv[1]), golden) + regenerate_designs(golden, golden.resolve().parent):
         print(f"wrote {path}")
     return 0
 
