@@ -38,6 +38,12 @@ if TYPE_CHECKING:  # pragma: no cover
     from .kinematics import Kinematics
     from .model import Mechanism
 
+SYMMETRY_TOL = 1e-7
+"""The relative tolerance of the symmetry of the object's stiffness: symmetric when
+``|K - K^T|_F <= SYMMETRY_TOL |K|_F``, ``K`` the object stiffness in the analysis's
+dimensionless variables (the central differences of the preload's geometric stiffness are good
+to about 1e-10 relative, ``docs/compliance.md``)."""
+
 FD_STEP = 1e-5
 """The relative step of the central differences of the geometric stiffness (of a radian, and
 of the mechanism's length for translations)."""
@@ -114,6 +120,9 @@ class Compliance:
     internal_force: Index
     preloaded: bool
     warnings: list[str] = field(default_factory=list)
+    asymmetry: float = 0.0
+    """``|K - K^T|_F / |K|_F`` of the object stiffness ``K`` (dimensionless variables);
+    ``symmetric`` is ``asymmetry <= SYMMETRY_TOL``."""
 
     @property
     def dimension(self) -> int:
@@ -190,7 +199,9 @@ def analyze_compliance(
         S = Kaa
     Tinv = np.linalg.solve(T, np.eye(r)) if r else np.zeros((0, 0))
     Kobj_nd = Tinv.T @ S @ Tinv  # in the coordinates Ub^T du_nd
-    symmetric = not preloaded
+    k_norm = float(np.linalg.norm(Kobj_nd)) if Kobj_nd.size else 0.0
+    asymmetry = float(np.linalg.norm(Kobj_nd - Kobj_nd.T)) / k_norm if k_norm > 0 else 0.0
+    symmetric = asymmetry <= SYMMETRY_TOL
     if symmetric:
         Kobj_nd = 0.5 * (Kobj_nd + Kobj_nd.T)
     Du = Dx[n:]
@@ -273,7 +284,7 @@ def analyze_compliance(
     internal = internal_force_index(J_a, J_p, G, W_t, W_tau, tol=tol, R=R, Dq_a=Dx[:qa], Dq_p=Dx[qa:n], Du=Du)
     return Compliance(
         C, symmetric, stiff, dirs, free.T, rigid.T, force_map, motion_map, controllable,
-        rigid_setpoints, rigid_motions, internal, preloaded, notices,
+        rigid_setpoints, rigid_motions, internal, preloaded, notices, asymmetry,
     )
 
 
@@ -544,7 +555,7 @@ def compliance_lines(c: Compliance, asm: Assembly, directions: bool = False) -> 
         return ", ".join(f"{lb} {num(float(x))}" for lb, x in zip(labels, v, strict=True) if abs(x) > 1e-9 * big)
 
     twist = list(asm.twist_labels)
-    kind = "not symmetric (preload)" if not c.symmetric else "symmetric"
+    kind = "symmetric" if c.symmetric else f"not symmetric (asymmetry {c.asymmetry:.2g})"
     stiff = ", ".join(num(float(k)) for k in c.stiffnesses) or "none"
     lines = [
         f"compliance: object stiffness {kind}; principal stiffnesses {stiff}; "

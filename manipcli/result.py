@@ -491,6 +491,7 @@ def compliance_dict(c: Compliance, asm: Assembly, directions: bool = False) -> d
         "wrench_labels": wrench,
         "matrix": [clean(r, 1e-13) for r in c.C],
         "symmetric": c.symmetric,
+        "asymmetry": float(c.asymmetry),
         "stiffnesses": [float(v) for v in c.stiffnesses],
         "free": int(c.free_directions.shape[0]),
         "rigid": int(c.rigid_directions.shape[0]),

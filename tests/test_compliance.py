@@ -183,7 +183,9 @@ def test_preload_against_finite_differences_of_the_nonlinear_equilibrium():
     m = two_finger(kc=kc, kq=KQ, preload=t0)
     r = run(m)
     C_pkg = r.compliance.C
-    assert not r.compliance.symmetric  # not assumed symmetric: its symmetry is not imposed
+    # planar: the linearised equations are the Hessian of a potential (docs/compliance.md), so
+    # the preloaded stiffness is symmetric, and found so numerically (not imposed)
+    assert r.compliance.symmetric and r.compliance.asymmetry < 1e-10
     C_bare = run(two_finger(kc=kc, kq=KQ)).compliance.C
     assert np.abs(C_pkg - C_bare).max() > 0.05 * np.abs(C_bare).max()  # the preload matters here
 
@@ -254,6 +256,95 @@ def test_preload_against_finite_differences_of_the_nonlinear_equilibrium():
             sols.append(sol.x[4:])
         C_fd[:, k] = (sols[0] - sols[1]) / (2 * eps)
     np.testing.assert_allclose(C_pkg, C_fd, rtol=1e-5, atol=1e-6 * np.abs(C_fd).max())
+    np.testing.assert_allclose(C_fd, C_fd.T, atol=1e-6 * np.abs(C_fd).max())
+
+
+def _rotvec(w: np.ndarray) -> np.ndarray:
+    a = float(np.linalg.norm(w))
+    if a == 0.0:
+        return np.eye(3)
+    k = w / a
+    S = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+    return np.eye(3) + math.sin(a) * S + (1 - math.cos(a)) * S @ S
+
+
+def post_and_two_pads() -> dict:
+    """A box held in space by three compliant hard-finger contacts: one on a servoed prismatic
+    post (along z), two on the ground; a preload whose net moment about p is not zero (a load
+    with a moment is held)."""
+    return {
+        "name": "post-and-pads",
+        "object": {"position": [0.0, 0.0, 0.1]},
+        "limbs": [{"name": "post", "base": {"position": [0, 0, 0]},
+                   "joints": [{"name": "z", "type": "prismatic", "actuated": True, "theta": 0, "d": 0.1, "stiffness": 200.0}]}],
+        "contacts": [
+            {"name": "c1", "limb": "post", "type": "hard_finger", "frame": "world", "stiffness": [300, 400, 500], "preload": [1.0, 0.5, 2.0]},
+            {"name": "c2", "limb": "post", "link": 0, "type": "hard_finger", "frame": "world", "position": [0.08, 0.0, 0.1],
+             "stiffness": [600, 300, 800], "preload": [0.0, 1.0, 1.0]},
+            {"name": "c3", "limb": "post", "link": 0, "type": "hard_finger", "frame": "world", "position": [0.0, 0.06, 0.12],
+             "stiffness": 700, "preload": [-0.5, 0.0, 1.5]},
+        ],
+    }
+
+
+def test_preload_in_space_makes_the_compliance_non_symmetric():
+    """In space a preload holding a moment is not conservative (a constant moment on a turning
+    body): the compliance is not symmetric, decided so by the tool and confirmed by finite
+    differences of the nonlinear equilibrium solved by scipy."""
+    m = post_and_two_pads()
+    r = run(m)
+    c = r.compliance
+    C_pkg = c.C
+    assert not c.symmetric and c.asymmetry > 1e3 * manipcli.compliance.SYMMETRY_TOL
+    d = r.to_dict()["compliance"]["object_compliance"]
+    assert d["symmetric"] is False and d["asymmetry"] == pytest.approx(c.asymmetry)
+
+    p0 = np.array(m["object"]["position"], float)
+    c0 = [np.array([0.0, 0.0, 0.1]), np.array([0.08, 0.0, 0.1]), np.array([0.0, 0.06, 0.12])]
+    Kc = [np.diag([300.0, 400.0, 500.0]), np.diag([600.0, 300.0, 800.0]), 700.0 * np.eye(3)]
+    F0 = [np.array(ct["preload"], float) for ct in m["contacts"]]
+    kq, q0 = 200.0, 0.1
+    tau0 = F0[0][2]  # the post's load: the z component of its contact's force
+    f_load = -sum(F0)
+    m_load = -sum(np.cross(ci - p0, Fi) for ci, Fi in zip(c0, F0, strict=True))
+    assert np.linalg.norm(m_load) > 0.05  # the preload holds a moment about p
+
+    def residual(z, dw):
+        q, lin, rot = z[0], z[1:4], z[4:7]
+        P, Ru = p0 + lin, _rotvec(rot)
+        force, moment = np.zeros(3), np.zeros(3)
+        tau = 0.0
+        for i in range(3):
+            cL = np.array([0.0, 0.0, q]) if i == 0 else c0[i]  # the post's tip, or a ground pad
+            cO = P + Ru @ (c0[i] - p0)
+            F = F0[i] + Kc[i] @ (cL - cO)  # links that do not turn: the force keeps its direction
+            if i == 0:
+                tau = F[2]
+            force += F
+            moment += np.cross(cO - P, F)
+        return np.concatenate([[tau - (tau0 + kq * (q0 - q))], force + f_load + dw[:3], moment + m_load + dw[3:]])
+
+    z0 = np.concatenate([[q0], np.zeros(6)])
+    assert np.abs(residual(z0, np.zeros(6))).max() < 1e-12
+    eps = 1e-4
+    C_fd = np.zeros((6, 6))
+    for k in range(6):
+        sols = []
+        for sgn in (1, -1):
+            dw = np.zeros(6)
+            dw[k] = sgn * eps
+            sol = optimize.root(residual, z0, args=(dw,), method="hybr", tol=1e-14)
+            assert np.abs(residual(sol.x, dw)).max() < 1e-11, sol.message
+            sols.append(sol.x[1:])
+        C_fd[:, k] = (sols[0] - sols[1]) / (2 * eps)
+    np.testing.assert_allclose(C_pkg, C_fd, rtol=1e-5, atol=1e-6 * np.abs(C_fd).max())
+    assert np.linalg.norm(C_fd - C_fd.T) > 0.01 * np.linalg.norm(C_fd)  # the non-symmetry is real
+    # without the preload the same springs are symmetric
+    bare = copy.deepcopy(m)
+    for ct in bare["contacts"]:
+        del ct["preload"]
+    cb = run(bare).compliance
+    assert cb.symmetric and cb.asymmetry < 1e-12
 
 
 # --- the rigid analysis's subspaces ----------------------------------------------------------
