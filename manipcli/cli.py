@@ -930,7 +930,8 @@ def plot(
             metavar="INDEX",
             help="Index to draw (repeat or comma-separate): "
             + ", ".join(INDEX_NAMES)
-            + ", all, none. (default: kinematic, active_force, passive_force)",
+            + ", all, none; internal_force (a file with stiffness: arrows at the contacts, not in all). "
+            "(default: kinematic, active_force, passive_force)",
             show_default=False,
         ),
     ] = None,

@@ -39,6 +39,12 @@ AUTO_FRACTION = 0.4  # auto scale: the largest semi-axis is at most this fractio
 # active force ellipse drawn dashed on top of it, as they often coincide, stays visible).
 STYLE: dict[str, dict[str, Any]] = registry.STYLE
 
+# The compliance's eigen-index lives in the space of contact forces: it is drawn as arrows at the
+# contacts (its principal internal forces), not as an ellipse at p (docs/plots.md).
+ARROW_INDICES: tuple[str, ...] = tuple(e.name for e in registry.COMPLIANCE_INDICES)
+ARROW_STYLE: dict[str, dict[str, Any]] = {e.name: dict(e.style) for e in registry.COMPLIANCE_INDICES}
+INFINITE_ARROW = 0.25  # a hyperstatic internal force (no magnitude) is drawn this fraction of the mechanism's size
+
 
 # --- geometry of the drawn ellipses (numpy only) ----------------------------------------------
 
@@ -499,11 +505,24 @@ def plot_mechanisms(
 
     results = [_as_result(s, tol) for s in sources]
     names = _checked(results, ellipses)
+    arrows = [n for n in names if n in ARROW_INDICES]
+    names = [n for n in names if n not in ARROW_INDICES]
     scenes = [_scene(r) for r in results]
+    forces = [_arrows_of(sc, arrows) for sc in scenes]
+    if isinstance(scale, Mapping):
+        arrow_given = {k: float(v) for k, v in scale.items() if k in ARROW_INDICES}
+        scale = {k: v for k, v in scale.items() if k not in ARROW_INDICES}
+    else:
+        arrow_given = {} if scale is None else dict.fromkeys(arrows, float(scale))
     geoms, shapes = _panel_geometry(results, names, part, polytope)
     panel_scales = _panel_scales(scale, names, scenes, geoms, shapes, own_scales)
-    limits = _limits(scenes, geoms, shapes, panel_scales, own_scales)
+    arrow_scales = _arrow_scales(arrow_given, arrows, scenes, forces, own_scales)
+    for sca, asc in zip(panel_scales, arrow_scales, strict=True):
+        sca.update(asc)  # (a copy per panel: the arrows' scales beside the ellipses')
+    extra = [[f.tips(sca) for f in fs] for fs, sca in zip(forces, panel_scales, strict=True)]
+    limits = _limits(scenes, geoms, shapes, panel_scales, own_scales, extra)
     handles = _legend_handles(names, panel_scales[0], scenes, geoms, shapes, part, own_scales)
+    handles += _arrow_handles(arrows, panel_scales[0], forces, own_scales)
 
     # A fixed layout (margins in inches), not constrained layout: equal-aspect panels, above each
     # its title and the eigenvalues (outside the drawing), the legend in its own band at the
@@ -518,8 +537,8 @@ def plot_mechanisms(
         panel = (right - left) * W / (n + 0.25 * (n - 1))  # inches, as subplots_adjust(wspace=0.25) spaces them
         texts = [
             _info_text(sc, g, shape, names, part, INFO_FONT, 72.0 * (panel + 0.2), renderer,
-                       sca if own_scales else None) if info else ""
-            for sc, g, shape, sca in zip(scenes, geoms, shapes, panel_scales, strict=True)
+                       sca if own_scales else None, [f.info(sca if own_scales else None) for f in fs]) if info else ""
+            for sc, g, shape, sca, fs in zip(scenes, geoms, shapes, panel_scales, forces, strict=True)
         ]
         info_h = max((_text_height(fig, t, INFO_FONT, renderer) for t in texts if t), default=0.0)  # points
         above = (TITLE_FONT * 1.4 + (info_h + 2 * INFO_GAP if info_h else 0.0) + 8.0) / 72.0  # inches
@@ -530,6 +549,8 @@ def plot_mechanisms(
         for i, (sc, g, shape) in enumerate(zip(scenes, geoms, shapes, strict=True)):
             lo, hi = limits[(sc.dim, i) if own_scales else sc.dim]
             ax = _draw_panel(fig, i, n, sc, g, shape, panel_scales[i], lo, hi, labels, semi_axes, view)
+            for f in forces[i]:
+                f.draw(ax, panel_scales[i][f.name], labels)
             gap = info_h + 2 * INFO_GAP if info_h else 6.0
             ax.set_title(sc.result.name, fontsize=TITLE_FONT, fontweight="bold", pad=gap)
             if texts[i]:
@@ -546,8 +567,15 @@ def _checked(results: list[Result], ellipses: Sequence[str]) -> list[str]:
         raise PlotError("no mechanism to draw")
     names = list(dict.fromkeys(ellipses))
     for nm in names:
-        if nm not in INDEX_NAMES:
-            raise PlotError(f"unknown index {nm!r}: choose among {', '.join(INDEX_NAMES)}")
+        if nm not in INDEX_NAMES and nm not in ARROW_INDICES:
+            raise PlotError(f"unknown index {nm!r}: choose among {', '.join((*INDEX_NAMES, *ARROW_INDICES))}")
+        if nm in ARROW_INDICES:
+            for r in results:
+                if r.compliance is None:
+                    raise PlotError(
+                        f"{r.file}: {nm} is an index of the compliance, which needs a stiffness in the file "
+                        "(docs/compliance.md)"
+                    )
     units = sorted({u for r in results if (u := r.mechanism.length_unit) is not None})
     if len(units) > 1:
         raise PlotError(
@@ -598,6 +626,7 @@ def _limits(
     shapes: list[dict[str, _Shape]],
     panel_scales: list[dict[str, float]],
     own_scales: bool,
+    extra: list[list[np.ndarray]] | None = None,
 ) -> dict[int | tuple[int, int], tuple[np.ndarray, np.ndarray]]:
     """The limits of the axes, per dimension shared by the panels (with ``own_scales`` each
     panel's own, keyed ``(dim, panel)``): every mechanism, every scaled ellipse's bounding box
@@ -613,6 +642,8 @@ def _limits(
         for nm, sh in shape.items():
             if sh.geometry is not None:
                 pts.append(sc.p + sca[nm] * sh.geometry.vertices)
+        if extra is not None:  # the tips of the arrows drawn at the contacts
+            pts += [e for e in extra[i] if e.size]
         pts_all = np.vstack(pts)
         lo, hi = pts_all.min(axis=0), pts_all.max(axis=0)
         if sc.dim == 2:  # the ground symbols hang below the bases
@@ -753,11 +784,12 @@ def length_label(axis: str, unit: str | None) -> str:
 
 def _info_text(
     sc: _Scene, g, shape, names: Sequence[str], part: str, font: float, width: float, renderer,
-    scales: Mapping[str, float] | None = None,
+    scales: Mapping[str, float] | None = None, extra: Sequence[str] = (),
 ) -> str:
     """The eigenvalues of the drawn indices, one index a line, then a line for each polytope
-    (:func:`_polytope_line`), and, with the panel's own ``scales``, a line of them; wrapped
-    after a comma into lines at most ``width`` points wide."""
+    (:func:`_polytope_line`), and, with the panel's own ``scales``, a line of them, then the
+    ``extra`` lines (the arrows' indices); wrapped after a comma into lines at most ``width``
+    points wide."""
     lines = []
     entries = []
     for nm in names:
@@ -769,6 +801,7 @@ def _info_text(
     entries += [_polytope_line(POLYTOPE_OF[nm], shape[nm]) for nm in names if nm in shape]
     if scales is not None and names:
         entries.append("scales: " + ", ".join(f"{nm} ×{scales[nm]:g}" for nm in names))
+    entries += list(extra)
     for entry in entries:
         words = entry.split(", ")
         line = words[0]
@@ -1087,6 +1120,134 @@ def _tick_locator(lo: float, hi: float) -> Any:
 
 
 
+# --- the compliance's internal forces: arrows at the contacts ----------------------------------
+
+
+@dataclass(frozen=True)
+class _Arrows:
+    """The principal internal forces of an index of contact forces (``internal_force``) in one
+    panel: per direction ``k`` and contact, the force the limb applies to the object there (the
+    force rows of ``H^T task_k``, world frame; moments are not drawn), ending at the contact point, with
+    the sign of a squeeze (``sum_i (p - c_i) . f_i >= 0``: a direction's opposite is the same).
+    ``finite``: (k, contact, point, force) scaled to unit actuator torque, ``|task_k|_Wt^2 =
+    lambda_k``; ``infinite``: the hyperstatic ones (no actuator torque), of unit largest force."""
+
+    name: str
+    index: Index
+    dim: int
+    finite: list[tuple[int, str, np.ndarray, np.ndarray]]
+    infinite: list[tuple[int, str, np.ndarray, np.ndarray]]
+    moments: bool  # some direction has a moment at a contact (not drawn)
+    extent: float
+
+    def biggest(self) -> float:
+        return max((float(np.linalg.norm(v)) for *_, v in self.finite), default=0.0)
+
+    def tips(self, scales: Mapping[str, float]) -> np.ndarray:
+        s = scales.get(self.name, 1.0)
+        pts = [c - s * v for _, _, c, v in self.finite] + [c - INFINITE_ARROW * self.extent * v for _, _, c, v in self.infinite]
+        return np.array(pts).reshape(-1, self.dim)
+
+    def info(self, scales: Mapping[str, float] | None) -> str:
+        text = f"{self.name}: λ = {_eigen_line(self.index)} (internal forces, arrows at the contacts"
+        text += "; moments not drawn)" if self.moments else ")"
+        return text + (f", scale ×{scales[self.name]:g}" if scales is not None else "")
+
+    def draw(self, ax: Any, s: float, labels: bool) -> None:
+        style = ARROW_STYLE[self.name]
+        several = len({k for k, *_ in self.finite} | {-1 - k for k, *_ in self.infinite}) > 1
+        for kind, items, length in (("", self.finite, s), ("-infinite", self.infinite, INFINITE_ARROW * self.extent)):
+            ls = style["linestyle"] if not kind else (0, (1, 2))
+            for k, contact, c, v in items:
+                tail = c - length * v  # the force acts on the object at c: the arrow ends there
+                gid = f"internal-force{kind}:{k}:{contact}"
+                if self.dim == 2:
+                    ax.annotate("", c, tail, zorder=style["zorder"], gid=gid, arrowprops={
+                        "arrowstyle": "-|>", "color": style["color"], "lw": style["linewidth"], "linestyle": ls,
+                        "shrinkA": 0, "shrinkB": 4, "mutation_scale": 12})  # the head just off the contact marker
+                else:
+                    d = c - tail
+                    q = ax.quiver(tail[0], tail[1], tail[2], d[0], d[1], d[2], color=style["color"], linewidth=style["linewidth"],
+                                  linestyle=ls, arrow_length_ratio=0.2)
+                    q.set_gid(gid)
+                if labels and several:
+                    ax.text(*tail, f"{'h' if kind else 't'}{k + 1}", fontsize=7, color=style["color"], zorder=12,
+                            gid=f"internal-force-label{kind}:{k}:{contact}")
+
+
+def _arrows_of(sc: _Scene, names: Sequence[str]) -> list[_Arrows]:
+    """The arrows of the indices ``names`` (of :data:`ARROW_INDICES`) of one panel's mechanism."""
+    out: list[_Arrows] = []
+    r = sc.result
+    if not names:
+        return out
+    c = r.compliance
+    assert c is not None  # checked by _checked
+    asm = r.assembly
+    H = asm.H if asm.H.ndim == 2 else asm.H[0]
+    nc = len(sc.contacts)
+    s = 2 if sc.dim == 2 else 3
+    for nm in names:
+        ix = c.internal_force
+        finite: list[tuple[int, str, np.ndarray, np.ndarray]] = []
+        infinite: list[tuple[int, str, np.ndarray, np.ndarray]] = []
+        moments = False
+        for items, vecs, unit in ((finite, ix.task, False), (infinite, ix.infinite_task, True)):
+            for k, t in enumerate(vecs):
+                f = H.T @ t
+                if f.size > nc * s and np.abs(f[nc * s :]).max() > 1e-12 * max(np.abs(f).max(), 1e-300):
+                    moments = True
+                forces = f[: nc * s].reshape(nc, s)[:, : sc.dim]
+                points = np.array([ct[2] for ct in sc.contacts]).reshape(nc, sc.dim)
+                if float(np.sum((sc.p - points) * forces)) < 0:  # drawn as a squeeze: towards p on the whole
+                    forces = -forces
+                big = float(np.linalg.norm(forces, axis=1).max(initial=0.0))
+                if unit and big > 0:
+                    forces = forces / big
+                for (name, _kind, point, _z), v in zip(sc.contacts, forces, strict=True):
+                    if np.linalg.norm(v) > 1e-9 * max(big, 1e-300):
+                        items.append((k, name, point, v))
+        out.append(_Arrows(nm, ix, sc.dim, finite, infinite, moments, sc.extent()))
+    return out
+
+
+def _arrow_scales(
+    given: Mapping[str, float], names: Sequence[str], scenes: list[_Scene], forces: list[list[_Arrows]], own_scales: bool
+) -> list[dict[str, float]]:
+    """Per panel, the length scale of each arrows' index: the given one, else a nice number that
+    makes the longest arrow ``AUTO_FRACTION`` of the mechanisms' size at most (shared by the
+    panels, or each panel's own)."""
+    for n, v in given.items():
+        if not (math.isfinite(v) and v > 0):
+            raise PlotError(f"the scale of {n} must be a positive number, got {v}")
+
+    def auto(nm: str, panels: list[int]) -> float:
+        biggest = max((f.biggest() for i in panels for f in forces[i] if f.name == nm), default=0.0)
+        ext = max(scenes[i].extent() for i in panels)
+        return nice_scale(AUTO_FRACTION * ext / biggest) if biggest > 0 else 1.0
+
+    every = list(range(len(scenes)))
+    return [
+        {nm: given[nm] if nm in given else auto(nm, [i] if own_scales else every) for nm in names} for i in every
+    ]
+
+
+def _arrow_handles(names: Sequence[str], scales: Mapping[str, float], forces: list[list[_Arrows]], own_scales: bool) -> list[Any]:
+    """The legend's entries of the arrows: each index (with its scale), and the hyperstatic
+    internal forces when there are any."""
+    from matplotlib.lines import Line2D
+
+    handles: list[Any] = []
+    for nm in names:
+        style = {k: v for k, v in ARROW_STYLE[nm].items() if k != "zorder"}
+        times = "" if own_scales else f" ×{scales[nm]:g}"
+        handles.append(Line2D([], [], marker=">", ms=5, **style, label=f"{nm}: internal contact forces{times}"))
+        if any(f.infinite for fs in forces for f in fs if f.name == nm):
+            handles.append(Line2D([], [], color=style["color"], ls=(0, (1, 2)), lw=1, marker=">", ms=5,
+                                  label=f"{nm}: hyperstatic internal forces (direction)"))
+    return handles
+
+
 # --- the ellipses and scales given as text ------------------------------------------------------
 
 
@@ -1105,10 +1266,10 @@ def parse_ellipses(values: list[str] | None) -> tuple[str, ...]:
                 names += INDEX_NAMES
             elif name == "none":
                 continue
-            elif name in INDEX_NAMES:
+            elif name in INDEX_NAMES or name in ARROW_INDICES:
                 names.append(name)
             else:
-                choices = ", ".join((*INDEX_NAMES, "all", "none"))
+                choices = ", ".join((*INDEX_NAMES, *ARROW_INDICES, "all", "none"))
                 raise ValueError(f"unknown index {name!r}; choose among {choices}")
     return tuple(dict.fromkeys(names))
 
@@ -1134,13 +1295,14 @@ def parse_scales(values: list[str] | None) -> dict[str, float] | None:
             raise ValueError(f"a scale must be a positive number, got {value!r}")
         if not name:
             common = x
-        elif name in INDEX_NAMES:
+        elif name in INDEX_NAMES or name in ARROW_INDICES:
             per[name] = x
         else:
-            raise ValueError(f"unknown index {name!r}; choose among {', '.join(INDEX_NAMES)}")
+            raise ValueError(f"unknown index {name!r}; choose among {', '.join((*INDEX_NAMES, *ARROW_INDICES))}")
     if common is None:
         return per
-    return {name: per.get(name, common) for name in INDEX_NAMES}
+    # a common number is the ellipses' (twists, wrenches); the arrows of contact forces keep their own
+    return {name: per.get(name, common) for name in INDEX_NAMES} | {n: per[n] for n in ARROW_INDICES if n in per}
 
 
 def parse_view(text: str | None) -> tuple[float, float] | None:

@@ -935,7 +935,7 @@ def test_parse_scales():
         (["0"], "a scale must be a positive number, got '0'"),
         (["inf"], "a scale must be a positive number, got 'inf'"),
         (["nan"], "a scale must be a positive number, got 'nan'"),
-        (["speed=1"], "unknown index 'speed'; choose among " + ", ".join(INDEX_NAMES)),
+        (["speed=1"], "unknown index 'speed'; choose among " + ", ".join((*INDEX_NAMES, "internal_force"))),
     ],
 )
 def test_parse_scales_rejects(values, message):
@@ -1351,3 +1351,89 @@ def test_the_polytope_picture_is_the_tools_output():
     assert_png(image, (3 * 675, 720))
     assert "docs/fivebar_polytopes.png" in (ROOT / "Makefile").read_text(encoding="utf-8")
     assert "docs/fivebar_polytopes.png" in (ROOT / "docs" / "plots.md").read_text(encoding="utf-8")
+
+
+# --- the compliance's internal_force index: arrows at the contacts ------------------------------
+
+
+def _stiff(name: str) -> dict:
+    m = yaml.safe_load((SPECS / name).read_text(encoding="utf-8"))
+    for c in m["contacts"]:
+        c["stiffness"] = 300.0
+    return m
+
+
+def _arrow_ends(artist) -> tuple[np.ndarray, np.ndarray]:
+    return np.array(artist.xyann, float), np.array(artist.xy, float)  # tail (text point), head (the contact)
+
+
+def test_internal_forces_are_arrows_ending_at_the_contacts():
+    """Planar: one arrow per contact and principal internal force, ending at the contact, along the
+    force rows of H^T task (the JSON's direction), scale x |f|, drawn as a squeeze."""
+    r = manipcli.analyze(SPECS / "two_finger_compliant_preload.yaml")
+    fig = plot_mechanisms([r], ellipses=("kinematic", "internal_force"), scale={"internal_force": 0.05})
+    (ax,) = fig.axes
+    assert by_gid(ax, "ellipse:kinematic") is not None
+    arrows = gids(ax, "internal-force:")
+    assert sorted(a.get_gid() for a in arrows) == ["internal-force:0:cL", "internal-force:0:cR"]
+    d = r.to_dict(directions=True)["compliance"]["internal_force"]
+    task = np.array(d["directions"][0]["task"])  # rows cL.fx, cL.fy, cR.fx, cR.fy (world frame)
+    points = {c.name: c.point[:2] for c in r.kinematics.contacts}
+    signs = set()
+    for a in arrows:
+        contact = a.get_gid().rsplit(":", 1)[1]
+        tail, head = _arrow_ends(a)
+        assert_allclose(head, points[contact], atol=1e-12)
+        f = task[:2] if contact == "cL" else task[2:]
+        drawn = (head - tail) / 0.05
+        signs.add(round(float(drawn @ f / (f @ f)), 9))
+        assert_allclose(np.abs(drawn), np.abs(f), rtol=1e-9)
+    assert len(signs) == 1 and abs(signs.pop()) == 1.0  # one sign for the direction
+    # a squeeze: each arrow points from outside towards p
+    for a in arrows:
+        tail, head = _arrow_ends(a)
+        assert (head - tail) @ (r.kinematics.object_point[:2] - head) > 0
+    (info,) = [t for t in ax.texts if t.get_gid() == "eigenvalues"]
+    assert "internal_force: λ = 7.9 (internal forces, arrows at the contacts)" in info.get_text()
+    assert any("internal_force: internal contact forces ×0.05" in t.get_text() for t in fig.legends[0].get_texts())
+
+
+def test_internal_forces_in_space_and_hyperstatic_ones():
+    fig = plot_mechanisms([manipcli.analyze(manipcli.load(_stiff("three_finger_soft.yaml")))], ellipses=("internal_force",))
+    (ax,) = fig.axes
+    arrows = gids(ax, "internal-force:")
+    assert len(arrows) == 3 * 3  # three directions, a force at each of the three contacts
+    assert {a.get_gid().split(":")[1] for a in arrows} == {"0", "1", "2"}
+    assert len(gids(ax, "internal-force-label:")) == 9  # t1 .. t3 beside the tails
+    r = manipcli.analyze(manipcli.load(_stiff("hyperstatic_parallelogram.yaml")))
+    fig = plot_mechanisms([r], ellipses=("internal_force",))
+    (ax,) = fig.axes
+    assert gids(ax, "internal-force:") == []
+    hyper = gids(ax, "internal-force-infinite:0:")  # one hyperstatic force: no magnitude, a fixed length
+    assert len(hyper) >= 2
+    points = {c.name: c.point[:2] for c in r.kinematics.contacts}
+    longest = 0.0
+    for a in hyper:
+        tail, head = _arrow_ends(a)
+        assert_allclose(head, points[a.get_gid().rsplit(":", 1)[1]], atol=1e-12)
+        longest = max(longest, float(np.linalg.norm(head - tail)))
+    from manipcli.picture import INFINITE_ARROW, _scene
+
+    assert longest == pytest.approx(INFINITE_ARROW * _scene(r).extent(), rel=1e-12)
+    assert any("hyperstatic internal forces" in t.get_text() for t in fig.legends[0].get_texts())
+
+
+def test_internal_force_needs_a_stiffness(tmp_path, runner):
+    with pytest.raises(PlotError, match="internal_force is an index of the compliance, which needs a stiffness"):
+        plot_mechanisms([SPECS / "fivebar_a.yaml"], ellipses=("internal_force",))
+    out = runner.invoke(app, ["plot", str(SPECS / "fivebar_a.yaml"), "-e", "internal_force", "-o", str(tmp_path / "x.png")])
+    assert out.exit_code == 1 and "needs a stiffness in the file" in out.output
+    assert not (tmp_path / "x.png").exists()
+    png = tmp_path / "two.png"
+    out = runner.invoke(app, ["plot", str(SPECS / "two_finger_compliant_preload.yaml"), "-e", "internal_force",
+                              "--scale", "0.5", "--scale", "internal_force=0.02", "-o", str(png)])
+    assert out.exit_code == 0, out.output
+    assert_png(png, (675, 720))
+    assert parse_scales(["0.5"]) == dict.fromkeys(INDEX_NAMES, 0.5)  # a common number: the ellipses'
+    assert parse_scales(["0.5", "internal_force=2"])["internal_force"] == 2.0
+    assert parse_ellipses(["kinematic,internal_force"]) == ("kinematic", "internal_force")
