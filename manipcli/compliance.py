@@ -542,34 +542,3 @@ def measures(c: Compliance) -> tuple[float, float, int, int, int]:
     lo = float(k.min()) if k.size else math.nan
     hi = float(k.max()) if k.size else math.nan
     return lo, hi, int(c.free_directions.shape[0]), int(c.rigid_directions.shape[0]), c.dimension
-
-def compliance_lines(c: Compliance, asm: Assembly, directions: bool = False) -> list[str]:
-    """The compliance in words, for the tables of ``manip analyze`` (plain text: the caller
-    wraps it and chooses the glyphs)."""
-
-    def num(x: float) -> str:
-        return f"{x:.4g}"
-
-    def vec(v: np.ndarray, labels: list[str]) -> str:
-        big = float(np.abs(v).max()) if v.size else 0.0
-        return ", ".join(f"{lb} {num(float(x))}" for lb, x in zip(labels, v, strict=True) if abs(x) > 1e-9 * big)
-
-    twist = list(asm.twist_labels)
-    kind = "symmetric" if c.symmetric else f"not symmetric (asymmetry {c.asymmetry:.2g})"
-    stiff = ", ".join(num(float(k)) for k in c.stiffnesses) or "none"
-    lines = [
-        f"compliance: object stiffness {kind}; principal stiffnesses {stiff}; "
-        f"{c.free_directions.shape[0]} free (zero stiffness), {c.rigid_directions.shape[0]} rigid (infinite)",
-    ]
-    if directions:
-        for k, v in zip(c.stiffnesses, c.directions, strict=True):
-            lines.append(f"compliance: stiffness {num(float(k))} along {vec(v, twist)}")
-        lines += [f"compliance: free along {vec(v, twist)}" for v in c.free_directions]
-    ix = c.internal_force
-    lam = ", ".join(num(float(v)) for v in ix.eigenvalues) or "none"
-    inf = f" +{ix.infinite}∞" if ix.infinite else ""
-    lines.append(
-        f"compliance: {c.dimension} controllable internal force(s); {c.rigid_setpoints.shape[1]} set-point "
-        f"change(s) move the object rigidly; internal_force (λ_t) {lam}{inf}"
-    )
-    return lines

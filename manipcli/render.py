@@ -27,7 +27,7 @@ import codecs
 import io
 import math
 import textwrap
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Literal
 
@@ -464,6 +464,70 @@ def polytope_lines(result: Result, glyphs: Glyphs = UNICODE) -> list[str]:
     return [glyphs.own(line) for line in lines]
 
 
+def _components(v: np.ndarray, labels: Sequence[str], glyphs: Glyphs) -> str:
+    """A vector as its components, ``vx 0.9991, wz -0.04203``, those under 1e-6 of the largest
+    left out (round-off, and the mixing of equal eigenvalues' directions: the JSON has them all)."""
+    big = float(np.abs(v).max()) if v.size else 0.0
+    return ", ".join(f"{glyphs.given(lb)} {x:.4g}" for lb, x in zip(labels, v, strict=True) if abs(x) > 1e-6 * big)
+
+
+def compliance_table(result: Result, directions: bool = False, glyphs: Glyphs = UNICODE) -> Table:
+    """The compliance (:mod:`manipcli.compliance`) as a table of three sections: the object's
+    stiffness at ``p`` (its symmetry, principal stiffnesses, free and rigid directions, the
+    preload), the internal forces the set-points control, and the ``internal_force`` index
+    (``λ_t``, infinite ones first, as :func:`eigenvalue_table`); with ``directions`` a column of
+    each one's direction (task coordinates, contact forces)."""
+    from .compliance import SYMMETRY_TOL
+
+    g = glyphs
+    c = result.compliance
+    assert c is not None
+    asm = result.assembly
+    unit = _lengths(result.mechanism.length_unit, g)
+    table = _new_table(f"{g.given(result.name)}: compliance{unit}", g)
+    _add_column(table, "part")
+    _add_column(table, "quantity")
+    _add_column(table, "value", "right")
+    _add_column(table, "note", wrap=True)
+    if directions:
+        _add_column(table, "direction", wrap=True)
+    twist, forces = list(asm.twist_labels), list(asm.row_labels)
+    inf = g.own("∞")
+
+    def row(part: str, quantity: str, value: str, note: str = "", direction: str = "") -> None:
+        _add_row(table, part, g.own(quantity), value, g.own(note), *([direction] if directions else []))
+
+    sym = "symmetric" if c.symmetric else "not symmetric"
+    note = f"|K - Kᵀ| <= {SYMMETRY_TOL:g} |K|" if c.symmetric else f"|K - Kᵀ| / |K| = {c.asymmetry:.2g}"
+    row("object stiffness", "symmetry", sym, note)
+    row("", "preload", "given" if c.preloaded else "none")
+    for k, v in zip(c.stiffnesses, c.directions, strict=True):
+        row("", "stiffness", _num(float(k)), "negative: unstable" if k < 0 else "", _components(v, twist, g))
+    for v in c.free_directions:
+        row("", "free", "0", "zero stiffness", _components(v, twist, g))
+    for v in c.rigid_directions:
+        row("", "rigid", inf, "infinite stiffness", _components(v, twist, g))
+    table.add_section()
+    row("internal forces", "controllable", str(c.dimension), "by the set-points")
+    if directions:
+        for v in c.controllable.T:
+            row("", "", "", "", _components(v, forces, g))
+    row("", "rigid set-points", str(c.rigid_setpoints.shape[1]), "move the object rigidly")
+    table.add_section()
+    ix = c.internal_force
+    title, eq = "internal_force", "λ_t"
+    rows: list[tuple[str, str, str]] = []
+    for v in ix.infinite_task:
+        rows.append((inf, "hyperstatic", _components(v, forces, g)))
+    for lam, v in zip(ix.eigenvalues, ix.task if ix.task.size else [None] * len(ix.eigenvalues), strict=True):
+        rows.append((_num(float(lam)), f"√λ {_num(float(lam) ** 0.5)}", "" if v is None else _components(v, forces, g)))
+    if not rows:
+        rows.append((g.own("–"), "no internal force", ""))
+    for k, (value, note, direction) in enumerate(rows):
+        row(title if k == 0 else "", eq if k == 0 else "", value, note, direction)
+    return _pin(table)
+
+
 def render_tables(
     result: Result,
     width: int | None = 80,
@@ -481,9 +545,7 @@ def render_tables(
     lines += prose_lines(unit_lines(result, g), width)
     lines += prose_lines(polytope_lines(result, g), width)
     if result.compliance is not None:  # only when the file gives some stiffness
-        from .compliance import compliance_lines
-
-        lines += prose_lines([g.own(x) for x in compliance_lines(result.compliance, result.assembly, directions)], width)
+        lines += table_lines(compliance_table(result, directions, g), width)
     if directions or joint:
         for kinematic in (True, False):
             lines += table_lines(axes_table(result, kinematic, joint, g), width)

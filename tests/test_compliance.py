@@ -603,3 +603,54 @@ def test_rigid_contacts_servoed_actuators_fivebar():
     np.testing.assert_allclose(r.compliance.C, C, rtol=1e-9, atol=1e-12 * np.abs(C).max())
     d = r.to_dict()["compliance"]["object_compliance"]
     assert d["rigid"] == 1 and d["free"] == 0 and len(d["stiffnesses"]) == 2
+
+
+# --- the table of manip analyze ----------------------------------------------------------------
+
+
+def _table(result, directions=False) -> list[str]:
+    from manipcli.render import render_tables
+
+    text = render_tables(result, None, directions=directions)  # nothing wrapped
+    lines = text.splitlines()
+    start = next(i for i, line in enumerate(lines) if line.endswith(": compliance"))
+    end = next(i for i in range(start + 1, len(lines)) if lines[i].startswith("└"))
+    return lines[start : end + 1]
+
+
+def _cells(line: str) -> list[str]:
+    return [c.strip() for c in line.strip("│").split("│")]
+
+
+def test_the_compliance_table_has_the_json_numbers():
+    r = analyze(SPECS / "two_finger_compliant_preload.yaml")
+    d = r.to_dict(directions=True)["compliance"]
+    table = _table(r, directions=True)
+    rows = [_cells(x) for x in table if x.startswith("│")]
+    assert rows[0][:3] == ["object stiffness", "symmetry", "symmetric"]
+    assert rows[1][:3] == ["", "preload", "given"]
+    stiff = [float(c[2]) for c in rows if c[1] == "stiffness"]
+    assert stiff == pytest.approx(d["object_compliance"]["stiffnesses"], rel=1e-5)
+    assert sum(1 for x in table if x.startswith("├")) == 2  # three sections
+    control = next(c for c in rows if c[1] == "controllable")
+    assert int(control[2]) == d["controllable_internal_forces"]["dimension"] == 1
+    lam = next(c for c in rows if c[0] == "internal_force")
+    assert lam[1] == "λ_t" and float(lam[2]) == pytest.approx(d["internal_force"]["eigenvalues"][0], rel=1e-5)
+    assert "cL.fx 1.987, cR.fx -1.987" in lam[4]
+    first = next(c for c in rows if c[1] == "stiffness")
+    assert first[4] == "vx 0.9991, wz -0.04203"  # the direction of the largest stiffness
+    # the JSON does not depend on the table
+    assert "symmetric" in d["object_compliance"] and "asymmetry" in d["object_compliance"]
+
+
+def test_the_compliance_table_of_a_non_symmetric_and_a_free_compliance():
+    r = run(post_and_two_pads())
+    rows = [_cells(x) for x in _table(r) if x.startswith("│")]
+    assert rows[0][:3] == ["object stiffness", "symmetry", "not symmetric"]
+    assert rows[0][3] == f"|K - Kᵀ| / |K| = {r.compliance.asymmetry:.2g}"
+    assert len(rows[0]) == 4  # no direction column without --directions
+    r = analyze(SPECS / "underactuated_finger_spring.yaml")
+    rows = [_cells(x) for x in _table(r, directions=True) if x.startswith("│")]
+    free = [c for c in rows if c[1] == "free"]
+    assert len(free) == r.compliance.free_directions.shape[0] == 1 and free[0][2] == "0"
+    assert next(c for c in rows if c[0] == "internal_force")[2:4] == ["–", "no internal force"]
