@@ -347,6 +347,22 @@ def test_preload_in_space_makes_the_compliance_non_symmetric():
     assert cb.symmetric and cb.asymmetry < 1e-12
 
 
+def test_the_antisymmetric_part_of_the_geometric_stiffness_is_half_the_net_moment():
+    """In space Kg - Kg^T lies in the rotation block and equals [M0]x, M0 the preload's net
+    moment about p (the non-conservative part: a constant moment on a turning body)."""
+    from manipcli.compliance import geometric_stiffness, preload_of
+
+    r = run(post_and_two_pads())
+    asm = r.assembly
+    t0 = preload_of(r.mechanism, asm)
+    Kg = geometric_stiffness(r.kinematics, asm, t0)
+    M0 = asm.G[3:] @ t0
+    cross = np.array([[0, -M0[2], M0[1]], [M0[2], 0, -M0[0]], [-M0[1], M0[0], 0]])
+    expected = np.zeros_like(Kg)
+    expected[-3:, -3:] = 0.5 * cross
+    np.testing.assert_allclose(0.5 * (Kg - Kg.T), expected, atol=1e-8 * np.abs(Kg).max())
+
+
 # --- the rigid analysis's subspaces ----------------------------------------------------------
 
 
