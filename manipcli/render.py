@@ -498,7 +498,7 @@ def compliance_table(result: Result, directions: bool = False, glyphs: Glyphs = 
         _add_row(table, part, g.own(quantity), value, g.own(note), *([direction] if directions else []))
 
     sym = "symmetric" if c.symmetric else "not symmetric"
-    note = f"|K - Kᵀ| <= {SYMMETRY_TOL:g} |K|" if c.symmetric else f"|K - Kᵀ| / |K| = {c.asymmetry:.2g}"
+    note = f"asymmetry at most {SYMMETRY_TOL:g}" if c.symmetric else f"asymmetry {c.asymmetry:.2g}"
     row("object stiffness", "symmetry", sym, note)
     row("", "preload", "given" if c.preloaded else "none")
     for k, v in zip(c.stiffnesses, c.directions, strict=True):
@@ -520,7 +520,7 @@ def compliance_table(result: Result, directions: bool = False, glyphs: Glyphs = 
     for v in ix.infinite_task:
         rows.append((inf, "hyperstatic", _components(v, forces, g)))
     for lam, v in zip(ix.eigenvalues, ix.task if ix.task.size else [None] * len(ix.eigenvalues), strict=True):
-        rows.append((_num(float(lam)), f"√λ {_num(float(lam) ** 0.5)}", "" if v is None else _components(v, forces, g)))
+        rows.append((_num(float(lam)), f"semi-axis {_num(float(lam) ** 0.5)}", "" if v is None else _components(v, forces, g)))
     if not rows:
         rows.append((g.own("–"), "no internal force", ""))
     for k, (value, note, direction) in enumerate(rows):

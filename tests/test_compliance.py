@@ -663,7 +663,7 @@ def test_the_compliance_table_of_a_non_symmetric_and_a_free_compliance():
     r = run(post_and_two_pads())
     rows = [_cells(x) for x in _table(r) if x.startswith("│")]
     assert rows[0][:3] == ["object stiffness", "symmetry", "not symmetric"]
-    assert rows[0][3] == f"|K - Kᵀ| / |K| = {r.compliance.asymmetry:.2g}"
+    assert rows[0][3] == f"asymmetry {r.compliance.asymmetry:.2g}"
     assert len(rows[0]) == 4  # no direction column without --directions
     r = analyze(SPECS / "underactuated_finger_spring.yaml")
     rows = [_cells(x) for x in _table(r, directions=True) if x.startswith("│")]

@@ -180,7 +180,7 @@ def paragraphs(lines: list[str]) -> list[str]:
 
 def drawn_dimensions(r, width) -> Drawn:
     tables, other = read_tables(render_tables(r, width))
-    assert len(tables) == 2 and len(paragraphs(other)) >= 4
+    assert len(tables) == 2 + (r.compliance is not None) and len(paragraphs(other)) >= 4  # + the compliance
     return tables[0]
 
 
@@ -219,7 +219,8 @@ def test_render_tables(spec):
     text = render_tables(r, 80)
     assert text.endswith("\n") and "\n\n" not in text
     assert not any(line != line.rstrip() for line in text.splitlines())
-    (dims, eigen), other = read_tables(text)
+    (dims, eigen, *more), other = read_tables(text)
+    assert [t.title for t in more] == ([] if r.compliance is None else [f"{r.name}: compliance"])
     assert dims.title == f"{r.name}: subspace dimensions"
     unit = r.mechanism.length_unit  # only the examples with URDF limbs have one: m
     assert eigen.title == f"{r.name}: manipulability eigenvalues" + ("" if unit is None else f" (lengths in {unit})")
@@ -255,7 +256,7 @@ def test_render_tables_summary_of_another_tolerance_and_an_infinite_margin():
 @pytest.mark.parametrize("spec", SPEC_FILES, ids=lambda p: p.stem)
 def test_eigenvalue_table_numbers(spec):
     r = result(spec)
-    _, eigen = read_tables(render_tables(r, None))[0]
+    eigen = read_tables(render_tables(r, None))[0][1]
     rows = eigen.body
     assert [row[0] for row in rows if row[0]] == [title for title, _ in INDEX_TITLES.values()]
     for name, (title, eq) in INDEX_TITLES.items():

@@ -228,8 +228,10 @@ def test_non_utf8_standard_output_through_the_command_line(tmp_path, encoding):
 
 def axes_tables(r, joint: bool):
     tables, _ = read_tables(render_tables(r, None, directions=True, joint=joint))
-    assert len(tables) == 4
-    return tables[2], tables[3]
+    assert len(tables) == 4 + (r.compliance is not None)  # a file with stiffness: its compliance table
+    axes = [t for t in tables if ": principal axes of the " in t.title]
+    assert len(axes) == 2
+    return axes[0], axes[1]
 
 
 def numbers(cells: list[str]) -> np.ndarray:
