@@ -501,6 +501,14 @@ def analyze(
         an.lost.update({name: (what.zero, what.infinite) for name, what in lost.items()})
         an.warnings.append(lost_words({name: (what, len(here[name][0]) + here[name][2]) for name, what in lost.items()}))
     closure_options = closure_options_of(cone_edges, torque_scale, load_wrench, asm.d)
+    if load_wrench is not None:
+        from .friction import OptionError, has_friction
+        from .registry import CLOSURE
+
+        if not has_friction(mech, CLOSURE[0].on):
+            raise OptionError("load", "a load is balanced by the friction analysis, and no contact of this file gives "
+                              "`friction` (or `torsional_friction`): give the contacts' friction coefficients "
+                              "(0 for frictionless) (docs/closure.md)")
     return Result(mech, loaded.file, loaded.kinematics, asm, an, loaded.warnings, polytopes_asked=polytopes, poses_asked=poses,
                   closure_options=closure_options)
 

@@ -440,6 +440,13 @@ def _friction_problems(mech: Mechanism, known: Known, planar: bool | None, d: in
     load = mech.object.load if known.value(("object",)) else None
     if load is not None and d is not None and known.whole(("object", "load")) and len(load) != d:
         problems.append(Problem(("object", "load"), f"a load has {d} components (a wrench at p, task coordinates), not {len(load)}"))
+    friction_given = any(known.given(("contacts", i, key), getattr(c, key)) for i, c in enumerate(mech.contacts)
+                         for key in ("friction", "torsional_friction"))
+    if (load is not None and known.value(("object", "load")) and not friction_given
+            and all(known.whole(("contacts", i)) for i in range(len(mech.contacts))) and known.whole(("contacts",))):
+        problems.append(Problem(("object", "load"), "a load is balanced by the friction analysis, and no contact gives "
+                                "`friction` (or `torsional_friction`): give the contacts' friction coefficients "
+                                "(0 for frictionless) or remove the load (docs/closure.md)"))
     return problems
 
 

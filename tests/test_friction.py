@@ -421,6 +421,30 @@ def test_a_load_option_of_the_wrong_size_is_a_usage_error():
     assert "Traceback" not in out.stderr
 
 
+def test_a_load_on_a_file_without_friction_data_is_an_error_not_ignored(tmp_path):
+    # the option: a usage error naming --load and the file (nothing on standard output)
+    out = manip("analyze", "specs/two_finger_frictionless.yaml", "--load", "0,-1,0")
+    assert out.returncode == 2 and out.stdout == "" and "Traceback" not in out.stderr
+    assert "--load specs/two_finger_frictionless.yaml" in out.stderr and "no contact of this file gives `friction`" in out.stderr
+    # the API: an OptionError (a ValueError) naming the option
+    with pytest.raises(ValueError, match="no contact of this file gives `friction`") as info:
+        manipcli.analyze(SPECS / "two_finger_frictionless.yaml", load_wrench=[0, -1, 0])
+    assert info.value.option == "load"
+    # the file's object.load: a located error, the file refused
+    text = (SPECS / "two_finger_frictionless.yaml").read_text().replace("\nobject:\n", "\nobject:\n  load: [0, -1, 0]\n")
+    line = text.splitlines().index("  load: [0, -1, 0]") + 1
+    path = tmp_path / "m.yaml"
+    path.write_text(text)
+    out = manip("analyze", str(path))
+    assert out.returncode == 1 and out.stdout == "" and "Traceback" not in out.stderr
+    assert f"{path}:{line}:9: object.load: a load is balanced by the friction analysis" in out.stderr
+    mech = yaml.safe_load(text)
+    # with friction data (even 0) the same load is analysed
+    for c in mech["contacts"]:
+        c["friction"] = 0.0 if c["type"] == "point" else 0.5
+    assert "load" in closure(mech)
+
+
 def test_files_without_friction_data_have_no_closure_key():
     assert "closure" not in manipcli.analyze(SPECS / "two_finger_frictionless.yaml").to_dict()
 
