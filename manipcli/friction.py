@@ -44,6 +44,9 @@ MAX_HULL_POINTS = 2048
 """The most edge wrenches whose convex hull is taken for epsilon (beyond: not computed, said so)."""
 LOAD_SQUEEZE = 2.0
 """The load's contact forces keep their total normal force within this factor of the least that bears it."""
+MAX_SUM_POINTS = 3000
+"""The most support points (the product of the limbs' vertex counts) of a spatial wrench
+polytope summed limb by limb (:func:`wrench_polytope`): past it, its hull's memory is refused."""
 MARGIN_TOL = 1e-9
 """A margin at most this counts as zero (no force strictly inside the cones)."""
 
@@ -391,6 +394,108 @@ def bear_load(
         c.name: friction_margin(c, t, planar, cones.edges) for c in cones.contacts if c.unilateral
     }
     return Load(True, t, A_t @ t, margins, float(x[:m].sum()), delta)
+
+
+def wrench_polytope(
+    G: np.ndarray, J_a: np.ndarray, J_p: np.ndarray, cones: Cones, torque_limits: tuple[np.ndarray, np.ndarray], *,
+    planar: bool, tol: float = 1e-9, max_work: int | None = None,
+) -> Any:
+    """The loads the mechanism bears within its friction cones and torque limits, a
+    :class:`~manipcli.polytope.Polytope` in the wrench components at ``p``.
+
+    ``W = {w : G t = -w, J_p^T t = 0, t = E lam + F s, lam >= 0, lo <= -J_a^T t <= hi}`` (``w``
+    the external wrench on the object, as a load; ``tau_a = -J_a^T t``). It is the image of a
+    polyhedron, computed as :func:`manipcli.polytope.image_polytope` computes one, on ``x = (lam, s)`` in
+    ``ker J_p^T [E F]``: ``A = -G [E F]``, the limited quantities ``lam`` (``[0, lam_max]``) and
+    the torques (``[lo, hi]``), where ``lam_max`` is the largest ``lam_k`` of the polyhedron (a
+    linear program: the bound changes nothing of ``W``). Free rows of ``t`` that no torque sees
+    make ``W`` unbounded along their wrenches (``unbounded``). A cone edge that grows without
+    bound within the limits (forces that load no actuator: a singular or braced configuration)
+    makes ``W`` a polyhedral cone, not a polytope plus a subspace: refused in words
+    (:class:`~manipcli.polytope.PolytopeNotComputed`).
+    """
+    from .polytope import PolytopeNotComputed, _Budget, _image, image_polytope
+
+    E, F = cones.E, cones.F
+    m = E.shape[1]
+    X = np.hstack([E, F])
+    n = X.shape[1]
+    lo, hi = (np.asarray(v, dtype=float) for v in torque_limits)
+    if J_p.shape[1]:
+        scale_p = 1.0 / max(1.0, float(np.abs(J_p).max()))
+        N = _null(scale_p * J_p.T @ X, tol)
+    else:
+        N = np.eye(n)
+    if N.shape[1] == 0:
+        raise PolytopeNotComputed("no contact force leaves the passive joints unloaded: the mechanism bears only the zero load")
+    T = -J_a.T @ X @ N  # the torques of x = N z
+    L = np.eye(n)[:m] @ N  # the cone coordinates lam of x = N z
+    lam_max = np.zeros(m)
+    A_ub = np.vstack([T, -T, -L])
+    b_ub = np.concatenate([hi, -lo, np.zeros(m)])
+    for k in range(m):
+        res = _lp(-L[k], A_ub, b_ub, None, None, [(None, None)] * N.shape[1])
+        if res.status == 3:
+            raise PolytopeNotComputed(
+                f"the cone of contact {cones.contacts[int(cones.owner[k])].name!r} bears forces without bound within the torque "
+                "limits (they load no actuator): the loads borne form a cone, not a polytope")
+        if res.status != 0:
+            raise PolytopeNotComputed(f"the bound of a cone coordinate failed: {_first_line(res.message)}")
+        lam_max[k] = max(0.0, -float(res.fun))
+    B = np.vstack([L, T])
+    words = ("wrenches the free contact rows bear with no actuator torque", "the cone coordinates and the actuator torques")
+    budget = _Budget(max_work, None)
+    split = _limbs_of(G, J_a, J_p, X, m, lam_max, lo, hi, tol)
+    if split is not None and not planar:
+        # a spatial sum's hull grows with the product of the limbs' vertex counts (memory):
+        # bounded before it starts
+        counts = [len(image_polytope(*limb, tol=tol, max_work=max_work).vertices) for limb in split[1]() if limb[0].shape[1]]
+        if math.prod(counts) > MAX_SUM_POINTS:
+            raise PolytopeNotComputed(
+                f"the Minkowski sum of {len(counts)} limbs' loads ({' x '.join(map(str, counts))} vertices) exceeds the limit "
+                f"of {MAX_SUM_POINTS:,} support points in 6 dimensions (fewer cone edges: --cone-edges)")
+    out = _image(-G @ X @ N, B, np.concatenate([np.zeros(m), lo]), np.concatenate([lam_max, hi]), tol,
+                 2 if planar else 3, words, budget, split)
+    budget.finish()
+    return out
+
+
+def _limbs_of(G, J_a, J_p, X, m, lam_max, lo, hi, tol):
+    """The limbs of :func:`wrench_polytope` (the blocks of rows of ``t`` that share no joint, each
+    with its cone coordinates, free rows and joints), whose polytopes sum to it, as the force
+    polytope's (:func:`manipcli.polytope.force_polytope`); None when there is one, or when a
+    column of ``[E F]`` spans two."""
+    from .polytope import _blocks
+
+    blocks, idle = _blocks(J_a, J_p)
+    if len(blocks) + len(idle) < 2:
+        return None
+    cols = [np.flatnonzero(np.abs(X[rows]).sum(axis=0) > 0) for rows, _, _ in blocks]
+    if sum(len(c) for c in cols) != len({int(j) for c in cols for j in c}):
+        return None
+    d = G.shape[0]
+
+    def limbs():
+        for (rows, act, pas), c in zip(blocks, cols, strict=True):
+            Xi = X[np.ix_(rows, c)]
+            if len(pas):
+                Jp_i = J_p[np.ix_(rows, pas)]
+                Ni = _null(Jp_i.T @ Xi / max(1.0, float(np.abs(Jp_i).max())), tol)
+            else:
+                Ni = np.eye(len(c))
+            edges = c < m
+            Li = np.eye(len(c))[edges] @ Ni
+            Ti = -J_a[np.ix_(rows, act)].T @ Xi @ Ni
+            yield (-G[:, rows] @ Xi @ Ni, np.vstack([Li, Ti]), np.concatenate([np.zeros(int(edges.sum())), lo[act]]),
+                   np.concatenate([lam_max[c[edges]], hi[act]]))
+        for j in idle:  # an actuator that bears no contact force: its torque is 0
+            yield np.zeros((d, 0)), np.zeros((1, 0)), lo[[j]], hi[[j]]
+
+    return ("minkowski sum", limbs)
+
+
+def _first_line(message: object) -> str:
+    return str(message).strip().splitlines()[0] if str(message).strip() else "no message"
 
 
 def _diagnose(G, J_p, cones: Cones, w, A_t, torque_limits) -> Load:

@@ -249,6 +249,27 @@ class Result:
             torque_limits=None if isinstance(limits, list) else limits,
         )
 
+    @functools.cached_property
+    def wrench_polytope(self) -> Polytope | NotComputed | None:
+        """The loads borne within the friction cones and the torque limits
+        (:func:`manipcli.friction.wrench_polytope`), with ``polytopes`` asked, when some contact
+        has friction data and every actuated joint a torque limit; else None."""
+        from . import friction
+
+        if not self.polytopes_asked or self.closure is None:
+            return None
+        limits = actuator_limits(self.mechanism, "torque_limit")
+        if isinstance(limits, list):
+            return None
+        asm = self.assembly
+        options = dict(self.closure_options)
+        cones = friction.cone_edges(friction.contact_cones(self.mechanism, self.kinematics, asm), asm.G.shape[1], asm.planar,
+                                    int(options.get("cone_edges", friction.DEFAULT_CONE_EDGES)))
+        try:
+            return friction.wrench_polytope(asm.G, asm.J_a, asm.J_p, cones, limits, planar=asm.planar, tol=self.analysis.tol)
+        except Exception as exc:  # noqa: BLE001 - the analysis never depends on a polytope
+            return NotComputed(not_computed_reason(exc))
+
     def _compute_polytopes(self, progress: PolytopeProgress | None) -> dict[str, Polytope | NotComputed]:
         """The polytopes of the file's limits. Whatever goes wrong in the computation of one
         (an error of its geometry, a refusal of its work, memory) makes it :class:`NotComputed`
@@ -305,6 +326,10 @@ class Result:
             from .friction import closure_dict
 
             out["closure"] = closure_dict(self.closure, self.mechanism, asm)
+        wp = self.wrench_polytope
+        if wp is not None:
+            out["wrench_polytope"] = ({"not_computed": wp.reason} if isinstance(wp, NotComputed)
+                                      else polytope_dict(wp, list(asm.wrench_labels)))
         if self.poses_asked:
             out["poses"] = self.poses.to_dict()
         out["rank"] = {
