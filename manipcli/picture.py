@@ -941,6 +941,7 @@ def _draw_planar(ax, sc: _Scene, g, scales, lo, hi, labels: bool, semi_axes: boo
         if z is not None and kind not in ("revolute",) and np.linalg.norm(z) > 1e-9:
             u = 0.12 * ext * z / np.linalg.norm(z)
             ax.annotate("", c + u, c, arrowprops={"arrowstyle": "->", "color": CONTACT_COLOR, "lw": 1.2}, zorder=10)
+    _draw_cones(ax, sc)
     ax.plot([sc.p[0]], [sc.p[1]], marker="+", ms=11, mew=1.6, color="black", ls="none", zorder=11, gid="reference")
     if labels:
         ax.annotate("p", sc.p, xytext=(5, -11), textcoords="offset points", fontsize=8, zorder=11,
@@ -973,6 +974,48 @@ def _draw_planar(ax, sc: _Scene, g, scales, lo, hi, labels: bool, semi_axes: boo
     ax.set_aspect("equal", adjustable="box")
     ax.grid(True, color="#eeeeee", lw=0.6, zorder=0)
     ax.set_axisbelow(True)
+
+
+CONE_EDGES_DRAWN = 8
+"""The edges of a spatial friction cone in a picture (a planar cone is its two edges)."""
+
+
+def cone_lines(sc: _Scene) -> list[tuple[str, np.ndarray, np.ndarray]]:
+    """The friction cones of the contacts with friction data (``docs/closure.md``), each as lines
+    ``(contact, start, end)`` from the contact point along the cone's edges (``z +- mu e`` planar,
+    ``z + mu (cos a x + sin a y)`` spatial, into the object), of length 0.15 of the picture's
+    extent; none for a file without friction data."""
+    from . import friction
+
+    r = sc.result
+    if r.closure is None:
+        return []
+    out: list[tuple[str, np.ndarray, np.ndarray]] = []
+    length = 0.15 * sc.extent()
+    for c in friction.contact_cones(r.mechanism, r.kinematics, r.assembly):
+        if c.mu is None or np.linalg.norm(c.z) == 0:
+            continue
+        z = c.z / np.linalg.norm(c.z)
+        if sc.dim == 2:
+            n = z[:2] / np.linalg.norm(z[:2])
+            tang = np.array([-n[1], n[0]])
+            edges = [n] if c.mu == 0 else [n + c.mu * tang, n - c.mu * tang]
+        else:
+            x, y = friction.tangents(z)
+            a = 2 * np.pi * np.arange(CONE_EDGES_DRAWN) / CONE_EDGES_DRAWN
+            edges = [z] if c.mu == 0 else [z + c.mu * (math.cos(ak) * x + math.sin(ak) * y) for ak in a]
+        start = c.point[: sc.dim]
+        out += [(c.name, start, start + length * e / np.linalg.norm(e)) for e in edges]
+    return out
+
+
+def _draw_cones(ax, sc: _Scene) -> None:
+    """The friction cones (:func:`cone_lines`), thin lines of the contacts' colour."""
+    counts: dict[str, int] = {}
+    for name, a, b in cone_lines(sc):
+        k = counts[name] = counts.get(name, -1) + 1
+        ax.plot(*[[a[i], b[i]] for i in range(sc.dim)], color=CONTACT_COLOR, lw=0.9, alpha=0.8, zorder=8,
+                gid=f"cone:{name}:{k}")
 
 
 def _object_polygon(sc: _Scene) -> np.ndarray:
@@ -1042,6 +1085,7 @@ def _draw_spatial(ax, sc: _Scene, g, scales, lo, hi, labels: bool, semi_axes: bo
                     **_label_place(ax, 0))
     for name, _kind, c, _z in sc.contacts:
         ax.plot([c[0]], [c[1]], [c[2]], ls="none", gid=f"contact:{name}", **_contact_style(sc, c, 3))
+    _draw_cones(ax, sc)
     ax.plot([sc.p[0]], [sc.p[1]], [sc.p[2]], marker="+", ms=10, mew=1.5, color="black", ls="none", gid="reference")
     for nm, eg in g.items():
         s = scales[nm]
