@@ -497,6 +497,14 @@ def analyze(
         offset=asm.reference_point - asm.centre,
     )
     closure_options = closure_options_of(cone_edges, torque_scale, load_wrench, asm.d)
+    if load_wrench is not None:
+        from .friction import OptionError, has_friction
+        from .registry import CLOSURE
+
+        if not has_friction(mech, CLOSURE[0].on):
+            raise OptionError("load", "a load is balanced by the friction analysis, and no contact of this file gives "
+                              "`friction` (or `torsional_friction`): give the contacts' friction coefficients "
+                              "(0 for frictionless) (docs/closure.md)")
     if task != "all":
         an = _projected(an, asm, weights, tol, task)
         if polytopes:
