@@ -730,6 +730,14 @@ def sweep(
             help="Listed configurations instead of a grid: CSV with a header of joint names, or JSON lines (- for standard input).",
         ),
     ] = None,
+    scheduler: Annotated[
+        str | None,
+        typer.Option(
+            "--scheduler",
+            metavar="ADDRESS",
+            help="Analyse the chunks on this dask.distributed scheduler (the extra dask), in place of --jobs.",
+        ),
+    ] = None,
 ) -> None:
     """Analyse a grid of configurations: closes the chains at every point, then analyses it."""
     from .api import load
@@ -744,6 +752,8 @@ def sweep(
         fail_usage("--jobs", str(jobs), "must be at least 1")
     if jobs > MAX_JOBS:
         fail_usage("--jobs", str(jobs), f"at most {MAX_JOBS} (and no more workers start than the CPUs the sweep may use)")
+    if scheduler is not None and jobs != 1:
+        fail_usage("--scheduler", scheduler, "the cluster's workers do the work: give either --scheduler or --jobs, not both")
     if points is not None and vary:
         fail_usage("--points", points, "give either --points or --vary, not both")
     if points is None and not vary:
@@ -768,7 +778,7 @@ def sweep(
     solved = [name.strip() for text in solve or [] for name in text.split(",") if name.strip()]
     listed = _points_of(points, loaded) if points is not None else None
     sw = _sweep_of(loaded, vary or [], specs, solved, tol, polytopes, shown, listed, task_name)
-    _run_sweep(sw, format, jobs, output, plot, plot_value, plot_log, shown)
+    _run_sweep(sw, format, jobs, output, plot, plot_value, plot_log, shown, scheduler)
 
 
 def _points_of(points: str, loaded: Any) -> Any:
@@ -894,9 +904,11 @@ def _run_sweep(
     plot_value: str,
     plot_log: bool,
     shown: str,
+    scheduler: str | None = None,
 ) -> None:
-    """Run ``sw`` (in ``jobs`` workers at most) and write its rows to ``output``, its map to
-    ``plot``, its notes to standard error; the workers end with it, whatever happens."""
+    """Run ``sw`` (in ``jobs`` workers at most, or on the dask.distributed ``scheduler``) and
+    write its rows to ``output``, its map to ``plot``, its notes to standard error; the workers
+    end with it, whatever happens."""
     import contextlib
     import tempfile
     from concurrent.futures.process import BrokenProcessPool
@@ -913,7 +925,11 @@ def _run_sweep(
         # workers that end with this process, even killed (a killed sweep leaves nothing running),
         # started with the stop signals held: one that comes meanwhile acts once they are all up
         workers = worker_count(jobs, sw)
-        if workers > 1:
+        if scheduler is not None:
+            from .sweep.workers import cluster_executor
+
+            executor = cluster_executor(scheduler)
+        elif workers > 1:
             with _stop_signals_held():
                 executor = start_workers(workers)
         with contextlib.ExitStack() as stack:

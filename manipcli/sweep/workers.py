@@ -128,3 +128,37 @@ def _watch_parent(parent: int, ppid: int) -> None:
         time.sleep(PARENT_POLL)
         if os.getppid() != ppid or not _alive(parent):
             os._exit(1)
+
+
+class ClusterExecutor:
+    """The chunks of a sweep (and the blocks of its large closure layers) on a dask.distributed
+    cluster (``manip sweep --scheduler``): what :meth:`Sweep.chunk_rows` asks of a process pool,
+    ``submit`` and ``shutdown``, and as many chunks ahead as the cluster has workers. The rows
+    are written in grid order whatever order the workers finish in, so that the output is the
+    same bytes as in one process."""
+
+    def __init__(self, client: Any) -> None:
+        self.client = client
+        self._pool = client.get_executor()
+        #: the cluster's workers when it was reached (the chunks asked for ahead are twice that)
+        self._max_workers = max(1, len(client.scheduler_info().get("workers", {})))
+
+    def submit(self, fn: Any, *args: Any) -> Any:
+        return self._pool.submit(fn, *args)
+
+    def shutdown(self, wait: bool = True, cancel_futures: bool = False) -> None:
+        """Let go of the cluster: the futures still pending are cancelled by the sweep (it
+        cancels what it has not read), the client closed; the cluster itself keeps running."""
+        try:
+            self._pool.shutdown(wait=wait)
+        finally:
+            self.client.close()
+
+
+def cluster_executor(scheduler: str) -> ClusterExecutor:
+    """A :class:`ClusterExecutor` on the dask.distributed scheduler at ``scheduler``
+    (:func:`manipcli.design.dask_client`: a clear error without the extra ``dask``, or when the
+    scheduler cannot be reached)."""
+    from ..design import dask_client
+
+    return ClusterExecutor(dask_client(scheduler))
