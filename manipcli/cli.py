@@ -727,7 +727,7 @@ def sweep(
         typer.Option(
             "--points",
             metavar="FILE",
-            help="Listed configurations instead of a grid: CSV with a header of joint names, or JSON lines (- for standard input).",
+            help="Listed configurations instead of a grid: CSV with a header of joint or object.* names, or JSON lines (- for standard input).",
         ),
     ] = None,
 ) -> None:
@@ -787,7 +787,10 @@ def _points_of(points: str, loaded: Any) -> Any:
         _echo(f"{shown}: error: cannot read the points file: {exc.strerror or exc}", err=True)
         raise typer.Exit(1) from None
     try:
-        return read_points(data, shown, loaded.kinematics.structure.joint_names)
+        from .sweep.task import PREFIX, components
+
+        objects = [PREFIX + c for c in components(loaded.mechanism.planar)]
+        return read_points(data, shown, loaded.kinematics.structure.joint_names, objects)
     except ManipError as exc:
         _fail(exc, shown)
 

@@ -120,6 +120,56 @@ def test_a_trajectory_through_a_singularity_shows_isotropy_falling_to_zero(tmp_p
     assert np.all(np.diff(iso[:7]) < 0) and np.all(np.diff(iso[6:]) > 0)
 
 
+def test_object_points_rows_equal_the_task_space_grid_rows(tmp_path):
+    """A task-space grid (``--vary object.x --vary object.y``) written out as a points file of
+    the object's coordinates gives the grid's rows: every joint solved, the coupler's turn
+    solved as the grid solves it; the point in the workspace's hole is unreachable in both."""
+    grid = runner.invoke(app, ["sweep", FIVEBAR, "--vary", "object.x=1.40:1.56:5", "--vary", "object.y=0.56:0.80:7"])
+    assert grid.exit_code == 0, grid.output
+    rows = _rows(grid.stdout)
+    assert len(rows) == 35 and sum(r["status"] == "ok" for r in rows) == 34  # one in the hole of the workspace
+    listed = "object.y,object.x\n" + "".join(f"{r['object.y']},{r['object.x']}\n" for r in rows)
+    out = runner.invoke(app, ["sweep", FIVEBAR, "--points", "-"], input=listed)
+    assert out.exit_code == 0, out.output
+    again = _rows(out.stdout)
+    assert len(again) == 35
+    for a, b in zip(again, rows, strict=True):
+        _same_row(a, b)
+    head = runner.invoke(app, ["sweep", FIVEBAR, "--points", "-", "--format", "json"], input=listed)
+    assert json.loads(head.stdout)["object_solved"] == ["object.rz"]
+
+
+def test_an_object_trajectory_to_the_stretched_out_singularity_and_back(tmp_path):
+    """The arm's tip (the object's point) driven out along a ray to the workspace's edge
+    (r = l1 + l2, the arm stretched out) and back: the joints solved equal the closed-form
+    inverse kinematics (cos q2 = (r^2 - l1^2 - l2^2) / (2 l1 l2), the file's elbow), and the
+    isotropy of the tip's Jacobian falls to 0 at the edge and rises again."""
+    spec = tmp_path / "arm.yaml"
+    spec.write_text(yaml.safe_dump(ARM))
+    x0, y0 = ARM["object"]["position"]
+    phi = math.atan2(y0, x0)
+    r = np.concatenate([np.linspace(1.2, L1 + L2, 11), np.linspace(1.65, 1.2, 10)])
+    text = "object.x,object.y\n" + "".join(f"{float(x * math.cos(phi))!r},{float(x * math.sin(phi))!r}\n" for x in r)
+    out = runner.invoke(app, ["sweep", str(spec), "--points", "-"], input=text)
+    assert out.exit_code == 0, out.output
+    rows = _rows(out.stdout)
+    assert [row["status"] for row in rows] == ["ok"] * len(r)
+    iso = np.array([float(row["kinematic.isotropy"]) for row in rows])
+    for x, row, got in zip(r, rows, iso, strict=True):
+        q2 = math.acos(min(1.0, (x * x - L1 * L1 - L2 * L2) / (2 * L1 * L2)))
+        q1 = phi - math.atan2(L2 * math.sin(q2), L1 + L2 * math.cos(q2))
+        if x == L1 + L2:  # the edge: Gauss-Newton meets the tolerance with q2 ~ its square root
+            assert abs(float(row["j2"])) < 1e-5 and got < 1e-6
+            continue
+        assert float(row["j2"]) == pytest.approx(q2, abs=1e-9)
+        assert float(row["j1"]) == pytest.approx(q1, abs=1e-9)
+        J = np.array([[-L1 * math.sin(q1) - L2 * math.sin(q1 + q2), -L2 * math.sin(q1 + q2)],
+                      [L1 * math.cos(q1) + L2 * math.cos(q1 + q2), L2 * math.cos(q1 + q2)]])
+        s = np.linalg.svd(J, compute_uv=False)
+        assert got == pytest.approx(s[-1] / s[0], abs=1e-9)
+    assert np.all(np.diff(iso[:11]) < 0) and np.all(np.diff(iso[10:]) > 0)
+
+
 @pytest.mark.parametrize(
     "text, where",
     [
@@ -134,7 +184,8 @@ def test_a_trajectory_through_a_singularity_shows_isotropy_falling_to_zero(tmp_p
         ('{"j1": 0.5, "j5": 2.3}\n{"j1": 0.5}\n', "p.csv:2:1: j5: missing"),
         ('{"j1": 0.5, "j5": 2.3}\n[1, 2]\n', "p.csv:2:1: a line must be an object"),
         ('{"j1": 0.5, "j5": 2.3\n', "p.csv:1:"),
-        ("object.x,j1\n1,2\n", "p.csv:1:1: object.x: the object's pose cannot be listed"),
+        ("object.q,j1\n1,2\n", "p.csv:1:1: object.q: no such component of the object's pose"),
+        ("j1,object.z\n1,2\n", "p.csv:1:4: object.z: no such component of the object's pose (components: object.x, object.y, object.rz)"),
     ],
 )
 def test_bad_points_files_are_located_and_nothing_is_written(tmp_path, text, where):

@@ -66,11 +66,13 @@ def _checked(x: float, file: str, line: int, col: int, key: str) -> float:
     return x
 
 
-def read_points(data: bytes, file: str, joints: Sequence[str]) -> Points:
+def read_points(data: bytes, file: str, joints: Sequence[str], objects: Sequence[str] = ()) -> Points:
     """The rows of a points file's bytes ``data`` (named ``file`` in messages), for a mechanism
-    whose joints are ``joints``: CSV with a header of joint names, or JSON lines (an object of
-    joint values per line, every line the same keys). Blank lines and, in CSV, lines starting
-    with ``#`` are skipped. :class:`~manipcli.errors.InputError` at the first problem."""
+    whose joints are ``joints`` and whose object's pose components are ``objects``
+    (``object.x``, ...: a task-space listing, as ``--vary object.*``; none: joints only): CSV
+    with a header of joint or object names, or JSON lines (an object of values per line, every
+    line the same keys). Blank lines and, in CSV, lines starting with ``#`` are skipped.
+    :class:`~manipcli.errors.InputError` at the first problem."""
     if len(data) > MAX_POINTS_BYTES:
         raise _problem(file, 0, 0, "", f"the points file has more than {MAX_POINTS_BYTES:,} bytes; give at most that")
     try:
@@ -83,16 +85,22 @@ def read_points(data: bytes, file: str, joints: Sequence[str]) -> Points:
     if first is None:
         raise _problem(file, 1, 1, "", "no rows: give a header of joint names and a row per configuration, or JSON lines")
     if lines[first].lstrip().startswith("{"):
-        return _read_jsonl(lines, first, file, joints)
-    return _read_csv(lines, first, file, joints)
+        return _read_jsonl(lines, first, file, (joints, objects))
+    return _read_csv(lines, first, file, (joints, objects))
 
 
-def _check_name(name: str, seen: list[str], file: str, line: int, col: int, joints: Sequence[str]) -> None:
+_Names = tuple[Sequence[str], Sequence[str]]
+
+
+def _check_name(name: str, seen: list[str], file: str, line: int, col: int, known: _Names) -> None:
+    joints, objects = known
     if not name:
         raise _problem(file, line, col, "", "an empty column name: name a joint")
     if name.startswith("object."):
-        raise _problem(file, line, col, name, "the object's pose cannot be listed: name joints only")
-    if name not in joints:
+        if name not in objects:
+            shown = ", ".join(objects) if objects else "none"
+            raise _problem(file, line, col, name, f"no such component of the object's pose (components: {shown})")
+    elif name not in joints:
         raise _problem(file, line, col, name, f"no such joint (joints: {', '.join(joints)})")
     if name in seen:
         raise _problem(file, line, col, name, "named twice")
@@ -102,7 +110,7 @@ def _too_many(file: str, line: int) -> InputError:
     return _problem(file, line, 1, "", f"more than {MAX_POINT_ROWS:,} rows; a points file has at most that many")
 
 
-def _read_csv(lines: list[str], first: int, file: str, joints: Sequence[str]) -> Points:
+def _read_csv(lines: list[str], first: int, file: str, joints: _Names) -> Points:
     header = lines[first]
     names: list[str] = []
     starts = _cell_starts(header)
@@ -140,7 +148,7 @@ def _cell_starts(line: str) -> list[int]:
     return out
 
 
-def _read_jsonl(lines: list[str], first: int, file: str, joints: Sequence[str]) -> Points:
+def _read_jsonl(lines: list[str], first: int, file: str, joints: _Names) -> Points:
     names: list[str] | None = None
     rows: list[list[float]] = []
     where: list[int] = []
@@ -187,11 +195,13 @@ def _read_jsonl(lines: list[str], first: int, file: str, joints: Sequence[str]) 
 
 
 class PointsContinuation(Continuation):
-    """The closure of listed configurations: the joints ``idx`` set to each row's ``values``
-    (file units) in turn, the row closed from the previous row's closed configuration (the
-    first from the structure's), in steps of at most :attr:`seed_step` as the grid's seed is
-    reached (:attr:`seed_steps` at most per row); a row that does not close, or closes on
-    another assembly mode, is marked so and the next row continues from the last closed one."""
+    """The closure of listed configurations: the joints ``idx`` (and the object's components
+    ``objects``, as a task-space grid's: (column, component), ``free_object`` the components
+    solved) set to each row's ``values`` (file units) in turn, the row closed from the previous
+    row's closed configuration (the first from the structure's), in steps of at most
+    :attr:`seed_step` as the grid's seed is reached (:attr:`seed_steps` at most per row); a row
+    that does not close, or closes on another assembly mode, is marked so and the next row
+    continues from the last closed one."""
 
     def __init__(
         self,
@@ -202,8 +212,12 @@ class PointsContinuation(Continuation):
         length_scale: float,
         scale: np.ndarray,
         notes: list[str] | None = None,
+        objects: Sequence[tuple[int, int]] = (),
+        free_object: np.ndarray | None = None,
     ):
-        super().__init__(structure, points.vary(), idx, free, length_scale, scale, notes)
+        super().__init__(
+            structure, points.vary(), idx, free, length_scale, scale, notes, objects=objects, free_object=free_object
+        )
         self.points = points
         self.shape = (len(points.values),)
         self.size = len(points.values)
@@ -226,28 +240,29 @@ class PointsContinuation(Continuation):
         residual = np.full(n, np.inf)
         status = np.full(n, "", dtype=object)
         values = self.grid_values(np.arange(n))
-        state.Q[:, self.idx] = values
+        state.Q[:, self.idx] = values[:, self.joint_axes]
         current = self.closure.initial(self.structure.q0[None])
+        here = self._start.copy()  # the listed coordinates at `current` (radians / lengths)
         for i in range(n):
-            sol = self._reach(current, values[i])
+            sol = self._reach(current, here, values[i])
             state.Q[i], state.P[i], state.R[i] = sol.state.Q[0], sol.state.P[0], sol.state.R[0]
             residual[i], status[i] = sol.residual[0], sol.status[0]
             if status[i] == STATUS_OK:
-                current = sol.state
-            else:
-                state.Q[i, self.idx] = values[i]
+                current, here = sol.state, values[i]
+            else:  # the row keeps its listed values (the joints', the object's varied components)
+                row = State(state.Q[i : i + 1], state.P[i : i + 1], state.R[i : i + 1])
+                self.place(row, values[i : i + 1])
             if progress:
                 progress(1)
         return state, residual, status
 
-    def _reach(self, start: State, target: np.ndarray) -> Any:
-        """Close the configuration with the listed joints at ``target`` (radians / lengths) by
-        continuation from the closed ``start``: a revolute joint turns the short way to an
-        equivalent angle, the last step puts it at the target."""
-        here = start.Q[0, self.idx]
-        prismatic = self.structure.prismatic[self.idx]
-        unit = np.where(prismatic, self.length_scale, 1.0)
-        span = np.where(prismatic, target - here, _wrapped(target - here))
+    def _reach(self, start: State, here: np.ndarray, target: np.ndarray) -> Any:
+        """Close the configuration with the listed coordinates at ``target`` (radians /
+        lengths) by continuation from the closed ``start``, where they are at ``here``: a
+        revolute joint turns the short way to an equivalent angle, the last step puts it at the
+        target."""
+        unit = np.where(self._length, self.length_scale, 1.0)
+        span = np.where(self._turn, _wrapped(target - here), target - here)
         steps = int(np.clip(np.ceil(np.abs(span / unit).max(initial=0) / self.seed_step), 1, self.seed_steps))
         stops = [here + span * (k / steps) for k in range(1, steps + 1)]
         if np.any(here + span != target):
@@ -255,7 +270,7 @@ class PointsContinuation(Continuation):
         st = State(start.Q.copy(), start.P.copy(), start.R.copy())
         sol = None
         for stop in stops:
-            st.Q[0, self.idx] = stop
+            self.place(st, np.asarray(stop)[None])
             source = st
             sol = self.closure.solve(st)
             if sol.status[0] != STATUS_OK:
@@ -266,4 +281,3 @@ class PointsContinuation(Continuation):
             st = sol.state
         assert sol is not None
         return sol
-

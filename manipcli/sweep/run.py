@@ -172,7 +172,8 @@ class Sweep:
             from .points import PointsContinuation
 
             self.continuation: Continuation = PointsContinuation(
-                self.structure, points, self.idx, choice.free, self.asm.length_scale, self.scale, self.notes
+                self.structure, points, self.idx, choice.free, self.asm.length_scale, self.scale, self.notes,
+                objects=self.objects.axes, free_object=self.objects.free if self.objects.varied else None,
             )
         else:
             self.continuation = Continuation(
