@@ -19,7 +19,9 @@ fewer joints than task coordinates, ``√det(JᵀJ)`` of ``J = ∂x/∂q``: the 
 times the trapezoid weights of the grid in joint space, ``x`` the reference point's position,
 ``∂x/∂q`` by central differences along the grid (one-sided at its edges); a point with a
 neighbour that did not close has no ``dW`` (it is left out). On a grid of the object's pose
-(``object.x``, ...), every closed point has the trapezoid weight of its cell in task space.
+(``object.x``, ...), the points are weighted equally: every closed point's ``dW`` is the cell of
+the grid, the product of its steps (a one-value axis counts 1), so the GCI is the mean of
+``1/κ`` over the closed points and the workspace their count times the cell.
 """
 
 from __future__ import annotations
@@ -280,13 +282,15 @@ def measure(res: Any, threshold: float, task_grid: bool) -> tuple[float, float, 
     ok = np.asarray(res.ok, dtype=bool)
     axes = [np.asarray(v, dtype=float) for v in res.values]
     cell = np.ones(ok.shape)
-    for a, v in enumerate(axes):
-        shape = [1] * len(axes)
-        shape[a] = len(v)
-        cell = cell * _trapezoid(v).reshape(shape)
-    if task_grid:
+    if task_grid:  # every closed point weighs its cell, the product of the grid's steps
+        for v in axes:
+            cell = cell * (abs(float(v[-1] - v[0])) / (len(v) - 1) if len(v) > 1 else 1.0)
         element = np.where(ok, 1.0, np.nan)
     else:
+        for a, v in enumerate(axes):
+            shape = [1] * len(axes)
+            shape[a] = len(v)
+            cell = cell * _trapezoid(v).reshape(shape)
         s = res.object.shape[-1]
         X = np.where(ok[..., None], res.object, np.nan)
         grads = []

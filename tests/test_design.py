@@ -282,3 +282,89 @@ def test_the_atlas_of_the_docs_is_what_the_tool_computes():
         assert row.closed == int(want["closed"])
         for key, got in (("gci", row.gci), ("workspace", row.workspace), ("good_fraction", row.good_fraction)):
             assert got == pytest.approx(float(want[key]), rel=1e-9), key
+
+
+# --- a task-space grid: equal weights ------------------------------------------------------------
+
+
+def _meet(c1: np.ndarray, r1: float, c2: np.ndarray, r2: float, sign: float) -> np.ndarray | None:
+    """The intersection x of two circles with _side(c1, c2, x) = ``sign`` (None: they do not meet)."""
+    d = c2 - c1
+    dist = float(np.linalg.norm(d))
+    a = (r1**2 - r2**2 + dist**2) / (2 * dist)
+    if not r1**2 - a**2 > 0:
+        return None
+    return c1 + a * d / dist + sign * math.sqrt(r1**2 - a**2) * np.array([-d[1], d[0]]) / dist
+
+
+def _side(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> float:
+    u, v = b - a, c - a
+    return float(np.sign(u[0] * v[1] - u[1] * v[0]))
+
+
+def _p_of(q1: float, q5: float, l1: float, l5: float, sign: float) -> np.ndarray:
+    """p of the design at (q1, q5) with j3 on the side ``sign`` of the line j2 -> j4."""
+    j2, j4 = l1 * _e(q1), FB_BASE + l5 * _e(q5)
+    j3 = _meet(j2, FB_R2, j4, FB_L4, sign)
+    assert j3 is not None
+    turn = math.atan2(*(j3 - j2)[::-1]) - FB_A0
+    return j2 + np.array([[math.cos(turn), -math.sin(turn)], [math.sin(turn), math.cos(turn)]]) @ (FB_P - FB_J2)
+
+
+def five_bar_task_gci(l1: float, l5: float, gx: np.ndarray, gy: np.ndarray) -> tuple[float, float, int]:
+    """The GCI and workspace over a grid of p, written apart from the package with equal
+    weights: at each p the closed-form inverse kinematics on the design's working modes (j2 on
+    the circles of radius l1 about A's base and |j2 - p| about p, the coupler's turn placing j3,
+    j4 on the circles of radius l5 about B's base and l4 about j3, each on the side the design
+    has at the file's actuated angles; a task-space sweep follows these, across the parallel
+    singularities where the assembly mode changes); 1/κ by the SVD of ∂p/∂(q1, q5) (central
+    differences of the forward closed form on that point's assembly mode); the workspace the
+    count of such points times the cell."""
+    A = np.zeros(2)
+    r2, r3 = FB_J2 - FB_P, FB_J3 - FB_P
+    p0 = five_bar_p(FB_Q1, FB_Q5, l1, l5)
+    assert p0 is not None
+    j2_0 = l1 * _e(FB_Q1)
+    t0 = math.atan2(*(j2_0 - p0)[::-1]) - math.atan2(*r2[::-1])
+    j3_0 = p0 + np.array([[math.cos(t0), -math.sin(t0)], [math.sin(t0), math.cos(t0)]]) @ r3
+    side2, side4 = _side(A, p0, j2_0), _side(FB_BASE, j3_0, FB_BASE + l5 * _e(FB_Q5))
+    inv, h = [], 1e-7
+    for x in gx:
+        for y in gy:
+            p = np.array([x, y])
+            j2 = _meet(A, l1, p, float(np.linalg.norm(r2)), side2)
+            if j2 is None:
+                continue
+            turn = math.atan2(*(j2 - p)[::-1]) - math.atan2(*r2[::-1])
+            j3 = p + np.array([[math.cos(turn), -math.sin(turn)], [math.sin(turn), math.cos(turn)]]) @ r3
+            j4 = _meet(FB_BASE, l5, j3, FB_L4, side4)
+            if j4 is None:
+                continue
+            q1, q5 = math.atan2(j2[1], j2[0]), math.atan2(*(j4 - FB_BASE)[::-1])
+            sign = _side(j2, j4, j3)
+            assert np.linalg.norm(_p_of(q1, q5, l1, l5, sign) - p) < 1e-9  # the closed forms agree
+            near = [_p_of(q1 + a, q5 + b, l1, l5, sign) for a, b in ((h, 0), (-h, 0), (0, h), (0, -h))]
+            J = np.c_[(near[0] - near[1]) / (2 * h), (near[2] - near[3]) / (2 * h)]
+            s = np.linalg.svd(J, compute_uv=False)
+            inv.append(s[1] / s[0])
+    cell = (gx[1] - gx[0]) * (gy[1] - gy[0])
+    return float(np.mean(inv)), len(inv) * cell, len(inv)
+
+
+def test_a_task_space_design_grid_weights_the_points_equally():
+    """Two designs of the five-bar over a grid of its point p (``--vary object.x --vary
+    object.y``): the closed points are those of the closed-form inverse kinematics on the
+    design's working and assembly modes, the GCI their mean 1/κ, the workspace their count
+    times the grid's cell, as computed apart from the package."""
+    data = yaml.safe_load((SPECS / "fivebar_a.yaml").read_text())
+    gx, gy = np.linspace(0.9, 2.1, 25), np.linspace(0.3, 1.5, 25)
+    params = [Param("A.j1.a", "A", "j1", "a", np.array([0.9, 1.092033])), Param("B.j5.a", "B", "j5", "a", np.array([1.2, 1.36241]))]
+    rows = design_rows(data, "fivebar_a.yaml", params, [Vary("object.x", 0.9, 2.1, 25), Vary("object.y", 0.3, 1.5, 25)],
+                       tol=1e-9, task="translation")
+    for row in rows:
+        gci, area, closed = five_bar_task_gci(*row.values, gx, gy)
+        assert closed > 100
+        assert row.closed == closed, row.values
+        assert row.gci == pytest.approx(gci, rel=1e-6), row.values
+        assert row.workspace == pytest.approx(area, rel=1e-12), row.values
+        assert row.workspace == pytest.approx(closed * 0.05 * 0.05, rel=1e-12)
