@@ -231,6 +231,44 @@ def image_polytope(
     return out
 
 
+def shadow(P: Polytope, keep, *, tol: float = 1e-9, translational: int | None = None) -> Polytope:
+    """The shadow of ``P`` on the task coordinates ``keep`` (indices of ``P``'s components):
+    ``S P`` for ``S`` the rows of the identity that select them (the meaning of a velocity
+    polytope under ``--task``: the kept components of the twists the actuators can produce,
+    the others whatever they are).
+
+    ``S P = conv(S vertices) + span(S unbounded)``: the unbounded directions projected (an
+    orthonormal basis of their span), the vertices projected and moved orthogonal to them, and
+    their hull, halfspaces, volume and inscribed radii taken again in the ``len(keep)``
+    coordinates (the hull's of :func:`image_polytope`). ``translational``: how many leading
+    kept components are translations (default as :class:`Polytope`'s).
+
+    >>> P = image_polytope(np.eye(3), np.eye(3), -1.0, 1.0)  # the cube [-1, 1]^3
+    >>> Q = shadow(P, [0, 2], translational=2)
+    >>> Q.dimension, Q.volume, len(Q.vertices), Q.inscribed_radius
+    (2, 4.0, 4, {'translation': 1.0, 'rotation': inf})
+    """
+    keep = [int(i) for i in keep]
+    d = P.unbounded.shape[1] if P.unbounded.ndim == 2 and P.unbounded.shape[1] else P.vertices.shape[1]
+    if not keep or len(set(keep)) != len(keep) or min(keep) < 0 or max(keep) >= d:
+        raise AnalysisError(f"keep must name distinct components among 0..{d - 1}, not {keep}")
+    S = np.eye(d)[keep]
+    words = ("the shadow of the unbounded directions", "")
+    if P.dimension < 0:
+        return _empty(len(keep), translational, ["empty"], words)
+    U = S @ np.asarray(P.unbounded, dtype=float).reshape(-1, d).T
+    notes: list[str] = []
+    Q = np.zeros((len(keep), 0))
+    if U.size:
+        Uq, sv, _ = np.linalg.svd(U, full_matrices=False)
+        Q = Uq[:, sv > tol * max(1.0, float(sv[0]) if sv.size else 0.0)]
+    if Q.shape[1]:
+        notes.append(_unbounded_note(Q, words))
+    Y = P.vertices @ S.T
+    Y = Y - (Y @ Q) @ Q.T
+    return _hull(Y, Q, tol, translational, notes)
+
+
 class Constraint(NamedTuple):
     """What the capacity polytopes read of a mechanism at one configuration: plain matrices and
     the layout of their rows and columns (the analysis's :class:`~manipcli.analysis.Layout`).

@@ -149,7 +149,7 @@ def test_the_docstring_examples_run():
     runner = doctest.DocTestRunner()
     for test in doctest.DocTestFinder().find(polytope, "manipcli.polytope"):
         runner.run(test, out=lambda _: None)
-    assert runner.summarize(verbose=False) == (0, 4)
+    assert runner.summarize(verbose=False) == (0, 7)  # image_polytope's 4, shadow's 3
 
 
 # --- serial arms against pycapacity --------------------------------------------------------------

@@ -1,0 +1,89 @@
+"""The shadow of a velocity polytope on some task coordinates (:func:`manipcli.polytope.shadow`),
+against a linear program of its definition: ``max dᵀ S u`` over the twists ``u`` that the
+actuated rates within their limits produce, and against the zonotope's area by hand."""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import pytest
+import yaml
+from test_polytope import definition_lp, planar_3r, random_limits, task_jacobian
+
+import manipcli
+from manipcli import polytope
+
+import mechanisms as M
+from conftest import SPECS
+
+
+def _check_support(mech: M.Mech, V: polytope.Polytope, keep: list[int], lo, hi, rng, n: int = 20) -> polytope.Polytope:
+    """The shadow's support in ``n`` random directions equals the LP's (to 1e-8)."""
+    S = np.eye(V.vertices.shape[1])[keep]
+    P = polytope.shadow(V, keep)
+    for _ in range(n):
+        d = rng.normal(size=len(keep))
+        d -= P.unbounded.T @ (P.unbounded @ d)
+        d /= np.linalg.norm(d)
+        status, want = definition_lp(mech, "velocity", lo, hi, S.T @ d)
+        assert status == 0
+        assert polytope.support(P, d) == pytest.approx(want, rel=1e-8, abs=1e-9)
+    # and every halfspace supports it (its b is the LP's optimum in its normal)
+    for row in P.halfspaces:
+        a = row[:-1] / np.linalg.norm(row[:-1])
+        status, want = definition_lp(mech, "velocity", lo, hi, S.T @ a)
+        assert status == 0 and row[-1] / np.linalg.norm(row[:-1]) == pytest.approx(want, rel=1e-8, abs=1e-9)
+    return P
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_a_planar_3r_arm_s_translation_and_rotation_shadows(seed):
+    """The arm's twists (vx, vy, wz) = J q̇ over the box: the translation shadow is the zonotope
+    of the generators g_i = (S J)_i (hi_i - lo_i), area Σ_{i<j} |det(g_i, g_j)|; the rotation
+    shadow the segment of length Σ |J_wz,i| (hi_i - lo_i)."""
+    rng = np.random.default_rng(seed)
+    mech = planar_3r(rng)
+    J = task_jacobian(mech)
+    lo, hi = random_limits(rng, 3)
+    V = polytope.velocity_polytope(manipcli.matrices(mech), lo, hi)
+    P = _check_support(mech, V, [0, 1], lo, hi, rng)
+    g = (J[:2] * (hi - lo)).T
+    area = sum(abs(np.linalg.det(np.array([g[i], g[j]]))) for i, j in itertools.combinations(range(3), 2))
+    assert P.dimension == 2 and P.unbounded.shape == (0, 2)
+    assert P.volume == pytest.approx(area, rel=1e-9)
+    R = _check_support(mech, V, [2], lo, hi, rng, n=2)
+    assert R.dimension == 1 and R.volume == pytest.approx(float(np.sum(np.abs(J[2]) * (hi - lo))), rel=1e-9)
+
+
+def test_an_unbounded_direction_is_projected():
+    """A planar 2R with a pin at its tip: the velocity polytope is unbounded along wz (the
+    object spins about the pin). Its rotation shadow is the whole line (a point plus one
+    unbounded direction); its translation shadow the bounded parallelogram J [±q̇]."""
+    mech = M.planar_2r(1.1, 0.7, 0.35, 1.3)
+    qd = np.array([0.8, 1.7])
+    V = polytope.velocity_polytope(manipcli.matrices(mech), -qd, qd)
+    R = polytope.shadow(V, [2])
+    assert R.unbounded.shape == (1, 1) and R.dimension == 0 and R.inscribed_radius["all"] == np.inf
+    T = _check_support(mech, V, [0, 1], -qd, qd, np.random.default_rng(0))
+    assert T.unbounded.shape == (0, 2) and T.volume == pytest.approx(V.volume, rel=1e-10)
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_the_five_bar_s_translation_shadow(seed):
+    """The five-bar (two actuated rates, twists (vx, vy, wz) of its coupler): the polytope is
+    flat (2-D in 3-D) and its translation shadow a full parallelogram of the plane."""
+    rng = np.random.default_rng(seed)
+    mech = yaml.safe_load((SPECS / "fivebar_a.yaml").read_text())
+    lo, hi = random_limits(rng, 2)
+    V = polytope.velocity_polytope(manipcli.matrices(mech), lo, hi)
+    P = _check_support(mech, V, [0, 1], lo, hi, rng)
+    assert P.dimension == 2 and len(P.vertices) == 4
+    _check_support(mech, V, [2], lo, hi, rng, n=2)
+
+
+def test_bad_components_are_refused():
+    V = polytope.image_polytope(np.eye(2), np.eye(2), -1.0, 1.0)
+    for keep in ([], [0, 0], [2]):
+        with pytest.raises(manipcli.errors.AnalysisError, match="keep must name"):
+            polytope.shadow(V, keep)
