@@ -269,6 +269,40 @@ def shadow(P: Polytope, keep, *, tol: float = 1e-9, translational: int | None = 
     return _hull(Y, Q, tol, translational, notes)
 
 
+def task_polytope(kind: str, asm: Assembly | Constraint, lo, hi, task: str, *, tol: float = 1e-9,
+                  max_work: int | None = None) -> Polytope:
+    """A capacity polytope on the task coordinates that ``task`` keeps (``translation``:
+    ``vx, vy[, vz]`` or ``fx, fy[, fz]``; ``rotation``: the rest; ``all``: the polytope itself),
+    with the meaning of the indices under ``--task`` (:mod:`manipcli.taskproj`):
+
+    - ``kind="velocity"``: the shadow (:func:`shadow`) of :func:`velocity_polytope`, the kept
+      components of the twists the actuators produce, the others whatever they are;
+    - ``kind="force"``: the slice of :func:`force_polytope` by the wrenches whose other components
+      are zero (forces with no moment about ``p`` for ``translation``), in the kept coordinates:
+      the force polytope of the mechanism whose free object coordinates are extra passive
+      joints (:func:`manipcli.taskproj.augmented`, which unloads them), its kept components.
+    """
+    from .taskproj import augmented, free_coordinates
+
+    c = asm if isinstance(asm, Constraint) else Constraint.of(asm)
+    free = free_coordinates(c.planar, task)
+    keep = [i for i in range(c.d) if i not in free]
+    n_t = 2 if c.planar else 3
+    translational = sum(i < n_t for i in keep)
+    if kind == "velocity":
+        P = velocity_polytope(c, lo, hi, tol=tol, max_work=max_work)
+    elif kind == "force":
+        if not free:
+            return force_polytope(c, lo, hi, tol=tol, max_work=max_work)
+        wide_p, wide = augmented(c.J_a[None], c.J_p[None], c.G_centre[None], c.offset, c.layout, task)
+        P = force_polytope(c._replace(J_p=wide_p[0], layout=wide), lo, hi, tol=tol, max_work=max_work)
+    else:
+        raise AnalysisError(f"kind must be velocity or force, not {kind!r}")
+    if not free:
+        return P
+    return shadow(P, keep, tol=tol, translational=translational if 0 < translational < len(keep) else None)
+
+
 class Constraint(NamedTuple):
     """What the capacity polytopes read of a mechanism at one configuration: plain matrices and
     the layout of their rows and columns (the analysis's :class:`~manipcli.analysis.Layout`).

@@ -87,3 +87,62 @@ def test_bad_components_are_refused():
     for keep in ([], [0, 0], [2]):
         with pytest.raises(manipcli.errors.AnalysisError, match="keep must name"):
             polytope.shadow(V, keep)
+
+
+def slice_lp(mech: M.Mech, lo, hi, keep: list[int], d: np.ndarray) -> tuple[int, float]:
+    """``max dᵀ S w`` over the force polytope's definition with the other components of ``w``
+    zero: contact forces ``t``, ``w = -C_uᵀ t``, ``τ_a = -C_q,aᵀ t`` within ``[lo, hi]``,
+    ``C_q,pᵀ t = 0`` (the passive joints unloaded) and ``(C_uᵀ t)_i = 0`` off ``keep``."""
+    from scipy.optimize import linprog
+
+    Cq, Cu, act = M.reference_constraint(mech)
+    S = np.eye(Cu.shape[1])
+    off = [i for i in range(Cu.shape[1]) if i not in keep]
+    tau = -Cq[:, act].T
+    eq = np.vstack([Cq[:, ~act].T, Cu[:, off].T])
+    res = linprog(Cu @ (S[keep].T @ d), A_ub=np.vstack([tau, -tau]), b_ub=np.r_[hi, -np.asarray(lo)],
+                  A_eq=eq, b_eq=np.zeros(len(eq)), bounds=[(None, None)] * len(Cq), method="highs")
+    return res.status, (-res.fun if res.status == 0 else float("nan"))
+
+
+def _check_slice(mech: M.Mech, lo, hi, task: str, keep: list[int], rng, n: int = 20) -> polytope.Polytope:
+    P = polytope.task_polytope("force", manipcli.matrices(mech), lo, hi, task)
+    assert P.vertices.shape[1] == len(keep)
+    for _ in range(n):
+        d = rng.normal(size=len(keep))
+        d -= P.unbounded.T @ (P.unbounded @ d)
+        d /= np.linalg.norm(d)
+        status, want = slice_lp(mech, lo, hi, keep, d)
+        assert status == 0
+        assert polytope.support(P, d) == pytest.approx(want, rel=1e-8, abs=1e-9)
+    return P
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_the_force_polytope_under_a_task_is_a_slice(seed):
+    """A planar 3R arm welded to the object: the wrenches (fx, fy, mz) = -J⁻ᵀ τ over the box;
+    under ``translation`` the forces with mz = 0 (a slice, not the shadow: it is smaller than
+    the shadow wherever the polytope leans), under ``rotation`` the moments with no force."""
+    rng = np.random.default_rng(seed)
+    mech = planar_3r(rng)
+    lo, hi = random_limits(rng, 3)
+    T = _check_slice(mech, lo, hi, "translation", [0, 1], rng)
+    full = polytope.force_polytope(manipcli.matrices(mech), lo, hi)
+    assert T.dimension == 2 and T.volume < polytope.shadow(full, [0, 1]).volume
+    R = _check_slice(mech, lo, hi, "rotation", [2], rng, n=2)
+    assert R.dimension == 1
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_the_five_bar_s_task_polytopes(seed):
+    """The five-bar: its velocity polytope on ``translation`` is the shadow (the LP above), its
+    force polytope the slice by mz = 0 (the LP of the definition with that row added)."""
+    rng = np.random.default_rng(seed)
+    mech = yaml.safe_load((SPECS / "fivebar_a.yaml").read_text())
+    lo, hi = random_limits(rng, 2)
+    asm = manipcli.matrices(mech)
+    V = polytope.task_polytope("velocity", asm, lo, hi, "translation")
+    same = polytope.shadow(polytope.velocity_polytope(asm, lo, hi), [0, 1])
+    assert V.volume == pytest.approx(same.volume, rel=1e-12)
+    _check_support(mech, polytope.velocity_polytope(asm, lo, hi), [0, 1], lo, hi, rng, n=5)
+    _check_slice(mech, lo, hi, "translation", [0, 1], rng)
