@@ -282,20 +282,26 @@ def task_polytope(kind: str, asm: Assembly | Constraint, lo, hi, task: str, *, t
       the force polytope of the mechanism whose free object coordinates are extra passive
       joints (:func:`manipcli.taskproj.augmented`, which unloads them), its kept components.
     """
-    from .taskproj import augmented, free_coordinates
-
     c = asm if isinstance(asm, Constraint) else Constraint.of(asm)
-    free = free_coordinates(c.planar, task)
+    n_t, d = (2, 3) if c.planar else (3, 6)
+    if task not in ("all", "translation", "rotation"):
+        raise AnalysisError(f"task must be one of all, translation, rotation, not {task!r}")
+    free = {"all": [], "translation": list(range(n_t, d)), "rotation": list(range(n_t))}[task]
     keep = [i for i in range(c.d) if i not in free]
-    n_t = 2 if c.planar else 3
     translational = sum(i < n_t for i in keep)
     if kind == "velocity":
         P = velocity_polytope(c, lo, hi, tol=tol, max_work=max_work)
     elif kind == "force":
         if not free:
             return force_polytope(c, lo, hi, tol=tol, max_work=max_work)
-        wide_p, wide = augmented(c.J_a[None], c.J_p[None], c.G_centre[None], c.offset, c.layout, task)
-        P = force_polytope(c._replace(J_p=wide_p[0], layout=wide), lo, hi, tol=tol, max_work=max_work)
+        # the free coordinates as extra passive joints: the unit twist e_i at p, moved to c
+        # (as manipcli.taskproj.augmented does for the indices), its constraint column G_cᵀ A⁻¹ e_i
+        A_inv, _ = moved_reference(-np.asarray(c.offset, dtype=float).reshape(1, 3), c.planar)
+        cols = c.G_centre.T @ A_inv[0][:, free]
+        wide = Layout(c.layout.planar, np.r_[c.layout.actuated, np.zeros(len(free), dtype=bool)],
+                      np.r_[c.layout.prismatic, np.array([i < n_t for i in free], dtype=bool)],
+                      c.layout.n_force_rows, c.layout.length_scale)
+        P = force_polytope(c._replace(J_p=np.c_[c.J_p, cols], layout=wide), lo, hi, tol=tol, max_work=max_work)
     else:
         raise AnalysisError(f"kind must be velocity or force, not {kind!r}")
     if not free:
