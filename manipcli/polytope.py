@@ -231,6 +231,84 @@ def image_polytope(
     return out
 
 
+def shadow(P: Polytope, keep, *, tol: float = 1e-9, translational: int | None = None) -> Polytope:
+    """The shadow of ``P`` on the task coordinates ``keep`` (indices of ``P``'s components):
+    ``S P`` for ``S`` the rows of the identity that select them (the meaning of a velocity
+    polytope under ``--task``: the kept components of the twists the actuators can produce,
+    the others whatever they are).
+
+    ``S P = conv(S vertices) + span(S unbounded)``: the unbounded directions projected (an
+    orthonormal basis of their span), the vertices projected and moved orthogonal to them, and
+    their hull, halfspaces, volume and inscribed radii taken again in the ``len(keep)``
+    coordinates (the hull's of :func:`image_polytope`). ``translational``: how many leading
+    kept components are translations (default as :class:`Polytope`'s).
+
+    >>> P = image_polytope(np.eye(3), np.eye(3), -1.0, 1.0)  # the cube [-1, 1]^3
+    >>> Q = shadow(P, [0, 2], translational=2)
+    >>> Q.dimension, Q.volume, len(Q.vertices), Q.inscribed_radius
+    (2, 4.0, 4, {'translation': 1.0, 'rotation': inf})
+    """
+    keep = [int(i) for i in keep]
+    d = P.unbounded.shape[1] if P.unbounded.ndim == 2 and P.unbounded.shape[1] else P.vertices.shape[1]
+    if not keep or len(set(keep)) != len(keep) or min(keep) < 0 or max(keep) >= d:
+        raise AnalysisError(f"keep must name distinct components among 0..{d - 1}, not {keep}")
+    S = np.eye(d)[keep]
+    words = ("the shadow of the unbounded directions", "")
+    if P.dimension < 0:
+        return _empty(len(keep), translational, ["empty"], words)
+    U = S @ np.asarray(P.unbounded, dtype=float).reshape(-1, d).T
+    notes: list[str] = []
+    Q = np.zeros((len(keep), 0))
+    if U.size:
+        Uq, sv, _ = np.linalg.svd(U, full_matrices=False)
+        Q = Uq[:, sv > tol * max(1.0, float(sv[0]) if sv.size else 0.0)]
+    if Q.shape[1]:
+        notes.append(_unbounded_note(Q, words))
+    Y = P.vertices @ S.T
+    Y = Y - (Y @ Q) @ Q.T
+    return _hull(Y, Q, tol, translational, notes)
+
+
+def task_polytope(kind: str, asm: Assembly | Constraint, lo, hi, task: str, *, tol: float = 1e-9,
+                  max_work: int | None = None) -> Polytope:
+    """A capacity polytope on the task coordinates that ``task`` keeps (``translation``:
+    ``vx, vy[, vz]`` or ``fx, fy[, fz]``; ``rotation``: the rest; ``all``: the polytope itself),
+    with the meaning of the indices under ``--task`` (:mod:`manipcli.taskproj`):
+
+    - ``kind="velocity"``: the shadow (:func:`shadow`) of :func:`velocity_polytope`, the kept
+      components of the twists the actuators produce, the others whatever they are;
+    - ``kind="force"``: the slice of :func:`force_polytope` by the wrenches whose other components
+      are zero (forces with no moment about ``p`` for ``translation``), in the kept coordinates:
+      the force polytope of the mechanism whose free object coordinates are extra passive
+      joints (:func:`manipcli.taskproj.augmented`, which unloads them), its kept components.
+    """
+    c = asm if isinstance(asm, Constraint) else Constraint.of(asm)
+    n_t, d = (2, 3) if c.planar else (3, 6)
+    if task not in ("all", "translation", "rotation"):
+        raise AnalysisError(f"task must be one of all, translation, rotation, not {task!r}")
+    free = {"all": [], "translation": list(range(n_t, d)), "rotation": list(range(n_t))}[task]
+    keep = [i for i in range(c.d) if i not in free]
+    translational = sum(i < n_t for i in keep)
+    if kind == "velocity":
+        P = velocity_polytope(c, lo, hi, tol=tol, max_work=max_work)
+    elif kind == "force":
+        if not free:
+            return force_polytope(c, lo, hi, tol=tol, max_work=max_work)
+        # the free coordinates as extra passive joints: the unit twist e_i at p, moved to c
+        # (as manipcli.taskproj.augmented does for the indices), its constraint column G_cᵀ A⁻¹ e_i
+        A_inv, _ = moved_reference(-np.asarray(c.offset, dtype=float).reshape(1, 3), c.planar)
+        cols = c.G_centre.T @ A_inv[0][:, free]
+        wide = Layout(c.layout.planar, np.r_[c.layout.actuated, np.zeros(len(free), dtype=bool)],
+                      np.r_[c.layout.prismatic, np.array([i < n_t for i in free], dtype=bool)],
+                      c.layout.n_force_rows, c.layout.length_scale)
+        P = force_polytope(c._replace(J_p=np.c_[c.J_p, cols], layout=wide), lo, hi, tol=tol, max_work=max_work)
+    else:
+        raise AnalysisError(f"kind must be velocity or force, not {kind!r}")
+    if not free:
+        return P
+    return shadow(P, keep, tol=tol, translational=translational if 0 < translational < len(keep) else None)
+
+
 class Constraint(NamedTuple):
     """What the capacity polytopes read of a mechanism at one configuration: plain matrices and
     the layout of their rows and columns (the analysis's :class:`~manipcli.analysis.Layout`).
