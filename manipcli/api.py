@@ -470,8 +470,9 @@ def analyze(
     (:attr:`~manipcli.result.Result.closure`, ``docs/closure.md``); ``load_wrench`` replaces the file's
     ``object.load``.
     ``task``: ``translation`` or ``rotation`` projects every index onto those task coordinates
-    (:mod:`manipcli.taskproj`; ``all``, the default, does not); the polytopes are then not
-    computed.
+    (:mod:`manipcli.taskproj`; ``all``, the default, does not), the capacity polytopes too
+    (:func:`manipcli.polytope.task_polytope`: the velocity polytope's shadow, the force
+    polytope's slice).
 
     Examples
     --------
@@ -507,10 +508,8 @@ def analyze(
                               "(0 for frictionless) (docs/closure.md)")
     if task != "all":
         an = _projected(an, asm, weights, tol, task)
-        if polytopes:
-            raise AnalysisError(f"the polytopes are not projected onto task coordinates: --task {task} goes without --polytopes")
-        return Result(mech, loaded.file, loaded.kinematics, asm, an, loaded.warnings, poses_asked=poses, task=task,
-                      closure_options=closure_options)
+        return Result(mech, loaded.file, loaded.kinematics, asm, an, loaded.warnings, polytopes_asked=polytopes,
+                      poses_asked=poses, task=task, closure_options=closure_options)
     # the directions lost at a singular configuration, against the regular ones nearby
     st = loaded.kinematics.structure
     here = {name: (np.asarray(ix.eigenvalues, dtype=float), ix.zero, ix.infinite) for name, ix in an.indices.items()}

@@ -402,7 +402,7 @@ def analyze(
     and the exit status is then 1. With -o, a bad file means nothing is written.
     """
     _check_tol(tol)
-    task_name = _task_of(task, polytopes)
+    task_name = task.value  # the indices and the polytopes projected onto those coordinates
     _not_an_input(output, files)
     to_file = output is not None and str(output) != "-"
     from .friction import MAX_CONE_EDGES, MIN_CONE_EDGES
@@ -654,10 +654,12 @@ def check(
 
 
 def _task_of(task: Task, polytopes: bool) -> str:
-    """The name of ``--task``; with ``--polytopes`` only ``all``."""
+    """The name of a sweep's ``--task``; with ``--polytopes`` only ``all`` (``manip analyze``
+    projects its polytopes, a sweep's columns do not yet)."""
     name = task.value
     if name != "all" and polytopes:
-        fail_usage("--task", name, "the polytopes are not projected onto task coordinates: leave out --polytopes")
+        fail_usage("--task", name, "a sweep's polytope columns are not projected onto task coordinates: leave out "
+                   "--polytopes (manip analyze projects them)")
     return name
 
 

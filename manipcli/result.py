@@ -286,6 +286,10 @@ class Result:
                 out[name] = NotComputed(entry.missing_reason(limits), warn=bool(limits))
                 continue
             build = entry.build
+            if self.task != "all":  # projected as the indices are (docs/conventions.md, --task)
+                from .polytope import task_polytope
+
+                build = functools.partial(task_polytope, entry.kind, task=self.task)
             extra: dict[str, Any] = {}
             if progress is not None and _takes_progress(build):
                 extra["progress"] = functools.partial(progress, name)
@@ -294,6 +298,12 @@ class Result:
             except Exception as exc:  # noqa: BLE001 - the analysis never depends on a polytope
                 out[name] = NotComputed(not_computed_reason(exc))
         return out
+
+    def _kept(self, labels: list[str]) -> list[str]:
+        """The task components that ``--task`` keeps of ``labels`` (``vx, vy[, vz]`` first, then
+        the rotations): all of them, the translations or the rotations."""
+        n_t = 2 if self.mechanism.planar else 3
+        return {"all": labels, "translation": labels[:n_t], "rotation": labels[n_t:]}[self.task]
 
     def to_dict(self, directions: bool = False) -> dict[str, Any]:
         """The analysis as JSON-ready data (non-finite numbers become ``null``)."""
@@ -323,7 +333,7 @@ class Result:
             if isinstance(poly, NotComputed):
                 out[name] = {"not_computed": poly.reason}
             else:
-                out[name] = polytope_dict(poly, registry.polytope(name).task_labels(asm))
+                out[name] = polytope_dict(poly, self._kept(registry.polytope(name).task_labels(asm)))
         if self.compliance is not None:  # only when the file gives some stiffness
             out["compliance"] = compliance_dict(self.compliance, asm, directions)
         if self.closure is not None:

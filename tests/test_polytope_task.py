@@ -146,3 +146,38 @@ def test_the_five_bar_s_task_polytopes(seed):
     assert V.volume == pytest.approx(same.volume, rel=1e-12)
     _check_support(mech, polytope.velocity_polytope(asm, lo, hi), [0, 1], lo, hi, rng, n=5)
     _check_slice(mech, lo, hi, "translation", [0, 1], rng)
+
+
+# --- manip analyze --task T --polytopes: the projected polytopes in the result -----------------------
+
+
+@pytest.mark.parametrize("task, kept", [("translation", ["vx", "vy"]), ("rotation", ["wz"])])
+def test_analyze_projects_its_polytopes(task, kept):
+    """The result's polytopes under --task are task_polytope's (whose numbers the tests above
+    check against linear programs), in the kept coordinates; the command line gives them."""
+    import json
+
+    from typer.testing import CliRunner
+
+    import manipcli
+    from manipcli.cli import app
+    from manipcli.polytope import task_polytope
+    from manipcli.result import polytope_limits
+
+    spec = SPECS / "fivebar_a_limits.yaml"
+    r = manipcli.analyze(spec, task=task, polytopes=True)
+    limits = polytope_limits(r.mechanism)
+    d = r.to_dict()
+    for name, kind in (("velocity_polytope", "velocity"), ("force_polytope", "force")):
+        want = task_polytope(kind, r.assembly, *limits[name], task)
+        got = r.polytopes[name]
+        assert got.dimension == want.dimension and got.volume == pytest.approx(want.volume, rel=1e-12)
+        assert d[name]["task_labels"] == (kept if kind == "velocity" else [{"vx": "fx", "vy": "fy", "wz": "mz"}[k] for k in kept])
+        assert len(d[name]["vertices"][0]) == len(kept)
+    full = manipcli.analyze(spec, polytopes=True).polytopes["velocity_polytope"]
+    assert r.polytopes["velocity_polytope"].vertices.shape[1] < full.vertices.shape[1]
+    out = CliRunner().invoke(app, ["analyze", str(spec), "--task", task, "--polytopes", "--format", "json"])
+    assert out.exit_code == 0, out.output
+    assert json.loads(out.stdout)["velocity_polytope"]["task_labels"] == kept
+    refused = CliRunner().invoke(app, ["sweep", str(spec), "--vary", "j1=0.3:0.9:3", "--task", task, "--polytopes"])
+    assert refused.exit_code == 2 and "manip analyze projects them" in refused.stderr

@@ -134,7 +134,7 @@ def test_the_command_line_option():
     bad = runner.invoke(app, ["analyze", str(SPECS / "fivebar_a.yaml"), "--task", "trans"])
     assert bad.exit_code == 2
     both = runner.invoke(app, ["analyze", str(SPECS / "fivebar_a.yaml"), "--task", "rotation", "--polytopes"])
-    assert both.exit_code == 2 and "polytopes" in both.stderr
+    assert both.exit_code == 0, both.output  # projected polytopes (tests/test_polytope_task.py)
 
 
 @pytest.mark.parametrize("task", ["translation", "rotation"])
