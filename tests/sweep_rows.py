@@ -42,13 +42,18 @@ def assert_csv_rows_equal_analyze(mech: dict, sw: Any) -> None:
     for row in closed:
         q = np.array([float(row[n]) for n in names])
         p = np.array([float(row[f"object.{a}"]) for a in "xyz"[:k]])
-        ref = manipcli.analyze(at_configuration(mech, names, q, p))
-        for key, value in ref.mobility.items():
-            assert int(row[f"mobility.{key}"]) == value
-        for name in INDEX_NAMES:
-            lam = np.array([float(x) for x in row[f"{name}.eigenvalues"].split(";") if x])
-            want = ref[name].eigenvalues
-            assert lam.shape == want.shape, (name, row["point"])
-            if want.size:
-                assert np.max(np.abs(lam - want)) <= 1e-12 * np.max(np.abs(want)), (name, row["point"])
-            assert int(row[f"{name}.infinite"]) == ref[name].infinite
+        assert_row_equals(row, manipcli.analyze(at_configuration(mech, names, q, p)), 1e-12)
+
+
+def assert_row_equals(row: dict[str, str], ref: Any, rel: float) -> None:
+    """One CSV row of a sweep against the result ``ref`` of its configuration: the same mobility
+    dimensions and infinite counts, each index's eigenvalues to ``rel`` of its largest."""
+    for key, value in ref.mobility.items():
+        assert int(row[f"mobility.{key}"]) == value, (key, row["point"])
+    for name in INDEX_NAMES:
+        lam = np.array([float(x) for x in row[f"{name}.eigenvalues"].split(";") if x])
+        want = ref[name].eigenvalues
+        assert lam.shape == want.shape, (name, row["point"])
+        if want.size:
+            assert np.max(np.abs(lam - want)) <= rel * np.max(np.abs(want)), (name, row["point"])
+        assert int(row[f"{name}.infinite"]) == ref[name].infinite

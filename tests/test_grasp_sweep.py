@@ -26,6 +26,8 @@ from manipcli.closure import Closure
 from manipcli.loader import load_data, load_file
 from manipcli.sweep import Sweep, Vary, VaryError, sweep_text
 
+from sweep_rows import assert_row_equals
+
 SPECS = Path(__file__).resolve().parent.parent / "specs"
 
 
@@ -48,16 +50,7 @@ def assert_rows_equal_analyze_at(conf: manipcli.Configuration, sw: Sweep, at_lea
         moved = conf.at([float(row[n]) for n in names])
         p = np.array([float(row[f"object.{a}"]) for a in "xyz"[:k]])
         assert np.allclose(moved.kinematics.object_point[:k], p, atol=1e-10), row["point"]
-        ref = manipcli.analyze(moved)
-        for key, value in ref.mobility.items():
-            assert int(row[f"mobility.{key}"]) == value, (key, row["point"])
-        for name in INDEX_NAMES:
-            lam = np.array([float(x) for x in row[f"{name}.eigenvalues"].split(";") if x])
-            want = ref[name].eigenvalues
-            assert lam.shape == want.shape, (name, row["point"])
-            if want.size:
-                assert np.max(np.abs(lam - want)) <= 1e-9 * np.max(np.abs(want)), (name, row["point"])
-            assert int(row[f"{name}.infinite"]) == ref[name].infinite
+        assert_row_equals(row, manipcli.analyze(moved), 1e-9)
     return len(closed)
 
 
