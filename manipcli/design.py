@@ -468,18 +468,11 @@ def design_rows(
 
 
 def dask_client(scheduler: str) -> Any:
-    """A ``distributed.Client`` of the scheduler at ``scheduler``; ``ManipError`` naming the extra
-    ``dask`` when distributed is not installed, or when the scheduler cannot be reached."""
-    try:
-        from distributed import Client
-    except ImportError:
-        raise ManipError(
-            "--scheduler needs dask.distributed: install the extra dask (pip install 'manipcli[dask]')"
-        ) from None
-    try:
-        return Client(scheduler, timeout=10)
-    except (OSError, TimeoutError, ValueError) as exc:
-        raise ManipError(f"--scheduler {scheduler}: cannot reach the scheduler ({exc})") from None
+    """A ``distributed.Client`` of the scheduler at ``scheduler``
+    (:func:`manipcli.sweep.workers.dask_client`, which a sweep's ``--scheduler`` uses too)."""
+    from .sweep.workers import dask_client as client_of
+
+    return client_of(scheduler)
 
 
 DESIGN_VALUES_FIXED = ("gci", "workspace", "good_fraction", "points", "closed")

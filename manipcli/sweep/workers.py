@@ -157,8 +157,23 @@ class ClusterExecutor:
 
 def cluster_executor(scheduler: str) -> ClusterExecutor:
     """A :class:`ClusterExecutor` on the dask.distributed scheduler at ``scheduler``
-    (:func:`manipcli.design.dask_client`: a clear error without the extra ``dask``, or when the
-    scheduler cannot be reached)."""
-    from ..design import dask_client
-
+    (:func:`dask_client`: a clear error without the extra ``dask``, or when the scheduler
+    cannot be reached)."""
     return ClusterExecutor(dask_client(scheduler))
+
+
+def dask_client(scheduler: str) -> Any:
+    """A ``distributed.Client`` of the scheduler at ``scheduler``; ``ManipError`` naming the extra
+    ``dask`` when distributed is not installed, or when the scheduler cannot be reached."""
+    from ..errors import ManipError
+
+    try:
+        from distributed import Client
+    except ImportError:
+        raise ManipError(
+            "--scheduler needs dask.distributed: install the extra dask (pip install 'manipcli[dask]')"
+        ) from None
+    try:
+        return Client(scheduler, timeout=10)
+    except (OSError, TimeoutError, ValueError) as exc:
+        raise ManipError(f"--scheduler {scheduler}: cannot reach the scheduler ({exc})") from None
