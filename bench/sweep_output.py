@@ -51,8 +51,8 @@ def output_phase(n: int, repeat: int, folder: str) -> dict[str, float]:
     sw = Sweep(manipcli.load(SPEC), [Vary("j1", 0.3, 0.9, n), Vary("j5", 2.1, 2.7, n)])
     fmt = row_format(sw)
     chunks = []
-    for rows, Q, P in sw._chunks(None):
-        stacked, measures = sw.evaluator.analyse(Q, P) if len(Q) else (None, None)
+    for rows, Q, P, R in sw._chunks(None):
+        stacked, measures = sw.evaluator.analyse(Q, P, R) if len(Q) else (None, None)
         chunks.append((rows, stacked, measures))
     best = {"csv": float("inf"), "parquet": float("inf")}
     for _ in range(repeat):  # interleaved
