@@ -152,11 +152,16 @@ def estimate(kind: str, n: int, e: int) -> int:
     merged generators spanning ``e`` dimensions, the ``(e-1)``-subsets (each with up to ``2^e``
     vertex sign patterns) and the ``e``-subsets of the volume; for ``"halfspaces"`` with ``n``
     halfspaces in ``e`` dimensions, McMullen's upper bound on the number of vertices; for
-    ``"sum"``, ``n`` is the product of the parts' vertex counts (a bound on the sum's)."""
+    ``"sum"``, ``n`` is the product of the parts' vertex counts (a bound on the sum's); for
+    ``"hull"``, the hull of ``n`` support points of a sum, every one a vertex: qhull's facets,
+    time and memory grow with ``n`` and steeply with ``e`` (measured: 794 points in 6 dimensions
+    make 80,000 facets in about 3 s, 4,434 points about 970,000 facets, 110 s and 1 GB)."""
     if kind == "zonotope":
         return math.comb(n, max(e - 1, 0)) * (1 + 2**e) + math.comb(n, e) + n
     if kind == "halfspaces":
         return max_vertices(n, e) + n
+    if kind == "hull":
+        return n if e <= 3 else n * 2 ** (e + 5)
     return n
 
 
@@ -1563,7 +1568,9 @@ def _support_hull(
     start = np.vstack([np.eye(e), -np.eye(e), rng.normal(size=(min(SAMPLES, 40 * max(bound, 1)), e))])
     X = _distinct(points(start / np.linalg.norm(start, axis=1)[:, None]), tol * max(1.0, scale))
     eps = 1e-9 * max(1.0, scale)
+    what = f"the hull of the Minkowski sum of {len(vsets) + (G.shape[1] > 0)} limbs' polytopes in {e} dimensions"
     while True:
+        budget.claim(estimate("hull", len(X), e), f"{what}, {len(X):,} support points")
         hull = _convex_hull(X)
         eq = hull.equations
         out = np.einsum("ij,ij->i", points(eq[:, :e]), eq[:, :e]) + eq[:, e] > eps
@@ -1690,7 +1697,10 @@ def _convex_hull(X: np.ndarray):
             hull = ConvexHull(X, qhull_options=options)
         except (QhullError, ValueError):
             continue
-        if (X @ hull.equations[:, :-1].T + hull.equations[:, -1]).max(initial=0.0) <= tol:
+        eq = hull.equations
+        # the points against the facets a block at a time (the whole product can be gigabytes)
+        step = max(1, (1 << 22) // max(1, len(X)))
+        if all((X @ eq[at : at + step, :-1].T + eq[at : at + step, -1]).max(initial=0.0) <= tol for at in range(0, len(eq), step)):
             return hull
     raise PolytopeNotComputed(f"qhull could not take the hull of {len(X)} points in {X.shape[1]} dimensions")
 

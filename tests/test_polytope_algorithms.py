@@ -214,6 +214,32 @@ def test_a_serial_seven_joint_arm_has_pycapacitys_vertex_sets(seed):
 # --- the limit of work, progress -----------------------------------------------------------------
 
 
+def test_the_hull_of_three_seven_joint_arms_force_sum_is_refused_before_qhull_runs():
+    """Three redundant arms on a box: each limb's force polytope is a coupled 6-D polytope (118,
+    102 and 118 vertices), so the sum is grown from support points. The first hull would take
+    about 4,400 of them (qhull: about 970,000 facets, two minutes, and a 32 GB containment check
+    in one product); it is refused in words at once, its estimate in the message."""
+    loaded = manipcli.load(CM.dh_arms(3, 7))
+    asm = manipcli.matrices(loaded)
+    t0 = time.process_time()
+    with pytest.raises(polytope.PolytopeNotComputed) as err:
+        polytope.force_polytope(asm, *polytope_limits(loaded.mechanism)["force_polytope"])
+    assert time.process_time() - t0 < 20.0  # before the hull, not after it
+    message = str(err.value)
+    assert message.startswith("the hull of the Minkowski sum of 3 limbs' polytopes in 6 dimensions, ")
+    points = int(message.split(", ")[1].split(" support points")[0].replace(",", ""))
+    assert points > 1000  # every one a vertex of the sum
+    assert f"estimated work {polytope.estimate('hull', points, 6):,} exceeds the limit 2,000,000" in message
+    assert "max_work" in message and "\n" not in message
+
+
+def test_the_hull_estimate_admits_the_sums_computed_here_and_grows_with_the_dimension():
+    # the largest 6-D hull of a sum in this test suite has 794 points (about 3 s of qhull)
+    assert polytope.estimate("hull", 794, 6) < polytope.MAX_WORK < polytope.estimate("hull", 1000, 6)
+    assert polytope.estimate("hull", 100_000, 3) < polytope.MAX_WORK  # 3-D hulls are cheap
+    assert all(polytope.estimate("hull", 500, e) < polytope.estimate("hull", 500, e + 1) for e in range(3, 8))
+
+
 def test_max_work_refuses_before_the_work_and_progress_counts_up():
     rng = np.random.default_rng(0)
     G = rng.normal(size=(6, 14))
