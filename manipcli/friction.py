@@ -296,6 +296,7 @@ class Load:
     margin: float | None = None
     failing: str | None = None
     reason: str | None = None
+    solver_message: str | None = None  # the LP's message when it failed other than by infeasibility
 
 
 def friction_margin(c: ContactCone, t: np.ndarray, planar: bool, edges: int) -> float:
@@ -368,6 +369,8 @@ def bear_load(
     bounds = [(0, None)] * m + [(None, None)] * f
     res = _lp(cost, torque_rows if len(torque_b) else None, torque_b if len(torque_b) else None, A_eq, b_eq, bounds)
     if res.status != 0:
+        if res.status != 2:  # not infeasible: the solver gave up (numerical trouble, a limit of its own)
+            return _unsolved(res)
         return _diagnose(G, J_p, cones, w, A_t, torque_limits)
     N = float(res.fun)
     x = res.x
@@ -498,23 +501,41 @@ def _first_line(message: object) -> str:
     return str(message).strip().splitlines()[0] if str(message).strip() else "no message"
 
 
+def _unsolved(res: Any) -> Load:
+    """A load whose linear program failed other than by being infeasible: neither borne nor
+    refused, said so (``failing`` ``solver``, and the ``closure_solver`` warning)."""
+    message = _first_line(res.message)
+    return Load(False, failing="solver", reason=f"the linear program did not solve ({message}): not known whether it is borne",
+                solver_message=message)
+
+
 def _diagnose(G, J_p, cones: Cones, w, A_t, torque_limits) -> Load:
-    """Which constraint makes a load impossible: the first whose addition makes the LP infeasible."""
+    """Which constraint makes a load impossible: the first whose addition makes the LP infeasible
+    (or the solver's failure, when one of these LPs fails other than by being infeasible)."""
     t_n = G.shape[1]
     free = [(None, None)] * t_n
 
-    def feasible(rows: np.ndarray, b: np.ndarray) -> bool:
-        return bool(_lp(np.zeros(t_n), None, None, rows, b, free).status == 0)
+    def solve(rows: np.ndarray, b: np.ndarray) -> Any:
+        return _lp(np.zeros(t_n), None, None, rows, b, free)
 
-    if not feasible(G, -w):
+    res = solve(G, -w)
+    if res.status not in (0, 2):
+        return _unsolved(res)
+    if res.status != 0:
         return Load(False, failing="range", reason="the contacts cannot exert this wrench on the object (it is outside the range of G)")
-    if J_p.shape[1] and not feasible(np.vstack([G, J_p.T]), np.concatenate([-w, np.zeros(J_p.shape[1])])):
-        return Load(False, failing="passive_joints", reason="no contact forces balance it with the passive joints unloaded")
+    if J_p.shape[1]:
+        res = solve(np.vstack([G, J_p.T]), np.concatenate([-w, np.zeros(J_p.shape[1])]))
+        if res.status not in (0, 2):
+            return _unsolved(res)
+        if res.status != 0:
+            return Load(False, failing="passive_joints", reason="no contact forces balance it with the passive joints unloaded")
     E, F = cones.E, cones.F
     m, f = E.shape[1], F.shape[1]
     rows = np.vstack([G, J_p.T])
     res = _lp(np.zeros(m + f), None, None, np.hstack([rows @ E, rows @ F]),
               np.concatenate([-w, np.zeros(J_p.shape[1])]), [(0, None)] * m + [(None, None)] * f)
+    if res.status not in (0, 2):
+        return _unsolved(res)
     if res.status != 0:
         unloaded = " with the passive joints unloaded" if J_p.shape[1] else ""
         return Load(False, failing="friction_cones", reason=f"no contact forces inside the friction cones balance it{unloaded}")
@@ -632,6 +653,8 @@ def analyze_closure(
     if load is not None:
         out_load = bear_load(asm.G, J_a, J_p, cones, np.asarray(load, dtype=float), planar=asm.planar,
                              torque_limits=torque_limits, tol=tol)
+    if out_load is not None and out_load.solver_message is not None:
+        trouble += (("the load's balance", out_load.solver_message),)
     return Closure(fc, grasp.margin if rank == d else 0.0, mfc, mech_lp.margin if rank == d else 0.0,
                    quality.epsilon, ell, 2 if asm.planar else edges, quality.volume, rank, d, tuple(notes),
                    out_load, None if load is None else np.asarray(load, dtype=float), trouble)

@@ -463,6 +463,43 @@ def test_a_load_beyond_the_cones_is_not_borne_and_says_which_constraint_fails():
     assert data["feasible"] is False and data["contact_forces"] is None and "friction cones" in data["reason"]
 
 
+@pytest.mark.parametrize("failing_call", [0, 1])
+def test_a_load_whose_lp_fails_numerically_is_unknown_and_warned_not_called_refused(monkeypatch, failing_call):
+    """HiGHS giving up (status 4, numerical trouble) on the load's LP, or on the first LP of the
+    diagnosis of an infeasible one, is neither borne nor blamed on a constraint: failing
+    ``solver``, the solver's words, and the closure_solver warning."""
+    from manipcli import friction
+
+    real = friction._lp
+    calls = {"n": 0}
+
+    class Failed:
+        status, message, x, fun = 4, "Numerical difficulties encountered", None, None
+
+    def lp(c, A_ub, b_ub, A_eq, b_eq, bounds):
+        res = real(c, A_ub, b_ub, A_eq, b_eq, bounds)
+        if len(c) == len(bounds) and np.allclose(c, 1.0 * (np.asarray([b[0] for b in bounds]) == 0)) and c.any():
+            calls["n"] += 1  # the load's first LP: the least total normal force
+            if failing_call == 0:
+                return Failed()
+            calls["diagnose"] = True
+            return type("Infeasible", (), {"status": 2, "message": "infeasible", "x": None, "fun": None})()
+        if calls.get("diagnose") and not np.asarray(c).any():
+            calls["diagnose"] = False
+            return Failed()
+        return res
+
+    monkeypatch.setattr(friction, "_lp", lp)
+    r = manipcli.analyze(SPECS / "disc_antipodal.yaml", load_wrench=[0, 0, 1.0])
+    ld = r.closure.load
+    assert calls["n"] == 1
+    assert not ld.feasible and ld.failing == "solver" and "Numerical difficulties" in ld.reason
+    data = r.to_dict()
+    assert data["closure"]["load"]["failing"] == "solver" and data["closure"]["load"]["contact_forces"] is None
+    warned = [w for w in data["warnings"] if w.startswith("closure: the linear program of the load's balance")]
+    assert len(warned) == 1 and "Numerical difficulties" in warned[0]
+
+
 @pytest.mark.parametrize("tilt", [0.0, 0.3])
 def test_mechanism_force_closure_needs_the_squeeze_through_the_passive_joints(tilt):
     # the antipodal disc held by two fingers whose distal joints are passive: the one internal
