@@ -653,16 +653,6 @@ def check(
     typer.echo(f"{outcome.file}: matches {golden} (rtol {rtol:g}, atol {atol:g}{with_tol})")
 
 
-def _task_of(task: Task, polytopes: bool) -> str:
-    """The name of a sweep's ``--task``; with ``--polytopes`` only ``all`` (``manip analyze``
-    projects its polytopes, a sweep's columns do not yet)."""
-    name = task.value
-    if name != "all" and polytopes:
-        fail_usage("--task", name, "a sweep's polytope columns are not projected onto task coordinates: leave out "
-                   "--polytopes (manip analyze projects them)")
-    return name
-
-
 # --- sweep -------------------------------------------------------------------------------------
 
 
@@ -722,7 +712,7 @@ def sweep(
     ] = False,
     task: Annotated[
         Task,
-        typer.Option("--task", metavar="TASK", help="all; translation or rotation: each index projected onto those task coordinates."),
+        typer.Option("--task", metavar="TASK", help="all; translation or rotation: each index and polytope column projected onto those task coordinates."),
     ] = Task.all,
     points: Annotated[
         str | None,
@@ -747,7 +737,7 @@ def sweep(
     from .sweep import MAX_JOBS
 
     _check_tol(tol)
-    task_name = _task_of(task, polytopes)
+    task_name = task.value  # the indices and the polytope columns projected onto those coordinates
     if format is SweepFormat.parquet:
         _check_binary_output(output)
     if jobs < 1:

@@ -34,6 +34,7 @@ P. McMullen, The maximum numbers of faces of a convex polytope, Mathematika 17 (
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import itertools
 import math
@@ -281,6 +282,9 @@ def task_polytope(kind: str, asm: Assembly | Constraint, lo, hi, task: str, *, t
       are zero (forces with no moment about ``p`` for ``translation``), in the kept coordinates:
       the force polytope of the mechanism whose free object coordinates are extra passive
       joints (:func:`manipcli.taskproj.augmented`, which unloads them), its kept components.
+
+    The kept coordinates are all translations or all rotations: the result's
+    ``inscribed_radius`` is one radius, ``"all"``, the largest ball about 0 in them.
     """
     c = asm if isinstance(asm, Constraint) else Constraint.of(asm)
     n_t, d = (2, 3) if c.planar else (3, 6)
@@ -306,7 +310,14 @@ def task_polytope(kind: str, asm: Assembly | Constraint, lo, hi, task: str, *, t
         raise AnalysisError(f"kind must be velocity or force, not {kind!r}")
     if not free:
         return P
-    return shadow(P, keep, tol=tol, translational=translational if 0 < translational < len(keep) else None)
+    if len(keep) != 3:  # planar: vx, vy or wz, one radius "all" by default
+        return shadow(P, keep, tol=tol)
+    # three kept coordinates of one kind (a spatial arm's vx, vy, vz or wx, wy, wz), which the
+    # default would split as a planar twist's: one group of all three, one radius "all", as the
+    # planar projections have
+    group = "translation" if translational else "rotation"
+    S = shadow(P, keep, tol=tol, translational=translational)
+    return dataclasses.replace(S, inscribed_radius={"all": S.inscribed_radius[group]})
 
 
 class Constraint(NamedTuple):

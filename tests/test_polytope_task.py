@@ -179,5 +179,8 @@ def test_analyze_projects_its_polytopes(task, kept):
     out = CliRunner().invoke(app, ["analyze", str(spec), "--task", task, "--polytopes", "--format", "json"])
     assert out.exit_code == 0, out.output
     assert json.loads(out.stdout)["velocity_polytope"]["task_labels"] == kept
-    refused = CliRunner().invoke(app, ["sweep", str(spec), "--vary", "j1=0.3:0.9:3", "--task", task, "--polytopes"])
-    assert refused.exit_code == 2 and "manip analyze projects them" in refused.stderr
+    # a sweep's rows project them too (tests/test_sweep_task_polytopes.py checks them row by row)
+    swept = CliRunner().invoke(app, ["sweep", str(spec), "--vary", "j1=0.587204:0.587204:1", "--task", task, "--polytopes"])
+    assert swept.exit_code == 0, swept.output
+    row = dict(zip(*[line.split(",") for line in swept.stdout.splitlines()], strict=True))
+    assert float(row["velocity_polytope.volume"]) == pytest.approx(r.polytopes["velocity_polytope"].volume, rel=1e-9)

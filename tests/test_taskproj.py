@@ -181,4 +181,5 @@ def test_sweep_task_option_on_the_command_line():
     assert out.exit_code == 0, out.output
     assert '"task":"translation"' in out.stdout
     both = runner.invoke(app, ["sweep", str(SPECS / "fivebar_a_limits.yaml"), "--vary", "j1=0.5:0.6:2", "--task", "rotation", "--polytopes"])
-    assert both.exit_code == 2 and "polytopes" in both.stderr
+    assert both.exit_code == 0, both.output  # the polytope columns projected (tests/test_sweep_task_polytopes.py)
+    assert "velocity_polytope.volume" in both.stdout.splitlines()[0]

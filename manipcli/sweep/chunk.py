@@ -43,7 +43,7 @@ class ChunkEvaluator:
     compliance: ComplianceInputs | None = None
     #: friction and closure (manipcli.friction): measured at every point when some contact has friction data
     friction: SweepClosure | None = None
-    #: The task coordinates the indices are projected onto (``--task``; ``all``: none).
+    #: The task coordinates the indices and the polytopes are projected onto (``--task``; ``all``: none).
     task: str = "all"
 
     def compliances(self, Q: np.ndarray, P: np.ndarray, R: np.ndarray | None = None) -> list[Compliance] | None:
@@ -76,7 +76,7 @@ class ChunkEvaluator:
             mark_lost(stacked, self.structure, self.layout, self.weights, self.tol, Q, P, self.generic)
         measures = None
         if self.limits:
-            measures = measured_polytopes(self.layout, self.limits, J_a, J_p, G, P - offset, P, tol=self.tol)
+            measures = measured_polytopes(self.layout, self.limits, J_a, J_p, G, P - offset, P, tol=self.tol, task=self.task)
         if self.friction is not None:
             measures = self._with_closure(measures, Q, P, R, J_a, J_p, G, offset)
         return stacked, measures

@@ -47,11 +47,17 @@ def polytope_measures(
     P: np.ndarray,
     *,
     tol: float = DEFAULT_TOL,
+    task: str = "all",
 ) -> PolytopeMeasures:
     """The measures (:data:`POLYTOPE_MEASURES`) of each capacity polytope of ``limits`` at every
     point of a stack: all at once where the polytope is a zonotope of at most 3 dimensions
     (:func:`manipcli.polytope.stack_measures`), one point at a time elsewhere
     (:func:`manipcli.polytope.velocity_polytope`, :func:`~manipcli.polytope.force_polytope`).
+    With a ``task`` other than ``all``, each polytope projected onto those task coordinates as
+    ``manip analyze --task`` projects it (:func:`manipcli.polytope.task_polytope`: the velocity
+    polytope's shadow, the force polytope's slice), one point at a time; its inscribed radius is
+    then the radius in the kept coordinates, all translations or all rotations (the other
+    radius is NaN: the projected polytope has no such coordinates).
 
     Parameters
     ----------
@@ -61,13 +67,14 @@ def polytope_measures(
     J_a, J_p, G : shape (b, t, q_a), (b, t, q_p), (b, d, t); ``G`` about ``centre``.
     centre, P : the centroids and the reference points, shape (b, 3).
     tol : the rank tolerance of the analysis.
+    task : ``all``, ``translation`` or ``rotation`` (``--task``).
 
     Returns
     -------
     PolytopeMeasures
         NaN, and a note saying why, where a polytope could not be computed.
     """
-    from ..polytope import Constraint, stack_measures
+    from ..polytope import Constraint, stack_measures, task_polytope
 
     b, t, _ = J_a.shape
     J = np.empty((b, t, len(layout.actuated)))
@@ -80,6 +87,9 @@ def polytope_measures(
         # the points whose polytope is a small zonotope, all at once; the others one at a time
         rest: dict[str, np.ndarray] = {}
         for name, (lo, hi) in limits.items():
+            if task != "all":  # projected: every point on its own (task_polytope)
+                rest[name] = np.ones(b, dtype=bool)
+                continue
             stacked, done = stack_measures(registry.polytope(name).kind, layout, J, G_p, G, P - centre, lo, hi, tol=tol)
             values[name][done] = stacked[done]
             rest[name] = ~done
@@ -89,11 +99,16 @@ def polytope_measures(
                 if not rest[name][i]:
                     continue
                 try:
-                    poly = registry.polytope(name).build(asm, lo, hi, tol=tol)
+                    if task != "all":
+                        poly = task_polytope(registry.polytope(name).kind, asm, lo, hi, task, tol=tol)
+                    else:
+                        poly = registry.polytope(name).build(asm, lo, hi, tol=tol)
                 except AnalysisError as exc:
                     notes[i].append(f"{name}: not computed: {exc}")
                     continue
                 radius = poly.inscribed_radius
+                if task != "all":  # the kept coordinates are all translations, or all rotations
+                    radius = {task: radius["all"]}
                 values[name][i] = (
                     poly.volume,
                     radius.get("translation", math.nan),
@@ -113,14 +128,16 @@ def measured_polytopes(
     P: np.ndarray,
     *,
     tol: float = DEFAULT_TOL,
+    task: str = "all",
 ) -> PolytopeMeasures:
-    """:func:`polytope_measures` of a stack, whatever goes wrong at one of its points: where
+    """:func:`polytope_measures` of a stack (its polytopes projected onto the task coordinates
+    of ``task``), whatever goes wrong at one of its points: where
     their computation raises (an error of the geometry, memory), the stack is measured again a
     point and a polytope at a time, and a polytope that still raises there has no measures
     (NaN) and a note saying why (:func:`~manipcli.result.not_computed_reason`), so that no
     point's polytope stops a sweep. An interruption (Ctrl-C, a stop signal) is not caught."""
     try:
-        return polytope_measures(layout, limits, J_a, J_p, G, centre, P, tol=tol)
+        return polytope_measures(layout, limits, J_a, J_p, G, centre, P, tol=tol, task=task)
     except Exception:  # noqa: BLE001 - found out point by point below
         pass
     b = J_a.shape[0]
@@ -130,7 +147,7 @@ def measured_polytopes(
         one = slice(i, i + 1)
         for name, limit in limits.items():
             try:
-                got = polytope_measures(layout, {name: limit}, J_a[one], J_p[one], G[one], centre[one], P[one], tol=tol)
+                got = polytope_measures(layout, {name: limit}, J_a[one], J_p[one], G[one], centre[one], P[one], tol=tol, task=task)
             except Exception as exc:  # noqa: BLE001 - the rest of the row stands
                 notes[i].append(f"{name}: not computed: {not_computed_reason(exc)}")
                 continue

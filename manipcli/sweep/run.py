@@ -83,15 +83,14 @@ class Sweep:
         ``points``: listed configurations (:class:`~manipcli.sweep.points.Points`) swept
         instead of a grid (``vary`` is then ignored: the listed joints are the varied ones);
         ``task``: the task coordinates the indices are projected onto (:mod:`manipcli.taskproj`;
-        ``all``: none), the polytopes then not measured."""
+        ``all``: none), and the polytopes (:func:`manipcli.polytope.task_polytope`, as
+        ``manip analyze --task``)."""
         from ..taskproj import free_coordinates
 
         try:
             free_coordinates(True, task)
         except ValueError as exc:
             raise AnalysisError(str(exc)) from None
-        if task != "all" and polytopes:
-            raise AnalysisError("the polytopes are not projected onto task coordinates: a sweep with a task goes without them")
         #: The task coordinates the indices are projected onto (``all``: none).
         self.task = task
         if points is not None:
