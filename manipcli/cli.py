@@ -1187,10 +1187,10 @@ class DesignFormat(StrEnum):
 
 @app.command(cls=Command)
 def design(
-    file: Annotated[str, typer.Argument(metavar="FILE", help="Mechanism file (DH limbs).")],
+    file: Annotated[str, typer.Argument(metavar="FILE", help="Mechanism file (DH, URDF-form or URDF limbs).")],
     param: Annotated[
         list[str],
-        typer.Option("--param", metavar="NAME=START:STOP:N", help="A design parameter LIMB.JOINT.KEY (DH a, d, alpha, theta) or LIMB.base.x|y|z; repeat for a grid."),
+        typer.Option("--param", metavar="NAME=START:STOP:N", help="A design parameter LIMB.JOINT.KEY (DH a, d, alpha, theta; URDF form origin.x|y|z|roll|pitch|yaw, axis.x|y|z) or LIMB.base.x|y|z; repeat for a grid."),
     ],
     vary: Annotated[
         list[str],
@@ -1257,7 +1257,9 @@ def design(
             data, file, params, specs, tol=tol, solve=solved, task=task.value, threshold=threshold, scheduler=scheduler
         )
     except ManipError as exc:
-        _fail(exc, file)
+        from .design import ParamMismatch, located  # a parameter's limb, joint or key: its file:line:col
+
+        _fail(located(exc, file) if isinstance(exc, ParamMismatch) else exc, file)
     _write(_design_text(format.value, rows, params, specs, file, loaded.mechanism.name, task.value, threshold), output)
     seen: set[str] = set()
     for row in rows:

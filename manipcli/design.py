@@ -44,6 +44,16 @@ MAX_DESIGN_POINTS = 2_000_000
 
 DH_KEYS = ("a", "d", "alpha", "theta")
 BASE_KEYS = ("x", "y", "z")
+URDF_KEYS = ("origin.x", "origin.y", "origin.z", "origin.roll", "origin.pitch", "origin.yaw", "axis.x", "axis.y", "axis.z")
+"""The keys of a joint in the URDF form (a ``convention: urdf`` limb, or a limb read from a URDF
+file): the components of its ``origin``'s ``xyz`` (x, y, z: lengths) and ``rpy`` (roll, pitch,
+yaw: angles in the file's ``angle_unit``), and of its ``axis`` (as written; the axis is made a
+unit vector)."""
+_URDF_PLACES = {"origin.x": ("origin", "xyz", 0), "origin.y": ("origin", "xyz", 1), "origin.z": ("origin", "xyz", 2),
+                "origin.roll": ("origin", "rpy", 0), "origin.pitch": ("origin", "rpy", 1), "origin.yaw": ("origin", "rpy", 2),
+                "axis.x": ("axis", None, 0), "axis.y": ("axis", None, 1), "axis.z": ("axis", None, 2)}
+ANGLE_KEYS = ("alpha", "theta", "origin.roll", "origin.pitch", "origin.yaw")
+"""The keys whose values are angles (in the file's ``angle_unit``)."""
 _PARAM = re.compile(r"^\s*([^=\s]+)\s*=\s*(.*)$")
 
 
@@ -56,6 +66,16 @@ class ParamError(ValueError):
     """A ``--param`` that cannot be used: its text and what is wrong."""
 
 
+class ParamMismatch(AnalysisError):
+    """A ``--param`` that does not fit the mechanism file (a limb, joint or key it does not have):
+    ``path`` the key path in the file where it fails (for a limb read from a URDF file, its
+    ``urdf`` key), ``reason`` what is wrong."""
+
+    def __init__(self, path: tuple[str | int, ...], reason: str):
+        self.path, self.reason = path, reason
+        super().__init__(reason)
+
+
 @dataclass(frozen=True)
 class Param:
     """One design parameter: ``limb``, ``joint`` (``None``: the limb's base), ``key`` (a DH key,
@@ -65,7 +85,7 @@ class Param:
     text: str
     limb: str
     joint: str | None
-    key: str
+    key: str  # a DH key, a URDF-form key (URDF_KEYS: "origin.x", ...), or x/y/z of the base
     values: np.ndarray
 
     @property
@@ -74,8 +94,10 @@ class Param:
 
     @classmethod
     def parse(cls, text: str) -> Param:
-        """``LIMB.JOINT.KEY=START:STOP:N`` (``KEY`` one of a, d, alpha, theta) or
-        ``LIMB.base.x=START:STOP:N`` (x, y, z); ``ParamError`` otherwise."""
+        """``LIMB.JOINT.KEY=START:STOP:N`` (``KEY`` one of a, d, alpha, theta, or of the URDF
+        form, :data:`URDF_KEYS`: ``origin.x``, ...) or ``LIMB.base.x=START:STOP:N`` (x, y, z);
+        ``ParamError`` otherwise. A joint's name may hold dots (the key is the last part, or
+        the last two for the URDF form)."""
         from .sweep.grid import Vary
 
         m = _PARAM.match(text)
@@ -83,8 +105,12 @@ class Param:
             raise ParamError(f"{text!r} is not LIMB.JOINT.KEY=START:STOP:N")
         name, rest = m.groups()
         parts = name.split(".")
+        if len(parts) > 3 and parts[-2] in ("origin", "axis"):  # LIMB.JOINT.origin.x
+            parts = [parts[0], ".".join(parts[1:-2]), ".".join(parts[-2:])]
+        elif len(parts) > 3 and parts[1] != "base":  # a joint named with dots
+            parts = [parts[0], ".".join(parts[1:-1]), parts[-1]]
         if len(parts) != 3 or not all(parts):
-            raise ParamError(f"{text!r}: name LIMB.JOINT.KEY (e.g. A.j1.a) or LIMB.base.x")
+            raise ParamError(f"{text!r}: name LIMB.JOINT.KEY (e.g. A.j1.a or A.j2.origin.x) or LIMB.base.x")
         try:
             grid = Vary.parse(f"p={rest}")
         except ValueError as exc:
@@ -97,8 +123,11 @@ class Param:
             if key not in BASE_KEYS:
                 raise ParamError(f"{text!r}: a base's key is x, y or z (its position), not {key!r}")
             return cls(text, limb, None, key, grid.values)
-        if key not in DH_KEYS:
-            raise ParamError(f"{text!r}: a joint's key is one of {', '.join(DH_KEYS)} (DH), not {key!r}")
+        if key not in DH_KEYS and key not in URDF_KEYS:
+            raise ParamError(
+                f"{text!r}: a joint's key is one of {', '.join(DH_KEYS)} (DH), or of the URDF form "
+                f"{', '.join(URDF_KEYS)}, not {key!r}"
+            )
         return cls(text, limb, joint, key, grid.values)
 
 
@@ -123,40 +152,114 @@ def check_params(params: Sequence[Param], points: int) -> int:
 
 def designed(data: dict[str, Any], params: Sequence[Param], values: Sequence[float]) -> dict[str, Any]:
     """The mechanism data ``data`` (a mechanism file as YAML data) with each parameter set to
-    its value; ``AnalysisError`` for a limb or joint it does not have, a key that is the joint's
-    own variable, or a base given as a matrix. The design is then assembled by
+    its value; :class:`ParamMismatch` (an ``AnalysisError``) for a limb or joint it does not
+    have, a key that is the joint's own variable, a key of the other form (a DH key of a joint
+    of the URDF form, or the reverse; an axis of a fixed joint), or a base given as a matrix.
+    A limb read from a URDF file (``urdf:``) takes parameters once written in the URDF form
+    (:func:`urdf_written`); here it is an error. The design is then assembled by
     :func:`reassembled`."""
     out = copy.deepcopy(data)
     limbs = out.get("limbs") or []
     for p, v in zip(params, values, strict=True):
-        limb = next((lb for lb in limbs if isinstance(lb, dict) and lb.get("name") == p.limb), None)
-        if limb is None:
+        at = next((i for i, lb in enumerate(limbs) if isinstance(lb, dict) and lb.get("name") == p.limb), None)
+        if at is None:
             names = ", ".join(str(lb.get("name")) for lb in limbs if isinstance(lb, dict))
-            raise AnalysisError(f"--param {p.text}: no limb named {p.limb!r} (limbs: {names})")
-        if "urdf" in limb or limb.get("convention") == "urdf":
-            raise AnalysisError(f"--param {p.text}: limb {p.limb!r} is a URDF-form limb; only DH limbs take parameters")
+            raise ParamMismatch(("limbs",), f"--param {p.text}: no limb named {p.limb!r} (limbs: {names})")
+        limb = limbs[at]
+        if "urdf" in limb:
+            raise ParamMismatch(("limbs", at, "urdf"), f"--param {p.text}: limb {p.limb!r} is read from a URDF file: "
+                                "write its joints out first (manipcli.design.urdf_written)")
         if p.joint is None:
             base = limb.setdefault("base", {})
             if "matrix" in base:
-                raise AnalysisError(f"--param {p.text}: limb {p.limb!r} gives its base as a matrix; give it a position")
+                raise ParamMismatch(("limbs", at, "base", "matrix"),
+                                    f"--param {p.text}: limb {p.limb!r} gives its base as a matrix; give it a position")
             pos = list(base.get("position", [0.0, 0.0, 0.0]))
             pos += [0.0] * (3 - len(pos))
             axis = BASE_KEYS.index(p.key)
             if out.get("planar") and axis == 2 and v != 0:
-                raise AnalysisError(f"--param {p.text}: a planar mechanism's base has z = 0")
+                raise ParamMismatch(("limbs", at, "base"), f"--param {p.text}: a planar mechanism's base has z = 0")
             pos[axis] = float(v)
             base["position"] = pos
             continue
-        joint = next((j for j in limb.get("joints") or [] if isinstance(j, dict) and j.get("name") == p.joint), None)
-        if joint is None:
-            names = ", ".join(str(j.get("name")) for j in limb.get("joints") or [] if isinstance(j, dict))
-            raise AnalysisError(f"--param {p.text}: limb {p.limb!r} has no joint {p.joint!r} (joints: {names})")
-        variable = "d" if joint.get("type") == "prismatic" else "theta"
-        if p.key == variable:
-            raise AnalysisError(
-                f"--param {p.text}: {p.key} is the joint variable of {p.joint!r}; vary it with --vary"
-            )
-        joint[p.key] = float(v)
+        joints = limb.get("joints") or []
+        k = next((k for k, j in enumerate(joints) if isinstance(j, dict) and j.get("name") == p.joint), None)
+        if k is None:
+            names = ", ".join(str(j.get("name")) for j in joints if isinstance(j, dict))
+            raise ParamMismatch(("limbs", at, "joints"), f"--param {p.text}: limb {p.limb!r} has no joint {p.joint!r} (joints: {names})")
+        joint = joints[k]
+        _set_key(joint, p, float(v), limb.get("convention") == "urdf", ("limbs", at, "joints", k))
+    return out
+
+
+def _set_key(joint: dict[str, Any], p: Param, v: float, urdf: bool, path: tuple[str | int, ...]) -> None:
+    """Set ``p``'s key of ``joint`` (of a limb in the URDF form when ``urdf``) to ``v``."""
+    kind = joint.get("type")
+    variable = "d" if kind == "prismatic" else "theta"
+    if p.key == variable and kind != "fixed":
+        raise ParamMismatch((*path, p.key), f"--param {p.text}: {p.key} is the joint variable of {p.joint!r}; vary it with --vary")
+    if p.key in DH_KEYS:
+        if urdf:
+            raise ParamMismatch(path, f"--param {p.text}: {p.joint!r} is {_URDF_FORM_JOINT}, placed by "
+                                f"`origin` and `axis`: its keys are {', '.join(_urdf_keys(kind))}, not the DH key {p.key!r}")
+        joint[p.key] = v
+        return
+    if not urdf:
+        raise ParamMismatch(path, f"--param {p.text}: {p.joint!r} is a DH joint (placed by theta, d, a and alpha): its keys are "
+                            f"{', '.join(k for k in DH_KEYS if k != variable)}, not {p.key!r} of the URDF form")
+    if p.key not in _urdf_keys(kind):
+        raise ParamMismatch(path, f"--param {p.text}: {p.joint!r} is a fixed joint, which has no axis: its keys are "
+                            f"{', '.join(_urdf_keys(kind))}")
+    first, second, i = _URDF_PLACES[p.key]
+    if second is None:  # the axis, URDF's default [1, 0, 0]
+        vec = [float(x) for x in joint.get("axis") or [1.0, 0.0, 0.0]]
+        vec[i] = v
+        joint["axis"] = vec
+        return
+    origin = joint.setdefault("origin", {})
+    vec = [float(x) for x in origin.get(second) or [0.0, 0.0, 0.0]]
+    vec[i] = v
+    origin[second] = vec
+
+
+_URDF_FORM_JOINT = "a joint of a `convention: urdf` limb"
+
+
+def _urdf_keys(kind: Any) -> list[str]:
+    """The parameters a joint of the URDF form takes: its origin's, and its axis's unless it is fixed."""
+    return [k for k in URDF_KEYS if kind != "fixed" or not k.startswith("axis.")]
+
+
+def key_value(joint: dict[str, Any], key: str) -> float:
+    """The value in the file of a joint's key (DH or URDF form; its default where not given)."""
+    if key in DH_KEYS:
+        return float(joint.get(key, 0.0))
+    first, second, i = _URDF_PLACES[key]
+    if second is None:
+        return float((joint.get("axis") or [1.0, 0.0, 0.0])[i])
+    return float(((joint.get("origin") or {}).get(second) or [0.0, 0.0, 0.0])[i])
+
+
+def urdf_written(data: dict[str, Any], file: str) -> dict[str, Any]:
+    """``data`` with each limb read from a URDF file (``urdf:``) written out as the loader reads
+    it: a limb in the ``convention: urdf`` form (``base_link``, its joints named as the URDF
+    names them with the limb's ``prefix``, their origins, axes, values, limits and which are
+    passive), so that the design parameters of its joints are those of the URDF form
+    (``A.l_panda_joint4.origin.x``) and each design loads without the URDF file. ``file``: the
+    mechanism file, against which a relative URDF path is read. ``data`` itself if it has no
+    such limb; an :class:`~manipcli.errors.InputError` if it does not load."""
+    limbs = data.get("limbs") if isinstance(data, dict) else None
+    if not isinstance(limbs, list) or not any(isinstance(lb, dict) and "urdf" in lb for lb in limbs):
+        return data
+    from .loader import load_data
+
+    mech = load_data(data, file).mechanism
+    out = copy.deepcopy(data)
+    for i, lb in enumerate(limbs):
+        if isinstance(lb, dict) and "urdf" in lb:
+            out["limbs"][i] = mech.limbs[i].model_dump(exclude_unset=True)
+    if mech.length_unit is not None:
+        out["length_unit"] = mech.length_unit  # metres, as the URDF limbs said
     return out
 
 
@@ -213,9 +316,11 @@ def reassembled(data: dict[str, Any], params: Sequence[Param], values: Sequence[
             start.append(float(pos[BASE_KEYS.index(p.key)]))
         else:
             joint = next(j for j in limb["joints"] if j.get("name") == p.joint)
-            start.append(float(joint.get(p.key, 0.0)))
+            start.append(key_value(joint, p.key))
     span = np.array(values, dtype=float) - np.array(start)
-    unit = np.array([ell if p.key not in ("alpha", "theta") else 1.0 / original.mechanism.angle_scale for p in params])
+    # steps of 5 % of the length, of 0.05 rad, or of 0.05 in an axis's component
+    unit = np.array([1.0 / original.mechanism.angle_scale if p.key in ANGLE_KEYS else 1.0 if p.key.startswith("axis.") else ell
+                     for p in params])
     steps = int(np.clip(np.ceil(np.abs(span / unit).max(initial=0) / 0.05), 1, ASSEMBLY_STEPS))
     free = ~st0.actuated
     state = None
@@ -239,7 +344,7 @@ def reassembled(data: dict[str, Any], params: Sequence[Param], values: Sequence[
     unit_q = np.where(st0.prismatic, 1.0, st0.angle_scale)
     for limb in out["limbs"]:
         for joint in limb.get("joints") or []:
-            if joint.get("name") in names and joint.get("type") != "fixed":
+            if joint.get("name") in names and joint.get("type") != "fixed" and "mimic" not in joint:
                 i = names.index(joint["name"])
                 if not st0.actuated[i]:
                     joint["d" if joint.get("type") == "prismatic" else "theta"] = float(state.Q[0, i] / unit_q[i])
@@ -445,7 +550,7 @@ def design_rows(
     same code, wherever it runs)."""
     combos = design_values(params)
     solve = list(solve)
-    designed(data, params, combos[0])  # a parameter that does not fit the file: an error before any work
+    data = checked_designs(data, file, params, combos)
     if scheduler is None:
         rows = []
         for k, values in enumerate(combos):
@@ -465,6 +570,48 @@ def design_rows(
         return list(client.gather(futures))
     finally:
         client.close()
+
+
+def checked_designs(data: dict[str, Any], file: str, params: Sequence[Param], combos: Sequence[Sequence[float]]) -> dict[str, Any]:
+    """The data the designs are made of (:func:`urdf_written`), checked before any work: the
+    parameters against the file (:class:`ParamMismatch`, its path in ``data``: for a limb read
+    from a URDF file, its ``urdf`` key), and the first and last designs load
+    (``AnalysisError`` naming the design otherwise: a planar file's joint origin moved out of
+    the plane, ...)."""
+    from .errors import InputError
+    from .loader import load_data
+
+    written = urdf_written(data, file)
+    for values in dict.fromkeys([tuple(combos[0]), tuple(combos[-1])]):
+        try:
+            here = designed(written, params, values)
+        except ParamMismatch as exc:
+            limb = exc.path[1] if len(exc.path) > 1 else None
+            if isinstance(limb, int) and "urdf" in data["limbs"][limb]:  # its joints are the URDF file's
+                reason = exc.reason.replace(_URDF_FORM_JOINT, "a joint of a limb read from a URDF file (`urdf`)")
+                raise ParamMismatch(("limbs", limb, "urdf"), reason) from None
+            raise
+        try:
+            load_data(here, file)
+        except InputError as exc:
+            shown = ", ".join(f"{p.name} = {v:g}" for p, v in zip(params, values, strict=True))
+            said = "; ".join(f"{q.dotted}: {q.message}" if q.dotted else q.message for q in exc.problems[:3])
+            raise AnalysisError(f"the design {shown} is not a valid mechanism: {said}") from None
+    return written
+
+
+def located(exc: ParamMismatch, file: str) -> ManipError:
+    """``exc`` with its place in the mechanism file ``file`` (``file:line:col: key: ...``), as
+    the loader's problems are given; ``exc`` itself where the file cannot be read again."""
+    from .errors import InputError
+    from .source import parse
+
+    try:
+        with open(file, encoding="utf-8") as fh:
+            parsed = parse(fh.read(), file)
+    except (OSError, UnicodeDecodeError, ManipError):
+        return exc
+    return InputError([parsed.problem(exc.path, exc.reason)])
 
 
 def dask_client(scheduler: str) -> Any:
