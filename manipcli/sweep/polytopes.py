@@ -108,7 +108,7 @@ def polytope_measures(
                     continue
                 radius = poly.inscribed_radius
                 if task != "all":  # the kept coordinates are all translations, or all rotations
-                    radius = {task: radius["all"]}
+                    radius = {task: radius.get("all", math.nan)}
                 values[name][i] = (
                     poly.volume,
                     radius.get("translation", math.nan),
