@@ -653,16 +653,6 @@ def check(
     typer.echo(f"{outcome.file}: matches {golden} (rtol {rtol:g}, atol {atol:g}{with_tol})")
 
 
-def _task_of(task: Task, polytopes: bool) -> str:
-    """The name of a sweep's ``--task``; with ``--polytopes`` only ``all`` (``manip analyze``
-    projects its polytopes, a sweep's columns do not yet)."""
-    name = task.value
-    if name != "all" and polytopes:
-        fail_usage("--task", name, "a sweep's polytope columns are not projected onto task coordinates: leave out "
-                   "--polytopes (manip analyze projects them)")
-    return name
-
-
 # --- sweep -------------------------------------------------------------------------------------
 
 
@@ -722,7 +712,7 @@ def sweep(
     ] = False,
     task: Annotated[
         Task,
-        typer.Option("--task", metavar="TASK", help="all; translation or rotation: each index projected onto those task coordinates."),
+        typer.Option("--task", metavar="TASK", help="all; translation or rotation: each index and polytope column projected onto those task coordinates."),
     ] = Task.all,
     points: Annotated[
         str | None,
@@ -747,7 +737,7 @@ def sweep(
     from .sweep import MAX_JOBS
 
     _check_tol(tol)
-    task_name = _task_of(task, polytopes)
+    task_name = task.value  # the indices and the polytope columns projected onto those coordinates
     if format is SweepFormat.parquet:
         _check_binary_output(output)
     if jobs < 1:
@@ -1197,10 +1187,10 @@ class DesignFormat(StrEnum):
 
 @app.command(cls=Command)
 def design(
-    file: Annotated[str, typer.Argument(metavar="FILE", help="Mechanism file (DH limbs).")],
+    file: Annotated[str, typer.Argument(metavar="FILE", help="Mechanism file (DH, URDF-form or URDF limbs).")],
     param: Annotated[
         list[str],
-        typer.Option("--param", metavar="NAME=START:STOP:N", help="A design parameter LIMB.JOINT.KEY (DH a, d, alpha, theta) or LIMB.base.x|y|z; repeat for a grid."),
+        typer.Option("--param", metavar="NAME=START:STOP:N", help="A design parameter LIMB.JOINT.KEY (DH a, d, alpha, theta; URDF form origin.x|y|z|roll|pitch|yaw, axis.x|y|z) or LIMB.base.x|y|z; repeat for a grid."),
     ],
     vary: Annotated[
         list[str],
@@ -1267,7 +1257,9 @@ def design(
             data, file, params, specs, tol=tol, solve=solved, task=task.value, threshold=threshold, scheduler=scheduler
         )
     except ManipError as exc:
-        _fail(exc, file)
+        from .design import ParamMismatch, located  # a parameter's limb, joint or key: its file:line:col
+
+        _fail(located(exc, file) if isinstance(exc, ParamMismatch) else exc, file)
     _write(_design_text(format.value, rows, params, specs, file, loaded.mechanism.name, task.value, threshold), output)
     seen: set[str] = set()
     for row in rows:
