@@ -74,19 +74,63 @@ def constraint(
     Z = frames.z if z is None else z
     rev = ~structure.motions.prismatic
     moves = structure.moves  # (n, q)
-    # J~ blocks: the velocity of each contact frame (b, n, q, 3) and its angular velocity, from
-    # the pairs (contact i, joint j) where joint j moves contact i (zero elsewhere)
+    # J~ entries: per pair (contact i, joint j) where joint j moves contact i (zero elsewhere),
+    # the velocity of the contact frame, z_j x (c_i - o_j) or z_j, and its angular velocity z_j
     pi, pj = np.nonzero(moves)
+    rp = rev[pj][None, :, None]
+    ax = frames.axes[:, pj]  # (b, pairs, 3)
     r = frames.points[:, pi] - frames.origins[:, pj]
-    ax = frames.axes[:, pj]
-    v = np.zeros((b, n, q, 3))
-    w = np.zeros((b, n, q, 3))
-    v[:, pi, pj] = np.where(rev[pj][None, :, None], np.cross(ax, r), ax)
-    w[:, pi, pj] = ax * rev[pj][None, :, None]
-    lin = np.swapaxes(v, 2, 3)[:, :, :s]  # (b, n, s, q)
-    ang = np.swapaxes(w, 2, 3)[:, :, 2:] if planar else np.swapaxes(w, 2, 3)  # (b, n, ca, q)
-    # G~^T blocks: v + w x rho of the contact point (rho from p), and w
+    turn = np.stack(
+        [ax[..., 1] * r[..., 2] - ax[..., 2] * r[..., 1], ax[..., 2] * r[..., 0] - ax[..., 0] * r[..., 2], ax[..., 0] * r[..., 1] - ax[..., 1] * r[..., 0]],
+        axis=-1,
+    )
+    lin_p = np.where(rp, turn, ax)[..., :s]  # (b, pairs, s)
+    ang_p = (ax * rp)[..., 2:] if planar else ax * rp  # (b, pairs, ca)
+    # G^T rows of a selector row a of contact i: [a, rho_i x a] (its force's wrench about p), and
+    # [0, a] for a moment row (rho from p)
     rho = frames.points - P[:, None, :]  # (b, n, 3)
+    layout = _row_layout(structure)
+    J = np.zeros((b, layout.rows, q))
+    GT = np.zeros((b, layout.rows, d))
+    selectors = []
+    for kind, members, f_rows, m_rows in layout.types:
+        k = len(members)
+        FS, MS = selector_rows(kind, planar, Z[:, members].reshape(b * k, 3), frames.x[:, members].reshape(b * k, 3))
+        fk, mk = FS.shape[1], MS.shape[1]
+        FS = FS.reshape(b, k, fk, s)
+        MS = MS.reshape(b, k, mk, ca)
+        local = np.full(n, -1)
+        local[members] = np.arange(k)
+        at = np.nonzero(local[pi] >= 0)[0]  # the pairs of these contacts
+        li = local[pi[at]]
+        if fk:
+            ro = rho[:, members, None, :]  # (b, k, 1, 3)
+            GT[:, f_rows, :s] = FS.reshape(b, k * fk, s)
+            if planar:
+                GT[:, f_rows, 2] = (ro[..., 0] * FS[..., 1] - ro[..., 1] * FS[..., 0]).reshape(b, k * fk)
+            else:
+                for a in range(3):
+                    u, v = (a + 1) % 3, (a + 2) % 3
+                    GT[:, f_rows, s + a] = (ro[..., u] * FS[..., v] - ro[..., v] * FS[..., u]).reshape(b, k * fk)
+            if len(at):
+                J[:, f_rows.reshape(k, fk)[li], pj[at][:, None]] = np.einsum("bprs,bps->bpr", FS[:, li], lin_p[:, at])
+        if mk:
+            GT[:, m_rows, s:] = MS.reshape(b, k * mk, ca)
+            if len(at):
+                J[:, m_rows.reshape(k, mk)[li], pj[at][:, None]] = np.einsum("bprs,bps->bpr", MS[:, li], ang_p[:, at])
+        selectors.append((members, f_rows, m_rows, FS, MS))
+    fold = structure.motions.matrix(len(structure.q0)) if structure.motions.followers else None
+    if fold is not None:  # a mimic joint's column goes, times its multiplier, to its leader's
+        J = J @ fold
+    if not full:
+        return Constraint(J, np.swapaxes(GT, 1, 2))
+    lin = np.zeros((b, n, s, q))
+    ang = np.zeros((b, n, ca, q))
+    lin[:, pi, :, pj] = np.swapaxes(lin_p, 0, 1)
+    ang[:, pi, :, pj] = np.swapaxes(ang_p, 0, 1)
+    J_tilde = np.concatenate([lin.reshape(b, n * s, q), ang.reshape(b, n * ca, q)], axis=1)
+    if fold is not None:
+        J_tilde = J_tilde @ fold
     Gt_lin = np.zeros((b, n, s, d))
     Gt_lin[:, :, :, :s] = np.eye(s)
     if planar:
@@ -95,28 +139,6 @@ def constraint(
         Gt_lin[:, :, :, s:] = -skew(rho)
     Gt_ang = np.zeros((ca, d))
     Gt_ang[:, s:] = np.eye(ca)
-    layout = _row_layout(structure)
-    J = np.empty((b, layout.rows, q))
-    GT = np.empty((b, layout.rows, d))
-    selectors = []
-    for kind, members, f_rows, m_rows in layout.types:
-        k = len(members)
-        FS, MS = selector_rows(kind, planar, Z[:, members].reshape(b * k, 3), frames.x[:, members].reshape(b * k, 3))
-        FS = FS.reshape(b, k, FS.shape[1], s)
-        MS = MS.reshape(b, k, MS.shape[1], ca)
-        J[:, f_rows] = (FS @ lin[:, members]).reshape(b, len(f_rows), q)
-        GT[:, f_rows] = (FS @ Gt_lin[:, members]).reshape(b, len(f_rows), d)
-        J[:, m_rows] = (MS @ ang[:, members]).reshape(b, len(m_rows), q)
-        GT[:, m_rows] = (MS @ Gt_ang).reshape(b, len(m_rows), d)
-        selectors.append((members, f_rows, m_rows, FS, MS))
-    fold = structure.motions.matrix(len(structure.q0)) if structure.motions.followers else None
-    if fold is not None:  # a mimic joint's column goes, times its multiplier, to its leader's
-        J = J @ fold
-    if not full:
-        return Constraint(J, np.swapaxes(GT, 1, 2))
-    J_tilde = np.concatenate([lin.reshape(b, n * s, q), ang.reshape(b, n * ca, q)], axis=1)
-    if fold is not None:
-        J_tilde = J_tilde @ fold
     G_tilde = np.concatenate(
         [
             np.swapaxes(Gt_lin, 2, 3).transpose(0, 2, 1, 3).reshape(b, d, n * s),
