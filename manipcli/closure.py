@@ -83,6 +83,28 @@ def exp_rotation(w: np.ndarray) -> np.ndarray:
     return R
 
 
+def rotation_entries(R: np.ndarray, planar: bool) -> Rot:
+    """Rotations (b, 3, 3) as entries over their points (:mod:`manipcli.pointwise`); planar,
+    turns about z, whose other entries are the constants of such a turn."""
+    if planar:
+        return [R[:, 0, 0].copy(), R[:, 0, 1].copy(), 0.0, R[:, 1, 0].copy(), R[:, 1, 1].copy(), 0.0, 0.0, 0.0, 1.0]
+    return [R[:, i, j].copy() for i in range(3) for j in range(3)]
+
+
+def turned_toward(A: np.ndarray, B: np.ndarray, w: np.ndarray, planar: bool) -> np.ndarray:
+    """``A exp(w log(A^T B))`` for rotations ``A``, ``B`` (b, 3, 3) and weights ``w`` (b,):
+    ``A`` turned by the fraction ``w`` of the way to ``B`` (0: ``A``, 1: ``B``, -0.5: half the
+    way back), entry by entry (as :func:`log_rotation` and :func:`exp_rotation` on the
+    stacked matrices); planar, turns about z."""
+    a, b = rotation_entries(A, planar), rotation_entries(B, planar)
+    turn = _log(matmul([a[0], a[3], a[6], a[1], a[4], a[7], a[2], a[5], a[8]], b))
+    M = matmul(a, _exp([mul(w, x) for x in turn]))
+    out = np.empty((len(w), 3, 3))
+    for k, e in enumerate(M):
+        out[:, k // 3, k % 3] = e
+    return out
+
+
 @dataclass
 class State:
     """Configurations of a stack: joint variables (b, q), reference points (b, 3), object
@@ -270,10 +292,7 @@ class Closure:
     def _entries(self, st: State) -> tuple[np.ndarray, np.ndarray, Rot]:
         """A state as entries over its points. A planar closure turns the object about z only,
         so the other entries of its orientation are the constants of that rotation."""
-        Q, P, R = st.Q.T.copy(), st.P.T.copy(), st.R
-        if self.planar:
-            return Q, P, [R[:, 0, 0].copy(), R[:, 0, 1].copy(), 0.0, R[:, 1, 0].copy(), R[:, 1, 1].copy(), 0.0, 0.0, 0.0, 1.0]
-        return Q, P, [R[:, i, j].copy() for i in range(3) for j in range(3)]
+        return st.Q.T.copy(), st.P.T.copy(), rotation_entries(st.R, self.planar)
 
     def _evaluate(self, Q: np.ndarray, P: np.ndarray, R: Rot, jacobian: bool = True) -> tuple[np.ndarray, np.ndarray]:
         """The scaled residuals (rows, b) of a stack and, with ``jacobian``, their Jacobians on
@@ -473,7 +492,8 @@ class Closure:
                     g, size = _gradient(A, r, far)
                     stalled[far] |= g <= 1e-7 * size
                 active = (res > self.tol) & ~stalled
-            status = np.where(res <= self.ok_tol, STATUS_OK, STATUS_NO_CONVERGENCE).astype(object)
+            status = np.full(b, STATUS_OK, dtype=object)
+            status[~(res <= self.ok_tol)] = STATUS_NO_CONVERGENCE
             # A least-squares minimum that is not a solution: the configuration is out of reach.
             bad = np.nonzero(res > self.ok_tol)[0]
             if len(bad):
@@ -640,9 +660,11 @@ def _dense_step(A: np.ndarray, r: np.ndarray, mu: np.ndarray) -> np.ndarray:
 
 def _gradient(A: np.ndarray, r: np.ndarray, at: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """``|A^T r|`` and ``|A|_F |r|`` at the points ``at``."""
-    Aa, ra = A[:, :, at], r[:, at]
+    most = 4 * len(at) > A.shape[2]  # most points: over all of them, then those (no copy of A)
+    Aa, ra = (A, r) if most else (A[:, :, at], r[:, at])
     g = np.einsum("ikb,ib->kb", Aa, ra)
-    return np.sqrt((g**2).sum(axis=0)), np.sqrt((Aa**2).sum(axis=(0, 1))) * np.sqrt((ra**2).sum(axis=0))
+    g, size = np.sqrt((g**2).sum(axis=0)), np.sqrt((Aa**2).sum(axis=(0, 1))) * np.sqrt((ra**2).sum(axis=0))
+    return (g[at], size[at]) if most else (g, size)
 
 
 def _mode_of(A: np.ndarray) -> np.ndarray:

@@ -27,8 +27,7 @@ from ..closure import (
     Closure,
     Solved,
     State,
-    exp_rotation,
-    log_rotation,
+    turned_toward,
 )
 from ..kinematics import Structure
 from .grid import Vary
@@ -440,9 +439,7 @@ class Continuation:
             w = weight[two]
             init.Q[two] += w[:, None] * (other.Q - init.Q[two])
             init.P[two] += w[:, None] * (other.P - init.P[two])
-            here = init.R[two]
-            turn = log_rotation(np.swapaxes(here, 1, 2) @ other.R)
-            init.R[two] = here @ exp_rotation(w[:, None] * turn)
+            init.R[two] = turned_toward(init.R[two], other.R, w, self.closure.planar)
         self.place(init, grid.values[pts])
         return init, source
 
