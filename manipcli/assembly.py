@@ -113,11 +113,11 @@ def constraint(
                     u, v = (a + 1) % 3, (a + 2) % 3
                     GT[:, f_rows, s + a] = (ro[..., u] * FS[..., v] - ro[..., v] * FS[..., u]).reshape(b, k * fk)
             if len(at):
-                J[:, f_rows.reshape(k, fk)[li], pj[at][:, None]] = np.einsum("bprs,bps->bpr", FS[:, li], lin_p[:, at])
+                J[:, f_rows.reshape(k, fk)[li], pj[at][:, None]] = _rows_times(FS[:, li], lin_p[:, at])
         if mk:
             GT[:, m_rows, s:] = MS.reshape(b, k * mk, ca)
             if len(at):
-                J[:, m_rows.reshape(k, mk)[li], pj[at][:, None]] = np.einsum("bprs,bps->bpr", MS[:, li], ang_p[:, at])
+                J[:, m_rows.reshape(k, mk)[li], pj[at][:, None]] = _rows_times(MS[:, li], ang_p[:, at])
         selectors.append((members, f_rows, m_rows, FS, MS))
     fold = structure.motions.matrix(len(structure.q0)) if structure.motions.followers else None
     if fold is not None:  # a mimic joint's column goes, times its multiplier, to its leader's
@@ -153,6 +153,15 @@ def constraint(
             H[:, f_rows[j * fk : (j + 1) * fk], i * s : (i + 1) * s] = FS[:, j]
             H[:, m_rows[j * mk : (j + 1) * mk], n * s + i * ca : n * s + (i + 1) * ca] = MS[:, j]
     return Constraint(J, np.swapaxes(GT, 1, 2), J_tilde, G_tilde, H)
+
+
+def _rows_times(rows: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """``rows @ v`` of stacks of small rows (b, p, r, c) and vectors (b, p, c), a column at a
+    time (faster than einsum or matmul on such small matrices)."""
+    out = rows[..., 0] * v[:, :, None, 0]
+    for a in range(1, rows.shape[-1]):
+        out += rows[..., a] * v[:, :, None, a]
+    return out
 
 
 class _RowLayout(NamedTuple):
@@ -316,7 +325,7 @@ def constraint_at(
     same at the file's configuration)."""
     from .pointwise import Chains
 
-    frames = Frames([], *Chains(structure).frames(Q))
+    frames = Frames([], *Chains.of(structure).frames(Q))
     if R is not None:
         from .closure import carried_frames
 

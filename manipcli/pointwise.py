@@ -185,6 +185,9 @@ class GroupFrames(NamedTuple):
     axes: list[Vec]
 
 
+_CHAINS: dict[int, tuple[Structure, Chains]] = {}
+
+
 class Chains:
     """A structure's chains, constants folded into Python floats, evaluated entry by entry; the
     limbs of the same convention and joints (fixed and prismatic at the same places) are
@@ -227,6 +230,20 @@ class Chains:
             base_t = [const([lb.base[a, 3] for lb in limbs]) for a in range(3)]
             motions = np.array([j[0] for j in joints], dtype=int).reshape(n, len(members))
             self.groups.append((members, limbs[0].convention, base_R, base_t, joints, motions))
+
+    @classmethod
+    def of(cls, structure: Structure) -> Chains:
+        """The chains of ``structure``, made once for it (the last few structures are kept:
+        a sweep's chunks are assembled from the same one)."""
+        key = id(structure)
+        hit = _CHAINS.get(key)
+        if hit is not None and hit[0] is structure:
+            return hit[1]
+        chains = cls(structure)
+        if len(_CHAINS) >= 8:
+            _CHAINS.pop(next(iter(_CHAINS)))
+        _CHAINS[key] = (structure, chains)
+        return chains
 
     def motion_values(self, Q: np.ndarray) -> np.ndarray:
         """The moving joints' values (m, b) at joint variables ``Q`` (q, b)."""
