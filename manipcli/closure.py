@@ -126,6 +126,25 @@ class Solved:
     iterations: np.ndarray  # (b,)
     mode: np.ndarray  # (b,) int: the assembly mode (Closure.mode) at the last Jacobian evaluated: the
     # final state, or one Gauss-Newton step before it where that step closed the chain
+    damping: np.ndarray | None = None  # (b,) the damping each point's next step would take
+    stalled: np.ndarray | None = None  # (b,) bool: no step can close the chain there
+    open: np.ndarray | None = None  # (b,) bool: still iterating when the iterations ran out
+
+    def take(self, idx: np.ndarray) -> Solved:
+        """The points ``idx`` (copies), to go on with (:meth:`Closure.solve`'s ``carry``)."""
+        def at(x: np.ndarray | None) -> np.ndarray | None:
+            return None if x is None else x[idx]
+
+        return Solved(self.state.take(idx), self.residual[idx], self.status[idx], self.iterations[idx], self.mode[idx], at(self.damping), at(self.stalled), at(self.open))
+
+    def put(self, idx: np.ndarray, other: Solved) -> None:
+        """Put the points of ``other`` at the points ``idx`` of this one."""
+        self.state.Q[idx], self.state.P[idx], self.state.R[idx] = other.state.Q, other.state.P, other.state.R
+        self.residual[idx], self.status[idx], self.iterations[idx], self.mode[idx] = other.residual, other.status, other.iterations, other.mode
+        for name in ("damping", "stalled", "open"):
+            mine, theirs = getattr(self, name), getattr(other, name)
+            if mine is not None and theirs is not None:
+                mine[idx] = theirs
 
 
 def require_bilateral(structure: Structure) -> None:
@@ -440,18 +459,26 @@ class Closure:
             _, A = self._evaluate(Q, P, R)
             return _mode_of(A)
 
-    def solve(self, st: State, max_iter: int | None = None) -> Solved:
-        """Close every configuration of the stack, starting from ``st`` (changed in place)."""
+    def solve(self, st: State, max_iter: int | None = None, carry: Solved | None = None) -> Solved:
+        """Close every configuration of the stack, starting from ``st`` (changed in place).
+
+        ``carry``: the points of an earlier solve whose iterations ran out (``Solved.open``),
+        ``st`` their states: they go on as if the earlier solve had gone on (the same damping,
+        the same count of iterations), for ``max_iter`` more; so the few points that iterate
+        long in several stacks can be closed together."""
         b = st.Q.shape[0]
         limit = self.max_iter if max_iter is None else max_iter
         Q, P, R = self._entries(st)
         with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
             r, A = self._evaluate(Q, P, R)
             res = np.abs(r).max(axis=0, initial=0.0)
-            mu = np.full(b, 1e-12)
-            active = res > self.tol
-            iters = np.zeros(b, dtype=int)
-            stalled = np.zeros(b, dtype=bool)
+            if carry is None or carry.damping is None or carry.stalled is None:
+                mu = np.full(b, 1e-12)
+                iters = np.zeros(b, dtype=int)
+                stalled = np.zeros(b, dtype=bool)
+            else:
+                mu, iters, stalled = carry.damping.copy(), carry.iterations.copy(), carry.stalled.copy()
+            active = (res > self.tol) & ~stalled
             for _ in range(limit):
                 idx = np.nonzero(active)[0]
                 if len(idx) == 0:
@@ -505,7 +532,7 @@ class Closure:
         st.Q[...], st.P[...] = Q.T, P.T
         for k, e in enumerate(R):
             st.R[:, k // 3, k % 3] = e
-        return Solved(st, res, status, iters, mode)
+        return Solved(st, res, status, iters, mode, mu, stalled, active)
 
 
 def _sticking_selectors(kind: str, planar: bool, zo: Vec | None, xo: Vec | None) -> tuple[list[Vec], list[Vec]]:

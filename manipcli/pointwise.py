@@ -124,6 +124,8 @@ def _with_columns(R: Rot, cols: tuple[Vec, Vec, Vec]) -> Rot:
 
 def _turn_z(R: Rot, c: Entry, s: Entry) -> Rot:
     """``R Rz`` for the rotation about z with cosine ``c`` and sine ``s``."""
+    if type(c) is float and c == 1.0 and type(s) is float and s == 0.0:
+        return R  # no turn (the products would give R's entries back)
     c0, c1, c2 = column(R, 0), column(R, 1), column(R, 2)
     n0 = [add(mul(x, c), mul(y, s)) for x, y in zip(c0, c1, strict=True)]
     n1 = [sub(mul(y, c), mul(x, s)) for x, y in zip(c0, c1, strict=True)]
@@ -132,6 +134,8 @@ def _turn_z(R: Rot, c: Entry, s: Entry) -> Rot:
 
 def _turn_x(R: Rot, c: float, s: float) -> Rot:
     """``R Rx`` for the rotation about x with cosine ``c`` and sine ``s``."""
+    if type(c) is float and c == 1.0 and type(s) is float and s == 0.0:
+        return R
     c0, c1, c2 = column(R, 0), column(R, 1), column(R, 2)
     n1 = [add(mul(y, c), mul(z, s)) for y, z in zip(c1, c2, strict=True)]
     n2 = [sub(mul(z, c), mul(y, s)) for y, z in zip(c1, c2, strict=True)]
@@ -139,6 +143,8 @@ def _turn_x(R: Rot, c: float, s: float) -> Rot:
 
 
 def _moved(t: Vec, direction: Vec, amount: Entry) -> Vec:
+    if type(amount) is float and amount == 0.0:
+        return t
     return [add(x, mul(u, amount)) for x, u in zip(t, direction, strict=True)]
 
 

@@ -283,7 +283,7 @@ class Continuation:
                 self._solve_layer(grid, pts[has], near[has], far[has], weight[has], progress)
                 if progress and (~has).any():
                     progress(int((~has).sum()))  # left to the repair pass
-                coords[a] = np.union1d(c, mids)
+                coords[a] = np.sort(np.concatenate([c, mids]))  # mids lie strictly inside the gaps (np.union1d imports numpy.ma)
 
     def _repair(self, grid: _Grid) -> None:
         """Close the points left: a point that failed from one neighbour may close from another
@@ -406,6 +406,10 @@ class Continuation:
             stride *= 2
         return stride
 
+    #: Iterations of each block of a layer of several blocks before the points still iterating
+    #: are gathered from every block (points started between closed neighbours close in 2 or 3).
+    first_iterations = 3
+
     #: Points closed together at least (bounds the memory of the stacked solve, and is the
     #: step of the progress bar); each continuation's :attr:`block` may be larger.
     block = 2048
@@ -416,15 +420,37 @@ class Continuation:
         of a layer are independent); store the results, and tell ``progress`` after each block."""
         blocks = [slice(a, a + self.block) for a in range(0, len(pts), self.block)]
         starts = [self._starts(grid, pts[sl], near[sl], far[sl], weight[sl]) for sl in blocks]
-        pool = grid.pool if len(blocks) > 1 else None
+        if len(blocks) == 1:
+            (init, source), = starts
+            sol = close_block(self.closure, init, self.layer_iterations)
+            self._keep_mode(sol, source)
+            grid.store(pts, sol)
+            if progress:
+                progress(len(pts))
+            return
+        # Several blocks: each is closed for its first iterations (in the worker processes when
+        # there are some), then the points of every block still iterating are closed together,
+        # here, and so are the second attempts (close_block): the few points that converge slowly
+        # cost their iterations once a layer, not once a block; the same with any --jobs.
+        first = min(self.first_iterations, self.layer_iterations)
+        pool = grid.pool
         if pool is not None:
-            futures = [pool.submit(close_block, self.closure, init, self.layer_iterations) for init, _ in starts]
-        for k, (sl, (init, source)) in enumerate(zip(blocks, starts, strict=True)):
-            sol = futures[k].result() if pool is not None else close_block(self.closure, init, self.layer_iterations)
+            futures = [pool.submit(open_block, self.closure, init, first) for init, _ in starts]
+        sols = []
+        for k, (sl, (init, _)) in enumerate(zip(blocks, starts, strict=True)):
+            sol = futures[k].result() if pool is not None else open_block(self.closure, init, first)
+            sols.append(sol)
+            if progress:
+                progress(len(pts[sl]) - int(np.count_nonzero(sol.open)))
+        left = sum(int(np.count_nonzero(sol.open)) for sol in sols)
+        if self.layer_iterations > first:
+            _go_on(self.closure, sols, [np.nonzero(sol.open)[0] for sol in sols], self.layer_iterations - first)
+        _second_attempt(self.closure, sols)
+        for sl, sol, (_, source) in zip(blocks, sols, starts, strict=True):
             self._keep_mode(sol, source)
             grid.store(pts[sl], sol)
-            if progress:
-                progress(len(pts[sl]))
+        if progress and left:
+            progress(left)
 
     def _starts(self, grid: _Grid, pts, near, far, weight) -> tuple[State, State]:
         """Where the points ``pts`` start, and the closed points ``near`` they start from: each
@@ -494,17 +520,64 @@ class Continuation:
 
 
 def close_block(closure: Closure, init: State, iterations: int) -> Solved:
-    """Close a block of points from their starts ``init`` (in a worker process with
-    ``--jobs``): at most ``iterations``, then a second, longer attempt for the points that
-    converge slowly (near a singularity) or met the ``ok`` residual but not the tolerance; a
-    point still far from closing is out of reach from there."""
+    """Close a block of points from their starts ``init``: at most ``iterations``, then a
+    second, longer attempt for the points that converge slowly (near a singularity) or met the
+    ``ok`` residual but not the tolerance; a point still far from closing is out of reach from
+    there."""
     sol = closure.solve(init, max_iter=iterations)
-    again = np.nonzero((sol.residual > closure.tol) & (sol.residual < 1e-6))[0]
-    if len(again):
-        retry = closure.solve(sol.state.take(again))
-        sol.state.Q[again], sol.state.P[again], sol.state.R[again] = retry.state.Q, retry.state.P, retry.state.R
-        sol.residual[again], sol.status[again], sol.mode[again] = retry.residual, retry.status, retry.mode
+    _second_attempt(closure, [sol])
     return sol
+
+
+def open_block(closure: Closure, init: State, iterations: int) -> Solved:
+    """The first ``iterations`` of a block (in a worker process with ``--jobs``); its points
+    still iterating (``Solved.open``) go on with :func:`_go_on`."""
+    return closure.solve(init, max_iter=iterations)
+
+
+def _gathered(sols: list[Solved], rows: list[np.ndarray]) -> Solved:
+    """The points ``rows[k]`` of each ``sols[k]``, as one stack."""
+    parts = [sol.take(at) for sol, at in zip(sols, rows, strict=True)]
+    cat = np.concatenate
+
+    def joined(name: str) -> np.ndarray | None:
+        got = [getattr(p, name) for p in parts]
+        return None if any(g is None for g in got) else cat(got)
+
+    return Solved(
+        State(cat([p.state.Q for p in parts]), cat([p.state.P for p in parts]), cat([p.state.R for p in parts])),
+        cat([p.residual for p in parts]), cat([p.status for p in parts]), cat([p.iterations for p in parts]), cat([p.mode for p in parts]),
+        joined("damping"), joined("stalled"), joined("open"),
+    )
+
+
+def _scattered(sols: list[Solved], rows: list[np.ndarray], got: Solved) -> None:
+    """Put the points of ``got`` (gathered by :func:`_gathered`) back."""
+    start = 0
+    for sol, at in zip(sols, rows, strict=True):
+        sol.put(at, got.take(np.arange(start, start + len(at))))
+        start += len(at)
+
+
+def _go_on(closure: Closure, sols: list[Solved], rows: list[np.ndarray], iterations: int) -> None:
+    """The points ``rows[k]`` of each ``sols[k]`` (still iterating) closed together, for
+    ``iterations`` more, as if each solve had gone on."""
+    if not sum(len(at) for at in rows):
+        return
+    carry = _gathered(sols, rows)
+    _scattered(sols, rows, closure.solve(carry.state, max_iter=iterations, carry=carry))
+
+
+def _second_attempt(closure: Closure, sols: list[Solved]) -> None:
+    """The second, longer attempt of :func:`close_block` for the points of every ``sols[k]``
+    that converge slowly, together (from where the first stopped, afresh)."""
+    rows = [np.nonzero((sol.residual > closure.tol) & (sol.residual < 1e-6))[0] for sol in sols]
+    if not sum(len(at) for at in rows):
+        return
+    again = _gathered(sols, rows)
+    retry = closure.solve(again.state)
+    retry.iterations = again.iterations  # the count of the first attempt, as before
+    _scattered(sols, rows, retry)
 
 
 
