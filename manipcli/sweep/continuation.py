@@ -452,13 +452,14 @@ class Continuation:
         if progress and left:
             progress(left)
 
-    def _starts(self, grid: _Grid, pts, near, far, weight) -> tuple[State, State]:
-        """Where the points ``pts`` start, and the closed points ``near`` they start from: each
+    def _starts(self, grid: _Grid, pts, near, far, weight) -> tuple[State, State | None]:
+        """Where the points ``pts`` start, and the closed points ``near`` they start from (None
+        where the file's assembly mode is known: :meth:`_keep_mode` then reads no source): each
         is ``near`` moved by ``weight`` times the way to ``far`` where ``far`` is a closed point
         (-1: none), an interpolation (0.5) or a linear extrapolation (-0.5) of the closed
         configurations, with the varied joints at the point's values."""
-        source = grid.state.take(near)
-        init = State(source.Q.copy(), source.P.copy(), source.R.copy())
+        init = grid.state.take(near)
+        source = None if self.mode != 0 else State(init.Q.copy(), init.P.copy(), init.R.copy())
         two = np.nonzero(far >= 0)[0]
         if len(two):
             other = grid.state.take(far[two])
