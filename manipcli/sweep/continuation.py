@@ -436,15 +436,17 @@ class Continuation:
         pool = grid.pool
         if pool is not None:
             futures = [pool.submit(open_block, self.closure, init, first) for init, _ in starts]
-        sols = []
+        sols, rows = [], []
         for k, (sl, (init, _)) in enumerate(zip(blocks, starts, strict=True)):
             sol = futures[k].result() if pool is not None else open_block(self.closure, init, first)
+            assert sol.open is not None
             sols.append(sol)
+            rows.append(np.nonzero(sol.open)[0])
             if progress:
-                progress(len(pts[sl]) - int(np.count_nonzero(sol.open)))
-        left = sum(int(np.count_nonzero(sol.open)) for sol in sols)
+                progress(len(pts[sl]) - len(rows[-1]))
+        left = sum(len(at) for at in rows)
         if self.layer_iterations > first:
-            _go_on(self.closure, sols, [np.nonzero(sol.open)[0] for sol in sols], self.layer_iterations - first)
+            _go_on(self.closure, sols, rows, self.layer_iterations - first)
         _second_attempt(self.closure, sols)
         for sl, sol, (_, source) in zip(blocks, sols, starts, strict=True):
             self._keep_mode(sol, source)
