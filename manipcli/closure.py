@@ -674,9 +674,10 @@ def _dense_step(A: np.ndarray, r: np.ndarray, mu: np.ndarray) -> np.ndarray:
     too large to be eliminated entry by entry quickly (a singular matrix falls back to least
     squares)."""
     Ad = np.ascontiguousarray(A.transpose(2, 0, 1))
-    AAt = Ad @ np.swapaxes(Ad, 1, 2)
-    m = AAt.shape[1]
-    lhs = AAt + (mu[:, None, None] * (1.0 + np.trace(AAt, axis1=1, axis2=2)[:, None, None])) * np.eye(m)
+    lhs = Ad @ np.swapaxes(Ad, 1, 2)
+    b, m = lhs.shape[:2]
+    # the damping added to the diagonal in place (no temporary matrices: the same numbers)
+    lhs.reshape(b, m * m)[:, :: m + 1] += (mu * (1.0 + np.trace(lhs, axis1=1, axis2=2)))[:, None]
     rt = np.ascontiguousarray(r.T)
     try:
         y = np.linalg.solve(lhs, rt[:, :, None])
