@@ -83,6 +83,28 @@ def exp_rotation(w: np.ndarray) -> np.ndarray:
     return R
 
 
+def rotation_entries(R: np.ndarray, planar: bool) -> Rot:
+    """Rotations (b, 3, 3) as entries over their points (:mod:`manipcli.pointwise`); planar,
+    turns about z, whose other entries are the constants of such a turn."""
+    if planar:
+        return [R[:, 0, 0].copy(), R[:, 0, 1].copy(), 0.0, R[:, 1, 0].copy(), R[:, 1, 1].copy(), 0.0, 0.0, 0.0, 1.0]
+    return [R[:, i, j].copy() for i in range(3) for j in range(3)]
+
+
+def turned_toward(A: np.ndarray, B: np.ndarray, w: np.ndarray, planar: bool) -> np.ndarray:
+    """``A exp(w log(A^T B))`` for rotations ``A``, ``B`` (b, 3, 3) and weights ``w`` (b,):
+    ``A`` turned by the fraction ``w`` of the way to ``B`` (0: ``A``, 1: ``B``, -0.5: half the
+    way back), entry by entry (as :func:`log_rotation` and :func:`exp_rotation` on the
+    stacked matrices); planar, turns about z."""
+    a, b = rotation_entries(A, planar), rotation_entries(B, planar)
+    turn = _log(matmul([a[0], a[3], a[6], a[1], a[4], a[7], a[2], a[5], a[8]], b))
+    M = matmul(a, _exp([mul(w, x) for x in turn]))
+    out = np.empty((len(w), 3, 3))
+    for k, e in enumerate(M):
+        out[:, k // 3, k % 3] = e
+    return out
+
+
 @dataclass
 class State:
     """Configurations of a stack: joint variables (b, q), reference points (b, 3), object
@@ -104,6 +126,25 @@ class Solved:
     iterations: np.ndarray  # (b,)
     mode: np.ndarray  # (b,) int: the assembly mode (Closure.mode) at the last Jacobian evaluated: the
     # final state, or one Gauss-Newton step before it where that step closed the chain
+    damping: np.ndarray | None = None  # (b,) the damping each point's next step would take
+    stalled: np.ndarray | None = None  # (b,) bool: no step can close the chain there
+    open: np.ndarray | None = None  # (b,) bool: still iterating when the iterations ran out
+
+    def take(self, idx: np.ndarray) -> Solved:
+        """The points ``idx`` (copies), to go on with (:meth:`Closure.solve`'s ``carry``)."""
+        def at(x: np.ndarray | None) -> np.ndarray | None:
+            return None if x is None else x[idx]
+
+        return Solved(self.state.take(idx), self.residual[idx], self.status[idx], self.iterations[idx], self.mode[idx], at(self.damping), at(self.stalled), at(self.open))
+
+    def put(self, idx: np.ndarray, other: Solved) -> None:
+        """Put the points of ``other`` at the points ``idx`` of this one."""
+        self.state.Q[idx], self.state.P[idx], self.state.R[idx] = other.state.Q, other.state.P, other.state.R
+        self.residual[idx], self.status[idx], self.iterations[idx], self.mode[idx] = other.residual, other.status, other.iterations, other.mode
+        for name in ("damping", "stalled", "open"):
+            mine, theirs = getattr(self, name), getattr(other, name)
+            if mine is not None and theirs is not None:
+                mine[idx] = theirs
 
 
 def require_bilateral(structure: Structure) -> None:
@@ -270,10 +311,7 @@ class Closure:
     def _entries(self, st: State) -> tuple[np.ndarray, np.ndarray, Rot]:
         """A state as entries over its points. A planar closure turns the object about z only,
         so the other entries of its orientation are the constants of that rotation."""
-        Q, P, R = st.Q.T.copy(), st.P.T.copy(), st.R
-        if self.planar:
-            return Q, P, [R[:, 0, 0].copy(), R[:, 0, 1].copy(), 0.0, R[:, 1, 0].copy(), R[:, 1, 1].copy(), 0.0, 0.0, 0.0, 1.0]
-        return Q, P, [R[:, i, j].copy() for i in range(3) for j in range(3)]
+        return st.Q.T.copy(), st.P.T.copy(), rotation_entries(st.R, self.planar)
 
     def _evaluate(self, Q: np.ndarray, P: np.ndarray, R: Rot, jacobian: bool = True) -> tuple[np.ndarray, np.ndarray]:
         """The scaled residuals (rows, b) of a stack and, with ``jacobian``, their Jacobians on
@@ -421,18 +459,26 @@ class Closure:
             _, A = self._evaluate(Q, P, R)
             return _mode_of(A)
 
-    def solve(self, st: State, max_iter: int | None = None) -> Solved:
-        """Close every configuration of the stack, starting from ``st`` (changed in place)."""
+    def solve(self, st: State, max_iter: int | None = None, carry: Solved | None = None) -> Solved:
+        """Close every configuration of the stack, starting from ``st`` (changed in place).
+
+        ``carry``: the points of an earlier solve whose iterations ran out (``Solved.open``),
+        ``st`` their states: they go on as if the earlier solve had gone on (the same damping,
+        the same count of iterations), for ``max_iter`` more; so the few points that iterate
+        long in several stacks can be closed together."""
         b = st.Q.shape[0]
         limit = self.max_iter if max_iter is None else max_iter
         Q, P, R = self._entries(st)
         with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
             r, A = self._evaluate(Q, P, R)
             res = np.abs(r).max(axis=0, initial=0.0)
-            mu = np.full(b, 1e-12)
-            active = res > self.tol
-            iters = np.zeros(b, dtype=int)
-            stalled = np.zeros(b, dtype=bool)
+            if carry is None or carry.damping is None or carry.stalled is None:
+                mu = np.full(b, 1e-12)
+                iters = np.zeros(b, dtype=int)
+                stalled = np.zeros(b, dtype=bool)
+            else:
+                mu, iters, stalled = carry.damping.copy(), carry.iterations.copy(), carry.stalled.copy()
+            active = (res > self.tol) & ~stalled
             for _ in range(limit):
                 idx = np.nonzero(active)[0]
                 if len(idx) == 0:
@@ -473,7 +519,8 @@ class Closure:
                     g, size = _gradient(A, r, far)
                     stalled[far] |= g <= 1e-7 * size
                 active = (res > self.tol) & ~stalled
-            status = np.where(res <= self.ok_tol, STATUS_OK, STATUS_NO_CONVERGENCE).astype(object)
+            status = np.full(b, STATUS_OK, dtype=object)
+            status[~(res <= self.ok_tol)] = STATUS_NO_CONVERGENCE
             # A least-squares minimum that is not a solution: the configuration is out of reach.
             bad = np.nonzero(res > self.ok_tol)[0]
             if len(bad):
@@ -485,7 +532,7 @@ class Closure:
         st.Q[...], st.P[...] = Q.T, P.T
         for k, e in enumerate(R):
             st.R[:, k // 3, k % 3] = e
-        return Solved(st, res, status, iters, mode)
+        return Solved(st, res, status, iters, mode, mu, stalled, active)
 
 
 def _sticking_selectors(kind: str, planar: bool, zo: Vec | None, xo: Vec | None) -> tuple[list[Vec], list[Vec]]:
@@ -627,9 +674,10 @@ def _dense_step(A: np.ndarray, r: np.ndarray, mu: np.ndarray) -> np.ndarray:
     too large to be eliminated entry by entry quickly (a singular matrix falls back to least
     squares)."""
     Ad = np.ascontiguousarray(A.transpose(2, 0, 1))
-    AAt = Ad @ np.swapaxes(Ad, 1, 2)
-    m = AAt.shape[1]
-    lhs = AAt + (mu[:, None, None] * (1.0 + np.trace(AAt, axis1=1, axis2=2)[:, None, None])) * np.eye(m)
+    lhs = Ad @ np.swapaxes(Ad, 1, 2)
+    b, m = lhs.shape[:2]
+    # the damping added to the diagonal in place (no temporary matrices: the same numbers)
+    lhs.reshape(b, m * m)[:, :: m + 1] += (mu * (1.0 + np.trace(lhs, axis1=1, axis2=2)))[:, None]
     rt = np.ascontiguousarray(r.T)
     try:
         y = np.linalg.solve(lhs, rt[:, :, None])
@@ -640,9 +688,11 @@ def _dense_step(A: np.ndarray, r: np.ndarray, mu: np.ndarray) -> np.ndarray:
 
 def _gradient(A: np.ndarray, r: np.ndarray, at: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """``|A^T r|`` and ``|A|_F |r|`` at the points ``at``."""
-    Aa, ra = A[:, :, at], r[:, at]
+    most = 4 * len(at) > A.shape[2]  # most points: over all of them, then those (no copy of A)
+    Aa, ra = (A, r) if most else (A[:, :, at], r[:, at])
     g = np.einsum("ikb,ib->kb", Aa, ra)
-    return np.sqrt((g**2).sum(axis=0)), np.sqrt((Aa**2).sum(axis=(0, 1))) * np.sqrt((ra**2).sum(axis=0))
+    g, size = np.sqrt((g**2).sum(axis=0)), np.sqrt((Aa**2).sum(axis=(0, 1))) * np.sqrt((ra**2).sum(axis=0))
+    return (g[at], size[at]) if most else (g, size)
 
 
 def _mode_of(A: np.ndarray) -> np.ndarray:

@@ -124,6 +124,8 @@ def _with_columns(R: Rot, cols: tuple[Vec, Vec, Vec]) -> Rot:
 
 def _turn_z(R: Rot, c: Entry, s: Entry) -> Rot:
     """``R Rz`` for the rotation about z with cosine ``c`` and sine ``s``."""
+    if type(c) is float and c == 1.0 and type(s) is float and s == 0.0:
+        return R  # no turn (the products would give R's entries back)
     c0, c1, c2 = column(R, 0), column(R, 1), column(R, 2)
     n0 = [add(mul(x, c), mul(y, s)) for x, y in zip(c0, c1, strict=True)]
     n1 = [sub(mul(y, c), mul(x, s)) for x, y in zip(c0, c1, strict=True)]
@@ -132,6 +134,8 @@ def _turn_z(R: Rot, c: Entry, s: Entry) -> Rot:
 
 def _turn_x(R: Rot, c: float, s: float) -> Rot:
     """``R Rx`` for the rotation about x with cosine ``c`` and sine ``s``."""
+    if type(c) is float and c == 1.0 and type(s) is float and s == 0.0:
+        return R
     c0, c1, c2 = column(R, 0), column(R, 1), column(R, 2)
     n1 = [add(mul(y, c), mul(z, s)) for y, z in zip(c1, c2, strict=True)]
     n2 = [sub(mul(z, c), mul(y, s)) for y, z in zip(c1, c2, strict=True)]
@@ -139,6 +143,8 @@ def _turn_x(R: Rot, c: float, s: float) -> Rot:
 
 
 def _moved(t: Vec, direction: Vec, amount: Entry) -> Vec:
+    if type(amount) is float and amount == 0.0:
+        return t
     return [add(x, mul(u, amount)) for x, u in zip(t, direction, strict=True)]
 
 
@@ -185,6 +191,9 @@ class GroupFrames(NamedTuple):
     axes: list[Vec]
 
 
+_CHAINS: dict[int, tuple[Structure, Chains]] = {}
+
+
 class Chains:
     """A structure's chains, constants folded into Python floats, evaluated entry by entry; the
     limbs of the same convention and joints (fixed and prismatic at the same places) are
@@ -227,6 +236,20 @@ class Chains:
             base_t = [const([lb.base[a, 3] for lb in limbs]) for a in range(3)]
             motions = np.array([j[0] for j in joints], dtype=int).reshape(n, len(members))
             self.groups.append((members, limbs[0].convention, base_R, base_t, joints, motions))
+
+    @classmethod
+    def of(cls, structure: Structure) -> Chains:
+        """The chains of ``structure``, made once for it (the last few structures are kept:
+        a sweep's chunks are assembled from the same one)."""
+        key = id(structure)
+        hit = _CHAINS.get(key)
+        if hit is not None and hit[0] is structure:
+            return hit[1]
+        chains = cls(structure)
+        if len(_CHAINS) >= 8:
+            _CHAINS.pop(next(iter(_CHAINS)))
+        _CHAINS[key] = (structure, chains)
+        return chains
 
     def motion_values(self, Q: np.ndarray) -> np.ndarray:
         """The moving joints' values (m, b) at joint variables ``Q`` (q, b)."""
