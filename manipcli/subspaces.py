@@ -14,6 +14,33 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+try:  # the stacked LAPACK kernels behind numpy.linalg.qr, called without forming R (see qr_q)
+    from numpy.linalg import _umath_linalg as _lapack
+
+    _QR_KERNELS: tuple[Any, Any, Any] | None = (_lapack.qr_r_raw, _lapack.qr_reduced, _lapack.qr_complete)
+except (ImportError, AttributeError):  # pragma: no cover - another numpy's layout
+    _QR_KERNELS = None
+
+
+def qr_q(M: np.ndarray, *, complete: bool = False) -> np.ndarray:
+    """The orthogonal factor of the QR decompositions of a stack ``M`` (b, m, n), as
+    ``numpy.linalg.qr(M, mode="complete" if complete else "reduced")[0]`` gives it (the same
+    LAPACK calls, so the same numbers), without the triangular factor, which that also forms
+    and which the bases never use (for the small stacked matrices of an analysis, forming it
+    cost a third of the decomposition). A stack whose factor is not finite is computed again by
+    ``numpy.linalg.qr``, which reports LAPACK's errors as it always did."""
+    m, n = M.shape[-2:]
+    if _QR_KERNELS is None or not M.size:
+        return np.linalg.qr(M, mode="complete" if complete else "reduced")[0]
+    raw, reduced, full = _QR_KERNELS
+    a = np.array(M, dtype=float, copy=True)  # overwritten by the reflectors
+    with np.errstate(all="ignore"):
+        tau = raw(a, signature="d->d")
+        q = (full if complete and m > n else reduced)(a, tau, signature="dd->d")
+    if not np.isfinite(q).all():
+        return np.linalg.qr(M, mode="complete" if complete else "reduced")[0]
+    return q
+
 
 class RankDecision(NamedTuple):
     """The outcome of one rank decision: how close the nearest singular values came to the cut."""
@@ -91,7 +118,7 @@ class Decided:
             return np.broadcast_to(np.eye(n), (k, n, n)).copy()
         if r == other:  # the complement of the (column or row) space of full rank
             M = self.M[idx] if left else np.swapaxes(self.M[idx], 1, 2)
-            return np.linalg.qr(M, mode="complete")[0][:, :, r:]
+            return qr_q(M, complete=True)[:, :, r:]
         U, Vt = self._full(idx)
         return U[:, :, r:] if left else np.swapaxes(Vt[:, r:, :], 1, 2)
 
@@ -253,7 +280,7 @@ def orth(B: np.ndarray, rank: int) -> np.ndarray:
     if k == rank == 1:
         return B / np.linalg.norm(B, axis=1, keepdims=True)
     if k == rank:  # independent columns: a QR decomposition spans them (and is cheaper)
-        return np.linalg.qr(B)[0]
+        return qr_q(B)
     U, _, _ = np.linalg.svd(B, full_matrices=False)
     return U[:, :, :rank]
 
@@ -275,7 +302,7 @@ def complement(V: np.ndarray, B: np.ndarray, rank_B: int) -> np.ndarray:
     if C.shape[2] == rank_B == 1:
         U = reflector(C[:, :, 0])
     elif C.shape[2] == rank_B:  # independent columns
-        U = np.linalg.qr(C, mode="complete")[0]
+        U = qr_q(C, complete=True)
     else:
         U = np.linalg.svd(C, full_matrices=True)[0]
     return V @ U[:, :, rank_B:]

@@ -148,3 +148,27 @@ def test_small_eigenproblems_of_tiny_or_huge_entries_neither_overflow_nor_underf
     scale = np.abs(want).max(axis=1, keepdims=True)
     assert np.max(np.abs(lam - want) / scale) < 1e-14 and np.max(np.abs(values - want) / scale) < 1e-14
     assert np.max(np.abs(np.swapaxes(V, 1, 2) @ V - np.eye(2))) < 1e-14
+
+
+@pytest.mark.parametrize("shape", [(8, 6), (6, 3), (3, 6), (6, 6), (30, 18), (4, 1)])
+def test_the_orthogonal_factor_is_numpys_to_the_bit(shape):
+    from manipcli.subspaces import qr_q
+
+    rng = np.random.default_rng(sum(shape))
+    M = rng.standard_normal((200, *shape))
+    M[0, :, 0] = 0.0  # a zero column
+    Mt = np.swapaxes(rng.standard_normal((200, *shape[::-1])), 1, 2)  # not contiguous
+    for X in (M, Mt):
+        for complete in (False, True):
+            want = np.linalg.qr(X, mode="complete" if complete else "reduced")[0]
+            got = qr_q(X, complete=complete)
+            assert got.shape == want.shape
+            assert np.array_equal(got, want)
+
+
+def test_the_orthogonal_factor_of_non_finite_entries_is_numpys():
+    from manipcli.subspaces import qr_q
+
+    M = np.ones((3, 4, 2))
+    M[1, 0, 0] = np.nan
+    assert np.array_equal(qr_q(M, complete=True), np.linalg.qr(M, mode="complete")[0], equal_nan=True)
