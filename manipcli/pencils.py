@@ -22,7 +22,7 @@ import numpy as np
 
 from .errors import AnalysisError
 from .notices import Notice
-from .subspaces import eigh_small, eigvalsh_small, orth
+from .subspaces import eigh_small, eigvalsh_small, orth, qr_q
 
 
 def _T(X: np.ndarray) -> np.ndarray:
@@ -173,8 +173,13 @@ def solve_pencil(
         # den whitened. (Swapping the pencil, den x = mu num x, whitens num instead, which is
         # nearly singular near a stretched pose: the smallest eigenvalues then lost all their
         # digits, while the index without the infinite ones kept them.)
-        _, _, Vt = np.linalg.svd(Ad, full_matrices=True)
-        right = _T(Vt)  # (b, m, m): right singular vectors of den on the space, largest first
+        if Ad.shape[1] == m - infinite:
+            # den's rows span F (its rank is their number): an orthonormal basis of their span
+            # and of its complement Z from a QR decomposition, which is cheaper than the SVD
+            right = qr_q(_T(Ad), complete=True)  # (b, m, m): F's basis, then Z's
+        else:
+            _, _, Vt = np.linalg.svd(Ad, full_matrices=True)
+            right = _T(Vt)  # (b, m, m): right singular vectors of den on the space, largest first
         F, Z = V @ right[:, :, : m - infinite], V @ right[:, :, m - infinite :]
         num_f = num.minimised_over(Z, infinite)
         Af, Df = num_f.M @ F, den.M @ F
