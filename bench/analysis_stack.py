@@ -42,8 +42,16 @@ def closed(spec: str, joints: tuple[str, str], span: float, n: int) -> tuple[obj
 
 
 def us_per_point(sweep: object, Q: np.ndarray, P: np.ndarray, runs: int) -> float:
+    import inspect
+
     from manipcli.analysis import analyze_stack
     from manipcli.assembly import constraint_at
+
+    extra = {}
+    if "pattern" in inspect.signature(analyze_stack).parameters:  # the structure's zeros, as a sweep passes them
+        from manipcli.assembly import structural_pattern
+
+        extra["pattern"] = structural_pattern(sweep.structure)  # type: ignore[attr-defined]
 
     chunks = []
     for s in range(0, len(Q), CHUNK):
@@ -52,7 +60,7 @@ def us_per_point(sweep: object, Q: np.ndarray, P: np.ndarray, runs: int) -> floa
     for _ in range(runs):
         t0 = time.perf_counter()
         for J_a, J_p, G, offset in chunks:
-            analyze_stack(J_a, J_p, G, sweep.layout, sweep.weights, offset=offset, tol=sweep.tol, directions=False)  # type: ignore[attr-defined]
+            analyze_stack(J_a, J_p, G, sweep.layout, sweep.weights, offset=offset, tol=sweep.tol, directions=False, **extra)  # type: ignore[attr-defined]
         best.append(time.perf_counter() - t0)
     return min(best) / len(Q) * 1e6
 

@@ -235,6 +235,7 @@ def analyze_assembly(
     return analyze_stack(
         asm.J_a[None], asm.J_p[None], asm.G_centre[None], Layout.of(asm), weights,
         offset=(asm.reference_point - asm.centre)[None], tol=tol, warn_margin=warn_margin, details=True,
+        pattern=asm.J != 0,
     )[0]
 
 
@@ -250,6 +251,7 @@ def analyze_stack(
     warn_margin: float = WARN_MARGIN,
     details: bool = False,
     directions: bool = True,
+    pattern: np.ndarray | None = None,
 ) -> StackedAnalysis:
     """Mobility and statics dimensions and the six manipulability indices of a stack.
 
@@ -275,6 +277,10 @@ def analyze_stack(
         factor produces a warning.
     details : also keep the rank decisions and the bases of the subspaces.
     directions : compute the principal directions (a sweep does without).
+    pattern : shape (t, q), over the joints in the order of ``layout.actuated``: where ``J``
+        may be non-zero at every point of the stack (:func:`manipcli.assembly.structural_pattern`);
+        the rank decisions of ``J_a``, ``J_p`` and ``J`` are then made block by block where it
+        makes them block diagonal (:func:`manipcli.subspaces.decide`), the same decisions for less.
     """
     if not MIN_TOL <= tol < 1:
         raise AnalysisError(f"the tolerance must be at least {MIN_TOL:.3g} (the machine precision) and below 1, got {tol:g}")
@@ -312,6 +318,8 @@ def analyze_stack(
             warn_margin=warn_margin,
             details=details,
             directions=directions,
+            pattern=None if pattern is None else np.asarray(pattern, dtype=bool),
+            actuated=layout.actuated,
         )
     Dx = np.concatenate([Dqa, Dqp, Du])
     back = {"N": Dx, "K_a": Dx, "K_u": Dx, "ker_J_a": Dqa, "ker_J_p": Dqp, "ker_G_T": Du}
@@ -351,15 +359,23 @@ def _analyze(
     warn_margin: float,
     details: bool,
     directions: bool,
+    pattern: np.ndarray | None = None,
+    actuated: np.ndarray | None = None,
 ) -> list[RankGroup]:
     """The analysis of dimensionless stacked matrices with weight matrices ``W`` (at the
-    reference point), by group; ``A`` and ``B`` move twists and wrenches to it."""
+    reference point), by group; ``A`` and ``B`` move twists and wrenches to it; ``pattern``
+    (t, q): where ``J`` may be non-zero, over the joints, ``actuated`` their mask."""
     GT = _T(G)
     C = np.concatenate([J_a, J_p, -GT], axis=2)
     dec_C = decide(C, None, "[J_a J_p -G^T]", tol=tol)  # its SVD also gives the scale
     thr = dec_C.threshold
     scale = thr / tol
-    dec_Ja, dec_Jp, dec_GT = decide(J_a, thr, "J_a"), decide(J_p, thr, "J_p"), decide(GT, thr, "G^T")
+    P_a = P_p = P_u = None
+    if pattern is not None and actuated is not None and pattern.shape == (J_a.shape[1], len(actuated)):
+        P_a, P_p = pattern[:, actuated], pattern[:, ~actuated]
+        P_u = np.concatenate([P_a, P_p], axis=1)
+    dec_Ja, dec_GT = decide(J_a, thr, "J_a", pattern=P_a), decide(GT, thr, "G^T")
+    dec_Jp = decide(J_p, thr, "J_p", pattern=P_p)
     # Without passive (actuated) joints, the three pairs are matrices decided above, with an
     # empty block beside them (-G^T has the singular values of G^T): their decisions are those.
     if not J_p.shape[2]:
@@ -372,7 +388,7 @@ def _analyze(
         dec_au = replace(dec_GT, label="[J_a -G^T]", M=-GT, svd=None)
     else:
         dec_i = decide(np.concatenate([J_p, -GT], axis=2), thr, "[J_p -G^T]")
-        dec_u = decide(np.concatenate([J_a, J_p], axis=2), thr, "J = [J_a J_p]")
+        dec_u = decide(np.concatenate([J_a, J_p], axis=2), thr, "J = [J_a J_p]", pattern=P_u)
         dec_au = decide(np.concatenate([J_a, -GT], axis=2), thr, "[J_a -G^T]")
     decided = [dec_C, dec_Ja, dec_Jp, dec_GT, dec_i, dec_u, dec_au]
     ranks = np.stack([dc.rank for dc in decided], axis=1)  # (b, 7)

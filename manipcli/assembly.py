@@ -162,6 +162,27 @@ def _layout_of(planar: bool, kinds_in_order: tuple[str, ...]) -> _RowLayout:
     return _RowLayout(int(m_start[-1]), types)
 
 
+def structural_pattern(structure: Structure) -> np.ndarray:
+    """Where ``J`` (t, q) can be non-zero at any configuration: the rows of each contact in the
+    columns of the joints that move it (``structure.moves``, mimic joints folded into their
+    leaders as :func:`constraint` folds them); every other entry is exactly zero. The analysis
+    decides ranks block by block where this makes ``J`` block diagonal (one block per limb of
+    a parallel mechanism: :func:`manipcli.subspaces.decide`)."""
+    layout = _row_layout(structure)
+    moves = np.asarray(structure.moves, dtype=bool)
+    P = np.zeros((layout.rows, moves.shape[1]), dtype=bool)
+    for _, members, f_rows, m_rows in layout.types:
+        k = len(members)
+        fk, mk = len(f_rows) // k, len(m_rows) // k
+        for j, i in enumerate(members):
+            P[f_rows[j * fk : (j + 1) * fk]] = moves[i]
+            P[m_rows[j * mk : (j + 1) * mk]] = moves[i]
+    if structure.motions.followers:
+        fold = np.asarray(structure.motions.matrix(len(structure.q0))) != 0
+        P = (P.astype(float) @ fold.astype(float)) > 0
+    return P
+
+
 def internal_reference(structure: Structure, frames: Frames) -> tuple[np.ndarray, np.ndarray]:
     """The mechanism's own reference point and length, for a stack: the centroid ``c`` (b, 3) of
     the joint origins and contact points, and their largest distance from it (b,).

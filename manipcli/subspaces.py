@@ -9,6 +9,7 @@ from those decisions, never from a second threshold.
 
 from __future__ import annotations
 
+from collections import defaultdict
 from dataclasses import dataclass
 from typing import Any, NamedTuple
 
@@ -82,10 +83,16 @@ class Decided:
     rows: int
     cols: int
     svd: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None  # (points, U, Vt) of the last full SVDs
+    #: Where ``M`` is block diagonal up to a permutation (:func:`blocks`): each block's rows and
+    #: columns with its own decision, against the same thresholds; the bases are then the blocks'
+    #: (and unit vectors on the zero rows or columns). None: one block.
+    parts: list[tuple[np.ndarray, np.ndarray, Decided]] | None = None
 
     def _full(self, idx: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``U`` and ``Vt`` of the points ``idx``: from the last full SVDs when they cover them
         (those :func:`decide` made, or the previous call's), else computed now."""
+        if self.svd is not None and np.array_equal(self.svd[0], idx):  # the usual case: all of them
+            return self.svd[1], self.svd[2]
         if self.svd is not None:
             pos = np.full(len(self.rank), -1)
             pos[self.svd[0]] = np.arange(len(self.svd[0]))
@@ -110,6 +117,10 @@ class Decided:
         return self._null(idx, r, left=True)
 
     def _null(self, idx: np.ndarray, r: int, *, left: bool) -> np.ndarray:
+        if self.parts is not None:
+            blocked = self._null_by_blocks(idx, r, left=left)
+            if blocked is not None:
+                return blocked
         n, other = (self.rows, self.cols) if left else (self.cols, self.rows)
         k = len(idx)
         if r >= n:
@@ -121,6 +132,36 @@ class Decided:
             return qr_q(M, complete=True)[:, :, r:]
         U, Vt = self._full(idx)
         return U[:, :, r:] if left else np.swapaxes(Vt[:, r:, :], 1, 2)
+
+    def _null_by_blocks(self, idx: np.ndarray, r: int, *, left: bool) -> np.ndarray | None:
+        """The kernel (``left``: of ``M^T``) as the direct sum of the blocks' kernels and the
+        unit vectors of the zero columns (rows); None where the points ``idx`` do not share
+        every block's rank (the whole matrix then gives it)."""
+        assert self.parts is not None
+        n = self.rows if left else self.cols
+        k = len(idx)
+        ranks = []
+        for _, _, part in self.parts:
+            rp = part.rank[idx]
+            if len(rp) and (rp != rp[0]).any():
+                return None
+            ranks.append(int(rp[0]) if len(rp) else 0)
+        if sum(ranks) != r:
+            return None
+        out = np.zeros((k, n, n - r))
+        used = np.zeros(n, dtype=bool)
+        at = 0
+        for (rows, cols, part), rp in zip(self.parts, ranks, strict=True):
+            lines = rows if left else cols
+            used[lines] = True
+            basis = part._null(idx, rp, left=left)
+            out[:, lines, at : at + basis.shape[2]] = basis
+            at += basis.shape[2]
+        for j in np.nonzero(~used)[0]:  # a zero row (column): its unit vector
+            out[:, j, at] = 1.0
+            at += 1
+        assert at == n - r
+        return out
 
     def decision(self, i: int) -> RankDecision:
         """The decision of point ``i`` as a :class:`RankDecision`."""
@@ -161,26 +202,127 @@ class Decided:
         return out
 
 
-def decide(M: np.ndarray, threshold: np.ndarray | None, label: str, *, tol: float = 0.0) -> Decided:
+def decide(
+    M: np.ndarray, threshold: np.ndarray | None, label: str, *, tol: float = 0.0, pattern: np.ndarray | None = None
+) -> Decided:
     """Decide the rank of every matrix of a stack: singular values above ``threshold`` count.
 
     ``threshold=None`` takes ``tol * max(1, sigma_max)`` of each matrix. Only the singular
     values are computed here (:func:`singular_values`); bases follow on demand
     (:meth:`Decided.ker`, :meth:`Decided.coker`). A matrix whose values come within a factor
     ``1 + 1e-6`` of the threshold gets them from its SVD, so that the decision is the SVD's.
+
+    ``pattern`` (rows, cols): where the entries may be non-zero, the same for every point (the
+    mechanism's structure: a joint moves only the contacts of its limb). Where it makes the
+    matrices block diagonal up to a permutation of rows and columns (:func:`blocks`: a Stewart
+    platform's ``J_p``, one block per limb), the singular values are those of the blocks,
+    decided block by block (the blocks of one shape over the stack in one stacked call), and
+    the exact zeros of the rest: the same values as the whole matrix's to round-off, for much
+    less than a decomposition of the whole matrix; the bases are the blocks' too. The pattern
+    is the caller's, not read from the entries, so that a point's decision does not depend on
+    the points beside it; a stack with a non-zero entry outside it is decided whole.
     """
     b, rows, cols = M.shape
-    s, svd = singular_values(M, keep=True)
-    if threshold is None:
-        threshold = tol * np.maximum(1.0, s[:, 0]) if s.shape[1] else np.full(b, tol)
+    parts = None
+    if pattern is not None and b and rows and cols:
+        pattern = np.asarray(pattern, dtype=bool)
+        if pattern.shape == (rows, cols) and not M[:, ~pattern].any():
+            parts = blocks(pattern)
+    return _decide_blocks(M, threshold, label, tol, parts)
+
+
+def _decide_blocks(
+    M: np.ndarray, threshold: np.ndarray | None, label: str, tol: float, parts: list[tuple[np.ndarray, np.ndarray]] | None
+) -> Decided:
+    """:func:`decide` of a stack whose points share their blocks ``parts`` (None: one block)."""
+    b, rows, cols = M.shape
+    if parts is None:
+        s, svd = _decided_values(M, threshold, tol)
+        threshold = _threshold(s, threshold, tol, b)
+        rank = np.sum(s > threshold[:, None], axis=1)
+        return Decided(label, M, s, rank, threshold, rows, cols, svd=svd)
+    n = min(rows, cols)
+    if threshold is None:  # the largest singular value of the whole, to begin with
+        top = np.zeros(b)
+        for R, C in parts:
+            top = np.maximum(top, singular_values(M[:, R][:, :, C])[:, 0])
+        threshold = tol * np.maximum(1.0, top)
     threshold = np.asarray(threshold, dtype=float)
+    decided_parts: list[tuple[np.ndarray, np.ndarray, Decided]] = [None] * len(parts)  # type: ignore[list-item]
+    by_shape: dict[tuple[int, int], list[int]] = defaultdict(list)
+    for p, (R, C) in enumerate(parts):
+        by_shape[(len(R), len(C))].append(p)
+    values = [np.zeros((b, 0))]
+    for (nr, nc), which in by_shape.items():  # the blocks of one shape, stacked: (blocks * b, nr, nc)
+        X = np.concatenate([M[:, parts[p][0]][:, :, parts[p][1]] for p in which], axis=0)
+        thr = np.tile(threshold, len(which))
+        sX, svd = _decided_values(X, thr, tol)
+        for j, p in enumerate(which):
+            lo, hi = j * b, (j + 1) * b
+            s_p = sX[lo:hi]
+            svd_p = None
+            if svd is not None:
+                at = (svd[0] >= lo) & (svd[0] < hi)
+                svd_p = (svd[0][at] - lo, svd[1][at], svd[2][at]) if at.any() else None
+            rank_p = np.sum(s_p > threshold[:, None], axis=1)
+            R, C = parts[p]
+            decided_parts[p] = (R, C, Decided(label, X[lo:hi], s_p, rank_p, threshold, nr, nc, svd=svd_p))
+            values.append(s_p)
+    s = np.concatenate(values, axis=1)
+    s = -np.sort(-s, axis=1)
+    s = np.concatenate([s, np.zeros((b, n - s.shape[1]))], axis=1)  # the zero rows' or columns' values
+    rank = np.sum(s > threshold[:, None], axis=1)
+    return Decided(label, M, s, rank, threshold, rows, cols, parts=decided_parts)
+
+
+def _threshold(s: np.ndarray, threshold: np.ndarray | None, tol: float, b: int) -> np.ndarray:
+    if threshold is None:
+        return tol * np.maximum(1.0, s[:, 0]) if s.shape[1] else np.full(b, tol)
+    return np.asarray(threshold, dtype=float)
+
+
+def _decided_values(
+    M: np.ndarray, threshold: np.ndarray | None, tol: float
+) -> tuple[np.ndarray, tuple[np.ndarray, np.ndarray, np.ndarray] | None]:
+    """The singular values of a stack as :func:`decide` takes them (from the SVD where they
+    come within a factor ``1 + 1e-6`` of the threshold), and the full SVDs made on the way."""
+    b = M.shape[0]
+    s, svd = singular_values(M, keep=True)
+    threshold = _threshold(s, threshold, tol, b)
     if s.shape[1]:
         near = np.abs(s / np.maximum(threshold, np.finfo(float).tiny)[:, None] - 1.0) <= 1e-6
         close = np.nonzero(near.any(axis=1))[0]
         if len(close):
             s[close] = np.linalg.svd(M[close], compute_uv=False)
-    rank = np.sum(s > threshold[:, None], axis=1)
-    return Decided(label, M, s, rank, threshold, rows, cols, svd=svd)
+    return s, svd
+
+
+def blocks(pattern: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]] | None:
+    """The blocks of a matrix that is block diagonal up to a permutation, from its ``pattern``
+    (rows, cols) of non-zero entries: the connected parts ``(rows, cols)``, the zero rows and
+    columns left out; None when there is one block of every row and column (nothing to gain)."""
+    rows, cols = pattern.shape
+    live_r, live_c = pattern.any(axis=1), pattern.any(axis=0)
+    if live_r.all() and live_c.all() and (pattern.all() or rows == 1 or cols == 1):
+        return None
+    seen_r = np.zeros(rows, dtype=bool)
+    parts = []
+    for start in np.nonzero(live_r)[0]:
+        if seen_r[start]:
+            continue
+        R = np.zeros(rows, dtype=bool)
+        R[start] = True
+        while True:  # grow the part: its columns, then every row that meets them
+            C = pattern[R].any(axis=0)
+            grown = pattern[:, C].any(axis=1)
+            if (grown == R).all():
+                break
+            R = grown
+        seen_r |= R
+        parts.append((np.nonzero(R)[0], np.nonzero(C)[0]))
+    if len(parts) == 1 and len(parts[0][0]) == rows and len(parts[0][1]) == cols:
+        return None
+    return parts
 
 
 GRAM_CONDITION = 1e3

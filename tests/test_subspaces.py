@@ -172,3 +172,130 @@ def test_the_orthogonal_factor_of_non_finite_entries_is_numpys():
     M = np.ones((3, 4, 2))
     M[1, 0, 0] = np.nan
     assert np.array_equal(qr_q(M, complete=True), np.linalg.qr(M, mode="complete")[0], equal_nan=True)
+
+
+def _permuted_blocks(rng: np.random.Generator, b: int, shapes: list[tuple[int, int, int]], zero_rows: int, zero_cols: int):
+    """A stack block diagonal up to a permutation: blocks (rows, cols, rank) of random entries,
+    zero rows and columns, rows and columns shuffled (the same way at every point)."""
+    rows = sum(s[0] for s in shapes) + zero_rows
+    cols = sum(s[1] for s in shapes) + zero_cols
+    M = np.zeros((b, rows, cols))
+    i = j = 0
+    for nr, nc, r in shapes:
+        M[:, i : i + nr, j : j + nc] = rng.standard_normal((b, nr, r)) @ rng.standard_normal((b, r, nc))
+        i, j = i + nr, j + nc
+    return M[:, rng.permutation(rows)][:, :, rng.permutation(cols)]
+
+
+@pytest.mark.parametrize(
+    ("shapes", "zero_rows", "zero_cols"),
+    [
+        ([(3, 1, 1)] * 6, 0, 0),  # a Stewart platform's J_a
+        ([(3, 3, 2)] * 6, 0, 0),  # its J_p: each block rank deficient
+        ([(3, 4, 3)] * 6, 0, 0),  # its J = [J_a J_p]
+        ([(1, 1, 1), (3, 2, 2)], 2, 0),  # a five-bar's J_p
+        ([(3, 2, 2), (3, 3, 3)], 0, 0),  # its J
+        ([(2, 3, 1), (4, 2, 2), (1, 1, 0)], 1, 2),  # zero blocks, rows and columns
+    ],
+)
+def test_block_diagonal_decisions_equal_those_of_the_whole_matrix(shapes, zero_rows, zero_cols):
+    """Singular values and ranks decided block by block equal numpy's SVD of the whole matrix
+    (the exactly dropped ones to round-off of the largest), and the kernels are orthonormal,
+    annihilated and of the decided dimensions; also at points near the threshold (within a
+    factor 2 of it, on either side) and where the blocks' ranks differ from point to point."""
+    from manipcli.subspaces import blocks
+
+    rng = np.random.default_rng(len(shapes) + zero_rows)
+    b = 400
+    M = _permuted_blocks(rng, b, shapes, zero_rows, zero_cols)
+    pattern = (M != 0).any(axis=0)
+    assert blocks(pattern) is not None
+    s_whole = np.linalg.svd(M, compute_uv=False)
+    thr = np.full(b, 1e-9)
+    # points 0-19: one singular value moved to within a factor 2 of the threshold
+    U, s, Vt = np.linalg.svd(M[:20], full_matrices=False)
+    for i in range(20):
+        kept = int(np.sum(s[i] > 1e-9))
+        s[i, kept - 1] = 1e-9 * (0.5 + 0.04 * i if i < 10 else 1.15 + 0.09 * (i - 10))  # 0.5-0.86, 1.15-1.96 times
+    near = (U * s[:, None, :]) @ Vt
+    near[np.abs(near) < 1e-300] = 0.0
+    M[:20] = near * (M[:20] != 0)  # the same zero pattern
+    s_whole = np.linalg.svd(M, compute_uv=False)
+    dec = decide(M, thr, "M", pattern=pattern)
+    assert dec.parts is not None
+    assert np.max(np.abs(dec.s - s_whole) / np.maximum(s_whole[:, :1], 1.0)) < 1e-13
+    want_rank = np.sum(s_whole > thr[:, None], axis=1)
+    assert np.array_equal(dec.rank, want_rank)
+    margins = np.array([dec.decision(i).margin for i in range(b)])
+    assert np.array_equal(dec.margins(), margins)
+    for r in np.unique(dec.rank):
+        idx = np.nonzero(dec.rank == r)[0]
+        K, L = dec.ker(idx, int(r)), dec.coker(idx, int(r))
+        assert K.shape == (len(idx), M.shape[2], M.shape[2] - r) and L.shape == (len(idx), M.shape[1], M.shape[1] - r)
+        for B in (K, L):
+            assert np.max(np.abs(np.swapaxes(B, 1, 2) @ B - np.eye(B.shape[2])), initial=0.0) < 1e-12
+        scale = np.maximum(s_whole[idx, 0], 1.0)[:, None, None]
+        assert np.max(np.abs(M[idx] @ K) / scale, initial=0.0) < 1e-8  # the near-threshold values are dropped
+        assert np.max(np.abs(np.swapaxes(M[idx], 1, 2) @ L) / scale, initial=0.0) < 1e-8
+
+
+def test_a_dense_stack_has_one_block():
+    from manipcli.subspaces import blocks
+
+    M = np.random.default_rng(0).standard_normal((4, 6))
+    assert blocks(M != 0) is None
+    M[0, 0] = 0.0  # a zero entry does not split it
+    assert blocks(M != 0) is None
+    M[:, 5] = 0.0  # a zero column is left out
+    assert [(list(r), list(c)) for r, c in blocks(M != 0)] == [([0, 1, 2, 3], [0, 1, 2, 3, 4])]
+
+
+def test_a_pattern_that_misses_a_non_zero_entry_is_not_used():
+    rng = np.random.default_rng(3)
+    M = _permuted_blocks(rng, 50, [(3, 4, 3)] * 2, 0, 0)
+    pattern = (M != 0).any(axis=0)
+    assert decide(M, np.full(50, 1e-9), "M", pattern=pattern).parts is not None
+    M[7][~pattern] = 1e-3  # one point couples the blocks
+    dec = decide(M, np.full(50, 1e-9), "M", pattern=pattern)
+    assert dec.parts is None
+    assert np.allclose(dec.s, np.linalg.svd(M, compute_uv=False), rtol=0, atol=1e-10)
+
+
+@pytest.mark.parametrize("spec", ["stewart.yaml", "fivebar_a.yaml", "three_finger_soft.yaml", "planar_3rpr.yaml"])
+def test_the_structures_pattern_holds_every_non_zero_and_its_blocks_change_no_result(spec):
+    """``structural_pattern`` covers every non-zero entry of ``J`` at perturbed configurations,
+    and the analysis decided block by block with it gives the ranks, margins' decisions and
+    eigenvalues of the analysis of the whole matrices (eigenvalues to 1e-12 of the largest)."""
+    from pathlib import Path
+
+    import manipcli
+    from manipcli.analysis import Layout, analyze_stack
+    from manipcli.assembly import assemble, constraint_at, structural_pattern
+    from manipcli.loader import load_file
+    from manipcli.registry import INDEX_NAMES
+
+    loaded = load_file(str(Path(__file__).resolve().parent.parent / "specs" / spec))
+    st = loaded.kinematics.structure
+    asm = assemble(loaded.kinematics)
+    weights = loaded.mechanism.weight_matrices()
+    rng = np.random.default_rng(0)
+    Q = np.asarray(st.q0, dtype=float) + 1e-3 * rng.standard_normal((64, len(st.q0)))
+    Q[0] = st.q0
+    P = np.broadcast_to(asm.reference_point, (64, 3))
+    J_a, J_p, G, offset = constraint_at(st, Q, P)
+    pattern = structural_pattern(st)
+    act = st.actuated
+    assert pattern.shape == (J_a.shape[1], len(act))
+    assert not J_a[:, ~pattern[:, act]].any() and not J_p[:, ~pattern[:, ~act]].any()
+    layout = Layout.of(asm)
+    whole = analyze_stack(J_a, J_p, G, layout, weights, offset=offset, directions=False)
+    blocked = analyze_stack(J_a, J_p, G, layout, weights, offset=offset, directions=False, pattern=pattern)
+    for i in range(64):
+        a, b = whole[i], blocked[i]
+        assert a.mobility == b.mobility and a.statics == b.statics
+        assert np.isclose(a.margin, b.margin, rtol=1e-6) or min(a.margin, b.margin) > 1e6  # round-off over round-off
+        for name in INDEX_NAMES:
+            x, y = a.indices[name].eigenvalues, b.indices[name].eigenvalues
+            assert x.shape == y.shape
+            if x.size:
+                assert np.max(np.abs(x - y)) <= 1e-12 * np.max(np.abs(x))

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..analysis import Layout, StackedAnalysis, analyze_stack
-from ..assembly import constraint_at
+from ..assembly import constraint_at, structural_pattern
 from ..compliance import Compliance, ComplianceInputs
 from ..friction import SweepClosure
 from ..kinematics import Structure
@@ -72,7 +72,10 @@ class ChunkEvaluator:
 
             stacked = projected_stack(J_a, J_p, G, self.layout, self.weights, offset=offset, tol=self.tol, task=self.task)
         else:
-            stacked = analyze_stack(J_a, J_p, G, self.layout, self.weights, offset=offset, tol=self.tol, directions=False)
+            stacked = analyze_stack(
+                J_a, J_p, G, self.layout, self.weights, offset=offset, tol=self.tol, directions=False,
+                pattern=structural_pattern(self.structure),
+            )
             mark_lost(stacked, self.structure, self.layout, self.weights, self.tol, Q, P, self.generic)
         measures = None
         if self.limits:
