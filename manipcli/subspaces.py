@@ -310,11 +310,11 @@ def blocks(pattern: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]] | None:
     for start in np.nonzero(live_r)[0]:
         if seen_r[start]:
             continue
-        R = np.zeros(rows, dtype=bool)
+        R: np.ndarray = np.zeros(rows, dtype=bool)
         R[start] = True
         while True:  # grow the part: its columns, then every row that meets them
-            C = pattern[R].any(axis=0)
-            grown = pattern[:, C].any(axis=1)
+            C = np.asarray(pattern[R].any(axis=0))
+            grown = np.asarray(pattern[:, C].any(axis=1))
             if (grown == R).all():
                 break
             R = grown

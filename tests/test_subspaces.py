@@ -268,7 +268,6 @@ def test_the_structures_pattern_holds_every_non_zero_and_its_blocks_change_no_re
     eigenvalues of the analysis of the whole matrices (eigenvalues to 1e-12 of the largest)."""
     from pathlib import Path
 
-    import manipcli
     from manipcli.analysis import Layout, analyze_stack
     from manipcli.assembly import assemble, constraint_at, structural_pattern
     from manipcli.loader import load_file
