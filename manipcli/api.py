@@ -766,6 +766,7 @@ def sweep_grid(
     [0.587204, nan, -0.6, nan, nan]
     """
     from .sweep import MAX_JOBS, Sweep, check_grid, start_workers, vary_list, worker_count
+    from .sweep.workers import sweep_warm_up
 
     if isinstance(jobs, bool) or not isinstance(jobs, (int, np.integer)) or not 1 <= jobs <= MAX_JOBS:
         raise ValueError(f"jobs must be a whole number from 1 to {MAX_JOBS}, not {jobs!r}")
@@ -780,7 +781,7 @@ def sweep_grid(
         workers = worker_count(int(jobs), sw)
         pool = None
         if workers > 1:
-            pool = start_workers(workers)
+            pool = start_workers(workers, sweep_warm_up(sw))
             stack.callback(pool.shutdown, wait=True, cancel_futures=True)
         return _sweep_arrays(sw, loaded, specs, tell, pool)
 

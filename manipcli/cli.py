@@ -921,6 +921,8 @@ def _run_sweep(
     from .output import open_output
     from .result import for_stream
     from .sweep import start_workers, sweep_pieces, worker_count
+    from .sweep.rows import text_separator
+    from .sweep.workers import sweep_warm_up
     from .terminal import output_encoding
 
     executor = None
@@ -936,7 +938,7 @@ def _run_sweep(
             executor = cluster_executor(scheduler)
         elif workers > 1:
             with _stop_signals_held():
-                executor = start_workers(workers)
+                executor = start_workers(workers, sweep_warm_up(sw))
         with contextlib.ExitStack() as stack:
             # the rows are kept in a temporary file only when a map is drawn from them
             binary = kind == "parquet"
@@ -945,7 +947,10 @@ def _run_sweep(
                 kwargs: dict[str, Any] = {"mode": "w+b"} if binary else {"mode": "w+", "encoding": "utf-8"}
                 tee = stack.enter_context(tempfile.TemporaryFile(**kwargs))
             with progress, open_output(output, binary=binary) as out:
-                chunks = sw.watched(sw.chunk_rows(kind, progress=advance, executor=executor, analysed=analysed), kind)
+                joined = None if binary else text_separator(format.value)  # a chunk's rows joined where it is made
+                chunks = sw.watched(
+                    sw.chunk_rows(kind, progress=advance, executor=executor, analysed=analysed, joined=joined), kind
+                )
                 if binary:
                     _write_parquet(sw, chunks, [out] if tee is None else [out, tee])
                 else:

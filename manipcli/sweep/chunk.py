@@ -9,7 +9,7 @@ for the arrays, :meth:`ChunkEvaluator.lines` for the rows of the command.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -20,7 +20,7 @@ from ..friction import SweepClosure
 from ..kinematics import Structure
 from ..model import WeightMatrices
 from .polytopes import PolytopeMeasures, measured_polytopes
-from .rows import RowFormat, Rows, chunk_lines
+from .rows import ChunkText, RowFormat, Rows, chunk_lines
 
 
 @dataclass(frozen=True)
@@ -111,3 +111,28 @@ class ChunkEvaluator:
         if len(Q):
             stacked, measures = self.analyse(Q, P, R)
         return chunk_lines(kind, fmt, rows, stacked, measures, compliance=self.compliances(Q, P, R))
+
+    def text(
+        self, kind: str, sep: str, fmt: RowFormat, rows: Rows, Q: np.ndarray, P: np.ndarray, R: np.ndarray | None = None
+    ) -> ChunkText:
+        """The rows of :meth:`lines` as one text, each followed by (or joined by) ``sep``
+        (:class:`~manipcli.sweep.rows.ChunkText`)."""
+        return ChunkText.of(self.lines(kind, fmt, rows, Q, P, R), sep)
+
+    def warm_up(self, points: int) -> None:
+        """Analyse ``points`` copies of the file's configuration and drop the result: a worker
+        process's first chunk is much slower than the others (its memory is first touched
+        then), so each worker does this once when it starts (:func:`~manipcli.sweep.start_workers`),
+        while this process is still closing the grid. The indices only, neither the
+        polytopes nor friction (a few milliseconds a point)."""
+        import warnings
+
+        from ..analysis import one_blas_thread
+
+        plain = replace(self, limits={}, friction=None, compliance=None)
+        n = max(1, int(points))
+        Q = np.broadcast_to(self.structure.q0, (n, len(self.structure.q0))).copy()
+        P = np.broadcast_to(self.structure.p0, (n, 3)).copy()
+        with warnings.catch_warnings(), np.errstate(all="ignore"), one_blas_thread():
+            warnings.simplefilter("ignore")
+            plain.analyse(Q, P)

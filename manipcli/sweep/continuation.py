@@ -414,37 +414,62 @@ class Continuation:
     def _solve_layer(self, grid: _Grid, pts, near, far, weight, progress=None) -> None:
         """Close the points ``pts`` from the closed points ``near`` (see :meth:`_solve_near`),
         a block at a time, the blocks in the worker processes when there are some (the points
-        of a layer are independent); store the results, and tell ``progress`` after each block."""
+        of a layer are independent); store the results, and tell ``progress`` after each block.
+
+        With workers, each block is sent as soon as its closed neighbours are picked out, and
+        its starts are worked out in the worker (:func:`start_and_close_block`): this process
+        only gathers and stores, so that the workers are not kept waiting for it. The blocks,
+        and so the numbers, are the same either way."""
         blocks = [slice(a, a + self.block) for a in range(0, len(pts), self.block)]
-        starts = [self._starts(grid, pts[sl], near[sl], far[sl], weight[sl]) for sl in blocks]
         pool = grid.pool if len(blocks) > 1 else None
-        if pool is not None:
-            futures = [pool.submit(close_block, self.closure, init, self.layer_iterations) for init, _ in starts]
-        for k, (sl, (init, source)) in enumerate(zip(blocks, starts, strict=True)):
-            sol = futures[k].result() if pool is not None else close_block(self.closure, init, self.layer_iterations)
-            self._keep_mode(sol, source)
-            grid.store(pts[sl], sol)
-            if progress:
-                progress(len(pts[sl]))
+        if pool is None:
+            starts = [self._starts(grid, pts[sl], near[sl], far[sl], weight[sl]) for sl in blocks]
+            for sl, (init, source) in zip(blocks, starts, strict=True):
+                self._stored(grid, pts[sl], close_block(self.closure, init, self.layer_iterations), source, progress)
+            return
+        sent, placing = [], _Placing(self)
+        for sl in blocks:
+            source, two, other = self._neighbours(grid, near[sl], far[sl])
+            args = (placing, self.closure, source, two, other, weight[sl][two], grid.values[pts[sl]], self.layer_iterations)
+            sent.append((sl, source, pool.submit(start_and_close_block, *args)))
+        for sl, source, future in sent:
+            self._stored(grid, pts[sl], future.result(), source, progress)
+
+    def _stored(self, grid: _Grid, pts, sol: Solved, source: State, progress) -> None:
+        """Keep a block's solution (its points on another mode marked) and tell ``progress``."""
+        self._keep_mode(sol, source)
+        grid.store(pts, sol)
+        if progress:
+            progress(len(pts))
+
+    def _neighbours(self, grid: _Grid, near, far) -> tuple[State, np.ndarray, State | None]:
+        """The closed points ``near`` that points start from, where ``far`` is a closed point
+        (-1: none), and those closed points ``far`` (:meth:`_starts`)."""
+        source = grid.state.take(near)
+        two = np.nonzero(far >= 0)[0]
+        return source, two, grid.state.take(far[two]) if len(two) else None
 
     def _starts(self, grid: _Grid, pts, near, far, weight) -> tuple[State, State]:
         """Where the points ``pts`` start, and the closed points ``near`` they start from: each
         is ``near`` moved by ``weight`` times the way to ``far`` where ``far`` is a closed point
         (-1: none), an interpolation (0.5) or a linear extrapolation (-0.5) of the closed
         configurations, with the varied joints at the point's values."""
-        source = grid.state.take(near)
+        source, two, other = self._neighbours(grid, near, far)
+        return self._started(source, two, other, weight[two], grid.values[pts]), source
+
+    def _started(self, source: State, two: np.ndarray, other: State | None, w: np.ndarray, values: np.ndarray) -> State:
+        """The starts of :meth:`_starts` from the closed points ``source``, those of rows
+        ``two`` moved by ``w`` times the way to ``other``, the grid's ``values`` put in."""
         init = State(source.Q.copy(), source.P.copy(), source.R.copy())
-        two = np.nonzero(far >= 0)[0]
         if len(two):
-            other = grid.state.take(far[two])
-            w = weight[two]
+            assert other is not None
             init.Q[two] += w[:, None] * (other.Q - init.Q[two])
             init.P[two] += w[:, None] * (other.P - init.P[two])
             here = init.R[two]
             turn = log_rotation(np.swapaxes(here, 1, 2) @ other.R)
             init.R[two] = here @ exp_rotation(w[:, None] * turn)
-        self.place(init, grid.values[pts])
-        return init, source
+        self.place(init, values)
+        return init
 
     def place(self, st: State, values: np.ndarray) -> None:
         """Put the grid's values (k, n_vary; radians / lengths) into the states ``st`` (k
@@ -494,6 +519,26 @@ class Continuation:
             other |= (angle > self.max_jump) | (shift > self.max_jump)
         sol.status[ok[other]] = STATUS_OTHER_MODE
 
+
+
+class _Placing:
+    """What :meth:`Continuation._started` needs of a continuation (its grid's joints and the
+    object's components), small enough to go with each block to a worker process."""
+
+    def __init__(self, of: Continuation):
+        self.idx, self.joint_axes, self._trans, self._rot = of.idx, of.joint_axes, of._trans, of._rot
+
+    place = Continuation.place
+    _started = Continuation._started
+
+
+def start_and_close_block(
+    placing: _Placing, closure: Closure, source: State, two: np.ndarray, other: State | None,
+    w: np.ndarray, values: np.ndarray, iterations: int,
+) -> Solved:
+    """A block of a large layer in a worker process: its starts (:meth:`Continuation._started`),
+    then :func:`close_block`."""
+    return close_block(closure, placing._started(source, two, other, w, values), iterations)
 
 
 def close_block(closure: Closure, init: State, iterations: int) -> Solved:

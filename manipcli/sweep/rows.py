@@ -688,9 +688,38 @@ def sweep_text(format: str, sweep: Sweep, lines: Iterable[str]) -> Iterator[str]
     return sweep_pieces(format, sweep, ([line] for line in lines))
 
 
-def sweep_pieces(format: str, sweep: Sweep, chunks: Iterable[list[str]]) -> Iterator[str]:
+class ChunkText(NamedTuple):
+    """A chunk's rows as one text (:meth:`Sweep.chunk_rows` with ``joined``): its ``n`` lines
+    each followed by ``sep`` (CSV, JSON lines: a newline) or joined by it (the JSON document's
+    ``,`` and a newline), made where the chunk was evaluated (in a worker with ``--jobs``), so
+    that this process only writes it."""
+
+    n: int
+    text: str
+    sep: str
+
+    @classmethod
+    def of(cls, lines: list[str], sep: str) -> ChunkText:
+        if sep == "\n":
+            return cls(len(lines), "\n".join(lines) + "\n" if lines else "", sep)
+        return cls(len(lines), sep.join(lines), sep)
+
+    def lines(self) -> list[str]:
+        """The rows, as :func:`chunk_lines` made them."""
+        if not self.n:
+            return []
+        return self.text.split(self.sep)[: self.n]
+
+
+def text_separator(format: str) -> str:
+    """What follows or joins the rows of a chunk in ``format`` (:class:`ChunkText`)."""
+    return ",\n" if format == "json" else "\n"
+
+
+def sweep_pieces(format: str, sweep: Sweep, chunks: Iterable[list[str] | ChunkText]) -> Iterator[str]:
     """The text of :func:`sweep_text`, one piece per chunk of rows (:meth:`Sweep.chunk_rows`),
-    so that a chunk is one write: the same characters, in fewer pieces."""
+    so that a chunk is one write: the same characters, in fewer pieces. A chunk is a list of
+    lines, or a :class:`ChunkText` of ``format``'s :func:`text_separator`."""
     if format not in SWEEP_FORMATS:
         raise ValueError(f"unknown sweep format {format!r}")
     if format == "csv":
@@ -704,6 +733,12 @@ def sweep_pieces(format: str, sweep: Sweep, chunks: Iterable[list[str]]) -> Iter
         yield head[:-1] + ', "points": [\n'
     first = True
     for lines in chunks:
+        if isinstance(lines, ChunkText):
+            if not lines.n:
+                continue
+            yield ("" if first or format != "json" else ",\n") + lines.text
+            first = False
+            continue
         if not lines:
             continue
         if format == "json":

@@ -22,6 +22,7 @@ from .rows import (
     ANALYSED,
     STATUS_BEYOND_LIMITS,
     ChunkColumns,
+    ChunkText,
     Point,
     RowFormat,
     Rows,
@@ -270,7 +271,7 @@ class Sweep:
                     for point in chunk.values["point"][ok & np.isnan(chunk.values[f"{name}.volume"])].tolist():
                         _count(missed[name], int(point), "")
                 continue
-            for line in chunk:
+            for line in chunk.lines() if isinstance(chunk, ChunkText) else chunk:
                 if kind == "csv":
                     cells = line.split(",")
                     if cells[status] == STATUS_OK:
@@ -337,9 +338,14 @@ class Sweep:
         progress: Callable[[int], None] | None = None,
         executor: Any = None,
         analysed: Callable[[int], None] | None = None,
+        joined: str | None = None,
     ) -> Iterator[Any]:
         """Every chunk of the grid's points, in grid order: its rows as text lines (``csv`` or
         ``json``, a list of str) or as columns (``parquet``, :class:`~manipcli.sweep.rows.ChunkColumns`).
+        With ``joined`` (``csv`` or ``json``), the lines of a chunk come as one text, each
+        followed or joined by ``joined`` (:class:`~manipcli.sweep.rows.ChunkText`): joined where
+        the chunk is evaluated, in a worker with an ``executor``, so that this process only
+        writes it.
 
         ``progress`` is told how many points each step of the closure closed, ``analysed`` how
         many rows each chunk gave, as they are made.
@@ -356,10 +362,12 @@ class Sweep:
         args: tuple[Any, ...] = (kind, fmt)
         if kind == "parquet":
             work, args = _chunk_columns, (self.evaluator, fmt)
+        elif joined is not None:
+            work, args = self.evaluator.text, (kind, joined, fmt)
 
         def done(rows: Any) -> Any:
             if analysed:
-                analysed(rows.n if isinstance(rows, ChunkColumns) else len(rows))
+                analysed(rows.n if isinstance(rows, (ChunkColumns, ChunkText)) else len(rows))
             return rows
 
         try:

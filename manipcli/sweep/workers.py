@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:  # pragma: no cover - typing only
@@ -39,8 +40,12 @@ def worker_count(jobs: int, sweep: Sweep) -> int:
     return max(1, min(jobs, usable_cpus(), chunks))
 
 
-def start_workers(jobs: int) -> Any:
+def start_workers(jobs: int, warm_up: Callable[[], Any] | None = None) -> Any:
     """A process pool of ``jobs`` workers for :meth:`Sweep.lines` that end with their parent.
+
+    ``warm_up`` (picklable, e.g. :func:`sweep_warm_up`) is called once in each worker as it
+    starts, before its first task; what it raises is ignored (it is work done ahead, not
+    needed for the results).
 
     Each worker (:func:`_worker_start`) leaves ``SIGINT`` and ``SIGHUP`` to its parent (which
     cancels the pending chunks and shuts the pool down), and exits by itself as soon as the
@@ -61,7 +66,7 @@ def start_workers(jobs: int) -> Any:
         max_workers=jobs,
         mp_context=context,
         initializer=_worker_start,
-        initargs=(os.getpid(), context.get_start_method()),
+        initargs=(os.getpid(), context.get_start_method(), warm_up),
     )
     # the workers are started here, all at once (one task each), not at the first chunk: the
     # caller holds the stop signals meanwhile (a signal met inside os.fork's hooks is lost)
@@ -70,8 +75,22 @@ def start_workers(jobs: int) -> Any:
     return pool
 
 
-def _worker_start(parent: int, start_method: str) -> None:
-    """Initializer of a worker process: its signals, then the watch of its parent."""
+def sweep_warm_up(sweep: Sweep) -> Callable[[], Any]:
+    """The warm-up of the workers of ``sweep`` (:meth:`ChunkEvaluator.warm_up
+    <manipcli.sweep.chunk.ChunkEvaluator.warm_up>` of a chunk's number of points, at most the
+    grid's), for :func:`start_workers`."""
+    import functools
+
+    return functools.partial(_warm_up, sweep.evaluator, min(sweep.chunk, sweep.size))
+
+
+def _warm_up(evaluator: Any, points: int) -> None:
+    evaluator.warm_up(points)
+
+
+def _worker_start(parent: int, start_method: str, warm_up: Callable[[], Any] | None = None) -> None:
+    """Initializer of a worker process: its signals, then the watch of its parent, then the
+    warm-up (its failure ignored)."""
     import os
     import signal
     import threading
@@ -88,6 +107,11 @@ def _worker_start(parent: int, start_method: str) -> None:
     if (start_method == "fork" and ppid != parent) or not _alive(parent):
         os._exit(1)  # the parent died before this worker started
     threading.Thread(target=_watch_parent, args=(parent, ppid), name="manip-parent-watch", daemon=True).start()
+    if warm_up is not None:
+        try:
+            warm_up()
+        except Exception:  # noqa: BLE001 - work done ahead: the real chunks say what is wrong
+            pass
 
 
 def _die_with_parent() -> None:
