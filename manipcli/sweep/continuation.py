@@ -15,7 +15,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
@@ -529,7 +529,6 @@ class _Placing:
         self.idx, self.joint_axes, self._trans, self._rot = of.idx, of.joint_axes, of._trans, of._rot
 
     place = Continuation.place
-    _started = Continuation._started
 
 
 def start_and_close_block(
@@ -538,7 +537,9 @@ def start_and_close_block(
 ) -> Solved:
     """A block of a large layer in a worker process: its starts (:meth:`Continuation._started`),
     then :func:`close_block`."""
-    return close_block(closure, placing._started(source, two, other, w, values), iterations)
+    # _Placing has what Continuation._started and Continuation.place read of a continuation
+    init = Continuation._started(cast(Continuation, placing), source, two, other, w, values)
+    return close_block(closure, init, iterations)
 
 
 def close_block(closure: Closure, init: State, iterations: int) -> Solved:

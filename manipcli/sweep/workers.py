@@ -108,10 +108,10 @@ def _worker_start(parent: int, start_method: str, warm_up: Callable[[], Any] | N
         os._exit(1)  # the parent died before this worker started
     threading.Thread(target=_watch_parent, args=(parent, ppid), name="manip-parent-watch", daemon=True).start()
     if warm_up is not None:
-        try:
+        import contextlib
+
+        with contextlib.suppress(Exception):  # work done ahead: the real chunks say what is wrong
             warm_up()
-        except Exception:  # noqa: BLE001 - work done ahead: the real chunks say what is wrong
-            pass
 
 
 def _die_with_parent() -> None:
