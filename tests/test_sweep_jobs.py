@@ -153,3 +153,25 @@ def test_the_warm_up_analyses_the_file_configuration_without_the_polytopes():
         assert list(sw.lines("csv")) == before and measured  # the rows do measure them
     finally:
         chunk.measured_polytopes = real
+
+
+@TWO
+@pytest.mark.parametrize("spec", ["fivebar_a.yaml", "fivebar_a_limits.yaml"])
+def test_parquet_batches_made_in_workers_write_the_file_of_one_process(spec, tmp_path):
+    """``--format parquet --jobs 2``: the record batches made in the workers give the bytes of
+    the file written by one process, with polytopes too (whose columns the main process still
+    reads for its notes), and the same messages."""
+    pytest.importorskip("pyarrow")
+    extra = ["--polytopes"] if "limits" in spec else []
+    outs = []
+    for jobs in ("1", "2"):
+        target = tmp_path / f"out{jobs}.parquet"
+        args = ["sweep", str(SPECS / spec), "--vary", "j1=0.3:0.9:40", "--vary", "j5=2.1:2.7:60", *extra, "-f", "parquet", "-o", str(target), "--jobs", jobs]
+        done = CliRunner().invoke(app, args)
+        assert done.exit_code == 0, done.output
+        outs.append((target.read_bytes(), done.output))
+    assert outs[0] == outs[1]
+    from manipcli.sweep import read_sweep
+
+    rows = read_sweep(tmp_path / "out2.parquet").rows
+    assert len(rows) == 2400 and {"ok"} <= {r["status"] for r in rows}

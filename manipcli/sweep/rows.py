@@ -465,6 +465,9 @@ class ChunkColumns(NamedTuple):
 
     n: int
     values: dict[str, Any]
+    #: The rows as an Arrow record batch of :func:`parquet_schema` (:func:`parquet_batch`),
+    #: where it was made with the chunk (in a worker with ``--jobs``), else None.
+    batch: Any = None
 
 
 def chunk_columns(
@@ -602,25 +605,9 @@ class ParquetRows:
             self._flush()
 
     def _batch(self, chunk: ChunkColumns) -> Any:
-        pa = self._pa
-        arrays = []
-        for field in self.schema:
-            v = chunk.values[field.name]
-            kind = self._kinds[field.name]
-            if kind == "list":
-                offsets, values, valid = v
-                arrays.append(
-                    pa.ListArray.from_arrays(pa.array(offsets, pa.int32()), pa.array(values, pa.float64()), mask=pa.array(~valid))
-                )
-            elif kind == "string":
-                arrays.append(pa.array(v, pa.string()))
-            else:
-                null = np.isnan(v)
-                data = v.astype(np.int64) if kind == "int" and not null.any() else v
-                if kind == "int" and null.any():
-                    data = np.where(null, 0, v).astype(np.int64)
-                arrays.append(pa.array(data, field.type, mask=null if null.any() else None))
-        return pa.RecordBatch.from_arrays(arrays, schema=self.schema)
+        if chunk.batch is not None:  # made with the chunk
+            return chunk.batch
+        return parquet_batch(self.schema, self._kinds, chunk)
 
     def _flush(self) -> None:
         if self._pending:
@@ -637,6 +624,30 @@ class ParquetRows:
         """Drop the file unfinished (an error: its stream is discarded), writing no footer."""
         self._pending = []
         self._writer.is_open = False  # its finaliser would otherwise write the footer
+
+
+def parquet_batch(schema: Any, kinds: Mapping[str, str], chunk: ChunkColumns) -> Any:
+    """The rows of ``chunk`` as an Arrow record batch of ``schema`` (:func:`parquet_schema`),
+    each column of its :func:`column_kinds` ``kinds``: null where the CSV's cell is empty."""
+    pa, _ = require_pyarrow()
+    arrays = []
+    for field in schema:
+        v = chunk.values[field.name]
+        kind = kinds[field.name]
+        if kind == "list":
+            offsets, values, valid = v
+            arrays.append(
+                pa.ListArray.from_arrays(pa.array(offsets, pa.int32()), pa.array(values, pa.float64()), mask=pa.array(~valid))
+            )
+        elif kind == "string":
+            arrays.append(pa.array(v, pa.string()))
+        else:
+            null = np.isnan(v)
+            data = v.astype(np.int64) if kind == "int" and not null.any() else v
+            if kind == "int" and null.any():
+                data = np.where(null, 0, v).astype(np.int64)
+            arrays.append(pa.array(data, field.type, mask=null if null.any() else None))
+    return pa.RecordBatch.from_arrays(arrays, schema=schema)
 
 
 def header_dict(sweep: Sweep) -> dict[str, Any]:

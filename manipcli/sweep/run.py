@@ -28,6 +28,7 @@ from .rows import (
     Rows,
     chunk_columns,
     columns,
+    header_dict,
     row_format,
 )
 from .task import fit_fixed, is_object, object_choice, object_rows
@@ -360,7 +361,9 @@ class Sweep:
         window = 2 * max(1, getattr(executor, "_max_workers", 1))
         work: Callable[..., Any] = self.evaluator.lines
         args: tuple[Any, ...] = (kind, fmt)
-        if kind == "parquet":
+        if kind == "parquet" and executor is not None:  # the record batch made in the worker too
+            work, args = _chunk_batch, (self.evaluator, fmt, header_dict(self), bool(self.limits))
+        elif kind == "parquet":
             work, args = _chunk_columns, (self.evaluator, fmt)
         elif joined is not None:
             work, args = self.evaluator.text, (kind, joined, fmt)
@@ -394,6 +397,21 @@ def _chunk_columns(
     if len(Q):
         stacked, measures = evaluator.analyse(Q, P, R)
     return chunk_columns(fmt, rows, stacked, measures, compliance=evaluator.compliances(Q, P, R))
+
+
+def _chunk_batch(
+    evaluator: ChunkEvaluator, fmt: RowFormat, header: dict[str, Any], keep: bool,
+    rows: Rows, Q: np.ndarray, P: np.ndarray, R: np.ndarray | None = None,
+) -> ChunkColumns:
+    """:func:`_chunk_columns` with its Arrow record batch (:func:`~manipcli.sweep.rows.parquet_batch`
+    of the sweep's schema, ``header`` its metadata), made in a worker so that the main process
+    only writes it; the columns themselves are kept only where :meth:`Sweep.watched` reads
+    them (``keep``: the rows carry polytopes)."""
+    from .rows import column_kinds, parquet_batch, parquet_schema
+
+    chunk = _chunk_columns(evaluator, fmt, rows, Q, P, R)
+    batch = parquet_batch(parquet_schema(fmt, header), column_kinds(fmt), chunk)
+    return ChunkColumns(chunk.n, chunk.values if keep else {}, batch)
 
 
 def _compliance(mech: Any, asm: Any, tol: float) -> Any:
