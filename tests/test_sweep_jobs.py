@@ -175,3 +175,36 @@ def test_parquet_batches_made_in_workers_write_the_file_of_one_process(spec, tmp
 
     rows = read_sweep(tmp_path / "out2.parquet").rows
     assert len(rows) == 2400 and {"ok"} <= {r["status"] for r in rows}
+
+
+@TWO
+def test_chunks_closed_for_good_go_to_the_workers_before_the_grid_is_closed():
+    """The leading chunks whose points are all closed after a block of a large layer (or
+    before the repair pass) are sent to the workers while the grid is still closing, no more
+    than the window of chunks ahead; the text is that of one process."""
+    from manipcli.sweep import continuation
+
+    want = "".join(sweep_text("csv", _small_blocks(), _small_blocks().lines("csv")))
+    sw = _small_blocks()
+    log: list[str] = []
+
+    class Logging:
+        def __init__(self, pool):
+            self.pool, self._max_workers = pool, pool._max_workers
+
+        def submit(self, fn, *args):
+            log.append("block" if fn is continuation.start_and_close_block else "chunk")
+            return self.pool.submit(fn, *args)
+
+    repair = sw.continuation._repair
+    sw.continuation._repair = lambda grid: (log.append("repair"), repair(grid))[1]  # type: ignore[method-assign]
+    pool = start_workers(2)
+    try:
+        chunks = list(sw.chunk_rows("csv", executor=Logging(pool), joined="\n"))
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
+    early = log[: log.index("repair")].count("chunk")
+    assert 1 <= early <= 4, log  # the window: twice the workers
+    assert log.index("repair") > log.index("chunk") > 0  # after some blocks
+    assert log.count("chunk") == len(chunks) == 9
+    assert "".join(sweep_pieces("csv", sw, chunks)) == want

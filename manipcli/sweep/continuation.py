@@ -45,6 +45,9 @@ class _Grid:
     status: np.ndarray
     values: np.ndarray
     pool: Any = None  # the process pool of a run with --jobs: the large layers are closed in it
+    #: told ``(state, residual, status)`` after each block of a large layer is stored and before
+    #: the repair pass: a point ``ok`` by then keeps its state (the repair tries the others only)
+    settled: Callable[[State, np.ndarray, np.ndarray], None] | None = None
 
     def store(self, pts: np.ndarray, sol: Solved, rows: np.ndarray | None = None) -> None:
         """Keep the solution ``sol`` (its ``rows``, default all) for the grid points ``pts``."""
@@ -132,14 +135,16 @@ class Continuation:
         return np.stack(cols, axis=1) if cols else np.zeros((len(flat), 0))
 
     def close(
-        self, progress: Callable[[int], None] | None = None, executor: Any = None
+        self, progress: Callable[[int], None] | None = None, executor: Any = None, settled: Any = None
     ) -> tuple[State, np.ndarray, np.ndarray]:
         """Close every grid point by continuation; returns the states, residuals and statuses
         (on one BLAS thread, as the analysis: the stacked solves are small). With an
-        ``executor`` (a process pool), the blocks of each large layer are closed in parallel."""
+        ``executor`` (a process pool), the blocks of each large layer are closed in parallel,
+        and ``settled`` (see :class:`_Grid`) is told of the points closed for good as they are,
+        so that their analysis may start while the rest is closed."""
         if progress is None:
             with one_blas_thread():
-                return self._close(None, executor)
+                return self._close(None, executor, settled)
         told = [0]
         tell = progress
 
@@ -150,11 +155,13 @@ class Continuation:
                 tell(k)
 
         with one_blas_thread():
-            out = self._close(count, executor)
+            out = self._close(count, executor, settled)
         count(self.size - told[0])  # every point has its status now: the bar ends at its total
         return out
 
-    def _close(self, progress: Callable[[int], None] | None, pool: Any = None) -> tuple[State, np.ndarray, np.ndarray]:
+    def _close(
+        self, progress: Callable[[int], None] | None, pool: Any = None, settled: Any = None
+    ) -> tuple[State, np.ndarray, np.ndarray]:
         n = self.size
         q = len(self.structure.q0)
         grid = _Grid(
@@ -163,6 +170,7 @@ class Continuation:
             np.full(n, "", dtype=object),
             self.grid_values(np.arange(n)),
             pool,
+            settled,
         )
         grid.state.Q[:, self.idx] = grid.values[:, self.joint_axes]  # a point never reached still shows its grid values
         grid.state.P[:] = self.structure.p0
@@ -186,6 +194,8 @@ class Continuation:
             coords.append(np.array(sorted(set(range(int(seed_sub[a]) % c, size, c)) | {0, size - 1})))
         self._close_coarse(grid, seed, seed_sub, coords, progress)
         self._refine(grid, coords, progress)
+        if grid.settled is not None:
+            grid.settled(grid.state, grid.residual, grid.status)
         self._repair(grid)
         return grid.state, grid.residual, grid.status
 
@@ -434,6 +444,8 @@ class Continuation:
             sent.append((sl, source, pool.submit(start_and_close_block, *args)))
         for sl, source, future in sent:
             self._stored(grid, pts[sl], future.result(), source, progress)
+            if grid.settled is not None:
+                grid.settled(grid.state, grid.residual, grid.status)
 
     def _stored(self, grid: _Grid, pts, sol: Solved, source: State, progress) -> None:
         """Keep a block's solution (its points on another mode marked) and tell ``progress``."""

@@ -228,9 +228,10 @@ class PointsContinuation(Continuation):
         return self.points.values[np.asarray(flat, dtype=int)]
 
     def close(
-        self, progress: Callable[[int], None] | None = None, executor: Any = None
+        self, progress: Callable[[int], None] | None = None, executor: Any = None, settled: Any = None
     ) -> tuple[State, np.ndarray, np.ndarray]:
-        """Close every row in order (in this process: each row starts from the one before)."""
+        """Close every row in order (in this process: each row starts from the one before;
+        ``settled`` is not told, the rows are analysed once all are closed)."""
         with one_blas_thread():
             return self._close_rows(progress)
 

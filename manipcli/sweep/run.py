@@ -215,13 +215,14 @@ class Sweep:
         return self.continuation.grid_file_values(flat)
 
     def close(
-        self, progress: Callable[[int], None] | None = None, executor: Any = None
+        self, progress: Callable[[int], None] | None = None, executor: Any = None, settled: Any = None
     ) -> tuple[State, np.ndarray, np.ndarray]:
         """Close every grid point by continuation (:meth:`Continuation.close
         <manipcli.sweep.continuation.Continuation.close>`); returns the states, residuals and
         statuses. With an ``executor`` (a process pool), the blocks of each large layer are
-        closed in parallel."""
-        return self.continuation.close(progress, executor)
+        closed in parallel, and ``settled(state, residual, status)`` is told when more points
+        are closed for good (those ``ok`` then)."""
+        return self.continuation.close(progress, executor, settled)
 
     def beyond_limits(self, joints: np.ndarray, status: np.ndarray) -> np.ndarray:
         """``status`` with :data:`STATUS_BEYOND_LIMITS` at the closed points (``ok``) where a
@@ -300,17 +301,23 @@ class Sweep:
         joint variables, reference points and (where a sticking contact's frame turns with the
         object) object orientations."""
         state, residual, status = self.close(progress, executor)
-        unit = np.where(self.structure.prismatic, 1.0, self.mech.angle_scale)
         for start in range(0, self.size, self.chunk):
-            sl = slice(start, min(start + self.chunk, self.size))
-            ok = np.nonzero(status[sl] == STATUS_OK)[0] + start
-            joints = state.Q[sl] / unit
-            # the varied joints as the grid gives them, in the file's units: no round trip through
-            # radians (20 deg would come back as 19.999999999999996)
-            values = self.grid_file_values(np.arange(start, sl.stop))
-            joints[:, self.idx] = values[:, self.continuation.joint_axes]
-            rows = Rows(np.arange(start, sl.stop), joints, self.beyond_limits(joints, status[sl]), residual[sl], state.P[sl])
-            yield rows, state.Q[ok], state.P[ok], state.R[ok] if self.carries else None
+            yield self._chunk_at(start, state, residual, status)
+
+    def _chunk_at(
+        self, start: int, state: State, residual: np.ndarray, status: np.ndarray
+    ) -> tuple[Rows, np.ndarray, np.ndarray, np.ndarray | None]:
+        """The chunk from grid point ``start`` (:meth:`_chunks`), copied out of the closure's arrays."""
+        unit = np.where(self.structure.prismatic, 1.0, self.mech.angle_scale)
+        sl = slice(start, min(start + self.chunk, self.size))
+        ok = np.nonzero(status[sl] == STATUS_OK)[0] + start
+        joints = state.Q[sl] / unit
+        # the varied joints as the grid gives them, in the file's units: no round trip through
+        # radians (20 deg would come back as 19.999999999999996)
+        values = self.grid_file_values(np.arange(start, sl.stop))
+        joints[:, self.idx] = values[:, self.continuation.joint_axes]
+        rows = Rows(np.arange(start, sl.stop), joints, self.beyond_limits(joints, status[sl]), residual[sl].copy(), state.P[sl].copy())
+        return rows, state.Q[ok], state.P[ok], state.R[ok] if self.carries else None
 
     def points(self, progress: Callable[[int], None] | None = None) -> Iterator[Point]:
         """Every grid point in grid order, with its analysis (``None`` where not closed)."""
@@ -373,12 +380,29 @@ class Sweep:
                 analysed(rows.n if isinstance(rows, (ChunkColumns, ChunkText)) else len(rows))
             return rows
 
+        chunks = -(-self.size // self.chunk)
+        sent = 0  # the chunks sent to the executor, in grid order
+
+        def settled(state: State, residual: np.ndarray, status: np.ndarray) -> None:
+            """While the grid is still closing: send the next chunks whose points are all closed
+            for good, as many as the window takes (the workers would wait for the repair pass
+            and the last blocks otherwise)."""
+            nonlocal sent
+            while len(pending) < window and sent < chunks:
+                start = sent * self.chunk
+                if not (status[start : start + self.chunk] == STATUS_OK).all():
+                    return
+                pending.append(executor.submit(work, *args, *self._chunk_at(start, state, residual, status)))
+                sent += 1
+
         try:
-            for rows, Q, P, R in self._chunks(progress, executor):
+            state, residual, status = self.close(progress, executor, settled if executor is not None else None)
+            for k in range(sent, chunks):
+                chunk = self._chunk_at(k * self.chunk, state, residual, status)
                 if executor is None:
-                    yield done(work(*args, rows, Q, P, R))
+                    yield done(work(*args, *chunk))
                     continue
-                pending.append(executor.submit(work, *args, rows, Q, P, R))
+                pending.append(executor.submit(work, *args, *chunk))
                 if len(pending) >= window:
                     yield done(pending.pop(0).result())
             while pending:
