@@ -369,7 +369,7 @@ class Sweep:
         work: Callable[..., Any] = self.evaluator.lines
         args: tuple[Any, ...] = (kind, fmt)
         if kind == "parquet" and executor is not None:  # the record batch made in the worker too
-            work, args = _chunk_batch, (self.evaluator, fmt, header_dict(self), bool(self.limits))
+            work, args = _chunk_batch, (self.evaluator, fmt, header_dict(self))
         elif kind == "parquet":
             work, args = _chunk_columns, (self.evaluator, fmt)
         elif joined is not None:
@@ -424,18 +424,17 @@ def _chunk_columns(
 
 
 def _chunk_batch(
-    evaluator: ChunkEvaluator, fmt: RowFormat, header: dict[str, Any], keep: bool,
+    evaluator: ChunkEvaluator, fmt: RowFormat, header: dict[str, Any],
     rows: Rows, Q: np.ndarray, P: np.ndarray, R: np.ndarray | None = None,
 ) -> ChunkColumns:
     """:func:`_chunk_columns` with its Arrow record batch (:func:`~manipcli.sweep.rows.parquet_batch`
     of the sweep's schema, ``header`` its metadata), made in a worker so that the main process
-    only writes it; the columns themselves are kept only where :meth:`Sweep.watched` reads
-    them (``keep``: the rows carry polytopes)."""
+    only writes it."""
     from .rows import column_kinds, parquet_batch, parquet_schema
 
     chunk = _chunk_columns(evaluator, fmt, rows, Q, P, R)
     batch = parquet_batch(parquet_schema(fmt, header), column_kinds(fmt), chunk)
-    return ChunkColumns(chunk.n, chunk.values if keep else {}, batch)
+    return ChunkColumns(chunk.n, chunk.values, batch)
 
 
 def _compliance(mech: Any, asm: Any, tol: float) -> Any:
