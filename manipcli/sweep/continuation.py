@@ -15,7 +15,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
@@ -44,6 +44,9 @@ class _Grid:
     status: np.ndarray
     values: np.ndarray
     pool: Any = None  # the process pool of a run with --jobs: the large layers are closed in it
+    #: told ``(state, residual, status)`` after each block of a large layer is stored and before
+    #: the repair pass: a point ``ok`` by then keeps its state (the repair tries the others only)
+    settled: Callable[[State, np.ndarray, np.ndarray], None] | None = None
 
     def store(self, pts: np.ndarray, sol: Solved, rows: np.ndarray | None = None) -> None:
         """Keep the solution ``sol`` (its ``rows``, default all) for the grid points ``pts``."""
@@ -94,6 +97,7 @@ class Continuation:
         # object's components (``objects``: (axis, component of manipcli.sweep.task.components)).
         taken = {a for a, _ in objects}
         self.joint_axes = [a for a in range(len(self.vary)) if a not in taken]
+        self.planar = structure.planar
         n_trans = 2 if structure.planar else 3
         self._trans = [(a, c) for a, c in objects if c < n_trans]
         self._rot = [(a, 2 if structure.planar else c - 3) for a, c in objects if c >= n_trans]
@@ -131,14 +135,16 @@ class Continuation:
         return np.stack(cols, axis=1) if cols else np.zeros((len(flat), 0))
 
     def close(
-        self, progress: Callable[[int], None] | None = None, executor: Any = None
+        self, progress: Callable[[int], None] | None = None, executor: Any = None, settled: Any = None
     ) -> tuple[State, np.ndarray, np.ndarray]:
         """Close every grid point by continuation; returns the states, residuals and statuses
         (on one BLAS thread, as the analysis: the stacked solves are small). With an
-        ``executor`` (a process pool), the blocks of each large layer are closed in parallel."""
+        ``executor`` (a process pool), the blocks of each large layer are closed in parallel,
+        and ``settled`` (see :class:`_Grid`) is told of the points closed for good as they are,
+        so that their analysis may start while the rest is closed."""
         if progress is None:
             with one_blas_thread():
-                return self._close(None, executor)
+                return self._close(None, executor, settled)
         told = [0]
         tell = progress
 
@@ -149,11 +155,13 @@ class Continuation:
                 tell(k)
 
         with one_blas_thread():
-            out = self._close(count, executor)
+            out = self._close(count, executor, settled)
         count(self.size - told[0])  # every point has its status now: the bar ends at its total
         return out
 
-    def _close(self, progress: Callable[[int], None] | None, pool: Any = None) -> tuple[State, np.ndarray, np.ndarray]:
+    def _close(
+        self, progress: Callable[[int], None] | None, pool: Any = None, settled: Any = None
+    ) -> tuple[State, np.ndarray, np.ndarray]:
         n = self.size
         q = len(self.structure.q0)
         grid = _Grid(
@@ -162,6 +170,7 @@ class Continuation:
             np.full(n, "", dtype=object),
             self.grid_values(np.arange(n)),
             pool,
+            settled,
         )
         grid.state.Q[:, self.idx] = grid.values[:, self.joint_axes]  # a point never reached still shows its grid values
         grid.state.P[:] = self.structure.p0
@@ -185,6 +194,8 @@ class Continuation:
             coords.append(np.array(sorted(set(range(int(seed_sub[a]) % c, size, c)) | {0, size - 1})))
         self._close_coarse(grid, seed, seed_sub, coords, progress)
         self._refine(grid, coords, progress)
+        if grid.settled is not None:
+            grid.settled(grid.state, grid.residual, grid.status)
         self._repair(grid)
         return grid.state, grid.residual, grid.status
 
@@ -417,28 +428,31 @@ class Continuation:
     def _solve_layer(self, grid: _Grid, pts, near, far, weight, progress=None) -> None:
         """Close the points ``pts`` from the closed points ``near`` (see :meth:`_solve_near`),
         a block at a time, the blocks in the worker processes when there are some (the points
-        of a layer are independent); store the results, and tell ``progress`` after each block."""
+        of a layer are independent); store the results, and tell ``progress`` after each block.
+
+        With workers, each block is sent as soon as its closed neighbours are picked out, and
+        its starts are worked out in the worker (:func:`start_and_close_block`): this process
+        only gathers and stores, so that the workers are not kept waiting for it. The blocks,
+        and so the numbers, are the same either way."""
         blocks = [slice(a, a + self.block) for a in range(0, len(pts), self.block)]
+        pool = grid.pool if len(blocks) > 1 else None
+        if pool is not None:
+            self._solve_layer_in(pool, grid, blocks, pts, near, far, weight, progress)
+            return
         starts = [self._starts(grid, pts[sl], near[sl], far[sl], weight[sl]) for sl in blocks]
         if len(blocks) == 1:
             (init, source), = starts
-            sol = close_block(self.closure, init, self.layer_iterations)
-            self._keep_mode(sol, source)
-            grid.store(pts, sol)
-            if progress:
-                progress(len(pts))
+            self._stored(grid, pts, close_block(self.closure, init, self.layer_iterations), source, progress)
             return
-        # Several blocks: each is closed for its first iterations (in the worker processes when
-        # there are some), then the points of every block still iterating are closed together,
-        # here, and so are the second attempts (close_block): the few points that converge slowly
-        # cost their iterations once a layer, not once a block; the same with any --jobs.
+        # Several blocks in this process: each is closed for its first iterations, then the
+        # points of every block still iterating are closed together, and so are the second
+        # attempts (close_block): the few points that converge slowly cost their iterations once
+        # a layer, not once a block. Each point's iterations are its own, so the numbers are
+        # those of close_block on each block (the workers' way, below).
         first = min(self.first_iterations, self.layer_iterations)
-        pool = grid.pool
-        if pool is not None:
-            futures = [pool.submit(open_block, self.closure, init, first) for init, _ in starts]
         sols, rows = [], []
-        for k, (sl, (init, _)) in enumerate(zip(blocks, starts, strict=True)):
-            sol = futures[k].result() if pool is not None else open_block(self.closure, init, first)
+        for sl, (init, _) in zip(blocks, starts, strict=True):
+            sol = open_block(self.closure, init, first)
             assert sol.open is not None
             sols.append(sol)
             rows.append(np.nonzero(sol.open)[0])
@@ -454,23 +468,61 @@ class Continuation:
         if progress and left:
             progress(left)
 
+    def _solve_layer_in(self, pool: Any, grid: _Grid, blocks: list[slice], pts, near, far, weight, progress) -> None:
+        """:meth:`_solve_layer` with worker processes: each block is sent as soon as its closed
+        neighbours are picked out, its starts worked out and the block closed in the worker
+        (:func:`start_and_close_block`); this process only gathers and stores, so that the
+        workers are not kept waiting for it."""
+        sent: list[tuple[slice, State | None, Any]] = []
+        placing = _Placing(self)
+        keep = self.mode == 0  # the sources that _keep_mode reads
+        for sl in blocks:
+            source, two, other = self._neighbours(grid, near[sl], far[sl])
+            args = (placing, self.closure, source, two, other, weight[sl][two], grid.values[pts[sl]], self.layer_iterations)
+            sent.append((sl, source if keep else None, pool.submit(start_and_close_block, *args)))
+        for sl, kept, future in sent:
+            self._stored(grid, pts[sl], future.result(), kept, progress)
+            if grid.settled is not None:
+                grid.settled(grid.state, grid.residual, grid.status)
+
+    def _stored(self, grid: _Grid, pts, sol: Solved, source: State | None, progress) -> None:
+        """Keep a block's solution (its points on another mode marked) and tell ``progress``."""
+        self._keep_mode(sol, source)
+        grid.store(pts, sol)
+        if progress:
+            progress(len(pts))
+
+    def _neighbours(self, grid: _Grid, near, far) -> tuple[State, np.ndarray, State | None]:
+        """The closed points ``near`` that points start from, where ``far`` is a closed point
+        (-1: none), and those closed points ``far`` (:meth:`_starts`)."""
+        source = grid.state.take(near)
+        two = np.nonzero(far >= 0)[0]
+        return source, two, grid.state.take(far[two]) if len(two) else None
+
     def _starts(self, grid: _Grid, pts, near, far, weight) -> tuple[State, State | None]:
         """Where the points ``pts`` start, and the closed points ``near`` they start from (None
         where the file's assembly mode is known: :meth:`_keep_mode` then reads no source): each
         is ``near`` moved by ``weight`` times the way to ``far`` where ``far`` is a closed point
         (-1: none), an interpolation (0.5) or a linear extrapolation (-0.5) of the closed
         configurations, with the varied joints at the point's values."""
-        init = grid.state.take(near)
-        source = None if self.mode != 0 else State(init.Q.copy(), init.P.copy(), init.R.copy())
-        two = np.nonzero(far >= 0)[0]
+        source, two, other = self._neighbours(grid, near, far)
+        keep = self.mode == 0
+        init = self._started(source, two, other, weight[two], grid.values[pts], copy=keep)
+        return init, source if keep else None
+
+    def _started(self, source: State, two: np.ndarray, other: State | None, w: np.ndarray, values: np.ndarray,
+                 copy: bool = True) -> State:
+        """The starts of :meth:`_starts` from the closed points ``source`` (changed in place
+        unless ``copy``), those of rows ``two`` moved by ``w`` times the way to ``other``, the
+        grid's ``values`` put in."""
+        init = State(source.Q.copy(), source.P.copy(), source.R.copy()) if copy else source
         if len(two):
-            other = grid.state.take(far[two])
-            w = weight[two]
+            assert other is not None
             init.Q[two] += w[:, None] * (other.Q - init.Q[two])
             init.P[two] += w[:, None] * (other.P - init.P[two])
-            init.R[two] = turned_toward(init.R[two], other.R, w, self.closure.planar)
-        self.place(init, grid.values[pts])
-        return init, source
+            init.R[two] = turned_toward(init.R[two], other.R, w, self.planar)
+        self.place(init, values)
+        return init
 
     def place(self, st: State, values: np.ndarray) -> None:
         """Put the grid's values (k, n_vary; radians / lengths) into the states ``st`` (k
@@ -520,6 +572,28 @@ class Continuation:
             other |= (angle > self.max_jump) | (shift > self.max_jump)
         sol.status[ok[other]] = STATUS_OTHER_MODE
 
+
+
+class _Placing:
+    """What :meth:`Continuation._started` needs of a continuation (its grid's joints and the
+    object's components), small enough to go with each block to a worker process."""
+
+    def __init__(self, of: Continuation):
+        self.idx, self.joint_axes, self._trans, self._rot = of.idx, of.joint_axes, of._trans, of._rot
+        self.planar = of.planar
+
+    place = Continuation.place
+
+
+def start_and_close_block(
+    placing: _Placing, closure: Closure, source: State, two: np.ndarray, other: State | None,
+    w: np.ndarray, values: np.ndarray, iterations: int,
+) -> Solved:
+    """A block of a large layer in a worker process: its starts (:meth:`Continuation._started`),
+    then :func:`close_block`."""
+    # _Placing has what Continuation._started and Continuation.place read of a continuation
+    init = Continuation._started(cast(Continuation, placing), source, two, other, w, values, copy=False)
+    return close_block(closure, init, iterations)
 
 
 def close_block(closure: Closure, init: State, iterations: int) -> Solved:

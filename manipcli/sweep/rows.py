@@ -465,6 +465,9 @@ class ChunkColumns(NamedTuple):
 
     n: int
     values: dict[str, Any]
+    #: The rows as an Arrow record batch of :func:`parquet_schema` (:func:`parquet_batch`),
+    #: where it was made with the chunk (in a worker with ``--jobs``), else None.
+    batch: Any = None
 
 
 def chunk_columns(
@@ -602,25 +605,9 @@ class ParquetRows:
             self._flush()
 
     def _batch(self, chunk: ChunkColumns) -> Any:
-        pa = self._pa
-        arrays = []
-        for field in self.schema:
-            v = chunk.values[field.name]
-            kind = self._kinds[field.name]
-            if kind == "list":
-                offsets, values, valid = v
-                arrays.append(
-                    pa.ListArray.from_arrays(pa.array(offsets, pa.int32()), pa.array(values, pa.float64()), mask=pa.array(~valid))
-                )
-            elif kind == "string":
-                arrays.append(pa.array(v, pa.string()))
-            else:
-                null = np.isnan(v)
-                data = v.astype(np.int64) if kind == "int" and not null.any() else v
-                if kind == "int" and null.any():
-                    data = np.where(null, 0, v).astype(np.int64)
-                arrays.append(pa.array(data, field.type, mask=null if null.any() else None))
-        return pa.RecordBatch.from_arrays(arrays, schema=self.schema)
+        if chunk.batch is not None:  # made with the chunk
+            return chunk.batch
+        return parquet_batch(self.schema, self._kinds, chunk)
 
     def _flush(self) -> None:
         if self._pending:
@@ -637,6 +624,30 @@ class ParquetRows:
         """Drop the file unfinished (an error: its stream is discarded), writing no footer."""
         self._pending = []
         self._writer.is_open = False  # its finaliser would otherwise write the footer
+
+
+def parquet_batch(schema: Any, kinds: Mapping[str, str], chunk: ChunkColumns) -> Any:
+    """The rows of ``chunk`` as an Arrow record batch of ``schema`` (:func:`parquet_schema`),
+    each column of its :func:`column_kinds` ``kinds``: null where the CSV's cell is empty."""
+    pa, _ = require_pyarrow()
+    arrays = []
+    for field in schema:
+        v = chunk.values[field.name]
+        kind = kinds[field.name]
+        if kind == "list":
+            offsets, values, valid = v
+            arrays.append(
+                pa.ListArray.from_arrays(pa.array(offsets, pa.int32()), pa.array(values, pa.float64()), mask=pa.array(~valid))
+            )
+        elif kind == "string":
+            arrays.append(pa.array(v, pa.string()))
+        else:
+            null = np.isnan(v)
+            data = v.astype(np.int64) if kind == "int" and not null.any() else v
+            if kind == "int" and null.any():
+                data = np.where(null, 0, v).astype(np.int64)
+            arrays.append(pa.array(data, field.type, mask=null if null.any() else None))
+    return pa.RecordBatch.from_arrays(arrays, schema=schema)
 
 
 def header_dict(sweep: Sweep) -> dict[str, Any]:
@@ -688,9 +699,38 @@ def sweep_text(format: str, sweep: Sweep, lines: Iterable[str]) -> Iterator[str]
     return sweep_pieces(format, sweep, ([line] for line in lines))
 
 
-def sweep_pieces(format: str, sweep: Sweep, chunks: Iterable[list[str]]) -> Iterator[str]:
+class ChunkText(NamedTuple):
+    """A chunk's rows as one text (:meth:`Sweep.chunk_rows` with ``joined``): its ``n`` lines
+    each followed by ``sep`` (CSV, JSON lines: a newline) or joined by it (the JSON document's
+    ``,`` and a newline), made where the chunk was evaluated (in a worker with ``--jobs``), so
+    that this process only writes it."""
+
+    n: int
+    text: str
+    sep: str
+
+    @classmethod
+    def of(cls, lines: list[str], sep: str) -> ChunkText:
+        if sep == "\n":
+            return cls(len(lines), "\n".join(lines) + "\n" if lines else "", sep)
+        return cls(len(lines), sep.join(lines), sep)
+
+    def lines(self) -> list[str]:
+        """The rows, as :func:`chunk_lines` made them."""
+        if not self.n:
+            return []
+        return self.text.split(self.sep)[: self.n]
+
+
+def text_separator(format: str) -> str:
+    """What follows or joins the rows of a chunk in ``format`` (:class:`ChunkText`)."""
+    return ",\n" if format == "json" else "\n"
+
+
+def sweep_pieces(format: str, sweep: Sweep, chunks: Iterable[list[str] | ChunkText]) -> Iterator[str]:
     """The text of :func:`sweep_text`, one piece per chunk of rows (:meth:`Sweep.chunk_rows`),
-    so that a chunk is one write: the same characters, in fewer pieces."""
+    so that a chunk is one write: the same characters, in fewer pieces. A chunk is a list of
+    lines, or a :class:`ChunkText` of ``format``'s :func:`text_separator`."""
     if format not in SWEEP_FORMATS:
         raise ValueError(f"unknown sweep format {format!r}")
     if format == "csv":
@@ -704,6 +744,12 @@ def sweep_pieces(format: str, sweep: Sweep, chunks: Iterable[list[str]]) -> Iter
         yield head[:-1] + ', "points": [\n'
     first = True
     for lines in chunks:
+        if isinstance(lines, ChunkText):
+            if not lines.n:
+                continue
+            yield ("" if first or format != "json" else ",\n") + lines.text
+            first = False
+            continue
         if not lines:
             continue
         if format == "json":
