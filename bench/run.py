@@ -364,15 +364,18 @@ def main() -> int:
         phase = {fmt: 1e6 * t / (n5 * n5) for fmt, t in sweep_output.output_phase(n5, runs, folder).items()}
     rate_st, _ = command_rate(stew, n_st * n_st, runs)
     rate_stj, _ = command_rate([*stew, "--jobs", "2"], n_st * n_st, runs)
+    tiny = ["specs/stewart.yaml", "--vary", "l1=1.10:1.20:2", "--vary", "l4=1.10:1.20:2"]
+    _, start = command_rate(tiny, 4, runs)  # the start-up every whole command pays
     now = stacked(None, quick)
     tree = before_tree(args.before) if args.before else None
-    b5 = b5j = b_st = math.nan
+    b5 = b5j = b_st = b_start = math.nan
     then: dict[str, float] = {}
     try:
         if tree is not None:
             b5, _ = command_rate(five, n5 * n5, runs, tree)
             b5j, _ = command_rate([*five, "--jobs", "2"], n5 * n5, runs, tree)
             b_st, _ = command_rate(stew, n_st * n_st, runs, tree)
+            _, b_start = command_rate(tiny, 4, runs, tree)
             then = stacked(tree, quick)
     finally:
         drop_tree(tree)
@@ -456,7 +459,7 @@ def main() -> int:
         f"| Stewart platform (`specs/stewart.yaml`) | {n_st}×{n_st} | {rate_st:,.0f} | {rate_stj:,.0f} | {yst['rate']:,.0f} |",
         "",
         "Rates count every grid point (the five-bar's grid has an unreachable hole) and include the",
-        "process start-up (about a second here); the best of "
+        f"process start-up ({start:.2f} s here, {b_start:.2f} s before: the whole command on a 2×2 Stewart grid); the best of "
         f"{runs} runs each (this tree and the one before alike), the CSV written to a file. The sweep closes a coarse lattice, then refines it",
         "an axis at a time, each added point started from the interpolation of its two closed",
         "neighbours (two Gauss-Newton iterations), analyses chunks of 2048 points stacked by rank",
