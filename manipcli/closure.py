@@ -253,6 +253,7 @@ class Closure:
         self._revolute = [not bool(p) for p in mo.prismatic]
         col_of = {int(v): col for col, v in enumerate(np.nonzero(self.free)[0])}
         self._nf = len(col_of)
+        self._free_rows = np.nonzero(self.free)[0]
         f_start = np.cumsum([0] + [len(selector_labels(c.type, self.planar)[0]) for c in structure.contacts])
         m_start = n_force + np.cumsum([0] + [len(selector_labels(c.type, self.planar)[1]) for c in structure.contacts])
         groups: dict[tuple[int, int, str, bool, bool], list[int]] = {}
@@ -367,7 +368,8 @@ class Closure:
             b = len(at)
         m, n = len(self.row_scale), len(self.col_scale)
         A = np.zeros((m, n, b))
-        nz = np.zeros((m, n), dtype=bool)
+        # the entries not zero by structure, marked on the first evaluation only (the same each time)
+        nz = np.zeros((m, n), dtype=bool) if self._nz is None else None
         lin, ang = self._twist
         nf = self._nf
         for (_, _, _, _, f_rows, m_rows, slots, *_), (C, fs, ms, joints) in zip(self._groups, parts, strict=True):
@@ -391,8 +393,10 @@ class Closure:
                     _put(A, nz, at_rows, nf + len(lin) + a, mul(-1.0, sel[axis]))
         A *= self._scale2d[:, :, None]
         if self._keep is not None:  # the object's held components are no unknowns
-            A, nz = A[:, self._keep], nz[:, self._keep]
-        if self._nz is None:
+            A = A[:, self._keep]
+            if nz is not None:
+                nz = nz[:, self._keep]
+        if nz is not None:
             self._nz = nz
         return A
 
@@ -425,9 +429,9 @@ class Closure:
             whole[self._keep] = dx
             dx = whole
         dx = dx * self.col_scale[:, None]
-        nf = int(self.free.sum())
+        nf = self._nf
         Q = Q.copy()
-        Q[self.free] += dx[:nf]
+        Q[self._free_rows] += dx[:nf]
         P = P.copy()
         w: Vec
         if self.planar:
@@ -484,9 +488,11 @@ class Closure:
                 if len(idx) == 0:
                     break
                 whole = len(idx) == b
-                dx = self._step(A if whole else A[:, :, idx], r if whole else r[:, idx], mu[idx])
+                # the points tried picked out with np.take (the same entries as indexing, copied
+                # faster, into C order; what reads them is entrywise or makes its own copy)
+                dx = self._step(A if whole else np.take(A, idx, axis=2), r if whole else np.take(r, idx, axis=1), mu[idx])
                 Rn = R if whole else [take(e, idx) for e in R]
-                tQ, tP, tR = self._advance(Q[:, idx], P[:, idx], Rn, dx)
+                tQ, tP, tR = self._advance(Q if whole else np.take(Q, idx, axis=1), P if whole else np.take(P, idx, axis=1), Rn, dx)
                 r_new, ctx = self._residual(tQ, tP, tR)
                 res_new = np.abs(r_new).max(axis=0, initial=0.0)
                 better = res_new < res[idx]
@@ -498,16 +504,19 @@ class Closure:
                 elif len(need) == len(idx):
                     A[:, :, idx] = self._jacobian(ctx)
                 elif len(need):
-                    A[:, :, idx[need]] = self._jacobian(ctx, need)
+                    # at few points, or most of them, the Jacobian at every point tried is the
+                    # cheaper (each point's entries are its own: the same numbers at ``need``)
+                    few = len(idx) <= _JACOBIAN_SUBSET or 2 * len(need) > len(idx)
+                    A[:, :, idx[need]] = np.take(self._jacobian(ctx), need, axis=2) if few else self._jacobian(ctx, need)
                 acc = idx[better]
                 if whole and len(acc) == b:  # every step taken: the trial is the state
                     Q, P, R, r, res = tQ, tP, tR, r_new, res_new
                 else:
-                    Q[:, acc], P[:, acc] = tQ[:, better], tP[:, better]
+                    Q[:, acc], P[:, acc] = np.compress(better, tQ, axis=1), np.compress(better, tP, axis=1)
                     for e, x in zip(R, tR, strict=True):
                         if type(e) is not float:
                             e[acc] = x[better]  # type: ignore[index]
-                    r[:, acc], res[acc] = r_new[:, better], res_new[better]
+                    r[:, acc], res[acc] = np.compress(better, r_new, axis=1), res_new[better]
                 iters[idx] += 1
                 mu[acc] = np.maximum(mu[acc] * 0.1, 1e-15)
                 rej = idx[~better]
@@ -574,23 +583,27 @@ def _subset(tree: object, at: np.ndarray, b: int) -> object:
     return e if e.shape[1] == 1 and b != 1 else e[:, at]
 
 
-def _scatter(A: np.ndarray, nz: np.ndarray, rows: np.ndarray, cols: np.ndarray, value: Entry, valid: np.ndarray, k: int, b: int) -> None:
-    """Add a group's entry (one row per member, ``valid`` the members with a column) to ``A``."""
+def _scatter(A: np.ndarray, nz: np.ndarray | None, rows: np.ndarray, cols: np.ndarray, value: Entry, valid: np.ndarray, k: int, b: int) -> None:
+    """Add a group's entry (one row per member, ``valid`` the members with a column) to ``A``
+    (and mark it in ``nz``, unless None)."""
     if type(value) is float and value == 0.0:
         return
     if type(rows) is int:  # one member
         A[rows, cols] += value[0] if type(value) is not float and np.ndim(value) == 2 else value  # type: ignore[index]
-        nz[rows, cols] = True
+        if nz is not None:
+            nz[rows, cols] = True
     else:
         A[rows[valid], cols[valid]] += np.broadcast_to(value, (k, b))[valid]
-        nz[rows[valid], cols[valid]] = True
+        if nz is not None:
+            nz[rows[valid], cols[valid]] = True
 
 
-def _put(A: np.ndarray, nz: np.ndarray, rows: np.ndarray, col: int, value: Entry) -> None:
+def _put(A: np.ndarray, nz: np.ndarray | None, rows: np.ndarray, col: int, value: Entry) -> None:
     if type(value) is float and value == 0.0:
         return
     A[rows, col] = value[0] if type(rows) is int and type(value) is not float and np.ndim(value) == 2 else value  # type: ignore[index]
-    nz[rows, col] = True
+    if nz is not None:
+        nz[rows, col] = True
 
 
 def _log(M: Rot) -> Vec:
@@ -607,9 +620,10 @@ def _log(M: Rot) -> Vec:
 def _exp(w: Vec) -> Rot:
     """Rotation of the rotation vector ``w``, entry by entry (as :func:`exp_rotation`)."""
     angle = np.sqrt(dot(w, w))
+    th2, turned = angle**2, angle > 1e-12
     with np.errstate(invalid="ignore", divide="ignore"):
-        a = np.where(angle > 1e-12, np.sin(angle) / angle, 1.0 - angle**2 / 6.0)
-        b = np.where(angle > 1e-12, (1.0 - np.cos(angle)) / angle**2, 0.5 - angle**2 / 24.0)
+        a = np.where(turned, np.sin(angle) / angle, 1.0 - th2 / 6.0)
+        b = np.where(turned, (1.0 - np.cos(angle)) / th2, 0.5 - th2 / 24.0)
     K: Rot = [0.0, -w[2], w[1], w[2], 0.0, -w[0], -w[1], w[0], 0.0]  # type: ignore[operator]
     K = [0.0 if type(k) is float else k for k in K]
     KK = matmul(K, K)
@@ -669,6 +683,11 @@ _ENTRYWISE = 512
 _ENTRYWISE_POINTS = 384
 
 
+#: Up to this many points tried, the Jacobian is evaluated at all of them even where only some
+#: need it: picking out the others' entries costs more than evaluating them.
+_JACOBIAN_SUBSET = 1024
+
+
 def _dense_step(A: np.ndarray, r: np.ndarray, mu: np.ndarray) -> np.ndarray:
     """:func:`_step` solved matrix by matrix (``A`` (rows, unknowns, b)), for normal equations
     too large to be eliminated entry by entry quickly (a singular matrix falls back to least
@@ -706,17 +725,19 @@ def _mode_of(A: np.ndarray) -> np.ndarray:
         return np.where(np.isfinite(logdet), sign, 0.0).astype(int)
     M = A.copy()
     sign = np.ones(b)
+    # Step k reads column k only, and later steps only the columns after it: the columns
+    # before k are neither swapped nor eliminated (the others' entries are the same numbers).
     for k in range(rows):
         # the pivot: the largest entry of the column on or below the diagonal (the first of equal ones)
         for i in range(k + 1, rows):
             swap = np.abs(M[i, k]) > np.abs(M[k, k])
             if swap.any():
-                top = np.where(swap, M[i], M[k])
-                M[i] = np.where(swap, M[k], M[i])
-                M[k] = top
+                top = np.where(swap, M[i, k:], M[k, k:])
+                M[i, k:] = np.where(swap, M[k, k:], M[i, k:])
+                M[k, k:] = top
                 sign = np.where(swap, -sign, sign)
         pivot = M[k, k]
         sign = sign * np.sign(pivot)
         if k + 1 < rows:
-            M[k + 1 :] -= (M[k + 1 :, k] / pivot)[:, None, :] * M[k][None]
+            M[k + 1 :, k + 1 :] -= (M[k + 1 :, k] / pivot)[:, None, :] * M[k, k + 1 :][None]
     return np.where(np.isfinite(sign), sign, 0.0).astype(int)
