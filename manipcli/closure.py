@@ -314,18 +314,20 @@ class Closure:
         so the other entries of its orientation are the constants of that rotation."""
         return st.Q.T.copy(), st.P.T.copy(), rotation_entries(st.R, self.planar)
 
-    def _evaluate(self, Q: np.ndarray, P: np.ndarray, R: Rot, jacobian: bool = True) -> tuple[np.ndarray, np.ndarray]:
+    def _evaluate(self, Q: np.ndarray, P: np.ndarray, R: Rot, jacobian: bool = True, turns: dict | None = None) -> tuple[np.ndarray, np.ndarray]:
         """The scaled residuals (rows, b) of a stack and, with ``jacobian``, their Jacobians on
         the unknowns (rows, unknowns, b) (:meth:`_residual`, :meth:`_jacobian`)."""
-        r, ctx = self._residual(Q, P, R)
+        r, ctx = self._residual(Q, P, R, turns)
         return r, self._jacobian(ctx) if jacobian else np.zeros((0, 0, 0))
 
-    def _residual(self, Q: np.ndarray, P: np.ndarray, R: Rot) -> tuple[np.ndarray, tuple]:
+    def _residual(self, Q: np.ndarray, P: np.ndarray, R: Rot, turns: dict | None = None) -> tuple[np.ndarray, tuple]:
         """The scaled residuals (rows, b) of a stack, and what its Jacobian needs of the frames
         (for :meth:`_jacobian`): the residual of contact ``i`` is its selector rows (Tables
-        1-2), taken with the object's side of its axis, applied to its relative displacement."""
+        1-2), taken with the object's side of its axis, applied to its relative displacement.
+        ``turns``: the held joints' cosines and sines at these points
+        (:meth:`~manipcli.pointwise.Chains.held_turns`)."""
         b = Q.shape[1]
-        frames = self.chains.evaluate(Q)
+        frames = self.chains.evaluate(Q, turns)
         Pv: Vec = [P[0], P[1], P[2]]
         r = np.empty((len(self.row_scale), b))
         parts = []
@@ -474,7 +476,9 @@ class Closure:
         limit = self.max_iter if max_iter is None else max_iter
         Q, P, R = self._entries(st)
         with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-            r, A = self._evaluate(Q, P, R)
+            # the held joints' turns, worked out once: only the unknowns change below
+            turns = self.chains.held_turns(Q, self.free)
+            r, A = self._evaluate(Q, P, R, turns=turns)
             res = np.abs(r).max(axis=0, initial=0.0)
             if carry is None or carry.damping is None or carry.stalled is None:
                 mu = np.full(b, 1e-12)
@@ -493,14 +497,18 @@ class Closure:
                 dx = self._step(A if whole else np.take(A, idx, axis=2), r if whole else np.take(r, idx, axis=1), mu[idx])
                 Rn = R if whole else [take(e, idx) for e in R]
                 tQ, tP, tR = self._advance(Q if whole else np.take(Q, idx, axis=1), P if whole else np.take(P, idx, axis=1), Rn, dx)
-                r_new, ctx = self._residual(tQ, tP, tR)
+                held = turns if whole else {k: (np.take(c, idx, axis=-1), np.take(s, idx, axis=-1)) for k, (c, s) in turns.items()}
+                r_new, ctx = self._residual(tQ, tP, tR, held)
                 res_new = np.abs(r_new).max(axis=0, initial=0.0)
                 better = res_new < res[idx]
                 # The Jacobian where the next step needs it: not where the step was refused, nor
                 # where it closed the chain (the mode is then read one step before the solution).
-                need = np.nonzero(better & (res_new > self.tol))[0]
+                needed = better & (res_new > self.tol)
+                need = np.nonzero(needed)[0]
                 if whole and len(need) == b:
                     A = self._jacobian(ctx)
+                elif whole and 2 * len(need) > b:  # most points: the new entries put in by a mask
+                    A = np.where(needed, self._jacobian(ctx), A)
                 elif len(need) == len(idx):
                     A[:, :, idx] = self._jacobian(ctx)
                 elif len(need):

@@ -257,18 +257,35 @@ class Chains:
             return Q
         return Q[self.variable] * self.multiplier[:, None] + self.offset[:, None]
 
-    def evaluate(self, Q: np.ndarray) -> list[GroupFrames]:
+    def held_turns(self, Q: np.ndarray, free: np.ndarray) -> dict[tuple[int, int], tuple[np.ndarray, np.ndarray]]:
+        """The cosines and sines of the revolute joints whose variables are not ``free`` (a mask
+        over the joint variables), at joint variables ``Q`` (q, b), keyed by group and joint,
+        as :meth:`evaluate` takes them: they stay while only the free variables change."""
+        V = self.motion_values(Q)
+        out = {}
+        for g, (_, _, _, _, joints, _) in enumerate(self.groups):
+            for k, (e, revolute, *_) in enumerate(joints):
+                if revolute and e[0] >= 0 and not free[self.variable[e]].any():
+                    v = V[e[0]] if len(e) == 1 else V[e]
+                    out[(g, k)] = (np.cos(v), np.sin(v))
+        return out
+
+    def evaluate(self, Q: np.ndarray, turns: dict[tuple[int, int], tuple[Entry, Entry]] | None = None) -> list[GroupFrames]:
         """Every frame at joint variables ``Q``, shape ``(q, b)`` (one column per point), per
-        group of limbs."""
+        group of limbs; ``turns``: cosines and sines already known (:meth:`held_turns`)."""
         V = self.motion_values(Q)
         out = []
-        for members, convention, R0, t0, joints, motions in self.groups:
+        known = {} if turns is None else turns
+        for g, (members, convention, R0, t0, joints, motions) in enumerate(self.groups):
             R: Rot = list(R0)
             t: Vec = list(t0)
             Rs, ts, origins, axes = [R], [t], [], []
-            for e, revolute, cth, sth, d, a, ca, sa, Ro, to, u in joints:
+            for k, (e, revolute, cth, sth, d, a, ca, sa, Ro, to, u) in enumerate(joints):
                 fixed = e[0] < 0
                 v: Entry = 0.0 if fixed else V[e[0]] if len(e) == 1 else V[e]  # one limb: entries (b,)
+                if revolute:  # (a fixed one too: turned by cos 0 and sin 0, numpy scalars)
+                    cs = known.get((g, k))
+                    cv, sv = (np.cos(v), np.sin(v)) if cs is None else cs
                 if convention == "urdf":
                     if not _zero(to):
                         t = [add(x, y) for x, y in zip(t, matvec(R, to), strict=True)]
@@ -277,14 +294,14 @@ class Chains:
                     axes.append(matvec(R, u))
                     if not fixed:
                         if revolute:
-                            R = matmul(R, axis_rotation(u, np.cos(v), np.sin(v)))
+                            R = matmul(R, axis_rotation(u, cv, sv))
                         else:
                             t = _moved(t, axes[-1], v)
                 elif convention == "modified":
                     R = _turn_x(R, ca, sa)  # type: ignore[arg-type]
                     t = _moved(t, column(R, 0), a)
                     if revolute:
-                        R = _turn_z(R, np.cos(v), np.sin(v))
+                        R = _turn_z(R, cv, sv)
                         t = _moved(t, column(R, 2), d)
                     else:
                         R = _turn_z(R, cth, sth)
@@ -296,7 +313,7 @@ class Chains:
                     axes.append(column(R, 2))
                     z = column(R, 2)
                     if revolute:
-                        R = _turn_z(R, np.cos(v), np.sin(v))
+                        R = _turn_z(R, cv, sv)
                         t = _moved(t, z, d)
                     else:
                         R = _turn_z(R, cth, sth)
