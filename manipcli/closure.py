@@ -383,8 +383,9 @@ class Closure:
                 if revolute:
                     for at_rows, sel in zip(m_rows, ms, strict=True):
                         _scatter(A, nz, at_rows, cols, mul(mult, dot(sel, z)), valid, k, b)
-            rx, ry, rz = (sub(x, p) for x, p in zip(C, Pv, strict=True))
-            turn = {0: [0.0, rz, -ry], 1: [-rz, 0.0, rx], 2: [ry, -rx, 0.0]}  # rho x e_k  # type: ignore[operator]
+            # rho x e_k for the object's angular axes k (planar: z alone, from rho's x and y)
+            rho = {c: sub(C[c], Pv[c]) for c in sorted({c for axis in ang for c in _ACROSS[axis]})}
+            turn = {axis: _turn_of(rho, axis) for axis in ang}
             for at_rows, sel in zip(f_rows, fs, strict=True):
                 for a, axis in enumerate(lin):
                     _put(A, nz, at_rows, nf + a, mul(-1.0, sel[axis]))
@@ -614,6 +615,18 @@ def _put(A: np.ndarray, nz: np.ndarray | None, rows: np.ndarray, col: int, value
         nz[rows, col] = True
 
 
+_ACROSS = {0: (1, 2), 1: (0, 2), 2: (0, 1)}  # the components of rho in rho x e_k
+
+
+def _turn_of(rho: dict[int, Entry], axis: int) -> Vec:
+    """``rho x e_axis`` from the components of ``rho`` it needs (:data:`_ACROSS`)."""
+    if axis == 0:
+        return [0.0, rho[2], -rho[1]]  # type: ignore[operator]
+    if axis == 1:
+        return [-rho[2], 0.0, rho[0]]  # type: ignore[operator]
+    return [rho[1], -rho[0], 0.0]  # type: ignore[operator]
+
+
 def _log(M: Rot) -> Vec:
     """Rotation vector of the rotation ``M``, entry by entry (as :func:`log_rotation`)."""
     skew = [mul(0.5, sub(M[7], M[5])), mul(0.5, sub(M[2], M[6])), mul(0.5, sub(M[3], M[1]))]
@@ -627,11 +640,15 @@ def _log(M: Rot) -> Vec:
 
 def _exp(w: Vec) -> Rot:
     """Rotation of the rotation vector ``w``, entry by entry (as :func:`exp_rotation`)."""
-    angle = np.sqrt(dot(w, w))
+    planar = type(w[0]) is float and w[0] == 0.0 and type(w[1]) is float and w[1] == 0.0 and type(w[2]) is not float
+    angle = np.sqrt(mul(w[2], w[2]) if planar else dot(w, w))
     th2, turned = angle**2, angle > 1e-12
     with np.errstate(invalid="ignore", divide="ignore"):
         a = np.where(turned, np.sin(angle) / angle, 1.0 - th2 / 6.0)
         b = np.where(turned, (1.0 - np.cos(angle)) / th2, 0.5 - th2 / 24.0)
+    if planar:  # a turn about z: the products below that are not of zeros, in their order
+        k1, k3 = -w[2], w[2]  # K[1], K[3]
+        return [1.0 + b * (k1 * k3), a * k1, 0.0, a * k3, 1.0 + b * (k3 * k1), 0.0, 0.0, 0.0, 1.0]  # type: ignore[operator]
     K: Rot = [0.0, -w[2], w[1], w[2], 0.0, -w[0], -w[1], w[0], 0.0]  # type: ignore[operator]
     K = [0.0 if type(k) is float else k for k in K]
     KK = matmul(K, K)
