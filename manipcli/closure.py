@@ -115,7 +115,8 @@ class State:
     R: np.ndarray
 
     def take(self, idx: np.ndarray) -> State:
-        return State(self.Q[idx].copy(), self.P[idx].copy(), self.R[idx].copy())
+        """The points ``idx`` (copies; np.take: the same entries as indexing, copied faster)."""
+        return State(np.take(self.Q, idx, axis=0), np.take(self.P, idx, axis=0), np.take(self.R, idx, axis=0))
 
 
 @dataclass
@@ -756,7 +757,12 @@ def _mode_of(A: np.ndarray) -> np.ndarray:
         # the pivot: the largest entry of the column on or below the diagonal (the first of equal ones)
         for i in range(k + 1, rows):
             swap = np.abs(M[i, k]) > np.abs(M[k, k])
-            if swap.any():
+            if swap.all():  # at every point (often so: the Jacobians of a stack are alike)
+                top = M[i, k:].copy()
+                M[i, k:] = M[k, k:]
+                M[k, k:] = top
+                sign = -sign
+            elif swap.any():
                 top = np.where(swap, M[i, k:], M[k, k:])
                 M[i, k:] = np.where(swap, M[k, k:], M[i, k:])
                 M[k, k:] = top

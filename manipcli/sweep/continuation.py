@@ -507,7 +507,7 @@ class Continuation:
         configurations, with the varied joints at the point's values."""
         source, two, other = self._neighbours(grid, near, far)
         keep = self.mode == 0
-        init = self._started(source, two, other, weight[two], grid.values[pts], copy=keep)
+        init = self._started(source, two, other, weight[two], np.take(grid.values, pts, axis=0), copy=keep)
         return init, source if keep else None
 
     def _started(self, source: State, two: np.ndarray, other: State | None, w: np.ndarray, values: np.ndarray,
@@ -518,9 +518,11 @@ class Continuation:
         init = State(source.Q.copy(), source.P.copy(), source.R.copy()) if copy else source
         if len(two):
             assert other is not None
-            init.Q[two] += w[:, None] * (other.Q - init.Q[two])
-            init.P[two] += w[:, None] * (other.P - init.P[two])
-            init.R[two] = turned_toward(init.R[two], other.R, w, self.planar)
+            # (the rows picked out once, with np.take: the same entries as indexing, copied faster)
+            Q2, P2, R2 = (np.take(x, two, axis=0) for x in (init.Q, init.P, init.R))
+            init.Q[two] = Q2 + w[:, None] * (other.Q - Q2)
+            init.P[two] = P2 + w[:, None] * (other.P - P2)
+            init.R[two] = turned_toward(R2, other.R, w, self.planar)
         self.place(init, values)
         return init
 
