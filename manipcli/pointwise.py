@@ -82,12 +82,30 @@ def matvec(R: Rot, v: Vec) -> Vec:
     return [add(mul(R[3 * i], v[0]), mul(R[3 * i + 1], v[1]), mul(R[3 * i + 2], v[2])) for i in range(3)]
 
 
+def _turns_z(R: Rot) -> bool:
+    """Whether ``R`` is a turn about z by its constants (the third row and column those of
+    the identity): the products with them are then the constants they give."""
+    return all(type(R[k]) is float and R[k] == 0.0 for k in (2, 5, 6, 7)) and type(R[8]) is float and R[8] == 1.0
+
+
 def matmul(A: Rot, B: Rot) -> Rot:
+    if _turns_z(A) and _turns_z(B):  # the same sums, without the products of constant zeros
+        return [
+            add(mul(A[0], B[0]), mul(A[1], B[3])), add(mul(A[0], B[1]), mul(A[1], B[4])), 0.0,
+            add(mul(A[3], B[0]), mul(A[4], B[3])), add(mul(A[3], B[1]), mul(A[4], B[4])), 0.0,
+            0.0, 0.0, 1.0,
+        ]
     return [add(mul(A[3 * i], B[j]), mul(A[3 * i + 1], B[3 + j]), mul(A[3 * i + 2], B[6 + j])) for i in range(3) for j in range(3)]
 
 
 def matmul_t(A: Rot, B: Rot) -> Rot:
     """``A B^T``."""
+    if _turns_z(A) and _turns_z(B):
+        return [
+            add(mul(A[0], B[0]), mul(A[1], B[1])), add(mul(A[0], B[3]), mul(A[1], B[4])), 0.0,
+            add(mul(A[3], B[0]), mul(A[4], B[1])), add(mul(A[3], B[3]), mul(A[4], B[4])), 0.0,
+            0.0, 0.0, 1.0,
+        ]
     return [add(mul(A[3 * i], B[3 * j]), mul(A[3 * i + 1], B[3 * j + 1]), mul(A[3 * i + 2], B[3 * j + 2])) for i in range(3) for j in range(3)]
 
 
