@@ -521,6 +521,14 @@ class Closure:
                 acc = idx[better]
                 if whole and len(acc) == b:  # every step taken: the trial is the state
                     Q, P, R, r, res = tQ, tP, tR, r_new, res_new
+                elif whole:  # the steps taken put in by a mask (the same entries, copied faster)
+                    np.copyto(Q, tQ, where=better)
+                    np.copyto(P, tP, where=better)
+                    for e, x in zip(R, tR, strict=True):
+                        if type(e) is not float:
+                            np.copyto(e, x, where=better)
+                    np.copyto(r, r_new, where=better)
+                    np.copyto(res, res_new, where=better)
                 else:
                     Q[:, acc], P[:, acc] = np.compress(better, tQ, axis=1), np.compress(better, tP, axis=1)
                     for e, x in zip(R, tR, strict=True):
