@@ -78,14 +78,16 @@ def cross(u: Vec, v: Vec) -> Vec:
     ]
 
 
-def matvec(R: Rot, v: Vec) -> Vec:
-    return [add(mul(R[3 * i], v[0]), mul(R[3 * i + 1], v[1]), mul(R[3 * i + 2], v[2])) for i in range(3)]
-
-
 def _turns_z(R: Rot) -> bool:
     """Whether ``R`` is a turn about z by its constants (the third row and column those of
     the identity): the products with them are then the constants they give."""
     return all(type(R[k]) is float and R[k] == 0.0 for k in (2, 5, 6, 7)) and type(R[8]) is float and R[8] == 1.0
+
+
+def matvec(R: Rot, v: Vec) -> Vec:
+    if _turns_z(R):  # the same sums, without the products of constant zeros
+        return [add(mul(R[0], v[0]), mul(R[1], v[1])), add(mul(R[3], v[0]), mul(R[4], v[1])), add(v[2])]
+    return [add(mul(R[3 * i], v[0]), mul(R[3 * i + 1], v[1]), mul(R[3 * i + 2], v[2])) for i in range(3)]
 
 
 def matmul(A: Rot, B: Rot) -> Rot:
@@ -144,6 +146,12 @@ def _turn_z(R: Rot, c: Entry, s: Entry) -> Rot:
     """``R Rz`` for the rotation about z with cosine ``c`` and sine ``s``."""
     if type(c) is float and c == 1.0 and type(s) is float and s == 0.0:
         return R  # no turn (the products would give R's entries back)
+    if _turns_z(R):  # the same products, without those of constant zeros (they give 0.0)
+        return [
+            add(mul(R[0], c), mul(R[1], s)), sub(mul(R[1], c), mul(R[0], s)), R[2],
+            add(mul(R[3], c), mul(R[4], s)), sub(mul(R[4], c), mul(R[3], s)), R[5],
+            0.0, 0.0, R[8],
+        ]
     c0, c1, c2 = column(R, 0), column(R, 1), column(R, 2)
     n0 = [add(mul(x, c), mul(y, s)) for x, y in zip(c0, c1, strict=True)]
     n1 = [sub(mul(y, c), mul(x, s)) for x, y in zip(c0, c1, strict=True)]
