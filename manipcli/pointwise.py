@@ -81,7 +81,11 @@ def cross(u: Vec, v: Vec) -> Vec:
 def _turns_z(R: Rot) -> bool:
     """Whether ``R`` is a turn about z by its constants (the third row and column those of
     the identity): the products with them are then the constants they give."""
-    return all(type(R[k]) is float and R[k] == 0.0 for k in (2, 5, 6, 7)) and type(R[8]) is float and R[8] == 1.0
+    r2, r5, r6, r7, r8 = R[2], R[5], R[6], R[7], R[8]
+    return (
+        type(r2) is float and type(r5) is float and type(r6) is float and type(r7) is float and type(r8) is float
+        and r2 == 0.0 and r5 == 0.0 and r6 == 0.0 and r7 == 0.0 and r8 == 1.0
+    )
 
 
 def matvec(R: Rot, v: Vec) -> Vec:
