@@ -526,7 +526,7 @@ class Closure:
                     np.copyto(P, tP, where=better)
                     for e, x in zip(R, tR, strict=True):
                         if type(e) is not float:
-                            np.copyto(e, x, where=better)
+                            np.copyto(e, x, where=better)  # type: ignore[arg-type]
                     np.copyto(r, r_new, where=better)
                     np.copyto(res, res_new, where=better)
                 else:
