@@ -129,6 +129,24 @@ def test_the_jacobian_is_the_derivative_of_the_residual_at_closed_configurations
     assert np.abs(A - fd)[:, :, exact].max() <= 1e-7 * max(1.0, np.abs(A).max()), name
 
 
+@pytest.mark.parametrize("name, mech", CLOSED, ids=[n for n, _ in CLOSED])
+def test_the_held_joints_turns_worked_out_once_give_the_same_residual_and_jacobian(name, mech):
+    """The cosines and sines of the held joints, worked out once for a stack
+    (:meth:`Chains.held_turns`) and picked out for some of its points, give the very numbers of
+    the residual and Jacobian worked out afresh at those points."""
+    st = manipcli.load(mech).kinematics.structure
+    rng = np.random.default_rng(7)
+    free = rng.uniform(size=len(st.q0)) < 0.5
+    cl = Closure(st, free, length_scale=0.9)
+    Q, P, R = cl._entries(cl.initial(st.q0[None] + rng.uniform(-0.3, 0.3, (6, len(st.q0)))))
+    turns = cl.chains.held_turns(Q, cl.free)
+    at = np.array([0, 2, 5])
+    some = {k: (np.take(c, at, axis=-1), np.take(s, at, axis=-1)) for k, (c, s) in turns.items()}
+    Qa, Pa, Ra = Q[:, at], P[:, at], [x if type(x) is float else x[at] for x in R]
+    for got, want in zip(cl._evaluate(Qa, Pa, Ra, turns=some), cl._evaluate(Qa, Pa, Ra), strict=True):
+        assert got.tobytes() == want.tobytes(), name
+
+
 def _object_axes(cl: Closure, st, R: np.ndarray) -> np.ndarray:
     """Each contact's axis as the object carries it, (b, n, 3) (0 where it has none)."""
     Z = np.zeros((R.shape[0], len(st.contacts), 3))
