@@ -115,7 +115,8 @@ class State:
     R: np.ndarray
 
     def take(self, idx: np.ndarray) -> State:
-        return State(self.Q[idx].copy(), self.P[idx].copy(), self.R[idx].copy())
+        """The points ``idx`` (copies; np.take: the same entries as indexing, copied faster)."""
+        return State(np.take(self.Q, idx, axis=0), np.take(self.P, idx, axis=0), np.take(self.R, idx, axis=0))
 
 
 @dataclass
@@ -253,6 +254,7 @@ class Closure:
         self._revolute = [not bool(p) for p in mo.prismatic]
         col_of = {int(v): col for col, v in enumerate(np.nonzero(self.free)[0])}
         self._nf = len(col_of)
+        self._free_rows = np.nonzero(self.free)[0]
         f_start = np.cumsum([0] + [len(selector_labels(c.type, self.planar)[0]) for c in structure.contacts])
         m_start = n_force + np.cumsum([0] + [len(selector_labels(c.type, self.planar)[1]) for c in structure.contacts])
         groups: dict[tuple[int, int, str, bool, bool], list[int]] = {}
@@ -313,18 +315,20 @@ class Closure:
         so the other entries of its orientation are the constants of that rotation."""
         return st.Q.T.copy(), st.P.T.copy(), rotation_entries(st.R, self.planar)
 
-    def _evaluate(self, Q: np.ndarray, P: np.ndarray, R: Rot, jacobian: bool = True) -> tuple[np.ndarray, np.ndarray]:
+    def _evaluate(self, Q: np.ndarray, P: np.ndarray, R: Rot, jacobian: bool = True, turns: dict | None = None) -> tuple[np.ndarray, np.ndarray]:
         """The scaled residuals (rows, b) of a stack and, with ``jacobian``, their Jacobians on
         the unknowns (rows, unknowns, b) (:meth:`_residual`, :meth:`_jacobian`)."""
-        r, ctx = self._residual(Q, P, R)
+        r, ctx = self._residual(Q, P, R, turns)
         return r, self._jacobian(ctx) if jacobian else np.zeros((0, 0, 0))
 
-    def _residual(self, Q: np.ndarray, P: np.ndarray, R: Rot) -> tuple[np.ndarray, tuple]:
+    def _residual(self, Q: np.ndarray, P: np.ndarray, R: Rot, turns: dict | None = None) -> tuple[np.ndarray, tuple]:
         """The scaled residuals (rows, b) of a stack, and what its Jacobian needs of the frames
         (for :meth:`_jacobian`): the residual of contact ``i`` is its selector rows (Tables
-        1-2), taken with the object's side of its axis, applied to its relative displacement."""
+        1-2), taken with the object's side of its axis, applied to its relative displacement.
+        ``turns``: the held joints' cosines and sines at these points
+        (:meth:`~manipcli.pointwise.Chains.held_turns`)."""
         b = Q.shape[1]
-        frames = self.chains.evaluate(Q)
+        frames = self.chains.evaluate(Q, turns)
         Pv: Vec = [P[0], P[1], P[2]]
         r = np.empty((len(self.row_scale), b))
         parts = []
@@ -367,7 +371,8 @@ class Closure:
             b = len(at)
         m, n = len(self.row_scale), len(self.col_scale)
         A = np.zeros((m, n, b))
-        nz = np.zeros((m, n), dtype=bool)
+        # the entries not zero by structure, marked on the first evaluation only (the same each time)
+        nz = np.zeros((m, n), dtype=bool) if self._nz is None else None
         lin, ang = self._twist
         nf = self._nf
         for (_, _, _, _, f_rows, m_rows, slots, *_), (C, fs, ms, joints) in zip(self._groups, parts, strict=True):
@@ -379,8 +384,9 @@ class Closure:
                 if revolute:
                     for at_rows, sel in zip(m_rows, ms, strict=True):
                         _scatter(A, nz, at_rows, cols, mul(mult, dot(sel, z)), valid, k, b)
-            rx, ry, rz = (sub(x, p) for x, p in zip(C, Pv, strict=True))
-            turn = {0: [0.0, rz, -ry], 1: [-rz, 0.0, rx], 2: [ry, -rx, 0.0]}  # rho x e_k  # type: ignore[operator]
+            # rho x e_k for the object's angular axes k (planar: z alone, from rho's x and y)
+            rho = {c: sub(C[c], Pv[c]) for c in sorted({c for axis in ang for c in _ACROSS[axis]})}
+            turn = {axis: _turn_of(rho, axis) for axis in ang}
             for at_rows, sel in zip(f_rows, fs, strict=True):
                 for a, axis in enumerate(lin):
                     _put(A, nz, at_rows, nf + a, mul(-1.0, sel[axis]))
@@ -391,8 +397,10 @@ class Closure:
                     _put(A, nz, at_rows, nf + len(lin) + a, mul(-1.0, sel[axis]))
         A *= self._scale2d[:, :, None]
         if self._keep is not None:  # the object's held components are no unknowns
-            A, nz = A[:, self._keep], nz[:, self._keep]
-        if self._nz is None:
+            A = A[:, self._keep]
+            if nz is not None:
+                nz = nz[:, self._keep]
+        if nz is not None:
             self._nz = nz
         return A
 
@@ -425,9 +433,9 @@ class Closure:
             whole[self._keep] = dx
             dx = whole
         dx = dx * self.col_scale[:, None]
-        nf = int(self.free.sum())
+        nf = self._nf
         Q = Q.copy()
-        Q[self.free] += dx[:nf]
+        Q[self._free_rows] += dx[:nf]
         P = P.copy()
         w: Vec
         if self.planar:
@@ -470,7 +478,9 @@ class Closure:
         limit = self.max_iter if max_iter is None else max_iter
         Q, P, R = self._entries(st)
         with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-            r, A = self._evaluate(Q, P, R)
+            # the held joints' turns, worked out once: only the unknowns change below
+            turns = self.chains.held_turns(Q, self.free)
+            r, A = self._evaluate(Q, P, R, turns=turns)
             res = np.abs(r).max(axis=0, initial=0.0)
             if carry is None or carry.damping is None or carry.stalled is None:
                 mu = np.full(b, 1e-12)
@@ -484,30 +494,47 @@ class Closure:
                 if len(idx) == 0:
                     break
                 whole = len(idx) == b
-                dx = self._step(A if whole else A[:, :, idx], r if whole else r[:, idx], mu[idx])
+                # the points tried picked out with np.take (the same entries as indexing, copied
+                # faster, into C order; what reads them is entrywise or makes its own copy)
+                dx = self._step(A if whole else np.take(A, idx, axis=2), r if whole else np.take(r, idx, axis=1), mu[idx])
                 Rn = R if whole else [take(e, idx) for e in R]
-                tQ, tP, tR = self._advance(Q[:, idx], P[:, idx], Rn, dx)
-                r_new, ctx = self._residual(tQ, tP, tR)
+                tQ, tP, tR = self._advance(Q if whole else np.take(Q, idx, axis=1), P if whole else np.take(P, idx, axis=1), Rn, dx)
+                held = turns if whole else {k: (np.take(c, idx, axis=-1), np.take(s, idx, axis=-1)) for k, (c, s) in turns.items()}
+                r_new, ctx = self._residual(tQ, tP, tR, held)
                 res_new = np.abs(r_new).max(axis=0, initial=0.0)
                 better = res_new < res[idx]
                 # The Jacobian where the next step needs it: not where the step was refused, nor
                 # where it closed the chain (the mode is then read one step before the solution).
-                need = np.nonzero(better & (res_new > self.tol))[0]
+                needed = better & (res_new > self.tol)
+                need = np.nonzero(needed)[0]
                 if whole and len(need) == b:
                     A = self._jacobian(ctx)
+                elif whole and 2 * len(need) > b:  # most points: the new entries put in by a mask
+                    A = np.where(needed, self._jacobian(ctx), A)
                 elif len(need) == len(idx):
                     A[:, :, idx] = self._jacobian(ctx)
                 elif len(need):
-                    A[:, :, idx[need]] = self._jacobian(ctx, need)
+                    # at few points, or most of them, the Jacobian at every point tried is the
+                    # cheaper (each point's entries are its own: the same numbers at ``need``)
+                    few = len(idx) <= _JACOBIAN_SUBSET or 2 * len(need) > len(idx)
+                    A[:, :, idx[need]] = np.take(self._jacobian(ctx), need, axis=2) if few else self._jacobian(ctx, need)
                 acc = idx[better]
                 if whole and len(acc) == b:  # every step taken: the trial is the state
                     Q, P, R, r, res = tQ, tP, tR, r_new, res_new
+                elif whole:  # the steps taken put in by a mask (the same entries, copied faster)
+                    np.copyto(Q, tQ, where=better)
+                    np.copyto(P, tP, where=better)
+                    for e, x in zip(R, tR, strict=True):
+                        if type(e) is not float:
+                            np.copyto(e, x, where=better)  # type: ignore[arg-type]
+                    np.copyto(r, r_new, where=better)
+                    np.copyto(res, res_new, where=better)
                 else:
-                    Q[:, acc], P[:, acc] = tQ[:, better], tP[:, better]
+                    Q[:, acc], P[:, acc] = np.compress(better, tQ, axis=1), np.compress(better, tP, axis=1)
                     for e, x in zip(R, tR, strict=True):
                         if type(e) is not float:
                             e[acc] = x[better]  # type: ignore[index]
-                    r[:, acc], res[acc] = r_new[:, better], res_new[better]
+                    r[:, acc], res[acc] = np.compress(better, r_new, axis=1), res_new[better]
                 iters[idx] += 1
                 mu[acc] = np.maximum(mu[acc] * 0.1, 1e-15)
                 rej = idx[~better]
@@ -574,23 +601,39 @@ def _subset(tree: object, at: np.ndarray, b: int) -> object:
     return e if e.shape[1] == 1 and b != 1 else e[:, at]
 
 
-def _scatter(A: np.ndarray, nz: np.ndarray, rows: np.ndarray, cols: np.ndarray, value: Entry, valid: np.ndarray, k: int, b: int) -> None:
-    """Add a group's entry (one row per member, ``valid`` the members with a column) to ``A``."""
+def _scatter(A: np.ndarray, nz: np.ndarray | None, rows: np.ndarray, cols: np.ndarray, value: Entry, valid: np.ndarray, k: int, b: int) -> None:
+    """Add a group's entry (one row per member, ``valid`` the members with a column) to ``A``
+    (and mark it in ``nz``, unless None)."""
     if type(value) is float and value == 0.0:
         return
     if type(rows) is int:  # one member
         A[rows, cols] += value[0] if type(value) is not float and np.ndim(value) == 2 else value  # type: ignore[index]
-        nz[rows, cols] = True
+        if nz is not None:
+            nz[rows, cols] = True
     else:
         A[rows[valid], cols[valid]] += np.broadcast_to(value, (k, b))[valid]
-        nz[rows[valid], cols[valid]] = True
+        if nz is not None:
+            nz[rows[valid], cols[valid]] = True
 
 
-def _put(A: np.ndarray, nz: np.ndarray, rows: np.ndarray, col: int, value: Entry) -> None:
+def _put(A: np.ndarray, nz: np.ndarray | None, rows: np.ndarray, col: int, value: Entry) -> None:
     if type(value) is float and value == 0.0:
         return
     A[rows, col] = value[0] if type(rows) is int and type(value) is not float and np.ndim(value) == 2 else value  # type: ignore[index]
-    nz[rows, col] = True
+    if nz is not None:
+        nz[rows, col] = True
+
+
+_ACROSS = {0: (1, 2), 1: (0, 2), 2: (0, 1)}  # the components of rho in rho x e_k
+
+
+def _turn_of(rho: dict[int, Entry], axis: int) -> Vec:
+    """``rho x e_axis`` from the components of ``rho`` it needs (:data:`_ACROSS`)."""
+    if axis == 0:
+        return [0.0, rho[2], -rho[1]]  # type: ignore[operator]
+    if axis == 1:
+        return [-rho[2], 0.0, rho[0]]  # type: ignore[operator]
+    return [rho[1], -rho[0], 0.0]  # type: ignore[operator]
 
 
 def _log(M: Rot) -> Vec:
@@ -606,10 +649,15 @@ def _log(M: Rot) -> Vec:
 
 def _exp(w: Vec) -> Rot:
     """Rotation of the rotation vector ``w``, entry by entry (as :func:`exp_rotation`)."""
-    angle = np.sqrt(dot(w, w))
+    planar = type(w[0]) is float and w[0] == 0.0 and type(w[1]) is float and w[1] == 0.0 and type(w[2]) is not float
+    angle = np.sqrt(mul(w[2], w[2]) if planar else dot(w, w))
+    th2, turned = angle**2, angle > 1e-12
     with np.errstate(invalid="ignore", divide="ignore"):
-        a = np.where(angle > 1e-12, np.sin(angle) / angle, 1.0 - angle**2 / 6.0)
-        b = np.where(angle > 1e-12, (1.0 - np.cos(angle)) / angle**2, 0.5 - angle**2 / 24.0)
+        a = np.where(turned, np.sin(angle) / angle, 1.0 - th2 / 6.0)
+        b = np.where(turned, (1.0 - np.cos(angle)) / th2, 0.5 - th2 / 24.0)
+    if planar:  # a turn about z: the products below that are not of zeros, in their order
+        k1, k3 = -w[2], w[2]  # K[1], K[3]
+        return [1.0 + b * (k1 * k3), a * k1, 0.0, a * k3, 1.0 + b * (k3 * k1), 0.0, 0.0, 0.0, 1.0]  # type: ignore[operator]
     K: Rot = [0.0, -w[2], w[1], w[2], 0.0, -w[0], -w[1], w[0], 0.0]  # type: ignore[operator]
     K = [0.0 if type(k) is float else k for k in K]
     KK = matmul(K, K)
@@ -669,6 +717,11 @@ _ENTRYWISE = 512
 _ENTRYWISE_POINTS = 384
 
 
+#: Up to this many points tried, the Jacobian is evaluated at all of them even where only some
+#: need it: picking out the others' entries costs more than evaluating them.
+_JACOBIAN_SUBSET = 1024
+
+
 def _dense_step(A: np.ndarray, r: np.ndarray, mu: np.ndarray) -> np.ndarray:
     """:func:`_step` solved matrix by matrix (``A`` (rows, unknowns, b)), for normal equations
     too large to be eliminated entry by entry quickly (a singular matrix falls back to least
@@ -706,17 +759,24 @@ def _mode_of(A: np.ndarray) -> np.ndarray:
         return np.where(np.isfinite(logdet), sign, 0.0).astype(int)
     M = A.copy()
     sign = np.ones(b)
+    # Step k reads column k only, and later steps only the columns after it: the columns
+    # before k are neither swapped nor eliminated (the others' entries are the same numbers).
     for k in range(rows):
         # the pivot: the largest entry of the column on or below the diagonal (the first of equal ones)
         for i in range(k + 1, rows):
             swap = np.abs(M[i, k]) > np.abs(M[k, k])
-            if swap.any():
-                top = np.where(swap, M[i], M[k])
-                M[i] = np.where(swap, M[k], M[i])
-                M[k] = top
+            if swap.all():  # at every point (often so: the Jacobians of a stack are alike)
+                top = M[i, k:].copy()
+                M[i, k:] = M[k, k:]
+                M[k, k:] = top
+                sign = -sign
+            elif swap.any():
+                top = np.where(swap, M[i, k:], M[k, k:])
+                M[i, k:] = np.where(swap, M[k, k:], M[i, k:])
+                M[k, k:] = top
                 sign = np.where(swap, -sign, sign)
         pivot = M[k, k]
         sign = sign * np.sign(pivot)
         if k + 1 < rows:
-            M[k + 1 :] -= (M[k + 1 :, k] / pivot)[:, None, :] * M[k][None]
+            M[k + 1 :, k + 1 :] -= (M[k + 1 :, k] / pivot)[:, None, :] * M[k, k + 1 :][None]
     return np.where(np.isfinite(sign), sign, 0.0).astype(int)

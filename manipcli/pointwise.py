@@ -78,16 +78,40 @@ def cross(u: Vec, v: Vec) -> Vec:
     ]
 
 
+def _turns_z(R: Rot) -> bool:
+    """Whether ``R`` is a turn about z by its constants (the third row and column those of
+    the identity): the products with them are then the constants they give."""
+    r2, r5, r6, r7, r8 = R[2], R[5], R[6], R[7], R[8]
+    return (
+        type(r2) is float and type(r5) is float and type(r6) is float and type(r7) is float and type(r8) is float
+        and r2 == 0.0 and r5 == 0.0 and r6 == 0.0 and r7 == 0.0 and r8 == 1.0
+    )
+
+
 def matvec(R: Rot, v: Vec) -> Vec:
+    if _turns_z(R):  # the same sums, without the products of constant zeros
+        return [add(mul(R[0], v[0]), mul(R[1], v[1])), add(mul(R[3], v[0]), mul(R[4], v[1])), add(v[2])]
     return [add(mul(R[3 * i], v[0]), mul(R[3 * i + 1], v[1]), mul(R[3 * i + 2], v[2])) for i in range(3)]
 
 
 def matmul(A: Rot, B: Rot) -> Rot:
+    if _turns_z(A) and _turns_z(B):  # the same sums, without the products of constant zeros
+        return [
+            add(mul(A[0], B[0]), mul(A[1], B[3])), add(mul(A[0], B[1]), mul(A[1], B[4])), 0.0,
+            add(mul(A[3], B[0]), mul(A[4], B[3])), add(mul(A[3], B[1]), mul(A[4], B[4])), 0.0,
+            0.0, 0.0, 1.0,
+        ]
     return [add(mul(A[3 * i], B[j]), mul(A[3 * i + 1], B[3 + j]), mul(A[3 * i + 2], B[6 + j])) for i in range(3) for j in range(3)]
 
 
 def matmul_t(A: Rot, B: Rot) -> Rot:
     """``A B^T``."""
+    if _turns_z(A) and _turns_z(B):
+        return [
+            add(mul(A[0], B[0]), mul(A[1], B[1])), add(mul(A[0], B[3]), mul(A[1], B[4])), 0.0,
+            add(mul(A[3], B[0]), mul(A[4], B[1])), add(mul(A[3], B[3]), mul(A[4], B[4])), 0.0,
+            0.0, 0.0, 1.0,
+        ]
     return [add(mul(A[3 * i], B[3 * j]), mul(A[3 * i + 1], B[3 * j + 1]), mul(A[3 * i + 2], B[3 * j + 2])) for i in range(3) for j in range(3)]
 
 
@@ -126,6 +150,12 @@ def _turn_z(R: Rot, c: Entry, s: Entry) -> Rot:
     """``R Rz`` for the rotation about z with cosine ``c`` and sine ``s``."""
     if type(c) is float and c == 1.0 and type(s) is float and s == 0.0:
         return R  # no turn (the products would give R's entries back)
+    if _turns_z(R):  # the same products, without those of constant zeros (they give 0.0)
+        return [
+            add(mul(R[0], c), mul(R[1], s)), sub(mul(R[1], c), mul(R[0], s)), R[2],
+            add(mul(R[3], c), mul(R[4], s)), sub(mul(R[4], c), mul(R[3], s)), R[5],
+            0.0, 0.0, R[8],
+        ]
     c0, c1, c2 = column(R, 0), column(R, 1), column(R, 2)
     n0 = [add(mul(x, c), mul(y, s)) for x, y in zip(c0, c1, strict=True)]
     n1 = [sub(mul(y, c), mul(x, s)) for x, y in zip(c0, c1, strict=True)]
@@ -257,18 +287,35 @@ class Chains:
             return Q
         return Q[self.variable] * self.multiplier[:, None] + self.offset[:, None]
 
-    def evaluate(self, Q: np.ndarray) -> list[GroupFrames]:
+    def held_turns(self, Q: np.ndarray, free: np.ndarray) -> dict[tuple[int, int], tuple[np.ndarray, np.ndarray]]:
+        """The cosines and sines of the revolute joints whose variables are not ``free`` (a mask
+        over the joint variables), at joint variables ``Q`` (q, b), keyed by group and joint,
+        as :meth:`evaluate` takes them: they stay while only the free variables change."""
+        V = self.motion_values(Q)
+        out = {}
+        for g, (_, _, _, _, joints, _) in enumerate(self.groups):
+            for k, (e, revolute, *_) in enumerate(joints):
+                if revolute and e[0] >= 0 and not free[self.variable[e]].any():
+                    v = V[e[0]] if len(e) == 1 else V[e]
+                    out[(g, k)] = (np.cos(v), np.sin(v))
+        return out
+
+    def evaluate(self, Q: np.ndarray, turns: dict[tuple[int, int], tuple[Entry, Entry]] | None = None) -> list[GroupFrames]:
         """Every frame at joint variables ``Q``, shape ``(q, b)`` (one column per point), per
-        group of limbs."""
+        group of limbs; ``turns``: cosines and sines already known (:meth:`held_turns`)."""
         V = self.motion_values(Q)
         out = []
-        for members, convention, R0, t0, joints, motions in self.groups:
+        known = {} if turns is None else turns
+        for g, (members, convention, R0, t0, joints, motions) in enumerate(self.groups):
             R: Rot = list(R0)
             t: Vec = list(t0)
             Rs, ts, origins, axes = [R], [t], [], []
-            for e, revolute, cth, sth, d, a, ca, sa, Ro, to, u in joints:
+            for k, (e, revolute, cth, sth, d, a, ca, sa, Ro, to, u) in enumerate(joints):
                 fixed = e[0] < 0
                 v: Entry = 0.0 if fixed else V[e[0]] if len(e) == 1 else V[e]  # one limb: entries (b,)
+                if revolute:  # (a fixed one too: turned by cos 0 and sin 0, numpy scalars)
+                    cs = known.get((g, k))
+                    cv, sv = (np.cos(v), np.sin(v)) if cs is None else cs
                 if convention == "urdf":
                     if not _zero(to):
                         t = [add(x, y) for x, y in zip(t, matvec(R, to), strict=True)]
@@ -277,14 +324,14 @@ class Chains:
                     axes.append(matvec(R, u))
                     if not fixed:
                         if revolute:
-                            R = matmul(R, axis_rotation(u, np.cos(v), np.sin(v)))
+                            R = matmul(R, axis_rotation(u, cv, sv))
                         else:
                             t = _moved(t, axes[-1], v)
                 elif convention == "modified":
                     R = _turn_x(R, ca, sa)  # type: ignore[arg-type]
                     t = _moved(t, column(R, 0), a)
                     if revolute:
-                        R = _turn_z(R, np.cos(v), np.sin(v))
+                        R = _turn_z(R, cv, sv)
                         t = _moved(t, column(R, 2), d)
                     else:
                         R = _turn_z(R, cth, sth)
@@ -296,7 +343,7 @@ class Chains:
                     axes.append(column(R, 2))
                     z = column(R, 2)
                     if revolute:
-                        R = _turn_z(R, np.cos(v), np.sin(v))
+                        R = _turn_z(R, cv, sv)
                         t = _moved(t, z, d)
                     else:
                         R = _turn_z(R, cth, sth)
