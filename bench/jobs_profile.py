@@ -80,8 +80,8 @@ def instrument(folder: str) -> None:
         return wrapper
 
     continuation.close_block = task("close_block", continuation.close_block, lambda a, o: len(o.residual))
-    if hasattr(continuation, "start_and_close_block"):
-        continuation.start_and_close_block = task("start_and_close", continuation.start_and_close_block)
+    if hasattr(continuation, "start_and_open_block"):
+        continuation.start_and_open_block = task("start_and_open", continuation.start_and_open_block)
     run._chunk_columns = task("chunk_columns", run._chunk_columns, lambda a, o: o.n)
     def method(kind, fn):
         def wrapper(self, *args):
@@ -225,11 +225,11 @@ def report(folder: str, jobs: int) -> dict:
     waits = 0.0
     for layer in by.get("layer", []):
         sent = [r for r in recs if r["pid"] != main_pid and layer["w0"] <= r["w0"] <= layer["w1"]
-                and r["kind"] in ("close_block", "start_and_close")]
+                and r["kind"] in ("close_block", "start_and_open")]
         if sent:
             per = defaultdict(float)
             for r in sent:
-                if r["kind"] == "start_and_close" or not any(x["kind"] == "start_and_close" for x in sent):
+                if r["kind"] == "start_and_open" or not any(x["kind"] == "start_and_open" for x in sent):
                     per[r["pid"]] += r["c1"] - r["c0"]
             waits += max(per.values())
     after_main = cmd["c1"] - close["c1"]

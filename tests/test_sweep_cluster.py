@@ -34,7 +34,7 @@ def test_a_sweep_on_a_cluster_is_the_same_bytes_as_in_one_process(args):
         ran = set(cluster.scheduler.task_prefixes)  # the work the cluster was given
     assert there.exit_code == 0, there.output
     # the chunks' rows (Evaluator.text, or .lines), their columns, or the closure's blocks
-    assert ran & {"text", "lines", "_chunk_columns", "_chunk_batch", "close_block", "start_and_close_block"}, ran
+    assert ran & {"text", "lines", "_chunk_columns", "_chunk_batch", "close_block", "start_and_open_block"}, ran
     assert there.stdout == here.stdout
     assert len(here.stdout.splitlines()) >= 5
 

@@ -29,7 +29,7 @@ def _small_blocks(n: int = 30, block: int = 64) -> Sweep:
 @TWO
 def test_the_closure_layers_in_workers_give_the_same_states_as_in_one_process():
     """The blocks of a large layer, their starts worked out in the workers
-    (:func:`~manipcli.sweep.continuation.start_and_close_block`), give every point the very
+    (:func:`~manipcli.sweep.continuation.start_and_open_block`), give every point the very
     doubles of the closure in one process, with the same statuses; several layers have more
     than one block, so the workers do take part."""
     from manipcli.sweep import continuation
@@ -37,7 +37,7 @@ def test_the_closure_layers_in_workers_give_the_same_states_as_in_one_process():
     one = _small_blocks().close()
     sw = _small_blocks()
     sent: list[int] = []
-    real = continuation.start_and_close_block
+    real = continuation.start_and_open_block
 
     class Counting:
         """A pool that counts the blocks it is sent (and sends them on)."""
@@ -61,6 +61,30 @@ def test_the_closure_layers_in_workers_give_the_same_states_as_in_one_process():
     assert one[1].tobytes() == two[1].tobytes()
     assert one[2].tolist() == two[2].tolist()
     assert {"ok"} < set(one[2].tolist())  # the grid crosses points that do not close
+
+
+@TWO
+@pytest.mark.parametrize("lapack_below", [1, 8, 40, 10**6])
+def test_the_stacks_solved_with_workers_are_those_of_one_process(monkeypatch, lapack_below):
+    """A point's Gauss-Newton step is solved by LAPACK when fewer than
+    ``closure._ENTRYWISE_POINTS`` points of its stack still iterate, entry by entry otherwise
+    (the two differ in the last bits): so the workers must solve the very stacks of one process,
+    not only the same points. With the threshold moved across the sizes of this grid's stacks
+    (the blocks, the points of every block still iterating after the first iterations, the
+    second attempts), the states are still those of one process to the bit."""
+    from manipcli import closure
+
+    monkeypatch.setattr(closure, "_ENTRYWISE_POINTS", lapack_below)  # the workers are forked after this
+    one = _small_blocks(40).close()
+    pool = start_workers(2)
+    try:
+        two = _small_blocks(40).close(executor=pool)
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
+    for name in ("Q", "P", "R"):
+        assert getattr(one[0], name).tobytes() == getattr(two[0], name).tobytes(), name
+    assert one[1].tobytes() == two[1].tobytes()
+    assert one[2].tolist() == two[2].tolist()
 
 
 @TWO
@@ -179,7 +203,7 @@ def test_parquet_batches_made_in_workers_write_the_file_of_one_process(spec, tmp
 
 @TWO
 def test_chunks_closed_for_good_go_to_the_workers_before_the_grid_is_closed():
-    """The leading chunks whose points are all closed after a block of a large layer (or
+    """The leading chunks whose points are all closed after a large layer (or
     before the repair pass) are sent to the workers while the grid is still closing, no more
     than the window of chunks ahead; the text is that of one process."""
     from manipcli.sweep import continuation
@@ -193,7 +217,7 @@ def test_chunks_closed_for_good_go_to_the_workers_before_the_grid_is_closed():
             self.pool, self._max_workers = pool, pool._max_workers
 
         def submit(self, fn, *args):
-            log.append("block" if fn is continuation.start_and_close_block else "chunk")
+            log.append("block" if fn is continuation.start_and_open_block else "chunk")
             return self.pool.submit(fn, *args)
 
     repair = sw.continuation._repair

@@ -44,7 +44,7 @@ class _Grid:
     status: np.ndarray
     values: np.ndarray
     pool: Any = None  # the process pool of a run with --jobs: the large layers are closed in it
-    #: told ``(state, residual, status)`` after each block of a large layer is stored and before
+    #: told ``(state, residual, status)`` after each large layer is stored and before
     #: the repair pass: a point ``ok`` by then keeps its state (the repair tries the others only)
     settled: Callable[[State, np.ndarray, np.ndarray], None] | None = None
 
@@ -430,10 +430,9 @@ class Continuation:
         a block at a time, the blocks in the worker processes when there are some (the points
         of a layer are independent); store the results, and tell ``progress`` after each block.
 
-        With workers, each block is sent as soon as its closed neighbours are picked out, and
-        its starts are worked out in the worker (:func:`start_and_close_block`): this process
-        only gathers and stores, so that the workers are not kept waiting for it. The blocks,
-        and so the numbers, are the same either way."""
+        With workers, the blocks of a layer of several are started and take their first
+        iterations there (:meth:`_solve_layer_in`); the blocks, every stack solved, and so the
+        numbers, are the same either way."""
         blocks = [slice(a, a + self.block) for a in range(0, len(pts), self.block)]
         pool = grid.pool if len(blocks) > 1 else None
         if pool is not None:
@@ -444,17 +443,41 @@ class Continuation:
             (init, source), = starts
             self._stored(grid, pts, close_block(self.closure, init, self.layer_iterations), source, progress)
             return
-        # Several blocks in this process: each is closed for its first iterations, then the
-        # points of every block still iterating are closed together, and so are the second
-        # attempts (close_block): the few points that converge slowly cost their iterations once
-        # a layer, not once a block. Each point's iterations are its own, so the numbers are
-        # those of close_block on each block (the workers' way, below).
+        # Several blocks: each is closed for its first iterations, then the points of every
+        # block still iterating are closed together, and so are the second attempts
+        # (close_block): the few points that converge slowly cost their iterations once a layer,
+        # not once a block.
         first = min(self.first_iterations, self.layer_iterations)
-        sols, rows = [], []
-        for sl, (init, _) in zip(blocks, starts, strict=True):
-            sol = open_block(self.closure, init, first)
+        sols = [open_block(self.closure, init, first) for init, _ in starts]
+        self._layer_rest(grid, blocks, pts, sols, [source for _, source in starts], first, progress)
+
+    def _solve_layer_in(self, pool: Any, grid: _Grid, blocks: list[slice], pts, near, far, weight, progress) -> None:
+        """:meth:`_solve_layer` with worker processes: each block is sent as soon as its closed
+        neighbours are picked out, its starts worked out and its first iterations run in the
+        worker (:func:`start_and_open_block`), so that the workers are not kept waiting for this
+        process; the rest is this process's, as without workers (:meth:`_layer_rest`). The
+        blocks and every step are the same either way, and so are the numbers (a point's step
+        may depend on how many points of its stack are still iterating: LAPACK's solve below
+        ``closure._ENTRYWISE_POINTS``, so the stacks must be the same, not only the points)."""
+        sent: list[tuple[State | None, Any]] = []
+        placing = _Placing(self)
+        keep = self.mode == 0  # the sources that _keep_mode reads
+        first = min(self.first_iterations, self.layer_iterations)
+        for sl in blocks:
+            source, two, other = self._neighbours(grid, near[sl], far[sl])
+            args = (placing, self.closure, source, two, other, weight[sl][two], grid.values[pts[sl]], first)
+            sent.append((source if keep else None, pool.submit(start_and_open_block, *args)))
+        sols = [future.result() for _, future in sent]
+        self._layer_rest(grid, blocks, pts, sols, [source for source, _ in sent], first, progress)
+
+    def _layer_rest(self, grid: _Grid, blocks: list[slice], pts, sols: list[Solved], sources: list[State | None],
+                    first: int, progress) -> None:
+        """A layer of several blocks after each block's ``first`` iterations (``sols``): the
+        points still iterating in every block closed together, then the second attempts
+        together; each block's points on another mode marked (from ``sources``) and stored."""
+        rows = []
+        for sl, sol in zip(blocks, sols, strict=True):
             assert sol.open is not None
-            sols.append(sol)
             rows.append(np.nonzero(sol.open)[0])
             if progress:
                 progress(len(pts[sl]) - len(rows[-1]))
@@ -462,28 +485,13 @@ class Continuation:
         if self.layer_iterations > first:
             _go_on(self.closure, sols, rows, self.layer_iterations - first)
         _second_attempt(self.closure, sols)
-        for sl, sol, (_, source) in zip(blocks, sols, starts, strict=True):
+        for sl, sol, source in zip(blocks, sols, sources, strict=True):
             self._keep_mode(sol, source)
             grid.store(pts[sl], sol)
         if progress and left:
             progress(left)
-
-    def _solve_layer_in(self, pool: Any, grid: _Grid, blocks: list[slice], pts, near, far, weight, progress) -> None:
-        """:meth:`_solve_layer` with worker processes: each block is sent as soon as its closed
-        neighbours are picked out, its starts worked out and the block closed in the worker
-        (:func:`start_and_close_block`); this process only gathers and stores, so that the
-        workers are not kept waiting for it."""
-        sent: list[tuple[slice, State | None, Any]] = []
-        placing = _Placing(self)
-        keep = self.mode == 0  # the sources that _keep_mode reads
-        for sl in blocks:
-            source, two, other = self._neighbours(grid, near[sl], far[sl])
-            args = (placing, self.closure, source, two, other, weight[sl][two], grid.values[pts[sl]], self.layer_iterations)
-            sent.append((sl, source if keep else None, pool.submit(start_and_close_block, *args)))
-        for sl, kept, future in sent:
-            self._stored(grid, pts[sl], future.result(), kept, progress)
-            if grid.settled is not None:
-                grid.settled(grid.state, grid.residual, grid.status)
+        if grid.settled is not None:
+            grid.settled(grid.state, grid.residual, grid.status)
 
     def _stored(self, grid: _Grid, pts, sol: Solved, source: State | None, progress) -> None:
         """Keep a block's solution (its points on another mode marked) and tell ``progress``."""
@@ -587,15 +595,15 @@ class _Placing:
     place = Continuation.place
 
 
-def start_and_close_block(
+def start_and_open_block(
     placing: _Placing, closure: Closure, source: State, two: np.ndarray, other: State | None,
     w: np.ndarray, values: np.ndarray, iterations: int,
 ) -> Solved:
     """A block of a large layer in a worker process: its starts (:meth:`Continuation._started`),
-    then :func:`close_block`."""
+    then its first ``iterations`` (:func:`open_block`)."""
     # _Placing has what Continuation._started and Continuation.place read of a continuation
     init = Continuation._started(cast(Continuation, placing), source, two, other, w, values, copy=False)
-    return close_block(closure, init, iterations)
+    return open_block(closure, init, iterations)
 
 
 def close_block(closure: Closure, init: State, iterations: int) -> Solved:
