@@ -43,7 +43,7 @@ class _Grid:
     residual: np.ndarray
     status: np.ndarray
     values: np.ndarray
-    pool: Any = None  # the process pool of a run with --jobs: the large layers are closed in it
+    pool: Any = None  # the process pool of a run with --jobs: the blocks of the large layers start in it
     #: told ``(state, residual, status)`` after each large layer is stored and before
     #: the repair pass: a point ``ok`` by then keeps its state (the repair tries the others only)
     settled: Callable[[State, np.ndarray, np.ndarray], None] | None = None
@@ -139,7 +139,7 @@ class Continuation:
     ) -> tuple[State, np.ndarray, np.ndarray]:
         """Close every grid point by continuation; returns the states, residuals and statuses
         (on one BLAS thread, as the analysis: the stacked solves are small). With an
-        ``executor`` (a process pool), the blocks of each large layer are closed in parallel,
+        ``executor`` (a process pool), the blocks of each large layer take their first iterations in parallel,
         and ``settled`` (see :class:`_Grid`) is told of the points closed for good as they are,
         so that their analysis may start while the rest is closed."""
         if progress is None:

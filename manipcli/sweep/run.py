@@ -218,8 +218,8 @@ class Sweep:
     ) -> tuple[State, np.ndarray, np.ndarray]:
         """Close every grid point by continuation (:meth:`Continuation.close
         <manipcli.sweep.continuation.Continuation.close>`); returns the states, residuals and
-        statuses. With an ``executor`` (a process pool), the blocks of each large layer are
-        closed in parallel, and ``settled(state, residual, status)`` is told when more points
+        statuses. With an ``executor`` (a process pool), the blocks of each large layer take
+        their first iterations in parallel, and ``settled(state, residual, status)`` is told when more points
         are closed for good (those ``ok`` then)."""
         return self.continuation.close(progress, executor, settled)
 
