@@ -890,6 +890,15 @@ def _sweep_of(
         _fail(exc, shown)
 
 
+def _broken_pool() -> type[BaseException]:
+    """``concurrent.futures``' ``BrokenProcessPool``, imported only when an exception is being
+    handled (an ``except`` clause is evaluated then): a sweep in this process alone does not load
+    the process pool's modules at start-up."""
+    from concurrent.futures.process import BrokenProcessPool
+
+    return BrokenProcessPool
+
+
 def _run_sweep(
     sw: Any,
     format: SweepFormat,
@@ -906,7 +915,6 @@ def _run_sweep(
     end with it, whatever happens."""
     import contextlib
     import tempfile
-    from concurrent.futures.process import BrokenProcessPool
 
     from .output import open_output
     from .result import for_stream
@@ -963,7 +971,7 @@ def _run_sweep(
             _echo(f"{shown}: warning: {note}", err=True)
     except ManipError as exc:
         _fail(exc, shown)
-    except BrokenProcessPool:  # a worker was killed from outside (the OOM killer, kill -9)
+    except _broken_pool():  # a worker was killed from outside (the OOM killer, kill -9)
         _echo(f"{shown}: error: a worker process of the sweep ended abruptly", err=True)
         raise typer.Exit(1) from None
     finally:

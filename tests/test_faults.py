@@ -425,3 +425,25 @@ def test_only_leftovers_of_dead_writers_are_removed(tmp_path):
     finally:
         sleeper.kill()
         sleeper.wait(10)
+
+
+@needs_proc
+def test_a_killed_worker_ends_the_sweep_with_an_error_and_nothing_written(tmp_path):
+    """A worker killed from outside (the OOM killer, ``kill -9``): the sweep says so, exits 1,
+    leaves the target as it was and no temporary file, and its other worker ends too."""
+    target = tmp_path / "out.csv"
+    target.write_text("old\n")
+    proc, workers = start_sweep(tmp_path, "2")
+    try:
+        victim = min(workers)
+        os.kill(victim, signal.SIGKILL)
+        rc = proc.wait(30)
+        stderr = proc.stderr.read() if proc.stderr else ""
+        assert rc == 1, stderr
+        assert "error: a worker process of the sweep ended abruptly" in stderr
+        assert "Traceback" not in stderr
+        assert target.read_text() == "old\n"
+        assert temp_files(tmp_path) == []
+        wait_until(lambda: not any(running(p, s) for p, s in workers.items()), 5, "the workers' end")
+    finally:
+        kill_all(proc, workers)

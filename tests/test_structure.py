@@ -15,6 +15,7 @@ to the library as arguments.
 from __future__ import annotations
 
 import ast
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -253,6 +254,11 @@ def loaded_by(code: str) -> set[str]:
         (["analyze", "specs/fivebar_a.yaml", "--format", "json"], {"matplotlib", "scipy", "rich"}),
         (["validate", "specs/fivebar_a.yaml"], {"matplotlib", "scipy", "rich"}),
         (["analyze", "specs/fivebar_a.yaml"], {"matplotlib", "scipy"}),
+        # a sweep in one process starts no process pool: neither multiprocessing nor concurrent.futures
+        (
+            ["sweep", "specs/fivebar_a.yaml", "--vary", "j1=0.3:0.9:3", "--vary", "j5=2.1:2.7:3", "-o", os.devnull],
+            {"matplotlib", "scipy", "rich", "multiprocessing", "concurrent"},
+        ),
     ],
 )
 def test_a_command_imports_what_it_needs_when_it_runs(args, absent):
