@@ -32,6 +32,7 @@ import numpy as np
 
 from .analysis import Index
 from .notices import Notice
+from .subspaces import canonical_basis
 
 if TYPE_CHECKING:  # pragma: no cover
     from .assembly import Assembly
@@ -279,7 +280,9 @@ def analyze_compliance(
     controllable = _orth_cols(inside * R[:, None])
     setp_nd = _null(F_nd, tol, qa) if F_nd.size else np.eye(qa)
     rigid_setpoints = _orth_cols(setp_nd * Dqa[:, None])
-    rigid_motions = motion_map @ rigid_setpoints
+    if rigid_setpoints.size:  # the subspace's own basis, not the decomposition's (see canonical_basis) ...
+        rigid_setpoints = canonical_basis(rigid_setpoints.T).T
+    rigid_motions = motion_map @ rigid_setpoints  # ... and the motions of that very basis
 
     internal = internal_force_index(J_a, J_p, G, W_t, W_tau, tol=tol, R=R, Dq_a=Dx[:qa], Dq_p=Dx[qa:n], Du=Du)
     return Compliance(

@@ -18,6 +18,7 @@ from .assembly import Assembly
 from .errors import ManipError, Problem
 from .kinematics import Kinematics
 from .notices import Notice
+from .subspaces import canonical_basis  # noqa: F401  (the basis of the results' subspaces; picture.py and the tests take it from here)
 
 if TYPE_CHECKING:  # pragma: no cover
     from .compliance import Compliance
@@ -393,22 +394,6 @@ def polytope_dict(poly: Polytope, labels: list[str]) -> dict[str, Any]:
     out["approximation"] = None if poly.approximation is None else float(poly.approximation)
     out["method"] = str(poly.method)
     return out
-
-
-def canonical_basis(U: np.ndarray) -> np.ndarray:
-    """The orthonormal basis of the span of the rows of ``U`` (orthonormal, (k, d)) that
-    Gram-Schmidt makes of the coordinate axes projected on it, taking at each step the axis whose
-    projection is largest (the first of equals, to 9 digits), with its sign: one basis per
-    subspace, whichever basis of it ``U`` is."""
-    k, d = U.shape
-    P = U.T @ U  # the projection on the span; column i: axis i projected
-    out: list[np.ndarray] = []
-    for _ in range(k):
-        R = P - sum((np.outer(w, w) @ P for w in out), np.zeros_like(P))
-        norms = np.round(np.linalg.norm(R, axis=0), 9)
-        i = int(np.argmax(norms))
-        out.append(R[:, i] / np.linalg.norm(R[:, i]))
-    return np.array(out).reshape(k, d)
 
 
 def unit_key(length_unit: str | None) -> dict[str, str]:

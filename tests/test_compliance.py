@@ -703,3 +703,42 @@ def test_the_compliance_table_of_a_non_symmetric_and_a_free_compliance():
     free = [c for c in rows if c[1] == "free"]
     assert len(free) == r.compliance.free_directions.shape[0] == 1 and free[0][2] == "0"
     assert next(c for c in rows if c[0] == "internal_force")[2:4] == ["–", "no internal force"]
+
+
+COMPLIANT_SPECS = ["stewart_leg_stiffness.yaml", "underactuated_finger_spring.yaml"]  # the examples with rigid set-points
+
+
+@pytest.mark.parametrize("name", COMPLIANT_SPECS)
+def test_the_rigid_motions_are_those_of_the_written_setpoints(name):
+    """``rigid_motions[i]`` is the object motion of the set-point change ``rigid_setpoints[i]``
+    beside it: ``motion_map`` times it (the Stewart platform's legs: every set-point change moves
+    the platform rigidly, so the set-points are the unit vectors and the motions the columns of
+    ``motion_map``)."""
+    out = analyze(SPECS / name).to_dict()["compliance"]["controllable_internal_forces"]
+    S, M, motions = (np.array(out[k], dtype=float) for k in ("rigid_setpoints", "motion_map", "rigid_motions"))
+    assert S.size, "the example has rigid set-points"
+    assert np.allclose(motions, (M @ S.T).T, atol=1e-12)
+    if name.startswith("stewart"):
+        assert np.allclose(S, np.eye(6), atol=1e-12)
+        assert np.allclose(motions, M.T, atol=1e-12)
+
+
+def test_the_rigid_setpoints_do_not_depend_on_the_decomposition(monkeypatch):
+    """The basis of the rigid set-points is the subspace's (:func:`manipcli.subspaces.canonical_basis`),
+    whatever orthonormal basis of it the decompositions give, and its motions follow it: the same
+    numbers when every basis is turned by a random rotation."""
+    from manipcli import compliance as cp
+
+    plain = analyze(SPECS / "stewart_leg_stiffness.yaml").compliance
+    real = cp._orth_cols
+    rng = np.random.default_rng(7)
+
+    def turned(M):
+        U = real(M)
+        k = U.shape[1]
+        return U @ np.linalg.qr(rng.normal(size=(k, k)))[0] if k else U
+
+    monkeypatch.setattr(cp, "_orth_cols", turned)
+    again = analyze(SPECS / "stewart_leg_stiffness.yaml").compliance
+    assert np.allclose(again.rigid_setpoints, plain.rigid_setpoints, atol=1e-12)
+    assert np.allclose(again.rigid_motions, plain.rigid_motions, atol=1e-12)
