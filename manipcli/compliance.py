@@ -236,39 +236,44 @@ def analyze_compliance(
     if preloaded and np.any(stiff < 0):
         notices.append(Notice("compliance_unstable", count=int(np.sum(stiff < 0))))
 
-    # --- set-points: dr -> x -> dt (Delta w = 0)
+    # --- set-points: dr -> x -> dt (Delta w = 0), every actuator's unit set-point change at
+    # once (a column each: the least-squares solves take them as one right-hand side matrix)
     force_map = np.zeros((t, qa))
     motion_map = np.zeros((d, qa))
     rigid_cols = np.vstack([A_nd[rigid_rows], E]).T  # generalised forces of the multipliers
     undetermined = False
+    F = np.zeros((n + d, qa))
+    rhs = np.zeros((Cons.shape[0], qa))
     for k in range(qa):
-        f = np.zeros(n + d)
-        rhs = np.zeros(Cons.shape[0])
         if springs.actuated[k] is None:
-            rhs[len(rigid_rows) + rigid_act.index(k)] = 1.0 / Dx[k]
+            rhs[len(rigid_rows) + rigid_act.index(k), k] = 1.0 / Dx[k]
         else:
-            f[k] = springs.actuated[k] * Dx[k]  # K_a dr, as a dimensionless generalised force
-        x_p = np.linalg.lstsq(Cons, rhs, rcond=None)[0] if Cons.shape[0] else np.zeros(n + d)
-        if Cons.shape[0] and np.linalg.norm(Cons @ x_p - rhs) > 1e-8 * max(1.0, float(np.linalg.norm(rhs))):
-            notices.append(Notice("setpoint_locked", joint=k))
-            continue
-        b = Z.T @ (f - K_nd @ x_p)
-        y = np.linalg.lstsq(Kr, b, rcond=None)[0] if Kr.size else np.zeros(0)
-        if Kr.size and np.linalg.norm(Kr @ y - b) > 1e-8 * max(float(np.linalg.norm(b)), k_thr):
-            undetermined = True
-        x = x_p + Z @ y
-        dt = np.zeros(t)
-        for rows, Kc in soft:
-            dt[rows] = (Kc / np.outer(R[rows], R[rows])) @ (A_nd[rows] @ x)
-        if rigid_cols.size:
-            mult = np.linalg.lstsq(rigid_cols, f - K_nd @ x, rcond=None)[0]
-            dt[rigid_rows] = mult[: len(rigid_rows)]
-        force_map[:, k] = dt * R
-        motion_map[:, k] = x[n:] * Du
+            F[k, k] = springs.actuated[k] * Dx[k]  # K_a dr, as a dimensionless generalised force
+    X_p = np.linalg.lstsq(Cons, rhs, rcond=None)[0] if Cons.shape[0] else np.zeros((n + d, qa))
+    moves = np.ones(qa, dtype=bool)  # the set-points the rigid parts let change
+    if Cons.shape[0] and qa:
+        missed = np.linalg.norm(Cons @ X_p - rhs, axis=0)
+        moves = missed <= 1e-8 * np.maximum(1.0, np.linalg.norm(rhs, axis=0))
+        notices.extend(Notice("setpoint_locked", joint=k) for k in np.flatnonzero(~moves).tolist())
+    B = Z.T @ (F - K_nd @ X_p)
+    Y = np.linalg.lstsq(Kr, B, rcond=None)[0] if Kr.size else np.zeros((0, qa))
+    if Kr.size and qa:
+        left = np.linalg.norm(Kr @ Y - B, axis=0)
+        undetermined = bool((moves & (left > 1e-8 * np.maximum(np.linalg.norm(B, axis=0), k_thr))).any())
+    X = X_p + Z @ Y
+    DT = np.zeros((t, qa))
+    for rows, Kc in soft:
+        DT[rows] = (Kc / np.outer(R[rows], R[rows])) @ (A_nd[rows] @ X)
+    if rigid_cols.size and qa:
+        mult = np.linalg.lstsq(rigid_cols, F - K_nd @ X, rcond=None)[0]
+        DT[rigid_rows] = mult[: len(rigid_rows)]
+    force_map[:, moves] = (DT * R[:, None])[:, moves]
+    motion_map[:, moves] = (X[n:] * Du[:, None])[:, moves]
     if undetermined:
         notices.append(Notice("setpoint_free"))
-    if len(rigid_rows) and _rank(A_nd[rigid_rows].T, tol) < len(rigid_rows):
-        notices.append(Notice("rigid_hyperstatic", count=len(rigid_rows) - _rank(A_nd[rigid_rows].T, tol)))
+    rigid_rank = _rank(A_nd[rigid_rows].T, tol) if len(rigid_rows) else 0
+    if rigid_rank < len(rigid_rows):
+        notices.append(Notice("rigid_hyperstatic", count=len(rigid_rows) - rigid_rank))
     Dqa = Dx[:qa]
     F_nd = force_map / R[:, None] * Dqa[None, :]
     f_thr = tol * max(1.0, float(np.linalg.norm(F_nd, 2)) if F_nd.size else 0.0)
