@@ -413,39 +413,52 @@ def preload_loads(
     The model of the preload (``docs/compliance.md``, "Preload"): each contact's force and moment
     ``H^T t0`` keep their directions in the link the contact is attached to (they turn with it),
     and act at the object's contact point, which moves with the object (``c = p + R(u) (c0 - p)``);
-    the reference point ``p`` moves with the object.
+    the reference point ``p`` moves with the object. One configuration of
+    :func:`preload_loads_stacked`.
     """
+    tau, w = preload_loads_stacked(kin, asm, t0, np.asarray(q, float)[None], np.asarray(u, float)[None], q0)
+    return tau[0], w[0]
+
+
+def preload_loads_stacked(
+    kin: Kinematics, asm: Assembly, t0: np.ndarray, Q: np.ndarray, U: np.ndarray, q0: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`preload_loads` of ``b`` displacements at once: the joints at ``q0 + Q[k]`` (``Q``
+    (b, joints)) and the object at ``U[k]`` (``U`` (b, d)); returns the torques (b, joints) and
+    the wrenches (b, d). The frames and the constraint of every displaced configuration come
+    from one stacked evaluation."""
     from .assembly import constraint
     from .kinematics import Frames
 
     st = kin.structure
     s, ca = (2, 1) if st.planar else (3, 3)
     nc = len(st.contacts)
+    b = len(Q)
     f0 = asm.H.T @ t0  # world forces (all contacts) then moments
-    fr = st.frames(((st.q0 if q0 is None else q0) + q)[None])
-    lin = np.zeros(3)
-    rot = np.zeros(3)
+    fr = st.frames((st.q0 if q0 is None else q0) + Q)
+    lin = np.zeros((b, 3))
+    rot = np.zeros((b, 3))
     if st.planar:
-        lin[:2], rot[2] = u[:2], u[2]
+        lin[:, :2], rot[:, 2] = U[:, :2], U[:, 2]
     else:
-        lin, rot = u[:3], u[3:]
-    Rot = _rotation(rot)
+        lin, rot = U[:, :3], U[:, 3:]
     p0 = kin.object_point
     c0 = kin.frames.points[0]
-    P = p0 + lin
-    points = P + (c0 - p0) @ Rot.T
-    frames = Frames(fr.links, fr.origins, fr.axes, points[None], fr.z, fr.x)
-    con = constraint(st, frames, P[None], full=True)
+    P = p0 + lin  # (b, 3)
+    points = P[:, None, :] + np.stack([(c0 - p0) @ _rotation(r).T for r in rot])
+    frames = Frames(fr.links, fr.origins, fr.axes, points, fr.z, fr.x)
+    con = constraint(st, frames, P, full=True)
     assert con.J_tilde is not None and con.G_tilde is not None
-    f = f0.copy()
+    f = np.broadcast_to(f0, (b, len(f0))).copy()
     for i, c in enumerate(st.contacts):
-        R1 = fr.links[c.limb][0, c.link, :3, :3]
         R0 = kin.frames.links[c.limb][0, c.link, :3, :3]
-        Rr = R1 @ R0.T
-        f[i * s : (i + 1) * s] = Rr[:s, :s] @ f0[i * s : (i + 1) * s]
+        Rr = fr.links[c.limb][:, c.link, :3, :3] @ R0.T  # (b, 3, 3): how the contact's link turned
+        f[:, i * s : (i + 1) * s] = Rr[:, :s, :s] @ f0[i * s : (i + 1) * s]
         if not st.planar:
-            f[nc * s + i * ca : nc * s + (i + 1) * ca] = Rr @ f0[nc * s + i * ca : nc * s + (i + 1) * ca]
-    return con.J_tilde[0].T @ f, con.G_tilde[0] @ f
+            f[:, nc * s + i * ca : nc * s + (i + 1) * ca] = Rr @ f0[nc * s + i * ca : nc * s + (i + 1) * ca]
+    tau = np.einsum("bij,bi->bj", con.J_tilde, f)
+    w = np.einsum("bij,bj->bi", con.G_tilde, f)
+    return tau, w
 
 
 def geometric_stiffness(
@@ -455,7 +468,8 @@ def geometric_stiffness(
     joint torques (rows of the joints) and of minus its object wrench (rows of ``u``) with respect
     to the joints and the object's pose, by central differences of :func:`preload_loads` (step
     ``step`` radians, ``step`` times the mechanism's length for translations and prismatic
-    joints; the error is of order ``step^2`` relative, ``docs/compliance.md``)."""
+    joints; the error is of order ``step^2`` relative, ``docs/compliance.md``), every displaced
+    configuration evaluated in one stack (:func:`preload_loads_stacked`)."""
     st = kin.structure
     nq = len(st.q0)
     d = asm.d
@@ -463,15 +477,13 @@ def geometric_stiffness(
     ell = asm.length_scale
     hq = np.where(st.prismatic, step * ell, step)
     hu = np.where(np.arange(d) < s, step * ell, step)
-    cols = []
-    for k in range(nq + d):
-        dq, du = np.zeros(nq), np.zeros(d)
-        h = hq[k] if k < nq else hu[k - nq]
-        (dq if k < nq else du)[k if k < nq else k - nq] = h
-        tp, wp = preload_loads(kin, asm, t0, dq, du, q0)
-        tm, wm = preload_loads(kin, asm, t0, -dq, -du, q0)
-        cols.append(np.concatenate([tp - tm, -(wp - wm)]) / (2 * h))
-    Kfull = np.array(cols).T  # rows [tau (joint order); -w], columns [q (joint order); u]
+    h = np.concatenate([hq, hu])  # one step per column of [q; u]
+    steps = np.diag(h)  # row k: the displacement of column k
+    D = np.concatenate([steps, -steps])  # (2 (nq + d), nq + d): each column forward, then back
+    tau, w = preload_loads_stacked(kin, asm, t0, D[:, :nq], D[:, nq:], q0)
+    m = nq + d
+    Kfull = (np.concatenate([tau[:m] - tau[m:], -(w[:m] - w[m:])], axis=1) / (2 * h[:, None])).T
+    # rows [tau (joint order); -w], columns [q (joint order); u]
     order = np.concatenate([np.flatnonzero(st.actuated), np.flatnonzero(~st.actuated), nq + np.arange(d)])
     return Kfull[np.ix_(order, order)]
 

@@ -742,3 +742,26 @@ def test_the_rigid_setpoints_do_not_depend_on_the_decomposition(monkeypatch):
     again = analyze(SPECS / "stewart_leg_stiffness.yaml").compliance
     assert np.allclose(again.rigid_setpoints, plain.rigid_setpoints, atol=1e-12)
     assert np.allclose(again.rigid_motions, plain.rigid_motions, atol=1e-12)
+
+
+@pytest.mark.parametrize("name", ["stewart_leg_stiffness.yaml", "two_finger_compliant_preload.yaml"])
+def test_the_preload_loads_of_a_stack_are_those_of_each_displacement(name):
+    """The geometric stiffness evaluates its displaced configurations in one stack; each row of
+    the stack is what that displacement alone gives (random joint and object displacements, a
+    spatial and a planar mechanism, a preload on every contact row)."""
+    from manipcli.assembly import assemble
+    from manipcli.compliance import preload_loads, preload_loads_stacked
+
+    loaded = manipcli.load(SPECS / name)
+    kin = loaded.kinematics
+    asm = assemble(kin)
+    rng = np.random.default_rng(3)
+    t0 = rng.normal(size=asm.t)
+    Q = rng.normal(scale=0.05, size=(5, len(kin.structure.q0)))
+    U = rng.normal(scale=0.05, size=(5, asm.d))
+    tau, w = preload_loads_stacked(kin, asm, t0, Q, U)
+    for k in range(5):
+        tk, wk = preload_loads(kin, asm, t0, Q[k], U[k])
+        np.testing.assert_allclose(tau[k], tk, rtol=1e-13, atol=1e-13 * np.abs(tk).max())
+        np.testing.assert_allclose(w[k], wk, rtol=1e-13, atol=1e-13 * np.abs(wk).max())
+    assert not np.allclose(tau[0], tau[1])  # the displacements do differ
