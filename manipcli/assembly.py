@@ -299,37 +299,50 @@ def row_labels(structure: Structure) -> tuple[list[str], int]:
 
 def assemble(kin: Kinematics) -> Assembly:
     """``J~``, ``G~``, ``H``, ``J`` and ``G`` of one configuration, with their labels."""
-    st = kin.structure
-    P = kin.object_point[None]
-    con = constraint(st, kin.frames, P, full=True)
+    return assemble_stacked(kin.structure, kin.frames, kin.object_point[None])[0]
+
+
+def assemble_stacked(st: Structure, frames: Frames, P: np.ndarray) -> list[Assembly]:
+    """:func:`assemble` of each configuration of a stack: the frames ``frames`` of ``b``
+    configurations and their reference points ``P`` (b, 3), the matrices of all of them from
+    one stacked evaluation."""
+    con = constraint(st, frames, P, full=True)
     assert con.J_tilde is not None and con.G_tilde is not None and con.H is not None
-    centre, length = internal_reference(st, kin.frames)
+    centre, length = internal_reference(st, frames)
+    G_centre = constraint(st, frames, centre).G
     planar = st.planar
     lin = ["x", "y"] if planar else ["x", "y", "z"]
     ang = ["z"] if planar else ["x", "y", "z"]
     names = [c.name for c in st.contacts]
     rows, n_force = row_labels(st)
-    return Assembly(
-        planar=planar,
-        J_tilde=con.J_tilde[0],
-        G_tilde=con.G_tilde[0],
-        H=con.H[0],
-        J=con.J[0],
-        G=con.G[0],
-        actuated=st.actuated.copy(),
-        prismatic=st.prismatic.copy(),
-        n_force_rows=n_force,
-        length_scale=float(length[0]),
-        centre=centre[0],
-        G_centre=constraint(st, kin.frames, centre).G[0],
-        reference_point=kin.object_point.copy(),
-        joint_names=list(st.joint_names),
-        twist_labels=[f"v{a}" for a in lin] + [f"w{a}" for a in ang],
-        wrench_labels=[f"f{a}" for a in lin] + [f"m{a}" for a in ang],
-        velocity_labels=[f"{c}.v{a}" for c in names for a in lin] + [f"{c}.w{a}" for c in names for a in ang],
-        contact_force_labels=[f"{c}.f{a}" for c in names for a in lin] + [f"{c}.m{a}" for c in names for a in ang],
-        row_labels=rows,
-    )
+    twist = [f"v{a}" for a in lin] + [f"w{a}" for a in ang]
+    wrench = [f"f{a}" for a in lin] + [f"m{a}" for a in ang]
+    velocity = [f"{c}.v{a}" for c in names for a in lin] + [f"{c}.w{a}" for c in names for a in ang]
+    force = [f"{c}.f{a}" for c in names for a in lin] + [f"{c}.m{a}" for c in names for a in ang]
+    return [
+        Assembly(
+            planar=planar,
+            J_tilde=con.J_tilde[k],
+            G_tilde=con.G_tilde[k],
+            H=con.H[k],
+            J=con.J[k],
+            G=con.G[k],
+            actuated=st.actuated.copy(),
+            prismatic=st.prismatic.copy(),
+            n_force_rows=n_force,
+            length_scale=float(length[k]),
+            centre=centre[k],
+            G_centre=G_centre[k],
+            reference_point=np.array(P[k], dtype=float),
+            joint_names=list(st.joint_names),
+            twist_labels=list(twist),
+            wrench_labels=list(wrench),
+            velocity_labels=list(velocity),
+            contact_force_labels=list(force),
+            row_labels=list(rows),
+        )
+        for k in range(len(P))
+    ]
 
 
 def constraint_at(

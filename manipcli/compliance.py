@@ -538,19 +538,29 @@ class ComplianceInputs:
         """The compliance at the closed configuration of joint variables ``q`` and reference
         point ``p``; ``R`` (3, 3): the object's orientation relative to the file's, which carries
         the frames of the sticking contacts (:func:`manipcli.closure.carried_frames`)."""
-        from .assembly import assemble
-        from .kinematics import Kinematics
+        turns = None if R is None else np.asarray(R, float)[None]
+        return self.at_points(structure, np.asarray(q, float)[None], np.asarray(p, float)[None], turns)[0]
 
-        q = np.asarray(q, float)
-        frames = structure.frames(q[None])
+    def at_points(self, structure: Any, Q: np.ndarray, P: np.ndarray, R: np.ndarray | None = None) -> list[Compliance]:
+        """:meth:`at` of each closed configuration of a stack (joint variables ``Q`` (b, joints),
+        reference points ``P`` (b, 3), orientations ``R`` (b, 3, 3) or None): the frames and the
+        assemblies of all of them from one stacked evaluation, then each one's compliance."""
+        from .assembly import assemble_stacked
+        from .kinematics import Frames, Kinematics
+
+        Q, P = np.asarray(Q, float), np.asarray(P, float)
+        frames = structure.frames(Q)
         if R is not None:
             from .closure import carried_frames
 
-            idx, Z, X = carried_frames(structure, np.asarray(R, float)[None])
+            idx, Z, X = carried_frames(structure, np.asarray(R, float))
             if idx:
                 frames.z[:, idx], frames.x[:, idx] = Z, X
-        kin = Kinematics(structure, frames, np.asarray(p, float))
-        return self.analyse(kin, assemble(kin), q0=q)
+        out = []
+        for k, asm in enumerate(assemble_stacked(structure, frames, P)):
+            one = Frames([L[k : k + 1] for L in frames.links], *(a[k : k + 1] for a in frames[1:]))
+            out.append(self.analyse(Kinematics(structure, one, P[k]), asm, q0=Q[k]))
+        return out
 
 
 def compliance_of(mech: Mechanism, kin: Kinematics, asm: Assembly, tol: float) -> Compliance:

@@ -765,3 +765,25 @@ def test_the_preload_loads_of_a_stack_are_those_of_each_displacement(name):
         np.testing.assert_allclose(tau[k], tk, rtol=1e-13, atol=1e-13 * np.abs(tk).max())
         np.testing.assert_allclose(w[k], wk, rtol=1e-13, atol=1e-13 * np.abs(wk).max())
     assert not np.allclose(tau[0], tau[1])  # the displacements do differ
+
+
+def test_the_compliances_of_a_stack_are_those_of_each_point():
+    """A sweep's chunk takes the frames and assemblies of its points in one stack
+    (``ComplianceInputs.at_points``); each point's compliance is what it alone gives (``at``):
+    the two preloaded fingers over displaced joint configurations."""
+    from manipcli.assembly import assemble
+    from manipcli.compliance import ComplianceInputs
+
+    loaded = manipcli.load(SPECS / "two_finger_compliant_preload.yaml")
+    st = loaded.kinematics.structure
+    inputs = ComplianceInputs.of(loaded.mechanism, assemble(loaded.kinematics), 1e-9)
+    rng = np.random.default_rng(5)
+    Q = st.q0 + rng.normal(scale=0.02, size=(4, len(st.q0)))
+    P = np.broadcast_to(st.p0, (4, 3)).copy()
+    many = inputs.at_points(st, Q, P)
+    for k in range(4):
+        one = inputs.at(st, Q[k], P[k])
+        np.testing.assert_allclose(many[k].C, one.C, rtol=1e-13, atol=1e-13 * np.abs(one.C).max())
+        np.testing.assert_allclose(many[k].stiffnesses, one.stiffnesses, rtol=1e-13)
+        np.testing.assert_allclose(many[k].force_map, one.force_map, rtol=1e-12, atol=1e-12 * np.abs(one.force_map).max())
+    assert not np.allclose(many[0].stiffnesses, many[1].stiffnesses)  # the points do differ

@@ -49,11 +49,11 @@ class ChunkEvaluator:
     def compliances(self, Q: np.ndarray, P: np.ndarray, R: np.ndarray | None = None) -> list[Compliance] | None:
         """The compliance of each closed point (joint variables ``Q``, reference points ``P``,
         object orientations ``R`` relative to the file's, which carry the frames of sticking
-        contacts), point by point; None without :attr:`compliance`."""
+        contacts), the frames and assemblies of all of them stacked
+        (:meth:`~manipcli.compliance.ComplianceInputs.at_points`); None without :attr:`compliance`."""
         if self.compliance is None:
             return None
-        turns = [None] * len(Q) if R is None else list(R)
-        return [self.compliance.at(self.structure, q, p, r) for q, p, r in zip(Q, P, turns, strict=True)]
+        return self.compliance.at_points(self.structure, Q, P, R) if len(Q) else []
 
     def analyse(
         self, Q: np.ndarray, P: np.ndarray, R: np.ndarray | None = None
