@@ -63,6 +63,11 @@ def command_rate(
     return points / wall, wall
 
 
+COLUMNS_BEFORE = "e32ddea"
+"""The revision before a chunk's compliances were stacked (each point's frames, assembly and
+set-point solves on their own): the "before" of the sweeps with compliance and friction columns."""
+
+
 def before_tree(rev: str) -> Path | None:
     """A checkout of ``rev`` in a temporary directory (``git worktree``), or None without git or
     the revision."""
@@ -379,6 +384,24 @@ def main() -> int:
             then = stacked(tree, quick)
     finally:
         drop_tree(tree)
+    # sweeps with the compliance's and friction's columns, this tree and the one before them
+    n_c = 5 if quick else 20
+    columns = {
+        "Stewart platform with elastic legs (`specs/stewart_leg_stiffness.yaml`), compliance": (
+            ["specs/stewart_leg_stiffness.yaml", "--vary", f"l1=1.10:1.20:{n_st}", "--vary", f"l4=1.10:1.20:{n_st}"], n_st),
+        "two preloaded fingers (`specs/two_finger_compliant_preload.yaml`), compliance with preload": (
+            ["specs/two_finger_compliant_preload.yaml", "--vary", f"object.x=-0.01:0.01:{n_c}", "--vary", f"object.y=-0.01:0.01:{n_c}"], n_c),
+        "three fingers with friction (`specs/three_finger_friction.yaml`), friction and closure": (
+            ["specs/three_finger_friction.yaml", "--vary", f"object.x=-0.02:0.02:{n_c}", "--vary", f"object.y=-0.02:0.02:{n_c}"], n_c),
+    }
+    col_now = {name: command_rate(a, n * n, runs)[0] for name, (a, n) in columns.items()}
+    col_tree = before_tree(COLUMNS_BEFORE) if args.before else None
+    col_then: dict[str, float] = {}
+    try:
+        if col_tree is not None:
+            col_then = {name: command_rate(a, n * n, runs, col_tree)[0] for name, (a, n) in columns.items()}
+    finally:
+        drop_tree(col_tree)
     y5 = yardstick.fivebar_loop(ROOT / "specs" / "fivebar_a.yaml", np.linspace(0.3, 0.9, n5y), np.linspace(2.1, 2.7, n5y))
     yst = yardstick.stewart_loop(ROOT / "specs" / "stewart.yaml", np.linspace(1.10, 1.20, n_st), np.linspace(1.10, 1.20, n_st))
     configs = np.asarray(manipcli.load(ROOT / "specs" / "puma560_standard_rad.yaml").kinematics.structure.q0)
@@ -466,6 +489,22 @@ def main() -> int:
         "group (values-only rank decisions, bases by QR, 2×2 pencils in closed form) and formats each",
         "group's cells in blocks (orjson). With `--jobs 2` the blocks of each large closure layer,",
         "and the assembly, analysis and formatting of each chunk, run in the two workers.",
+        "",
+        f"### With the compliance's and friction's columns (before: revision {COLUMNS_BEFORE}, in the same run)",
+        "",
+        "| sweep | grid | now (points/s) | before | speed-up |",
+        "|---|---|---|---|---|",
+        *[
+            f"| {name} | {n}×{n} | {col_now[name]:,.0f} | {col_then.get(name, math.nan):,.0f} "
+            f"| {x(col_now[name], col_then.get(name, math.nan))} |"
+            for name, (_, n) in columns.items()
+        ],
+        "",
+        "The whole command, as above (the plain Stewart sweep beside them: "
+        f"{rate_st:,.0f} points/s). A chunk's compliances take the frames and assemblies of its points",
+        "in one stack, every actuator's set-point change in one solve, and the preload's geometric",
+        "stiffness every displaced configuration in one stack; each point's compliance is then its own",
+        "(its rank decisions and bases). Friction and closure solve a linear program per point (HiGHS).",
         "",
         "In one process, on the same machines (the Stewart sweep of tests/mechanisms.py, the",
         "reference of earlier runs, and the PUMA's stacked analysis):",
