@@ -723,6 +723,24 @@ def test_the_rigid_motions_are_those_of_the_written_setpoints(name):
         assert np.allclose(motions, M.T, atol=1e-12)
 
 
+def test_the_stewart_legs_rigid_motions_are_the_inverse_leg_jacobian():
+    """Worked afresh: with no contact force changing, a set-point change is a leg length change,
+    and the platform moves by the inverse of the legs' Jacobian (rows ``[n_i; (c_i - p) x n_i]``,
+    ``n_i`` the unit leg from its base joint to its platform joint ``c_i``); row ``i`` of
+    ``rigid_motions`` is the motion of a unit change of leg ``i``."""
+    loaded = manipcli.load(SPECS / "stewart_leg_stiffness.yaml")
+    st = loaded.kinematics.structure
+    frames = st.frames(st.q0[None])
+    p = np.asarray(loaded.kinematics.object_point)
+    rows = []
+    for i, limb in enumerate(frames.links):
+        c = frames.points[0, i]
+        n = (c - limb[0, 0, :3, 3]) / np.linalg.norm(c - limb[0, 0, :3, 3])
+        rows.append(np.concatenate([n, np.cross(c - p, n)]))
+    out = analyze(loaded).to_dict()["compliance"]["controllable_internal_forces"]
+    np.testing.assert_allclose(np.array(out["rigid_motions"]), np.linalg.inv(np.array(rows)).T, atol=1e-12)
+
+
 def test_the_rigid_setpoints_do_not_depend_on_the_decomposition(monkeypatch):
     """The basis of the rigid set-points is the subspace's (:func:`manipcli.subspaces.canonical_basis`),
     whatever orthonormal basis of it the decompositions give, and its motions follow it: the same
