@@ -33,6 +33,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "tests"))
 sys.path.insert(0, str(ROOT / "bench"))
 
+import bounds  # noqa: E402
 import sweep_output  # noqa: E402
 import yardstick  # noqa: E402
 
@@ -343,6 +344,20 @@ def _met(ok: bool) -> str:
     return "yes" if ok else "**no**"
 
 
+def _percent(share: float) -> str:
+    """A share needed, or why none will do (the start-up alone takes longer)."""
+    if not math.isfinite(share) or share > 1:
+        return "none will do: the start-up alone takes longer" if not math.isfinite(share) else f"{100 * share:.0f}% (more than all)"
+    return f"{100 * share:.0f}%"
+
+
+def _micro(us: float) -> str:
+    """A time a point may take, or why there is none (the start-up alone takes longer)."""
+    if math.isnan(us):
+        return "n/a"
+    return f"{us:.0f} µs" if us > 0 else "none: the start-up alone takes longer"
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--quick", action="store_true", help="smaller grids (a smoke run)")
@@ -412,6 +427,10 @@ def main() -> int:
     except ImportError:
         pin_us = None
 
+    # what the Stewart points spend in LAPACK: the command's sweep, and the in-process one
+    lapack_cmd = bounds.lapack_us(lambda: bounds.spec_stewart(ROOT, n_st), runs)
+    lapack_in = bounds.lapack_us(lambda: bounds.mechanisms_stewart(10 if quick else 40), runs)
+
     # --- the rest -------------------------------------------------------------------------------
     cold_lines = cold_section(cold_runs)
     scaling = hand_scaling([2, 4, 6, 8, 10, 16], 256)
@@ -427,6 +446,11 @@ def main() -> int:
     st_now, st_then = now["stewart_rate"], then.get("stewart_rate", math.nan)
     puma_now, puma_then = now["puma_us"], then.get("puma_us", math.nan)
     close_now, close_then = now["fivebar_closure_us"], then.get("fivebar_closure_us", math.nan)
+    shared, shared_needed = bounds.jobs_efficiency(wall5, wall5j, start), bounds.jobs_needed(wall5, start, 1.6)
+    # the microseconds a Stewart point may take at twice the rate before: the whole command
+    # (once the start-up is paid) and in process
+    budget_cmd = 1e6 * ((n_st * n_st) / (2 * b_st) - start) / (n_st * n_st) if b_st > 0 else math.nan
+    budget_in = 1e6 / (2 * st_then) if st_then > 0 else math.nan
     lines = [
         "# Performance",
         "",
@@ -472,6 +496,27 @@ def main() -> int:
         "(CSV rows of a five-bar and a Stewart sweep) | | | yes |",
         f"| 16-finger hand as fast with two BLAS threads as with one | {h2:.1f} ms and {h1:.1f} ms | | "
         f"| {_met(h2 <= 1.1 * h1)} |",
+        "",
+        "### What the `--jobs` and Stewart targets ask (bench/bounds.py)",
+        "",
+        "| | measured | needed |",
+        "|---|---|---|",
+        "| `--jobs 2`: how evenly the two workers share out what follows the start-up (one process's "
+        f"seconds past the start-up over twice those of `--jobs 2`) | {100 * shared:.0f}% "
+        f"| {_percent(shared_needed)} for 1.6× |",
+        f"| Stewart {n_st}×{n_st}, whole command: the time a point may take at twice the rate before, once the "
+        f"start-up is paid | its LAPACK calls on matrices larger than 3×3 alone: {lapack_cmd:.0f} µs "
+        f"| {_micro(budget_cmd)} |",
+        f"| the same in process (tests/mechanisms.py's Stewart platform, as above: twice its rate before) "
+        f"| the LAPACK calls {lapack_in:.0f} µs, the whole point {1e6 / st_now:.0f} µs | {budget_in:.0f} µs |",
+        "",
+        "The sweep's closure and analysis use numpy's LAPACK on every matrix larger than 3×3 (the",
+        "rank decisions' Gram matrices, the kernels' QR decompositions, the pencils); the issue rules",
+        "out compiled kernels, and these calls have no closed form. Where they alone take longer than",
+        "a point may, the target cannot be met by this design. The share of `--jobs 2` counts",
+        "everything that two processes on two cores lose: the closure's layers, each a barrier; the",
+        "chunks' data and rows sent between the processes; and the main process's writing, which",
+        "takes a core's time from the workers.",
         "",
         "## Sweep throughput (the whole `manip sweep` command)",
         "",
