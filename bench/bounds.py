@@ -81,13 +81,9 @@ def spec_stewart(root: Path, n: int) -> Sweep:
 
 def mechanisms_stewart(n: int) -> Sweep:
     """bench/stacked.py's in-process sweep of the Stewart platform of tests/mechanisms.py, ``n``×``n``."""
-    from mechanisms import stewart
+    from stacked import stewart_grid
 
-    loaded = manipcli.load(stewart())
-    ch = loaded.kinematics.structure
-    legs = [name for name, p in zip(ch.joint_names, ch.prismatic, strict=True) if p]
-    q0 = dict(zip(ch.joint_names, ch.q0, strict=True))
-    return Sweep(loaded, [Vary(legs[k], q0[legs[k]] - 0.05, q0[legs[k]] + 0.05, n) for k in (0, 3)])
+    return Sweep(*stewart_grid(n))
 
 
 def jobs_efficiency(one_process: float, jobs: float, start: float, workers: int = 2) -> float:

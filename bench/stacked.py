@@ -12,19 +12,19 @@ import json
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 HERE = Path(__file__).resolve().parent.parent  # the tree whose specs and tests are read
 
 
-def stewart_rate(n: int, runs: int = 5) -> float:
-    """Points per second of a whole in-process sweep (closure, analysis, CSV rows) of the Stewart
-    platform of tests/mechanisms.py over two legs, n x n (the best of ``runs``: this machine's
-    noise only ever slows a run down)."""
+def stewart_grid(n: int) -> tuple[Any, list[Any]]:
+    """The Stewart platform of tests/mechanisms.py, loaded, and the n x n grid over two of its
+    legs that :func:`stewart_rate` sweeps."""
     sys.path.insert(0, str(HERE / "tests"))
     import manipcli
-    from manipcli.sweep import Sweep, Vary
+    from manipcli.sweep import Vary
 
     from mechanisms import stewart
 
@@ -32,7 +32,16 @@ def stewart_rate(n: int, runs: int = 5) -> float:
     ch = loaded.kinematics.structure
     legs = [name for name, p in zip(ch.joint_names, ch.prismatic, strict=True) if p]
     q0 = dict(zip(ch.joint_names, ch.q0, strict=True))
-    vary = [Vary(legs[k], q0[legs[k]] - 0.05, q0[legs[k]] + 0.05, n) for k in (0, 3)]
+    return loaded, [Vary(legs[k], q0[legs[k]] - 0.05, q0[legs[k]] + 0.05, n) for k in (0, 3)]
+
+
+def stewart_rate(n: int, runs: int = 5) -> float:
+    """Points per second of a whole in-process sweep (closure, analysis, CSV rows) of the Stewart
+    platform of tests/mechanisms.py over two legs, n x n (the best of ``runs``: this machine's
+    noise only ever slows a run down)."""
+    from manipcli.sweep import Sweep
+
+    loaded, vary = stewart_grid(n)
     walls = []
     for _ in range(runs):
         sweep = Sweep(loaded, vary)
